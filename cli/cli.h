@@ -1,0 +1,71 @@
+/* cli.h -- shared pieces of the somac command-line tool. */
+#ifndef SOMAC_CLI_H
+#define SOMAC_CLI_H
+
+#include <math.h>
+#include <stdio.h>
+
+#include <jansson.h>
+
+#include "somac.h"
+
+/* Exit codes (documented in README.md and somac.1). */
+enum {
+    EXIT_OK = 0,
+    EXIT_IO = 1,      /* output could not be written; out of memory */
+    EXIT_USAGE = 2,   /* bad command line */
+    EXIT_INPUT = 3,   /* bad design file or value */
+    EXIT_NOCONV = 4,  /* the solver did not converge */
+    EXIT_DESIGN = 5   /* physically impossible design */
+};
+
+/* "somac: message" on stderr. */
+void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+/* Exit code for a library status. */
+int cli_exit_for(int status);
+
+/* Options every analysis command takes: [FILE] --set S.K=V... --json. */
+typedef struct {
+    somac_design design;
+    int json;
+} cli_common;
+
+/* A command-specific option with an argument, stored as text. */
+typedef struct {
+    const char *name;
+    const char **dest;
+} cli_opt;
+
+#define CLI_CONTINUE (-1)
+/* Parse argv of command cmd: its own options, then --set, --json, --help
+ * and at most one design FILE; load the design.  Returns CLI_CONTINUE, or the
+ * exit code to stop with (0 after --help). */
+int cli_parse(int argc, char **argv, const char *cmd, const char *help,
+              const cli_opt *extra, int nextra, cli_common *c);
+/* Start from the default design, apply FILE (if any) then the --set list. */
+int cli_load_design(cli_common *c, int nfiles, char **files, int nsets,
+                    const char **sets);
+/* Parse an angle ("130deg", "2.27 rad", bare = rad). */
+int cli_angle(const char *opt, const char *text, double *v);
+
+/* Output is built in memory and written only when complete. */
+typedef struct {
+    char *buf;
+    size_t len;
+    FILE *f;
+} cli_out;
+int cli_out_open(cli_out *o);
+int cli_out_emit(cli_out *o); /* write to stdout and free; exit code */
+int cli_emit_json(json_t *root); /* dump, write, decref; exit code */
+
+json_t *cli_jarray(const double *v, int n);
+json_t *cli_jpoint(const double p[2]);
+json_t *cli_jstats(const somac_stats *s);
+
+#define RAD2DEG (180.0 / M_PI)
+
+int cmd_design(int argc, char **argv);
+int cmd_shape(int argc, char **argv);
+int cmd_advance(int argc, char **argv);
+
+#endif

@@ -1,0 +1,108 @@
+/* cmd_advance.c -- somac advance: steering-pivot advancement toward gamma. */
+#include "cli.h"
+
+static const char help[] =
+    "Usage: somac advance --gamma ANGLE [FILE] [--set S.K=VALUE]... [--json]\n"
+    "\n"
+    "Steering-pivot advancement (paper Section IV-A): for t = 2..N free segments,\n"
+    "the field direction theta and spring angles that keep the tip aligned with\n"
+    "the lumen centre in direction gamma, the pivot (magnet t) positions, and the\n"
+    "pivot errors sigma_gamma (eq. 14) and d_gamma,max (eq. 15).\n"
+    "\n"
+    "  --gamma ANGLE        target direction in 0..180 deg, e.g. 130deg\n"
+    "                       (a bare number is rad)\n"
+    "  FILE, --set, --json  as for 'somac design'; JSON keys gamma, theta, alpha,\n"
+    "                       magnets, pivot, sigma, dmax, status (SI units)\n"
+    "  --help               show this help\n";
+
+static json_t *to_json(const somac_advance *a)
+{
+    json_t *theta = json_array(), *alpha = json_array(), *mags = json_array(),
+           *pivot = json_array(), *solver = json_array();
+    for (int t = 2; t <= a->segments; t++) {
+        const somac_state *st = &a->state[t - 2];
+        json_t *m = json_array();
+        for (int i = 0; i <= t; i++)
+            json_array_append_new(m, cli_jpoint(st->pos[i]));
+        json_array_append_new(theta, json_real(st->theta));
+        json_array_append_new(alpha, cli_jarray(st->alpha, t));
+        json_array_append_new(mags, m);
+        json_array_append_new(pivot, cli_jpoint(a->pivot[t - 2]));
+        json_array_append_new(solver, cli_jstats(&st->stats));
+    }
+    return json_pack("{s:s, s:f, s:o, s:o, s:o, s:o, s:f, s:f, s:o, s:o}", "status", "ok",
+                     "gamma", a->gamma, "theta", theta, "alpha", alpha, "magnets", mags,
+                     "pivot", pivot, "sigma", a->sigma, "dmax", a->dmax, "target",
+                     cli_jpoint(a->target), "solver", solver);
+}
+
+static void to_text(FILE *f, const somac_advance *a)
+{
+    fprintf(f, "Steering-pivot advancement toward gamma = %g deg\n", a->gamma * RAD2DEG);
+    fprintf(f, "  lumen centre p_t = (%.4f, %.4f) mm\n\n", a->target[0] * 1e3,
+            a->target[1] * 1e3);
+    fprintf(f, "   t   theta [deg]   pivot y [mm]   pivot z [mm]   alpha_1..t [deg]\n");
+    for (int t = 2; t <= a->segments; t++) {
+        const somac_state *st = &a->state[t - 2];
+        fprintf(f, "  %2d   %11.4f   %12.4f   %12.4f  ", t, st->theta * RAD2DEG,
+                a->pivot[t - 2][0] * 1e3, a->pivot[t - 2][1] * 1e3);
+        for (int i = 0; i < t; i++)
+            fprintf(f, " %.4f", st->alpha[i] * RAD2DEG);
+        fputc('\n', f);
+    }
+    fprintf(f, "\n  sigma_gamma = %.4f mm   d_gamma,max = %.4f mm\n", a->sigma * 1e3,
+            a->dmax * 1e3);
+    fprintf(f, "\n  magnet centres (y, z) [mm], magnet 1 (tip) first:\n");
+    for (int t = 2; t <= a->segments; t++) {
+        const somac_state *st = &a->state[t - 2];
+        fprintf(f, "  t = %d:", t);
+        for (int i = 0; i <= t; i++)
+            fprintf(f, " (%.3f, %.3f)", st->pos[i][0] * 1e3, st->pos[i][1] * 1e3);
+        fputc('\n', f);
+    }
+}
+
+int cmd_advance(int argc, char **argv)
+{
+    cli_common c;
+    const char *gamma_s = NULL;
+    cli_opt ex[] = {{"gamma", &gamma_s}};
+    int rc = cli_parse(argc, argv, "advance", help, ex, 1, &c);
+    if (rc != CLI_CONTINUE)
+        return rc;
+    if (!gamma_s) {
+        cli_error("advance: --gamma is required (try 'somac advance --help')");
+        return EXIT_USAGE;
+    }
+    double gamma;
+    if ((rc = cli_angle("gamma", gamma_s, &gamma)))
+        return rc;
+    if (gamma < 0.0 || gamma > M_PI) {
+        if (gamma > M_PI && gamma <= 180.0)
+            cli_error("advance: --gamma %s is outside 0..pi rad; a bare number is "
+                      "radians: did you mean --gamma %sdeg?", gamma_s, gamma_s);
+        else
+            cli_error("advance: --gamma %s is outside 0..180 deg", gamma_s);
+        return EXIT_USAGE;
+    }
+    somac *s = somac_create(&c.design);
+    if (!s) {
+        cli_error("out of memory");
+        return EXIT_IO;
+    }
+    static somac_advance a;
+    int status = somac_advance_gamma(s, gamma, &a);
+    if (status != SOMAC_OK) {
+        cli_error("advance: %s", somac_errmsg(s));
+        somac_free(s);
+        return cli_exit_for(status);
+    }
+    somac_free(s);
+    if (c.json)
+        return cli_emit_json(to_json(&a));
+    cli_out o;
+    if ((rc = cli_out_open(&o)))
+        return rc;
+    to_text(o.f, &a);
+    return cli_out_emit(&o);
+}

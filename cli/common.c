@@ -1,0 +1,183 @@
+/* common.c -- design loading, errors and output for the subcommands. */
+#include <getopt.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+#define MAX_SETS 64
+#define MAX_OPTS 8
+enum { OPT_SET = 1000, OPT_JSON, OPT_HELP };
+
+void cli_error(const char *fmt, ...)
+{
+    va_list ap;
+    fputs("somac: ", stderr);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+}
+
+int cli_exit_for(int status)
+{
+    switch (status) {
+    case SOMAC_OK: return EXIT_OK;
+    case SOMAC_EINVAL: return EXIT_INPUT;
+    case SOMAC_ENOCONV: return EXIT_NOCONV;
+    case SOMAC_EDESIGN: return EXIT_DESIGN;
+    default: return EXIT_IO;
+    }
+}
+
+static int load_design(cli_common *c, int nfiles, char **files, int nsets,
+                    const char **sets)
+{
+    char msg[512];
+    somac_design_default(&c->design);
+    if (nfiles > 1) {
+        cli_error("expected at most one design file, got %d (try --help)", nfiles);
+        return EXIT_USAGE;
+    }
+    if (nfiles == 1 && somac_design_load(&c->design, files[0], msg, sizeof msg)) {
+        cli_error("%s", msg);
+        return EXIT_INPUT;
+    }
+    for (int i = 0; i < nsets; i++)
+        if (somac_design_set(&c->design, sets[i], msg, sizeof msg)) {
+            cli_error("--set %s", msg);
+            return EXIT_INPUT;
+        }
+    if (somac_design_check(&c->design, msg, sizeof msg)) {
+        cli_error("%s", msg);
+        return EXIT_INPUT;
+    }
+    return EXIT_OK;
+}
+
+int cli_angle(const char *opt, const char *text, double *v)
+{
+    char msg[256];
+    if (somac_parse_quantity(text, SOMAC_Q_ANGLE, v, msg, sizeof msg)) {
+        cli_error("--%s: %s", opt, msg);
+        return EXIT_USAGE;
+    }
+    return EXIT_OK;
+}
+
+int cli_out_open(cli_out *o)
+{
+    o->buf = NULL;
+    o->len = 0;
+    o->f = open_memstream(&o->buf, &o->len);
+    if (!o->f) {
+        cli_error("out of memory");
+        return EXIT_IO;
+    }
+    return EXIT_OK;
+}
+
+int cli_out_emit(cli_out *o)
+{
+    int bad = ferror(o->f);
+    if (fclose(o->f) != 0 || bad) {
+        free(o->buf);
+        cli_error("out of memory while formatting output");
+        return EXIT_IO;
+    }
+    size_t w = fwrite(o->buf, 1, o->len, stdout);
+    free(o->buf);
+    if (w != o->len || fflush(stdout) != 0) {
+        cli_error("cannot write output");
+        return EXIT_IO;
+    }
+    return EXIT_OK;
+}
+
+int cli_emit_json(json_t *root)
+{
+    if (!root) {
+        cli_error("out of memory");
+        return EXIT_IO;
+    }
+    char *s = json_dumps(root, JSON_INDENT(2) | JSON_REAL_PRECISION(17));
+    json_decref(root);
+    if (!s) {
+        cli_error("out of memory while formatting JSON");
+        return EXIT_IO;
+    }
+    size_t n = strlen(s);
+    int ok = fwrite(s, 1, n, stdout) == n && fputc('\n', stdout) != EOF
+             && fflush(stdout) == 0;
+    free(s);
+    if (!ok) {
+        cli_error("cannot write output");
+        return EXIT_IO;
+    }
+    return EXIT_OK;
+}
+
+json_t *cli_jarray(const double *v, int n)
+{
+    json_t *a = json_array();
+    for (int i = 0; i < n; i++)
+        json_array_append_new(a, json_real(v[i]));
+    return a;
+}
+
+json_t *cli_jpoint(const double p[2])
+{
+    return cli_jarray(p, 2);
+}
+
+json_t *cli_jstats(const somac_stats *s)
+{
+    return json_pack("{s:s, s:s, s:i, s:i, s:f}", "status", somac_strerror(s->status),
+                     "method", somac_method_name(s->method), "iterations", s->iterations,
+                     "evaluations", s->evaluations, "residual", s->residual);
+}
+
+int cli_parse(int argc, char **argv, const char *cmd, const char *help,
+              const cli_opt *extra, int nextra, cli_common *c)
+{
+    struct option opts[MAX_OPTS + 4];
+    const char *sets[MAX_SETS];
+    int nsets = 0, n = 0;
+    for (int i = 0; i < nextra && i < MAX_OPTS; i++)
+        opts[n++] = (struct option){extra[i].name, required_argument, NULL, i};
+    opts[n++] = (struct option){"set", required_argument, NULL, OPT_SET};
+    opts[n++] = (struct option){"json", no_argument, NULL, OPT_JSON};
+    opts[n++] = (struct option){"help", no_argument, NULL, OPT_HELP};
+    opts[n] = (struct option){NULL, 0, NULL, 0};
+    c->json = 0;
+    opterr = 0;
+    optind = 1;
+    int o;
+    while ((o = getopt_long(argc, argv, ":", opts, NULL)) != -1) {
+        if (o >= 0 && o < nextra) {
+            *extra[o].dest = optarg;
+        } else if (o == OPT_SET) {
+            if (nsets == MAX_SETS) {
+                cli_error("%s: too many --set options (at most %d)", cmd, MAX_SETS);
+                return EXIT_USAGE;
+            }
+            sets[nsets++] = optarg;
+        } else if (o == OPT_JSON) {
+            c->json = 1;
+        } else if (o == OPT_HELP) {
+            fputs(help, stdout);
+            return fflush(stdout) == 0 ? EXIT_OK : EXIT_IO;
+        } else if (o == ':') {
+            cli_error("%s: option '%s' needs a value (try 'somac %s --help')", cmd,
+                      argv[optind - 1], cmd);
+            return EXIT_USAGE;
+        } else {
+            cli_error("%s: unknown option '%s' (try 'somac %s --help')", cmd,
+                      argv[optind - 1], cmd);
+            return EXIT_USAGE;
+        }
+    }
+    int rc = load_design(c, argc - optind, argv + optind, nsets, sets);
+    return rc == EXIT_OK ? CLI_CONTINUE : rc;
+}

@@ -1,0 +1,52 @@
+/* somac.c -- the somac command: subcommand dispatch. */
+#include <string.h>
+
+#include "cli.h"
+
+#ifndef SOMAC_VERSION_STRING
+#define SOMAC_VERSION_STRING SOMAC_VERSION
+#endif
+
+static const char usage[] =
+    "Usage: somac COMMAND [OPTIONS]\n"
+    "\n"
+    "Kinetostatic model and stiffness design of magnet-spring catheters\n"
+    "(Tan et al., stiffness-optimised magnetically actuated catheter, SO-MAC).\n"
+    "\n"
+    "Commands:\n"
+    "  design    recursive gradient-stiffness design (the paper's Table I)\n"
+    "  shape     forward solve: spring angles for a field direction\n"
+    "  advance   steering-pivot advancement toward a target direction\n"
+    "\n"
+    "Run 'somac COMMAND --help' for a command's options.\n"
+    "  -h, --help       show this help\n"
+    "  -V, --version    show the version\n"
+    "\n"
+    "Exit codes: 0 ok, 1 output/memory error, 2 usage, 3 bad input,\n"
+    "4 solver did not converge, 5 impossible design.\n";
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fputs(usage, stderr);
+        return EXIT_USAGE;
+    }
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "-h") || !strcmp(cmd, "--help")) {
+        fputs(usage, stdout);
+        return EXIT_OK;
+    }
+    if (!strcmp(cmd, "-V") || !strcmp(cmd, "--version")) {
+        printf("somac %s\n", SOMAC_VERSION_STRING);
+        return EXIT_OK;
+    }
+    static const struct {
+        const char *name;
+        int (*run)(int, char **);
+    } cmds[] = {{"design", cmd_design}, {"shape", cmd_shape}, {"advance", cmd_advance}};
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
+        if (!strcmp(cmd, cmds[i].name))
+            return cmds[i].run(argc - 1, argv + 1);
+    cli_error("unknown command '%s' (try 'somac --help')", cmd);
+    return EXIT_USAGE;
+}

@@ -1,0 +1,88 @@
+/* advance.c -- steering-pivot advancement toward gamma (paper Section IV-A).
+ *
+ * t = 2: solve alpha_1 + alpha_2 = gamma with both equilibria for
+ *        (theta, alpha_1, alpha_2); that state fixes p_t = p_1 + d_p z_1.
+ * t >= 3: solve the t equilibria and the alignment of z_1 with p_t for
+ *        (theta, alpha_1..alpha_t) (eq. 13).
+ * Start values as eq. (13): theta_0 = gamma + beta gamma / gamma_max,
+ * alpha^0 = [gamma/2, gamma/2] for t = 2; then theta*_t-1 and
+ * [delta, alpha*_t-1].  The pivot magnet of state t is magnet t.
+ */
+#include <string.h>
+
+#include "somac_internal.h"
+
+void somac_pivot_errors(int n, const double (*p)[2], double *sigma, double *dmax)
+{
+    double my = 0.0, mz = 0.0, ss = 0.0, dm = 0.0;
+    for (int i = 0; i < n; i++) {
+        my += p[i][0] / n;
+        mz += p[i][1] / n;
+    }
+    for (int i = 0; i < n; i++) {
+        ss += (p[i][0] - my) * (p[i][0] - my) + (p[i][1] - mz) * (p[i][1] - mz);
+        for (int j = i + 1; j < n; j++)
+            dm = fmax(dm, hypot(p[i][0] - p[j][0], p[i][1] - p[j][1]));
+    }
+    *sigma = sqrt(ss / n); /* eq. (14): 1/(N-1) over the N-1 states t = 2..N */
+    *dmax = dm;            /* eq. (15) */
+}
+
+int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
+{
+    if (!s->valid)
+        return SOMAC_EINVAL;
+    memset(out, 0, sizeof *out);
+    out->status = SOMAC_EINVAL;
+    if (!isfinite(gamma) || gamma < 0.0 || gamma > M_PI)
+        return somac__fail(s, SOMAC_EINVAL,
+                           "gamma = %g rad is outside 0..pi (0..180 deg)", gamma);
+    double kb[SOMAC_MAX_SEGMENTS];
+    int rc = somac_stiffness(s, kb);
+    if (rc != SOMAC_OK)
+        return out->status = rc;
+
+    const somac_design *d = &s->d;
+    int N = d->segments;
+    double gmax = 2.0 * d->design_angle;
+    out->gamma = gamma;
+    out->segments = N;
+
+    double x[SOMAC__NMAX], alpha[SOMAC__NMAX], theta;
+    x[0] = gamma + d->beta * gamma / gmax;
+    x[1] = x[2] = 0.5 * gamma;
+    for (int t = 2; t <= N; t++) {
+        somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
+                            .gamma = gamma,
+                            .target = {out->target[0], out->target[1]}};
+        somac_state *st = &out->state[t - 2];
+        if (t >= 3) {
+            const somac_state *prev = &out->state[t - 3];
+            x[0] = prev->theta;
+            x[1] = SOMAC__DELTA;
+            for (int i = 0; i < t - 1; i++)
+                x[2 + i] = prev->alpha[i];
+        }
+        somac_stats stats;
+        if (somac__solve(&p, x, &stats) != SOMAC_OK) {
+            out->status = stats.status;
+            return somac__fail(s, stats.status,
+                               "advance toward gamma = %.4g deg: state t = %d did not "
+                               "converge (residual %.3g rad after %d iterations)",
+                               gamma * 180.0 / M_PI, t, stats.residual,
+                               stats.iterations);
+        }
+        somac__unpack(&p, x, &theta, alpha);
+        somac__fill_state(s, t, theta, alpha, st);
+        st->stats = stats;
+        if (t == 2) {
+            out->target[0] = st->pos[0][0] - d->lumen_distance * sin(st->phi[0]);
+            out->target[1] = st->pos[0][1] + d->lumen_distance * cos(st->phi[0]);
+        }
+        out->pivot[t - 2][0] = st->pos[t - 1][0];
+        out->pivot[t - 2][1] = st->pos[t - 1][1];
+    }
+    somac_pivot_errors(N - 1, (const double (*)[2])out->pivot, &out->sigma, &out->dmax);
+    out->status = SOMAC_OK;
+    return somac__ok(s);
+}

@@ -1,0 +1,183 @@
+/* design_file.c -- INI design files (inih) and "section.key=value" overrides.
+ *
+ * inih is built without line numbers in its handler, so the file is fed
+ * through ini_parse_stream() with a reader that counts lines; the reader also
+ * checks section headers, which inih reports only when a key follows them.
+ * Every message reads "file:line: section.key: problem".  The file is applied
+ * to a copy; the caller's design changes only if the whole file is good.
+ */
+#include <ctype.h>
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <ini.h>
+
+#include "somac_internal.h"
+
+typedef struct {
+    FILE *f;
+    const char *path;
+    int line;                    /* lines read so far */
+    somac_design d;              /* working copy */
+    int seen[32];                /* line where each key was set, 0 = unset */
+    int failed;                  /* first error recorded */
+    char *msg;
+    size_t n;
+} loader;
+
+static void record(loader *L, int line, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static void record(loader *L, int line, const char *fmt, ...)
+{
+    if (L->failed)
+        return;
+    L->failed = 1;
+    char sub[256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(sub, sizeof sub, fmt, ap);
+    va_end(ap);
+    if (L->msg && L->n)
+        snprintf(L->msg, L->n, "%s:%d: %s", L->path, line, sub);
+}
+
+static int known_section(const char *name)
+{
+    for (int k = 0; k < somac__nkeys; k++)
+        if (!strcmp(somac__keys[k].section, name))
+            return 1;
+    return 0;
+}
+
+/* fgets that counts lines, rejects over-long ones and checks "[section]". */
+static char *reader(char *str, int num, void *stream)
+{
+    loader *L = stream;
+    if (L->failed || !fgets(str, num, L->f))
+        return NULL;
+    L->line++;
+    size_t len = strlen(str);
+    if (len == (size_t)num - 1 && str[len - 1] != '\n' && !feof(L->f)) {
+        record(L, L->line, "line is longer than %d characters", num - 2);
+        return NULL;
+    }
+    const char *p = str;
+    while (isspace((unsigned char)*p))
+        p++;
+    if (*p == '[') {
+        const char *e = strchr(p, ']');
+        char name[64];
+        size_t k = e ? (size_t)(e - p - 1) : 0;
+        if (!e || k >= sizeof name) {
+            record(L, L->line, "malformed section header");
+            return NULL;
+        }
+        memcpy(name, p + 1, k);
+        name[k] = '\0';
+        if (!known_section(name)) {
+            record(L, L->line,
+                   "unknown section [%s] (sections: magnet, spring, field, lumen)", name);
+            return NULL;
+        }
+    }
+    return str;
+}
+
+static int handler(void *user, const char *section, const char *name, const char *value)
+{
+    loader *L = user;
+    char sub[200], full[96];
+    if (L->failed)
+        return 0;
+    if (!*section) {
+        record(L, L->line, "key '%s' is outside a section", name);
+        return 0;
+    }
+    snprintf(full, sizeof full, "%s.%s", section, name);
+    int k = somac__key_find(section, name);
+    if (k < 0) {
+        record(L, L->line, "%s: unknown key", full);
+        return 0;
+    }
+    if (L->seen[k]) {
+        snprintf(sub, sizeof sub, "duplicate key (first set on line %d)", L->seen[k]);
+        record(L, L->line, "%s: %s", full, sub);
+        return 0;
+    }
+    L->seen[k] = L->line;
+    if (somac__key_set(&L->d, k, value, sub, sizeof sub)) {
+        record(L, L->line, "%s: %s", full, sub);
+        return 0;
+    }
+    return 1;
+}
+
+int somac_design_load(somac_design *d, const char *path, char *msg, size_t n)
+{
+    loader L = {.path = path, .d = *d, .msg = msg, .n = n};
+    L.f = fopen(path, "r");
+    if (!L.f) {
+        if (msg && n)
+            snprintf(msg, n, "%s: cannot open design file: %s", path, strerror(errno));
+        return SOMAC_EINVAL;
+    }
+    int rc = ini_parse_stream(reader, &L, handler, &L);
+    int rerr = ferror(L.f);
+    fclose(L.f);
+    if (rerr && !L.failed)
+        record(&L, L.line, "read error");
+    if (rc > 0 && !L.failed) /* a line inih could not parse */
+        record(&L, rc, "syntax error (expected 'key = value' or '[section]')");
+    if (rc < 0 && !L.failed)
+        record(&L, 0, "out of memory while reading");
+    if (L.failed)
+        return SOMAC_EINVAL;
+    /* values that must agree with each other */
+    int key;
+    char sub[200];
+    if (somac__design_check(&L.d, &key, sub, sizeof sub)) {
+        int line = key >= 0 ? L.seen[key] : 0;
+        if (line) {
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: %s", path, line, sub);
+        } else if (msg && n) {
+            snprintf(msg, n, "%s: %s", path, sub);
+        }
+        return SOMAC_EINVAL;
+    }
+    *d = L.d;
+    return SOMAC_OK;
+}
+
+int somac_design_set(somac_design *d, const char *assign, char *msg, size_t n)
+{
+    const char *eq = strchr(assign, '=');
+    const char *dot = strchr(assign, '.');
+    char section[32], name[32], sub[200];
+    if (!eq || !dot || dot > eq || (size_t)(dot - assign) >= sizeof section
+        || (size_t)(eq - dot - 1) >= sizeof name) {
+        if (msg && n)
+            snprintf(msg, n, "'%s': expected SECTION.KEY=VALUE", assign);
+        return SOMAC_EINVAL;
+    }
+    memcpy(section, assign, (size_t)(dot - assign));
+    section[dot - assign] = '\0';
+    memcpy(name, dot + 1, (size_t)(eq - dot - 1));
+    name[eq - dot - 1] = '\0';
+    int k = somac__key_find(section, name);
+    if (k < 0) {
+        if (msg && n)
+            snprintf(msg, n, "%s.%s: unknown key", section, name);
+        return SOMAC_EINVAL;
+    }
+    somac_design tmp = *d;
+    if (somac__key_set(&tmp, k, eq + 1, sub, sizeof sub)) {
+        if (msg && n)
+            snprintf(msg, n, "%s.%s: %s", section, name, sub);
+        return SOMAC_EINVAL;
+    }
+    *d = tmp;
+    return SOMAC_OK;
+}

@@ -1,0 +1,215 @@
+/* equilibrium.c -- spring equilibria (eq. 8) and the square systems built on
+ * them, with analytic Jacobians.
+ *
+ * Torque on spring n (x-component, world frame):
+ *   T_n = |m||B| sum_{i<=n} sin(theta - phi_i) + t_in,n(alpha_n) + t_eq,n(alpha_n)
+ * and eq. (8) reads |T_n| = k_b,n alpha_n.  We solve Hooke's law with its sign,
+ * T_n = k_b,n alpha_n: on every state with T_n >= 0 (all design and
+ * advancement states; tests/test_model.c checks it) the two are the same, and
+ * the signed form has no "reflected" roots where a spring bends against its
+ * torque, which |T_n| admits in forward solves.  The paper scales each equation
+ * by s_n = 10^-floor(lg|T_n|) (eq. 9); we divide by k_b,n instead, which has the
+ * same roots, is smooth, and puts every residual in radians:
+ *   R_n = T_n / k_b,n - alpha_n.
+ * Alignment of z_1 with the lumen centre p_t (eq. 11, 12) is written as the
+ * signed angle R_a = phi_1 - angle(p_t - p_1), zero at the same states as the
+ * paper's arccos form but with a non-vanishing derivative there.
+ */
+#include "somac_internal.h"
+
+/* Torque rows n = 1..neq, their Jacobian (neq x (t+1), column 0 = theta)
+ * and, when target != NULL, the alignment row. */
+static void full_eval(const somac *s, int t, double theta, const double *alpha,
+                      const double *kb, int neq, double *F, double *J,
+                      const double *target, double *Fa, double *Ja)
+{
+    double phi[SOMAC__NMAX], pos[SOMAC__NMAX][2], dp1[SOMAC__NMAX][2];
+    double C[SOMAC__NMAX]; /* cumulative |m||B| cos(theta - phi_i) */
+    int nc = t + 1;
+    somac__chain(s, t, alpha, phi, pos, (target && Ja) ? dp1 : NULL);
+
+    double S = 0.0, Cs = 0.0;
+    for (int n = 0; n < neq; n++) {
+        S += s->mB * sin(theta - phi[n]);
+        Cs += s->mB * cos(theta - phi[n]);
+        C[n] = Cs;
+        double dg, tin, teq;
+        somac__interaction(s, alpha[n], &tin, &teq, J ? &dg : NULL);
+        F[n] = (S + tin + teq) / kb[n] - alpha[n];
+        if (!J)
+            continue;
+        double *row = J + (size_t)n * nc;
+        row[0] = Cs / kb[n];
+        /* phi_i contains alpha_k for k >= i: dT_n/dalpha_k = -C_min(n,k) */
+        for (int k = 0; k < t; k++) {
+            double d = -C[k < n ? k : n];
+            if (k == n)
+                d += dg;
+            row[1 + k] = d / kb[n] - (k == n ? 1.0 : 0.0);
+        }
+    }
+    if (target) {
+        double wy = target[0] - pos[0][0], wz = target[1] - pos[0][1];
+        double phw = atan2(-wy, wz);
+        *Fa = remainder(phi[0] - phw, 2.0 * M_PI);
+        if (Ja) {
+            double iw2 = 1.0 / (wy * wy + wz * wz);
+            Ja[0] = 0.0;
+            for (int k = 0; k < t; k++)
+                Ja[1 + k] = 1.0 - (wz * dp1[k][0] - wy * dp1[k][1]) * iw2;
+        }
+    }
+}
+
+int somac__problem_size(const somac__problem *p)
+{
+    return p->kind == SOMAC__ADVANCE ? p->t + 1 : p->t;
+}
+
+void somac__unpack(const somac__problem *p, const double *x, double *theta,
+                   double *alpha)
+{
+    int t = p->t;
+    switch (p->kind) {
+    case SOMAC__FORWARD:
+        *theta = p->theta;
+        for (int i = 0; i < t; i++)
+            alpha[i] = x[i];
+        break;
+    case SOMAC__DESIGN:
+        *theta = x[0];
+        for (int i = 0; i < t - 1; i++)
+            alpha[i] = x[1 + i];
+        alpha[t - 1] = p->alpha_fix;
+        break;
+    case SOMAC__ADVANCE:
+        *theta = x[0];
+        for (int i = 0; i < t; i++)
+            alpha[i] = x[1 + i];
+        break;
+    }
+}
+
+void somac__bounds(const somac__problem *p, double *lo, double *hi)
+{
+    int n = somac__problem_size(p);
+    /* design and advancement keep the paper's 0 <= alpha <= alpha_max; a
+     * forward shape may bend either way */
+    int forward = p->kind == SOMAC__FORWARD;
+    double amax = p->s->opts.alpha_max;
+    for (int i = 0; i < n; i++) {
+        int is_theta = !forward && i == 0;
+        lo[i] = is_theta ? -HUGE_VAL : forward ? -amax : 0.0;
+        hi[i] = is_theta ? HUGE_VAL : amax;
+    }
+}
+
+int somac__residual(const somac__problem *p, const double *x, double *F, double *J)
+{
+    const somac *s = p->s;
+    int t = p->t, n = somac__problem_size(p), nc = t + 1;
+    double theta, alpha[SOMAC__NMAX];
+    double Ff[SOMAC__NMAX], Jf[SOMAC__NMAX * SOMAC__NMAX], Fa = 0.0, Ja[SOMAC__NMAX];
+    int align = p->kind == SOMAC__DESIGN || (p->kind == SOMAC__ADVANCE && t >= 3);
+    int neq = p->kind == SOMAC__DESIGN ? t - 1 : t;
+
+    somac__unpack(p, x, &theta, alpha);
+    full_eval(s, t, theta, alpha, p->kb, neq, Ff, J ? Jf : NULL,
+              align ? p->target : NULL, &Fa, Ja);
+
+    /* rows: the neq equilibria, then the extra equation if any */
+    for (int r = 0; r < neq; r++)
+        F[r] = Ff[r];
+    if (align)
+        F[neq] = Fa;
+    else if (p->kind == SOMAC__ADVANCE) /* t = 2: alpha_1 + alpha_2 = gamma */
+        F[neq] = alpha[0] + alpha[1] - p->gamma;
+
+    if (J) {
+        /* columns: full column c of (theta, alpha_1..t) for unknown j */
+        for (int r = 0; r < n; r++) {
+            const double *src = r < neq ? Jf + (size_t)r * nc : Ja;
+            double extra[SOMAC__NMAX];
+            if (r == neq && !align) {
+                for (int c = 0; c < nc; c++)
+                    extra[c] = (c == 1 || c == 2) ? 1.0 : 0.0;
+                src = extra;
+            }
+            for (int j = 0; j < n; j++) {
+                int c = p->kind == SOMAC__FORWARD ? j + 1 : j;
+                J[(size_t)r * n + j] = src[c];
+            }
+        }
+    }
+    for (int r = 0; r < n; r++)
+        if (!isfinite(F[r]))
+            return -1;
+    if (J)
+        for (int r = 0; r < n * n; r++)
+            if (!isfinite(J[r]))
+                return -1;
+    return 0;
+}
+
+double somac__residual_norm(const somac__problem *p, const double *x)
+{
+    double F[SOMAC__NMAX], m = 0.0;
+    if (somac__residual(p, x, F, NULL) != 0)
+        return HUGE_VAL;
+    for (int i = 0; i < somac__problem_size(p); i++)
+        m = fmax(m, fabs(F[i]));
+    return m;
+}
+
+void somac__fill_state(const somac *s, int t, double theta, const double *alpha,
+                       somac_state *st)
+{
+    st->t = t;
+    st->theta = theta;
+    for (int i = 0; i < t; i++)
+        st->alpha[i] = alpha[i];
+    somac__chain(s, t, alpha, st->phi, st->pos, NULL);
+    double S = 0.0;
+    for (int n = 0; n < t; n++) {
+        double tin, teq;
+        S += s->mB * sin(theta - st->phi[n]);
+        somac__interaction(s, alpha[n], &tin, &teq, NULL);
+        st->torque[n] = S + tin + teq;
+    }
+}
+
+static int check_state_args(somac *s, int t, double theta, const double *alpha)
+{
+    if (t < 1 || t > s->d.segments)
+        return somac__fail(s, SOMAC_EINVAL, "free segments t = %d outside 1..%d",
+                           t, s->d.segments);
+    if (!isfinite(theta))
+        return somac__fail(s, SOMAC_EINVAL, "field direction is not finite");
+    for (int i = 0; i < t; i++)
+        if (!isfinite(alpha[i]))
+            return somac__fail(s, SOMAC_EINVAL, "alpha_%d is not finite", i + 1);
+    return SOMAC_OK;
+}
+
+int somac_state_eval(somac *s, int t, double theta, const double *alpha,
+                     somac_state *st)
+{
+    int rc = check_state_args(s, t, theta, alpha);
+    if (rc)
+        return rc;
+    somac__fill_state(s, t, theta, alpha, st);
+    st->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0};
+    return somac__ok(s);
+}
+
+int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
+                      const double *kb, double *F, double *J)
+{
+    if (t < 1 || t > SOMAC_MAX_SEGMENTS || !isfinite(theta))
+        return SOMAC_EINVAL;
+    for (int i = 0; i < t; i++)
+        if (!(kb[i] > 0.0) || !isfinite(kb[i]) || !isfinite(alpha[i]))
+            return SOMAC_EINVAL;
+    full_eval(s, t, theta, alpha, kb, t, F, J, NULL, NULL, NULL);
+    return SOMAC_OK;
+}

@@ -1,0 +1,261 @@
+/* solve.c -- the equilibrium solver: damped Newton with the analytic Jacobian,
+ * kept inside the bounds by projection, with GSL's hybridsj as fallback.
+ *
+ * Newton allocates nothing: the Jacobian, LU factors and permutation live in
+ * stack arrays viewed as GSL matrices.  Success is declared only after the
+ * residual is re-evaluated at the returned point and found below ftol with
+ * every unknown inside its bounds.
+ */
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
+#include <gsl/gsl_multiroots.h>
+
+#include "somac_internal.h"
+
+static void clamp(int n, double *x, const double *lo, const double *hi)
+{
+    for (int i = 0; i < n; i++)
+        x[i] = fmin(fmax(x[i], lo[i]), hi[i]);
+}
+
+static double sumsq(int n, const double *F)
+{
+    double s = 0.0;
+    for (int i = 0; i < n; i++)
+        s += F[i] * F[i];
+    return s;
+}
+
+static double maxabs(int n, const double *F)
+{
+    double m = 0.0;
+    for (int i = 0; i < n; i++)
+        m = fmax(m, fabs(F[i]));
+    return m;
+}
+
+/* Solve J dx = -F in place (J overwritten by its LU factors). */
+static int lu_step(int n, double *J, const double *F, double *dx)
+{
+    size_t perm[SOMAC__NMAX];
+    gsl_permutation pv = {(size_t)n, perm};
+    gsl_matrix_view A = gsl_matrix_view_array(J, (size_t)n, (size_t)n);
+    gsl_vector_const_view b = gsl_vector_const_view_array(F, (size_t)n);
+    gsl_vector_view xv = gsl_vector_view_array(dx, (size_t)n);
+    int sign;
+    if (gsl_linalg_LU_decomp(&A.matrix, &pv, &sign) != GSL_SUCCESS)
+        return -1;
+    for (int i = 0; i < n; i++)
+        if (J[(size_t)i * n + i] == 0.0)
+            return -1;
+    if (gsl_linalg_LU_solve(&A.matrix, &pv, &b.vector, &xv.vector) != GSL_SUCCESS)
+        return -1;
+    for (int i = 0; i < n; i++) {
+        dx[i] = -dx[i];
+        if (!isfinite(dx[i]))
+            return -1;
+    }
+    return 0;
+}
+
+static int newton(const somac__problem *p, double *x, somac_stats *st)
+{
+    const somac_solver_opts *o = &p->s->opts;
+    int n = somac__problem_size(p);
+    double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
+    double F[SOMAC__NMAX], J[SOMAC__NMAX * SOMAC__NMAX];
+    double Ft[SOMAC__NMAX], Jt[SOMAC__NMAX * SOMAC__NMAX];
+    double dx[SOMAC__NMAX], xt[SOMAC__NMAX];
+
+    somac__bounds(p, lo, hi);
+    clamp(n, x, lo, hi);
+    st->evaluations++;
+    if (somac__residual(p, x, F, J) != 0)
+        return SOMAC_ENOCONV;
+    for (int it = 0; it < o->max_iter; it++) {
+        if (maxabs(n, F) <= o->ftol)
+            return SOMAC_OK;
+        double f2 = sumsq(n, F);
+        if (lu_step(n, J, F, dx) != 0)
+            return SOMAC_ENOCONV;
+        st->iterations++;
+        double lambda = 1.0;
+        for (;;) {
+            for (int i = 0; i < n; i++)
+                xt[i] = x[i] + lambda * dx[i];
+            clamp(n, xt, lo, hi);
+            st->evaluations++;
+            if (somac__residual(p, xt, Ft, Jt) == 0
+                && sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2)
+                break;
+            lambda *= 0.5;
+            if (lambda < 1e-10)
+                return SOMAC_ENOCONV;
+        }
+        memcpy(x, xt, sizeof(double) * (size_t)n);
+        memcpy(F, Ft, sizeof(double) * (size_t)n);
+        memcpy(J, Jt, sizeof(double) * (size_t)n * (size_t)n);
+    }
+    return maxabs(n, F) <= o->ftol ? SOMAC_OK : SOMAC_ENOCONV;
+}
+
+/* GSL adaptors for the fallback. */
+struct gsl_ctx {
+    const somac__problem *p;
+    int evals;
+};
+
+static int g_f(const gsl_vector *x, void *v, gsl_vector *f)
+{
+    struct gsl_ctx *c = v;
+    c->evals++;
+    return somac__residual(c->p, x->data, f->data, NULL) ? GSL_EBADFUNC : GSL_SUCCESS;
+}
+
+static int g_fdf(const gsl_vector *x, void *v, gsl_vector *f, gsl_matrix *J)
+{
+    struct gsl_ctx *c = v;
+    int n = somac__problem_size(c->p);
+    double Jb[SOMAC__NMAX * SOMAC__NMAX];
+    c->evals++;
+    if (somac__residual(c->p, x->data, f->data, Jb))
+        return GSL_EBADFUNC;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++)
+            gsl_matrix_set(J, (size_t)i, (size_t)j, Jb[(size_t)i * n + j]);
+    return GSL_SUCCESS;
+}
+
+static int g_df(const gsl_vector *x, void *v, gsl_matrix *J)
+{
+    double f[SOMAC__NMAX];
+    gsl_vector_view fv = gsl_vector_view_array(f, J->size1);
+    return g_fdf(x, v, &fv.vector, J);
+}
+
+static int hybrid(const somac__problem *p, double *x, somac_stats *st)
+{
+    int n = somac__problem_size(p);
+    struct gsl_ctx c = {p, 0};
+    gsl_multiroot_function_fdf fn = {g_f, g_df, g_fdf, (size_t)n, &c};
+    gsl_multiroot_fdfsolver *sv =
+        gsl_multiroot_fdfsolver_alloc(gsl_multiroot_fdfsolver_hybridsj, (size_t)n);
+    if (!sv)
+        return SOMAC_ENOMEM;
+    gsl_vector_view xv = gsl_vector_view_array(x, (size_t)n);
+    int rc = SOMAC_ENOCONV;
+    if (gsl_multiroot_fdfsolver_set(sv, &fn, &xv.vector) == GSL_SUCCESS) {
+        for (int it = 0; it < 4 * p->s->opts.max_iter; it++) {
+            st->iterations++;
+            if (gsl_multiroot_fdfsolver_iterate(sv) != GSL_SUCCESS)
+                break;
+            if (gsl_multiroot_test_residual(sv->f, p->s->opts.ftol) == GSL_SUCCESS) {
+                rc = SOMAC_OK;
+                break;
+            }
+        }
+        memcpy(x, sv->x->data, sizeof(double) * (size_t)n);
+        /* hybridsj is unbounded: accept a root that sits on a bound up to
+         * rounding, reject one that is really outside (verify()). */
+        double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
+        somac__bounds(p, lo, hi);
+        for (int i = 0; i < n; i++)
+            if (x[i] > lo[i] - 1e-12 && x[i] < hi[i] + 1e-12)
+                x[i] = fmin(fmax(x[i], lo[i]), hi[i]);
+    }
+    st->evaluations += c.evals;
+    gsl_multiroot_fdfsolver_free(sv);
+    return rc;
+}
+
+/* Final check: finite, inside the bounds, residual below tolerance. */
+static int verify(const somac__problem *p, const double *x, somac_stats *st)
+{
+    int n = somac__problem_size(p);
+    double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
+    somac__bounds(p, lo, hi);
+    st->evaluations++;
+    st->residual = somac__residual_norm(p, x);
+    for (int i = 0; i < n; i++)
+        if (!isfinite(x[i]) || x[i] < lo[i] || x[i] > hi[i])
+            return SOMAC_ENOCONV;
+    return st->residual <= p->s->opts.ftol ? SOMAC_OK : SOMAC_ENOCONV;
+}
+
+
+/* Pseudo-transient continuation (Kelley & Keyes): linearly implicit Euler on
+ * dx/dtau = F(x), (I/h - J) dx = F, with the pseudo time step h grown as the
+ * residual falls (SER rule).  It follows the overdamped motion of the chain
+ * and so settles only on stable equilibria -- the state a catheter snaps to
+ * when a branch ends.  Only for FORWARD problems, where F is a restoring
+ * torque balance in every unknown. */
+int somac__relax(const somac__problem *p, double *x, somac_stats *st)
+{
+    int n = somac__problem_size(p);
+    double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
+    double F[SOMAC__NMAX], J[SOMAC__NMAX * SOMAC__NMAX], dx[SOMAC__NMAX], mF[SOMAC__NMAX];
+    double h = 0.05, f0 = -1.0;
+    *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_CONTINUATION, 0, 0, HUGE_VAL};
+    somac__bounds(p, lo, hi);
+    for (int it = 0; it < 20 * p->s->opts.max_iter; it++) {
+        st->evaluations++;
+        if (somac__residual(p, x, F, J) != 0)
+            return SOMAC_ENOCONV;
+        double f = sqrt(sumsq(n, F));
+        if (maxabs(n, F) <= p->s->opts.ftol)
+            return verify(p, x, st) == SOMAC_OK ? (st->status = SOMAC_OK) : SOMAC_ENOCONV;
+        if (f0 < 0.0)
+            f0 = f;
+        h = fmin(0.05 * f0 / f, 1e12);
+        for (int i = 0; i < n; i++) {
+            for (int j = 0; j < n; j++)
+                J[(size_t)i * n + j] = -J[(size_t)i * n + j];
+            J[(size_t)i * n + i] += 1.0 / h;
+            mF[i] = -F[i];
+        }
+        if (lu_step(n, J, mF, dx) != 0)
+            return SOMAC_ENOCONV;
+        st->iterations++;
+        double moved = 0.0;
+        for (int i = 0; i < n; i++) {
+            double xi = fmin(fmax(x[i] + dx[i], lo[i]), hi[i]);
+            moved = fmax(moved, fabs(xi - x[i]));
+            x[i] = xi;
+        }
+        if (moved < 1e-15) /* pinned on a bound: no equilibrium inside */
+            return SOMAC_ENOCONV;
+    }
+    return SOMAC_ENOCONV;
+}
+
+int somac__solve_local(const somac__problem *p, double *x, somac_stats *st)
+{
+    *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL};
+    if (newton(p, x, st) == SOMAC_OK && verify(p, x, st) == SOMAC_OK)
+        return st->status = SOMAC_OK;
+    return st->status = SOMAC_ENOCONV;
+}
+
+int somac__solve(const somac__problem *p, double *x, somac_stats *st)
+{
+    int n = somac__problem_size(p);
+    double x0[SOMAC__NMAX];
+    memcpy(x0, x, sizeof(double) * (size_t)n);
+    *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL};
+
+    if (newton(p, x, st) == SOMAC_OK && verify(p, x, st) == SOMAC_OK)
+        return st->status = SOMAC_OK;
+    if (p->s->opts.fallback) {
+        memcpy(x, x0, sizeof(double) * (size_t)n);
+        st->method = SOMAC_METHOD_HYBRID;
+        int rc = hybrid(p, x, st);
+        if (rc == SOMAC_ENOMEM)
+            return st->status = rc;
+        if (rc == SOMAC_OK && verify(p, x, st) == SOMAC_OK)
+            return st->status = SOMAC_OK;
+    }
+    verify(p, x, st);
+    return st->status = SOMAC_ENOCONV;
+}

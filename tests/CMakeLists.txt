@@ -1,1 +1,10 @@
+pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
+
+foreach(t test_model test_design)
+  add_executable(${t} ${t}.c)
+  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(${t} PRIVATE somac_static PkgConfig::CHECK)
+  add_test(NAME ${t} COMMAND ${t})
+  set_tests_properties(${t} PROPERTIES ENVIRONMENT "CK_FORK=no;SOMAC_DATA=${CMAKE_SOURCE_DIR}/tests/data")
+endforeach()
 

@@ -69,7 +69,7 @@ int somac_shape(somac *s, double theta, int t, somac_state *out)
                 out->stats = total;
                 out->stats.status = SOMAC_ENOCONV;
                 return somac__fail(s, SOMAC_ENOCONV,
-                                   "shape at theta = %.4g deg, t = %d: no equilibrium "
+                                   "theta = %.4g deg, t = %d: no equilibrium "
                                    "beyond %.4g deg on the way from the straight state "
                                    "(the chain folds onto itself)",
                                    theta * 180.0 / M_PI, t, sgn * at * 180.0 / M_PI);

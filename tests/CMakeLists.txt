@@ -1,6 +1,6 @@
 pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
 
-foreach(t test_model test_design)
+foreach(t test_model test_design test_input)
   add_executable(${t} ${t}.c)
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(${t} PRIVATE somac_static PkgConfig::CHECK)
@@ -8,3 +8,7 @@ foreach(t test_model test_design)
   set_tests_properties(${t} PROPERTIES ENVIRONMENT "CK_FORK=no;SOMAC_DATA=${CMAKE_SOURCE_DIR}/tests/data")
 endforeach()
 
+
+add_test(NAME test_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:somac>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/cli_cases.txt ${CMAKE_CURRENT_SOURCE_DIR}/data)

@@ -1,0 +1,199 @@
+/* test_input.c -- units and design files: every value parsed to SI, every bad
+ * input rejected with file, line and key, and nothing applied on failure. */
+#include <check.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "somac.h"
+
+static char dir[] = "/tmp/somac-test-XXXXXX";
+
+static const char *write_file(const char *name, const char *text)
+{
+    static char path[256];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    FILE *f = fopen(path, "w");
+    ck_assert_ptr_nonnull(f);
+    fputs(text, f);
+    fclose(f);
+    return path;
+}
+
+static void q_ok(const char *text, somac_quantity q, double want)
+{
+    double v;
+    char msg[200];
+    ck_assert_msg(somac_parse_quantity(text, q, &v, msg, sizeof msg) == SOMAC_OK, "'%s': %s",
+                  text, msg);
+    ck_assert_msg(fabs(v - want) <= 1e-15 * fabs(want), "'%s' -> %.17g, want %.17g", text, v,
+                  want);
+}
+
+static void q_bad(const char *text, somac_quantity q, const char *needle)
+{
+    double v = 12345;
+    char msg[200] = "";
+    ck_assert_int_eq(somac_parse_quantity(text, q, &v, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_msg(strstr(msg, needle) != NULL, "'%s': message '%s' lacks '%s'", text, msg, needle);
+    ck_assert(v == 12345);
+}
+
+START_TEST(units)
+{
+    q_ok("40 mT", SOMAC_Q_FIELD, 0.040);
+    q_ok("1.42 T", SOMAC_Q_FIELD, 1.42);
+    q_ok("400G", SOMAC_Q_FIELD, 0.040);
+    q_ok("2 mm", SOMAC_Q_LENGTH, 2e-3);
+    q_ok("0.2 cm", SOMAC_Q_LENGTH, 2e-3);
+    q_ok("0.002", SOMAC_Q_LENGTH, 2e-3);
+    q_ok("  90 deg ", SOMAC_Q_ANGLE, M_PI / 2);
+    q_ok("130deg", SOMAC_Q_ANGLE, 130 * M_PI / 180);
+    q_ok("1.5708 rad", SOMAC_Q_ANGLE, 1.5708);
+    q_ok("3.81e-5 N m/rad", SOMAC_Q_STIFFNESS, 3.81e-5);
+    q_ok("3.81e-5 N*m/rad", SOMAC_Q_STIFFNESS, 3.81e-5);
+    q_ok("0.0381 mN m/rad", SOMAC_Q_STIFFNESS, 3.81e-5);
+    q_ok("200 GPa", SOMAC_Q_MODULUS, 200e9);
+    q_ok("5 g", SOMAC_Q_MASS, 5e-3);
+    q_bad("40 mm", SOMAC_Q_FIELD, "is a length unit; expected a magnetic field");
+    q_bad("2 mT", SOMAC_Q_LENGTH, "magnetic field unit");
+    q_bad("abc", SOMAC_Q_LENGTH, "not a number");
+    q_bad("nan", SOMAC_Q_LENGTH, "not a finite number");
+    q_bad("inf mm", SOMAC_Q_LENGTH, "not a finite number");
+    q_bad("1e999", SOMAC_Q_LENGTH, "not a finite number");
+    q_bad("", SOMAC_Q_LENGTH, "empty value");
+    q_bad("5 furlongs", SOMAC_Q_LENGTH, "unknown unit 'furlongs'");
+    q_bad("6 mm", SOMAC_Q_NUMBER, "expected a plain number");
+}
+END_TEST
+
+START_TEST(good_file)
+{
+    const char *p = write_file("good.ini",
+                               "; an SO-MAC variant\n"
+                               "[magnet]\nremanence = 1.3 T\ndiameter = 1 mm\nlength = 0.15 cm\n"
+                               "[spring]\nbend_radius = 3mm\ndesign_angle = 60 deg\nsegments = 3\n"
+                               "stiffness = 1e-5, 2e-5 N m/rad, 0.03 mN m/rad\n"
+                               "[field]\nstrength = 30 mT ; inline comment\nbeta = 0.5\n"
+                               "[lumen]\ndistance = 5 cm\n");
+    somac_design d;
+    char msg[300];
+    somac_design_default(&d);
+    ck_assert_msg(somac_design_load(&d, p, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+    ck_assert(d.remanence == 1.3 && fabs(d.magnet_diameter - 1e-3) < 1e-18);
+    ck_assert(fabs(d.magnet_length - 1.5e-3) < 1e-18 && fabs(d.bend_radius - 3e-3) < 1e-18);
+    ck_assert(fabs(d.design_angle - M_PI / 3) < 1e-15 && d.segments == 3);
+    ck_assert_int_eq(d.n_stiffness, 3);
+    ck_assert(fabs(d.stiffness[2] - 3e-5) < 1e-20);
+    ck_assert(fabs(d.field - 0.03) < 1e-17 && d.beta == 0.5 && fabs(d.lumen_distance - 0.05) < 1e-17);
+    ck_assert_int_eq(somac_design_check(&d, msg, sizeof msg), SOMAC_OK);
+}
+END_TEST
+
+/* (file text, expected message part); every case must leave d untouched. */
+static const struct {
+    const char *text, *needle;
+} bad_files[] = {
+    {"[magnet]\ncolour = red\n", "bad.ini:2: magnet.colour: unknown key"},
+    {"[magnet]\nlength = 2 mm\n[coil]\nturns = 3\n", "bad.ini:3: unknown section [coil]"},
+    {"[coil]\n", "bad.ini:1: unknown section [coil]"},
+    {"[magnet]\nlength = -2 mm\n", "bad.ini:2: magnet.length: -2 mm is outside (0, 100] mm"},
+    {"[field]\nbeta = 95 deg\n", "bad.ini:2: field.beta: 95 deg is outside (0, 90) deg"},
+    {"[field]\nbeta = 0\n", "field.beta: 0 deg is outside (0, 90) deg"},
+    {"[spring]\nsegments = 1\n", "bad.ini:2: spring.segments: 1 is not a whole number in 2..32"},
+    {"[spring]\nsegments = 2.5\n", "spring.segments: 2.5 is not a whole number"},
+    {"[field]\nstrength = 40 mm\n", "bad.ini:2: field.strength: unit 'mm' is a length unit"},
+    {"[field]\nstrength = nan\n", "field.strength: 'nan' is not a finite number"},
+    {"[field]\nstrength =\n", "field.strength: empty value"},
+    {"[lumen]\ndistance = 8 cm\ndistance = 9 cm\n", "bad.ini:3: lumen.distance: duplicate key (first set on line 2)"},
+    {"[spring]\nstiffness = 1e-5, 2e-5\n", "bad.ini:2: spring.stiffness has 2 values but spring.segments = 6"},
+    {"[spring]\nstiffness = 1e-5, -2e-5, 1, 1, 1, 1\n", "spring.stiffness: value 2:"},
+    {"[spring]\nstiffness = 1e-5,,\n", "spring.stiffness: value 2: empty value"},
+    {"[spring]\nbend_radius = 0.5 mm\n", "bad.ini:2: spring.bend_radius = 0.5 mm must exceed half the magnet diameter"},
+    {"strength = 40 mT\n", "bad.ini:1: key 'strength' is outside a section"},
+    {"[field]\nthis line has no equals sign\n", "bad.ini:2: syntax error"},
+    {"[field\n", "bad.ini:1: malformed section header"},
+};
+
+START_TEST(bad_file)
+{
+    const char *p = write_file("bad.ini", bad_files[_i].text);
+    somac_design d, d0;
+    char msg[300] = "";
+    somac_design_default(&d);
+    d0 = d;
+    ck_assert_int_eq(somac_design_load(&d, p, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_msg(strstr(msg, bad_files[_i].needle) != NULL, "case %d: '%s' lacks '%s'", _i, msg,
+                  bad_files[_i].needle);
+    ck_assert_msg(memcmp(&d, &d0, sizeof d) == 0, "case %d changed the design", _i);
+    ck_assert(strchr(msg, '\n') == NULL);
+}
+END_TEST
+
+START_TEST(long_line_and_missing_file)
+{
+    char text[400] = "[field]\nstrength = 40 mT";
+    size_t n = strlen(text);
+    memset(text + n, ' ', 300);
+    strcpy(text + n + 300, "\n");
+    const char *p = write_file("long.ini", text);
+    somac_design d;
+    char msg[300];
+    somac_design_default(&d);
+    ck_assert_int_eq(somac_design_load(&d, p, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_ptr_nonnull(strstr(msg, "long.ini:2: line is longer than"));
+    ck_assert_int_eq(somac_design_load(&d, "/nonexistent/x.ini", msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_ptr_nonnull(strstr(msg, "/nonexistent/x.ini: cannot open design file"));
+}
+END_TEST
+
+START_TEST(set_assignments)
+{
+    somac_design d;
+    char msg[300];
+    somac_design_default(&d);
+    ck_assert_int_eq(somac_design_set(&d, "field.strength=35mT", msg, sizeof msg), SOMAC_OK);
+    ck_assert(fabs(d.field - 0.035) < 1e-17);
+    ck_assert_int_eq(somac_design_set(&d, "spring.segments=4", msg, sizeof msg), SOMAC_OK);
+    ck_assert_int_eq(d.segments, 4);
+    ck_assert_int_eq(somac_design_set(&d, "field.colour=red", msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_ptr_nonnull(strstr(msg, "field.colour: unknown key"));
+    ck_assert_int_eq(somac_design_set(&d, "fieldstrength", msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_ptr_nonnull(strstr(msg, "expected SECTION.KEY=VALUE"));
+    ck_assert_int_eq(somac_design_set(&d, "lumen.distance=-1cm", msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_ptr_nonnull(strstr(msg, "lumen.distance: -10 mm is outside"));
+    ck_assert(fabs(d.lumen_distance - 0.08) < 1e-17);
+}
+END_TEST
+
+static Suite *suite(void)
+{
+    Suite *s = suite_create("input");
+    TCase *tc = tcase_create("input");
+    tcase_add_test(tc, units);
+    tcase_add_test(tc, good_file);
+    tcase_add_loop_test(tc, bad_file, 0, (int)(sizeof bad_files / sizeof bad_files[0]));
+    tcase_add_test(tc, long_line_and_missing_file);
+    tcase_add_test(tc, set_assignments);
+    suite_add_tcase(s, tc);
+    return s;
+}
+
+int main(void)
+{
+    if (!mkdtemp(dir)) {
+        perror("mkdtemp");
+        return EXIT_FAILURE;
+    }
+    SRunner *r = srunner_create(suite());
+    srunner_run_all(r, CK_NORMAL);
+    int failed = srunner_ntests_failed(r);
+    srunner_free(r);
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0)
+        fprintf(stderr, "could not remove %s\n", dir);
+    return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+}

@@ -56,6 +56,7 @@ target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
 target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION}")
 
 add_executable(somac_bench bench/bench.c)
+target_include_directories(somac_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(somac_bench PRIVATE somac_static)
 
 configure_file(somac.pc.in ${CMAKE_CURRENT_BINARY_DIR}/somac.pc @ONLY)

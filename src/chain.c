@@ -5,37 +5,49 @@
  *   r_d,n = (-r_n (1 - cos a) - (l_m/2) sin a, (l_m/2)(1 + cos a) + r_n sin a)
  * and its frame is rotated by a about +x.  Magnet t+1 is the clamped base.
  */
+#define _GNU_SOURCE /* sincos() */
 #include "somac_internal.h"
 
-/* (1 - cos a)/a, sin(a)/a and their derivatives, with series near a = 0
- * where the closed forms divide by zero or cancel. */
-static void arc_terms(double a, double *f1, double *df1, double *f2, double *df2)
+/* r_d(a) and its derivative from sin a, cos a.  With f1 = (1 - cos a)/a and
+ * f2 = sin(a)/a, r_n (1 - cos a) = l_s f1 and r_n sin a = l_s f2; near a = 0
+ * the closed forms divide by zero or cancel, so a series is used there. */
+void somac__arc_eval(const somac *s, double a, somac__arc *arc)
 {
+    double sa, ca, f1, df1, f2, df2;
+    sincos(a, &sa, &ca);
     if (fabs(a) < 1e-2) {
         double a2 = a * a;
-        *f1 = a * (0.5 - a2 / 24.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
-        *df1 = 0.5 - a2 / 8.0 + a2 * a2 / 144.0 - a2 * a2 * a2 / 5760.0;
-        *f2 = 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0));
-        *df2 = a * (-1.0 / 3.0 + a2 / 30.0 - a2 * a2 / 840.0);
+        f1 = a * (0.5 - a2 / 24.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
+        df1 = 0.5 - a2 / 8.0 + a2 * a2 / 144.0 - a2 * a2 * a2 / 5760.0;
+        f2 = 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0));
+        df2 = a * (-1.0 / 3.0 + a2 / 30.0 - a2 * a2 / 840.0);
     } else {
-        double sa = sin(a), ca = cos(a), sh = sin(0.5 * a);
-        *f1 = 2.0 * sh * sh / a;
-        *f2 = sa / a;
-        *df1 = (sa - *f1) / a;
-        *df2 = (ca - *f2) / a;
+        /* 1 - cos a = sin^2 a / (1 + cos a) has no cancellation for cos a > 0 */
+        double omc = ca > 0.0 ? sa * sa / (1.0 + ca) : 1.0 - ca;
+        f1 = omc / a;
+        f2 = sa / a;
+        df1 = (sa - f1) / a;
+        df2 = (ca - f2) / a;
     }
+    double h = s->h, ls = s->ls;
+    arc->a = a;
+    arc->sa = sa;
+    arc->ca = ca;
+    arc->r[0] = -ls * f1 - h * sa;        /* eq. (1), y */
+    arc->r[1] = h * (1.0 + ca) + ls * f2; /* eq. (1), z */
+    arc->dr[0] = -ls * df1 - h * ca;
+    arc->dr[1] = -h * sa + ls * df2;
 }
 
 void somac__offset(const somac *s, double a, double r[2], double dr[2])
 {
-    double f1, df1, f2, df2;
-    arc_terms(a, &f1, &df1, &f2, &df2);
-    double sa = sin(a), ca = cos(a), h = s->h, ls = s->ls;
-    r[0] = -ls * f1 - h * sa;              /* eq. (1), y */
-    r[1] = h * (1.0 + ca) + ls * f2;       /* eq. (1), z */
+    somac__arc arc;
+    somac__arc_eval(s, a, &arc);
+    r[0] = arc.r[0];
+    r[1] = arc.r[1];
     if (dr) {
-        dr[0] = -ls * df1 - h * ca;
-        dr[1] = -h * sa + ls * df2;
+        dr[0] = arc.dr[0];
+        dr[1] = arc.dr[1];
     }
 }
 
@@ -45,28 +57,42 @@ void somac_segment_offset(const somac *s, double a, double yz[2])
 }
 
 /* World poses by eq. (5): phi_n = alpha_n + ... + alpha_t and
- * p_n = p_{n+1} + R(phi_{n+1}) r_d,n.  Since d R(phi) v / d phi is v turned by
- * +90 deg, d p_1 / d alpha_k = R(phi_{k+1}) r_d,k' + perp(p_1 - p_k). */
-void somac__chain(const somac *s, int t, const double *alpha, double *phi,
-                  double (*pos)[2], double (*dp1)[2])
+ * p_n = p_{n+1} + R(phi_{n+1}) r_d,n, with cos and sin of phi by angle
+ * addition.  Since d R(phi) v / d phi is v turned by +90 deg,
+ * d p_1 / d alpha_k = R(phi_{k+1}) r_d,k' + perp(p_1 - p_k). */
+void somac__chain_arcs(int t, const somac__arc *arc, double *phi, double *cphi,
+                       double *sphi, double (*pos)[2], double (*dp1)[2])
 {
-    double r[SOMAC__NMAX][2], dr[SOMAC__NMAX][2];
+    double cb[SOMAC__NMAX], sb[SOMAC__NMAX];
+    double *c = cphi ? cphi : cb, *sn = sphi ? sphi : sb;
     phi[t] = 0.0;
+    c[t] = 1.0;
+    sn[t] = 0.0;
     pos[t][0] = pos[t][1] = 0.0;
     for (int i = t - 1; i >= 0; i--) {
-        double w[2];
-        somac__offset(s, alpha[i], r[i], dr[i]);
-        somac__rot(phi[i + 1], r[i], w);
-        phi[i] = phi[i + 1] + alpha[i];
-        pos[i][0] = pos[i + 1][0] + w[0];
-        pos[i][1] = pos[i + 1][1] + w[1];
+        const somac__arc *q = &arc[i];
+        double cp = c[i + 1], sp = sn[i + 1];
+        pos[i][0] = pos[i + 1][0] + cp * q->r[0] - sp * q->r[1];
+        pos[i][1] = pos[i + 1][1] + sp * q->r[0] + cp * q->r[1];
+        phi[i] = phi[i + 1] + q->a;
+        c[i] = cp * q->ca - sp * q->sa;
+        sn[i] = sp * q->ca + cp * q->sa;
     }
     if (!dp1)
         return;
     for (int k = 0; k < t; k++) {
-        double w[2];
-        somac__rot(phi[k + 1], dr[k], w);
-        dp1[k][0] = w[0] - (pos[0][1] - pos[k][1]);
-        dp1[k][1] = w[1] + (pos[0][0] - pos[k][0]);
+        double cp = c[k + 1], sp = sn[k + 1];
+        const double *d = arc[k].dr;
+        dp1[k][0] = cp * d[0] - sp * d[1] - (pos[0][1] - pos[k][1]);
+        dp1[k][1] = sp * d[0] + cp * d[1] + (pos[0][0] - pos[k][0]);
     }
+}
+
+void somac__chain(const somac *s, int t, const double *alpha, double *phi,
+                  double (*pos)[2], double (*dp1)[2])
+{
+    somac__arc arc[SOMAC__NMAX];
+    for (int i = 0; i < t; i++)
+        somac__arc_eval(s, alpha[i], &arc[i]);
+    somac__chain_arcs(t, arc, phi, NULL, NULL, pos, dp1);
 }

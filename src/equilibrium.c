@@ -15,6 +15,7 @@
  * signed angle R_a = phi_1 - angle(p_t - p_1), zero at the same states as the
  * paper's arccos form but with a non-vanishing derivative there.
  */
+#define _GNU_SOURCE /* sincos() */
 #include "somac_internal.h"
 
 /* Torque rows n = 1..neq, their Jacobian (neq x (t+1), column 0 = theta)
@@ -24,17 +25,24 @@ static void full_eval(const somac *s, int t, double theta, const double *alpha,
                       const double *target, double *Fa, double *Ja)
 {
     double phi[SOMAC__NMAX], pos[SOMAC__NMAX][2], dp1[SOMAC__NMAX][2];
+    double cphi[SOMAC__NMAX], sphi[SOMAC__NMAX];
     double C[SOMAC__NMAX]; /* cumulative |m||B| cos(theta - phi_i) */
+    somac__arc arc[SOMAC__NMAX];
     int nc = t + 1;
-    somac__chain(s, t, alpha, phi, pos, (target && Ja) ? dp1 : NULL);
+    for (int i = 0; i < t; i++)
+        somac__arc_eval(s, alpha[i], &arc[i]);
+    somac__chain_arcs(t, arc, phi, cphi, sphi, pos, (target && Ja) ? dp1 : NULL);
 
+    double st, ct;
+    sincos(theta, &st, &ct);
     double S = 0.0, Cs = 0.0;
     for (int n = 0; n < neq; n++) {
-        S += s->mB * sin(theta - phi[n]);
-        Cs += s->mB * cos(theta - phi[n]);
+        /* sin and cos of theta - phi_n by angle difference */
+        S += s->mB * (st * cphi[n] - ct * sphi[n]);
+        Cs += s->mB * (ct * cphi[n] + st * sphi[n]);
         C[n] = Cs;
         double dg, tin, teq;
-        somac__interaction(s, alpha[n], &tin, &teq, J ? &dg : NULL);
+        somac__interaction_arc(s, &arc[n], &tin, &teq, J ? &dg : NULL);
         F[n] = (S + tin + teq) / kb[n] - alpha[n];
         if (!J)
             continue;

@@ -51,12 +51,11 @@ void somac__dipole_force(const double m1[3], const double m2[3],
  *   t_eq = (l_m/2) z_n x f_in,n     = 3 K h [(P n2_y + n2_z Q) / rho^5
  *                                             - 5 r_z P Q / rho^7]
  * (eq. 7 with s_2n - r_d,n = -(l_m/2) z_n).  dg = d(t_in + t_eq)/da. */
-void somac__interaction(const somac *s, double a, double *t_in, double *t_eq,
-                        double *dg)
+void somac__interaction_arc(const somac *s, const somac__arc *arc, double *t_in,
+                            double *t_eq, double *dg)
 {
-    double r[2], dr[2];
-    somac__offset(s, a, r, dr);
-    double sa = sin(a), ca = cos(a);
+    const double *r = arc->r, *dr = arc->dr;
+    double sa = arc->sa, ca = arc->ca;
     double ny = -sa, nz = ca, dny = -ca, dnz = -sa;
     double ry = r[0], rz = r[1];
     double P = ny * ry + nz * rz;
@@ -85,6 +84,14 @@ void somac__interaction(const somac *s, double a, double *t_in, double *t_eq,
                                      - 5.0 * dC * i7 + 35.0 * C * D * i9);
         *dg = dtin + dteq;
     }
+}
+
+void somac__interaction(const somac *s, double a, double *t_in, double *t_eq,
+                        double *dg)
+{
+    somac__arc arc;
+    somac__arc_eval(s, a, &arc);
+    somac__interaction_arc(s, &arc, t_in, t_eq, dg);
 }
 
 void somac_interaction(const somac *s, double a, double *t_in, double *t_eq)

@@ -9,7 +9,6 @@
 #include <string.h>
 
 #include <gsl/gsl_errno.h>
-#include <gsl/gsl_linalg.h>
 #include <gsl/gsl_multiroots.h>
 
 #include "somac_internal.h"
@@ -36,29 +35,62 @@ static double maxabs(int n, const double *F)
     return m;
 }
 
-/* Solve J dx = -F in place (J overwritten by its LU factors). */
-static int lu_step(int n, double *J, const double *F, double *dx)
+/* Solve A dx = -F by Gaussian elimination with partial pivoting, A (n x n,
+ * row-major) overwritten.  For the 3..33 unknowns here this is several times
+ * faster than gsl_linalg_LU_decomp/solve on views, whose per-column BLAS calls
+ * dominate at this size (tests/test_model.c checks it against GSL's LU). */
+int somac__dense_solve(int n, double *A, const double *F, double *dx)
 {
-    size_t perm[SOMAC__NMAX];
-    gsl_permutation pv = {(size_t)n, perm};
-    gsl_matrix_view A = gsl_matrix_view_array(J, (size_t)n, (size_t)n);
-    gsl_vector_const_view b = gsl_vector_const_view_array(F, (size_t)n);
-    gsl_vector_view xv = gsl_vector_view_array(dx, (size_t)n);
-    int sign;
-    if (gsl_linalg_LU_decomp(&A.matrix, &pv, &sign) != GSL_SUCCESS)
-        return -1;
+    double b[SOMAC__NMAX];
     for (int i = 0; i < n; i++)
-        if (J[(size_t)i * n + i] == 0.0)
-            return -1;
-    if (gsl_linalg_LU_solve(&A.matrix, &pv, &b.vector, &xv.vector) != GSL_SUCCESS)
-        return -1;
-    for (int i = 0; i < n; i++) {
-        dx[i] = -dx[i];
+        b[i] = -F[i];
+    for (int k = 0; k < n; k++) {
+        int p = k;
+        double big = fabs(A[(size_t)k * n + k]);
+        for (int i = k + 1; i < n; i++) {
+            double v = fabs(A[(size_t)i * n + k]);
+            if (v > big) {
+                big = v;
+                p = i;
+            }
+        }
+        if (!(big > 0.0))
+            return -1; /* singular (or NaN) */
+        if (p != k) {
+            for (int j = k; j < n; j++) {
+                double tmp = A[(size_t)k * n + j];
+                A[(size_t)k * n + j] = A[(size_t)p * n + j];
+                A[(size_t)p * n + j] = tmp;
+            }
+            double tmp = b[k];
+            b[k] = b[p];
+            b[p] = tmp;
+        }
+        const double *rk = A + (size_t)k * n;
+        double inv = 1.0 / rk[k];
+        for (int i = k + 1; i < n; i++) {
+            double *ri = A + (size_t)i * n;
+            double m = ri[k] * inv;
+            if (m == 0.0)
+                continue;
+            for (int j = k + 1; j < n; j++)
+                ri[j] -= m * rk[j];
+            b[i] -= m * b[k];
+        }
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        const double *ri = A + (size_t)i * n;
+        double v = b[i];
+        for (int j = i + 1; j < n; j++)
+            v -= ri[j] * dx[j];
+        dx[i] = v / ri[i];
         if (!isfinite(dx[i]))
             return -1;
     }
     return 0;
 }
+
+#define lu_step somac__dense_solve
 
 static int newton(const somac__problem *p, double *x, somac_stats *st)
 {
@@ -75,7 +107,8 @@ static int newton(const somac__problem *p, double *x, somac_stats *st)
     if (somac__residual(p, x, F, J) != 0)
         return SOMAC_ENOCONV;
     for (int it = 0; it < o->max_iter; it++) {
-        if (maxabs(n, F) <= o->ftol)
+        st->residual = maxabs(n, F); /* F is evaluated at the current x */
+        if (st->residual <= o->ftol)
             return SOMAC_OK;
         double f2 = sumsq(n, F);
         if (lu_step(n, J, F, dx) != 0)
@@ -98,7 +131,8 @@ static int newton(const somac__problem *p, double *x, somac_stats *st)
         memcpy(F, Ft, sizeof(double) * (size_t)n);
         memcpy(J, Jt, sizeof(double) * (size_t)n * (size_t)n);
     }
-    return maxabs(n, F) <= o->ftol ? SOMAC_OK : SOMAC_ENOCONV;
+    st->residual = maxabs(n, F);
+    return st->residual <= o->ftol ? SOMAC_OK : SOMAC_ENOCONV;
 }
 
 /* GSL adaptors for the fallback. */
@@ -170,20 +204,24 @@ static int hybrid(const somac__problem *p, double *x, somac_stats *st)
     return rc;
 }
 
-/* Final check: finite, inside the bounds, residual below tolerance. */
-static int verify(const somac__problem *p, const double *x, somac_stats *st)
+/* Final check: finite, inside the bounds, residual below tolerance.  With
+ * fresh != 0 the residual is evaluated again at x; otherwise st->residual must
+ * already be that of x (Newton's last evaluation is at its returned point). */
+static int check(const somac__problem *p, const double *x, somac_stats *st, int fresh)
 {
     int n = somac__problem_size(p);
     double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
     somac__bounds(p, lo, hi);
-    st->evaluations++;
-    st->residual = somac__residual_norm(p, x);
+    if (fresh) {
+        st->evaluations++;
+        st->residual = somac__residual_norm(p, x);
+    }
     for (int i = 0; i < n; i++)
         if (!isfinite(x[i]) || x[i] < lo[i] || x[i] > hi[i])
             return SOMAC_ENOCONV;
     return st->residual <= p->s->opts.ftol ? SOMAC_OK : SOMAC_ENOCONV;
 }
-
+#define verify(p, x, st) check(p, x, st, 1)
 
 /* Pseudo-transient continuation (Kelley & Keyes): linearly implicit Euler on
  * dx/dtau = F(x), (I/h - J) dx = F, with the pseudo time step h grown as the
@@ -233,7 +271,7 @@ int somac__relax(const somac__problem *p, double *x, somac_stats *st)
 int somac__solve_local(const somac__problem *p, double *x, somac_stats *st)
 {
     *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL};
-    if (newton(p, x, st) == SOMAC_OK && verify(p, x, st) == SOMAC_OK)
+    if (newton(p, x, st) == SOMAC_OK && check(p, x, st, 0) == SOMAC_OK)
         return st->status = SOMAC_OK;
     return st->status = SOMAC_ENOCONV;
 }
@@ -245,7 +283,7 @@ int somac__solve(const somac__problem *p, double *x, somac_stats *st)
     memcpy(x0, x, sizeof(double) * (size_t)n);
     *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL};
 
-    if (newton(p, x, st) == SOMAC_OK && verify(p, x, st) == SOMAC_OK)
+    if (newton(p, x, st) == SOMAC_OK && check(p, x, st, 0) == SOMAC_OK)
         return st->status = SOMAC_OK;
     if (p->s->opts.fallback) {
         memcpy(x, x0, sizeof(double) * (size_t)n);

@@ -58,24 +58,28 @@ void somac__dipole_field(const double m[3], const double r[3], double B[3]);
 void somac__dipole_force(const double m1[3], const double m2[3],
                          const double r[3], double F[3]);
 void somac__cross(const double a[3], const double b[3], double c[3]);
+/* One spring's trigonometry, computed once per angle and shared by the
+ * kinematics and the interaction (one sincos per spring per evaluation). */
+typedef struct somac__arc {
+    double a, sa, ca;   /* angle, sin, cos */
+    double r[2], dr[2]; /* r_d(a) of eq. (1) in (y, z) and d r_d / da [m] */
+} somac__arc;
+void somac__arc_eval(const somac *s, double a, somac__arc *arc);
+
 /* Interaction torque g(a) = t_in + t_eq (x) on magnet n and dg/da. */
 void somac__interaction(const somac *s, double a, double *t_in, double *t_eq,
                         double *dg);
+void somac__interaction_arc(const somac *s, const somac__arc *arc, double *t_in,
+                            double *t_eq, double *dg);
 
 /* chain.c */
 /* r_d(a) of eq. (1) in the y-z plane and its derivative. */
 void somac__offset(const somac *s, double a, double r[2], double dr[2]);
-/* Rotate v by phi about +x. */
-static inline void somac__rot(double phi, const double v[2], double out[2])
-{
-    double c = cos(phi), sn = sin(phi);
-    double y = c * v[0] - sn * v[1];
-    double z = sn * v[0] + c * v[1];
-    out[0] = y;
-    out[1] = z;
-}
-/* Orientation phi[0..t] and centres pos[0..t] of magnets 1..t+1; if dp1 is
- * not NULL, dp1[k] = d p_1 / d alpha_{k+1}. */
+/* Orientation phi[0..t] (with cos and sin if cphi != NULL) and centres
+ * pos[0..t] of magnets 1..t+1 from the arcs of springs 1..t; if dp1 is not
+ * NULL, dp1[k] = d p_1 / d alpha_{k+1}. */
+void somac__chain_arcs(int t, const somac__arc *arc, double *phi, double *cphi,
+                       double *sphi, double (*pos)[2], double (*dp1)[2]);
 void somac__chain(const somac *s, int t, const double *alpha, double *phi,
                   double (*pos)[2], double (*dp1)[2]);
 
@@ -109,6 +113,8 @@ void somac__bounds(const somac__problem *p, double *lo, double *hi);
 
 /* solve.c: damped, bounded Newton with fallback; x in/out. */
 int somac__solve(const somac__problem *p, double *x, somac_stats *st);
+/* A dx = -F by partial pivoting (A overwritten); -1 if singular. */
+int somac__dense_solve(int n, double *A, const double *F, double *dx);
 /* Newton only (no fallback), verified. */
 int somac__solve_local(const somac__problem *p, double *x, somac_stats *st);
 /* Pseudo-transient continuation to a stable equilibrium (FORWARD), verified. */

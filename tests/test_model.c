@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include <gsl/gsl_linalg.h>
 #include <gsl/gsl_rng.h>
 
 #include "somac.h"
@@ -277,6 +278,39 @@ START_TEST(jacobian_fd)
 }
 END_TEST
 
+/* The Newton step's small dense solver against GSL's LU. */
+START_TEST(dense_solve_vs_gsl)
+{
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    for (int rep = 0; rep < 40; rep++) {
+        int n = 1 + (int)gsl_rng_uniform_int(g, 33);
+        double A[33 * 33], A2[33 * 33], F[33], x[33];
+        for (int i = 0; i < n * n; i++)
+            A[i] = A2[i] = gsl_rng_uniform(g) - 0.5;
+        for (int i = 0; i < n; i++)
+            F[i] = gsl_rng_uniform(g) - 0.5;
+        ck_assert_int_eq(somac__dense_solve(n, A, F, x), 0);
+        gsl_matrix_view M = gsl_matrix_view_array(A2, n, n);
+        gsl_permutation *p = gsl_permutation_alloc(n);
+        gsl_vector *b = gsl_vector_alloc(n), *y = gsl_vector_alloc(n);
+        int sg;
+        for (int i = 0; i < n; i++)
+            gsl_vector_set(b, i, -F[i]);
+        gsl_linalg_LU_decomp(&M.matrix, p, &sg);
+        gsl_linalg_LU_solve(&M.matrix, p, b, y);
+        for (int i = 0; i < n; i++)
+            ck_assert_msg(fabs(x[i] - gsl_vector_get(y, i)) < 1e-9 * (1 + fabs(x[i])),
+                          "n %d x_%d %g vs %g", n, i, x[i], gsl_vector_get(y, i));
+        gsl_permutation_free(p);
+        gsl_vector_free(b);
+        gsl_vector_free(y);
+    }
+    double S[4] = {1, 2, 2, 4}, F[2] = {1, 1}, x[2];
+    ck_assert_int_eq(somac__dense_solve(2, S, F, x), -1); /* singular */
+    gsl_rng_free(g);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("model");
@@ -290,6 +324,7 @@ static Suite *suite(void)
     tcase_add_test(tc, kinematics);
     tcase_add_test(tc, chain_derivative);
     tcase_add_test(tc, jacobian_fd);
+    tcase_add_test(tc, dense_solve_vs_gsl);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -72,3 +72,12 @@ if(SOMAC_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The README's C example, built against the installed-style header.
+add_executable(example_table1 examples/table1.c)
+target_link_libraries(example_table1 PRIVATE somac_static)
+if(SOMAC_TESTS)
+  add_test(NAME example_table1 COMMAND example_table1)
+  set_tests_properties(example_table1 PROPERTIES
+    PASS_REGULAR_EXPRESSION "k_b,1 = 3.81 e-5.*k_b,6 = 23.17 e-5.*d_max = 0.3331 mm")
+endif()

@@ -59,6 +59,8 @@ add_executable(somac_bench bench/bench.c)
 target_include_directories(somac_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(somac_bench PRIVATE somac_static)
 
+# prefix relative to the .pc file, so the installed tree is relocatable
+file(RELATIVE_PATH SOMAC_PC_UP "/r/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/r")
 configure_file(somac.pc.in ${CMAKE_CURRENT_BINARY_DIR}/somac.pc @ONLY)
 install(TARGETS somac somac_static somac_shared
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

@@ -17,6 +17,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+find_package(OpenMP REQUIRED COMPONENTS C)
 
 add_compile_definitions(_DEFAULT_SOURCE)
 add_compile_options(-Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
@@ -30,14 +31,15 @@ endif()
 
 set(SOMAC_SOURCES
   src/design.c src/magnet.c src/chain.c src/equilibrium.c src/solve.c
-  src/stiffness.c src/advance.c src/shape.c src/units.c src/design_file.c)
+  src/stiffness.c src/advance.c src/shape.c src/sweep.c src/efficiency.c src/reproduce.c
+  src/csv.c src/units.c src/design_file.c)
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})
 set_target_properties(somac_obj PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(somac_obj PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(somac_obj PUBLIC PkgConfig::GSL PkgConfig::INIH m)
+target_link_libraries(somac_obj PUBLIC PkgConfig::GSL PkgConfig::INIH OpenMP::OpenMP_C m)
 
 add_library(somac_static STATIC $<TARGET_OBJECTS:somac_obj>)
 add_library(somac_shared SHARED $<TARGET_OBJECTS:somac_obj>)
@@ -46,11 +48,13 @@ foreach(t somac_static somac_shared)
   target_include_directories(${t} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(${t} PUBLIC PkgConfig::GSL PkgConfig::INIH m)
+  target_link_libraries(${t} PUBLIC PkgConfig::GSL PkgConfig::INIH OpenMP::OpenMP_C m)
 endforeach()
 set_target_properties(somac_shared PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
-add_executable(somac cli/somac.c cli/common.c cli/cmd_design.c cli/cmd_shape.c cli/cmd_advance.c)
+add_executable(somac cli/somac.c cli/common.c cli/outdir.c cli/figure.c cli/plots.c
+  cli/cmd_design.c cli/cmd_shape.c cli/cmd_advance.c cli/cmd_sweep.c cli/cmd_efficiency.c
+  cli/cmd_reproduce.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
 target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION}")

@@ -30,10 +30,14 @@ typedef struct {
     int json;
 } cli_common;
 
-/* A command-specific option with an argument, stored as text. */
+/* A command-specific option: with a value (dest, last one wins), a flag
+ * (flag set to 1), or repeatable with a value (list, *count < max). */
 typedef struct {
     const char *name;
     const char **dest;
+    int *flag;
+    const char **list;
+    int *count, max;
 } cli_opt;
 
 #define CLI_CONTINUE (-1)
@@ -58,14 +62,30 @@ int cli_out_open(cli_out *o);
 int cli_out_emit(cli_out *o); /* write to stdout and free; exit code */
 int cli_emit_json(json_t *root); /* dump, write, decref; exit code */
 
+/* --threads N (N >= 1), or 0 when text is NULL. */
+int cli_threads(const char *text, int *n);
+/* Progress on stderr when it is a terminal (somac_progress_fn). */
+void cli_progress(int done, int total, void *label);
+
 json_t *cli_jarray(const double *v, int n);
 json_t *cli_jpoint(const double p[2]);
 json_t *cli_jstats(const somac_stats *s);
 
 #define RAD2DEG (180.0 / M_PI)
 
+/* Efficiency of the design and a comparison stiffness over gamma: ok[i] is
+ * 0 where that advancement did not converge.  Returns an exit code. */
+int efficiency_compute(const somac_design *d, const double *kb_cmp,
+                       const somac_axis *gam, somac_efficiency *ea, int *oka,
+                       somac_efficiency *eb, int *okb);
+json_t *sweep_json(const somac_sweep *sw);
+json_t *efficiency_json(int n, const somac_efficiency *e, const int *ok);
+
 int cmd_design(int argc, char **argv);
 int cmd_shape(int argc, char **argv);
 int cmd_advance(int argc, char **argv);
+int cmd_sweep(int argc, char **argv);
+int cmd_efficiency(int argc, char **argv);
+int cmd_reproduce(int argc, char **argv);
 
 #endif

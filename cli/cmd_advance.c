@@ -66,7 +66,7 @@ int cmd_advance(int argc, char **argv)
 {
     cli_common c;
     const char *gamma_s = NULL;
-    cli_opt ex[] = {{"gamma", &gamma_s}};
+    cli_opt ex[] = {{.name = "gamma", .dest = &gamma_s}};
     int rc = cli_parse(argc, argv, "advance", help, ex, 1, &c);
     if (rc != CLI_CONTINUE)
         return rc;

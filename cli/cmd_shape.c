@@ -21,7 +21,7 @@ int cmd_shape(int argc, char **argv)
 {
     cli_common c;
     const char *theta_s = NULL, *free_s = NULL;
-    cli_opt ex[] = {{"theta", &theta_s}, {"free", &free_s}};
+    cli_opt ex[] = {{.name = "theta", .dest = &theta_s}, {.name = "free", .dest = &free_s}};
     int rc = cli_parse(argc, argv, "shape", help, ex, 2, &c);
     if (rc != CLI_CONTINUE)
         return rc;

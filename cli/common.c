@@ -3,6 +3,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 
@@ -118,6 +119,35 @@ int cli_emit_json(json_t *root)
     return EXIT_OK;
 }
 
+int cli_threads(const char *text, int *n)
+{
+    *n = 0;
+    if (!text)
+        return EXIT_OK;
+    char *end;
+    long v = strtol(text, &end, 10);
+    if (*end || end == text || v < 1 || v > 1024) {
+        cli_error("--threads '%s' is not a thread count in 1..1024", text);
+        return EXIT_USAGE;
+    }
+    *n = (int)v;
+    return EXIT_OK;
+}
+
+void cli_progress(int done, int total, void *label)
+{
+    static int tty = -1;
+    if (tty < 0)
+        tty = isatty(2);
+    if (!tty)
+        return;
+    int w = 40, k = (int)((double)done / total * w);
+    fprintf(stderr, "\rsomac: %-10s [%.*s%*s] %d/%d", (const char *)label, k,
+            "########################################", w - k, "", done, total);
+    if (done == total)
+        fputs("\r\033[K", stderr);
+}
+
 json_t *cli_jarray(const double *v, int n)
 {
     json_t *a = json_array();
@@ -145,7 +175,8 @@ int cli_parse(int argc, char **argv, const char *cmd, const char *help,
     const char *sets[MAX_SETS];
     int nsets = 0, n = 0;
     for (int i = 0; i < nextra && i < MAX_OPTS; i++)
-        opts[n++] = (struct option){extra[i].name, required_argument, NULL, i};
+        opts[n++] = (struct option){extra[i].name,
+                                    extra[i].flag ? no_argument : required_argument, NULL, i};
     opts[n++] = (struct option){"set", required_argument, NULL, OPT_SET};
     opts[n++] = (struct option){"json", no_argument, NULL, OPT_JSON};
     opts[n++] = (struct option){"help", no_argument, NULL, OPT_HELP};
@@ -156,7 +187,18 @@ int cli_parse(int argc, char **argv, const char *cmd, const char *help,
     int o;
     while ((o = getopt_long(argc, argv, ":", opts, NULL)) != -1) {
         if (o >= 0 && o < nextra) {
-            *extra[o].dest = optarg;
+            const cli_opt *e = &extra[o];
+            if (e->flag) {
+                *e->flag = 1;
+            } else if (e->list) {
+                if (*e->count == e->max) {
+                    cli_error("%s: --%s may be given at most %d times", cmd, e->name, e->max);
+                    return EXIT_USAGE;
+                }
+                e->list[(*e->count)++] = optarg;
+            } else {
+                *e->dest = optarg;
+            }
         } else if (o == OPT_SET) {
             if (nsets == MAX_SETS) {
                 cli_error("%s: too many --set options (at most %d)", cmd, MAX_SETS);

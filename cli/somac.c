@@ -17,6 +17,9 @@ static const char usage[] =
     "  design    recursive gradient-stiffness design (the paper's Table I)\n"
     "  shape     forward solve: spring angles for a field direction\n"
     "  advance   steering-pivot advancement toward a target direction\n"
+    "  sweep     sensitivity of the pivot and shape to design parameters\n"
+    "  efficiency  bending and propulsion efficiency against a comparison\n"
+    "  reproduce the paper's whole simulation section: tables, figures, report\n"
     "\n"
     "Run 'somac COMMAND --help' for a command's options.\n"
     "  -h, --help       show this help\n"
@@ -43,7 +46,9 @@ int main(int argc, char **argv)
     static const struct {
         const char *name;
         int (*run)(int, char **);
-    } cmds[] = {{"design", cmd_design}, {"shape", cmd_shape}, {"advance", cmd_advance}};
+    } cmds[] = {{"design", cmd_design}, {"shape", cmd_shape}, {"advance", cmd_advance},
+                  {"sweep", cmd_sweep}, {"efficiency", cmd_efficiency},
+                  {"reproduce", cmd_reproduce}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

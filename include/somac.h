@@ -22,6 +22,7 @@
 #define SOMAC_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -217,6 +218,13 @@ int somac_state_eval(somac *s, int t, double theta, const double *alpha,
 int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
                       const double *kb, double *F, double *J);
 
+/* Points (y, z) [m] along the catheter's centreline, tip to base: each
+ * magnet a straight piece, each spring an arc of per_spring (>= 1) pieces.
+ * Returns the number of points (2 (t+1) + t (per_spring - 1)), or -1 if it
+ * exceeds max. */
+int somac_centerline(const somac *s, const somac_state *st, int per_spring,
+                     double (*pts)[2], int max);
+
 /* ------------------------------------------------------------------------ */
 /* Analyses                                                                  */
 
@@ -234,6 +242,130 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out);
 
 /* Pivot statistics of eqs. (14)-(15) over n positions (n >= 2). */
 void somac_pivot_errors(int n, const double (*p)[2], double *sigma, double *dmax);
+
+/* ------------------------------------------------------------------------ */
+/* Sensitivity sweeps and efficiency (Section IV-B, IV-C)                    */
+
+/* Shape error of advancement a against the standard shape ref (same N):
+ * per length t = 2..N the RMSE over the t+1 magnet positions, then the mean
+ * over the lengths [m]. */
+double somac_shape_error(const somac_advance *a, const somac_advance *ref);
+
+/* One swept quantity: a real-valued design key (or gamma when key < 0). */
+typedef struct somac_axis {
+    int key;            /* design key index; -1 for gamma */
+    char name[40];      /* "field.strength" or "gamma" */
+    double from, to, step; /* [SI] */
+    int n;              /* number of values */
+} somac_axis;
+
+/* Parse "section.key=FROM:TO:STEP" (units allowed on each number).  FROM must
+ * not exceed TO, STEP must be positive, both ends valid for the key. */
+int somac_axis_parse(const char *text, somac_axis *ax, char *msg, size_t msglen);
+/* Parse a gamma range "FROM:TO:STEP" within 0..180 deg. */
+int somac_gamma_axis_parse(const char *text, somac_axis *ax, char *msg, size_t msglen);
+double somac_axis_value(const somac_axis *ax, int i);
+
+typedef struct somac_sweep_case {
+    double value[2];     /* swept values [SI] */
+    double gamma;        /* [rad] */
+    double sigma, dmax;  /* pivot errors [m] */
+    double shape_error;  /* against the standard shape at the same gamma [m] */
+    int status;          /* SOMAC_OK, or why this case has no numbers */
+} somac_sweep_case;
+
+typedef struct somac_sweep {
+    int naxes;
+    somac_axis axis[2];
+    somac_axis gamma;
+    int segments;
+    double kb[SOMAC_MAX_SEGMENTS]; /* held fixed: the base design's */
+    int ncases;          /* axis[0].n * axis[1].n * gamma.n, gamma fastest */
+    somac_sweep_case *cases;
+} somac_sweep;
+
+/* Progress callback: done of total cases (called from one thread at a time). */
+typedef void (*somac_progress_fn)(int done, int total, void *user);
+
+/* Sweep naxes (1 or 2) design keys over gamma with the base design's
+ * stiffnesses held fixed.  nthreads <= 0: all cores.  The results do not
+ * depend on the thread count.  On success *out is allocated; free it with
+ * somac_sweep_free().  Cases that fail keep their status; the call fails only
+ * when the base design or the standard shapes cannot be computed. */
+int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
+                    const somac_axis *gamma, int nthreads, somac_progress_fn progress,
+                    void *user, somac_sweep **out);
+void somac_sweep_free(somac_sweep *sw);
+
+/* Bending and propulsion efficiency of one advancement (Section IV-C). */
+typedef struct somac_efficiency {
+    double gamma;                          /* [rad] */
+    int lengths;                           /* N - 1 (t = 2..N) */
+    double bending[SOMAC_MAX_SEGMENTS];    /* (alpha_t + alpha_t-1) / sum alpha, per t */
+    double propulsion[SOMAC_MAX_SEGMENTS]; /* per push t -> t+1 (N - 2 values) */
+    double bending_mean, bending_sd;       /* sd with 1/(n-1) */
+    double propulsion_mean, propulsion_sd;
+    int bending_defined;                   /* 0 when the chain is straight (0/0) */
+} somac_efficiency;
+
+int somac_efficiency_of(const somac *s, const somac_advance *a, somac_efficiency *out);
+
+/* The paper's non-optimised comparison [k1, k2, 2 kN, 2 kN, 4 kN, 4 kN]; for
+ * other N, springs 3..N take 2 kN for the first half (rounded up), 4 kN after. */
+void somac_nonoptimized_stiffness(int N, const double *kb, double *out);
+
+/* ------------------------------------------------------------------------ */
+/* CSV tables (units in the header: "gamma [deg]")                            */
+
+typedef struct somac_csv somac_csv; /* opaque; free with somac_csv_free() */
+
+/* Read a comma-separated file: one header row, then data rows; blank lines
+ * and lines starting with '#' are skipped; cells are trimmed.  A row with the
+ * wrong number of cells is an error naming the line. */
+int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t msglen);
+void somac_csv_free(somac_csv *c);
+int somac_csv_rows(const somac_csv *c);
+int somac_csv_cols(const somac_csv *c);
+const char *somac_csv_header(const somac_csv *c, int col); /* name without unit */
+const char *somac_csv_unit(const somac_csv *c, int col);   /* "" if none */
+const char *somac_csv_cell(const somac_csv *c, int row, int col);
+int somac_csv_line(const somac_csv *c, int row);           /* file line of a row */
+/* Column whose name is name (case-sensitive), or -1. */
+int somac_csv_find(const somac_csv *c, const char *name);
+/* Cell as quantity q in SI, using the column's header unit; a failure
+ * message reads "path:line: column 'name': problem". */
+int somac_csv_number(const somac_csv *c, int row, int col, somac_quantity q,
+                     double *v, char *msg, size_t msglen);
+
+/* Write the sweep as CSV (one row per case, display units in the header). */
+int somac_sweep_write_csv(const somac_sweep *sw, FILE *f);
+
+/* ------------------------------------------------------------------------ */
+/* The paper's whole simulation section for one design                       */
+
+typedef struct somac_reproduction {
+    somac_stiffness_design design;          /* Table I */
+    double kb_nonopt[SOMAC_MAX_SEGMENTS];   /* the non-optimised comparison */
+    int ngamma;                             /* gamma = 0, 10, .. deg up to 2 alpha_d */
+    somac_advance *advance;                 /* design, per gamma (Fig. 5, 9) */
+    somac_advance *advance_nonopt;          /* comparison, per gamma (Fig. 6 g) */
+    int *nonopt_status;                     /* per gamma */
+    somac_efficiency *eff, *eff_nonopt;     /* per gamma (Fig. 6 h, i) */
+    somac_sweep *field_sweep;               /* |B| from 0.875 to 1.125 x design, 11 */
+    somac_sweep *distance_sweep;            /* d_p from 0.5 to 1.75 x design, 11 */
+    int nshape_t, nshape_theta;             /* Fig. 7: t = 2..N x theta = 30..180 deg */
+    double shape_theta[6];
+    somac_state *shapes;                    /* [t - 2][theta] */
+    int *shape_status;
+    double sigma_max, dmax_max;             /* over gamma (Fig. 5) [m] */
+    double gamma_sigma_max, gamma_dmax_max; /* where [rad] */
+} somac_reproduction;
+
+/* Compute everything (nthreads <= 0: all cores); *out allocated on success,
+ * free with somac_reproduction_free(). */
+int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *user,
+                    somac_reproduction **out);
+void somac_reproduction_free(somac_reproduction *r);
 
 #ifdef __cplusplus
 }

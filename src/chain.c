@@ -96,3 +96,33 @@ void somac__chain(const somac *s, int t, const double *alpha, double *phi,
         somac__arc_eval(s, alpha[i], &arc[i]);
     somac__chain_arcs(t, arc, phi, NULL, NULL, pos, dp1);
 }
+
+int somac_centerline(const somac *s, const somac_state *st, int per_spring,
+                     double (*pts)[2], int max)
+{
+    int t = st->t, k = 0;
+    if (per_spring < 1 || 2 * (t + 1) + t * (per_spring - 1) > max)
+        return -1;
+    for (int i = 0; i <= t; i++) {
+        double zy = -sin(st->phi[i]), zz = cos(st->phi[i]);
+        const double *p = st->pos[i];
+        pts[k][0] = p[0] + s->h * zy; /* distal end */
+        pts[k++][1] = p[1] + s->h * zz;
+        pts[k][0] = p[0] - s->h * zy; /* proximal end */
+        pts[k++][1] = p[1] - s->h * zz;
+        if (i == t)
+            break;
+        /* spring i+1 in the frame of magnet i+2, from its end at magnet i+1
+         * (u = 1) toward magnet i+2 (u = 0), interior points only */
+        double a = st->alpha[i], c = cos(st->phi[i + 1]), sn = sin(st->phi[i + 1]);
+        for (int j = per_spring - 1; j >= 1; j--) {
+            double u = (double)j / per_spring, b = u * a, L = u * s->ls;
+            double f1 = fabs(b) < 1e-8 ? 0.5 * b : (1.0 - cos(b)) / b;
+            double f2 = fabs(b) < 1e-8 ? 1.0 : sin(b) / b;
+            double y = -L * f1, z = s->h + L * f2;
+            pts[k][0] = st->pos[i + 1][0] + c * y - sn * z;
+            pts[k++][1] = st->pos[i + 1][1] + sn * y + c * z;
+        }
+    }
+    return k;
+}

@@ -1,0 +1,236 @@
+/* cmd_efficiency.c -- somac efficiency: bending and propulsion efficiency of
+ * the design against a comparison stiffness (Fig. 6 g-i). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "plots.h"
+
+static const char help[] =
+    "Usage: somac efficiency [--stiffness LIST | --nonoptimized] [--gamma FROM:TO:STEP]\n"
+    "                        [FILE] [--set S.K=VALUE]... [--json] [--out DIR]\n"
+    "\n"
+    "Bending efficiency (alpha_t + alpha_t-1) / sum alpha per length and propulsion\n"
+    "efficiency (tip advance along gamma per push l_s + l_m) per push, as mean and\n"
+    "sample standard deviation, for the design and for a comparison stiffness\n"
+    "(paper Section IV-C).\n"
+    "\n"
+    "  --nonoptimized       compare with [k1, k2, 2k6, 2k6, 4k6, 4k6] (the default)\n"
+    "  --stiffness LIST     compare with this k_b list (N values, units allowed)\n"
+    "  --gamma FROM:TO:STEP target directions (default 0:180deg:10deg)\n"
+    "  --out DIR            also write efficiency.csv and the figure into DIR\n"
+    "  --json               JSON (SI units)\n"
+    "  FILE, --set          as for 'somac design'\n"
+    "\n"
+    "At gamma = 0 the chain is straight and the bending efficiency is undefined\n"
+    "(shown as '-', null in JSON).\n";
+
+int efficiency_compute(const somac_design *d, const double *kb_cmp, const somac_axis *gam,
+                       somac_efficiency *ea, int *oka, somac_efficiency *eb, int *okb)
+{
+    somac_design dc = *d;
+    dc.n_stiffness = d->segments;
+    memcpy(dc.stiffness, kb_cmp, sizeof(double) * (size_t)d->segments);
+    somac *sa = somac_create(d), *sb = somac_create(&dc);
+    somac_advance *adv = malloc(sizeof *adv);
+    int rc = EXIT_OK;
+    if (!sa || !sb || !adv) {
+        cli_error("out of memory");
+        rc = EXIT_IO;
+        goto done;
+    }
+    if (somac_status_of(sb) != SOMAC_OK) {
+        cli_error("efficiency: comparison stiffness: %s", somac_errmsg(sb));
+        rc = EXIT_INPUT;
+        goto done;
+    }
+    for (int i = 0; i < gam->n; i++) {
+        double g = somac_axis_value(gam, i);
+        oka[i] = somac_advance_gamma(sa, g, adv) == SOMAC_OK
+                 && somac_efficiency_of(sa, adv, &ea[i]) == SOMAC_OK;
+        if (!oka[i] && somac_status_of(sa) == SOMAC_EDESIGN) {
+            cli_error("efficiency: %s", somac_errmsg(sa));
+            rc = EXIT_DESIGN;
+            goto done;
+        }
+        okb[i] = somac_advance_gamma(sb, g, adv) == SOMAC_OK
+                 && somac_efficiency_of(sb, adv, &eb[i]) == SOMAC_OK;
+        ea[i].gamma = eb[i].gamma = g;
+    }
+done:
+    free(adv);
+    somac_free(sa);
+    somac_free(sb);
+    return rc;
+}
+
+json_t *efficiency_json(int n, const somac_efficiency *e, const int *ok)
+{
+    json_t *a = json_array();
+    for (int i = 0; i < n; i++) {
+        json_t *o = json_pack("{s:f, s:s}", "gamma", e[i].gamma, "status",
+                              ok[i] ? "ok" : somac_strerror(SOMAC_ENOCONV));
+        if (ok[i]) {
+            if (e[i].bending_defined) {
+                json_object_set_new(o, "bending", cli_jarray(e[i].bending, e[i].lengths));
+                json_object_set_new(o, "bending_mean", json_real(e[i].bending_mean));
+                json_object_set_new(o, "bending_sd", json_real(e[i].bending_sd));
+            } else {
+                json_object_set_new(o, "bending_mean", json_null());
+            }
+            json_object_set_new(o, "propulsion", cli_jarray(e[i].propulsion, e[i].lengths - 1));
+            json_object_set_new(o, "propulsion_mean", json_real(e[i].propulsion_mean));
+            json_object_set_new(o, "propulsion_sd", json_real(e[i].propulsion_sd));
+        }
+        json_array_append_new(a, o);
+    }
+    return a;
+}
+
+static void cell(FILE *f, int ok, double m, double sd)
+{
+    if (ok)
+        fprintf(f, "  %6.3f +- %5.3f", m, sd);
+    else
+        fprintf(f, "  %15s", "-");
+}
+
+int cmd_efficiency(int argc, char **argv)
+{
+    cli_common c;
+    const char *kb_s = NULL, *gamma_s = "0:180deg:10deg", *out_s = NULL;
+    int nonopt = 0;
+    cli_opt ex[] = {{.name = "stiffness", .dest = &kb_s},
+                    {.name = "nonoptimized", .flag = &nonopt},
+                    {.name = "gamma", .dest = &gamma_s},
+                    {.name = "out", .dest = &out_s}};
+    int rc = cli_parse(argc, argv, "efficiency", help, ex, 4, &c);
+    if (rc != CLI_CONTINUE)
+        return rc;
+    if (kb_s && nonopt) {
+        cli_error("efficiency: --stiffness and --nonoptimized exclude each other");
+        return EXIT_USAGE;
+    }
+    somac_axis gam;
+    char msg[300];
+    if (somac_gamma_axis_parse(gamma_s, &gam, msg, sizeof msg)) {
+        cli_error("efficiency: --gamma %s", msg);
+        return EXIT_USAGE;
+    }
+    int N = c.design.segments;
+    double kb[SOMAC_MAX_SEGMENTS], kc[SOMAC_MAX_SEGMENTS];
+    somac *s = somac_create(&c.design);
+    if (!s) {
+        cli_error("out of memory");
+        return EXIT_IO;
+    }
+    int st = somac_stiffness(s, kb);
+    if (st != SOMAC_OK) {
+        cli_error("efficiency: %s", somac_errmsg(s));
+        somac_free(s);
+        return cli_exit_for(st);
+    }
+    somac_free(s);
+    const char *label = "non-optimised";
+    if (kb_s) {
+        somac_design tmp = c.design;
+        char set[1200];
+        snprintf(set, sizeof set, "spring.stiffness=%s", kb_s);
+        if (somac_design_set(&tmp, set, msg, sizeof msg)) {
+            cli_error("efficiency: --stiffness: %s", msg);
+            return EXIT_INPUT;
+        }
+        if (tmp.n_stiffness != N) {
+            cli_error("efficiency: --stiffness has %d values; the design has %d springs",
+                      tmp.n_stiffness, N);
+            return EXIT_INPUT;
+        }
+        memcpy(kc, tmp.stiffness, sizeof(double) * (size_t)N);
+        label = "comparison";
+    } else {
+        somac_nonoptimized_stiffness(N, kb, kc);
+    }
+    somac_efficiency *ea = calloc((size_t)gam.n, sizeof *ea), *eb = calloc((size_t)gam.n, sizeof *eb);
+    int *oka = calloc((size_t)gam.n, sizeof *oka), *okb = calloc((size_t)gam.n, sizeof *okb);
+    if (!ea || !eb || !oka || !okb) {
+        cli_error("out of memory");
+        rc = EXIT_IO;
+        goto done;
+    }
+    if ((rc = efficiency_compute(&c.design, kc, &gam, ea, oka, eb, okb)))
+        goto done;
+    if (c.json || out_s) {
+        json_t *root = json_pack("{s:s, s:o, s:o, s:o, s:o}", "status", "ok", "kb",
+                                 cli_jarray(kb, N), "kb_comparison", cli_jarray(kc, N),
+                                 "design", efficiency_json(gam.n, ea, oka), "comparison",
+                                 efficiency_json(gam.n, eb, okb));
+        if (!out_s) {
+            rc = cli_emit_json(root);
+            goto done;
+        }
+        outdir o;
+        if ((rc = outdir_begin(&o, out_s))) {
+            json_decref(root);
+            goto done;
+        }
+        char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
+        json_decref(root);
+        FILE *f = js ? outdir_open(&o, "efficiency.json") : NULL;
+        if (f) {
+            fprintf(f, "%s\n", js);
+            outdir_close(&o, f, "efficiency.json");
+        } else {
+            o.failed = 1;
+        }
+        free(js);
+        if ((f = outdir_open(&o, "efficiency.csv"))) {
+            fprintf(f, "gamma [deg],bending_mean,bending_sd,propulsion_mean,propulsion_sd,"
+                       "%s_bending_mean,%s_bending_sd,%s_propulsion_mean,%s_propulsion_sd\n",
+                    kb_s ? "cmp" : "nonopt", kb_s ? "cmp" : "nonopt", kb_s ? "cmp" : "nonopt",
+                    kb_s ? "cmp" : "nonopt");
+            for (int i = 0; i < gam.n; i++) {
+                fprintf(f, "%.12g", ea[i].gamma * RAD2DEG);
+                const somac_efficiency *e2[2] = {&ea[i], &eb[i]};
+                int ok2[2] = {oka[i], okb[i]};
+                for (int k = 0; k < 2; k++) {
+                    if (ok2[k] && e2[k]->bending_defined)
+                        fprintf(f, ",%.12g,%.12g", e2[k]->bending_mean, e2[k]->bending_sd);
+                    else
+                        fprintf(f, ",,");
+                    if (ok2[k])
+                        fprintf(f, ",%.12g,%.12g", e2[k]->propulsion_mean, e2[k]->propulsion_sd);
+                    else
+                        fprintf(f, ",,");
+                }
+                fputc('\n', f);
+            }
+            outdir_close(&o, f, "efficiency.csv");
+        }
+        if (plot_efficiency(&o, "efficiency", gam.n, ea, oka, eb, okb, "optimised", label))
+            o.failed = 1;
+        rc = outdir_commit(&o);
+        goto done;
+    }
+    cli_out o;
+    if ((rc = cli_out_open(&o)))
+        goto done;
+    fprintf(o.f, "Bending and propulsion efficiency (mean +- sd over lengths / pushes)\n\n");
+    fprintf(o.f, "  gamma    design: bending      propulsion   %13s: bending      propulsion\n",
+            label);
+    for (int i = 0; i < gam.n; i++) {
+        fprintf(o.f, "  %5.1f", ea[i].gamma * RAD2DEG);
+        cell(o.f, oka[i] && ea[i].bending_defined, ea[i].bending_mean, ea[i].bending_sd);
+        cell(o.f, oka[i], ea[i].propulsion_mean, ea[i].propulsion_sd);
+        fputs("   ", o.f);
+        cell(o.f, okb[i] && eb[i].bending_defined, eb[i].bending_mean, eb[i].bending_sd);
+        cell(o.f, okb[i], eb[i].propulsion_mean, eb[i].propulsion_sd);
+        fputc('\n', o.f);
+    }
+    rc = cli_out_emit(&o);
+done:
+    free(ea);
+    free(eb);
+    free(oka);
+    free(okb);
+    return rc;
+}

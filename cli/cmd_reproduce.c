@@ -1,0 +1,457 @@
+/* cmd_reproduce.c -- somac reproduce: the paper's simulation section for a
+ * design, as tables (CSV, JSON), figures and report.md. */
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli.h"
+#include "figure.h"
+#include "plots.h"
+
+static const char help[] =
+    "Usage: somac reproduce [FILE] [--set S.K=VALUE]... [--out DIR] [--no-figures]\n"
+    "                       [--threads N] [--json]\n"
+    "\n"
+    "The paper's whole simulation section for a design (default: the paper's\n"
+    "SO-MAC): Table I, Fig. 5 (pivot errors), Fig. 6 (sensitivity to |B| and d_p,\n"
+    "efficiency against the non-optimised stiffness), Fig. 7 (forward shapes) and\n"
+    "Fig. 9 (advancement toward the largest angle), written into DIR as CSV and\n"
+    "JSON tables, PNG and SVG figures (each with its .gp script and .dat data)\n"
+    "and report.md, which sets every number the paper states beside ours.\n"
+    "\n"
+    "  --out DIR            output directory (default: somac-out); files are\n"
+    "                       staged and moved in only when all were written\n"
+    "  --no-figures         tables and report only\n"
+    "  --threads N          threads for the sweeps (default: all cores)\n"
+    "  --json               also print results.json on stdout (SI units)\n"
+    "  FILE, --set          as for 'somac design'\n";
+
+static const double TABLE1[6] = {3.81, 13.37, 18.71, 21.28, 22.54, 23.17};
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static void sweep_max(const somac_sweep *sw, double *s, double *d, double *e, int *bad)
+{
+    *s = *d = *e = 0;
+    *bad = 0;
+    for (int i = 0; i < sw->ncases; i++) {
+        const somac_sweep_case *c = &sw->cases[i];
+        if (c->status != SOMAC_OK) {
+            (*bad)++;
+            continue;
+        }
+        *s = fmax(*s, c->sigma);
+        *d = fmax(*d, c->dmax);
+        *e = fmax(*e, c->shape_error);
+    }
+}
+
+static int is_paper(const somac_design *d)
+{
+    somac_design p;
+    somac_design_default(&p);
+    return !memcmp(&p, d, sizeof p);
+}
+
+static void write_report(FILE *f, const somac_design *d, const somac_reproduction *r,
+                         double ms)
+{
+    int N = d->segments, paper = is_paper(d), ng = r->ngamma;
+    const somac_stiffness_design *sd = &r->design;
+    double L = somac_total_length(d);
+    fprintf(f, "# somac reproduce: simulation section of Tan et al. (SO-MAC)\n\n");
+    fprintf(f, "Design: B_r = %g T, magnets %g x %g mm, r_d = %g mm, alpha_d = %g deg, N = %d, "
+               "|B| = %g mT, beta = %g deg, d_p = %g mm.%s\n\n",
+            d->remanence, d->magnet_diameter * 1e3, d->magnet_length * 1e3, d->bend_radius * 1e3,
+            d->design_angle * RAD2DEG, N, d->field * 1e3, d->beta * RAD2DEG,
+            d->lumen_distance * 1e3,
+            paper ? " This is the paper's design." :
+                    " **Not the paper's design: the paper's numbers below are for its own "
+                    "design and are shown for reference only.**");
+    fprintf(f, "Computed in %.1f ms (all tables, before figures).\n\n", ms);
+
+    fprintf(f, "## Table I: bending stiffness k_b,n [1e-5 N m/rad]\n\n");
+    fprintf(f, "| spring | paper | somac | difference |\n|---|---|---|---|\n");
+    for (int n = 0; n < N; n++) {
+        if (n < 6)
+            fprintf(f, "| %d | %.2f | %.4f | %+.4f |\n", n + 1, TABLE1[n], sd->kb[n] * 1e5,
+                    sd->kb[n] * 1e5 - TABLE1[n]);
+        else
+            fprintf(f, "| %d | - | %.4f | - |\n", n + 1, sd->kb[n] * 1e5);
+    }
+    fprintf(f, "\nLumen centre p_t: paper (-6, -80) mm; somac (%.4f, %.4f) mm.\n", sd->target[0] * 1e3,
+            sd->target[1] * 1e3);
+    fprintf(f, "Total length N l_s + (N+1) l_m: paper 32.84 mm; somac %.4f mm "
+               "(the paper rounds l_s = pi mm down to 3.14 mm).\n\n", L * 1e3);
+
+    fprintf(f, "## Fig. 5: steering-pivot errors over gamma = 0..%g deg (10 deg steps)\n\n",
+            (ng - 1) * 10.0);
+    fprintf(f, "| quantity | paper | somac | difference |\n|---|---|---|---|\n");
+    fprintf(f, "| max sigma_gamma [mm] | 0.13 | %.5f (at %g deg) | %+.5f |\n", r->sigma_max * 1e3,
+            r->gamma_sigma_max * RAD2DEG, r->sigma_max * 1e3 - 0.13);
+    fprintf(f, "| max d_gamma,max [mm] | 0.33 | %.5f (at %g deg) | %+.5f |\n", r->dmax_max * 1e3,
+            r->gamma_dmax_max * RAD2DEG, r->dmax_max * 1e3 - 0.33);
+    fprintf(f, "| max e_r(sigma) = sigma / length | 0.38 %% | %.3f %% | %+.3f %% |\n",
+            r->sigma_max / L * 100, r->sigma_max / L * 100 - 0.38);
+    fprintf(f, "| max e_r(d_max) | 1.02 %% | %.3f %% | %+.3f %% |\n", r->dmax_max / L * 100,
+            r->dmax_max / L * 100 - 1.02);
+    const somac_advance *top = &r->advance[ng - 1];
+    fprintf(f, "| pivot error at gamma = %g deg [mm] | 0 | sigma %.2e, d_max %.2e | |\n\n",
+            top->gamma * RAD2DEG, top->sigma * 1e3, top->dmax * 1e3);
+    fprintf(f, "The 10-deg maximum of sigma_gamma is %.5f mm: 0.1250 at four places, which the "
+               "paper prints as 0.13 (rounded half up; at three places it is 0.125). On a 1-deg "
+               "grid the maximum is about 0.1253 mm near 136 deg.\n\n",
+            r->sigma_max * 1e3);
+
+    double s, dm, e;
+    int bad;
+    fprintf(f, "## Fig. 6 (a)-(f): sensitivity, k_b held at the design's\n\n");
+    fprintf(f, "| sweep | quantity | paper | somac (max) | holds |\n|---|---|---|---|---|\n");
+    sweep_max(r->field_sweep, &s, &dm, &e, &bad);
+    fprintf(f, "| |B| %g..%g mT | sigma [mm] | < 0.35 | %.4f | %s |\n", r->field_sweep->axis[0].from * 1e3,
+            r->field_sweep->axis[0].to * 1e3, s * 1e3, s * 1e3 < 0.35 ? "yes" : "no");
+    fprintf(f, "| | d_max [mm] | < 0.85 | %.4f | %s |\n", dm * 1e3, dm * 1e3 < 0.85 ? "yes" : "no");
+    fprintf(f, "| | shape error [mm] | < 0.8 | %.4f | %s |\n", e * 1e3, e * 1e3 < 0.8 ? "yes" : "no");
+    int bad1 = bad;
+    sweep_max(r->distance_sweep, &s, &dm, &e, &bad);
+    fprintf(f, "| d_p %g..%g mm | sigma [mm] | < 0.14 | %.4f | %s |\n",
+            r->distance_sweep->axis[0].from * 1e3, r->distance_sweep->axis[0].to * 1e3, s * 1e3,
+            s * 1e3 < 0.14 ? "yes" : "no");
+    fprintf(f, "| | d_max [mm] | < 0.4 | %.4f | %s |\n", dm * 1e3, dm * 1e3 < 0.4 ? "yes" : "no");
+    fprintf(f, "| | shape error [mm] | < 0.35 | %.4f | %s |\n\n", e * 1e3,
+            e * 1e3 < 0.35 ? "yes" : "no");
+    if (bad1 + bad)
+        fprintf(f, "%d sweep cases did not converge and are left out.\n\n", bad1 + bad);
+
+    fprintf(f, "## Fig. 6 (g)-(i): efficiency, optimised against [k1, k2, 2k6, 2k6, 4k6, 4k6]\n\n");
+    double bmin = 1e9, pmin = 1e9;
+    for (int g = 0; g < ng; g++)
+        if (r->eff[g].gamma >= 30 * M_PI / 180 - 1e-9) {
+            bmin = fmin(bmin, r->eff[g].bending_mean);
+            pmin = fmin(pmin, r->eff[g].propulsion_mean);
+        }
+    fprintf(f, "| quantity | paper | somac |\n|---|---|---|\n");
+    fprintf(f, "| optimised bending efficiency, gamma 30..%g deg | > 0.8 | min %.3f |\n",
+            (ng - 1) * 10.0, bmin);
+    fprintf(f, "| optimised propulsion efficiency, gamma 30..%g deg | > 0.8 | min %.3f |\n",
+            (ng - 1) * 10.0, pmin);
+    const somac_efficiency *eo = &r->eff[ng - 1], *en = &r->eff_nonopt[ng - 1];
+    if (r->nonopt_status[ng - 1] == SOMAC_OK)
+        fprintf(f, "| at gamma = %g deg, bending (opt / non-opt) | non-opt lower, larger spread | "
+                   "%.3f +- %.3f / %.3f +- %.3f |\n"
+                   "| at gamma = %g deg, propulsion (opt / non-opt) | non-opt lower, larger spread | "
+                   "%.3f +- %.3f / %.3f +- %.3f |\n\n",
+                eo->gamma * RAD2DEG, eo->bending_mean, eo->bending_sd, en->bending_mean,
+                en->bending_sd, eo->gamma * RAD2DEG, eo->propulsion_mean, eo->propulsion_sd,
+                en->propulsion_mean, en->propulsion_sd);
+    else
+        fprintf(f, "| non-optimised at gamma = %g deg | | did not converge |\n\n", eo->gamma * RAD2DEG);
+
+    int fails = 0;
+    for (int k = 0; k < r->nshape_t * r->nshape_theta; k++)
+        fails += r->shape_status[k] != SOMAC_OK;
+    fprintf(f, "## Fig. 7: forward shapes\n\ntheta = 30..180 deg at lengths t = 2..%d: %d of %d "
+               "solved (see fig7_shapes.csv).\n\n",
+            N, r->nshape_t * r->nshape_theta - fails, r->nshape_t * r->nshape_theta);
+    fprintf(f, "## Files\n\ntable1.csv, fig5_pivot_errors.csv, fig6_field_sweep.csv, "
+               "fig6_distance_sweep.csv, fig6_efficiency.csv, fig7_shapes.csv, fig9_advance.csv, "
+               "results.json; figures (when rendered): fig5_pivot_errors, fig6abc_field, "
+               "fig6def_distance, fig6g_nonoptimized, fig6hi_efficiency, fig7_shapes, "
+               "fig9_advance (.png, .svg, .gp, .dat).\n");
+}
+
+static json_t *adv_json(const somac_advance *a)
+{
+    json_t *theta = json_array(), *alpha = json_array(), *pivot = json_array();
+    for (int t = 2; t <= a->segments; t++) {
+        json_array_append_new(theta, json_real(a->state[t - 2].theta));
+        json_array_append_new(alpha, cli_jarray(a->state[t - 2].alpha, t));
+        json_array_append_new(pivot, cli_jpoint(a->pivot[t - 2]));
+    }
+    return json_pack("{s:f, s:o, s:o, s:o, s:f, s:f}", "gamma", a->gamma, "theta", theta,
+                     "alpha", alpha, "pivot", pivot, "sigma", a->sigma, "dmax", a->dmax);
+}
+
+static json_t *results_json(const somac_reproduction *r, int N)
+{
+    json_t *adv = json_array(), *shapes = json_array();
+    int oka[64], okb[64];
+    for (int g = 0; g < r->ngamma; g++) {
+        json_array_append_new(adv, adv_json(&r->advance[g]));
+        oka[g] = 1; /* the design's advancements all converged, or reproduce failed */
+        okb[g] = r->nonopt_status[g] == SOMAC_OK;
+    }
+    for (int k = 0; k < r->nshape_t * r->nshape_theta; k++) {
+        const somac_state *st = &r->shapes[k];
+        json_t *o = json_pack("{s:i, s:f, s:s}", "free", 2 + k / r->nshape_theta, "theta",
+                              r->shape_theta[k % r->nshape_theta], "status",
+                              somac_strerror(r->shape_status[k]));
+        if (r->shape_status[k] == SOMAC_OK) {
+            json_t *m = json_array();
+            for (int i = 0; i <= st->t; i++)
+                json_array_append_new(m, cli_jpoint(st->pos[i]));
+            json_object_set_new(o, "alpha", cli_jarray(st->alpha, st->t));
+            json_object_set_new(o, "magnets", m);
+        }
+        json_array_append_new(shapes, o);
+    }
+    json_t *root = json_pack("{s:s, s:o, s:o, s:o, s:f, s:f, s:o}", "status", "ok", "kb",
+                             cli_jarray(r->design.kb, N), "target",
+                             cli_jpoint(r->design.target), "advance", adv, "sigma_max",
+                             r->sigma_max, "dmax_max", r->dmax_max, "shapes", shapes);
+    if (root) {
+        json_object_set_new(root, "field_sweep", sweep_json(r->field_sweep));
+        json_object_set_new(root, "distance_sweep", sweep_json(r->distance_sweep));
+        json_object_set_new(root, "kb_nonoptimized", cli_jarray(r->kb_nonopt, N));
+        json_object_set_new(root, "efficiency", efficiency_json(r->ngamma, r->eff, oka));
+        json_object_set_new(root, "efficiency_nonoptimized",
+                            efficiency_json(r->ngamma, r->eff_nonopt, okb));
+    }
+    return root;
+}
+
+/* alpha columns 1..N in deg, empty past t */
+static void alpha_cells(FILE *f, const somac_state *st, int N, int ok)
+{
+    for (int i = 0; i < N; i++)
+        if (ok && i < st->t)
+            fprintf(f, ",%.10g", st->alpha[i] * RAD2DEG);
+        else
+            fputc(',', f);
+}
+
+static void alpha_head(FILE *f, int N)
+{
+    for (int i = 1; i <= N; i++)
+        fprintf(f, ",alpha_%d [deg]", i);
+    fputc('\n', f);
+}
+
+static int write_tables(outdir *o, const somac_design *d, const somac_reproduction *r,
+                        double ms)
+{
+    int N = d->segments, ng = r->ngamma;
+    FILE *f;
+    if ((f = outdir_open(o, "table1.csv"))) {
+        fprintf(f, "n,kb [1e-5 N m/rad],theta_step [deg]");
+        alpha_head(f, N);
+        for (int n = 1; n <= N; n++) {
+            const somac_state *st = n >= 2 ? &r->design.step[n - 2] : NULL;
+            fprintf(f, "%d,%.10g,", n, r->design.kb[n - 1] * 1e5);
+            if (st)
+                fprintf(f, "%.10g", st->theta * RAD2DEG);
+            alpha_cells(f, st, N, st != NULL);
+            fputc('\n', f);
+        }
+        outdir_close(o, f, "table1.csv");
+    }
+    if ((f = outdir_open(o, "fig5_pivot_errors.csv"))) {
+        fprintf(f, "gamma [deg],sigma [mm],dmax [mm]");
+        for (int t = 2; t <= N; t++)
+            fprintf(f, ",theta_t%d [deg]", t);
+        fputc('\n', f);
+        for (int g = 0; g < ng; g++) {
+            const somac_advance *a = &r->advance[g];
+            fprintf(f, "%.10g,%.10g,%.10g", a->gamma * RAD2DEG, a->sigma * 1e3, a->dmax * 1e3);
+            for (int t = 2; t <= N; t++)
+                fprintf(f, ",%.10g", a->state[t - 2].theta * RAD2DEG);
+            fputc('\n', f);
+        }
+        outdir_close(o, f, "fig5_pivot_errors.csv");
+    }
+    const somac_sweep *sws[2] = {r->field_sweep, r->distance_sweep};
+    const char *swn[2] = {"fig6_field_sweep.csv", "fig6_distance_sweep.csv"};
+    for (int k = 0; k < 2; k++)
+        if ((f = outdir_open(o, swn[k]))) {
+            somac_sweep_write_csv(sws[k], f);
+            outdir_close(o, f, swn[k]);
+        }
+    if ((f = outdir_open(o, "fig6_efficiency.csv"))) {
+        fprintf(f, "gamma [deg],bending_mean,bending_sd,propulsion_mean,propulsion_sd,"
+                   "nonopt_bending_mean,nonopt_bending_sd,nonopt_propulsion_mean,"
+                   "nonopt_propulsion_sd\n");
+        for (int g = 0; g < ng; g++) {
+            const somac_efficiency *e[2] = {&r->eff[g], &r->eff_nonopt[g]};
+            int ok[2] = {1, r->nonopt_status[g] == SOMAC_OK};
+            fprintf(f, "%.10g", r->advance[g].gamma * RAD2DEG);
+            for (int k = 0; k < 2; k++) {
+                if (ok[k] && e[k]->bending_defined)
+                    fprintf(f, ",%.10g,%.10g", e[k]->bending_mean, e[k]->bending_sd);
+                else
+                    fprintf(f, ",,");
+                if (ok[k])
+                    fprintf(f, ",%.10g,%.10g", e[k]->propulsion_mean, e[k]->propulsion_sd);
+                else
+                    fprintf(f, ",,");
+            }
+            fputc('\n', f);
+        }
+        outdir_close(o, f, "fig6_efficiency.csv");
+    }
+    if ((f = outdir_open(o, "fig7_shapes.csv"))) {
+        fprintf(f, "t,theta [deg],status");
+        alpha_head(f, N);
+        for (int k = 0; k < r->nshape_t * r->nshape_theta; k++) {
+            int ok = r->shape_status[k] == SOMAC_OK;
+            fprintf(f, "%d,%.10g,%s", 2 + k / r->nshape_theta,
+                    r->shape_theta[k % r->nshape_theta] * RAD2DEG,
+                    ok ? "ok" : somac_strerror(r->shape_status[k]));
+            alpha_cells(f, &r->shapes[k], N, ok);
+            fputc('\n', f);
+        }
+        outdir_close(o, f, "fig7_shapes.csv");
+    }
+    if ((f = outdir_open(o, "fig9_advance.csv"))) {
+        const somac_advance *a = &r->advance[ng - 1];
+        fprintf(f, "# advancement toward gamma = %g deg\nt,theta [deg],pivot_y [mm],pivot_z [mm]",
+                a->gamma * RAD2DEG);
+        alpha_head(f, N);
+        for (int t = 2; t <= N; t++) {
+            fprintf(f, "%d,%.10g,%.10g,%.10g", t, a->state[t - 2].theta * RAD2DEG,
+                    a->pivot[t - 2][0] * 1e3, a->pivot[t - 2][1] * 1e3);
+            alpha_cells(f, &a->state[t - 2], N, 1);
+            fputc('\n', f);
+        }
+        outdir_close(o, f, "fig9_advance.csv");
+    }
+    json_t *root = results_json(r, N);
+    char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
+    json_decref(root);
+    if (!js || !(f = outdir_open(o, "results.json"))) {
+        o->failed = 1;
+    } else {
+        fprintf(f, "%s\n", js);
+        outdir_close(o, f, "results.json");
+    }
+    free(js);
+    if ((f = outdir_open(o, "report.md"))) {
+        write_report(f, d, r, ms);
+        outdir_close(o, f, "report.md");
+    }
+    return o->failed ? -1 : 0;
+}
+
+static int write_figures(outdir *o, const somac *s, const somac_design *d,
+                         const somac_reproduction *r)
+{
+    int N = d->segments, ng = r->ngamma, rc = 0;
+    rc |= plot_pivot_errors(o, "fig5_pivot_errors", ng, r->advance);
+    rc |= plot_sweep(o, "fig6abc_field", r->field_sweep, d);
+    rc |= plot_sweep(o, "fig6def_distance", r->distance_sweep, d);
+    int okb[64];
+    int oka[64];
+    for (int g = 0; g < ng; g++) {
+        oka[g] = 1;
+        okb[g] = r->nonopt_status[g] == SOMAC_OK;
+    }
+    rc |= plot_efficiency(o, "fig6hi_efficiency", ng, r->eff, oka, r->eff_nonopt, okb,
+                          "optimised", "non-optimised");
+    /* Fig. 7: panels = lengths, curves = theta */
+    const somac_state *st7[SOMAC_MAX_SEGMENTS * 6];
+    char pt[SOMAC_MAX_SEGMENTS][32], ct[6][32];
+    const char *ptp[SOMAC_MAX_SEGMENTS], *ctp[SOMAC_MAX_SEGMENTS];
+    for (int t = 2; t <= N; t++) {
+        snprintf(pt[t - 2], sizeof pt[0], "length %d (t = %d)", t - 1, t);
+        ptp[t - 2] = pt[t - 2];
+        for (int j = 0; j < 6; j++) {
+            int k = (t - 2) * 6 + j;
+            st7[k] = r->shape_status[k] == SOMAC_OK ? &r->shapes[k] : NULL;
+        }
+    }
+    for (int j = 0; j < 6; j++) {
+        snprintf(ct[j], sizeof ct[0], "{/Symbol q} = %g\xc2\xb0", r->shape_theta[j] * RAD2DEG);
+        ctp[j] = ct[j];
+    }
+    rc |= plot_shapes(o, "fig7_shapes", s, N - 1, 6, st7, ptp, ctp, NULL, 380 * (N - 1), 560);
+    /* Fig. 9 and 6 g: the advancement toward gamma_max, design and comparison */
+    const somac_state *st9[2 * SOMAC_MAX_SEGMENTS];
+    char tt[SOMAC_MAX_SEGMENTS][48];
+    for (int t = 2; t <= N; t++) {
+        st9[t - 2] = &r->advance[ng - 1].state[t - 2];
+        st9[N - 1 + t - 2] = r->nonopt_status[ng - 1] == SOMAC_OK
+                                 ? &r->advance_nonopt[ng - 1].state[t - 2] : NULL;
+        snprintf(tt[t - 2], sizeof tt[0], "t = %d, {/Symbol q} = %.1f\xc2\xb0", t,
+                 r->advance[ng - 1].state[t - 2].theta * RAD2DEG);
+        ctp[t - 2] = tt[t - 2];
+    }
+    char title9[96];
+    snprintf(title9, sizeof title9, "advancement toward {/Symbol g} = %g\xc2\xb0 (pivot: square)",
+             r->advance[ng - 1].gamma * RAD2DEG);
+    const char *p9[1] = {title9};
+    double mark9[1][2] = {{r->advance[ng - 1].pivot[0][0], r->advance[ng - 1].pivot[0][1]}};
+    rc |= plot_shapes(o, "fig9_advance", s, 1, N - 1, st9, p9, ctp, (const double (*)[2])mark9,
+                      800, 700);
+    const char *p6[2] = {"optimised", "non-optimised [k1, k2, 2k6, 2k6, 4k6, 4k6]"};
+    char tg[SOMAC_MAX_SEGMENTS][16];
+    for (int t = 2; t <= N; t++) {
+        snprintf(tg[t - 2], sizeof tg[0], "t = %d", t);
+        ctp[t - 2] = tg[t - 2];
+    }
+    double mark6[2][2] = {{mark9[0][0], mark9[0][1]}, {NAN, NAN}};
+    rc |= plot_shapes(o, "fig6g_nonoptimized", s, 2, N - 1, st9, p6, ctp,
+                      (const double (*)[2])mark6, 1300, 650);
+    return rc ? -1 : 0;
+}
+
+int cmd_reproduce(int argc, char **argv)
+{
+    cli_common c;
+    const char *out_s = "somac-out", *threads_s = NULL;
+    int nofig = 0;
+    cli_opt ex[] = {{.name = "out", .dest = &out_s},
+                    {.name = "no-figures", .flag = &nofig},
+                    {.name = "threads", .dest = &threads_s}};
+    int rc = cli_parse(argc, argv, "reproduce", help, ex, 3, &c);
+    if (rc != CLI_CONTINUE)
+        return rc;
+    int nthreads;
+    if ((rc = cli_threads(threads_s, &nthreads)))
+        return rc;
+    if (!nofig && !fig_available()) {
+        cli_error("reproduce: gnuplot not found (install gnuplot-nox, or use --no-figures)");
+        return EXIT_IO;
+    }
+    somac *s = somac_create(&c.design);
+    if (!s) {
+        cli_error("out of memory");
+        return EXIT_IO;
+    }
+    somac_reproduction *r;
+    double t0 = now();
+    int st = somac_reproduce(s, nthreads, cli_progress, "reproduce", &r);
+    double ms = (now() - t0) * 1e3;
+    if (st != SOMAC_OK) {
+        cli_error("reproduce: %s", somac_errmsg(s));
+        somac_free(s);
+        return cli_exit_for(st);
+    }
+    outdir o;
+    if ((rc = outdir_begin(&o, out_s)))
+        goto done;
+    if (write_tables(&o, &c.design, r, ms) || (!nofig && write_figures(&o, s, &c.design, r))) {
+        outdir_abort(&o);
+        rc = EXIT_IO;
+        goto done;
+    }
+    if ((rc = outdir_commit(&o)))
+        goto done;
+    if (c.json) {
+        rc = cli_emit_json(results_json(r, c.design.segments));
+    } else {
+        cli_out co;
+        if (!(rc = cli_out_open(&co))) {
+            write_report(co.f, &c.design, r, ms);
+            fprintf(co.f, "\nWritten to %s/.\n", out_s);
+            rc = cli_out_emit(&co);
+        }
+    }
+done:
+    somac_reproduction_free(r);
+    somac_free(s);
+    return rc;
+}

@@ -1,0 +1,140 @@
+/* cmd_sweep.c -- somac sweep: sensitivity to design parameters (Fig. 6 a-f). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "plots.h"
+
+static const char help[] =
+    "Usage: somac sweep --vary S.K=FROM:TO:STEP [--vary ...] [--gamma FROM:TO:STEP]\n"
+    "                   [FILE] [--set S.K=VALUE]... [--json] [--out DIR] [--threads N]\n"
+    "\n"
+    "Sensitivity of the steering pivot and of the shape (paper Section IV-B): for\n"
+    "every value of one or two design keys and every gamma, the advancement with\n"
+    "the design's stiffnesses held fixed; sigma_gamma, d_gamma,max and the shape\n"
+    "error against the standard shape (the design's own advancement).\n"
+    "\n"
+    "  --vary S.K=FROM:TO:STEP  a real-valued design key, e.g.\n"
+    "                       field.strength=35mT:45mT:1mT (once or twice)\n"
+    "  --gamma FROM:TO:STEP target directions (default 0:180deg:10deg)\n"
+    "  --out DIR            also write sweep.csv, sweep.json and the heat maps\n"
+    "                       (sweep.png, .svg, with sweep.gp and sweep.dat) into DIR\n"
+    "  --threads N          threads (default: all cores); results do not depend on N\n"
+    "  --json               JSON (SI units) instead of CSV on stdout\n"
+    "  FILE, --set          as for 'somac design'\n"
+    "\n"
+    "CSV columns: the swept keys, gamma [deg], sigma [mm], dmax [mm],\n"
+    "shape_error [mm], status; a case that did not converge has empty numbers.\n";
+
+json_t *sweep_json(const somac_sweep *sw)
+{
+    json_t *axes = json_array(), *cases = json_array();
+    for (int a = 0; a < sw->naxes; a++)
+        json_array_append_new(axes, json_pack("{s:s, s:f, s:f, s:f, s:i}", "name",
+                                              sw->axis[a].name, "from", sw->axis[a].from,
+                                              "to", sw->axis[a].to, "step", sw->axis[a].step,
+                                              "n", sw->axis[a].n));
+    for (int i = 0; i < sw->ncases; i++) {
+        const somac_sweep_case *c = &sw->cases[i];
+        json_t *v = cli_jarray(c->value, sw->naxes);
+        json_t *o = json_pack("{s:o, s:f, s:s}", "value", v, "gamma", c->gamma, "status",
+                              somac_strerror(c->status));
+        if (c->status == SOMAC_OK) {
+            json_object_set_new(o, "sigma", json_real(c->sigma));
+            json_object_set_new(o, "dmax", json_real(c->dmax));
+            json_object_set_new(o, "shape_error", json_real(c->shape_error));
+        }
+        json_array_append_new(cases, o);
+    }
+    return json_pack("{s:s, s:o, s:o, s:o}", "status", "ok", "axes", axes, "kb",
+                     cli_jarray(sw->kb, sw->segments), "cases", cases);
+}
+
+int cmd_sweep(int argc, char **argv)
+{
+    cli_common c;
+    const char *vary[2], *gamma_s = "0:180deg:10deg", *out_s = NULL, *threads_s = NULL;
+    int nvary = 0;
+    cli_opt ex[] = {{.name = "vary", .list = vary, .count = &nvary, .max = 2},
+                    {.name = "gamma", .dest = &gamma_s},
+                    {.name = "out", .dest = &out_s},
+                    {.name = "threads", .dest = &threads_s}};
+    int rc = cli_parse(argc, argv, "sweep", help, ex, 4, &c);
+    if (rc != CLI_CONTINUE)
+        return rc;
+    if (nvary == 0) {
+        cli_error("sweep: --vary is required (try 'somac sweep --help')");
+        return EXIT_USAGE;
+    }
+    somac_axis axes[2], gam;
+    char msg[300];
+    for (int i = 0; i < nvary; i++)
+        if (somac_axis_parse(vary[i], &axes[i], msg, sizeof msg)) {
+            cli_error("sweep: --vary %s", msg);
+            return EXIT_USAGE;
+        }
+    if (nvary == 2 && axes[0].key == axes[1].key) {
+        cli_error("sweep: --vary names %s twice", axes[0].name);
+        return EXIT_USAGE;
+    }
+    if (somac_gamma_axis_parse(gamma_s, &gam, msg, sizeof msg)) {
+        cli_error("sweep: --gamma %s", msg);
+        return EXIT_USAGE;
+    }
+    int nthreads;
+    if ((rc = cli_threads(threads_s, &nthreads)))
+        return rc;
+    somac *s = somac_create(&c.design);
+    if (!s) {
+        cli_error("out of memory");
+        return EXIT_IO;
+    }
+    somac_sweep *sw;
+    int st = somac_sweep_run(s, axes, nvary, &gam, nthreads, cli_progress, "sweep", &sw);
+    if (st != SOMAC_OK) {
+        cli_error("sweep: %s", somac_errmsg(s));
+        somac_free(s);
+        return cli_exit_for(st);
+    }
+    somac_free(s);
+    if (out_s) {
+        outdir o;
+        if ((rc = outdir_begin(&o, out_s))) {
+            somac_sweep_free(sw);
+            return rc;
+        }
+        FILE *f = outdir_open(&o, "sweep.csv");
+        if (f) {
+            somac_sweep_write_csv(sw, f);
+            outdir_close(&o, f, "sweep.csv");
+        }
+        json_t *root = sweep_json(sw);
+        char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
+        json_decref(root);
+        if (!js || !(f = outdir_open(&o, "sweep.json"))) {
+            o.failed = 1;
+        } else {
+            fputs(js, f);
+            fputc('\n', f);
+            outdir_close(&o, f, "sweep.json");
+        }
+        free(js);
+        if (plot_sweep(&o, "sweep", sw, &c.design))
+            o.failed = 1;
+        somac_sweep_free(sw);
+        return outdir_commit(&o);
+    }
+    if (c.json) {
+        rc = cli_emit_json(sweep_json(sw));
+        somac_sweep_free(sw);
+        return rc;
+    }
+    cli_out o;
+    if ((rc = cli_out_open(&o))) {
+        somac_sweep_free(sw);
+        return rc;
+    }
+    somac_sweep_write_csv(sw, o.f);
+    somac_sweep_free(sw);
+    return cli_out_emit(&o);
+}

@@ -1,0 +1,30 @@
+/* plots.h -- the figures of the simulation section, shared by sweep,
+ * efficiency and reproduce. */
+#ifndef SOMAC_PLOTS_H
+#define SOMAC_PLOTS_H
+
+#include "outdir.h"
+#include "somac.h"
+
+/* Heat maps of sigma, d_max and shape error (Fig. 6 a-f): over gamma x value
+ * for one axis, over value1 x value2 (maximum over gamma) for two; the design
+ * point (design value, gamma_max) is marked. */
+int plot_sweep(outdir *o, const char *name, const somac_sweep *sw, const somac_design *d);
+
+/* Bending and propulsion efficiency, mean +- sd over gamma, for the design and
+ * a comparison (Fig. 6 h-i); entries with ok[i] == 0 are left out. */
+int plot_efficiency(outdir *o, const char *name, int n, const somac_efficiency *a,
+                    const int *oka, const somac_efficiency *b, const int *okb,
+                    const char *label_a, const char *label_b);
+
+/* Shapes: npanels x ncurves states (NULL = none), centreline and magnet
+ * centres in mm, equal aspect; mark[p] (if not NULL) is a point to mark in
+ * panel p (e.g. the pivot) [m]. */
+int plot_shapes(outdir *o, const char *name, const somac *s, int npanels, int ncurves,
+                const somac_state *const *states, const char *const *panel_titles,
+                const char *const *curve_titles, const double (*mark)[2], int w, int h);
+
+/* Pivot errors against gamma (Fig. 5). */
+int plot_pivot_errors(outdir *o, const char *name, int n, const somac_advance *a);
+
+#endif

@@ -1,0 +1,275 @@
+/* csv.c -- small CSV tables with units in the header ("x [mm]"), and the
+ * sweep writer.  No quoting: cells are plain numbers and words. */
+#include <ctype.h>
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "somac_internal.h"
+
+struct somac_csv {
+    char *path;
+    int ncols, nrows, cap;
+    char **head, **unit;  /* ncols */
+    char **cells;         /* nrows * ncols */
+    int *lines;           /* nrows */
+};
+
+static char *dup(const char *s, size_t n)
+{
+    char *p = malloc(n + 1);
+    if (p) {
+        memcpy(p, s, n);
+        p[n] = '\0';
+    }
+    return p;
+}
+
+static char *trim(char *s)
+{
+    while (isspace((unsigned char)*s))
+        s++;
+    size_t n = strlen(s);
+    while (n && isspace((unsigned char)s[n - 1]))
+        s[--n] = '\0';
+    return s;
+}
+
+/* Split line in place at commas. */
+static int split(char *line, char **cell, int max)
+{
+    int n = 0;
+    for (char *p = line;; n++) {
+        char *c = strchr(p, ',');
+        if (n == max)
+            return -1;
+        if (c)
+            *c = '\0';
+        cell[n] = trim(p);
+        if (!c)
+            return n + 1;
+        p = c + 1;
+    }
+}
+
+void somac_csv_free(somac_csv *c)
+{
+    if (!c)
+        return;
+    for (int j = 0; j < c->ncols; j++) {
+        free(c->head ? c->head[j] : NULL);
+        free(c->unit ? c->unit[j] : NULL);
+    }
+    for (long i = 0; i < (long)c->nrows * c->ncols; i++)
+        free(c->cells[i]);
+    free(c->head);
+    free(c->unit);
+    free(c->cells);
+    free(c->lines);
+    free(c->path);
+    free(c);
+}
+
+#define MAXCOLS 64
+#define MAXLINE 4096
+
+int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t n)
+{
+    *out = NULL;
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        if (msg && n)
+            snprintf(msg, n, "%s: cannot open: %s", path, strerror(errno));
+        return SOMAC_EINVAL;
+    }
+    somac_csv *c = calloc(1, sizeof *c);
+    char line[MAXLINE], *cell[MAXCOLS];
+    int lineno = 0, rc = SOMAC_ENOMEM;
+    if (!c || !(c->path = dup(path, strlen(path))))
+        goto fail;
+    while (fgets(line, sizeof line, f)) {
+        lineno++;
+        size_t len = strlen(line);
+        if (len == sizeof line - 1 && line[len - 1] != '\n' && !feof(f)) {
+            rc = SOMAC_EINVAL;
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: line is too long", path, lineno);
+            goto fail;
+        }
+        char *t = trim(line);
+        if (!*t || *t == '#')
+            continue;
+        int k = split(t, cell, MAXCOLS);
+        if (k < 0) {
+            rc = SOMAC_EINVAL;
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: more than %d columns", path, lineno, MAXCOLS);
+            goto fail;
+        }
+        if (!c->head) { /* header: "name [unit]" */
+            c->ncols = k;
+            c->head = calloc((size_t)k, sizeof *c->head);
+            c->unit = calloc((size_t)k, sizeof *c->unit);
+            if (!c->head || !c->unit)
+                goto fail;
+            for (int j = 0; j < k; j++) {
+                char *br = strchr(cell[j], '['), *name = cell[j], *u = "";
+                if (br) {
+                    char *e = strchr(br, ']');
+                    if (!e || e[1]) {
+                        rc = SOMAC_EINVAL;
+                        if (msg && n)
+                            snprintf(msg, n, "%s:%d: header '%s': expected 'name [unit]'",
+                                     path, lineno, cell[j]);
+                        goto fail;
+                    }
+                    *br = *e = '\0';
+                    u = trim(br + 1);
+                    name = trim(name);
+                }
+                if (!*name) {
+                    rc = SOMAC_EINVAL;
+                    if (msg && n)
+                        snprintf(msg, n, "%s:%d: header column %d has no name", path,
+                                 lineno, j + 1);
+                    goto fail;
+                }
+                for (int i = 0; i < j; i++)
+                    if (!strcmp(c->head[i], name)) {
+                        rc = SOMAC_EINVAL;
+                        if (msg && n)
+                            snprintf(msg, n, "%s:%d: column '%s' appears twice", path,
+                                     lineno, name);
+                        goto fail;
+                    }
+                if (!(c->head[j] = dup(name, strlen(name))) || !(c->unit[j] = dup(u, strlen(u))))
+                    goto fail;
+            }
+            continue;
+        }
+        if (k != c->ncols) {
+            rc = SOMAC_EINVAL;
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: %d cells, the header has %d", path, lineno, k,
+                         c->ncols);
+            goto fail;
+        }
+        if (c->nrows == c->cap) {
+            int cap = c->cap ? 2 * c->cap : 64;
+            char **cells = realloc(c->cells, sizeof(char *) * (size_t)cap * (size_t)c->ncols);
+            if (!cells)
+                goto fail;
+            c->cells = cells;
+            int *lines = realloc(c->lines, sizeof(int) * (size_t)cap);
+            if (!lines)
+                goto fail;
+            c->lines = lines;
+            c->cap = cap;
+        }
+        for (int j = 0; j < k; j++) {
+            char **dst = &c->cells[(size_t)c->nrows * c->ncols + j];
+            if (!(*dst = dup(cell[j], strlen(cell[j])))) {
+                for (int i = 0; i < j; i++)
+                    free(c->cells[(size_t)c->nrows * c->ncols + i]);
+                goto fail;
+            }
+        }
+        c->lines[c->nrows++] = lineno;
+    }
+    if (ferror(f)) {
+        rc = SOMAC_EINVAL;
+        if (msg && n)
+            snprintf(msg, n, "%s: read error", path);
+        goto fail;
+    }
+    if (!c->head) {
+        rc = SOMAC_EINVAL;
+        if (msg && n)
+            snprintf(msg, n, "%s: no header row", path);
+        goto fail;
+    }
+    fclose(f);
+    *out = c;
+    return SOMAC_OK;
+fail:
+    if (rc == SOMAC_ENOMEM && msg && n)
+        snprintf(msg, n, "%s: out of memory", path);
+    fclose(f);
+    somac_csv_free(c);
+    return rc;
+}
+
+int somac_csv_rows(const somac_csv *c) { return c->nrows; }
+int somac_csv_cols(const somac_csv *c) { return c->ncols; }
+const char *somac_csv_header(const somac_csv *c, int j) { return c->head[j]; }
+const char *somac_csv_unit(const somac_csv *c, int j) { return c->unit[j]; }
+int somac_csv_line(const somac_csv *c, int i) { return c->lines[i]; }
+
+const char *somac_csv_cell(const somac_csv *c, int i, int j)
+{
+    return c->cells[(size_t)i * c->ncols + j];
+}
+
+int somac_csv_find(const somac_csv *c, const char *name)
+{
+    for (int j = 0; j < c->ncols; j++)
+        if (!strcmp(c->head[j], name))
+            return j;
+    return -1;
+}
+
+int somac_csv_number(const somac_csv *c, int i, int j, somac_quantity q, double *v,
+                     char *msg, size_t n)
+{
+    char text[160], sub[200];
+    const char *cell = somac_csv_cell(c, i, j);
+    if (!*cell) {
+        if (msg && n)
+            snprintf(msg, n, "%s:%d: column '%s': empty cell", c->path, c->lines[i], c->head[j]);
+        return SOMAC_EINVAL;
+    }
+    /* the header's unit applies unless the cell carries its own */
+    snprintf(text, sizeof text, "%s %s", cell, c->unit[j]);
+    int rc = somac_parse_quantity(text, q, v, sub, sizeof sub);
+    if (rc && *c->unit[j] && somac_parse_quantity(cell, q, v, NULL, 0) == SOMAC_OK)
+        rc = SOMAC_OK;
+    if (rc && msg && n)
+        snprintf(msg, n, "%s:%d: column '%s': %s", c->path, c->lines[i], c->head[j], sub);
+    return rc;
+}
+
+/* display unit and scale of a swept key */
+static void axis_unit(const somac_axis *ax, const char **unit, double *scale)
+{
+    if (ax->key < 0) {
+        *unit = "deg";
+        *scale = 180.0 / M_PI;
+    } else {
+        *unit = somac__keys[ax->key].unit;
+        *scale = somac__keys[ax->key].scale;
+    }
+}
+
+int somac_sweep_write_csv(const somac_sweep *sw, FILE *f)
+{
+    const char *u[2];
+    double sc[2];
+    for (int a = 0; a < sw->naxes; a++) {
+        axis_unit(&sw->axis[a], &u[a], &sc[a]);
+        fprintf(f, "%s [%s],", sw->axis[a].name, u[a]);
+    }
+    fprintf(f, "gamma [deg],sigma [mm],dmax [mm],shape_error [mm],status\n");
+    for (int i = 0; i < sw->ncases; i++) {
+        const somac_sweep_case *c = &sw->cases[i];
+        for (int a = 0; a < sw->naxes; a++)
+            fprintf(f, "%.12g,", c->value[a] * sc[a]);
+        fprintf(f, "%.12g,", c->gamma * 180.0 / M_PI);
+        if (c->status == SOMAC_OK)
+            fprintf(f, "%.12g,%.12g,%.12g,ok\n", c->sigma * 1e3, c->dmax * 1e3,
+                    c->shape_error * 1e3);
+        else
+            fprintf(f, ",,,%s\n", somac_strerror(c->status));
+    }
+    return ferror(f) ? SOMAC_EINVAL : SOMAC_OK;
+}

@@ -1,0 +1,253 @@
+/* sweep.c -- sensitivity of the steering pivot and the shape to design
+ * parameters with the designed stiffnesses held fixed (Section IV-B).
+ *
+ * For every case (swept values x gamma) the advancement is solved afresh and
+ * compared with the standard shape: the base design's advancement toward the
+ * same gamma.  Cases are independent and each is computed the same way on any
+ * thread, so the results do not depend on the thread count.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "somac_internal.h"
+
+#define MAX_POINTS 100000
+
+double somac_shape_error(const somac_advance *a, const somac_advance *ref)
+{
+    int N = a->segments;
+    double sum = 0.0;
+    for (int t = 2; t <= N; t++) {
+        const somac_state *p = &a->state[t - 2], *q = &ref->state[t - 2];
+        double ss = 0.0;
+        for (int i = 0; i <= t; i++) {
+            double dy = p->pos[i][0] - q->pos[i][0], dz = p->pos[i][1] - q->pos[i][1];
+            ss += dy * dy + dz * dz;
+        }
+        sum += sqrt(ss / (t + 1));
+    }
+    return sum / (N - 1);
+}
+
+double somac_axis_value(const somac_axis *ax, int i)
+{
+    return i == ax->n - 1 && ax->n > 1 ? ax->to : ax->from + i * ax->step;
+}
+
+static int axis_fail(char *msg, size_t n, const char *name, const char *what)
+{
+    if (msg && n)
+        snprintf(msg, n, "%s: %s", name, what);
+    return SOMAC_EINVAL;
+}
+
+/* FROM:TO:STEP of quantity q into ax (name already set). */
+static int parse_range(const char *text, somac_quantity q, somac_axis *ax, char *msg,
+                       size_t n)
+{
+    char buf[128], sub[200], what[260];
+    if (strlen(text) >= sizeof buf)
+        return axis_fail(msg, n, ax->name, "range too long");
+    strcpy(buf, text);
+    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
+    if (!c1 || !c2 || strchr(c2 + 1, ':'))
+        return axis_fail(msg, n, ax->name, "expected FROM:TO:STEP");
+    *c1 = *c2 = '\0';
+    const char *part[3] = {buf, c1 + 1, c2 + 1};
+    const char *label[3] = {"FROM", "TO", "STEP"};
+    double v[3];
+    for (int i = 0; i < 3; i++)
+        if (somac_parse_quantity(part[i], q, &v[i], sub, sizeof sub)) {
+            snprintf(what, sizeof what, "%s: %s", label[i], sub);
+            return axis_fail(msg, n, ax->name, what);
+        }
+    if (v[0] > v[1]) {
+        snprintf(what, sizeof what, "FROM (%s) is greater than TO (%s)", part[0], part[1]);
+        return axis_fail(msg, n, ax->name, what);
+    }
+    if (!(v[2] > 0.0))
+        return axis_fail(msg, n, ax->name, "STEP must be positive");
+    double cnt = floor((v[1] - v[0]) / v[2] * (1.0 + 1e-12) + 1e-9) + 1.0;
+    if (cnt > MAX_POINTS)
+        return axis_fail(msg, n, ax->name, "more than 100000 points");
+    ax->from = v[0];
+    ax->to = v[0] + (cnt - 1.0) * v[2];
+    if (fabs(ax->to - v[1]) <= 1e-9 * fmax(fabs(v[1]), v[2]))
+        ax->to = v[1]; /* hit TO exactly, not by accumulated rounding */
+    ax->step = v[2];
+    ax->n = (int)cnt;
+    return SOMAC_OK;
+}
+
+int somac_axis_parse(const char *text, somac_axis *ax, char *msg, size_t n)
+{
+    const char *eq = strchr(text, '=');
+    const char *dot = strchr(text, '.');
+    memset(ax, 0, sizeof *ax);
+    if (!eq || !dot || dot > eq || (size_t)(eq - text) >= sizeof ax->name) {
+        if (msg && n)
+            snprintf(msg, n, "'%s': expected SECTION.KEY=FROM:TO:STEP", text);
+        return SOMAC_EINVAL;
+    }
+    memcpy(ax->name, text, (size_t)(eq - text));
+    char section[40];
+    size_t sl = (size_t)(dot - text);
+    memcpy(section, text, sl);
+    section[sl] = '\0';
+    int k = somac__key_find(section, ax->name + sl + 1);
+    if (k < 0)
+        return axis_fail(msg, n, ax->name, "unknown key");
+    const somac__key *key = &somac__keys[k];
+    if (key->type != SOMAC__KEY_REAL)
+        return axis_fail(msg, n, ax->name, "cannot be swept (only real-valued keys)");
+    ax->key = k;
+    int rc = parse_range(eq + 1, key->q, ax, msg, n);
+    if (rc)
+        return rc;
+    /* both ends inside the key's range (which is an interval) */
+    somac_design d;
+    somac_design_default(&d);
+    char sub[200];
+    for (int e = 0; e < 2; e++) {
+        char val[64];
+        snprintf(val, sizeof val, "%.17g", e ? ax->to : ax->from);
+        if (somac__key_set(&d, k, val, sub, sizeof sub))
+            return axis_fail(msg, n, ax->name, sub);
+    }
+    return SOMAC_OK;
+}
+
+int somac_gamma_axis_parse(const char *text, somac_axis *ax, char *msg, size_t n)
+{
+    memset(ax, 0, sizeof *ax);
+    ax->key = -1;
+    strcpy(ax->name, "gamma");
+    int rc = parse_range(text, SOMAC_Q_ANGLE, ax, msg, n);
+    if (rc)
+        return rc;
+    if (ax->from < 0.0 || ax->to > M_PI * (1 + 1e-15))
+        return axis_fail(msg, n, "gamma", "range must lie within 0..180 deg");
+    return SOMAC_OK;
+}
+
+void somac_sweep_free(somac_sweep *sw)
+{
+    if (sw) {
+        free(sw->cases);
+        free(sw);
+    }
+}
+
+int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
+                    const somac_axis *gamma, int nthreads, somac_progress_fn progress,
+                    void *user, somac_sweep **out)
+{
+    *out = NULL;
+    if (!base->valid)
+        return SOMAC_EINVAL;
+    if (naxes < 1 || naxes > 2)
+        return somac__fail(base, SOMAC_EINVAL, "a sweep takes one or two axes");
+    if (gamma->n < 1 || gamma->key != -1)
+        return somac__fail(base, SOMAC_EINVAL, "a sweep needs a gamma range");
+    for (int a = 0; a < naxes; a++)
+        if (axes[a].key < 0 || axes[a].key >= somac__nkeys || axes[a].n < 1
+            || somac__keys[axes[a].key].type != SOMAC__KEY_REAL)
+            return somac__fail(base, SOMAC_EINVAL, "sweep axis %d is not a design key", a + 1);
+    if (naxes == 2 && axes[0].key == axes[1].key)
+        return somac__fail(base, SOMAC_EINVAL, "both sweep axes are %s", axes[0].name);
+
+    somac_sweep *sw = calloc(1, sizeof *sw);
+    somac_advance *ref = NULL;
+    int rc = SOMAC_ENOMEM;
+    if (!sw)
+        goto fail;
+    sw->naxes = naxes;
+    memcpy(sw->axis, axes, sizeof(somac_axis) * (size_t)naxes);
+    sw->gamma = *gamma;
+    sw->segments = base->d.segments;
+    int n0 = axes[0].n, n1 = naxes == 2 ? axes[1].n : 1, ng = gamma->n;
+    if ((double)n0 * n1 * ng > 1e7) {
+        rc = somac__fail(base, SOMAC_EINVAL, "a sweep of %g cases is too large",
+                         (double)n0 * n1 * ng);
+        goto fail;
+    }
+    sw->ncases = n0 * n1 * ng;
+    sw->cases = calloc((size_t)sw->ncases, sizeof *sw->cases);
+    ref = calloc((size_t)ng, sizeof *ref);
+    if (!sw->cases || !ref)
+        goto fail;
+    if ((rc = somac_stiffness(base, sw->kb)) != SOMAC_OK)
+        goto fail;
+    for (int g = 0; g < ng; g++) /* the standard shapes */
+        if ((rc = somac_advance_gamma(base, somac_axis_value(gamma, g), &ref[g])) != SOMAC_OK)
+            goto fail;
+
+    somac_design d0 = base->d;
+    d0.n_stiffness = d0.segments;
+    memcpy(d0.stiffness, sw->kb, sizeof(double) * (size_t)d0.segments);
+    somac_solver_opts opts = base->opts;
+    int done = 0, total = sw->ncases, nomem = 0;
+#ifdef _OPENMP
+    if (nthreads <= 0)
+        nthreads = omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 4) num_threads(nthreads)
+#else
+    (void)nthreads;
+#endif
+    for (int c = 0; c < total; c++) {
+        somac_sweep_case *sc = &sw->cases[c];
+        int g = c % ng, i0 = (c / ng) % n0, i1 = c / ng / n0;
+        somac_design d = d0;
+        sc->value[0] = somac_axis_value(&axes[0], i0);
+        *(double *)((char *)&d + somac__keys[axes[0].key].offset) = sc->value[0];
+        if (naxes == 2) {
+            sc->value[1] = somac_axis_value(&axes[1], i1);
+            *(double *)((char *)&d + somac__keys[axes[1].key].offset) = sc->value[1];
+        }
+        sc->gamma = somac_axis_value(gamma, g);
+        somac *s = somac_create(&d);
+        somac_advance *a = malloc(sizeof *a);
+        if (!s || !a) {
+            sc->status = SOMAC_ENOMEM;
+#ifdef _OPENMP
+#pragma omp atomic write
+#endif
+            nomem = 1;
+        } else if (somac_status_of(s) != SOMAC_OK) {
+            sc->status = SOMAC_EINVAL; /* e.g. bend radius below half the diameter */
+        } else {
+            somac_set_solver(s, &opts);
+            sc->status = somac_advance_gamma(s, sc->gamma, a);
+            if (sc->status == SOMAC_OK) {
+                sc->sigma = a->sigma;
+                sc->dmax = a->dmax;
+                sc->shape_error = somac_shape_error(a, &ref[g]);
+            }
+        }
+        free(a);
+        somac_free(s);
+        if (progress) {
+#ifdef _OPENMP
+#pragma omp critical(somac_progress)
+#endif
+            progress(++done, total, user);
+        }
+    }
+    if (nomem) {
+        rc = SOMAC_ENOMEM;
+        goto fail;
+    }
+    free(ref);
+    *out = sw;
+    return somac__ok(base);
+fail:
+    free(ref);
+    somac_sweep_free(sw);
+    if (rc == SOMAC_ENOMEM)
+        somac__fail(base, rc, "out of memory in the sweep");
+    return rc;
+}

@@ -4,13 +4,19 @@
  *               the advancement uses (eq. 13), averaged over gamma = 0..180 deg
  *   shape       one forward solve, theta = 120 deg, t = N (continuation from 0)
  *   full        stiffness design + advancement for the 19 gammas, new context
+ *   reproduce   somac_reproduce(): the whole simulation section (no files)
+ *   process     the command 'somac reproduce --no-figures' end to end, when
+ *               the somac binary is given with --somac PATH
  *
- * Usage: somac_bench [--repeat R]   (R samples per figure, default 31)
+ * Usage: somac_bench [--repeat R] [--somac PATH]   (R samples, default 31)
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "somac.h"
 #include "somac_internal.h"
@@ -39,8 +45,13 @@ static double median(double *v, int n)
 int main(int argc, char **argv)
 {
     int R = 31;
-    if (argc == 3 && !strcmp(argv[1], "--repeat"))
-        R = atoi(argv[2]);
+    const char *exe = NULL;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        if (!strcmp(argv[i], "--repeat"))
+            R = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--somac"))
+            exe = argv[i + 1];
+    }
     if (R < 1 || R > 10000) {
         fprintf(stderr, "somac_bench: --repeat takes 1..10000\n");
         return 2;
@@ -118,6 +129,48 @@ int main(int argc, char **argv)
         sample[r] = (now() - t0) * 1e6;
     }
     printf("design + 19 gammas     %8.3f us\n", median(sample, R));
+    /* the whole simulation section */
+    for (int r = 0; r < R; r++) {
+        double t0 = now();
+        somac *c = somac_create(&d);
+        somac_reproduction *rep;
+        if (somac_reproduce(c, 0, NULL, NULL, &rep) != SOMAC_OK) {
+            fprintf(stderr, "somac_bench: reproduce failed\n");
+            return 1;
+        }
+        somac_reproduction_free(rep);
+        somac_free(c);
+        sample[r] = (now() - t0) * 1e3;
+    }
+    printf("reproduce (compute)    %8.3f ms\n", median(sample, R));
+    if (exe) {
+        char dir[] = "/tmp/somac-bench-XXXXXX", out[64];
+        if (!mkdtemp(dir))
+            return 1;
+        snprintf(out, sizeof out, "%s/o", dir);
+        for (int r = 0; r < R; r++) {
+            double t0 = now();
+            pid_t pid = fork();
+            if (pid == 0) {
+                int fd = open("/dev/null", O_WRONLY);
+                dup2(fd, 1);
+                execl(exe, exe, "reproduce", "--no-figures", "--out", out, (char *)NULL);
+                _exit(127);
+            }
+            int st;
+            if (pid < 0 || waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) || WEXITSTATUS(st)) {
+                fprintf(stderr, "somac_bench: %s reproduce failed\n", exe);
+                return 1;
+            }
+            sample[r] = (now() - t0) * 1e3;
+        }
+        printf("reproduce (process)    %8.3f ms   (somac reproduce --no-figures, fork+exec)\n",
+               median(sample, R));
+        char cmd[200];
+        snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+        if (system(cmd) != 0)
+            return 1;
+    }
     free(sample);
     somac_free(s);
     return 0;

@@ -353,7 +353,7 @@ static int write_figures(outdir *o, const somac *s, const somac_design *d,
                           "optimised", "non-optimised");
     /* Fig. 7: panels = lengths, curves = theta */
     const somac_state *st7[SOMAC_MAX_SEGMENTS * 6];
-    char pt[SOMAC_MAX_SEGMENTS][32], ct[6][32];
+    char pt[SOMAC_MAX_SEGMENTS][48], ct[6][48];
     const char *ptp[SOMAC_MAX_SEGMENTS], *ctp[SOMAC_MAX_SEGMENTS];
     for (int t = 2; t <= N; t++) {
         snprintf(pt[t - 2], sizeof pt[0], "length %d (t = %d)", t - 1, t);
@@ -387,7 +387,7 @@ static int write_figures(outdir *o, const somac *s, const somac_design *d,
     rc |= plot_shapes(o, "fig9_advance", s, 1, N - 1, st9, p9, ctp, (const double (*)[2])mark9,
                       800, 700);
     const char *p6[2] = {"optimised", "non-optimised [k1, k2, 2k6, 2k6, 4k6, 4k6]"};
-    char tg[SOMAC_MAX_SEGMENTS][16];
+    char tg[SOMAC_MAX_SEGMENTS][24];
     for (int t = 2; t <= N; t++) {
         snprintf(tg[t - 2], sizeof tg[0], "t = %d", t);
         ctp[t - 2] = tg[t - 2];

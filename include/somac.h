@@ -288,8 +288,9 @@ typedef struct somac_sweep {
 typedef void (*somac_progress_fn)(int done, int total, void *user);
 
 /* Sweep naxes (1 or 2) design keys over gamma with the base design's
- * stiffnesses held fixed.  nthreads <= 0: all cores.  The results do not
- * depend on the thread count.  On success *out is allocated; free it with
+ * stiffnesses held fixed.  nthreads <= 0: all cores for 1000 cases or more,
+ * one thread below (where threads cost more than they save).  The results do
+ * not depend on the thread count.  On success *out is allocated; free it with
  * somac_sweep_free().  Cases that fail keep their status; the call fails only
  * when the base design or the standard shapes cannot be computed. */
 int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,

@@ -1,11 +1,10 @@
 #!/bin/sh
-# Set up, build, and reproduce the paper with the built-in SO-MAC design.
-# Usage: scripts/reproduce.sh [OUTDIR]
+# Set up, build, and reproduce the paper's simulation section with the
+# built-in SO-MAC design: tables, figures and report.md in OUTDIR.
+# Usage: scripts/reproduce.sh [OUTDIR]   (default: out)
 set -eu
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j "$(nproc 2>/dev/null || echo 2)" >/dev/null
-build/somac design
-echo
-build/somac advance --gamma 180deg
+build/somac reproduce --out "${1:-out}"

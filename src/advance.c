@@ -8,6 +8,7 @@
  * alpha^0 = [gamma/2, gamma/2] for t = 2; then theta*_t-1 and
  * [delta, alpha*_t-1].  The pivot magnet of state t is magnet t.
  */
+#include <stddef.h>
 #include <string.h>
 
 #include "somac_internal.h"
@@ -32,7 +33,8 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
 {
     if (!s->valid)
         return SOMAC_EINVAL;
-    memset(out, 0, sizeof *out);
+    /* only the header and the states t = 2..N are used: zero just those */
+    memset(out, 0, offsetof(somac_advance, state));
     out->status = SOMAC_EINVAL;
     if (!isfinite(gamma) || gamma < 0.0 || gamma > M_PI)
         return somac__fail(s, SOMAC_EINVAL,
@@ -56,6 +58,7 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
                             .gamma = gamma,
                             .target = {out->target[0], out->target[1]}};
         somac_state *st = &out->state[t - 2];
+        memset(st, 0, sizeof *st);
         if (t >= 3) {
             const somac_state *prev = &out->state[t - 3];
             x[0] = prev->theta;

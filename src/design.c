@@ -225,17 +225,14 @@ int somac__ok(somac *s)
     return s->status = SOMAC_OK;
 }
 
-somac *somac_create(const somac_design *d)
+void somac__init(somac *s, const somac_design *d)
 {
-    somac *s = calloc(1, sizeof *s);
-    if (!s)
-        return NULL;
-    gsl_set_error_handler_off();
+    memset(s, 0, sizeof *s);
     s->d = *d;
     somac_solver_default(&s->opts);
     if (somac_design_check(d, s->err, sizeof s->err) != SOMAC_OK) {
         s->status = SOMAC_EINVAL;
-        return s;
+        return;
     }
     s->valid = 1;
     s->lm = d->magnet_length;
@@ -248,6 +245,15 @@ somac *somac_create(const somac_design *d)
         memcpy(s->kb, d->stiffness, sizeof(double) * (size_t)d->segments);
         s->have_kb = 1;
     }
+}
+
+somac *somac_create(const somac_design *d)
+{
+    somac *s = malloc(sizeof *s);
+    if (!s)
+        return NULL;
+    gsl_set_error_handler_off();
+    somac__init(s, d);
     return s;
 }
 

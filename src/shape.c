@@ -48,10 +48,14 @@ int somac_shape(somac *s, double theta, int t, somac_state *out)
     somac_stats total = {SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0}, st;
     somac__problem p = {.s = s, .kind = SOMAC__FORWARD, .t = t, .kb = kb};
     int steps = 0, snaps = 0;
+    double xp[SOMAC__NMAX] = {0}, hp = 0.0; /* previous state and step: secant predictor */
     while (at < target) {
         double next = fmin(target, at + h);
         p.theta = sgn * next;
         memcpy(xs, x, sizeof xs);
+        if (hp > 0.0) /* predict along the branch, then correct */
+            for (int i = 0; i < t; i++)
+                x[i] += (x[i] - xp[i]) * ((next - at) / hp);
         rc = somac__solve_local(&p, x, &st);
         if (rc == SOMAC_OK && max_move(t, x, xs) > MAX_MOVE)
             rc = SOMAC_ENOCONV; /* jumped to another branch: step again */
@@ -62,6 +66,7 @@ int somac_shape(somac *s, double theta, int t, somac_state *out)
                 continue;
             }
             /* the branch ends: snap to a stable state just beyond the fold */
+            hp = 0.0;
             next = fmin(target, at + 10.0 * FOLD_STEP);
             p.theta = sgn * next;
             rc = somac__relax(&p, x, &st);
@@ -80,6 +85,8 @@ int somac_shape(somac *s, double theta, int t, somac_state *out)
         total.iterations += st.iterations;
         total.evaluations += st.evaluations;
         total.residual = st.residual;
+        memcpy(xp, xs, sizeof xp);
+        hp = next - at;
         at = next;
         h = fmin(2.0 * h, MAX_STEP);
         total.method = ++steps > 1 ? SOMAC_METHOD_CONTINUATION : st.method;

@@ -31,6 +31,8 @@ struct somac {
 int somac__fail(somac *s, int status, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 int somac__ok(somac *s);
+/* Initialise a context in place (as somac_create(), for stack contexts). */
+void somac__init(somac *s, const somac_design *d);
 
 /* design.c: the design keys, shared by validation and the file reader. */
 typedef enum { SOMAC__KEY_REAL, SOMAC__KEY_COUNT, SOMAC__KEY_LIST } somac__keytype;

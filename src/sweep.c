@@ -190,10 +190,13 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
     d0.n_stiffness = d0.segments;
     memcpy(d0.stiffness, sw->kb, sizeof(double) * (size_t)d0.segments);
     somac_solver_opts opts = base->opts;
-    int done = 0, total = sw->ncases, nomem = 0;
+    int done = 0, total = sw->ncases;
 #ifdef _OPENMP
+    /* auto: below ~1000 cases (a few ms of work) starting and parking threads
+     * costs more than it saves (measured on a 2-vCPU machine: the paper's
+     * 209-case sweep, whole process, 14 ms on one thread, 20 ms on two) */
     if (nthreads <= 0)
-        nthreads = omp_get_max_threads();
+        nthreads = total < 1000 ? 1 : omp_get_max_threads();
 #pragma omp parallel for schedule(dynamic, 4) num_threads(nthreads)
 #else
     (void)nthreads;
@@ -209,37 +212,26 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
             *(double *)((char *)&d + somac__keys[axes[1].key].offset) = sc->value[1];
         }
         sc->gamma = somac_axis_value(gamma, g);
-        somac *s = somac_create(&d);
-        somac_advance *a = malloc(sizeof *a);
-        if (!s || !a) {
-            sc->status = SOMAC_ENOMEM;
-#ifdef _OPENMP
-#pragma omp atomic write
-#endif
-            nomem = 1;
-        } else if (somac_status_of(s) != SOMAC_OK) {
+        somac ctx;           /* on the stack: no allocation per case */
+        somac_advance adv;
+        somac__init(&ctx, &d);
+        if (!ctx.valid) {
             sc->status = SOMAC_EINVAL; /* e.g. bend radius below half the diameter */
         } else {
-            somac_set_solver(s, &opts);
-            sc->status = somac_advance_gamma(s, sc->gamma, a);
+            ctx.opts = opts;
+            sc->status = somac_advance_gamma(&ctx, sc->gamma, &adv);
             if (sc->status == SOMAC_OK) {
-                sc->sigma = a->sigma;
-                sc->dmax = a->dmax;
-                sc->shape_error = somac_shape_error(a, &ref[g]);
+                sc->sigma = adv.sigma;
+                sc->dmax = adv.dmax;
+                sc->shape_error = somac_shape_error(&adv, &ref[g]);
             }
         }
-        free(a);
-        somac_free(s);
         if (progress) {
 #ifdef _OPENMP
 #pragma omp critical(somac_progress)
 #endif
             progress(++done, total, user);
         }
-    }
-    if (nomem) {
-        rc = SOMAC_ENOMEM;
-        goto fail;
     }
     free(ref);
     *out = sw;

@@ -1,6 +1,6 @@
 pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
 
-foreach(t test_model test_design test_input)
+foreach(t test_model test_design test_input test_analysis)
   add_executable(${t} ${t}.c)
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(${t} PRIVATE somac_static PkgConfig::CHECK)
@@ -12,3 +12,6 @@ endforeach()
 add_test(NAME test_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:somac>
                  ${CMAKE_CURRENT_SOURCE_DIR}/cli_cases.txt ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+add_test(NAME test_reproduce
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_reproduce.sh $<TARGET_FILE:somac>)

@@ -11,14 +11,14 @@ command -v jq >/dev/null 2>&1 && have_jq=1
 while IFS= read -r line; do
     case $line in ''|'#'*) continue ;; esac
     n=$((n + 1))
-    want=$(printf '%s' "$line" | sed 's/ *|.*//')
-    expect=$(printf '%s' "$line" | sed 's/^[^|]*| //; s/ |.*//')
-    args=$(printf '%s' "$line" | sed 's/^[^|]*|[^|]*|//; s/^ //' | sed "s#@DATA@#$data#g")
-    # jq expressions may contain '|': take EXPECT up to the last ' | '
-    case $expect in jq:*)
-        expect=$(printf '%s' "$line" | sed 's/^[^|]*| //; s/ | [^|]*$//')
-        args=$(printf '%s' "$line" | sed 's/.* | //' | sed "s#@DATA@#$data#g") ;;
-    esac
+    # EXIT | EXPECT | ARGS: ARGS follow the last " |", so EXPECT may hold '|'
+    want=${line%%|*}
+    want=${want% }
+    rest=${line#*| }
+    args=${rest##* |}
+    args=${args# }
+    expect=${rest% |*}
+    args=$(printf '%s' "$args" | sed "s#@DATA@#$data#g; s#@TMP@#$tmp#g")
     eval "set -- $args"
     "$somac" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
     got=$?

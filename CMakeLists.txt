@@ -31,7 +31,7 @@ endif()
 
 set(SOMAC_SOURCES
   src/design.c src/magnet.c src/chain.c src/equilibrium.c src/solve.c
-  src/stiffness.c src/advance.c src/shape.c src/sweep.c src/efficiency.c src/reproduce.c
+  src/stiffness.c src/advance.c src/shape.c src/sweep.c src/efficiency.c src/reproduce.c src/spring.c
   src/csv.c src/units.c src/design_file.c)
 
 # One set of objects for both libraries.
@@ -54,7 +54,7 @@ set_target_properties(somac_shared PROPERTIES VERSION ${PROJECT_VERSION} SOVERSI
 
 add_executable(somac cli/somac.c cli/common.c cli/outdir.c cli/figure.c cli/plots.c
   cli/cmd_design.c cli/cmd_shape.c cli/cmd_advance.c cli/cmd_sweep.c cli/cmd_efficiency.c
-  cli/cmd_reproduce.c)
+  cli/cmd_reproduce.c cli/cmd_spring.c cli/cmd_select.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
 target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION}")

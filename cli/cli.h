@@ -87,5 +87,7 @@ int cmd_advance(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
 int cmd_efficiency(int argc, char **argv);
 int cmd_reproduce(int argc, char **argv);
+int cmd_spring(int argc, char **argv);
+int cmd_select(int argc, char **argv);
 
 #endif

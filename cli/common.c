@@ -8,7 +8,7 @@
 #include "cli.h"
 
 #define MAX_SETS 64
-#define MAX_OPTS 8
+#define MAX_OPTS 16
 enum { OPT_SET = 1000, OPT_JSON, OPT_HELP };
 
 void cli_error(const char *fmt, ...)
@@ -174,7 +174,11 @@ int cli_parse(int argc, char **argv, const char *cmd, const char *help,
     struct option opts[MAX_OPTS + 4];
     const char *sets[MAX_SETS];
     int nsets = 0, n = 0;
-    for (int i = 0; i < nextra && i < MAX_OPTS; i++)
+    if (nextra > MAX_OPTS) {
+        cli_error("%s: internal error: too many options", cmd);
+        return EXIT_IO;
+    }
+    for (int i = 0; i < nextra; i++)
         opts[n++] = (struct option){extra[i].name,
                                     extra[i].flag ? no_argument : required_argument, NULL, i};
     opts[n++] = (struct option){"set", required_argument, NULL, OPT_SET};

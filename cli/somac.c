@@ -20,6 +20,8 @@ static const char usage[] =
     "  sweep     sensitivity of the pivot and shape to design parameters\n"
     "  efficiency  bending and propulsion efficiency against a comparison\n"
     "  reproduce the paper's whole simulation section: tables, figures, report\n"
+    "  spring    helical springs: stiffness, search, measured k_c (Section V)\n"
+    "  select    springs from a catalogue for a design (Table II)\n"
     "\n"
     "Run 'somac COMMAND --help' for a command's options.\n"
     "  -h, --help       show this help\n"
@@ -48,7 +50,8 @@ int main(int argc, char **argv)
         int (*run)(int, char **);
     } cmds[] = {{"design", cmd_design}, {"shape", cmd_shape}, {"advance", cmd_advance},
                   {"sweep", cmd_sweep}, {"efficiency", cmd_efficiency},
-                  {"reproduce", cmd_reproduce}};
+                  {"reproduce", cmd_reproduce}, {"spring", cmd_spring},
+                  {"select", cmd_select}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

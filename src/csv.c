@@ -230,10 +230,15 @@ int somac_csv_number(const somac_csv *c, int i, int j, somac_quantity q, double 
         return SOMAC_EINVAL;
     }
     /* the header's unit applies unless the cell carries its own */
-    snprintf(text, sizeof text, "%s %s", cell, c->unit[j]);
+    char *end;
+    strtod(cell, &end);
+    while (isspace((unsigned char)*end))
+        end++;
+    if (*end || end == cell)
+        snprintf(text, sizeof text, "%s", cell);
+    else
+        snprintf(text, sizeof text, "%s %s", cell, c->unit[j]);
     int rc = somac_parse_quantity(text, q, v, sub, sizeof sub);
-    if (rc && *c->unit[j] && somac_parse_quantity(cell, q, v, NULL, 0) == SOMAC_OK)
-        rc = SOMAC_OK;
     if (rc && msg && n)
         snprintf(msg, n, "%s:%d: column '%s': %s", c->path, c->lines[i], c->head[j], sub);
     return rc;

@@ -1,6 +1,6 @@
 pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
 
-foreach(t test_model test_design test_input test_analysis)
+foreach(t test_model test_design test_input test_analysis test_spring)
   add_executable(${t} ${t}.c)
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(${t} PRIVATE somac_static PkgConfig::CHECK)

@@ -206,7 +206,7 @@ START_TEST(csv_round_trip)
     ck_assert_int_eq(somac_csv_number(c, 0, 1, SOMAC_Q_LENGTH, &v, msg, sizeof msg), SOMAC_OK);
     ck_assert(fabs(v - 2e-3) < 1e-18);
     ck_assert_int_eq(somac_csv_number(c, 1, 1, SOMAC_Q_LENGTH, &v, msg, sizeof msg), SOMAC_EINVAL);
-    ck_assert_ptr_nonnull(strstr(msg, ":3: column 'y': 'abc mm' is not a number"));
+    ck_assert_ptr_nonnull(strstr(msg, ":3: column 'y': 'abc' is not a number"));
     somac_csv_free(c);
     unlink(path);
     somac_sweep_free(sw);

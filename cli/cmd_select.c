@@ -1,0 +1,164 @@
+/* cmd_select.c -- somac select: springs from a catalogue for a design, as the
+ * paper's Table II, and what the selection costs in pivot error and
+ * efficiency. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+static const char help[] =
+    "Usage: somac select --catalog FILE.csv [DESIGN] [--set S.K=VALUE]... [--json]\n"
+    "\n"
+    "For each spring position, the catalogue spring closest to the designed k_b\n"
+    "(every stock unit used once; the total relative error is the least possible),\n"
+    "reported as the paper's Table II (k_b*, k_c*, e_kb = |k_b* - k_b| / k_b).\n"
+    "Then the advancement (gamma = 0..180 deg) is re-run with the selected k_b* and\n"
+    "its pivot errors and efficiencies are set beside the ideal design's.\n"
+    "\n"
+    "Catalogue columns (header row, units in brackets): id, wire [mm], outer [mm],\n"
+    "coils, and optional stock (units on hand, default 1) and kc [N/m] (measured\n"
+    "compression stiffness; k_b* then follows from it by Wahl's relation, else\n"
+    "from the geometry).  Springs whose outer diameter exceeds the magnets or whose\n"
+    "solid height reaches l_s are skipped.  Example: data/springs_catalog.csv.\n";
+
+typedef struct {
+    double smax, dmax, bmin, pmin;
+    int fails;
+} cost;
+
+static int evaluate(const somac_design *d, const double *kb, cost *c)
+{
+    somac_design e = *d;
+    e.n_stiffness = d->segments;
+    memcpy(e.stiffness, kb, sizeof(double) * (size_t)d->segments);
+    somac *s = somac_create(&e);
+    somac_advance *a = malloc(sizeof *a);
+    if (!s || !a) {
+        somac_free(s);
+        free(a);
+        return -1;
+    }
+    memset(c, 0, sizeof *c);
+    c->bmin = c->pmin = HUGE_VAL;
+    for (int g = 0; g <= 180; g += 10) {
+        if (somac_advance_gamma(s, g * M_PI / 180, a) != SOMAC_OK) {
+            c->fails++;
+            continue;
+        }
+        c->smax = fmax(c->smax, a->sigma);
+        c->dmax = fmax(c->dmax, a->dmax);
+        somac_efficiency ef;
+        if (g >= 30 && somac_efficiency_of(s, a, &ef) == SOMAC_OK) {
+            c->bmin = fmin(c->bmin, ef.bending_mean);
+            c->pmin = fmin(c->pmin, ef.propulsion_mean);
+        }
+    }
+    free(a);
+    somac_free(s);
+    return 0;
+}
+
+static json_t *cost_json(const cost *c)
+{
+    return json_pack("{s:f, s:f, s:f, s:f, s:i}", "sigma_max", c->smax, "dmax_max", c->dmax,
+                     "bending_min", c->bmin, "propulsion_min", c->pmin, "failed_gammas",
+                     c->fails);
+}
+
+int cmd_select(int argc, char **argv)
+{
+    cli_common c;
+    const char *cat_s = NULL;
+    cli_opt ex[] = {{.name = "catalog", .dest = &cat_s}};
+    int rc = cli_parse(argc, argv, "select", help, ex, 1, &c);
+    if (rc != CLI_CONTINUE)
+        return rc;
+    if (!cat_s) {
+        cli_error("select: --catalog is required (try 'somac select --help')");
+        return EXIT_USAGE;
+    }
+    const somac_design *d = &c.design;
+    int N = d->segments;
+    double kb[SOMAC_MAX_SEGMENTS], kstar[SOMAC_MAX_SEGMENTS];
+    somac *s = somac_create(d);
+    int st = s ? somac_stiffness(s, kb) : SOMAC_ENOMEM;
+    if (st) {
+        cli_error("select: %s", s ? somac_errmsg(s) : "out of memory");
+        somac_free(s);
+        return cli_exit_for(st);
+    }
+    somac_free(s);
+    somac_catalog_item *items;
+    int nitems, choice[SOMAC_MAX_SEGMENTS];
+    char msg[400];
+    if ((st = somac_catalog_read(cat_s, &items, &nitems, msg, sizeof msg))) {
+        cli_error("select: %s", msg);
+        return cli_exit_for(st);
+    }
+    if ((st = somac_select_springs(d, kb, N, items, nitems, choice, msg, sizeof msg))) {
+        cli_error("select: %s", msg);
+        free(items);
+        return cli_exit_for(st);
+    }
+    for (int n = 0; n < N; n++)
+        kstar[n] = items[choice[n]].kb;
+    cost ideal, sel;
+    if (evaluate(d, kb, &ideal) || evaluate(d, kstar, &sel)) {
+        free(items);
+        cli_error("out of memory");
+        return EXIT_IO;
+    }
+    if (c.json) {
+        json_t *rows = json_array();
+        for (int n = 0; n < N; n++) {
+            const somac_catalog_item *it = &items[choice[n]];
+            json_array_append_new(
+                rows, json_pack("{s:i, s:f, s:s, s:f, s:f, s:f, s:f, s:f, s:f, s:b}", "n", n + 1,
+                                "kb", kb[n], "id", it->id, "wire", it->spring.wire, "outer",
+                                it->spring.outer, "coils", it->spring.coils, "kb_star", it->kb,
+                                "kc_star", it->kc, "e_kb", somac_spring_ekb(it->kb, kb[n]),
+                                "measured", it->kc_measured > 0));
+        }
+        free(items);
+        return cli_emit_json(json_pack("{s:s, s:o, s:o, s:o}", "status", "ok", "selection", rows,
+                                       "ideal", cost_json(&ideal), "selected",
+                                       cost_json(&sel)));
+    }
+    cli_out o;
+    if ((rc = cli_out_open(&o))) {
+        free(items);
+        return rc;
+    }
+    fprintf(o.f, "Spring selection from %s (%d catalogue rows), as Table II\n\n", cat_s, nitems);
+    fprintf(o.f, "   n   k_b [1e-5]   spring           wire    outer   coils   k_b* [1e-5]   "
+                 "k_c* [N/m]   e_kb [%%]\n");
+    for (int n = 0; n < N; n++) {
+        const somac_catalog_item *it = &items[choice[n]];
+        fprintf(o.f, "  %2d   %10.4f   %-15s  %5.3f   %5.3f   %5g   %11.4f   %10.3f   %8.2f%s\n",
+                n + 1, kb[n] * 1e5, it->id, it->spring.wire * 1e3, it->spring.outer * 1e3,
+                it->spring.coils, it->kb * 1e5, it->kc, somac_spring_ekb(it->kb, kb[n]) * 100,
+                it->kc_measured > 0 ? "  (measured k_c)" : "");
+    }
+    fprintf(o.f, "\n  order list (units):");
+    for (int n = 0; n < N; n++) {
+        int first = 1, cnt = 0;
+        for (int k = 0; k < N; k++)
+            if (choice[k] == choice[n]) {
+                cnt++;
+                if (k < n)
+                    first = 0;
+            }
+        if (first)
+            fprintf(o.f, " %s x %d%s", items[choice[n]].id, cnt, "");
+    }
+    fprintf(o.f, "\n\nWhat the selection costs (gamma = 0..180 deg, efficiencies over 30..180 deg)\n\n");
+    fprintf(o.f, "                              ideal k_b    selected k_b*\n");
+    fprintf(o.f, "  max sigma_gamma [mm]        %9.4f    %13.4f\n", ideal.smax * 1e3, sel.smax * 1e3);
+    fprintf(o.f, "  max d_gamma,max [mm]        %9.4f    %13.4f\n", ideal.dmax * 1e3, sel.dmax * 1e3);
+    fprintf(o.f, "  min bending efficiency      %9.3f    %13.3f\n", ideal.bmin, sel.bmin);
+    fprintf(o.f, "  min propulsion efficiency   %9.3f    %13.3f\n", ideal.pmin, sel.pmin);
+    if (sel.fails)
+        fprintf(o.f, "  (%d gammas did not converge with the selected springs)\n", sel.fails);
+    free(items);
+    return cli_out_emit(&o);
+}

@@ -31,7 +31,7 @@ endif()
 
 set(SOMAC_SOURCES
   src/design.c src/magnet.c src/chain.c src/equilibrium.c src/solve.c
-  src/stiffness.c src/advance.c src/shape.c src/sweep.c src/efficiency.c src/reproduce.c src/spring.c
+  src/stiffness.c src/advance.c src/shape.c src/sweep.c src/efficiency.c src/reproduce.c src/spring.c src/measure.c src/register.c src/validate.c
   src/csv.c src/units.c src/design_file.c)
 
 # One set of objects for both libraries.
@@ -54,7 +54,8 @@ set_target_properties(somac_shared PROPERTIES VERSION ${PROJECT_VERSION} SOVERSI
 
 add_executable(somac cli/somac.c cli/common.c cli/outdir.c cli/figure.c cli/plots.c
   cli/cmd_design.c cli/cmd_shape.c cli/cmd_advance.c cli/cmd_sweep.c cli/cmd_efficiency.c
-  cli/cmd_reproduce.c cli/cmd_spring.c cli/cmd_select.c)
+  cli/cmd_reproduce.c cli/cmd_spring.c cli/cmd_select.c
+  cli/cmd_validate.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
 target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION}")
@@ -87,3 +88,8 @@ if(SOMAC_TESTS)
   set_tests_properties(example_table1 PROPERTIES
     PASS_REGULAR_EXPRESSION "k_b,1 = 3.81 e-5.*k_b,6 = 23.17 e-5.*d_max = 0.3331 mm")
 endif()
+
+# The synthetic example measurements in data/ are made by this program;
+# tests/CMakeLists.txt checks that the shipped files are what it writes.
+add_executable(make_example tools/make_example.c)
+target_link_libraries(make_example PRIVATE somac_static)

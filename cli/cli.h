@@ -46,6 +46,10 @@ typedef struct {
  * exit code to stop with (0 after --help). */
 int cli_parse(int argc, char **argv, const char *cmd, const char *help,
               const cli_opt *extra, int nextra, cli_common *c);
+/* As cli_parse, with a required first positional (a data file) before the
+ * optional design FILE. */
+int cli_parse_data(int argc, char **argv, const char *cmd, const char *help,
+                   const cli_opt *extra, int nextra, cli_common *c, const char **data);
 /* Start from the default design, apply FILE (if any) then the --set list. */
 int cli_load_design(cli_common *c, int nfiles, char **files, int nsets,
                     const char **sets);
@@ -89,5 +93,6 @@ int cmd_efficiency(int argc, char **argv);
 int cmd_reproduce(int argc, char **argv);
 int cmd_spring(int argc, char **argv);
 int cmd_select(int argc, char **argv);
+int cmd_validate(int argc, char **argv);
 
 #endif

@@ -180,7 +180,7 @@ int cmd_efficiency(int argc, char **argv)
             fprintf(f, "%s\n", js);
             outdir_close(&o, f, "efficiency.json");
         } else {
-            o.failed = 1;
+            outdir_error(&o, "cannot format efficiency.json");
         }
         free(js);
         if ((f = outdir_open(&o, "efficiency.csv"))) {
@@ -207,7 +207,7 @@ int cmd_efficiency(int argc, char **argv)
             outdir_close(&o, f, "efficiency.csv");
         }
         if (plot_efficiency(&o, "efficiency", gam.n, ea, oka, eb, okb, "optimised", label))
-            o.failed = 1;
+            outdir_error(&o, "efficiency figure failed");
         rc = outdir_commit(&o);
         goto done;
     }

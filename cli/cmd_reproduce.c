@@ -322,9 +322,9 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
     json_t *root = results_json(r, N);
     char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
     json_decref(root);
-    if (!js || !(f = outdir_open(o, "results.json"))) {
-        o->failed = 1;
-    } else {
+    if (!js) {
+        outdir_error(o, "cannot format results.json");
+    } else if ((f = outdir_open(o, "results.json"))) {
         fprintf(f, "%s\n", js);
         outdir_close(o, f, "results.json");
     }
@@ -433,12 +433,9 @@ int cmd_reproduce(int argc, char **argv)
     outdir o;
     if ((rc = outdir_begin(&o, out_s)))
         goto done;
-    if (write_tables(&o, &c.design, r, ms) || (!nofig && write_figures(&o, s, &c.design, r))) {
-        outdir_abort(&o);
-        rc = EXIT_IO;
-        goto done;
-    }
-    if ((rc = outdir_commit(&o)))
+    if (write_tables(&o, &c.design, r, ms) == 0 && !nofig && write_figures(&o, s, &c.design, r))
+        outdir_error(&o, "reproduce: a figure failed");
+    if ((rc = outdir_commit(&o))) /* reports and removes everything on failure */
         goto done;
     if (c.json) {
         rc = cli_emit_json(results_json(r, c.design.segments));

@@ -111,16 +111,16 @@ int cmd_sweep(int argc, char **argv)
         json_t *root = sweep_json(sw);
         char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
         json_decref(root);
-        if (!js || !(f = outdir_open(&o, "sweep.json"))) {
-            o.failed = 1;
-        } else {
+        if (!js) {
+            outdir_error(&o, "cannot format sweep.json");
+        } else if ((f = outdir_open(&o, "sweep.json"))) {
             fputs(js, f);
             fputc('\n', f);
             outdir_close(&o, f, "sweep.json");
         }
         free(js);
         if (plot_sweep(&o, "sweep", sw, &c.design))
-            o.failed = 1;
+            outdir_error(&o, "sweep figure failed");
         somac_sweep_free(sw);
         return outdir_commit(&o);
     }

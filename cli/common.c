@@ -168,8 +168,23 @@ json_t *cli_jstats(const somac_stats *s)
                      "evaluations", s->evaluations, "residual", s->residual);
 }
 
+static int parse(int argc, char **argv, const char *cmd, const char *help,
+                 const cli_opt *extra, int nextra, cli_common *c, const char **data);
+
 int cli_parse(int argc, char **argv, const char *cmd, const char *help,
               const cli_opt *extra, int nextra, cli_common *c)
+{
+    return parse(argc, argv, cmd, help, extra, nextra, c, NULL);
+}
+
+int cli_parse_data(int argc, char **argv, const char *cmd, const char *help,
+                   const cli_opt *extra, int nextra, cli_common *c, const char **data)
+{
+    return parse(argc, argv, cmd, help, extra, nextra, c, data);
+}
+
+static int parse(int argc, char **argv, const char *cmd, const char *help,
+                 const cli_opt *extra, int nextra, cli_common *c, const char **data)
 {
     struct option opts[MAX_OPTS + 4];
     const char *sets[MAX_SETS];
@@ -223,6 +238,13 @@ int cli_parse(int argc, char **argv, const char *cmd, const char *help,
                       argv[optind - 1], cmd);
             return EXIT_USAGE;
         }
+    }
+    if (data) {
+        if (optind >= argc) {
+            cli_error("%s: a data file is required (try 'somac %s --help')", cmd, cmd);
+            return EXIT_USAGE;
+        }
+        *data = argv[optind++];
     }
     int rc = load_design(c, argc - optind, argv + optind, nsets, sets);
     return rc == EXIT_OK ? CLI_CONTINUE : rc;

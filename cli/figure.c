@@ -31,7 +31,7 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h)
     snprintf(cmd, sizeof cmd, "cd '%s' && gnuplot 1>&2", o->tmp);
     FILE *g = popen(cmd, "w");
     if (!g) {
-        cli_error("cannot run gnuplot");
+        outdir_error(o, "cannot run gnuplot");
         return -1;
     }
     fprintf(g, "set terminal pngcairo size %d,%d font 'Sans,11'\nset output '%s.png'\n"
@@ -41,7 +41,7 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h)
             w, h, name, name, w, h, name, name);
     int st = pclose(g);
     if (st == -1 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
-        cli_error("gnuplot failed on %s.gp", name);
+        outdir_error(o, "gnuplot failed on %s.gp", name);
         return -1;
     }
     snprintf(file, sizeof file, "%s.png", name);

@@ -1,5 +1,6 @@
 /* outdir.c -- see outdir.h. */
 #include <errno.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -39,10 +40,24 @@ const char *outdir_path(outdir *o, const char *name, char *buf, size_t n)
     return buf;
 }
 
+void outdir_error(outdir *o, const char *fmt, ...)
+{
+    o->failed = 1;
+    if (o->reported)
+        return;
+    o->reported = 1;
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("somac: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+}
+
 int outdir_add(outdir *o, const char *name)
 {
     if (o->nfiles == OUTDIR_MAX_FILES || !(o->files[o->nfiles] = strdup(name))) {
-        o->failed = 1;
+        outdir_error(o, "%s: too many output files or out of memory", o->dir);
         return -1;
     }
     o->nfiles++;
@@ -53,11 +68,12 @@ FILE *outdir_open(outdir *o, const char *name)
 {
     char path[1400];
     FILE *f = fopen(outdir_path(o, name, path, sizeof path), "w");
-    if (!f || outdir_add(o, name)) {
-        cli_error("%s: cannot write: %s", path, strerror(errno));
-        if (f)
-            fclose(f);
-        o->failed = 1;
+    if (!f) {
+        outdir_error(o, "%s: cannot write: %s", path, strerror(errno));
+        return NULL;
+    }
+    if (outdir_add(o, name)) {
+        fclose(f);
         return NULL;
     }
     return f;
@@ -67,8 +83,7 @@ int outdir_close(outdir *o, FILE *f, const char *name)
 {
     int bad = ferror(f);
     if (fclose(f) != 0 || bad) {
-        cli_error("%s/%s: write error", o->dir, name);
-        o->failed = 1;
+        outdir_error(o, "%s/%s: write error", o->dir, name);
         return -1;
     }
     return 0;
@@ -93,6 +108,7 @@ void outdir_abort(outdir *o)
 int outdir_commit(outdir *o)
 {
     if (o->failed) {
+        outdir_error(o, "%s: not written (an output step failed)", o->dir);
         outdir_abort(o);
         return EXIT_IO;
     }

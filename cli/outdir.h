@@ -14,6 +14,7 @@ typedef struct {
     int nfiles;
     char *files[OUTDIR_MAX_FILES];
     int failed;
+    int reported;     /* a message about the failure was printed */
 } outdir;
 
 int outdir_begin(outdir *o, const char *dir);
@@ -24,6 +25,8 @@ int outdir_close(outdir *o, FILE *f, const char *name);
 /* Path of NAME in the staging directory (for tools that write files). */
 const char *outdir_path(outdir *o, const char *name, char *buf, size_t n);
 int outdir_add(outdir *o, const char *name); /* a file a tool wrote */
+/* Mark the output as failed; print the one-line reason (if none was yet). */
+void outdir_error(outdir *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 int outdir_commit(outdir *o);  /* exit code */
 void outdir_abort(outdir *o);
 

@@ -153,31 +153,61 @@ int plot_efficiency(outdir *o, const char *name, int n, const somac_efficiency *
     return fig_render(o, name, body, 1200, 500);
 }
 
+static int shapes(outdir *o, const char *name, const somac *s, int npanels, int ncurves,
+                  const somac_state *const *states, const char *const *panel_titles,
+                  const char *const *curve_titles, const double (*mark)[2],
+                  const double (*const *pts)[2], const int *npts, int w, int h);
+
 int plot_shapes(outdir *o, const char *name, const somac *s, int npanels, int ncurves,
                 const somac_state *const *states, const char *const *panel_titles,
                 const char *const *curve_titles, const double (*mark)[2], int w, int h)
+{
+    return shapes(o, name, s, npanels, ncurves, states, panel_titles, curve_titles, mark, NULL,
+                  NULL, w, h);
+}
+
+int plot_shapes_measured(outdir *o, const char *name, const somac *s, int npanels,
+                         int ncurves, const somac_state *const *states,
+                         const char *const *panel_titles, const char *const *curve_titles,
+                         const double (*const *pts)[2], const int *npts, int w, int h)
+{
+    return shapes(o, name, s, npanels, ncurves, states, panel_titles, curve_titles, NULL, pts,
+                  npts, w, h);
+}
+
+static int shapes(outdir *o, const char *name, const somac *s, int npanels, int ncurves,
+                  const somac_state *const *states, const char *const *panel_titles,
+                  const char *const *curve_titles, const double (*mark)[2],
+                  const double (*const *pts)[2], const int *npts, int w, int h)
 {
     char file[256];
     snprintf(file, sizeof file, "%s.dat", name);
     FILE *f = outdir_open(o, file);
     if (!f)
         return -1;
-    static double pts[4096][2];
+    static double cl[4096][2]; /* centreline */
     fprintf(f, "# y [mm] z [mm]; blocks: for each panel and curve, the centreline,\n"
                "# then the magnet centres (gnuplot index 2k and 2k+1, k = panel*%d + curve)\n",
             ncurves);
     for (int k = 0; k < npanels * ncurves; k++) {
         const somac_state *st = states[k];
-        int np = st ? somac_centerline(s, st, 12, pts, 4096) : -1;
+        int np = st ? somac_centerline(s, st, 12, cl, 4096) : -1;
         if (np < 0)
             fprintf(f, "NaN NaN\n");
         for (int i = 0; i < np; i++)
-            fprintf(f, "%.6f %.6f\n", pts[i][0] * 1e3, pts[i][1] * 1e3);
+            fprintf(f, "%.6f %.6f\n", cl[i][0] * 1e3, cl[i][1] * 1e3);
         fprintf(f, "\n\n");
-        if (!st)
-            fprintf(f, "NaN NaN\n");
-        for (int i = 0; st && i <= st->t; i++)
-            fprintf(f, "%.6f %.6f\n", st->pos[i][0] * 1e3, st->pos[i][1] * 1e3);
+        if (pts) { /* measured points */
+            if (!npts[k])
+                fprintf(f, "NaN NaN\n");
+            for (int i = 0; i < npts[k]; i++)
+                fprintf(f, "%.6f %.6f\n", pts[k][i][0] * 1e3, pts[k][i][1] * 1e3);
+        } else {
+            if (!st)
+                fprintf(f, "NaN NaN\n");
+            for (int i = 0; st && i <= st->t; i++)
+                fprintf(f, "%.6f %.6f\n", st->pos[i][0] * 1e3, st->pos[i][1] * 1e3);
+        }
         fprintf(f, "\n\n");
     }
     if (outdir_close(o, f, file))
@@ -208,8 +238,9 @@ int plot_shapes(outdir *o, const char *name, const somac *s, int npanels, int nc
         ADD("plot ");
         for (int c = 0; c < ncurves; c++) {
             int k = pnl * ncurves + c;
-            ADD("%s'%s.dat' index %d w l lw 2 lc %d title \"%s\", '' index %d w p pt 7 ps 0.6 lc %d notitle",
-                c ? ", " : "", name, 2 * k, c + 1, curve_titles[c], 2 * k + 1, c + 1);
+            ADD("%s'%s.dat' index %d w l lw 2 lc %d title \"%s\", '' index %d w p pt %d ps %s lc %d notitle",
+                c ? ", " : "", name, 2 * k, c + 1, curve_titles[c], 2 * k + 1, pts ? 6 : 7,
+                pts ? "0.9" : "0.6", c + 1);
         }
         ADD("\n");
     }
@@ -243,6 +274,33 @@ int plot_pivot_errors(outdir *o, const char *name, int n, const somac_advance *a
              "set xrange [-5:185]\nset yrange [0:*]\nset grid\nset key top left\n"
              "plot '%s.dat' u 1:2 w lp pt 7 lw 2 title \"{/Symbol s}_{/Symbol g}\", "
              "'' u 1:3 w lp pt 5 lw 2 title \"d_{{/Symbol g},max}\"\n",
+             name);
+    return fig_render(o, name, body, 800, 500);
+}
+
+int plot_validation_pivot(outdir *o, const char *name, const somac_validation *v)
+{
+    char file[256], body[2048];
+    snprintf(file, sizeof file, "%s.dat", name);
+    FILE *f = outdir_open(o, file);
+    if (!f)
+        return -1;
+    fprintf(f, "# gamma [deg]  sigma mean sd  dmax mean sd  tip mean sd [mm]  trials\n");
+    for (int g = 0; g < v->npivot; g++) {
+        const somac_pivot_group *p = &v->pivot[g];
+        fprintf(f, "%.10g %.10g %.10g %.10g %.10g %.10g %.10g %d\n", p->gamma * RAD2DEG,
+                p->sigma.mean * 1e3, p->sigma.sd * 1e3, p->dmax.mean * 1e3, p->dmax.sd * 1e3,
+                p->tip.n ? p->tip.mean * 1e3 : NAN, p->tip.sd * 1e3, p->sigma.n);
+    }
+    if (outdir_close(o, f, file))
+        return -1;
+    snprintf(body, sizeof body,
+             "set title \"Measured steering-pivot errors (Fig. 10): mean \xc2\xb1 sd over trials\"\n"
+             "set xlabel \"target direction {/Symbol g} [deg]\"\nset ylabel \"error [mm]\"\n"
+             "set xrange [0:190]\nset yrange [0:*]\nset grid\nset key top left\n"
+             "plot '%s.dat' u ($1-2):4:5 w yerrorbars pt 5 ps 1.2 lw 2 lc rgb '#d62728' title \"d_{{/Symbol g},max}\", "
+             "'' u 1:2:3 w yerrorbars pt 7 ps 1.2 lw 2 lc rgb '#1f77b4' title \"{/Symbol s}_{/Symbol g}\", "
+             "'' u ($1+2):6:7 w yerrorbars pt 9 ps 1.4 lw 2 lc rgb '#2ca02c' title \"tip position error\"\n",
              name);
     return fig_render(o, name, body, 800, 500);
 }

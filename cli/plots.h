@@ -23,6 +23,14 @@ int plot_efficiency(outdir *o, const char *name, int n, const somac_efficiency *
 int plot_shapes(outdir *o, const char *name, const somac *s, int npanels, int ncurves,
                 const somac_state *const *states, const char *const *panel_titles,
                 const char *const *curve_titles, const double (*mark)[2], int w, int h);
+/* As plot_shapes, with measured points pts[k] (npts[k] of them, [m]) drawn
+ * as open markers over each model curve k instead of its magnet centres. */
+int plot_shapes_measured(outdir *o, const char *name, const somac *s, int npanels,
+                         int ncurves, const somac_state *const *states,
+                         const char *const *panel_titles, const char *const *curve_titles,
+                         const double (*const *pts)[2], const int *npts, int w, int h);
+/* Measured pivot errors and tip error against gamma (Fig. 10). */
+int plot_validation_pivot(outdir *o, const char *name, const somac_validation *v);
 
 /* Pivot errors against gamma (Fig. 5). */
 int plot_pivot_errors(outdir *o, const char *name, int n, const somac_advance *a);

@@ -22,6 +22,7 @@ static const char usage[] =
     "  reproduce the paper's whole simulation section: tables, figures, report\n"
     "  spring    helical springs: stiffness, search, measured k_c (Section V)\n"
     "  select    springs from a catalogue for a design (Table II)\n"
+    "  validate  measured shapes against the model; calibration (Section VI)\n"
     "\n"
     "Run 'somac COMMAND --help' for a command's options.\n"
     "  -h, --help       show this help\n"
@@ -51,7 +52,7 @@ int main(int argc, char **argv)
     } cmds[] = {{"design", cmd_design}, {"shape", cmd_shape}, {"advance", cmd_advance},
                   {"sweep", cmd_sweep}, {"efficiency", cmd_efficiency},
                   {"reproduce", cmd_reproduce}, {"spring", cmd_spring},
-                  {"select", cmd_select}};
+                  {"select", cmd_select}, {"validate", cmd_validate}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

@@ -29,6 +29,7 @@ static const unit units[] = {
     {"Pa", SOMAC_Q_MODULUS, 1.0},        {"kPa", SOMAC_Q_MODULUS, 1e3},
     {"MPa", SOMAC_Q_MODULUS, 1e6},       {"GPa", SOMAC_Q_MODULUS, 1e9},
     {"N/m", SOMAC_Q_SPRING_RATE, 1.0},   {"N/mm", SOMAC_Q_SPRING_RATE, 1e3},
+    {"px", SOMAC_Q_PIXEL, 1.0},
 };
 
 const char *somac_quantity_name(somac_quantity q)
@@ -42,13 +43,14 @@ const char *somac_quantity_name(somac_quantity q)
     case SOMAC_Q_MASS: return "mass";
     case SOMAC_Q_MODULUS: return "elastic modulus";
     case SOMAC_Q_SPRING_RATE: return "spring rate";
+    case SOMAC_Q_PIXEL: return "pixel";
     }
     return "quantity";
 }
 
 static const char *si_name(somac_quantity q)
 {
-    static const char *si[] = {"", "m", "T", "rad", "N m/rad", "kg", "Pa", "N/m"};
+    static const char *si[] = {"", "m", "T", "rad", "N m/rad", "kg", "Pa", "N/m", "px"};
     return si[q];
 }
 

@@ -1,6 +1,6 @@
 pkg_check_modules(CHECK REQUIRED IMPORTED_TARGET check)
 
-foreach(t test_model test_design test_input test_analysis test_spring)
+foreach(t test_model test_design test_input test_analysis test_spring test_validate)
   add_executable(${t} ${t}.c)
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(${t} PRIVATE somac_static PkgConfig::CHECK)
@@ -15,3 +15,7 @@ add_test(NAME test_cli
 
 add_test(NAME test_reproduce
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_reproduce.sh $<TARGET_FILE:somac>)
+
+# The synthetic examples in data/ are exactly what tools/make_example.c writes.
+add_test(NAME example_data_reproducible
+         COMMAND sh -c "d=$(mktemp -d) && $<TARGET_FILE:make_example> \"$d\" && for f in example_measurements.csv example_pixels.csv example_cameras.txt; do cmp \"$d/$f\" '${CMAKE_SOURCE_DIR}/data/'$f || exit 1; done; rm -rf \"$d\"")

@@ -181,7 +181,7 @@ static int figures(outdir *o, const somac *s, const somac_measurements *m,
             return -1;
         }
         somac *sc = somac_create(somac_get_design(s));
-        char pt[SOMAC_MAX_SEGMENTS][32], ct[32][32];
+        char pt[SOMAC_MAX_SEGMENTS][48], ct[32][48];
         const char *ptp[SOMAC_MAX_SEGMENTS], *ctp[32];
         int used = 0;
         for (int t = 1; t <= N; t++) {

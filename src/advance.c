@@ -50,7 +50,7 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
     out->gamma = gamma;
     out->segments = N;
 
-    double x[SOMAC__NMAX], alpha[SOMAC__NMAX], theta;
+    double x[SOMAC__NMAX];
     x[0] = gamma + d->beta * gamma / gmax;
     x[1] = x[2] = 0.5 * gamma;
     for (int t = 2; t <= N; t++) {
@@ -66,22 +66,16 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
             for (int i = 0; i < t - 1; i++)
                 x[2 + i] = prev->alpha[i];
         }
-        somac_stats stats;
-        if (somac__solve(&p, x, &stats) != SOMAC_OK) {
-            out->status = stats.status;
-            return somac__fail(s, stats.status,
+        if (somac__solve_state(&p, x, st) != SOMAC_OK) {
+            out->status = st->stats.status;
+            return somac__fail(s, st->stats.status,
                                "advance toward gamma = %.4g deg: state t = %d did not "
                                "converge (residual %.3g rad after %d iterations)",
-                               gamma * 180.0 / M_PI, t, stats.residual,
-                               stats.iterations);
+                               gamma * 180.0 / M_PI, t, st->stats.residual,
+                               st->stats.iterations);
         }
-        somac__unpack(&p, x, &theta, alpha);
-        somac__fill_state(s, t, theta, alpha, st);
-        st->stats = stats;
-        if (t == 2) {
-            out->target[0] = st->pos[0][0] - d->lumen_distance * sin(st->phi[0]);
-            out->target[1] = st->pos[0][1] + d->lumen_distance * cos(st->phi[0]);
-        }
+        if (t == 2)
+            somac__lumen_target(s, st, out->target);
         out->pivot[t - 2][0] = st->pos[t - 1][0];
         out->pivot[t - 2][1] = st->pos[t - 1][1];
     }

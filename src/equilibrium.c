@@ -221,3 +221,22 @@ int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
     full_eval(s, t, theta, alpha, kb, t, F, J, NULL, NULL, NULL);
     return SOMAC_OK;
 }
+
+int somac__solve_state(const somac__problem *p, double *x, somac_state *st)
+{
+    somac_stats stats;
+    int rc = somac__solve(p, x, &stats);
+    if (rc == SOMAC_OK) {
+        double theta, alpha[SOMAC__NMAX];
+        somac__unpack(p, x, &theta, alpha);
+        somac__fill_state(p->s, p->t, theta, alpha, st);
+    }
+    st->stats = stats;
+    return rc;
+}
+
+void somac__lumen_target(const somac *s, const somac_state *st, double target[2])
+{
+    target[0] = st->pos[0][0] - s->d.lumen_distance * sin(st->phi[0]);
+    target[1] = st->pos[0][1] + s->d.lumen_distance * cos(st->phi[0]);
+}

@@ -33,31 +33,6 @@ static void project(const double P[12], const double X[3], double uv[2])
 /* squared reprojection error in both views */
 static double reproj_sse(const double *const P[2], const double *const uv[2], const double X[3])
 {
-    /* in front of both cameras, and seen from two directions: the camera
-     * centres C = -M^-1 p4 of P = [M | p4] and the angle between the rays */
-    double ray[2][3];
-    for (int c = 0; c < 2; c++) {
-        const double *M = P[c];
-        double A3[9], b3[3], C[3];
-        if (M[8] * X[0] + M[9] * X[1] + M[10] * X[2] + M[11] <= 0)
-            return SOMAC_EINVAL; /* behind the camera */
-        for (int i = 0; i < 3; i++) {
-            for (int j = 0; j < 3; j++)
-                A3[3 * i + j] = M[4 * i + j];
-            b3[i] = M[4 * i + 3];
-        }
-        if (somac__dense_solve(3, A3, b3, C) != 0)
-            return SOMAC_EINVAL;
-        for (int i = 0; i < 3; i++)
-            ray[c][i] = X[i] - C[i];
-    }
-    double cr[3];
-    somac__cross(ray[0], ray[1], cr);
-    double sn = sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
-    double n0 = sqrt(ray[0][0] * ray[0][0] + ray[0][1] * ray[0][1] + ray[0][2] * ray[0][2]);
-    double n1 = sqrt(ray[1][0] * ray[1][0] + ray[1][1] * ray[1][1] + ray[1][2] * ray[1][2]);
-    if (!(sn > 1.7e-4 * n0 * n1)) /* under 0.01 deg */
-        return SOMAC_EINVAL;
     double e = 0, q[2];
     for (int c = 0; c < 2; c++) {
         project(P[c], X, q);
@@ -163,12 +138,7 @@ int somac_triangulate(const double P1[12], const double P2[12], const double uv1
     double n1 = sqrt(ray[1][0] * ray[1][0] + ray[1][1] * ray[1][1] + ray[1][2] * ray[1][2]);
     if (!(sn > 1.7e-4 * n0 * n1)) /* under 0.01 deg */
         return SOMAC_EINVAL;
-    double e = 0, q[2];
-    for (int c = 0; c < 2; c++) {
-        project(P[c], X, q);
-        e += (q[0] - uv[c][0]) * (q[0] - uv[c][0]) + (q[1] - uv[c][1]) * (q[1] - uv[c][1]);
-    }
-    *reproj = sqrt(e / 2);
+    *reproj = sqrt(reproj_sse((const double *const *)P, (const double *const *)uv, X) / 2);
     return isfinite(X[0]) && isfinite(X[1]) && isfinite(X[2]) ? SOMAC_OK : SOMAC_EINVAL;
 }
 
@@ -553,11 +523,8 @@ int somac_synthesize(somac *s, const somac_synth_opts *o, somac_measurements **o
                                             .kb = truth->kb,
                                             .theta = nom->theta + o->theta_offset};
                         double x[SOMAC__NMAX];
-                        somac_stats stt;
                         memcpy(x, nom->alpha, sizeof(double) * (size_t)t);
-                        rc = somac__solve(&p, x, &stt);
-                        if (rc == SOMAC_OK)
-                            somac__fill_state(truth, t, p.theta, x, &st);
+                        rc = somac__solve_state(&p, x, &st);
                     }
                     if (rc) {
                         somac__fail(s, rc, "synthesis: no equilibrium at %s %g deg, t %d",

@@ -124,6 +124,11 @@ int somac__relax(const somac__problem *p, double *x, somac_stats *st);
 /* Largest |F_i| at x, or +inf when non-finite. */
 double somac__residual_norm(const somac__problem *p, const double *x);
 
+/* Solve p from x (somac__solve) and, on success, fill st with the state. */
+int somac__solve_state(const somac__problem *p, double *x, somac_state *st);
+/* The lumen centre d_p ahead of magnet 1 along z_1 (eq. 12). */
+void somac__lumen_target(const somac *s, const somac_state *st, double target[2]);
+
 /* Fill a state from theta and alpha (phi, pos, torque). */
 void somac__fill_state(const somac *s, int t, double theta, const double *alpha,
                        somac_state *st);

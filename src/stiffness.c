@@ -45,8 +45,7 @@ int somac_design_stiffness(somac *s, somac_stiffness_design *out)
     int rc;
     if ((rc = design_k(s, st, 1, &out->kb[0])) || (rc = design_k(s, st, 2, &out->kb[1])))
         return out->status = rc;
-    out->target[0] = st->pos[0][0] - d->lumen_distance * sin(st->phi[0]);
-    out->target[1] = st->pos[0][1] + d->lumen_distance * cos(st->phi[0]);
+    somac__lumen_target(s, st, out->target);
 
     for (int n = 3; n <= N; n++) {
         const somac_state *prev = &out->step[n - 3];
@@ -62,19 +61,14 @@ int somac_design_stiffness(somac *s, somac_stiffness_design *out)
             for (int i = 0; i < n - 2; i++)
                 x[2 + i] = prev->alpha[i];
         }
-        somac_stats stats;
-        if (somac__solve(&p, x, &stats) != SOMAC_OK) {
-            out->status = stats.status;
-            return somac__fail(s, stats.status,
+        st = &out->step[n - 2];
+        if (somac__solve_state(&p, x, st) != SOMAC_OK) {
+            out->status = st->stats.status;
+            return somac__fail(s, st->stats.status,
                                "stiffness design: step n = %d did not converge "
                                "(residual %.3g rad after %d iterations)",
-                               n, stats.residual, stats.iterations);
+                               n, st->stats.residual, st->stats.iterations);
         }
-        double theta;
-        st = &out->step[n - 2];
-        somac__unpack(&p, x, &theta, alpha);
-        somac__fill_state(s, n, theta, alpha, st);
-        st->stats = stats;
         if ((rc = design_k(s, st, n, &out->kb[n - 1])))
             return out->status = rc;
     }

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "somac.h"
+#include "testutil.h"
 
 #define DEG (M_PI / 180.0)
 
@@ -271,9 +272,5 @@ static Suite *suite(void)
 
 int main(void)
 {
-    SRunner *r = srunner_create(suite());
-    srunner_run_all(r, CK_NORMAL);
-    int failed = srunner_ntests_failed(r);
-    srunner_free(r);
-    return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+    return test_run(suite());
 }

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "somac.h"
+#include "testutil.h"
 #include "somac_internal.h"
 
 #define DEG (M_PI / 180.0)
@@ -291,9 +292,5 @@ static Suite *suite(void)
 
 int main(void)
 {
-    SRunner *r = srunner_create(suite());
-    srunner_run_all(r, CK_NORMAL);
-    int failed = srunner_ntests_failed(r);
-    srunner_free(r);
-    return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+    return test_run(suite());
 }

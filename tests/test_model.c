@@ -10,6 +10,7 @@
 #include <gsl/gsl_rng.h>
 
 #include "somac.h"
+#include "testutil.h"
 #include "somac_internal.h"
 
 static somac *paper(void)
@@ -331,9 +332,5 @@ static Suite *suite(void)
 
 int main(void)
 {
-    SRunner *r = srunner_create(suite());
-    srunner_run_all(r, CK_NORMAL);
-    int failed = srunner_ntests_failed(r);
-    srunner_free(r);
-    return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+    return test_run(suite());
 }

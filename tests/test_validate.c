@@ -10,6 +10,7 @@
 #include <gsl/gsl_rng.h>
 
 #include "somac.h"
+#include "testutil.h"
 
 #define DEG (M_PI / 180.0)
 
@@ -389,17 +390,5 @@ static Suite *suite(void)
 
 int main(void)
 {
-    if (!mkdtemp(dir)) {
-        perror("mkdtemp");
-        return EXIT_FAILURE;
-    }
-    SRunner *r = srunner_create(suite());
-    srunner_run_all(r, CK_NORMAL);
-    int failed = srunner_ntests_failed(r);
-    srunner_free(r);
-    char cmd[300];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    if (system(cmd) != 0)
-        fprintf(stderr, "could not remove %s\n", dir);
-    return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+    return test_run_in_tmpdir(suite(), dir);
 }

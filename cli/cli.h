@@ -7,6 +7,7 @@
 
 #include <jansson.h>
 
+#include "outdir.h"
 #include "somac.h"
 
 /* Exit codes (documented in README.md and somac.1). */
@@ -65,6 +66,8 @@ typedef struct {
 int cli_out_open(cli_out *o);
 int cli_out_emit(cli_out *o); /* write to stdout and free; exit code */
 int cli_emit_json(json_t *root); /* dump, write, decref; exit code */
+/* Write root (reference stolen; NULL: formatting failed) as NAME in o. */
+void cli_write_json(outdir *o, const char *name, json_t *root);
 
 /* --threads N (N >= 1), or 0 when text is NULL. */
 int cli_threads(const char *text, int *n);

@@ -173,16 +173,8 @@ int cmd_efficiency(int argc, char **argv)
             json_decref(root);
             goto done;
         }
-        char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
-        json_decref(root);
-        FILE *f = js ? outdir_open(&o, "efficiency.json") : NULL;
-        if (f) {
-            fprintf(f, "%s\n", js);
-            outdir_close(&o, f, "efficiency.json");
-        } else {
-            outdir_error(&o, "cannot format efficiency.json");
-        }
-        free(js);
+        cli_write_json(&o, "efficiency.json", root);
+        FILE *f;
         if ((f = outdir_open(&o, "efficiency.csv"))) {
             fprintf(f, "gamma [deg],bending_mean,bending_sd,propulsion_mean,propulsion_sd,"
                        "%s_bending_mean,%s_bending_sd,%s_propulsion_mean,%s_propulsion_sd\n",

@@ -319,16 +319,7 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
         }
         outdir_close(o, f, "fig9_advance.csv");
     }
-    json_t *root = results_json(r, N);
-    char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
-    json_decref(root);
-    if (!js) {
-        outdir_error(o, "cannot format results.json");
-    } else if ((f = outdir_open(o, "results.json"))) {
-        fprintf(f, "%s\n", js);
-        outdir_close(o, f, "results.json");
-    }
-    free(js);
+    cli_write_json(o, "results.json", results_json(r, N));
     if ((f = outdir_open(o, "report.md"))) {
         write_report(f, d, r, ms);
         outdir_close(o, f, "report.md");

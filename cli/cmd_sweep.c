@@ -108,17 +108,7 @@ int cmd_sweep(int argc, char **argv)
             somac_sweep_write_csv(sw, f);
             outdir_close(&o, f, "sweep.csv");
         }
-        json_t *root = sweep_json(sw);
-        char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
-        json_decref(root);
-        if (!js) {
-            outdir_error(&o, "cannot format sweep.json");
-        } else if ((f = outdir_open(&o, "sweep.json"))) {
-            fputs(js, f);
-            fputc('\n', f);
-            outdir_close(&o, f, "sweep.json");
-        }
-        free(js);
+        cli_write_json(&o, "sweep.json", sweep_json(sw));
         if (plot_sweep(&o, "sweep", sw, &c.design))
             outdir_error(&o, "sweep figure failed");
         somac_sweep_free(sw);

@@ -292,16 +292,8 @@ int cmd_validate(int argc, char **argv)
     outdir o;
     if ((rc = outdir_begin(&o, out_s)))
         goto done;
-    json_t *root = to_json(m, v, calibrate ? &cal : NULL);
-    char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
-    json_decref(root);
-    FILE *f = js ? outdir_open(&o, "validation.json") : NULL;
-    if (f) {
-        fprintf(f, "%s\n", js);
-        outdir_close(&o, f, "validation.json");
-    } else if (!js) {
-        outdir_error(&o, "cannot format validation.json");
-    }
+    cli_write_json(&o, "validation.json", to_json(m, v, calibrate ? &cal : NULL));
+    FILE *f;
     if ((f = outdir_open(&o, "report.md"))) {
         report(f, data, m, v, calibrate ? &cal : NULL);
         outdir_close(&o, f, "report.md");
@@ -325,7 +317,6 @@ int cmd_validate(int argc, char **argv)
         }
         outdir_close(&o, f, "pivot_errors.csv");
     }
-    free(js);
     if (!nofig && figures(&o, s, m, v))
         outdir_error(&o, "validation figures failed");
     if ((rc = outdir_commit(&o)))

@@ -148,6 +148,20 @@ void cli_progress(int done, int total, void *label)
         fputs("\r\033[K", stderr);
 }
 
+void cli_write_json(outdir *o, const char *name, json_t *root)
+{
+    char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
+    json_decref(root);
+    FILE *f;
+    if (!js)
+        outdir_error(o, "cannot format %s", name);
+    else if ((f = outdir_open(o, name))) {
+        fprintf(f, "%s\n", js);
+        outdir_close(o, f, name);
+    }
+    free(js);
+}
+
 json_t *cli_jarray(const double *v, int n)
 {
     json_t *a = json_array();

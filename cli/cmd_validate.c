@@ -108,9 +108,13 @@ static void report(FILE *f, const char *path, const somac_measurements *m,
                    "|---|---|---|---|---|\n");
         for (int g = 0; g < v->npivot; g++) {
             const somac_pivot_group *p = &v->pivot[g];
-            fprintf(f, "| %g | %d | %.4f +- %.4f | %.4f +- %.4f | %.4f +- %.4f |\n",
-                    p->gamma * RAD2DEG, p->sigma.n, MM(p->sigma.mean), MM(p->sigma.sd),
-                    MM(p->dmax.mean), MM(p->dmax.sd), MM(p->tip.mean), MM(p->tip.sd));
+            fprintf(f, "| %g | %d | %.4f +- %.4f | %.4f +- %.4f | ", p->gamma * RAD2DEG,
+                    p->sigma.n, MM(p->sigma.mean), MM(p->sigma.sd), MM(p->dmax.mean),
+                    MM(p->dmax.sd));
+            if (p->tip.n) /* no model at this gamma: no tip error */
+                fprintf(f, "%.4f +- %.4f |\n", MM(p->tip.mean), MM(p->tip.sd));
+            else
+                fprintf(f, "- |\n");
         }
         fprintf(f, "\nOverall: sigma %.4f +- %.4f mm, d_max %.4f +- %.4f mm, tip %.4f +- %.4f mm "
                    "(paper: 0.35 +- 0.10, 0.89 +- 0.25, 1.26 +- 0.17 mm).\n\n",

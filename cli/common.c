@@ -141,7 +141,11 @@ void cli_progress(int done, int total, void *label)
         tty = isatty(2);
     if (!tty)
         return;
-    int w = 40, k = (int)((double)done / total * w);
+    static int last = -1;
+    int w = 40, k = (int)((double)done / total * w), pct = (int)(100.0 * done / total);
+    if (pct == last && done != total)
+        return; /* redraw only when the percentage moves */
+    last = done == total ? -1 : pct;
     fprintf(stderr, "\rsomac: %-10s [%.*s%*s] %d/%d", (const char *)label, k,
             "########################################", w - k, "", done, total);
     if (done == total)

@@ -28,7 +28,11 @@ static json_t *to_json(const somac_advance *a)
         json_array_append_new(alpha, cli_jarray(st->alpha, t));
         json_array_append_new(mags, m);
         json_array_append_new(pivot, cli_jpoint(a->pivot[t - 2]));
-        json_array_append_new(solver, cli_jstats(&st->stats));
+        json_t *js = cli_jstats(&st->stats);
+        json_object_set_new(js, "contact", st->contact[0]
+                                               ? json_pack("[i, i]", st->contact[0], st->contact[1])
+                                               : json_false());
+        json_array_append_new(solver, js);
     }
     return json_pack("{s:s, s:f, s:o, s:o, s:o, s:o, s:f, s:f, s:o, s:o}", "status", "ok",
                      "gamma", a->gamma, "theta", theta, "alpha", alpha, "magnets", mags,
@@ -52,6 +56,10 @@ static void to_text(FILE *f, const somac_advance *a)
     }
     fprintf(f, "\n  sigma_gamma = %.4f mm   d_gamma,max = %.4f mm\n", a->sigma * 1e3,
             a->dmax * 1e3);
+    for (int t = 2; t <= a->segments; t++)
+        if (a->state[t - 2].contact[0])
+            fprintf(f, "  warning: at t = %d magnets %d and %d overlap (no contact in the model)\n",
+                    t, a->state[t - 2].contact[0], a->state[t - 2].contact[1]);
     fprintf(f, "\n  magnet centres (y, z) [mm], magnet 1 (tip) first:\n");
     for (int t = 2; t <= a->segments; t++) {
         const somac_state *st = &a->state[t - 2];

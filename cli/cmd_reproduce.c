@@ -126,7 +126,8 @@ static void write_report(FILE *f, const somac_design *d, const somac_reproductio
     fprintf(f, "| | shape error [mm] | < 0.35 | %.4f | %s |\n\n", e * 1e3,
             e * 1e3 < 0.35 ? "yes" : "no");
     if (bad1 + bad)
-        fprintf(f, "%d sweep cases did not converge and are left out.\n\n", bad1 + bad);
+        fprintf(f, "%d sweep cases have no result (see their status in the CSV) and are left "
+                   "out.\n\n", bad1 + bad);
 
     fprintf(f, "## Fig. 6 (g)-(i): efficiency, optimised against [k1, k2, 2k6, 2k6, 4k6, 4k6]\n\n");
     double bmin = 1e9, pmin = 1e9;

@@ -63,10 +63,11 @@ int cmd_shape(int argc, char **argv)
         for (int i = 0; i <= t; i++)
             json_array_append_new(mag, cli_jpoint(st.pos[i]));
         return cli_emit_json(json_pack(
-            "{s:s, s:f, s:i, s:o, s:o, s:o, s:i, s:o}", "status", "ok", "theta", st.theta,
+            "{s:s, s:f, s:i, s:o, s:o, s:o, s:i, s:o, s:o}", "status", "ok", "theta", st.theta,
             "free", (int)t, "alpha", cli_jarray(st.alpha, (int)t), "magnets", mag,
             "torque", cli_jarray(st.torque, (int)t), "snaps", st.snaps, "solver",
-            cli_jstats(&st.stats)));
+            cli_jstats(&st.stats), "contact",
+            st.contact[0] ? json_pack("[i, i]", st.contact[0], st.contact[1]) : json_false()));
     }
     cli_out o;
     if ((rc = cli_out_open(&o)))
@@ -84,5 +85,8 @@ int cmd_shape(int argc, char **argv)
     if (st.snaps)
         fprintf(o.f, "\n  note: the chain snapped %d time(s) on the way from 0\n",
                 st.snaps);
+    if (st.contact[0])
+        fprintf(o.f, "\n  warning: magnets %d and %d overlap; the model has no contact, so this "
+                     "state is not physical\n", st.contact[0], st.contact[1]);
     return cli_out_emit(&o);
 }

@@ -117,6 +117,8 @@ typedef struct somac_solver_opts {
     double ftol;       /* converged when max |F_i| <= ftol (F in rad) [1e-12] */
     int max_iter;      /* Newton iterations per solve [60] */
     double alpha_max;  /* upper bound on every spring angle [rad] [pi] */
+    double alpha_min;  /* lower bound in design and advancement [rad] [0, the
+                          paper's]; forward shapes use -alpha_max */
     int fallback;      /* 1: GSL hybridsj / continuation after a failed Newton [1] */
 } somac_solver_opts;
 
@@ -160,6 +162,9 @@ typedef struct somac_stats {
     int iterations;    /* Newton (or hybrid) iterations */
     int evaluations;   /* residual evaluations */
     double residual;   /* max |F_i| re-evaluated at the returned point [rad] */
+    int bound;         /* > 0: a root was found with unknown bound-1 outside its
+                          bounds (the fallback is unbounded); 0 otherwise */
+    double bound_value; /* that unknown's value [rad] */
 } somac_stats;
 
 /* One equilibrium state with t free segments. */
@@ -172,6 +177,11 @@ typedef struct somac_state {
     double torque[SOMAC_MAX_SEGMENTS];     /* spring torques T_n (x) [N m] */
     int snaps;                             /* forward solve: snap-through jumps
                                               on the way from theta = 0 */
+    int contact[2];                        /* magnets (1-based) that overlap --
+                                              two non-adjacent centres closer than
+                                              min(d_m, l_m) -- or {0, 0}; the model
+                                              has no contact, so such a state is
+                                              not physical */
     somac_stats stats;
 } somac_state;
 

@@ -9,6 +9,7 @@
  * [delta, alpha*_t-1].  The pivot magnet of state t is magnet t.
  */
 #include <stddef.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "somac_internal.h"
@@ -40,7 +41,9 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
         return somac__fail(s, SOMAC_EINVAL,
                            "gamma = %g rad is outside 0..pi (0..180 deg)", gamma);
     double kb[SOMAC_MAX_SEGMENTS];
-    int rc = somac_stiffness(s, kb);
+    int rc = somac__check_reach(s);
+    if (rc == SOMAC_OK)
+        rc = somac_stiffness(s, kb);
     if (rc != SOMAC_OK)
         return out->status = rc;
 
@@ -67,12 +70,10 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
                 x[2 + i] = prev->alpha[i];
         }
         if (somac__solve_state(&p, x, st) != SOMAC_OK) {
-            out->status = st->stats.status;
-            return somac__fail(s, st->stats.status,
-                               "advance toward gamma = %.4g deg: state t = %d did not "
-                               "converge (residual %.3g rad after %d iterations)",
-                               gamma * 180.0 / M_PI, t, st->stats.residual,
-                               st->stats.iterations);
+            char what[80];
+            snprintf(what, sizeof what, "advance toward gamma = %.4g deg: state t = %d",
+                     gamma * 180.0 / M_PI, t);
+            return out->status = somac__stage_fail(s, &p, &st->stats, what);
         }
         if (t == 2)
             somac__lumen_target(s, st, out->target);

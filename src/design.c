@@ -53,6 +53,7 @@ void somac_solver_default(somac_solver_opts *o)
     o->ftol = 1e-12;
     o->max_iter = 60;
     o->alpha_max = M_PI;
+    o->alpha_min = 0.0;
     o->fallback = 1;
 }
 

@@ -107,7 +107,7 @@ void somac__bounds(const somac__problem *p, double *lo, double *hi)
     double amax = p->s->opts.alpha_max;
     for (int i = 0; i < n; i++) {
         int is_theta = !forward && i == 0;
-        lo[i] = is_theta ? -HUGE_VAL : forward ? -amax : 0.0;
+        lo[i] = is_theta ? -HUGE_VAL : forward ? -amax : p->s->opts.alpha_min;
         hi[i] = is_theta ? HUGE_VAL : amax;
     }
 }
@@ -184,6 +184,16 @@ void somac__fill_state(const somac *s, int t, double theta, const double *alpha,
         somac__interaction(s, alpha[n], &tin, &teq, NULL);
         st->torque[n] = S + tin + teq;
     }
+    /* overlapping magnets: the chain has passed through itself */
+    double lim = fmin(s->d.magnet_diameter, s->d.magnet_length);
+    st->contact[0] = st->contact[1] = 0;
+    for (int i = 0; i <= t && !st->contact[0]; i++)
+        for (int j = i + 2; j <= t; j++)
+            if (hypot(st->pos[i][0] - st->pos[j][0], st->pos[i][1] - st->pos[j][1]) < lim) {
+                st->contact[0] = i + 1;
+                st->contact[1] = j + 1;
+                break;
+            }
 }
 
 static int check_state_args(somac *s, int t, double theta, const double *alpha)
@@ -206,7 +216,7 @@ int somac_state_eval(somac *s, int t, double theta, const double *alpha,
     if (rc)
         return rc;
     somac__fill_state(s, t, theta, alpha, st);
-    st->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0};
+    st->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0, 0, 0.0};
     return somac__ok(s);
 }
 
@@ -239,4 +249,33 @@ void somac__lumen_target(const somac *s, const somac_state *st, double target[2]
 {
     target[0] = st->pos[0][0] - s->d.lumen_distance * sin(st->phi[0]);
     target[1] = st->pos[0][1] + s->d.lumen_distance * cos(st->phi[0]);
+}
+
+int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
+                      const char *what)
+{
+    if (st->bound > 0) {
+        /* unknown 0 is theta except in forward problems; alpha_k follows */
+        int k = p->kind == SOMAC__FORWARD ? st->bound : st->bound - 1;
+        return somac__fail(s, SOMAC_EDESIGN,
+                           "%s: the equilibrium needs alpha_%d = %.4g deg, outside %.4g..%.4g "
+                           "deg (a spring bending %s)",
+                           what, k, st->bound_value * 180.0 / M_PI,
+                           s->opts.alpha_min * 180.0 / M_PI, s->opts.alpha_max * 180.0 / M_PI,
+                           st->bound_value < s->opts.alpha_min ? "backward" : "past alpha_max");
+    }
+    return somac__fail(s, st->status, "%s did not converge (residual %.3g rad after %d iterations)",
+                       what, st->residual, st->iterations);
+}
+
+int somac__check_reach(somac *s)
+{
+    const somac_design *d = &s->d;
+    double reach = (d->segments - 2) * (s->ls + s->lm);
+    if (d->lumen_distance <= reach)
+        return somac__fail(s, SOMAC_EDESIGN,
+                           "lumen.distance = %g mm lies within the catheter's advance "
+                           "(N - 2)(l_s + l_m) = %.4g mm: the tip would reach the lumen centre "
+                           "before the last state", d->lumen_distance * 1e3, reach * 1e3);
+    return SOMAC_OK;
 }

@@ -45,7 +45,7 @@ int somac_shape(somac *s, double theta, int t, somac_state *out)
     double target = fabs(theta), sgn = theta < 0.0 ? -1.0 : 1.0;
     double at = 0.0, h = fmin(target, MAX_STEP);
     double x[SOMAC__NMAX] = {0}, xs[SOMAC__NMAX];
-    somac_stats total = {SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0}, st;
+    somac_stats total = {SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0, 0, 0.0}, st;
     somac__problem p = {.s = s, .kind = SOMAC__FORWARD, .t = t, .kb = kb};
     int steps = 0, snaps = 0;
     double xp[SOMAC__NMAX] = {0}, hp = 0.0; /* previous state and step: secant predictor */

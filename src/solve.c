@@ -216,9 +216,15 @@ static int check(const somac__problem *p, const double *x, somac_stats *st, int 
         st->evaluations++;
         st->residual = somac__residual_norm(p, x);
     }
+    st->bound = 0;
     for (int i = 0; i < n; i++)
-        if (!isfinite(x[i]) || x[i] < lo[i] || x[i] > hi[i])
+        if (!isfinite(x[i]) || x[i] < lo[i] || x[i] > hi[i]) {
+            if (isfinite(x[i]) && st->residual <= p->s->opts.ftol) {
+                st->bound = i + 1; /* a root, but outside the bounds */
+                st->bound_value = x[i];
+            }
             return SOMAC_ENOCONV;
+        }
     return st->residual <= p->s->opts.ftol ? SOMAC_OK : SOMAC_ENOCONV;
 }
 #define verify(p, x, st) check(p, x, st, 1)
@@ -235,7 +241,7 @@ int somac__relax(const somac__problem *p, double *x, somac_stats *st)
     double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
     double F[SOMAC__NMAX], J[SOMAC__NMAX * SOMAC__NMAX], dx[SOMAC__NMAX], mF[SOMAC__NMAX];
     double h = 0.05, f0 = -1.0;
-    *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_CONTINUATION, 0, 0, HUGE_VAL};
+    *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_CONTINUATION, 0, 0, HUGE_VAL, 0, 0.0};
     somac__bounds(p, lo, hi);
     for (int it = 0; it < 20 * p->s->opts.max_iter; it++) {
         st->evaluations++;
@@ -270,7 +276,7 @@ int somac__relax(const somac__problem *p, double *x, somac_stats *st)
 
 int somac__solve_local(const somac__problem *p, double *x, somac_stats *st)
 {
-    *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL};
+    *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL, 0, 0.0};
     if (newton(p, x, st) == SOMAC_OK && check(p, x, st, 0) == SOMAC_OK)
         return st->status = SOMAC_OK;
     return st->status = SOMAC_ENOCONV;
@@ -281,7 +287,7 @@ int somac__solve(const somac__problem *p, double *x, somac_stats *st)
     int n = somac__problem_size(p);
     double x0[SOMAC__NMAX];
     memcpy(x0, x, sizeof(double) * (size_t)n);
-    *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL};
+    *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL, 0, 0.0};
 
     if (newton(p, x, st) == SOMAC_OK && check(p, x, st, 0) == SOMAC_OK)
         return st->status = SOMAC_OK;

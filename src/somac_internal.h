@@ -126,6 +126,13 @@ double somac__residual_norm(const somac__problem *p, const double *x);
 
 /* Solve p from x (somac__solve) and, on success, fill st with the state. */
 int somac__solve_state(const somac__problem *p, double *x, somac_state *st);
+/* Record why stage `what` of problem p failed: no convergence, or a root
+ * whose angle lies outside the bounds.  Returns the status. */
+int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
+                      const char *what);
+/* SOMAC_EDESIGN if the lumen centre lies within the catheter's advance, where
+ * the tip would reach it before the last state. */
+int somac__check_reach(somac *s);
 /* The lumen centre d_p ahead of magnet 1 along z_1 (eq. 12). */
 void somac__lumen_target(const somac *s, const somac_state *st, double target[2]);
 

@@ -10,6 +10,7 @@
  * Start values as the paper's: theta_0 = theta*_n-1, alpha^0 =
  * [alpha*_1/2, alpha*_1/2] for n = 3 and [delta, alpha*_{n-2}] for n >= 4.
  */
+#include <stdio.h>
 #include <string.h>
 
 #include "somac_internal.h"
@@ -36,13 +37,15 @@ int somac_design_stiffness(somac *s, somac_stiffness_design *out)
     memset(out, 0, sizeof *out);
     out->segments = N;
     out->status = SOMAC_ENOCONV;
+    int rc;
+    if ((rc = somac__check_reach(s)))
+        return out->status = rc;
 
     /* n = 2: direct */
     double alpha[SOMAC__NMAX] = {ad, ad};
     somac_state *st = &out->step[0];
     somac__fill_state(s, 2, 2.0 * ad + d->beta, alpha, st);
-    st->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0};
-    int rc;
+    st->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0, 0, 0.0};
     if ((rc = design_k(s, st, 1, &out->kb[0])) || (rc = design_k(s, st, 2, &out->kb[1])))
         return out->status = rc;
     somac__lumen_target(s, st, out->target);
@@ -63,11 +66,9 @@ int somac_design_stiffness(somac *s, somac_stiffness_design *out)
         }
         st = &out->step[n - 2];
         if (somac__solve_state(&p, x, st) != SOMAC_OK) {
-            out->status = st->stats.status;
-            return somac__fail(s, st->stats.status,
-                               "stiffness design: step n = %d did not converge "
-                               "(residual %.3g rad after %d iterations)",
-                               n, st->stats.residual, st->stats.iterations);
+            char what[64];
+            snprintf(what, sizeof what, "stiffness design: step n = %d", n);
+            return out->status = somac__stage_fail(s, &p, &st->stats, what);
         }
         if ((rc = design_k(s, st, n, &out->kb[n - 1])))
             return out->status = rc;

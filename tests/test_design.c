@@ -273,6 +273,42 @@ START_TEST(nonconvergence_is_reported)
 }
 END_TEST
 
+/* Impossible designs say why: a lumen centre within the catheter's advance,
+ * and an equilibrium that exists only with a spring bent backward. */
+START_TEST(impossible_designs)
+{
+    somac_design d;
+    somac_design_default(&d);
+    /* advance (N - 2)(l_s + l_m) = 4 x 5.1416 mm = 20.57 mm */
+    d.lumen_distance = 20e-3;
+    somac *s = make(&d);
+    ck_assert_int_eq(somac_design_stiffness(s, &sd), SOMAC_EDESIGN);
+    ck_assert_ptr_nonnull(strstr(somac_errmsg(s), "lies within the catheter's advance"));
+    ck_assert_int_eq(somac_advance_gamma(s, 1.0, &adv), SOMAC_EDESIGN);
+    somac_free(s);
+    d.lumen_distance = 21e-3; /* just beyond: allowed */
+    s = make(&d);
+    ck_assert_int_ne(somac_design_stiffness(s, &sd), SOMAC_EDESIGN);
+    somac_free(s);
+    /* a steep field lead with tiny magnets: the pivot can only be held with a
+     * spring bent backward, which the paper's bounds (alpha >= 0) exclude */
+    somac_design_default(&d);
+    d.design_angle = 82.8 * DEG;
+    d.beta = 80 * DEG;
+    d.field = 35.4e-3;
+    d.magnet_diameter = 0.66e-3;
+    d.magnet_length = 0.71e-3;
+    d.bend_radius = 0.80e-3;
+    d.lumen_distance = 0.125;
+    d.remanence = 1.0;
+    s = make(&d);
+    int rc = somac_design_stiffness(s, &sd);
+    ck_assert_msg(rc == SOMAC_EDESIGN && strstr(somac_errmsg(s), "bending backward"), "%d %s", rc,
+                  somac_errmsg(s));
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("design");
@@ -286,6 +322,7 @@ static Suite *suite(void)
     tcase_add_test(tc, other_designs);
     tcase_add_test(tc, explicit_stiffness);
     tcase_add_test(tc, nonconvergence_is_reported);
+    tcase_add_test(tc, impossible_designs);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -173,6 +173,23 @@ START_TEST(kinematics)
 }
 END_TEST
 
+/* Overlap: three half-turns (each a 2 mm sidestep, r = l_s / pi = 1 mm) put
+ * magnet 2 back on the clamped magnet 4; a straight chain has no contact. */
+START_TEST(contact_flag)
+{
+    somac *s = paper();
+    somac_state st;
+    double fold[3] = {M_PI, M_PI, M_PI}, straight[3] = {0, 0, 0};
+    ck_assert_int_eq(somac_state_eval(s, 3, 0.0, fold, &st), SOMAC_OK);
+    ck_assert(hypot(st.pos[1][0], st.pos[1][1]) < 1e-15); /* magnet 2 at the origin */
+    ck_assert_int_eq(st.contact[0], 2);
+    ck_assert_int_eq(st.contact[1], 4);
+    ck_assert_int_eq(somac_state_eval(s, 3, 0.0, straight, &st), SOMAC_OK);
+    ck_assert_int_eq(st.contact[0], 0);
+    somac_free(s);
+}
+END_TEST
+
 /* d p_1 / d alpha against central differences. */
 START_TEST(chain_derivative)
 {
@@ -323,6 +340,7 @@ static Suite *suite(void)
     tcase_add_test(tc, interaction_quarter_turn);
     tcase_add_test(tc, interaction_against_3d);
     tcase_add_test(tc, kinematics);
+    tcase_add_test(tc, contact_flag);
     tcase_add_test(tc, chain_derivative);
     tcase_add_test(tc, jacobian_fd);
     tcase_add_test(tc, dense_solve_vs_gsl);

@@ -174,7 +174,8 @@ START_TEST(kinematics)
 END_TEST
 
 /* Overlap: three half-turns (each a 2 mm sidestep, r = l_s / pi = 1 mm) put
- * magnet 2 back on the clamped magnet 4; a straight chain has no contact. */
+ * magnet 2 back on the clamped magnet 4 and magnet 1 on magnet 3; the first
+ * pair is reported.  A straight chain has no contact. */
 START_TEST(contact_flag)
 {
     somac *s = paper();
@@ -182,8 +183,10 @@ START_TEST(contact_flag)
     double fold[3] = {M_PI, M_PI, M_PI}, straight[3] = {0, 0, 0};
     ck_assert_int_eq(somac_state_eval(s, 3, 0.0, fold, &st), SOMAC_OK);
     ck_assert(hypot(st.pos[1][0], st.pos[1][1]) < 1e-15); /* magnet 2 at the origin */
-    ck_assert_int_eq(st.contact[0], 2);
-    ck_assert_int_eq(st.contact[1], 4);
+    ck_assert(hypot(st.pos[0][0] - st.pos[2][0], st.pos[0][1] - st.pos[2][1]) < 1e-15);
+    ck_assert(fabs(st.pos[2][0] + 2e-3) < 1e-15);
+    ck_assert_int_eq(st.contact[0], 1);
+    ck_assert_int_eq(st.contact[1], 3);
     ck_assert_int_eq(somac_state_eval(s, 3, 0.0, straight, &st), SOMAC_OK);
     ck_assert_int_eq(st.contact[0], 0);
     somac_free(s);

@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_rng.h>
+
 #include "somac.h"
 #include "testutil.h"
 #include "somac_internal.h"
@@ -309,6 +311,50 @@ START_TEST(impossible_designs)
 }
 END_TEST
 
+/* Random designs across the valid ranges: each either solves completely --
+ * positive finite k_b, every gamma converged, the pivot fixed at 2 alpha_d --
+ * or fails with a reason, and nothing is NaN. */
+START_TEST(random_designs)
+{
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(g, 20261212);
+    int solved = 0;
+    for (int rep = 0; rep < 100; rep++) {
+        somac_design d;
+        somac_design_default(&d);
+        d.remanence = 0.8 + 0.7 * gsl_rng_uniform(g);
+        d.magnet_diameter = (0.5 + 2.5 * gsl_rng_uniform(g)) * 1e-3;
+        d.magnet_length = (0.5 + 3 * gsl_rng_uniform(g)) * 1e-3;
+        d.bend_radius = d.magnet_diameter / 2 * (1.05 + 3 * gsl_rng_uniform(g));
+        d.design_angle = (30 + 60 * gsl_rng_uniform(g)) * DEG;
+        d.segments = 2 + (int)gsl_rng_uniform_int(g, 11);
+        d.field = (5 + 95 * gsl_rng_uniform(g)) * 1e-3;
+        d.beta = (2 + 80 * gsl_rng_uniform(g)) * DEG;
+        d.lumen_distance = (10 + 190 * gsl_rng_uniform(g)) * 1e-3;
+        somac *s = make(&d);
+        int rc = somac_design_stiffness(s, &sd), all = rc == SOMAC_OK;
+        for (int k = 0; all && k <= 6; k++) {
+            rc = somac_advance_gamma(s, 2 * d.design_angle * k / 6, &adv);
+            all = rc == SOMAC_OK;
+            if (all)
+                ck_assert(isfinite(adv.sigma) && isfinite(adv.dmax));
+        }
+        if (all) {
+            solved++;
+            for (int n = 0; n < d.segments; n++)
+                ck_assert(sd.kb[n] > 0 && isfinite(sd.kb[n]));
+            ck_assert_msg(adv.dmax < 1e-8, "pivot moves %g at gamma_max", adv.dmax);
+        } else {
+            ck_assert_msg(rc == SOMAC_EDESIGN || rc == SOMAC_ENOCONV, "status %d", rc);
+            ck_assert(strlen(somac_errmsg(s)) > 20);
+        }
+        somac_free(s);
+    }
+    ck_assert_msg(solved >= 70, "only %d of 100 random designs solved", solved);
+    gsl_rng_free(g);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("design");
@@ -323,6 +369,7 @@ static Suite *suite(void)
     tcase_add_test(tc, explicit_stiffness);
     tcase_add_test(tc, nonconvergence_is_reported);
     tcase_add_test(tc, impossible_designs);
+    tcase_add_test(tc, random_designs);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -86,6 +86,10 @@ int efficiency_compute(const somac_design *d, const double *kb_cmp,
                        const somac_axis *gam, somac_efficiency *ea, int *oka,
                        somac_efficiency *eb, int *okb);
 json_t *sweep_json(const somac_sweep *sw);
+/* The efficiency table as CSV: gamma, then mean and sd of bending and
+ * propulsion for the design and the comparison (columns prefixed cmp). */
+void efficiency_write_csv(FILE *f, int n, const somac_efficiency *ea, const int *oka,
+                          const somac_efficiency *eb, const int *okb, const char *cmp);
 json_t *efficiency_json(int n, const somac_efficiency *e, const int *ok);
 
 int cmd_design(int argc, char **argv);

@@ -64,6 +64,30 @@ done:
     return rc;
 }
 
+void efficiency_write_csv(FILE *f, int n, const somac_efficiency *ea, const int *oka,
+                          const somac_efficiency *eb, const int *okb, const char *cmp)
+{
+    fprintf(f, "gamma [deg],bending_mean,bending_sd,propulsion_mean,propulsion_sd,"
+               "%s_bending_mean,%s_bending_sd,%s_propulsion_mean,%s_propulsion_sd\n",
+            cmp, cmp, cmp, cmp);
+    for (int i = 0; i < n; i++) {
+        const somac_efficiency *e[2] = {&ea[i], &eb[i]};
+        int ok[2] = {oka[i], okb[i]};
+        fprintf(f, "%.12g", ea[i].gamma * RAD2DEG);
+        for (int k = 0; k < 2; k++) {
+            if (ok[k] && e[k]->bending_defined)
+                fprintf(f, ",%.12g,%.12g", e[k]->bending_mean, e[k]->bending_sd);
+            else
+                fprintf(f, ",,");
+            if (ok[k])
+                fprintf(f, ",%.12g,%.12g", e[k]->propulsion_mean, e[k]->propulsion_sd);
+            else
+                fprintf(f, ",,");
+        }
+        fputc('\n', f);
+    }
+}
+
 json_t *efficiency_json(int n, const somac_efficiency *e, const int *ok)
 {
     json_t *a = json_array();
@@ -176,26 +200,7 @@ int cmd_efficiency(int argc, char **argv)
         cli_write_json(&o, "efficiency.json", root);
         FILE *f;
         if ((f = outdir_open(&o, "efficiency.csv"))) {
-            fprintf(f, "gamma [deg],bending_mean,bending_sd,propulsion_mean,propulsion_sd,"
-                       "%s_bending_mean,%s_bending_sd,%s_propulsion_mean,%s_propulsion_sd\n",
-                    kb_s ? "cmp" : "nonopt", kb_s ? "cmp" : "nonopt", kb_s ? "cmp" : "nonopt",
-                    kb_s ? "cmp" : "nonopt");
-            for (int i = 0; i < gam.n; i++) {
-                fprintf(f, "%.12g", ea[i].gamma * RAD2DEG);
-                const somac_efficiency *e2[2] = {&ea[i], &eb[i]};
-                int ok2[2] = {oka[i], okb[i]};
-                for (int k = 0; k < 2; k++) {
-                    if (ok2[k] && e2[k]->bending_defined)
-                        fprintf(f, ",%.12g,%.12g", e2[k]->bending_mean, e2[k]->bending_sd);
-                    else
-                        fprintf(f, ",,");
-                    if (ok2[k])
-                        fprintf(f, ",%.12g,%.12g", e2[k]->propulsion_mean, e2[k]->propulsion_sd);
-                    else
-                        fprintf(f, ",,");
-                }
-                fputc('\n', f);
-            }
+            efficiency_write_csv(f, gam.n, ea, oka, eb, okb, kb_s ? "cmp" : "nonopt");
             outdir_close(&o, f, "efficiency.csv");
         }
         if (plot_efficiency(&o, "efficiency", gam.n, ea, oka, eb, okb, "optimised", label))

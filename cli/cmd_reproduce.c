@@ -233,8 +233,9 @@ static void alpha_head(FILE *f, int N)
     fputc('\n', f);
 }
 
+/* root: results.json, built once by the caller (a reference is taken) */
 static int write_tables(outdir *o, const somac_design *d, const somac_reproduction *r,
-                        double ms)
+                        double ms, json_t *root)
 {
     int N = d->segments, ng = r->ngamma;
     FILE *f;
@@ -273,25 +274,12 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             outdir_close(o, f, swn[k]);
         }
     if ((f = outdir_open(o, "fig6_efficiency.csv"))) {
-        fprintf(f, "gamma [deg],bending_mean,bending_sd,propulsion_mean,propulsion_sd,"
-                   "nonopt_bending_mean,nonopt_bending_sd,nonopt_propulsion_mean,"
-                   "nonopt_propulsion_sd\n");
+        int oka[64], okb[64];
         for (int g = 0; g < ng; g++) {
-            const somac_efficiency *e[2] = {&r->eff[g], &r->eff_nonopt[g]};
-            int ok[2] = {1, r->nonopt_status[g] == SOMAC_OK};
-            fprintf(f, "%.10g", r->advance[g].gamma * RAD2DEG);
-            for (int k = 0; k < 2; k++) {
-                if (ok[k] && e[k]->bending_defined)
-                    fprintf(f, ",%.10g,%.10g", e[k]->bending_mean, e[k]->bending_sd);
-                else
-                    fprintf(f, ",,");
-                if (ok[k])
-                    fprintf(f, ",%.10g,%.10g", e[k]->propulsion_mean, e[k]->propulsion_sd);
-                else
-                    fprintf(f, ",,");
-            }
-            fputc('\n', f);
+            oka[g] = 1; /* the design's advancements all converged, or reproduce failed */
+            okb[g] = r->nonopt_status[g] == SOMAC_OK;
         }
+        efficiency_write_csv(f, ng, r->eff, oka, r->eff_nonopt, okb, "nonopt");
         outdir_close(o, f, "fig6_efficiency.csv");
     }
     if ((f = outdir_open(o, "fig7_shapes.csv"))) {
@@ -320,7 +308,7 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
         }
         outdir_close(o, f, "fig9_advance.csv");
     }
-    cli_write_json(o, "results.json", results_json(r, N));
+    cli_write_json(o, "results.json", json_incref(root));
     if ((f = outdir_open(o, "report.md"))) {
         write_report(f, d, r, ms);
         outdir_close(o, f, "report.md");
@@ -423,14 +411,17 @@ int cmd_reproduce(int argc, char **argv)
         return cli_exit_for(st);
     }
     outdir o;
+    json_t *root = NULL;
     if ((rc = outdir_begin(&o, out_s)))
         goto done;
-    if (write_tables(&o, &c.design, r, ms) == 0 && !nofig && write_figures(&o, s, &c.design, r))
+    root = results_json(r, c.design.segments);
+    if (write_tables(&o, &c.design, r, ms, root) == 0 && !nofig
+        && write_figures(&o, s, &c.design, r))
         outdir_error(&o, "reproduce: a figure failed");
     if ((rc = outdir_commit(&o))) /* reports and removes everything on failure */
         goto done;
     if (c.json) {
-        rc = cli_emit_json(results_json(r, c.design.segments));
+        rc = cli_emit_json(json_incref(root));
     } else {
         cli_out co;
         if (!(rc = cli_out_open(&co))) {
@@ -440,6 +431,7 @@ int cmd_reproduce(int argc, char **argv)
         }
     }
 done:
+    json_decref(root);
     somac_reproduction_free(r);
     somac_free(s);
     return rc;

@@ -278,6 +278,7 @@ int cmd_validate(int argc, char **argv)
     somac *s = somac_create(&c.design);
     somac_validation *v = NULL;
     somac_calibration cal;
+    json_t *root = NULL;
     if (!s) {
         cli_error("out of memory");
         somac_measurements_free(m);
@@ -296,7 +297,8 @@ int cmd_validate(int argc, char **argv)
     outdir o;
     if ((rc = outdir_begin(&o, out_s)))
         goto done;
-    cli_write_json(&o, "validation.json", to_json(m, v, calibrate ? &cal : NULL));
+    root = to_json(m, v, calibrate ? &cal : NULL);
+    cli_write_json(&o, "validation.json", json_incref(root));
     FILE *f;
     if ((f = outdir_open(&o, "report.md"))) {
         report(f, data, m, v, calibrate ? &cal : NULL);
@@ -326,7 +328,7 @@ int cmd_validate(int argc, char **argv)
     if ((rc = outdir_commit(&o)))
         goto done;
     if (c.json) {
-        rc = cli_emit_json(to_json(m, v, calibrate ? &cal : NULL));
+        rc = cli_emit_json(json_incref(root));
     } else {
         cli_out co;
         if (!(rc = cli_out_open(&co))) {
@@ -336,6 +338,7 @@ int cmd_validate(int argc, char **argv)
         }
     }
 done:
+    json_decref(root);
     somac_validation_free(v);
     somac_measurements_free(m);
     somac_free(s);

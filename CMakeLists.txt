@@ -30,9 +30,13 @@ if(SOMAC_SANITIZE)
 endif()
 
 set(SOMAC_SOURCES
-  src/design.c src/magnet.c src/chain.c src/equilibrium.c src/solve.c
-  src/stiffness.c src/advance.c src/shape.c src/sweep.c src/efficiency.c src/reproduce.c src/spring.c src/measure.c src/register.c src/validate.c
-  src/csv.c src/units.c src/design_file.c)
+  src/io/units.c src/io/csv.c src/io/design_file.c
+  src/model/design.c src/model/magnet.c src/model/chain.c src/model/equilibrium.c
+  src/solve/solve.c
+  src/analysis/stiffness.c src/analysis/advance.c src/analysis/shape.c src/analysis/sweep.c
+  src/analysis/efficiency.c src/analysis/reproduce.c
+  src/spring/spring.c
+  src/measure/measure.c src/measure/register.c src/measure/validate.c)
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})
@@ -52,11 +56,12 @@ foreach(t somac_static somac_shared)
 endforeach()
 set_target_properties(somac_shared PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
-add_executable(somac cli/somac.c cli/common.c cli/outdir.c cli/figure.c cli/plots.c
-  cli/cmd_design.c cli/cmd_shape.c cli/cmd_advance.c cli/cmd_sweep.c cli/cmd_efficiency.c
-  cli/cmd_reproduce.c cli/cmd_spring.c cli/cmd_select.c
-  cli/cmd_validate.c)
-target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli ${CMAKE_CURRENT_SOURCE_DIR}/src)
+add_executable(somac cli/somac.c cli/common.c
+  cli/write/outdir.c cli/write/figure.c cli/write/plots.c
+  cli/cmd/design.c cli/cmd/shape.c cli/cmd/advance.c cli/cmd/sweep.c cli/cmd/efficiency.c
+  cli/cmd/reproduce.c cli/cmd/spring.c cli/cmd/select.c
+  cli/cmd/validate.c)
+target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
 target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION}")
 

@@ -7,7 +7,7 @@
 
 #include <jansson.h>
 
-#include "outdir.h"
+#include "write/outdir.h"
 #include "somac.h"
 
 /* Exit codes (documented in README.md and somac.1). */

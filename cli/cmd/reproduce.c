@@ -5,8 +5,8 @@
 #include <time.h>
 
 #include "cli.h"
-#include "figure.h"
-#include "plots.h"
+#include "write/figure.h"
+#include "write/plots.h"
 
 static const char help[] =
     "Usage: somac reproduce [FILE] [--set S.K=VALUE]... [--out DIR] [--no-figures]\n"

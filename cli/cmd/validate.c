@@ -4,8 +4,8 @@
 #include <string.h>
 
 #include "cli.h"
-#include "figure.h"
-#include "plots.h"
+#include "write/figure.h"
+#include "write/plots.h"
 
 static const char help[] =
     "Usage: somac validate MEASURED.csv [DESIGN] [--set S.K=VALUE]... [--out DIR]\n"

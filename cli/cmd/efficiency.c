@@ -4,7 +4,7 @@
 #include <string.h>
 
 #include "cli.h"
-#include "plots.h"
+#include "write/plots.h"
 
 static const char help[] =
     "Usage: somac efficiency [--stiffness LIST | --nonoptimized] [--gamma FROM:TO:STEP]\n"

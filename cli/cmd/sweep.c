@@ -3,7 +3,7 @@
 #include <string.h>
 
 #include "cli.h"
-#include "plots.h"
+#include "write/plots.h"
 
 static const char help[] =
     "Usage: somac sweep --vary S.K=FROM:TO:STEP [--vary ...] [--gamma FROM:TO:STEP]\n"

@@ -9,6 +9,9 @@
  *        then k_b,n = |T_n| / alpha_d (eq. 10).
  * Start values as the paper's: theta_0 = theta*_n-1, alpha^0 =
  * [alpha*_1/2, alpha*_1/2] for n = 3 and [delta, alpha*_{n-2}] for n >= 4.
+ *
+ * somac_stiffness(), the context's cached k_b, is here too: when the design
+ * has no explicit list it runs this design.
  */
 #include <stdio.h>
 #include <string.h>
@@ -78,5 +81,20 @@ int somac_design_stiffness(somac *s, somac_stiffness_design *out)
         s->have_kb = 1;
     }
     out->status = SOMAC_OK;
+    return somac__ok(s);
+}
+
+/* The context's cached stiffnesses, computed by the recursive design on
+ * first use (so this accessor sits here, above the solver, not on the
+ * context). */
+int somac_stiffness(somac *s, double kb[SOMAC_MAX_SEGMENTS])
+{
+    if (!s->have_kb) {
+        somac_stiffness_design sd;
+        int rc = somac_design_stiffness(s, &sd);
+        if (rc != SOMAC_OK)
+            return rc;
+    }
+    memcpy(kb, s->kb, sizeof(double) * (size_t)s->d.segments);
     return somac__ok(s);
 }

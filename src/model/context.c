@@ -1,0 +1,91 @@
+/* context.c -- the context that carries a design, its derived model
+ * constants, the solver options and the last error. */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "somac_internal.h"
+
+void somac_solver_default(somac_solver_opts *o)
+{
+    o->ftol = 1e-12;
+    o->max_iter = 60;
+    o->alpha_max = M_PI;
+    o->alpha_min = 0.0;
+    o->fallback = 1;
+}
+
+int somac__fail(somac *s, int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(s->err, sizeof s->err, fmt, ap);
+    va_end(ap);
+    return s->status = status;
+}
+
+int somac__ok(somac *s)
+{
+    s->err[0] = '\0';
+    return s->status = SOMAC_OK;
+}
+
+void somac__init(somac *s, const somac_design *d)
+{
+    memset(s, 0, sizeof *s);
+    s->d = *d;
+    somac_solver_default(&s->opts);
+    if (somac_design_check(d, s->err, sizeof s->err) != SOMAC_OK) {
+        s->status = SOMAC_EINVAL;
+        return;
+    }
+    s->valid = 1;
+    s->lm = d->magnet_length;
+    s->h = 0.5 * d->magnet_length;
+    s->ls = somac_spring_length(d);
+    s->m = somac_dipole_moment(d);
+    s->mB = s->m * d->field;
+    s->kdip = SOMAC__MU0 / (4.0 * M_PI) * s->m * s->m;
+    if (d->n_stiffness) {
+        memcpy(s->kb, d->stiffness, sizeof(double) * (size_t)d->segments);
+        s->have_kb = 1;
+    }
+}
+
+somac *somac_create(const somac_design *d)
+{
+    somac *s = malloc(sizeof *s);
+    if (!s)
+        return NULL;
+    gsl_set_error_handler_off();
+    somac__init(s, d);
+    return s;
+}
+
+void somac_free(somac *s)
+{
+    free(s);
+}
+
+int somac_status_of(const somac *s)
+{
+    return s->status;
+}
+
+const char *somac_errmsg(const somac *s)
+{
+    return s->err[0] ? s->err : somac_strerror(s->status);
+}
+
+const somac_design *somac_get_design(const somac *s)
+{
+    return &s->d;
+}
+
+void somac_set_solver(somac *s, const somac_solver_opts *o)
+{
+    s->opts = *o;
+}

@@ -14,6 +14,9 @@
  * Alignment of z_1 with the lumen centre p_t (eq. 11, 12) is written as the
  * signed angle R_a = phi_1 - angle(p_t - p_1), zero at the same states as the
  * paper's arccos form but with a non-vanishing derivative there.
+ *
+ * This file only evaluates; solve/ solves these systems and analysis/stage.c
+ * turns a solve into a state.  State filling is in state.c.
  */
 #define _GNU_SOURCE /* sincos() */
 #include "somac_internal.h"
@@ -169,57 +172,6 @@ double somac__residual_norm(const somac__problem *p, const double *x)
     return m;
 }
 
-void somac__fill_state(const somac *s, int t, double theta, const double *alpha,
-                       somac_state *st)
-{
-    st->t = t;
-    st->theta = theta;
-    for (int i = 0; i < t; i++)
-        st->alpha[i] = alpha[i];
-    somac__chain(s, t, alpha, st->phi, st->pos, NULL);
-    double S = 0.0;
-    for (int n = 0; n < t; n++) {
-        double tin, teq;
-        S += s->mB * sin(theta - st->phi[n]);
-        somac__interaction(s, alpha[n], &tin, &teq, NULL);
-        st->torque[n] = S + tin + teq;
-    }
-    /* overlapping magnets: the chain has passed through itself */
-    double lim = fmin(s->d.magnet_diameter, s->d.magnet_length);
-    st->contact[0] = st->contact[1] = 0;
-    for (int i = 0; i <= t && !st->contact[0]; i++)
-        for (int j = i + 2; j <= t; j++)
-            if (hypot(st->pos[i][0] - st->pos[j][0], st->pos[i][1] - st->pos[j][1]) < lim) {
-                st->contact[0] = i + 1;
-                st->contact[1] = j + 1;
-                break;
-            }
-}
-
-static int check_state_args(somac *s, int t, double theta, const double *alpha)
-{
-    if (t < 1 || t > s->d.segments)
-        return somac__fail(s, SOMAC_EINVAL, "free segments t = %d outside 1..%d",
-                           t, s->d.segments);
-    if (!isfinite(theta))
-        return somac__fail(s, SOMAC_EINVAL, "field direction is not finite");
-    for (int i = 0; i < t; i++)
-        if (!isfinite(alpha[i]))
-            return somac__fail(s, SOMAC_EINVAL, "alpha_%d is not finite", i + 1);
-    return SOMAC_OK;
-}
-
-int somac_state_eval(somac *s, int t, double theta, const double *alpha,
-                     somac_state *st)
-{
-    int rc = check_state_args(s, t, theta, alpha);
-    if (rc)
-        return rc;
-    somac__fill_state(s, t, theta, alpha, st);
-    st->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0, 0, 0.0};
-    return somac__ok(s);
-}
-
 int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
                       const double *kb, double *F, double *J)
 {
@@ -229,53 +181,5 @@ int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
         if (!(kb[i] > 0.0) || !isfinite(kb[i]) || !isfinite(alpha[i]))
             return SOMAC_EINVAL;
     full_eval(s, t, theta, alpha, kb, t, F, J, NULL, NULL, NULL);
-    return SOMAC_OK;
-}
-
-int somac__solve_state(const somac__problem *p, double *x, somac_state *st)
-{
-    somac_stats stats;
-    int rc = somac__solve(p, x, &stats);
-    if (rc == SOMAC_OK) {
-        double theta, alpha[SOMAC__NMAX];
-        somac__unpack(p, x, &theta, alpha);
-        somac__fill_state(p->s, p->t, theta, alpha, st);
-    }
-    st->stats = stats;
-    return rc;
-}
-
-void somac__lumen_target(const somac *s, const somac_state *st, double target[2])
-{
-    target[0] = st->pos[0][0] - s->d.lumen_distance * sin(st->phi[0]);
-    target[1] = st->pos[0][1] + s->d.lumen_distance * cos(st->phi[0]);
-}
-
-int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
-                      const char *what)
-{
-    if (st->bound > 0) {
-        /* unknown 0 is theta except in forward problems; alpha_k follows */
-        int k = p->kind == SOMAC__FORWARD ? st->bound : st->bound - 1;
-        return somac__fail(s, SOMAC_EDESIGN,
-                           "%s: the equilibrium needs alpha_%d = %.4g deg, outside %.4g..%.4g "
-                           "deg (a spring bending %s)",
-                           what, k, st->bound_value * 180.0 / M_PI,
-                           s->opts.alpha_min * 180.0 / M_PI, s->opts.alpha_max * 180.0 / M_PI,
-                           st->bound_value < s->opts.alpha_min ? "backward" : "past alpha_max");
-    }
-    return somac__fail(s, st->status, "%s did not converge (residual %.3g rad after %d iterations)",
-                       what, st->residual, st->iterations);
-}
-
-int somac__check_reach(somac *s)
-{
-    const somac_design *d = &s->d;
-    double reach = (d->segments - 2) * (s->ls + s->lm);
-    if (d->lumen_distance <= reach)
-        return somac__fail(s, SOMAC_EDESIGN,
-                           "lumen.distance = %g mm lies within the catheter's advance "
-                           "(N - 2)(l_s + l_m) = %.4g mm: the tip would reach the lumen centre "
-                           "before the last state", d->lumen_distance * 1e3, reach * 1e3);
     return SOMAC_OK;
 }

@@ -1,0 +1,54 @@
+/* state.c -- a state from its angles: magnet poses, spring torques (the
+ * torque rows of eq. 8 without the spring term) and the overlap check. */
+#include "somac_internal.h"
+
+void somac__fill_state(const somac *s, int t, double theta, const double *alpha,
+                       somac_state *st)
+{
+    st->t = t;
+    st->theta = theta;
+    for (int i = 0; i < t; i++)
+        st->alpha[i] = alpha[i];
+    somac__chain(s, t, alpha, st->phi, st->pos, NULL);
+    double S = 0.0;
+    for (int n = 0; n < t; n++) {
+        double tin, teq;
+        S += s->mB * sin(theta - st->phi[n]);
+        somac__interaction(s, alpha[n], &tin, &teq, NULL);
+        st->torque[n] = S + tin + teq;
+    }
+    /* overlapping magnets: the chain has passed through itself */
+    double lim = fmin(s->d.magnet_diameter, s->d.magnet_length);
+    st->contact[0] = st->contact[1] = 0;
+    for (int i = 0; i <= t && !st->contact[0]; i++)
+        for (int j = i + 2; j <= t; j++)
+            if (hypot(st->pos[i][0] - st->pos[j][0], st->pos[i][1] - st->pos[j][1]) < lim) {
+                st->contact[0] = i + 1;
+                st->contact[1] = j + 1;
+                break;
+            }
+}
+
+static int check_state_args(somac *s, int t, double theta, const double *alpha)
+{
+    if (t < 1 || t > s->d.segments)
+        return somac__fail(s, SOMAC_EINVAL, "free segments t = %d outside 1..%d",
+                           t, s->d.segments);
+    if (!isfinite(theta))
+        return somac__fail(s, SOMAC_EINVAL, "field direction is not finite");
+    for (int i = 0; i < t; i++)
+        if (!isfinite(alpha[i]))
+            return somac__fail(s, SOMAC_EINVAL, "alpha_%d is not finite", i + 1);
+    return SOMAC_OK;
+}
+
+int somac_state_eval(somac *s, int t, double theta, const double *alpha,
+                     somac_state *st)
+{
+    int rc = check_state_args(s, t, theta, alpha);
+    if (rc)
+        return rc;
+    somac__fill_state(s, t, theta, alpha, st);
+    st->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0, 0, 0.0};
+    return somac__ok(s);
+}

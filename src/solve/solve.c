@@ -1,8 +1,10 @@
 /* solve.c -- the equilibrium solver: damped Newton with the analytic Jacobian,
  * kept inside the bounds by projection, with GSL's hybridsj as fallback.
  *
- * Newton allocates nothing: the Jacobian, LU factors and permutation live in
- * stack arrays viewed as GSL matrices.  Success is declared only after the
+ * Newton allocates nothing: the residual and Jacobian live in stack arrays and
+ * each step is solved in place by somac__dense_solve() (Gaussian elimination
+ * with partial pivoting); GSL is used only by the hybridsj fallback, which
+ * allocates its workspace per call.  Success is declared only after the
  * residual is re-evaluated at the returned point and found below ftol with
  * every unknown inside its bounds.
  */
@@ -90,8 +92,6 @@ int somac__dense_solve(int n, double *A, const double *F, double *dx)
     return 0;
 }
 
-#define lu_step somac__dense_solve
-
 static int newton(const somac__problem *p, double *x, somac_stats *st)
 {
     const somac_solver_opts *o = &p->s->opts;
@@ -111,7 +111,7 @@ static int newton(const somac__problem *p, double *x, somac_stats *st)
         if (st->residual <= o->ftol)
             return SOMAC_OK;
         double f2 = sumsq(n, F);
-        if (lu_step(n, J, F, dx) != 0)
+        if (somac__dense_solve(n, J, F, dx) != 0)
             return SOMAC_ENOCONV;
         st->iterations++;
         double lambda = 1.0;
@@ -192,7 +192,7 @@ static int hybrid(const somac__problem *p, double *x, somac_stats *st)
         }
         memcpy(x, sv->x->data, sizeof(double) * (size_t)n);
         /* hybridsj is unbounded: accept a root that sits on a bound up to
-         * rounding, reject one that is really outside (verify()). */
+         * rounding, reject one that is really outside (the final check()). */
         double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
         somac__bounds(p, lo, hi);
         for (int i = 0; i < n; i++)
@@ -227,7 +227,6 @@ static int check(const somac__problem *p, const double *x, somac_stats *st, int 
         }
     return st->residual <= p->s->opts.ftol ? SOMAC_OK : SOMAC_ENOCONV;
 }
-#define verify(p, x, st) check(p, x, st, 1)
 
 /* Pseudo-transient continuation (Kelley & Keyes): linearly implicit Euler on
  * dx/dtau = F(x), (I/h - J) dx = F, with the pseudo time step h grown as the
@@ -249,7 +248,7 @@ int somac__relax(const somac__problem *p, double *x, somac_stats *st)
             return SOMAC_ENOCONV;
         double f = sqrt(sumsq(n, F));
         if (maxabs(n, F) <= p->s->opts.ftol)
-            return verify(p, x, st) == SOMAC_OK ? (st->status = SOMAC_OK) : SOMAC_ENOCONV;
+            return check(p, x, st, 1) == SOMAC_OK ? (st->status = SOMAC_OK) : SOMAC_ENOCONV;
         if (f0 < 0.0)
             f0 = f;
         h = fmin(0.05 * f0 / f, 1e12);
@@ -259,7 +258,7 @@ int somac__relax(const somac__problem *p, double *x, somac_stats *st)
             J[(size_t)i * n + i] += 1.0 / h;
             mF[i] = -F[i];
         }
-        if (lu_step(n, J, mF, dx) != 0)
+        if (somac__dense_solve(n, J, mF, dx) != 0)
             return SOMAC_ENOCONV;
         st->iterations++;
         double moved = 0.0;
@@ -297,9 +296,9 @@ int somac__solve(const somac__problem *p, double *x, somac_stats *st)
         int rc = hybrid(p, x, st);
         if (rc == SOMAC_ENOMEM)
             return st->status = rc;
-        if (rc == SOMAC_OK && verify(p, x, st) == SOMAC_OK)
+        if (rc == SOMAC_OK && check(p, x, st, 1) == SOMAC_OK)
             return st->status = SOMAC_OK;
     }
-    verify(p, x, st);
+    check(p, x, st, 1);
     return st->status = SOMAC_ENOCONV;
 }

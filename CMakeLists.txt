@@ -30,7 +30,7 @@ if(SOMAC_SANITIZE)
 endif()
 
 set(SOMAC_SOURCES
-  src/util/dense.c
+  src/util/dense.c src/util/vec3.c
   src/io/units.c src/io/keys.c src/io/csv.c src/io/design_file.c
   src/model/status.c src/model/design.c src/model/context.c src/model/magnet.c src/model/chain.c src/model/equilibrium.c src/model/state.c
   src/solve/solve.c src/solve/check.c src/solve/hybrid.c src/solve/relax.c

@@ -14,22 +14,6 @@
 
 #include "somac_internal.h"
 
-void somac_pivot_errors(int n, const double (*p)[2], double *sigma, double *dmax)
-{
-    double my = 0.0, mz = 0.0, ss = 0.0, dm = 0.0;
-    for (int i = 0; i < n; i++) {
-        my += p[i][0] / n;
-        mz += p[i][1] / n;
-    }
-    for (int i = 0; i < n; i++) {
-        ss += (p[i][0] - my) * (p[i][0] - my) + (p[i][1] - mz) * (p[i][1] - mz);
-        for (int j = i + 1; j < n; j++)
-            dm = fmax(dm, hypot(p[i][0] - p[j][0], p[i][1] - p[j][1]));
-    }
-    *sigma = sqrt(ss / n); /* eq. (14): 1/(N-1) over the N-1 states t = 2..N */
-    *dmax = dm;            /* eq. (15) */
-}
-
 int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
 {
     if (!s->valid)

@@ -17,22 +17,6 @@
 
 #define MAX_POINTS 100000
 
-double somac_shape_error(const somac_advance *a, const somac_advance *ref)
-{
-    int N = a->segments;
-    double sum = 0.0;
-    for (int t = 2; t <= N; t++) {
-        const somac_state *p = &a->state[t - 2], *q = &ref->state[t - 2];
-        double ss = 0.0;
-        for (int i = 0; i <= t; i++) {
-            double dy = p->pos[i][0] - q->pos[i][0], dz = p->pos[i][1] - q->pos[i][1];
-            ss += dy * dy + dz * dz;
-        }
-        sum += sqrt(ss / (t + 1));
-    }
-    return sum / (N - 1);
-}
-
 double somac_axis_value(const somac_axis *ax, int i)
 {
     return i == ax->n - 1 && ax->n > 1 ? ax->to : ax->from + i * ax->step;

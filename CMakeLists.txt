@@ -35,7 +35,7 @@ set(SOMAC_SOURCES
   src/model/status.c src/model/design.c src/model/context.c src/model/magnet.c src/model/chain.c src/model/equilibrium.c src/model/state.c
   src/solve/solve.c src/solve/check.c src/solve/hybrid.c src/solve/relax.c
   src/analysis/stage.c src/analysis/stiffness.c src/analysis/advance.c src/analysis/metrics.c
-  src/analysis/shape.c src/analysis/sweep.c
+  src/analysis/shape.c src/analysis/sweep.c src/analysis/sweep_csv.c
   src/analysis/efficiency.c src/analysis/reproduce.c
   src/spring/spring.c
   src/measure/measure.c src/measure/register.c src/measure/validate.c)

@@ -37,7 +37,7 @@ set(SOMAC_SOURCES
   src/analysis/stage.c src/analysis/stiffness.c src/analysis/advance.c src/analysis/metrics.c
   src/analysis/shape.c src/analysis/sweep.c src/analysis/sweep_csv.c
   src/analysis/efficiency.c src/analysis/reproduce.c
-  src/spring/spring.c
+  src/spring/wahl.c src/spring/catalog.c src/spring/select.c
   src/measure/measure.c src/measure/register.c src/measure/validate.c)
 
 # One set of objects for both libraries.

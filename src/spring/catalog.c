@@ -1,0 +1,97 @@
+/* catalog.c -- a catalogue of stock springs (CSV), each with its k_b from
+ * the measured k_c if given, else from Wahl's formulas. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "somac_internal.h"
+
+int somac_catalog_read(const char *path, somac_catalog_item **items, int *nitems,
+                       char *msg, size_t n)
+{
+    *items = NULL;
+    *nitems = 0;
+    somac_csv *c;
+    int rc = somac_csv_read(path, &c, msg, n);
+    if (rc)
+        return rc;
+    static const char *need[] = {"id", "wire", "outer", "coils"};
+    int col[4];
+    for (int k = 0; k < 4; k++)
+        if ((col[k] = somac_csv_find(c, need[k])) < 0) {
+            if (msg && n)
+                snprintf(msg, n, "%s: missing column '%s' (need id, wire [mm], outer [mm], "
+                         "coils; optional stock, kc [N/m])", path, need[k]);
+            somac_csv_free(c);
+            return SOMAC_EINVAL;
+        }
+    int cstock = somac_csv_find(c, "stock"), ckc = somac_csv_find(c, "kc");
+    int rows = somac_csv_rows(c);
+    somac_catalog_item *it = calloc(rows ? (size_t)rows : 1, sizeof *it);
+    if (!it) {
+        somac_csv_free(c);
+        return SOMAC_ENOMEM;
+    }
+    for (int i = 0; i < rows; i++) {
+        somac_catalog_item *x = &it[i];
+        somac_spring_default(&x->spring);
+        x->line = somac_csv_line(c, i);
+        snprintf(x->id, sizeof x->id, "%s", somac_csv_cell(c, i, col[0]));
+        double v;
+        if ((rc = somac_csv_number(c, i, col[1], SOMAC_Q_LENGTH, &x->spring.wire, msg, n))
+            || (rc = somac_csv_number(c, i, col[2], SOMAC_Q_LENGTH, &x->spring.outer, msg, n))
+            || (rc = somac_csv_number(c, i, col[3], SOMAC_Q_NUMBER, &x->spring.coils, msg, n)))
+            goto fail;
+        x->stock = 1;
+        if (cstock >= 0) {
+            if ((rc = somac_csv_number(c, i, cstock, SOMAC_Q_NUMBER, &v, msg, n)))
+                goto fail;
+            if (v < 0 || v != floor(v) || v > 1e6) {
+                if (msg && n)
+                    snprintf(msg, n, "%s:%d: column 'stock': %g is not a count", path,
+                             x->line, v);
+                rc = SOMAC_EINVAL;
+                goto fail;
+            }
+            x->stock = (int)v;
+        }
+        if (ckc >= 0 && *somac_csv_cell(c, i, ckc)) {
+            if ((rc = somac_csv_number(c, i, ckc, SOMAC_Q_SPRING_RATE, &x->kc_measured, msg, n)))
+                goto fail;
+            if (!(x->kc_measured > 0)) {
+                if (msg && n)
+                    snprintf(msg, n, "%s:%d: column 'kc': must be positive", path, x->line);
+                rc = SOMAC_EINVAL;
+                goto fail;
+            }
+        }
+        somac_spring_props pr;
+        char sub[256];
+        if (somac_spring_eval(&x->spring, NULL, &pr, sub, sizeof sub)) {
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: spring '%s': %s", path, x->line, x->id, sub);
+            rc = SOMAC_EINVAL;
+            goto fail;
+        }
+        x->kc = x->kc_measured > 0 ? x->kc_measured : pr.kc;
+        x->kb = x->kc_measured > 0 ? somac_spring_kb_from_kc(x->kc_measured, pr.D, x->spring.E,
+                                                             x->spring.nu)
+                                   : pr.kb;
+        for (int j = 0; j < i; j++)
+            if (!strcmp(it[j].id, x->id)) {
+                if (msg && n)
+                    snprintf(msg, n, "%s:%d: spring id '%s' already on line %d", path, x->line,
+                             x->id, it[j].line);
+                rc = SOMAC_EINVAL;
+                goto fail;
+            }
+    }
+    somac_csv_free(c);
+    *items = it;
+    *nitems = rows;
+    return SOMAC_OK;
+fail:
+    free(it);
+    somac_csv_free(c);
+    return rc;
+}

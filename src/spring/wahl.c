@@ -1,0 +1,111 @@
+/* wahl.c -- helical springs (paper Section V): bending and compression
+ * stiffness by Wahl's formulas, a spring maker's checks and the measured-k_c
+ * workflow.  Catalogues are catalog.c; selection for a design is select.c. */
+#include <stdio.h>
+#include <string.h>
+
+#include "somac_internal.h"
+
+void somac_spring_default(somac_spring *sp)
+{
+    memset(sp, 0, sizeof *sp);
+    sp->E = 200e9;
+    sp->nu = 0.3;
+}
+
+static int bad(char *msg, size_t n, const char *what, double v, const char *unit, double scale)
+{
+    if (msg && n)
+        snprintf(msg, n, "%s = %g%s%s must be positive and finite", what, v * scale,
+                 *unit ? " " : "", unit);
+    return SOMAC_EINVAL;
+}
+
+int somac_spring_eval(const somac_spring *sp, const somac_design *d,
+                      somac_spring_props *out, char *msg, size_t n)
+{
+    memset(out, 0, sizeof *out);
+    if (!isfinite(sp->wire) || !(sp->wire > 0))
+        return bad(msg, n, "wire diameter", sp->wire, "mm", 1e3);
+    if (!isfinite(sp->outer) || !(sp->outer > 0))
+        return bad(msg, n, "outer diameter", sp->outer, "mm", 1e3);
+    if (!isfinite(sp->coils) || !(sp->coils > 0))
+        return bad(msg, n, "active coils", sp->coils, "", 1);
+    if (!isfinite(sp->E) || !(sp->E > 0))
+        return bad(msg, n, "elastic modulus E", sp->E, "GPa", 1e-9);
+    if (!isfinite(sp->nu) || !(sp->nu > -1.0) || !(sp->nu < 0.5)) {
+        if (msg && n)
+            snprintf(msg, n, "Poisson's ratio %g is outside (-1, 0.5)", sp->nu);
+        return SOMAC_EINVAL;
+    }
+    if (sp->wire >= 0.5 * sp->outer) {
+        if (msg && n)
+            snprintf(msg, n, "wire diameter %g mm is too thick for an outer diameter of %g mm "
+                     "(the mean coil diameter D = outer - wire must exceed the wire)",
+                     sp->wire * 1e3, sp->outer * 1e3);
+        return SOMAC_EINVAL;
+    }
+    double dw = sp->wire, D = sp->outer - dw, c = sp->coils, E = sp->E;
+    double G = E / (2.0 + 2.0 * sp->nu), d4 = dw * dw * dw * dw;
+    out->D = D;
+    out->G = G;
+    out->kb = E * d4 / (32.0 * c * D) / (1.0 + E / (2.0 * G)); /* eq. (16) */
+    out->kc = G * d4 / (8.0 * c * D * D * D);
+    out->index = D / dw;
+    out->solid = c * dw;
+    out->index_ok = out->index >= 4.0 && out->index <= 16.0;
+    out->fits = out->solid_ok = 1;
+    if (d) {
+        out->fits = sp->outer <= d->magnet_diameter * (1 + 1e-12);
+        out->solid_ok = out->solid < somac_spring_length(d);
+    }
+    return SOMAC_OK;
+}
+
+double somac_spring_ekb(double kb_star, double kb)
+{
+    return fabs(kb_star - kb) / kb;
+}
+
+double somac_spring_kb_from_kc(double kc, double D, double E, double nu)
+{
+    double G = E / (2.0 + 2.0 * nu);
+    return E * D * D / (2.0 * (2.0 * G + E)) * kc; /* eq. (16), right */
+}
+
+double somac_spring_kc_from_kb(double kb, double D, double E, double nu)
+{
+    double G = E / (2.0 + 2.0 * nu);
+    return kb * 2.0 * (2.0 * G + E) / (E * D * D);
+}
+
+int somac_spring_measure(double mass, double g, const double *dl, int n, double *kc,
+                         double *kc_sd, char *msg, size_t len)
+{
+    if (!isfinite(mass) || !(mass > 0) || !isfinite(g) || !(g > 0)) {
+        if (msg && len)
+            snprintf(msg, len, "mass and gravity must be positive");
+        return SOMAC_EINVAL;
+    }
+    if (n < 1) {
+        if (msg && len)
+            snprintf(msg, len, "no length changes given");
+        return SOMAC_EINVAL;
+    }
+    double mean = 0, m = 0, ss = 0;
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(dl[i]) || !(dl[i] > 0)) {
+            if (msg && len)
+                snprintf(msg, len, "length change %d (%g mm) must be positive", i + 1,
+                         dl[i] * 1e3);
+            return SOMAC_EINVAL;
+        }
+        mean += dl[i] / n;
+        m += mass * g / dl[i] / n;
+    }
+    for (int i = 0; i < n; i++)
+        ss += (mass * g / dl[i] - m) * (mass * g / dl[i] - m);
+    *kc = mass * g / mean;
+    *kc_sd = n > 1 ? sqrt(ss / (n - 1)) : 0.0;
+    return SOMAC_OK;
+}

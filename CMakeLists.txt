@@ -38,7 +38,8 @@ set(SOMAC_SOURCES
   src/analysis/shape.c src/analysis/sweep.c src/analysis/sweep_csv.c
   src/analysis/efficiency.c src/analysis/reproduce.c
   src/spring/wahl.c src/spring/catalog.c src/spring/select.c
-  src/measure/measure.c src/measure/register.c src/measure/validate.c)
+  src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
+  src/measure/validate.c)
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})

@@ -39,7 +39,7 @@ set(SOMAC_SOURCES
   src/analysis/efficiency.c src/analysis/reproduce.c
   src/spring/wahl.c src/spring/catalog.c src/spring/select.c
   src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
-  src/measure/validate.c)
+  src/measure/validate.c src/measure/calibrate.c)
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})

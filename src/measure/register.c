@@ -14,7 +14,7 @@
 
 #include <gsl/gsl_linalg.h>
 
-#include "somac_internal.h"
+#include "measure_impl.h"
 
 static void sub3(const double a[3], const double b[3], double c[3])
 {

@@ -19,7 +19,7 @@
 #include <unistd.h>
 
 #include "somac.h"
-#include "somac_internal.h"
+#include "analysis/analysis_impl.h" /* private: one stage solve */
 
 static double now(void)
 {

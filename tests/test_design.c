@@ -9,7 +9,7 @@
 
 #include "somac.h"
 #include "testutil.h"
-#include "somac_internal.h"
+#include "model/model_impl.h" /* private: the 3-D dipole functions */
 
 #define DEG (M_PI / 180.0)
 

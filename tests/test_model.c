@@ -11,7 +11,7 @@
 
 #include "somac.h"
 #include "testutil.h"
-#include "somac_internal.h"
+#include "model/model_impl.h" /* private: chain, interaction, residuals, dense solve */
 
 static somac *paper(void)
 {

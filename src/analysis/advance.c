@@ -12,7 +12,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "somac_internal.h"
+#include "analysis_impl.h"
 
 int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
 {

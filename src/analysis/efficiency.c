@@ -8,7 +8,7 @@
  */
 #include <string.h>
 
-#include "somac_internal.h"
+#include "analysis_impl.h"
 
 static void mean_sd(const double *v, int n, double *mean, double *sd)
 {

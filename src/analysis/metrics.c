@@ -1,7 +1,7 @@
 /* metrics.c -- the numbers that judge an advancement: the pivot errors of
  * eqs. (14)-(15) (Section IV-A) and the shape error against the standard
  * shape used by the sweeps (Section IV-B). */
-#include "somac_internal.h"
+#include "analysis_impl.h"
 
 void somac_pivot_errors(int n, const double (*p)[2], double *sigma, double *dmax)
 {

@@ -6,7 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "somac_internal.h"
+#include "io/io_impl.h"
+#include "analysis_impl.h"
 
 void somac_reproduction_free(somac_reproduction *r)
 {

@@ -12,7 +12,7 @@
  */
 #include <string.h>
 
-#include "somac_internal.h"
+#include "analysis_impl.h"
 
 #define FOLD_STEP 1e-4 /* [rad] a step this small means the branch ends */
 #define MAX_STEP (M_PI / 36.0) /* [rad] largest field step (5 deg) */

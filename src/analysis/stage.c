@@ -2,7 +2,7 @@
  * advancement, synthesis), which sit above the solver: one stage solved into
  * a state, the message for a stage that failed, the reach check and the
  * lumen centre of eq. (12). */
-#include "somac_internal.h"
+#include "analysis_impl.h"
 
 int somac__solve_state(const somac__problem *p, double *x, somac_state *st)
 {

@@ -16,7 +16,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "somac_internal.h"
+#include "analysis_impl.h"
 
 /* k_b,n from eq. (10) for a solved state; EDESIGN if not positive. */
 static int design_k(somac *s, const somac_state *st, int n, double *k)

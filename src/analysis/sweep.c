@@ -13,7 +13,8 @@
 #include <omp.h>
 #endif
 
-#include "somac_internal.h"
+#include "io/io_impl.h"
+#include "analysis_impl.h"
 
 #define MAX_POINTS 100000
 

@@ -3,7 +3,8 @@
  * without a result. */
 #include <stdio.h>
 
-#include "somac_internal.h"
+#include "io/io_impl.h"
+#include "analysis_impl.h"
 
 /* display unit and scale of a swept key */
 static void axis_unit(const somac_axis *ax, const char **unit, double *scale)

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "somac_internal.h"
+#include "io_impl.h"
 
 struct somac_csv {
     char *path;

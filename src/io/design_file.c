@@ -14,7 +14,7 @@
 
 #include <ini.h>
 
-#include "somac_internal.h"
+#include "io_impl.h"
 
 typedef struct {
     FILE *f;

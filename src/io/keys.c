@@ -7,7 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "somac_internal.h"
+#include "io_impl.h"
 
 #define DOFF(f) offsetof(somac_design, f)
 const somac__key somac__keys[] = {

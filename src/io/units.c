@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "somac_internal.h"
+#include "io_impl.h"
 
 typedef struct {
     const char *name; /* spelling, compared after removing blanks and '*' */

@@ -6,7 +6,7 @@
  * and its frame is rotated by a about +x.  Magnet t+1 is the clamped base.
  */
 #define _GNU_SOURCE /* sincos() */
-#include "somac_internal.h"
+#include "model_impl.h"
 
 /* r_d(a) and its derivative from sin a, cos a.  With f1 = (1 - cos a)/a and
  * f2 = sin(a)/a, r_n (1 - cos a) = l_s f1 and r_n sin a = l_s f2; near a = 0

@@ -7,7 +7,7 @@
 
 #include <gsl/gsl_errno.h>
 
-#include "somac_internal.h"
+#include "model_impl.h"
 
 void somac_solver_default(somac_solver_opts *o)
 {

@@ -2,7 +2,7 @@
  * quantities (spring length, dipole moment, total length). */
 #include <string.h>
 
-#include "somac_internal.h"
+#include "model_impl.h"
 
 void somac_design_default(somac_design *d)
 {

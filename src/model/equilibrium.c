@@ -19,7 +19,7 @@
  * turns a solve into a state.  State filling is in state.c.
  */
 #define _GNU_SOURCE /* sincos() */
-#include "somac_internal.h"
+#include "model_impl.h"
 
 /* Torque rows n = 1..neq, their Jacobian (neq x (t+1), column 0 = theta)
  * and, when target != NULL, the alignment row. */

@@ -4,7 +4,7 @@
  * somac__interaction() is what the equilibrium uses, written in closed form
  * with its derivative so that the Jacobian is analytic.
  */
-#include "somac_internal.h"
+#include "model_impl.h"
 
 /* B of dipole m at displacement r: mu0/(4 pi r^3) (3 rhat rhat^T - I) m (eq. 4). */
 void somac__dipole_field(const double m[3], const double r[3], double B[3])

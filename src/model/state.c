@@ -1,6 +1,6 @@
 /* state.c -- a state from its angles: magnet poses, spring torques (the
  * torque rows of eq. 8 without the spring term) and the overlap check. */
-#include "somac_internal.h"
+#include "model_impl.h"
 
 void somac__fill_state(const somac *s, int t, double theta, const double *alpha,
                        somac_state *st)

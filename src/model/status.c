@@ -1,5 +1,5 @@
 /* status.c -- names of the status codes and of the solve methods. */
-#include "somac_internal.h"
+#include "model_impl.h"
 
 const char *somac_strerror(int status)
 {

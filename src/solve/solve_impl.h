@@ -1,11 +1,20 @@
-/* solve_impl.h -- private to src/solve/: the pieces of the equilibrium
- * solver shared by its files.  The solver's entry points used by the layers
- * above (somac__solve, somac__solve_local, somac__relax) are declared in
- * somac_internal.h. */
+/* solve_impl.h -- private to libsomac: the equilibrium solver.  The first
+ * block is what the layers above use; the rest is shared only by the files of
+ * src/solve/.  Folders above solve/ may include it, as may tests/ and bench/. */
 #ifndef SOMAC_SOLVE_IMPL_H
 #define SOMAC_SOLVE_IMPL_H
 
-#include "somac_internal.h"
+#include "model/model_impl.h"
+
+/* solve.c: damped, bounded Newton with fallback; x in/out. */
+int somac__solve(const somac__problem *p, double *x, somac_stats *st);
+/* Newton only (no fallback), verified. */
+int somac__solve_local(const somac__problem *p, double *x, somac_stats *st);
+/* relax.c: pseudo-transient continuation to a stable equilibrium (FORWARD),
+ * verified. */
+int somac__relax(const somac__problem *p, double *x, somac_stats *st);
+
+/* ---- inside src/solve/ only ---- */
 
 /* Sum of squares and largest magnitude of F[0..n-1]. */
 static inline double somac__sumsq(int n, const double *F)

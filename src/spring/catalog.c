@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "somac_internal.h"
+#include "spring_impl.h"
 
 int somac_catalog_read(const char *path, somac_catalog_item **items, int *nitems,
                        char *msg, size_t n)

@@ -4,7 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "somac_internal.h"
+#include "spring_impl.h"
 
 /* Least-cost assignment of n rows to distinct columns of the n x m cost
  * matrix (n <= m), by the shortest augmenting path form of the Hungarian

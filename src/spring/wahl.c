@@ -4,7 +4,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "somac_internal.h"
+#include "spring_impl.h"
 
 void somac_spring_default(somac_spring *sp)
 {

@@ -1,5 +1,5 @@
 /* dense.c -- a small dense linear solve for the Newton steps. */
-#include "somac_internal.h"
+#include "util_impl.h"
 
 /* Solve A dx = -F by Gaussian elimination with partial pivoting, A (n x n,
  * row-major) overwritten.  For the 3..33 unknowns here this is several times

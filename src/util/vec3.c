@@ -1,5 +1,5 @@
 /* vec3.c -- 3-vector helpers. */
-#include "somac_internal.h"
+#include "util_impl.h"
 
 void somac__cross(const double a[3], const double b[3], double c[3])
 {

@@ -1,15 +1,19 @@
-/* somac_internal.h -- private declarations shared by the library sources. */
-#ifndef SOMAC_INTERNAL_H
-#define SOMAC_INTERNAL_H
+/* model_impl.h -- private to libsomac: the context and the planar model
+ * (magnets, chain kinematics, equilibrium residuals, state filling).
+ * Folders above model/ may include it, as may tests/ and bench/. */
+#ifndef SOMAC_MODEL_IMPL_H
+#define SOMAC_MODEL_IMPL_H
 
 #include <math.h>
 
 #include "somac.h"
+#include "util/util_impl.h"
 
 #define SOMAC__MU0 (4e-7 * M_PI) /* vacuum permeability [N/A^2] */
-#define SOMAC__NMAX (SOMAC_MAX_SEGMENTS + 1) /* largest unknown count */
-#define SOMAC__DELTA 1e-4 /* paper's delta: small start angle [rad] */
 
+/* context.c: the context behind the opaque somac.  Functions that take a
+ * const somac * only read it; those that take somac * may write the status,
+ * the error text and the cached kb. */
 struct somac {
     somac_design d;
     somac_solver_opts opts;
@@ -34,32 +38,10 @@ int somac__ok(somac *s);
 /* Initialise a context in place (as somac_create(), for stack contexts). */
 void somac__init(somac *s, const somac_design *d);
 
-/* design.c: the design keys, shared by validation and the file reader. */
-typedef enum { SOMAC__KEY_REAL, SOMAC__KEY_COUNT, SOMAC__KEY_LIST } somac__keytype;
-typedef struct somac__key {
-    const char *section, *name;
-    somac__keytype type;
-    somac_quantity q;
-    size_t offset;      /* in somac_design */
-    double lo, hi;      /* valid range (lo, hi], or (lo, hi) if hi_open [SI] */
-    int hi_open;
-    const char *unit;   /* unit for messages */
-    double scale;       /* SI -> unit */
-} somac__key;
-extern const somac__key somac__keys[];
-extern const int somac__nkeys;
-/* Index of the key section.name, or -1. */
-int somac__key_find(const char *section, const char *name);
-/* Parse text into d for key k (range-checked, d changed only on success). */
-int somac__key_set(somac_design *d, int k, const char *text, char *msg, size_t n);
-/* As somac_design_check(), also giving the index of the offending key. */
-int somac__design_check(const somac_design *d, int *key, char *msg, size_t n);
-
 /* magnet.c: point dipoles in 3-D (m, r, B, F in SI). */
 void somac__dipole_field(const double m[3], const double r[3], double B[3]);
 void somac__dipole_force(const double m1[3], const double m2[3],
                          const double r[3], double F[3]);
-void somac__cross(const double a[3], const double b[3], double c[3]);
 /* One spring's trigonometry, computed once per angle and shared by the
  * kinematics and the interaction (one sincos per spring per evaluation). */
 typedef struct somac__arc {
@@ -112,31 +94,10 @@ void somac__unpack(const somac__problem *p, const double *x, double *theta,
 int somac__residual(const somac__problem *p, const double *x, double *F, double *J);
 /* Bounds of the unknowns. */
 void somac__bounds(const somac__problem *p, double *lo, double *hi);
-
-/* solve.c: damped, bounded Newton with fallback; x in/out. */
-int somac__solve(const somac__problem *p, double *x, somac_stats *st);
-/* A dx = -F by partial pivoting (A overwritten); -1 if singular. */
-int somac__dense_solve(int n, double *A, const double *F, double *dx);
-/* Newton only (no fallback), verified. */
-int somac__solve_local(const somac__problem *p, double *x, somac_stats *st);
-/* Pseudo-transient continuation to a stable equilibrium (FORWARD), verified. */
-int somac__relax(const somac__problem *p, double *x, somac_stats *st);
 /* Largest |F_i| at x, or +inf when non-finite. */
 double somac__residual_norm(const somac__problem *p, const double *x);
 
-/* Solve p from x (somac__solve) and, on success, fill st with the state. */
-int somac__solve_state(const somac__problem *p, double *x, somac_state *st);
-/* Record why stage `what` of problem p failed: no convergence, or a root
- * whose angle lies outside the bounds.  Returns the status. */
-int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
-                      const char *what);
-/* SOMAC_EDESIGN if the lumen centre lies within the catheter's advance, where
- * the tip would reach it before the last state. */
-int somac__check_reach(somac *s);
-/* The lumen centre d_p ahead of magnet 1 along z_1 (eq. 12). */
-void somac__lumen_target(const somac *s, const somac_state *st, double target[2]);
-
-/* Fill a state from theta and alpha (phi, pos, torque). */
+/* state.c: fill a state from theta and alpha (phi, pos, torque, contact). */
 void somac__fill_state(const somac *s, int t, double theta, const double *alpha,
                        somac_state *st);
 

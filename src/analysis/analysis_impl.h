@@ -1,0 +1,24 @@
+/* analysis_impl.h -- private to libsomac: the stage solves shared by the
+ * staged analyses (stiffness design, advancement) and the synthesis.
+ * Folders above analysis/ may include it, as may tests/ and bench/. */
+#ifndef SOMAC_ANALYSIS_IMPL_H
+#define SOMAC_ANALYSIS_IMPL_H
+
+#include "solve/solve_impl.h"
+
+#define SOMAC__DELTA 1e-4 /* paper's delta: small start angle [rad] */
+
+/* stage.c */
+/* Solve p from x (somac__solve) and, on success, fill st with the state. */
+int somac__solve_state(const somac__problem *p, double *x, somac_state *st);
+/* Record why stage `what` of problem p failed: no convergence, or a root
+ * whose angle lies outside the bounds.  Returns the status. */
+int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
+                      const char *what);
+/* SOMAC_EDESIGN if the lumen centre lies within the catheter's advance, where
+ * the tip would reach it before the last state. */
+int somac__check_reach(somac *s);
+/* The lumen centre d_p ahead of magnet 1 along z_1 (eq. 12). */
+void somac__lumen_target(const somac *s, const somac_state *st, double target[2]);
+
+#endif

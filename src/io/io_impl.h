@@ -1,0 +1,33 @@
+/* io_impl.h -- private to libsomac: the design keys, shared by the design
+ * check, the design-file reader, --set and the sweep axes.  Folders above io/
+ * may include it, as may tests/ and bench/. */
+#ifndef SOMAC_IO_IMPL_H
+#define SOMAC_IO_IMPL_H
+
+#include <math.h>
+#include <stddef.h>
+
+#include "somac.h"
+
+/* keys.c: one entry per design-file key. */
+typedef enum { SOMAC__KEY_REAL, SOMAC__KEY_COUNT, SOMAC__KEY_LIST } somac__keytype;
+typedef struct somac__key {
+    const char *section, *name;
+    somac__keytype type;
+    somac_quantity q;
+    size_t offset;      /* in somac_design */
+    double lo, hi;      /* valid range (lo, hi], or (lo, hi) if hi_open [SI] */
+    int hi_open;
+    const char *unit;   /* unit for messages */
+    double scale;       /* SI -> unit */
+} somac__key;
+extern const somac__key somac__keys[];
+extern const int somac__nkeys;
+/* Index of the key section.name, or -1. */
+int somac__key_find(const char *section, const char *name);
+/* Parse text into d for key k (range-checked, d changed only on success). */
+int somac__key_set(somac_design *d, int k, const char *text, char *msg, size_t n);
+/* As somac_design_check(), also giving the index of the offending key. */
+int somac__design_check(const somac_design *d, int *key, char *msg, size_t n);
+
+#endif

@@ -1,0 +1,20 @@
+/* util_impl.h -- private to libsomac: small numerical helpers with no
+ * knowledge of the model (the bottom layer; see tests/test_layers.sh).
+ * Any folder of src/ may include it, as may tests/ and bench/. */
+#ifndef SOMAC_UTIL_IMPL_H
+#define SOMAC_UTIL_IMPL_H
+
+#include <math.h>
+
+#include "somac.h"
+
+#define SOMAC__NMAX (SOMAC_MAX_SEGMENTS + 1) /* largest unknown count */
+
+/* dense.c: A dx = -F by partial pivoting (A n x n row-major, n <= SOMAC__NMAX,
+ * overwritten); -1 if singular. */
+int somac__dense_solve(int n, double *A, const double *F, double *dx);
+
+/* vec3.c: c = a x b (c may alias a or b). */
+void somac__cross(const double a[3], const double b[3], double c[3]);
+
+#endif

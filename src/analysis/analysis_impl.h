@@ -4,6 +4,9 @@
 #ifndef SOMAC_ANALYSIS_IMPL_H
 #define SOMAC_ANALYSIS_IMPL_H
 
+#include "somac/analysis.h"
+#include "somac/reproduce.h"
+#include "somac/sweep.h"
 #include "solve/solve_impl.h"
 
 #define SOMAC__DELTA 1e-4 /* paper's delta: small start angle [rad] */

@@ -7,7 +7,9 @@
 #include <math.h>
 #include <stddef.h>
 
-#include "somac.h"
+#include "somac/core.h"
+#include "somac/units.h"
+#include "somac/io.h"
 
 /* keys.c: one entry per design-file key. */
 typedef enum { SOMAC__KEY_REAL, SOMAC__KEY_COUNT, SOMAC__KEY_LIST } somac__keytype;

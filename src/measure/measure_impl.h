@@ -5,6 +5,8 @@
 #ifndef SOMAC_MEASURE_IMPL_H
 #define SOMAC_MEASURE_IMPL_H
 
+#include "somac/io.h"
+#include "somac/measure.h"
 #include "analysis/analysis_impl.h"
 
 /* "theta" for SOMAC_EXP_SHAPE, "gamma" for SOMAC_EXP_PIVOT: the experiment

@@ -6,7 +6,8 @@
 
 #include <math.h>
 
-#include "somac.h"
+#include "somac/core.h"
+#include "somac/model.h"
 #include "util/util_impl.h"
 
 #define SOMAC__MU0 (4e-7 * M_PI) /* vacuum permeability [N/A^2] */

@@ -6,6 +6,7 @@
 
 #include <math.h>
 
-#include "somac.h"
+#include "somac/io.h"
+#include "somac/spring.h"
 
 #endif

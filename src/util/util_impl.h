@@ -6,7 +6,7 @@
 
 #include <math.h>
 
-#include "somac.h"
+#include "somac/core.h"
 
 #define SOMAC__NMAX (SOMAC_MAX_SEGMENTS + 1) /* largest unknown count */
 

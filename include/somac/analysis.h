@@ -1,0 +1,85 @@
+/* somac/analysis.h -- the paper's analyses for one context: forward shapes, the
+ * recursive stiffness design (Section III-C), steering-pivot advancement
+ * (Section IV-A), pivot and shape errors, bending and propulsion efficiency
+ * (Section IV-C).
+ *
+ * Ownership: every result is a fixed-size struct owned by the caller.  The
+ * solves allocate nothing, except that a stage whose Newton fails falls back
+ * to GSL's hybridsj, which allocates its workspace and frees it before
+ * returning.  Threads: the `somac *` calls write the context's status, error
+ * text and cached k_b (see core.h).
+ */
+#ifndef SOMAC_ANALYSIS_H
+#define SOMAC_ANALYSIS_H
+
+#include "core.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Recursive stiffness design (Section III-C). */
+typedef struct somac_stiffness_design {
+    int segments;                          /* N */
+    double kb[SOMAC_MAX_SEGMENTS];         /* k_b,1..k_b,N [N m/rad] */
+    double target[2];                      /* lumen centre p_t (y, z) [m] */
+    somac_state step[SOMAC_MAX_SEGMENTS];  /* step n = 2..N at index n-2 */
+    int status;
+} somac_stiffness_design;
+
+/* Steering-pivot advancement toward gamma (Section IV-A). */
+typedef struct somac_advance {
+    double gamma;                          /* target direction [rad] */
+    int segments;                          /* N; states t = 2..N */
+    double target[2];                      /* lumen centre p_t (y, z) [m] */
+    somac_state state[SOMAC_MAX_SEGMENTS]; /* t = 2..N at index t-2 */
+    double pivot[SOMAC_MAX_SEGMENTS][2];   /* magnet t in state t [m] */
+    double sigma;                          /* RMS pivot deviation, eq. (14) [m] */
+    double dmax;                           /* max pivot distance, eq. (15) [m] */
+    int status;
+} somac_advance;
+
+/* ------------------------------------------------------------------------ */
+/* Analyses                                                                 */
+
+/* Forward solve: the spring angles for field direction theta with t free
+ * segments (1..N), reached by rotating the field from 0 to theta
+ * (continuation).  A negative theta bends the other way. */
+int somac_shape(somac *s, double theta, int t, somac_state *out);
+
+/* Recursive stiffness design for the context's design. */
+int somac_design_stiffness(somac *s, somac_stiffness_design *out);
+
+/* Steering-pivot advancement toward gamma in [0, pi] with the context's
+ * stiffnesses (somac_stiffness()). */
+int somac_advance_gamma(somac *s, double gamma, somac_advance *out);
+
+/* Pivot statistics of eqs. (14)-(15) over n positions (n >= 2). */
+void somac_pivot_errors(int n, const double (*p)[2], double *sigma, double *dmax);
+
+/* Shape error of advancement a against the standard shape ref (same N):
+ * per length t = 2..N the RMSE over the t+1 magnet positions, then the mean
+ * over the lengths [m]. */
+double somac_shape_error(const somac_advance *a, const somac_advance *ref);
+
+/* Bending and propulsion efficiency of one advancement (Section IV-C). */
+typedef struct somac_efficiency {
+    double gamma;                          /* [rad] */
+    int lengths;                           /* N - 1 (t = 2..N) */
+    double bending[SOMAC_MAX_SEGMENTS];    /* (alpha_t + alpha_t-1) / sum alpha, per t */
+    double propulsion[SOMAC_MAX_SEGMENTS]; /* per push t -> t+1 (N - 2 values) */
+    double bending_mean, bending_sd;       /* sd with 1/(n-1) */
+    double propulsion_mean, propulsion_sd;
+    int bending_defined;                   /* 0 when the chain is straight (0/0) */
+} somac_efficiency;
+
+int somac_efficiency_of(const somac *s, const somac_advance *a, somac_efficiency *out);
+
+/* The paper's non-optimised comparison [k1, k2, 2 kN, 2 kN, 4 kN, 4 kN]; for
+ * other N, springs 3..N take 2 kN for the first half (rounded up), 4 kN after. */
+void somac_nonoptimized_stiffness(int N, const double *kb, double *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* SOMAC_ANALYSIS_H */

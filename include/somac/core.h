@@ -1,0 +1,155 @@
+/* somac/core.h -- status codes, the design, the context, solver options and the
+ * results every analysis returns (stats, state).
+ *
+ * Ownership: somac_create() allocates a context; the caller frees it with
+ * somac_free().  Every other type here is a plain fixed-size struct owned by
+ * the caller and filled in place.
+ *
+ * Threads: a context records the status and the error text of the last call
+ * that takes `somac *`, and somac_stiffness() caches k_b on it, so such calls
+ * on one context must not overlap.  Calls that take `const somac *` only read
+ * the context: several threads may make them on one context as long as no
+ * thread makes a `somac *` call on it at the same time.  Different contexts
+ * are independent.  somac_create() switches GSL's error handler off, a
+ * process-wide GSL setting: create the first context before starting threads.
+ */
+#ifndef SOMAC_CORE_H
+#define SOMAC_CORE_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SOMAC_VERSION "0.1.0"
+
+/* Largest number of segments N a design may have.  Results are fixed-size
+ * structs so that the caller owns them and a solve needs no allocation. */
+#define SOMAC_MAX_SEGMENTS 32
+
+/* Status codes: 0 success, negative failure. */
+typedef enum {
+    SOMAC_OK = 0,
+    SOMAC_EINVAL = -1,   /* an argument or design value is invalid */
+    SOMAC_ENOCONV = -2,  /* the solver did not reach the tolerance */
+    SOMAC_EDESIGN = -3,  /* the design is physically impossible */
+    SOMAC_ENOMEM = -4    /* out of memory */
+} somac_status;
+
+/* Short name of a status code ("ok", "invalid argument", ...). */
+const char *somac_strerror(int status);
+
+/* ------------------------------------------------------------------------ */
+/* Design                                                                    */
+
+typedef struct somac_design {
+    double remanence;       /* magnet remanence B_r [T] */
+    double magnet_diameter; /* magnet diameter d_m [m] */
+    double magnet_length;   /* magnet length l_m [m] */
+    double bend_radius;     /* spring design bend radius r_d [m] */
+    double design_angle;    /* spring design angle alpha_d [rad]; l_s = r_d alpha_d */
+    int segments;           /* number of spring segments N (N+1 magnets) */
+    double field;           /* field strength |B| [T] */
+    double beta;            /* field lead angle beta [rad], in (0, pi/2) */
+    double lumen_distance;  /* lumen-centre distance d_p [m] */
+    int n_stiffness;        /* 0: k_b from the recursive design; else == segments */
+    double stiffness[SOMAC_MAX_SEGMENTS]; /* explicit k_b,n [N m/rad] */
+} somac_design;
+
+/* Fill d with the paper's SO-MAC: 1.42 T, 1.5 mm x 2 mm magnets, r_d = 2 mm,
+ * alpha_d = 90 deg, N = 6, 40 mT, beta = 20 deg, d_p = 80 mm. */
+void somac_design_default(somac_design *d);
+
+/* Check every value of d; on failure returns SOMAC_EINVAL and writes a
+ * one-line message naming the offending field into msg (if msg != NULL). */
+int somac_design_check(const somac_design *d, char *msg, size_t msglen);
+
+/* Derived quantities. */
+double somac_spring_length(const somac_design *d);   /* l_s = r_d alpha_d [m] */
+double somac_dipole_moment(const somac_design *d);   /* |m| = B_r V / mu0 [A m^2] */
+double somac_total_length(const somac_design *d);    /* N l_s + (N+1) l_m [m] */
+
+/* ------------------------------------------------------------------------ */
+/* Context                                                                   */
+
+typedef struct somac somac;  /* opaque */
+
+/* Solver options, with defaults from somac_solver_default(). */
+typedef struct somac_solver_opts {
+    double ftol;       /* converged when max |F_i| <= ftol (F in rad) [1e-12] */
+    int max_iter;      /* Newton iterations per solve [60] */
+    double alpha_max;  /* upper bound on every spring angle [rad] [pi] */
+    double alpha_min;  /* lower bound in design and advancement [rad] [0, the
+                          paper's]; forward shapes use -alpha_max */
+    int fallback;      /* 1: GSL hybridsj / continuation after a failed Newton [1] */
+} somac_solver_opts;
+
+void somac_solver_default(somac_solver_opts *o);
+
+/* Create a context for design d (copied).  Allocates; returns NULL only
+ * when out of memory; check somac_status_of() for a rejected design.  Free
+ * with somac_free() (NULL is allowed). */
+somac *somac_create(const somac_design *d);
+void somac_free(somac *s);
+
+/* Status of the last operation on s and its one-line explanation (a string
+ * owned by s, valid until the next call that takes `somac *`). */
+int somac_status_of(const somac *s);
+const char *somac_errmsg(const somac *s);
+
+const somac_design *somac_get_design(const somac *s);
+void somac_set_solver(somac *s, const somac_solver_opts *o);
+
+/* The bending stiffnesses used by analyses: the explicit list of the design
+ * if it has one, otherwise those of the recursive design (computed on first
+ * use).  Writes N values into kb. */
+int somac_stiffness(somac *s, double kb[SOMAC_MAX_SEGMENTS]);
+
+/* ------------------------------------------------------------------------ */
+/* Results                                                                   */
+
+/* How a solve was reached. */
+typedef enum {
+    SOMAC_METHOD_NONE = 0,
+    SOMAC_METHOD_DIRECT,       /* closed form, no iteration */
+    SOMAC_METHOD_NEWTON,       /* damped Newton with analytic Jacobian */
+    SOMAC_METHOD_HYBRID,       /* GSL hybridsj fallback */
+    SOMAC_METHOD_CONTINUATION  /* continuation from a solved neighbour */
+} somac_method;
+
+const char *somac_method_name(int method);
+
+typedef struct somac_stats {
+    int status;        /* SOMAC_OK or SOMAC_ENOCONV */
+    int method;        /* somac_method */
+    int iterations;    /* Newton (or hybrid) iterations */
+    int evaluations;   /* residual evaluations */
+    double residual;   /* max |F_i| re-evaluated at the returned point [rad] */
+    int bound;         /* > 0: a root was found with unknown bound-1 outside its
+                          bounds (the fallback is unbounded); 0 otherwise */
+    double bound_value; /* that unknown's value [rad] */
+} somac_stats;
+
+/* One equilibrium state with t free segments. */
+typedef struct somac_state {
+    int t;                                 /* free segments */
+    double theta;                          /* field direction [rad] */
+    double alpha[SOMAC_MAX_SEGMENTS];      /* alpha_1..alpha_t [rad] */
+    double phi[SOMAC_MAX_SEGMENTS + 1];    /* magnet 1..t+1 orientation [rad] */
+    double pos[SOMAC_MAX_SEGMENTS + 1][2]; /* magnet 1..t+1 centre (y, z) [m] */
+    double torque[SOMAC_MAX_SEGMENTS];     /* spring torques T_n (x) [N m] */
+    int snaps;                             /* forward solve: snap-through jumps
+                                              on the way from theta = 0 */
+    int contact[2];                        /* magnets (1-based) that overlap --
+                                              two non-adjacent centres closer than
+                                              min(d_m, l_m) -- or {0, 0}; the model
+                                              has no contact, so such a state is
+                                              not physical */
+    somac_stats stats;
+} somac_state;
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* SOMAC_CORE_H */

@@ -1,0 +1,56 @@
+/* somac/io.h -- reading design files, "section.key=value" assignments and CSV
+ * tables with units in the header.
+ *
+ * Ownership: somac_csv_read() allocates the table; free it with
+ * somac_csv_free().  Strings returned by the somac_csv_* accessors belong to
+ * the table.  somac_design_load() and somac_design_set() write only the
+ * caller's design, all or nothing.  Threads: no shared state; distinct
+ * designs and tables may be used from different threads.
+ */
+#ifndef SOMAC_IO_H
+#define SOMAC_IO_H
+
+#include <stddef.h>
+#include "core.h"
+#include "units.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Apply the INI design file at path onto d (sections [magnet], [spring],
+ * [field], [lumen]).  Either every key is applied or d is left unchanged; a
+ * failure message reads "path:line: section.key: problem". */
+int somac_design_load(somac_design *d, const char *path, char *msg, size_t msglen);
+
+/* Apply one "section.key=value" assignment onto d (all or nothing). */
+int somac_design_set(somac_design *d, const char *assignment, char *msg,
+                     size_t msglen);
+
+/* ------------------------------------------------------------------------ */
+/* CSV tables (units in the header: "gamma [deg]")                            */
+
+typedef struct somac_csv somac_csv; /* opaque; free with somac_csv_free() */
+
+/* Read a comma-separated file: one header row, then data rows; blank lines
+ * and lines starting with '#' are skipped; cells are trimmed.  A row with the
+ * wrong number of cells is an error naming the line. */
+int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t msglen);
+void somac_csv_free(somac_csv *c);
+int somac_csv_rows(const somac_csv *c);
+int somac_csv_cols(const somac_csv *c);
+const char *somac_csv_header(const somac_csv *c, int col); /* name without unit */
+const char *somac_csv_unit(const somac_csv *c, int col);   /* "" if none */
+const char *somac_csv_cell(const somac_csv *c, int row, int col);
+int somac_csv_line(const somac_csv *c, int row);           /* file line of a row */
+/* Column whose name is name (case-sensitive), or -1. */
+int somac_csv_find(const somac_csv *c, const char *name);
+/* Cell as quantity q in SI, using the column's header unit; a failure
+ * message reads "path:line: column 'name': problem". */
+int somac_csv_number(const somac_csv *c, int row, int col, somac_quantity q,
+                     double *v, char *msg, size_t msglen);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* SOMAC_IO_H */

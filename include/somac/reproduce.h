@@ -1,0 +1,45 @@
+/* somac/reproduce.h -- the paper's whole simulation section for one design: Table I,
+ * Fig. 5, 6 (a)-(i), 7 and 9 as numbers.
+ *
+ * Ownership: somac_reproduce() allocates *out (and, while it runs, a
+ * comparison context); free the result with somac_reproduction_free().
+ * Threads: as somac_sweep_run() (sweep.h).
+ */
+#ifndef SOMAC_REPRODUCE_H
+#define SOMAC_REPRODUCE_H
+
+#include "analysis.h"
+#include "sweep.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct somac_reproduction {
+    somac_stiffness_design design;          /* Table I */
+    double kb_nonopt[SOMAC_MAX_SEGMENTS];   /* the non-optimised comparison */
+    int ngamma;                             /* gamma = 0, 10, .. deg up to 2 alpha_d */
+    somac_advance *advance;                 /* design, per gamma (Fig. 5, 9) */
+    somac_advance *advance_nonopt;          /* comparison, per gamma (Fig. 6 g) */
+    int *nonopt_status;                     /* per gamma */
+    somac_efficiency *eff, *eff_nonopt;     /* per gamma (Fig. 6 h, i) */
+    somac_sweep *field_sweep;               /* |B| from 0.875 to 1.125 x design, 11 */
+    somac_sweep *distance_sweep;            /* d_p from 0.5 to 1.75 x design, 11 */
+    int nshape_t, nshape_theta;             /* Fig. 7: t = 2..N x theta = 30..180 deg */
+    double shape_theta[6];
+    somac_state *shapes;                    /* [t - 2][theta] */
+    int *shape_status;
+    double sigma_max, dmax_max;             /* over gamma (Fig. 5) [m] */
+    double gamma_sigma_max, gamma_dmax_max; /* where [rad] */
+} somac_reproduction;
+
+/* Compute everything (nthreads <= 0: all cores); *out allocated on success,
+ * free with somac_reproduction_free(). */
+int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *user,
+                    somac_reproduction **out);
+void somac_reproduction_free(somac_reproduction *r);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* SOMAC_REPRODUCE_H */

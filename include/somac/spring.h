@@ -1,0 +1,86 @@
+/* somac/spring.h -- helical springs (Section V): Wahl's formulas, a spring maker's
+ * checks, measured k_c, catalogues and the selection of stock springs.
+ *
+ * Ownership: somac_catalog_read() allocates *items; the caller frees it with
+ * free().  somac_select_springs() allocates working memory and frees it
+ * before returning.  Everything else is pure and allocates nothing.  No
+ * context: all calls are safe from any thread on distinct outputs.
+ */
+#ifndef SOMAC_SPRING_H
+#define SOMAC_SPRING_H
+
+#include <stddef.h>
+#include "core.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct somac_spring {
+    double wire;   /* wire diameter d [m] */
+    double outer;  /* outer diameter D + d [m] */
+    double coils;  /* active coils c */
+    double E;      /* elastic modulus [Pa] (200 GPa) */
+    double nu;     /* Poisson's ratio (0.3); G = E / (2 + 2 nu) */
+} somac_spring;
+
+typedef struct somac_spring_props {
+    double D;        /* mean coil diameter [m] */
+    double G;        /* shear modulus [Pa] */
+    double kb;       /* bending stiffness E d^4 / (32 c D) / (1 + E / 2G) [N m/rad] */
+    double kc;       /* compression stiffness G d^4 / (8 c D^3) [N/m] */
+    double index;    /* spring index D / d */
+    double solid;    /* solid height c d [m] */
+    int fits;        /* outer diameter <= magnet diameter */
+    int solid_ok;    /* solid height < spring length l_s */
+    int index_ok;    /* 4 <= D/d <= 16 (a warning only) */
+} somac_spring_props;
+
+/* Stainless defaults: E = 200 GPa, nu = 0.3. */
+void somac_spring_default(somac_spring *sp);
+/* Stiffnesses and checks against design d (may be NULL: no fit checks).
+ * SOMAC_EINVAL with a message for a non-positive or non-finite value, or a
+ * wire as thick as the coil. */
+int somac_spring_eval(const somac_spring *sp, const somac_design *d,
+                      somac_spring_props *out, char *msg, size_t msglen);
+/* Relative error e_kb = |k_b* - k_b| / k_b of Table II. */
+double somac_spring_ekb(double kb_star, double kb);
+/* k_b = E D^2 / (2 (2G + E)) k_c and its inverse. */
+double somac_spring_kb_from_kc(double kc, double D, double E, double nu);
+double somac_spring_kc_from_kb(double kb, double D, double E, double nu);
+
+/* Measured compression stiffness: k_c = m g / mean(dl) over n trials, with
+ * the sample standard deviation of m g / dl_i. */
+int somac_spring_measure(double mass, double g, const double *dl, int n, double *kc,
+                         double *kc_sd, char *msg, size_t msglen);
+
+/* A catalogue of springs (CSV with columns id, wire [mm], outer [mm], coils,
+ * and optional stock (default 1) and kc [N/m] (measured; empty = from
+ * Wahl's formula); see data/springs_catalog.csv). */
+typedef struct somac_catalog_item {
+    char id[32];
+    somac_spring spring;
+    int stock;
+    double kc_measured;  /* [N/m], 0 if none */
+    double kb;           /* from kc_measured if given, else Wahl [N m/rad] */
+    double kc;           /* kc_measured if given, else Wahl [N/m] */
+    int line;            /* file line */
+} somac_catalog_item;
+
+int somac_catalog_read(const char *path, somac_catalog_item **items, int *n, char *msg,
+                       size_t msglen);
+
+/* For each spring position n, the catalogue unit whose k_b is closest to
+ * kb[n] in relative error; every stock unit is used at most once, and the
+ * total relative error is the least possible (assignment by the Hungarian
+ * method).  Units that do not fit design d (outer diameter, solid height) are
+ * skipped.  choice[n] is an index into items.  SOMAC_EDESIGN if the
+ * catalogue has too few usable units. */
+int somac_select_springs(const somac_design *d, const double *kb, int N,
+                         const somac_catalog_item *items, int nitems, int *choice,
+                         char *msg, size_t msglen);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* SOMAC_SPRING_H */

@@ -1,0 +1,37 @@
+/* somac/units.h -- quantities with units, at the edges only ("40 mT" -> 0.04 T).
+ *
+ * Everything inside the library is SI; these parse user text.  No allocation;
+ * pure functions, safe from any thread.
+ */
+#ifndef SOMAC_UNITS_H
+#define SOMAC_UNITS_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum {
+    SOMAC_Q_NUMBER = 0,  /* dimensionless */
+    SOMAC_Q_LENGTH,      /* m; also cm, mm, um */
+    SOMAC_Q_FIELD,       /* T; also mT, uT, G */
+    SOMAC_Q_ANGLE,       /* rad; also mrad, deg */
+    SOMAC_Q_STIFFNESS,   /* N m/rad; also mN m/rad, uN m/rad, N mm/rad */
+    SOMAC_Q_MASS,        /* kg; also g, mg */
+    SOMAC_Q_MODULUS,     /* Pa; also kPa, MPa, GPa */
+    SOMAC_Q_SPRING_RATE, /* N/m; also N/mm */
+    SOMAC_Q_PIXEL        /* px (image coordinates) */
+} somac_quantity;
+
+const char *somac_quantity_name(somac_quantity q);
+
+/* Parse "40 mT", "2mm", "90 deg", "1.5708" (bare: SI) as quantity q into
+ * *value [SI].  On failure returns SOMAC_EINVAL with a one-line message. */
+int somac_parse_quantity(const char *text, somac_quantity q, double *value,
+                         char *msg, size_t msglen);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* SOMAC_UNITS_H */

@@ -19,3 +19,10 @@ add_test(NAME test_reproduce
 # The synthetic examples in data/ are exactly what tools/make_example.c writes.
 add_test(NAME example_data_reproducible
          COMMAND sh -c "d=$(mktemp -d) && $<TARGET_FILE:make_example> \"$d\" && for f in example_measurements.csv example_pixels.csv example_cameras.txt; do cmp \"$d/$f\" '${CMAKE_SOURCE_DIR}/data/'$f || exit 1; done; rm -rf \"$d\"")
+
+# The layer order of src/ (written once, in the script) and the public headers.
+add_test(NAME test_layers
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_layers.sh ${CMAKE_SOURCE_DIR}/src)
+add_test(NAME test_headers
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_headers.sh ${CMAKE_C_COMPILER}
+                 ${CMAKE_SOURCE_DIR}/include)

@@ -97,6 +97,18 @@ const char *somac_quantity_name(somac_quantity q);
  * *value [SI].  On failure returns SOMAC_EINVAL with a one-line message. */
 int somac_parse_quantity(const char *text, somac_quantity q, double *value,
                          char *msg, size_t msglen);
+/* Every parsed value passes one range check after scaling to SI: |value| at
+ * most a plausible limit per quantity (lengths 1e6 m, angles 1e6 rad, moduli
+ * 1e15 Pa, spring rates 1e12 N/m, masses 1e9 kg, plain numbers 1e15: "out of
+ * range", naming value and limit) and a nonzero |value| at least the
+ * smallest normal double ("too small"; an underflow is never "not finite"). */
+
+/* Input echoed into a message: at most SOMAC_SANITIZE_CHARS characters, each
+ * non-printable byte (and every byte >= 0x80) as \xNN, a backslash as \\,
+ * and "..." when cut.  buf needs SOMAC_SANITIZE_MAX bytes; returns buf. */
+#define SOMAC_SANITIZE_CHARS 40
+#define SOMAC_SANITIZE_MAX (4 * SOMAC_SANITIZE_CHARS + 4)
+const char *somac_sanitize(const char *text, char *buf, size_t n);
 
 /* Apply the INI design file at path onto d (sections [magnet], [spring],
  * [field], [lumen]).  Either every key is applied or d is left unchanged; a
@@ -170,7 +182,10 @@ typedef struct somac_stats {
 /* One equilibrium state with t free segments. */
 typedef struct somac_state {
     int t;                                 /* free segments */
-    double theta;                          /* field direction [rad] */
+    double theta;                          /* field direction [rad]; a solved
+                                              theta (design, advancement) lies
+                                              in [-pi/2, 3pi/2), i.e. [-90, 270)
+                                              deg: see somac_wrap_theta() */
     double alpha[SOMAC_MAX_SEGMENTS];      /* alpha_1..alpha_t [rad] */
     double phi[SOMAC_MAX_SEGMENTS + 1];    /* magnet 1..t+1 orientation [rad] */
     double pos[SOMAC_MAX_SEGMENTS + 1][2]; /* magnet 1..t+1 centre (y, z) [m] */
@@ -184,6 +199,12 @@ typedef struct somac_state {
                                               not physical */
     somac_stats stats;
 } somac_state;
+
+/* theta moved by whole turns into [-pi/2, 3pi/2) ([-90, 270) deg), the one
+ * range of every theta the library solves for: it holds the paper's design
+ * theta* = 200 deg and the small advancement angles as printed, and the
+ * model sees theta only through sin and cos. */
+double somac_wrap_theta(double theta);
 
 /* Recursive stiffness design (Section III-C). */
 typedef struct somac_stiffness_design {
@@ -333,7 +354,12 @@ typedef struct somac_csv somac_csv; /* opaque; free with somac_csv_free() */
 
 /* Read a comma-separated file: one header row, then data rows; blank lines
  * and lines starting with '#' are skipped; cells are trimmed.  A row with the
- * wrong number of cells is an error naming the line. */
+ * wrong number of cells is an error naming the line.  Every reader (CSV,
+ * measurements, pixels, cameras, catalogue, INI design files) accepts a
+ * UTF-8 byte-order mark at the start and refuses a directory, NUL bytes
+ * (naming the line) and files larger than its limit: */
+#define SOMAC_CSV_MAX_BYTES (256u << 20)  /* CSV tables: 256 MiB */
+#define SOMAC_INI_MAX_BYTES (1u << 20)    /* design files and cameras: 1 MiB */
 int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t msglen);
 void somac_csv_free(somac_csv *c);
 int somac_csv_rows(const somac_csv *c);

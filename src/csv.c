@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "somac_internal.h"
 
@@ -53,6 +54,104 @@ static int split(char *line, char **cell, int max)
     }
 }
 
+/* ---- whole text files, shared by every reader -------------------------- */
+
+int somac__text_read(const char *path, const char *what, size_t max, char **buf,
+                     size_t *len, char *msg, size_t n)
+{
+    *buf = NULL;
+    *len = 0;
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        if (msg && n)
+            snprintf(msg, n, "%s: cannot open%s%s: %s", path, what ? " " : "", what ? what : "",
+                     strerror(errno));
+        return SOMAC_EINVAL;
+    }
+    struct stat sb;
+    if (fstat(fileno(f), &sb) == 0 && S_ISDIR(sb.st_mode)) {
+        fclose(f);
+        if (msg && n)
+            snprintf(msg, n, "%s: is a directory", path);
+        return SOMAC_EINVAL;
+    }
+    size_t cap = 0, k = 0;
+    char *b = NULL;
+    int line = 1, rc = SOMAC_OK;
+    for (;;) {
+        if (k + 65536 + 1 > cap) {
+            size_t nc = cap ? 2 * cap : 65536 + 1;
+            if (nc > max + 65536 + 1)
+                nc = max + 65536 + 1;
+            char *nb = realloc(b, nc);
+            if (!nb) {
+                rc = SOMAC_ENOMEM;
+                if (msg && n)
+                    snprintf(msg, n, "%s: out of memory", path);
+                break;
+            }
+            b = nb;
+            cap = nc;
+        }
+        size_t got = fread(b + k, 1, cap - 1 - k, f);
+        /* a NUL byte is no text: refuse it at once (reading /dev/zero stops here) */
+        const char *z = memchr(b + k, '\0', got);
+        if (z) {
+            for (const char *c = b; c < z; c++)
+                line += *c == '\n';
+            rc = SOMAC_EINVAL;
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: NUL byte at offset %zu: not a text file", path, line,
+                         (size_t)(z - b));
+            break;
+        }
+        k += got;
+        if (k > max) {
+            rc = SOMAC_EINVAL;
+            if (msg && n)
+                snprintf(msg, n, "%s: larger than %zu bytes, the limit for %s", path, max,
+                         what ? what : "this file");
+            break;
+        }
+        if (got == 0) {
+            if (ferror(f)) {
+                rc = SOMAC_EINVAL;
+                if (msg && n)
+                    snprintf(msg, n, "%s: read error: %s", path, strerror(errno));
+            }
+            break;
+        }
+    }
+    fclose(f);
+    if (rc) {
+        free(b);
+        return rc;
+    }
+    b[k] = '\0';
+    if (k >= 3 && !memcmp(b, "\xef\xbb\xbf", 3)) { /* a UTF-8 byte-order mark */
+        memmove(b, b + 3, k - 2);
+        k -= 3;
+    }
+    *buf = b;
+    *len = k;
+    return SOMAC_OK;
+}
+
+char *somac__text_line(char **cursor)
+{
+    char *p = *cursor;
+    if (!p || !*p)
+        return NULL;
+    char *e = strchr(p, '\n');
+    if (e) {
+        *e = '\0';
+        *cursor = e + 1;
+    } else {
+        *cursor = p + strlen(p);
+    }
+    return p;
+}
+
 void somac_csv_free(somac_csv *c)
 {
     if (!c)
@@ -77,24 +176,24 @@ void somac_csv_free(somac_csv *c)
 int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t n)
 {
     *out = NULL;
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        if (msg && n)
-            snprintf(msg, n, "%s: cannot open: %s", path, strerror(errno));
-        return SOMAC_EINVAL;
-    }
+    char *text, *cur, *line, *cell[MAXCOLS];
+    size_t size;
+    int rc = somac__text_read(path, NULL, SOMAC_CSV_MAX_BYTES, &text, &size, msg, n);
+    if (rc)
+        return rc;
     somac_csv *c = calloc(1, sizeof *c);
-    char line[MAXLINE], *cell[MAXCOLS];
-    int lineno = 0, rc = SOMAC_ENOMEM;
+    int lineno = 0;
+    rc = SOMAC_ENOMEM;
     if (!c || !(c->path = dup(path, strlen(path))))
         goto fail;
-    while (fgets(line, sizeof line, f)) {
+    cur = text;
+    while ((line = somac__text_line(&cur))) {
         lineno++;
-        size_t len = strlen(line);
-        if (len == sizeof line - 1 && line[len - 1] != '\n' && !feof(f)) {
+        if (strlen(line) > MAXLINE) {
             rc = SOMAC_EINVAL;
             if (msg && n)
-                snprintf(msg, n, "%s:%d: line is too long", path, lineno);
+                snprintf(msg, n, "%s:%d: line is longer than %d characters", path, lineno,
+                         MAXLINE);
             goto fail;
         }
         char *t = trim(line);
@@ -177,25 +276,19 @@ int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t n)
         }
         c->lines[c->nrows++] = lineno;
     }
-    if (ferror(f)) {
-        rc = SOMAC_EINVAL;
-        if (msg && n)
-            snprintf(msg, n, "%s: read error", path);
-        goto fail;
-    }
     if (!c->head) {
         rc = SOMAC_EINVAL;
         if (msg && n)
             snprintf(msg, n, "%s: no header row", path);
         goto fail;
     }
-    fclose(f);
+    free(text);
     *out = c;
     return SOMAC_OK;
 fail:
     if (rc == SOMAC_ENOMEM && msg && n)
         snprintf(msg, n, "%s: out of memory", path);
-    fclose(f);
+    free(text);
     somac_csv_free(c);
     return rc;
 }

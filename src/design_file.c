@@ -10,6 +10,7 @@
 #include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <ini.h>
@@ -17,7 +18,7 @@
 #include "somac_internal.h"
 
 typedef struct {
-    FILE *f;
+    char *cur;                   /* the rest of the file (somac__text_read) */
     const char *path;
     int line;                    /* lines read so far */
     somac_design d;              /* working copy */
@@ -51,24 +52,30 @@ static int known_section(const char *name)
     return 0;
 }
 
-/* fgets that counts lines, rejects over-long ones and checks "[section]". */
+/* fgets on the buffer: counts lines, rejects over-long ones, passes an
+ * indented line as if it were not indented (inih would take it for a
+ * continuation of the key before), and checks "[section]". */
 static char *reader(char *str, int num, void *stream)
 {
     loader *L = stream;
-    if (L->failed || !fgets(str, num, L->f))
+    char *line;
+    if (L->failed || !(line = somac__text_line(&L->cur)))
         return NULL;
     L->line++;
-    size_t len = strlen(str);
-    if (len == (size_t)num - 1 && str[len - 1] != '\n' && !feof(L->f)) {
+    while (*line == ' ' || *line == '\t')
+        line++;
+    size_t len = strlen(line);
+    if (len + 2 > (size_t)num) {
         record(L, L->line, "line is longer than %d characters", num - 2);
         return NULL;
     }
+    memcpy(str, line, len);
+    str[len] = '\n';
+    str[len + 1] = '\0';
     const char *p = str;
-    while (isspace((unsigned char)*p))
-        p++;
     if (*p == '[') {
         const char *e = strchr(p, ']');
-        char name[64];
+        char name[64], t[SOMAC_SANITIZE_MAX];
         size_t k = e ? (size_t)(e - p - 1) : 0;
         if (!e || k >= sizeof name) {
             record(L, L->line, "malformed section header");
@@ -78,7 +85,8 @@ static char *reader(char *str, int num, void *stream)
         name[k] = '\0';
         if (!known_section(name)) {
             record(L, L->line,
-                   "unknown section [%s] (sections: magnet, spring, field, lumen)", name);
+                   "unknown section [%s] (sections: magnet, spring, field, lumen)",
+                   somac_sanitize(name, t, sizeof t));
             return NULL;
         }
     }
@@ -88,14 +96,16 @@ static char *reader(char *str, int num, void *stream)
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
     loader *L = user;
-    char sub[200], full[96];
+    char sub[200], full[2 * SOMAC_SANITIZE_MAX + 2], t1[SOMAC_SANITIZE_MAX],
+        t2[SOMAC_SANITIZE_MAX];
     if (L->failed)
         return 0;
     if (!*section) {
-        record(L, L->line, "key '%s' is outside a section", name);
+        record(L, L->line, "key '%s' is outside a section", somac_sanitize(name, t1, sizeof t1));
         return 0;
     }
-    snprintf(full, sizeof full, "%s.%s", section, name);
+    snprintf(full, sizeof full, "%s.%s", somac_sanitize(section, t1, sizeof t1),
+             somac_sanitize(name, t2, sizeof t2));
     int k = somac__key_find(section, name);
     if (k < 0) {
         record(L, L->line, "%s: unknown key", full);
@@ -117,17 +127,14 @@ static int handler(void *user, const char *section, const char *name, const char
 int somac_design_load(somac_design *d, const char *path, char *msg, size_t n)
 {
     loader L = {.path = path, .d = *d, .msg = msg, .n = n};
-    L.f = fopen(path, "r");
-    if (!L.f) {
-        if (msg && n)
-            snprintf(msg, n, "%s: cannot open design file: %s", path, strerror(errno));
-        return SOMAC_EINVAL;
-    }
-    int rc = ini_parse_stream(reader, &L, handler, &L);
-    int rerr = ferror(L.f);
-    fclose(L.f);
-    if (rerr && !L.failed)
-        record(&L, L.line, "read error");
+    char *text;
+    size_t size;
+    int rc = somac__text_read(path, "design file", SOMAC_INI_MAX_BYTES, &text, &size, msg, n);
+    if (rc)
+        return rc;
+    L.cur = text;
+    rc = ini_parse_stream(reader, &L, handler, &L);
+    free(text);
     if (rc > 0 && !L.failed) /* a line inih could not parse */
         record(&L, rc, "syntax error (expected 'key = value' or '[section]')");
     if (rc < 0 && !L.failed)
@@ -155,11 +162,12 @@ int somac_design_set(somac_design *d, const char *assign, char *msg, size_t n)
 {
     const char *eq = strchr(assign, '=');
     const char *dot = strchr(assign, '.');
-    char section[32], name[32], sub[200];
+    char section[32], name[32], sub[200], t[SOMAC_SANITIZE_MAX];
     if (!eq || !dot || dot > eq || (size_t)(dot - assign) >= sizeof section
         || (size_t)(eq - dot - 1) >= sizeof name) {
         if (msg && n)
-            snprintf(msg, n, "'%s': expected SECTION.KEY=VALUE", assign);
+            snprintf(msg, n, "'%s': expected SECTION.KEY=VALUE",
+                     somac_sanitize(assign, t, sizeof t));
         return SOMAC_EINVAL;
     }
     memcpy(section, assign, (size_t)(dot - assign));
@@ -169,7 +177,11 @@ int somac_design_set(somac_design *d, const char *assign, char *msg, size_t n)
     int k = somac__key_find(section, name);
     if (k < 0) {
         if (msg && n)
-            snprintf(msg, n, "%s.%s: unknown key", section, name);
+        {
+            char full[72];
+            snprintf(full, sizeof full, "%s.%s", section, name);
+            snprintf(msg, n, "%s: unknown key", somac_sanitize(full, t, sizeof t));
+        }
         return SOMAC_EINVAL;
     }
     somac_design tmp = *d;

@@ -238,11 +238,24 @@ int somac__solve_state(const somac__problem *p, double *x, somac_state *st)
     int rc = somac__solve(p, x, &stats);
     if (rc == SOMAC_OK) {
         double theta, alpha[SOMAC__NMAX];
+        if (p->kind != SOMAC__FORWARD) /* a solved theta: one stated range */
+            x[0] = somac_wrap_theta(x[0]);
         somac__unpack(p, x, &theta, alpha);
         somac__fill_state(p->s, p->t, theta, alpha, st);
     }
     st->stats = stats;
     return rc;
+}
+
+double somac_wrap_theta(double theta)
+{
+    /* the equations see theta only through sin and cos (eq. 8) */
+    double w = theta - 2.0 * M_PI * floor((theta + 0.5 * M_PI) / (2.0 * M_PI));
+    if (w >= 1.5 * M_PI) /* rounding at the upper edge */
+        w -= 2.0 * M_PI;
+    if (w < -0.5 * M_PI)
+        w = -0.5 * M_PI;
+    return w;
 }
 
 void somac__lumen_target(const somac *s, const somac_state *st, double target[2])
@@ -268,9 +281,37 @@ int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
                        what, st->residual, st->iterations);
 }
 
+/* A field too weak for the model's scale.  The field's torque on a magnet is
+ * at most |m||B|; neighbouring magnets (centres rho = l_m + l_s apart when
+ * straight) exert torques of order mu0 |m|^2 / (4 pi rho^3) on each other
+ * (eq. 4-6).  The paper's design has a ratio of 14 (40 mT); designs still
+ * solve at 0.17 (0.5 mT) and fail to converge at 0.03.  Below
+ * SOMAC__FIELD_RATIO the magnets' mutual torques decide the shape, the
+ * residuals' dependence on theta (|m||B| / k_b, with k_b of the order of the
+ * mutual torque) falls toward the solver's tolerance, and theta is no longer
+ * determined: solves then wander to theta = 1e103 deg and report it.  Such a
+ * field is a design error. */
+#define SOMAC__FIELD_RATIO 1e-2
+int somac__check_field(somac *s)
+{
+    double rho = s->lm + s->ls;
+    double mutual = s->kdip / (rho * rho * rho);
+    if (!(s->mB >= SOMAC__FIELD_RATIO * mutual))
+        return somac__fail(s, SOMAC_EDESIGN,
+                           "field.strength = %g mT is too weak to steer: the field torque "
+                           "|m||B| = %.3g N m is below %g x the magnets' mutual torque "
+                           "mu0 |m|^2/(4 pi rho^3) = %.3g N m (field.strength >= %.3g mT)",
+                           s->d.field * 1e3, s->mB, SOMAC__FIELD_RATIO, mutual,
+                           SOMAC__FIELD_RATIO * mutual / s->m * 1e3);
+    return SOMAC_OK;
+}
+
 int somac__check_reach(somac *s)
 {
     const somac_design *d = &s->d;
+    int rc = somac__check_field(s);
+    if (rc)
+        return rc;
     double reach = (d->segments - 2) * (s->ls + s->lm);
     if (d->lumen_distance <= reach)
         return somac__fail(s, SOMAC_EDESIGN,

@@ -139,21 +139,23 @@ int somac_triangulate(const double P1[12], const double P2[12], const double uv1
     if (!(sn > 1.7e-4 * n0 * n1)) /* under 0.01 deg */
         return SOMAC_EINVAL;
     *reproj = sqrt(reproj_sse((const double *const *)P, (const double *const *)uv, X) / 2);
-    return isfinite(X[0]) && isfinite(X[1]) && isfinite(X[2]) ? SOMAC_OK : SOMAC_EINVAL;
+    /* reproj_sse() gives HUGE_VAL for an overflow: no result, not an inf error */
+    return isfinite(X[0]) && isfinite(X[1]) && isfinite(X[2]) && isfinite(*reproj)
+           ? SOMAC_OK : SOMAC_EINVAL;
 }
 
 int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, size_t n)
 {
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        if (msg && n)
-            snprintf(msg, n, "%s: cannot open: %s", path, strerror(errno));
-        return SOMAC_EINVAL;
-    }
-    char line[1024];
-    int have[2] = {0, 0}, lineno = 0, have_unit = 0, rc = SOMAC_EINVAL;
+    char *text, *cur, *line;
+    size_t size;
+    int rc = somac__text_read(path, "camera file", SOMAC_INI_MAX_BYTES, &text, &size, msg, n);
+    if (rc)
+        return rc;
+    int have[2] = {0, 0}, lineno = 0, have_unit = 0;
+    rc = SOMAC_EINVAL;
     *unit = 1e-3;
-    while (fgets(line, sizeof line, f)) {
+    cur = text;
+    while ((line = somac__text_line(&cur))) {
         lineno++;
         char *p = line;
         while (isspace((unsigned char)*p))
@@ -161,11 +163,11 @@ int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, 
         if (!*p || *p == '#')
             continue;
         if (!strncmp(p, "unit:", 5)) {
-            char sub[200];
-            char text[64];
-            snprintf(text, sizeof text, "1 %s", p + 5);
-            text[strcspn(text, "\r\n")] = '\0';
-            if (somac_parse_quantity(text, SOMAC_Q_LENGTH, unit, sub, sizeof sub)) {
+            char sub[400];
+            char txt[64];
+            snprintf(txt, sizeof txt, "1 %s", p + 5);
+            txt[strcspn(txt, "\r\n")] = '\0';
+            if (somac_parse_quantity(txt, SOMAC_Q_LENGTH, unit, sub, sizeof sub)) {
                 if (msg && n)
                     snprintf(msg, n, "%s:%d: unit: %s", path, lineno, sub);
                 goto done;
@@ -181,17 +183,36 @@ int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, 
         }
         p += 3;
         for (int i = 0; i < 12; i++) {
-            char *end;
+            char *end, sub[400];
             while (*p == ',' || isspace((unsigned char)*p))
                 p++;
             P[12 * k + i] = strtod(p, &end);
-            if (end == p || !isfinite(P[12 * k + i])) {
+            /* numbers end at a comma, a blank or the line's end: "9e300-5" is
+             * one bad cell, not two numbers */
+            if (end == p || (*end && *end != ',' && !isspace((unsigned char)*end))) {
                 if (msg && n)
                     snprintf(msg, n, "%s:%d: P%d needs 12 numbers (3x4, row by row)", path,
                              lineno, k + 1);
                 goto done;
             }
+            char save = *end;
+            *end = '\0';
+            if (somac__check_magnitude(P[12 * k + i], SOMAC_Q_NUMBER, p, sub, sizeof sub)
+                || !isfinite(P[12 * k + i])) {
+                if (msg && n)
+                    snprintf(msg, n, "%s:%d: P%d, number %d: %s", path, lineno, k + 1, i + 1,
+                             sub);
+                goto done;
+            }
+            *end = save;
             p = end;
+        }
+        while (*p == ',' || isspace((unsigned char)*p))
+            p++;
+        if (*p) {
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: P%d has more than 12 numbers", path, lineno, k + 1);
+            goto done;
         }
         have[k] = 1;
     }
@@ -202,7 +223,7 @@ int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, 
     }
     rc = SOMAC_OK;
 done:
-    fclose(f);
+    free(text);
     return rc;
 }
 

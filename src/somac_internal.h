@@ -34,6 +34,20 @@ int somac__ok(somac *s);
 /* Initialise a context in place (as somac_create(), for stack contexts). */
 void somac__init(somac *s, const somac_design *d);
 
+/* units.c: the range check of somac_parse_quantity() on an SI value v
+ * (text, sanitised, names it in the message). */
+int somac__check_magnitude(double v, somac_quantity q, const char *text, char *msg, size_t n);
+
+/* csv.c: a whole text file into *buf (NUL-terminated, free()), for every
+ * reader: refuses a directory ("is a directory"), a file over max bytes and
+ * any NUL byte (naming path:line), and skips a UTF-8 byte-order mark.  what
+ * names the file in messages ("design file"), or NULL. */
+int somac__text_read(const char *path, const char *what, size_t max, char **buf,
+                     size_t *len, char *msg, size_t n);
+/* The next line of a buffer from somac__text_read() (its '\n' removed), or
+ * NULL at the end; *cursor advances. */
+char *somac__text_line(char **cursor);
+
 /* design.c: the design keys, shared by validation and the file reader. */
 typedef enum { SOMAC__KEY_REAL, SOMAC__KEY_COUNT, SOMAC__KEY_LIST } somac__keytype;
 typedef struct somac__key {
@@ -130,7 +144,10 @@ int somac__solve_state(const somac__problem *p, double *x, somac_state *st);
  * whose angle lies outside the bounds.  Returns the status. */
 int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
                       const char *what);
-/* SOMAC_EDESIGN if the lumen centre lies within the catheter's advance, where
+/* SOMAC_EDESIGN if the field is too weak to steer (the field torque |m||B|
+ * under 1 % of the neighbouring magnets' mutual torque; see equilibrium.c). */
+int somac__check_field(somac *s);
+/* SOMAC_EDESIGN (after somac__check_field()) if the lumen centre lies within the catheter's advance, where
  * the tip would reach it before the last state. */
 int somac__check_reach(somac *s);
 /* The lumen centre d_p ahead of magnet 1 along z_1 (eq. 12). */

@@ -2,6 +2,7 @@
  * pi/2.  A bare number is SI.  Everything inside the library is SI. */
 #include <ctype.h>
 #include <errno.h>
+#include <float.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -54,6 +55,76 @@ static const char *si_name(somac_quantity q)
     return si[q];
 }
 
+const char *somac_sanitize(const char *text, char *buf, size_t n)
+{
+    static const char hex[] = "0123456789abcdef";
+    size_t k = 0;
+    int shown = 0;
+    if (!buf || !n)
+        return "";
+    if (!text)
+        text = "";
+    for (const unsigned char *c = (const unsigned char *)text; *c; c++) {
+        if (shown == SOMAC_SANITIZE_CHARS || k + 8 > n) {
+            if (k + 4 <= n)
+                memcpy(buf + k, "...", 3), k += 3;
+            break;
+        }
+        if (*c >= 0x20 && *c < 0x7f && *c != '\\') {
+            buf[k++] = (char)*c;
+        } else if (*c == '\\') {
+            buf[k++] = '\\';
+            buf[k++] = '\\';
+        } else {
+            buf[k++] = '\\';
+            buf[k++] = 'x';
+            buf[k++] = hex[*c >> 4];
+            buf[k++] = hex[*c & 15];
+        }
+        shown++;
+    }
+    buf[k] = '\0';
+    return buf;
+}
+
+/* The largest plausible magnitude of each quantity [SI]: far beyond anything
+ * a catheter, its field, its springs or a camera produce, and far inside the
+ * double range, so that the products the model forms stay finite.  Small
+ * values pass (computed errors can be 1e-16 m) down to the smallest normal
+ * double; zero and negative values pass here, the keys' own ranges decide. */
+static const double limits[] = {
+    [SOMAC_Q_NUMBER] = 1e15,
+    [SOMAC_Q_LENGTH] = 1e6,      /* 1000 km */
+    [SOMAC_Q_FIELD] = 1e6,       /* weak fields: see somac__check_field() */
+    [SOMAC_Q_ANGLE] = 1e6,       /* rad */
+    [SOMAC_Q_STIFFNESS] = 1e9,   /* N m/rad */
+    [SOMAC_Q_MASS] = 1e9,        /* kg */
+    [SOMAC_Q_MODULUS] = 1e15,    /* Pa */
+    [SOMAC_Q_SPRING_RATE] = 1e12, /* N/m */
+    [SOMAC_Q_PIXEL] = 1e9,
+};
+
+int somac__check_magnitude(double v, somac_quantity q, const char *text, char *msg, size_t n)
+{
+    char t[SOMAC_SANITIZE_MAX];
+    double a = fabs(v);
+    somac_sanitize(text, t, sizeof t);
+    if (!(a <= limits[q])) {
+        if (msg && n)
+            snprintf(msg, n, "'%s' is out of range (%s: |value| <= %g%s%s)", t,
+                     somac_quantity_name(q), limits[q], *si_name(q) ? " " : "",
+                     si_name(q));
+        return SOMAC_EINVAL;
+    }
+    if (a != 0.0 && a < DBL_MIN) {
+        if (msg && n)
+            snprintf(msg, n, "'%s' is too small (%s: a nonzero |value| >= %g%s%s)", t,
+                     somac_quantity_name(q), DBL_MIN, *si_name(q) ? " " : "", si_name(q));
+        return SOMAC_EINVAL;
+    }
+    return SOMAC_OK;
+}
+
 static int fail(char *msg, size_t n, const char *fmt, const char *a, const char *b)
 {
     if (msg && n)
@@ -64,17 +135,18 @@ static int fail(char *msg, size_t n, const char *fmt, const char *a, const char 
 int somac_parse_quantity(const char *text, somac_quantity q, double *value,
                          char *msg, size_t n)
 {
-    char *end;
+    char *end, t[SOMAC_SANITIZE_MAX], ut[SOMAC_SANITIZE_MAX];
     while (isspace((unsigned char)*text))
         text++;
+    somac_sanitize(text, t, sizeof t);
     if (!*text)
         return fail(msg, n, "empty value%s%s", "", "");
     errno = 0;
     double v = strtod(text, &end);
     if (end == text)
-        return fail(msg, n, "'%s' is not a number%s", text, "");
-    if (!isfinite(v) || errno == ERANGE)
-        return fail(msg, n, "'%s' is not a finite number%s", text, "");
+        return fail(msg, n, "'%s' is not a number%s", t, "");
+    if (isnan(v) || (isinf(v) && errno != ERANGE))
+        return fail(msg, n, "'%s' is not a finite number%s", t, "");
     /* the unit: blanks and '*' removed ("N m/rad" == "N*m/rad" == "Nm/rad") */
     char u[32];
     size_t k = 0;
@@ -82,29 +154,48 @@ int somac_parse_quantity(const char *text, somac_quantity q, double *value,
         if (isspace((unsigned char)*c) || *c == '*')
             continue;
         if (k + 1 >= sizeof u)
-            return fail(msg, n, "unknown unit in '%s'%s", text, "");
+            return fail(msg, n, "unknown unit in '%s'%s", t, "");
         u[k++] = *c;
     }
     u[k] = '\0';
-    if (k == 0) {
-        *value = v;
-        return SOMAC_OK;
-    }
-    for (size_t i = 0; i < sizeof units / sizeof units[0]; i++) {
-        if (strcmp(units[i].name, u) != 0)
-            continue;
+    somac_sanitize(u, ut, sizeof ut);
+    double scale = 1.0;
+    if (k) {
+        size_t i;
+        for (i = 0; i < sizeof units / sizeof units[0]; i++)
+            if (!strcmp(units[i].name, u))
+                break;
+        if (i == sizeof units / sizeof units[0])
+            return fail(msg, n, "unknown unit '%s' in '%s'", ut, t);
         if (units[i].q != q) {
-            char m2[160];
+            char m2[400];
             if (q == SOMAC_Q_NUMBER)
-                snprintf(m2, sizeof m2, "'%s' has a unit; expected a plain number", text);
+                snprintf(m2, sizeof m2, "'%s' has a unit; expected a plain number", t);
             else
                 snprintf(m2, sizeof m2, "unit '%s' is a %s unit; expected a %s (SI: %s)",
-                         u, somac_quantity_name(units[i].q), somac_quantity_name(q),
+                         ut, somac_quantity_name(units[i].q), somac_quantity_name(q),
                          si_name(q));
             return fail(msg, n, "%s%s", m2, "");
         }
-        *value = v * units[i].scale;
-        return SOMAC_OK;
+        scale = units[i].scale;
     }
-    return fail(msg, n, "unknown unit '%s' in '%s'", u, text);
+    /* one range check on the SI value: strtod's overflow (inf) and
+     * underflow (0 or subnormal) and the scaling's both land here */
+    if (errno == ERANGE && isinf(v)) {
+        if (msg && n)
+            snprintf(msg, n, "'%s' is not a finite number: it overflows the number range "
+                     "(%s: |value| <= %g%s%s)", t, somac_quantity_name(q), limits[q],
+                     *si_name(q) ? " " : "", si_name(q));
+        return SOMAC_EINVAL;
+    }
+    if (errno == ERANGE && fabs(v) <= DBL_MIN) {
+        if (msg && n)
+            snprintf(msg, n, "'%s' is too small: it underflows the number range "
+                     "(a nonzero number must be at least %g)", t, DBL_MIN);
+        return SOMAC_EINVAL;
+    }
+    if (somac__check_magnitude(v * scale, q, text, msg, n))
+        return SOMAC_EINVAL;
+    *value = v * scale;
+    return SOMAC_OK;
 }

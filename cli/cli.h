@@ -74,6 +74,12 @@ int cli_threads(const char *text, int *n);
 /* Progress on stderr when it is a terminal (somac_progress_fn). */
 void cli_progress(int done, int total, void *label);
 
+/* json_pack() that notes the first non-finite 'f' value with its key; a
+ * later cli_emit_json() / cli_write_json() then fails naming it.  The same
+ * for one number (cli_jreal) and one object member (cli_jset). */
+json_t *cli_jpack(const char *fmt, ...);
+json_t *cli_jreal(double v);
+int cli_jset(json_t *o, const char *key, double v);
 json_t *cli_jarray(const double *v, int n);
 json_t *cli_jpoint(const double p[2]);
 json_t *cli_jstats(const somac_stats *s);

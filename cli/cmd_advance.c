@@ -24,17 +24,17 @@ static json_t *to_json(const somac_advance *a)
         json_t *m = json_array();
         for (int i = 0; i <= t; i++)
             json_array_append_new(m, cli_jpoint(st->pos[i]));
-        json_array_append_new(theta, json_real(st->theta));
+        json_array_append_new(theta, cli_jreal(st->theta));
         json_array_append_new(alpha, cli_jarray(st->alpha, t));
         json_array_append_new(mags, m);
         json_array_append_new(pivot, cli_jpoint(a->pivot[t - 2]));
         json_t *js = cli_jstats(&st->stats);
         json_object_set_new(js, "contact", st->contact[0]
-                                               ? json_pack("[i, i]", st->contact[0], st->contact[1])
+                                               ? cli_jpack("[i, i]", st->contact[0], st->contact[1])
                                                : json_false());
         json_array_append_new(solver, js);
     }
-    return json_pack("{s:s, s:f, s:o, s:o, s:o, s:o, s:f, s:f, s:o, s:o}", "status", "ok",
+    return cli_jpack("{s:s, s:f, s:o, s:o, s:o, s:o, s:f, s:f, s:o, s:o}", "status", "ok",
                      "gamma", a->gamma, "theta", theta, "alpha", alpha, "magnets", mags,
                      "pivot", pivot, "sigma", a->sigma, "dmax", a->dmax, "target",
                      cli_jpoint(a->target), "solver", solver);

@@ -18,12 +18,12 @@ static json_t *to_json(const somac_stiffness_design *r)
     json_t *theta = json_array(), *alpha = json_array(), *steps = json_array();
     for (int n = 2; n <= r->segments; n++) {
         const somac_state *st = &r->step[n - 2];
-        json_array_append_new(theta, json_real(st->theta));
+        json_array_append_new(theta, cli_jreal(st->theta));
         json_array_append_new(alpha, cli_jarray(st->alpha, n));
-        json_array_append_new(steps, json_pack("{s:i, s:o}", "n", n, "solver",
+        json_array_append_new(steps, cli_jpack("{s:i, s:o}", "n", n, "solver",
                                                cli_jstats(&st->stats)));
     }
-    return json_pack("{s:s, s:i, s:o, s:o, s:o, s:o, s:o}", "status", "ok", "segments",
+    return cli_jpack("{s:s, s:i, s:o, s:o, s:o, s:o, s:o}", "status", "ok", "segments",
                      r->segments, "kb", cli_jarray(r->kb, r->segments), "theta", theta,
                      "alpha", alpha, "target", cli_jpoint(r->target), "steps", steps);
 }

@@ -92,19 +92,19 @@ json_t *efficiency_json(int n, const somac_efficiency *e, const int *ok)
 {
     json_t *a = json_array();
     for (int i = 0; i < n; i++) {
-        json_t *o = json_pack("{s:f, s:s}", "gamma", e[i].gamma, "status",
+        json_t *o = cli_jpack("{s:f, s:s}", "gamma", e[i].gamma, "status",
                               ok[i] ? "ok" : somac_strerror(SOMAC_ENOCONV));
         if (ok[i]) {
             if (e[i].bending_defined) {
                 json_object_set_new(o, "bending", cli_jarray(e[i].bending, e[i].lengths));
-                json_object_set_new(o, "bending_mean", json_real(e[i].bending_mean));
-                json_object_set_new(o, "bending_sd", json_real(e[i].bending_sd));
+                cli_jset(o, "bending_mean", e[i].bending_mean);
+                cli_jset(o, "bending_sd", e[i].bending_sd);
             } else {
                 json_object_set_new(o, "bending_mean", json_null());
             }
             json_object_set_new(o, "propulsion", cli_jarray(e[i].propulsion, e[i].lengths - 1));
-            json_object_set_new(o, "propulsion_mean", json_real(e[i].propulsion_mean));
-            json_object_set_new(o, "propulsion_sd", json_real(e[i].propulsion_sd));
+            cli_jset(o, "propulsion_mean", e[i].propulsion_mean);
+            cli_jset(o, "propulsion_sd", e[i].propulsion_sd);
         }
         json_array_append_new(a, o);
     }
@@ -184,7 +184,7 @@ int cmd_efficiency(int argc, char **argv)
     if ((rc = efficiency_compute(&c.design, kc, &gam, ea, oka, eb, okb)))
         goto done;
     if (c.json || out_s) {
-        json_t *root = json_pack("{s:s, s:o, s:o, s:o, s:o}", "status", "ok", "kb",
+        json_t *root = cli_jpack("{s:s, s:o, s:o, s:o, s:o}", "status", "ok", "kb",
                                  cli_jarray(kb, N), "kb_comparison", cli_jarray(kc, N),
                                  "design", efficiency_json(gam.n, ea, oka), "comparison",
                                  efficiency_json(gam.n, eb, okb));

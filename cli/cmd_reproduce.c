@@ -170,11 +170,11 @@ static json_t *adv_json(const somac_advance *a)
 {
     json_t *theta = json_array(), *alpha = json_array(), *pivot = json_array();
     for (int t = 2; t <= a->segments; t++) {
-        json_array_append_new(theta, json_real(a->state[t - 2].theta));
+        json_array_append_new(theta, cli_jreal(a->state[t - 2].theta));
         json_array_append_new(alpha, cli_jarray(a->state[t - 2].alpha, t));
         json_array_append_new(pivot, cli_jpoint(a->pivot[t - 2]));
     }
-    return json_pack("{s:f, s:o, s:o, s:o, s:f, s:f}", "gamma", a->gamma, "theta", theta,
+    return cli_jpack("{s:f, s:o, s:o, s:o, s:f, s:f}", "gamma", a->gamma, "theta", theta,
                      "alpha", alpha, "pivot", pivot, "sigma", a->sigma, "dmax", a->dmax);
 }
 
@@ -189,7 +189,7 @@ static json_t *results_json(const somac_reproduction *r, int N)
     }
     for (int k = 0; k < r->nshape_t * r->nshape_theta; k++) {
         const somac_state *st = &r->shapes[k];
-        json_t *o = json_pack("{s:i, s:f, s:s}", "free", 2 + k / r->nshape_theta, "theta",
+        json_t *o = cli_jpack("{s:i, s:f, s:s}", "free", 2 + k / r->nshape_theta, "theta",
                               r->shape_theta[k % r->nshape_theta], "status",
                               somac_strerror(r->shape_status[k]));
         if (r->shape_status[k] == SOMAC_OK) {
@@ -201,7 +201,7 @@ static json_t *results_json(const somac_reproduction *r, int N)
         }
         json_array_append_new(shapes, o);
     }
-    json_t *root = json_pack("{s:s, s:o, s:o, s:o, s:f, s:f, s:o}", "status", "ok", "kb",
+    json_t *root = cli_jpack("{s:s, s:o, s:o, s:o, s:f, s:f, s:o}", "status", "ok", "kb",
                              cli_jarray(r->design.kb, N), "target",
                              cli_jpoint(r->design.target), "advance", adv, "sigma_max",
                              r->sigma_max, "dmax_max", r->dmax_max, "shapes", shapes);

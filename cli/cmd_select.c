@@ -24,6 +24,7 @@ static const char help[] =
 typedef struct {
     double smax, dmax, bmin, pmin;
     int fails;
+    int nadv, neff; /* gammas that advanced, and that gave efficiencies */
 } cost;
 
 static int evaluate(const somac_design *d, const double *kb, cost *c)
@@ -47,10 +48,12 @@ static int evaluate(const somac_design *d, const double *kb, cost *c)
         }
         c->smax = fmax(c->smax, a->sigma);
         c->dmax = fmax(c->dmax, a->dmax);
+        c->nadv++;
         somac_efficiency ef;
         if (g >= 30 && somac_efficiency_of(s, a, &ef) == SOMAC_OK) {
             c->bmin = fmin(c->bmin, ef.bending_mean);
             c->pmin = fmin(c->pmin, ef.propulsion_mean);
+            c->neff++;
         }
     }
     free(a);
@@ -58,11 +61,28 @@ static int evaluate(const somac_design *d, const double *kb, cost *c)
     return 0;
 }
 
+/* a number, or null when no gamma gave one (never the +inf / 0 start values) */
+static json_t *jmaybe(int have, double v)
+{
+    return have ? cli_jreal(v) : json_null();
+}
+
 static json_t *cost_json(const cost *c)
 {
-    return json_pack("{s:f, s:f, s:f, s:f, s:i}", "sigma_max", c->smax, "dmax_max", c->dmax,
-                     "bending_min", c->bmin, "propulsion_min", c->pmin, "failed_gammas",
-                     c->fails);
+    return cli_jpack("{s:o, s:o, s:o, s:o, s:i}", "sigma_max", jmaybe(c->nadv, c->smax),
+                     "dmax_max", jmaybe(c->nadv, c->dmax), "bending_min",
+                     jmaybe(c->neff, c->bmin), "propulsion_min", jmaybe(c->neff, c->pmin),
+                     "failed_gammas", c->fails);
+}
+
+/* "%*.*f" of v, or "n/a" when no gamma gave a value */
+static const char *cell(char *buf, size_t n, int have, int w, int prec, double v)
+{
+    if (have)
+        snprintf(buf, n, "%*.*f", w, prec, v);
+    else
+        snprintf(buf, n, "%*s", w, "n/a");
+    return buf;
 }
 
 int cmd_select(int argc, char **argv)
@@ -113,14 +133,14 @@ int cmd_select(int argc, char **argv)
         for (int n = 0; n < N; n++) {
             const somac_catalog_item *it = &items[choice[n]];
             json_array_append_new(
-                rows, json_pack("{s:i, s:f, s:s, s:f, s:f, s:f, s:f, s:f, s:f, s:b}", "n", n + 1,
+                rows, cli_jpack("{s:i, s:f, s:s, s:f, s:f, s:f, s:f, s:f, s:f, s:b}", "n", n + 1,
                                 "kb", kb[n], "id", it->id, "wire", it->spring.wire, "outer",
                                 it->spring.outer, "coils", it->spring.coils, "kb_star", it->kb,
                                 "kc_star", it->kc, "e_kb", somac_spring_ekb(it->kb, kb[n]),
                                 "measured", it->kc_measured > 0));
         }
         free(items);
-        return cli_emit_json(json_pack("{s:s, s:o, s:o, s:o}", "status", "ok", "selection", rows,
+        return cli_emit_json(cli_jpack("{s:s, s:o, s:o, s:o}", "status", "ok", "selection", rows,
                                        "ideal", cost_json(&ideal), "selected",
                                        cost_json(&sel)));
     }
@@ -153,10 +173,19 @@ int cmd_select(int argc, char **argv)
     }
     fprintf(o.f, "\n\nWhat the selection costs (gamma = 0..180 deg, efficiencies over 30..180 deg)\n\n");
     fprintf(o.f, "                              ideal k_b    selected k_b*\n");
-    fprintf(o.f, "  max sigma_gamma [mm]        %9.4f    %13.4f\n", ideal.smax * 1e3, sel.smax * 1e3);
-    fprintf(o.f, "  max d_gamma,max [mm]        %9.4f    %13.4f\n", ideal.dmax * 1e3, sel.dmax * 1e3);
-    fprintf(o.f, "  min bending efficiency      %9.3f    %13.3f\n", ideal.bmin, sel.bmin);
-    fprintf(o.f, "  min propulsion efficiency   %9.3f    %13.3f\n", ideal.pmin, sel.pmin);
+    char b1[40], b2[40];
+    fprintf(o.f, "  max sigma_gamma [mm]        %s    %s\n",
+            cell(b1, sizeof b1, ideal.nadv, 9, 4, ideal.smax * 1e3),
+            cell(b2, sizeof b2, sel.nadv, 13, 4, sel.smax * 1e3));
+    fprintf(o.f, "  max d_gamma,max [mm]        %s    %s\n",
+            cell(b1, sizeof b1, ideal.nadv, 9, 4, ideal.dmax * 1e3),
+            cell(b2, sizeof b2, sel.nadv, 13, 4, sel.dmax * 1e3));
+    fprintf(o.f, "  min bending efficiency      %s    %s\n",
+            cell(b1, sizeof b1, ideal.neff, 9, 3, ideal.bmin),
+            cell(b2, sizeof b2, sel.neff, 13, 3, sel.bmin));
+    fprintf(o.f, "  min propulsion efficiency   %s    %s\n",
+            cell(b1, sizeof b1, ideal.neff, 9, 3, ideal.pmin),
+            cell(b2, sizeof b2, sel.neff, 13, 3, sel.pmin));
     if (sel.fails)
         fprintf(o.f, "  (%d gammas did not converge with the selected springs)\n", sel.fails);
     free(items);

@@ -62,12 +62,12 @@ int cmd_shape(int argc, char **argv)
         json_t *mag = json_array();
         for (int i = 0; i <= t; i++)
             json_array_append_new(mag, cli_jpoint(st.pos[i]));
-        return cli_emit_json(json_pack(
+        return cli_emit_json(cli_jpack(
             "{s:s, s:f, s:i, s:o, s:o, s:o, s:i, s:o, s:o}", "status", "ok", "theta", st.theta,
             "free", (int)t, "alpha", cli_jarray(st.alpha, (int)t), "magnets", mag,
             "torque", cli_jarray(st.torque, (int)t), "snaps", st.snaps, "solver",
             cli_jstats(&st.stats), "contact",
-            st.contact[0] ? json_pack("[i, i]", st.contact[0], st.contact[1]) : json_false()));
+            st.contact[0] ? cli_jpack("[i, i]", st.contact[0], st.contact[1]) : json_false()));
     }
     cli_out o;
     if ((rc = cli_out_open(&o)))

@@ -72,7 +72,7 @@ static int range(const char *opt, const char *text, somac_quantity q, double def
 
 static json_t *props_json(const somac_spring *sp, const somac_spring_props *p)
 {
-    return json_pack("{s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:b, s:b, s:b}", "wire",
+    return cli_jpack("{s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:b, s:b, s:b}", "wire",
                      sp->wire, "outer", sp->outer, "coils", sp->coils, "E", sp->E, "nu", sp->nu,
                      "D", p->D, "kb", p->kb, "kc", p->kc, "index", p->index, "solid_height",
                      p->solid, "fits", p->fits, "solid_ok", p->solid_ok, "index_ok", p->index_ok);
@@ -241,11 +241,11 @@ int cmd_spring(int argc, char **argv)
         }
         double e = kdes > 0 ? somac_spring_ekb(kb, kdes) : 0;
         if (c.json) {
-            json_t *j = json_pack("{s:f, s:f, s:i, s:f, s:f, s:f, s:f}", "kc", kc, "kc_sd", sd,
+            json_t *j = cli_jpack("{s:f, s:f, s:i, s:f, s:f, s:f, s:f}", "kc", kc, "kc_sd", sd,
                                   "trials", n, "D", p.D, "kb", kb, "kb_sd", kbsd, "mass", mass);
             if (kdes > 0) {
-                json_object_set_new(j, "kb_design", json_real(kdes));
-                json_object_set_new(j, "e_kb", json_real(e));
+                cli_jset(j, "kb_design", kdes);
+                cli_jset(j, "e_kb", e);
             }
             return cli_emit_json(j);
         }
@@ -328,7 +328,7 @@ int cmd_spring(int argc, char **argv)
         for (int i = 0; i < nc && i < top; i++) {
             if (c.json) {
                 json_t *e = props_json(&cs[i].sp, &cs[i].p);
-                json_object_set_new(e, "error", json_real(cs[i].err));
+                cli_jset(e, "error", cs[i].err);
                 json_array_append_new(j, e);
             } else {
                 fprintf(o.f, "  %4d  %9.3f  %10.3f  %5g  %18.4f  %9.3f  %5.2f %%%s\n", i + 1,
@@ -353,7 +353,7 @@ int cmd_spring(int argc, char **argv)
     }
     free(cs);
     if (c.json)
-        return cli_emit_json(json_pack("{s:s, s:o}", "status", "ok",
+        return cli_emit_json(cli_jpack("{s:s, s:o}", "status", "ok",
                                        target > 0 ? "springs" : "range", j));
     return cli_out_emit(&o);
 }

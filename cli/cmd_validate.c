@@ -38,7 +38,7 @@ static const char help[] =
 
 static json_t *stat_json(const somac_stat *s, double scale)
 {
-    return json_pack("{s:f, s:f, s:i}", "mean", s->mean * scale, "sd", s->sd * scale, "n", s->n);
+    return cli_jpack("{s:f, s:f, s:i}", "mean", s->mean * scale, "sd", s->sd * scale, "n", s->n);
 }
 
 static json_t *to_json(const somac_measurements *m, const somac_validation *v,
@@ -46,23 +46,23 @@ static json_t *to_json(const somac_measurements *m, const somac_validation *v,
 {
     json_t *groups = json_array(), *pivot = json_array(), *samples = json_array();
     for (int g = 0; g < v->ngroups; g++)
-        json_array_append_new(groups, json_pack("{s:f, s:i, s:o}", "theta", v->groups[g].theta,
+        json_array_append_new(groups, cli_jpack("{s:f, s:i, s:o}", "theta", v->groups[g].theta,
                                                 "t", v->groups[g].t, "error",
                                                 stat_json(&v->groups[g].error, 1)));
     for (int g = 0; g < v->npivot; g++) {
         const somac_pivot_group *p = &v->pivot[g];
-        json_array_append_new(pivot, json_pack("{s:f, s:o, s:o, s:o}", "gamma", p->gamma, "sigma",
+        json_array_append_new(pivot, cli_jpack("{s:f, s:o, s:o, s:o}", "gamma", p->gamma, "sigma",
                                                stat_json(&p->sigma, 1), "dmax",
                                                stat_json(&p->dmax, 1), "tip",
                                                stat_json(&p->tip, 1)));
     }
     for (int j = 0; j < m->n; j++)
         if (v->sample_error[j] >= 0)
-            json_array_append_new(samples, json_pack("{s:f, s:i, s:i, s:f, s:f}", "theta",
+            json_array_append_new(samples, cli_jpack("{s:f, s:i, s:i, s:f, s:f}", "theta",
                                                      m->cap[j].angle, "t", m->cap[j].t, "trial",
                                                      m->cap[j].trial, "error", v->sample_error[j],
                                                      "registration_rmse", m->cap[j].reg_rmse));
-    json_t *root = json_pack("{s:s, s:f, s:o, s:o, s:o, s:o, s:o, s:o, s:i}", "status", "ok",
+    json_t *root = cli_jpack("{s:s, s:f, s:o, s:o, s:o, s:o, s:o, s:o, s:i}", "status", "ok",
                              "registration_rmse", v->registration_rmse, "shape",
                              stat_json(&v->shape, 1), "shape_groups", groups, "shape_samples",
                              samples, "pivot", pivot, "sigma", stat_json(&v->sigma, 1), "dmax",
@@ -72,7 +72,7 @@ static json_t *to_json(const somac_measurements *m, const somac_validation *v,
     if (root && cal)
         json_object_set_new(
             root, "calibration",
-            json_pack("{s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:i}", "ratio",
+            cli_jpack("{s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:f, s:i}", "ratio",
                       cal->ratio, "ratio_se", cal->ratio_se, "remanence_scale",
                       cal->remanence_scale, "remanence_se", cal->remanence_se, "stiffness_scale",
                       cal->stiffness_scale, "stiffness_se", cal->stiffness_se, "theta_offset",

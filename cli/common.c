@@ -96,8 +96,86 @@ int cli_out_emit(cli_out *o)
     return EXIT_OK;
 }
 
+/* The first non-finite number met while building JSON (JSON has no inf or
+ * NaN), reported instead of a misleading "out of memory". */
+static char jerr[160];
+
+static void jerr_note(const char *key, double v)
+{
+    if (!jerr[0])
+        snprintf(jerr, sizeof jerr, "%s%s%g is not a finite number", key ? key : "",
+                 key ? " = " : "a value ", v);
+}
+
+/* Report and clear a recorded non-finite number; 1 if there was one. */
+static int jerr_report(const char *what)
+{
+    if (!jerr[0])
+        return 0;
+    cli_error("cannot write %s: %s", what, jerr);
+    jerr[0] = '\0';
+    return 1;
+}
+
+json_t *cli_jpack(const char *fmt, ...)
+{
+    /* walk the format with a copy of the arguments: s, i, b, f, o, O, I, n */
+    va_list ap, scan;
+    va_start(ap, fmt);
+    va_copy(scan, ap);
+    const char *key = NULL;
+    for (const char *c = fmt; *c; c++) {
+        int stop = 0;
+        switch (*c) {
+        case 's': key = va_arg(scan, const char *); break;
+        case 'i': case 'b': (void)va_arg(scan, int); break;
+        case 'I': (void)va_arg(scan, json_int_t); break;
+        case 'o': case 'O': (void)va_arg(scan, json_t *); break;
+        case 'f': {
+            double v = va_arg(scan, double);
+            if (!isfinite(v))
+                jerr_note(key, v);
+            break;
+        }
+        case '{': case '}': case '[': case ']': case ':': case ',': case ' ': case 'n': break;
+        default: stop = 1; /* a format this scan does not know: leave it to jansson */
+        }
+        if (stop)
+            break;
+    }
+    va_end(scan);
+    json_error_t e;
+    json_t *j = json_vpack_ex(&e, 0, fmt, ap);
+    va_end(ap);
+    if (!j && !jerr[0])
+        snprintf(jerr, sizeof jerr, "%s", e.text);
+    return j;
+}
+
+json_t *cli_jreal(double v)
+{
+    if (!isfinite(v)) {
+        jerr_note(NULL, v);
+        return NULL;
+    }
+    return json_real(v);
+}
+
+int cli_jset(json_t *o, const char *key, double v)
+{
+    if (!isfinite(v)) {
+        jerr_note(key, v);
+        return -1;
+    }
+    return json_object_set_new(o, key, json_real(v));
+}
+
 int cli_emit_json(json_t *root)
 {
+    if (jerr_report("JSON")) {
+        json_decref(root);
+        return EXIT_IO;
+    }
     if (!root) {
         cli_error("out of memory");
         return EXIT_IO;
@@ -154,10 +232,14 @@ void cli_progress(int done, int total, void *label)
 
 void cli_write_json(outdir *o, const char *name, json_t *root)
 {
-    char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
+    char *js = root && !jerr[0] ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17))
+                                : NULL;
     json_decref(root);
     FILE *f;
-    if (!js)
+    if (jerr[0]) {
+        outdir_error(o, "cannot write %s: %s", name, jerr);
+        jerr[0] = '\0';
+    } else if (!js)
         outdir_error(o, "cannot format %s", name);
     else if ((f = outdir_open(o, name))) {
         fprintf(f, "%s\n", js);
@@ -170,7 +252,7 @@ json_t *cli_jarray(const double *v, int n)
 {
     json_t *a = json_array();
     for (int i = 0; i < n; i++)
-        json_array_append_new(a, json_real(v[i]));
+        json_array_append_new(a, cli_jreal(v[i]));
     return a;
 }
 
@@ -181,7 +263,7 @@ json_t *cli_jpoint(const double p[2])
 
 json_t *cli_jstats(const somac_stats *s)
 {
-    return json_pack("{s:s, s:s, s:i, s:i, s:f}", "status", somac_strerror(s->status),
+    return cli_jpack("{s:s, s:s, s:i, s:i, s:f}", "status", somac_strerror(s->status),
                      "method", somac_method_name(s->method), "iterations", s->iterations,
                      "evaluations", s->evaluations, "residual", s->residual);
 }

@@ -450,7 +450,7 @@ int somac_spring_measure(double mass, double g, const double *dl, int n, double 
  * and optional stock (default 1) and kc [N/m] (measured; empty = from
  * Wahl's formula); see data/springs_catalog.csv). */
 typedef struct somac_catalog_item {
-    char id[32];
+    const char *id;      /* any length, not empty; stored in the items' block */
     somac_spring spring;
     int stock;
     double kc_measured;  /* [N/m], 0 if none */

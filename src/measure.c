@@ -21,6 +21,61 @@ void somac_measurements_free(somac_measurements *m)
     }
 }
 
+/* ---- an index of captures by key ---------------------------------------- */
+
+int somac__index_init(somac__index *ix, int n)
+{
+    size_t cap = 16;
+    while (cap < 2 * (size_t)(n > 0 ? n : 1))
+        cap *= 2;
+    ix->mask = cap - 1;
+    ix->key = malloc(cap * sizeof *ix->key);
+    ix->val = malloc(cap * sizeof *ix->val);
+    if (!ix->key || !ix->val) {
+        somac__index_free(ix);
+        return SOMAC_ENOMEM;
+    }
+    for (size_t i = 0; i < cap; i++)
+        ix->val[i] = -1;
+    return SOMAC_OK;
+}
+
+void somac__index_free(somac__index *ix)
+{
+    free(ix->key);
+    free(ix->val);
+    ix->key = NULL;
+    ix->val = NULL;
+}
+
+static size_t key_hash(const somac__ckey *k)
+{
+    double a = k->angle + 0.0; /* -0 and +0 alike */
+    unsigned long long bits;
+    memcpy(&bits, &a, sizeof bits);
+    unsigned long long h = bits * 0x9e3779b97f4a7c15ull;
+    h ^= ((unsigned long long)(unsigned)k->experiment << 40) ^ ((unsigned long long)(unsigned)k->t << 20)
+         ^ (unsigned long long)(unsigned)k->trial;
+    h *= 0xff51afd7ed558ccdull;
+    return (size_t)(h ^ (h >> 29));
+}
+
+int somac__index_get(somac__index *ix, const somac__ckey *k, int insert)
+{
+    for (size_t i = key_hash(k) & ix->mask;; i = (i + 1) & ix->mask) {
+        if (ix->val[i] < 0) {
+            if (insert < 0)
+                return -1;
+            ix->key[i] = *k;
+            return ix->val[i] = insert;
+        }
+        const somac__ckey *q = &ix->key[i];
+        if (q->experiment == k->experiment && q->angle == k->angle && q->t == k->t
+            && q->trial == k->trial)
+            return ix->val[i];
+    }
+}
+
 /* ---- triangulation ------------------------------------------------------ */
 
 static void project(const double P[12], const double X[3], double uv[2])
@@ -283,12 +338,13 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
             return SOMAC_EINVAL;
         }
     int rows = somac_csv_rows(c);
+    somac__index ix = {0};
     somac_measurements *m = calloc(1, sizeof *m);
     int (*seen)[MAXPTS] = calloc(rows ? (size_t)rows : 1, sizeof *seen);
     if (m)
         m->cap = calloc(rows ? (size_t)rows : 1, sizeof *m->cap);
     rc = SOMAC_ENOMEM;
-    if (!m || !m->cap || !seen)
+    if (!m || !m->cap || !seen || somac__index_init(&ix, rows))
         goto fail;
     m->triangulated = cameras != NULL;
     rc = SOMAC_EINVAL;
@@ -343,16 +399,10 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         } else {
             memcpy(X, v, sizeof X);
         }
-        int ci = -1;
-        for (int j = 0; j < m->n; j++) {
-            const somac_capture *p = &m->cap[j];
-            if (p->experiment == ex && p->angle == angle && p->t == t && p->trial == trial) {
-                ci = j;
-                break;
-            }
-        }
-        if (ci < 0) {
-            ci = m->n++;
+        somac__ckey key = {ex, angle, t, trial};
+        int ci = somac__index_get(&ix, &key, m->n);
+        if (ci == m->n) {
+            m->n++;
             somac_capture *p = &m->cap[ci];
             p->experiment = ex;
             p->angle = angle;
@@ -392,6 +442,7 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         goto fail;
     }
     free(seen);
+    somac__index_free(&ix);
     somac_csv_free(c);
     *out = m;
     return SOMAC_OK;
@@ -399,6 +450,7 @@ fail:
     if (rc == SOMAC_ENOMEM && msg && n)
         snprintf(msg, n, "%s: out of memory", path);
     free(seen);
+    somac__index_free(&ix);
     somac_measurements_free(m);
     somac_csv_free(c);
     return rc;

@@ -10,6 +10,7 @@
  * bends toward -y for positive theta); x = y x z, normal to the bending plane.
  */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <gsl/gsl_linalg.h>
@@ -84,23 +85,34 @@ static void apply(const double R[9], const double t[3], const double x[3], doubl
     memcpy(y, r, sizeof r);
 }
 
-static int same_group(const somac_capture *a, const somac_capture *b)
-{
-    return a->experiment == b->experiment && a->angle == b->angle && a->trial == b->trial;
-}
-
 int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
 {
     double sum = 0;
-    int cnt = 0;
+    int cnt = 0, ng = 0, rc = SOMAC_EINVAL;
     *rmse = 0;
+    /* the reference of each group (experiment, angle, trial): its shortest
+     * length, found in one pass over an index of the groups */
+    somac__index ix = {0};
+    int *group = malloc(sizeof(int) * (size_t)(m->n + 1));
+    int *refof = malloc(sizeof(int) * (size_t)(m->n + 1));
+    if (!group || !refof || somac__index_init(&ix, m->n)) {
+        if (msg && n)
+            snprintf(msg, n, "out of memory");
+        rc = SOMAC_ENOMEM;
+        goto done;
+    }
+    for (int j = 0; j < m->n; j++) {
+        const somac_capture *c = &m->cap[j];
+        somac__ckey key = {c->experiment, c->angle, 0, c->trial};
+        int g = group[j] = somac__index_get(&ix, &key, ng);
+        if (g == ng)
+            refof[ng++] = j;
+        else if (c->t < m->cap[refof[g]].t)
+            refof[g] = j;
+    }
     for (int j = 0; j < m->n; j++) {
         somac_capture *c = &m->cap[j];
-        /* the reference: the shortest length of the group */
-        const somac_capture *ref = c;
-        for (int k = 0; k < m->n; k++)
-            if (same_group(&m->cap[k], c) && m->cap[k].t < ref->t)
-                ref = &m->cap[k];
+        const somac_capture *ref = &m->cap[refof[group[j]]];
         c->reference = ref == c;
         /* the capture's own plane */
         double e1[3], e2[3], nrm[3];
@@ -110,7 +122,7 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
         if (unit3(nrm)) {
             if (msg && n)
                 snprintf(msg, n, "line %d: the base points of this capture are collinear", c->line);
-            return SOMAC_EINVAL;
+            goto done;
         }
         double pm[SOMAC_MAX_SEGMENTS + 1][3];
         for (int i = 0; i <= c->t; i++) {
@@ -127,7 +139,7 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
             if (kabsch((const double (*)[3])c->base, (const double (*)[3])ref->base, 3, R, t)) {
                 if (msg && n)
                     snprintf(msg, n, "line %d: registration failed", c->line);
-                return SOMAC_EINVAL;
+                goto done;
             }
             double ss = 0;
             for (int k = 0; k < 3; k++) {
@@ -149,7 +161,7 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
         if (unit3(ez)) {
             if (msg && n)
                 snprintf(msg, n, "line %d: base point 1 coincides with the base magnet", ref->line);
-            return SOMAC_EINVAL;
+            goto done;
         }
         double pr = dot3(ey, ez);
         for (int q = 0; q < 3; q++)
@@ -157,7 +169,7 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
         if (unit3(ey)) {
             if (msg && n)
                 snprintf(msg, n, "line %d: base points 2 and 3 lie on the clamp axis", ref->line);
-            return SOMAC_EINVAL;
+            goto done;
         }
         for (int i = 0; i <= c->t; i++) {
             double w[3], d[3];
@@ -168,5 +180,15 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
         }
     }
     *rmse = cnt ? sum / cnt : 0;
-    return SOMAC_OK;
+    if (!isfinite(*rmse)) { /* coordinates too large for their squares */
+        if (msg && n)
+            snprintf(msg, n, "the registration error is not finite (coordinates too large)");
+        goto done;
+    }
+    rc = SOMAC_OK;
+done:
+    somac__index_free(&ix);
+    free(group);
+    free(refof);
+    return rc;
 }

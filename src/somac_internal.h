@@ -48,6 +48,25 @@ int somac__text_read(const char *path, const char *what, size_t max, char **buf,
  * NULL at the end; *cursor advances. */
 char *somac__text_line(char **cursor);
 
+/* measure.c: captures (or groups of them) by key, in O(1): open addressing.
+ * Fields a use does not key on are set to 0. */
+typedef struct somac__ckey {
+    int experiment;
+    double angle; /* [rad] */
+    int t, trial;
+} somac__ckey;
+typedef struct somac__index {
+    size_t mask;
+    somac__ckey *key;
+    int *val; /* -1: empty slot */
+} somac__index;
+/* Room for n keys; SOMAC_ENOMEM (and *ix freed) on failure. */
+int somac__index_init(somac__index *ix, int n);
+void somac__index_free(somac__index *ix);
+/* The value stored for k, or: if absent, -1 when insert < 0, else insert
+ * (stored for k).  At most n distinct keys. */
+int somac__index_get(somac__index *ix, const somac__ckey *k, int insert);
+
 /* design.c: the design keys, shared by validation and the file reader. */
 typedef enum { SOMAC__KEY_REAL, SOMAC__KEY_COUNT, SOMAC__KEY_LIST } somac__keytype;
 typedef struct somac__key {

@@ -46,6 +46,15 @@ int somac_spring_eval(const somac_spring *sp, const somac_design *d,
                      sp->wire * 1e3, sp->outer * 1e3);
         return SOMAC_EINVAL;
     }
+    /* a spring maker's sizes: far outside them Wahl's formulas over- or
+     * underflow (wire 1e-300 mm gives k_b = 0) */
+    if (sp->wire < 1e-6 || sp->outer > 1.0 || sp->coils > 1e6 || sp->E > 1e13) {
+        if (msg && n)
+            snprintf(msg, n, "wire %g mm, outer diameter %g mm, %g coils, E = %g GPa: outside "
+                     "the sizes of a spring (wire >= 1 um, outer <= 1 m, coils <= 1e6, "
+                     "E <= 1e4 GPa)", sp->wire * 1e3, sp->outer * 1e3, sp->coils, sp->E * 1e-9);
+        return SOMAC_EINVAL;
+    }
     double dw = sp->wire, D = sp->outer - dw, c = sp->coils, E = sp->E;
     double G = E / (2.0 + 2.0 * sp->nu), d4 = dw * dw * dw * dw;
     out->D = D;
@@ -106,8 +115,16 @@ int somac_spring_measure(double mass, double g, const double *dl, int n, double 
     }
     for (int i = 0; i < n; i++)
         ss += (mass * g / dl[i] - m) * (mass * g / dl[i] - m);
-    *kc = mass * g / mean;
-    *kc_sd = n > 1 ? sqrt(ss / (n - 1)) : 0.0;
+    double k = mass * g / mean, sd = n > 1 ? sqrt(ss / (n - 1)) : 0.0;
+    if (!(k <= 1e12) || !isfinite(sd)) { /* the parser's limit on a spring rate */
+        if (msg && len)
+            snprintf(msg, len, "k_c = m g / mean(dl) = %g N/m is out of range (at most 1e12 N/m): "
+                     "check the mass (%g kg) and the length changes (mean %g mm)", k, mass,
+                     mean * 1e3);
+        return SOMAC_EINVAL;
+    }
+    *kc = k;
+    *kc_sd = sd;
     return SOMAC_OK;
 }
 
@@ -134,16 +151,44 @@ int somac_catalog_read(const char *path, somac_catalog_item **items, int *nitems
         }
     int cstock = somac_csv_find(c, "stock"), ckc = somac_csv_find(c, "kc");
     int rows = somac_csv_rows(c);
-    somac_catalog_item *it = calloc(rows ? (size_t)rows : 1, sizeof *it);
+    /* the items, then their ids, in one block: free(items) frees both */
+    size_t idbytes = 0;
+    for (int i = 0; i < rows; i++)
+        idbytes += strlen(somac_csv_cell(c, i, col[0])) + 1;
+    size_t nit = rows > 0 ? (size_t)rows : 1;
+    /* within the file's size, which somac_csv_read() bounds */
+    somac_catalog_item *it = idbytes <= SOMAC_CSV_MAX_BYTES && nit <= SOMAC_CSV_MAX_BYTES
+                             ? calloc(1, nit * sizeof *it + idbytes) : NULL;
     if (!it) {
         somac_csv_free(c);
+        if (msg && n)
+            snprintf(msg, n, "%s: out of memory", path);
         return SOMAC_ENOMEM;
     }
+    char *idp = (char *)(it + nit);
     for (int i = 0; i < rows; i++) {
         somac_catalog_item *x = &it[i];
         somac_spring_default(&x->spring);
         x->line = somac_csv_line(c, i);
-        snprintf(x->id, sizeof x->id, "%s", somac_csv_cell(c, i, col[0]));
+        const char *id = somac_csv_cell(c, i, col[0]);
+        char t[SOMAC_SANITIZE_MAX];
+        rc = SOMAC_EINVAL;
+        if (!*id) {
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: column 'id': empty id", path, x->line);
+            goto fail;
+        }
+        for (const char *p = id; *p; p++)
+            if ((unsigned char)*p < 0x20 || *p == 0x7f) {
+                if (msg && n)
+                    snprintf(msg, n, "%s:%d: column 'id': '%s' holds a control character", path,
+                             x->line, somac_sanitize(id, t, sizeof t));
+                goto fail;
+            }
+        size_t idlen = strlen(id) + 1;
+        memcpy(idp, id, idlen);
+        x->id = idp;
+        idp += idlen;
         double v;
         if ((rc = somac_csv_number(c, i, col[1], SOMAC_Q_LENGTH, &x->spring.wire, msg, n))
             || (rc = somac_csv_number(c, i, col[2], SOMAC_Q_LENGTH, &x->spring.outer, msg, n))
@@ -176,7 +221,8 @@ int somac_catalog_read(const char *path, somac_catalog_item **items, int *nitems
         char sub[256];
         if (somac_spring_eval(&x->spring, NULL, &pr, sub, sizeof sub)) {
             if (msg && n)
-                snprintf(msg, n, "%s:%d: spring '%s': %s", path, x->line, x->id, sub);
+                snprintf(msg, n, "%s:%d: spring '%s': %s", path, x->line,
+                         somac_sanitize(x->id, t, sizeof t), sub);
             rc = SOMAC_EINVAL;
             goto fail;
         }
@@ -188,7 +234,7 @@ int somac_catalog_read(const char *path, somac_catalog_item **items, int *nitems
             if (!strcmp(it[j].id, x->id)) {
                 if (msg && n)
                     snprintf(msg, n, "%s:%d: spring id '%s' already on line %d", path, x->line,
-                             x->id, it[j].line);
+                             somac_sanitize(x->id, t, sizeof t), it[j].line);
                 rc = SOMAC_EINVAL;
                 goto fail;
             }

@@ -34,6 +34,53 @@ void somac_validation_free(somac_validation *v)
     }
 }
 
+/* Items 0..n-1 grouped by key: group[j], and per group a list in item
+ * order (head, next; -1 ends).  One pass over an index: linear in n. */
+typedef struct {
+    int ngroups;
+    int *group, *head, *tail, *next;
+    somac__index ix;
+} grouping;
+
+static void grouping_free(grouping *g)
+{
+    free(g->group);
+    free(g->head);
+    free(g->tail);
+    free(g->next);
+    somac__index_free(&g->ix);
+}
+
+static int grouping_init(grouping *g, int n)
+{
+    memset(g, 0, sizeof *g);
+    size_t k = (size_t)(n > 0 ? n : 1);
+    g->group = malloc(k * sizeof(int));
+    g->head = malloc(k * sizeof(int));
+    g->tail = malloc(k * sizeof(int));
+    g->next = malloc(k * sizeof(int));
+    if (!g->group || !g->head || !g->tail || !g->next || somac__index_init(&g->ix, n)) {
+        grouping_free(g);
+        return SOMAC_ENOMEM;
+    }
+    return SOMAC_OK;
+}
+
+/* Put item j (items added in increasing order) into the group of key. */
+static int grouping_add(grouping *g, int j, const somac__ckey *key)
+{
+    int k = somac__index_get(&g->ix, key, g->ngroups);
+    if (k == g->ngroups) {
+        g->ngroups++;
+        g->head[k] = j;
+    } else {
+        g->next[g->tail[k]] = j;
+    }
+    g->tail[k] = j;
+    g->next[j] = -1;
+    return g->group[j] = k;
+}
+
 static double shape_rmse(const somac_capture *c, const somac_state *st)
 {
     double ss = 0;
@@ -77,30 +124,35 @@ int somac_validate(somac *s, const somac_measurements *m, somac_validation **out
 
     /* shape trials: one forward solve per (theta, t) */
     int ns = 0;
+    grouping gs, gp, gt;
+    if (grouping_init(&gs, m->n))
+        goto fail;
+    if (grouping_init(&gp, m->n)) {
+        grouping_free(&gs);
+        goto fail;
+    }
+    if (grouping_init(&gt, m->n)) {
+        grouping_free(&gs);
+        grouping_free(&gp);
+        goto fail;
+    }
     for (int j = 0; j < m->n; j++) {
         const somac_capture *c = &m->cap[j];
         v->sample_error[j] = -1;
         if (c->experiment != SOMAC_EXP_SHAPE)
             continue;
-        int g;
-        for (g = 0; g < v->ngroups; g++)
-            if (v->groups[g].theta == c->angle && v->groups[g].t == c->t)
-                break;
-        if (g == v->ngroups) {
-            v->groups[g].theta = c->angle;
-            v->groups[g].t = c->t;
-            v->ngroups++;
-        }
+        somac__ckey key = {SOMAC_EXP_SHAPE, c->angle, c->t, 0};
+        int g = grouping_add(&gs, j, &key);
+        v->groups[g].theta = c->angle;
+        v->groups[g].t = c->t;
     }
+    v->ngroups = gs.ngroups;
     for (int g = 0; g < v->ngroups; g++) {
         somac_state st;
         int ok = somac_shape(s, v->groups[g].theta, v->groups[g].t, &st) == SOMAC_OK;
         int k = 0;
-        for (int j = 0; j < m->n; j++) {
+        for (int j = gs.head[g]; j >= 0; j = gs.next[j]) {
             const somac_capture *c = &m->cap[j];
-            if (c->experiment != SOMAC_EXP_SHAPE || c->angle != v->groups[g].theta
-                || c->t != v->groups[g].t)
-                continue;
             if (!ok) {
                 v->failed++;
                 continue;
@@ -118,57 +170,49 @@ int somac_validate(somac *s, const somac_measurements *m, somac_validation **out
             tmp[k++] = v->sample_error[j];
     stat_of(tmp, k, &v->shape);
 
-    /* pivot trials: per gamma, per trial the pivots over t, the tip vs the model */
+    /* pivot trials: per gamma, per trial the pivots over t, the tip vs the
+     * model; trials (gamma, trial) grouped into their gamma (gp, of trial
+     * groups) and captures into their trial (gt) */
     double *sg = tmp + m->n, *dm = tmp + 2 * m->n;
     int nall = 0;
     double *tips = malloc(sizeof(double) * (size_t)(m->n + 1));
-    if (!tips)
-        goto fail;
-    for (int j = 0; j < m->n; j++) {
-        const somac_capture *c = &m->cap[j];
-        if (c->experiment != SOMAC_EXP_PIVOT)
-            continue;
-        int g;
-        for (g = 0; g < v->npivot; g++)
-            if (v->pivot[g].gamma == c->angle)
-                break;
-        if (g < v->npivot)
-            continue;
-        v->pivot[v->npivot++].gamma = c->angle;
-    }
     somac_stat *acc[3] = {&v->sigma, &v->dmax, &v->tip};
     double *pooled[3];
     pooled[0] = malloc(sizeof(double) * (size_t)(m->n + 1));
     pooled[1] = malloc(sizeof(double) * (size_t)(m->n + 1));
     pooled[2] = malloc(sizeof(double) * (size_t)(m->n + 1));
-    if (!pooled[0] || !pooled[1] || !pooled[2]) {
+    if (!tips || !pooled[0] || !pooled[1] || !pooled[2]) {
         free(tips);
         for (int q = 0; q < 3; q++)
             free(pooled[q]);
+        grouping_free(&gs);
+        grouping_free(&gp);
+        grouping_free(&gt);
         goto fail;
     }
+    for (int j = 0; j < m->n; j++) {
+        const somac_capture *c = &m->cap[j];
+        if (c->experiment != SOMAC_EXP_PIVOT)
+            continue;
+        somac__ckey tkey = {SOMAC_EXP_PIVOT, c->angle, 0, c->trial};
+        int ntr0 = gt.ngroups, tr = grouping_add(&gt, j, &tkey);
+        if (tr == ntr0) { /* a new trial: into its gamma */
+            somac__ckey gkey = {SOMAC_EXP_PIVOT, c->angle, 0, 0};
+            int g = grouping_add(&gp, tr, &gkey);
+            v->pivot[g].gamma = c->angle;
+        }
+    }
+    v->npivot = gp.ngroups;
     for (int g = 0; g < v->npivot; g++) {
         double gamma = v->pivot[g].gamma;
         int model_ok = somac_advance_gamma(s, gamma, adv) == SOMAC_OK;
         int ntr = 0;
         /* each trial of this gamma */
-        for (int j = 0; j < m->n; j++) {
-            const somac_capture *c = &m->cap[j];
-            if (c->experiment != SOMAC_EXP_PIVOT || c->angle != gamma)
-                continue;
-            int first = 1;
-            for (int q = 0; q < j; q++)
-                if (m->cap[q].experiment == SOMAC_EXP_PIVOT && m->cap[q].angle == gamma
-                    && m->cap[q].trial == c->trial)
-                    first = 0;
-            if (!first)
-                continue;
+        for (int tr = gp.head[g]; tr >= 0; tr = gp.next[tr]) {
             double piv[SOMAC_MAX_SEGMENTS][2], tip = 0;
             int np = 0;
-            for (int q = 0; q < m->n; q++) {
+            for (int q = gt.head[tr]; q >= 0; q = gt.next[q]) {
                 const somac_capture *d = &m->cap[q];
-                if (d->experiment != SOMAC_EXP_PIVOT || d->angle != gamma || d->trial != c->trial)
-                    continue;
                 piv[np][0] = d->yz[d->t - 1][0];
                 piv[np][1] = d->yz[d->t - 1][1];
                 if (model_ok) {
@@ -197,6 +241,9 @@ int somac_validate(somac *s, const somac_measurements *m, somac_validation **out
         else
             v->failed++;
     }
+    grouping_free(&gs);
+    grouping_free(&gp);
+    grouping_free(&gt);
     for (int q = 0; q < 3; q++) {
         stat_of(pooled[q], nall, acc[q]);
         free(pooled[q]);
@@ -407,21 +454,23 @@ int somac_calibrate(somac *s, const somac_measurements *m, int fit_offset,
         somac__fail(s, rc, "out of memory");
         goto done;
     }
-    for (int j = 0; j < m->n; j++) {
+    somac__index ix = {0};
+    if (somac__index_init(&ix, m->n)) {
+        somac__fail(s, rc, "out of memory");
+        goto done;
+    }
+    for (int j = 0; j < m->n; j++) { /* each (theta, t) once, by an index */
         const somac_capture *cj = &m->cap[j];
         c.key[j] = -1;
         if (cj->experiment != SOMAC_EXP_SHAPE)
             continue;
-        int k;
-        for (k = 0; k < c.nkeys; k++) {
-            const somac_capture *ck = &m->cap[c.key_capture[k]];
-            if (ck->angle == cj->angle && ck->t == cj->t)
-                break;
-        }
+        somac__ckey key = {SOMAC_EXP_SHAPE, cj->angle, cj->t, 0};
+        int k = somac__index_get(&ix, &key, c.nkeys);
         if (k == c.nkeys)
             c.key_capture[c.nkeys++] = j;
         c.key[j] = k;
     }
+    somac__index_free(&ix);
     out->error_before = mean_error(&c, x0, f);
     rc = SOMAC_ENOCONV;
     if (!isfinite(out->error_before) || out->error_before >= 0.5) {

@@ -169,12 +169,14 @@ START_TEST(selection_is_optimal)
         int N = 2 + (int)gsl_rng_uniform_int(g, 4), n = 2 + (int)gsl_rng_uniform_int(g, 5);
         double kb[8];
         somac_catalog_item it[8];
+        char ids[8][8];
         int choice[8], left[8], tot = 0;
         for (int r = 0; r < N; r++)
             kb[r] = 1e-5 * (1 + 3 * gsl_rng_uniform(g));
         for (int i = 0; i < n; i++) {
             memset(&it[i], 0, sizeof it[i]);
-            snprintf(it[i].id, sizeof it[i].id, "s%d", i);
+            snprintf(ids[i], sizeof ids[i], "s%d", i);
+            it[i].id = ids[i];
             it[i].spring = spring(0.1, 1.2, 5);
             it[i].kb = 1e-5 * (1 + 3 * gsl_rng_uniform(g));
             it[i].stock = (int)gsl_rng_uniform_int(g, 3);

@@ -22,6 +22,9 @@ enum {
 
 /* "somac: message" on stderr. */
 void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+/* text cut and escaped for echoing in a message (somac_sanitize(); four
+ * rotating buffers, so up to four per message). */
+const char *cli_q(const char *text);
 /* Exit code for a library status. */
 int cli_exit_for(int status);
 
@@ -54,6 +57,8 @@ int cli_parse_data(int argc, char **argv, const char *cmd, const char *help,
 /* Start from the default design, apply FILE (if any) then the --set list. */
 int cli_load_design(cli_common *c, int nfiles, char **files, int nsets,
                     const char **sets);
+/* 1 if text is a number without a unit (so a "did you mean ...deg" hint fits). */
+int cli_bare_number(const char *text);
 /* Parse an angle ("130deg", "2.27 rad", bare = rad). */
 int cli_angle(const char *opt, const char *text, double *v);
 

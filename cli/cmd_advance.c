@@ -86,11 +86,11 @@ int cmd_advance(int argc, char **argv)
     if ((rc = cli_angle("gamma", gamma_s, &gamma)))
         return rc;
     if (gamma < 0.0 || gamma > M_PI) {
-        if (gamma > M_PI && gamma <= 180.0)
+        if (gamma > M_PI && gamma <= 180.0 && cli_bare_number(gamma_s))
             cli_error("advance: --gamma %s is outside 0..pi rad; a bare number is "
-                      "radians: did you mean --gamma %sdeg?", gamma_s, gamma_s);
+                      "radians: did you mean --gamma %sdeg?", cli_q(gamma_s), cli_q(gamma_s));
         else
-            cli_error("advance: --gamma %s is outside 0..180 deg", gamma_s);
+            cli_error("advance: --gamma %s is outside 0..180 deg", cli_q(gamma_s));
         return EXIT_USAGE;
     }
     somac *s = somac_create(&c.design);

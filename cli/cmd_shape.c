@@ -35,13 +35,13 @@ int cmd_shape(int argc, char **argv)
     char *end;
     long t = strtol(free_s, &end, 10);
     if (*end || end == free_s || t < 1 || t > c.design.segments) {
-        cli_error("shape: --free '%s' is not a segment count in 1..%d", free_s,
+        cli_error("shape: --free '%s' is not a segment count in 1..%d", cli_q(free_s),
                   c.design.segments);
         return EXIT_USAGE;
     }
     if (fabs(theta) > 2.0 * M_PI) {
-        cli_error("shape: --theta %s is outside -360..360 deg%s", theta_s,
-                  fabs(theta) <= 360.0 ? "; a bare number is radians: did you mean "
+        cli_error("shape: --theta %s is outside -360..360 deg%s", cli_q(theta_s),
+                  fabs(theta) <= 360.0 && cli_bare_number(theta_s) ? "; a bare number is radians: did you mean "
                                          "degrees (e.g. 120deg)?" : "");
         return EXIT_USAGE;
     }

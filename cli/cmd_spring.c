@@ -56,7 +56,7 @@ static int range(const char *opt, const char *text, somac_quantity q, double def
             p[k++] = c + 1;
         }
     if (k < 2) {
-        cli_error("spring: --%s '%s': expected FROM:TO[:STEP]", opt, text);
+        cli_error("spring: --%s '%s': expected FROM:TO[:STEP]", opt, cli_q(text));
         return EXIT_USAGE;
     }
     r[2] = def_step;
@@ -64,7 +64,7 @@ static int range(const char *opt, const char *text, somac_quantity q, double def
         if (qty(opt, p[i], q, &r[i]))
             return EXIT_USAGE;
     if (r[0] > r[1] || !(r[2] > 0)) {
-        cli_error("spring: --%s '%s': need FROM <= TO and STEP > 0", opt, text);
+        cli_error("spring: --%s '%s': need FROM <= TO and STEP > 0", opt, cli_q(text));
         return EXIT_USAGE;
     }
     return EXIT_OK;
@@ -140,7 +140,7 @@ int cmd_spring(int argc, char **argv)
     int which = !strcmp(sub, "stiffness") ? 0 : !strcmp(sub, "search") ? 1
               : !strcmp(sub, "measure") ? 2 : -1;
     if (which < 0) {
-        cli_error("spring: unknown subcommand '%s' (stiffness, search, measure)", sub);
+        cli_error("spring: unknown subcommand '%s' (stiffness, search, measure)", cli_q(sub));
         return EXIT_USAGE;
     }
     cli_common c;
@@ -224,7 +224,7 @@ int cmd_spring(int argc, char **argv)
             char *end;
             long k = strtol(pos_s, &end, 10);
             if (*end || k < 1 || k > d->segments) {
-                cli_error("spring measure: --position '%s' is not a spring 1..%d", pos_s,
+                cli_error("spring measure: --position '%s' is not a spring 1..%d", cli_q(pos_s),
                           d->segments);
                 return EXIT_USAGE;
             }
@@ -277,7 +277,7 @@ int cmd_spring(int argc, char **argv)
         char *end;
         long t = strtol(top_s, &end, 10);
         if (*end || t < 1 || t > 10000) {
-            cli_error("spring search: --top '%s' is not a count in 1..10000", top_s);
+            cli_error("spring search: --top '%s' is not a count in 1..10000", cli_q(top_s));
             return EXIT_USAGE;
         }
         top = (int)t;

@@ -1,4 +1,6 @@
 /* common.c -- design loading, errors and output for the subcommands. */
+#include <errno.h>
+#include <ctype.h>
 #include <getopt.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -11,14 +13,51 @@
 #define MAX_OPTS 16
 enum { OPT_SET = 1000, OPT_JSON, OPT_HELP };
 
+static int reported; /* an error is on stderr: the exit code already says so */
+
+/* Every command's stdout is checked at exit (help and version texts too):
+ * a failed write, flush or close -- a full disk, /dev/full -- must not end
+ * with exit 0.  Registered before main() runs, so cli/somac.c needs no call. */
+static void close_stdout(void)
+{
+    int bad = ferror(stdout);
+    if ((fclose(stdout) != 0 || bad) && !reported) {
+        fprintf(stderr, "somac: cannot write output: %s\n",
+                errno ? strerror(errno) : "write error");
+        _exit(EXIT_IO);
+    }
+}
+
+__attribute__((constructor)) static void check_stdout_at_exit(void)
+{
+    atexit(close_stdout);
+}
+
 void cli_error(const char *fmt, ...)
 {
+    char buf[2048];
+    reported = 1;
     va_list ap;
-    fputs("somac: ", stderr);
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
+    /* one line, whatever a path or a library message holds: control bytes
+     * escaped (echoed input is already cut by somac_sanitize()) */
+    fputs("somac: ", stderr);
+    for (const unsigned char *c = (const unsigned char *)buf; *c; c++)
+        if (*c < 0x20 || *c == 0x7f)
+            fprintf(stderr, "\\x%02x", *c);
+        else
+            fputc(*c, stderr);
     fputc('\n', stderr);
+}
+
+const char *cli_q(const char *text)
+{
+    static char buf[4][SOMAC_SANITIZE_MAX];
+    static int k;
+    k = (k + 1) % 4;
+    return somac_sanitize(text, buf[k], sizeof buf[k]);
 }
 
 int cli_exit_for(int status)
@@ -65,6 +104,17 @@ int cli_angle(const char *opt, const char *text, double *v)
         return EXIT_USAGE;
     }
     return EXIT_OK;
+}
+
+int cli_bare_number(const char *text)
+{
+    char *end;
+    strtod(text, &end);
+    if (end == text)
+        return 0;
+    while (isspace((unsigned char)*end))
+        end++;
+    return *end == '\0';
 }
 
 int cli_out_open(cli_out *o)
@@ -205,7 +255,7 @@ int cli_threads(const char *text, int *n)
     char *end;
     long v = strtol(text, &end, 10);
     if (*end || end == text || v < 1 || v > 1024) {
-        cli_error("--threads '%s' is not a thread count in 1..1024", text);
+        cli_error("--threads '%s' is not a thread count in 1..1024", cli_q(text));
         return EXIT_USAGE;
     }
     *n = (int)v;
@@ -331,11 +381,11 @@ static int parse(int argc, char **argv, const char *cmd, const char *help,
             return fflush(stdout) == 0 ? EXIT_OK : EXIT_IO;
         } else if (o == ':') {
             cli_error("%s: option '%s' needs a value (try 'somac %s --help')", cmd,
-                      argv[optind - 1], cmd);
+                      cli_q(argv[optind - 1]), cmd);
             return EXIT_USAGE;
         } else {
             cli_error("%s: unknown option '%s' (try 'somac %s --help')", cmd,
-                      argv[optind - 1], cmd);
+                      cli_q(argv[optind - 1]), cmd);
             return EXIT_USAGE;
         }
     }

@@ -218,9 +218,10 @@ int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t n)
                     char *e = strchr(br, ']');
                     if (!e || e[1]) {
                         rc = SOMAC_EINVAL;
+                        char q[SOMAC_SANITIZE_MAX];
                         if (msg && n)
                             snprintf(msg, n, "%s:%d: header '%s': expected 'name [unit]'",
-                                     path, lineno, cell[j]);
+                                     path, lineno, somac_sanitize(cell[j], q, sizeof q));
                         goto fail;
                     }
                     *br = *e = '\0';
@@ -237,9 +238,10 @@ int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t n)
                 for (int i = 0; i < j; i++)
                     if (!strcmp(c->head[i], name)) {
                         rc = SOMAC_EINVAL;
+                        char q[SOMAC_SANITIZE_MAX];
                         if (msg && n)
                             snprintf(msg, n, "%s:%d: column '%s' appears twice", path,
-                                     lineno, name);
+                                     lineno, somac_sanitize(name, q, sizeof q));
                         goto fail;
                     }
                 if (!(c->head[j] = dup(name, strlen(name))) || !(c->unit[j] = dup(u, strlen(u))))
@@ -315,11 +317,12 @@ int somac_csv_find(const somac_csv *c, const char *name)
 int somac_csv_number(const somac_csv *c, int i, int j, somac_quantity q, double *v,
                      char *msg, size_t n)
 {
-    char text[160], sub[200];
+    char text[160], sub[400], h[SOMAC_SANITIZE_MAX];
     const char *cell = somac_csv_cell(c, i, j);
+    somac_sanitize(c->head[j], h, sizeof h);
     if (!*cell) {
         if (msg && n)
-            snprintf(msg, n, "%s:%d: column '%s': empty cell", c->path, c->lines[i], c->head[j]);
+            snprintf(msg, n, "%s:%d: column '%s': empty cell", c->path, c->lines[i], h);
         return SOMAC_EINVAL;
     }
     /* the header's unit applies unless the cell carries its own */
@@ -333,7 +336,7 @@ int somac_csv_number(const somac_csv *c, int i, int j, somac_quantity q, double 
         snprintf(text, sizeof text, "%s %s", cell, c->unit[j]);
     int rc = somac_parse_quantity(text, q, v, sub, sizeof sub);
     if (rc && msg && n)
-        snprintf(msg, n, "%s:%d: column '%s': %s", c->path, c->lines[i], c->head[j], sub);
+        snprintf(msg, n, "%s:%d: column '%s': %s", c->path, c->lines[i], h, sub);
     return rc;
 }
 

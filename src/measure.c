@@ -352,10 +352,11 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         int line = somac_csv_line(c, i);
         const char *e = somac_csv_cell(c, i, col[0]);
         int ex = !strcmp(e, "theta") ? SOMAC_EXP_SHAPE : !strcmp(e, "gamma") ? SOMAC_EXP_PIVOT : -1;
+        char san[SOMAC_SANITIZE_MAX];
         if (ex < 0) {
             if (msg && n)
                 snprintf(msg, n, "%s:%d: column 'experiment': '%s' is not theta or gamma", path,
-                         line, e);
+                         line, somac_sanitize(e, san, sizeof san));
             goto fail;
         }
         double angle, tv, trv, v[4];
@@ -379,7 +380,8 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         if (k < 0) {
             if (msg && n)
                 snprintf(msg, n, "%s:%d: column 'point': '%s' is not base1..base3 or a magnet "
-                         "1..%d", path, line, somac_csv_cell(c, i, col[4]), t + 1);
+                         "1..%d", path, line, somac_sanitize(somac_csv_cell(c, i, col[4]), san, sizeof san),
+                         t + 1);
             goto fail;
         }
         for (int q = 0; q < ncol - 5; q++)

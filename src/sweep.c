@@ -66,7 +66,9 @@ static int parse_range(const char *text, somac_quantity q, somac_axis *ax, char 
             return axis_fail(msg, n, ax->name, what);
         }
     if (v[0] > v[1]) {
-        snprintf(what, sizeof what, "FROM (%s) is greater than TO (%s)", part[0], part[1]);
+        char t0[SOMAC_SANITIZE_MAX], t1[SOMAC_SANITIZE_MAX];
+        snprintf(what, sizeof what, "FROM (%s) is greater than TO (%s)",
+                 somac_sanitize(part[0], t0, sizeof t0), somac_sanitize(part[1], t1, sizeof t1));
         return axis_fail(msg, n, ax->name, what);
     }
     if (!(v[2] > 0.0))
@@ -89,8 +91,11 @@ int somac_axis_parse(const char *text, somac_axis *ax, char *msg, size_t n)
     const char *dot = strchr(text, '.');
     memset(ax, 0, sizeof *ax);
     if (!eq || !dot || dot > eq || (size_t)(eq - text) >= sizeof ax->name) {
-        if (msg && n)
-            snprintf(msg, n, "'%s': expected SECTION.KEY=FROM:TO:STEP", text);
+        if (msg && n) {
+            char t[SOMAC_SANITIZE_MAX];
+            snprintf(msg, n, "'%s': expected SECTION.KEY=FROM:TO:STEP",
+                     somac_sanitize(text, t, sizeof t));
+        }
         return SOMAC_EINVAL;
     }
     memcpy(ax->name, text, (size_t)(eq - text));

@@ -244,10 +244,17 @@ int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, 
             P[12 * k + i] = strtod(p, &end);
             /* numbers end at a comma, a blank or the line's end: "9e300-5" is
              * one bad cell, not two numbers */
-            if (end == p || (*end && *end != ',' && !isspace((unsigned char)*end))) {
+            if (end == p) {
                 if (msg && n)
                     snprintf(msg, n, "%s:%d: P%d needs 12 numbers (3x4, row by row)", path,
                              lineno, k + 1);
+                goto done;
+            }
+            if (*end && *end != ',' && !isspace((unsigned char)*end)) {
+                p[strcspn(p, ", \t\r")] = '\0';
+                if (msg && n)
+                    snprintf(msg, n, "%s:%d: P%d, number %d: '%s' is not a number", path,
+                             lineno, k + 1, i + 1, somac_sanitize(p, sub, sizeof sub));
                 goto done;
             }
             char save = *end;

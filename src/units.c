@@ -158,6 +158,9 @@ int somac_parse_quantity(const char *text, somac_quantity q, double *value,
         u[k++] = *c;
     }
     u[k] = '\0';
+    /* "9e300-5", "1.2.3": a second number glued to the first is no unit */
+    if (k && (isdigit((unsigned char)u[0]) || strchr("+-.", u[0])))
+        return fail(msg, n, "'%s' is not a number%s", t, "");
     somac_sanitize(u, ut, sizeof ut);
     double scale = 1.0;
     if (k) {

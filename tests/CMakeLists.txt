@@ -19,3 +19,7 @@ add_test(NAME test_reproduce
 # The synthetic examples in data/ are exactly what tools/make_example.c writes.
 add_test(NAME example_data_reproducible
          COMMAND sh -c "d=$(mktemp -d) && $<TARGET_FILE:make_example> \"$d\" && for f in example_measurements.csv example_pixels.csv example_cameras.txt; do cmp \"$d/$f\" '${CMAKE_SOURCE_DIR}/data/'$f || exit 1; done; rm -rf \"$d\"")
+
+# stdout is checked at exit: help, version and results to a full device fail (issue 8)
+add_test(NAME cli_stdout_full
+         COMMAND sh -c "for a in --help --version 'design --help' design; do if $<TARGET_FILE:somac> $a >/dev/full 2>/dev/null; then echo \"somac $a >/dev/full exited 0\"; exit 1; fi; done")

@@ -355,6 +355,92 @@ START_TEST(random_designs)
 }
 END_TEST
 
+
+/* Issue 8, item 7: a field too weak to steer is a design error.  The
+ * criterion, computed here from its definition: |m||B| >= 0.01 mu0 |m|^2 /
+ * (4 pi rho^3), rho = l_m + l_s, |m| = B_r V / mu0 -- for the paper's magnets
+ * B_min = 0.01 B_r V / (4 pi rho^3). */
+START_TEST(weak_field)
+{
+    somac_design d;
+    somac_design_default(&d);
+    double r = d.magnet_diameter / 2, V = M_PI * r * r * d.magnet_length;
+    double rho = d.magnet_length + d.bend_radius * d.design_angle;
+    double bmin = 0.01 * d.remanence * V / (4 * M_PI * rho * rho * rho);
+    double fields[] = {1e-102, 1e-110, 1e-300, 1e-9, 0.99 * bmin};
+    for (int i = 0; i < 5; i++) {
+        d.field = fields[i];
+        somac *s = make(&d);
+        ck_assert_int_eq(somac_design_stiffness(s, &sd), SOMAC_EDESIGN);
+        ck_assert_msg(strstr(somac_errmsg(s), "too weak to steer") != NULL, "%s", somac_errmsg(s));
+        ck_assert_int_eq(somac_advance_gamma(s, M_PI / 2, &adv), SOMAC_EDESIGN);
+        somac_free(s);
+    }
+    /* explicit stiffnesses do not bypass it */
+    d.field = 1e-110;
+    d.n_stiffness = d.segments;
+    for (int n = 0; n < d.segments; n++)
+        d.stiffness[n] = 1e-5 * (n + 1);
+    somac *s = make(&d);
+    ck_assert_int_eq(somac_advance_gamma(s, M_PI / 2, &adv), SOMAC_EDESIGN);
+    somac_free(s);
+    /* just above the limit it is not this error (it may fail to converge) */
+    d.n_stiffness = 0;
+    d.field = 1.01 * bmin;
+    s = make(&d);
+    int rc = somac_design_stiffness(s, &sd);
+    ck_assert(rc != SOMAC_OK || (isfinite(sd.kb[0]) && sd.kb[0] > 0));
+    ck_assert_ptr_null(strstr(somac_errmsg(s), "too weak"));
+    somac_free(s);
+}
+END_TEST
+
+/* Issue 8, item 7: every solved theta lies in [-90, 270) deg, and the
+ * wrapped state is still an equilibrium. */
+START_TEST(theta_range)
+{
+    ck_assert(fabs(somac_wrap_theta(2139.6 * DEG) - (2139.6 - 6 * 360) * DEG) < 1e-12);
+    ck_assert(fabs(somac_wrap_theta(200 * DEG) - 200 * DEG) < 1e-15);
+    ck_assert(fabs(somac_wrap_theta(270 * DEG) + 90 * DEG) < 1e-15);
+    ck_assert(fabs(somac_wrap_theta(-90 * DEG) + 90 * DEG) < 1e-15);
+    ck_assert(fabs(somac_wrap_theta(-100 * DEG) - 260 * DEG) < 1e-13);
+    ck_assert(fabs(somac_wrap_theta(1e6) - (1e6 - 2 * M_PI * floor((1e6 + M_PI / 2) / (2 * M_PI))))
+              < 1e-9);
+    double fields[] = {0.5e-3, 20e-3, 40e-3, 90e-3}, betas[] = {2 * DEG, 20 * DEG, 60 * DEG};
+    int states = 0;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 3; j++) {
+            somac_design d;
+            somac_design_default(&d);
+            d.field = fields[i];
+            d.beta = betas[j];
+            somac *s = make(&d);
+            if (somac_design_stiffness(s, &sd) != SOMAC_OK) {
+                somac_free(s);
+                continue;
+            }
+            for (int n = 2; n <= d.segments; n++) {
+                double th = sd.step[n - 2].theta;
+                ck_assert_msg(th >= -M_PI / 2 && th < 1.5 * M_PI, "design theta %g deg", th / DEG);
+            }
+            for (int k = 0; k <= 18; k++) {
+                if (somac_advance_gamma(s, k * 10 * DEG, &adv) != SOMAC_OK)
+                    continue;
+                for (int t = 2; t <= d.segments; t++) {
+                    const somac_state *st = &adv.state[t - 2];
+                    ck_assert_msg(st->theta >= -M_PI / 2 && st->theta < 1.5 * M_PI,
+                                  "advance theta %g deg", st->theta / DEG);
+                    ck_assert(state_residual(s, st, sd.kb) < 1e-9);
+                    states++;
+                }
+            }
+            somac_free(s);
+        }
+    /* of 12 designs x 19 gammas x 5 states: most must have been checked */
+    ck_assert_msg(states >= 900, "only %d states checked", states);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("design");
@@ -370,6 +456,8 @@ static Suite *suite(void)
     tcase_add_test(tc, nonconvergence_is_reported);
     tcase_add_test(tc, impossible_designs);
     tcase_add_test(tc, random_designs);
+    tcase_add_test(tc, weak_field);
+    tcase_add_test(tc, theta_range);
     suite_add_tcase(s, tc);
     return s;
 }

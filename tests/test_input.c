@@ -169,6 +169,144 @@ START_TEST(set_assignments)
 }
 END_TEST
 
+
+/* Issue 8, item 6: the range check sits after the unit scaling, and an
+ * underflow is "too small", never "not finite". */
+START_TEST(units_at_the_edges)
+{
+    q_bad("1e300 GPa", SOMAC_Q_MODULUS, "out of range (elastic modulus: |value| <= 1e+15 Pa)");
+    q_bad("1e300 kPa", SOMAC_Q_MODULUS, "out of range");
+    q_bad("1e300 MPa", SOMAC_Q_MODULUS, "out of range");
+    q_bad("1e300 N/mm", SOMAC_Q_SPRING_RATE, "out of range (spring rate: |value| <= 1e+12 N/m)");
+    q_bad("1e300 deg", SOMAC_Q_ANGLE, "out of range (angle");
+    q_bad("-1e300 mm", SOMAC_Q_LENGTH, "out of range (length");
+    q_bad("1e-400", SOMAC_Q_LENGTH, "too small");
+    q_bad("1e-310 m", SOMAC_Q_LENGTH, "too small");     /* a subnormal from strtod */
+    q_bad("1e-306 um", SOMAC_Q_LENGTH, "too small");    /* subnormal only after scaling */
+    q_bad("9e300-5", SOMAC_Q_NUMBER, "'9e300-5' is not a number");
+    q_bad("1.2.3 mm", SOMAC_Q_LENGTH, "is not a number");
+    double v;
+    char msg[300];
+    ck_assert_int_eq(somac_parse_quantity("1e-400", SOMAC_Q_LENGTH, &v, msg, sizeof msg),
+                     SOMAC_EINVAL);
+    ck_assert_ptr_null(strstr(msg, "finite"));
+    /* the limits themselves pass, and tiny normal values (computed errors) too */
+    q_ok("1e6 m", SOMAC_Q_LENGTH, 1e6);
+    q_ok("1e6 GPa", SOMAC_Q_MODULUS, 1e15);
+    q_ok("1e-16 mm", SOMAC_Q_LENGTH, 1e-19);
+    q_ok("0 mm", SOMAC_Q_LENGTH, 0.0);
+    q_bad("1.0000001e6 m", SOMAC_Q_LENGTH, "out of range");
+}
+END_TEST
+
+/* Issue 8, item 12: echoed input is cut at 40 characters and escaped. */
+START_TEST(sanitize)
+{
+    char b[SOMAC_SANITIZE_MAX];
+    ck_assert_str_eq(somac_sanitize("40 mT", b, sizeof b), "40 mT");
+    ck_assert_str_eq(somac_sanitize("a\001b\nc\\", b, sizeof b), "a\\x01b\\x0ac\\\\");
+    ck_assert_str_eq(somac_sanitize("\xc2\xb5m", b, sizeof b), "\\xc2\\xb5m");
+    char longer[61];
+    memset(longer, 'x', 60);
+    longer[60] = '\0';
+    somac_sanitize(longer, b, sizeof b);
+    ck_assert_int_eq((int)strlen(b), 40 + 3);
+    ck_assert_str_eq(b + 40, "...");
+    longer[40] = '\0'; /* exactly 40: shown whole */
+    ck_assert_str_eq(somac_sanitize(longer, b, sizeof b), longer);
+    /* forty control bytes: all escaped, nothing raw, within the buffer */
+    char ctl[81];
+    memset(ctl, 1, 80);
+    ctl[80] = '\0';
+    somac_sanitize(ctl, b, sizeof b);
+    ck_assert_int_eq((int)strlen(b), 40 * 4 + 3);
+    for (const char *c = b; *c; c++)
+        ck_assert(*c >= 0x20 && *c < 0x7f);
+    /* a message naming a bad key echoes it sanitised */
+    somac_design d;
+    char msg[300];
+    somac_design_default(&d);
+    ck_assert_int_eq(somac_design_set(&d, "field.strength=\033[2J", msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_msg(strstr(msg, "'\\x1b[2J' is not a number") != NULL, "%s", msg);
+}
+END_TEST
+
+static void load_bad(const char *path, const char *needle)
+{
+    somac_design d, d0;
+    char msg[400] = "";
+    somac_design_default(&d);
+    d0 = d;
+    ck_assert_int_eq(somac_design_load(&d, path, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_msg(strstr(msg, needle) != NULL, "'%s' lacks '%s'", msg, needle);
+    ck_assert(memcmp(&d, &d0, sizeof d) == 0);
+}
+
+/* Issue 8, items 10 and 12: NUL bytes, size, directories, BOM, indentation. */
+START_TEST(file_edges)
+{
+    char path[300];
+    /* "strength = 35 mT\0junk": the NUL is refused, naming the line */
+    snprintf(path, sizeof path, "%s/nul.ini", dir);
+    FILE *f = fopen(path, "wb");
+    ck_assert_ptr_nonnull(f);
+    fwrite("[field]\nstrength = 35 mT\0junk\n", 1, 30, f);
+    fclose(f);
+    load_bad(path, "nul.ini:2: NUL byte");
+    load_bad("/dev/zero", "/dev/zero:1: NUL byte");
+    load_bad(dir, ": is a directory");
+    /* one byte over the limit, in comment lines that are each fine */
+    snprintf(path, sizeof path, "%s/big.ini", dir);
+    f = fopen(path, "w");
+    ck_assert_ptr_nonnull(f);
+    char line[64];
+    memset(line, ';', 63);
+    line[63] = '\n';
+    size_t total = 0;
+    while (total + 64 <= SOMAC_INI_MAX_BYTES) {
+        fwrite(line, 1, 64, f);
+        total += 64;
+    }
+    fputs(";\n", f); /* SOMAC_INI_MAX_BYTES is a multiple of 64: now 2 bytes over */
+    fclose(f);
+    load_bad(path, "larger than 1048576 bytes");
+    /* a UTF-8 BOM before the first section, and indented keys */
+    somac_design d;
+    char msg[300];
+    somac_design_default(&d);
+    const char *p = write_file("bom.ini", "\xef\xbb\xbf[field]\nstrength = 35 mT\n");
+    ck_assert_msg(somac_design_load(&d, p, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+    ck_assert(fabs(d.field - 0.035) < 1e-17);
+    somac_design_default(&d);
+    p = write_file("indent.ini", "[field]\n   strength = 30 mT\n\tbeta = 25 deg\n");
+    ck_assert_msg(somac_design_load(&d, p, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+    ck_assert(fabs(d.field - 0.030) < 1e-17);
+    ck_assert(fabs(d.beta - 25 * M_PI / 180) < 1e-15);
+    /* an indented duplicate is named as one, on its own line */
+    p = write_file("indent2.ini", "[field]\nstrength = 30 mT\n  strength = 31 mT\n");
+    load_bad(p, "indent2.ini:3: field.strength: duplicate key (first set on line 2)");
+    /* CSV: a BOM does not hide a '#' comment or the first header name */
+    p = write_file("bom.csv", "\xef\xbb\xbf# a comment\nid,x [mm]\nA,1\n");
+    somac_csv *c;
+    ck_assert_msg(somac_csv_read(p, &c, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+    ck_assert_str_eq(somac_csv_header(c, 0), "id");
+    ck_assert_int_eq(somac_csv_rows(c), 1);
+    ck_assert_int_eq(somac_csv_line(c, 0), 3);
+    somac_csv_free(c);
+    ck_assert_int_eq(somac_csv_read("/dev/zero", &c, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_ptr_nonnull(strstr(msg, "/dev/zero:1: NUL byte"));
+    ck_assert_int_eq(somac_csv_read(dir, &c, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_ptr_nonnull(strstr(msg, "is a directory"));
+    p = write_file("nul.csv", "id,x\nA,1\nB,2\n");
+    f = fopen(p, "r+b");
+    fseek(f, 9, SEEK_SET); /* the 'B' of line 3 */
+    fputc('\0', f);
+    fclose(f);
+    ck_assert_int_eq(somac_csv_read(p, &c, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_msg(strstr(msg, "nul.csv:3: NUL byte") != NULL, "%s", msg);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("input");
@@ -178,6 +316,9 @@ static Suite *suite(void)
     tcase_add_loop_test(tc, bad_file, 0, (int)(sizeof bad_files / sizeof bad_files[0]));
     tcase_add_test(tc, long_line_and_missing_file);
     tcase_add_test(tc, set_assignments);
+    tcase_add_test(tc, units_at_the_edges);
+    tcase_add_test(tc, sanitize);
+    tcase_add_test(tc, file_edges);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -137,6 +137,22 @@ START_TEST(measure)
     ck_assert_ptr_nonnull(strstr(msg, "length change 3"));
     ck_assert_int_eq(somac_spring_measure(0, g, dl, 5, &kc, &sd, msg, sizeof msg), SOMAC_EINVAL);
     ck_assert_int_eq(somac_spring_measure(5e-3, g, dl, 0, &kc, &sd, msg, sizeof msg), SOMAC_EINVAL);
+    /* issue 8: 5 g over 1e-303 m is k_c = 4.9e301 N/m: out of range, not a result */
+    double tiny = 1e-303;
+    kc = sd = -1;
+    ck_assert_int_eq(somac_spring_measure(5e-3, g, &tiny, 1, &kc, &sd, msg, sizeof msg),
+                     SOMAC_EINVAL);
+    ck_assert_msg(strstr(msg, "is out of range (at most 1e12 N/m)") != NULL, "%s", msg);
+    ck_assert(kc == -1 && sd == -1);
+    /* and a spring of wire 1e-300 mm has no stiffness to report */
+    somac_spring sp;
+    somac_spring_default(&sp);
+    sp.wire = 1e-303;
+    sp.outer = 1.3e-3;
+    sp.coils = 5;
+    somac_spring_props pr;
+    ck_assert_int_eq(somac_spring_eval(&sp, NULL, &pr, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_ptr_nonnull(strstr(msg, "outside the sizes of a spring"));
 }
 END_TEST
 
@@ -249,6 +265,21 @@ START_TEST(catalogue)
     ck_assert(fabs(it[1].kb - somac_spring_kb_from_kc(265.93, 1.25e-3, 200e9, 0.3)) < 1e-18);
     ck_assert_int_eq(it[1].line, 4);
     free(it);
+    /* ids of any length: two that agree in their first 40 characters differ */
+    char text[600], id1[80], id2[80];
+    memset(id1, 'S', 70);
+    id1[70] = '\0';
+    memcpy(id2, id1, sizeof id1);
+    id1[69] = '1';
+    id2[69] = '2';
+    snprintf(text, sizeof text, "id,wire [mm],outer [mm],coils\n%s,0.1,1.3,5\n%s,0.1,1.2,5\n",
+             id1, id2);
+    p = write_file(text);
+    ck_assert_msg(somac_catalog_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+    ck_assert_int_eq(n, 2);
+    ck_assert_str_eq(it[0].id, id1);
+    ck_assert_str_eq(it[1].id, id2);
+    free(it);
     static const struct {
         const char *text, *needle;
     } bad[] = {
@@ -259,6 +290,14 @@ START_TEST(catalogue)
         {"id,wire [mm],outer [mm],coils\nA,0.8,1.3,5\n", "cat.csv:2: spring 'A': wire diameter 0.8 mm is too thick"},
         {"id,wire [mm],outer [mm],coils,stock\nA,0.1,1.3,5,-1\n", "cat.csv:2: column 'stock': -1 is not a count"},
         {"id,wire [mm],outer [mm],coils\nA,0.1,1.3,5\nA,0.1,1.2,5\n", "cat.csv:3: spring id 'A' already on line 2"},
+        /* issue 8: an empty id, absurd sizes, a rate beyond range, glued numbers */
+        {"id,wire [mm],outer [mm],coils\n,5,1,7\n", "cat.csv:2: column 'id': empty id"},
+        {"id,wire [mm],outer [mm],coils\n,5,1e301,7\n", "cat.csv:2: column 'id': empty id"},
+        {"id,wire [mm],outer [mm],coils\nA,5,1e301,7\n", "cat.csv:2: column 'outer': '1e301 mm' is out of range"},
+        {"id,wire [mm],outer [mm],coils\nA,1e-300,1.3,7\n", "cat.csv:2: spring 'A': wire 1e-300 mm"},
+        {"id,wire [mm],outer [mm],coils,kc [N/mm]\nA,0.1,1.3,7,1e306\n", "cat.csv:2: column 'kc': '1e306 N/mm' is out of range"},
+        {"id,wire [mm],outer [mm],coils\nA,0.1,9e300-5,7\n", "cat.csv:2: column 'outer': '9e300-5' is not a number"},
+        {"id,wire [mm],outer [mm],coils\nA\x01,0.1,1.3,7\n", "cat.csv:2: column 'id': 'A\\x01' holds a control character"},
         {"id,wire [mm],outer [mm],coils\nA,0.1 mT,1.3,5\n", "column 'wire': unit 'mT' is a magnetic field unit"},
         {"id,wire [mm],outer [mm],coils,kc [N/m]\nA,0.1,1.3,5,-3\n", "column 'kc': must be positive"},
     };

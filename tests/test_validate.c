@@ -371,6 +371,81 @@ START_TEST(bad_other)
 }
 END_TEST
 
+
+/* Issue 8, item 9: no OK status with an infinite error. */
+START_TEST(no_infinite_results)
+{
+    /* a camera with 9e300 in it (what "9e300-5" once parsed to) */
+    double K[12] = {1500, 0, 960, 0, 0, 1500, 540, 0, 0, 0, 1, 0}, K2[12], X[3], e = 0;
+    memcpy(K2, K, sizeof K);
+    K2[1] = 9e300;
+    K2[3] = -1500 * 60;
+    double a[2] = {975, 530}, b[2] = {675, 530};
+    int rc = somac_triangulate(K, K2, a, b, X, &e);
+    ck_assert_msg(rc != SOMAC_OK || (isfinite(e) && isfinite(X[0])), "OK with error %g", e);
+    /* captures with coordinates near 1e300 */
+    somac *s = paper();
+    somac_measurements *m = synth(s, 0, 0, 0.01);
+    for (int k = 0; k < 3; k++)
+        m->cap[5].base[k][0] = 1e300 * (k + 1);
+    double rmse = 0;
+    char msg[200] = "";
+    rc = somac_register(m, &rmse, msg, sizeof msg);
+    ck_assert_msg(rc != SOMAC_OK || isfinite(rmse), "OK with RMSE %g", rmse);
+    if (rc != SOMAC_OK)
+        ck_assert(strlen(msg) > 10);
+    somac_measurements_free(m);
+    somac_free(s);
+}
+END_TEST
+
+/* Issue 8, item 11: the captures' grouping is by key, not by position --
+ * the same data in reverse order give the same groups and statistics. */
+START_TEST(grouping_by_key)
+{
+    somac *s = paper();
+    somac_measurements *m = synth(s, 2e-5, 1e-5, 0.01);
+    somac_measurements *r = malloc(sizeof *r);
+    ck_assert_ptr_nonnull(r);
+    *r = *m;
+    r->cap = malloc(sizeof *r->cap * (size_t)m->n);
+    ck_assert_ptr_nonnull(r->cap);
+    for (int j = 0; j < m->n; j++)
+        r->cap[j] = m->cap[m->n - 1 - j];
+    double e1, e2;
+    reg(m, &e1);
+    reg(r, &e2);
+    ck_assert(fabs(e1 - e2) < 1e-12 * (1 + e1));
+    somac_validation *v1, *v2;
+    ck_assert_int_eq(somac_validate(s, m, &v1), SOMAC_OK);
+    ck_assert_int_eq(somac_validate(s, r, &v2), SOMAC_OK);
+    ck_assert_int_eq(v1->ngroups, 30);
+    ck_assert_int_eq(v2->ngroups, 30);
+    ck_assert_int_eq(v1->npivot, v2->npivot);
+    ck_assert_int_eq(v1->nsamples, v2->nsamples);
+    ck_assert(fabs(v1->shape.mean - v2->shape.mean) < 1e-12);
+    ck_assert(fabs(v1->sigma.mean - v2->sigma.mean) < 1e-12);
+    ck_assert(fabs(v1->dmax.mean - v2->dmax.mean) < 1e-12);
+    ck_assert_int_eq(v1->sigma.n, v2->sigma.n);
+    /* every group (theta, t) is found in both, with the same samples */
+    for (int g = 0; g < v1->ngroups; g++) {
+        int found = 0;
+        for (int h = 0; h < v2->ngroups; h++)
+            if (v2->groups[h].theta == v1->groups[g].theta && v2->groups[h].t == v1->groups[g].t) {
+                found = 1;
+                ck_assert_int_eq(v2->groups[h].error.n, v1->groups[g].error.n);
+                ck_assert(fabs(v2->groups[h].error.mean - v1->groups[g].error.mean) < 1e-12);
+            }
+        ck_assert(found);
+    }
+    somac_validation_free(v1);
+    somac_validation_free(v2);
+    somac_measurements_free(m);
+    somac_measurements_free(r);
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("validate");
@@ -378,6 +453,8 @@ static Suite *suite(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, noise_free_exact);
     tcase_add_test(tc, noise_on_magnets);
+    tcase_add_test(tc, no_infinite_results);
+    tcase_add_test(tc, grouping_by_key);
     tcase_add_test(tc, noise_on_base);
     tcase_add_test(tc, calibration_recovers_truth);
     tcase_add_test(tc, triangulation);

@@ -277,6 +277,9 @@ int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
                            s->opts.alpha_min * 180.0 / M_PI, s->opts.alpha_max * 180.0 / M_PI,
                            st->bound_value < s->opts.alpha_min ? "backward" : "past alpha_max");
     }
+    if (!isfinite(st->residual)) /* no point with a finite residual was reached */
+        return somac__fail(s, st->status, "%s did not converge (no finite residual after %d "
+                           "iterations)", what, st->iterations);
     return somac__fail(s, st->status, "%s did not converge (residual %.3g rad after %d iterations)",
                        what, st->residual, st->iterations);
 }

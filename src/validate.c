@@ -251,6 +251,15 @@ int somac_validate(somac *s, const somac_measurements *m, somac_validation **out
     free(tips);
     free(tmp);
     free(adv);
+    /* the statistics reach the report: finite, or no result */
+    double check[] = {v->registration_rmse, v->shape.mean, v->shape.sd, v->sigma.mean,
+                      v->sigma.sd, v->dmax.mean, v->dmax.sd, v->tip.mean, v->tip.sd};
+    for (size_t i = 0; i < sizeof check / sizeof check[0]; i++)
+        if (!isfinite(check[i])) {
+            somac_validation_free(v);
+            return somac__fail(s, SOMAC_EINVAL, "the errors are not finite (coordinates too "
+                                                "large for the model's units)");
+        }
     *out = v;
     return somac__ok(s);
 fail:

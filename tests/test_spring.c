@@ -185,7 +185,7 @@ START_TEST(selection_is_optimal)
         int N = 2 + (int)gsl_rng_uniform_int(g, 4), n = 2 + (int)gsl_rng_uniform_int(g, 5);
         double kb[8];
         somac_catalog_item it[8];
-        char ids[8][8];
+        char ids[8][16];
         int choice[8], left[8], tot = 0;
         for (int r = 0; r < N; r++)
             kb[r] = 1e-5 * (1 + 3 * gsl_rng_uniform(g));

@@ -371,6 +371,15 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
             || somac_csv_number(c, i, col[2], SOMAC_Q_NUMBER, &tv, msg, n)
             || somac_csv_number(c, i, col[3], SOMAC_Q_NUMBER, &trv, msg, n))
             goto fail;
+        /* the angles the model takes: forward shapes -360..360 deg (somac_shape),
+         * advancement 0..180 deg (somac_advance_gamma) */
+        if (ex == SOMAC_EXP_SHAPE ? !(fabs(angle) <= 2.0 * M_PI) : !(angle >= 0.0 && angle <= M_PI)) {
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: column 'angle': %g deg is outside %s deg for a %s trial",
+                         path, line, angle * 180 / M_PI, ex == SOMAC_EXP_SHAPE ? "-360..360" : "0..180",
+                         exp_name(ex));
+            goto fail;
+        }
         if (tv != floor(tv) || tv < 1 || tv > SOMAC_MAX_SEGMENTS) {
             if (msg && n)
                 snprintf(msg, n, "%s:%d: column 't': %g is not a segment count in 1..%d", path,

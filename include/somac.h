@@ -203,7 +203,9 @@ typedef struct somac_state {
 /* theta moved by whole turns into [-pi/2, 3pi/2) ([-90, 270) deg), the one
  * range of every theta the library solves for: it holds the paper's design
  * theta* = 200 deg and the small advancement angles as printed, and the
- * model sees theta only through sin and cos. */
+ * model sees theta only through sin and cos.  Steep leads (beta near 90 deg)
+ * can turn the field past 270 deg in later steps: those are reported a turn
+ * lower (322 deg as -38 deg). */
 double somac_wrap_theta(double theta);
 
 /* Recursive stiffness design (Section III-C). */

@@ -438,6 +438,40 @@ START_TEST(theta_range)
         }
     /* of 12 designs x 19 gammas x 5 states: most must have been checked */
     ck_assert_msg(states >= 900, "only %d states checked", states);
+    /* a steep lead (beta = 81 deg, alpha_d = 77 deg): theta*_2 = 2 alpha_d + beta = 234 deg
+     * and later steps and states turn past 270 deg, so they are reported a turn lower */
+    somac_design d;
+    somac_design_default(&d);
+    d.remanence = 1.2320784970186651;
+    d.magnet_diameter = 0.8161448205355555e-3;
+    d.magnet_length = 1.1243254716973752e-3;
+    d.bend_radius = 0.52379997125220575e-3;
+    d.design_angle = 1.3382134740464664;
+    d.segments = 5;
+    d.field = 0.018074414634611458;
+    d.beta = 1.4172820209204364;
+    d.lumen_distance = 0.19361737177707256;
+    somac *s = make(&d);
+    ck_assert_msg(somac_design_stiffness(s, &sd) == SOMAC_OK, "%s", somac_errmsg(s));
+    ck_assert(fabs(sd.step[0].theta - (2 * d.design_angle + d.beta)) < 1e-9);
+    int past = 0;
+    for (int n = 2; n <= d.segments; n++) {
+        const somac_state *st = &sd.step[n - 2];
+        ck_assert(st->theta >= -M_PI / 2 && st->theta < 1.5 * M_PI);
+        past += st->theta < 0;
+    }
+    for (int k = 0; k <= 18; k++) {
+        if (somac_advance_gamma(s, 2 * d.design_angle * k / 18, &adv) != SOMAC_OK)
+            continue;
+        for (int t = 2; t <= d.segments; t++) {
+            const somac_state *st = &adv.state[t - 2];
+            ck_assert(st->theta >= -M_PI / 2 && st->theta < 1.5 * M_PI);
+            ck_assert(state_residual(s, st, sd.kb) < 1e-9);
+            past += st->theta < 0 && k > 9;
+        }
+    }
+    ck_assert_msg(past > 0, "no state of this design turned past 270 deg");
+    somac_free(s);
 }
 END_TEST
 

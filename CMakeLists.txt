@@ -33,6 +33,9 @@ set(SOMAC_SOURCES
   src/design.c src/magnet.c src/chain.c src/equilibrium.c src/solve.c
   src/stiffness.c src/advance.c src/shape.c src/sweep.c src/efficiency.c src/reproduce.c src/spring.c src/measure.c src/register.c src/validate.c
   src/csv.c src/units.c src/design_file.c)
+# Field sources (include/somac/field.h).
+list(APPEND SOMAC_SOURCES src/field/source.c src/field/cel.c src/field/uniform.c src/field/loop.c
+  src/field/coil_pair.c src/field/coil_system.c src/field/cylinder.c src/field/sum.c)
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})
@@ -72,6 +75,7 @@ install(TARGETS somac somac_static somac_shared
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES include/somac.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES include/somac/field.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/somac)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/somac.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES docs/somac.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 

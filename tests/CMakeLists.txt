@@ -8,6 +8,11 @@ foreach(t test_model test_design test_input test_analysis test_spring test_valid
   set_tests_properties(${t} PROPERTIES ENVIRONMENT "CK_FORK=no;SOMAC_DATA=${CMAKE_SOURCE_DIR}/tests/data")
 endforeach()
 
+# Field sources (include/somac/field.h).
+add_executable(test_field test_field.c)
+target_link_libraries(test_field PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_field COMMAND test_field)
+set_tests_properties(test_field PROPERTIES ENVIRONMENT "CK_FORK=no")
 
 add_test(NAME test_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:somac>

@@ -1,0 +1,150 @@
+/* coil_pair.c -- the model's coil pair (MODEL.md, "Non-uniform fields"): two
+ * coaxial filament loops of radius R, centres c +- (D/2) u(theta), axis
+ * u(theta), equal currents scaled so that |B(c)| = strength; the pair turns
+ * with theta about c (the paper's turntable).  Also the fit of a pair to a
+ * measured on-axis profile. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "field_impl.h"
+
+typedef struct {
+    somac_source base;
+    double R, D, c[3], I; /* radius, separation [m], centre [m], current [A] */
+} pair_src;
+
+/* On-axis field of the pair per ampere at axial distance z from c [T/A]. */
+static double pair_axial(double R, double D, double z)
+{
+    double a = R * R + (z - 0.5 * D) * (z - 0.5 * D), b = R * R + (z + 0.5 * D) * (z + 0.5 * D);
+    return 0.5 * SOMAC_MU0 * R * R * (1 / (a * sqrt(a)) + 1 / (b * sqrt(b)));
+}
+
+double somac_coil_pair_current(double R, double D, double strength)
+{
+    return strength / pair_axial(R, D, 0);
+}
+
+static int pair_eval(const somac_source *s, double theta, const double tip[3],
+                     const double p[3], somac_field_value *v, char *msg, size_t msglen)
+{
+    (void)tip;
+    const pair_src *c = (const pair_src *)s;
+    double u[3], Q[3][3];
+    somac__u(theta, u);
+    somac__frame(u, Q);
+    memset(v, 0, sizeof *v);
+    for (int side = -1; side <= 1; side += 2) {
+        double ck[3], pl[3], Bl[3], Gl[3][3], B[3], G[3][3];
+        for (int i = 0; i < 3; i++)
+            ck[i] = c->c[i] + side * 0.5 * c->D * u[i];
+        somac__frame_in(Q, ck, p, pl);
+        if (somac__loop_wire_distance(c->R, pl) <= 1e-9 * c->R)
+            return somac__field_msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on a coil's wire",
+                                    p[0], p[1], p[2]);
+        somac__loop_local_fd(c->R, c->I, pl, Bl, Gl);
+        somac__frame_out(Q, Bl, Gl, B, G);
+        for (int i = 0; i < 3; i++) {
+            v->B[i] += B[i];
+            for (int j = 0; j < 3; j++)
+                v->G[i][j] += G[i][j];
+        }
+    }
+    somac__rigid_dtheta(v, p, c->c);
+    return SOMAC_FIELD_OK;
+}
+
+static const somac__source_type pair_type = {"coil pair", pair_eval, NULL};
+
+int somac_source_coil_pair(double R, double D, const double centre[3], double strength,
+                           somac_source **out, char *msg, size_t msglen)
+{
+    *out = NULL;
+    if (!(R > 0) || !isfinite(R))
+        return somac__field_msg(msg, msglen, "coil pair: radius must be positive (got %g m)", R);
+    if (!(D > 0) || !isfinite(D))
+        return somac__field_msg(msg, msglen, "coil pair: separation must be positive (got %g m)", D);
+    if (!centre || !somac__finite3(centre))
+        return somac__field_msg(msg, msglen, "coil pair: centre is missing or not finite");
+    if (centre[0] != 0)
+        return somac__field_msg(msg, msglen, "coil pair: centre must lie in the bending plane (x = 0, got %g m)",
+                                centre[0]);
+    if (!(strength >= 0) || !isfinite(strength))
+        return somac__field_msg(msg, msglen, "coil pair: strength must be >= 0 (got %g T)", strength);
+    pair_src *c = (pair_src *)somac__source_alloc(sizeof *c, &pair_type, SOMAC_TIP_NONE);
+    if (!c)
+        return SOMAC_FIELD_ENOMEM;
+    c->R = R;
+    c->D = D;
+    memcpy(c->c, centre, sizeof c->c);
+    c->I = somac_coil_pair_current(R, D, strength);
+    *out = &c->base;
+    return SOMAC_FIELD_OK;
+}
+
+/* Sum of squared residuals of the profile at separation D with the optimal
+ * current (B is linear in it); the current in *I. */
+static double fit_cost(double R, double D, const double *z, const double *b, int n, double *I)
+{
+    double ff = 0, fb = 0, bb = 0;
+    for (int i = 0; i < n; i++) {
+        double f = pair_axial(R, D, z[i]);
+        ff += f * f;
+        fb += f * b[i];
+        bb += b[i] * b[i];
+    }
+    *I = fb / ff;
+    return fmax(bb - fb * fb / ff, 0);
+}
+
+int somac_coil_pair_fit(double R, const double *z, const double *b, int n,
+                        double *separation, double *current, double *rms,
+                        char *msg, size_t msglen)
+{
+    if (!(R > 0) || !isfinite(R))
+        return somac__field_msg(msg, msglen, "coil pair fit: radius must be positive (got %g m)", R);
+    if (!z || !b || n < 2)
+        return somac__field_msg(msg, msglen, "coil pair fit: needs at least 2 profile points (got %d)", n);
+    for (int i = 0; i < n; i++)
+        if (!isfinite(z[i]) || !isfinite(b[i]))
+            return somac__field_msg(msg, msglen, "coil pair fit: profile point %d is not finite", i + 1);
+    /* scan, then golden section around the best scan point */
+    enum { NS = 400 };
+    double Dmax = 20 * R, best = INFINITY, I;
+    int ib = 1;
+    for (int i = 1; i <= NS; i++) {
+        double cst = fit_cost(R, Dmax * i / NS, z, b, n, &I);
+        if (cst < best) {
+            best = cst;
+            ib = i;
+        }
+    }
+    double lo = Dmax * (ib - 1) / NS, hi = Dmax * (ib + 1 < NS ? ib + 1 : NS) / NS;
+    const double gr = 0.5 * (sqrt(5.0) - 1);
+    double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
+    double f1 = fit_cost(R, x1, z, b, n, &I), f2 = fit_cost(R, x2, z, b, n, &I);
+    for (int it = 0; it < 200 && hi - lo > 1e-13 * Dmax; it++) {
+        if (f1 < f2) {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - gr * (hi - lo);
+            f1 = fit_cost(R, x1, z, b, n, &I);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + gr * (hi - lo);
+            f2 = fit_cost(R, x2, z, b, n, &I);
+        }
+    }
+    double D = 0.5 * (lo + hi), cst = fit_cost(R, D, z, b, n, &I);
+    if (!(D > 0))
+        return somac__field_msg(msg, msglen, "coil pair fit: no separation in (0, %g m] fits", Dmax);
+    *separation = D;
+    *current = I;
+    if (rms)
+        *rms = sqrt(cst / n);
+    return SOMAC_FIELD_OK;
+}

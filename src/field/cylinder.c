@@ -1,0 +1,256 @@
+/* cylinder.c -- permanent magnets: the axially magnetised cylinder, exact
+ * (Derby & Olbert, Am. J. Phys. 78 (2010) 229, eqs. for a finite solenoid
+ * with n I -> J / mu0), or as a point dipole |m| = B_r V / mu0; as a fixed
+ * magnet or as the model's EPM above the bending plane.
+ *
+ * Cylinder of radius a, half length b, polarisation J along +z at the
+ * origin; at (rho, z), with z+- = z +- b:
+ *   alpha+- = a / sqrt(z+-^2 + (rho + a)^2), beta+- = z+- / sqrt(...),
+ *   kc+- = sqrt(z+-^2 + (a - rho)^2) / sqrt(z+-^2 + (a + rho)^2),
+ *   gamma = (a - rho) / (a + rho), B0 = J / pi,
+ *   B_rho = B0 [alpha+ cel(kc+, 1, 1, -1) - alpha- cel(kc-, 1, 1, -1)],
+ *   B_z   = B0 a / (a + rho) [beta+ cel(kc+, gamma^2, 1, gamma)
+ *                             - beta- cel(kc-, gamma^2, 1, gamma)].
+ * Its absolute error is about 1e-16 J; far away, where B ~ J a^2 b / r^3,
+ * that is a relative error ~1e-16 (r/a)^3 (1e-10 at r = 100 a).
+ * The gradient is the 5-point central difference with step h = 1e-3 of the
+ * distance d to the magnet: truncation ~ (h/d)^4 ~ 1e-12, rounding of B
+ * amplified by d/h = 1e3, so relative to |G| about 1e-13 (r/a)^3: below
+ * 1e-9 up to ~30 sizes (checked in tests/test_field.c), 1e-7 at 100 sizes,
+ * where the dipole model (analytic gradient) differs by < 1e-4 anyway. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "field_impl.h"
+
+void somac__cylinder_local(double J, double a, double b, const double pl[3], double B[3])
+{
+    double x = pl[0], y = pl[1], z = pl[2];
+    double rho = sqrt(x * x + y * y), B0 = J / M_PI;
+    double zp = z + b, zm = z - b, ap = a + rho, am = a - rho;
+    double dp = sqrt(zp * zp + ap * ap), dm = sqrt(zm * zm + ap * ap);
+    double kp = sqrt(zp * zp + am * am) / dp, km = sqrt(zm * zm + am * am) / dm;
+    double g = am / ap;
+    double brho = B0 * (a / dp * somac__cel(kp, 1, 1, -1) - a / dm * somac__cel(km, 1, 1, -1));
+    B[2] = B0 * a / ap * (zp / dp * somac__cel(kp, g * g, 1, g) - zm / dm * somac__cel(km, g * g, 1, g));
+    if (rho > 0) {
+        B[0] = brho * x / rho;
+        B[1] = brho * y / rho;
+    } else {
+        B[0] = B[1] = 0;
+    }
+}
+
+void somac__dipole_bg(const double m[3], const double r[3], double B[3], double G[3][3])
+{
+    double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2], rn = sqrt(r2);
+    double k = SOMAC_MU0 / (4 * M_PI * r2 * r2 * rn); /* mu0 / (4 pi r^5) */
+    double mr = m[0] * r[0] + m[1] * r[1] + m[2] * r[2];
+    for (int i = 0; i < 3; i++) {
+        B[i] = k * (3 * mr * r[i] - r2 * m[i]);
+        for (int j = 0; j < 3; j++)
+            G[i][j] = 3 * k * (m[i] * r[j] + m[j] * r[i] + (i == j ? mr : 0) - 5 * mr * r[i] * r[j] / r2);
+    }
+}
+
+typedef struct {
+    double J, a, b;
+} cyl_ctx;
+
+static int cyl_bfun(const void *ctx, const double p[3], double B[3])
+{
+    const cyl_ctx *c = ctx;
+    somac__cylinder_local(c->J, c->a, c->b, p, B);
+    return 0;
+}
+
+/* B and G of magnet m with centre c and frame Q (axis = third column) at p. */
+static int magnet_bg(const somac_magnet *m, const double c[3], const double Q[3][3],
+                     const double p[3], somac_field_value *v, const char *name,
+                     char *msg, size_t msglen)
+{
+    double pl[3], Bl[3], Gl[3][3], a = 0.5 * m->diameter, b = 0.5 * m->length;
+    somac__frame_in(Q, c, p, pl);
+    double rho = hypot(pl[0], pl[1]);
+    double d = hypot(fmax(rho - a, 0), fmax(fabs(pl[2]) - b, 0));
+    if (d <= 1e-9 * fmax(a, b))
+        return somac__field_msg(msg, msglen, "%s: the point (%g, %g, %g) m is inside the magnet",
+                                name, p[0], p[1], p[2]);
+    memset(v, 0, sizeof *v);
+    if (m->model == SOMAC_MAGNET_DIPOLE) {
+        double mz[3] = {0, 0, m->remanence * M_PI * a * a * m->length / SOMAC_MU0};
+        somac__dipole_bg(mz, pl, Bl, Gl);
+    } else {
+        cyl_ctx cc = {m->remanence, a, b};
+        somac__fd_gradient(cyl_bfun, &cc, pl, 1e-3 * d, Bl, Gl);
+    }
+    somac__frame_out(Q, Bl, Gl, v->B, v->G);
+    return SOMAC_FIELD_OK;
+}
+
+static int magnet_check(const somac_magnet *m, const char *name, char *msg, size_t msglen)
+{
+    if (!m)
+        return somac__field_msg(msg, msglen, "%s: missing magnet", name);
+    if (!isfinite(m->remanence))
+        return somac__field_msg(msg, msglen, "%s: remanence is not finite", name);
+    if (!(m->diameter > 0) || !isfinite(m->diameter))
+        return somac__field_msg(msg, msglen, "%s: diameter must be positive (got %g m)", name, m->diameter);
+    if (!(m->length > 0) || !isfinite(m->length))
+        return somac__field_msg(msg, msglen, "%s: length must be positive (got %g m)", name, m->length);
+    if (m->model != SOMAC_MAGNET_CYLINDER && m->model != SOMAC_MAGNET_DIPOLE)
+        return somac__field_msg(msg, msglen, "%s: model must be cylinder or dipole", name);
+    return SOMAC_FIELD_OK;
+}
+
+/* ------------------------------------------------------------------------ */
+/* Fixed magnet                                                              */
+
+typedef struct {
+    somac_source base;
+    somac_magnet m;
+    double c[3], Q[3][3];
+} magnet_src;
+
+static int magnet_eval(const somac_source *s, double theta, const double tip[3],
+                       const double p[3], somac_field_value *v, char *msg, size_t msglen)
+{
+    (void)theta;
+    (void)tip;
+    const magnet_src *g = (const magnet_src *)s;
+    return magnet_bg(&g->m, g->c, g->Q, p, v, s->type->name, msg, msglen);
+}
+
+static const somac__source_type cylinder_type = {"cylinder", magnet_eval, NULL};
+static const somac__source_type dipole_type = {"dipole", magnet_eval, NULL};
+
+int somac_source_magnet(const somac_magnet *m, const double centre[3], const double axis[3],
+                        somac_source **out, char *msg, size_t msglen)
+{
+    double Q[3][3];
+    *out = NULL;
+    int rc = magnet_check(m, "magnet", msg, msglen);
+    if (rc)
+        return rc;
+    if (!centre || !somac__finite3(centre))
+        return somac__field_msg(msg, msglen, "magnet: centre is missing or not finite");
+    if (!axis || !somac__frame(axis, Q))
+        return somac__field_msg(msg, msglen, "magnet: axis must be a finite non-zero vector");
+    magnet_src *g = (magnet_src *)somac__source_alloc(
+        sizeof *g, m->model == SOMAC_MAGNET_DIPOLE ? &dipole_type : &cylinder_type, SOMAC_TIP_NONE);
+    if (!g)
+        return SOMAC_FIELD_ENOMEM;
+    g->m = *m;
+    memcpy(g->c, centre, sizeof g->c);
+    memcpy(g->Q, Q, sizeof Q);
+    *out = &g->base;
+    return SOMAC_FIELD_OK;
+}
+
+/* ------------------------------------------------------------------------ */
+/* EPM above the bending plane                                               */
+
+typedef struct {
+    somac_source base;
+    somac_magnet m;
+    double height;  /* centre above the plane [m] */
+    double aim[3];  /* fixed aim point [m] (unused when following the tip) */
+} epm_src;
+
+static int epm_eval(const somac_source *s, double theta, const double tip[3],
+                    const double p[3], somac_field_value *v, char *msg, size_t msglen)
+{
+    const epm_src *g = (const epm_src *)s;
+    const double *aim = s->tip == SOMAC_TIP_TRANSLATES ? tip : g->aim;
+    double c[3] = {aim[0] + g->height, aim[1], aim[2]}, axis[3], Q[3][3];
+    somac__u(theta, axis);
+    for (int i = 0; i < 3; i++)
+        axis[i] = -axis[i];
+    somac__frame(axis, Q);
+    int rc = magnet_bg(&g->m, c, Q, p, v, "epm", msg, msglen);
+    if (rc)
+        return rc;
+    somac__rigid_dtheta(v, p, c);
+    if (s->tip == SOMAC_TIP_TRANSLATES)
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                v->dB_dtip[i][j] = -v->G[i][j];
+    return SOMAC_FIELD_OK;
+}
+
+static const somac__source_type epm_type = {"epm", epm_eval, NULL};
+
+int somac_source_epm(const somac_magnet *m, double height, const double aim[3],
+                     somac_source **out, char *msg, size_t msglen)
+{
+    *out = NULL;
+    int rc = magnet_check(m, "epm", msg, msglen);
+    if (rc)
+        return rc;
+    if (!(height > 0.5 * m->diameter) || !isfinite(height))
+        return somac__field_msg(msg, msglen,
+                                "epm: height %g m must exceed the magnet's radius (%g m)",
+                                height, 0.5 * m->diameter);
+    if (aim && !somac__finite3(aim))
+        return somac__field_msg(msg, msglen, "epm: aim point is not finite");
+    if (aim && aim[0] != 0)
+        return somac__field_msg(msg, msglen, "epm: aim point must lie in the bending plane (x = 0, got %g m)",
+                                aim[0]);
+    epm_src *g = (epm_src *)somac__source_alloc(sizeof *g, &epm_type,
+                                                aim ? SOMAC_TIP_NONE : SOMAC_TIP_TRANSLATES);
+    if (!g)
+        return SOMAC_FIELD_ENOMEM;
+    g->m = *m;
+    g->height = height;
+    if (aim)
+        memcpy(g->aim, aim, sizeof g->aim);
+    *out = &g->base;
+    return SOMAC_FIELD_OK;
+}
+
+double somac_magnet_axial_field(const somac_magnet *m, double d)
+{
+    double a = 0.5 * m->diameter, b = 0.5 * m->length, J = m->remanence;
+    if (m->model == SOMAC_MAGNET_DIPOLE)
+        return J * a * a * m->length / (2 * d * d * d); /* mu0 m / (2 pi d^3) */
+    return 0.5 * J * ((d + b) / hypot(a, d + b) - (d - b) / hypot(a, d - b));
+}
+
+double somac_magnet_side_field(const somac_magnet *m, double d)
+{
+    double a = 0.5 * m->diameter, b = 0.5 * m->length, J = m->remanence;
+    if (m->model == SOMAC_MAGNET_DIPOLE)
+        return J * a * a * m->length / (4 * d * d * d); /* mu0 m / (4 pi d^3) */
+    double pl[3] = {d, 0, 0}, B[3];
+    somac__cylinder_local(J, a, b, pl, B);
+    return -B[2];
+}
+
+int somac_epm_height(const somac_magnet *m, double strength, double *height,
+                     char *msg, size_t msglen)
+{
+    int rc = magnet_check(m, "epm height", msg, msglen);
+    if (rc)
+        return rc;
+    double lo = 0.5 * m->diameter * (1 + 1e-12), J = fabs(m->remanence);
+    somac_magnet mm = *m;
+    mm.remanence = J;
+    double top = somac_magnet_side_field(&mm, lo);
+    if (!(strength > 0) || !isfinite(strength) || strength >= top)
+        return somac__field_msg(msg, msglen,
+                                "epm height: |B| = %g T is not reached below the magnet (0 < |B| < %g T at its face)",
+                                strength, top);
+    double hi = 2 * lo;
+    while (somac_magnet_side_field(&mm, hi) > strength)
+        hi *= 2; /* terminates: the field falls like 1/d^3 */
+    for (int it = 0; it < 200 && hi - lo > 1e-12 * hi; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (somac_magnet_side_field(&mm, mid) > strength)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    *height = 0.5 * (lo + hi);
+    return SOMAC_FIELD_OK;
+}

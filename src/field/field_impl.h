@@ -1,0 +1,89 @@
+/* field_impl.h -- private to src/field/: the source type table, the common
+ * object header, the field kernels (local frames) and small helpers. */
+#ifndef SOMAC_FIELD_IMPL_H
+#define SOMAC_FIELD_IMPL_H
+
+#include <stddef.h>
+
+#include "somac/field.h"
+
+/* One kind of source.  eval fills all of *v (B, G, dB_dtheta, dB_dtip) or
+ * returns SOMAC_FIELD_EINVAL with a message; it must not write to s. */
+typedef struct somac__source_type {
+    const char *name;
+    int (*eval)(const somac_source *s, double theta, const double tip[3],
+                const double p[3], somac_field_value *v, char *msg, size_t msglen);
+    void (*free)(somac_source *s); /* frees what s owns besides itself; may be NULL */
+} somac__source_type;
+
+/* The first member of every concrete source. */
+struct somac_source {
+    const somac__source_type *type;
+    somac_tip_dependence tip;
+};
+
+/* One-line message into msg (if any); returns SOMAC_FIELD_EINVAL. */
+int somac__field_msg(char *msg, size_t msglen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* Allocate a zeroed source of size bytes with its type set. */
+somac_source *somac__source_alloc(size_t size, const somac__source_type *type,
+                                  somac_tip_dependence tip);
+
+int somac__finite3(const double v[3]);
+
+/* Orthonormal frame whose third column is the unit vector along axis;
+ * returns 0 if axis is zero or not finite. */
+int somac__frame(const double axis[3], double Q[3][3]);
+
+/* Rotate a local (B_l, G_l) by Q: B = Q B_l, G = Q G_l Q^T. */
+void somac__frame_out(const double Q[3][3], const double Bl[3], const double Gl[3][3],
+                      double B[3], double G[3][3]);
+/* p_l = Q^T (p - c). */
+void somac__frame_in(const double Q[3][3], const double c[3], const double p[3],
+                     double pl[3]);
+
+/* Add v_add to v (all four fields). */
+void somac__value_add(somac_field_value *v, const somac_field_value *v_add);
+
+/* dB/dtheta of a source turned rigidly by theta about an axis along +x
+ * through c: x_hat x B - G (x_hat x (p - c)). */
+void somac__rigid_dtheta(somac_field_value *v, const double p[3], const double c[3]);
+
+/* u(theta) = (0, -sin theta, cos theta). */
+void somac__u(double theta, double u[3]);
+
+/* Bulirsch's generalised complete elliptic integral
+ * cel(kc, p, a, b) = int_0^{pi/2} (a cos^2 + b sin^2) /
+ *                    ((cos^2 + p sin^2) sqrt(cos^2 + kc^2 sin^2)) dphi,
+ * kc != 0 (cel.c). */
+double somac__cel(double kc, double p, double a, double b);
+
+/* Field of a local field function f(ctx, p, B) at p and its gradient by the
+ * 5-point central difference with step h in each Cartesian direction
+ * (truncation h^4 f^(5)/30 per entry).  Returns f's status. */
+typedef int (*somac__bfun)(const void *ctx, const double p[3], double B[3]);
+int somac__fd_gradient(somac__bfun f, const void *ctx, const double p[3], double h,
+                       double B[3], double G[3][3]);
+
+/* Field [T] of a one-turn filament loop of radius a [m] carrying I [A],
+ * centred at the origin with axis +z, at pl (loop.c).  The caller keeps pl
+ * off the wire. */
+void somac__loop_local(double a, double I, const double pl[3], double B[3]);
+/* Distance [m] from pl to that loop's wire. */
+double somac__loop_wire_distance(double a, const double pl[3]);
+/* Its field and gradient (FD, step 1e-3 of the distance to the wire). */
+void somac__loop_local_fd(double a, double I, const double pl[3], double B[3],
+                          double G[3][3]);
+
+/* Field [T] of a cylinder of radius a, half length b [m], polarisation J [T]
+ * along +z centred at the origin, at pl outside it (cylinder.c). */
+void somac__cylinder_local(double J, double a, double b, const double pl[3], double B[3]);
+
+/* Point dipole m [A m^2] at the origin: B and G at r != 0 (analytic). */
+void somac__dipole_bg(const double m[3], const double r[3], double B[3], double G[3][3]);
+
+/* Gauss-Legendre nodes x[] and weights w[] on [-1, 1], n <= 16. */
+void somac__gauss_legendre(int n, double *x, double *w);
+
+#endif

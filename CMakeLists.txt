@@ -97,3 +97,7 @@ endif()
 # tests/CMakeLists.txt checks that the shipped files are what it writes.
 add_executable(make_example tools/make_example.c)
 target_link_libraries(make_example PRIVATE somac_static)
+
+# Field-source timings (ns per evaluation).
+add_executable(somac_bench_field bench/bench_field.c)
+target_link_libraries(somac_bench_field PRIVATE somac_static)

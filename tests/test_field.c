@@ -314,6 +314,14 @@ START_TEST(coil_pair_fit)
     double zp[3] = {-0.015, 0, 0.015}, bp[3] = {0.042, 0.038, 0.042};
     ck_assert_msg(somac_coil_pair_fit(0.03, zp, bp, 3, &Df, &If, &rms, msg, sizeof msg) == 0, "%s", msg);
     ck_assert_msg(rms < 1e-9, "rms %g T", rms);
+    /* the near solution: no pair with a smaller separation fits (the ratio
+     * B(15 mm)/B(0) of the closed form grows with D up to it) */
+    for (double Dt = 0.5 * Df; Dt < 0.999 * Df; Dt += 0.01 * Df) {
+        double ratio = (pow(0.03 * 0.03 + (0.015 - Dt / 2) * (0.015 - Dt / 2), -1.5) +
+                        pow(0.03 * 0.03 + (0.015 + Dt / 2) * (0.015 + Dt / 2), -1.5)) /
+                       (2 * pow(0.03 * 0.03 + Dt * Dt / 4, -1.5));
+        ck_assert_msg(ratio < 42.0 / 38, "D = %g m also fits", Dt);
+    }
     double c[3] = {0, 0, 0};
     somac_source *s;
     ck_assert_int_eq(somac_source_coil_pair(0.03, Df, c, 0.038, &s, msg, sizeof msg), 0);

@@ -130,9 +130,10 @@ double somac_coil_pair_current(double radius, double separation, double strength
 /* Fit a coil pair of the given radius to an on-axis profile: the points
  * z[i] [m] along the axis from the centre, the measured |B| b[i] [T],
  * n >= 2.  Gives the separation [m] and the current [A] minimising the sum
- * of squared differences (the current optimal for each separation, the
- * separation by a scan and golden-section refinement over (0, 20 radius]),
- * and the rms residual [T]. */
+ * of squared differences (the current optimal for each separation; the
+ * separation by a scan over (0, 20 radius] and golden-section refinement of
+ * every local minimum; among equally good fits, a symmetric profile has a
+ * near and a far one, the smallest current wins), and the rms residual [T]. */
 int somac_coil_pair_fit(double radius, const double *z, const double *b, int n,
                         double *separation, double *current, double *rms,
                         char *msg, size_t msglen);

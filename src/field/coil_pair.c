@@ -98,33 +98,13 @@ static double fit_cost(double R, double D, const double *z, const double *b, int
     return fmax(bb - fb * fb / ff, 0);
 }
 
-int somac_coil_pair_fit(double R, const double *z, const double *b, int n,
-                        double *separation, double *current, double *rms,
-                        char *msg, size_t msglen)
+/* Golden-section minimum of the fit cost over [lo, hi]. */
+static double fit_refine(double R, double lo, double hi, const double *z, const double *b, int n)
 {
-    if (!(R > 0) || !isfinite(R))
-        return somac__field_msg(msg, msglen, "coil pair fit: radius must be positive (got %g m)", R);
-    if (!z || !b || n < 2)
-        return somac__field_msg(msg, msglen, "coil pair fit: needs at least 2 profile points (got %d)", n);
-    for (int i = 0; i < n; i++)
-        if (!isfinite(z[i]) || !isfinite(b[i]))
-            return somac__field_msg(msg, msglen, "coil pair fit: profile point %d is not finite", i + 1);
-    /* scan, then golden section around the best scan point */
-    enum { NS = 400 };
-    double Dmax = 20 * R, best = INFINITY, I;
-    int ib = 1;
-    for (int i = 1; i <= NS; i++) {
-        double cst = fit_cost(R, Dmax * i / NS, z, b, n, &I);
-        if (cst < best) {
-            best = cst;
-            ib = i;
-        }
-    }
-    double lo = Dmax * (ib - 1) / NS, hi = Dmax * (ib + 1 < NS ? ib + 1 : NS) / NS;
     const double gr = 0.5 * (sqrt(5.0) - 1);
-    double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
+    double I, x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
     double f1 = fit_cost(R, x1, z, b, n, &I), f2 = fit_cost(R, x2, z, b, n, &I);
-    for (int it = 0; it < 200 && hi - lo > 1e-13 * Dmax; it++) {
+    for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; it++) {
         if (f1 < f2) {
             hi = x2;
             x2 = x1;
@@ -139,12 +119,58 @@ int somac_coil_pair_fit(double R, const double *z, const double *b, int n,
             f2 = fit_cost(R, x2, z, b, n, &I);
         }
     }
-    double D = 0.5 * (lo + hi), cst = fit_cost(R, D, z, b, n, &I);
-    if (!(D > 0))
+    return 0.5 * (lo + hi);
+}
+
+/* A symmetric profile can be fitted exactly by a near and a far pair (the
+ * ratio B(z)/B(0) first grows with the separation, then falls again): every
+ * local minimum of the scan is refined, and among those as good as the best
+ * (cost within 1e-12 of sum b^2) the one with the smallest current wins. */
+int somac_coil_pair_fit(double R, const double *z, const double *b, int n,
+                        double *separation, double *current, double *rms,
+                        char *msg, size_t msglen)
+{
+    if (!(R > 0) || !isfinite(R))
+        return somac__field_msg(msg, msglen, "coil pair fit: radius must be positive (got %g m)", R);
+    if (!z || !b || n < 2)
+        return somac__field_msg(msg, msglen, "coil pair fit: needs at least 2 profile points (got %d)", n);
+    double bb = 0;
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(z[i]) || !isfinite(b[i]))
+            return somac__field_msg(msg, msglen, "coil pair fit: profile point %d is not finite", i + 1);
+        bb += b[i] * b[i];
+    }
+    if (!(bb > 0))
+        return somac__field_msg(msg, msglen, "coil pair fit: the profile is zero");
+    enum { NS = 400, NMIN = 8 };
+    double Dmax = 20 * R, cost[NS + 2], I;
+    cost[0] = cost[NS + 1] = INFINITY;
+    for (int i = 1; i <= NS; i++)
+        cost[i] = fit_cost(R, Dmax * i / NS, z, b, n, &I);
+    double cD[NMIN], cc[NMIN], cI[NMIN];
+    int nm = 0;
+    for (int i = 1; i <= NS && nm < NMIN; i++) {
+        if (cost[i] > cost[i - 1] || cost[i] > cost[i + 1])
+            continue;
+        double D = fit_refine(R, Dmax * (i - 1) / NS, Dmax * (i < NS ? i + 1 : NS) / NS, z, b, n);
+        if (!(D > 0))
+            continue;
+        cD[nm] = D;
+        cc[nm] = fit_cost(R, D, z, b, n, &cI[nm]);
+        nm++;
+    }
+    if (!nm)
         return somac__field_msg(msg, msglen, "coil pair fit: no separation in (0, %g m] fits", Dmax);
-    *separation = D;
-    *current = I;
+    double best = INFINITY;
+    for (int k = 0; k < nm; k++)
+        best = fmin(best, cc[k]);
+    int pick = -1;
+    for (int k = 0; k < nm; k++)
+        if (cc[k] <= best + 1e-12 * bb && (pick < 0 || fabs(cI[k]) < fabs(cI[pick])))
+            pick = k;
+    *separation = cD[pick];
+    *current = cI[pick];
     if (rms)
-        *rms = sqrt(cst / n);
+        *rms = sqrt(cc[pick] / n);
     return SOMAC_FIELD_OK;
 }

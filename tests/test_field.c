@@ -230,6 +230,18 @@ START_TEST(loop_gradients)
         check_source(s, 0.3, NULL, pts[k], fmin(norm3(q) + 0.005, 0.01));
     }
     somac_source_free(s);
+    /* across the kernel's branches: the axis expansion (rho < 1e-3 of the
+     * distance), the series (k^2 < 1e-2) and the elliptic form */
+    double o[3] = {0, 0, 0}, zax[3] = {0, 0, 1};
+    s = loop_source(o, zax, 0.03, 2);
+    for (double z = -0.05; z <= 0.05; z += 0.025)
+        for (double rho = 1e-7; rho < 0.3; rho *= 1.6) {
+            double p[3] = {0.6 * rho, -0.8 * rho, z};
+            double dw = hypot(rho - 0.03, z);
+            if (dw > 1e-3)
+                check_source(s, 0, NULL, p, fmin(dw, 0.01));
+        }
+    somac_source_free(s);
 }
 END_TEST
 

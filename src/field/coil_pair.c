@@ -43,7 +43,7 @@ static int pair_eval(const somac_source *s, double theta, const double tip[3],
         if (somac__loop_wire_distance(c->R, pl) <= 1e-9 * c->R)
             return somac__field_msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on a coil's wire",
                                     p[0], p[1], p[2]);
-        somac__loop_local_fd(c->R, c->I, pl, Bl, Gl);
+        somac__loop_local_bg(c->R, c->I, pl, Bl, Gl);
         somac__frame_out(Q, Bl, Gl, B, G);
         for (int i = 0; i < 3; i++) {
             v->B[i] += B[i];

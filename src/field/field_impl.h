@@ -66,15 +66,13 @@ typedef int (*somac__bfun)(const void *ctx, const double p[3], double B[3]);
 int somac__fd_gradient(somac__bfun f, const void *ctx, const double p[3], double h,
                        double B[3], double G[3][3]);
 
-/* Field [T] of a one-turn filament loop of radius a [m] carrying I [A],
- * centred at the origin with axis +z, at pl (loop.c).  The caller keeps pl
- * off the wire. */
-void somac__loop_local(double a, double I, const double pl[3], double B[3]);
+/* Field B [T] and gradient G [T/m] (analytic) of a one-turn filament loop
+ * of radius a [m] carrying I [A], centred at the origin with axis +z, at pl
+ * (loop.c).  The caller keeps pl off the wire. */
+void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
+                          double G[3][3]);
 /* Distance [m] from pl to that loop's wire. */
 double somac__loop_wire_distance(double a, const double pl[3]);
-/* Its field and gradient (FD, step 1e-3 of the distance to the wire). */
-void somac__loop_local_fd(double a, double I, const double pl[3], double B[3],
-                          double G[3][3]);
 
 /* Field [T] of a cylinder of radius a, half length b [m], polarisation J [T]
  * along +z centred at the origin, at pl outside it (cylinder.c). */

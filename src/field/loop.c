@@ -16,75 +16,107 @@
  * and for k^2 < 1e-2 (near the axis, far away) the power series
  *   cel(kc, 1, 1, -kc^2) = pi sum_{n>=2} d_n k^(2n-2)
  * (d_n from the series of K and E; d_2 = 3/16) makes B_rho/rho exact on the
- * axis.  The gradient is the 5-point central difference of this B with step
- * h = 1e-3 of the distance to the wire: truncation ~ (h/dist)^4 ~ 1e-12 and
- * rounding ~ 1e-16 dist/h ~ 1e-13, relative to |B|/dist (checked in
- * tests/test_field.c against an independent difference and div/curl). */
+ * axis.  The gradient is analytic (somac__loop_local_bg below; checked in
+ * tests/test_field.c against central differences of B). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "field_impl.h"
 
-/* cel(kc, 1, 1, -kc^2) / k^2 for k^2 < 1e-2: pi sum_{n>=2} d_n k^(2n-4),
- * d_n = e_n - e_{n-1}/2 - c_n + c_{n-1}, K = pi/2 sum c_n k^2n,
- * E = pi/2 sum e_n k^2n, c_n = ((2n-1)!!/(2n)!!)^2, e_n = -c_n/(2n-1).
- * Eleven terms: the next is below 1e-18 relative. */
-static double cel_rho_series(double k2)
+/* S(m) = cel(kc, 1, 1, -kc^2) / (pi m) and dS/dm for m = k^2 < 1e-2:
+ * S = sum_{n>=2} d_n m^(n-2), d_n = e_n - e_{n-1}/2 - c_n + c_{n-1}, from
+ * K = pi/2 sum c_n m^n, E = pi/2 sum e_n m^n, c_n = ((2n-1)!!/(2n)!!)^2,
+ * e_n = -c_n/(2n-1).  Terms to n = 12: the next is below 1e-20 relative. */
+static void cel_rho_series(double m, double *S, double *Sm)
 {
-    double s = 1, c_prev = 1, e_prev = 1, sum = 0, kp = 1;
+    double s = 1, c_prev = 1, e_prev = 1, sum = 0, dsum = 0, mp = 1, mq = 0;
     for (int n = 1; n <= 12; n++) {
         s *= (2.0 * n - 1) / (2.0 * n);
         double c = s * s, e = -c / (2.0 * n - 1);
         if (n >= 2) {
-            sum += (e - 0.5 * e_prev - c + c_prev) * kp;
-            kp *= k2;
+            double d = e - 0.5 * e_prev - c + c_prev;
+            sum += d * mp;
+            dsum += (n - 2) * d * mq;
+            mq = mp;
+            mp *= m;
         }
         c_prev = c;
         e_prev = e;
     }
-    return M_PI * sum;
+    *S = sum;
+    *Sm = dsum;
 }
 
-void somac__loop_local(double a, double I, const double pl[3], double B[3])
+/* Field and gradient in the loop's frame.  With f = B_rho/rho, g = B_z the
+ * gradient is, by curl B = 0 (dg/drho = rho df/dz) and div B = 0,
+ *   G_xx = f + x^2 q, G_yy = f + y^2 q, G_xy = x y q, G_xz = G_zx = x f_z,
+ *   G_yz = G_zy = y f_z, G_zz = -(2 f + rho^2 q),  q = (df/drho) / rho,
+ * so only f, f_z and q are needed.  f = C a z U / (alpha^2 beta) with
+ * U = cel(kc, 1, 1, -kc^2) / rho = T / rho; T = [(2-m)E - 2(1-m)K]/m gives
+ * (from dK/dm, dE/dm) dT/dm = [3 m (K - E)/2 - T]/m, K - E = m cel(kc,1,0,1),
+ * evaluated without the cancellation of K - E.  For m < 1e-2 the series S.
+ * Near the axis (rho < 1e-3 sqrt(a^2 + z^2)), where q = f_rho/rho would
+ * lose digits, the expansion of B in rho about the axis, with
+ * B0(z) = mu0 I a^2 / (2 (a^2 + z^2)^(3/2)) and Bn its n-th z-derivative:
+ *   q = B3/8 - rho^2 B5/96,  f_z = -B2/2 + rho^2 B4/16
+ * (next terms ~1e-12 relative). */
+void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
+                          double G[3][3])
 {
     double x = pl[0], y = pl[1], z = pl[2];
     double rho = sqrt(x * x + y * y);
     double al2 = (a - rho) * (a - rho) + z * z, be2 = (a + rho) * (a + rho) + z * z;
-    double be = sqrt(be2), kc2 = al2 / be2, kc = sqrt(kc2), k2 = 4 * a * rho / be2;
-    double C = SOMAC_MU0 * I / M_PI, f = C * a / (al2 * be);
-    double brho_over_rho;
-    if (k2 < 1e-2)
-        brho_over_rho = f * z * (4 * a / be2) * cel_rho_series(k2);
-    else
-        brho_over_rho = f * z * somac__cel(kc, 1, 1, -kc2) / rho;
-    B[0] = brho_over_rho * x;
-    B[1] = brho_over_rho * y;
-    B[2] = f * somac__cel(kc, 1, a - rho, (a + rho) * kc2);
+    double be = sqrt(be2), kc2 = al2 / be2, kc = sqrt(kc2), m = 4 * a * rho / be2;
+    double C = SOMAC_MU0 * I / M_PI, W = 1 / (al2 * be);
+    double be_r = (a + rho) / be, be_z = z / be, be4 = be2 * be2;
+    double m_r = 4 * a / be2 - 8 * a * rho * (a + rho) / be4;
+    double U, Ur, Uz;
+    if (m < 1e-2) {
+        double S, Sm;
+        cel_rho_series(m, &S, &Sm);
+        double k4 = 4 * M_PI * a;
+        U = k4 * S / be2;
+        Ur = k4 * (Sm * m_r / be2 - 2 * S * be_r / (be2 * be));
+        Uz = k4 * (Sm * (-8 * a * rho * z / be4) / be2 - 2 * S * be_z / (be2 * be));
+    } else {
+        double T = somac__cel(kc, 1, 1, -kc2), c0 = somac__cel(kc, 1, 0, 1);
+        double Tm = (1.5 * m * c0 - T) / m;
+        U = T / rho;
+        Ur = Tm * m_r / rho - T / (rho * rho);
+        Uz = Tm * (-8 * a * z / be4);
+    }
+    double f = C * a * z * U * W;
+    double Wr = -W * (-2 * (a - rho) / al2 + be_r / be), Wz = -W * (2 * z / al2 + be_z / be);
+    double fr = C * a * z * (Ur * W + U * Wr);
+    double fz = C * a * (U * W + z * (Uz * W + U * Wz));
+    double s2 = a * a + z * z, q;
+    if (rho < 1e-3 * sqrt(s2)) {
+        double a2 = a * a, z2 = z * z, w1 = 1 / s2, k0 = SOMAC_MU0 * I * a2 / sqrt(s2 * s2 * s2);
+        double B2 = k0 * w1 * w1 * 1.5 * (4 * z2 - a2);
+        double B3 = k0 * w1 * w1 * w1 * 7.5 * z * (3 * a2 - 4 * z2);
+        double B4 = k0 * w1 * w1 * w1 * w1 * 22.5 * (a2 * a2 - 12 * a2 * z2 + 8 * z2 * z2);
+        double B5 = -k0 * w1 * w1 * w1 * w1 * w1 * 157.5 * z * (5 * a2 * a2 - 20 * a2 * z2 + 8 * z2 * z2);
+        q = B3 / 8 - rho * rho * B5 / 96;
+        fz = -B2 / 2 + rho * rho * B4 / 16;
+    } else {
+        q = fr / rho;
+    }
+    B[0] = f * x;
+    B[1] = f * y;
+    B[2] = C * a * W * somac__cel(kc, 1, a - rho, (a + rho) * kc2);
+    G[0][0] = f + x * x * q;
+    G[1][1] = f + y * y * q;
+    G[0][1] = G[1][0] = x * y * q;
+    G[0][2] = G[2][0] = x * fz;
+    G[1][2] = G[2][1] = y * fz;
+    G[2][2] = -(2 * f + rho * rho * q);
 }
 
 double somac__loop_wire_distance(double a, const double pl[3])
 {
     double rho = hypot(pl[0], pl[1]);
     return hypot(rho - a, pl[2]);
-}
-
-typedef struct {
-    double a, I;
-} loop_ctx;
-
-static int loop_bfun(const void *ctx, const double p[3], double B[3])
-{
-    const loop_ctx *c = ctx;
-    somac__loop_local(c->a, c->I, p, B);
-    return 0;
-}
-
-void somac__loop_local_fd(double a, double I, const double pl[3], double B[3],
-                          double G[3][3])
-{
-    loop_ctx c = {a, I};
-    somac__fd_gradient(loop_bfun, &c, pl, 1e-3 * somac__loop_wire_distance(a, pl), B, G);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -118,7 +150,7 @@ static int coil_eval(const somac_source *s, double theta, const double tip[3],
     double Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}};
     for (int k = 0; k < c->n; k++) {
         double q[3] = {pl[0], pl[1], pl[2] - c->dz[k]}, b[3], g[3][3];
-        somac__loop_local_fd(c->r[k], c->I[k], q, b, g);
+        somac__loop_local_bg(c->r[k], c->I[k], q, b, g);
         for (int i = 0; i < 3; i++) {
             Bl[i] += b[i];
             for (int j = 0; j < 3; j++)

@@ -501,10 +501,24 @@ START_TEST(cylinder_axis_and_far)
         if (prev > 0)
             ck_assert_msg(rel / prev > 0.07 && rel / prev < 0.13, "ratio %g per half decade", rel / prev);
         prev = rel;
-        if (r < 2) /* exact form: G to 1e-9 up to ~30 sizes (cylinder.c) */
+        if (r < 2) /* beyond ~30 sizes the difference of B (the check) loses digits */
             check_source(s, 0, NULL, p, r / 2);
         check_source(d, 0, NULL, p, r / 2);
     }
+    /* B_rho (from the loops' vector potential at the two ends) equals
+     * Derby & Olbert's form B0 [alpha+ cel(kc+,1,1,-1) - alpha- cel(kc-,1,1,-1)] */
+    for (double zz = -0.1; zz <= 0.1; zz += 0.0137)
+        for (double rho = 0.001; rho < 0.2; rho *= 1.9) {
+            double p[3] = {rho, 0, zz}, B[3];
+            if (rho <= R && fabs(zz) <= L / 2)
+                continue;
+            ck_assert_int_eq(somac_source_eval(s, 0, NULL, p, B, NULL, NULL), 0);
+            double zp = zz + L / 2, zm = zz - L / 2, ap = R + rho, am = R - rho;
+            double dp = sqrt(zp * zp + ap * ap), dm = sqrt(zm * zm + ap * ap);
+            double kp = sqrt(zp * zp + am * am) / dp, km = sqrt(zm * zm + am * am) / dm;
+            double want = Br / M_PI * (R / dp * somac__cel(kp, 1, 1, -1) - R / dm * somac__cel(km, 1, 1, -1));
+            ck_assert_msg(fabs(B[0] - want) <= 1e-12 * Br, "B_rho %g, Derby & Olbert %g", B[0], want);
+        }
     /* gradients near the magnet: beside, above the face, off the edge */
     double pts[][3] = {{0.0, 0.03, 0.0}, {0.001, 0.002, 0.03}, {0.01, 0.02, -0.03}, {0, 0, -0.026}};
     for (int i = 0; i < 4; i++)
@@ -611,6 +625,34 @@ START_TEST(uniform_and_sum)
 }
 END_TEST
 
+/* Concurrent evaluation of one const source gives what serial evaluation
+ * gives (no hidden state in the sources). */
+START_TEST(concurrent_eval)
+{
+    somac_source *parts[3], *sum;
+    double c[3] = {0, 0.05, 0}, ax[3] = {0, 1, 0}, pc[3] = {0, 0, 0};
+    parts[0] = loop_source(c, ax, 0.02, 500);
+    somac_magnet m = {1.3, 0.03, 0.02, SOMAC_MAGNET_CYLINDER};
+    ck_assert_int_eq(somac_source_epm(&m, 0.08, NULL, &parts[1], NULL, 0), 0);
+    ck_assert_int_eq(somac_source_coil_pair(0.03, 0.05, pc, 0.04, &parts[2], NULL, 0), 0);
+    ck_assert_int_eq(somac_source_sum(parts, 3, &sum, NULL, 0), 0);
+    enum { NP = 256 };
+    static double ser[NP][12], par[NP][12];
+    double tip[3] = {0, 0.004, 0.01};
+    for (int pass = 0; pass < 2; pass++) {
+        double (*out)[12] = pass ? par : ser;
+#pragma omp parallel for if (pass)
+        for (int i = 0; i < NP; i++) {
+            double p[3] = {0.001 * (i % 7), 0.0001 * i - 0.01, 0.02 - 0.00013 * i}, G[3][3];
+            somac_source_eval(sum, 0.01 * i, tip, p, out[i], G, out[i] + 3);
+            memcpy(out[i] + 6, G[1], 6 * sizeof(double));
+        }
+    }
+    ck_assert(memcmp(ser, par, sizeof ser) == 0);
+    somac_source_free(sum);
+}
+END_TEST
+
 /* Every bad input gets a status and a one-line message naming it. */
 static void bad(int rc, const char *msg, const char *want)
 {
@@ -694,6 +736,7 @@ static Suite *suite(void)
     tcase_add_test(t, cylinder_axis_and_far);
     tcase_add_test(t, epm);
     tcase_add_test(t, uniform_and_sum);
+    tcase_add_test(t, concurrent_eval);
     tcase_add_test(t, bad_input);
     suite_add_tcase(s, t);
     return s;

@@ -11,6 +11,11 @@
  * is a small table of functions (name, eval, free; src/field/field_impl.h),
  * so a new kind is a new file that fills the table.
  *
+ * Every gradient is analytic (loops: complete elliptic integrals through
+ * Bulirsch's cel; cylinders: Derby & Olbert's field and the end loops'
+ * fields; dipoles: closed form); tests/test_field.c checks each against
+ * central differences of B.
+ *
  * Evaluation never allocates and never writes to the source: any number of
  * threads may evaluate the same const source at once.  Constructors copy
  * every array they are given (the caller keeps ownership of its inputs),

@@ -11,35 +11,48 @@
  *   B_rho = B0 [alpha+ cel(kc+, 1, 1, -1) - alpha- cel(kc-, 1, 1, -1)],
  *   B_z   = B0 a / (a + rho) [beta+ cel(kc+, gamma^2, 1, gamma)
  *                             - beta- cel(kc-, gamma^2, 1, gamma)].
- * Its absolute error is about 1e-16 J; far away, where B ~ J a^2 b / r^3,
- * that is a relative error ~1e-16 (r/a)^3 (1e-10 at r = 100 a).
- * The gradient is the 5-point central difference with step h = 1e-3 of the
- * distance d to the magnet: truncation ~ (h/d)^4 ~ 1e-12, rounding of B
- * amplified by d/h = 1e3, so relative to |G| about 1e-13 (r/a)^3: below
- * 1e-9 up to ~30 sizes (checked in tests/test_field.c), 1e-7 at 100 sizes,
- * where the dipole model (analytic gradient) differs by < 1e-4 anyway. */
+ * The cylinder is a solenoid sheet of current K = J / mu0 per length, the
+ * integral over z' in [-b, b] of loops at z'.  So, with the loop's A_phi
+ * (B_rho = -dA_phi/dz) and its field per ampere (somac__loop_rz):
+ *   B_rho / rho = K [A_phi/rho (z - b) - A_phi/rho (z + b)]   (= D&O's B_rho)
+ *   dB/dz       = K [B_loop(z + b) - B_loop(z - b)]           (both components)
+ * and div B = 0 gives dB_rho/drho = -B_rho/rho - dB_z/dz: the gradient is
+ * exact and analytic, and finite on the axis.  B_z is D&O's.  Far away the
+ * differences between the two ends cancel: absolute error ~1e-16 J, i.e.
+ * relative ~1e-16 (r/a)^3 (1e-10 at 100 sizes).  The dipole's gradient is
+ * analytic too. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "field_impl.h"
 
-void somac__cylinder_local(double J, double a, double b, const double pl[3], double B[3])
+void somac__cylinder_local(double J, double a, double b, const double pl[3], double B[3],
+                           double G[3][3])
 {
     double x = pl[0], y = pl[1], z = pl[2];
     double rho = sqrt(x * x + y * y), B0 = J / M_PI;
     double zp = z + b, zm = z - b, ap = a + rho, am = a - rho;
     double dp = sqrt(zp * zp + ap * ap), dm = sqrt(zm * zm + ap * ap);
     double kp = sqrt(zp * zp + am * am) / dp, km = sqrt(zm * zm + am * am) / dm;
-    double g = am / ap;
-    double brho = B0 * (a / dp * somac__cel(kp, 1, 1, -1) - a / dm * somac__cel(km, 1, 1, -1));
+    double g = am / ap, K = J / SOMAC_MU0, lp[3], lm[3];
+    somac__loop_rz(a, rho, zp, lp);
+    somac__loop_rz(a, rho, zm, lm);
+    double f = K * (lm[2] - lp[2]);      /* B_rho / rho */
+    double hz = K * (lp[0] - lm[0]);     /* (dB_rho/dz) / rho */
+    double bzz = K * (lp[1] - lm[1]);    /* dB_z/dz */
+    double P = -2 * f - bzz;             /* dB_rho/drho - B_rho/rho */
+    B[0] = f * x;
+    B[1] = f * y;
     B[2] = B0 * a / ap * (zp / dp * somac__cel(kp, g * g, 1, g) - zm / dm * somac__cel(km, g * g, 1, g));
-    if (rho > 0) {
-        B[0] = brho * x / rho;
-        B[1] = brho * y / rho;
-    } else {
-        B[0] = B[1] = 0;
-    }
+    double r2 = rho * rho, cxx = r2 > 0 ? x * x / r2 : 0.5, cyy = r2 > 0 ? y * y / r2 : 0.5;
+    double cxy = r2 > 0 ? x * y / r2 : 0;
+    G[0][0] = f + P * cxx;
+    G[1][1] = f + P * cyy;
+    G[0][1] = G[1][0] = P * cxy;
+    G[0][2] = G[2][0] = x * hz;
+    G[1][2] = G[2][1] = y * hz;
+    G[2][2] = bzz;
 }
 
 void somac__dipole_bg(const double m[3], const double r[3], double B[3], double G[3][3])
@@ -52,17 +65,6 @@ void somac__dipole_bg(const double m[3], const double r[3], double B[3], double 
         for (int j = 0; j < 3; j++)
             G[i][j] = 3 * k * (m[i] * r[j] + m[j] * r[i] + (i == j ? mr : 0) - 5 * mr * r[i] * r[j] / r2);
     }
-}
-
-typedef struct {
-    double J, a, b;
-} cyl_ctx;
-
-static int cyl_bfun(const void *ctx, const double p[3], double B[3])
-{
-    const cyl_ctx *c = ctx;
-    somac__cylinder_local(c->J, c->a, c->b, p, B);
-    return 0;
 }
 
 /* B and G of magnet m with centre c and frame Q (axis = third column) at p. */
@@ -82,8 +84,7 @@ static int magnet_bg(const somac_magnet *m, const double c[3], const double Q[3]
         double mz[3] = {0, 0, m->remanence * M_PI * a * a * m->length / SOMAC_MU0};
         somac__dipole_bg(mz, pl, Bl, Gl);
     } else {
-        cyl_ctx cc = {m->remanence, a, b};
-        somac__fd_gradient(cyl_bfun, &cc, pl, 1e-3 * d, Bl, Gl);
+        somac__cylinder_local(m->remanence, a, b, pl, Bl, Gl);
     }
     somac__frame_out(Q, Bl, Gl, v->B, v->G);
     return SOMAC_FIELD_OK;
@@ -222,8 +223,8 @@ double somac_magnet_side_field(const somac_magnet *m, double d)
     double a = 0.5 * m->diameter, b = 0.5 * m->length, J = m->remanence;
     if (m->model == SOMAC_MAGNET_DIPOLE)
         return J * a * a * m->length / (4 * d * d * d); /* mu0 m / (4 pi d^3) */
-    double pl[3] = {d, 0, 0}, B[3];
-    somac__cylinder_local(J, a, b, pl, B);
+    double pl[3] = {d, 0, 0}, B[3], G[3][3];
+    somac__cylinder_local(J, a, b, pl, B, G);
     return -B[2];
 }
 

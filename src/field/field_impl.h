@@ -59,24 +59,23 @@ void somac__u(double theta, double u[3]);
  * kc != 0 (cel.c). */
 double somac__cel(double kc, double p, double a, double b);
 
-/* Field of a local field function f(ctx, p, B) at p and its gradient by the
- * 5-point central difference with step h in each Cartesian direction
- * (truncation h^4 f^(5)/30 per entry).  Returns f's status. */
-typedef int (*somac__bfun)(const void *ctx, const double p[3], double B[3]);
-int somac__fd_gradient(somac__bfun f, const void *ctx, const double p[3], double h,
-                       double B[3], double G[3][3]);
-
 /* Field B [T] and gradient G [T/m] (analytic) of a one-turn filament loop
  * of radius a [m] carrying I [A], centred at the origin with axis +z, at pl
  * (loop.c).  The caller keeps pl off the wire. */
 void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
                           double G[3][3]);
+/* Per ampere, for the same loop at cylindrical (rho, z): out[0] = B_rho/rho
+ * [T/(A m)], out[1] = B_z [T/A], out[2] = A_phi/rho [T/A] (the vector
+ * potential; B_rho = -dA_phi/dz).  All finite on the axis. */
+void somac__loop_rz(double a, double rho, double z, double out[3]);
 /* Distance [m] from pl to that loop's wire. */
 double somac__loop_wire_distance(double a, const double pl[3]);
 
-/* Field [T] of a cylinder of radius a, half length b [m], polarisation J [T]
- * along +z centred at the origin, at pl outside it (cylinder.c). */
-void somac__cylinder_local(double J, double a, double b, const double pl[3], double B[3]);
+/* Field B [T] and gradient G [T/m] (analytic) of a cylinder of radius a,
+ * half length b [m], polarisation J [T] along +z centred at the origin, at
+ * pl outside it (cylinder.c). */
+void somac__cylinder_local(double J, double a, double b, const double pl[3], double B[3],
+                           double G[3][3]);
 
 /* Point dipole m [A m^2] at the origin: B and G at r != 0 (analytic). */
 void somac__dipole_bg(const double m[3], const double r[3], double B[3], double G[3][3]);

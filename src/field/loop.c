@@ -27,10 +27,12 @@
 /* S(m) = cel(kc, 1, 1, -kc^2) / (pi m) and dS/dm for m = k^2 < 1e-2:
  * S = sum_{n>=2} d_n m^(n-2), d_n = e_n - e_{n-1}/2 - c_n + c_{n-1}, from
  * K = pi/2 sum c_n m^n, E = pi/2 sum e_n m^n, c_n = ((2n-1)!!/(2n)!!)^2,
- * e_n = -c_n/(2n-1).  Terms to n = 12: the next is below 1e-20 relative. */
-static void cel_rho_series(double m, double *S, double *Sm)
+ * e_n = -c_n/(2n-1); and, if A, A(m) = cel(kc, 1, -1, 1) / (pi m)
+ * = sum_{n>=2} a_n m^(n-2), a_n = c_n - c_{n-1}/2 - e_n (from
+ * (1 - m/2) K - E).  Terms to n = 12: the next is below 1e-20 relative. */
+static void cel_rho_series(double m, double *S, double *Sm, double *A)
 {
-    double s = 1, c_prev = 1, e_prev = 1, sum = 0, dsum = 0, mp = 1, mq = 0;
+    double s = 1, c_prev = 1, e_prev = 1, sum = 0, dsum = 0, asum = 0, mp = 1, mq = 0;
     for (int n = 1; n <= 12; n++) {
         s *= (2.0 * n - 1) / (2.0 * n);
         double c = s * s, e = -c / (2.0 * n - 1);
@@ -38,6 +40,7 @@ static void cel_rho_series(double m, double *S, double *Sm)
             double d = e - 0.5 * e_prev - c + c_prev;
             sum += d * mp;
             dsum += (n - 2) * d * mq;
+            asum += (c - 0.5 * c_prev - e) * mp;
             mq = mp;
             mp *= m;
         }
@@ -46,6 +49,27 @@ static void cel_rho_series(double m, double *S, double *Sm)
     }
     *S = sum;
     *Sm = dsum;
+    if (A)
+        *A = asum;
+}
+
+void somac__loop_rz(double a, double rho, double z, double out[3])
+{
+    double al2 = (a - rho) * (a - rho) + z * z, be2 = (a + rho) * (a + rho) + z * z;
+    double be = sqrt(be2), kc2 = al2 / be2, kc = sqrt(kc2), m = 4 * a * rho / be2;
+    double C = SOMAC_MU0 / M_PI, W = 1 / (al2 * be), U, V;
+    if (m < 1e-2) {
+        double S, Sm, A;
+        cel_rho_series(m, &S, &Sm, &A);
+        U = 4 * M_PI * a * S / be2;
+        V = 4 * M_PI * a * A / be2;
+    } else {
+        U = somac__cel(kc, 1, 1, -kc2) / rho;
+        V = somac__cel(kc, 1, -1, 1) / rho;
+    }
+    out[0] = C * a * z * U * W;
+    out[1] = C * a * W * somac__cel(kc, 1, a - rho, (a + rho) * kc2);
+    out[2] = C * a * V / be;
 }
 
 /* Field and gradient in the loop's frame.  With f = B_rho/rho, g = B_z the
@@ -74,7 +98,7 @@ void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
     double U, Ur, Uz;
     if (m < 1e-2) {
         double S, Sm;
-        cel_rho_series(m, &S, &Sm);
+        cel_rho_series(m, &S, &Sm, NULL);
         double k4 = 4 * M_PI * a;
         U = k4 * S / be2;
         Ur = k4 * (Sm * m_r / be2 - 2 * S * be_r / (be2 * be));

@@ -1,6 +1,5 @@
 /* source.c -- what every source shares: evaluation through the type table,
- * name, tip dependence, free; messages, frames and the finite-difference
- * gradient used by the kernels without a closed-form gradient. */
+ * name, tip dependence, free; messages, frames, Gauss-Legendre nodes. */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -164,26 +163,6 @@ void somac__rigid_dtheta(somac_field_value *v, const double p[3], const double c
     double xb[3] = {0, -v->B[2], v->B[1]};           /* x_hat x B */
     for (int i = 0; i < 3; i++)
         v->dB_dtheta[i] = xb[i] - (v->G[i][1] * r[1] + v->G[i][2] * r[2]);
-}
-
-int somac__fd_gradient(somac__bfun f, const void *ctx, const double p[3], double h,
-                       double B[3], double G[3][3])
-{
-    int rc = f(ctx, p, B);
-    if (rc)
-        return rc;
-    for (int j = 0; j < 3; j++) {
-        double q[3] = {p[0], p[1], p[2]}, b[4][3];
-        static const double off[4] = {-2, -1, 1, 2};
-        for (int k = 0; k < 4; k++) {
-            q[j] = p[j] + off[k] * h;
-            if ((rc = f(ctx, q, b[k])))
-                return rc;
-        }
-        for (int i = 0; i < 3; i++)
-            G[i][j] = (8 * (b[2][i] - b[1][i]) - (b[3][i] - b[0][i])) / (12 * h);
-    }
-    return SOMAC_FIELD_OK;
 }
 
 /* Gauss-Legendre nodes by Newton's method on P_n (Golub-Welsch would need

@@ -528,6 +528,39 @@ START_TEST(cylinder_axis_and_far)
 }
 END_TEST
 
+/* A magnet is its equivalent solenoid: the cylinder's field equals that of a
+ * one-layer coil of the same radius and length carrying N I = J L / mu0
+ * (a Gauss-Legendre quadrature of loops, independent of Derby & Olbert). */
+START_TEST(cylinder_is_solenoid)
+{
+    double J = 1.2, D = 0.02, L = 0.03;
+    somac_magnet m = {J, D, L, SOMAC_MAGNET_CYLINDER};
+    double c[3] = {0, 0.001, -0.002}, ax[3] = {0, 0.6, 0.8};
+    somac_coil k = {{0, 0.001, -0.002}, {0, 0.6, 0.8}, D / 2, D / 2, L, 1, J * L / MU0, 0, 16};
+    somac_source *mag, *sol;
+    char msg[256];
+    ck_assert_int_eq(somac_source_magnet(&m, c, ax, &mag, msg, sizeof msg), 0);
+    ck_assert_msg(somac_source_coil(&k, &sol, msg, sizeof msg) == 0, "%s", msg);
+    double pts[][3] = {{0.05, 0.0, 0.0}, {0.0, 0.04, 0.05}, {0.02, -0.06, 0.01}, {0.0, 0.1, 0.12}};
+    for (int i = 0; i < 4; i++) {
+        somac_field_value a, b;
+        eval_ok(mag, 0, NULL, pts[i], &a);
+        eval_ok(sol, 0, NULL, pts[i], &b);
+        double bn = norm3(a.B), gn = 0;
+        for (int r = 0; r < 9; r++)
+            gn = fmax(gn, fabs(a.G[r / 3][r % 3]));
+        for (int r = 0; r < 3; r++) {
+            ck_assert_msg(fabs(a.B[r] - b.B[r]) <= 1e-9 * bn, "B[%d]: magnet %g, solenoid %g", r, a.B[r], b.B[r]);
+            for (int q = 0; q < 3; q++)
+                ck_assert_msg(fabs(a.G[r][q] - b.G[r][q]) <= 1e-8 * gn, "G[%d][%d]: magnet %g, solenoid %g",
+                              r, q, a.G[r][q], b.G[r][q]);
+        }
+    }
+    somac_source_free(mag);
+    somac_source_free(sol);
+}
+END_TEST
+
 /* EPM: straight below it the field points along u(theta) with the magnet's
  * mid-plane magnitude (for the dipole model the closed form
  * mu0 m / (4 pi h^3)); following the tip it is the same field translated;
@@ -734,6 +767,7 @@ static Suite *suite(void)
     tcase_add_test(t, coil_system);
     tcase_add_test(t, cylinder_magpylib);
     tcase_add_test(t, cylinder_axis_and_far);
+    tcase_add_test(t, cylinder_is_solenoid);
     tcase_add_test(t, epm);
     tcase_add_test(t, uniform_and_sum);
     tcase_add_test(t, concurrent_eval);

@@ -119,7 +119,12 @@ void somac_coil_loop(somac_coil *c, const double centre[3], const double axis[3]
 
 /* A fixed coil (does not turn with theta).  A thick coil is the
  * n_radial x n_axial Gauss-Legendre quadrature of filament loops over its
- * winding. */
+ * winding (B and G of the quadrature are exact for it).  The quadrature
+ * error falls fast with the distance from the winding in units of the node
+ * spacing: 6 x 6 nodes give 1e-9 relative at the centre of a coil with
+ * r_outer = 1.5 r_inner, length = 0.75 r_inner, 8 x 8 give 1e-12; points
+ * closer to the winding than the node spacing need more nodes.  Points in
+ * the winding (or within 1e-9 r_outer of a filament) are rejected. */
 int somac_source_coil(const somac_coil *c, somac_source **out, char *msg, size_t msglen);
 
 /* The coil pair of the model: two coaxial filament loops of the given radius

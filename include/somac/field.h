@@ -153,7 +153,12 @@ int somac_coil_pair_fit(double radius, const double *z, const double *b, int n,
  * currents are the box-constrained least-squares solution of
  * B(aim) = strength u(theta) (and, if gradient_weight > 0, also
  * G(aim) = gradient, weighted by gradient_weight [m]), with a tiny
- * Tikhonov term (1e-12 relative) so that the currents are unique. */
+ * Tikhonov term (1e-12 relative) so that the currents are unique (the
+ * minimum-norm currents when there are more coils than conditions), by an
+ * active-set method.  Each coil's `current` is its bound [A] and `turns`
+ * multiplies its field.  Every evaluation solves for the currents of its
+ * theta (a few microseconds for 8 coils); dB/dtheta holds the active set
+ * fixed (exact wherever no current reaches or leaves a bound). */
 typedef struct somac_coil_system_spec {
     int n;                        /* number of coils, 1..SOMAC_FIELD_MAX_COILS */
     const somac_coil *coils;      /* n coils (copied) */

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "figure.h"
 #include "plots.h"
 
 static const char help[] =
@@ -134,6 +135,10 @@ int cmd_efficiency(int argc, char **argv)
     if (kb_s && nonopt) {
         cli_error("efficiency: --stiffness and --nonoptimized exclude each other");
         return EXIT_USAGE;
+    }
+    if (out_s && !fig_available()) {
+        cli_error("efficiency: gnuplot not found on PATH (install gnuplot-nox); --out draws the figure with it");
+        return EXIT_IO;
     }
     somac_axis gam;
     char msg[300];

@@ -393,7 +393,7 @@ int cmd_reproduce(int argc, char **argv)
     if ((rc = cli_threads(threads_s, &nthreads)))
         return rc;
     if (!nofig && !fig_available()) {
-        cli_error("reproduce: gnuplot not found (install gnuplot-nox, or use --no-figures)");
+        cli_error("reproduce: gnuplot not found on PATH (install gnuplot-nox, or use --no-figures)");
         return EXIT_IO;
     }
     somac *s = somac_create(&c.design);

@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "figure.h"
 #include "plots.h"
 
 static const char help[] =
@@ -84,6 +85,10 @@ int cmd_sweep(int argc, char **argv)
     int nthreads;
     if ((rc = cli_threads(threads_s, &nthreads)))
         return rc;
+    if (out_s && !fig_available()) {
+        cli_error("sweep: gnuplot not found on PATH (install gnuplot-nox); --out draws the heat maps with it");
+        return EXIT_IO;
+    }
     somac *s = somac_create(&c.design);
     if (!s) {
         cli_error("out of memory");

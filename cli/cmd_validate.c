@@ -254,7 +254,7 @@ int cmd_validate(int argc, char **argv)
     if (fit_offset)
         calibrate = 1;
     if (!nofig && !fig_available()) {
-        cli_error("validate: gnuplot not found (install gnuplot-nox, or use --no-figures)");
+        cli_error("validate: gnuplot not found on PATH (install gnuplot-nox, or use --no-figures)");
         return EXIT_IO;
     }
     char msg[512];

@@ -1,19 +1,237 @@
-/* figure.c -- see figure.h. */
+/* figure.c -- see figure.h.  gnuplot is found on PATH and started with
+ * posix_spawn in the staging directory; its commands come on a pipe and name
+ * only somac's own file names, so no path is ever part of a command. */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "figure.h"
 
+extern char **environ;
+
+/* The first executable regular file "gnuplot" on PATH (as execvp searches). */
+static int find_gnuplot(char *buf, size_t n)
+{
+    const char *path = getenv("PATH");
+    if (!path)
+        path = "/bin:/usr/bin";
+    for (const char *p = path;; p++) {
+        const char *end = strchr(p, ':');
+        size_t len = end ? (size_t)(end - p) : strlen(p);
+        struct stat st;
+        if (snprintf(buf, n, "%.*s/gnuplot", len ? (int)len : 1, len ? p : ".") < (int)n
+            && stat(buf, &st) == 0 && S_ISREG(st.st_mode) && access(buf, X_OK) == 0)
+            return 0;
+        if (!end)
+            return -1;
+        p = end;
+    }
+}
+
 int fig_available(void)
 {
-    return system("gnuplot --version >/dev/null 2>&1") == 0;
+    char buf[PATH_MAX];
+    return find_gnuplot(buf, sizeof buf) == 0;
+}
+
+/* The last non-empty line of gnuplot's output (its error), printable. */
+static void last_line(int fd, char *msg, size_t n)
+{
+    char buf[4096];
+    off_t size = lseek(fd, 0, SEEK_END);
+    off_t from = size > (off_t)sizeof buf - 1 ? size - (off_t)sizeof buf + 1 : 0;
+    ssize_t k = size > 0 ? pread(fd, buf, (size_t)(size - from), from) : 0;
+    msg[0] = '\0';
+    if (k <= 0)
+        return;
+    buf[k] = '\0';
+    while (k > 0 && (buf[k - 1] == '\n' || buf[k - 1] == '\r' || buf[k - 1] == ' '))
+        buf[--k] = '\0';
+    char *s = strrchr(buf, '\n');
+    s = s ? s + 1 : buf;
+    size_t j = 0;
+    for (; *s && j + 1 < n && j < 160; s++)
+        msg[j++] = (unsigned char)*s < 0x20 || *s == 0x7f ? '?' : *s;
+    msg[j] = '\0';
+}
+
+/* Copy gnuplot's output (warnings of a good run) to stderr. */
+static void pass_on(int fd)
+{
+    char buf[4096];
+    ssize_t k;
+    off_t at = 0;
+    while ((k = pread(fd, buf, sizeof buf, at)) > 0) {
+        fwrite(buf, 1, (size_t)k, stderr);
+        at += k;
+    }
+}
+
+/* Run gnuplot with cmds on its stdin, in the staging directory.  Returns 0
+ * when it exited 0 after reading every command; else -1 after a message. */
+static int run_gnuplot(outdir *o, const char *name, const char *cmds)
+{
+    char exe[PATH_MAX], why[200];
+    if (find_gnuplot(exe, sizeof exe)) {
+        outdir_error(o, "gnuplot not found on PATH (install gnuplot-nox)");
+        return -1;
+    }
+    int p[2] = {-1, -1}, log = memfd_create("somac-gnuplot", MFD_CLOEXEC);
+    if (log < 0 || pipe2(p, O_CLOEXEC) != 0) {
+        outdir_error(o, "cannot start gnuplot: %s", strerror(errno));
+        if (log >= 0)
+            close(log);
+        return -1;
+    }
+    posix_spawn_file_actions_t fa;
+    posix_spawnattr_t at;
+    sigset_t def, none;
+    sigemptyset(&none);
+    sigemptyset(&def);
+    sigaddset(&def, SIGPIPE);
+    sigaddset(&def, SIGINT);
+    sigaddset(&def, SIGTERM);
+    sigaddset(&def, SIGHUP);
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, p[0], 0);
+    posix_spawn_file_actions_adddup2(&fa, log, 1);
+    posix_spawn_file_actions_adddup2(&fa, log, 2);
+    posix_spawn_file_actions_addfchdir_np(&fa, o->sfd);
+    posix_spawnattr_init(&at);
+    posix_spawnattr_setsigdefault(&at, &def);
+    posix_spawnattr_setsigmask(&at, &none);
+    posix_spawnattr_setflags(&at, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+    char *argv[] = {(char *)"gnuplot", NULL};
+    pid_t pid;
+    int e = posix_spawn(&pid, exe, &fa, &at, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    posix_spawnattr_destroy(&at);
+    close(p[0]);
+    if (e) {
+        close(p[1]);
+        close(log);
+        outdir_error(o, "cannot run gnuplot: %s", strerror(e));
+        return -1;
+    }
+    outdir_set_child(pid);
+    outdir_test_stop("gnuplot");
+
+    /* a gnuplot that stops reading gives EPIPE here, not SIGPIPE */
+    struct sigaction ign, old;
+    memset(&ign, 0, sizeof ign);
+    ign.sa_handler = SIG_IGN;
+    sigemptyset(&ign.sa_mask);
+    sigaction(SIGPIPE, &ign, &old);
+    size_t left = strlen(cmds);
+    int werr = 0;
+    for (const char *q = cmds; left;) {
+        ssize_t k = write(p[1], q, left);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k < 0) {
+            werr = errno;
+            break;
+        }
+        q += k;
+        left -= (size_t)k;
+    }
+    close(p[1]);
+    sigaction(SIGPIPE, &old, NULL);
+    int st = 0;
+    pid_t w;
+    while ((w = waitpid(pid, &st, 0)) < 0 && errno == EINTR)
+        ;
+    outdir_set_child(0);
+    int rc = 0;
+    if (w < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0 || werr) {
+        char tail[200];
+        last_line(log, tail, sizeof tail);
+        if (w < 0)
+            snprintf(why, sizeof why, "%s", strerror(errno));
+        else if (WIFSIGNALED(st))
+            snprintf(why, sizeof why, "killed by signal %d", WTERMSIG(st));
+        else if (WEXITSTATUS(st))
+            snprintf(why, sizeof why, "exit status %d", WEXITSTATUS(st));
+        else
+            snprintf(why, sizeof why, "it stopped reading commands: %s", strerror(werr));
+        outdir_error(o, "gnuplot failed on %s.gp (%s)%s%s", name, why, *tail ? ": " : "", tail);
+        rc = -1;
+    } else {
+        pass_on(log);
+    }
+    close(log);
+    return rc;
+}
+
+static uint32_t be32(const unsigned char *b)
+{
+    return (uint32_t)b[0] << 24 | (uint32_t)b[1] << 16 | (uint32_t)b[2] << 8 | b[3];
+}
+
+/* A PNG whose chunks run from the signature to an IEND that ends the file. */
+static int png_complete(int fd, off_t size)
+{
+    unsigned char b[8];
+    if (pread(fd, b, 8, 0) != 8 || memcmp(b, "\x89PNG\r\n\x1a\n", 8))
+        return 0;
+    for (off_t at = 8; at + 12 <= size;) {
+        if (pread(fd, b, 8, at) != 8)
+            return 0;
+        at += 12 + (off_t)be32(b);
+        if (!memcmp(b + 4, "IEND", 4))
+            return be32(b) == 0 && at == size;
+    }
+    return 0;
+}
+
+/* An SVG that ends with its closing tag. */
+static int svg_complete(int fd, off_t size)
+{
+    char b[64];
+    off_t from = size > 64 ? size - 64 : 0;
+    ssize_t k = pread(fd, b, (size_t)(size - from), from);
+    while (k > 0 && (b[k - 1] == '\n' || b[k - 1] == '\r' || b[k - 1] == ' '))
+        k--;
+    return k >= 6 && !memcmp(b + k - 6, "</svg>", 6);
+}
+
+/* file, written by gnuplot, is complete; fsync it. */
+static int check_file(outdir *o, const char *file, int png)
+{
+    int fd = openat(o->sfd, file, O_RDONLY | O_CLOEXEC);
+    struct stat st;
+    int ok = fd >= 0 && fstat(fd, &st) == 0 && st.st_size > 0
+             && (png ? png_complete(fd, st.st_size) : svg_complete(fd, st.st_size));
+    if (!ok) {
+        outdir_error(o, "gnuplot wrote %s incomplete or not at all (disk full?)", file);
+    } else if (fsync(fd) != 0) {
+        outdir_error(o, "%s: cannot sync: %s", file, strerror(errno));
+        ok = 0;
+    }
+    if (fd >= 0)
+        close(fd);
+    return ok ? 0 : -1;
 }
 
 int fig_render(outdir *o, const char *name, const char *body, int w, int h)
 {
-    char file[256], path[1400];
+    char file[256], png[256], svg[256];
+    /* names are somac's own; they are quoted in gnuplot commands below */
+    if (strlen(name) > 200 || strspn(name, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                           "0123456789_") != strlen(name)) {
+        outdir_error(o, "figure name '%s' is not a plain name", name);
+        return -1;
+    }
     snprintf(file, sizeof file, "%s.gp", name);
     FILE *f = outdir_open(o, file);
     if (!f)
@@ -25,29 +243,18 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h)
             name, w, h, name, name, body);
     if (outdir_close(o, f, file))
         return -1;
-
-    /* gnuplot runs in the staging directory and loads the script twice */
-    char cmd[1500];
-    snprintf(cmd, sizeof cmd, "cd '%s' && gnuplot 1>&2", o->tmp);
-    FILE *g = popen(cmd, "w");
-    if (!g) {
-        outdir_error(o, "cannot run gnuplot");
+    snprintf(png, sizeof png, "%s.png", name);
+    snprintf(svg, sizeof svg, "%s.svg", name);
+    if (outdir_add(o, png) || outdir_add(o, svg)) /* before gnuplot creates them */
         return -1;
-    }
-    fprintf(g, "set terminal pngcairo size %d,%d font 'Sans,11'\nset output '%s.png'\n"
-               "load '%s.gp'\nunset output\n"
-               "set terminal svg size %d,%d font 'Sans,11' dynamic\nset output '%s.svg'\n"
-               "load '%s.gp'\nunset output\n",
-            w, h, name, name, w, h, name, name);
-    int st = pclose(g);
-    if (st == -1 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
-        outdir_error(o, "gnuplot failed on %s.gp", name);
+    char cmds[2048];
+    snprintf(cmds, sizeof cmds,
+             "set terminal pngcairo size %d,%d font 'Sans,11'\nset output '%s'\n"
+             "load '%s'\nunset output\n"
+             "set terminal svg size %d,%d font 'Sans,11' dynamic\nset output '%s'\n"
+             "load '%s'\nunset output\n",
+             w, h, png, file, w, h, svg, file);
+    if (run_gnuplot(o, name, cmds) || check_file(o, png, 1) || check_file(o, svg, 0))
         return -1;
-    }
-    snprintf(file, sizeof file, "%s.png", name);
-    outdir_add(o, file);
-    snprintf(file, sizeof file, "%s.svg", name);
-    outdir_add(o, file);
-    (void)path;
     return 0;
 }

@@ -1,15 +1,18 @@
 /* figure.h -- figures through gnuplot: the data (NAME.dat) and the script
  * (NAME.gp, terminal-free, so a user can restyle and re-run it) are written
- * beside NAME.png and NAME.svg, which gnuplot renders through a pipe. */
+ * beside NAME.png and NAME.svg, which gnuplot (found on PATH, started without
+ * a shell in the staging directory) renders from commands on a pipe. */
 #ifndef SOMAC_FIGURE_H
 #define SOMAC_FIGURE_H
 
 #include "outdir.h"
 
-/* Write NAME.gp with body, then render NAME.png and NAME.svg at w x h px.
- * Returns 0, or -1 after a message (gnuplot missing or failing). */
+/* Write NAME.gp with body, then render NAME.png and NAME.svg at w x h px;
+ * NAME is a plain name ([A-Za-z0-9_]).  Returns 0 when gnuplot exited 0 and
+ * both files are complete (PNG through its IEND chunk, SVG through </svg>),
+ * else -1 after a one-line message (gnuplot missing or failing, disk full). */
 int fig_render(outdir *o, const char *name, const char *body, int w, int h);
-/* 1 if gnuplot can be run. */
+/* 1 if an executable gnuplot is on PATH (no shell, nothing run). */
 int fig_available(void);
 
 #endif

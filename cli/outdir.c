@@ -1,42 +1,75 @@
 /* outdir.c -- see outdir.h. */
+#define _GNU_SOURCE
+#include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "cli.h"
 #include "outdir.h"
 
-int outdir_begin(outdir *o, const char *dir)
+#define STAGING ".somac-staging."
+#define ASIDE ".somac-old."
+#define NAME_SHOWN 200 /* bytes of NAME in a staging name (NAME_MAX is 255) */
+
+static outdir *volatile active;       /* what a signal must clean up */
+static volatile pid_t child;          /* a running gnuplot */
+static const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
+static struct sigaction saved[3];
+
+/* ---- test hooks (see outdir.h) ---- */
+
+static int fault(const char *var, int *count)
 {
-    memset(o, 0, sizeof *o);
-    if (strlen(dir) >= sizeof o->dir - 1 || !*dir) {
-        cli_error("--out: directory name is empty or too long");
-        return EXIT_USAGE;
-    }
-    strcpy(o->dir, dir);
-    size_t n = strlen(o->dir);
-    while (n > 1 && o->dir[n - 1] == '/')
-        o->dir[--n] = '\0';
-    struct stat st;
-    if (stat(o->dir, &st) == 0 && !S_ISDIR(st.st_mode)) {
-        cli_error("%s: exists and is not a directory", o->dir);
-        return EXIT_INPUT;
-    }
-    snprintf(o->tmp, sizeof o->tmp, "%s.partial-XXXXXX", o->dir);
-    if (!mkdtemp(o->tmp)) {
-        cli_error("%s: cannot create a staging directory beside it: %s", o->dir,
-                  strerror(errno));
-        return EXIT_IO;
-    }
-    return EXIT_OK;
+    const char *v = getenv(var);
+    ++*count;
+    return v && atoi(v) == *count;
 }
 
-const char *outdir_path(outdir *o, const char *name, char *buf, size_t n)
+void outdir_test_stop(const char *point)
 {
-    snprintf(buf, n, "%s/%s", o->tmp, name);
+    const char *v = getenv("SOMAC_TEST_STOP");
+    if (v && !strcmp(v, point))
+        raise(SIGSTOP);
+}
+
+static int nrename;
+
+static int do_rename(int fd, const char *from, const char *to, unsigned flags)
+{
+    if (fault("SOMAC_TEST_FAIL_RENAME", &nrename)) {
+        errno = EIO;
+        return -1;
+    }
+    const char *noex = getenv("SOMAC_TEST_NO_EXCHANGE");
+    if ((flags & RENAME_EXCHANGE) && noex && !strcmp(noex, "1")) {
+        errno = EINVAL;
+        return -1;
+    }
+    return renameat2(fd, from, fd, to, flags);
+}
+
+/* ---- messages ---- */
+
+/* s for a one-line message: at most 120 bytes, control bytes escaped */
+static const char *shown(const char *s, char *buf, size_t n)
+{
+    size_t k = 0;
+    for (; *s && k + 5 < n && k < 120; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c < 0x20 || c == 0x7f)
+            k += (size_t)snprintf(buf + k, n - k, "\\x%02x", c);
+        else
+            buf[k++] = (char)c;
+    }
+    if (*s && k + 4 < n)
+        buf[k++] = '.', buf[k++] = '.', buf[k++] = '.';
+    buf[k] = '\0';
     return buf;
 }
 
@@ -54,80 +87,502 @@ void outdir_error(outdir *o, const char *fmt, ...)
     va_end(ap);
 }
 
-int outdir_add(outdir *o, const char *name)
+#define DIRNAME(o) shown((o)->dir, show_, sizeof show_)
+
+/* ---- signals ---- */
+
+void outdir_set_child(pid_t pid)
 {
-    if (o->nfiles == OUTDIR_MAX_FILES || !(o->files[o->nfiles] = strdup(name))) {
-        outdir_error(o, "%s: too many output files or out of memory", o->dir);
+    child = pid;
+}
+
+static void on_signal(int sig)
+{
+    outdir *o = active;
+    pid_t c = child;
+    if (c > 0) {
+        kill(c, SIGKILL);
+        waitpid(c, NULL, 0);
+    }
+    if (o) { /* before the commit the staging directory holds recorded names only */
+        for (int i = 0; i < o->nfiles; i++)
+            unlinkat(o->sfd, o->files[i], 0);
+        unlinkat(o->pfd, o->sname, AT_REMOVEDIR);
+    }
+    struct sigaction dfl;
+    memset(&dfl, 0, sizeof dfl);
+    dfl.sa_handler = SIG_DFL;
+    sigemptyset(&dfl.sa_mask);
+    sigaction(sig, &dfl, NULL);
+    raise(sig); /* delivered with the default action when the handler returns */
+}
+
+static void catch_signals(outdir *o)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    for (int i = 0; i < 3; i++)
+        sigaddset(&sa.sa_mask, sigs[i]);
+    active = o;
+    for (int i = 0; i < 3; i++) /* a signal ignored on entry (nohup, sh's &) stays so */
+        if (sigaction(sigs[i], NULL, &saved[i]) == 0 && saved[i].sa_handler != SIG_IGN)
+            sigaction(sigs[i], &sa, NULL);
+}
+
+static void release_signals(void)
+{
+    if (!active)
+        return;
+    active = NULL;
+    for (int i = 0; i < 3; i++)
+        sigaction(sigs[i], &saved[i], NULL);
+}
+
+static void block_signals(sigset_t *old)
+{
+    sigset_t set;
+    sigemptyset(&set);
+    for (int i = 0; i < 3; i++)
+        sigaddset(&set, sigs[i]);
+    sigprocmask(SIG_BLOCK, &set, old);
+}
+
+/* ---- trees ---- */
+
+static int rmtree(int dfd, const char *name, int depth)
+{
+    struct stat st;
+    if (fstatat(dfd, name, &st, AT_SYMLINK_NOFOLLOW) != 0)
+        return errno == ENOENT ? 0 : -1;
+    if (!S_ISDIR(st.st_mode))
+        return unlinkat(dfd, name, 0);
+    int fd = depth < 64 ? openat(dfd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC) : -1;
+    DIR *d = fd >= 0 ? fdopendir(fd) : NULL;
+    if (!d) {
+        if (fd >= 0)
+            close(fd);
         return -1;
     }
-    o->nfiles++;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
+            rmtree(fd, e->d_name, depth + 1);
+    closedir(d);
+    return unlinkat(dfd, name, AT_REMOVEDIR);
+}
+
+static int copy_file(int from, int to, const char *name, mode_t mode)
+{
+    int in = openat(from, name, O_RDONLY | O_NOFOLLOW | O_CLOEXEC), out = -1, rc = -1;
+    if (in < 0 || (out = openat(to, name, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, mode)) < 0)
+        goto done;
+    char buf[65536];
+    ssize_t k;
+    while ((k = read(in, buf, sizeof buf)) > 0)
+        for (char *p = buf; k > 0;) {
+            ssize_t w = write(out, p, (size_t)k);
+            if (w < 0 && errno == EINTR)
+                continue;
+            if (w < 0)
+                goto done;
+            p += w;
+            k -= w;
+        }
+    if (k == 0 && fsync(out) == 0)
+        rc = 0;
+done:
+    if (in >= 0)
+        close(in);
+    if (out >= 0 && close(out) != 0)
+        rc = -1;
+    return rc;
+}
+
+/* Entry NAME of directory from, recreated in to: hard links (a copy where a
+ * link is refused), directories recreated. */
+static int carry_entry(int from, int to, const char *name, int depth)
+{
+    struct stat st;
+    if (fstatat(from, name, &st, AT_SYMLINK_NOFOLLOW) != 0)
+        return -1;
+    if (!S_ISDIR(st.st_mode)) {
+        if (linkat(from, name, to, name, 0) == 0)
+            return 0;
+        return S_ISREG(st.st_mode) ? copy_file(from, to, name, st.st_mode & 07777) : -1;
+    }
+    if (depth >= 64 || mkdirat(to, name, 0700) != 0)
+        return -1;
+    int fi = openat(from, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    int fo = openat(to, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    DIR *d = fi >= 0 && fo >= 0 ? fdopendir(fi) : NULL;
+    int rc = d ? 0 : -1;
+    struct dirent *e;
+    while (d && rc == 0 && (e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
+            rc = carry_entry(fi, fo, e->d_name, depth + 1);
+    if (d)
+        closedir(d);
+    else if (fi >= 0)
+        close(fi);
+    if (rc == 0 && (fchmod(fo, st.st_mode & 07777) != 0 || fsync(fo) != 0))
+        rc = -1;
+    if (fo >= 0)
+        close(fo);
+    return rc;
+}
+
+static int is_output(const outdir *o, const char *name)
+{
+    for (int i = 0; i < o->nfiles; i++)
+        if (!strcmp(o->files[i], name))
+            return 1;
+    return 0;
+}
+
+/* Every entry of the old DIR that is not an output, into the staging
+ * directory; an output name taken by a directory there is an error. */
+static int carry_over(outdir *o)
+{
+    char show_[512];
+    int fd = openat(o->pfd, o->name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    DIR *d = fd >= 0 ? fdopendir(fd) : NULL;
+    if (!d) {
+        outdir_error(o, "%s: cannot read: %s", DIRNAME(o), strerror(errno));
+        if (fd >= 0)
+            close(fd);
+        return -1;
+    }
+    int rc = 0;
+    struct dirent *e;
+    struct stat st;
+    while (rc == 0 && (errno = 0, e = readdir(d))) {
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
+            continue;
+        if (is_output(o, e->d_name)) {
+            if (fstatat(fd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode)) {
+                char sn[512];
+                outdir_error(o, "%s/%s: is a directory where somac writes a file; nothing "
+                             "written", DIRNAME(o), shown(e->d_name, sn, sizeof sn));
+                rc = -1;
+            }
+        } else if (carry_entry(fd, o->sfd, e->d_name, 0) != 0) {
+            char sn[512];
+            outdir_error(o, "%s/%s: cannot keep it in the new directory: %s", DIRNAME(o),
+                         shown(e->d_name, sn, sizeof sn), strerror(errno));
+            rc = -1;
+        }
+    }
+    if (rc == 0 && errno) {
+        outdir_error(o, "%s: cannot read: %s", DIRNAME(o), strerror(errno));
+        rc = -1;
+    }
+    closedir(d);
+    return rc;
+}
+
+/* ---- begin: stale runs, staging ---- */
+
+static int alive(long pid)
+{
+    return pid > 0 && (kill((pid_t)pid, 0) == 0 || errno == EPERM);
+}
+
+/* Staging and aside directories of dead runs on the same target: staging is
+ * removed; an aside directory is renamed back when the target is missing
+ * (the run died between its two renames), else removed. */
+static void recover(outdir *o)
+{
+    int fd = dup(o->pfd);
+    DIR *d = fd >= 0 ? fdopendir(fd) : NULL;
+    if (!d) {
+        if (fd >= 0)
+            close(fd);
+        return;
+    }
+    char pre[2][NAME_MAX + 32];
+    snprintf(pre[0], sizeof pre[0], ".%.*s" STAGING, NAME_SHOWN, o->name);
+    snprintf(pre[1], sizeof pre[1], ".%.*s" ASIDE, NAME_SHOWN, o->name);
+    struct dirent *e;
+    while ((e = readdir(d)))
+        for (int k = 0; k < 2; k++) {
+            size_t n = strlen(pre[k]);
+            if (strncmp(e->d_name, pre[k], n))
+                continue;
+            char *end;
+            long pid = strtol(e->d_name + n, &end, 10);
+            if (*end != '.' || pid == (long)getpid() || alive(pid))
+                continue;
+            struct stat st;
+            if (k == 1 && fstatat(o->pfd, o->name, &st, AT_SYMLINK_NOFOLLOW) != 0
+                && errno == ENOENT)
+                renameat(o->pfd, e->d_name, o->pfd, o->name); /* roll back */
+            else
+                rmtree(o->pfd, e->d_name, 0);
+        }
+    closedir(d);
+}
+
+static int split(outdir *o, const char *path, char *parent, size_t np)
+{
+    const char *slash = strrchr(path, '/');
+    const char *base = slash ? slash + 1 : path;
+    if (strlen(base) > NAME_MAX || !*base)
+        return -1;
+    strcpy(o->name, base);
+    if (!slash)
+        snprintf(parent, np, ".");
+    else if (slash == path)
+        snprintf(parent, np, "/");
+    else
+        snprintf(parent, np, "%.*s", (int)(slash - path), path);
+    return 0;
+}
+
+int outdir_begin(outdir *o, const char *dir)
+{
+    char show_[512];
+    memset(o, 0, sizeof *o);
+    o->pfd = o->sfd = -1;
+    if (!*dir || strlen(dir) >= sizeof o->dir) {
+        cli_error("--out: directory name is empty or too long");
+        return EXIT_USAGE;
+    }
+    strcpy(o->dir, dir);
+    size_t n = strlen(o->dir);
+    while (n > 1 && o->dir[n - 1] == '/')
+        o->dir[--n] = '\0';
+    /* a symlink, ".", "..": the directory they name */
+    char path[PATH_MAX], parent[PATH_MAX];
+    const char *base = strrchr(o->dir, '/') ? strrchr(o->dir, '/') + 1 : o->dir;
+    struct stat st, pst;
+    strcpy(path, o->dir);
+    if (!strcmp(base, ".") || !strcmp(base, "..")
+        || (lstat(o->dir, &st) == 0 && S_ISLNK(st.st_mode))) {
+        if (!realpath(o->dir, path)) {
+            cli_error("%s: %s", DIRNAME(o), strerror(errno));
+            return EXIT_IO;
+        }
+    }
+    if (split(o, path, parent, sizeof parent)) {
+        cli_error("%s: not a directory somac can replace (the root, or a name too long)",
+                  DIRNAME(o));
+        return EXIT_USAGE;
+    }
+    if ((o->pfd = open(parent, O_RDONLY | O_DIRECTORY | O_CLOEXEC)) < 0) {
+        cli_error("%s: cannot open its parent directory: %s", DIRNAME(o), strerror(errno));
+        return EXIT_IO;
+    }
+    recover(o);
+    if (fstatat(o->pfd, o->name, &st, AT_SYMLINK_NOFOLLOW) == 0) {
+        if (!S_ISDIR(st.st_mode)) {
+            cli_error("%s: exists and is not a directory", DIRNAME(o));
+            goto fail_input;
+        }
+        if (fstat(o->pfd, &pst) == 0 && (st.st_dev != pst.st_dev || st.st_ino == pst.st_ino)) {
+            cli_error("%s: is a mount point, which cannot be replaced as a whole; use a "
+                      "directory inside it", DIRNAME(o));
+            goto fail_io;
+        }
+    } else if (errno != ENOENT) {
+        cli_error("%s: %s", DIRNAME(o), strerror(errno));
+        goto fail_io;
+    }
+    char tmp[PATH_MAX];
+    if (snprintf(tmp, sizeof tmp, "%s/.%.*s" STAGING "%ld.XXXXXX", parent, NAME_SHOWN, o->name,
+                 (long)getpid()) >= (int)sizeof tmp) {
+        cli_error("%s: path too long", DIRNAME(o));
+        goto fail_io;
+    }
+    if (!mkdtemp(tmp)) {
+        cli_error("%s: cannot create a staging directory beside it: %s", DIRNAME(o),
+                  strerror(errno));
+        goto fail_io;
+    }
+    strcpy(o->sname, strrchr(tmp, '/') + 1);
+    if ((o->sfd = openat(o->pfd, o->sname, O_RDONLY | O_DIRECTORY | O_CLOEXEC)) < 0) {
+        cli_error("%s: cannot open the staging directory: %s", DIRNAME(o), strerror(errno));
+        unlinkat(o->pfd, o->sname, AT_REMOVEDIR);
+        goto fail_io;
+    }
+    catch_signals(o);
+    return EXIT_OK;
+fail_input:
+    close(o->pfd);
+    o->pfd = -1;
+    return EXIT_INPUT;
+fail_io:
+    close(o->pfd);
+    o->pfd = -1;
+    return EXIT_IO;
+}
+
+/* ---- files ---- */
+
+int outdir_add(outdir *o, const char *name)
+{
+    char show_[512];
+    if (is_output(o, name))
+        return 0;
+    if (o->nfiles == OUTDIR_MAX_FILES || !(o->files[o->nfiles] = strdup(name))) {
+        outdir_error(o, "%s: too many output files or out of memory", DIRNAME(o));
+        return -1;
+    }
+    o->nfiles++; /* after the name is in place: the signal handler reads it */
     return 0;
 }
 
 FILE *outdir_open(outdir *o, const char *name)
 {
-    char path[1400];
-    FILE *f = fopen(outdir_path(o, name, path, sizeof path), "w");
+    char show_[512];
+    if (outdir_add(o, name))
+        return NULL;
+    int fd = openat(o->sfd, name, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
     if (!f) {
-        outdir_error(o, "%s: cannot write: %s", path, strerror(errno));
-        return NULL;
-    }
-    if (outdir_add(o, name)) {
-        fclose(f);
-        return NULL;
+        outdir_error(o, "%s/%s: cannot write: %s", DIRNAME(o), name, strerror(errno));
+        if (fd >= 0)
+            close(fd);
     }
     return f;
 }
 
+static int nwrite, nclosed;
+
 int outdir_close(outdir *o, FILE *f, const char *name)
 {
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad) {
-        outdir_error(o, "%s/%s: write error", o->dir, name);
+    char show_[512];
+    int err = 0;
+    errno = 0;
+    if (fflush(f) != 0 || ferror(f))
+        err = errno ? errno : EIO;
+    else if (fsync(fileno(f)) != 0)
+        err = errno;
+    else if (fault("SOMAC_TEST_FAIL_WRITE", &nwrite))
+        err = ENOSPC;
+    if (fclose(f) != 0 && !err)
+        err = errno;
+    if (err) {
+        outdir_error(o, "%s/%s: write error: %s", DIRNAME(o), name, strerror(err));
         return -1;
     }
+    char num[16];
+    snprintf(num, sizeof num, "%d", ++nclosed);
+    outdir_test_stop(num);
     return 0;
 }
 
-static void cleanup(outdir *o)
+/* ---- end ---- */
+
+static void free_names(outdir *o)
 {
-    char path[1400];
-    for (int i = 0; i < o->nfiles; i++) {
-        unlink(outdir_path(o, o->files[i], path, sizeof path));
-        free(o->files[i]);
-    }
+    int n = o->nfiles;
     o->nfiles = 0;
-    rmdir(o->tmp);
+    for (int i = 0; i < n; i++)
+        free(o->files[i]);
+}
+
+static void finish(outdir *o)
+{
+    release_signals();
+    free_names(o);
+    if (o->sfd >= 0)
+        close(o->sfd);
+    if (o->pfd >= 0)
+        close(o->pfd);
+    o->sfd = o->pfd = -1;
 }
 
 void outdir_abort(outdir *o)
 {
-    cleanup(o);
+    sigset_t old;
+    block_signals(&old);
+    if (o->pfd >= 0 && o->sname[0])
+        rmtree(o->pfd, o->sname, 0);
+    finish(o);
+    sigprocmask(SIG_SETMASK, &old, NULL);
+}
+
+/* The swap; signals are blocked.  Returns 0 when DIR is the new tree. */
+static int swap(outdir *o)
+{
+    char show_[512];
+    struct stat st;
+    int exists = fstatat(o->pfd, o->name, &st, AT_SYMLINK_NOFOLLOW) == 0;
+    if (!exists && errno != ENOENT) {
+        outdir_error(o, "%s: %s", DIRNAME(o), strerror(errno));
+        return -1;
+    }
+    if (exists && !S_ISDIR(st.st_mode)) {
+        outdir_error(o, "%s: exists and is not a directory", DIRNAME(o));
+        return -1;
+    }
+    mode_t mask = umask(0);
+    umask(mask);
+    if (exists && carry_over(o))
+        return -1;
+    if (fchmod(o->sfd, exists ? st.st_mode & 07777 : 0777 & ~mask) != 0 || fsync(o->sfd) != 0) {
+        outdir_error(o, "%s: cannot sync the staging directory: %s", DIRNAME(o),
+                     strerror(errno));
+        return -1;
+    }
+    outdir_test_stop("swap");
+    char old[NAME_MAX + 1];
+    strcpy(old, o->sname); /* where the old tree ends up */
+    int rc;
+    if (!exists)
+        rc = do_rename(o->pfd, o->sname, o->name, RENAME_NOREPLACE);
+    else if ((rc = do_rename(o->pfd, o->sname, o->name, RENAME_EXCHANGE)) != 0
+             && (errno == EINVAL || errno == ENOSYS || errno == ENOTSUP)) {
+        /* no exchange here: DIR aside, staging in, and back on failure */
+        size_t nn = strlen(o->name) < NAME_SHOWN ? strlen(o->name) : NAME_SHOWN;
+        snprintf(old, sizeof old, ".%.*s" ASIDE "%s", NAME_SHOWN, o->name,
+                 o->sname + 1 + nn + strlen(STAGING)); /* the same PID.XXXXXX */
+        if ((rc = do_rename(o->pfd, o->name, old, RENAME_NOREPLACE)) == 0) {
+            outdir_test_stop("aside");
+            if ((rc = do_rename(o->pfd, o->sname, o->name, RENAME_NOREPLACE)) != 0) {
+                int e = errno;
+                if (renameat(o->pfd, old, o->pfd, o->name) != 0) {
+                    char sn[512];
+                    outdir_error(o, "%s: not replaced (%s), and the old directory is still at "
+                                 "%s; the next run restores it", DIRNAME(o), strerror(e),
+                                 shown(old, sn, sizeof sn));
+                    return -1;
+                }
+                errno = e;
+            }
+        }
+    }
+    if (rc != 0) {
+        if (errno == EXDEV || errno == EBUSY)
+            outdir_error(o, "%s: is a mount point or in use (%s), which cannot be replaced "
+                         "as a whole; use a directory inside it", DIRNAME(o), strerror(errno));
+        else
+            outdir_error(o, "%s: cannot move into place: %s", DIRNAME(o), strerror(errno));
+        return -1;
+    }
+    o->sname[0] = '\0'; /* nothing of ours to clean any more */
+    fsync(o->pfd);
+    if (exists)
+        rmtree(o->pfd, old, 0); /* if this fails, the next run removes it */
+    return 0;
 }
 
 int outdir_commit(outdir *o)
 {
+    char show_[512];
     if (o->failed) {
-        outdir_error(o, "%s: not written (an output step failed)", o->dir);
+        outdir_error(o, "%s: not written (an output step failed)", DIRNAME(o));
         outdir_abort(o);
         return EXIT_IO;
     }
-    if (mkdir(o->dir, 0777) != 0 && errno != EEXIST) {
-        cli_error("%s: cannot create: %s", o->dir, strerror(errno));
-        outdir_abort(o);
-        return EXIT_IO;
-    }
-    char from[1400], to[1400];
-    for (int i = 0; i < o->nfiles; i++) {
-        snprintf(to, sizeof to, "%s/%s", o->dir, o->files[i]);
-        if (rename(outdir_path(o, o->files[i], from, sizeof from), to) != 0) {
-            cli_error("%s: cannot move into place: %s", to, strerror(errno));
-            outdir_abort(o);
-            return EXIT_IO;
-        }
-        free(o->files[i]);
-    }
-    o->nfiles = 0;
-    rmdir(o->tmp);
-    return EXIT_OK;
+    sigset_t old;
+    block_signals(&old);
+    int rc = swap(o);
+    if (rc != 0 && o->sname[0])
+        rmtree(o->pfd, o->sname, 0);
+    finish(o);
+    sigprocmask(SIG_SETMASK, &old, NULL);
+    return rc ? EXIT_IO : EXIT_OK;
 }

@@ -1,17 +1,43 @@
-/* outdir.h -- an output directory written all at once: files go to a
- * temporary sibling directory and are moved into place only when every one
- * of them was written, so a failure leaves the target as it was. */
+/* outdir.h -- an output directory replaced all at once.
+ *
+ * Files are written (and fsync'ed) into a hidden staging directory beside
+ * DIR, .NAME.somac-staging.PID.XXXXXX.  The commit hard-links (or copies)
+ * every entry of the old DIR that this run does not write into the staging
+ * directory, then swaps the two directories with renameat2(RENAME_EXCHANGE)
+ * (rename() when DIR does not exist yet) and removes the old tree, so DIR is
+ * at every moment either all old or all new.  Where the filesystem refuses
+ * the exchange, DIR is renamed aside to .NAME.somac-old.PID.XXXXXX and the
+ * staging directory renamed in; a run killed between the two renames leaves
+ * the aside name, and the next run on the same DIR renames it back.  Every
+ * run first removes the staging directories of runs whose PID is gone.
+ * SIGINT, SIGTERM and SIGHUP remove the staging directory (and kill a running
+ * gnuplot) before the process dies of the signal.  A DIR that is a mount
+ * point is refused: it cannot be swapped as a whole.
+ *
+ * Test hooks (test-only; read from the environment, default off):
+ *   SOMAC_TEST_FAIL_RENAME=N  the N-th rename of the commit fails with EIO
+ *   SOMAC_TEST_FAIL_WRITE=N   the N-th file written fails with ENOSPC
+ *   SOMAC_TEST_NO_EXCHANGE=1  RENAME_EXCHANGE is refused (EINVAL): fallback
+ *   SOMAC_TEST_STOP=POINT     raise(SIGSTOP) at POINT: N (after the N-th file
+ *                             is written), "gnuplot" (gnuplot just started),
+ *                             "swap" (before the swap), "aside" (fallback:
+ *                             DIR renamed aside, staging not yet in place) */
 #ifndef SOMAC_OUTDIR_H
 #define SOMAC_OUTDIR_H
 
+#include <limits.h>
+#include <signal.h>
 #include <stdio.h>
+#include <sys/types.h>
 
-#define OUTDIR_MAX_FILES 128
+#define OUTDIR_MAX_FILES 256
 
 typedef struct {
-    char dir[1024];   /* target */
-    char tmp[1100];   /* staging directory */
-    int nfiles;
+    char dir[PATH_MAX];      /* target as given (for messages) */
+    char name[NAME_MAX + 1]; /* last component of the target */
+    char sname[NAME_MAX + 1]; /* staging directory, in the target's parent */
+    int pfd, sfd;            /* the parent and the staging directory */
+    volatile sig_atomic_t nfiles; /* names recorded (read by the signal handler) */
     char *files[OUTDIR_MAX_FILES];
     int failed;
     int reported;     /* a message about the failure was printed */
@@ -20,14 +46,20 @@ typedef struct {
 int outdir_begin(outdir *o, const char *dir);
 /* Open NAME for writing in the staging directory (NULL and a message on error). */
 FILE *outdir_open(outdir *o, const char *name);
-/* Close f; records a write error. */
+/* Flush, fsync and close f; records a write error. */
 int outdir_close(outdir *o, FILE *f, const char *name);
-/* Path of NAME in the staging directory (for tools that write files). */
-const char *outdir_path(outdir *o, const char *name, char *buf, size_t n);
-int outdir_add(outdir *o, const char *name); /* a file a tool wrote */
+/* Record NAME as an output before a tool writes it into the staging directory
+ * (o->sfd), so that it is removed on failure or a signal. */
+int outdir_add(outdir *o, const char *name);
 /* Mark the output as failed; print the one-line reason (if none was yet). */
 void outdir_error(outdir *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-int outdir_commit(outdir *o);  /* exit code */
+int outdir_commit(outdir *o);  /* exit code; on failure DIR is as it was */
 void outdir_abort(outdir *o);
+
+/* A child process (gnuplot) writing into the staging directory, killed by
+ * the signal handler; 0 when none. */
+void outdir_set_child(pid_t pid);
+/* Test hook: stop here if SOMAC_TEST_STOP names this point. */
+void outdir_test_stop(const char *point);
 
 #endif

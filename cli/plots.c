@@ -250,7 +250,7 @@ static int shapes(outdir *o, const char *name, const somac *s, int npanels, int 
     return rc;
 toolong:
     free(body);
-    cli_error("%s: figure script too long", name);
+    outdir_error(o, "%s: figure script too long", name);
     return -1;
 #undef ADD
 }

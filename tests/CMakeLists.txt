@@ -19,3 +19,9 @@ add_test(NAME test_reproduce
 # The synthetic examples in data/ are exactly what tools/make_example.c writes.
 add_test(NAME example_data_reproducible
          COMMAND sh -c "d=$(mktemp -d) && $<TARGET_FILE:make_example> \"$d\" && for f in example_measurements.csv example_pixels.csv example_cameras.txt; do cmp \"$d/$f\" '${CMAKE_SOURCE_DIR}/data/'$f || exit 1; done; rm -rf \"$d\"")
+
+# Fault tests of the output path (issue 8): read-only parent, disk full, failed
+# rename and write, signals, gnuplot absent or failing, hostile paths.  Cases
+# needing root and tmpfs print "skip:" and pass.
+add_test(NAME test_faults
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.sh $<TARGET_FILE:somac>)

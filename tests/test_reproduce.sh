@@ -37,7 +37,7 @@ for f in table1.csv fig5_pivot_errors.csv fig6_field_sweep.csv fig6_distance_swe
 done
 check "no figures with --no-figures" "! ls '$tmp/tables' | grep -q png"
 check "report sets paper beside ours" "grep -q '| 1 | 3.81 | 3.8108 |' '$tmp/tables/report.md'"
-check "no staging directory left" "! ls '$tmp' | grep -q partial"
+check "no staging directory left" "! ls -a '$tmp' | grep -q 'somac-staging\|somac-old\|partial'"
 
 # a failure leaves an existing directory untouched (and keeps other files)
 mkdir "$tmp/keep" && echo mine >"$tmp/keep/notes.txt"

@@ -15,6 +15,7 @@
 
 #define STAGING ".somac-staging."
 #define ASIDE ".somac-old."
+#define JOURNAL ".somac-journal."
 #define NAME_SHOWN 200 /* bytes of NAME in a staging name (NAME_MAX is 255) */
 
 static outdir *volatile active;       /* what a signal must clean up */
@@ -40,7 +41,7 @@ void outdir_test_stop(const char *point)
 
 static int nrename;
 
-static int do_rename(int fd, const char *from, const char *to, unsigned flags)
+static int do_rename(int fd, const char *from, int tofd, const char *to, unsigned flags)
 {
     if (fault("SOMAC_TEST_FAIL_RENAME", &nrename)) {
         errno = EIO;
@@ -51,7 +52,7 @@ static int do_rename(int fd, const char *from, const char *to, unsigned flags)
         errno = EINVAL;
         return -1;
     }
-    return renameat2(fd, from, fd, to, flags);
+    return renameat2(fd, from, tofd, to, flags);
 }
 
 /* ---- messages ---- */
@@ -289,9 +290,38 @@ static int alive(long pid)
     return pid > 0 && (kill((pid_t)pid, 0) == 0 || errno == EPERM);
 }
 
-/* Staging and aside directories of dead runs on the same target: staging is
- * removed; an aside directory is renamed back when the target is missing
- * (the run died between its two renames), else removed. */
+/* A journal of a dead in-place commit (mount point): move the rest of the
+ * files it names from staging into DIR, then remove both. */
+static void roll_forward(outdir *o, const char *suffix)
+{
+    char jn[2 * NAME_MAX], sn[2 * NAME_MAX];
+    snprintf(jn, sizeof jn, "%s" JOURNAL "%s", o->prefix, suffix);
+    snprintf(sn, sizeof sn, "%s" STAGING "%s", o->prefix, suffix);
+    int jfd = openat(o->pfd, jn, O_RDONLY | O_CLOEXEC);
+    int sfd = openat(o->pfd, sn, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    FILE *j = jfd >= 0 ? fdopen(jfd, "r") : NULL;
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t k;
+    while (j && sfd >= 0 && (k = getline(&line, &cap, j)) > 0) {
+        line[k - 1] = line[k - 1] == '\n' ? '\0' : line[k - 1];
+        renameat(sfd, line, o->pfd, line); /* ENOENT: moved before the run died */
+    }
+    free(line);
+    if (j)
+        fclose(j);
+    else if (jfd >= 0)
+        close(jfd);
+    if (sfd >= 0)
+        close(sfd);
+    fsync(o->pfd);
+    unlinkat(o->pfd, jn, 0);
+    rmtree(o->pfd, sn, 0);
+}
+
+/* Leftovers of dead runs on the same target.  Staging is removed; an aside
+ * directory is renamed back when the target is missing (the run died between
+ * its two renames), else removed; a journal (in-place commit) is completed. */
 static void recover(outdir *o)
 {
     int fd = dup(o->pfd);
@@ -301,23 +331,30 @@ static void recover(outdir *o)
             close(fd);
         return;
     }
-    char pre[2][NAME_MAX + 32];
-    snprintf(pre[0], sizeof pre[0], ".%.*s" STAGING, NAME_SHOWN, o->name);
-    snprintf(pre[1], sizeof pre[1], ".%.*s" ASIDE, NAME_SHOWN, o->name);
+    char pre[3][NAME_MAX + 32];
+    snprintf(pre[0], sizeof pre[0], "%s" STAGING, o->prefix);
+    snprintf(pre[1], sizeof pre[1], "%s" ASIDE, o->prefix);
+    snprintf(pre[2], sizeof pre[2], "%s" JOURNAL, o->prefix);
     struct dirent *e;
+    struct stat st;
     while ((e = readdir(d)))
-        for (int k = 0; k < 2; k++) {
+        for (int k = 0; k < 3; k++) {
             size_t n = strlen(pre[k]);
             if (strncmp(e->d_name, pre[k], n))
                 continue;
-            char *end;
+            char *end, jn[3 * NAME_MAX];
             long pid = strtol(e->d_name + n, &end, 10);
             if (*end != '.' || pid == (long)getpid() || alive(pid))
                 continue;
-            struct stat st;
+            snprintf(jn, sizeof jn, "%s%s", pre[2], e->d_name + n);
+            size_t len = strlen(e->d_name);
+            if (k == 0 && fstatat(o->pfd, jn, &st, AT_SYMLINK_NOFOLLOW) == 0)
+                continue; /* its journal completes it */
             if (k == 1 && fstatat(o->pfd, o->name, &st, AT_SYMLINK_NOFOLLOW) != 0
                 && errno == ENOENT)
                 renameat(o->pfd, e->d_name, o->pfd, o->name); /* roll back */
+            else if (k == 2 && !(len > 4 && !strcmp(e->d_name + len - 4, ".tmp")))
+                roll_forward(o, e->d_name + n);
             else
                 rmtree(o->pfd, e->d_name, 0);
         }
@@ -337,6 +374,68 @@ static int split(outdir *o, const char *path, char *parent, size_t np)
         snprintf(parent, np, "/");
     else
         snprintf(parent, np, "%.*s", (int)(slash - path), path);
+    return 0;
+}
+
+/* The current directory or one of its ancestors is st (swapping it would
+ * leave the user's shell in the removed old tree). */
+static int holds_cwd(const struct stat *st)
+{
+    int fd = open(".", O_RDONLY | O_DIRECTORY | O_CLOEXEC), found = 0;
+    for (int up = 0; fd >= 0 && up < 256 && !found; up++) {
+        struct stat c;
+        if (fstat(fd, &c) != 0)
+            break;
+        found = c.st_dev == st->st_dev && c.st_ino == st->st_ino;
+        int p = openat(fd, "..", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+        struct stat pc;
+        if (p >= 0 && fstat(p, &pc) == 0 && pc.st_dev == c.st_dev && pc.st_ino == c.st_ino) {
+            close(p); /* the root */
+            p = -1;
+        }
+        close(fd);
+        fd = p;
+    }
+    if (fd >= 0)
+        close(fd);
+    return found;
+}
+
+/* Commit in place: the staging directory and somac's names go inside DIR
+ * (see outdir.h); leftovers of dead runs there are handled first. */
+static int in_place(outdir *o)
+{
+    char show_[512];
+    int dfd = openat(o->pfd, o->name, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd < 0) {
+        cli_error("%s: %s", DIRNAME(o), strerror(errno));
+        return -1;
+    }
+    close(o->pfd);
+    o->pfd = dfd;
+    o->inplace = 1;
+    o->prefix[0] = '\0';
+    recover(o);
+    return 0;
+}
+
+/* Create and open the staging directory in the directory at path (o->pfd);
+ * 0 or an errno. */
+static int stage(outdir *o, const char *path)
+{
+    char tmp[PATH_MAX];
+    if (snprintf(tmp, sizeof tmp, "%s/%s" STAGING "%ld.XXXXXX", path, o->prefix,
+                 (long)getpid()) >= (int)sizeof tmp)
+        return ENAMETOOLONG;
+    if (!mkdtemp(tmp))
+        return errno;
+    strcpy(o->sname, strrchr(tmp, '/') + 1);
+    if ((o->sfd = openat(o->pfd, o->sname, O_RDONLY | O_DIRECTORY | O_CLOEXEC)) < 0) {
+        int e = errno;
+        unlinkat(o->pfd, o->sname, AT_REMOVEDIR);
+        o->sname[0] = '\0';
+        return e;
+    }
     return 0;
 }
 
@@ -374,36 +473,35 @@ int outdir_begin(outdir *o, const char *dir)
         cli_error("%s: cannot open its parent directory: %s", DIRNAME(o), strerror(errno));
         return EXIT_IO;
     }
+    snprintf(o->prefix, sizeof o->prefix, ".%.*s", NAME_SHOWN, o->name);
     recover(o);
-    if (fstatat(o->pfd, o->name, &st, AT_SYMLINK_NOFOLLOW) == 0) {
-        if (!S_ISDIR(st.st_mode)) {
-            cli_error("%s: exists and is not a directory", DIRNAME(o));
-            goto fail_input;
-        }
-        if (fstat(o->pfd, &pst) == 0 && (st.st_dev != pst.st_dev || st.st_ino == pst.st_ino)) {
-            cli_error("%s: is a mount point, which cannot be replaced as a whole; use a "
-                      "directory inside it", DIRNAME(o));
-            goto fail_io;
-        }
-    } else if (errno != ENOENT) {
+    int exists = fstatat(o->pfd, o->name, &st, AT_SYMLINK_NOFOLLOW) == 0;
+    if (exists && !S_ISDIR(st.st_mode)) {
+        cli_error("%s: exists and is not a directory", DIRNAME(o));
+        goto fail_input;
+    }
+    if (!exists && errno != ENOENT) {
         cli_error("%s: %s", DIRNAME(o), strerror(errno));
         goto fail_io;
     }
-    char tmp[PATH_MAX];
-    if (snprintf(tmp, sizeof tmp, "%s/.%.*s" STAGING "%ld.XXXXXX", parent, NAME_SHOWN, o->name,
-                 (long)getpid()) >= (int)sizeof tmp) {
-        cli_error("%s: path too long", DIRNAME(o));
+    struct statx sx;
+    if (exists
+        && ((fstat(o->pfd, &pst) == 0 && (st.st_dev != pst.st_dev || st.st_ino == pst.st_ino))
+            || (statx(o->pfd, o->name, AT_SYMLINK_NOFOLLOW, STATX_INO, &sx) == 0
+                && (sx.stx_attributes_mask & sx.stx_attributes & STATX_ATTR_MOUNT_ROOT))
+            || holds_cwd(&st))
+        && in_place(o))
         goto fail_io;
+    int e = stage(o, o->inplace ? path : parent);
+    if (e && exists && !o->inplace && (e == EACCES || e == EPERM)) {
+        /* DIR is writable but its parent is not: commit in place */
+        if (in_place(o))
+            goto fail_io;
+        e = stage(o, path);
     }
-    if (!mkdtemp(tmp)) {
-        cli_error("%s: cannot create a staging directory beside it: %s", DIRNAME(o),
-                  strerror(errno));
-        goto fail_io;
-    }
-    strcpy(o->sname, strrchr(tmp, '/') + 1);
-    if ((o->sfd = openat(o->pfd, o->sname, O_RDONLY | O_DIRECTORY | O_CLOEXEC)) < 0) {
-        cli_error("%s: cannot open the staging directory: %s", DIRNAME(o), strerror(errno));
-        unlinkat(o->pfd, o->sname, AT_REMOVEDIR);
+    if (e) {
+        cli_error("%s: cannot create a staging directory %s it: %s", DIRNAME(o),
+                  o->inplace ? "in" : "beside", strerror(e));
         goto fail_io;
     }
     catch_signals(o);
@@ -522,6 +620,9 @@ static int swap(outdir *o)
     umask(mask);
     if (exists && carry_over(o))
         return -1;
+    if (exists && geteuid() == 0 && fchown(o->sfd, st.st_uid, st.st_gid) != 0) {
+        /* keep going: the new DIR is root's */
+    }
     if (fchmod(o->sfd, exists ? st.st_mode & 07777 : 0777 & ~mask) != 0 || fsync(o->sfd) != 0) {
         outdir_error(o, "%s: cannot sync the staging directory: %s", DIRNAME(o),
                      strerror(errno));
@@ -532,16 +633,16 @@ static int swap(outdir *o)
     strcpy(old, o->sname); /* where the old tree ends up */
     int rc;
     if (!exists)
-        rc = do_rename(o->pfd, o->sname, o->name, RENAME_NOREPLACE);
-    else if ((rc = do_rename(o->pfd, o->sname, o->name, RENAME_EXCHANGE)) != 0
+        rc = do_rename(o->pfd, o->sname, o->pfd, o->name, RENAME_NOREPLACE);
+    else if ((rc = do_rename(o->pfd, o->sname, o->pfd, o->name, RENAME_EXCHANGE)) != 0
              && (errno == EINVAL || errno == ENOSYS || errno == ENOTSUP)) {
         /* no exchange here: DIR aside, staging in, and back on failure */
         size_t nn = strlen(o->name) < NAME_SHOWN ? strlen(o->name) : NAME_SHOWN;
         snprintf(old, sizeof old, ".%.*s" ASIDE "%s", NAME_SHOWN, o->name,
                  o->sname + 1 + nn + strlen(STAGING)); /* the same PID.XXXXXX */
-        if ((rc = do_rename(o->pfd, o->name, old, RENAME_NOREPLACE)) == 0) {
+        if ((rc = do_rename(o->pfd, o->name, o->pfd, old, RENAME_NOREPLACE)) == 0) {
             outdir_test_stop("aside");
-            if ((rc = do_rename(o->pfd, o->sname, o->name, RENAME_NOREPLACE)) != 0) {
+            if ((rc = do_rename(o->pfd, o->sname, o->pfd, o->name, RENAME_NOREPLACE)) != 0) {
                 int e = errno;
                 if (renameat(o->pfd, old, o->pfd, o->name) != 0) {
                     char sn[512];
@@ -569,6 +670,56 @@ static int swap(outdir *o)
     return 0;
 }
 
+/* The commit of a mount point DIR, in place; signals are blocked.  The
+ * journal (the output names) is the commit point: once it is in place the
+ * files are renamed into DIR one by one, and a run that dies on the way
+ * leaves the journal for the next run to complete. */
+static int commit_in_place(outdir *o)
+{
+    char show_[512], jn[NAME_MAX + 1], jt[NAME_MAX + 8];
+    struct stat st;
+    for (int i = 0; i < o->nfiles; i++)
+        if (fstatat(o->pfd, o->files[i], &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode)) {
+            outdir_error(o, "%s/%s: is a directory where somac writes a file; nothing written",
+                         DIRNAME(o), o->files[i]);
+            return -1;
+        }
+    const char *suffix = o->sname + strlen(STAGING);
+    snprintf(jn, sizeof jn, JOURNAL "%s", suffix);
+    snprintf(jt, sizeof jt, "%s.tmp", jn);
+    int fd = openat(o->pfd, jt, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    FILE *j = fd >= 0 ? fdopen(fd, "w") : NULL;
+    int bad = !j || fsync(o->sfd) != 0;
+    for (int i = 0; j && i < o->nfiles; i++)
+        fprintf(j, "%s\n", o->files[i]);
+    bad |= j && (fflush(j) != 0 || ferror(j) || fsync(fd) != 0);
+    if (j ? fclose(j) != 0 : fd >= 0 && close(fd) != 0)
+        bad = 1;
+    outdir_test_stop("swap");
+    if (bad || do_rename(o->pfd, jt, o->pfd, jn, RENAME_NOREPLACE) != 0 || fsync(o->pfd) != 0) {
+        outdir_error(o, "%s: cannot write the commit journal: %s", DIRNAME(o), strerror(errno));
+        unlinkat(o->pfd, jt, 0);
+        unlinkat(o->pfd, jn, 0);
+        return -1;
+    }
+    for (int i = 0; i < o->nfiles; i++) {
+        if (do_rename(o->sfd, o->files[i], o->pfd, o->files[i], 0) != 0 && errno != ENOENT) {
+            outdir_error(o, "%s/%s: cannot move into place (%s); the next somac run on %s "
+                         "completes the replacement", DIRNAME(o), o->files[i], strerror(errno),
+                         DIRNAME(o));
+            o->sname[0] = '\0'; /* staging and journal stay for the next run */
+            return -1;
+        }
+        if (i == 0)
+            outdir_test_stop("journal");
+    }
+    fsync(o->pfd);
+    unlinkat(o->pfd, jn, 0);
+    rmtree(o->pfd, o->sname, 0);
+    o->sname[0] = '\0';
+    return 0;
+}
+
 int outdir_commit(outdir *o)
 {
     char show_[512];
@@ -579,7 +730,7 @@ int outdir_commit(outdir *o)
     }
     sigset_t old;
     block_signals(&old);
-    int rc = swap(o);
+    int rc = o->inplace ? commit_in_place(o) : swap(o);
     if (rc != 0 && o->sname[0])
         rmtree(o->pfd, o->sname, 0);
     finish(o);

@@ -11,8 +11,14 @@
  * the aside name, and the next run on the same DIR renames it back.  Every
  * run first removes the staging directories of runs whose PID is gone.
  * SIGINT, SIGTERM and SIGHUP remove the staging directory (and kill a running
- * gnuplot) before the process dies of the signal.  A DIR that is a mount
- * point is refused: it cannot be swapped as a whole.
+ * gnuplot) before the process dies of the signal.
+ *
+ * A DIR that is a mount point (a container volume) cannot be swapped: it is
+ * staged inside itself (DIR/.somac-staging.PID.XXXXXX) and committed in
+ * place.  The commit writes a journal DIR/.somac-journal.PID.XXXXXX (the
+ * output names), then renames the files into DIR one by one; a run that
+ * dies during that loop leaves the journal, and the next run on DIR rolls it
+ * forward.  Old files there are replaced, others kept.
  *
  * Test hooks (test-only; read from the environment, default off):
  *   SOMAC_TEST_FAIL_RENAME=N  the N-th rename of the commit fails with EIO
@@ -21,7 +27,9 @@
  *   SOMAC_TEST_STOP=POINT     raise(SIGSTOP) at POINT: N (after the N-th file
  *                             is written), "gnuplot" (gnuplot just started),
  *                             "swap" (before the swap), "aside" (fallback:
- *                             DIR renamed aside, staging not yet in place) */
+ *                             DIR renamed aside, staging not yet in place),
+ *                             "journal" (mount point: journal written, one
+ *                             file moved in) */
 #ifndef SOMAC_OUTDIR_H
 #define SOMAC_OUTDIR_H
 
@@ -35,8 +43,11 @@
 typedef struct {
     char dir[PATH_MAX];      /* target as given (for messages) */
     char name[NAME_MAX + 1]; /* last component of the target */
-    char sname[NAME_MAX + 1]; /* staging directory, in the target's parent */
-    int pfd, sfd;            /* the parent and the staging directory */
+    char sname[NAME_MAX + 1]; /* staging directory, in pfd */
+    char prefix[NAME_MAX + 1]; /* of somac's names in pfd: ".NAME", or "" in place */
+    int pfd, sfd;            /* the target's parent (the target itself when
+                                inplace) and the staging directory */
+    int inplace;             /* the target is a mount point: commit in place */
     volatile sig_atomic_t nfiles; /* names recorded (read by the signal handler) */
     char *files[OUTDIR_MAX_FILES];
     int failed;

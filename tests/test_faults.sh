@@ -95,9 +95,11 @@ done
 
 # ---- read-only parent ----
 if [ "$(id -u)" != 0 ]; then
-    mkdir rop && chmod a-w rop
+    mkdir rop && "$somac" $R --out rop/w >/dev/null 2>&1 && chmod a-w rop
     "$somac" $R --out rop/x >/dev/null 2>err
     check "read-only parent: exit 1, one line" "[ $? = 1 ] && one_line err && [ ! -e rop/x ] && clean rop"
+    "$somac" $R --out rop/w --set field.strength=36mT >/dev/null 2>err
+    check "read-only parent, writable DIR: committed in place" "[ $? = 0 ] && grep -q '36 mT' rop/w/report.md && [ -z \"\$(ls -A rop/w | grep somac)\" ]"
 elif [ $can_mount = 1 ]; then
     mnt size=4m rop && "$somac" $R --out rop/x >/dev/null 2>&1 && mount -o remount,ro rop
     before=$(snap rop/x)
@@ -109,16 +111,61 @@ else
     note "read-only parent: root without mount(8); chmod does not stop root"
 fi
 
-# ---- DIR is a mount point ----
+# ---- DIR is a mount point (item 5): staged inside, committed under a journal ----
+# all_new OLD DIR: each of the 9 files of 'reproduce --no-figures' in DIR
+# differs from the snapshot OLD (a run with another field strength)
+tables='\./(table1|fig5_pivot_errors|fig6_field_sweep|fig6_distance_sweep|fig6_efficiency|fig7_shapes|fig9_advance)\.csv |\./results\.json |\./report\.md '
+all_new() { printf '%s\n' "$1" | grep -E "$tables" >old.snap; snap "$2" | grep -E "$tables" >new.snap
+            [ "$(wc -l <new.snap)" = 9 ] && ! grep -qxFf old.snap new.snap; }
 if [ $can_mount = 1 ]; then
     mnt size=4m mp && echo keep >mp/keep.txt
-    before=$(snap mp)
     "$somac" $R --out mp >out 2>err
-    check "mount point: exit 1, one line naming it" "[ $? = 1 ] && one_line err && grep -q 'mount point' err"
-    check "mount point: unchanged, no staging" "[ \"\$(snap mp)\" = \"\$before\" ] && clean . && [ ! -s out ]"
+    check "mount point: written, exit 0" "[ $? = 0 ] && [ -s mp/report.md ] && [ -s mp/results.json ] && [ \"\$(cat mp/keep.txt)\" = keep ]"
+    check "mount point: no staging or journal left" "clean . && [ -z \"\$(ls -A mp | grep somac)\" ]"
+    if [ $have_gnuplot = 1 ]; then
+        "$somac" reproduce --out mp >/dev/null 2>err
+        check "mount point: with figures, exit 0, complete" "[ $? = 0 ] && figs_ok mp && [ -z \"\$(ls -A mp | grep somac)\" ]"
+    fi
+    before=$(snap mp)
+    SOMAC_TEST_FAIL_RENAME=1 "$somac" $R --out mp --set field.strength=36mT >/dev/null 2>err
+    check "mount point, journal not written: exit 1, one line, all old" "[ $? = 1 ] && one_line err && [ \"\$(snap mp)\" = \"\$before\" ] && [ -z \"\$(ls -A mp | grep somac)\" ]"
+    SOMAC_TEST_FAIL_WRITE=2 "$somac" $R --out mp --set field.strength=36mT >/dev/null 2>err
+    check "mount point, failed write: exit 1, all old" "[ $? = 1 ] && [ \"\$(snap mp)\" = \"\$before\" ] && [ -z \"\$(ls -A mp | grep somac)\" ]"
+    mv mp/results.json results.json.keep && mkdir mp/results.json
+    way=$(snap mp)
+    "$somac" $R --out mp --set field.strength=36mT >/dev/null 2>err
+    check "mount point, directory in the way: exit 1, all old" "[ $? = 1 ] && grep -q 'results.json: is a directory' err && [ \"\$(snap mp)\" = \"\$way\" ] && [ -z \"\$(ls -A mp | grep somac)\" ]"
+    rmdir mp/results.json && mv results.json.keep mp/results.json
+    SOMAC_TEST_FAIL_RENAME=3 "$somac" $R --out mp --set field.strength=37mT >/dev/null 2>err
+    check "mount point, rename fails after the journal: exit 1, says the next run completes" "[ $? = 1 ] && one_line err && grep -q 'next somac run' err"
+    SOMAC_TEST_FAIL_WRITE=1 "$somac" $R --out mp >/dev/null 2>&1
+    check "mount point: the next run rolls the journal forward, all new" "all_new \"\$before\" mp && [ -z \"\$(ls -A mp | grep somac)\" ]"
+    before=$(snap mp)
+    for point in 3 swap journal; do
+        SOMAC_TEST_STOP=$point "$somac" $R --out mp --set field.strength=38mT >/dev/null 2>&1 &
+        pid=$!
+        if wait_stopped $pid; then
+            kill -KILL $pid; wait $pid 2>/dev/null
+            SOMAC_TEST_FAIL_WRITE=1 "$somac" $R --out mp >/dev/null 2>&1
+            if [ $point = journal ]; then
+                check "mount point, SIGKILL after the journal: next run rolls forward, all new" "all_new \"\$before\" mp && [ -z \"\$(ls -A mp | grep somac)\" ]"
+                before=$(snap mp)
+            else
+                check "mount point, SIGKILL at $point: next run cleans up, all old" "[ \"\$(snap mp)\" = \"\$before\" ] && [ -z \"\$(ls -A mp | grep somac)\" ]"
+            fi
+        else
+            bad "mount point, SIGKILL at $point: the run did not stop at the hook"
+        fi
+    done
 else
     note "DIR as a mount point: needs root and tmpfs"
 fi
+
+# ---- DIR is the current directory: committed in place, the shell's cwd stays ----
+mkdir cw && echo mine >cw/keep.txt
+ino=$(stat -c %i cw)
+(cd cw && "$somac" $R --out . >/dev/null 2>err && "$somac" $R --out ../cw --set field.strength=36mT >/dev/null 2>>err)
+check "--out . and --out ../cw from inside: exit 0, same directory, files kept" "[ $? = 0 ] && [ \$(stat -c %i cw) = $ino ] && grep -q '36 mT' cw/report.md && [ -s cw/keep.txt ] && [ -z \"\$(ls -A cw | grep somac)\" ] && clean ."
 
 # ---- signals mid-run (test hook: stop after the 4th file) ----
 "$somac" $R --out sig >/dev/null 2>&1 && echo mine >sig/notes.txt

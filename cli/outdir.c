@@ -20,6 +20,9 @@
 
 static outdir *volatile active;       /* what a signal must clean up */
 static volatile pid_t child;          /* a running gnuplot */
+/* The commit blocks the signals in its own thread only; one delivered to
+ * another thread (OpenMP workers) during the commit is kept for its end. */
+static volatile sig_atomic_t committing, pending;
 static const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
 static struct sigaction saved[3];
 
@@ -99,6 +102,10 @@ void outdir_set_child(pid_t pid)
 
 static void on_signal(int sig)
 {
+    if (committing) {
+        pending = sig;
+        return;
+    }
     outdir *o = active;
     pid_t c = child;
     if (c > 0) {
@@ -148,6 +155,17 @@ static void block_signals(sigset_t *old)
     for (int i = 0; i < 3; i++)
         sigaddset(&set, sigs[i]);
     sigprocmask(SIG_BLOCK, &set, old);
+    committing = 1;
+}
+
+/* After finish() restored the dispositions: a signal kept during the commit
+ * is raised when the mask is restored. */
+static void unblock_signals(const sigset_t *old)
+{
+    committing = 0;
+    if (pending)
+        raise(pending);
+    sigprocmask(SIG_SETMASK, old, NULL);
 }
 
 /* ---- trees ---- */
@@ -599,7 +617,7 @@ void outdir_abort(outdir *o)
     if (o->pfd >= 0 && o->sname[0])
         rmtree(o->pfd, o->sname, 0);
     finish(o);
-    sigprocmask(SIG_SETMASK, &old, NULL);
+    unblock_signals(&old);
 }
 
 /* The swap; signals are blocked.  Returns 0 when DIR is the new tree. */
@@ -734,6 +752,6 @@ int outdir_commit(outdir *o)
     if (rc != 0 && o->sname[0])
         rmtree(o->pfd, o->sname, 0);
     finish(o);
-    sigprocmask(SIG_SETMASK, &old, NULL);
+    unblock_signals(&old);
     return rc ? EXIT_IO : EXIT_OK;
 }

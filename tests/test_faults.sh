@@ -40,6 +40,11 @@ wait_stopped() { i=0; while [ $i -lt 600 ]; do
     st=$(sed 's/.*) //' "/proc/$1/stat" 2>/dev/null | cut -c1)
     [ "$st" = T ] && return 0; [ -z "$st" ] || [ "$st" = Z ] && return 1
     sleep 0.05; i=$((i + 1)); done; return 1; }
+# all_new OLD DIR: each of the 9 files of 'reproduce --no-figures' in DIR
+# differs from the snapshot OLD (a run with another field strength)
+tables='\./(table1|fig5_pivot_errors|fig6_field_sweep|fig6_distance_sweep|fig6_efficiency|fig7_shapes|fig9_advance)\.csv |\./results\.json |\./report\.md '
+all_new() { printf '%s\n' "$1" | grep -E "$tables" >old.snap; snap "$2" | grep -E "$tables" >new.snap
+            [ "$(wc -l <new.snap)" = 9 ] && ! grep -qxFf old.snap new.snap; }
 one_line() { [ "$(wc -l <"$1")" = 1 ]; }
 
 have_gnuplot=0
@@ -112,11 +117,6 @@ else
 fi
 
 # ---- DIR is a mount point (item 5): staged inside, committed under a journal ----
-# all_new OLD DIR: each of the 9 files of 'reproduce --no-figures' in DIR
-# differs from the snapshot OLD (a run with another field strength)
-tables='\./(table1|fig5_pivot_errors|fig6_field_sweep|fig6_distance_sweep|fig6_efficiency|fig7_shapes|fig9_advance)\.csv |\./results\.json |\./report\.md '
-all_new() { printf '%s\n' "$1" | grep -E "$tables" >old.snap; snap "$2" | grep -E "$tables" >new.snap
-            [ "$(wc -l <new.snap)" = 9 ] && ! grep -qxFf old.snap new.snap; }
 if [ $can_mount = 1 ]; then
     mnt size=4m mp && echo keep >mp/keep.txt
     "$somac" $R --out mp >out 2>err
@@ -185,6 +185,18 @@ for sn in INT:2 TERM:15 HUP:1; do
         bad "SIG$s: the run did not stop at the hook"
     fi
 done
+# SIGINT during the commit (signals held there, in every thread): the commit
+# completes, then the run dies of SIGINT
+SOMAC_TEST_STOP=swap env --default-signal "$somac" $R --out sig --set field.strength=37mT >/dev/null 2>&1 &
+pid=$!
+if wait_stopped $pid; then
+    kill -INT $pid; kill -CONT $pid
+    wait $pid
+    check "SIGINT during the commit: dies of it after, DIR all new" "[ $? = 130 ] && all_new \"\$before\" sig && [ -s sig/notes.txt ] && clean ."
+else
+    bad "SIGINT during the commit: the run did not stop at the hook"
+fi
+before=$(snap sig)
 # SIGKILL: staging stays and the next run on DIR removes it; killed between
 # the two renames of the fallback (DIR aside), the next run renames it back
 for point in 4 swap aside; do

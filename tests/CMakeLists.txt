@@ -8,6 +8,11 @@ foreach(t test_model test_design test_input test_analysis test_spring test_valid
   set_tests_properties(${t} PROPERTIES ENVIRONMENT "CK_FORK=no;SOMAC_DATA=${CMAKE_SOURCE_DIR}/tests/data")
 endforeach()
 
+# Field sources (include/somac/field.h).
+add_executable(test_field test_field.c)
+target_link_libraries(test_field PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_field COMMAND test_field)
+set_tests_properties(test_field PROPERTIES ENVIRONMENT "CK_FORK=no")
 
 add_test(NAME test_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:somac>
@@ -23,3 +28,9 @@ add_test(NAME example_data_reproducible
 # stdout is checked at exit: help, version and results to a full device fail (issue 8)
 add_test(NAME cli_stdout_full
          COMMAND sh -c "for a in --help --version 'design --help' design; do if $<TARGET_FILE:somac> $a >/dev/full 2>/dev/null; then echo \"somac $a >/dev/full exited 0\"; exit 1; fi; done")
+
+# Fault tests of the output path (issue 8): read-only parent, disk full, failed
+# rename and write, signals, gnuplot absent or failing, hostile paths.  Cases
+# needing root and tmpfs print "skip:" and pass.
+add_test(NAME test_faults
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.sh $<TARGET_FILE:somac>)

@@ -1,4 +1,6 @@
 /* common.c -- design loading, errors and output for the subcommands. */
+#include <errno.h>
+#include <ctype.h>
 #include <getopt.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -11,14 +13,51 @@
 #define MAX_OPTS 16
 enum { OPT_SET = 1000, OPT_JSON, OPT_HELP };
 
+static int reported; /* an error is on stderr: the exit code already says so */
+
+/* Every command's stdout is checked at exit (help and version texts too):
+ * a failed write, flush or close -- a full disk, /dev/full -- must not end
+ * with exit 0.  Registered before main() runs, so cli/somac.c needs no call. */
+static void close_stdout(void)
+{
+    int bad = ferror(stdout);
+    if ((fclose(stdout) != 0 || bad) && !reported) {
+        fprintf(stderr, "somac: cannot write output: %s\n",
+                errno ? strerror(errno) : "write error");
+        _exit(EXIT_IO);
+    }
+}
+
+__attribute__((constructor)) static void check_stdout_at_exit(void)
+{
+    atexit(close_stdout);
+}
+
 void cli_error(const char *fmt, ...)
 {
+    char buf[2048];
+    reported = 1;
     va_list ap;
-    fputs("somac: ", stderr);
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
+    /* one line, whatever a path or a library message holds: control bytes
+     * escaped (echoed input is already cut by somac_sanitize()) */
+    fputs("somac: ", stderr);
+    for (const unsigned char *c = (const unsigned char *)buf; *c; c++)
+        if (*c < 0x20 || *c == 0x7f)
+            fprintf(stderr, "\\x%02x", *c);
+        else
+            fputc(*c, stderr);
     fputc('\n', stderr);
+}
+
+const char *cli_q(const char *text)
+{
+    static char buf[4][SOMAC_SANITIZE_MAX];
+    static int k;
+    k = (k + 1) % 4;
+    return somac_sanitize(text, buf[k], sizeof buf[k]);
 }
 
 int cli_exit_for(int status)
@@ -67,6 +106,17 @@ int cli_angle(const char *opt, const char *text, double *v)
     return EXIT_OK;
 }
 
+int cli_bare_number(const char *text)
+{
+    char *end;
+    strtod(text, &end);
+    if (end == text)
+        return 0;
+    while (isspace((unsigned char)*end))
+        end++;
+    return *end == '\0';
+}
+
 int cli_out_open(cli_out *o)
 {
     o->buf = NULL;
@@ -96,8 +146,86 @@ int cli_out_emit(cli_out *o)
     return EXIT_OK;
 }
 
+/* The first non-finite number met while building JSON (JSON has no inf or
+ * NaN), reported instead of a misleading "out of memory". */
+static char jerr[160];
+
+static void jerr_note(const char *key, double v)
+{
+    if (!jerr[0])
+        snprintf(jerr, sizeof jerr, "%s%s%g is not a finite number", key ? key : "",
+                 key ? " = " : "a value ", v);
+}
+
+/* Report and clear a recorded non-finite number; 1 if there was one. */
+static int jerr_report(const char *what)
+{
+    if (!jerr[0])
+        return 0;
+    cli_error("cannot write %s: %s", what, jerr);
+    jerr[0] = '\0';
+    return 1;
+}
+
+json_t *cli_jpack(const char *fmt, ...)
+{
+    /* walk the format with a copy of the arguments: s, i, b, f, o, O, I, n */
+    va_list ap, scan;
+    va_start(ap, fmt);
+    va_copy(scan, ap);
+    const char *key = NULL;
+    for (const char *c = fmt; *c; c++) {
+        int stop = 0;
+        switch (*c) {
+        case 's': key = va_arg(scan, const char *); break;
+        case 'i': case 'b': (void)va_arg(scan, int); break;
+        case 'I': (void)va_arg(scan, json_int_t); break;
+        case 'o': case 'O': (void)va_arg(scan, json_t *); break;
+        case 'f': {
+            double v = va_arg(scan, double);
+            if (!isfinite(v))
+                jerr_note(key, v);
+            break;
+        }
+        case '{': case '}': case '[': case ']': case ':': case ',': case ' ': case 'n': break;
+        default: stop = 1; /* a format this scan does not know: leave it to jansson */
+        }
+        if (stop)
+            break;
+    }
+    va_end(scan);
+    json_error_t e;
+    json_t *j = json_vpack_ex(&e, 0, fmt, ap);
+    va_end(ap);
+    if (!j && !jerr[0])
+        snprintf(jerr, sizeof jerr, "%s", e.text);
+    return j;
+}
+
+json_t *cli_jreal(double v)
+{
+    if (!isfinite(v)) {
+        jerr_note(NULL, v);
+        return NULL;
+    }
+    return json_real(v);
+}
+
+int cli_jset(json_t *o, const char *key, double v)
+{
+    if (!isfinite(v)) {
+        jerr_note(key, v);
+        return -1;
+    }
+    return json_object_set_new(o, key, json_real(v));
+}
+
 int cli_emit_json(json_t *root)
 {
+    if (jerr_report("JSON")) {
+        json_decref(root);
+        return EXIT_IO;
+    }
     if (!root) {
         cli_error("out of memory");
         return EXIT_IO;
@@ -127,7 +255,7 @@ int cli_threads(const char *text, int *n)
     char *end;
     long v = strtol(text, &end, 10);
     if (*end || end == text || v < 1 || v > 1024) {
-        cli_error("--threads '%s' is not a thread count in 1..1024", text);
+        cli_error("--threads '%s' is not a thread count in 1..1024", cli_q(text));
         return EXIT_USAGE;
     }
     *n = (int)v;
@@ -154,10 +282,14 @@ void cli_progress(int done, int total, void *label)
 
 void cli_write_json(outdir *o, const char *name, json_t *root)
 {
-    char *js = root ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) : NULL;
+    char *js = root && !jerr[0] ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17))
+                                : NULL;
     json_decref(root);
     FILE *f;
-    if (!js)
+    if (jerr[0]) {
+        outdir_error(o, "cannot write %s: %s", name, jerr);
+        jerr[0] = '\0';
+    } else if (!js)
         outdir_error(o, "cannot format %s", name);
     else if ((f = outdir_open(o, name))) {
         fprintf(f, "%s\n", js);
@@ -170,7 +302,7 @@ json_t *cli_jarray(const double *v, int n)
 {
     json_t *a = json_array();
     for (int i = 0; i < n; i++)
-        json_array_append_new(a, json_real(v[i]));
+        json_array_append_new(a, cli_jreal(v[i]));
     return a;
 }
 
@@ -181,7 +313,7 @@ json_t *cli_jpoint(const double p[2])
 
 json_t *cli_jstats(const somac_stats *s)
 {
-    return json_pack("{s:s, s:s, s:i, s:i, s:f}", "status", somac_strerror(s->status),
+    return cli_jpack("{s:s, s:s, s:i, s:i, s:f}", "status", somac_strerror(s->status),
                      "method", somac_method_name(s->method), "iterations", s->iterations,
                      "evaluations", s->evaluations, "residual", s->residual);
 }
@@ -249,11 +381,11 @@ static int parse(int argc, char **argv, const char *cmd, const char *help,
             return fflush(stdout) == 0 ? EXIT_OK : EXIT_IO;
         } else if (o == ':') {
             cli_error("%s: option '%s' needs a value (try 'somac %s --help')", cmd,
-                      argv[optind - 1], cmd);
+                      cli_q(argv[optind - 1]), cmd);
             return EXIT_USAGE;
         } else {
             cli_error("%s: unknown option '%s' (try 'somac %s --help')", cmd,
-                      argv[optind - 1], cmd);
+                      cli_q(argv[optind - 1]), cmd);
             return EXIT_USAGE;
         }
     }

@@ -21,6 +21,61 @@ void somac_measurements_free(somac_measurements *m)
     }
 }
 
+/* ---- an index of captures by key ---------------------------------------- */
+
+int somac__index_init(somac__index *ix, int n)
+{
+    size_t cap = 16;
+    while (cap < 2 * (size_t)(n > 0 ? n : 1))
+        cap *= 2;
+    ix->mask = cap - 1;
+    ix->key = malloc(cap * sizeof *ix->key);
+    ix->val = malloc(cap * sizeof *ix->val);
+    if (!ix->key || !ix->val) {
+        somac__index_free(ix);
+        return SOMAC_ENOMEM;
+    }
+    for (size_t i = 0; i < cap; i++)
+        ix->val[i] = -1;
+    return SOMAC_OK;
+}
+
+void somac__index_free(somac__index *ix)
+{
+    free(ix->key);
+    free(ix->val);
+    ix->key = NULL;
+    ix->val = NULL;
+}
+
+static size_t key_hash(const somac__ckey *k)
+{
+    double a = k->angle + 0.0; /* -0 and +0 alike */
+    unsigned long long bits;
+    memcpy(&bits, &a, sizeof bits);
+    unsigned long long h = bits * 0x9e3779b97f4a7c15ull;
+    h ^= ((unsigned long long)(unsigned)k->experiment << 40) ^ ((unsigned long long)(unsigned)k->t << 20)
+         ^ (unsigned long long)(unsigned)k->trial;
+    h *= 0xff51afd7ed558ccdull;
+    return (size_t)(h ^ (h >> 29));
+}
+
+int somac__index_get(somac__index *ix, const somac__ckey *k, int insert)
+{
+    for (size_t i = key_hash(k) & ix->mask;; i = (i + 1) & ix->mask) {
+        if (ix->val[i] < 0) {
+            if (insert < 0)
+                return -1;
+            ix->key[i] = *k;
+            return ix->val[i] = insert;
+        }
+        const somac__ckey *q = &ix->key[i];
+        if (q->experiment == k->experiment && q->angle == k->angle && q->t == k->t
+            && q->trial == k->trial)
+            return ix->val[i];
+    }
+}
+
 /* ---- triangulation ------------------------------------------------------ */
 
 static void project(const double P[12], const double X[3], double uv[2])
@@ -139,21 +194,23 @@ int somac_triangulate(const double P1[12], const double P2[12], const double uv1
     if (!(sn > 1.7e-4 * n0 * n1)) /* under 0.01 deg */
         return SOMAC_EINVAL;
     *reproj = sqrt(reproj_sse((const double *const *)P, (const double *const *)uv, X) / 2);
-    return isfinite(X[0]) && isfinite(X[1]) && isfinite(X[2]) ? SOMAC_OK : SOMAC_EINVAL;
+    /* reproj_sse() gives HUGE_VAL for an overflow: no result, not an inf error */
+    return isfinite(X[0]) && isfinite(X[1]) && isfinite(X[2]) && isfinite(*reproj)
+           ? SOMAC_OK : SOMAC_EINVAL;
 }
 
 int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, size_t n)
 {
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        if (msg && n)
-            snprintf(msg, n, "%s: cannot open: %s", path, strerror(errno));
-        return SOMAC_EINVAL;
-    }
-    char line[1024];
-    int have[2] = {0, 0}, lineno = 0, have_unit = 0, rc = SOMAC_EINVAL;
+    char *text, *cur, *line;
+    size_t size;
+    int rc = somac__text_read(path, "camera file", SOMAC_INI_MAX_BYTES, &text, &size, msg, n);
+    if (rc)
+        return rc;
+    int have[2] = {0, 0}, lineno = 0, have_unit = 0;
+    rc = SOMAC_EINVAL;
     *unit = 1e-3;
-    while (fgets(line, sizeof line, f)) {
+    cur = text;
+    while ((line = somac__text_line(&cur))) {
         lineno++;
         char *p = line;
         while (isspace((unsigned char)*p))
@@ -161,11 +218,11 @@ int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, 
         if (!*p || *p == '#')
             continue;
         if (!strncmp(p, "unit:", 5)) {
-            char sub[200];
-            char text[64];
-            snprintf(text, sizeof text, "1 %s", p + 5);
-            text[strcspn(text, "\r\n")] = '\0';
-            if (somac_parse_quantity(text, SOMAC_Q_LENGTH, unit, sub, sizeof sub)) {
+            char sub[400];
+            char txt[64];
+            snprintf(txt, sizeof txt, "1 %s", p + 5);
+            txt[strcspn(txt, "\r\n")] = '\0';
+            if (somac_parse_quantity(txt, SOMAC_Q_LENGTH, unit, sub, sizeof sub)) {
                 if (msg && n)
                     snprintf(msg, n, "%s:%d: unit: %s", path, lineno, sub);
                 goto done;
@@ -181,17 +238,43 @@ int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, 
         }
         p += 3;
         for (int i = 0; i < 12; i++) {
-            char *end;
+            char *end, sub[400];
             while (*p == ',' || isspace((unsigned char)*p))
                 p++;
             P[12 * k + i] = strtod(p, &end);
-            if (end == p || !isfinite(P[12 * k + i])) {
+            /* numbers end at a comma, a blank or the line's end: "9e300-5" is
+             * one bad cell, not two numbers */
+            if (end == p) {
                 if (msg && n)
                     snprintf(msg, n, "%s:%d: P%d needs 12 numbers (3x4, row by row)", path,
                              lineno, k + 1);
                 goto done;
             }
+            if (*end && *end != ',' && !isspace((unsigned char)*end)) {
+                p[strcspn(p, ", \t\r")] = '\0';
+                if (msg && n)
+                    snprintf(msg, n, "%s:%d: P%d, number %d: '%s' is not a number", path,
+                             lineno, k + 1, i + 1, somac_sanitize(p, sub, sizeof sub));
+                goto done;
+            }
+            char save = *end;
+            *end = '\0';
+            if (somac__check_magnitude(P[12 * k + i], SOMAC_Q_NUMBER, p, sub, sizeof sub)
+                || !isfinite(P[12 * k + i])) {
+                if (msg && n)
+                    snprintf(msg, n, "%s:%d: P%d, number %d: %s", path, lineno, k + 1, i + 1,
+                             sub);
+                goto done;
+            }
+            *end = save;
             p = end;
+        }
+        while (*p == ',' || isspace((unsigned char)*p))
+            p++;
+        if (*p) {
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: P%d has more than 12 numbers", path, lineno, k + 1);
+            goto done;
         }
         have[k] = 1;
     }
@@ -202,7 +285,7 @@ int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, 
     }
     rc = SOMAC_OK;
 done:
-    fclose(f);
+    free(text);
     return rc;
 }
 
@@ -262,12 +345,13 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
             return SOMAC_EINVAL;
         }
     int rows = somac_csv_rows(c);
+    somac__index ix = {0};
     somac_measurements *m = calloc(1, sizeof *m);
     int (*seen)[MAXPTS] = calloc(rows ? (size_t)rows : 1, sizeof *seen);
     if (m)
         m->cap = calloc(rows ? (size_t)rows : 1, sizeof *m->cap);
     rc = SOMAC_ENOMEM;
-    if (!m || !m->cap || !seen)
+    if (!m || !m->cap || !seen || somac__index_init(&ix, rows))
         goto fail;
     m->triangulated = cameras != NULL;
     rc = SOMAC_EINVAL;
@@ -275,10 +359,11 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         int line = somac_csv_line(c, i);
         const char *e = somac_csv_cell(c, i, col[0]);
         int ex = !strcmp(e, "theta") ? SOMAC_EXP_SHAPE : !strcmp(e, "gamma") ? SOMAC_EXP_PIVOT : -1;
+        char san[SOMAC_SANITIZE_MAX];
         if (ex < 0) {
             if (msg && n)
                 snprintf(msg, n, "%s:%d: column 'experiment': '%s' is not theta or gamma", path,
-                         line, e);
+                         line, somac_sanitize(e, san, sizeof san));
             goto fail;
         }
         double angle, tv, trv, v[4];
@@ -286,6 +371,15 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
             || somac_csv_number(c, i, col[2], SOMAC_Q_NUMBER, &tv, msg, n)
             || somac_csv_number(c, i, col[3], SOMAC_Q_NUMBER, &trv, msg, n))
             goto fail;
+        /* the angles the model takes: forward shapes -360..360 deg (somac_shape),
+         * advancement 0..180 deg (somac_advance_gamma) */
+        if (ex == SOMAC_EXP_SHAPE ? !(fabs(angle) <= 2.0 * M_PI) : !(angle >= 0.0 && angle <= M_PI)) {
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: column 'angle': %g deg is outside %s deg for a %s trial",
+                         path, line, angle * 180 / M_PI, ex == SOMAC_EXP_SHAPE ? "-360..360" : "0..180",
+                         exp_name(ex));
+            goto fail;
+        }
         if (tv != floor(tv) || tv < 1 || tv > SOMAC_MAX_SEGMENTS) {
             if (msg && n)
                 snprintf(msg, n, "%s:%d: column 't': %g is not a segment count in 1..%d", path,
@@ -302,7 +396,8 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         if (k < 0) {
             if (msg && n)
                 snprintf(msg, n, "%s:%d: column 'point': '%s' is not base1..base3 or a magnet "
-                         "1..%d", path, line, somac_csv_cell(c, i, col[4]), t + 1);
+                         "1..%d", path, line, somac_sanitize(somac_csv_cell(c, i, col[4]), san, sizeof san),
+                         t + 1);
             goto fail;
         }
         for (int q = 0; q < ncol - 5; q++)
@@ -322,16 +417,10 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         } else {
             memcpy(X, v, sizeof X);
         }
-        int ci = -1;
-        for (int j = 0; j < m->n; j++) {
-            const somac_capture *p = &m->cap[j];
-            if (p->experiment == ex && p->angle == angle && p->t == t && p->trial == trial) {
-                ci = j;
-                break;
-            }
-        }
-        if (ci < 0) {
-            ci = m->n++;
+        somac__ckey key = {ex, angle, t, trial};
+        int ci = somac__index_get(&ix, &key, m->n);
+        if (ci == m->n) {
+            m->n++;
             somac_capture *p = &m->cap[ci];
             p->experiment = ex;
             p->angle = angle;
@@ -371,6 +460,7 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         goto fail;
     }
     free(seen);
+    somac__index_free(&ix);
     somac_csv_free(c);
     *out = m;
     return SOMAC_OK;
@@ -378,6 +468,7 @@ fail:
     if (rc == SOMAC_ENOMEM && msg && n)
         snprintf(msg, n, "%s: out of memory", path);
     free(seen);
+    somac__index_free(&ix);
     somac_measurements_free(m);
     somac_csv_free(c);
     return rc;

@@ -32,6 +32,8 @@ endif()
 set(SOMAC_SOURCES
   src/util/dense.c src/util/vec3.c
   src/io/units.c src/io/keys.c src/io/csv.c src/io/design_file.c
+  src/field/source.c src/field/cel.c src/field/uniform.c src/field/loop.c src/field/coil_pair.c
+  src/field/coil_system.c src/field/cylinder.c src/field/sum.c
   src/model/status.c src/model/design.c src/model/context.c src/model/magnet.c src/model/chain.c src/model/equilibrium.c src/model/state.c
   src/solve/solve.c src/solve/check.c src/solve/hybrid.c src/solve/relax.c
   src/analysis/stage.c src/analysis/stiffness.c src/analysis/advance.c src/analysis/metrics.c
@@ -102,3 +104,7 @@ endif()
 # tests/CMakeLists.txt checks that the shipped files are what it writes.
 add_executable(make_example tools/make_example.c)
 target_link_libraries(make_example PRIVATE somac_static)
+
+# Field-source timings (ns per evaluation).
+add_executable(somac_bench_field bench/bench_field.c)
+target_link_libraries(somac_bench_field PRIVATE somac_static)

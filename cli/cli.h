@@ -22,6 +22,9 @@ enum {
 
 /* "somac: message" on stderr. */
 void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+/* text cut and escaped for echoing in a message (somac_sanitize(); four
+ * rotating buffers, so up to four per message). */
+const char *cli_q(const char *text);
 /* Exit code for a library status. */
 int cli_exit_for(int status);
 
@@ -54,6 +57,8 @@ int cli_parse_data(int argc, char **argv, const char *cmd, const char *help,
 /* Start from the default design, apply FILE (if any) then the --set list. */
 int cli_load_design(cli_common *c, int nfiles, char **files, int nsets,
                     const char **sets);
+/* 1 if text is a number without a unit (so a "did you mean ...deg" hint fits). */
+int cli_bare_number(const char *text);
 /* Parse an angle ("130deg", "2.27 rad", bare = rad). */
 int cli_angle(const char *opt, const char *text, double *v);
 
@@ -74,6 +79,12 @@ int cli_threads(const char *text, int *n);
 /* Progress on stderr when it is a terminal (somac_progress_fn). */
 void cli_progress(int done, int total, void *label);
 
+/* json_pack() that notes the first non-finite 'f' value with its key; a
+ * later cli_emit_json() / cli_write_json() then fails naming it.  The same
+ * for one number (cli_jreal) and one object member (cli_jset). */
+json_t *cli_jpack(const char *fmt, ...);
+json_t *cli_jreal(double v);
+int cli_jset(json_t *o, const char *key, double v);
 json_t *cli_jarray(const double *v, int n);
 json_t *cli_jpoint(const double p[2]);
 json_t *cli_jstats(const somac_stats *s);

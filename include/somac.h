@@ -5,6 +5,7 @@
  *   somac/core.h       status codes, design, context, solver options, stats, state
  *   somac/units.h      quantities with units ("40 mT" -> 0.04)
  *   somac/io.h         design files, "section.key=value", CSV tables
+ *   somac/field.h      field sources: B and its gradient at a point
  *   somac/model.h      the planar model (eqs. 1-8)
  *   somac/analysis.h   shapes, stiffness design, advancement, pivot errors, efficiency
  *   somac/sweep.h      sensitivity sweeps and their CSV writer
@@ -49,6 +50,7 @@
 #include "somac/core.h"
 #include "somac/units.h"
 #include "somac/io.h"
+#include "somac/field.h"
 #include "somac/model.h"
 #include "somac/analysis.h"
 #include "somac/sweep.h"

@@ -24,17 +24,17 @@ static json_t *to_json(const somac_advance *a)
         json_t *m = json_array();
         for (int i = 0; i <= t; i++)
             json_array_append_new(m, cli_jpoint(st->pos[i]));
-        json_array_append_new(theta, json_real(st->theta));
+        json_array_append_new(theta, cli_jreal(st->theta));
         json_array_append_new(alpha, cli_jarray(st->alpha, t));
         json_array_append_new(mags, m);
         json_array_append_new(pivot, cli_jpoint(a->pivot[t - 2]));
         json_t *js = cli_jstats(&st->stats);
         json_object_set_new(js, "contact", st->contact[0]
-                                               ? json_pack("[i, i]", st->contact[0], st->contact[1])
+                                               ? cli_jpack("[i, i]", st->contact[0], st->contact[1])
                                                : json_false());
         json_array_append_new(solver, js);
     }
-    return json_pack("{s:s, s:f, s:o, s:o, s:o, s:o, s:f, s:f, s:o, s:o}", "status", "ok",
+    return cli_jpack("{s:s, s:f, s:o, s:o, s:o, s:o, s:f, s:f, s:o, s:o}", "status", "ok",
                      "gamma", a->gamma, "theta", theta, "alpha", alpha, "magnets", mags,
                      "pivot", pivot, "sigma", a->sigma, "dmax", a->dmax, "target",
                      cli_jpoint(a->target), "solver", solver);
@@ -86,11 +86,11 @@ int cmd_advance(int argc, char **argv)
     if ((rc = cli_angle("gamma", gamma_s, &gamma)))
         return rc;
     if (gamma < 0.0 || gamma > M_PI) {
-        if (gamma > M_PI && gamma <= 180.0)
+        if (gamma > M_PI && gamma <= 180.0 && cli_bare_number(gamma_s))
             cli_error("advance: --gamma %s is outside 0..pi rad; a bare number is "
-                      "radians: did you mean --gamma %sdeg?", gamma_s, gamma_s);
+                      "radians: did you mean --gamma %sdeg?", cli_q(gamma_s), cli_q(gamma_s));
         else
-            cli_error("advance: --gamma %s is outside 0..180 deg", gamma_s);
+            cli_error("advance: --gamma %s is outside 0..180 deg", cli_q(gamma_s));
         return EXIT_USAGE;
     }
     somac *s = somac_create(&c.design);

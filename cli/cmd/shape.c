@@ -35,13 +35,13 @@ int cmd_shape(int argc, char **argv)
     char *end;
     long t = strtol(free_s, &end, 10);
     if (*end || end == free_s || t < 1 || t > c.design.segments) {
-        cli_error("shape: --free '%s' is not a segment count in 1..%d", free_s,
+        cli_error("shape: --free '%s' is not a segment count in 1..%d", cli_q(free_s),
                   c.design.segments);
         return EXIT_USAGE;
     }
     if (fabs(theta) > 2.0 * M_PI) {
-        cli_error("shape: --theta %s is outside -360..360 deg%s", theta_s,
-                  fabs(theta) <= 360.0 ? "; a bare number is radians: did you mean "
+        cli_error("shape: --theta %s is outside -360..360 deg%s", cli_q(theta_s),
+                  fabs(theta) <= 360.0 && cli_bare_number(theta_s) ? "; a bare number is radians: did you mean "
                                          "degrees (e.g. 120deg)?" : "");
         return EXIT_USAGE;
     }
@@ -62,12 +62,12 @@ int cmd_shape(int argc, char **argv)
         json_t *mag = json_array();
         for (int i = 0; i <= t; i++)
             json_array_append_new(mag, cli_jpoint(st.pos[i]));
-        return cli_emit_json(json_pack(
+        return cli_emit_json(cli_jpack(
             "{s:s, s:f, s:i, s:o, s:o, s:o, s:i, s:o, s:o}", "status", "ok", "theta", st.theta,
             "free", (int)t, "alpha", cli_jarray(st.alpha, (int)t), "magnets", mag,
             "torque", cli_jarray(st.torque, (int)t), "snaps", st.snaps, "solver",
             cli_jstats(&st.stats), "contact",
-            st.contact[0] ? json_pack("[i, i]", st.contact[0], st.contact[1]) : json_false()));
+            st.contact[0] ? cli_jpack("[i, i]", st.contact[0], st.contact[1]) : json_false()));
     }
     cli_out o;
     if ((rc = cli_out_open(&o)))

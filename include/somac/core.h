@@ -134,7 +134,10 @@ typedef struct somac_stats {
 /* One equilibrium state with t free segments. */
 typedef struct somac_state {
     int t;                                 /* free segments */
-    double theta;                          /* field direction [rad] */
+    double theta;                          /* field direction [rad]; a solved
+                                              theta (design, advancement) lies
+                                              in [-pi/2, 3pi/2), i.e. [-90, 270)
+                                              deg: see somac_wrap_theta() */
     double alpha[SOMAC_MAX_SEGMENTS];      /* alpha_1..alpha_t [rad] */
     double phi[SOMAC_MAX_SEGMENTS + 1];    /* magnet 1..t+1 orientation [rad] */
     double pos[SOMAC_MAX_SEGMENTS + 1][2]; /* magnet 1..t+1 centre (y, z) [m] */
@@ -148,6 +151,14 @@ typedef struct somac_state {
                                               not physical */
     somac_stats stats;
 } somac_state;
+
+/* theta moved by whole turns into [-pi/2, 3pi/2) ([-90, 270) deg), the one
+ * range of every theta the library solves for: it holds the paper's design
+ * theta* = 200 deg and the small advancement angles as printed, and the
+ * model sees theta only through sin and cos.  Steep leads (beta near 90 deg)
+ * can turn the field past 270 deg in later steps: those are reported a turn
+ * lower (322 deg as -38 deg). */
+double somac_wrap_theta(double theta);
 
 #ifdef __cplusplus
 }

@@ -34,7 +34,12 @@ typedef struct somac_csv somac_csv; /* opaque; free with somac_csv_free() */
 
 /* Read a comma-separated file: one header row, then data rows; blank lines
  * and lines starting with '#' are skipped; cells are trimmed.  A row with the
- * wrong number of cells is an error naming the line. */
+ * wrong number of cells is an error naming the line.  Every reader (CSV,
+ * measurements, pixels, cameras, catalogue, INI design files) accepts a
+ * UTF-8 byte-order mark at the start and refuses a directory, NUL bytes
+ * (naming the line) and files larger than its limit: */
+#define SOMAC_CSV_MAX_BYTES (256u << 20)  /* CSV tables: 256 MiB */
+#define SOMAC_INI_MAX_BYTES (1u << 20)    /* design files and cameras: 1 MiB */
 int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t msglen);
 void somac_csv_free(somac_csv *c);
 int somac_csv_rows(const somac_csv *c);

@@ -30,6 +30,18 @@ const char *somac_quantity_name(somac_quantity q);
  * *value [SI].  On failure returns SOMAC_EINVAL with a one-line message. */
 int somac_parse_quantity(const char *text, somac_quantity q, double *value,
                          char *msg, size_t msglen);
+/* Every parsed value passes one range check after scaling to SI: |value| at
+ * most a plausible limit per quantity (lengths 1e6 m, angles 1e6 rad, moduli
+ * 1e15 Pa, spring rates 1e12 N/m, masses 1e9 kg, plain numbers 1e15: "out of
+ * range", naming value and limit) and a nonzero |value| at least the
+ * smallest normal double ("too small"; an underflow is never "not finite"). */
+
+/* Input echoed into a message: at most SOMAC_SANITIZE_CHARS characters, each
+ * non-printable byte (and every byte >= 0x80) as \xNN, a backslash as \\,
+ * and "..." when cut.  buf needs SOMAC_SANITIZE_MAX bytes; returns buf. */
+#define SOMAC_SANITIZE_CHARS 40
+#define SOMAC_SANITIZE_MAX (4 * SOMAC_SANITIZE_CHARS + 4)
+const char *somac_sanitize(const char *text, char *buf, size_t n);
 
 #ifdef __cplusplus
 }

@@ -18,8 +18,11 @@ int somac__solve_state(const somac__problem *p, double *x, somac_state *st);
  * whose angle lies outside the bounds.  Returns the status. */
 int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
                       const char *what);
-/* SOMAC_EDESIGN if the lumen centre lies within the catheter's advance, where
- * the tip would reach it before the last state. */
+/* SOMAC_EDESIGN if the field is too weak to steer (the field torque |m||B|
+ * under 1 % of the neighbouring magnets' mutual torque; see stage.c). */
+int somac__check_field(somac *s);
+/* SOMAC_EDESIGN (after somac__check_field()) if the lumen centre lies within
+ * the catheter's advance, where the tip would reach it before the last state. */
 int somac__check_reach(somac *s);
 /* The lumen centre d_p ahead of magnet 1 along z_1 (eq. 12). */
 void somac__lumen_target(const somac *s, const somac_state *st, double target[2]);

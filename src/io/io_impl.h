@@ -1,6 +1,7 @@
-/* io_impl.h -- private to libsomac: the design keys, shared by the design
- * check, the design-file reader, --set and the sweep axes.  Folders above io/
- * may include it, as may tests/ and bench/. */
+/* io_impl.h -- private to libsomac: the design keys (shared by the design
+ * check, the design-file reader, --set and the sweep axes), the text-file
+ * reader every reader uses, and the range check of parsed quantities.
+ * Folders above io/ may include it, as may tests/ and bench/. */
 #ifndef SOMAC_IO_IMPL_H
 #define SOMAC_IO_IMPL_H
 
@@ -10,6 +11,20 @@
 #include "somac/core.h"
 #include "somac/units.h"
 #include "somac/io.h"
+
+/* units.c: the range check of somac_parse_quantity() on an SI value v
+ * (text, sanitised, names it in the message). */
+int somac__check_magnitude(double v, somac_quantity q, const char *text, char *msg, size_t n);
+
+/* csv.c: a whole text file into *buf (NUL-terminated, free()), for every
+ * reader: refuses a directory ("is a directory"), a file over max bytes and
+ * any NUL byte (naming path:line), and skips a UTF-8 byte-order mark.  what
+ * names the file in messages ("design file"), or NULL. */
+int somac__text_read(const char *path, const char *what, size_t max, char **buf,
+                     size_t *len, char *msg, size_t n);
+/* The next line of a buffer from somac__text_read() (its '\n' removed), or
+ * NULL at the end; *cursor advances. */
+char *somac__text_line(char **cursor);
 
 /* keys.c: one entry per design-file key. */
 typedef enum { SOMAC__KEY_REAL, SOMAC__KEY_COUNT, SOMAC__KEY_LIST } somac__keytype;

@@ -201,21 +201,23 @@ int somac_calibrate(somac *s, const somac_measurements *m, int fit_offset,
         somac__fail(s, rc, "out of memory");
         goto done;
     }
-    for (int j = 0; j < m->n; j++) {
+    somac__index ix = {0};
+    if (somac__index_init(&ix, m->n)) {
+        somac__fail(s, rc, "out of memory");
+        goto done;
+    }
+    for (int j = 0; j < m->n; j++) { /* each (theta, t) once, by an index */
         const somac_capture *cj = &m->cap[j];
         c.key[j] = -1;
         if (cj->experiment != SOMAC_EXP_SHAPE)
             continue;
-        int k;
-        for (k = 0; k < c.nkeys; k++) {
-            const somac_capture *ck = &m->cap[c.key_capture[k]];
-            if (ck->angle == cj->angle && ck->t == cj->t)
-                break;
-        }
+        somac__ckey key = {SOMAC_EXP_SHAPE, cj->angle, cj->t, 0};
+        int k = somac__index_get(&ix, &key, c.nkeys);
         if (k == c.nkeys)
             c.key_capture[c.nkeys++] = j;
         c.key[j] = k;
     }
+    somac__index_free(&ix);
     out->error_before = mean_error(&c, x0, f);
     rc = SOMAC_ENOCONV;
     if (!isfinite(out->error_before) || out->error_before >= 0.5) {

@@ -27,16 +27,44 @@ int somac_catalog_read(const char *path, somac_catalog_item **items, int *nitems
         }
     int cstock = somac_csv_find(c, "stock"), ckc = somac_csv_find(c, "kc");
     int rows = somac_csv_rows(c);
-    somac_catalog_item *it = calloc(rows ? (size_t)rows : 1, sizeof *it);
+    /* the items, then their ids, in one block: free(items) frees both */
+    size_t idbytes = 0;
+    for (int i = 0; i < rows; i++)
+        idbytes += strlen(somac_csv_cell(c, i, col[0])) + 1;
+    size_t nit = rows > 0 ? (size_t)rows : 1;
+    /* within the file's size, which somac_csv_read() bounds */
+    somac_catalog_item *it = idbytes <= SOMAC_CSV_MAX_BYTES && nit <= SOMAC_CSV_MAX_BYTES
+                             ? calloc(1, nit * sizeof *it + idbytes) : NULL;
     if (!it) {
         somac_csv_free(c);
+        if (msg && n)
+            snprintf(msg, n, "%s: out of memory", path);
         return SOMAC_ENOMEM;
     }
+    char *idp = (char *)(it + nit);
     for (int i = 0; i < rows; i++) {
         somac_catalog_item *x = &it[i];
         somac_spring_default(&x->spring);
         x->line = somac_csv_line(c, i);
-        snprintf(x->id, sizeof x->id, "%s", somac_csv_cell(c, i, col[0]));
+        const char *id = somac_csv_cell(c, i, col[0]);
+        char t[SOMAC_SANITIZE_MAX];
+        rc = SOMAC_EINVAL;
+        if (!*id) {
+            if (msg && n)
+                snprintf(msg, n, "%s:%d: column 'id': empty id", path, x->line);
+            goto fail;
+        }
+        for (const char *p = id; *p; p++)
+            if ((unsigned char)*p < 0x20 || *p == 0x7f) {
+                if (msg && n)
+                    snprintf(msg, n, "%s:%d: column 'id': '%s' holds a control character", path,
+                             x->line, somac_sanitize(id, t, sizeof t));
+                goto fail;
+            }
+        size_t idlen = strlen(id) + 1;
+        memcpy(idp, id, idlen);
+        x->id = idp;
+        idp += idlen;
         double v;
         if ((rc = somac_csv_number(c, i, col[1], SOMAC_Q_LENGTH, &x->spring.wire, msg, n))
             || (rc = somac_csv_number(c, i, col[2], SOMAC_Q_LENGTH, &x->spring.outer, msg, n))
@@ -69,7 +97,8 @@ int somac_catalog_read(const char *path, somac_catalog_item **items, int *nitems
         char sub[256];
         if (somac_spring_eval(&x->spring, NULL, &pr, sub, sizeof sub)) {
             if (msg && n)
-                snprintf(msg, n, "%s:%d: spring '%s': %s", path, x->line, x->id, sub);
+                snprintf(msg, n, "%s:%d: spring '%s': %s", path, x->line,
+                         somac_sanitize(x->id, t, sizeof t), sub);
             rc = SOMAC_EINVAL;
             goto fail;
         }
@@ -81,7 +110,7 @@ int somac_catalog_read(const char *path, somac_catalog_item **items, int *nitems
             if (!strcmp(it[j].id, x->id)) {
                 if (msg && n)
                     snprintf(msg, n, "%s:%d: spring id '%s' already on line %d", path, x->line,
-                             x->id, it[j].line);
+                             somac_sanitize(x->id, t, sizeof t), it[j].line);
                 rc = SOMAC_EINVAL;
                 goto fail;
             }

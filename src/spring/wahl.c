@@ -45,6 +45,15 @@ int somac_spring_eval(const somac_spring *sp, const somac_design *d,
                      sp->wire * 1e3, sp->outer * 1e3);
         return SOMAC_EINVAL;
     }
+    /* a spring maker's sizes: far outside them Wahl's formulas over- or
+     * underflow (wire 1e-300 mm gives k_b = 0) */
+    if (sp->wire < 1e-6 || sp->outer > 1.0 || sp->coils > 1e6 || sp->E > 1e13) {
+        if (msg && n)
+            snprintf(msg, n, "wire %g mm, outer diameter %g mm, %g coils, E = %g GPa: outside "
+                     "the sizes of a spring (wire >= 1 um, outer <= 1 m, coils <= 1e6, "
+                     "E <= 1e4 GPa)", sp->wire * 1e3, sp->outer * 1e3, sp->coils, sp->E * 1e-9);
+        return SOMAC_EINVAL;
+    }
     double dw = sp->wire, D = sp->outer - dw, c = sp->coils, E = sp->E;
     double G = E / (2.0 + 2.0 * sp->nu), d4 = dw * dw * dw * dw;
     out->D = D;
@@ -105,7 +114,15 @@ int somac_spring_measure(double mass, double g, const double *dl, int n, double 
     }
     for (int i = 0; i < n; i++)
         ss += (mass * g / dl[i] - m) * (mass * g / dl[i] - m);
-    *kc = mass * g / mean;
-    *kc_sd = n > 1 ? sqrt(ss / (n - 1)) : 0.0;
+    double k = mass * g / mean, sd = n > 1 ? sqrt(ss / (n - 1)) : 0.0;
+    if (!(k <= 1e12) || !isfinite(sd)) { /* the parser's limit on a spring rate */
+        if (msg && len)
+            snprintf(msg, len, "k_c = m g / mean(dl) = %g N/m is out of range (at most 1e12 N/m): "
+                     "check the mass (%g kg) and the length changes (mean %g mm)", k, mass,
+                     mean * 1e3);
+        return SOMAC_EINVAL;
+    }
+    *kc = k;
+    *kc_sd = sd;
     return SOMAC_OK;
 }

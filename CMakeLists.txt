@@ -62,7 +62,7 @@ endforeach()
 set_target_properties(somac_shared PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 add_executable(somac cli/somac.c cli/common.c
-  cli/write/outdir.c cli/write/figure.c cli/write/plots.c
+  cli/write/diag.c cli/write/outdir.c cli/write/figure.c cli/write/plots.c
   cli/cmd/design.c cli/cmd/shape.c cli/cmd/advance.c cli/cmd/sweep.c cli/cmd/efficiency.c
   cli/cmd/reproduce.c cli/cmd/spring.c cli/cmd/select.c
   cli/cmd/validate.c)

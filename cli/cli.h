@@ -7,21 +7,10 @@
 
 #include <jansson.h>
 
+#include "write/diag.h"
 #include "write/outdir.h"
 #include "somac.h"
 
-/* Exit codes (documented in README.md and somac.1). */
-enum {
-    EXIT_OK = 0,
-    EXIT_IO = 1,      /* output could not be written; out of memory */
-    EXIT_USAGE = 2,   /* bad command line */
-    EXIT_INPUT = 3,   /* bad design file or value */
-    EXIT_NOCONV = 4,  /* the solver did not converge */
-    EXIT_DESIGN = 5   /* physically impossible design */
-};
-
-/* "somac: message" on stderr. */
-void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 /* text cut and escaped for echoing in a message (somac_sanitize(); four
  * rotating buffers, so up to four per message). */
 const char *cli_q(const char *text);
@@ -88,8 +77,6 @@ int cli_jset(json_t *o, const char *key, double v);
 json_t *cli_jarray(const double *v, int n);
 json_t *cli_jpoint(const double p[2]);
 json_t *cli_jstats(const somac_stats *s);
-
-#define RAD2DEG (180.0 / M_PI)
 
 /* Efficiency of the design and a comparison stiffness over gamma: ok[i] is
  * 0 where that advancement did not converge.  Returns an exit code. */

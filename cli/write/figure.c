@@ -14,7 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "cli.h"
+#include "diag.h"
 #include "figure.h"
 
 extern char **environ;

@@ -10,7 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "cli.h"
+#include "diag.h"
 #include "outdir.h"
 
 #define STAGING ".somac-staging."

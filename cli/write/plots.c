@@ -2,7 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli.h"
+#include "diag.h"
 #include "figure.h"
 #include "plots.h"
 

@@ -27,7 +27,8 @@ add_test(NAME example_data_reproducible
 
 # The layer order of src/ (written once, in the script) and the public headers.
 add_test(NAME test_layers
-         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_layers.sh ${CMAKE_SOURCE_DIR}/src)
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_layers.sh ${CMAKE_SOURCE_DIR}/src
+                 ${CMAKE_SOURCE_DIR}/cli)
 add_test(NAME test_headers
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_headers.sh ${CMAKE_C_COMPILER}
                  ${CMAKE_SOURCE_DIR}/include)

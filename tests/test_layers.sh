@@ -1,87 +1,84 @@
 #!/bin/sh
-# The library's layering, written once and checked: every source of src/ sits
-# in a folder named in LAYERS; a folder may include the private headers of its
-# own folder and of the folders before it, never of one after it; no two
-# folders include each other; src/ never includes cli/.  Public headers
-# ("somac.h", "somac/...") may be included from anywhere.
-# Usage: test_layers.sh SRC_DIR
+# The layering, written once and checked.  Every source sits in a folder named
+# in its tree's layer order; a folder may include the headers of its own
+# folder and of the folders before it, never of one after it; no two folders
+# include each other; "../" paths are refused.  src/ never includes cli/, and
+# cli/ reaches the library only through its public headers ("somac.h",
+# "somac/..."), which anyone may include.
+# Usage: test_layers.sh SRC_DIR [CLI_DIR]
 set -u
-LAYERS="util io field model solve analysis spring measure"
+SRC_LAYERS="util io field model solve analysis spring measure"
+CLI_LAYERS="write . cmd"    # cli/write/ < cli/ (options, JSON) < cli/cmd/
 
-src=${1:?usage: test_layers.sh SRC_DIR}
-cd "$src" || exit 2
-files=$(find . -name '*.[ch]' | sed 's|^\./||' | LC_ALL=C sort)
-[ -n "$files" ] || { echo "test_layers: no sources under $src"; exit 1; }
-
-# shellcheck disable=SC2086
-awk -v layers="$LAYERS" '
-BEGIN {
-    n = split(layers, L, " ")
-    for (i = 1; i <= n; i++) rank[L[i]] = i
-    bad = 0
-    for (a = 1; a < ARGC; a++) {          # every file, even an empty one
-        f = ARGV[a]
-        d = f
-        sub(/\/.*/, "", d)
-        if (f !~ /\//) {
-            printf "%s: not in a layer folder (%s)\n", f, layers
-            bad = 1
-        } else if (!(d in rank)) {
-            printf "%s: folder %s/ is not in the layer order (%s)\n", f, d, layers
+# check TREE_DIR NAME "LAYERS": "." is the tree's top folder.
+check() {
+    (
+    cd "$1" || exit 2
+    files=$(find . -name '*.[ch]' | sed 's|^\./||' | LC_ALL=C sort)
+    [ -n "$files" ] || { echo "test_layers: no sources under $1"; exit 1; }
+    # shellcheck disable=SC2086
+    awk -v tree="$2" -v layers="$3" -v list="$(echo $files)" '
+    function folder(path,  d) {
+        if (path !~ /\//) return "."
+        d = path; sub(/\/.*/, "", d); return d
+    }
+    BEGIN {
+        n = split(layers, L, " ")
+        for (i = 1; i <= n; i++) rank[L[i]] = i
+        nf = split(list, F, " ")
+        for (i = 1; i <= nf; i++) {
+            have[F[i]] = 1
+            if (!(folder(F[i]) in rank)) {
+                printf "%s/%s: not in a layer folder (%s: %s)\n", tree, F[i], tree, layers
+                bad = 1
+            }
+        }
+    }
+    FNR == 1 { here = folder(FILENAME); dir = FILENAME; sub(/[^\/]*$/, "", dir) }
+    /^[ \t]*#[ \t]*include[ \t]*"/ {
+        inc = $0
+        sub(/^[ \t]*#[ \t]*include[ \t]*"/, "", inc)
+        sub(/".*/, "", inc)
+        where = tree "/" FILENAME ":" FNR ": #include \"" inc "\""
+        if (inc ~ /\.\.\//) {
+            printf "%s: write paths from %s/, not ../\n", where, tree; bad = 1; next
+        }
+        if (tree == "src" && (inc ~ /(^|\/)cli(\/|\.h$)/)) {
+            printf "%s: the library does not include cli/\n", where; bad = 1; next
+        }
+        if ((dir inc) in have) path = dir inc          # beside the file
+        else if (inc in have) path = inc               # from the tree top
+        else if (inc == "somac.h" || inc ~ /^somac\//) next   # public headers
+        else {
+            printf "%s: not a file of %s/ nor a public header\n", where, tree; bad = 1; next
+        }
+        to = folder(path)
+        if (to == here || !(here in rank) || !(to in rank)) next
+        edge[here, to] = tree "/" FILENAME ":" FNR
+        if (rank[to] > rank[here]) {
+            printf "%s: %s/ is below %s/ and may not include it (%s: %s)\n",
+                   where, here, to, tree, layers
             bad = 1
         }
     }
+    END {
+        for (i = 1; i <= n; i++)
+            for (j = i + 1; j <= n; j++)
+                if ((L[i], L[j]) in edge && (L[j], L[i]) in edge) {
+                    printf "%s/%s and %s/%s include each other (%s, %s)\n", tree, L[i],
+                           tree, L[j], edge[L[i], L[j]], edge[L[j], L[i]]
+                    bad = 1
+                }
+        if (!bad) printf "layering ok: %s: %s (%d files)\n", tree, layers, nf
+        exit bad
+    }' $files
+    )
 }
-FNR == 1 {
-    folder = FILENAME
-    sub(/\/.*/, "", folder)
-    if (FILENAME !~ /\// || !(folder in rank))
-        folder = ""
-}
-/^[ \t]*#[ \t]*include[ \t]*"/ {
-    inc = $0
-    sub(/^[ \t]*#[ \t]*include[ \t]*"/, "", inc)
-    sub(/".*/, "", inc)
-    if (inc ~ /(^|\/)cli\// || inc ~ /^cli\.h$/ || inc ~ /\.\.\//) {
-        if (inc ~ /\.\.\// && inc !~ /cli/)
-            printf "%s:%d: #include \"%s\": write paths from src/, not ../\n", FILENAME, FNR, inc
-        else
-            printf "%s:%d: #include \"%s\": the library does not include cli/\n", FILENAME, FNR, inc
-        bad = 1
-        next
-    }
-    if (inc == "somac.h" || inc ~ /^somac\//)
-        next                               # public headers
-    if (inc !~ /\//)
-        next                               # own folder
-    to = inc
-    sub(/\/.*/, "", to)
-    if (folder == "")
-        next
-    if (!(to in rank)) {
-        printf "%s:%d: #include \"%s\": folder %s/ is not in the layer order\n", FILENAME, FNR, inc, to
-        bad = 1
-        next
-    }
-    if (to == folder)
-        next
-    edge[folder, to] = FILENAME ":" FNR
-    if (rank[to] > rank[folder]) {
-        printf "%s:%d: #include \"%s\": %s/ is below %s/ and may not include it (order: %s)\n",
-               FILENAME, FNR, inc, folder, to, layers
-        bad = 1
-    }
-}
-END {
-    for (i = 1; i <= n; i++)
-        for (j = i + 1; j <= n; j++)
-            if ((L[i], L[j]) in edge && (L[j], L[i]) in edge) {
-                printf "%s/ and %s/ include each other (%s, %s)\n", L[i], L[j],
-                       edge[L[i], L[j]], edge[L[j], L[i]]
-                bad = 1
-            }
-    exit bad
-}' $files
-rc=$?
-[ $rc = 0 ] && echo "layering ok: $LAYERS ($(echo "$files" | wc -l) files)"
+
+src=${1:?usage: test_layers.sh SRC_DIR [CLI_DIR]}
+rc=0
+check "$src" src "$SRC_LAYERS" || rc=1
+if [ $# -ge 2 ]; then
+    check "$2" cli "$CLI_LAYERS" || rc=1
+fi
 exit $rc

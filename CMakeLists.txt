@@ -31,7 +31,7 @@ endif()
 
 set(SOMAC_SOURCES
   src/util/dense.c src/util/vec3.c
-  src/io/units.c src/io/keys.c src/io/csv.c src/io/design_file.c
+  src/io/units.c src/io/keys.c src/io/text.c src/io/csv.c src/io/design_file.c
   src/field/source.c src/field/cel.c src/field/uniform.c src/field/loop.c src/field/coil_pair.c
   src/field/coil_system.c src/field/cylinder.c src/field/sum.c
   src/model/status.c src/model/design.c src/model/context.c src/model/magnet.c src/model/chain.c src/model/equilibrium.c src/model/state.c
@@ -40,7 +40,7 @@ set(SOMAC_SOURCES
   src/analysis/shape.c src/analysis/sweep.c src/analysis/sweep_csv.c
   src/analysis/efficiency.c src/analysis/reproduce.c
   src/spring/wahl.c src/spring/catalog.c src/spring/select.c
-  src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
+  src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
   src/measure/validate.c src/measure/calibrate.c)
 
 # One set of objects for both libraries.

@@ -16,7 +16,7 @@
  * (text, sanitised, names it in the message). */
 int somac__check_magnitude(double v, somac_quantity q, const char *text, char *msg, size_t n);
 
-/* csv.c: a whole text file into *buf (NUL-terminated, free()), for every
+/* text.c: a whole text file into *buf (NUL-terminated, free()), for every
  * reader: refuses a directory ("is a directory"), a file over max bytes and
  * any NUL byte (naming path:line), and skips a UTF-8 byte-order mark.  what
  * names the file in messages ("design file"), or NULL. */

@@ -14,7 +14,7 @@
  * column of the measurement CSV (measurements.c). */
 const char *somac__exp_name(int e);
 
-/* measurements.c: captures (or groups of them) by key, in O(1): open addressing.
+/* index.c: captures (or groups of them) by key, in O(1): open addressing.
  * Fields a use does not key on are set to 0. */
 typedef struct somac__ckey {
     int experiment;

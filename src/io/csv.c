@@ -2,7 +2,6 @@
  * generic reader.  No quoting: cells are plain numbers and words.  The file
  * is read by text.c; the sweep writer is analysis/sweep_csv.c. */
 #include <ctype.h>
-#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

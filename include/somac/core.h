@@ -18,6 +18,8 @@
 
 #include <stddef.h>
 
+#include "field.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -100,6 +102,18 @@ const char *somac_errmsg(const somac *s);
 
 const somac_design *somac_get_design(const somac *s);
 void somac_set_solver(somac *s, const somac_solver_opts *o);
+
+/* The field source of the context.  By default (src NULL) the context uses
+ * the paper's uniform field design.field u(theta).  somac_set_source() takes
+ * ownership of src (freed by the next somac_set_source() or by somac_free();
+ * NULL returns to the default).  The source steers advancement, forward
+ * shapes and states (the equilibrium asks it for B and G at every magnet
+ * centre); the stiffness design (k_b, Table I) always stays the uniform
+ * design at design.field.  A uniform source takes the same fast path as
+ * the default, bit for bit.  somac_get_source() gives the context's source
+ * (NULL: the default), still owned by the context. */
+void somac_set_source(somac *s, somac_source *src);
+const somac_source *somac_get_source(const somac *s);
 
 /* The bending stiffnesses used by analyses: the explicit list of the design
  * if it has one, otherwise those of the recursive design (computed on first

@@ -98,6 +98,10 @@ void somac_source_free(somac_source *s); /* NULL is fine */
 /* Uniform field B = strength u(theta), G = 0 (the paper's model). */
 int somac_source_uniform(double strength, somac_source **out, char *msg, size_t msglen);
 
+/* 1 and *strength [T] if s is a uniform source (made by
+ * somac_source_uniform()), else 0 (strength untouched). */
+int somac_source_uniform_strength(const somac_source *s, double *strength);
+
 /* A coil: filament loop (r_inner == r_outer, length == 0) or a thick coil
  * with a rectangular winding cross-section and uniform current density. */
 typedef struct somac_coil {

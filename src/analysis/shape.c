@@ -91,7 +91,8 @@ int somac_shape(somac *s, double theta, int t, somac_state *out)
         h = fmin(2.0 * h, MAX_STEP);
         total.method = ++steps > 1 ? SOMAC_METHOD_CONTINUATION : st.method;
     }
-    somac__fill_state(s, t, theta, x, out);
+    somac__field f = somac__field_ctx(s);
+    somac__fill_state(s, &f, t, theta, x, out);
     out->snaps = snaps;
     out->stats = total;
     out->stats.status = SOMAC_OK;

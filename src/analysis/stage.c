@@ -13,7 +13,8 @@ int somac__solve_state(const somac__problem *p, double *x, somac_state *st)
         if (p->kind != SOMAC__FORWARD) /* a solved theta: one stated range */
             x[0] = somac_wrap_theta(x[0]);
         somac__unpack(p, x, &theta, alpha);
-        somac__fill_state(p->s, p->t, theta, alpha, st);
+        somac__field f = somac__problem_field(p);
+        somac__fill_state(p->s, &f, p->t, theta, alpha, st);
     }
     st->stats = stats;
     return rc;
@@ -71,12 +72,13 @@ int somac__check_field(somac *s)
 {
     double rho = s->lm + s->ls;
     double mutual = s->kdip / (rho * rho * rho);
-    if (!(s->mB >= SOMAC__FIELD_RATIO * mutual))
+    double mB = somac__field_design(s).mB; /* the design field steers the design */
+    if (!(mB >= SOMAC__FIELD_RATIO * mutual))
         return somac__fail(s, SOMAC_EDESIGN,
                            "field.strength = %g mT is too weak to steer: the field torque "
                            "|m||B| = %.3g N m is below %g x the magnets' mutual torque "
                            "mu0 |m|^2/(4 pi rho^3) = %.3g N m (field.strength >= %.3g mT)",
-                           s->d.field * 1e3, s->mB, SOMAC__FIELD_RATIO, mutual,
+                           s->d.field * 1e3, mB, SOMAC__FIELD_RATIO, mutual,
                            SOMAC__FIELD_RATIO * mutual / s->m * 1e3);
     return SOMAC_OK;
 }

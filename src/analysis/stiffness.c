@@ -47,7 +47,8 @@ int somac_design_stiffness(somac *s, somac_stiffness_design *out)
     /* n = 2: direct */
     double alpha[SOMAC__NMAX] = {ad, ad};
     somac_state *st = &out->step[0];
-    somac__fill_state(s, 2, 2.0 * ad + d->beta, alpha, st);
+    somac__field fd = somac__field_design(s);
+    somac__fill_state(s, &fd, 2, 2.0 * ad + d->beta, alpha, st);
     st->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0, 0, 0.0};
     if ((rc = design_k(s, st, 1, &out->kb[0])) || (rc = design_k(s, st, 2, &out->kb[1])))
         return out->status = rc;

@@ -39,3 +39,11 @@ int somac_source_uniform(double strength, somac_source **out, char *msg, size_t 
     *out = &u->base;
     return SOMAC_FIELD_OK;
 }
+
+int somac_source_uniform_strength(const somac_source *s, double *strength)
+{
+    if (!s || s->type != &uniform_type)
+        return 0;
+    *strength = ((const uniform_src *)s)->strength;
+    return 1;
+}

@@ -47,7 +47,7 @@ void somac__init(somac *s, const somac_design *d)
     s->h = 0.5 * d->magnet_length;
     s->ls = somac_spring_length(d);
     s->m = somac_dipole_moment(d);
-    s->mB = s->m * d->field;
+    s->Bu = d->field;
     s->kdip = SOMAC__MU0 / (4.0 * M_PI) * s->m * s->m;
     if (d->n_stiffness) {
         memcpy(s->kb, d->stiffness, sizeof(double) * (size_t)d->segments);
@@ -67,7 +67,35 @@ somac *somac_create(const somac_design *d)
 
 void somac_free(somac *s)
 {
+    if (s)
+        somac_source_free(s->src);
     free(s);
+}
+
+somac__field somac__field_ctx(const somac *s)
+{
+    if (s->general)
+        return (somac__field){s->src, 0.0};
+    return (somac__field){NULL, s->m * s->Bu};
+}
+
+somac__field somac__field_design(const somac *s)
+{
+    return (somac__field){NULL, s->m * s->d.field};
+}
+
+void somac_set_source(somac *s, somac_source *src)
+{
+    double strength;
+    somac_source_free(s->src);
+    s->src = src;
+    s->general = src && !somac_source_uniform_strength(src, &strength);
+    s->Bu = src && !s->general ? strength : s->d.field;
+}
+
+const somac_source *somac_get_source(const somac *s)
+{
+    return s->src;
 }
 
 int somac_status_of(const somac *s)

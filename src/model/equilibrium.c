@@ -23,8 +23,8 @@
 
 /* Torque rows n = 1..neq, their Jacobian (neq x (t+1), column 0 = theta)
  * and, when target != NULL, the alignment row. */
-static void full_eval(const somac *s, int t, double theta, const double *alpha,
-                      const double *kb, int neq, double *F, double *J,
+static void full_eval(const somac *s, const somac__field *f, int t, double theta,
+                      const double *alpha, const double *kb, int neq, double *F, double *J,
                       const double *target, double *Fa, double *Ja)
 {
     double phi[SOMAC__NMAX], pos[SOMAC__NMAX][2], dp1[SOMAC__NMAX][2];
@@ -36,13 +36,19 @@ static void full_eval(const somac *s, int t, double theta, const double *alpha,
         somac__arc_eval(s, alpha[i], &arc[i]);
     somac__chain_arcs(t, arc, phi, cphi, sphi, pos, (target && Ja) ? dp1 : NULL);
 
+    if (f->src) { /* not yet: the equilibrium in a general source */
+        for (int n = 0; n < neq; n++)
+            F[n] = NAN;
+        return;
+    }
+    double mB = f->mB;
     double st, ct;
     sincos(theta, &st, &ct);
     double S = 0.0, Cs = 0.0;
     for (int n = 0; n < neq; n++) {
         /* sin and cos of theta - phi_n by angle difference */
-        S += s->mB * (st * cphi[n] - ct * sphi[n]);
-        Cs += s->mB * (ct * cphi[n] + st * sphi[n]);
+        S += mB * (st * cphi[n] - ct * sphi[n]);
+        Cs += mB * (ct * cphi[n] + st * sphi[n]);
         C[n] = Cs;
         double dg, tin, teq;
         somac__interaction_arc(s, &arc[n], &tin, &teq, J ? &dg : NULL);
@@ -70,6 +76,11 @@ static void full_eval(const somac *s, int t, double theta, const double *alpha,
                 Ja[1 + k] = 1.0 - (wz * dp1[k][0] - wy * dp1[k][1]) * iw2;
         }
     }
+}
+
+somac__field somac__problem_field(const somac__problem *p)
+{
+    return p->kind == SOMAC__DESIGN ? somac__field_design(p->s) : somac__field_ctx(p->s);
 }
 
 int somac__problem_size(const somac__problem *p)
@@ -124,8 +135,9 @@ int somac__residual(const somac__problem *p, const double *x, double *F, double 
     int align = p->kind == SOMAC__DESIGN || (p->kind == SOMAC__ADVANCE && t >= 3);
     int neq = p->kind == SOMAC__DESIGN ? t - 1 : t;
 
+    somac__field f = somac__problem_field(p);
     somac__unpack(p, x, &theta, alpha);
-    full_eval(s, t, theta, alpha, p->kb, neq, Ff, J ? Jf : NULL,
+    full_eval(s, &f, t, theta, alpha, p->kb, neq, Ff, J ? Jf : NULL,
               align ? p->target : NULL, &Fa, Ja);
 
     /* rows: the neq equilibria, then the extra equation if any */
@@ -180,6 +192,7 @@ int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
     for (int i = 0; i < t; i++)
         if (!(kb[i] > 0.0) || !isfinite(kb[i]) || !isfinite(alpha[i]))
             return SOMAC_EINVAL;
-    full_eval(s, t, theta, alpha, kb, t, F, J, NULL, NULL, NULL);
+    somac__field f = somac__field_ctx(s);
+    full_eval(s, &f, t, theta, alpha, kb, t, F, J, NULL, NULL, NULL);
     return SOMAC_OK;
 }

@@ -7,6 +7,7 @@
 #include <math.h>
 
 #include "somac/core.h"
+#include "somac/field.h"
 #include "somac/model.h"
 #include "util/util_impl.h"
 
@@ -23,7 +24,12 @@ struct somac {
     double h;     /* lm / 2 [m] */
     double ls;    /* spring length [m] */
     double m;     /* |m| [A m^2] */
-    double mB;    /* |m| |B| [N m] */
+    somac_source *src; /* the field source, owned (somac_set_source()); NULL:
+                          the uniform field d.field u(theta) of the paper */
+    int general;  /* src is set and not uniform: the equilibrium asks it for
+                     B and G at every magnet */
+    double Bu;    /* uniform fast path: |B| [T] (d.field, or the strength of
+                     a uniform src) */
     double kdip;  /* mu0 |m|^2 / (4 pi) [N m^4] */
     int valid;    /* the design passed somac_design_check() */
     int have_kb;  /* kb[] valid */
@@ -31,6 +37,17 @@ struct somac {
     int status;
     char err[256];
 };
+
+/* The field a problem or a state sees: a general source, or the uniform
+ * fast path (G = 0, B = |B| u(theta)) with |m||B|. */
+typedef struct somac__field {
+    const somac_source *src; /* non-uniform source, or NULL: uniform */
+    double mB;               /* uniform: |m||B| [N m] */
+} somac__field;
+/* The context's field (advancement, shapes, states). */
+somac__field somac__field_ctx(const somac *s);
+/* The uniform field at d.field: the stiffness design always uses it. */
+somac__field somac__field_design(const somac *s);
 
 /* Record an error on the context and return status. */
 int somac__fail(somac *s, int status, const char *fmt, ...)
@@ -97,9 +114,11 @@ int somac__residual(const somac__problem *p, const double *x, double *F, double 
 void somac__bounds(const somac__problem *p, double *lo, double *hi);
 /* Largest |F_i| at x, or +inf when non-finite. */
 double somac__residual_norm(const somac__problem *p, const double *x);
+/* The field problem p sees (DESIGN: the uniform design field). */
+somac__field somac__problem_field(const somac__problem *p);
 
 /* state.c: fill a state from theta and alpha (phi, pos, torque, contact). */
-void somac__fill_state(const somac *s, int t, double theta, const double *alpha,
-                       somac_state *st);
+void somac__fill_state(const somac *s, const somac__field *f, int t, double theta,
+                       const double *alpha, somac_state *st);
 
 #endif

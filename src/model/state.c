@@ -2,8 +2,8 @@
  * torque rows of eq. 8 without the spring term) and the overlap check. */
 #include "model_impl.h"
 
-void somac__fill_state(const somac *s, int t, double theta, const double *alpha,
-                       somac_state *st)
+void somac__fill_state(const somac *s, const somac__field *f, int t, double theta,
+                       const double *alpha, somac_state *st)
 {
     st->t = t;
     st->theta = theta;
@@ -13,7 +13,7 @@ void somac__fill_state(const somac *s, int t, double theta, const double *alpha,
     double S = 0.0;
     for (int n = 0; n < t; n++) {
         double tin, teq;
-        S += s->mB * sin(theta - st->phi[n]);
+        S += f->mB * sin(theta - st->phi[n]);
         somac__interaction(s, alpha[n], &tin, &teq, NULL);
         st->torque[n] = S + tin + teq;
     }
@@ -48,7 +48,8 @@ int somac_state_eval(somac *s, int t, double theta, const double *alpha,
     int rc = check_state_args(s, t, theta, alpha);
     if (rc)
         return rc;
-    somac__fill_state(s, t, theta, alpha, st);
+    somac__field f = somac__field_ctx(s);
+    somac__fill_state(s, &f, t, theta, alpha, st);
     st->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0, 0, 0.0};
     return somac__ok(s);
 }

@@ -42,6 +42,8 @@ set(SOMAC_SOURCES
   src/spring/wahl.c src/spring/catalog.c src/spring/select.c
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
   src/measure/validate.c src/measure/calibrate.c)
+# Field sources in the equilibrium and their analyses (issue 10).
+list(APPEND SOMAC_SOURCES src/model/field_eq.c)
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})

@@ -42,3 +42,10 @@ add_test(NAME cli_stdout_full
 # needing root and tmpfs print "skip:" and pass.
 add_test(NAME test_faults
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.sh $<TARGET_FILE:somac>)
+
+# The equilibrium in a field source (issue 10).
+add_executable(test_source_eq test_source_eq.c)
+target_include_directories(test_source_eq PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_source_eq PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_source_eq COMMAND test_source_eq)
+set_tests_properties(test_source_eq PROPERTIES ENVIRONMENT "CK_FORK=no")

@@ -34,6 +34,29 @@ int somac_state_eval(somac *s, int t, double theta, const double *alpha,
 int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
                       const double *kb, double *F, double *J);
 
+/* The loads of a state in the context's field source (MODEL.md, "Non-uniform
+ * fields"), per magnet i = 1..t (index i-1): the field B(p_i) [T], its
+ * gradient G(p_i) [T/m], the force F_i = G^T m_i (+ gravity) [N] -- its x
+ * component is the out-of-plane load that presses the catheter onto a wall
+ * -- and the field torque m_i x B [N m] (its y, z components are
+ * out-of-plane); per spring n = 1..t: the field-torque part sum_{i<=n}
+ * (m_i x B_i)_x and the gradient-force part sum_{i<=n} ((p_i - s_n) x F_i)_x
+ * of T_n [N m].  With the uniform default every force is zero. */
+typedef struct somac_loads {
+    int t;
+    double B[SOMAC_MAX_SEGMENTS][3];
+    double G[SOMAC_MAX_SEGMENTS][3][3];
+    double force[SOMAC_MAX_SEGMENTS][3];
+    double torque[SOMAC_MAX_SEGMENTS][3];
+    double field_torque[SOMAC_MAX_SEGMENTS];
+    double force_torque[SOMAC_MAX_SEGMENTS];
+} somac_loads;
+
+/* Fill *out for state st (its t, theta, alpha) in the context's source.
+ * SOMAC_EINVAL for a bad state or a magnet where the source is undefined
+ * (message on s). */
+int somac_state_loads(somac *s, const somac_state *st, somac_loads *out);
+
 /* Points (y, z) [m] along the catheter's centreline, tip to base: each
  * magnet a straight piece, each spring an arc of per_spring (>= 1) pieces.
  * Returns the number of points (2 (t+1) + t (per_spring - 1)), or -1 if it

@@ -75,13 +75,13 @@ void somac_free(somac *s)
 somac__field somac__field_ctx(const somac *s)
 {
     if (s->general)
-        return (somac__field){s->src, 0.0};
-    return (somac__field){NULL, s->m * s->Bu};
+        return (somac__field){s->src, 0.0, {0.0, 0.0, 0.0}};
+    return (somac__field){NULL, s->m * s->Bu, {0.0, 0.0, 0.0}};
 }
 
 somac__field somac__field_design(const somac *s)
 {
-    return (somac__field){NULL, s->m * s->d.field};
+    return (somac__field){NULL, s->m * s->d.field, {0.0, 0.0, 0.0}};
 }
 
 void somac_set_source(somac *s, somac_source *src)

@@ -36,16 +36,14 @@ static void full_eval(const somac *s, const somac__field *f, int t, double theta
         somac__arc_eval(s, alpha[i], &arc[i]);
     somac__chain_arcs(t, arc, phi, cphi, sphi, pos, (target && Ja) ? dp1 : NULL);
 
-    if (f->src) { /* not yet: the equilibrium in a general source */
-        for (int n = 0; n < neq; n++)
-            F[n] = NAN;
-        return;
-    }
     double mB = f->mB;
     double st, ct;
     sincos(theta, &st, &ct);
     double S = 0.0, Cs = 0.0;
-    for (int n = 0; n < neq; n++) {
+    if (f->src) /* a general source: field_eq.c */
+        somac__source_rows(s, f, t, theta, arc, phi, (const double(*)[2])pos, alpha, kb,
+                           neq, F, J, NULL);
+    for (int n = 0; n < neq && !f->src; n++) {
         /* sin and cos of theta - phi_n by angle difference */
         S += mB * (st * cphi[n] - ct * sphi[n]);
         Cs += mB * (ct * cphi[n] + st * sphi[n]);

@@ -28,6 +28,8 @@ struct somac {
                           the uniform field d.field u(theta) of the paper */
     int general;  /* src is set and not uniform: the equilibrium asks it for
                      B and G at every magnet */
+    int exact_jac; /* tests: add the dG terms of the gradient-force moments
+                      to the Jacobian by central differences (field_eq.c) */
     double Bu;    /* uniform fast path: |B| [T] (d.field, or the strength of
                      a uniform src) */
     double kdip;  /* mu0 |m|^2 / (4 pi) [N m^4] */
@@ -43,6 +45,7 @@ struct somac {
 typedef struct somac__field {
     const somac_source *src; /* non-uniform source, or NULL: uniform */
     double mB;               /* uniform: |m||B| [N m] */
+    double fg[3];            /* constant force on every magnet (gravity) [N] */
 } somac__field;
 /* The context's field (advancement, shapes, states). */
 somac__field somac__field_ctx(const somac *s);
@@ -116,6 +119,19 @@ void somac__bounds(const somac__problem *p, double *lo, double *hi);
 double somac__residual_norm(const somac__problem *p, const double *x);
 /* The field problem p sees (DESIGN: the uniform design field). */
 somac__field somac__problem_field(const somac__problem *p);
+
+/* field_eq.c: the torque rows F[0..neq-1] (and J, neq x (t+1), if not NULL)
+ * in the general source f->src, from the chain (arc, phi[0..t], pos[0..t]);
+ * loads (may be NULL) gets the per-magnet B, G, forces, torques.  Returns
+ * -1 (F set to NaN) when the source rejects a magnet centre. */
+int somac__source_rows(const somac *s, const somac__field *f, int t, double theta,
+                       const somac__arc *arc, const double *phi, const double (*pos)[2],
+                       const double *alpha, const double *kb, int neq, double *F, double *J,
+                       somac_loads *loads);
+
+/* field_eq.c: st->torque[] of a state in the general source f->src (NaN
+ * where the source is undefined). */
+void somac__fill_torque_src(const somac *s, const somac__field *f, somac_state *st);
 
 /* state.c: fill a state from theta and alpha (phi, pos, torque, contact). */
 void somac__fill_state(const somac *s, const somac__field *f, int t, double theta,

@@ -1,0 +1,275 @@
+/* field_eq.c -- the equilibrium in a general field source (MODEL.md,
+ * "Non-uniform fields"): B, G at every magnet centre p_i, the field torque
+ * (m_i x B(p_i))_x and the moments of the gradient forces F_i = G(p_i)^T m_i
+ * about the distal end of spring n, s_n = p_n - (l_m/2) z_n:
+ *   T_n = sum_{i<=n} [ (m_i x B_i)_x + ((p_i - s_n) x F_i)_x ] + t_in,n + t_eq,n.
+ * With a uniform field F_i = 0 and this is eq. (8); uniform fields take the
+ * fast path of equilibrium.c instead.
+ *
+ * Jacobian.  The field-torque terms are exact: they need G (B moves with
+ * p_i), dB/dtheta and dB/dtip (sources that follow the tip).  The
+ * gradient-force terms are exact in their lever arms (p_i - s_n) and in the
+ * moment direction (F changes with m_i through G^T dm_i), but the change of
+ * G itself with p, theta and the tip (third derivatives of the potential) is
+ * dropped: an inexact Newton.  The residual is exact, so the root is exact;
+ * the dropped terms are those of the gradient force, small against the
+ * field torque's, so the iteration still contracts fast (a few extra steps;
+ * tests/test_source_eq.c checks that it converges to the root found with
+ * the full Jacobian).  s->exact_jac (tests) adds them by central differences
+ * of G, which makes the Jacobian exact up to O(h^2).
+ */
+#include <string.h>
+
+#include "model_impl.h"
+
+/* B, G, dB/dtheta, dB/dtip at p, or NaN when the source rejects p. */
+static int eval_at(const somac_source *src, double theta, const double tip[3],
+                   const double p[3], somac_field_value *v)
+{
+    if (somac_source_eval_full(src, theta, tip, p, v, NULL, 0) != SOMAC_FIELD_OK)
+        return -1;
+    return 0;
+}
+
+/* Central-difference derivatives of G at magnet p along y, z, theta, tip y,
+ * tip z: dG[k] (tests only). */
+static int dG_fd(const somac_source *src, double theta, const double tip[3],
+                 const double p[3], double dG[5][3][3])
+{
+    const double hp = 1e-7, ht = 1e-6;
+    for (int k = 0; k < 5; k++) {
+        somac_field_value a, b;
+        double pp[3], pm[3], tp[3], tm[3], thp = theta, thm = theta, h = hp;
+        memcpy(pp, p, sizeof pp);
+        memcpy(pm, p, sizeof pm);
+        memcpy(tp, tip, sizeof tp);
+        memcpy(tm, tip, sizeof tm);
+        if (k < 2) {
+            pp[1 + k] += hp;
+            pm[1 + k] -= hp;
+        } else if (k == 2) {
+            thp += ht;
+            thm -= ht;
+            h = ht;
+        } else {
+            tp[k - 2] += hp;
+            tm[k - 2] -= hp;
+        }
+        if (eval_at(src, thp, tp, pp, &a) || eval_at(src, thm, tm, pm, &b))
+            return -1;
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                dG[k][i][j] = (a.G[i][j] - b.G[i][j]) / (2.0 * h);
+    }
+    return 0;
+}
+
+int somac__source_rows(const somac *s, const somac__field *f, int t, double theta,
+                       const somac__arc *arc, const double *phi, const double (*pos)[2],
+                       const double *alpha, const double *kb, int neq, double *F, double *J,
+                       somac_loads *loads)
+{
+    const somac_source *src = f->src;
+    int nc = t + 1;
+    double m = s->m, h = s->h;
+    double tip[3] = {0.0, pos[0][0], pos[0][1]};
+    double e[SOMAC__NMAX][2], de[SOMAC__NMAX][2]; /* z_i and dz_i/dphi_i (y, z) */
+    double tau[SOMAC__NMAX];                       /* (m_i x B_i)_x */
+    double dtau[SOMAC__NMAX][SOMAC__NMAX + 1];     /* d tau_i / d(theta, alpha) */
+    double Fo[SOMAC__NMAX][3];                     /* force on magnet i [N] */
+    double dF[SOMAC__NMAX][SOMAC__NMAX + 1][2];    /* d F_i(y,z) / d(theta, alpha) */
+    /* dp[i][k] = d p_i / d alpha_k (y, z); w[k] = d p_k / d alpha_k */
+    double dp[SOMAC__NMAX][SOMAC__NMAX][2];
+    int want = J != NULL;
+
+    for (int i = 0; i <= t; i++) {
+        double sp = sin(phi[i]), cp = cos(phi[i]);
+        e[i][0] = -sp;
+        e[i][1] = cp;
+        de[i][0] = -cp;
+        de[i][1] = -sp;
+    }
+    if (want || loads) {
+        for (int k = 0; k < t; k++) {
+            /* arc r(alpha_k) lives in the frame of magnet k+1 (angle phi_{k+1}) */
+            double c1 = cos(phi[k + 1]), s1 = sin(phi[k + 1]);
+            double wy = c1 * arc[k].dr[0] - s1 * arc[k].dr[1];
+            double wz = s1 * arc[k].dr[0] + c1 * arc[k].dr[1];
+            for (int i = 0; i <= t; i++) {
+                if (i > k) {
+                    dp[i][k][0] = dp[i][k][1] = 0.0;
+                    continue;
+                }
+                /* rotation of magnets 1..k about x through p_k, plus the arc */
+                double ry = pos[i][0] - pos[k][0], rz = pos[i][1] - pos[k][1];
+                dp[i][k][0] = wy - rz;
+                dp[i][k][1] = wz + ry;
+            }
+        }
+    }
+    for (int i = 0; i < t; i++) {
+        somac_field_value v;
+        double p[3] = {0.0, pos[i][0], pos[i][1]};
+        if (eval_at(src, theta, tip, p, &v)) {
+            for (int n = 0; n < neq; n++)
+                F[n] = NAN;
+            return -1;
+        }
+        double mv[3] = {0.0, m * e[i][0], m * e[i][1]};
+        tau[i] = mv[1] * v.B[2] - mv[2] * v.B[1];
+        for (int a = 0; a < 3; a++) /* F_a = d(m . B)/dp_a = sum_b m_b G[b][a] */
+            Fo[i][a] = mv[1] * v.G[1][a] + mv[2] * v.G[2][a] + f->fg[a];
+        if (loads) {
+            memcpy(loads->B[i], v.B, sizeof v.B);
+            memcpy(loads->G[i], v.G, sizeof v.G);
+            memcpy(loads->force[i], Fo[i], sizeof Fo[i]);
+            loads->torque[i][0] = tau[i];
+            loads->torque[i][1] = mv[2] * v.B[0] - mv[0] * v.B[2];
+            loads->torque[i][2] = mv[0] * v.B[1] - mv[1] * v.B[0];
+        }
+        if (!want)
+            continue;
+        double dGk[5][3][3];
+        int exact = s->exact_jac && dG_fd(src, theta, tip, p, dGk) == 0;
+        for (int c = 0; c < nc; c++) {
+            double dB[3], dmv[3] = {0.0, 0.0, 0.0}, dpi[2] = {0.0, 0.0}, dtip[2] = {0.0, 0.0};
+            if (c == 0) {
+                memcpy(dB, v.dB_dtheta, sizeof dB);
+            } else {
+                int k = c - 1;
+                dpi[0] = dp[i][k][0];
+                dpi[1] = dp[i][k][1];
+                dtip[0] = dp[0][k][0];
+                dtip[1] = dp[0][k][1];
+                for (int a = 0; a < 3; a++)
+                    dB[a] = v.G[a][1] * dpi[0] + v.G[a][2] * dpi[1]
+                            + v.dB_dtip[a][1] * dtip[0] + v.dB_dtip[a][2] * dtip[1];
+                if (k >= i) { /* phi_i holds alpha_k */
+                    dmv[1] = m * de[i][0];
+                    dmv[2] = m * de[i][1];
+                }
+            }
+            dtau[i][c] = dmv[1] * v.B[2] - dmv[2] * v.B[1] + mv[1] * dB[2] - mv[2] * dB[1];
+            for (int a = 1; a < 3; a++) {
+                double d = dmv[1] * v.G[1][a] + dmv[2] * v.G[2][a];
+                if (exact) { /* the change of G (dropped by default, see top) */
+                    double dGa[3][3];
+                    for (int r = 0; r < 3; r++)
+                        for (int q = 0; q < 3; q++)
+                            dGa[r][q] = c == 0 ? dGk[2][r][q]
+                                               : dGk[0][r][q] * dpi[0] + dGk[1][r][q] * dpi[1]
+                                                     + dGk[3][r][q] * dtip[0]
+                                                     + dGk[4][r][q] * dtip[1];
+                    d += mv[1] * dGa[1][a] + mv[2] * dGa[2][a];
+                }
+                dF[i][c][a - 1] = d;
+            }
+        }
+    }
+    for (int n = 0; n < neq; n++) {
+        double dg, tin, teq, T = 0.0, Tf = 0.0;
+        somac__interaction_arc(s, &arc[n], &tin, &teq, want ? &dg : NULL);
+        /* s_n = p_n - h z_n */
+        double sy = pos[n][0] - h * e[n][0], sz = pos[n][1] - h * e[n][1];
+        double *row = want ? J + (size_t)n * nc : NULL;
+        if (want)
+            for (int c = 0; c < nc; c++)
+                row[c] = 0.0;
+        for (int i = 0; i <= n; i++) {
+            double ry = pos[i][0] - sy, rz = pos[i][1] - sz;
+            double q = ry * Fo[i][2] - rz * Fo[i][1];
+            T += tau[i];
+            Tf += q;
+            if (!want)
+                continue;
+            for (int c = 0; c < nc; c++) {
+                double dry = 0.0, drz = 0.0;
+                if (c > 0) {
+                    int k = c - 1;
+                    /* d(p_i - p_n + h z_n) */
+                    dry = dp[i][k][0] - dp[n][k][0] + (k >= n ? h * de[n][0] : 0.0);
+                    drz = dp[i][k][1] - dp[n][k][1] + (k >= n ? h * de[n][1] : 0.0);
+                }
+                row[c] += dtau[i][c] + dry * Fo[i][2] - drz * Fo[i][1]
+                          + ry * dF[i][c][1] - rz * dF[i][c][0];
+            }
+        }
+        F[n] = (T + Tf + tin + teq) / kb[n] - alpha[n];
+        if (loads) {
+            loads->field_torque[n] = T;
+            loads->force_torque[n] = Tf;
+        }
+        if (want) {
+            for (int c = 0; c < nc; c++)
+                row[c] /= kb[n];
+            row[1 + n] += dg / kb[n] - 1.0;
+        }
+    }
+    return 0;
+}
+
+/* Torque rows and loads of a general-source state (neq = t). */
+static int state_rows(const somac *s, const somac__field *f, int t, double theta,
+                      const double *alpha, somac_loads *loads)
+{
+    somac__arc arc[SOMAC__NMAX];
+    double phi[SOMAC__NMAX], cphi[SOMAC__NMAX], sphi[SOMAC__NMAX], pos[SOMAC__NMAX][2];
+    double kb[SOMAC__NMAX], F[SOMAC__NMAX];
+    for (int i = 0; i < t; i++) {
+        somac__arc_eval(s, alpha[i], &arc[i]);
+        kb[i] = 1.0;
+    }
+    somac__chain_arcs(t, arc, phi, cphi, sphi, pos, NULL);
+    memset(loads, 0, sizeof *loads);
+    loads->t = t;
+    return somac__source_rows(s, f, t, theta, arc, phi, (const double(*)[2])pos, alpha, kb, t,
+                              F, NULL, loads);
+}
+
+void somac__fill_torque_src(const somac *s, const somac__field *f, somac_state *st)
+{
+    somac_loads L;
+    int ok = state_rows(s, f, st->t, st->theta, st->alpha, &L) == 0;
+    for (int n = 0; n < st->t; n++) {
+        double tin, teq;
+        somac__interaction(s, st->alpha[n], &tin, &teq, NULL);
+        st->torque[n] = ok ? L.field_torque[n] + L.force_torque[n] + tin + teq : NAN;
+    }
+}
+
+int somac_state_loads(somac *s, const somac_state *st, somac_loads *out)
+{
+    if (!st || st->t < 1 || st->t > s->d.segments)
+        return somac__fail(s, SOMAC_EINVAL, "loads: the state has t = %d free segments, "
+                           "outside 1..%d", st ? st->t : 0, s->d.segments);
+    for (int i = 0; i < st->t; i++)
+        if (!isfinite(st->alpha[i]))
+            return somac__fail(s, SOMAC_EINVAL, "loads: alpha_%d is not finite", i + 1);
+    somac__field f = somac__field_ctx(s);
+    if (!f.src) { /* the uniform fast path: B = |B| u(theta), G = 0 */
+        memset(out, 0, sizeof *out);
+        out->t = st->t;
+        double S = 0.0;
+        for (int i = 0; i < st->t; i++) {
+            double mB = f.mB, Bu = s->Bu;
+            out->B[i][1] = -Bu * sin(st->theta);
+            out->B[i][2] = Bu * cos(st->theta);
+            out->torque[i][0] = mB * sin(st->theta - st->phi[i]);
+            S += out->torque[i][0];
+            out->field_torque[i] = S;
+        }
+        return somac__ok(s);
+    }
+    if (state_rows(s, &f, st->t, st->theta, st->alpha, out) != 0) {
+        char why[200] = "";
+        for (int i = 0; i < st->t; i++) {
+            somac_field_value v;
+            double p[3] = {0.0, st->pos[i][0], st->pos[i][1]};
+            double tip[3] = {0.0, st->pos[0][0], st->pos[0][1]};
+            if (somac_source_eval_full(f.src, st->theta, tip, p, &v, why, sizeof why))
+                return somac__fail(s, SOMAC_EINVAL, "magnet %d: %s", i + 1, why);
+        }
+        return somac__fail(s, SOMAC_EINVAL, "loads: the source is undefined at a magnet");
+    }
+    return somac__ok(s);
+}

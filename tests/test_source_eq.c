@@ -1,0 +1,245 @@
+/* test_source_eq.c -- the equilibrium in a field source (src/model/field_eq.c):
+ * the Jacobian against central differences in a coil pair and an EPM (fixed
+ * aim and following the tip), the inexact Newton's root against the exact
+ * Jacobian's, the general path against the uniform fast path (a uniform
+ * field wrapped in a sum is not recognised as uniform), and the per-magnet
+ * loads against a direct computation from the source. */
+#include <check.h>
+#include <math.h>
+#include <string.h>
+
+#include "analysis/analysis_impl.h"
+#include "somac.h"
+#include "testutil.h"
+
+static somac *paper_ctx(void)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    ck_assert_ptr_nonnull(s);
+    return s;
+}
+
+static somac_magnet n52(void)
+{
+    return (somac_magnet){1.44, 50e-3, 50e-3, SOMAC_MAGNET_CYLINDER};
+}
+
+/* kind 0: coil pair, 1: EPM at a fixed aim, 2: EPM following the tip,
+ * 3: uniform 40 mT inside a sum (the general path) */
+static somac_source *make_source(int kind)
+{
+    somac_source *src = NULL;
+    char msg[256] = "";
+    int rc;
+    if (kind == 0) {
+        double c[3] = {0, -3e-3, 5e-3};
+        rc = somac_source_coil_pair(60e-3, 90e-3, c, 40e-3, &src, msg, sizeof msg);
+    } else if (kind == 3) {
+        somac_source *u;
+        ck_assert_int_eq(somac_source_uniform(40e-3, &u, msg, sizeof msg), 0);
+        rc = somac_source_sum(&u, 1, &src, msg, sizeof msg);
+    } else {
+        somac_magnet m = n52();
+        double h;
+        ck_assert_int_eq(somac_epm_height(&m, 40e-3, &h, msg, sizeof msg), 0);
+        double aim[3] = {0, -4e-3, 8e-3};
+        rc = somac_source_epm(&m, h, kind == 1 ? aim : NULL, &src, msg, sizeof msg);
+    }
+    ck_assert_msg(rc == 0, "%s", msg);
+    return src;
+}
+
+static void check_jacobian(const somac__problem *p, const double *x, double tol)
+{
+    int n = somac__problem_size(p);
+    double F[40], J[40 * 40], Fp[40], Fm[40], xx[40];
+    ck_assert_int_eq(somac__residual(p, x, F, J), 0);
+    for (int j = 0; j < n; j++) {
+        double h = 1e-6;
+        memcpy(xx, x, sizeof(double) * (size_t)n);
+        xx[j] = x[j] + h;
+        ck_assert_int_eq(somac__residual(p, xx, Fp, NULL), 0);
+        xx[j] = x[j] - h;
+        ck_assert_int_eq(somac__residual(p, xx, Fm, NULL), 0);
+        for (int i = 0; i < n; i++) {
+            double fd = (Fp[i] - Fm[i]) / (2 * h);
+            ck_assert_msg(fabs(fd - J[i * n + j]) <= tol * (1 + fabs(fd)),
+                          "kind %d t %d: J[%d][%d] = %.10g, FD %.10g", p->kind, p->t, i, j,
+                          J[i * n + j], fd);
+        }
+    }
+}
+
+/* The Jacobian with the exact dG terms (central differences of G) matches
+ * the central differences of the residual in every source. */
+START_TEST(jacobian_fd_sources)
+{
+    for (int kind = 0; kind < 4; kind++) {
+        somac *s = paper_ctx();
+        double kb[SOMAC_MAX_SEGMENTS];
+        ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+        somac_set_source(s, make_source(kind));
+        s->exact_jac = 1;
+        unsigned seed = 11u + (unsigned)kind;
+        for (int rep = 0; rep < 12; rep++) {
+            seed = seed * 1103515245u + 12345u;
+            int t = 2 + (int)(seed >> 16) % 5;
+            somac__kind pk = rep % 2 ? SOMAC__FORWARD : SOMAC__ADVANCE;
+            somac__problem p = {.s = s, .kind = pk, .t = t, .kb = kb, .theta = 1.9,
+                                .gamma = 2.0, .target = {-40e-3, -60e-3}};
+            double x[40];
+            int n = somac__problem_size(&p);
+            for (int i = 0; i < n; i++) {
+                seed = seed * 1103515245u + 12345u;
+                x[i] = 0.05 + 0.5 * (double)(seed >> 16) / 65536.0;
+            }
+            if (pk != SOMAC__FORWARD)
+                x[0] = 1.5 + x[0];
+            check_jacobian(&p, x, 2e-6);
+        }
+        somac_free(s);
+    }
+}
+END_TEST
+
+/* The default (inexact) Jacobian converges to the root of the exact one. */
+START_TEST(inexact_newton_root)
+{
+    for (int kind = 0; kind < 3; kind++) {
+        somac *a = paper_ctx(), *b = paper_ctx();
+        somac_set_source(a, make_source(kind));
+        somac_set_source(b, make_source(kind));
+        b->exact_jac = 1;
+        somac_advance ra, rb;
+        ck_assert_int_eq(somac_advance_gamma(a, 130 * M_PI / 180, &ra), SOMAC_OK);
+        ck_assert_int_eq(somac_advance_gamma(b, 130 * M_PI / 180, &rb), SOMAC_OK);
+        for (int k = 0; k < ra.segments - 1; k++) {
+            ck_assert_double_eq_tol(ra.state[k].theta, rb.state[k].theta, 1e-10);
+            for (int i = 0; i < ra.state[k].t; i++)
+                ck_assert_double_eq_tol(ra.state[k].alpha[i], rb.state[k].alpha[i], 1e-10);
+        }
+        somac_free(a);
+        somac_free(b);
+    }
+}
+END_TEST
+
+/* A uniform field through the general path equals the fast path. */
+START_TEST(general_path_uniform)
+{
+    somac *a = paper_ctx(), *b = paper_ctx();
+    somac_set_source(b, make_source(3));
+    for (int g = 0; g <= 180; g += 30) {
+        somac_advance ra, rb;
+        ck_assert_int_eq(somac_advance_gamma(a, g * M_PI / 180, &ra), SOMAC_OK);
+        ck_assert_int_eq(somac_advance_gamma(b, g * M_PI / 180, &rb), SOMAC_OK);
+        
+        for (int k = 0; k < ra.segments - 1; k++) {
+            ck_assert_double_eq_tol(ra.state[k].theta, rb.state[k].theta, 1e-10);
+            for (int i = 0; i < ra.state[k].t; i++) {
+                ck_assert_double_eq_tol(ra.state[k].alpha[i], rb.state[k].alpha[i], 1e-10);
+                ck_assert_double_eq_tol(ra.state[k].torque[i], rb.state[k].torque[i], 1e-15);
+            }
+        }
+    }
+    somac_free(a);
+    somac_free(b);
+}
+END_TEST
+
+/* An explicit uniform source at design.field takes the fast path: Table I
+ * (the paper's values) and the advancement are bit for bit the default's. */
+START_TEST(uniform_source_exact)
+{
+    somac *a = paper_ctx(), *b = paper_ctx();
+    somac_source *u;
+    ck_assert_int_eq(somac_source_uniform(40e-3, &u, NULL, 0), 0);
+    somac_set_source(b, u);
+    double ka[SOMAC_MAX_SEGMENTS], kbb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_stiffness(a, ka), SOMAC_OK);
+    ck_assert_int_eq(somac_stiffness(b, kbb), SOMAC_OK);
+    const double table1[6] = {3.81, 13.37, 18.71, 21.28, 22.54, 23.17};
+    for (int i = 0; i < 6; i++) {
+        ck_assert_double_eq_tol(kbb[i] * 1e5, table1[i], 0.005);
+        ck_assert(ka[i] == kbb[i]);
+    }
+    somac_advance ra, rb;
+    ck_assert_int_eq(somac_advance_gamma(a, 140 * M_PI / 180, &ra), SOMAC_OK);
+    ck_assert_int_eq(somac_advance_gamma(b, 140 * M_PI / 180, &rb), SOMAC_OK);
+    ck_assert(ra.sigma == rb.sigma && ra.dmax == rb.dmax);
+    for (int k = 0; k < ra.segments - 1; k++) {
+        ck_assert(ra.state[k].theta == rb.state[k].theta);
+        for (int i = 0; i < ra.state[k].t; i++)
+            ck_assert(ra.state[k].alpha[i] == rb.state[k].alpha[i]
+                      && ra.state[k].torque[i] == rb.state[k].torque[i]);
+    }
+    somac_free(a);
+    somac_free(b);
+}
+END_TEST
+
+/* Loads against a direct computation: F = grad(m . B) by central
+ * differences of m . B, torque = m x B from the source. */
+START_TEST(loads_direct)
+{
+    for (int kind = 0; kind < 3; kind++) {
+        somac *s = paper_ctx();
+        somac_source *src = make_source(kind);
+        somac_set_source(s, src);
+        somac_advance r;
+        ck_assert_int_eq(somac_advance_gamma(s, 100 * M_PI / 180, &r), SOMAC_OK);
+        const somac_state *st = &r.state[r.segments - 2];
+        somac_loads L;
+        ck_assert_int_eq(somac_state_loads(s, st, &L), SOMAC_OK);
+        double m = somac_dipole_moment(somac_get_design(s));
+        double tip[3] = {0, st->pos[0][0], st->pos[0][1]};
+        for (int i = 0; i < st->t; i++) {
+            double mv[3] = {0, -m * sin(st->phi[i]), m * cos(st->phi[i])};
+            double p[3] = {0, st->pos[i][0], st->pos[i][1]}, B[3];
+            ck_assert_int_eq(somac_source_eval(src, st->theta, tip, p, B, NULL, NULL), 0);
+            double tx = mv[1] * B[2] - mv[2] * B[1];
+            ck_assert_double_eq_tol(L.torque[i][0], tx, 1e-12 * fabs(m * 0.04));
+            for (int a = 0; a < 3; a++) {
+                double h = 1e-6, pp[3], pm[3], Bp[3], Bm[3];
+                memcpy(pp, p, sizeof pp);
+                memcpy(pm, p, sizeof pm);
+                pp[a] += h;
+                pm[a] -= h;
+                /* the magnet alone moves: the tip the source follows stays */
+                ck_assert_int_eq(somac_source_eval(src, st->theta, tip, pp, Bp, NULL, NULL), 0);
+                ck_assert_int_eq(somac_source_eval(src, st->theta, tip, pm, Bm, NULL, NULL), 0);
+                double fd = 0;
+                for (int c = 0; c < 3; c++)
+                    fd += mv[c] * (Bp[c] - Bm[c]) / (2 * h);
+                ck_assert_msg(fabs(L.force[i][a] - fd) <= 1e-6 * fabs(fd) + 1e-12,
+                              "kind %d magnet %d F_%d: %g vs %g", kind, i + 1, a, L.force[i][a],
+                              fd);
+            }
+        }
+        /* the spring torques of the state equal field + force parts + interaction */
+        for (int n = 0; n < st->t; n++) {
+            double tin, teq;
+            somac_interaction(s, st->alpha[n], &tin, &teq);
+            ck_assert_double_eq_tol(st->torque[n], L.field_torque[n] + L.force_torque[n] + tin + teq,
+                                    1e-15);
+        }
+        somac_free(s);
+    }
+}
+END_TEST
+
+int main(void)
+{
+    Suite *su = suite_create("source_eq");
+    TCase *tc = tcase_create("core");
+    tcase_set_timeout(tc, 120);
+    tcase_add_test(tc, jacobian_fd_sources);
+    tcase_add_test(tc, inexact_newton_root);
+    tcase_add_test(tc, general_path_uniform);
+    tcase_add_test(tc, uniform_source_exact);
+    tcase_add_test(tc, loads_direct);
+    suite_add_tcase(su, tc);
+    return test_run(su);
+}

@@ -5,6 +5,9 @@
  *   shape       one forward solve, theta = 120 deg, t = N (continuation from 0)
  *   full        stiffness design + advancement for the 19 gammas, new context
  *   reproduce   somac_reproduce(): the whole simulation section (no files)
+ *   stage t = N in a source: the same stage solves in a coil pair and an EPM
+ *               following the tip (their own advancements' start values)
+ *               next to the uniform field, in the same run
  *   process     the command 'somac reproduce --no-figures' end to end, when
  *               the somac binary is given with --somac PATH
  *
@@ -41,6 +44,80 @@ static double median(double *v, int n)
 }
 
 #define NG 19
+
+/* Median time [us] of one advancement stage solve at t in context c (start
+ * values as the advancement's, eq. 13, from c's own advancement), over the
+ * 19 gammas; *iters gets the mean Newton iterations.  -1 on a failure. */
+static double stage_median(somac *c, int t, int R, double *sample, double *iters)
+{
+    static somac_advance a[NG];
+    const somac_design *d = somac_get_design(c);
+    double kb[SOMAC_MAX_SEGMENTS];
+    if (somac_stiffness(c, kb) != SOMAC_OK)
+        return -1;
+    somac__problem p[NG];
+    double x0[NG][SOMAC__NMAX];
+    for (int g = 0; g < NG; g++) {
+        if (somac_advance_gamma(c, g * 10 * M_PI / 180, &a[g]) != SOMAC_OK)
+            return -1;
+        p[g] = (somac__problem){.s = c, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
+                                .gamma = a[g].gamma,
+                                .target = {a[g].target[0], a[g].target[1]}};
+        x0[g][0] = a[g].state[t - 3].theta;
+        x0[g][1] = SOMAC__DELTA;
+        memcpy(&x0[g][2], a[g].state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
+    }
+    (void)d;
+    int it = 0, reps = 50;
+    for (int r = 0; r < R; r++) {
+        double t0 = now();
+        for (int k = 0; k < reps; k++)
+            for (int g = 0; g < NG; g++) {
+                double x[SOMAC__NMAX];
+                somac_stats st;
+                memcpy(x, x0[g], sizeof x);
+                if (somac__solve(&p[g], x, &st) != SOMAC_OK)
+                    return -1;
+                if (r == 0 && k == 0)
+                    it += st.iterations;
+            }
+        sample[r] = (now() - t0) / (reps * NG) * 1e6;
+    }
+    *iters = (double)it / NG;
+    return median(sample, R);
+}
+
+/* The t = N stage solve in the shipped non-uniform setups (a coil pair
+ * fitted to 42/38/42 mT, an N52 EPM 40 mT below it following the tip) next
+ * to the uniform field, same run. */
+static int bench_sources(const somac_design *d, int R, double *sample)
+{
+    somac_magnet mag = {1.44, 50e-3, 50e-3, SOMAC_MAGNET_CYLINDER};
+    double h, c[3] = {0, 0, 0}, it;
+    somac_source *pair = NULL, *epm = NULL;
+    if (somac_source_coil_pair(60e-3, 90e-3, c, d->field, &pair, NULL, 0)
+        || somac_epm_height(&mag, d->field, &h, NULL, 0)
+        || somac_source_epm(&mag, h, NULL, &epm, NULL, 0))
+        return 1;
+    const char *name[3] = {"uniform", "coil pair", "EPM (tip)"};
+    somac_source *src[3] = {NULL, pair, epm};
+    double base = 0;
+    for (int k = 0; k < 3; k++) {
+        somac *c2 = somac_create(d);
+        somac_set_source(c2, src[k]);
+        double med = stage_median(c2, d->segments, R, sample, &it);
+        somac_free(c2);
+        if (med < 0) {
+            fprintf(stderr, "somac_bench: %s stage solve failed\n", name[k]);
+            return 1;
+        }
+        if (k == 0)
+            base = med;
+        printf("stage t = %d, %-10s %8.3f us   (%.1f Newton iterations, %.2fx uniform)\n",
+               d->segments, name[k], med, it, med / base);
+    }
+    return 0;
+}
 
 int main(int argc, char **argv)
 {
@@ -143,6 +220,8 @@ int main(int argc, char **argv)
         sample[r] = (now() - t0) * 1e3;
     }
     printf("reproduce (compute)    %8.3f ms\n", median(sample, R));
+    if (bench_sources(&d, R, sample))
+        return 1;
     if (exe) {
         char dir[] = "/tmp/somac-bench-XXXXXX", out[64];
         if (!mkdtemp(dir))

@@ -43,7 +43,7 @@ set(SOMAC_SOURCES
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
   src/measure/validate.c src/measure/calibrate.c)
 # Field sources in the equilibrium and their analyses (issue 10).
-list(APPEND SOMAC_SOURCES src/model/field_eq.c)
+list(APPEND SOMAC_SOURCES src/model/field_eq.c src/model/source_spec.c src/analysis/advance_source.c)
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})

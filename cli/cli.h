@@ -77,6 +77,8 @@ int cli_jset(json_t *o, const char *key, double v);
 json_t *cli_jarray(const double *v, int n);
 json_t *cli_jpoint(const double p[2]);
 json_t *cli_jstats(const somac_stats *s);
+/* The design's [source] settings (SI), for JSON output (cmd/advance.c). */
+json_t *cli_source_json(const somac_design *d);
 
 /* Efficiency of the design and a comparison stiffness over gamma: ok[i] is
  * 0 where that advancement did not converge.  Returns an exit code. */

@@ -2,7 +2,7 @@
 #include "cli.h"
 
 static const char help[] =
-    "Usage: somac advance --gamma ANGLE [FILE] [--set S.K=VALUE]... [--json]\n"
+    "Usage: somac advance --gamma ANGLE [FILE] [--open-loop] [--set S.K=VALUE]... [--json]\n"
     "\n"
     "Steering-pivot advancement (paper Section IV-A): for t = 2..N free segments,\n"
     "the field direction theta and spring angles that keep the tip aligned with\n"
@@ -13,7 +13,51 @@ static const char help[] =
     "                       (a bare number is rad)\n"
     "  FILE, --set, --json  as for 'somac design'; JSON keys gamma, theta, alpha,\n"
     "                       magnets, pivot, sigma, dmax, status (SI units)\n"
+    "  --open-loop          with a [source]: apply the uniform model's theta\n"
+    "                       schedule in the source (forward solves) instead of\n"
+    "                       solving the compensated schedule in it\n"
+    "  With a [source] (or --open-loop) the output adds the shift from the uniform\n"
+    "  model (JSON: tip_shift, loads per state and magnet, source).\n"
     "  --help               show this help\n";
+
+/* The source's settings, as the design file gives them (SI). */
+json_t *cli_source_json(const somac_design *d)
+{
+    const somac_source_spec *sp = &d->source;
+    if (sp->kind == SOMAC_SOURCE_COILS)
+        return cli_jpack("{s:s, s:f, s:f, s:o, s:f}", "type", "coils", "radius", sp->radius,
+                         "separation", sp->separation, "centre", cli_jpoint(sp->centre),
+                         "strength", d->field);
+    if (sp->kind == SOMAC_SOURCE_MAGNET)
+        return cli_jpack("{s:s, s:f, s:f, s:f, s:f, s:o, s:s}", "type", "magnet", "remanence",
+                         sp->remanence, "diameter", sp->diameter, "length", sp->length,
+                         "height", sp->height,
+                         "aim", sp->aim_tip ? json_string("tip") : cli_jpoint(sp->aim),
+                         "model", sp->dipole ? "dipole" : "cylinder");
+    return cli_jpack("{s:s, s:f}", "type", "uniform", "strength", d->field);
+}
+
+static json_t *loads_json(const somac_source_advance *r)
+{
+    json_t *all = json_array();
+    for (int t = 2; t <= r->adv.segments; t++) {
+        const somac_loads *L = &r->loads[t - 2];
+        json_t *B = json_array(), *F = json_array(), *oop = json_array(), *tq = json_array();
+        for (int i = 0; i < t; i++) {
+            json_array_append_new(B, cli_jarray(L->B[i], 3));
+            json_array_append_new(F, cli_jarray(L->force[i], 3));
+            json_array_append_new(oop, cli_jreal(L->force[i][0]));
+            json_array_append_new(tq, cli_jarray(L->torque[i], 3));
+        }
+        json_array_append_new(all, cli_jpack("{s:i, s:o, s:o, s:o, s:o, s:o, s:o}", "t", t,
+                                             "B", B, "force", F, "out_of_plane_force", oop,
+                                             "field_torque", tq, "spring_field_torque",
+                                             cli_jarray(L->field_torque, t),
+                                             "spring_gradient_torque",
+                                             cli_jarray(L->force_torque, t)));
+    }
+    return all;
+}
 
 static json_t *to_json(const somac_advance *a)
 {
@@ -74,8 +118,9 @@ int cmd_advance(int argc, char **argv)
 {
     cli_common c;
     const char *gamma_s = NULL;
-    cli_opt ex[] = {{.name = "gamma", .dest = &gamma_s}};
-    int rc = cli_parse(argc, argv, "advance", help, ex, 1, &c);
+    int open_loop = 0;
+    cli_opt ex[] = {{.name = "gamma", .dest = &gamma_s}, {.name = "open-loop", .flag = &open_loop}};
+    int rc = cli_parse(argc, argv, "advance", help, ex, 2, &c);
     if (rc != CLI_CONTINUE)
         return rc;
     if (!gamma_s) {
@@ -99,18 +144,41 @@ int cmd_advance(int argc, char **argv)
         return EXIT_IO;
     }
     static somac_advance a;
-    int status = somac_advance_gamma(s, gamma, &a);
+    static somac_source_advance r;
+    int in_source = open_loop || c.design.source.kind != SOMAC_SOURCE_UNIFORM;
+    int status = in_source ? somac_advance_source(s, gamma, open_loop, &r)
+                           : somac_advance_gamma(s, gamma, &a);
+    if (in_source)
+        a = r.adv;
     if (status != SOMAC_OK) {
         cli_error("advance: %s", somac_errmsg(s));
         somac_free(s);
         return cli_exit_for(status);
     }
     somac_free(s);
-    if (c.json)
-        return cli_emit_json(to_json(&a));
+    if (c.json) {
+        json_t *j = to_json(&a);
+        if (in_source) {
+            json_object_set_new(j, "open_loop", json_boolean(open_loop));
+            cli_jset(j, "tip_shift", r.tip_shift);
+            cli_jset(j, "shape_shift", r.shape_shift);
+            cli_jset(j, "gradient_ratio", r.gradient_ratio);
+            json_object_set_new(j, "loads", loads_json(&r));
+            json_object_set_new(j, "source", cli_source_json(&c.design));
+        }
+        return cli_emit_json(j);
+    }
     cli_out o;
     if ((rc = cli_out_open(&o)))
         return rc;
     to_text(o.f, &a);
+    if (in_source) {
+        fprintf(o.f, "\n  in the source (%s, %s): largest shift from the uniform model: tip "
+                "%.4f mm, any magnet %.4f mm\n", c.design.source.kind == SOMAC_SOURCE_COILS
+                ? "coil pair" : c.design.source.kind == SOMAC_SOURCE_MAGNET ? "magnet" : "uniform",
+                open_loop ? "open loop" : "compensated", r.tip_shift * 1e3, r.shape_shift * 1e3);
+        fprintf(o.f, "  gradient-force / field torque on the pivot spring: up to %.4f; "
+                "out-of-plane force up to %.4g mN\n", r.gradient_ratio, r.out_of_plane * 1e3);
+    }
     return cli_out_emit(&o);
 }

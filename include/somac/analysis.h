@@ -13,6 +13,7 @@
 #define SOMAC_ANALYSIS_H
 
 #include "core.h"
+#include "model.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -61,6 +62,28 @@ void somac_pivot_errors(int n, const double (*p)[2], double *sigma, double *dmax
  * per length t = 2..N the RMSE over the t+1 magnet positions, then the mean
  * over the lengths [m]. */
 double somac_shape_error(const somac_advance *a, const somac_advance *ref);
+
+/* Advancement in the context's field source against the uniform model
+ * (MODEL.md, "Non-uniform fields").  open_loop = 0: compensated (the
+ * advancement solved in the source, p_t from its own t = 2 state, as
+ * somac_advance_gamma()); 1: the uniform model's theta schedule applied in
+ * the source (each state a forward solve warm-started from the uniform
+ * state).  k_b stay the uniform design's. */
+typedef struct somac_source_advance {
+    int open_loop;
+    somac_advance adv;       /* the states in the source; sigma, dmax theirs */
+    somac_advance uniform;   /* the uniform model's advancement */
+    somac_loads loads[SOMAC_MAX_SEGMENTS]; /* per state t = 2..N at t-2 */
+    double tip_shift;        /* largest tip (magnet 1) displacement from the
+                                uniform model's state, over t [m] */
+    double shape_shift;      /* the same over every magnet [m] */
+    double shape_error;      /* somac_shape_error() against the uniform [m] */
+    double gradient_ratio;   /* largest |gradient-force torque| / |field
+                                torque| on the pivot spring (spring t) [-] */
+    double out_of_plane;     /* largest |F_x| on a magnet [N] */
+} somac_source_advance;
+
+int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_advance *out);
 
 /* Bending and propulsion efficiency of one advancement (Section IV-C). */
 typedef struct somac_efficiency {

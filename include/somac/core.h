@@ -45,6 +45,29 @@ const char *somac_strerror(int status);
 /* ------------------------------------------------------------------------ */
 /* Design                                                                    */
 
+/* The field source of a design ([source] in design files; MODEL.md,
+ * "Non-uniform fields").  kind 0 (uniform, every other member unused) is
+ * the paper's field; lengths [m], remanence [T]. */
+typedef enum {
+    SOMAC_SOURCE_UNIFORM = 0, /* design.field u(theta) */
+    SOMAC_SOURCE_COILS = 1,   /* a coil pair turned about centre by theta */
+    SOMAC_SOURCE_MAGNET = 2   /* an EPM above the plane, axis -u(theta) */
+} somac_source_kind;
+
+typedef struct somac_source_spec {
+    int kind;            /* somac_source_kind */
+    double radius;       /* coils: loop radius [m] */
+    double separation;   /* coils: centre to centre [m] */
+    double centre[2];    /* coils: the pair's centre (y, z) [m] */
+    double remanence;    /* magnet: B_r [T] */
+    double diameter;     /* magnet [m] */
+    double length;       /* magnet [m] */
+    double height;       /* magnet: centre above the bending plane [m] */
+    int aim_tip;         /* magnet: 1 the magnet follows magnet 1 (the tip) */
+    double aim[2];       /* magnet, aim_tip = 0: fixed aim (y, z) [m] */
+    int dipole;          /* magnet: 1 point dipole, 0 exact cylinder */
+} somac_source_spec;
+
 typedef struct somac_design {
     double remanence;       /* magnet remanence B_r [T] */
     double magnet_diameter; /* magnet diameter d_m [m] */
@@ -57,6 +80,8 @@ typedef struct somac_design {
     double lumen_distance;  /* lumen-centre distance d_p [m] */
     int n_stiffness;        /* 0: k_b from the recursive design; else == segments */
     double stiffness[SOMAC_MAX_SEGMENTS]; /* explicit k_b,n [N m/rad] */
+    somac_source_spec source; /* the field source (zero: the uniform field);
+                                 somac_create() builds it on the context */
 } somac_design;
 
 /* Fill d with the paper's SO-MAC: 1.42 T, 1.5 mm x 2 mm magnets, r_d = 2 mm,
@@ -113,6 +138,11 @@ void somac_set_solver(somac *s, const somac_solver_opts *o);
  * the default, bit for bit.  somac_get_source() gives the context's source
  * (NULL: the default), still owned by the context. */
 void somac_set_source(somac *s, somac_source *src);
+/* Build the source a design names (a coil pair whose |B(centre)| is
+ * strength [T], an EPM, or the uniform field strength u(theta)).
+ * somac_create() does this for design.source; the caller owns *out. */
+int somac_source_from_spec(const somac_source_spec *sp, double strength, somac_source **out,
+                           char *msg, size_t msglen);
 const somac_source *somac_get_source(const somac *s);
 
 /* The bending stiffnesses used by analyses: the explicit list of the design

@@ -53,10 +53,14 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
             for (int i = 0; i < t - 1; i++)
                 x[2 + i] = prev->alpha[i];
         }
+        double x0[SOMAC__NMAX];
+        memcpy(x0, x, sizeof x0);
         if (somac__solve_state(&p, x, st) != SOMAC_OK) {
             char what[80];
             snprintf(what, sizeof what, "advance toward gamma = %.4g deg: state t = %d",
                      gamma * 180.0 / M_PI, t);
+            if ((rc = somac__source_fail(s, &p, x0, what)) || (rc = somac__source_fail(s, &p, x, what)))
+                return out->status = rc;
             return out->status = somac__stage_fail(s, &p, &st->stats, what);
         }
         if (t == 2)

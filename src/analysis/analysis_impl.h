@@ -18,6 +18,12 @@ int somac__solve_state(const somac__problem *p, double *x, somac_state *st);
  * whose angle lies outside the bounds.  Returns the status. */
 int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
                       const char *what);
+/* After a failed stage in a general source: SOMAC_EDESIGN with a message
+ * when the iterate x put a magnet where the source is undefined (in a
+ * magnet, on a wire) or where |B| exceeds SOMAC__NEAR_SOURCE x the design
+ * field (next to a wire); else SOMAC_OK (nothing recorded). */
+#define SOMAC__NEAR_SOURCE 10.0
+int somac__source_fail(somac *s, const somac__problem *p, const double *x, const char *what);
 /* SOMAC_EDESIGN if the field is too weak to steer (the field torque |m||B|
  * under 1 % of the neighbouring magnets' mutual torque; see stage.c). */
 int somac__check_field(somac *s);

@@ -20,6 +20,37 @@ int somac__solve_state(const somac__problem *p, double *x, somac_state *st)
     return rc;
 }
 
+int somac__source_fail(somac *s, const somac__problem *p, const double *x, const char *what)
+{
+    somac__field f = somac__problem_field(p);
+    if (!f.src)
+        return SOMAC_OK;
+    double theta, alpha[SOMAC__NMAX], phi[SOMAC__NMAX], pos[SOMAC__NMAX][2];
+    somac__unpack(p, x, &theta, alpha);
+    for (int i = 0; i < p->t; i++)
+        if (!isfinite(alpha[i]))
+            return SOMAC_OK;
+    somac__chain(s, p->t, alpha, phi, pos, NULL);
+    double tip[3] = {0.0, pos[0][0], pos[0][1]};
+    for (int i = 0; i < p->t; i++) {
+        somac_field_value v;
+        char why[200];
+        double q[3] = {0.0, pos[i][0], pos[i][1]};
+        if (somac_source_eval_full(f.src, theta, tip, q, &v, why, sizeof why))
+            return somac__fail(s, SOMAC_EDESIGN, "%s: magnet %d at (%.2f, %.2f) mm: %s", what,
+                               i + 1, q[1] * 1e3, q[2] * 1e3, why);
+        double b = sqrt(v.B[0] * v.B[0] + v.B[1] * v.B[1] + v.B[2] * v.B[2]);
+        if (b > SOMAC__NEAR_SOURCE * s->d.field)
+            return somac__fail(s, SOMAC_EDESIGN,
+                               "%s: magnet %d reaches (%.2f, %.2f) mm, where the %s gives "
+                               "|B| = %.4g mT (> %g x field.strength): a coil wire or the "
+                               "magnet lies within the catheter's reach", what, i + 1,
+                               q[1] * 1e3, q[2] * 1e3, somac_source_name(f.src), b * 1e3,
+                               SOMAC__NEAR_SOURCE);
+    }
+    return SOMAC_OK;
+}
+
 double somac_wrap_theta(double theta)
 {
     /* the equations see theta only through sin and cos (eq. 8) */

@@ -22,7 +22,7 @@ typedef struct {
     const char *path;
     int line;                    /* lines read so far */
     somac_design d;              /* working copy */
-    int seen[32];                /* line where each key was set, 0 = unset */
+    int seen[64];                /* line where each key was set, 0 = unset */
     int failed;                  /* first error recorded */
     char *msg;
     size_t n;
@@ -85,7 +85,7 @@ static char *reader(char *str, int num, void *stream)
         name[k] = '\0';
         if (!known_section(name)) {
             record(L, L->line,
-                   "unknown section [%s] (sections: magnet, spring, field, lumen)",
+                   "unknown section [%s] (sections: magnet, spring, field, lumen, source)",
                    somac_sanitize(name, t, sizeof t));
             return NULL;
         }

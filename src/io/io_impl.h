@@ -27,7 +27,15 @@ int somac__text_read(const char *path, const char *what, size_t max, char **buf,
 char *somac__text_line(char **cursor);
 
 /* keys.c: one entry per design-file key. */
-typedef enum { SOMAC__KEY_REAL, SOMAC__KEY_COUNT, SOMAC__KEY_LIST } somac__keytype;
+typedef enum {
+    SOMAC__KEY_REAL, SOMAC__KEY_COUNT, SOMAC__KEY_LIST,
+    SOMAC__KEY_CHOICE, /* one word of `unit` ("a|b|c"), stored as its index (int) */
+    SOMAC__KEY_PAIR,   /* "Y, Z" of quantity q into double[2] */
+    SOMAC__KEY_AIM     /* "tip" or "Y, Z" (or "X, Y, Z" with X = 0): int flag
+                          at offset, double[2] at offset2 */
+} somac__keytype;
+/* Keys of section [source] may stay 0 (unset) in the generic check: the
+ * source spec is checked as a whole by somac_source_spec_check(). */
 typedef struct somac__key {
     const char *section, *name;
     somac__keytype type;
@@ -44,6 +52,8 @@ extern const int somac__nkeys;
 int somac__key_find(const char *section, const char *name);
 /* Parse text into d for key k (range-checked, d changed only on success). */
 int somac__key_set(somac_design *d, int k, const char *text, char *msg, size_t n);
+/* The source spec as a whole (keys.c): -1 if good, else the key to blame. */
+int somac__source_spec_check(const somac_source_spec *sp, char *msg, size_t n);
 /* As somac_design_check(), also giving the index of the offending key. */
 int somac__design_check(const somac_design *d, int *key, char *msg, size_t n);
 

@@ -21,6 +21,17 @@ const somac__key somac__keys[] = {
     {"field", "strength", SOMAC__KEY_REAL, SOMAC_Q_FIELD, DOFF(field), 0.0, 2.0, 0, "mT", 1e3},
     {"field", "beta", SOMAC__KEY_REAL, SOMAC_Q_ANGLE, DOFF(beta), 0.0, M_PI / 2, 1, "deg", 180.0 / M_PI},
     {"lumen", "distance", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(lumen_distance), 0.0, 10.0, 0, "mm", 1e3},
+    /* the field source (MODEL.md, "Non-uniform fields") */
+    {"source", "type", SOMAC__KEY_CHOICE, SOMAC_Q_NUMBER, DOFF(source.kind), 0, 0, 0, "uniform|coils|magnet", 1.0},
+    {"source", "radius", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(source.radius), 0.0, 10.0, 0, "mm", 1e3},
+    {"source", "separation", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(source.separation), 0.0, 10.0, 0, "mm", 1e3},
+    {"source", "centre", SOMAC__KEY_PAIR, SOMAC_Q_LENGTH, DOFF(source.centre), -10.0, 10.0, 0, "mm", 1e3},
+    {"source", "remanence", SOMAC__KEY_REAL, SOMAC_Q_FIELD, DOFF(source.remanence), 0.0, 2.5, 0, "T", 1.0},
+    {"source", "diameter", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(source.diameter), 0.0, 10.0, 0, "mm", 1e3},
+    {"source", "length", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(source.length), 0.0, 10.0, 0, "mm", 1e3},
+    {"source", "height", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(source.height), 0.0, 10.0, 0, "mm", 1e3},
+    {"source", "aim", SOMAC__KEY_AIM, SOMAC_Q_LENGTH, DOFF(source.aim_tip), -10.0, 10.0, 0, "mm", 1e3},
+    {"source", "model", SOMAC__KEY_CHOICE, SOMAC_Q_NUMBER, DOFF(source.dipole), 0, 0, 0, "cylinder|dipole", 1.0},
 };
 const int somac__nkeys = (int)(sizeof somac__keys / sizeof somac__keys[0]);
 
@@ -77,6 +88,70 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
         *(int *)base = (int)v;
         return SOMAC_OK;
     }
+    if (k->type == SOMAC__KEY_CHOICE) {
+        /* the words of k->unit, "a|b|c" */
+        int idx = 0;
+        for (const char *w = k->unit; *w; idx++) {
+            const char *bar = strchr(w, '|');
+            size_t len = bar ? (size_t)(bar - w) : strlen(w);
+            if (strlen(text) == len && !strncmp(text, w, len)) {
+                *(int *)base = idx;
+                return SOMAC_OK;
+            }
+            if (!bar)
+                break;
+            w = bar + 1;
+        }
+        char t[SOMAC_SANITIZE_MAX];
+        return bad(msg, n, "'%s' is not one of %s", somac_sanitize(text, t, sizeof t), k->unit);
+    }
+    if (k->type == SOMAC__KEY_PAIR || k->type == SOMAC__KEY_AIM) {
+        if (k->type == SOMAC__KEY_AIM && !strcmp(text, "tip")) {
+            *(int *)base = 1;
+            return SOMAC_OK;
+        }
+        double xyz[3];
+        int cnt = 0;
+        const char *p = text;
+        for (;;) {
+            const char *comma = strchr(p, ',');
+            size_t len = comma ? (size_t)(comma - p) : strlen(p);
+            char item[64], sub[160];
+            if (cnt == 3 || len >= sizeof item)
+                return bad(msg, n, "expected %s", k->type == SOMAC__KEY_AIM
+                           ? "'tip' or 'Y, Z' (lengths)" : "'Y, Z' (lengths)");
+            memcpy(item, p, len);
+            item[len] = '\0';
+            while (len && (item[len - 1] == ' ' || item[len - 1] == '\t'))
+                item[--len] = '\0';
+            const char *it = item;
+            while (*it == ' ' || *it == '\t')
+                it++;
+            if (somac_parse_quantity(it, k->q, &xyz[cnt], sub, sizeof sub))
+                return bad(msg, n, "value %d: %s", cnt + 1, sub);
+            if (!(fabs(xyz[cnt]) <= k->hi))
+                return bad(msg, n, "value %d: %g mm is outside -%g..%g mm", cnt + 1,
+                           xyz[cnt] * 1e3, k->hi * 1e3, k->hi * 1e3);
+            cnt++;
+            if (!comma)
+                break;
+            p = comma + 1;
+        }
+        if (cnt == 3 && xyz[0] != 0.0)
+            return bad(msg, n, "the point lies %g mm off the bending plane: x must be 0 "
+                       "(give 'Y, Z')", xyz[0] * 1e3);
+        if (cnt < 2)
+            return bad(msg, n, "expected %s", k->type == SOMAC__KEY_AIM
+                       ? "'tip' or 'Y, Z' (lengths)" : "'Y, Z' (lengths)");
+        double *out = k->type == SOMAC__KEY_AIM
+                          ? (double *)((char *)d + offsetof(somac_design, source.aim))
+                          : (double *)base;
+        out[0] = xyz[cnt - 2];
+        out[1] = xyz[cnt - 1];
+        if (k->type == SOMAC__KEY_AIM)
+            *(int *)base = 0;
+        return SOMAC_OK;
+    }
     /* comma list of stiffnesses */
     double vals[SOMAC_MAX_SEGMENTS];
     int cnt = 0;
@@ -114,7 +189,8 @@ int somac__design_check(const somac_design *d, int *key, char *msg, size_t n)
         const char *base = (const char *)d + k->offset;
         *key = i;
         char sub[200];
-        if (k->type == SOMAC__KEY_REAL && !in_range(k, *(const double *)base)) {
+        int unset_source = !strcmp(k->section, "source") && *(const double *)base == 0.0;
+        if (k->type == SOMAC__KEY_REAL && !unset_source && !in_range(k, *(const double *)base)) {
             range_msg(k, *(const double *)base, sub, sizeof sub);
             return bad(msg, n, "%s.%s = %s", k->section, k->name, sub);
         }
@@ -131,6 +207,8 @@ int somac__design_check(const somac_design *d, int *key, char *msg, size_t n)
         if (!isfinite(d->stiffness[i]) || !(d->stiffness[i] > 0.0))
             return bad(msg, n, "spring.stiffness value %d (%g N m/rad) must be positive",
                        i + 1, d->stiffness[i]);
+    if ((*key = somac__source_spec_check(&d->source, msg, n)) != -1)
+        return SOMAC_EINVAL;
     *key = somac__key_find("spring", "bend_radius");
     if (d->bend_radius <= 0.5 * d->magnet_diameter)
         return bad(msg, n,
@@ -145,4 +223,38 @@ int somac_design_check(const somac_design *d, char *msg, size_t n)
 {
     int key;
     return somac__design_check(d, &key, msg, n);
+}
+
+/* The source spec as a whole: the keys its kind needs, and a magnet that
+ * stays above the plane.  Returns -1, or the index of the key to blame
+ * (message in msg). */
+int somac__source_spec_check(const somac_source_spec *sp, char *msg, size_t n)
+{
+    if (sp->kind < SOMAC_SOURCE_UNIFORM || sp->kind > SOMAC_SOURCE_MAGNET) {
+        bad(msg, n, "source.type = %d is not a source kind", sp->kind);
+        return somac__key_find("source", "type");
+    }
+    const char *name[4] = {NULL};
+    double val[4] = {0};
+    if (sp->kind == SOMAC_SOURCE_COILS) {
+        name[0] = "radius", val[0] = sp->radius;
+        name[1] = "separation", val[1] = sp->separation;
+    } else if (sp->kind == SOMAC_SOURCE_MAGNET) {
+        name[0] = "remanence", val[0] = sp->remanence;
+        name[1] = "diameter", val[1] = sp->diameter;
+        name[2] = "length", val[2] = sp->length;
+        name[3] = "height", val[3] = sp->height;
+    }
+    for (int i = 0; i < 4 && name[i]; i++)
+        if (!(val[i] > 0.0) || !isfinite(val[i])) {
+            bad(msg, n, "source.%s must be set (> 0) for source.type = %s", name[i],
+                sp->kind == SOMAC_SOURCE_COILS ? "coils" : "magnet");
+            return somac__key_find("source", "type");
+        }
+    if (sp->kind == SOMAC_SOURCE_MAGNET && sp->height <= 0.5 * sp->diameter) {
+        bad(msg, n, "source.height = %g mm must exceed the magnet's radius (%g mm): the "
+            "magnet would cut the bending plane", sp->height * 1e3, 0.5e3 * sp->diameter);
+        return somac__key_find("source", "height");
+    }
+    return -1;
 }

@@ -31,6 +31,9 @@ static const unit units[] = {
     {"MPa", SOMAC_Q_MODULUS, 1e6},       {"GPa", SOMAC_Q_MODULUS, 1e9},
     {"N/m", SOMAC_Q_SPRING_RATE, 1.0},   {"N/mm", SOMAC_Q_SPRING_RATE, 1e3},
     {"px", SOMAC_Q_PIXEL, 1.0},
+    {"A", SOMAC_Q_CURRENT, 1.0},         {"mA", SOMAC_Q_CURRENT, 1e-3},
+    {"kA", SOMAC_Q_CURRENT, 1e3},        {"m/s2", SOMAC_Q_ACCELERATION, 1.0},
+    {"m/s^2", SOMAC_Q_ACCELERATION, 1.0}, {"g0", SOMAC_Q_ACCELERATION, 9.80665},
 };
 
 const char *somac_quantity_name(somac_quantity q)
@@ -45,13 +48,15 @@ const char *somac_quantity_name(somac_quantity q)
     case SOMAC_Q_MODULUS: return "elastic modulus";
     case SOMAC_Q_SPRING_RATE: return "spring rate";
     case SOMAC_Q_PIXEL: return "pixel";
+    case SOMAC_Q_CURRENT: return "current";
+    case SOMAC_Q_ACCELERATION: return "acceleration";
     }
     return "quantity";
 }
 
 static const char *si_name(somac_quantity q)
 {
-    static const char *si[] = {"", "m", "T", "rad", "N m/rad", "kg", "Pa", "N/m", "px"};
+    static const char *si[] = {"", "m", "T", "rad", "N m/rad", "kg", "Pa", "N/m", "px", "A", "m/s2"};
     return si[q];
 }
 
@@ -102,6 +107,8 @@ static const double limits[] = {
     [SOMAC_Q_MODULUS] = 1e15,    /* Pa */
     [SOMAC_Q_SPRING_RATE] = 1e12, /* N/m */
     [SOMAC_Q_PIXEL] = 1e9,
+    [SOMAC_Q_CURRENT] = 1e9,     /* A */
+    [SOMAC_Q_ACCELERATION] = 1e6, /* m/s2 */
 };
 
 int somac__check_magnitude(double v, somac_quantity q, const char *text, char *msg, size_t n)

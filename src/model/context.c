@@ -62,6 +62,16 @@ somac *somac_create(const somac_design *d)
         return NULL;
     gsl_set_error_handler_off();
     somac__init(s, d);
+    if (s->valid && d->source.kind != SOMAC_SOURCE_UNIFORM) {
+        somac_source *src;
+        char why[200];
+        if (somac_source_from_spec(&d->source, d->field, &src, why, sizeof why)) {
+            s->valid = 0;
+            somac__fail(s, SOMAC_EINVAL, "source: %s", why);
+        } else {
+            somac_set_source(s, src);
+        }
+    }
     return s;
 }
 

@@ -280,7 +280,7 @@ second line"
     "$somac" efficiency --out "$weird" >/dev/null 2>err
     check "weird path: efficiency exits 0, sweep files kept" "[ $? = 0 ] && figs_ok \"\$weird\" && [ -s \"\$weird/sweep.png\" ] && [ -s \"\$weird/efficiency.png\" ]"
     "$somac" reproduce --out "$weird/it's" >/dev/null 2>err
-    check "weird path: reproduce exits 0 with every figure complete" "[ $? = 0 ] && [ \$(set -- \"\$weird/it's\"/*.png; echo \$#) = 7 ] && figs_ok \"\$weird/it's\""
+    check "weird path: reproduce exits 0 with every figure complete" "[ $? = 0 ] && [ \$(set -- \"\$weird/it's\"/*.png; echo \$#) = 8 ] && figs_ok \"\$weird/it's\""
     cd "$tmp" || exit 1
     check "no file PWNED anywhere" "[ -z \"\$(find \"$tmp\" \"$start\" -maxdepth 3 -name PWNED 2>/dev/null | head -1)\" ] && [ ! -e /PWNED ]"
     check "weird path: no staging left" "clean ."

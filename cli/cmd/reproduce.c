@@ -58,6 +58,90 @@ static int is_paper(const somac_design *d)
     return !memcmp(&p, d, sizeof p);
 }
 
+/* The gradient section: the paper's "negligible" tested in its two setups. */
+static void write_gradient_report(FILE *f, const somac_reproduction *r)
+{
+    static const char *setup[2] = {"coil pair (data/coils_paper.ini)",
+                                   "EPM following the tip (data/epm_ur5e.ini)"};
+    fprintf(f, "## Beyond the paper: gradients in its two setups\n\n"
+               "The paper models a uniform field and states that the gradient torque on the "
+               "pivot spring is an order of magnitude below the field torque and that the "
+               "effect on the shapes is negligible (measured pivot fluctuation 0.22 mm). "
+               "Here the same catheter (k_b of Table I) advances in (1) a coil pair fitted "
+               "to the measured 42/38/42 mT profile (radius 30 mm, separation 42.80 mm: the "
+               "coil planes just outside the 3 cm workspace; scaled to 40 mT at its centre) "
+               "and (2) a 50 x 50 mm N52-like EPM 63.44 mm above the tip (40 mT below it), "
+               "for gamma = 10..180 deg. ratio: the largest |gradient-force torque| / "
+               "|field torque| on the pivot spring over the states (compensated schedule); "
+               "sigma, d_max: pivot errors (eq. 14, 15) compensated / open loop (the uniform "
+               "model's theta schedule in the real field); shape: shape error against the "
+               "uniform model, compensated / open loop; tip: largest tip shift; dipole: "
+               "largest magnet displacement, EPM as a point dipole vs the exact cylinder. "
+               "Lengths in mm; gradient_study.csv has every row.\n\n");
+    for (int k = 0; k < 2; k++) {
+        const somac_gradient_row *g = r->grad[k];
+        double rmax = 0, smax = 0, so = 0, dm = 0, sh = 0, sho = 0, tp = 0, tpo = 0, dip = 0,
+               oop = 0, su = 0;
+        int ok = 0, fails = 0;
+        for (int i = 0; i < r->ngrad; i++) {
+            if (g[i].status != SOMAC_OK) {
+                fails++;
+                continue;
+            }
+            ok++;
+            rmax = fmax(rmax, g[i].ratio);
+            smax = fmax(smax, g[i].sigma);
+            so = fmax(so, g[i].sigma_open);
+            su = fmax(su, g[i].sigma_uniform);
+            dm = fmax(dm, g[i].dmax);
+            sh = fmax(sh, g[i].shape_comp);
+            sho = fmax(sho, g[i].shape_open);
+            tp = fmax(tp, g[i].tip_comp);
+            tpo = fmax(tpo, g[i].tip_open);
+            dip = fmax(dip, g[i].dipole_diff);
+            oop = fmax(oop, g[i].out_of_plane);
+        }
+        fprintf(f, "### %s\n\n| gamma [deg] | ratio | sigma comp / open | d_max comp / open | "
+                   "shape comp / open | tip comp / open |%s\n|---|---|---|---|---|---|%s\n",
+                setup[k], k ? " dipole |" : "", k ? "---|" : "");
+        for (int i = 0; i < r->ngrad; i++) {
+            const somac_gradient_row *x = &g[i];
+            if (x->status != SOMAC_OK) {
+                fprintf(f, "| %.0f | %s | | | | |%s\n", x->gamma * RAD2DEG,
+                        somac_strerror(x->status), k ? " |" : "");
+                continue;
+            }
+            fprintf(f, "| %.0f | %.3f | %.4f / %.4f | %.4f / %.4f | %.4f / %.4f | %.4f / %.4f |",
+                    x->gamma * RAD2DEG, x->ratio, x->sigma * 1e3, x->sigma_open * 1e3,
+                    x->dmax * 1e3, x->dmax_open * 1e3, x->shape_comp * 1e3, x->shape_open * 1e3,
+                    x->tip_comp * 1e3, x->tip_open * 1e3);
+            if (k)
+                fprintf(f, " %.4f |", x->dipole_diff * 1e3);
+            fputc('\n', f);
+        }
+        fprintf(f, "\nOver the %d gammas solved%s: ratio up to %.3f; max sigma %.4f mm "
+                   "compensated, %.4f mm open loop (uniform model %.4f mm); max d_max %.4f mm; "
+                   "shape error up to %.4f mm compensated, %.4f mm open loop; tip shift up to "
+                   "%.4f / %.4f mm; out-of-plane force up to %.3g mN",
+                ok, fails ? " (the advancement did not converge at the others: see the "
+                            "table)" : "",
+                rmax, smax * 1e3, so * 1e3, su * 1e3, dm * 1e3, sh * 1e3, sho * 1e3, tp * 1e3,
+                tpo * 1e3, oop * 1e3);
+        if (k)
+            fprintf(f, "; dipole vs exact up to %.4f mm", dip * 1e3);
+        fprintf(f, ".\n\n");
+    }
+    fprintf(f, "**Does the paper's \"negligible\" hold in the model?** %s\n\n",
+            "Not as stated. In both setups the gradient-force torque on the pivot spring is "
+            "not an order of magnitude below the field torque (the ratio column: a tenth "
+            "would be 0.1), and the pivot fluctuation grows over the uniform model's; in the "
+            "coil pair the compensated sigma reaches the paper's measured 0.22 mm, which the "
+            "uniform model (0.125 mm) does not. The shape changes are a fraction of a "
+            "millimetre compensated but up to millimetres in open loop, and the EPM's point "
+            "dipole model is off by a comparable amount, so the exact magnet model matters. "
+            "See fig_gradient.png.");
+}
+
 static void write_report(FILE *f, const somac_design *d, const somac_reproduction *r,
                          double ms)
 {
@@ -159,11 +243,13 @@ static void write_report(FILE *f, const somac_design *d, const somac_reproductio
     fprintf(f, "## Fig. 7: forward shapes\n\ntheta = 30..180 deg at lengths t = 2..%d: %d of %d "
                "solved (see fig7_shapes.csv).\n\n",
             N, r->nshape_t * r->nshape_theta - fails, r->nshape_t * r->nshape_theta);
-    fprintf(f, "## Files\n\ntable1.csv, fig5_pivot_errors.csv, fig6_field_sweep.csv, "
+    if (r->ngrad > 0)
+        write_gradient_report(f, r);
+    fprintf(f, "## Files\n\ngradient_study.csv, table1.csv, fig5_pivot_errors.csv, fig6_field_sweep.csv, "
                "fig6_distance_sweep.csv, fig6_efficiency.csv, fig7_shapes.csv, fig9_advance.csv, "
                "results.json; figures (when rendered): fig5_pivot_errors, fig6abc_field, "
                "fig6def_distance, fig6g_nonoptimized, fig6hi_efficiency, fig7_shapes, "
-               "fig9_advance (.png, .svg, .gp, .dat).\n");
+               "fig9_advance, fig_gradient (.png, .svg, .gp, .dat).\n");
 }
 
 static json_t *adv_json(const somac_advance *a)
@@ -308,6 +394,22 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
         }
         outdir_close(o, f, "fig9_advance.csv");
     }
+    if (r->ngrad > 0 && (f = outdir_open(o, "gradient_study.csv"))) {
+        fprintf(f, "setup,gamma [deg],status,ratio,sigma [mm],dmax [mm],sigma_open [mm],"
+                   "dmax_open [mm],sigma_uniform [mm],shape [mm],shape_open [mm],tip [mm],"
+                   "tip_open [mm],out_of_plane [mN],dipole_diff [mm]\n");
+        for (int k = 0; k < 2; k++)
+            for (int i = 0; i < r->ngrad; i++) {
+                const somac_gradient_row *x = &r->grad[k][i];
+                fprintf(f, "%s,%.10g,%s,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,"
+                           "%.10g,%.10g,%.10g\n", k ? "epm" : "coils", x->gamma * RAD2DEG,
+                        somac_strerror(x->status), x->ratio, x->sigma * 1e3, x->dmax * 1e3,
+                        x->sigma_open * 1e3, x->dmax_open * 1e3, x->sigma_uniform * 1e3,
+                        x->shape_comp * 1e3, x->shape_open * 1e3, x->tip_comp * 1e3,
+                        x->tip_open * 1e3, x->out_of_plane * 1e3, x->dipole_diff * 1e3);
+            }
+        outdir_close(o, f, "gradient_study.csv");
+    }
     cli_write_json(o, "results.json", json_incref(root));
     if ((f = outdir_open(o, "report.md"))) {
         write_report(f, d, r, ms);
@@ -321,6 +423,8 @@ static int write_figures(outdir *o, const somac *s, const somac_design *d,
 {
     int N = d->segments, ng = r->ngamma, rc = 0;
     rc |= plot_pivot_errors(o, "fig5_pivot_errors", ng, r->advance);
+    if (r->ngrad > 0)
+        rc |= plot_gradient(o, "fig_gradient", r->ngrad, r->grad[0], r->grad[1]);
     rc |= plot_sweep(o, "fig6abc_field", r->field_sweep, d);
     rc |= plot_sweep(o, "fig6def_distance", r->distance_sweep, d);
     int okb[64];

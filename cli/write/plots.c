@@ -304,3 +304,43 @@ int plot_validation_pivot(outdir *o, const char *name, const somac_validation *v
              name);
     return fig_render(o, name, body, 800, 500);
 }
+
+int plot_gradient(outdir *o, const char *name, int n, const somac_gradient_row *a,
+                  const somac_gradient_row *b)
+{
+    char file[256], body[3072];
+    snprintf(file, sizeof file, "%s.dat", name);
+    FILE *f = outdir_open(o, file);
+    if (!f)
+        return -1;
+    fprintf(f, "# gamma [deg]; coils: ratio sigma sigma_open sigma_uniform [mm]; epm: the same "
+               "(NaN where a gamma failed)\n");
+    for (int i = 0; i < n; i++) {
+        fprintf(f, "%.10g", a[i].gamma * RAD2DEG);
+        const somac_gradient_row *x[2] = {&a[i], &b[i]};
+        for (int k = 0; k < 2; k++) {
+            int ok = x[k]->status == SOMAC_OK;
+            fprintf(f, " %.10g %.10g %.10g %.10g", ok ? x[k]->ratio : NAN,
+                    ok ? x[k]->sigma * 1e3 : NAN, ok ? x[k]->sigma_open * 1e3 : NAN,
+                    ok ? x[k]->sigma_uniform * 1e3 : NAN);
+        }
+        fputc('\n', f);
+    }
+    if (outdir_close(o, f, file))
+        return -1;
+    snprintf(body, sizeof body,
+             "set multiplot layout 1,2 title \"Gradients in the paper's setups\"\n"
+             "set xlabel \"target direction {/Symbol g} [deg]\"\nset grid\nset key top left\n"
+             "set xrange [5:185]\nset yrange [0:*]\n"
+             "set title \"gradient-force / field torque, pivot spring\"\nset ylabel \"ratio\"\n"
+             "plot '%s.dat' u 1:2 w lp pt 7 lw 2 title \"coil pair\", '' u 1:6 w lp pt 5 lw 2 "
+             "title \"EPM\", 0.1 w l dt 2 lc rgb 'black' title \"paper: an order below\"\n"
+             "set title \"pivot fluctuation {/Symbol s}_{/Symbol g}\"\nset ylabel \"[mm]\"\n"
+             "plot '%s.dat' u 1:3 w lp pt 7 lw 2 title \"coil pair\", '' u 1:4 w lp pt 6 dt 2 "
+             "title \"coil pair, open loop\", '' u 1:7 w lp pt 5 lw 2 title \"EPM\", '' u 1:8 "
+             "w lp pt 4 dt 2 title \"EPM, open loop\", '' u 1:9 w l lw 2 lc rgb 'black' title "
+             "\"uniform\", 0.22 w l dt 3 lc rgb 'red' title \"paper, measured\"\n"
+             "unset multiplot\n",
+             name, name);
+    return fig_render(o, name, body, 1200, 500);
+}

@@ -34,5 +34,9 @@ int plot_validation_pivot(outdir *o, const char *name, const somac_validation *v
 
 /* Pivot errors against gamma (Fig. 5). */
 int plot_pivot_errors(outdir *o, const char *name, int n, const somac_advance *a);
+/* The gradient study of the coil pair (a) and the EPM (b): the torque ratio
+ * on the pivot spring and sigma (compensated, open loop, uniform). */
+int plot_gradient(outdir *o, const char *name, int n, const somac_gradient_row *a,
+                  const somac_gradient_row *b);
 
 #endif

@@ -85,6 +85,37 @@ typedef struct somac_source_advance {
 
 int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_advance *out);
 
+/* The sources of the paper's two setups: a coil pair fitted to its measured
+ * 42/38/42 mT profile (data/coils_paper.ini) and an N52-like 50 mm EPM 40 mT
+ * above the tip (data/epm_ur5e.ini). */
+void somac_setup_coils_paper(somac_source_spec *sp);
+void somac_setup_epm_ur5e(somac_source_spec *sp);
+
+/* The paper's "gradient effects are negligible", tested for design d in its
+ * source (d->source), per gamma: the largest ratio of gradient-force torque
+ * to field torque on the pivot spring (compensated schedule), the pivot
+ * errors compensated, open loop and in the uniform model, the shape change
+ * against the uniform model (shape error and tip shift, both schedules),
+ * the largest out-of-plane force, and for an exact cylinder magnet the
+ * largest magnet displacement between its dipole model and it (compensated).
+ * A gamma that fails has status != SOMAC_OK and zeros.  Allocates only
+ * temporary contexts. */
+typedef struct somac_gradient_row {
+    double gamma;                 /* [rad] */
+    int status;
+    double ratio;                 /* [-] */
+    double sigma, dmax;           /* compensated, eq. (14), (15) [m] */
+    double sigma_open, dmax_open; /* open loop [m] */
+    double sigma_uniform;         /* the uniform model's [m] */
+    double shape_comp, shape_open;/* somac_shape_error() vs uniform [m] */
+    double tip_comp, tip_open;    /* tip shift vs uniform [m] */
+    double out_of_plane;          /* largest |F_x| on a magnet [N] */
+    double dipole_diff;           /* [m]; 0 unless an exact magnet */
+} somac_gradient_row;
+
+int somac_gradient_study(const somac_design *d, int n, const double *gamma,
+                         somac_gradient_row *rows, char *msg, size_t msglen);
+
 /* Bending and propulsion efficiency of one advancement (Section IV-C). */
 typedef struct somac_efficiency {
     double gamma;                          /* [rad] */

@@ -31,6 +31,12 @@ typedef struct somac_reproduction {
     int *shape_status;
     double sigma_max, dmax_max;             /* over gamma (Fig. 5) [m] */
     double gamma_sigma_max, gamma_dmax_max; /* where [rad] */
+    /* beyond the paper's model: the gradient study (somac_gradient_study())
+     * of the design in the paper's two setups, [0] the coil pair of
+     * data/coils_paper.ini, [1] the EPM of data/epm_ur5e.ini, over gamma =
+     * 10, 20, .. deg up to 2 alpha_d */
+    int ngrad;
+    somac_gradient_row *grad[2];
 } somac_reproduction;
 
 /* Compute everything (nthreads <= 0: all cores); *out allocated on success,

@@ -9,6 +9,7 @@
  */
 #include <stddef.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "analysis_impl.h"
@@ -85,4 +86,96 @@ int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_adv
     out->shape_error = somac_shape_error(a, &out->uniform);
     a->status = SOMAC_OK;
     return somac__ok(s);
+}
+
+/* The two setups of the paper's experiments (data/coils_paper.ini,
+ * data/epm_ur5e.ini; tests/test_source_eq.c checks the files against
+ * these). */
+void somac_setup_coils_paper(somac_source_spec *sp)
+{
+    memset(sp, 0, sizeof *sp);
+    sp->kind = SOMAC_SOURCE_COILS;
+    sp->radius = 30e-3;     /* fitted to 42/38/42 mT at -15/0/+15 mm: */
+    sp->separation = 42.80e-3; /* somac_coil_pair_fit() gives 42.80 mm */
+    sp->centre[0] = 0.0;
+    sp->centre[1] = 15e-3;
+}
+
+void somac_setup_epm_ur5e(somac_source_spec *sp)
+{
+    memset(sp, 0, sizeof *sp);
+    sp->kind = SOMAC_SOURCE_MAGNET;
+    sp->remanence = 1.44; /* N52-like */
+    sp->diameter = 50e-3;
+    sp->length = 50e-3;
+    sp->height = 63.437e-3; /* somac_epm_height() for 40 mT: 63.4366 mm */
+    sp->aim_tip = 1;
+}
+
+static double max_shift(const somac_advance *a, const somac_advance *b)
+{
+    double m = 0.0;
+    for (int t = 2; t <= a->segments; t++)
+        for (int i = 0; i <= t; i++)
+            m = fmax(m, dist2(a->state[t - 2].pos[i], b->state[t - 2].pos[i]));
+    return m;
+}
+
+int somac_gradient_study(const somac_design *d, int n, const double *gamma,
+                         somac_gradient_row *rows, char *msg, size_t msglen)
+{
+    somac *s = somac_create(d), *sd = NULL;
+    if (!s)
+        return SOMAC_ENOMEM;
+    int rc = somac_status_of(s);
+    if (rc == SOMAC_OK && d->source.kind == SOMAC_SOURCE_MAGNET && !d->source.dipole) {
+        somac_design dd = *d;
+        dd.source.dipole = 1;
+        if (!(sd = somac_create(&dd)))
+            rc = SOMAC_ENOMEM;
+        else
+            rc = somac_status_of(sd);
+    }
+    if (rc != SOMAC_OK) {
+        if (msg && msglen)
+            snprintf(msg, msglen, "%s", rc == SOMAC_ENOMEM ? "out of memory" : somac_errmsg(s));
+        somac_free(s);
+        somac_free(sd);
+        return rc;
+    }
+    somac_source_advance *buf = malloc(3 * sizeof *buf);
+    if (!buf) {
+        somac_free(s);
+        somac_free(sd);
+        return SOMAC_ENOMEM;
+    }
+    somac_source_advance *c = &buf[0], *o = &buf[1], *dp = &buf[2];
+    for (int g = 0; g < n; g++) {
+        somac_gradient_row *r = &rows[g];
+        memset(r, 0, sizeof *r);
+        r->gamma = gamma[g];
+        if ((r->status = somac_advance_source(s, gamma[g], 0, c)) != SOMAC_OK
+            || (r->status = somac_advance_source(s, gamma[g], 1, o)) != SOMAC_OK)
+            continue;
+        r->ratio = c->gradient_ratio;
+        r->sigma = c->adv.sigma;
+        r->dmax = c->adv.dmax;
+        r->sigma_open = o->adv.sigma;
+        r->dmax_open = o->adv.dmax;
+        r->sigma_uniform = c->uniform.sigma;
+        r->shape_comp = c->shape_error;
+        r->shape_open = o->shape_error;
+        r->tip_comp = c->tip_shift;
+        r->tip_open = o->tip_shift;
+        r->out_of_plane = c->out_of_plane;
+        if (sd) {
+            if ((r->status = somac_advance_source(sd, gamma[g], 0, dp)) != SOMAC_OK)
+                continue;
+            r->dipole_diff = max_shift(&dp->adv, &c->adv);
+        }
+    }
+    free(buf);
+    somac_free(s);
+    somac_free(sd);
+    return SOMAC_OK;
 }

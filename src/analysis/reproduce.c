@@ -22,6 +22,8 @@ void somac_reproduction_free(somac_reproduction *r)
     somac_sweep_free(r->distance_sweep);
     free(r->shapes);
     free(r->shape_status);
+    free(r->grad[0]);
+    free(r->grad[1]);
     free(r);
 }
 
@@ -132,6 +134,28 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
             int k = (t - 2) * 6 + j;
             r->shape_status[k] = somac_shape(s, r->shape_theta[j], t, &r->shapes[k]);
         }
+    /* the gradient study in the paper's two setups (gamma from 10 deg) */
+    r->ngrad = ng - 1;
+    if (r->ngrad > 0) {
+        double gg[64];
+        for (int g = 1; g < ng; g++)
+            gg[g - 1] = somac_axis_value(&gam, g);
+        for (int k = 0; k < 2; k++) {
+            somac_design dg = *d;
+            if (k == 0)
+                somac_setup_coils_paper(&dg.source);
+            else
+                somac_setup_epm_ur5e(&dg.source);
+            rc = SOMAC_ENOMEM;
+            if (!(r->grad[k] = calloc((size_t)r->ngrad, sizeof *r->grad[k])))
+                goto fail;
+            char why[256];
+            if ((rc = somac_gradient_study(&dg, r->ngrad, gg, r->grad[k], why, sizeof why))) {
+                somac__fail(s, rc, "gradient study: %s", why);
+                goto fail;
+            }
+        }
+    }
     somac_free(cmp);
     *out = r;
     return somac__ok(s);

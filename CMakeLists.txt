@@ -43,7 +43,7 @@ set(SOMAC_SOURCES
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
   src/measure/validate.c src/measure/calibrate.c)
 # Field sources in the equilibrium and their analyses (issue 10).
-list(APPEND SOMAC_SOURCES src/model/field_eq.c src/model/source_spec.c src/analysis/advance_source.c)
+list(APPEND SOMAC_SOURCES src/model/field_eq.c src/model/source_spec.c src/analysis/advance_source.c src/field/lines.c)
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})
@@ -67,7 +67,8 @@ add_executable(somac cli/somac.c cli/common.c
   cli/write/diag.c cli/write/outdir.c cli/write/figure.c cli/write/plots.c
   cli/cmd/design.c cli/cmd/shape.c cli/cmd/advance.c cli/cmd/sweep.c cli/cmd/efficiency.c
   cli/cmd/reproduce.c cli/cmd/spring.c cli/cmd/select.c
-  cli/cmd/validate.c)
+  cli/cmd/validate.c
+  cli/cmd/field.c cli/cmd/actuate.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
 target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION}")

@@ -79,6 +79,8 @@ json_t *cli_jpoint(const double p[2]);
 json_t *cli_jstats(const somac_stats *s);
 /* The design's [source] settings (SI), for JSON output (cmd/advance.c). */
 json_t *cli_source_json(const somac_design *d);
+/* --gamma (required, 0..180 deg) of command cmd: an exit code (cmd/advance.c). */
+int cli_gamma(const char *cmd, const char *gamma_s, double *gamma);
 
 /* Efficiency of the design and a comparison stiffness over gamma: ok[i] is
  * 0 where that advancement did not converge.  Returns an exit code. */
@@ -101,5 +103,7 @@ int cmd_reproduce(int argc, char **argv);
 int cmd_spring(int argc, char **argv);
 int cmd_select(int argc, char **argv);
 int cmd_validate(int argc, char **argv);
+int cmd_field(int argc, char **argv);
+int cmd_actuate(int argc, char **argv);
 
 #endif

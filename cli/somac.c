@@ -17,6 +17,8 @@ static const char usage[] =
     "  design    recursive gradient-stiffness design (the paper's Table I)\n"
     "  shape     forward solve: spring angles for a field direction\n"
     "  advance   steering-pivot advancement toward a target direction\n"
+    "  field     the source's field and gradient at a point, or a map\n"
+    "  actuate   EPM poses or coil currents for an advancement\n"
     "  sweep     sensitivity of the pivot and shape to design parameters\n"
     "  efficiency  bending and propulsion efficiency against a comparison\n"
     "  reproduce the paper's whole simulation section: tables, figures, report\n"
@@ -52,7 +54,8 @@ int main(int argc, char **argv)
     } cmds[] = {{"design", cmd_design}, {"shape", cmd_shape}, {"advance", cmd_advance},
                   {"sweep", cmd_sweep}, {"efficiency", cmd_efficiency},
                   {"reproduce", cmd_reproduce}, {"spring", cmd_spring},
-                  {"select", cmd_select}, {"validate", cmd_validate}};
+                  {"select", cmd_select}, {"validate", cmd_validate},
+                  {"field", cmd_field}, {"actuate", cmd_actuate}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

@@ -6,6 +6,8 @@
  * loads against a direct computation from the source. */
 #include <check.h>
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "analysis/analysis_impl.h"
@@ -230,6 +232,76 @@ START_TEST(loads_direct)
 }
 END_TEST
 
+/* The shipped setups: the files name the library's setups, whose numbers
+ * come from the fit and the height search (independent calls here). */
+START_TEST(shipped_setups)
+{
+    const char *root = getenv("SOMAC_ROOT");
+    ck_assert_ptr_nonnull(root);
+    char path[1024], msg[512];
+    somac_source_spec want[2];
+    somac_setup_coils_paper(&want[0]);
+    somac_setup_epm_ur5e(&want[1]);
+    const char *file[2] = {"data/coils_paper.ini", "data/epm_ur5e.ini"};
+    for (int k = 0; k < 2; k++) {
+        somac_design d;
+        somac_design_default(&d);
+        snprintf(path, sizeof path, "%s/%s", root, file[k]);
+        ck_assert_msg(somac_design_load(&d, path, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+        ck_assert(memcmp(&d.source, &want[k], sizeof d.source) == 0);
+    }
+    /* the pair fitted to the paper's 42/38/42 mT at -15/0/+15 mm */
+    double z[3] = {-15e-3, 0, 15e-3}, b[3] = {42e-3, 38e-3, 42e-3}, sep, I, rms;
+    ck_assert_int_eq(somac_coil_pair_fit(want[0].radius, z, b, 3, &sep, &I, &rms, msg,
+                                         sizeof msg), 0);
+    ck_assert_double_eq_tol(sep, want[0].separation, 0.005e-3);
+    ck_assert(rms < 1e-6);
+    /* the EPM height for 40 mT below it */
+    somac_magnet m = {want[1].remanence, want[1].diameter, want[1].length, SOMAC_MAGNET_CYLINDER};
+    double h;
+    ck_assert_int_eq(somac_epm_height(&m, 40e-3, &h, msg, sizeof msg), 0);
+    ck_assert_double_eq_tol(h, want[1].height, 0.001e-3);
+}
+END_TEST
+
+/* Open loop in a uniform field (through the general path) is the uniform
+ * model: the same theta schedule gives the same states. */
+START_TEST(open_loop_uniform)
+{
+    somac *s = paper_ctx();
+    somac_set_source(s, make_source(3));
+    static somac_source_advance r;
+    for (int g = 20; g <= 180; g += 40) {
+        ck_assert_int_eq(somac_advance_source(s, g * M_PI / 180, 1, &r), SOMAC_OK);
+        ck_assert(r.tip_shift < 1e-12 && r.shape_shift < 1e-12);
+        ck_assert_double_eq_tol(r.adv.sigma, r.uniform.sigma, 1e-12);
+        ck_assert(r.gradient_ratio == 0.0 && r.out_of_plane == 0.0);
+    }
+    somac_free(s);
+}
+END_TEST
+
+/* A state whose magnet sits inside the EPM: a one-line error naming it. */
+START_TEST(loads_inside_magnet)
+{
+    somac *s = paper_ctx();
+    somac_magnet m = n52();
+    somac_source *src;
+    double c[3] = {0, 0, 20e-3}, ax[3] = {0, 0, 1};
+    ck_assert_int_eq(somac_source_magnet(&m, c, ax, &src, NULL, 0), 0);
+    somac_set_source(s, src);
+    somac_state st;
+    double alpha[2] = {0.1, 0.1};
+    ck_assert_int_eq(somac_state_eval(s, 2, 0.0, alpha, &st), SOMAC_OK);
+    somac_loads L;
+    ck_assert_int_eq(somac_state_loads(s, &st, &L), SOMAC_EINVAL);
+    ck_assert_msg(strstr(somac_errmsg(s), "magnet 1") && strstr(somac_errmsg(s), "inside"), "%s",
+                  somac_errmsg(s));
+    ck_assert(!strchr(somac_errmsg(s), '\n'));
+    somac_free(s);
+}
+END_TEST
+
 int main(void)
 {
     Suite *su = suite_create("source_eq");
@@ -240,6 +312,9 @@ int main(void)
     tcase_add_test(tc, general_path_uniform);
     tcase_add_test(tc, uniform_source_exact);
     tcase_add_test(tc, loads_direct);
+    tcase_add_test(tc, shipped_setups);
+    tcase_add_test(tc, open_loop_uniform);
+    tcase_add_test(tc, loads_inside_magnet);
     suite_add_tcase(su, tc);
     return test_run(su);
 }

@@ -20,6 +20,26 @@ static const char help[] =
     "  model (JSON: tip_shift, loads per state and magnet, source).\n"
     "  --help               show this help\n";
 
+int cli_gamma(const char *cmd, const char *gamma_s, double *gamma)
+{
+    int rc;
+    if (!gamma_s) {
+        cli_error("%s: --gamma is required (try 'somac %s --help')", cmd, cmd);
+        return EXIT_USAGE;
+    }
+    if ((rc = cli_angle("gamma", gamma_s, gamma)))
+        return rc;
+    if (*gamma < 0.0 || *gamma > M_PI) {
+        if (*gamma > M_PI && *gamma <= 180.0 && cli_bare_number(gamma_s))
+            cli_error("%s: --gamma %s is outside 0..pi rad; a bare number is "
+                      "radians: did you mean --gamma %sdeg?", cmd, cli_q(gamma_s), cli_q(gamma_s));
+        else
+            cli_error("%s: --gamma %s is outside 0..180 deg", cmd, cli_q(gamma_s));
+        return EXIT_USAGE;
+    }
+    return EXIT_OK;
+}
+
 /* The source's settings, as the design file gives them (SI). */
 json_t *cli_source_json(const somac_design *d)
 {
@@ -123,21 +143,9 @@ int cmd_advance(int argc, char **argv)
     int rc = cli_parse(argc, argv, "advance", help, ex, 2, &c);
     if (rc != CLI_CONTINUE)
         return rc;
-    if (!gamma_s) {
-        cli_error("advance: --gamma is required (try 'somac advance --help')");
-        return EXIT_USAGE;
-    }
     double gamma;
-    if ((rc = cli_angle("gamma", gamma_s, &gamma)))
+    if ((rc = cli_gamma("advance", gamma_s, &gamma)))
         return rc;
-    if (gamma < 0.0 || gamma > M_PI) {
-        if (gamma > M_PI && gamma <= 180.0 && cli_bare_number(gamma_s))
-            cli_error("advance: --gamma %s is outside 0..pi rad; a bare number is "
-                      "radians: did you mean --gamma %sdeg?", cli_q(gamma_s), cli_q(gamma_s));
-        else
-            cli_error("advance: --gamma %s is outside 0..180 deg", cli_q(gamma_s));
-        return EXIT_USAGE;
-    }
     somac *s = somac_create(&c.design);
     if (!s) {
         cli_error("out of memory");

@@ -85,6 +85,25 @@ typedef struct somac_source_advance {
 
 int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_advance *out);
 
+/* The commands that make state st in the context's source: for an EPM its
+ * centre [m] and axis (north, unit), and the same as a unit quaternion
+ * (w, x, y, z) rotating +z onto the axis (for a robot's tool frame); for a
+ * coil pair its axis u(theta), centre and the current per one-turn loop
+ * [A]; for the uniform field its direction.  loads: B and G at every
+ * magnet (somac_state_loads()).  Coil systems (somac_coil_system_currents())
+ * are not yet named by design files. */
+typedef struct somac_actuation {
+    int kind;          /* somac_source_kind */
+    double theta;      /* commanded direction [rad] */
+    double centre[3];  /* EPM centre / coil pair centre [m] */
+    double axis[3];    /* EPM north axis / coil pair axis [-] */
+    double quat[4];    /* EPM orientation (w, x, y, z) */
+    double current;    /* coil pair [A] */
+    somac_loads loads;
+} somac_actuation;
+
+int somac_actuation_of(somac *s, const somac_state *st, somac_actuation *out);
+
 /* The sources of the paper's two setups: a coil pair fitted to its measured
  * 42/38/42 mT profile (data/coils_paper.ini) and an N52-like 50 mm EPM 40 mT
  * above the tip (data/epm_ur5e.ini). */

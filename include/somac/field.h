@@ -224,6 +224,16 @@ double somac_magnet_side_field(const somac_magnet *m, double d);
 int somac_epm_height(const somac_magnet *m, double strength, double *height,
                      char *msg, size_t msglen);
 
+/* A field line in the bending plane (x = 0), for drawing: from start
+ * (y, z) [m] along the in-plane part of B (step [m] > 0, < 0 against it),
+ * fixed-length RK4 steps, until max points, leaving the box lo..hi (y, z)
+ * or a point where the source is undefined or B has no in-plane part.
+ * Writes pts[0..n-1] (start first) and returns n >= 1, or
+ * SOMAC_FIELD_EINVAL for a bad argument. */
+int somac_field_line(const somac_source *s, double theta, const double tip[3],
+                     const double start[2], double step, const double lo[2], const double hi[2],
+                     int max, double (*pts)[2]);
+
 /* Superposition of n >= 1 sources.  On success the sum owns parts[0..n-1]
  * (they are freed with it; the array itself stays the caller's); on failure
  * the caller keeps them. */

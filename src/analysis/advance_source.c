@@ -179,3 +179,36 @@ int somac_gradient_study(const somac_design *d, int n, const double *gamma,
     somac_free(sd);
     return SOMAC_OK;
 }
+
+int somac_actuation_of(somac *s, const somac_state *st, somac_actuation *out)
+{
+    memset(out, 0, sizeof *out);
+    const somac_source_spec *sp = &s->d.source;
+    out->kind = sp->kind;
+    out->theta = st->theta;
+    double u[3] = {0.0, -sin(st->theta), cos(st->theta)};
+    if (sp->kind == SOMAC_SOURCE_MAGNET) {
+        double a[2] = {sp->aim_tip ? st->pos[0][0] : sp->aim[0],
+                       sp->aim_tip ? st->pos[0][1] : sp->aim[1]};
+        out->centre[0] = sp->height;
+        out->centre[1] = a[0];
+        out->centre[2] = a[1];
+        for (int i = 0; i < 3; i++)
+            out->axis[i] = -u[i];
+        /* the rotation about +x by theta + pi takes +z to -u(theta) */
+        double half = 0.5 * (st->theta + M_PI);
+        double sg = cos(half) < 0.0 ? -1.0 : 1.0; /* w >= 0 */
+        out->quat[0] = sg * cos(half);
+        out->quat[1] = sg * sin(half);
+    } else if (sp->kind == SOMAC_SOURCE_COILS) {
+        out->current = somac_coil_pair_current(sp->radius, sp->separation, s->d.field);
+        out->centre[1] = sp->centre[0];
+        out->centre[2] = sp->centre[1];
+        for (int i = 0; i < 3; i++)
+            out->axis[i] = u[i];
+    } else {
+        for (int i = 0; i < 3; i++)
+            out->axis[i] = u[i];
+    }
+    return somac_state_loads(s, st, &out->loads);
+}

@@ -202,9 +202,16 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
             *(double *)((char *)&d + somac__keys[axes[1].key].offset) = sc->value[1];
         }
         sc->gamma = somac_axis_value(gamma, g);
-        somac ctx;           /* on the stack: no allocation per case */
+        somac ctx;           /* on the stack: no allocation per case (but its source) */
         somac_advance adv;
         somac__init(&ctx, &d);
+        somac_source *src = NULL;
+        if (ctx.valid && d.source.kind != SOMAC_SOURCE_UNIFORM) {
+            if (somac_source_from_spec(&d.source, d.field, &src, NULL, 0))
+                ctx.valid = 0; /* e.g. a swept EPM height inside the magnet */
+            else
+                somac_set_source(&ctx, src);
+        }
         if (!ctx.valid) {
             sc->status = SOMAC_EINVAL; /* e.g. bend radius below half the diameter */
         } else {
@@ -216,6 +223,7 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
                 sc->shape_error = somac_shape_error(&adv, &ref[g]);
             }
         }
+        somac_set_source(&ctx, NULL); /* frees the case's source */
         if (progress) {
 #ifdef _OPENMP
 #pragma omp critical(somac_progress)

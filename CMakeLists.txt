@@ -111,3 +111,13 @@ target_link_libraries(make_example PRIVATE somac_static)
 # Field-source timings (ns per evaluation).
 add_executable(somac_bench_field bench/bench_field.c)
 target_link_libraries(somac_bench_field PRIVATE somac_static)
+
+# Bronchoscopic navigation, simulated (issue 11): the phantom reader links
+# jansson into the library.
+target_sources(somac_obj PRIVATE src/nav/phantom.c src/nav/camera.c src/nav/navigate.c)
+target_link_libraries(somac_obj PUBLIC PkgConfig::JANSSON)
+target_link_libraries(somac_static PUBLIC PkgConfig::JANSSON)
+target_link_libraries(somac_shared PUBLIC PkgConfig::JANSSON)
+add_executable(make_phantom tools/make_phantom.c)
+target_link_libraries(make_phantom PRIVATE m)
+target_sources(somac PRIVATE cli/cmd/navigate.c cli/write/png.c)

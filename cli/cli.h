@@ -105,5 +105,6 @@ int cmd_select(int argc, char **argv);
 int cmd_validate(int argc, char **argv);
 int cmd_field(int argc, char **argv);
 int cmd_actuate(int argc, char **argv);
+int cmd_navigate(int argc, char **argv);
 
 #endif

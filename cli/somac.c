@@ -19,6 +19,7 @@ static const char usage[] =
     "  advance   steering-pivot advancement toward a target direction\n"
     "  field     the source's field and gradient at a point, or a map\n"
     "  actuate   EPM poses or coil currents for an advancement\n"
+    "  navigate  bronchoscopic navigation through an airway phantom (simulated)\n"
     "  sweep     sensitivity of the pivot and shape to design parameters\n"
     "  efficiency  bending and propulsion efficiency against a comparison\n"
     "  reproduce the paper's whole simulation section: tables, figures, report\n"
@@ -55,7 +56,8 @@ int main(int argc, char **argv)
                   {"sweep", cmd_sweep}, {"efficiency", cmd_efficiency},
                   {"reproduce", cmd_reproduce}, {"spring", cmd_spring},
                   {"select", cmd_select}, {"validate", cmd_validate},
-                  {"field", cmd_field}, {"actuate", cmd_actuate}};
+                  {"field", cmd_field}, {"actuate", cmd_actuate},
+                  {"navigate", cmd_navigate}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

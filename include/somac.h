@@ -11,6 +11,8 @@
  *   somac/sweep.h      sensitivity sweeps and their CSV writer
  *   somac/reproduce.h  the paper's whole simulation section
  *   somac/spring.h     helical springs, catalogues, selection
+ *   somac/nav.h        airway phantoms, the catheter in the airway, tip camera,
+ *                      lumen detection, visual-feedback navigation
  *   somac/measure.h    measurements, triangulation, registration, validation,
  *                      calibration, synthesis
  *
@@ -57,5 +59,6 @@
 #include "somac/reproduce.h"
 #include "somac/spring.h"
 #include "somac/measure.h"
+#include "somac/nav.h"
 
 #endif /* SOMAC_H */

@@ -24,7 +24,8 @@ static const char help[] =
     "\n"
     "  --phantom FILE     phantom JSON (nodes, branches, paths; see README)\n"
     "  --path NAME        the path to follow\n"
-    "  --out DIR          steps.csv, summary.json, frames/ (endoscope PNGs every 10 mm),\n"
+    "  --out DIR          steps.csv, summary.json, endoscope frames frame_K.png (state K)\n"
+    "                     every 10 pushes (--frames-every N; at most 200),\n"
     "                     overview.png/.svg (the airway with the catheter)\n"
     "  --model-based      steer with the model and the map instead (to compare)\n"
     "  --size PX          camera width = height [400]; --fov ANGLE [120deg]\n"
@@ -115,6 +116,7 @@ static json_t *summary_json(const somac_nav_result *r, const char *path, int mod
                           isfinite(r->min_clearance) ? r->min_clearance : 0.0,
                           "max_image_error", r->max_image_error, "max_control_error",
                           r->max_ctrl_error);
+    json_object_set_new(j, "stalled_pushes", json_integer(r->stalled));
     if (!r->reached)
         return j;
     json_object_set_new(j, "reason", json_null());
@@ -171,13 +173,14 @@ int cmd_navigate(int argc, char **argv)
     cli_common c;
     const char *ph_s = NULL, *path_s = NULL, *out_s = NULL, *size_s = NULL, *fov_s = NULL,
                *step_s = NULL, *tol_s = NULL, *budget_s = NULL, *theta0_s = NULL,
-               *reach_s = NULL;
+               *reach_s = NULL, *every_s = NULL;
     int model_based = 0, nofig = 0;
     cli_opt ex[] = {{.name = "phantom", .dest = &ph_s}, {.name = "path", .dest = &path_s},
                     {.name = "out", .dest = &out_s},    {.name = "size", .dest = &size_s},
                     {.name = "fov", .dest = &fov_s},    {.name = "step", .dest = &step_s},
                     {.name = "tol", .dest = &tol_s},    {.name = "budget", .dest = &budget_s},
                     {.name = "theta0", .dest = &theta0_s}, {.name = "reach", .dest = &reach_s},
+                    {.name = "frames-every", .dest = &every_s},
                     {.name = "model-based", .flag = &model_based},
                     {.name = "no-figures", .flag = &nofig}};
     int rc = cli_parse(argc, argv, "navigate", help, ex, (int)(sizeof ex / sizeof ex[0]), &c);
@@ -193,6 +196,8 @@ int cmd_navigate(int argc, char **argv)
     if (size_s && (rc = parse_count("size", size_s, 16, 2048, &no.camera.width)))
         return rc;
     no.camera.height = no.camera.width;
+    if (every_s && (rc = parse_count("frames-every", every_s, 1, 100000, &no.frames_every)))
+        return rc;
     if (budget_s && (rc = parse_count("budget", budget_s, 1, 100000, &no.budget)))
         return rc;
     if (fov_s && (rc = cli_angle("fov", fov_s, &no.camera.fov)))
@@ -305,7 +310,8 @@ int cmd_navigate(int argc, char **argv)
     fprintf(out.f, "  path length        %.1f mm\n", r.path_length * 1e3);
     fprintf(out.f, "  reached            %s%s%s\n", r.reached ? "yes" : "no",
                    r.reached ? "" : ": ", r.reason);
-    fprintf(out.f, "  states, pushes     %d, %d\n", r.n, r.pushes);
+    fprintf(out.f, "  states, pushes     %d, %d (%d stalled: pushed at the best field)\n", r.n,
+            r.pushes, r.stalled);
     fprintf(out.f, "  max contact force  %.4g N\n", r.max_force);
     fprintf(out.f, "  max penetration    %.4g mm (min clearance %.4g mm)\n",
             r.max_penetration * 1e3, (isfinite(r.min_clearance) ? r.min_clearance : 0.0) * 1e3);

@@ -169,7 +169,10 @@ typedef struct somac_nav_result {
     double max_penetration;/* largest wall penetration of a body [m] (>= 0) */
     double min_clearance;  /* smallest clearance minus body radius [m] */
     double max_image_error;/* largest |det_err| [px] */
-    double max_ctrl_error; /* largest |err| at a push [px] */
+    double max_ctrl_error; /* largest |err u| at a push (not stalled) [px] */
+    int stalled;           /* pushes made without reaching the tolerance:
+                              the error had not improved in 8 iterations
+                              (pushed at the best field found) */
 } somac_nav_result;
 
 /* Frame callback: the image of state k (width x height grey). */

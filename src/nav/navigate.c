@@ -8,7 +8,7 @@
  * plane's normal) plus the wall contact.  Contact: every magnet is a capsule
  * of the magnet radius whose end spheres are centred on its faces (so it
  * holds the whole cylinder; the two centres are contact points) and
- * three points along every spring's arc (1/4, 1/2, 3/4) spheres of that radius.  The wall acts
+ * seven points along every spring's arc (every 1/8) spheres of that radius.  The wall acts
  * through the barrier b(g) = -(g - dhat)^2 ln(g / dhat) on each point's
  * clearance g = (lumen clearance) - radius (the IPC barrier: zero for
  * g >= dhat, C2, infinite at g = 0), so a force kappa (-b'(g)) along the
@@ -32,7 +32,7 @@
 #include "somac/analysis.h"
 
 #define NMAX SOMAC_MAX_SEGMENTS
-#define NPT (5 * NMAX)
+#define NPT (9 * NMAX)
 
 void somac_nav_default(somac_nav_opts *o)
 {
@@ -335,13 +335,12 @@ static int contact_eval(const nav *v, const frame *fr, const double *alpha, doub
             c->yz[k][1] = pos[i][1] + sgn * off * zz;
             c->from[k] = i + 1;
         }
-        /* spring i+1 (magnet i+2 to magnet i+1): points at 1/4, 1/2, 3/4
-         * of its arc (from the face e of magnet i+2: chord 2 R sin(f a / 2)
+        /* spring i+1 (magnet i+2 to magnet i+1): points every 1/8 of its arc (from the face e of magnet i+2: chord 2 R sin(f a / 2)
          * at the angle phi_{i+2} + f a / 2) */
         double a = alpha[i], p0 = phi[i + 1];
         double e[2] = {pos[i + 1][0] - h * sin(p0), pos[i + 1][1] + h * cos(p0)};
-        for (int q = 1; q <= 3; q++) {
-            double fq = 0.25 * q;
+        for (int q = 1; q <= 7; q++) {
+            double fq = 0.125 * q;
             double chord = fabs(a) > 1e-9 ? 2.0 * (v->ls / a) * sin(fq * a / 2.0) : fq * v->ls;
             int k = c->n++;
             c->yz[k][0] = e[0] - chord * sin(p0 + fq * a / 2.0);
@@ -449,7 +448,7 @@ static int solve_state(const nav *v, const frame *fr, double theta, double *alph
         return SOMAC_ENOCONV;
     }
     double dt = 10.0, r0 = nrm2(N, R);
-    for (int it = 0; it < 400; it++) {
+    for (int it = 0; it < 1000; it++) {
         double rmax = 0.0;
         for (int n = 0; n < N; n++)
             rmax = fmax(rmax, fabs(R[n]));
@@ -479,7 +478,9 @@ static int solve_state(const nav *v, const frame *fr, double theta, double *alph
         contacts c2;
         int ok = residual(v, fr, theta, a2, R2, NULL, &c2) == 0;
         double r2 = ok ? nrm2(N, R2) : INFINITY;
-        if (ok && r2 < r0) {
+        /* Newton-like steps must lower |R|; small pseudo-time steps follow
+         * the overdamped motion and may raise it a little */
+        if (ok && (r2 < r0 || (dt < 0.05 && r2 < 1.5 * r0))) {
             memcpy(alpha, a2, (size_t)N * sizeof *alpha);
             residual(v, fr, theta, alpha, R, J, c);
             r0 = nrm2(N, R);
@@ -661,44 +662,48 @@ static int look(run *r, unsigned char *img, double e[2], double *det, int *nblob
     nav *v = r->v;
     const somac_camera *cam = &v->o.camera;
     somac_camera_render(v->ph, cam, r->eye, r->dir, r->fr.X, img);
-    somac_blob bl[16], tb[16];
-    int minarea = cam->width * cam->height / 2000 + 1, otsu_level = 0;
-    int nb = somac_lumen_detect(img, cam->width, cam->height, minarea, -1, bl, 16, &otsu_level);
-    nb = nb < 0 ? 0 : nb;
-    static const double frac[] = {0.6, 0.35, 0.2};
-    for (int i = 0; i < 3; i++) {
-        int lv = (int)(frac[i] * otsu_level);
-        int m = somac_lumen_detect(img, cam->width, cam->height, minarea, lv, tb, 16, NULL);
-        if (m > nb) {
-            nb = m;
-            memcpy(bl, tb, (size_t)m * sizeof *bl);
-        }
-    }
-    *nblobs = nb;
     double target[3];
     target_point(r, target);
     *tvis = somac_camera_project(cam, r->eye, r->dir, r->fr.X, target, tpx);
     if (*tvis && (tpx[0] < 0 || tpx[1] < 0 || tpx[0] > cam->width || tpx[1] > cam->height))
         *tvis = 0;
     *det = NAN;
-    int best = -1;
+    /* Dark regions at Otsu's level and below it (two lumens seen far off
+     * merge at Otsu's level); the operator's choice: the region whose
+     * centre is nearest the intended lumen over the levels, or with no
+     * intended lumen in view, the largest at Otsu's level. */
+    somac_blob bl[16], pick = {{0, 0}, 0};
+    int minarea = cam->width * cam->height / 2000 + 1, otsu_level = 0, found = 0;
+    static const double frac[] = {1.0, 0.6, 0.35, 0.2};
     double bd = DBL_MAX;
-    for (int i = 0; i < *nblobs; i++) {
-        if (bl[i].area > 0.7 * cam->width * cam->height)
-            continue; /* no contrast: not a lumen */
-        double d = *tvis ? hypot(bl[i].c[0] - tpx[0], bl[i].c[1] - tpx[1])
-                         : -(double)bl[i].area; /* no target in view: the largest */
-        if (d < bd) {
-            bd = d;
-            best = i;
+    *nblobs = 0;
+    for (int i = 0; i < 4; i++) {
+        int lv = i == 0 ? -1 : (int)(frac[i] * otsu_level);
+        int m = somac_lumen_detect(img, cam->width, cam->height, minarea, lv, bl, 16,
+                                   i == 0 ? &otsu_level : NULL);
+        if (m < 0)
+            m = 0;
+        if (i == 0)
+            *nblobs = m;
+        for (int k = 0; k < m; k++) {
+            if (bl[k].area > 0.7 * cam->width * cam->height)
+                continue; /* no contrast: not a lumen */
+            double d = *tvis ? hypot(bl[k].c[0] - tpx[0], bl[k].c[1] - tpx[1])
+                             : (i == 0 ? -(double)bl[k].area : DBL_MAX);
+            if (d < bd) {
+                bd = d;
+                pick = bl[k];
+                found = 1;
+            }
         }
     }
-    if (best < 0)
+    if (!found)
         return 0;
-    e[0] = bl[best].c[0] - 0.5 * cam->width;
-    e[1] = bl[best].c[1] - 0.5 * cam->height;
+    somac_blob *blp = &pick;
+    e[0] = blp->c[0] - 0.5 * cam->width;
+    e[1] = blp->c[1] - 0.5 * cam->height;
     if (*tvis)
-        *det = hypot(bl[best].c[0] - tpx[0], bl[best].c[1] - tpx[1]);
+        *det = hypot(blp->c[0] - tpx[0], blp->c[1] - tpx[1]);
     return 1;
 }
 
@@ -769,7 +774,16 @@ static int push_to(run *r, double s_new, char *why, size_t n)
             double dpsi = atan2(somac__v3_dot(cz, f2.X), somac__v3_dot(Zold, f2.Z));
             r->psi += dpsi;     /* keep the field's direction in the plane */
             r->theta -= dpsi;
+            /* warm start: the base spring takes the base's turn, so the
+             * distal chain keeps its direction; else the chain as it was */
+            double keep[NMAX];
+            memcpy(keep, r->alpha, sizeof keep);
+            r->alpha[r->v->N - 1] -= dpsi;
             ok = run_solve(r, why, n) == SOMAC_OK;
+            if (!ok) {
+                memcpy(r->alpha, keep, sizeof keep);
+                ok = run_solve(r, why, n) == SOMAC_OK;
+            }
         }
         if (ok)
             return SOMAC_OK;
@@ -824,7 +838,9 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
         goto done;
     }
     double J[2] = {0, 0}, e[2] = {0, 0};
-    int jinit = 0, iters = 0, pushed = 1, pushes = 0, oom = 0;
+    int jinit = 0, iters = 0, pushed = 1, pushes = 0, oom = 0, reprobe = 0;
+    int since_best = 0, stalled_run = 0, force_stall = 0;
+    double best_e = INFINITY, best_th = r.theta;
     for (;;) {
         somac_nav_step *st = new_step(&sb);
         if (!st) {
@@ -848,7 +864,7 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
         res->min_clearance = fmin(res->min_clearance, st->clearance);
         if (isfinite(det))
             res->max_image_error = fmax(res->max_image_error, det);
-        if (frame_fn && (pushed && (pushes % v.o.frames_every == 0)))
+        if (frame_fn && (pushes % v.o.frames_every == 0))
             frame_fn(img, cam->width, cam->height, res->n - 1, user);
         pushed = 0;
         /* the EPM's reach */
@@ -891,10 +907,44 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
             fail_run(res, "no lumen in view at insertion %.1f mm", r.s * 1e3, 0);
             break;
         }
-        if (!have || hypot(e[0], e[1]) < v.o.tol_px) {
+        /* The planar model steers in the plane only: the image's u (the
+         * in-plane direction) is the error; v (out of the plane) is recorded. */
+        /* best error of this push so far, and a stall: no better in 8 */
+        if (have && fabs(e[0]) < best_e - 0.05 * v.o.tol_px) {
+            best_e = fabs(e[0]);
+            best_th = r.theta;
+            since_best = 0;
+        } else if (have) {
+            since_best++;
+        }
+        int stall = have && ((since_best >= 8 && iters >= 8) || force_stall);
+        force_stall = 0;
+        if (stall) {
+            /* the field cannot bring the lumen nearer the centre here (the
+             * tip's reach is at its limit): push at the best field found,
+             * as the operator does, while the lumen stays in view; a run of
+             * more than 40 such pushes is a failure */
+            if (++stalled_run > 40) {
+                fail_run(res, "the design cannot bend toward the lumen: %.1f px off after 40 "
+                         "stalled pushes at insertion %.1f mm", best_e, r.s * 1e3);
+                break;
+            }
+            res->stalled++;
+            r.theta = best_th;
+            if (run_solve(&r, why, sizeof why)) {
+                snprintf(res->reason, sizeof res->reason, "the best state cannot be solved: %s",
+                         why);
+                break;
+            }
+        }
+        if (!have || stall || fabs(e[0]) < v.o.tol_px) {
+            if (!stall)
+                stalled_run = 0;
+            best_e = INFINITY;
+            since_best = 0;
             /* push */
-            if (have)
-                res->max_ctrl_error = fmax(res->max_ctrl_error, hypot(e[0], e[1]));
+            if (have && !stall)
+                res->max_ctrl_error = fmax(res->max_ctrl_error, fabs(e[0]));
             if (r.s + v.o.step > v.Lf + 1e-12) {
                 fail_run(res, "the base reached the path's end before the tip (tip %.1f mm short)",
                          (v.L - r.sig_tip) * 1e3, 0);
@@ -917,7 +967,7 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
         }
         if (++iters > v.o.budget) {
             fail_run(res, "the controller did not bring the image error under the tolerance "
-                     "within its budget (%.1f px at insertion %.1f mm)", hypot(e[0], e[1]),
+                     "within its budget (%.1f px at insertion %.1f mm)", fabs(e[0]),
                      r.s * 1e3);
             break;
         }
@@ -951,19 +1001,32 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
             if (run_solve(&r, why, sizeof why))
                 break;
         }
-        double jj = J[0] * J[0] + J[1] * J[1];
-        if (!(jj > 1e-6)) {
-            fail_run(res, "the image does not respond to the field at insertion %.1f mm",
-                     r.s * 1e3, 0);
-            break;
+        double jj = J[0] * J[0];
+        if (!(jj > 1.0)) { /* under 1 px/rad: probe again, once */
+            if (reprobe++ == 0) {
+                jinit = 0;
+                continue;
+            }
+            /* the tip is held by the wall: push on (a stall) */
+            reprobe = 0;
+            force_stall = 1;
+            continue;
         }
-        double dth = -(J[0] * e[0] + J[1] * e[1]) / jj;
+        reprobe = 0;
+        double dth = -e[0] / J[0];
         if (dth > v.o.max_dtheta)
             dth = v.o.max_dtheta;
         if (dth < -v.o.max_dtheta)
             dth = -v.o.max_dtheta;
         r.theta = th_old + dth;
-        if (run_solve(&r, why, sizeof why)) {
+        int bad = run_solve(&r, why, sizeof why);
+        for (int h = 0; bad && h < 4; h++) { /* a smaller turn of the field */
+            memcpy(r.alpha, a_old, sizeof a_old);
+            dth *= 0.5;
+            r.theta = th_old + dth;
+            bad = run_solve(&r, why, sizeof why);
+        }
+        if (bad) {
             snprintf(res->reason, sizeof res->reason,
                      "the state at theta = %.1f deg, insertion %.1f mm cannot be solved: %s",
                      r.theta * 180.0 / M_PI, r.s * 1e3, why);
@@ -976,6 +1039,10 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
                 double de[2] = {en[0] - e_old[0] - J[0] * dth, en[1] - e_old[1] - J[1] * dth};
                 J[0] += de[0] / dth;
                 J[1] += de[1] / dth;
+                /* the error grew against the model of J: a jump (a lumen
+                 * came into or left view, the chain snapped): probe again */
+                if (fabs(en[0]) > 1.5 * fabs(e_old[0]) + v.o.tol_px)
+                    jinit = 0;
             }
         }
     }

@@ -71,8 +71,11 @@ typedef struct {
     double reach, rbase[3];
 } nav;
 
+#define NEAR_MAX 256
 typedef struct {
     double B[3], X[3], Y[3], Z[3]; /* base position, plane normal, axes */
+    int near[NEAR_MAX], nnear;     /* branches within reach of the chain
+                                      (nnear < 0: all) */
 } frame;
 
 static void cross(const double a[3], const double b[3], double c[3]) { somac__cross(a, b, c); }
@@ -247,12 +250,45 @@ static void base_frame(const nav *v, double s, int e, frame *f)
         f->B[j] = v->cp[lo][j] + w * (v->cp[hi][j] - v->cp[lo][j]);
         T[j] = v->ct[lo][j] + w * (v->ct[hi][j] - v->ct[lo][j]);
     }
+    /* the branches the chain can touch: within its length of the base */
+    double reach = somac_total_length(somac_get_design(v->ctx)) + 5e-3;
+    f->nnear = 0;
+    for (int k = 0; k < v->ph->nb && f->nnear >= 0; k++) {
+        const double *a = v->ph->p[v->ph->br[k][0]], *b = v->ph->p[v->ph->br[k][1]];
+        double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        double ap[3] = {f->B[0] - a[0], f->B[1] - a[1], f->B[2] - a[2]};
+        double t = somac__v3_dot(ap, ab) / somac__v3_dot(ab, ab);
+        t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+        double q[3] = {a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]};
+        double rr = fmax(v->ph->r[v->ph->br[k][0]], v->ph->r[v->ph->br[k][1]]);
+        if (somac__v3_dist(q, f->B) < reach + rr + 30.0 * SOMAC_LUMEN_BLEND) {
+            if (f->nnear == NEAR_MAX)
+                f->nnear = -1;
+            else
+                f->near[f->nnear++] = k;
+        }
+    }
     memcpy(f->X, v->nrm[e], sizeof f->X);
     double c = somac__v3_dot(T, f->X);
     for (int j = 0; j < 3; j++)
         f->Z[j] = T[j] - c * f->X[j];
     somac__v3_unit(f->Z);
     cross(f->Z, f->X, f->Y);
+}
+
+/* The lumen clearance over the branches near the chain (a branch farther
+ * than the chain's length from the base cannot hold any of it, and its
+ * term of the smooth union is below e^-30). */
+static double clearance(const nav *v, const frame *f, const double p[3], double g[3])
+{
+    if (f->nnear < 0)
+        return somac_phantom_clearance(v->ph, p, g);
+    if (f->nnear == 0) {
+        if (g)
+            g[0] = g[1] = g[2] = 0.0;
+        return -1.0;
+    }
+    return somac__clearance_sub(v->ph, f->near, f->nnear, p, g);
 }
 
 static void to_world(const frame *f, const double yz[2], double w[3])
@@ -353,7 +389,7 @@ static int contact_eval(const nav *v, const frame *fr, const double *alpha, doub
     for (int k = 0; k < c->n; k++) {
         double w[3], gr[3];
         to_world(fr, c->yz[k], w);
-        double g = somac_phantom_clearance(v->ph, w, gr) - v->rm;
+        double g = clearance(v, fr, w, gr) - v->rm;
         c->g[k] = g;
         c->f[k][0] = c->f[k][1] = c->fmag[k] = 0.0;
         if (!(g > 0.0)) {
@@ -402,26 +438,20 @@ static int residual(const nav *v, const frame *fr, double theta, const double *a
         for (int n = 0; n < N; n++)
             for (int j = 0; j < N; j++)
                 J[n * N + j] = Jm[n * (N + 1) + j + 1];
-        double a2[NMAX], Tp[NMAX], Tm[NMAX];
+        double a2[NMAX], Tp[NMAX];
         contacts cc;
-        for (int j = 0; j < N; j++) {
+        for (int j = 0; j < N; j++) { /* forward differences, backward at the wall */
             double hh = 1e-7;
             memcpy(a2, alpha, (size_t)N * sizeof *a2);
             a2[j] += hh;
-            int okp = contact_eval(v, fr, a2, Tp, &cc) == 0;
-            a2[j] -= 2 * hh;
-            int okm = contact_eval(v, fr, a2, Tm, &cc) == 0;
-            double den = 2 * hh;
-            if (!okp) {
-                memcpy(Tp, Tc, sizeof Tp);
-                den = hh;
-            }
-            if (!okm) {
-                memcpy(Tm, Tc, sizeof Tm);
-                den = okp ? hh : 1.0;
+            if (contact_eval(v, fr, a2, Tp, &cc)) {
+                a2[j] -= 2.0 * hh;
+                hh = -hh;
+                if (contact_eval(v, fr, a2, Tp, &cc))
+                    memcpy(Tp, Tc, sizeof Tp);
             }
             for (int n = 0; n < N; n++)
-                J[n * N + j] += (Tp[n] - Tm[n]) / den / v->kb[n];
+                J[n * N + j] += (Tp[n] - Tc[n]) / hh / v->kb[n];
         }
     }
     return 0;
@@ -627,7 +657,7 @@ static void record(run *r, somac_nav_step *st)
     for (int k = 0; k < np - 2; k++) { /* the last two: the base magnet */
         double w[3];
         to_world(&r->fr, pts[k], w);
-        st->clearance = fmin(st->clearance, somac_phantom_clearance(v->ph, w, NULL) - v->rm);
+        st->clearance = fmin(st->clearance, clearance(v, &r->fr, w, NULL) - v->rm);
     }
     st->det_err = NAN;
 }

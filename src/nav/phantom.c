@@ -387,38 +387,35 @@ double somac__clearance_sub(const somac_phantom *ph, const int *idx, int n, cons
                             double grad[3])
 {
     const double h = SOMAC_LUMEN_BLEND;
+    double best = -DBL_MAX, sum = 0.0, acc[3] = {0, 0, 0};
     double gk[64], gg[64][3];
-    double best = -DBL_MAX, bg[3] = {0, 0, 0};
-    double sum = 0.0, acc[3] = {0, 0, 0};
-    int m = n;
-    /* Two passes in blocks of 64: the maximum, then the log-sum-exp. */
-    for (int pass = 0; pass < 2; pass++) {
-        for (int i0 = 0; i0 < m; i0 += 64) {
-            int cnt = m - i0 < 64 ? m - i0 : 64;
-            for (int i = 0; i < cnt; i++) {
-                int k = idx ? idx[i0 + i] : i0 + i;
-                gk[i] = tube(ph, k, p, grad ? gg[i] : NULL);
-                if (pass == 0) {
-                    if (gk[i] > best) {
-                        best = gk[i];
-                        if (grad)
-                            for (int j = 0; j < 3; j++)
-                                bg[j] = gg[i][j];
-                    }
-                } else if (gk[i] > best - 30.0 * h) {
-                    double w = exp((gk[i] - best) / h);
-                    sum += w;
-                    if (grad)
-                        for (int j = 0; j < 3; j++)
-                            acc[j] += w * gg[i][j];
-                }
-            }
+    if (n <= 64) { /* one evaluation per tube */
+        for (int i = 0; i < n; i++) {
+            gk[i] = tube(ph, idx ? idx[i] : i, p, grad ? gg[i] : NULL);
+            best = gk[i] > best ? gk[i] : best;
         }
-        if (pass == 0 && m == 1) {
-            if (grad)
-                for (int j = 0; j < 3; j++)
-                    grad[j] = bg[j];
-            return best;
+        for (int i = 0; i < n; i++)
+            if (gk[i] > best - 30.0 * h) {
+                double w = exp((gk[i] - best) / h);
+                sum += w;
+                if (grad)
+                    for (int j = 0; j < 3; j++)
+                        acc[j] += w * gg[i][j];
+            }
+    } else { /* two passes: the maximum, then the log-sum-exp */
+        for (int i = 0; i < n; i++) {
+            double g = tube(ph, idx ? idx[i] : i, p, NULL);
+            best = g > best ? g : best;
+        }
+        for (int i = 0; i < n; i++) {
+            double gv[3], g = tube(ph, idx ? idx[i] : i, p, gv);
+            if (g > best - 30.0 * h) {
+                double w = exp((g - best) / h);
+                sum += w;
+                if (grad)
+                    for (int j = 0; j < 3; j++)
+                        acc[j] += w * gv[j];
+            }
         }
     }
     if (grad)

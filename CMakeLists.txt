@@ -39,7 +39,7 @@ set(SOMAC_SOURCES
   src/analysis/stage.c src/analysis/stiffness.c src/analysis/advance.c src/analysis/metrics.c
   src/analysis/shape.c src/analysis/sweep.c src/analysis/sweep_csv.c
   src/analysis/efficiency.c src/analysis/reproduce.c
-  src/spring/wahl.c src/spring/catalog.c src/spring/select.c
+  src/spring/wahl.c src/spring/catalogue.c src/spring/select.c
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
   src/measure/validate.c src/measure/calibrate.c)
 

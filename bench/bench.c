@@ -60,7 +60,7 @@ int main(int argc, char **argv)
     somac_design_default(&d);
     somac *s = somac_create(&d);
     double kb[SOMAC_MAX_SEGMENTS];
-    if (!s || somac_stiffness(s, kb) != SOMAC_OK) {
+    if (!s || somac_kb(s, kb) != SOMAC_OK) {
         fprintf(stderr, "somac_bench: design failed\n");
         return 1;
     }
@@ -115,7 +115,7 @@ int main(int argc, char **argv)
         int reps = 20;
         double t0 = now();
         for (int k = 0; k < reps; k++)
-            somac_shape(s, 120 * M_PI / 180, N, &st);
+            somac_shape_state(s, 120 * M_PI / 180, N, &st);
         sample[r] = (now() - t0) / reps * 1e6;
     }
     printf("forward shape t = %d   %8.3f us   (theta = 120 deg from 0)\n", N, median(sample, R));

@@ -14,7 +14,7 @@ int main(void)
         return 1;
     }
     static somac_stiffness_design sd; /* results are plain structs */
-    if (somac_design_stiffness(s, &sd) != SOMAC_OK) {
+    if (somac_stiffness_design_of(s, &sd) != SOMAC_OK) {
         fprintf(stderr, "design: %s\n", somac_errmsg(s));
         return 1;
     }

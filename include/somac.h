@@ -32,7 +32,7 @@
  * variable-size result allocate it and name the function that frees it:
  * somac_create() (somac_free), somac_sweep_run() (somac_sweep_free),
  * somac_reproduce() (somac_reproduction_free), somac_csv_read()
- * (somac_csv_free), somac_catalog_read() (free), somac_measurements_read() and
+ * (somac_csv_free), somac_catalogue_read() (free), somac_measurements_read() and
  * somac_synthesize() (somac_measurements_free), somac_validate()
  * (somac_validation_free).  Some calls allocate working memory and free it
  * before returning: a stage solve that falls back to GSL's hybridsj (and so

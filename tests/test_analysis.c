@@ -104,8 +104,8 @@ START_TEST(efficiency)
 {
     somac *s = paper();
     double kb[SOMAC_MAX_SEGMENTS], kn[SOMAC_MAX_SEGMENTS];
-    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
-    somac_nonoptimized_stiffness(6, kb, kn);
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+    somac_nonoptimised_stiffness(6, kb, kn);
     ck_assert(kn[0] == kb[0] && kn[1] == kb[1] && kn[2] == 2 * kb[5] && kn[3] == 2 * kb[5]
               && kn[4] == 4 * kb[5] && kn[5] == 4 * kb[5]);
     somac_design d;

@@ -46,7 +46,7 @@ START_TEST(table_one)
 {
     static const double table1[6] = {3.81, 13.37, 18.71, 21.28, 22.54, 23.17};
     somac *s = paper();
-    ck_assert_int_eq(somac_design_stiffness(s, &sd), SOMAC_OK);
+    ck_assert_int_eq(somac_stiffness_design_of(s, &sd), SOMAC_OK);
     ck_assert_int_eq(sd.segments, 6);
     for (int n = 0; n < 6; n++)
         ck_assert_msg(fabs(sd.kb[n] * 1e5 - table1[n]) <= 0.005,
@@ -71,8 +71,8 @@ END_TEST
 START_TEST(first_spring_closed_form)
 {
     somac *s = paper();
-    ck_assert_int_eq(somac_design_stiffness(s, &sd), SOMAC_OK);
-    double M = somac_dipole_moment(somac_get_design(s)), a = M_PI / 2;
+    ck_assert_int_eq(somac_stiffness_design_of(s, &sd), SOMAC_OK);
+    double M = somac_design_dipole_moment(somac_get_design(s)), a = M_PI / 2;
     double r[3] = {0, -3e-3, 3e-3}, m1[3] = {0, 0, M}, mn[3] = {0, -M * sin(a), M * cos(a)};
     double B[3], F[3], T[3], arm[3] = {0, 1e-3, 0}, Te[3]; /* s2 - r = -(l_m/2) z_1 */
     somac__dipole_field(m1, r, B);
@@ -90,7 +90,7 @@ START_TEST(pivot_fixed_at_design_angle)
 {
     somac *s = paper();
     double kb[SOMAC_MAX_SEGMENTS];
-    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
     ck_assert_int_eq(somac_advance_gamma(s, M_PI, &adv), SOMAC_OK);
     for (int t = 2; t <= 6; t++) {
         const somac_state *st = &adv.state[t - 2];
@@ -115,7 +115,7 @@ START_TEST(fig5_maxima)
 {
     somac *s = paper();
     double kb[SOMAC_MAX_SEGMENTS], smax = 0, dmax = 0, sfine = 0;
-    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
     for (int g = 0; g <= 180; g += 10) {
         ck_assert_msg(somac_advance_gamma(s, g * DEG, &adv) == SOMAC_OK, "gamma %d: %s", g,
                       somac_errmsg(s));
@@ -152,13 +152,13 @@ END_TEST
 START_TEST(forward_reaches_design_states)
 {
     somac *s = paper();
-    ck_assert_int_eq(somac_design_stiffness(s, &sd), SOMAC_OK);
+    ck_assert_int_eq(somac_stiffness_design_of(s, &sd), SOMAC_OK);
     double kb[SOMAC_MAX_SEGMENTS];
-    somac_stiffness(s, kb);
+    somac_kb(s, kb);
     for (int n = 2; n <= 6; n++) {
         const somac_state *want = &sd.step[n - 2];
         somac_state got;
-        ck_assert_msg(somac_shape(s, want->theta, n, &got) == SOMAC_OK, "%s", somac_errmsg(s));
+        ck_assert_msg(somac_shape_state(s, want->theta, n, &got) == SOMAC_OK, "%s", somac_errmsg(s));
         for (int i = 0; i < n; i++)
             ck_assert_msg(fabs(got.alpha[i] - want->alpha[i]) < 1e-9, "n %d alpha_%d %g vs %g",
                           n, i + 1, got.alpha[i], want->alpha[i]);
@@ -166,8 +166,8 @@ START_TEST(forward_reaches_design_states)
     }
     /* a negative field direction bends the mirror way */
     somac_state a, b;
-    ck_assert_int_eq(somac_shape(s, 1.0, 4, &a), SOMAC_OK);
-    ck_assert_int_eq(somac_shape(s, -1.0, 4, &b), SOMAC_OK);
+    ck_assert_int_eq(somac_shape_state(s, 1.0, 4, &a), SOMAC_OK);
+    ck_assert_int_eq(somac_shape_state(s, -1.0, 4, &b), SOMAC_OK);
     for (int i = 0; i < 4; i++)
         ck_assert(fabs(a.alpha[i] + b.alpha[i]) < 1e-12);
     somac_free(s);
@@ -199,7 +199,7 @@ START_TEST(other_designs)
             d.segments = 2;
         }
         somac *s = make(&d);
-        ck_assert_msg(somac_design_stiffness(s, &sd) == SOMAC_OK, "%s", somac_errmsg(s));
+        ck_assert_msg(somac_stiffness_design_of(s, &sd) == SOMAC_OK, "%s", somac_errmsg(s));
         double r[2], p1[2], ad = d.design_angle;
         somac_segment_offset(s, ad, r); /* magnet 2 */
         p1[0] = r[0] + cos(ad) * r[0] - sin(ad) * r[1];
@@ -228,7 +228,7 @@ START_TEST(explicit_stiffness)
         d.stiffness[i] = kstar[i] * 1e-5;
     somac *s = make(&d);
     double kb[SOMAC_MAX_SEGMENTS];
-    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
     ck_assert(memcmp(kb, d.stiffness, 6 * sizeof(double)) == 0);
     ck_assert_int_eq(somac_advance_gamma(s, M_PI, &adv), SOMAC_OK);
     ck_assert(adv.dmax > 1e-5); /* no longer the designed pivot */
@@ -247,7 +247,7 @@ START_TEST(nonconvergence_is_reported)
     o.max_iter = 1;
     o.fallback = 0;
     somac_set_solver(s, &o);
-    ck_assert_int_eq(somac_design_stiffness(s, &sd), SOMAC_ENOCONV);
+    ck_assert_int_eq(somac_stiffness_design_of(s, &sd), SOMAC_ENOCONV);
     ck_assert_int_eq(sd.status, SOMAC_ENOCONV);
     ck_assert_ptr_nonnull(strstr(somac_errmsg(s), "did not converge"));
     ck_assert_int_eq(somac_status_of(s), SOMAC_ENOCONV);
@@ -257,10 +257,10 @@ START_TEST(nonconvergence_is_reported)
     ck_assert_int_eq(somac_advance_gamma(s, 4.0, &adv), SOMAC_EINVAL);
     ck_assert_int_eq(somac_advance_gamma(s, NAN, &adv), SOMAC_EINVAL);
     somac_state st;
-    ck_assert_int_eq(somac_shape(s, 1.0, 7, &st), SOMAC_EINVAL);
-    ck_assert_int_eq(somac_shape(s, INFINITY, 2, &st), SOMAC_EINVAL);
+    ck_assert_int_eq(somac_shape_state(s, 1.0, 7, &st), SOMAC_EINVAL);
+    ck_assert_int_eq(somac_shape_state(s, INFINITY, 2, &st), SOMAC_EINVAL);
     /* a branch that ends (the tip folds onto the base) is an error */
-    ck_assert_int_eq(somac_shape(s, M_PI, 1, &st), SOMAC_ENOCONV);
+    ck_assert_int_eq(somac_shape_state(s, M_PI, 1, &st), SOMAC_ENOCONV);
     ck_assert_ptr_nonnull(strstr(somac_errmsg(s), "no equilibrium"));
     somac_free(s);
     /* an invalid design gives a context that refuses to compute */
@@ -270,7 +270,7 @@ START_TEST(nonconvergence_is_reported)
     s = somac_create(&d);
     ck_assert_int_eq(somac_status_of(s), SOMAC_EINVAL);
     ck_assert_ptr_nonnull(strstr(somac_errmsg(s), "field.beta"));
-    ck_assert_int_eq(somac_design_stiffness(s, &sd), SOMAC_EINVAL);
+    ck_assert_int_eq(somac_stiffness_design_of(s, &sd), SOMAC_EINVAL);
     somac_free(s);
 }
 END_TEST
@@ -284,13 +284,13 @@ START_TEST(impossible_designs)
     /* advance (N - 2)(l_s + l_m) = 4 x 5.1416 mm = 20.57 mm */
     d.lumen_distance = 20e-3;
     somac *s = make(&d);
-    ck_assert_int_eq(somac_design_stiffness(s, &sd), SOMAC_EDESIGN);
+    ck_assert_int_eq(somac_stiffness_design_of(s, &sd), SOMAC_EDESIGN);
     ck_assert_ptr_nonnull(strstr(somac_errmsg(s), "lies within the catheter's advance"));
     ck_assert_int_eq(somac_advance_gamma(s, 1.0, &adv), SOMAC_EDESIGN);
     somac_free(s);
     d.lumen_distance = 21e-3; /* just beyond: allowed */
     s = make(&d);
-    ck_assert_int_ne(somac_design_stiffness(s, &sd), SOMAC_EDESIGN);
+    ck_assert_int_ne(somac_stiffness_design_of(s, &sd), SOMAC_EDESIGN);
     somac_free(s);
     /* a steep field lead with tiny magnets: the pivot can only be held with a
      * spring bent backward, which the paper's bounds (alpha >= 0) exclude */
@@ -304,7 +304,7 @@ START_TEST(impossible_designs)
     d.lumen_distance = 0.125;
     d.remanence = 1.0;
     s = make(&d);
-    int rc = somac_design_stiffness(s, &sd);
+    int rc = somac_stiffness_design_of(s, &sd);
     ck_assert_msg(rc == SOMAC_EDESIGN && strstr(somac_errmsg(s), "bending backward"), "%d %s", rc,
                   somac_errmsg(s));
     somac_free(s);
@@ -332,7 +332,7 @@ START_TEST(random_designs)
         d.beta = (2 + 80 * gsl_rng_uniform(g)) * DEG;
         d.lumen_distance = (10 + 190 * gsl_rng_uniform(g)) * 1e-3;
         somac *s = make(&d);
-        int rc = somac_design_stiffness(s, &sd), all = rc == SOMAC_OK;
+        int rc = somac_stiffness_design_of(s, &sd), all = rc == SOMAC_OK;
         for (int k = 0; all && k <= 6; k++) {
             rc = somac_advance_gamma(s, 2 * d.design_angle * k / 6, &adv);
             all = rc == SOMAC_OK;
@@ -371,7 +371,7 @@ START_TEST(weak_field)
     for (int i = 0; i < 5; i++) {
         d.field = fields[i];
         somac *s = make(&d);
-        ck_assert_int_eq(somac_design_stiffness(s, &sd), SOMAC_EDESIGN);
+        ck_assert_int_eq(somac_stiffness_design_of(s, &sd), SOMAC_EDESIGN);
         ck_assert_msg(strstr(somac_errmsg(s), "too weak to steer") != NULL, "%s", somac_errmsg(s));
         ck_assert_int_eq(somac_advance_gamma(s, M_PI / 2, &adv), SOMAC_EDESIGN);
         somac_free(s);
@@ -388,7 +388,7 @@ START_TEST(weak_field)
     d.n_stiffness = 0;
     d.field = 1.01 * bmin;
     s = make(&d);
-    int rc = somac_design_stiffness(s, &sd);
+    int rc = somac_stiffness_design_of(s, &sd);
     ck_assert(rc != SOMAC_OK || (isfinite(sd.kb[0]) && sd.kb[0] > 0));
     ck_assert_ptr_null(strstr(somac_errmsg(s), "too weak"));
     somac_free(s);
@@ -415,7 +415,7 @@ START_TEST(theta_range)
             d.field = fields[i];
             d.beta = betas[j];
             somac *s = make(&d);
-            if (somac_design_stiffness(s, &sd) != SOMAC_OK) {
+            if (somac_stiffness_design_of(s, &sd) != SOMAC_OK) {
                 somac_free(s);
                 continue;
             }
@@ -452,7 +452,7 @@ START_TEST(theta_range)
     d.beta = 1.4172820209204364;
     d.lumen_distance = 0.19361737177707256;
     somac *s = make(&d);
-    ck_assert_msg(somac_design_stiffness(s, &sd) == SOMAC_OK, "%s", somac_errmsg(s));
+    ck_assert_msg(somac_stiffness_design_of(s, &sd) == SOMAC_OK, "%s", somac_errmsg(s));
     ck_assert(fabs(sd.step[0].theta - (2 * d.design_angle + d.beta)) < 1e-9);
     int past = 0;
     for (int n = 2; n <= d.segments; n++) {

@@ -91,9 +91,9 @@ START_TEST(moment_and_lengths)
 {
     somac_design d;
     somac_design_default(&d);
-    close_rel(somac_dipole_moment(&d), 3.9937e-3, 1e-4, "|m| (MODEL.md)");
-    close_rel(somac_spring_length(&d), M_PI * 1e-3, 1e-15, "l_s");
-    close_rel(somac_total_length(&d), 32.85e-3, 1e-3, "total length");
+    close_rel(somac_design_dipole_moment(&d), 3.9937e-3, 1e-4, "|m| (MODEL.md)");
+    close_rel(somac_design_spring_length(&d), M_PI * 1e-3, 1e-15, "l_s");
+    close_rel(somac_design_total_length(&d), 32.85e-3, 1e-3, "total length");
 }
 END_TEST
 
@@ -250,7 +250,7 @@ START_TEST(jacobian_fd)
 {
     somac *s = paper();
     double kb[SOMAC_MAX_SEGMENTS];
-    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
     gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(g, 7);
     for (int rep = 0; rep < 60; rep++) {

@@ -159,7 +159,7 @@ END_TEST
 /* The selection is the least total relative error with each unit used at
  * most its stock, checked by enumerating every assignment. */
 static double best_total;
-static void brute(int r, int N, const double *kb, const somac_catalog_item *it, int n, int *left,
+static void brute(int r, int N, const double *kb, const somac_catalogue_item *it, int n, int *left,
                   double acc)
 {
     if (acc >= best_total)
@@ -184,7 +184,7 @@ START_TEST(selection_is_optimal)
     for (int rep = 0; rep < 60; rep++) {
         int N = 2 + (int)gsl_rng_uniform_int(g, 4), n = 2 + (int)gsl_rng_uniform_int(g, 5);
         double kb[8];
-        somac_catalog_item it[8];
+        somac_catalogue_item it[8];
         char ids[8][16];
         int choice[8], left[8], tot = 0;
         for (int r = 0; r < N; r++)
@@ -218,7 +218,7 @@ START_TEST(selection_is_optimal)
         ck_assert_msg(fabs(got - best_total) < 1e-12, "rep %d: %g vs optimum %g", rep, got, best_total);
     }
     /* springs that do not fit the magnets are never chosen */
-    somac_catalog_item it[2];
+    somac_catalogue_item it[2];
     memset(it, 0, sizeof it);
     it[0].spring = spring(0.1, 1.8, 5); /* wider than 1.5 mm */
     it[0].kb = 1e-5;
@@ -249,12 +249,12 @@ static const char *write_file(const char *text)
 
 START_TEST(catalogue)
 {
-    somac_catalog_item *it;
+    somac_catalogue_item *it;
     int n;
     char msg[400];
     const char *p = write_file("# a comment\nid,wire [mm],outer [mm],coils,stock,kc [N/m]\n"
                                "A,0.1,1.3,5,2,\nB,0.15,1.4,4,1,265.93\n");
-    ck_assert_msg(somac_catalog_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+    ck_assert_msg(somac_catalogue_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
     ck_assert_int_eq(n, 2);
     ck_assert_str_eq(it[0].id, "A");
     ck_assert(it[0].stock == 2 && it[0].kc_measured == 0);
@@ -275,7 +275,7 @@ START_TEST(catalogue)
     snprintf(text, sizeof text, "id,wire [mm],outer [mm],coils\n%s,0.1,1.3,5\n%s,0.1,1.2,5\n",
              id1, id2);
     p = write_file(text);
-    ck_assert_msg(somac_catalog_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+    ck_assert_msg(somac_catalogue_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
     ck_assert_int_eq(n, 2);
     ck_assert_str_eq(it[0].id, id1);
     ck_assert_str_eq(it[1].id, id2);
@@ -304,12 +304,12 @@ START_TEST(catalogue)
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         p = write_file(bad[k].text);
         msg[0] = '\0';
-        ck_assert_int_eq(somac_catalog_read(p, &it, &n, msg, sizeof msg), SOMAC_EINVAL);
+        ck_assert_int_eq(somac_catalogue_read(p, &it, &n, msg, sizeof msg), SOMAC_EINVAL);
         ck_assert_msg(strstr(msg, bad[k].needle) != NULL, "case %zu: '%s' lacks '%s'", k, msg,
                       bad[k].needle);
         ck_assert(it == NULL && n == 0);
     }
-    ck_assert_int_eq(somac_catalog_read("/nonexistent.csv", &it, &n, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_int_eq(somac_catalogue_read("/nonexistent.csv", &it, &n, msg, sizeof msg), SOMAC_EINVAL);
     ck_assert_ptr_nonnull(strstr(msg, "cannot open"));
 }
 END_TEST

@@ -61,7 +61,7 @@ int cmd_design(int argc, char **argv)
         return EXIT_IO;
     }
     static somac_stiffness_design r;
-    int st = somac_design_stiffness(s, &r);
+    int st = somac_stiffness_design_of(s, &r);
     if (st != SOMAC_OK) {
         cli_error("design: %s", somac_errmsg(s));
         somac_free(s);

@@ -8,7 +8,7 @@
 #include "write/plots.h"
 
 static const char help[] =
-    "Usage: somac efficiency [--stiffness LIST | --nonoptimized] [--gamma FROM:TO:STEP]\n"
+    "Usage: somac efficiency [--stiffness LIST | --nonoptimised] [--gamma FROM:TO:STEP]\n"
     "                        [FILE] [--set S.K=VALUE]... [--json] [--out DIR]\n"
     "\n"
     "Bending efficiency (alpha_t + alpha_t-1) / sum alpha per length and propulsion\n"
@@ -16,7 +16,8 @@ static const char help[] =
     "sample standard deviation, for the design and for a comparison stiffness\n"
     "(paper Section IV-C).\n"
     "\n"
-    "  --nonoptimized       compare with [k1, k2, 2k6, 2k6, 4k6, 4k6] (the default)\n"
+    "  --nonoptimised       compare with [k1, k2, 2k6, 2k6, 4k6, 4k6] (the default;\n"
+    "                       --nonoptimized is accepted too)\n"
     "  --stiffness LIST     compare with this k_b list (N values, units allowed)\n"
     "  --gamma FROM:TO:STEP target directions (default 0:180deg:10deg)\n"
     "  --out DIR            also write efficiency.csv and the figure into DIR\n"
@@ -126,14 +127,15 @@ int cmd_efficiency(int argc, char **argv)
     const char *kb_s = NULL, *gamma_s = "0:180deg:10deg", *out_s = NULL;
     int nonopt = 0;
     cli_opt ex[] = {{.name = "stiffness", .dest = &kb_s},
-                    {.name = "nonoptimized", .flag = &nonopt},
+                    {.name = "nonoptimised", .flag = &nonopt},
+                    {.name = "nonoptimized", .flag = &nonopt}, /* the old spelling */
                     {.name = "gamma", .dest = &gamma_s},
                     {.name = "out", .dest = &out_s}};
-    int rc = cli_parse(argc, argv, "efficiency", help, ex, 4, &c);
+    int rc = cli_parse(argc, argv, "efficiency", help, ex, 5, &c);
     if (rc != CLI_CONTINUE)
         return rc;
     if (kb_s && nonopt) {
-        cli_error("efficiency: --stiffness and --nonoptimized exclude each other");
+        cli_error("efficiency: --stiffness and --nonoptimised exclude each other");
         return EXIT_USAGE;
     }
     if (out_s && !fig_available()) {
@@ -153,7 +155,7 @@ int cmd_efficiency(int argc, char **argv)
         cli_error("out of memory");
         return EXIT_IO;
     }
-    int st = somac_stiffness(s, kb);
+    int st = somac_kb(s, kb);
     if (st != SOMAC_OK) {
         cli_error("efficiency: %s", somac_errmsg(s));
         somac_free(s);
@@ -177,7 +179,7 @@ int cmd_efficiency(int argc, char **argv)
         memcpy(kc, tmp.stiffness, sizeof(double) * (size_t)N);
         label = "comparison";
     } else {
-        somac_nonoptimized_stiffness(N, kb, kc);
+        somac_nonoptimised_stiffness(N, kb, kc);
     }
     somac_efficiency *ea = calloc((size_t)gam.n, sizeof *ea), *eb = calloc((size_t)gam.n, sizeof *eb);
     int *oka = calloc((size_t)gam.n, sizeof *oka), *okb = calloc((size_t)gam.n, sizeof *okb);

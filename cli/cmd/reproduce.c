@@ -63,7 +63,7 @@ static void write_report(FILE *f, const somac_design *d, const somac_reproductio
 {
     int N = d->segments, paper = is_paper(d), ng = r->ngamma;
     const somac_stiffness_design *sd = &r->design;
-    double L = somac_total_length(d);
+    double L = somac_design_total_length(d);
     fprintf(f, "# somac reproduce: simulation section of Tan et al. (SO-MAC)\n\n");
     fprintf(f, "Design: B_r = %g T, magnets %g x %g mm, r_d = %g mm, alpha_d = %g deg, N = %d, "
                "|B| = %g mT, beta = %g deg, d_p = %g mm.%s\n\n",

@@ -7,7 +7,8 @@
 #include "cli.h"
 
 static const char help[] =
-    "Usage: somac select --catalog FILE.csv [DESIGN] [--set S.K=VALUE]... [--json]\n"
+    "Usage: somac select --catalogue FILE.csv [DESIGN] [--set S.K=VALUE]... [--json]\n"
+    "(--catalog is accepted too)\n"
     "\n"
     "For each spring position, the catalogue spring closest to the designed k_b\n"
     "(every stock unit used once; the total relative error is the least possible),\n"
@@ -89,29 +90,30 @@ int cmd_select(int argc, char **argv)
 {
     cli_common c;
     const char *cat_s = NULL;
-    cli_opt ex[] = {{.name = "catalog", .dest = &cat_s}};
-    int rc = cli_parse(argc, argv, "select", help, ex, 1, &c);
+    cli_opt ex[] = {{.name = "catalogue", .dest = &cat_s},
+                    {.name = "catalog", .dest = &cat_s}}; /* the old spelling */
+    int rc = cli_parse(argc, argv, "select", help, ex, 2, &c);
     if (rc != CLI_CONTINUE)
         return rc;
     if (!cat_s) {
-        cli_error("select: --catalog is required (try 'somac select --help')");
+        cli_error("select: --catalogue is required (try 'somac select --help')");
         return EXIT_USAGE;
     }
     const somac_design *d = &c.design;
     int N = d->segments;
     double kb[SOMAC_MAX_SEGMENTS], kstar[SOMAC_MAX_SEGMENTS];
     somac *s = somac_create(d);
-    int st = s ? somac_stiffness(s, kb) : SOMAC_ENOMEM;
+    int st = s ? somac_kb(s, kb) : SOMAC_ENOMEM;
     if (st) {
         cli_error("select: %s", s ? somac_errmsg(s) : "out of memory");
         somac_free(s);
         return cli_exit_for(st);
     }
     somac_free(s);
-    somac_catalog_item *items;
+    somac_catalogue_item *items;
     int nitems, choice[SOMAC_MAX_SEGMENTS];
     char msg[400];
-    if ((st = somac_catalog_read(cat_s, &items, &nitems, msg, sizeof msg))) {
+    if ((st = somac_catalogue_read(cat_s, &items, &nitems, msg, sizeof msg))) {
         cli_error("select: %s", msg);
         return cli_exit_for(st);
     }
@@ -131,7 +133,7 @@ int cmd_select(int argc, char **argv)
     if (c.json) {
         json_t *rows = json_array();
         for (int n = 0; n < N; n++) {
-            const somac_catalog_item *it = &items[choice[n]];
+            const somac_catalogue_item *it = &items[choice[n]];
             json_array_append_new(
                 rows, cli_jpack("{s:i, s:f, s:s, s:f, s:f, s:f, s:f, s:f, s:f, s:b}", "n", n + 1,
                                 "kb", kb[n], "id", it->id, "wire", it->spring.wire, "outer",
@@ -153,7 +155,7 @@ int cmd_select(int argc, char **argv)
     fprintf(o.f, "   n   k_b [1e-5]   spring           wire    outer   coils   k_b* [1e-5]   "
                  "k_c* [N/m]   e_kb [%%]\n");
     for (int n = 0; n < N; n++) {
-        const somac_catalog_item *it = &items[choice[n]];
+        const somac_catalogue_item *it = &items[choice[n]];
         fprintf(o.f, "  %2d   %10.4f   %-15s  %5.3f   %5.3f   %5g   %11.4f   %10.3f   %8.2f%s\n",
                 n + 1, kb[n] * 1e5, it->id, it->spring.wire * 1e3, it->spring.outer * 1e3,
                 it->spring.coils, it->kb * 1e5, it->kc, somac_spring_ekb(it->kb, kb[n]) * 100,

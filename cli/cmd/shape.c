@@ -51,7 +51,7 @@ int cmd_shape(int argc, char **argv)
         return EXIT_IO;
     }
     somac_state st;
-    int status = somac_shape(s, theta, (int)t, &st);
+    int status = somac_shape_state(s, theta, (int)t, &st);
     if (status != SOMAC_OK) {
         cli_error("shape: %s", somac_errmsg(s));
         somac_free(s);

@@ -84,7 +84,7 @@ static void checks_text(FILE *f, const somac_design *d, const somac_spring *sp,
     fprintf(f, "  outer diameter %.3f mm within the %.3f mm magnets: %s\n", sp->outer * 1e3,
             d->magnet_diameter * 1e3, p->fits ? "yes" : "NO");
     fprintf(f, "  solid height %.3f mm below l_s = %.4f mm: %s\n", p->solid * 1e3,
-            somac_spring_length(d) * 1e3, p->solid_ok ? "yes" : "NO");
+            somac_design_spring_length(d) * 1e3, p->solid_ok ? "yes" : "NO");
     fprintf(f, "  spring index D/d = %.2f in 4..16: %s\n", p->index,
             p->index_ok ? "yes" : "no (warning: hard to wind or unstable)");
 }
@@ -230,7 +230,7 @@ int cmd_spring(int argc, char **argv)
             }
             somac *s = somac_create(d);
             double kbd[SOMAC_MAX_SEGMENTS];
-            int st = s ? somac_stiffness(s, kbd) : SOMAC_ENOMEM;
+            int st = s ? somac_kb(s, kbd) : SOMAC_ENOMEM;
             if (st) {
                 cli_error("spring measure: %s", s ? somac_errmsg(s) : "out of memory");
                 somac_free(s);

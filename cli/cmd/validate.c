@@ -207,7 +207,7 @@ static int figures(outdir *o, const somac *s, const somac_measurements *m,
                         && m->cap[j].angle == thetas[a])
                         for (int i = 0; i <= t; i++, q++)
                             memcpy(pts[k][q], m->cap[j].yz[i], sizeof(double[2]));
-                if (sc && somac_shape(sc, thetas[a], t, &st[k]) == SOMAC_OK)
+                if (sc && somac_shape_state(sc, thetas[a], t, &st[k]) == SOMAC_OK)
                     sp[k] = &st[k];
             }
         }

@@ -191,7 +191,7 @@ static int shapes(outdir *o, const char *name, const somac *s, int npanels, int 
             ncurves);
     for (int k = 0; k < npanels * ncurves; k++) {
         const somac_state *st = states[k];
-        int np = st ? somac_centerline(s, st, 12, cl, 4096) : -1;
+        int np = st ? somac_centreline(s, st, 12, cl, 4096) : -1;
         if (np < 0)
             fprintf(f, "NaN NaN\n");
         for (int i = 0; i < np; i++)

@@ -42,16 +42,18 @@ typedef struct somac_advance {
 /* ------------------------------------------------------------------------ */
 /* Analyses                                                                 */
 
-/* Forward solve: the spring angles for field direction theta with t free
+/* Forward solve into a state: the spring angles for field direction theta with t free
  * segments (1..N), reached by rotating the field from 0 to theta
  * (continuation).  A negative theta bends the other way. */
-int somac_shape(somac *s, double theta, int t, somac_state *out);
+int somac_shape_state(somac *s, double theta, int t, somac_state *out);
 
-/* Recursive stiffness design for the context's design. */
-int somac_design_stiffness(somac *s, somac_stiffness_design *out);
+/* The recursive stiffness design (Section III-C) of the context's design,
+ * computed afresh into *out (k_b, theta*_n, alpha*, solver statistics); the
+ * cached k_b alone is somac_kb(). */
+int somac_stiffness_design_of(somac *s, somac_stiffness_design *out);
 
 /* Steering-pivot advancement toward gamma in [0, pi] with the context's
- * stiffnesses (somac_stiffness()). */
+ * stiffnesses (somac_kb()). */
 int somac_advance_gamma(somac *s, double gamma, somac_advance *out);
 
 /* Pivot statistics of eqs. (14)-(15) over n positions (n >= 2). */
@@ -77,7 +79,7 @@ int somac_efficiency_of(const somac *s, const somac_advance *a, somac_efficiency
 
 /* The paper's non-optimised comparison [k1, k2, 2 kN, 2 kN, 4 kN, 4 kN]; for
  * other N, springs 3..N take 2 kN for the first half (rounded up), 4 kN after. */
-void somac_nonoptimized_stiffness(int N, const double *kb, double *out);
+void somac_nonoptimised_stiffness(int N, const double *kb, double *out);
 
 #ifdef __cplusplus
 }

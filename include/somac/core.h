@@ -6,7 +6,7 @@
  * the caller and filled in place.
  *
  * Threads: a context records the status and the error text of the last call
- * that takes `somac *`, and somac_stiffness() caches k_b on it, so such calls
+ * that takes `somac *`, and somac_kb() caches k_b on it, so such calls
  * on one context must not overlap.  Calls that take `const somac *` only read
  * the context: several threads may make them on one context as long as no
  * thread makes a `somac *` call on it at the same time.  Different contexts
@@ -66,9 +66,9 @@ void somac_design_default(somac_design *d);
 int somac_design_check(const somac_design *d, char *msg, size_t msglen);
 
 /* Derived quantities. */
-double somac_spring_length(const somac_design *d);   /* l_s = r_d alpha_d [m] */
-double somac_dipole_moment(const somac_design *d);   /* |m| = B_r V / mu0 [A m^2] */
-double somac_total_length(const somac_design *d);    /* N l_s + (N+1) l_m [m] */
+double somac_design_spring_length(const somac_design *d); /* l_s = r_d alpha_d [m] */
+double somac_design_dipole_moment(const somac_design *d); /* |m| = B_r V / mu0 [A m^2] */
+double somac_design_total_length(const somac_design *d);  /* N l_s + (N+1) l_m [m] */
 
 /* ------------------------------------------------------------------------ */
 /* Context                                                                   */
@@ -101,10 +101,11 @@ const char *somac_errmsg(const somac *s);
 const somac_design *somac_get_design(const somac *s);
 void somac_set_solver(somac *s, const somac_solver_opts *o);
 
-/* The bending stiffnesses used by analyses: the explicit list of the design
- * if it has one, otherwise those of the recursive design (computed on first
- * use).  Writes N values into kb. */
-int somac_stiffness(somac *s, double kb[SOMAC_MAX_SEGMENTS]);
+/* Cached accessor: k_b [N m/rad], the bending stiffnesses used by analyses:
+ * the explicit list of the design if it has one, otherwise those of the
+ * recursive design (somac_stiffness_design_of(), run on first use and cached
+ * on s).  Writes N values into kb. */
+int somac_kb(somac *s, double kb[SOMAC_MAX_SEGMENTS]);
 
 /* ------------------------------------------------------------------------ */
 /* Results                                                                   */

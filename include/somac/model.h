@@ -38,7 +38,7 @@ int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
  * magnet a straight piece, each spring an arc of per_spring (>= 1) pieces.
  * Returns the number of points (2 (t+1) + t (per_spring - 1)), or -1 if it
  * exceeds max. */
-int somac_centerline(const somac *s, const somac_state *st, int per_spring,
+int somac_centreline(const somac *s, const somac_state *st, int per_spring,
                      double (*pts)[2], int max);
 
 #ifdef __cplusplus

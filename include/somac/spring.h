@@ -1,7 +1,7 @@
 /* somac/spring.h -- helical springs (Section V): Wahl's formulas, a spring maker's
  * checks, measured k_c, catalogues and the selection of stock springs.
  *
- * Ownership: somac_catalog_read() allocates *items; the caller frees it with
+ * Ownership: somac_catalogue_read() allocates *items; the caller frees it with
  * free().  somac_select_springs() allocates working memory and frees it
  * before returning.  Everything else is pure and allocates nothing.  No
  * context: all calls are safe from any thread on distinct outputs.
@@ -57,7 +57,7 @@ int somac_spring_measure(double mass, double g, const double *dl, int n, double 
 /* A catalogue of springs (CSV with columns id, wire [mm], outer [mm], coils,
  * and optional stock (default 1) and kc [N/m] (measured; empty = from
  * Wahl's formula); see data/springs_catalog.csv). */
-typedef struct somac_catalog_item {
+typedef struct somac_catalogue_item {
     const char *id;      /* any length, not empty; stored in the items' block */
     somac_spring spring;
     int stock;
@@ -65,9 +65,9 @@ typedef struct somac_catalog_item {
     double kb;           /* from kc_measured if given, else Wahl [N m/rad] */
     double kc;           /* kc_measured if given, else Wahl [N/m] */
     int line;            /* file line */
-} somac_catalog_item;
+} somac_catalogue_item;
 
-int somac_catalog_read(const char *path, somac_catalog_item **items, int *n, char *msg,
+int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *n, char *msg,
                        size_t msglen);
 
 /* For each spring position n, the catalogue unit whose k_b is closest to
@@ -77,7 +77,7 @@ int somac_catalog_read(const char *path, somac_catalog_item **items, int *n, cha
  * skipped.  choice[n] is an index into items.  SOMAC_EDESIGN if the
  * catalogue has too few usable units. */
 int somac_select_springs(const somac_design *d, const double *kb, int N,
-                         const somac_catalog_item *items, int nitems, int *choice,
+                         const somac_catalogue_item *items, int nitems, int *choice,
                          char *msg, size_t msglen);
 
 #ifdef __cplusplus

@@ -27,7 +27,7 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
     double kb[SOMAC_MAX_SEGMENTS];
     int rc = somac__check_reach(s);
     if (rc == SOMAC_OK)
-        rc = somac_stiffness(s, kb);
+        rc = somac_kb(s, kb);
     if (rc != SOMAC_OK)
         return out->status = rc;
 

@@ -54,7 +54,7 @@ int somac_efficiency_of(const somac *s, const somac_advance *a, somac_efficiency
     return SOMAC_OK;
 }
 
-void somac_nonoptimized_stiffness(int N, const double *kb, double *out)
+void somac_nonoptimised_stiffness(int N, const double *kb, double *out)
 {
     int rest = N - 2, twice = (rest + 1) / 2;
     for (int i = 0; i < N; i++)

@@ -57,10 +57,10 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     somac *cmp = NULL;
     if (!r)
         return somac__fail(s, SOMAC_ENOMEM, "out of memory");
-    if ((rc = somac_design_stiffness(s, &r->design)) != SOMAC_OK)
+    if ((rc = somac_stiffness_design_of(s, &r->design)) != SOMAC_OK)
         goto fail;
     double kb[SOMAC_MAX_SEGMENTS];
-    if ((rc = somac_stiffness(s, kb)) != SOMAC_OK)
+    if ((rc = somac_kb(s, kb)) != SOMAC_OK)
         goto fail;
 
     /* gamma = 0, 10, ... deg up to the largest steering angle */
@@ -101,7 +101,7 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
         }
     }
     /* the non-optimised comparison: its advancements may fail, which is data */
-    somac_nonoptimized_stiffness(N, kb, r->kb_nonopt);
+    somac_nonoptimised_stiffness(N, kb, r->kb_nonopt);
     somac_design dc = *d;
     dc.n_stiffness = N;
     memcpy(dc.stiffness, r->kb_nonopt, sizeof(double) * (size_t)N);
@@ -130,7 +130,7 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     for (int t = 2; t <= N; t++)
         for (int j = 0; j < 6; j++) {
             int k = (t - 2) * 6 + j;
-            r->shape_status[k] = somac_shape(s, r->shape_theta[j], t, &r->shapes[k]);
+            r->shape_status[k] = somac_shape_state(s, r->shape_theta[j], t, &r->shapes[k]);
         }
     somac_free(cmp);
     *out = r;

@@ -26,7 +26,7 @@ static double max_move(int n, const double *a, const double *b)
     return m;
 }
 
-int somac_shape(somac *s, double theta, int t, somac_state *out)
+int somac_shape_state(somac *s, double theta, int t, somac_state *out)
 {
     if (!s->valid)
         return SOMAC_EINVAL;
@@ -38,7 +38,7 @@ int somac_shape(somac *s, double theta, int t, somac_state *out)
         return somac__fail(s, SOMAC_EINVAL, "free segments t = %d outside 1..%d", t,
                            s->d.segments);
     double kb[SOMAC_MAX_SEGMENTS];
-    int rc = somac_stiffness(s, kb);
+    int rc = somac_kb(s, kb);
     if (rc != SOMAC_OK)
         return rc;
 

@@ -10,7 +10,7 @@
  * Start values as the paper's: theta_0 = theta*_n-1, alpha^0 =
  * [alpha*_1/2, alpha*_1/2] for n = 3 and [delta, alpha*_{n-2}] for n >= 4.
  *
- * somac_stiffness(), the context's cached k_b, is here too: when the design
+ * somac_kb(), the context's cached k_b, is here too: when the design
  * has no explicit list it runs this design.
  */
 #include <stdio.h>
@@ -30,7 +30,7 @@ static int design_k(somac *s, const somac_state *st, int n, double *k)
     return SOMAC_OK;
 }
 
-int somac_design_stiffness(somac *s, somac_stiffness_design *out)
+int somac_stiffness_design_of(somac *s, somac_stiffness_design *out)
 {
     if (!s->valid)
         return SOMAC_EINVAL;
@@ -87,11 +87,11 @@ int somac_design_stiffness(somac *s, somac_stiffness_design *out)
 /* The context's cached stiffnesses, computed by the recursive design on
  * first use (so this accessor sits here, above the solver, not on the
  * context). */
-int somac_stiffness(somac *s, double kb[SOMAC_MAX_SEGMENTS])
+int somac_kb(somac *s, double kb[SOMAC_MAX_SEGMENTS])
 {
     if (!s->have_kb) {
         somac_stiffness_design sd;
-        int rc = somac_design_stiffness(s, &sd);
+        int rc = somac_stiffness_design_of(s, &sd);
         if (rc != SOMAC_OK)
             return rc;
     }

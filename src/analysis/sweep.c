@@ -170,7 +170,7 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
     ref = calloc((size_t)ng, sizeof *ref);
     if (!sw->cases || !ref)
         goto fail;
-    if ((rc = somac_stiffness(base, sw->kb)) != SOMAC_OK)
+    if ((rc = somac_kb(base, sw->kb)) != SOMAC_OK)
         goto fail;
     for (int g = 0; g < ng; g++) /* the standard shapes */
         if ((rc = somac_advance_gamma(base, somac_axis_value(gamma, g), &ref[g])) != SOMAC_OK)

@@ -61,7 +61,7 @@ static int cal_f(const gsl_vector *x, void *data, gsl_vector *f)
     ctx.opts = c->s->opts;
     for (int k = 0; k < c->nkeys; k++) { /* each (theta, t) once */
         const somac_capture *ck = &c->m->cap[c->key_capture[k]];
-        if (somac_shape(&ctx, ck->angle + dth, ck->t, &c->state[k]) != SOMAC_OK)
+        if (somac_shape_state(&ctx, ck->angle + dth, ck->t, &c->state[k]) != SOMAC_OK)
             return penalty(f);
     }
     size_t r = 0;
@@ -175,7 +175,7 @@ int somac_calibrate(somac *s, const somac_measurements *m, int fit_offset,
     if (!s->valid)
         return SOMAC_EINVAL;
     double kb[SOMAC_MAX_SEGMENTS];
-    int rc = somac_stiffness(s, kb);
+    int rc = somac_kb(s, kb);
     if (rc)
         return out->status = rc;
     size_t n = 0;

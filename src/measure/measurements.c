@@ -95,7 +95,7 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
             || somac_csv_number(c, i, col[2], SOMAC_Q_NUMBER, &tv, msg, n)
             || somac_csv_number(c, i, col[3], SOMAC_Q_NUMBER, &trv, msg, n))
             goto fail;
-        /* the angles the model takes: forward shapes -360..360 deg (somac_shape),
+        /* the angles the model takes: forward shapes -360..360 deg (somac_shape_state),
          * advancement 0..180 deg (somac_advance_gamma) */
         if (ex == SOMAC_EXP_SHAPE ? !(fabs(angle) <= 2.0 * M_PI) : !(angle >= 0.0 && angle <= M_PI)) {
             if (msg && n)

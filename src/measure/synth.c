@@ -70,7 +70,7 @@ int somac_synthesize(somac *s, const somac_synth_opts *o, somac_measurements **o
         || !(o->stiffness_scale > 0))
         return somac__fail(s, SOMAC_EINVAL, "synthesis options out of range");
     double kb[SOMAC_MAX_SEGMENTS];
-    if ((rc = somac_stiffness(s, kb)))
+    if ((rc = somac_kb(s, kb)))
         return rc;
     /* the truth: the prototype's remanence and springs, the real field angle */
     somac_design td = s->d;
@@ -112,7 +112,7 @@ int somac_synthesize(somac *s, const somac_synth_opts *o, somac_measurements **o
                 for (int t = 2; t <= N; t++) {
                     somac_state st;
                     if (ex == SOMAC_EXP_SHAPE) {
-                        rc = somac_shape(truth, angle + o->theta_offset, t, &st);
+                        rc = somac_shape_state(truth, angle + o->theta_offset, t, &st);
                     } else {
                         /* open loop: the nominal schedule theta, the real chain;
                          * its state is the equilibrium next to the nominal one */

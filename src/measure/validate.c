@@ -143,7 +143,7 @@ int somac_validate(somac *s, const somac_measurements *m, somac_validation **out
     v->ngroups = gs.ngroups;
     for (int g = 0; g < v->ngroups; g++) {
         somac_state st;
-        int ok = somac_shape(s, v->groups[g].theta, v->groups[g].t, &st) == SOMAC_OK;
+        int ok = somac_shape_state(s, v->groups[g].theta, v->groups[g].t, &st) == SOMAC_OK;
         int k = 0;
         for (int j = gs.head[g]; j >= 0; j = gs.next[j]) {
             const somac_capture *c = &m->cap[j];

@@ -97,7 +97,7 @@ void somac__chain(const somac *s, int t, const double *alpha, double *phi,
     somac__chain_arcs(t, arc, phi, NULL, NULL, pos, dp1);
 }
 
-int somac_centerline(const somac *s, const somac_state *st, int per_spring,
+int somac_centreline(const somac *s, const somac_state *st, int per_spring,
                      double (*pts)[2], int max)
 {
     int t = st->t, k = 0;

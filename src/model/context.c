@@ -45,8 +45,8 @@ void somac__init(somac *s, const somac_design *d)
     s->valid = 1;
     s->lm = d->magnet_length;
     s->h = 0.5 * d->magnet_length;
-    s->ls = somac_spring_length(d);
-    s->m = somac_dipole_moment(d);
+    s->ls = somac_design_spring_length(d);
+    s->m = somac_design_dipole_moment(d);
     s->mB = s->m * d->field;
     s->kdip = SOMAC__MU0 / (4.0 * M_PI) * s->m * s->m;
     if (d->n_stiffness) {

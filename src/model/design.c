@@ -19,18 +19,18 @@ void somac_design_default(somac_design *d)
     d->n_stiffness = 0;
 }
 
-double somac_spring_length(const somac_design *d)
+double somac_design_spring_length(const somac_design *d)
 {
     return d->bend_radius * d->design_angle;
 }
 
-double somac_dipole_moment(const somac_design *d)
+double somac_design_dipole_moment(const somac_design *d)
 {
     double r = 0.5 * d->magnet_diameter;
     return d->remanence * M_PI * r * r * d->magnet_length / SOMAC__MU0;
 }
 
-double somac_total_length(const somac_design *d)
+double somac_design_total_length(const somac_design *d)
 {
-    return d->segments * somac_spring_length(d) + (d->segments + 1) * d->magnet_length;
+    return d->segments * somac_design_spring_length(d) + (d->segments + 1) * d->magnet_length;
 }

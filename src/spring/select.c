@@ -73,7 +73,7 @@ done:
 }
 
 int somac_select_springs(const somac_design *d, const double *kb, int N,
-                         const somac_catalog_item *items, int nitems, int *choice,
+                         const somac_catalogue_item *items, int nitems, int *choice,
                          char *msg, size_t n)
 {
     /* one column per usable stock unit (at most N of any one spring) */
@@ -88,7 +88,7 @@ int somac_select_springs(const somac_design *d, const double *kb, int N,
         if (msg && n)
             snprintf(msg, n, "the catalogue has %d usable springs (fitting the %g mm magnets, "
                      "solid height below l_s = %.4g mm) for %d positions", m,
-                     d->magnet_diameter * 1e3, somac_spring_length(d) * 1e3, N);
+                     d->magnet_diameter * 1e3, somac_design_spring_length(d) * 1e3, N);
         return SOMAC_EDESIGN;
     }
     int *unit = malloc(sizeof(int) * (size_t)m), *rc_col = malloc(sizeof(int) * (size_t)N);

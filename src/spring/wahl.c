@@ -1,6 +1,6 @@
 /* wahl.c -- helical springs (paper Section V): bending and compression
  * stiffness by Wahl's formulas, a spring maker's checks and the measured-k_c
- * workflow.  Catalogues are catalog.c; selection for a design is select.c. */
+ * workflow.  Catalogues are catalogue.c; selection for a design is select.c. */
 #include <stdio.h>
 #include <string.h>
 
@@ -66,7 +66,7 @@ int somac_spring_eval(const somac_spring *sp, const somac_design *d,
     out->fits = out->solid_ok = 1;
     if (d) {
         out->fits = sp->outer <= d->magnet_diameter * (1 + 1e-12);
-        out->solid_ok = out->solid < somac_spring_length(d);
+        out->solid_ok = out->solid < somac_design_spring_length(d);
     }
     return SOMAC_OK;
 }

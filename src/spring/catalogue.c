@@ -1,4 +1,4 @@
-/* catalog.c -- a catalogue of stock springs (CSV), each with its k_b from
+/* catalogue.c -- a catalogue of stock springs (CSV), each with its k_b from
  * the measured k_c if given, else from Wahl's formulas. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -6,7 +6,7 @@
 
 #include "spring_impl.h"
 
-int somac_catalog_read(const char *path, somac_catalog_item **items, int *nitems,
+int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *nitems,
                        char *msg, size_t n)
 {
     *items = NULL;
@@ -33,7 +33,7 @@ int somac_catalog_read(const char *path, somac_catalog_item **items, int *nitems
         idbytes += strlen(somac_csv_cell(c, i, col[0])) + 1;
     size_t nit = rows > 0 ? (size_t)rows : 1;
     /* within the file's size, which somac_csv_read() bounds */
-    somac_catalog_item *it = idbytes <= SOMAC_CSV_MAX_BYTES && nit <= SOMAC_CSV_MAX_BYTES
+    somac_catalogue_item *it = idbytes <= SOMAC_CSV_MAX_BYTES && nit <= SOMAC_CSV_MAX_BYTES
                              ? calloc(1, nit * sizeof *it + idbytes) : NULL;
     if (!it) {
         somac_csv_free(c);
@@ -43,7 +43,7 @@ int somac_catalog_read(const char *path, somac_catalog_item **items, int *nitems
     }
     char *idp = (char *)(it + nit);
     for (int i = 0; i < rows; i++) {
-        somac_catalog_item *x = &it[i];
+        somac_catalogue_item *x = &it[i];
         somac_spring_default(&x->spring);
         x->line = somac_csv_line(c, i);
         const char *id = somac_csv_cell(c, i, col[0]);

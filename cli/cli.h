@@ -78,11 +78,8 @@ json_t *cli_jarray(const double *v, int n);
 json_t *cli_jpoint(const double p[2]);
 json_t *cli_jstats(const somac_stats *s);
 
-/* Efficiency of the design and a comparison stiffness over gamma: ok[i] is
- * 0 where that advancement did not converge.  Returns an exit code. */
-int efficiency_compute(const somac_design *d, const double *kb_cmp,
-                       const somac_axis *gam, somac_efficiency *ea, int *oka,
-                       somac_efficiency *eb, int *okb);
+/* results.c: results that several commands write.  The computations are
+ * the library's (somac_sweep_run(), somac_efficiency_compare()). */
 json_t *sweep_json(const somac_sweep *sw);
 /* The efficiency table as CSV: gamma, then mean and sd of bending and
  * propulsion for the design and the comparison (columns prefixed cmp). */

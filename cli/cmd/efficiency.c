@@ -27,92 +27,6 @@ static const char help[] =
     "At gamma = 0 the chain is straight and the bending efficiency is undefined\n"
     "(shown as '-', null in JSON).\n";
 
-int efficiency_compute(const somac_design *d, const double *kb_cmp, const somac_axis *gam,
-                       somac_efficiency *ea, int *oka, somac_efficiency *eb, int *okb)
-{
-    somac_design dc = *d;
-    dc.n_stiffness = d->segments;
-    memcpy(dc.stiffness, kb_cmp, sizeof(double) * (size_t)d->segments);
-    somac *sa = somac_create(d), *sb = somac_create(&dc);
-    somac_advance *adv = malloc(sizeof *adv);
-    int rc = EXIT_OK;
-    if (!sa || !sb || !adv) {
-        cli_error("out of memory");
-        rc = EXIT_IO;
-        goto done;
-    }
-    if (somac_status_of(sb) != SOMAC_OK) {
-        cli_error("efficiency: comparison stiffness: %s", somac_errmsg(sb));
-        rc = EXIT_INPUT;
-        goto done;
-    }
-    for (int i = 0; i < gam->n; i++) {
-        double g = somac_axis_value(gam, i);
-        oka[i] = somac_advance_gamma(sa, g, adv) == SOMAC_OK
-                 && somac_efficiency_of(sa, adv, &ea[i]) == SOMAC_OK;
-        if (!oka[i] && somac_status_of(sa) == SOMAC_EDESIGN) {
-            cli_error("efficiency: %s", somac_errmsg(sa));
-            rc = EXIT_DESIGN;
-            goto done;
-        }
-        okb[i] = somac_advance_gamma(sb, g, adv) == SOMAC_OK
-                 && somac_efficiency_of(sb, adv, &eb[i]) == SOMAC_OK;
-        ea[i].gamma = eb[i].gamma = g;
-    }
-done:
-    free(adv);
-    somac_free(sa);
-    somac_free(sb);
-    return rc;
-}
-
-void efficiency_write_csv(FILE *f, int n, const somac_efficiency *ea, const int *oka,
-                          const somac_efficiency *eb, const int *okb, const char *cmp)
-{
-    fprintf(f, "gamma [deg],bending_mean,bending_sd,propulsion_mean,propulsion_sd,"
-               "%s_bending_mean,%s_bending_sd,%s_propulsion_mean,%s_propulsion_sd\n",
-            cmp, cmp, cmp, cmp);
-    for (int i = 0; i < n; i++) {
-        const somac_efficiency *e[2] = {&ea[i], &eb[i]};
-        int ok[2] = {oka[i], okb[i]};
-        fprintf(f, "%.12g", ea[i].gamma * RAD2DEG);
-        for (int k = 0; k < 2; k++) {
-            if (ok[k] && e[k]->bending_defined)
-                fprintf(f, ",%.12g,%.12g", e[k]->bending_mean, e[k]->bending_sd);
-            else
-                fprintf(f, ",,");
-            if (ok[k])
-                fprintf(f, ",%.12g,%.12g", e[k]->propulsion_mean, e[k]->propulsion_sd);
-            else
-                fprintf(f, ",,");
-        }
-        fputc('\n', f);
-    }
-}
-
-json_t *efficiency_json(int n, const somac_efficiency *e, const int *ok)
-{
-    json_t *a = json_array();
-    for (int i = 0; i < n; i++) {
-        json_t *o = cli_jpack("{s:f, s:s}", "gamma", e[i].gamma, "status",
-                              ok[i] ? "ok" : somac_strerror(SOMAC_ENOCONV));
-        if (ok[i]) {
-            if (e[i].bending_defined) {
-                json_object_set_new(o, "bending", cli_jarray(e[i].bending, e[i].lengths));
-                cli_jset(o, "bending_mean", e[i].bending_mean);
-                cli_jset(o, "bending_sd", e[i].bending_sd);
-            } else {
-                json_object_set_new(o, "bending_mean", json_null());
-            }
-            json_object_set_new(o, "propulsion", cli_jarray(e[i].propulsion, e[i].lengths - 1));
-            cli_jset(o, "propulsion_mean", e[i].propulsion_mean);
-            cli_jset(o, "propulsion_sd", e[i].propulsion_sd);
-        }
-        json_array_append_new(a, o);
-    }
-    return a;
-}
-
 static void cell(FILE *f, int ok, double m, double sd)
 {
     if (ok)
@@ -150,6 +64,9 @@ int cmd_efficiency(int argc, char **argv)
     }
     int N = c.design.segments;
     double kb[SOMAC_MAX_SEGMENTS], kc[SOMAC_MAX_SEGMENTS];
+    somac_efficiency *ea = NULL, *eb = NULL;
+    int *oka = NULL, *okb = NULL;
+    double *gv = NULL;
     somac *s = somac_create(&c.design);
     if (!s) {
         cli_error("out of memory");
@@ -158,10 +75,9 @@ int cmd_efficiency(int argc, char **argv)
     int st = somac_kb(s, kb);
     if (st != SOMAC_OK) {
         cli_error("efficiency: %s", somac_errmsg(s));
-        somac_free(s);
-        return cli_exit_for(st);
+        rc = cli_exit_for(st);
+        goto done;
     }
-    somac_free(s);
     const char *label = "non-optimised";
     if (kb_s) {
         somac_design tmp = c.design;
@@ -169,27 +85,37 @@ int cmd_efficiency(int argc, char **argv)
         snprintf(set, sizeof set, "spring.stiffness=%s", kb_s);
         if (somac_design_set(&tmp, set, msg, sizeof msg)) {
             cli_error("efficiency: --stiffness: %s", msg);
-            return EXIT_INPUT;
+            rc = EXIT_INPUT;
+            goto done;
         }
         if (tmp.n_stiffness != N) {
             cli_error("efficiency: --stiffness has %d values; the design has %d springs",
                       tmp.n_stiffness, N);
-            return EXIT_INPUT;
+            rc = EXIT_INPUT;
+            goto done;
         }
         memcpy(kc, tmp.stiffness, sizeof(double) * (size_t)N);
         label = "comparison";
     } else {
         somac_nonoptimised_stiffness(N, kb, kc);
     }
-    somac_efficiency *ea = calloc((size_t)gam.n, sizeof *ea), *eb = calloc((size_t)gam.n, sizeof *eb);
-    int *oka = calloc((size_t)gam.n, sizeof *oka), *okb = calloc((size_t)gam.n, sizeof *okb);
-    if (!ea || !eb || !oka || !okb) {
+    ea = calloc((size_t)gam.n, sizeof *ea);
+    eb = calloc((size_t)gam.n, sizeof *eb);
+    oka = calloc((size_t)gam.n, sizeof *oka);
+    okb = calloc((size_t)gam.n, sizeof *okb);
+    gv = calloc((size_t)gam.n, sizeof *gv);
+    if (!ea || !eb || !oka || !okb || !gv) {
         cli_error("out of memory");
         rc = EXIT_IO;
         goto done;
     }
-    if ((rc = efficiency_compute(&c.design, kc, &gam, ea, oka, eb, okb)))
+    for (int i = 0; i < gam.n; i++)
+        gv[i] = somac_axis_value(&gam, i);
+    if ((st = somac_efficiency_compare(s, kc, gam.n, gv, ea, oka, eb, okb))) {
+        cli_error("efficiency: %s", somac_errmsg(s));
+        rc = cli_exit_for(st);
         goto done;
+    }
     if (c.json || out_s) {
         json_t *root = cli_jpack("{s:s, s:o, s:o, s:o, s:o}", "status", "ok", "kb",
                                  cli_jarray(kb, N), "kb_comparison", cli_jarray(kc, N),
@@ -232,6 +158,8 @@ int cmd_efficiency(int argc, char **argv)
     }
     rc = cli_out_emit(&o);
 done:
+    somac_free(s);
+    free(gv);
     free(ea);
     free(eb);
     free(oka);

@@ -22,58 +22,18 @@ static const char help[] =
     "from the geometry).  Springs whose outer diameter exceeds the magnets or whose\n"
     "solid height reaches l_s are skipped.  Example: data/springs_catalog.csv.\n";
 
-typedef struct {
-    double smax, dmax, bmin, pmin;
-    int fails;
-    int nadv, neff; /* gammas that advanced, and that gave efficiencies */
-} cost;
-
-static int evaluate(const somac_design *d, const double *kb, cost *c)
-{
-    somac_design e = *d;
-    e.n_stiffness = d->segments;
-    memcpy(e.stiffness, kb, sizeof(double) * (size_t)d->segments);
-    somac *s = somac_create(&e);
-    somac_advance *a = malloc(sizeof *a);
-    if (!s || !a) {
-        somac_free(s);
-        free(a);
-        return -1;
-    }
-    memset(c, 0, sizeof *c);
-    c->bmin = c->pmin = HUGE_VAL;
-    for (int g = 0; g <= 180; g += 10) {
-        if (somac_advance_gamma(s, g * M_PI / 180, a) != SOMAC_OK) {
-            c->fails++;
-            continue;
-        }
-        c->smax = fmax(c->smax, a->sigma);
-        c->dmax = fmax(c->dmax, a->dmax);
-        c->nadv++;
-        somac_efficiency ef;
-        if (g >= 30 && somac_efficiency_of(s, a, &ef) == SOMAC_OK) {
-            c->bmin = fmin(c->bmin, ef.bending_mean);
-            c->pmin = fmin(c->pmin, ef.propulsion_mean);
-            c->neff++;
-        }
-    }
-    free(a);
-    somac_free(s);
-    return 0;
-}
-
 /* a number, or null when no gamma gave one (never the +inf / 0 start values) */
 static json_t *jmaybe(int have, double v)
 {
     return have ? cli_jreal(v) : json_null();
 }
 
-static json_t *cost_json(const cost *c)
+static json_t *cost_json(const somac_selection_cost *c)
 {
-    return cli_jpack("{s:o, s:o, s:o, s:o, s:i}", "sigma_max", jmaybe(c->nadv, c->smax),
-                     "dmax_max", jmaybe(c->nadv, c->dmax), "bending_min",
-                     jmaybe(c->neff, c->bmin), "propulsion_min", jmaybe(c->neff, c->pmin),
-                     "failed_gammas", c->fails);
+    return cli_jpack("{s:o, s:o, s:o, s:o, s:i}", "sigma_max", jmaybe(c->advanced, c->sigma_max),
+                     "dmax_max", jmaybe(c->advanced, c->dmax_max), "bending_min",
+                     jmaybe(c->efficient, c->bending_min), "propulsion_min",
+                     jmaybe(c->efficient, c->propulsion_min), "failed_gammas", c->failed);
 }
 
 /* "%*.*f" of v, or "n/a" when no gamma gave a value */
@@ -124,8 +84,8 @@ int cmd_select(int argc, char **argv)
     }
     for (int n = 0; n < N; n++)
         kstar[n] = items[choice[n]].kb;
-    cost ideal, sel;
-    if (evaluate(d, kb, &ideal) || evaluate(d, kstar, &sel)) {
+    somac_selection_cost ideal, sel;
+    if (somac_selection_cost_of(d, kb, &ideal) || somac_selection_cost_of(d, kstar, &sel)) {
         free(items);
         cli_error("out of memory");
         return EXIT_IO;
@@ -177,19 +137,19 @@ int cmd_select(int argc, char **argv)
     fprintf(o.f, "                              ideal k_b    selected k_b*\n");
     char b1[40], b2[40];
     fprintf(o.f, "  max sigma_gamma [mm]        %s    %s\n",
-            cell(b1, sizeof b1, ideal.nadv, 9, 4, ideal.smax * 1e3),
-            cell(b2, sizeof b2, sel.nadv, 13, 4, sel.smax * 1e3));
+            cell(b1, sizeof b1, ideal.advanced, 9, 4, ideal.sigma_max * 1e3),
+            cell(b2, sizeof b2, sel.advanced, 13, 4, sel.sigma_max * 1e3));
     fprintf(o.f, "  max d_gamma,max [mm]        %s    %s\n",
-            cell(b1, sizeof b1, ideal.nadv, 9, 4, ideal.dmax * 1e3),
-            cell(b2, sizeof b2, sel.nadv, 13, 4, sel.dmax * 1e3));
+            cell(b1, sizeof b1, ideal.advanced, 9, 4, ideal.dmax_max * 1e3),
+            cell(b2, sizeof b2, sel.advanced, 13, 4, sel.dmax_max * 1e3));
     fprintf(o.f, "  min bending efficiency      %s    %s\n",
-            cell(b1, sizeof b1, ideal.neff, 9, 3, ideal.bmin),
-            cell(b2, sizeof b2, sel.neff, 13, 3, sel.bmin));
+            cell(b1, sizeof b1, ideal.efficient, 9, 3, ideal.bending_min),
+            cell(b2, sizeof b2, sel.efficient, 13, 3, sel.bending_min));
     fprintf(o.f, "  min propulsion efficiency   %s    %s\n",
-            cell(b1, sizeof b1, ideal.neff, 9, 3, ideal.pmin),
-            cell(b2, sizeof b2, sel.neff, 13, 3, sel.pmin));
-    if (sel.fails)
-        fprintf(o.f, "  (%d gammas did not converge with the selected springs)\n", sel.fails);
+            cell(b1, sizeof b1, ideal.efficient, 9, 3, ideal.propulsion_min),
+            cell(b2, sizeof b2, sel.efficient, 13, 3, sel.propulsion_min));
+    if (sel.failed)
+        fprintf(o.f, "  (%d gammas did not converge with the selected springs)\n", sel.failed);
     free(items);
     return cli_out_emit(&o);
 }

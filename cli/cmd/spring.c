@@ -42,29 +42,9 @@ static int qty(const char *opt, const char *text, somac_quantity q, double *v)
 static int range(const char *opt, const char *text, somac_quantity q, double def_step,
                  double r[3])
 {
-    char buf[128];
-    if (strlen(text) >= sizeof buf) {
-        cli_error("spring: --%s: too long", opt);
-        return EXIT_USAGE;
-    }
-    strcpy(buf, text);
-    char *p[3] = {buf, NULL, NULL};
-    int k = 1;
-    for (char *c = buf; *c && k < 3; c++)
-        if (*c == ':') {
-            *c = '\0';
-            p[k++] = c + 1;
-        }
-    if (k < 2) {
-        cli_error("spring: --%s '%s': expected FROM:TO[:STEP]", opt, cli_q(text));
-        return EXIT_USAGE;
-    }
-    r[2] = def_step;
-    for (int i = 0; i < k; i++)
-        if (qty(opt, p[i], q, &r[i]))
-            return EXIT_USAGE;
-    if (r[0] > r[1] || !(r[2] > 0)) {
-        cli_error("spring: --%s '%s': need FROM <= TO and STEP > 0", opt, cli_q(text));
+    char msg[300];
+    if (somac_range_parse(text, q, def_step, r, msg, sizeof msg)) {
+        cli_error("spring: --%s: %s", opt, msg);
         return EXIT_USAGE;
     }
     return EXIT_OK;
@@ -112,18 +92,6 @@ static int parse_list(const char *opt, const char *text, somac_quantity q, doubl
         return EXIT_USAGE;
     }
     return EXIT_OK;
-}
-
-typedef struct {
-    somac_spring sp;
-    somac_spring_props p;
-    double err;
-} cand;
-
-static int by_err(const void *a, const void *b)
-{
-    double x = ((const cand *)a)->err, y = ((const cand *)b)->err;
-    return (x > y) - (x < y);
 }
 
 int cmd_spring(int argc, char **argv)
@@ -261,13 +229,15 @@ int cmd_spring(int argc, char **argv)
         return cli_out_emit(&o);
     }
     /* search */
-    double target = 0, wires[16] = {0.1e-3, 0.15e-3}, outer[3] = {1e-3, 1.5e-3, 0.05e-3},
-           coils[3] = {3, 7, 1};
-    int nw = 2, top = 10;
+    double target = 0;
+    somac_spring_grid grid;
+    somac_spring_grid_default(&grid);
+    int top = 10;
     if ((kb_s && (rc = qty("kb", kb_s, SOMAC_Q_STIFFNESS, &target)))
-        || (wire_s && (rc = parse_list("wire", wire_s, SOMAC_Q_LENGTH, wires, 16, &nw)))
-        || (outer_s && (rc = range("outer", outer_s, SOMAC_Q_LENGTH, 0.05e-3, outer)))
-        || (coils_s && (rc = range("coils", coils_s, SOMAC_Q_NUMBER, 1, coils))))
+        || (wire_s && (rc = parse_list("wire", wire_s, SOMAC_Q_LENGTH, grid.wire,
+                                       SOMAC_SPRING_MAX_WIRES, &grid.nwire)))
+        || (outer_s && (rc = range("outer", outer_s, SOMAC_Q_LENGTH, 0.05e-3, grid.outer)))
+        || (coils_s && (rc = range("coils", coils_s, SOMAC_Q_NUMBER, 1, grid.coils))))
         return rc;
     if (kb_s && !(target > 0)) {
         cli_error("spring search: --kb must be positive");
@@ -282,38 +252,13 @@ int cmd_spring(int argc, char **argv)
         }
         top = (int)t;
     }
-    int no = (int)floor((outer[1] - outer[0]) / outer[2] + 1e-9) + 1;
-    int ncl = (int)floor((coils[1] - coils[0]) / coils[2] + 1e-9) + 1;
-    if ((double)nw * no * ncl > 1e6) {
-        cli_error("spring search: more than a million combinations");
-        return EXIT_USAGE;
+    somac_spring_candidate *cs;
+    int nc;
+    if ((rc = somac_spring_search(&sp, d, &grid, target, &cs, &nc, msg, sizeof msg))) {
+        cli_error("spring search: %s", msg);
+        return rc == SOMAC_EINVAL ? EXIT_USAGE : cli_exit_for(rc);
     }
-    cand *cs = malloc(sizeof(cand) * (size_t)(nw * no * ncl));
-    int nc = 0, nfeas = 0;
-    if (!cs) {
-        cli_error("out of memory");
-        return EXIT_IO;
-    }
-    for (int i = 0; i < nw; i++)
-        for (int j = 0; j < no; j++)
-            for (int k = 0; k < ncl; k++) {
-                cand x;
-                x.sp = sp;
-                x.sp.wire = wires[i];
-                x.sp.outer = outer[0] + j * outer[2];
-                x.sp.coils = coils[0] + k * coils[2];
-                if (somac_spring_eval(&x.sp, d, &x.p, NULL, 0) || !x.p.fits || !x.p.solid_ok)
-                    continue;
-                nfeas++;
-                x.err = target > 0 ? fabs(x.p.kb - target) / target : x.p.kb;
-                cs[nc++] = x;
-            }
-    if (nc == 0) {
-        free(cs);
-        cli_error("spring search: no feasible spring in the given ranges");
-        return EXIT_DESIGN;
-    }
-    qsort(cs, (size_t)nc, sizeof *cs, by_err);
+    int nfeas = nc;
     json_t *j = c.json ? json_array() : NULL;
     cli_out o = {0};
     if (!c.json && (rc = cli_out_open(&o))) {
@@ -327,28 +272,28 @@ int cmd_spring(int argc, char **argv)
                     target * 1e5, nfeas);
         for (int i = 0; i < nc && i < top; i++) {
             if (c.json) {
-                json_t *e = props_json(&cs[i].sp, &cs[i].p);
-                cli_jset(e, "error", cs[i].err);
+                json_t *e = props_json(&cs[i].spring, &cs[i].props);
+                cli_jset(e, "error", cs[i].error);
                 json_array_append_new(j, e);
             } else {
                 fprintf(o.f, "  %4d  %9.3f  %10.3f  %5g  %18.4f  %9.3f  %5.2f %%%s\n", i + 1,
-                        cs[i].sp.wire * 1e3, cs[i].sp.outer * 1e3, cs[i].sp.coils,
-                        cs[i].p.kb * 1e5, cs[i].p.kc, cs[i].err * 100,
-                        cs[i].p.index_ok ? "" : "  (index outside 4..16)");
+                        cs[i].spring.wire * 1e3, cs[i].spring.outer * 1e3, cs[i].spring.coils,
+                        cs[i].props.kb * 1e5, cs[i].props.kc, cs[i].error * 100,
+                        cs[i].props.index_ok ? "" : "  (index outside 4..16)");
             }
         }
     } else {
-        const cand *lo = &cs[0], *hi = &cs[nc - 1];
+        const somac_spring_candidate *lo = &cs[0], *hi = &cs[nc - 1];
         if (c.json) {
-            json_array_append_new(j, props_json(&lo->sp, &lo->p));
-            json_array_append_new(j, props_json(&hi->sp, &hi->p));
+            json_array_append_new(j, props_json(&lo->spring, &lo->props));
+            json_array_append_new(j, props_json(&hi->spring, &hi->props));
         } else {
             fprintf(o.f, "Reachable k_b over %d feasible springs: %.2f .. %.2f e-5 N m/rad\n",
-                    nfeas, lo->p.kb * 1e5, hi->p.kb * 1e5);
-            fprintf(o.f, "  lowest:  wire %.3f mm, outer %.3f mm, %g coils\n", lo->sp.wire * 1e3,
-                    lo->sp.outer * 1e3, lo->sp.coils);
-            fprintf(o.f, "  highest: wire %.3f mm, outer %.3f mm, %g coils\n", hi->sp.wire * 1e3,
-                    hi->sp.outer * 1e3, hi->sp.coils);
+                    nfeas, lo->props.kb * 1e5, hi->props.kb * 1e5);
+            fprintf(o.f, "  lowest:  wire %.3f mm, outer %.3f mm, %g coils\n",
+                    lo->spring.wire * 1e3, lo->spring.outer * 1e3, lo->spring.coils);
+            fprintf(o.f, "  highest: wire %.3f mm, outer %.3f mm, %g coils\n",
+                    hi->spring.wire * 1e3, hi->spring.outer * 1e3, hi->spring.coils);
         }
     }
     free(cs);

@@ -27,30 +27,6 @@ static const char help[] =
     "CSV columns: the swept keys, gamma [deg], sigma [mm], dmax [mm],\n"
     "shape_error [mm], status; a case that did not converge has empty numbers.\n";
 
-json_t *sweep_json(const somac_sweep *sw)
-{
-    json_t *axes = json_array(), *cases = json_array();
-    for (int a = 0; a < sw->naxes; a++)
-        json_array_append_new(axes, cli_jpack("{s:s, s:f, s:f, s:f, s:i}", "name",
-                                              sw->axis[a].name, "from", sw->axis[a].from,
-                                              "to", sw->axis[a].to, "step", sw->axis[a].step,
-                                              "n", sw->axis[a].n));
-    for (int i = 0; i < sw->ncases; i++) {
-        const somac_sweep_case *c = &sw->cases[i];
-        json_t *v = cli_jarray(c->value, sw->naxes);
-        json_t *o = cli_jpack("{s:o, s:f, s:s}", "value", v, "gamma", c->gamma, "status",
-                              somac_strerror(c->status));
-        if (c->status == SOMAC_OK) {
-            cli_jset(o, "sigma", c->sigma);
-            cli_jset(o, "dmax", c->dmax);
-            cli_jset(o, "shape_error", c->shape_error);
-        }
-        json_array_append_new(cases, o);
-    }
-    return cli_jpack("{s:s, s:o, s:o, s:o}", "status", "ok", "axes", axes, "kb",
-                     cli_jarray(sw->kb, sw->segments), "cases", cases);
-}
-
 int cmd_sweep(int argc, char **argv)
 {
     cli_common c;

@@ -77,6 +77,17 @@ typedef struct somac_efficiency {
 
 int somac_efficiency_of(const somac *s, const somac_advance *a, somac_efficiency *out);
 
+/* Efficiency of the context's design (ea, oka) beside the same design with
+ * bending stiffnesses kb_cmp[0..N-1] and the same solver options (eb, okb),
+ * for each of the n directions gamma[i] [rad] (Fig. 6 g-i).  The four arrays
+ * have n entries and belong to the caller; ok[i] is 0 where that advancement
+ * did not converge (its entry then holds only gamma).  Returns SOMAC_EDESIGN
+ * when the design itself cannot advance, SOMAC_EINVAL when kb_cmp is
+ * rejected ("comparison stiffness: ..."), SOMAC_ENOMEM; the reason is on s.
+ * Allocates (and frees) a comparison context. */
+int somac_efficiency_compare(somac *s, const double *kb_cmp, int n, const double *gamma,
+                             somac_efficiency *ea, int *oka, somac_efficiency *eb, int *okb);
+
 /* The paper's non-optimised comparison [k1, k2, 2 kN, 2 kN, 4 kN, 4 kN]; for
  * other N, springs 3..N take 2 kN for the first half (rounded up), 4 kN after. */
 void somac_nonoptimised_stiffness(int N, const double *kb, double *out);

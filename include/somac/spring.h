@@ -1,10 +1,12 @@
 /* somac/spring.h -- helical springs (Section V): Wahl's formulas, a spring maker's
  * checks, measured k_c, catalogues and the selection of stock springs.
  *
- * Ownership: somac_catalogue_read() allocates *items; the caller frees it with
- * free().  somac_select_springs() allocates working memory and frees it
- * before returning.  Everything else is pure and allocates nothing.  No
- * context: all calls are safe from any thread on distinct outputs.
+ * Ownership: somac_catalogue_read() and somac_spring_search() allocate
+ * their result array; the caller frees it with free().  somac_select_springs()
+ * and somac_selection_cost_of() allocate working memory (the latter a
+ * context) and free it before returning.  Everything else is pure and
+ * allocates nothing.  No shared context: all calls are safe from any thread
+ * on distinct outputs.
  */
 #ifndef SOMAC_SPRING_H
 #define SOMAC_SPRING_H
@@ -54,6 +56,34 @@ double somac_spring_kc_from_kb(double kb, double D, double E, double nu);
 int somac_spring_measure(double mass, double g, const double *dl, int n, double *kc,
                          double *kc_sd, char *msg, size_t msglen);
 
+/* The grid a spring search walks: every wire x outer x coils combination. */
+#define SOMAC_SPRING_MAX_WIRES 16
+typedef struct somac_spring_grid {
+    double wire[SOMAC_SPRING_MAX_WIRES]; /* wire diameters [m] */
+    int nwire;                           /* 1..SOMAC_SPRING_MAX_WIRES */
+    double outer[3];                     /* outer diameter FROM, TO, STEP [m] */
+    double coils[3];                     /* active coils FROM, TO, STEP */
+} somac_spring_grid;
+
+/* The paper's grid: wire 0.1, 0.15 mm; outer 1..1.5 mm in 0.05 mm; 3..7 coils. */
+void somac_spring_grid_default(somac_spring_grid *g);
+
+typedef struct somac_spring_candidate {
+    somac_spring spring;
+    somac_spring_props props;
+    double error;  /* |k_b - target| / target; k_b [N m/rad] itself when target is 0 */
+} somac_spring_candidate;
+
+/* The feasible springs of grid g for design d (outer diameter within the
+ * magnets, solid height below l_s), with E and nu of base, sorted by error:
+ * nearest the target k_b [N m/rad] first, or, with target 0, by k_b (so
+ * (*out)[0] and (*out)[*n - 1] bound the reachable range).  *out is
+ * allocated (free()).  SOMAC_EINVAL for a bad grid or more than a million
+ * combinations, SOMAC_EDESIGN when no spring is feasible. */
+int somac_spring_search(const somac_spring *base, const somac_design *d,
+                        const somac_spring_grid *g, double target,
+                        somac_spring_candidate **out, int *n, char *msg, size_t msglen);
+
 /* A catalogue of springs (CSV with columns id, wire [mm], outer [mm], coils,
  * and optional stock (default 1) and kc [N/m] (measured; empty = from
  * Wahl's formula); see data/springs_catalog.csv). */
@@ -68,7 +98,7 @@ typedef struct somac_catalogue_item {
 } somac_catalogue_item;
 
 int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *n, char *msg,
-                       size_t msglen);
+                         size_t msglen);
 
 /* For each spring position n, the catalogue unit whose k_b is closest to
  * kb[n] in relative error; every stock unit is used at most once, and the
@@ -79,6 +109,22 @@ int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *n,
 int somac_select_springs(const somac_design *d, const double *kb, int N,
                          const somac_catalogue_item *items, int nitems, int *choice,
                          char *msg, size_t msglen);
+
+/* What a set of bending stiffnesses costs against another (Table II's
+ * selection against the ideal design): design d with kb[0..N-1] advanced
+ * toward gamma = 0, 10, .., 180 deg. */
+typedef struct somac_selection_cost {
+    double sigma_max, dmax_max;         /* largest pivot errors over the gammas that
+                                           advanced [m] (valid when advanced > 0) */
+    double bending_min, propulsion_min; /* smallest mean efficiencies over gamma 30..180
+                                           deg (valid when efficient > 0) */
+    int advanced;                       /* gammas whose advancement converged */
+    int efficient;                      /* of those (gamma >= 30 deg), with efficiencies */
+    int failed;                         /* gammas that did not converge */
+} somac_selection_cost;
+
+/* SOMAC_ENOMEM, or SOMAC_OK (a gamma that fails is counted, not an error). */
+int somac_selection_cost_of(const somac_design *d, const double *kb, somac_selection_cost *out);
 
 #ifdef __cplusplus
 }

@@ -36,6 +36,15 @@ int somac_parse_quantity(const char *text, somac_quantity q, double *value,
  * range", naming value and limit) and a nonzero |value| at least the
  * smallest normal double ("too small"; an underflow is never "not finite"). */
 
+/* Parse a range "FROM:TO:STEP" of quantity q (units allowed on each number)
+ * into r = {from, to, step} [SI]; with def_step > 0, "FROM:TO" is accepted
+ * too and takes that step.  FROM must not exceed TO and STEP must be
+ * positive.  The one range syntax of the CLI (sweep axes, gamma, spring
+ * grids); messages: "expected FROM:TO:STEP", "FROM: <why>", "FROM (a) is
+ * greater than TO (b)", "STEP must be positive", "range too long". */
+int somac_range_parse(const char *text, somac_quantity q, double def_step, double r[3],
+                      char *msg, size_t msglen);
+
 /* Input echoed into a message: at most SOMAC_SANITIZE_CHARS characters, each
  * non-printable byte (and every byte >= 0x80) as \xNN, a backslash as \\,
  * and "..." when cut.  buf needs SOMAC_SANITIZE_MAX bytes; returns buf. */

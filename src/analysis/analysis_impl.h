@@ -1,5 +1,6 @@
 /* analysis_impl.h -- private to libsomac: the stage solves shared by the
- * staged analyses (stiffness design, advancement) and the synthesis.
+ * staged analyses (stiffness design, advancement) and the synthesis, and
+ * the comparison contexts of efficiency, reproduction and selection.
  * Folders above analysis/ may include it, as may tests/ and bench/. */
 #ifndef SOMAC_ANALYSIS_IMPL_H
 #define SOMAC_ANALYSIS_IMPL_H
@@ -26,5 +27,11 @@ int somac__check_field(somac *s);
 int somac__check_reach(somac *s);
 /* The lumen centre d_p ahead of magnet 1 along z_1 (eq. 12). */
 void somac__lumen_target(const somac *s, const somac_state *st, double target[2]);
+
+/* efficiency.c: a new context for design d with the explicit bending
+ * stiffnesses kb[0..N-1] and solver options opts (NULL: defaults); NULL when
+ * out of memory; check somac_status_of() (free with somac_free()). */
+somac *somac__create_with_kb(const somac_design *d, const double *kb,
+                             const somac_solver_opts *opts);
 
 #endif

@@ -30,13 +30,8 @@ static somac_axis axis_of(const char *name, double from, double to, int n)
     somac_axis a;
     memset(&a, 0, sizeof a);
     a.key = -1;
-    if (strcmp(name, "gamma")) {
-        char sec[40];
-        const char *dot = strchr(name, '.');
-        memcpy(sec, name, (size_t)(dot - name));
-        sec[dot - name] = '\0';
-        a.key = somac__key_find(sec, dot + 1);
-    }
+    if (strcmp(name, "gamma"))
+        a.key = somac__key_lookup(name, strlen(name));
     snprintf(a.name, sizeof a.name, "%s", name);
     a.from = from;
     a.to = to;
@@ -102,14 +97,10 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     }
     /* the non-optimised comparison: its advancements may fail, which is data */
     somac_nonoptimised_stiffness(N, kb, r->kb_nonopt);
-    somac_design dc = *d;
-    dc.n_stiffness = N;
-    memcpy(dc.stiffness, r->kb_nonopt, sizeof(double) * (size_t)N);
-    cmp = somac_create(&dc);
+    cmp = somac__create_with_kb(d, r->kb_nonopt, &s->opts);
     rc = SOMAC_ENOMEM;
     if (!cmp)
         goto fail;
-    somac_set_solver(cmp, &s->opts);
     for (int g = 0; g < ng; g++) {
         r->nonopt_status[g] = somac_advance_gamma(cmp, somac_axis_value(&gam, g),
                                                   &r->advance_nonopt[g]);

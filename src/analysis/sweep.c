@@ -23,44 +23,17 @@ double somac_axis_value(const somac_axis *ax, int i)
     return i == ax->n - 1 && ax->n > 1 ? ax->to : ax->from + i * ax->step;
 }
 
-static int axis_fail(char *msg, size_t n, const char *name, const char *what)
-{
-    if (msg && n)
-        snprintf(msg, n, "%s: %s", name, what);
-    return SOMAC_EINVAL;
-}
-
 /* FROM:TO:STEP of quantity q into ax (name already set). */
 static int parse_range(const char *text, somac_quantity q, somac_axis *ax, char *msg,
                        size_t n)
 {
-    char buf[128], sub[200], what[260];
-    if (strlen(text) >= sizeof buf)
-        return axis_fail(msg, n, ax->name, "range too long");
-    strcpy(buf, text);
-    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
-    if (!c1 || !c2 || strchr(c2 + 1, ':'))
-        return axis_fail(msg, n, ax->name, "expected FROM:TO:STEP");
-    *c1 = *c2 = '\0';
-    const char *part[3] = {buf, c1 + 1, c2 + 1};
-    const char *label[3] = {"FROM", "TO", "STEP"};
     double v[3];
-    for (int i = 0; i < 3; i++)
-        if (somac_parse_quantity(part[i], q, &v[i], sub, sizeof sub)) {
-            snprintf(what, sizeof what, "%s: %s", label[i], sub);
-            return axis_fail(msg, n, ax->name, what);
-        }
-    if (v[0] > v[1]) {
-        char t0[SOMAC_SANITIZE_MAX], t1[SOMAC_SANITIZE_MAX];
-        snprintf(what, sizeof what, "FROM (%s) is greater than TO (%s)",
-                 somac_sanitize(part[0], t0, sizeof t0), somac_sanitize(part[1], t1, sizeof t1));
-        return axis_fail(msg, n, ax->name, what);
-    }
-    if (!(v[2] > 0.0))
-        return axis_fail(msg, n, ax->name, "STEP must be positive");
+    char sub[300];
+    if (somac_range_parse(text, q, 0.0, v, sub, sizeof sub))
+        return somac__msg(msg, n, "%s: %s", ax->name, sub);
     double cnt = floor((v[1] - v[0]) / v[2] * (1.0 + 1e-12) + 1e-9) + 1.0;
     if (cnt > MAX_POINTS)
-        return axis_fail(msg, n, ax->name, "more than 100000 points");
+        return somac__msg(msg, n, "%s: more than 100000 points", ax->name);
     ax->from = v[0];
     ax->to = v[0] + (cnt - 1.0) * v[2];
     if (fabs(ax->to - v[1]) <= 1e-9 * fmax(fabs(v[1]), v[2]))
@@ -76,24 +49,17 @@ int somac_axis_parse(const char *text, somac_axis *ax, char *msg, size_t n)
     const char *dot = strchr(text, '.');
     memset(ax, 0, sizeof *ax);
     if (!eq || !dot || dot > eq || (size_t)(eq - text) >= sizeof ax->name) {
-        if (msg && n) {
-            char t[SOMAC_SANITIZE_MAX];
-            snprintf(msg, n, "'%s': expected SECTION.KEY=FROM:TO:STEP",
-                     somac_sanitize(text, t, sizeof t));
-        }
-        return SOMAC_EINVAL;
+        char t[SOMAC_SANITIZE_MAX];
+        return somac__msg(msg, n, "'%s': expected SECTION.KEY=FROM:TO:STEP",
+                          somac_sanitize(text, t, sizeof t));
     }
     memcpy(ax->name, text, (size_t)(eq - text));
-    char section[40];
-    size_t sl = (size_t)(dot - text);
-    memcpy(section, text, sl);
-    section[sl] = '\0';
-    int k = somac__key_find(section, ax->name + sl + 1);
+    int k = somac__key_lookup(text, (size_t)(eq - text));
     if (k < 0)
-        return axis_fail(msg, n, ax->name, "unknown key");
+        return somac__msg(msg, n, "%s: unknown key", ax->name);
     const somac__key *key = &somac__keys[k];
     if (key->type != SOMAC__KEY_REAL)
-        return axis_fail(msg, n, ax->name, "cannot be swept (only real-valued keys)");
+        return somac__msg(msg, n, "%s: cannot be swept (only real-valued keys)", ax->name);
     ax->key = k;
     int rc = parse_range(eq + 1, key->q, ax, msg, n);
     if (rc)
@@ -106,7 +72,7 @@ int somac_axis_parse(const char *text, somac_axis *ax, char *msg, size_t n)
         char val[64];
         snprintf(val, sizeof val, "%.17g", e ? ax->to : ax->from);
         if (somac__key_set(&d, k, val, sub, sizeof sub))
-            return axis_fail(msg, n, ax->name, sub);
+            return somac__msg(msg, n, "%s: %s", ax->name, sub);
     }
     return SOMAC_OK;
 }
@@ -120,7 +86,7 @@ int somac_gamma_axis_parse(const char *text, somac_axis *ax, char *msg, size_t n
     if (rc)
         return rc;
     if (ax->from < 0.0 || ax->to > M_PI * (1 + 1e-15))
-        return axis_fail(msg, n, "gamma", "range must lie within 0..180 deg");
+        return somac__msg(msg, n, "gamma: range must lie within 0..180 deg");
     return SOMAC_OK;
 }
 

@@ -40,8 +40,7 @@ static void record(loader *L, int line, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(sub, sizeof sub, fmt, ap);
     va_end(ap);
-    if (L->msg && L->n)
-        snprintf(L->msg, L->n, "%s:%d: %s", L->path, line, sub);
+    somac__msg(L->msg, L->n, "%s:%d: %s", L->path, line, sub);
 }
 
 static int known_section(const char *name)
@@ -146,13 +145,9 @@ int somac_design_load(somac_design *d, const char *path, char *msg, size_t n)
     char sub[200];
     if (somac__design_check(&L.d, &key, sub, sizeof sub)) {
         int line = key >= 0 ? L.seen[key] : 0;
-        if (line) {
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: %s", path, line, sub);
-        } else if (msg && n) {
-            snprintf(msg, n, "%s: %s", path, sub);
-        }
-        return SOMAC_EINVAL;
+        if (line)
+            return somac__msg(msg, n, "%s:%d: %s", path, line, sub);
+        return somac__msg(msg, n, "%s: %s", path, sub);
     }
     *d = L.d;
     return SOMAC_OK;
@@ -162,34 +157,19 @@ int somac_design_set(somac_design *d, const char *assign, char *msg, size_t n)
 {
     const char *eq = strchr(assign, '=');
     const char *dot = strchr(assign, '.');
-    char section[32], name[32], sub[200], t[SOMAC_SANITIZE_MAX];
-    if (!eq || !dot || dot > eq || (size_t)(dot - assign) >= sizeof section
-        || (size_t)(eq - dot - 1) >= sizeof name) {
-        if (msg && n)
-            snprintf(msg, n, "'%s': expected SECTION.KEY=VALUE",
-                     somac_sanitize(assign, t, sizeof t));
-        return SOMAC_EINVAL;
-    }
-    memcpy(section, assign, (size_t)(dot - assign));
-    section[dot - assign] = '\0';
-    memcpy(name, dot + 1, (size_t)(eq - dot - 1));
-    name[eq - dot - 1] = '\0';
-    int k = somac__key_find(section, name);
-    if (k < 0) {
-        if (msg && n)
-        {
-            char full[72];
-            snprintf(full, sizeof full, "%s.%s", section, name);
-            snprintf(msg, n, "%s: unknown key", somac_sanitize(full, t, sizeof t));
-        }
-        return SOMAC_EINVAL;
-    }
+    char sub[200], t[SOMAC_SANITIZE_MAX];
+    if (!eq || !dot || dot > eq || (size_t)(dot - assign) >= 32 || (size_t)(eq - dot - 1) >= 32)
+        return somac__msg(msg, n, "'%s': expected SECTION.KEY=VALUE",
+                          somac_sanitize(assign, t, sizeof t));
+    char full[72]; /* "section.key" */
+    memcpy(full, assign, (size_t)(eq - assign));
+    full[eq - assign] = '\0';
+    int k = somac__key_lookup(assign, (size_t)(eq - assign));
+    if (k < 0)
+        return somac__msg(msg, n, "%s: unknown key", somac_sanitize(full, t, sizeof t));
     somac_design tmp = *d;
-    if (somac__key_set(&tmp, k, eq + 1, sub, sizeof sub)) {
-        if (msg && n)
-            snprintf(msg, n, "%s.%s: %s", section, name, sub);
-        return SOMAC_EINVAL;
-    }
+    if (somac__key_set(&tmp, k, eq + 1, sub, sizeof sub))
+        return somac__msg(msg, n, "%s: %s", full, sub);
     *d = tmp;
     return SOMAC_OK;
 }

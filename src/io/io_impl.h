@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "util/util_impl.h"
 #include "somac/core.h"
 #include "somac/units.h"
 #include "somac/io.h"
@@ -42,6 +43,9 @@ extern const somac__key somac__keys[];
 extern const int somac__nkeys;
 /* Index of the key section.name, or -1. */
 int somac__key_find(const char *section, const char *name);
+/* Index of the key named "section.key" by text[0..len) (split at the first
+ * '.'), or -1: the one splitter of design_set, sweep axes and reproduce. */
+int somac__key_lookup(const char *text, size_t len);
 /* Parse text into d for key k (range-checked, d changed only on success). */
 int somac__key_set(somac_design *d, int k, const char *text, char *msg, size_t n);
 /* As somac_design_check(), also giving the index of the offending key. */

@@ -2,7 +2,6 @@
  * name, quantity, offset in somac_design, valid range, display unit), the
  * parser of one value for a key, and the design check, which walks the same
  * table so that the file reader can name the line of the offending key. */
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <string.h>
@@ -24,23 +23,23 @@ const somac__key somac__keys[] = {
 };
 const int somac__nkeys = (int)(sizeof somac__keys / sizeof somac__keys[0]);
 
-static int bad(char *msg, size_t n, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static int bad(char *msg, size_t n, const char *fmt, ...)
-{
-    if (msg && n) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(msg, n, fmt, ap);
-        va_end(ap);
-    }
-    return SOMAC_EINVAL;
-}
-
 int somac__key_find(const char *section, const char *name)
 {
     for (int k = 0; k < somac__nkeys; k++)
         if (!strcmp(somac__keys[k].section, section) && !strcmp(somac__keys[k].name, name))
+            return k;
+    return -1;
+}
+
+int somac__key_lookup(const char *text, size_t len)
+{
+    const char *dot = memchr(text, '.', len);
+    if (!dot)
+        return -1;
+    size_t sl = (size_t)(dot - text), nl = len - sl - 1;
+    for (int k = 0; k < somac__nkeys; k++)
+        if (strlen(somac__keys[k].section) == sl && !memcmp(somac__keys[k].section, text, sl)
+            && strlen(somac__keys[k].name) == nl && !memcmp(somac__keys[k].name, dot + 1, nl))
             return k;
     return -1;
 }
@@ -52,7 +51,7 @@ static int in_range(const somac__key *k, double v)
 
 static int range_msg(const somac__key *k, double v, char *msg, size_t n)
 {
-    return bad(msg, n, "%g %s is outside (%g, %g%s %s", v * k->scale, k->unit,
+    return somac__msg(msg, n, "%g %s is outside (%g, %g%s %s", v * k->scale, k->unit,
                k->lo * k->scale, k->hi * k->scale, k->hi_open ? ")" : "]", k->unit);
 }
 
@@ -73,7 +72,7 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
         if (somac_parse_quantity(text, SOMAC_Q_NUMBER, &v, msg, n))
             return SOMAC_EINVAL;
         if (v != floor(v) || v < 2 || v > k->hi)
-            return bad(msg, n, "%g is not a whole number in 2..%d", v, (int)k->hi);
+            return somac__msg(msg, n, "%g is not a whole number in 2..%d", v, (int)k->hi);
         *(int *)base = (int)v;
         return SOMAC_OK;
     }
@@ -86,16 +85,16 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
         size_t len = comma ? (size_t)(comma - p) : strlen(p);
         char item[64];
         if (len >= sizeof item)
-            return bad(msg, n, "list item %d is too long", cnt + 1);
+            return somac__msg(msg, n, "list item %d is too long", cnt + 1);
         if (cnt == SOMAC_MAX_SEGMENTS)
-            return bad(msg, n, "more than %d values", SOMAC_MAX_SEGMENTS);
+            return somac__msg(msg, n, "more than %d values", SOMAC_MAX_SEGMENTS);
         memcpy(item, p, len);
         item[len] = '\0';
         char sub[160];
         if (somac_parse_quantity(item, k->q, &v, sub, sizeof sub))
-            return bad(msg, n, "value %d: %s", cnt + 1, sub);
+            return somac__msg(msg, n, "value %d: %s", cnt + 1, sub);
         if (!in_range(k, v))
-            return bad(msg, n, "value %d: %g N m/rad must be positive (and below 1)",
+            return somac__msg(msg, n, "value %d: %g N m/rad must be positive (and below 1)",
                        cnt + 1, v);
         vals[cnt++] = v;
         if (!comma)
@@ -116,24 +115,24 @@ int somac__design_check(const somac_design *d, int *key, char *msg, size_t n)
         char sub[200];
         if (k->type == SOMAC__KEY_REAL && !in_range(k, *(const double *)base)) {
             range_msg(k, *(const double *)base, sub, sizeof sub);
-            return bad(msg, n, "%s.%s = %s", k->section, k->name, sub);
+            return somac__msg(msg, n, "%s.%s = %s", k->section, k->name, sub);
         }
         if (k->type == SOMAC__KEY_COUNT
             && (*(const int *)base < 2 || *(const int *)base > (int)k->hi))
-            return bad(msg, n, "%s.%s = %d is outside 2..%d", k->section, k->name,
+            return somac__msg(msg, n, "%s.%s = %d is outside 2..%d", k->section, k->name,
                        *(const int *)base, (int)k->hi);
     }
     *key = somac__key_find("spring", "stiffness");
     if (d->n_stiffness != 0 && d->n_stiffness != d->segments)
-        return bad(msg, n, "spring.stiffness has %d values but spring.segments = %d",
+        return somac__msg(msg, n, "spring.stiffness has %d values but spring.segments = %d",
                    d->n_stiffness, d->segments);
     for (int i = 0; i < d->n_stiffness; i++)
         if (!isfinite(d->stiffness[i]) || !(d->stiffness[i] > 0.0))
-            return bad(msg, n, "spring.stiffness value %d (%g N m/rad) must be positive",
+            return somac__msg(msg, n, "spring.stiffness value %d (%g N m/rad) must be positive",
                        i + 1, d->stiffness[i]);
     *key = somac__key_find("spring", "bend_radius");
     if (d->bend_radius <= 0.5 * d->magnet_diameter)
-        return bad(msg, n,
+        return somac__msg(msg, n,
                    "spring.bend_radius = %g mm must exceed half the magnet diameter "
                    "(%g mm), or the spring folds inside the magnets",
                    d->bend_radius * 1e3, 0.5e3 * d->magnet_diameter);

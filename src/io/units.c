@@ -202,3 +202,36 @@ int somac_parse_quantity(const char *text, somac_quantity q, double *value,
     *value = v * scale;
     return SOMAC_OK;
 }
+
+int somac_range_parse(const char *text, somac_quantity q, double def_step, double r[3],
+                      char *msg, size_t n)
+{
+    const char *form = def_step > 0 ? "FROM:TO[:STEP]" : "FROM:TO:STEP";
+    char buf[128];
+    if (strlen(text) >= sizeof buf)
+        return somac__msg(msg, n, "range too long");
+    strcpy(buf, text);
+    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
+    if (!c1 || (!c2 && !(def_step > 0)) || (c2 && strchr(c2 + 1, ':')))
+        return somac__msg(msg, n, "expected %s", form);
+    *c1 = '\0';
+    if (c2)
+        *c2 = '\0';
+    const char *part[3] = {buf, c1 + 1, c2 ? c2 + 1 : NULL};
+    static const char *const label[3] = {"FROM", "TO", "STEP"};
+    double v[3] = {0, 0, def_step};
+    char sub[200];
+    for (int i = 0; i < 3 && part[i]; i++)
+        if (somac_parse_quantity(part[i], q, &v[i], sub, sizeof sub))
+            return somac__msg(msg, n, "%s: %s", label[i], sub);
+    if (v[0] > v[1]) {
+        char t0[SOMAC_SANITIZE_MAX], t1[SOMAC_SANITIZE_MAX];
+        return somac__msg(msg, n, "FROM (%s) is greater than TO (%s)",
+                          somac_sanitize(part[0], t0, sizeof t0),
+                          somac_sanitize(part[1], t1, sizeof t1));
+    }
+    if (!(v[2] > 0.0))
+        return somac__msg(msg, n, "STEP must be positive");
+    memcpy(r, v, sizeof v);
+    return SOMAC_OK;
+}

@@ -1,8 +1,10 @@
 /* select.c -- springs for a design from a catalogue: each position gets the
  * stock unit closest in relative k_b error, every unit used at most once,
- * the total error least (rectangular assignment by the Hungarian method). */
+ * the total error least (rectangular assignment by the Hungarian method);
+ * and what a selection costs in pivot error and efficiency. */
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "spring_impl.h"
 
@@ -119,4 +121,35 @@ done:
     free(rc_col);
     free(cost);
     return rc;
+}
+
+int somac_selection_cost_of(const somac_design *d, const double *kb, somac_selection_cost *out)
+{
+    somac *s = somac__create_with_kb(d, kb, NULL);
+    somac_advance *a = malloc(sizeof *a);
+    if (!s || !a) {
+        somac_free(s);
+        free(a);
+        return SOMAC_ENOMEM;
+    }
+    memset(out, 0, sizeof *out);
+    out->bending_min = out->propulsion_min = HUGE_VAL;
+    for (int g = 0; g <= 180; g += 10) {
+        if (somac_advance_gamma(s, g * M_PI / 180, a) != SOMAC_OK) {
+            out->failed++;
+            continue;
+        }
+        out->sigma_max = fmax(out->sigma_max, a->sigma);
+        out->dmax_max = fmax(out->dmax_max, a->dmax);
+        out->advanced++;
+        somac_efficiency ef;
+        if (g >= 30 && somac_efficiency_of(s, a, &ef) == SOMAC_OK) {
+            out->bending_min = fmin(out->bending_min, ef.bending_mean);
+            out->propulsion_min = fmin(out->propulsion_min, ef.propulsion_mean);
+            out->efficient++;
+        }
+    }
+    free(a);
+    somac_free(s);
+    return SOMAC_OK;
 }

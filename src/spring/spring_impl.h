@@ -1,6 +1,7 @@
 /* spring_impl.h -- private to libsomac: what the files of src/spring/ build
- * on.  The spring module uses only the public API (design, CSV reader); no
- * private declarations are shared yet. */
+ * on: the public API (design, CSV reader, advancement, efficiency), the
+ * message formatter and the comparison contexts of analysis/.  No private
+ * declarations of its own are shared yet. */
 #ifndef SOMAC_SPRING_IMPL_H
 #define SOMAC_SPRING_IMPL_H
 
@@ -8,5 +9,7 @@
 
 #include "somac/io.h"
 #include "somac/spring.h"
+#include "util/util_impl.h"
+#include "analysis/analysis_impl.h"
 
 #endif

@@ -5,6 +5,7 @@
 #define SOMAC_UTIL_IMPL_H
 
 #include <math.h>
+#include <stddef.h>
 
 #include "somac/core.h"
 
@@ -13,6 +14,15 @@
 /* dense.c: A dx = -F by partial pivoting (A n x n row-major, n <= SOMAC__NMAX,
  * overwritten); -1 if singular. */
 int somac__dense_solve(int n, double *A, const double *F, double *dx);
+
+/* msg.c: format a one-line message into buf (nothing when buf is NULL or len
+ * is 0, truncated to len); returns SOMAC_EINVAL, the usual status, so that
+ * `return somac__msg(msg, n, ...)` reports bad input in one line. */
+int somac__msg(char *buf, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+
+/* stats.c: mean and sample standard deviation (1/(n-1); 0 for n < 2; mean
+ * 0 for n = 0) of v[0..n-1]. */
+void somac__mean_sd(const double *v, int n, double *mean, double *sd);
 
 /* vec3.c: c = a x b (c may alias a or b). */
 void somac__cross(const double a[3], const double b[3], double c[3]);

@@ -1,0 +1,75 @@
+/* results.c -- the JSON and CSV forms of results that several commands
+ * write (sweeps: sweep, reproduce; efficiency tables: efficiency,
+ * reproduce), so that no command reaches into another. */
+#include "cli.h"
+
+json_t *sweep_json(const somac_sweep *sw)
+{
+    json_t *axes = json_array(), *cases = json_array();
+    for (int a = 0; a < sw->naxes; a++)
+        json_array_append_new(axes, cli_jpack("{s:s, s:f, s:f, s:f, s:i}", "name",
+                                              sw->axis[a].name, "from", sw->axis[a].from,
+                                              "to", sw->axis[a].to, "step", sw->axis[a].step,
+                                              "n", sw->axis[a].n));
+    for (int i = 0; i < sw->ncases; i++) {
+        const somac_sweep_case *c = &sw->cases[i];
+        json_t *v = cli_jarray(c->value, sw->naxes);
+        json_t *o = cli_jpack("{s:o, s:f, s:s}", "value", v, "gamma", c->gamma, "status",
+                              somac_strerror(c->status));
+        if (c->status == SOMAC_OK) {
+            cli_jset(o, "sigma", c->sigma);
+            cli_jset(o, "dmax", c->dmax);
+            cli_jset(o, "shape_error", c->shape_error);
+        }
+        json_array_append_new(cases, o);
+    }
+    return cli_jpack("{s:s, s:o, s:o, s:o}", "status", "ok", "axes", axes, "kb",
+                     cli_jarray(sw->kb, sw->segments), "cases", cases);
+}
+
+void efficiency_write_csv(FILE *f, int n, const somac_efficiency *ea, const int *oka,
+                          const somac_efficiency *eb, const int *okb, const char *cmp)
+{
+    fprintf(f, "gamma [deg],bending_mean,bending_sd,propulsion_mean,propulsion_sd,"
+               "%s_bending_mean,%s_bending_sd,%s_propulsion_mean,%s_propulsion_sd\n",
+            cmp, cmp, cmp, cmp);
+    for (int i = 0; i < n; i++) {
+        const somac_efficiency *e[2] = {&ea[i], &eb[i]};
+        int ok[2] = {oka[i], okb[i]};
+        fprintf(f, "%.12g", ea[i].gamma * RAD2DEG);
+        for (int k = 0; k < 2; k++) {
+            if (ok[k] && e[k]->bending_defined)
+                fprintf(f, ",%.12g,%.12g", e[k]->bending_mean, e[k]->bending_sd);
+            else
+                fprintf(f, ",,");
+            if (ok[k])
+                fprintf(f, ",%.12g,%.12g", e[k]->propulsion_mean, e[k]->propulsion_sd);
+            else
+                fprintf(f, ",,");
+        }
+        fputc('\n', f);
+    }
+}
+
+json_t *efficiency_json(int n, const somac_efficiency *e, const int *ok)
+{
+    json_t *a = json_array();
+    for (int i = 0; i < n; i++) {
+        json_t *o = cli_jpack("{s:f, s:s}", "gamma", e[i].gamma, "status",
+                              ok[i] ? "ok" : somac_strerror(SOMAC_ENOCONV));
+        if (ok[i]) {
+            if (e[i].bending_defined) {
+                json_object_set_new(o, "bending", cli_jarray(e[i].bending, e[i].lengths));
+                cli_jset(o, "bending_mean", e[i].bending_mean);
+                cli_jset(o, "bending_sd", e[i].bending_sd);
+            } else {
+                json_object_set_new(o, "bending_mean", json_null());
+            }
+            json_object_set_new(o, "propulsion", cli_jarray(e[i].propulsion, e[i].lengths - 1));
+            cli_jset(o, "propulsion_mean", e[i].propulsion_mean);
+            cli_jset(o, "propulsion_sd", e[i].propulsion_sd);
+        }
+        json_array_append_new(a, o);
+    }
+    return a;
+}

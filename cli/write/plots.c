@@ -6,35 +6,16 @@
 #include "figure.h"
 #include "plots.h"
 
+/* The display unit and scale of a swept key (the library's key table). */
 static const char *key_unit(const somac_axis *ax, double *scale)
 {
-    /* the display unit of a swept key, from its name */
-    static const struct {
-        const char *name, *unit;
-        double scale;
-    } u[] = {{"magnet.remanence", "T", 1},      {"magnet.diameter", "mm", 1e3},
-             {"magnet.length", "mm", 1e3},      {"spring.bend_radius", "mm", 1e3},
-             {"spring.design_angle", "deg", RAD2DEG}, {"field.strength", "mT", 1e3},
-             {"field.beta", "deg", RAD2DEG},    {"lumen.distance", "mm", 1e3}};
-    for (size_t i = 0; i < sizeof u / sizeof u[0]; i++)
-        if (!strcmp(ax->name, u[i].name)) {
-            *scale = u[i].scale;
-            return u[i].unit;
-        }
+    somac_key_info k;
+    if (somac_key_info_of(ax->key, &k) == SOMAC_OK) {
+        *scale = k.scale;
+        return k.unit;
+    }
     *scale = 1;
     return "SI";
-}
-
-static double design_value(const somac_design *d, const char *name)
-{
-    if (!strcmp(name, "magnet.remanence")) return d->remanence;
-    if (!strcmp(name, "magnet.diameter")) return d->magnet_diameter;
-    if (!strcmp(name, "magnet.length")) return d->magnet_length;
-    if (!strcmp(name, "spring.bend_radius")) return d->bend_radius;
-    if (!strcmp(name, "spring.design_angle")) return d->design_angle;
-    if (!strcmp(name, "field.strength")) return d->field;
-    if (!strcmp(name, "field.beta")) return d->beta;
-    return d->lumen_distance;
 }
 
 #define NUM(ok, v) ((ok) ? (v) : NAN)
@@ -92,12 +73,12 @@ int plot_sweep(outdir *o, const char *name, const somac_sweep *sw, const somac_d
     char xl[128], yl[128];
     if (sw->naxes == 1) {
         mx = 2 * d->design_angle * RAD2DEG;
-        my = design_value(d, sw->axis[0].name) * s0;
+        my = somac_key_value(d, sw->axis[0].key) * s0;
         snprintf(xl, sizeof xl, "target direction {/Symbol g} [deg]");
         snprintf(yl, sizeof yl, "%s [%s]", sw->axis[0].name, u0);
     } else {
-        mx = design_value(d, sw->axis[0].name) * s0;
-        my = design_value(d, sw->axis[1].name) * s1;
+        mx = somac_key_value(d, sw->axis[0].key) * s0;
+        my = somac_key_value(d, sw->axis[1].key) * s1;
         snprintf(xl, sizeof xl, "%s [%s]", sw->axis[0].name, u0);
         snprintf(yl, sizeof yl, "%s [%s]", sw->axis[1].name, u1);
     }

@@ -27,6 +27,28 @@ int somac_design_load(somac_design *d, const char *path, char *msg, size_t msgle
 int somac_design_set(somac_design *d, const char *assignment, char *msg,
                      size_t msglen);
 
+/* The design keys, one per design-file key (and --set / --vary name), for
+ * callers that list, label or sweep them.  The table is static: the strings
+ * belong to the library and live as long as the program. */
+typedef struct somac_key_info {
+    const char *section, *name; /* "field", "strength" */
+    somac_quantity quantity;
+    const char *unit;           /* display unit ("mT"; "" for a count) */
+    double scale;               /* SI value x scale = value in unit */
+    double lo, hi;              /* valid range [SI]: (lo, hi], or (lo, hi) if hi_open */
+    int hi_open;
+    int real;                   /* 1 for one real value: the keys a sweep can vary */
+} somac_key_info;
+
+int somac_key_count(void);
+/* Key i (0 .. somac_key_count() - 1) into *out; SOMAC_EINVAL outside. */
+int somac_key_info_of(int i, somac_key_info *out);
+/* Index of the key "section.key" (e.g. "field.strength"; also somac_axis.key),
+ * or -1. */
+int somac_key_index(const char *name);
+/* The SI value of real key i in d; NaN for a count or list key or a bad i. */
+double somac_key_value(const somac_design *d, int i);
+
 /* ------------------------------------------------------------------------ */
 /* CSV tables (units in the header: "gamma [deg]")                            */
 

@@ -44,6 +44,34 @@ int somac__key_lookup(const char *text, size_t len)
     return -1;
 }
 
+int somac_key_count(void)
+{
+    return somac__nkeys;
+}
+
+int somac_key_info_of(int i, somac_key_info *out)
+{
+    if (i < 0 || i >= somac__nkeys)
+        return SOMAC_EINVAL;
+    const somac__key *k = &somac__keys[i];
+    *out = (somac_key_info){.section = k->section, .name = k->name, .quantity = k->q,
+                            .unit = k->unit, .scale = k->scale, .lo = k->lo, .hi = k->hi,
+                            .hi_open = k->hi_open, .real = k->type == SOMAC__KEY_REAL};
+    return SOMAC_OK;
+}
+
+int somac_key_index(const char *name)
+{
+    return somac__key_lookup(name, strlen(name));
+}
+
+double somac_key_value(const somac_design *d, int i)
+{
+    if (i < 0 || i >= somac__nkeys || somac__keys[i].type != SOMAC__KEY_REAL)
+        return NAN;
+    return *(const double *)((const char *)d + somac__keys[i].offset);
+}
+
 static int in_range(const somac__key *k, double v)
 {
     return isfinite(v) && v > k->lo && (k->hi_open ? v < k->hi : v <= k->hi);

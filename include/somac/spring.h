@@ -2,9 +2,9 @@
  * checks, measured k_c, catalogues and the selection of stock springs.
  *
  * Ownership: somac_catalogue_read() and somac_spring_search() allocate
- * their result array; the caller frees it with free().  somac_select_springs()
- * and somac_selection_cost_of() allocate working memory (the latter a
- * context) and free it before returning.  Everything else is pure and
+ * their result array; the caller frees it with free().  somac_select_springs(),
+ * somac_spring_measure() and somac_selection_cost_of() allocate working
+ * memory (the last a context) and free it before returning.  Everything else is pure and
  * allocates nothing.  No shared context: all calls are safe from any thread
  * on distinct outputs.
  */
@@ -52,7 +52,8 @@ double somac_spring_kb_from_kc(double kc, double D, double E, double nu);
 double somac_spring_kc_from_kb(double kb, double D, double E, double nu);
 
 /* Measured compression stiffness: k_c = m g / mean(dl) over n trials, with
- * the sample standard deviation of m g / dl_i. */
+ * the sample standard deviation of m g / dl_i (SOMAC_ENOMEM if n values
+ * cannot be held). */
 int somac_spring_measure(double mass, double g, const double *dl, int n, double *kc,
                          double *kc_sd, char *msg, size_t msglen);
 

@@ -41,8 +41,8 @@ static int pair_eval(const somac_source *s, double theta, const double tip[3],
             ck[i] = c->c[i] + side * 0.5 * c->D * u[i];
         somac__frame_in(Q, ck, p, pl);
         if (somac__loop_wire_distance(c->R, pl) <= 1e-9 * c->R)
-            return somac__field_msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on a coil's wire",
-                                    p[0], p[1], p[2]);
+            return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on a coil's wire",
+                              p[0], p[1], p[2]);
         somac__loop_local_bg(c->R, c->I, pl, Bl, Gl);
         somac__frame_out(Q, Bl, Gl, B, G);
         for (int i = 0; i < 3; i++) {
@@ -62,16 +62,16 @@ int somac_source_coil_pair(double R, double D, const double centre[3], double st
 {
     *out = NULL;
     if (!(R > 0) || !isfinite(R))
-        return somac__field_msg(msg, msglen, "coil pair: radius must be positive (got %g m)", R);
+        return somac__msg(msg, msglen, "coil pair: radius must be positive (got %g m)", R);
     if (!(D > 0) || !isfinite(D))
-        return somac__field_msg(msg, msglen, "coil pair: separation must be positive (got %g m)", D);
+        return somac__msg(msg, msglen, "coil pair: separation must be positive (got %g m)", D);
     if (!centre || !somac__finite3(centre))
-        return somac__field_msg(msg, msglen, "coil pair: centre is missing or not finite");
+        return somac__msg(msg, msglen, "coil pair: centre is missing or not finite");
     if (centre[0] != 0)
-        return somac__field_msg(msg, msglen, "coil pair: centre must lie in the bending plane (x = 0, got %g m)",
-                                centre[0]);
+        return somac__msg(msg, msglen, "coil pair: centre must lie in the bending plane (x = 0, got %g m)",
+                          centre[0]);
     if (!(strength >= 0) || !isfinite(strength))
-        return somac__field_msg(msg, msglen, "coil pair: strength must be >= 0 (got %g T)", strength);
+        return somac__msg(msg, msglen, "coil pair: strength must be >= 0 (got %g T)", strength);
     pair_src *c = (pair_src *)somac__source_alloc(sizeof *c, &pair_type, SOMAC_TIP_NONE);
     if (!c)
         return SOMAC_FIELD_ENOMEM;
@@ -131,17 +131,17 @@ int somac_coil_pair_fit(double R, const double *z, const double *b, int n,
                         char *msg, size_t msglen)
 {
     if (!(R > 0) || !isfinite(R))
-        return somac__field_msg(msg, msglen, "coil pair fit: radius must be positive (got %g m)", R);
+        return somac__msg(msg, msglen, "coil pair fit: radius must be positive (got %g m)", R);
     if (!z || !b || n < 2)
-        return somac__field_msg(msg, msglen, "coil pair fit: needs at least 2 profile points (got %d)", n);
+        return somac__msg(msg, msglen, "coil pair fit: needs at least 2 profile points (got %d)", n);
     double bb = 0;
     for (int i = 0; i < n; i++) {
         if (!isfinite(z[i]) || !isfinite(b[i]))
-            return somac__field_msg(msg, msglen, "coil pair fit: profile point %d is not finite", i + 1);
+            return somac__msg(msg, msglen, "coil pair fit: profile point %d is not finite", i + 1);
         bb += b[i] * b[i];
     }
     if (!(bb > 0))
-        return somac__field_msg(msg, msglen, "coil pair fit: the profile is zero");
+        return somac__msg(msg, msglen, "coil pair fit: the profile is zero");
     enum { NS = 400, NMIN = 8 };
     double Dmax = 20 * R, cost[NS + 2], I;
     cost[0] = cost[NS + 1] = INFINITY;
@@ -160,7 +160,7 @@ int somac_coil_pair_fit(double R, const double *z, const double *b, int n,
         nm++;
     }
     if (!nm)
-        return somac__field_msg(msg, msglen, "coil pair fit: no separation in (0, %g m] fits", Dmax);
+        return somac__msg(msg, msglen, "coil pair fit: no separation in (0, %g m] fits", Dmax);
     double best = INFINITY;
     for (int k = 0; k < nm; k++)
         best = fmin(best, cc[k]);

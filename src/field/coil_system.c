@@ -234,7 +234,7 @@ static int sys_eval(const somac_source *src, double theta, const double tip[3],
     double I[MAXN], dI[MAXN];
     int rc = sys_solve(s, theta, I, dI, NULL, NULL);
     if (rc) {
-        somac__field_msg(msg, msglen, "coil system: the current solve failed");
+        somac__msg(msg, msglen, "coil system: the current solve failed");
         return rc;
     }
     memset(v, 0, sizeof *v);
@@ -274,21 +274,21 @@ int somac_source_coil_system(const somac_coil_system_spec *sp, somac_source **ou
 {
     *out = NULL;
     if (!sp || sp->n < 1 || sp->n > MAXN || !sp->coils)
-        return somac__field_msg(msg, msglen, "coil system: needs 1..%d coils (got %d)", MAXN,
-                                sp ? sp->n : 0);
+        return somac__msg(msg, msglen, "coil system: needs 1..%d coils (got %d)", MAXN,
+                          sp ? sp->n : 0);
     if (!somac__finite3(sp->aim))
-        return somac__field_msg(msg, msglen, "coil system: aim point is not finite");
+        return somac__msg(msg, msglen, "coil system: aim point is not finite");
     if (sp->aim[0] != 0)
-        return somac__field_msg(msg, msglen, "coil system: aim point must lie in the bending plane (x = 0, got %g m)",
-                                sp->aim[0]);
+        return somac__msg(msg, msglen, "coil system: aim point must lie in the bending plane (x = 0, got %g m)",
+                          sp->aim[0]);
     if (!(sp->strength >= 0) || !isfinite(sp->strength))
-        return somac__field_msg(msg, msglen, "coil system: strength must be >= 0 (got %g T)", sp->strength);
+        return somac__msg(msg, msglen, "coil system: strength must be >= 0 (got %g T)", sp->strength);
     if (!(sp->gradient_weight >= 0) || !isfinite(sp->gradient_weight))
-        return somac__field_msg(msg, msglen, "coil system: gradient weight must be >= 0 (got %g m)",
-                                sp->gradient_weight);
+        return somac__msg(msg, msglen, "coil system: gradient weight must be >= 0 (got %g m)",
+                          sp->gradient_weight);
     for (int i = 0; i < 3; i++)
         if (!somac__finite3(sp->gradient[i]))
-            return somac__field_msg(msg, msglen, "coil system: commanded gradient is not finite");
+            return somac__msg(msg, msglen, "coil system: commanded gradient is not finite");
     sys_src *s = (sys_src *)somac__source_alloc(sizeof *s, &sys_type, SOMAC_TIP_NONE);
     if (!s)
         return SOMAC_FIELD_ENOMEM;
@@ -300,8 +300,8 @@ int somac_source_coil_system(const somac_coil_system_spec *sp, somac_source **ou
     for (int k = 0; k < sp->n; k++) {
         somac_coil c = sp->coils[k];
         if (!(c.current >= 0) || !isfinite(c.current)) {
-            rc = somac__field_msg(msg, msglen, "coil system: coil %d: current bound must be >= 0 (got %g A)",
-                                  k + 1, c.current);
+            rc = somac__msg(msg, msglen, "coil system: coil %d: current bound must be >= 0 (got %g A)",
+                            k + 1, c.current);
             goto fail;
         }
         s->Imax[k] = c.current;
@@ -327,7 +327,7 @@ int somac_source_coil_system(const somac_coil_system_spec *sp, somac_source **ou
                 dmax = fmax(dmax, s->H[i][i]);
         }
     if (!(dmax > 0)) {
-        rc = somac__field_msg(msg, msglen, "coil system: no coil makes a field at the aim point");
+        rc = somac__msg(msg, msglen, "coil system: no coil makes a field at the aim point");
         goto fail;
     }
     s->lambda = 1e-12 * dmax;

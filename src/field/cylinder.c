@@ -77,8 +77,8 @@ static int magnet_bg(const somac_magnet *m, const double c[3], const double Q[3]
     double rho = hypot(pl[0], pl[1]);
     double d = hypot(fmax(rho - a, 0), fmax(fabs(pl[2]) - b, 0));
     if (d <= 1e-9 * fmax(a, b))
-        return somac__field_msg(msg, msglen, "%s: the point (%g, %g, %g) m is inside the magnet",
-                                name, p[0], p[1], p[2]);
+        return somac__msg(msg, msglen, "%s: the point (%g, %g, %g) m is inside the magnet",
+                          name, p[0], p[1], p[2]);
     memset(v, 0, sizeof *v);
     if (m->model == SOMAC_MAGNET_DIPOLE) {
         double mz[3] = {0, 0, m->remanence * M_PI * a * a * m->length / SOMAC_MU0};
@@ -93,15 +93,15 @@ static int magnet_bg(const somac_magnet *m, const double c[3], const double Q[3]
 static int magnet_check(const somac_magnet *m, const char *name, char *msg, size_t msglen)
 {
     if (!m)
-        return somac__field_msg(msg, msglen, "%s: missing magnet", name);
+        return somac__msg(msg, msglen, "%s: missing magnet", name);
     if (!isfinite(m->remanence))
-        return somac__field_msg(msg, msglen, "%s: remanence is not finite", name);
+        return somac__msg(msg, msglen, "%s: remanence is not finite", name);
     if (!(m->diameter > 0) || !isfinite(m->diameter))
-        return somac__field_msg(msg, msglen, "%s: diameter must be positive (got %g m)", name, m->diameter);
+        return somac__msg(msg, msglen, "%s: diameter must be positive (got %g m)", name, m->diameter);
     if (!(m->length > 0) || !isfinite(m->length))
-        return somac__field_msg(msg, msglen, "%s: length must be positive (got %g m)", name, m->length);
+        return somac__msg(msg, msglen, "%s: length must be positive (got %g m)", name, m->length);
     if (m->model != SOMAC_MAGNET_CYLINDER && m->model != SOMAC_MAGNET_DIPOLE)
-        return somac__field_msg(msg, msglen, "%s: model must be cylinder or dipole", name);
+        return somac__msg(msg, msglen, "%s: model must be cylinder or dipole", name);
     return SOMAC_FIELD_OK;
 }
 
@@ -135,9 +135,9 @@ int somac_source_magnet(const somac_magnet *m, const double centre[3], const dou
     if (rc)
         return rc;
     if (!centre || !somac__finite3(centre))
-        return somac__field_msg(msg, msglen, "magnet: centre is missing or not finite");
+        return somac__msg(msg, msglen, "magnet: centre is missing or not finite");
     if (!axis || !somac__frame(axis, Q))
-        return somac__field_msg(msg, msglen, "magnet: axis must be a finite non-zero vector");
+        return somac__msg(msg, msglen, "magnet: axis must be a finite non-zero vector");
     magnet_src *g = (magnet_src *)somac__source_alloc(
         sizeof *g, m->model == SOMAC_MAGNET_DIPOLE ? &dipole_type : &cylinder_type, SOMAC_TIP_NONE);
     if (!g)
@@ -190,14 +190,14 @@ int somac_source_epm(const somac_magnet *m, double height, const double aim[3],
     if (rc)
         return rc;
     if (!(height > 0.5 * m->diameter) || !isfinite(height))
-        return somac__field_msg(msg, msglen,
-                                "epm: height %g m must exceed the magnet's radius (%g m)",
-                                height, 0.5 * m->diameter);
+        return somac__msg(msg, msglen,
+                          "epm: height %g m must exceed the magnet's radius (%g m)",
+                          height, 0.5 * m->diameter);
     if (aim && !somac__finite3(aim))
-        return somac__field_msg(msg, msglen, "epm: aim point is not finite");
+        return somac__msg(msg, msglen, "epm: aim point is not finite");
     if (aim && aim[0] != 0)
-        return somac__field_msg(msg, msglen, "epm: aim point must lie in the bending plane (x = 0, got %g m)",
-                                aim[0]);
+        return somac__msg(msg, msglen, "epm: aim point must lie in the bending plane (x = 0, got %g m)",
+                          aim[0]);
     epm_src *g = (epm_src *)somac__source_alloc(sizeof *g, &epm_type,
                                                 aim ? SOMAC_TIP_NONE : SOMAC_TIP_TRANSLATES);
     if (!g)
@@ -239,9 +239,9 @@ int somac_epm_height(const somac_magnet *m, double strength, double *height,
     mm.remanence = J;
     double top = somac_magnet_side_field(&mm, lo);
     if (!(strength > 0) || !isfinite(strength) || strength >= top)
-        return somac__field_msg(msg, msglen,
-                                "epm height: |B| = %g T is not reached below the magnet (0 < |B| < %g T at its face)",
-                                strength, top);
+        return somac__msg(msg, msglen,
+                          "epm height: |B| = %g T is not reached below the magnet (0 < |B| < %g T at its face)",
+                          strength, top);
     double hi = 2 * lo;
     while (somac_magnet_side_field(&mm, hi) > strength)
         hi *= 2; /* terminates: the field falls like 1/d^3 */

@@ -5,6 +5,7 @@
 
 #include <stddef.h>
 
+#include "util/util_impl.h"
 #include "somac/field.h"
 
 /* One kind of source.  eval fills all of *v (B, G, dB_dtheta, dB_dtip) or
@@ -22,9 +23,8 @@ struct somac_source {
     somac_tip_dependence tip;
 };
 
-/* One-line message into msg (if any); returns SOMAC_FIELD_EINVAL. */
-int somac__field_msg(char *msg, size_t msglen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
+/* One-line messages: somac__msg() (util/util_impl.h), whose SOMAC_EINVAL is
+ * SOMAC_FIELD_EINVAL. */
 
 /* Allocate a zeroed source of size bytes with its type set. */
 somac_source *somac__source_alloc(size_t size, const somac__source_type *type,

@@ -168,9 +168,9 @@ static int coil_eval(const somac_source *s, double theta, const double tip[3],
     double dr = fmax(fmax(c->c.r_inner - rho, rho - c->c.r_outer), 0);
     double dz = fmax(fabs(pl[2]) - 0.5 * c->c.length, 0);
     if (hypot(dr, dz) <= 1e-9 * c->c.r_outer)
-        return somac__field_msg(msg, msglen, "%s: the point (%g, %g, %g) m is %s",
-                                s->type->name, p[0], p[1], p[2],
-                                c->n == 1 ? "on the loop's wire" : "inside the coil's winding");
+        return somac__msg(msg, msglen, "%s: the point (%g, %g, %g) m is %s",
+                          s->type->name, p[0], p[1], p[2],
+                          c->n == 1 ? "on the loop's wire" : "inside the coil's winding");
     double Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}};
     for (int k = 0; k < c->n; k++) {
         double q[3] = {pl[0], pl[1], pl[2] - c->dz[k]}, b[3], g[3][3];
@@ -208,24 +208,24 @@ void somac_coil_loop(somac_coil *c, const double centre[3], const double axis[3]
 static int coil_check(const somac_coil *c, double Q[3][3], char *msg, size_t msglen)
 {
     if (!c)
-        return somac__field_msg(msg, msglen, "coil: missing");
+        return somac__msg(msg, msglen, "coil: missing");
     if (!somac__finite3(c->centre))
-        return somac__field_msg(msg, msglen, "coil: centre is not finite");
+        return somac__msg(msg, msglen, "coil: centre is not finite");
     if (!somac__frame(c->axis, Q))
-        return somac__field_msg(msg, msglen, "coil: axis must be a finite non-zero vector");
+        return somac__msg(msg, msglen, "coil: axis must be a finite non-zero vector");
     if (!(c->r_inner > 0) || !isfinite(c->r_inner))
-        return somac__field_msg(msg, msglen, "coil: radius must be positive (got %g m)", c->r_inner);
+        return somac__msg(msg, msglen, "coil: radius must be positive (got %g m)", c->r_inner);
     if (!(c->r_outer >= c->r_inner) || !isfinite(c->r_outer))
-        return somac__field_msg(msg, msglen, "coil: outer radius %g m is below the inner radius %g m",
-                                c->r_outer, c->r_inner);
+        return somac__msg(msg, msglen, "coil: outer radius %g m is below the inner radius %g m",
+                          c->r_outer, c->r_inner);
     if (!(c->length >= 0) || !isfinite(c->length))
-        return somac__field_msg(msg, msglen, "coil: length must be >= 0 (got %g m)", c->length);
+        return somac__msg(msg, msglen, "coil: length must be >= 0 (got %g m)", c->length);
     if (!(c->turns > 0) || !isfinite(c->turns))
-        return somac__field_msg(msg, msglen, "coil: turns must be positive (got %g)", c->turns);
+        return somac__msg(msg, msglen, "coil: turns must be positive (got %g)", c->turns);
     if (!isfinite(c->current))
-        return somac__field_msg(msg, msglen, "coil: current is not finite");
+        return somac__msg(msg, msglen, "coil: current is not finite");
     if (c->n_radial < 0 || c->n_radial > MAX_NODES || c->n_axial < 0 || c->n_axial > MAX_NODES)
-        return somac__field_msg(msg, msglen, "coil: quadrature nodes must be 0..%d", MAX_NODES);
+        return somac__msg(msg, msglen, "coil: quadrature nodes must be 0..%d", MAX_NODES);
     return SOMAC_FIELD_OK;
 }
 

@@ -1,23 +1,13 @@
 /* source.c -- what every source shares: evaluation through the type table,
  * name, tip dependence, free; messages, frames, Gauss-Legendre nodes. */
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "field_impl.h"
 
-int somac__field_msg(char *msg, size_t msglen, const char *fmt, ...)
-{
-    if (msg && msglen) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(msg, msglen, fmt, ap);
-        va_end(ap);
-    }
-    return SOMAC_FIELD_EINVAL;
-}
+_Static_assert((int)SOMAC_FIELD_EINVAL == (int)SOMAC_EINVAL, "somac__msg() returns SOMAC_EINVAL");
 
 somac_source *somac__source_alloc(size_t size, const somac__source_type *type,
                                   somac_tip_dependence tip)
@@ -40,14 +30,14 @@ int somac_source_eval_full(const somac_source *s, double theta, const double tip
                            size_t msglen)
 {
     if (!s || !p || !v)
-        return somac__field_msg(msg, msglen, "field evaluation: missing source, point or output");
+        return somac__msg(msg, msglen, "field evaluation: missing source, point or output");
     if (!isfinite(theta))
-        return somac__field_msg(msg, msglen, "%s: theta is not finite", s->type->name);
+        return somac__msg(msg, msglen, "%s: theta is not finite", s->type->name);
     if (!somac__finite3(p))
-        return somac__field_msg(msg, msglen, "%s: the point is not finite", s->type->name);
+        return somac__msg(msg, msglen, "%s: the point is not finite", s->type->name);
     if (s->tip != SOMAC_TIP_NONE && (!tip || !somac__finite3(tip)))
-        return somac__field_msg(msg, msglen, "%s: follows the tip, but the tip is %s",
-                                s->type->name, tip ? "not finite" : "missing");
+        return somac__msg(msg, msglen, "%s: follows the tip, but the tip is %s",
+                          s->type->name, tip ? "not finite" : "missing");
     return s->type->eval(s, theta, tip, p, v, msg, msglen);
 }
 

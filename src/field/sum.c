@@ -40,14 +40,14 @@ int somac_source_sum(somac_source *const *parts, int n, somac_source **out,
 {
     *out = NULL;
     if (!parts || n < 1)
-        return somac__field_msg(msg, msglen, "sum: needs at least one source (got %d)", n);
+        return somac__msg(msg, msglen, "sum: needs at least one source (got %d)", n);
     int n_tip = 0;
     for (int k = 0; k < n; k++) {
         if (!parts[k])
-            return somac__field_msg(msg, msglen, "sum: source %d is missing", k + 1);
+            return somac__msg(msg, msglen, "sum: source %d is missing", k + 1);
         for (int j = 0; j < k; j++)
             if (parts[j] == parts[k])
-                return somac__field_msg(msg, msglen, "sum: source %d is given twice", k + 1);
+                return somac__msg(msg, msglen, "sum: source %d is given twice", k + 1);
         n_tip += parts[k]->tip != SOMAC_TIP_NONE;
     }
     int all = 1;

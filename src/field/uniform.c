@@ -30,8 +30,8 @@ int somac_source_uniform(double strength, somac_source **out, char *msg, size_t 
 {
     *out = NULL;
     if (!isfinite(strength) || strength < 0)
-        return somac__field_msg(msg, msglen, "uniform: strength must be finite and >= 0 (got %g T)",
-                                strength);
+        return somac__msg(msg, msglen, "uniform: strength must be finite and >= 0 (got %g T)",
+                          strength);
     uniform_src *u = (uniform_src *)somac__source_alloc(sizeof *u, &uniform_type, SOMAC_TIP_NONE);
     if (!u)
         return SOMAC_FIELD_ENOMEM;

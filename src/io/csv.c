@@ -92,9 +92,8 @@ int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t n)
         lineno++;
         if (strlen(line) > MAXLINE) {
             rc = SOMAC_EINVAL;
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: line is longer than %d characters", path, lineno,
-                         MAXLINE);
+            somac__msg(msg, n, "%s:%d: line is longer than %d characters", path, lineno,
+                       MAXLINE);
             goto fail;
         }
         char *t = trim(line);
@@ -103,8 +102,7 @@ int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t n)
         int k = split(t, cell, MAXCOLS);
         if (k < 0) {
             rc = SOMAC_EINVAL;
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: more than %d columns", path, lineno, MAXCOLS);
+            somac__msg(msg, n, "%s:%d: more than %d columns", path, lineno, MAXCOLS);
             goto fail;
         }
         if (!c->head) { /* header: "name [unit]" */
@@ -120,9 +118,8 @@ int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t n)
                     if (!e || e[1]) {
                         rc = SOMAC_EINVAL;
                         char q[SOMAC_SANITIZE_MAX];
-                        if (msg && n)
-                            snprintf(msg, n, "%s:%d: header '%s': expected 'name [unit]'",
-                                     path, lineno, somac_sanitize(cell[j], q, sizeof q));
+                        somac__msg(msg, n, "%s:%d: header '%s': expected 'name [unit]'",
+                                   path, lineno, somac_sanitize(cell[j], q, sizeof q));
                         goto fail;
                     }
                     *br = *e = '\0';
@@ -131,18 +128,16 @@ int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t n)
                 }
                 if (!*name) {
                     rc = SOMAC_EINVAL;
-                    if (msg && n)
-                        snprintf(msg, n, "%s:%d: header column %d has no name", path,
-                                 lineno, j + 1);
+                    somac__msg(msg, n, "%s:%d: header column %d has no name", path,
+                               lineno, j + 1);
                     goto fail;
                 }
                 for (int i = 0; i < j; i++)
                     if (!strcmp(c->head[i], name)) {
                         rc = SOMAC_EINVAL;
                         char q[SOMAC_SANITIZE_MAX];
-                        if (msg && n)
-                            snprintf(msg, n, "%s:%d: column '%s' appears twice", path,
-                                     lineno, somac_sanitize(name, q, sizeof q));
+                        somac__msg(msg, n, "%s:%d: column '%s' appears twice", path,
+                                   lineno, somac_sanitize(name, q, sizeof q));
                         goto fail;
                     }
                 if (!(c->head[j] = dup(name, strlen(name))) || !(c->unit[j] = dup(u, strlen(u))))
@@ -152,9 +147,8 @@ int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t n)
         }
         if (k != c->ncols) {
             rc = SOMAC_EINVAL;
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: %d cells, the header has %d", path, lineno, k,
-                         c->ncols);
+            somac__msg(msg, n, "%s:%d: %d cells, the header has %d", path, lineno, k,
+                       c->ncols);
             goto fail;
         }
         if (c->nrows == c->cap) {
@@ -181,16 +175,15 @@ int somac_csv_read(const char *path, somac_csv **out, char *msg, size_t n)
     }
     if (!c->head) {
         rc = SOMAC_EINVAL;
-        if (msg && n)
-            snprintf(msg, n, "%s: no header row", path);
+        somac__msg(msg, n, "%s: no header row", path);
         goto fail;
     }
     free(text);
     *out = c;
     return SOMAC_OK;
 fail:
-    if (rc == SOMAC_ENOMEM && msg && n)
-        snprintf(msg, n, "%s: out of memory", path);
+    if (rc == SOMAC_ENOMEM)
+        somac__msg(msg, n, "%s: out of memory", path);
     free(text);
     somac_csv_free(c);
     return rc;
@@ -222,9 +215,7 @@ int somac_csv_number(const somac_csv *c, int i, int j, somac_quantity q, double 
     const char *cell = somac_csv_cell(c, i, j);
     somac_sanitize(c->head[j], h, sizeof h);
     if (!*cell) {
-        if (msg && n)
-            snprintf(msg, n, "%s:%d: column '%s': empty cell", c->path, c->lines[i], h);
-        return SOMAC_EINVAL;
+        return somac__msg(msg, n, "%s:%d: column '%s': empty cell", c->path, c->lines[i], h);
     }
     /* the header's unit applies unless the cell carries its own */
     char *end;
@@ -236,7 +227,7 @@ int somac_csv_number(const somac_csv *c, int i, int j, somac_quantity q, double 
     else
         snprintf(text, sizeof text, "%s %s", cell, c->unit[j]);
     int rc = somac_parse_quantity(text, q, v, sub, sizeof sub);
-    if (rc && msg && n)
-        snprintf(msg, n, "%s:%d: column '%s': %s", c->path, c->lines[i], h, sub);
+    if (rc)
+        somac__msg(msg, n, "%s:%d: column '%s': %s", c->path, c->lines[i], h, sub);
     return rc;
 }

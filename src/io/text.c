@@ -16,17 +16,13 @@ int somac__text_read(const char *path, const char *what, size_t max, char **buf,
     *len = 0;
     FILE *f = fopen(path, "r");
     if (!f) {
-        if (msg && n)
-            snprintf(msg, n, "%s: cannot open%s%s: %s", path, what ? " " : "", what ? what : "",
-                     strerror(errno));
-        return SOMAC_EINVAL;
+        return somac__msg(msg, n, "%s: cannot open%s%s: %s", path, what ? " " : "", what ? what : "",
+                          strerror(errno));
     }
     struct stat sb;
     if (fstat(fileno(f), &sb) == 0 && S_ISDIR(sb.st_mode)) {
         fclose(f);
-        if (msg && n)
-            snprintf(msg, n, "%s: is a directory", path);
-        return SOMAC_EINVAL;
+        return somac__msg(msg, n, "%s: is a directory", path);
     }
     size_t cap = 0, k = 0;
     char *b = NULL;
@@ -39,8 +35,7 @@ int somac__text_read(const char *path, const char *what, size_t max, char **buf,
             char *nb = realloc(b, nc);
             if (!nb) {
                 rc = SOMAC_ENOMEM;
-                if (msg && n)
-                    snprintf(msg, n, "%s: out of memory", path);
+                somac__msg(msg, n, "%s: out of memory", path);
                 break;
             }
             b = nb;
@@ -53,24 +48,21 @@ int somac__text_read(const char *path, const char *what, size_t max, char **buf,
             for (const char *c = b; c < z; c++)
                 line += *c == '\n';
             rc = SOMAC_EINVAL;
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: NUL byte at offset %zu: not a text file", path, line,
-                         (size_t)(z - b));
+            somac__msg(msg, n, "%s:%d: NUL byte at offset %zu: not a text file", path, line,
+                       (size_t)(z - b));
             break;
         }
         k += got;
         if (k > max) {
             rc = SOMAC_EINVAL;
-            if (msg && n)
-                snprintf(msg, n, "%s: larger than %zu bytes, the limit for %s", path, max,
-                         what ? what : "this file");
+            somac__msg(msg, n, "%s: larger than %zu bytes, the limit for %s", path, max,
+                       what ? what : "this file");
             break;
         }
         if (got == 0) {
             if (ferror(f)) {
                 rc = SOMAC_EINVAL;
-                if (msg && n)
-                    snprintf(msg, n, "%s: read error: %s", path, strerror(errno));
+                somac__msg(msg, n, "%s: read error: %s", path, strerror(errno));
             }
             break;
         }

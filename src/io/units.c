@@ -110,26 +110,15 @@ int somac__check_magnitude(double v, somac_quantity q, const char *text, char *m
     double a = fabs(v);
     somac_sanitize(text, t, sizeof t);
     if (!(a <= limits[q])) {
-        if (msg && n)
-            snprintf(msg, n, "'%s' is out of range (%s: |value| <= %g%s%s)", t,
-                     somac_quantity_name(q), limits[q], *si_name(q) ? " " : "",
-                     si_name(q));
-        return SOMAC_EINVAL;
+        return somac__msg(msg, n, "'%s' is out of range (%s: |value| <= %g%s%s)", t,
+                          somac_quantity_name(q), limits[q], *si_name(q) ? " " : "",
+                          si_name(q));
     }
     if (a != 0.0 && a < DBL_MIN) {
-        if (msg && n)
-            snprintf(msg, n, "'%s' is too small (%s: a nonzero |value| >= %g%s%s)", t,
-                     somac_quantity_name(q), DBL_MIN, *si_name(q) ? " " : "", si_name(q));
-        return SOMAC_EINVAL;
+        return somac__msg(msg, n, "'%s' is too small (%s: a nonzero |value| >= %g%s%s)", t,
+                          somac_quantity_name(q), DBL_MIN, *si_name(q) ? " " : "", si_name(q));
     }
     return SOMAC_OK;
-}
-
-static int fail(char *msg, size_t n, const char *fmt, const char *a, const char *b)
-{
-    if (msg && n)
-        snprintf(msg, n, fmt, a, b);
-    return SOMAC_EINVAL;
 }
 
 int somac_parse_quantity(const char *text, somac_quantity q, double *value,
@@ -140,13 +129,13 @@ int somac_parse_quantity(const char *text, somac_quantity q, double *value,
         text++;
     somac_sanitize(text, t, sizeof t);
     if (!*text)
-        return fail(msg, n, "empty value%s%s", "", "");
+        return somac__msg(msg, n, "empty value");
     errno = 0;
     double v = strtod(text, &end);
     if (end == text)
-        return fail(msg, n, "'%s' is not a number%s", t, "");
+        return somac__msg(msg, n, "'%s' is not a number", t);
     if (isnan(v) || (isinf(v) && errno != ERANGE))
-        return fail(msg, n, "'%s' is not a finite number%s", t, "");
+        return somac__msg(msg, n, "'%s' is not a finite number", t);
     /* the unit: blanks and '*' removed ("N m/rad" == "N*m/rad" == "Nm/rad") */
     char u[32];
     size_t k = 0;
@@ -154,13 +143,13 @@ int somac_parse_quantity(const char *text, somac_quantity q, double *value,
         if (isspace((unsigned char)*c) || *c == '*')
             continue;
         if (k + 1 >= sizeof u)
-            return fail(msg, n, "unknown unit in '%s'%s", t, "");
+            return somac__msg(msg, n, "unknown unit in '%s'", t);
         u[k++] = *c;
     }
     u[k] = '\0';
     /* "9e300-5", "1.2.3": a second number glued to the first is no unit */
     if (k && (isdigit((unsigned char)u[0]) || strchr("+-.", u[0])))
-        return fail(msg, n, "'%s' is not a number%s", t, "");
+        return somac__msg(msg, n, "'%s' is not a number", t);
     somac_sanitize(u, ut, sizeof ut);
     double scale = 1.0;
     if (k) {
@@ -169,33 +158,26 @@ int somac_parse_quantity(const char *text, somac_quantity q, double *value,
             if (!strcmp(units[i].name, u))
                 break;
         if (i == sizeof units / sizeof units[0])
-            return fail(msg, n, "unknown unit '%s' in '%s'", ut, t);
+            return somac__msg(msg, n, "unknown unit '%s' in '%s'", ut, t);
         if (units[i].q != q) {
-            char m2[400];
             if (q == SOMAC_Q_NUMBER)
-                snprintf(m2, sizeof m2, "'%s' has a unit; expected a plain number", t);
-            else
-                snprintf(m2, sizeof m2, "unit '%s' is a %s unit; expected a %s (SI: %s)",
-                         ut, somac_quantity_name(units[i].q), somac_quantity_name(q),
-                         si_name(q));
-            return fail(msg, n, "%s%s", m2, "");
+                return somac__msg(msg, n, "'%s' has a unit; expected a plain number", t);
+            return somac__msg(msg, n, "unit '%s' is a %s unit; expected a %s (SI: %s)", ut,
+                              somac_quantity_name(units[i].q), somac_quantity_name(q),
+                              si_name(q));
         }
         scale = units[i].scale;
     }
     /* one range check on the SI value: strtod's overflow (inf) and
      * underflow (0 or subnormal) and the scaling's both land here */
     if (errno == ERANGE && isinf(v)) {
-        if (msg && n)
-            snprintf(msg, n, "'%s' is not a finite number: it overflows the number range "
-                     "(%s: |value| <= %g%s%s)", t, somac_quantity_name(q), limits[q],
-                     *si_name(q) ? " " : "", si_name(q));
-        return SOMAC_EINVAL;
+        return somac__msg(msg, n, "'%s' is not a finite number: it overflows the number range "
+                          "(%s: |value| <= %g%s%s)", t, somac_quantity_name(q), limits[q],
+                          *si_name(q) ? " " : "", si_name(q));
     }
     if (errno == ERANGE && fabs(v) <= DBL_MIN) {
-        if (msg && n)
-            snprintf(msg, n, "'%s' is too small: it underflows the number range "
-                     "(a nonzero number must be at least %g)", t, DBL_MIN);
-        return SOMAC_EINVAL;
+        return somac__msg(msg, n, "'%s' is too small: it underflows the number range "
+                          "(a nonzero number must be at least %g)", t, DBL_MIN);
     }
     if (somac__check_magnitude(v * scale, q, text, msg, n))
         return SOMAC_EINVAL;

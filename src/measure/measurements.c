@@ -61,10 +61,9 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
     int col[9], ncol = cameras ? 9 : 8;
     for (int k = 0; k < ncol; k++)
         if ((col[k] = somac_csv_find(c, need[k])) < 0) {
-            if (msg && n)
-                snprintf(msg, n, "%s: missing column '%s' (need experiment, angle [deg], t, "
-                         "trial, point, %s)", path, need[k],
-                         cameras ? "u1, v1, u2, v2 [px]" : "x, y, z [mm]");
+            somac__msg(msg, n, "%s: missing column '%s' (need experiment, angle [deg], t, "
+                       "trial, point, %s)", path, need[k],
+                       cameras ? "u1, v1, u2, v2 [px]" : "x, y, z [mm]");
             somac_csv_free(c);
             return SOMAC_EINVAL;
         }
@@ -85,9 +84,8 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         int ex = !strcmp(e, "theta") ? SOMAC_EXP_SHAPE : !strcmp(e, "gamma") ? SOMAC_EXP_PIVOT : -1;
         char san[SOMAC_SANITIZE_MAX];
         if (ex < 0) {
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: column 'experiment': '%s' is not theta or gamma", path,
-                         line, somac_sanitize(e, san, sizeof san));
+            somac__msg(msg, n, "%s:%d: column 'experiment': '%s' is not theta or gamma", path,
+                       line, somac_sanitize(e, san, sizeof san));
             goto fail;
         }
         double angle, tv, trv, v[4];
@@ -98,30 +96,26 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         /* the angles the model takes: forward shapes -360..360 deg (somac_shape_state),
          * advancement 0..180 deg (somac_advance_gamma) */
         if (ex == SOMAC_EXP_SHAPE ? !(fabs(angle) <= 2.0 * M_PI) : !(angle >= 0.0 && angle <= M_PI)) {
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: column 'angle': %g deg is outside %s deg for a %s trial",
-                         path, line, angle * 180 / M_PI, ex == SOMAC_EXP_SHAPE ? "-360..360" : "0..180",
-                         somac__exp_name(ex));
+            somac__msg(msg, n, "%s:%d: column 'angle': %g deg is outside %s deg for a %s trial",
+                       path, line, angle * 180 / M_PI, ex == SOMAC_EXP_SHAPE ? "-360..360" : "0..180",
+                       somac__exp_name(ex));
             goto fail;
         }
         if (tv != floor(tv) || tv < 1 || tv > SOMAC_MAX_SEGMENTS) {
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: column 't': %g is not a segment count in 1..%d", path,
-                         line, tv, SOMAC_MAX_SEGMENTS);
+            somac__msg(msg, n, "%s:%d: column 't': %g is not a segment count in 1..%d", path,
+                       line, tv, SOMAC_MAX_SEGMENTS);
             goto fail;
         }
         if (trv != floor(trv) || fabs(trv) > 1e9) {
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: column 'trial': %g is not a whole number", path, line, trv);
+            somac__msg(msg, n, "%s:%d: column 'trial': %g is not a whole number", path, line, trv);
             goto fail;
         }
         int t = (int)tv, trial = (int)trv;
         int k = point_index(somac_csv_cell(c, i, col[4]), t);
         if (k < 0) {
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: column 'point': '%s' is not base1..base3 or a magnet "
-                         "1..%d", path, line, somac_sanitize(somac_csv_cell(c, i, col[4]), san, sizeof san),
-                         t + 1);
+            somac__msg(msg, n, "%s:%d: column 'point': '%s' is not base1..base3 or a magnet "
+                       "1..%d", path, line, somac_sanitize(somac_csv_cell(c, i, col[4]), san, sizeof san),
+                       t + 1);
             goto fail;
         }
         for (int q = 0; q < ncol - 5; q++)
@@ -131,9 +125,8 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         double X[3], rep = 0;
         if (cameras) {
             if (somac_triangulate(cameras, cameras + 12, v, v + 2, X, &rep)) {
-                if (msg && n)
-                    snprintf(msg, n, "%s:%d: the point cannot be triangulated (behind a camera, "
-                             "or the two rays are nearly parallel)", path, line);
+                somac__msg(msg, n, "%s:%d: the point cannot be triangulated (behind a camera, "
+                           "or the two rays are nearly parallel)", path, line);
                 goto fail;
             }
             for (int q = 0; q < 3; q++)
@@ -155,10 +148,9 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         somac_capture *p = &m->cap[ci];
         if (seen[ci][k]) {
             char nb[32];
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: duplicate %s of (%s %g deg, t %d, trial %d), first on "
-                         "line %d", path, line, point_name(k, nb), somac__exp_name(ex),
-                         angle * 180 / M_PI, t, trial, seen[ci][k]);
+            somac__msg(msg, n, "%s:%d: duplicate %s of (%s %g deg, t %d, trial %d), first on "
+                       "line %d", path, line, point_name(k, nb), somac__exp_name(ex),
+                       angle * 180 / M_PI, t, trial, seen[ci][k]);
             goto fail;
         }
         seen[ci][k] = line;
@@ -171,16 +163,14 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
         for (int k = 0; k < 3 + p->t + 1; k++)
             if (!seen[j][k]) {
                 char nb[32];
-                if (msg && n)
-                    snprintf(msg, n, "%s:%d: (%s %g deg, t %d, trial %d) has no %s", path,
-                             p->line, somac__exp_name(p->experiment), p->angle * 180 / M_PI, p->t,
-                             p->trial, point_name(k, nb));
+                somac__msg(msg, n, "%s:%d: (%s %g deg, t %d, trial %d) has no %s", path,
+                           p->line, somac__exp_name(p->experiment), p->angle * 180 / M_PI, p->t,
+                           p->trial, point_name(k, nb));
                 goto fail;
             }
     }
     if (m->n == 0) {
-        if (msg && n)
-            snprintf(msg, n, "%s: no measurements", path);
+        somac__msg(msg, n, "%s: no measurements", path);
         goto fail;
     }
     free(seen);
@@ -189,8 +179,8 @@ int somac_measurements_read(const char *path, const double *cameras, double unit
     *out = m;
     return SOMAC_OK;
 fail:
-    if (rc == SOMAC_ENOMEM && msg && n)
-        snprintf(msg, n, "%s: out of memory", path);
+    if (rc == SOMAC_ENOMEM)
+        somac__msg(msg, n, "%s: out of memory", path);
     free(seen);
     somac__index_free(&ix);
     somac_measurements_free(m);

@@ -96,8 +96,7 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
     int *group = malloc(sizeof(int) * (size_t)(m->n + 1));
     int *refof = malloc(sizeof(int) * (size_t)(m->n + 1));
     if (!group || !refof || somac__index_init(&ix, m->n)) {
-        if (msg && n)
-            snprintf(msg, n, "out of memory");
+        somac__msg(msg, n, "out of memory");
         rc = SOMAC_ENOMEM;
         goto done;
     }
@@ -120,8 +119,7 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
         sub3(c->base[2], c->base[0], e2);
         somac__cross(e1, e2, nrm);
         if (unit3(nrm)) {
-            if (msg && n)
-                snprintf(msg, n, "line %d: the base points of this capture are collinear", c->line);
+            somac__msg(msg, n, "line %d: the base points of this capture are collinear", c->line);
             goto done;
         }
         double pm[SOMAC_MAX_SEGMENTS + 1][3];
@@ -137,8 +135,7 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
         c->reg_rmse = 0;
         if (!c->reference) {
             if (kabsch((const double (*)[3])c->base, (const double (*)[3])ref->base, 3, R, t)) {
-                if (msg && n)
-                    snprintf(msg, n, "line %d: registration failed", c->line);
+                somac__msg(msg, n, "line %d: registration failed", c->line);
                 goto done;
             }
             double ss = 0;
@@ -159,16 +156,14 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
         sub3(O, ref->base[0], ez);
         sub3(ref->base[1], ref->base[2], ey);
         if (unit3(ez)) {
-            if (msg && n)
-                snprintf(msg, n, "line %d: base point 1 coincides with the base magnet", ref->line);
+            somac__msg(msg, n, "line %d: base point 1 coincides with the base magnet", ref->line);
             goto done;
         }
         double pr = dot3(ey, ez);
         for (int q = 0; q < 3; q++)
             ey[q] -= pr * ez[q];
         if (unit3(ey)) {
-            if (msg && n)
-                snprintf(msg, n, "line %d: base points 2 and 3 lie on the clamp axis", ref->line);
+            somac__msg(msg, n, "line %d: base points 2 and 3 lie on the clamp axis", ref->line);
             goto done;
         }
         for (int i = 0; i <= c->t; i++) {
@@ -181,8 +176,7 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
     }
     *rmse = cnt ? sum / cnt : 0;
     if (!isfinite(*rmse)) { /* coordinates too large for their squares */
-        if (msg && n)
-            snprintf(msg, n, "the registration error is not finite (coordinates too large)");
+        somac__msg(msg, n, "the registration error is not finite (coordinates too large)");
         goto done;
     }
     rc = SOMAC_OK;

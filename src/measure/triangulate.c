@@ -156,8 +156,7 @@ int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, 
             snprintf(txt, sizeof txt, "1 %s", p + 5);
             txt[strcspn(txt, "\r\n")] = '\0';
             if (somac_parse_quantity(txt, SOMAC_Q_LENGTH, unit, sub, sizeof sub)) {
-                if (msg && n)
-                    snprintf(msg, n, "%s:%d: unit: %s", path, lineno, sub);
+                somac__msg(msg, n, "%s:%d: unit: %s", path, lineno, sub);
                 goto done;
             }
             have_unit = 1;
@@ -165,8 +164,7 @@ int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, 
         }
         int k = !strncmp(p, "P1:", 3) ? 0 : !strncmp(p, "P2:", 3) ? 1 : -1;
         if (k < 0) {
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: expected 'P1:', 'P2:' or 'unit:'", path, lineno);
+            somac__msg(msg, n, "%s:%d: expected 'P1:', 'P2:' or 'unit:'", path, lineno);
             goto done;
         }
         p += 3;
@@ -178,25 +176,22 @@ int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, 
             /* numbers end at a comma, a blank or the line's end: "9e300-5" is
              * one bad cell, not two numbers */
             if (end == p) {
-                if (msg && n)
-                    snprintf(msg, n, "%s:%d: P%d needs 12 numbers (3x4, row by row)", path,
-                             lineno, k + 1);
+                somac__msg(msg, n, "%s:%d: P%d needs 12 numbers (3x4, row by row)", path,
+                           lineno, k + 1);
                 goto done;
             }
             if (*end && *end != ',' && !isspace((unsigned char)*end)) {
                 p[strcspn(p, ", \t\r")] = '\0';
-                if (msg && n)
-                    snprintf(msg, n, "%s:%d: P%d, number %d: '%s' is not a number", path,
-                             lineno, k + 1, i + 1, somac_sanitize(p, sub, sizeof sub));
+                somac__msg(msg, n, "%s:%d: P%d, number %d: '%s' is not a number", path,
+                           lineno, k + 1, i + 1, somac_sanitize(p, sub, sizeof sub));
                 goto done;
             }
             char save = *end;
             *end = '\0';
             if (somac__check_magnitude(P[12 * k + i], SOMAC_Q_NUMBER, p, sub, sizeof sub)
                 || !isfinite(P[12 * k + i])) {
-                if (msg && n)
-                    snprintf(msg, n, "%s:%d: P%d, number %d: %s", path, lineno, k + 1, i + 1,
-                             sub);
+                somac__msg(msg, n, "%s:%d: P%d, number %d: %s", path, lineno, k + 1, i + 1,
+                           sub);
                 goto done;
             }
             *end = save;
@@ -205,15 +200,13 @@ int somac_cameras_read(const char *path, double P[24], double *unit, char *msg, 
         while (*p == ',' || isspace((unsigned char)*p))
             p++;
         if (*p) {
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: P%d has more than 12 numbers", path, lineno, k + 1);
+            somac__msg(msg, n, "%s:%d: P%d has more than 12 numbers", path, lineno, k + 1);
             goto done;
         }
         have[k] = 1;
     }
     if (!have[0] || !have[1] || !have_unit) {
-        if (msg && n)
-            snprintf(msg, n, "%s: needs lines 'P1: ...', 'P2: ...' and 'unit: mm'", path);
+        somac__msg(msg, n, "%s: needs lines 'P1: ...', 'P2: ...' and 'unit: mm'", path);
         goto done;
     }
     rc = SOMAC_OK;

@@ -8,13 +8,7 @@
 
 static void stat_of(const double *v, int n, somac_stat *s)
 {
-    double m = 0, ss = 0;
-    for (int i = 0; i < n; i++)
-        m += v[i] / n;
-    for (int i = 0; i < n; i++)
-        ss += (v[i] - m) * (v[i] - m);
-    s->mean = n ? m : 0;
-    s->sd = n > 1 ? sqrt(ss / (n - 1)) : 0;
+    somac__mean_sd(v, n, &s->mean, &s->sd);
     s->n = n;
 }
 

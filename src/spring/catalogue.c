@@ -19,9 +19,8 @@ int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *ni
     int col[4];
     for (int k = 0; k < 4; k++)
         if ((col[k] = somac_csv_find(c, need[k])) < 0) {
-            if (msg && n)
-                snprintf(msg, n, "%s: missing column '%s' (need id, wire [mm], outer [mm], "
-                         "coils; optional stock, kc [N/m])", path, need[k]);
+            somac__msg(msg, n, "%s: missing column '%s' (need id, wire [mm], outer [mm], "
+                       "coils; optional stock, kc [N/m])", path, need[k]);
             somac_csv_free(c);
             return SOMAC_EINVAL;
         }
@@ -37,8 +36,7 @@ int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *ni
                              ? calloc(1, nit * sizeof *it + idbytes) : NULL;
     if (!it) {
         somac_csv_free(c);
-        if (msg && n)
-            snprintf(msg, n, "%s: out of memory", path);
+        somac__msg(msg, n, "%s: out of memory", path);
         return SOMAC_ENOMEM;
     }
     char *idp = (char *)(it + nit);
@@ -50,15 +48,13 @@ int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *ni
         char t[SOMAC_SANITIZE_MAX];
         rc = SOMAC_EINVAL;
         if (!*id) {
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: column 'id': empty id", path, x->line);
+            somac__msg(msg, n, "%s:%d: column 'id': empty id", path, x->line);
             goto fail;
         }
         for (const char *p = id; *p; p++)
             if ((unsigned char)*p < 0x20 || *p == 0x7f) {
-                if (msg && n)
-                    snprintf(msg, n, "%s:%d: column 'id': '%s' holds a control character", path,
-                             x->line, somac_sanitize(id, t, sizeof t));
+                somac__msg(msg, n, "%s:%d: column 'id': '%s' holds a control character", path,
+                           x->line, somac_sanitize(id, t, sizeof t));
                 goto fail;
             }
         size_t idlen = strlen(id) + 1;
@@ -75,9 +71,8 @@ int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *ni
             if ((rc = somac_csv_number(c, i, cstock, SOMAC_Q_NUMBER, &v, msg, n)))
                 goto fail;
             if (v < 0 || v != floor(v) || v > 1e6) {
-                if (msg && n)
-                    snprintf(msg, n, "%s:%d: column 'stock': %g is not a count", path,
-                             x->line, v);
+                somac__msg(msg, n, "%s:%d: column 'stock': %g is not a count", path,
+                           x->line, v);
                 rc = SOMAC_EINVAL;
                 goto fail;
             }
@@ -87,8 +82,7 @@ int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *ni
             if ((rc = somac_csv_number(c, i, ckc, SOMAC_Q_SPRING_RATE, &x->kc_measured, msg, n)))
                 goto fail;
             if (!(x->kc_measured > 0)) {
-                if (msg && n)
-                    snprintf(msg, n, "%s:%d: column 'kc': must be positive", path, x->line);
+                somac__msg(msg, n, "%s:%d: column 'kc': must be positive", path, x->line);
                 rc = SOMAC_EINVAL;
                 goto fail;
             }
@@ -96,9 +90,8 @@ int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *ni
         somac_spring_props pr;
         char sub[256];
         if (somac_spring_eval(&x->spring, NULL, &pr, sub, sizeof sub)) {
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: spring '%s': %s", path, x->line,
-                         somac_sanitize(x->id, t, sizeof t), sub);
+            somac__msg(msg, n, "%s:%d: spring '%s': %s", path, x->line,
+                       somac_sanitize(x->id, t, sizeof t), sub);
             rc = SOMAC_EINVAL;
             goto fail;
         }
@@ -108,9 +101,8 @@ int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *ni
                                    : pr.kb;
         for (int j = 0; j < i; j++)
             if (!strcmp(it[j].id, x->id)) {
-                if (msg && n)
-                    snprintf(msg, n, "%s:%d: spring id '%s' already on line %d", path, x->line,
-                             somac_sanitize(x->id, t, sizeof t), it[j].line);
+                somac__msg(msg, n, "%s:%d: spring id '%s' already on line %d", path, x->line,
+                           somac_sanitize(x->id, t, sizeof t), it[j].line);
                 rc = SOMAC_EINVAL;
                 goto fail;
             }

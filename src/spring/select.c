@@ -87,10 +87,9 @@ int somac_select_springs(const somac_design *d, const double *kb, int N,
         m += items[i].stock < N ? items[i].stock : N;
     }
     if (m < N) {
-        if (msg && n)
-            snprintf(msg, n, "the catalogue has %d usable springs (fitting the %g mm magnets, "
-                     "solid height below l_s = %.4g mm) for %d positions", m,
-                     d->magnet_diameter * 1e3, somac_design_spring_length(d) * 1e3, N);
+        somac__msg(msg, n, "the catalogue has %d usable springs (fitting the %g mm magnets, "
+                   "solid height below l_s = %.4g mm) for %d positions", m,
+                   d->magnet_diameter * 1e3, somac_design_spring_length(d) * 1e3, N);
         return SOMAC_EDESIGN;
     }
     int *unit = malloc(sizeof(int) * (size_t)m), *rc_col = malloc(sizeof(int) * (size_t)N);
@@ -115,8 +114,8 @@ int somac_select_springs(const somac_design *d, const double *kb, int N,
         choice[r] = unit[rc_col[r]];
     rc = SOMAC_OK;
 done:
-    if (rc == SOMAC_ENOMEM && msg && n)
-        snprintf(msg, n, "out of memory");
+    if (rc == SOMAC_ENOMEM)
+        somac__msg(msg, n, "out of memory");
     free(unit);
     free(rc_col);
     free(cost);

@@ -17,27 +17,6 @@
 
 #include "measure_impl.h"
 
-static void sub3(const double a[3], const double b[3], double c[3])
-{
-    for (int i = 0; i < 3; i++)
-        c[i] = a[i] - b[i];
-}
-
-static double dot3(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static int unit3(double a[3])
-{
-    double n = sqrt(dot3(a, a));
-    if (!(n > 1e-12))
-        return -1;
-    for (int i = 0; i < 3; i++)
-        a[i] /= n;
-    return 0;
-}
-
 /* Least-squares rotation R and translation t with R p_i + t ~ q_i (Kabsch). */
 static int kabsch(const double (*p)[3], const double (*q)[3], int n, double R[9], double t[3])
 {
@@ -115,18 +94,18 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
         c->reference = ref == c;
         /* the capture's own plane */
         double e1[3], e2[3], nrm[3];
-        sub3(c->base[1], c->base[0], e1);
-        sub3(c->base[2], c->base[0], e2);
+        somac__sub3(c->base[1], c->base[0], e1);
+        somac__sub3(c->base[2], c->base[0], e2);
         somac__cross(e1, e2, nrm);
-        if (unit3(nrm)) {
+        if (somac__unit3(nrm)) {
             somac__msg(msg, n, "line %d: the base points of this capture are collinear", c->line);
             goto done;
         }
         double pm[SOMAC_MAX_SEGMENTS + 1][3];
         for (int i = 0; i <= c->t; i++) {
             double d[3];
-            sub3(c->magnet[i], c->base[0], d);
-            double h = dot3(d, nrm);
+            somac__sub3(c->magnet[i], c->base[0], d);
+            double h = somac__dot3(d, nrm);
             for (int q = 0; q < 3; q++)
                 pm[i][q] = c->magnet[i][q] - h * nrm[q];
         }
@@ -142,8 +121,8 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
             for (int k = 0; k < 3; k++) {
                 double b[3], d[3];
                 apply(R, t, c->base[k], b);
-                sub3(b, ref->base[k], d);
-                ss += dot3(d, d);
+                somac__sub3(b, ref->base[k], d);
+                ss += somac__dot3(d, d);
             }
             c->reg_rmse = sqrt(ss / 3);
             sum += c->reg_rmse;
@@ -153,25 +132,25 @@ int somac_register(somac_measurements *m, double *rmse, char *msg, size_t n)
         double O[3], ez[3], ey[3];
         for (int q = 0; q < 3; q++)
             O[q] = 0.5 * (ref->base[1][q] + ref->base[2][q]);
-        sub3(O, ref->base[0], ez);
-        sub3(ref->base[1], ref->base[2], ey);
-        if (unit3(ez)) {
+        somac__sub3(O, ref->base[0], ez);
+        somac__sub3(ref->base[1], ref->base[2], ey);
+        if (somac__unit3(ez)) {
             somac__msg(msg, n, "line %d: base point 1 coincides with the base magnet", ref->line);
             goto done;
         }
-        double pr = dot3(ey, ez);
+        double pr = somac__dot3(ey, ez);
         for (int q = 0; q < 3; q++)
             ey[q] -= pr * ez[q];
-        if (unit3(ey)) {
+        if (somac__unit3(ey)) {
             somac__msg(msg, n, "line %d: base points 2 and 3 lie on the clamp axis", ref->line);
             goto done;
         }
         for (int i = 0; i <= c->t; i++) {
             double w[3], d[3];
             apply(R, t, pm[i], w);
-            sub3(w, O, d);
-            c->yz[i][0] = dot3(d, ey);
-            c->yz[i][1] = dot3(d, ez);
+            somac__sub3(w, O, d);
+            c->yz[i][0] = somac__dot3(d, ey);
+            c->yz[i][1] = somac__dot3(d, ez);
         }
     }
     *rmse = cnt ? sum / cnt : 0;

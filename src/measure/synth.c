@@ -41,15 +41,6 @@ static void random_rotation(gsl_rng *g, double amax, double R[9])
     axis_angle(u, amax * gsl_rng_uniform(g), R);
 }
 
-static void mul33(const double A[9], const double B[9], double C[9])
-{
-    double T[9];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            T[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
-    memcpy(C, T, sizeof T);
-}
-
 /* model frame (x, y, z) -> measurement frame, plus noise */
 static void place(gsl_rng *g, const double R[9], const double tr[3], double noise,
                   const double Xm[3], double X[3])
@@ -131,7 +122,7 @@ int somac_synthesize(somac *s, const somac_synth_opts *o, somac_measurements **o
                     }
                     double Rj[9], R[9], tr[3];
                     random_rotation(g, o->jitter, Rj);
-                    mul33(R0, Rj, R);
+                    somac__mul33(R0, Rj, R);
                     for (int i = 0; i < 3; i++)
                         tr[i] = t0[i] + o->jitter * (gsl_rng_uniform(g) - 0.5);
                     somac_capture *c = &m->cap[m->n++];

@@ -26,5 +26,12 @@ void somac__mean_sd(const double *v, int n, double *mean, double *sd);
 
 /* vec3.c: c = a x b (c may alias a or b). */
 void somac__cross(const double a[3], const double b[3], double c[3]);
+/* c = a - b */
+void somac__sub3(const double a[3], const double b[3], double c[3]);
+double somac__dot3(const double a[3], const double b[3]);
+/* a /= |a|; -1 (a unchanged) if |a| <= 1e-12 */
+int somac__unit3(double a[3]);
+/* C = A B, 3x3 row-major (C may alias A or B) */
+void somac__mul33(const double A[9], const double B[9], double C[9]);
 
 #endif

@@ -42,7 +42,7 @@ set(SOMAC_SOURCES
   src/spring/wahl.c src/spring/catalogue.c src/spring/select.c
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
   src/measure/validate.c src/measure/calibrate.c
-  src/util/msg.c src/util/stats.c src/spring/search.c)
+  src/util/msg.c src/util/stats.c src/spring/search.c src/analysis/paper.c)
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})

@@ -19,7 +19,8 @@ int main(void)
         return 1;
     }
     for (int n = 0; n < sd.segments; n++)
-        printf("k_b,%d = %.2f e-5 N m/rad\n", n + 1, sd.kb[n] * 1e5);
+        printf("k_b,%d = %.2f e-5 N m/rad (Table I: %.2f)\n", n + 1, sd.kb[n] * 1e5,
+               somac_paper.table1_kb[n]);
 
     static somac_advance a;
     if (somac_advance_gamma(s, 130.0 * 3.14159265358979323846 / 180.0, &a) != SOMAC_OK) {

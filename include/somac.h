@@ -11,6 +11,7 @@
  *   somac/sweep.h      sensitivity sweeps and their CSV writer
  *   somac/reproduce.h  the paper's whole simulation section
  *   somac/spring.h     helical springs, catalogues, selection
+ *   somac/paper.h      the numbers the paper prints (Tables I, II; Figs. 5, 6)
  *   somac/measure.h    measurements, triangulation, registration, validation,
  *                      calibration, synthesis
  *
@@ -57,5 +58,6 @@
 #include "somac/reproduce.h"
 #include "somac/spring.h"
 #include "somac/measure.h"
+#include "somac/paper.h"
 
 #endif /* SOMAC_H */

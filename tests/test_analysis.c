@@ -55,7 +55,8 @@ START_TEST(field_sweep)
     ck_assert_int_eq(sw->ncases, 11 * 19);
     double ms, md, me;
     maxima(sw, &ms, &md, &me);
-    ck_assert_msg(ms < 0.35e-3 && md < 0.85e-3 && me < 0.8e-3, "%g %g %g", ms, md, me);
+    ck_assert_msg(ms < somac_paper.field_sigma * 1e-3 && md < somac_paper.field_dmax * 1e-3
+                  && me < somac_paper.field_shape * 1e-3, "%g %g %g", ms, md, me);
     const somac_sweep_case *dp = &sw->cases[5 * 19 + 18]; /* 40 mT, 180 deg */
     ck_assert(fabs(dp->value[0] - 0.040) < 1e-15 && fabs(dp->gamma - M_PI) < 1e-15);
     ck_assert(dp->sigma < 1e-12 && dp->dmax < 1e-12 && dp->shape_error < 1e-12);
@@ -76,7 +77,8 @@ START_TEST(distance_sweep)
     somac_sweep *sw = run(s, "lumen.distance=4cm:14cm:1cm", 0);
     double ms, md, me;
     maxima(sw, &ms, &md, &me);
-    ck_assert_msg(ms < 0.14e-3 && md < 0.4e-3 && me < 0.35e-3, "%g %g %g", ms, md, me);
+    ck_assert_msg(ms < somac_paper.distance_sigma * 1e-3 && md < somac_paper.distance_dmax * 1e-3
+                  && me < somac_paper.distance_shape * 1e-3, "%g %g %g", ms, md, me);
     ck_assert(sw->cases[4 * 19 + 18].sigma < 1e-12); /* 8 cm, 180 deg */
     somac_sweep_free(sw);
     somac_free(s);
@@ -119,13 +121,15 @@ START_TEST(efficiency)
         ck_assert_int_eq(somac_advance_gamma(s, g * DEG, &a), SOMAC_OK);
         ck_assert_int_eq(somac_efficiency_of(s, &a, &ea), SOMAC_OK);
         ck_assert(ea.bending_defined && ea.lengths == 5);
-        ck_assert_msg(ea.bending_mean > 0.8 && ea.propulsion_mean > 0.8, "gamma %d: %g %g", g,
+        ck_assert_msg(ea.bending_mean > somac_paper.efficiency_min
+                      && ea.propulsion_mean > somac_paper.efficiency_min, "gamma %d: %g %g", g,
                       ea.bending_mean, ea.propulsion_mean);
         ck_assert_int_eq(somac_advance_gamma(n, g * DEG, &b), SOMAC_OK);
         ck_assert_int_eq(somac_efficiency_of(n, &b, &eb), SOMAC_OK);
         ck_assert(eb.bending_mean < ea.bending_mean);
         if (g >= 120) {
-            ck_assert(eb.bending_mean < 0.8 && eb.propulsion_mean < 0.8);
+            ck_assert(eb.bending_mean < somac_paper.efficiency_min
+                      && eb.propulsion_mean < somac_paper.efficiency_min);
             ck_assert(eb.bending_sd > ea.bending_sd && eb.propulsion_sd > ea.propulsion_sd);
         }
     }

@@ -44,7 +44,7 @@ static double state_residual(const somac *s, const somac_state *st, const double
 /* Table I to every printed digit, x 1e-5 N m/rad. */
 START_TEST(table_one)
 {
-    static const double table1[6] = {3.81, 13.37, 18.71, 21.28, 22.54, 23.17};
+    const double *table1 = somac_paper.table1_kb;
     somac *s = paper();
     ck_assert_int_eq(somac_stiffness_design_of(s, &sd), SOMAC_OK);
     ck_assert_int_eq(sd.segments, 6);
@@ -53,7 +53,8 @@ START_TEST(table_one)
                       "k_b,%d = %.5f, Table I %.2f", n + 1, sd.kb[n] * 1e5, table1[n]);
     /* p_t = (-6 mm, -80 mm): two quarter turns put magnet 1 at
      * (-2 (r_d + l_m/2), 0) facing -z, and p_t is d_p beyond it */
-    ck_assert(fabs(sd.target[0] + 6e-3) < 1e-15 && fabs(sd.target[1] + 80e-3) < 1e-15);
+    ck_assert(fabs(sd.target[0] - somac_paper.target[0] * 1e-3) < 1e-15
+              && fabs(sd.target[1] - somac_paper.target[1] * 1e-3) < 1e-15);
     /* theta*_2 = gamma_max + beta = 200 deg; every step's alpha_n = alpha_d */
     ck_assert(fabs(sd.step[0].theta - 200 * DEG) < 1e-14);
     for (int n = 2; n <= 6; n++) {
@@ -137,13 +138,14 @@ START_TEST(fig5_maxima)
             }
         }
     }
-    ck_assert_msg(fabs(dmax * 1e3 - 0.33) < 0.005, "max d = %.5f mm", dmax * 1e3);
+    ck_assert_msg(fabs(dmax * 1e3 - somac_paper.dmax_max) < 0.005, "max d = %.5f mm", dmax * 1e3);
     ck_assert_msg(fabs(smax * 1e3 - 0.125) < 0.0005, "max sigma = %.5f mm", smax * 1e3);
     for (int g = 130; g <= 142; g++) {
         ck_assert_int_eq(somac_advance_gamma(s, g * DEG, &adv), SOMAC_OK);
         sfine = fmax(sfine, adv.sigma);
     }
-    ck_assert_msg(fabs(sfine * 1e3 - 0.13) < 0.005, "1-deg max sigma = %.5f", sfine * 1e3);
+    ck_assert_msg(fabs(sfine * 1e3 - somac_paper.sigma_max) < 0.005, "1-deg max sigma = %.5f",
+                  sfine * 1e3);
     somac_free(s);
 }
 END_TEST

@@ -68,10 +68,8 @@ END_TEST
  * with 3..8 active coils (k_c = G d^4 / (8 c D^3)). */
 START_TEST(table_two)
 {
-    static const double kb[6] = {3.81, 13.37, 18.71, 21.28, 22.54, 23.17};
-    static const double kbs[6] = {3.96, 13.69, 18.24, 20.94, 21.54, 23.83};
-    static const double kcs[6] = {97.48, 265.93, 419.77, 489.73, 495.63, 548.49};
-    static const double ekb[6] = {3.94, 2.39, 2.51, 1.60, 4.44, 2.85};
+    const double *kb = somac_paper.table1_kb, *kbs = somac_paper.table2_kb_star,
+                 *kcs = somac_paper.table2_kc_star, *ekb = somac_paper.table2_ekb;
     double E = 200e9, nu = 0.3, G = E / (2 + 2 * nu);
     for (int n = 0; n < 6; n++) {
         double e = somac_spring_ekb(kbs[n] * 1e-5, kb[n] * 1e-5) * 100;

@@ -1,12 +1,13 @@
 /* somac/analysis.h -- the paper's analyses for one context: forward shapes, the
  * recursive stiffness design (Section III-C), steering-pivot advancement
  * (Section IV-A), pivot and shape errors, bending and propulsion efficiency
- * (Section IV-C).
+ * and its comparison against another stiffness (Section IV-C, Fig. 6 g-i).
  *
  * Ownership: every result is a fixed-size struct owned by the caller.  The
  * solves allocate nothing, except that a stage whose Newton fails falls back
  * to GSL's hybridsj, which allocates its workspace and frees it before
- * returning.  Threads: the `somac *` calls write the context's status, error
+ * returning; somac_efficiency_compare() also allocates (and frees) a
+ * comparison context and one advancement.  Threads: the `somac *` calls write the context's status, error
  * text and cached k_b (see core.h).
  */
 #ifndef SOMAC_ANALYSIS_H

@@ -1,6 +1,8 @@
 /* io_impl.h -- private to libsomac: the design keys (shared by the design
- * check, the design-file reader, --set and the sweep axes), the text-file
- * reader every reader uses, and the range check of parsed quantities.
+ * check, the design-file reader, --set, the sweep axes and the public key
+ * metadata of somac/io.h), the text-file reader every reader uses, and the
+ * range check of parsed quantities.  It brings util/util_impl.h (somac__msg)
+ * to every reader.
  * Folders above io/ may include it, as may tests/ and bench/. */
 #ifndef SOMAC_IO_IMPL_H
 #define SOMAC_IO_IMPL_H

@@ -258,6 +258,42 @@ START_TEST(gamma_ranges)
 }
 END_TEST
 
+/* somac_efficiency_compare gives, to the bit, what advancing the design and a
+ * context with the comparison stiffness gives one gamma at a time. */
+START_TEST(efficiency_compare)
+{
+    somac *s = paper();
+    double kb[SOMAC_MAX_SEGMENTS], kn[SOMAC_MAX_SEGMENTS], gam[4] = {0, 60 * DEG, 120 * DEG, M_PI};
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+    somac_nonoptimised_stiffness(6, kb, kn);
+    somac_efficiency ea[4], eb[4];
+    int oka[4], okb[4];
+    ck_assert_int_eq(somac_efficiency_compare(s, kn, 4, gam, ea, oka, eb, okb), SOMAC_OK);
+    somac_design d;
+    somac_design_default(&d);
+    d.n_stiffness = 6;
+    memcpy(d.stiffness, kn, sizeof kn[0] * 6);
+    somac *n = somac_create(&d);
+    static somac_advance a;
+    for (int i = 0; i < 4; i++) {
+        somac_efficiency e;
+        ck_assert(oka[i] && okb[i]);
+        ck_assert_int_eq(somac_advance_gamma(s, gam[i], &a), SOMAC_OK);
+        ck_assert_int_eq(somac_efficiency_of(s, &a, &e), SOMAC_OK);
+        ck_assert(memcmp(&e, &ea[i], sizeof e) == 0);
+        ck_assert_int_eq(somac_advance_gamma(n, gam[i], &a), SOMAC_OK);
+        ck_assert_int_eq(somac_efficiency_of(n, &a, &e), SOMAC_OK);
+        ck_assert(memcmp(&e, &eb[i], sizeof e) == 0);
+    }
+    /* a rejected comparison stiffness names itself */
+    kn[2] = -1;
+    ck_assert_int_eq(somac_efficiency_compare(s, kn, 4, gam, ea, oka, eb, okb), SOMAC_EINVAL);
+    ck_assert_ptr_nonnull(strstr(somac_errmsg(s), "comparison stiffness"));
+    somac_free(n);
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("analysis");
@@ -270,6 +306,7 @@ static Suite *suite(void)
     tcase_add_test(tc, csv_round_trip);
     tcase_add_loop_test(tc, bad_ranges, 0, (int)(sizeof bad_axes / sizeof bad_axes[0]));
     tcase_add_test(tc, gamma_ranges);
+    tcase_add_test(tc, efficiency_compare);
     suite_add_tcase(s, tc);
     return s;
 }

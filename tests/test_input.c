@@ -307,6 +307,66 @@ START_TEST(file_edges)
 }
 END_TEST
 
+/* FROM:TO:STEP with units; FROM:TO only with a default step. */
+START_TEST(ranges)
+{
+    double r[3];
+    char msg[256];
+    ck_assert_int_eq(somac_range_parse("1mm:1.5mm:0.05mm", SOMAC_Q_LENGTH, 0, r, msg, sizeof msg),
+                     SOMAC_OK);
+    ck_assert(fabs(r[0] - 1e-3) < 1e-18 && fabs(r[1] - 1.5e-3) < 1e-18 && fabs(r[2] - 5e-5) < 1e-18);
+    ck_assert_int_eq(somac_range_parse("3:7", SOMAC_Q_NUMBER, 1, r, msg, sizeof msg), SOMAC_OK);
+    ck_assert(r[0] == 3 && r[1] == 7 && r[2] == 1);
+    static const struct { const char *text; double def; const char *want; } bad[] = {
+        {"3:7", 0, "expected FROM:TO:STEP"},
+        {"3", 1, "expected FROM:TO[:STEP]"},
+        {"1:2:3:4", 1, "expected FROM:TO[:STEP]"},
+        {"7:3:1", 0, "FROM (7) is greater than TO (3)"},
+        {"3:7:0", 0, "STEP must be positive"},
+        {"3:x:1", 0, "TO: 'x' is not a number"},
+        {"1mT:2mT:1mT", 0, "FROM: unit 'mT' is a magnetic field unit"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        ck_assert_int_eq(somac_range_parse(bad[i].text, SOMAC_Q_LENGTH, bad[i].def, r, msg,
+                                           sizeof msg), SOMAC_EINVAL);
+        ck_assert_msg(strstr(msg, bad[i].want) != NULL, "%s: %s", bad[i].text, msg);
+    }
+}
+END_TEST
+
+/* The key metadata reads the same table the design files are parsed with. */
+START_TEST(key_metadata)
+{
+    somac_design d;
+    somac_design_default(&d);
+    int k = somac_key_index("field.strength");
+    ck_assert_int_ge(k, 0);
+    somac_key_info ki;
+    ck_assert_int_eq(somac_key_info_of(k, &ki), SOMAC_OK);
+    ck_assert_str_eq(ki.section, "field");
+    ck_assert_str_eq(ki.name, "strength");
+    ck_assert_str_eq(ki.unit, "mT");
+    ck_assert(ki.scale == 1e3 && ki.real && ki.quantity == SOMAC_Q_FIELD);
+    ck_assert(somac_key_value(&d, k) == d.field);
+    ck_assert(somac_key_value(&d, somac_key_index("lumen.distance")) == d.lumen_distance);
+    ck_assert(isnan(somac_key_value(&d, somac_key_index("spring.segments"))));
+    ck_assert_int_eq(somac_key_index("field.colour"), -1);
+    ck_assert_int_eq(somac_key_index("field"), -1);
+    ck_assert_int_eq(somac_key_info_of(somac_key_count(), &ki), SOMAC_EINVAL);
+    /* every key's range admits --set of its own default (the table agrees with itself) */
+    for (int i = 0; i < somac_key_count(); i++) {
+        ck_assert_int_eq(somac_key_info_of(i, &ki), SOMAC_OK);
+        char name[80];
+        snprintf(name, sizeof name, "%s.%s", ki.section, ki.name);
+        ck_assert_int_eq(somac_key_index(name), i);
+        if (ki.real) {
+            double v = somac_key_value(&d, i);
+            ck_assert_msg(v > ki.lo && (ki.hi_open ? v < ki.hi : v <= ki.hi), "%s", name);
+        }
+    }
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("input");
@@ -319,6 +379,8 @@ static Suite *suite(void)
     tcase_add_test(tc, units_at_the_edges);
     tcase_add_test(tc, sanitize);
     tcase_add_test(tc, file_edges);
+    tcase_add_test(tc, ranges);
+    tcase_add_test(tc, key_metadata);
     suite_add_tcase(s, tc);
     return s;
 }

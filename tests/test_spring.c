@@ -312,6 +312,88 @@ START_TEST(catalogue)
 }
 END_TEST
 
+/* somac_spring_search against a walk of the same grid here: the same
+ * feasible set, sorted by relative error, each passing the maker's checks. */
+START_TEST(search_grid)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac_spring base;
+    somac_spring_default(&base);
+    somac_spring_grid g;
+    somac_spring_grid_default(&g);
+    double target = 13.37e-5;
+    int feasible = 0;
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j <= 10; j++)
+            for (int c = 3; c <= 7; c++) {
+                somac_spring sp = base;
+                sp.wire = i ? 0.15e-3 : 0.1e-3;
+                sp.outer = 1e-3 + j * 0.05e-3;
+                sp.coils = c;
+                somac_spring_props p;
+                if (somac_spring_eval(&sp, &d, &p, NULL, 0) == SOMAC_OK && p.fits && p.solid_ok)
+                    feasible++;
+            }
+    somac_spring_candidate *cs;
+    int n;
+    char msg[256];
+    ck_assert_int_eq(somac_spring_search(&base, &d, &g, target, &cs, &n, msg, sizeof msg), SOMAC_OK);
+    ck_assert_int_eq(n, feasible);
+    ck_assert(n > 10);
+    for (int i = 0; i < n; i++) {
+        ck_assert(cs[i].props.fits && cs[i].props.solid_ok);
+        ck_assert(fabs(cs[i].error - fabs(cs[i].props.kb - target) / target) < 1e-15);
+        if (i)
+            ck_assert(cs[i - 1].error <= cs[i].error);
+    }
+    free(cs);
+    /* target 0: sorted by k_b, so the ends bound the reachable range */
+    ck_assert_int_eq(somac_spring_search(&base, &d, &g, 0, &cs, &n, msg, sizeof msg), SOMAC_OK);
+    for (int i = 1; i < n; i++)
+        ck_assert(cs[i - 1].props.kb <= cs[i].props.kb);
+    free(cs);
+    /* nothing feasible: magnets thinner than any outer diameter of the grid */
+    d.magnet_diameter = 0.5e-3;
+    ck_assert_int_eq(somac_spring_search(&base, &d, &g, target, &cs, &n, msg, sizeof msg),
+                     SOMAC_EDESIGN);
+    ck_assert(cs == NULL && n == 0);
+    ck_assert_ptr_nonnull(strstr(msg, "no feasible spring"));
+    somac_design_default(&d);
+    g.coils[2] = 0;
+    ck_assert_int_eq(somac_spring_search(&base, &d, &g, target, &cs, &n, msg, sizeof msg),
+                     SOMAC_EINVAL);
+}
+END_TEST
+
+/* The selection cost of the design's own k_b is the advancement's maxima. */
+START_TEST(selection_cost)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+    somac_selection_cost c;
+    ck_assert_int_eq(somac_selection_cost_of(&d, kb, &c), SOMAC_OK);
+    ck_assert_int_eq(c.advanced, 19);
+    ck_assert_int_eq(c.failed, 0);
+    ck_assert_int_eq(c.efficient, 16);
+    static somac_advance a;
+    double smax = 0, bmin = HUGE_VAL;
+    for (int g = 0; g <= 180; g += 10) {
+        ck_assert_int_eq(somac_advance_gamma(s, g * M_PI / 180, &a), SOMAC_OK);
+        smax = fmax(smax, a.sigma);
+        somac_efficiency e;
+        if (g >= 30 && somac_efficiency_of(s, &a, &e) == SOMAC_OK)
+            bmin = fmin(bmin, e.bending_mean);
+    }
+    ck_assert(c.sigma_max == smax && c.bending_min == bmin);
+    ck_assert(c.bending_min > somac_paper.efficiency_min);
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("spring");
@@ -323,6 +405,8 @@ static Suite *suite(void)
     tcase_add_test(tc, measure);
     tcase_add_test(tc, selection_is_optimal);
     tcase_add_test(tc, catalogue);
+    tcase_add_test(tc, search_grid);
+    tcase_add_test(tc, selection_cost);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -93,3 +93,6 @@ endif()
 # tests/CMakeLists.txt checks that the shipped files are what it writes.
 add_executable(make_example tools/make_example.c)
 target_link_libraries(make_example PRIVATE somac_static)
+
+# Fuzz harnesses: replay drivers and ctest fuzz_regressions_* always; libFuzzer with -DSOMAC_FUZZ=ON
+add_subdirectory(fuzz)

@@ -17,3 +17,6 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DSOMAC_WERROR=ON -DSOMAC_SANI
 cmake --build build-asan -j "$jobs" >/dev/null
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     sh -c 'cd build-asan && ctest --output-on-failure -j "$0"' "$jobs"
+
+echo "== fuzz smoke (libFuzzer, 15 s per harness)" >&2
+scripts/fuzz.sh 15

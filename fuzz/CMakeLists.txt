@@ -28,6 +28,9 @@ if(SOMAC_FUZZ)
                -fno-omit-frame-pointer -g)
   # coverage in the library, so libFuzzer sees inside the parsers
   target_compile_options(somac_obj PRIVATE -fsanitize=fuzzer-no-link ${fuzz_san})
+  # so every program on the instrumented library links the sanitizer runtimes
+  target_link_options(somac_static INTERFACE -fsanitize=fuzzer-no-link ${fuzz_san})
+  target_link_options(somac_shared PRIVATE -fsanitize=fuzzer-no-link ${fuzz_san})
   foreach(h ${SOMAC_FUZZ_HARNESSES})
     add_executable(fuzz_${h} fuzz_${h}.c fuzz_util.c)
     target_compile_options(fuzz_${h} PRIVATE -fsanitize=fuzzer ${fuzz_san})

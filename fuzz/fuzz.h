@@ -41,9 +41,15 @@ void fuzz_msg_reset(char *msg, size_t n);
 void fuzz_msg_check(const char *msg, size_t n);
 
 /* Checks of the hardening contract of issue 8 that the parsers do not keep
- * yet (results finite after unit scaling, messages one printable line).  On
- * when SOMAC_FUZZ_STRICT=1 is set; off by default so the CI smoke fails only
- * on memory errors, leaks, undefined behaviour and the contracts above. */
-int fuzz_strict(void);
+ * yet, by group:
+ *   finite   results finite after unit scaling (quantities, camera unit,
+ *            catalogue k_b and k_c, registration RMSE)
+ *   message  messages of printable characters only (input echoed raw)
+ *   ids      catalogue ids non-empty
+ *   range    a one-value sweep axis has TO == FROM
+ * On when SOMAC_FUZZ_STRICT names the group ("finite,message") or is "1" or
+ * "all"; off by default so the CI smoke fails only on memory errors, leaks,
+ * undefined behaviour and the contracts above. */
+int fuzz_strict(const char *group);
 
 #endif

@@ -20,7 +20,7 @@ static void check_axis(const somac_axis *ax)
     FUZZ_CHECK(somac_axis_value(ax, ax->n - 1) == ax->to || ax->n == 1);
     /* n == 1 with TO snapped to within 1e-9 STEP of FROM: the one value is
      * FROM but ax->to (and the sweep's JSON "to") says TO (src/sweep.c) */
-    if (fuzz_strict())
+    if (fuzz_strict("range"))
         FUZZ_CHECK(ax->n > 1 || ax->to == ax->from);
     int probe[3] = {0, ax->n / 2, ax->n - 1};
     for (int i = 0; i < 3; i++) {

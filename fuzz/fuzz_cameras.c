@@ -20,7 +20,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (int i = 0; i < 24; i++)
         FUZZ_CHECK(isfinite(P[i]));
     FUZZ_CHECK(!isnan(unit));
-    if (fuzz_strict())
+    if (fuzz_strict("finite"))
         FUZZ_CHECK(isfinite(unit) && unit > 0);
     return 0;
 }

@@ -44,8 +44,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         FUZZ_CHECK(x->stock >= 0 && x->line >= 2);
         FUZZ_CHECK(x->spring.wire > 0 && x->spring.outer > x->spring.wire);
         FUZZ_CHECK(!isnan(x->kb) && !isnan(x->kc));
-        if (fuzz_strict())
-            FUZZ_CHECK(*x->id && isfinite(x->kb) && x->kb > 0 && isfinite(x->kc) && x->kc > 0);
+        if (fuzz_strict("ids"))
+            FUZZ_CHECK(*x->id);
+        if (fuzz_strict("finite"))
+            FUZZ_CHECK(isfinite(x->kb) && x->kb > 0 && isfinite(x->kc) && x->kc > 0);
         for (int j = 0; j < i; j++)
             FUZZ_CHECK(strcmp(items[j].id, x->id) != 0);
     }

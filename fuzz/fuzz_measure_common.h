@@ -57,7 +57,7 @@ static int fuzz_measure_one(const uint8_t *data, size_t size, const double *came
         fuzz_msg_check(msg, sizeof msg);
     } else {
         FUZZ_CHECK(!(rmse < 0));
-        if (fuzz_strict()) /* issue 8: OK with a NaN or inf RMSE for huge coordinates */
+        if (fuzz_strict("finite")) /* issue 8: OK with a NaN or inf RMSE for huge coordinates */
             FUZZ_CHECK(isfinite(rmse));
         somac_validation *v = NULL;
         rc = somac_validate(s, m, &v);

@@ -25,7 +25,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         fuzz_msg_check(msg, sizeof msg);
     else {
         FUZZ_CHECK(!isnan(v));
-        if (fuzz_strict())
+        if (fuzz_strict("finite"))
             FUZZ_CHECK(isfinite(v));
     }
     /* the answer does not depend on the message buffer */

@@ -63,17 +63,21 @@ void fuzz_msg_check(const char *msg, size_t n)
 {
     FUZZ_CHECK(memchr(msg, '\0', n) != NULL);
     FUZZ_CHECK(msg[0] != '\0');
-    if (fuzz_strict())
+    if (fuzz_strict("message"))
         for (const char *p = msg; *p; p++)
             FUZZ_CHECK((unsigned char)*p >= 0x20 && *p != 0x7f);
 }
 
-int fuzz_strict(void)
+int fuzz_strict(const char *group)
 {
-    static int strict = -1;
-    if (strict < 0) {
-        const char *e = getenv("SOMAC_FUZZ_STRICT");
-        strict = e && *e == '1';
-    }
-    return strict;
+    const char *e = getenv("SOMAC_FUZZ_STRICT");
+    if (!e || !*e)
+        return 0;
+    if (!strcmp(e, "1") || !strcmp(e, "all"))
+        return 1;
+    size_t n = strlen(group);
+    for (const char *p = e; (p = strstr(p, group)); p += n)
+        if ((p == e || p[-1] == ',') && (p[n] == '\0' || p[n] == ','))
+            return 1;
+    return 0;
 }

@@ -9,7 +9,8 @@
 #   FUZZ_JOBS=N      run N fuzzing jobs per harness in parallel (-jobs/-workers)
 #   FUZZ_KEEP=DIR    keep the grown corpora in DIR/NAME (default: deleted)
 #   FUZZ_ARGS='...'  more libFuzzer flags, e.g. '-only_ascii=1'
-#   SOMAC_FUZZ_STRICT=1  also check the issue-8 contracts not yet kept (fuzz/fuzz.h)
+#   SOMAC_FUZZ_STRICT=1  also check the issue-8 contracts not yet kept; or a list
+#                    of groups: finite,message,ids,range (fuzz/fuzz.h)
 set -eu
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -28,7 +29,8 @@ for h in $harnesses; do targets="$targets --target fuzz_$h"; done
 cmake --build build-fuzz -j "$(nproc 2>/dev/null || echo 2)" $targets >/dev/null
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/somac-fuzz.XXXXXX")
-trap 'rm -rf "$work"' EXIT INT TERM
+trap 'rm -rf "$work"' EXIT
+trap 'exit 130' INT TERM
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 failed=""

@@ -68,10 +68,8 @@ END_TEST
  * with 3..8 active coils (k_c = G d^4 / (8 c D^3)). */
 START_TEST(table_two)
 {
-    static const double kb[6] = {3.81, 13.37, 18.71, 21.28, 22.54, 23.17};
-    static const double kbs[6] = {3.96, 13.69, 18.24, 20.94, 21.54, 23.83};
-    static const double kcs[6] = {97.48, 265.93, 419.77, 489.73, 495.63, 548.49};
-    static const double ekb[6] = {3.94, 2.39, 2.51, 1.60, 4.44, 2.85};
+    const double *kb = somac_paper.table1_kb, *kbs = somac_paper.table2_kb_star,
+                 *kcs = somac_paper.table2_kc_star, *ekb = somac_paper.table2_ekb;
     double E = 200e9, nu = 0.3, G = E / (2 + 2 * nu);
     for (int n = 0; n < 6; n++) {
         double e = somac_spring_ekb(kbs[n] * 1e-5, kb[n] * 1e-5) * 100;
@@ -159,7 +157,7 @@ END_TEST
 /* The selection is the least total relative error with each unit used at
  * most its stock, checked by enumerating every assignment. */
 static double best_total;
-static void brute(int r, int N, const double *kb, const somac_catalog_item *it, int n, int *left,
+static void brute(int r, int N, const double *kb, const somac_catalogue_item *it, int n, int *left,
                   double acc)
 {
     if (acc >= best_total)
@@ -184,7 +182,7 @@ START_TEST(selection_is_optimal)
     for (int rep = 0; rep < 60; rep++) {
         int N = 2 + (int)gsl_rng_uniform_int(g, 4), n = 2 + (int)gsl_rng_uniform_int(g, 5);
         double kb[8];
-        somac_catalog_item it[8];
+        somac_catalogue_item it[8];
         char ids[8][16];
         int choice[8], left[8], tot = 0;
         for (int r = 0; r < N; r++)
@@ -218,7 +216,7 @@ START_TEST(selection_is_optimal)
         ck_assert_msg(fabs(got - best_total) < 1e-12, "rep %d: %g vs optimum %g", rep, got, best_total);
     }
     /* springs that do not fit the magnets are never chosen */
-    somac_catalog_item it[2];
+    somac_catalogue_item it[2];
     memset(it, 0, sizeof it);
     it[0].spring = spring(0.1, 1.8, 5); /* wider than 1.5 mm */
     it[0].kb = 1e-5;
@@ -249,12 +247,12 @@ static const char *write_file(const char *text)
 
 START_TEST(catalogue)
 {
-    somac_catalog_item *it;
+    somac_catalogue_item *it;
     int n;
     char msg[400];
     const char *p = write_file("# a comment\nid,wire [mm],outer [mm],coils,stock,kc [N/m]\n"
                                "A,0.1,1.3,5,2,\nB,0.15,1.4,4,1,265.93\n");
-    ck_assert_msg(somac_catalog_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+    ck_assert_msg(somac_catalogue_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
     ck_assert_int_eq(n, 2);
     ck_assert_str_eq(it[0].id, "A");
     ck_assert(it[0].stock == 2 && it[0].kc_measured == 0);
@@ -275,7 +273,7 @@ START_TEST(catalogue)
     snprintf(text, sizeof text, "id,wire [mm],outer [mm],coils\n%s,0.1,1.3,5\n%s,0.1,1.2,5\n",
              id1, id2);
     p = write_file(text);
-    ck_assert_msg(somac_catalog_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+    ck_assert_msg(somac_catalogue_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
     ck_assert_int_eq(n, 2);
     ck_assert_str_eq(it[0].id, id1);
     ck_assert_str_eq(it[1].id, id2);
@@ -304,13 +302,95 @@ START_TEST(catalogue)
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         p = write_file(bad[k].text);
         msg[0] = '\0';
-        ck_assert_int_eq(somac_catalog_read(p, &it, &n, msg, sizeof msg), SOMAC_EINVAL);
+        ck_assert_int_eq(somac_catalogue_read(p, &it, &n, msg, sizeof msg), SOMAC_EINVAL);
         ck_assert_msg(strstr(msg, bad[k].needle) != NULL, "case %zu: '%s' lacks '%s'", k, msg,
                       bad[k].needle);
         ck_assert(it == NULL && n == 0);
     }
-    ck_assert_int_eq(somac_catalog_read("/nonexistent.csv", &it, &n, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_int_eq(somac_catalogue_read("/nonexistent.csv", &it, &n, msg, sizeof msg), SOMAC_EINVAL);
     ck_assert_ptr_nonnull(strstr(msg, "cannot open"));
+}
+END_TEST
+
+/* somac_spring_search against a walk of the same grid here: the same
+ * feasible set, sorted by relative error, each passing the maker's checks. */
+START_TEST(search_grid)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac_spring base;
+    somac_spring_default(&base);
+    somac_spring_grid g;
+    somac_spring_grid_default(&g);
+    double target = 13.37e-5;
+    int feasible = 0;
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j <= 10; j++)
+            for (int c = 3; c <= 7; c++) {
+                somac_spring sp = base;
+                sp.wire = i ? 0.15e-3 : 0.1e-3;
+                sp.outer = 1e-3 + j * 0.05e-3;
+                sp.coils = c;
+                somac_spring_props p;
+                if (somac_spring_eval(&sp, &d, &p, NULL, 0) == SOMAC_OK && p.fits && p.solid_ok)
+                    feasible++;
+            }
+    somac_spring_candidate *cs;
+    int n;
+    char msg[256];
+    ck_assert_int_eq(somac_spring_search(&base, &d, &g, target, &cs, &n, msg, sizeof msg), SOMAC_OK);
+    ck_assert_int_eq(n, feasible);
+    ck_assert(n > 10);
+    for (int i = 0; i < n; i++) {
+        ck_assert(cs[i].props.fits && cs[i].props.solid_ok);
+        ck_assert(fabs(cs[i].error - fabs(cs[i].props.kb - target) / target) < 1e-15);
+        if (i)
+            ck_assert(cs[i - 1].error <= cs[i].error);
+    }
+    free(cs);
+    /* target 0: sorted by k_b, so the ends bound the reachable range */
+    ck_assert_int_eq(somac_spring_search(&base, &d, &g, 0, &cs, &n, msg, sizeof msg), SOMAC_OK);
+    for (int i = 1; i < n; i++)
+        ck_assert(cs[i - 1].props.kb <= cs[i].props.kb);
+    free(cs);
+    /* nothing feasible: magnets thinner than any outer diameter of the grid */
+    d.magnet_diameter = 0.5e-3;
+    ck_assert_int_eq(somac_spring_search(&base, &d, &g, target, &cs, &n, msg, sizeof msg),
+                     SOMAC_EDESIGN);
+    ck_assert(cs == NULL && n == 0);
+    ck_assert_ptr_nonnull(strstr(msg, "no feasible spring"));
+    somac_design_default(&d);
+    g.coils[2] = 0;
+    ck_assert_int_eq(somac_spring_search(&base, &d, &g, target, &cs, &n, msg, sizeof msg),
+                     SOMAC_EINVAL);
+}
+END_TEST
+
+/* The selection cost of the design's own k_b is the advancement's maxima. */
+START_TEST(selection_cost)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+    somac_selection_cost c;
+    ck_assert_int_eq(somac_selection_cost_of(&d, kb, &c), SOMAC_OK);
+    ck_assert_int_eq(c.advanced, 19);
+    ck_assert_int_eq(c.failed, 0);
+    ck_assert_int_eq(c.efficient, 16);
+    static somac_advance a;
+    double smax = 0, bmin = HUGE_VAL;
+    for (int g = 0; g <= 180; g += 10) {
+        ck_assert_int_eq(somac_advance_gamma(s, g * M_PI / 180, &a), SOMAC_OK);
+        smax = fmax(smax, a.sigma);
+        somac_efficiency e;
+        if (g >= 30 && somac_efficiency_of(s, &a, &e) == SOMAC_OK)
+            bmin = fmin(bmin, e.bending_mean);
+    }
+    ck_assert(c.sigma_max == smax && c.bending_min == bmin);
+    ck_assert(c.bending_min > somac_paper.efficiency_min);
+    somac_free(s);
 }
 END_TEST
 
@@ -325,6 +405,8 @@ static Suite *suite(void)
     tcase_add_test(tc, measure);
     tcase_add_test(tc, selection_is_optimal);
     tcase_add_test(tc, catalogue);
+    tcase_add_test(tc, search_grid);
+    tcase_add_test(tc, selection_cost);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -1,12 +1,13 @@
 /* somac/analysis.h -- the paper's analyses for one context: forward shapes, the
  * recursive stiffness design (Section III-C), steering-pivot advancement
  * (Section IV-A), pivot and shape errors, bending and propulsion efficiency
- * (Section IV-C).
+ * and its comparison against another stiffness (Section IV-C, Fig. 6 g-i).
  *
  * Ownership: every result is a fixed-size struct owned by the caller.  The
  * solves allocate nothing, except that a stage whose Newton fails falls back
  * to GSL's hybridsj, which allocates its workspace and frees it before
- * returning.  Threads: the `somac *` calls write the context's status, error
+ * returning; somac_efficiency_compare() also allocates (and frees) a
+ * comparison context and one advancement.  Threads: the `somac *` calls write the context's status, error
  * text and cached k_b (see core.h).
  */
 #ifndef SOMAC_ANALYSIS_H
@@ -42,16 +43,18 @@ typedef struct somac_advance {
 /* ------------------------------------------------------------------------ */
 /* Analyses                                                                 */
 
-/* Forward solve: the spring angles for field direction theta with t free
+/* Forward solve into a state: the spring angles for field direction theta with t free
  * segments (1..N), reached by rotating the field from 0 to theta
  * (continuation).  A negative theta bends the other way. */
-int somac_shape(somac *s, double theta, int t, somac_state *out);
+int somac_shape_state(somac *s, double theta, int t, somac_state *out);
 
-/* Recursive stiffness design for the context's design. */
-int somac_design_stiffness(somac *s, somac_stiffness_design *out);
+/* The recursive stiffness design (Section III-C) of the context's design,
+ * computed afresh into *out (k_b, theta*_n, alpha*, solver statistics); the
+ * cached k_b alone is somac_kb(). */
+int somac_stiffness_design_of(somac *s, somac_stiffness_design *out);
 
 /* Steering-pivot advancement toward gamma in [0, pi] with the context's
- * stiffnesses (somac_stiffness()). */
+ * stiffnesses (somac_kb()). */
 int somac_advance_gamma(somac *s, double gamma, somac_advance *out);
 
 /* Pivot statistics of eqs. (14)-(15) over n positions (n >= 2). */
@@ -75,9 +78,20 @@ typedef struct somac_efficiency {
 
 int somac_efficiency_of(const somac *s, const somac_advance *a, somac_efficiency *out);
 
+/* Efficiency of the context's design (ea, oka) beside the same design with
+ * bending stiffnesses kb_cmp[0..N-1] and the same solver options (eb, okb),
+ * for each of the n directions gamma[i] [rad] (Fig. 6 g-i).  The four arrays
+ * have n entries and belong to the caller; ok[i] is 0 where that advancement
+ * did not converge (its entry then holds only gamma).  Returns SOMAC_EDESIGN
+ * when the design itself cannot advance, SOMAC_EINVAL when kb_cmp is
+ * rejected ("comparison stiffness: ..."), SOMAC_ENOMEM; the reason is on s.
+ * Allocates (and frees) a comparison context. */
+int somac_efficiency_compare(somac *s, const double *kb_cmp, int n, const double *gamma,
+                             somac_efficiency *ea, int *oka, somac_efficiency *eb, int *okb);
+
 /* The paper's non-optimised comparison [k1, k2, 2 kN, 2 kN, 4 kN, 4 kN]; for
  * other N, springs 3..N take 2 kN for the first half (rounded up), 4 kN after. */
-void somac_nonoptimized_stiffness(int N, const double *kb, double *out);
+void somac_nonoptimised_stiffness(int N, const double *kb, double *out);
 
 #ifdef __cplusplus
 }

@@ -41,7 +41,8 @@ set(SOMAC_SOURCES
   src/analysis/efficiency.c src/analysis/reproduce.c
   src/spring/wahl.c src/spring/catalog.c src/spring/select.c
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
-  src/measure/validate.c src/measure/calibrate.c)
+  src/measure/validate.c src/measure/calibrate.c
+  src/push/bodies.c src/push/energy.c src/push/step.c src/push/push.c)
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})

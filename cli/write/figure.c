@@ -205,13 +205,23 @@ static int svg_complete(int fd, off_t size)
     return k >= 6 && !memcmp(b + k - 6, "</svg>", 6);
 }
 
-/* file, written by gnuplot, is complete; fsync it. */
+/* A GIF: its signature, and the trailer byte 0x3B at the end. */
+static int gif_complete(int fd, off_t size)
+{
+    unsigned char b[6];
+    return size > 14 && pread(fd, b, 6, 0) == 6 && !memcmp(b, "GIF89a", 6)
+           && pread(fd, b, 1, size - 1) == 1 && b[0] == 0x3B;
+}
+
+/* file, written by gnuplot, is complete (png: 1 PNG, 0 SVG, 2 GIF); fsync it. */
 static int check_file(outdir *o, const char *file, int png)
 {
     int fd = openat(o->sfd, file, O_RDONLY | O_CLOEXEC);
     struct stat st;
     int ok = fd >= 0 && fstat(fd, &st) == 0 && st.st_size > 0
-             && (png ? png_complete(fd, st.st_size) : svg_complete(fd, st.st_size));
+             && (png == 2   ? gif_complete(fd, st.st_size)
+                 : png == 1 ? png_complete(fd, st.st_size)
+                            : svg_complete(fd, st.st_size));
     if (!ok) {
         outdir_error(o, "gnuplot wrote %s incomplete or not at all (disk full?)", file);
     } else if (fsync(fd) != 0) {
@@ -221,6 +231,42 @@ static int check_file(outdir *o, const char *file, int png)
     if (fd >= 0)
         close(fd);
     return ok ? 0 : -1;
+}
+
+/* NAME.gp with the header and body; 0 or -1 after a message. */
+static int write_script(outdir *o, const char *name, const char *body, int w, int h,
+                        const char *term, const char *ext, char *file, size_t n)
+{
+    if (strlen(name) > 200 || strspn(name, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                           "0123456789_") != strlen(name)) {
+        outdir_error(o, "figure name '%s' is not a plain name", name);
+        return -1;
+    }
+    snprintf(file, n, "%s.gp", name);
+    FILE *f = outdir_open(o, file);
+    if (!f)
+        return -1;
+    fprintf(f, "# %s.gp -- made by somac; render with e.g.\n"
+               "#   gnuplot -e \"set term %s size %d,%d; set output '%s.%s'\" %s.gp\n"
+               "# (run in this directory: the data files are named relative to it)\n\n"
+               "set encoding utf8\n%s",
+            name, term, w, h, name, ext, name, body);
+    return outdir_close(o, f, file);
+}
+
+int fig_render_gif(outdir *o, const char *name, const char *body, int w, int h, int delay)
+{
+    char file[256], gif[256], cmds[1024];
+    if (write_script(o, name, body, w, h, "gif animate", "gif", file, sizeof file))
+        return -1;
+    snprintf(gif, sizeof gif, "%s.gif", name);
+    if (outdir_add(o, gif))
+        return -1;
+    snprintf(cmds, sizeof cmds,
+             "set terminal gif animate delay %d size %d,%d font 'Sans,10'\nset output '%s'\n"
+             "load '%s'\nunset output\n",
+             delay, w, h, gif, file);
+    return run_gnuplot(o, name, cmds) || check_file(o, gif, 2) ? -1 : 0;
 }
 
 int fig_render(outdir *o, const char *name, const char *body, int w, int h)

@@ -12,6 +12,10 @@
  * both files are complete (PNG through its IEND chunk, SVG through </svg>),
  * else -1 after a one-line message (gnuplot missing or failing, disk full). */
 int fig_render(outdir *o, const char *name, const char *body, int w, int h);
+/* As fig_render, for an animation: NAME.gp (each plot command a frame) is
+ * rendered to NAME.gif with gnuplot's animated gif terminal, delay in 1/100 s;
+ * complete when the file ends with the GIF trailer. */
+int fig_render_gif(outdir *o, const char *name, const char *body, int w, int h, int delay);
 /* 1 if an executable gnuplot is on PATH (no shell, nothing run). */
 int fig_available(void);
 

@@ -119,7 +119,11 @@ typedef struct somac_push_result {
     double max_contact;  /* largest sphere contact force [N] */
     double max_friction; /* largest friction force on one body [N] */
     double max_penetration; /* largest sphere overlap [m] */
-    double energy_error; /* max over increments of |W - dE - D| / max(W, weight eps) */
+    double energy_error; /* max over increments of |W - dE - D| / max(|W|, |dE|, D):
+                            W = F_k ds - (1/2) dq^T K_k dq the rod's work (F_k the
+                            rod force at the increment's end, K_k the stiffness of
+                            E there), dE the change of E, D = sum mu_j N_j |du_j|
+                            the Coulomb dissipation */
     double lambda0;      /* smallest eigenvalue of the straight state's
                             constrained stiffness under the sliding friction
                             load (mu_k), angles scaled by the body radius [N/m] */

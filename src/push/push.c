@@ -154,10 +154,11 @@ int somac_push_run(const somac_design *d, const double *kb, const somac_push_opt
     double *q = malloc(sizeof(double) * (size_t)N3), *qp = malloc(sizeof(double) * (size_t)N3);
     double *q0 = malloc(sizeof(double) * (size_t)N3), *dq = calloc((size_t)N3, sizeof(double));
     double *g = malloc(sizeof(double) * (size_t)N3);
+    double *Hs = malloc(sizeof(double) * (size_t)N3 * (size_t)N3);
     double mu[SOMAC__PUSH_NF], slip[SOMAC__PUSH_NF], ff[SOMAC__PUSH_NF];
     int stuck[SOMAC__PUSH_NF];
     if (!r->proximal || !r->distal || !r->force || !r->energy || !r->dissipated || !r->shape
-        || !q || !qp || !q0 || !dq || !g) {
+        || !q || !qp || !q0 || !dq || !g || !Hs) {
         rc = fail(r, SOMAC_ENOMEM, "out of memory");
         goto done;
     }
@@ -256,7 +257,21 @@ int somac_push_run(const somac_design *d, const double *kb, const somac_push_opt
         r->max_contact = fmax(r->max_contact, fc);
         r->max_penetration = fmax(r->max_penetration, ov);
         if (k > 0) {
-            double W = 0.5 * (r->force[k - 1] + r->force[k]) * ds;
+            /* work in over the increment: F_k ds - (1/2) dq^T K_k dq, the work
+             * of the rod force of an energy quadratic over the increment; the
+             * balance then checks the equilibrium with friction and that the
+             * dissipation is Coulomb's mu N |du| (see somac/push.h) */
+            memset(Hs, 0, sizeof(double) * (size_t)N3 * (size_t)N3);
+            memset(g, 0, sizeof(double) * (size_t)N3);
+            somac__push_energy(sys, q, g, Hs);
+            double quad = 0;
+            for (int a = 0; a < N3; a++) {
+                double da = q[a] - r->shape[(size_t)(k - 1) * N3 + a], row = 0;
+                for (int b = 0; b < N3; b++)
+                    row += Hs[a * N3 + b] * (q[b] - r->shape[(size_t)(k - 1) * N3 + b]);
+                quad += da * row;
+            }
+            double W = r->force[k] * ds - 0.5 * quad;
             double dE = r->energy[k] - r->energy[k - 1], D = r->dissipated[k];
             double scale = fmax(fabs(W), fmax(fabs(dE), D)) + 1e-9 * r->weight * ds;
             r->energy_error = fmax(r->energy_error, fabs(W - dE - D) / scale);
@@ -281,6 +296,7 @@ done:
     free(q0);
     free(dq);
     free(g);
+    free(Hs);
     free(sys);
     return rc;
 }

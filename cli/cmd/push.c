@@ -13,7 +13,8 @@ static const char help[] =
     "Usage: somac push [FILE] [--chain ball|design|both] [--distance LEN]\n"
     "                  [--friction MU_S,MU_K] [--steps N] [--sweep-friction FROM:TO:STEP]\n"
     "                  [--springs table2|design] [--imperfection LEN] [--seed N]\n"
-    "                  [--density KG_M3] [--ball-remanence B] [--set S.K=VALUE]...\n"
+    "                  [--density KG_M3] [--ball-remanence B] [--ball-roll MU_R]\n"
+    "                  [--set S.K=VALUE]...\n"
     "                  [--out DIR] [--json]\n"
     "\n"
     "Quasi-static incremental push along a substrate with Coulomb friction (static\n"
@@ -37,6 +38,9 @@ static const char help[] =
     "  --seed N             of the imperfection (default 1)\n"
     "  --density RHO        magnet and sphere density in kg/m^3 (default 7500)\n"
     "  --ball-remanence B   sphere remanence (default 1.42T, N52-like)\n"
+    "  --ball-roll MU_R     the spheres roll sideways about the chain axis (which\n"
+    "                       leaves their dipoles in place) against this rolling\n"
+    "                       coefficient (default: they do not roll; isotropic sliding)\n"
     "  --out DIR            push.csv, push.json, figures push_shapes, push_displacement\n"
     "                       (and push_sweep) as PNG/SVG, the animation push_anim.gif\n"
     "  --json               JSON (SI units)\n"
@@ -249,7 +253,7 @@ int cmd_push(int argc, char **argv)
     cli_common c;
     const char *chain_s = "both", *dist_s = "15mm", *fric_s = "0.6,0.5", *steps_s = NULL;
     const char *sweep_s = NULL, *springs_s = NULL, *imp_s = NULL, *seed_s = NULL;
-    const char *dens_s = NULL, *brem_s = NULL, *out_s = NULL;
+    const char *dens_s = NULL, *brem_s = NULL, *out_s = NULL, *roll_s = NULL;
     cli_opt ex[] = {{.name = "chain", .dest = &chain_s},
                     {.name = "distance", .dest = &dist_s},
                     {.name = "friction", .dest = &fric_s},
@@ -260,6 +264,7 @@ int cmd_push(int argc, char **argv)
                     {.name = "seed", .dest = &seed_s},
                     {.name = "density", .dest = &dens_s},
                     {.name = "ball-remanence", .dest = &brem_s},
+                    {.name = "ball-roll", .dest = &roll_s},
                     {.name = "out", .dest = &out_s}};
     int rc = cli_parse(argc, argv, "push", help, ex, (int)(sizeof ex / sizeof ex[0]), &c);
     if (rc != CLI_CONTINUE)
@@ -309,6 +314,14 @@ int cmd_push(int argc, char **argv)
     if (brem_s && somac_parse_quantity(brem_s, SOMAC_Q_FIELD, &o.ball_remanence, msg, sizeof msg)) {
         cli_error("push: --ball-remanence: %s", msg);
         return EXIT_USAGE;
+    }
+    if (roll_s) {
+        if ((rc = parse_plain("ball-roll", roll_s, &o.ball_roll)))
+            return rc;
+        if (o.ball_roll < 0) {
+            cli_error("push: --ball-roll %s: the rolling coefficient must be >= 0", cli_q(roll_s));
+            return EXIT_INPUT;
+        }
     }
     if (somac_push_check(&o, msg, sizeof msg)) {
         cli_error("push: %s", msg);

@@ -27,6 +27,11 @@
  *   - SOMAC_PUSH_BALL: spheres of ball_diameter touching in a row, each a
  *     point dipole along its axis; Hertz contacts (E = contact_modulus)
  *     between every pair of spheres, frictionless between spheres.
+ * A sphere whose moment lies along the chain can also roll sideways about
+ * that moment, which leaves the dipoles as they are: ball_roll >= 0 sets
+ * that rolling resistance as a friction coefficient across the sphere's axis
+ * (an elliptic Coulomb law: mu N along the axis, min(mu, ball_roll) N
+ * across).  A SO-MAC magnet cannot roll (its springs are fixed to it).
  * Both: point dipoles interact in all pairs, |m| = B_r V / mu0; weight
  * (density, g; spring_mass per spring shared by its two magnets) is the
  * normal load.  A magnet carries its load on two friction points at
@@ -80,6 +85,10 @@ typedef struct somac_push_opts {
     int nballs;             /* 0: the design's total length / ball_diameter, rounded */
     double contact_modulus; /* Young's modulus of the spheres [Pa] [160 GPa, NdFeB] */
     double contact_poisson; /* [0.24] */
+    double ball_roll;       /* friction across a sphere's moment, i.e. rolling
+                               about the chain axis, which leaves its dipole in
+                               place: coefficient, or -1 for none (sliding,
+                               isotropic Coulomb) [-1] */
     /* numerics */
     double imperfection;    /* rms lateral offset of the initial row [m] [1 um] */
     unsigned seed;          /* of the imperfection [1] */

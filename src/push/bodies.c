@@ -29,6 +29,7 @@ void somac_push_default(somac_push_opts *o)
     o->seed = 1;
     o->eps = 1e-9;
     o->buckle_offset = 0.25;
+    o->ball_roll = -1;
 }
 
 /* Table II of the paper: k_b* [1e-5 N m/rad] and measured k_c* [N/m]. */
@@ -87,6 +88,8 @@ int somac_push_check(const somac_push_opts *o, char *msg, size_t n)
     for (size_t i = 0; i < sizeof pos / sizeof pos[0]; i++)
         if (!isfinite(pos[i].v) || pos[i].v < 0 || (!pos[i].zero_ok && pos[i].v == 0))
             return bad(msg, n, pos[i].what, pos[i].v);
+    if (!(o->ball_roll >= -1) || !isfinite(o->ball_roll) || (o->ball_roll < 0 && o->ball_roll != -1))
+        return bad(msg, n, "rolling friction %g must be >= 0 (or -1: none)", o->ball_roll);
     if (!(o->contact_poisson >= 0 && o->contact_poisson < 0.5))
         return bad(msg, n, "contact Poisson ratio %g must be in [0, 0.5)", o->contact_poisson);
     for (int i = 0; i < o->n_kc; i++)
@@ -115,6 +118,7 @@ int somac__push_build(const somac_design *d, const double *kb, const somac_push_
     memset(sys, 0, sizeof *sys);
     sys->kind = o->kind;
     sys->eps = o->eps;
+    sys->mu_roll = o->kind == SOMAC_PUSH_BALL && o->ball_roll >= 0 ? o->ball_roll : INFINITY;
     double g = o->gravity, rho = o->density;
     if (o->kind == SOMAC_PUSH_DESIGN) {
         int N = d->segments;

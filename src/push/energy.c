@@ -200,28 +200,38 @@ double somac__push_friction(const somac__push_sys *sys, const double *q, const d
         double u[2], u0[2];
         somac__push_point(sys, q, j, u);
         somac__push_point(sys, qprev, j, u0);
-        double dx = u[0] - u0[0], dy = u[1] - u0[1], d2 = dx * dx + dy * dy;
-        double rho = sqrt(d2 + eps * eps), c = mu[j] * sys->fN[j];
-        D += c * (d2 / (rho + eps)); /* = c (rho - eps), without cancellation */
-        if (slip)
-            slip[j] = sqrt(d2);
-        if (force)
-            force[j] = c * sqrt(d2) / rho;
-        if (!g || c == 0)
-            continue;
+        double dx = u[0] - u0[0], dy = u[1] - u0[1];
+        /* elliptic Coulomb law in the body's axes at the increment's start:
+         * c_a along the axis (sliding), c_t across (rolling, if less) */
         int b = sys->fbody[j], k = 3 * b;
+        double ca = mu[j] * sys->fN[j], ct = fmin(mu[j], sys->mu_roll) * sys->fN[j];
+        double th0 = qprev[k + 2], ex = cos(th0), ey = sin(th0);
+        double da = dx * ex + dy * ey, dt = -dx * ey + dy * ex;
+        double M00 = ca * ca * ex * ex + ct * ct * ey * ey, M11 = ca * ca * ey * ey + ct * ct * ex * ex;
+        double M01 = (ca * ca - ct * ct) * ex * ey;
+        double Q = ca * ca * da * da + ct * ct * dt * dt, ce = ca * eps;
+        double rho = sqrt(Q + ce * ce);
+        D += Q / (rho + ce); /* = rho - ce, without cancellation */
+        if (slip)
+            slip[j] = sqrt(dx * dx + dy * dy);
+        if (force)
+            force[j] = Q > 0 ? sqrt((M00 * dx + M01 * dy) * (M00 * dx + M01 * dy)
+                                    + (M01 * dx + M11 * dy) * (M01 * dx + M11 * dy)) / rho
+                             : 0;
+        if (!g || ca == 0)
+            continue;
         double s = sys->fs[j], th = q[k + 2], es = -s * sin(th), ec = s * cos(th);
-        double fx = c * dx / rho, fy = c * dy / rho;
+        double mx = M00 * dx + M01 * dy, my = M01 * dx + M11 * dy;
+        double fx = mx / rho, fy = my / rho;
         g[k] += fx;
         g[k + 1] += fy;
         g[k + 2] += fx * es + fy * ec;
         if (!H)
             continue;
         double r3 = rho * rho * rho;
-        double hxx = c * (1 / rho - dx * dx / r3), hxy = -c * dx * dy / r3;
-        double hyy = c * (1 / rho - dy * dy / r3);
+        double Hu[2][2] = {{M00 / rho - mx * mx / r3, M01 / rho - mx * my / r3},
+                           {M01 / rho - mx * my / r3, M11 / rho - my * my / r3}};
         double J[2][3] = {{1, 0, es}, {0, 1, ec}};
-        double Hu[2][2] = {{hxx, hxy}, {hxy, hyy}};
         for (int a = 0; a < 3; a++)
             for (int bb = 0; bb < 3; bb++) {
                 double v = 0;
@@ -232,6 +242,26 @@ double somac__push_friction(const somac__push_sys *sys, const double *q, const d
             }
         /* d2u/dtheta2 = -s (cos, sin) */
         H[(k + 2) * N3 + k + 2] += -(fx * s * cos(th) + fy * s * sin(th));
+    }
+    return D;
+}
+
+/* Coulomb dissipation of the increment, sum_j sqrt(du^T M_j du) (as above,
+ * unregularised). */
+double somac__push_dissipation(const somac__push_sys *sys, const double *q, const double *qprev,
+                               const double *mu)
+{
+    double D = 0;
+    for (int j = 0; j < sys->nf; j++) {
+        double u[2], u0[2];
+        somac__push_point(sys, q, j, u);
+        somac__push_point(sys, qprev, j, u0);
+        int k = 3 * sys->fbody[j];
+        double ca = mu[j] * sys->fN[j], ct = fmin(mu[j], sys->mu_roll) * sys->fN[j];
+        double ex = cos(qprev[k + 2]), ey = sin(qprev[k + 2]);
+        double dx = u[0] - u0[0], dy = u[1] - u0[1];
+        double da = dx * ex + dy * ey, dt = -dx * ey + dy * ex;
+        D += sqrt(ca * ca * da * da + ct * ct * dt * dt);
     }
     return D;
 }

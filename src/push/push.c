@@ -25,6 +25,41 @@ static double gauss(unsigned long long *s)
     return sqrt(-2 * log(u)) * cos(2 * M_PI * v);
 }
 
+/* The laid-down row is not quite straight: lateral offsets y(s) = sum of
+ * the first four clamped-free sine modes sin((m - 1/2) pi s / L) with seeded
+ * Gaussian weights falling as 1/m^2, scaled to rms `imperfection` over the
+ * centres; neighbours keep their rest distance (x follows) and each body
+ * lies along its local chord. */
+static void imperfect(const somac__push_sys *sys, const somac_push_opts *o, double *q)
+{
+    int n = sys->n;
+    if (o->imperfection <= 0)
+        return;
+    unsigned long long seed = 0x9E3779B97F4A7C15ULL ^ (unsigned long long)o->seed;
+    double c[4], y[SOMAC_PUSH_MAX_BODIES], L = q[3 * (n - 1)] - q[0], ss = 0;
+    for (int m = 0; m < 4; m++)
+        c[m] = gauss(&seed) / ((m + 1) * (m + 1));
+    for (int i = 0; i < n; i++) {
+        double t = (q[3 * i] - q[0]) / L;
+        y[i] = 0;
+        for (int m = 0; m < 4; m++)
+            y[i] += c[m] * sin((m + 0.5) * M_PI * t);
+        ss += y[i] * y[i];
+    }
+    double sc = o->imperfection / sqrt(ss / n), step[SOMAC_PUSH_MAX_BODIES];
+    for (int i = 1; i < n; i++)
+        step[i] = q[3 * i] - q[3 * (i - 1)];
+    for (int i = 1; i < n; i++) {
+        double dy = sc * (y[i] - y[i - 1]);
+        if (fabs(dy) > 0.5 * step[i])
+            dy = copysign(0.5 * step[i], dy);
+        double dx = sqrt(step[i] * step[i] - dy * dy);
+        q[3 * i] = q[3 * (i - 1)] + dx;
+        q[3 * i + 1] = q[3 * (i - 1) + 1] + dy;
+        q[3 * i + 2] = atan2(dy, dx);
+    }
+}
+
 static double gtol_of(const somac__push_sys *sys)
 {
     double W = 0;
@@ -172,9 +207,7 @@ int somac_push_run(const somac_design *d, const double *kb, const somac_push_opt
         rc = fail(r, SOMAC_ENOCONV, "the straight row found no rest spacing");
         goto done;
     }
-    unsigned long long seed = 0x9E3779B97F4A7C15ULL ^ (unsigned long long)o->seed;
-    for (int i = 1; i < n; i++)
-        q[3 * i + 1] += o->imperfection * gauss(&seed);
+    imperfect(sys, o, q);
     for (int j = 0; j < nf; j++) {
         mu[j] = o->mu_s;
         stuck[j] = 1;
@@ -228,11 +261,9 @@ int somac_push_run(const somac_design *d, const double *kb, const somac_push_opt
                     break;
                 r->resolves++;
             }
-            double D = 0;
-            for (int j = 0; j < nf; j++) {
+            for (int j = 0; j < nf; j++)
                 stuck[j] = slip[j] <= tiny;
-                D += mu[j] * sys->fN[j] * slip[j];
-            }
+            double D = somac__push_dissipation(sys, q, qp, mu);
             r->dissipated[k] = D;
             for (int a = 0; a < N3; a++)
                 dq[a] = q[a] - qp[a];

@@ -30,6 +30,7 @@ typedef struct somac__push_sys {
     double fs[SOMAC__PUSH_NF]; /* offset along the body axis [m] */
     double fN[SOMAC__PUSH_NF]; /* normal load [N] */
     double eps;         /* regularisation [m] */
+    double mu_roll;     /* friction across a sphere's axis (rolling); +inf: none */
 } somac__push_sys;
 
 /* bodies.c: build the system from a design and options; msg on failure. */
@@ -41,12 +42,16 @@ void somac__push_row(const somac__push_sys *sys, double *q);
 /* energy.c: elastic + magnetic energy E(q); adds its gradient to g and its
  * Hessian (3n x 3n row-major) to H when they are not NULL. */
 double somac__push_energy(const somac__push_sys *sys, const double *q, double *g, double *H);
-/* Regularised dissipation sum_j mu_j N_j (sqrt(|du_j|^2 + eps^2) - eps),
- * du_j = u_j(q) - u_j(qprev); adds gradient and Hessian.  slip[j] (if not
+/* Regularised dissipation sum_j (sqrt(du_j^T M_j du_j + (c_j eps)^2) - c_j eps),
+ * du_j = u_j(q) - u_j(qprev), M_j = c_a^2 along the body axis (at qprev) and
+ * c_t^2 across, c_a = mu_j N_j, c_t = min(mu_j, mu_roll) N_j (isotropic
+ * Coulomb when mu_roll >= mu_j); adds gradient and Hessian.  slip[j] (if not
  * NULL) receives |du_j| and force[j] the friction force magnitude. */
 double somac__push_friction(const somac__push_sys *sys, const double *q, const double *qprev,
                             const double *mu, double *g, double *H, double *slip,
                             double *force);
+double somac__push_dissipation(const somac__push_sys *sys, const double *q, const double *qprev,
+                               const double *mu);
 /* Dead axial loads mu N_j along +x at every friction point (the sliding
  * friction of a straight push), as a potential. */
 double somac__push_deadload(const somac__push_sys *sys, const double *q, double mu, double *g,

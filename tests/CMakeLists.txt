@@ -42,3 +42,10 @@ add_test(NAME cli_stdout_full
 # needing root and tmpfs print "skip:" and pass.
 add_test(NAME test_faults
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.sh $<TARGET_FILE:somac>)
+
+# The frictional push (include/somac/push.h).
+add_executable(test_push test_push.c)
+target_include_directories(test_push PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_push PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_push COMMAND test_push)
+set_tests_properties(test_push PROPERTIES ENVIRONMENT "CK_FORK=no")

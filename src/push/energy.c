@@ -211,14 +211,19 @@ double somac__push_friction(const somac__push_sys *sys, const double *q, const d
         double M01 = (ca * ca - ct * ct) * ex * ey;
         double Q = ca * ca * da * da + ct * ct * dt * dt, ce = ca * eps;
         double rho = sqrt(Q + ce * ce);
-        D += Q / (rho + ce); /* = rho - ce, without cancellation */
         if (slip)
             slip[j] = sqrt(dx * dx + dy * dy);
+        if (ca == 0) { /* no friction */
+            if (force)
+                force[j] = 0;
+            continue;
+        }
+        D += Q / (rho + ce); /* = rho - ce, without cancellation */
         if (force)
             force[j] = Q > 0 ? sqrt((M00 * dx + M01 * dy) * (M00 * dx + M01 * dy)
                                     + (M01 * dx + M11 * dy) * (M01 * dx + M11 * dy)) / rho
                              : 0;
-        if (!g || ca == 0)
+        if (!g)
             continue;
         double s = sys->fs[j], th = q[k + 2], es = -s * sin(th), ec = s * cos(th);
         double mx = M00 * dx + M01 * dy, my = M01 * dx + M11 * dy;

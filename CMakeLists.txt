@@ -109,3 +109,7 @@ target_link_libraries(make_example PRIVATE somac_static)
 # Field-source timings (ns per evaluation).
 add_executable(somac_bench_field bench/bench_field.c)
 target_link_libraries(somac_bench_field PRIVATE somac_static)
+
+# The frictional push: one 15 mm push of each catheter.
+add_executable(somac_bench_push bench/bench_push.c)
+target_link_libraries(somac_bench_push PRIVATE somac_static)

@@ -283,6 +283,10 @@ int cmd_push(int argc, char **argv)
         cli_error("push: --chain %s: expected ball, design or both", cli_q(chain_s));
         return EXIT_USAGE;
     }
+    if (cli_bare_number(dist_s)) {
+        cli_error("push: --distance %s: give a unit, e.g. %smm", cli_q(dist_s), cli_q(dist_s));
+        return EXIT_USAGE;
+    }
     if (somac_parse_quantity(dist_s, SOMAC_Q_LENGTH, &o.distance, msg, sizeof msg)) {
         cli_error("push: --distance: %s", msg);
         return EXIT_USAGE;

@@ -99,7 +99,8 @@ typedef struct somac_push_opts {
 
 void somac_push_default(somac_push_opts *o);
 /* SOMAC_EINVAL with a one-line message for a negative friction, mu_k > mu_s,
- * a distance <= 0, steps < 1 or a non-positive or non-finite value. */
+ * a distance <= 0, steps < 1, an increment distance / steps above 1 mm, or
+ * a non-positive or non-finite value. */
 int somac_push_check(const somac_push_opts *o, char *msg, size_t msglen);
 
 /* The paper's prototype: Table II's k_b* into d (explicit stiffness) and its

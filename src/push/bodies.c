@@ -69,6 +69,9 @@ int somac_push_check(const somac_push_opts *o, char *msg, size_t n)
         return bad(msg, n, "push distance %g m must be > 0", o->distance);
     if (o->steps < 1 || o->steps > 100000)
         return bad(msg, n, "steps %g must be in 1..100000", o->steps);
+    if (o->distance / o->steps > 1e-3)
+        return bad(msg, n, "push increment %g mm is above 1 mm: use more steps",
+                   o->distance / o->steps * 1e3);
     if (o->kind != SOMAC_PUSH_DESIGN && o->kind != SOMAC_PUSH_BALL)
         return bad(msg, n, "unknown catheter kind %g", o->kind);
     const struct {

@@ -211,19 +211,22 @@ static int figures(outdir *od, chain *ch, int nch, int K, const double *sw_mu,
     if (fig_render(od, "push_displacement", body, 800, 560))
         return -1;
 
-    /* animation: both chains, offset in the plot */
+    /* animation: one panel per catheter, one frame per multiplot */
+    int ev = K >= 60 ? K / 60 : 1;
     n = snprintf(body, sizeof body,
-                 "set xlabel \"x [mm]\"\nset ylabel \"y [um] (each chain about its own line)\"\n"
-                 "set grid\nset key outside top\nset xrange [*:*]\n"
-                 "do for [k=0:%d] {\n  set title sprintf('push %%.2f mm', k*%.6g)\n  plot ",
-                 K / (K >= 60 ? K / 60 : 1), ch[0].r.proximal[K >= 60 ? K / 60 : 1] * 1e3);
+                 "set xlabel \"x along the push [mm]\"\nset ylabel \"y [um]\"\nset grid\n"
+                 "unset key\nset xrange [-1:%.6g]\n"
+                 "do for [k=0:%d] {\n  set multiplot layout %d,1 title sprintf('push %%.2f mm', k*%.6g)\n",
+                 (ch[0].r.total_length + ch[0].r.proximal[K]) * 1e3 + 1, K / ev, nch,
+                 ch[0].r.proximal[ev] * 1e3);
     for (int c = 0; c < nch; c++)
         n += snprintf(body + n, sizeof body - n,
-                      "%s'push_anim_%s.dat' index k using 1:($2%+d) with linespoints pt 7 "
-                      "ps 1 title '%s'",
-                      c ? ", " : "", ch[c].name, c ? -0 : 0, ch[c].name);
-    snprintf(body + n, sizeof body - n, "\n}\n");
-    if (fig_render_gif(od, "push_anim", body, 800, 400, 8))
+                      "  set title '%s'\n  plot 'push_anim_%s.dat' index k using 1:2 with "
+                      "linespoints pt 7 ps 1.2 lw 2\n",
+                      ch[c].kind == SOMAC_PUSH_DESIGN ? "SO-MAC (magnet centres)" : "ball chain",
+                      ch[c].name);
+    snprintf(body + n, sizeof body - n, "  unset multiplot\n}\n");
+    if (fig_render_gif(od, "push_anim", body, 800, 300 * nch, 8))
         return -1;
 
     if (nsw) {
@@ -234,6 +237,13 @@ static int figures(outdir *od, chain *ch, int nch, int K, const double *sw_mu,
             fprintf(f, "%.8g %.8g %.8g\n", sw_mu[i], sw_t[i][0], sw_t[i][1]);
         if (outdir_close(od, f, "push_sweep.dat"))
             return -1;
+        char vline[256] = "";
+        for (int c = 0; c < nch; c++)
+            if (ch[c].kind == SOMAC_PUSH_BALL && isfinite(ch[c].mu_cr))
+                snprintf(vline, sizeof vline,
+                         ", '+' using (%.6g):($0 == 0 ? 0 : 1.1) every ::0::1 with lines dt 3 "
+                         "lc rgb 'black' title 'ball chain straight state unstable above'",
+                         ch[c].mu_cr);
         snprintf(body, sizeof body,
                  "set title \"Transmission ratio against kinetic friction\"\n"
                  "set xlabel \"kinetic friction coefficient {/Symbol m}_k\"\n"
@@ -241,7 +251,7 @@ static int figures(outdir *od, chain *ch, int nch, int K, const double *sw_mu,
                  "set key left bottom\nset grid\n"
                  "plot 'push_sweep.dat' using 1:2 with linespoints pt 7 lw 2 title 'SO-MAC', "
                  "'push_sweep.dat' using 1:3 with linespoints pt 5 lw 2 title 'ball chain', "
-                 "3.0/15 with lines dt 2 title 'paper: ball chain ~3/15'\n");
+                 "3.0/15 with lines dt 2 title 'paper: ball chain about 3/15'%s\n", vline);
         if (fig_render(od, "push_sweep", body, 800, 560))
             return -1;
     }

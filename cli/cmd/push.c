@@ -124,6 +124,15 @@ static json_t *chain_json(const chain *c)
         json_array_append_new(sh, cli_jpoint(p));
     }
     json_object_set_new(o, "final_shape", sh);
+    if (r->buckled) { /* the shape at buckling onset */
+        json_t *bs = json_array();
+        for (int i = 0; i < r->nbodies; i++)
+            json_array_append_new(
+                bs, cli_jpoint(r->shape + (size_t)r->buckle_step * 3 * r->nbodies + 3 * i));
+        json_object_set_new(o, "buckle_shape", bs);
+    } else {
+        json_object_set_new(o, "buckle_shape", json_null());
+    }
     return o;
 }
 
@@ -487,14 +496,24 @@ int cmd_push(int argc, char **argv)
                                                 : "");
         fprintf(out.f, "    distal %.4f mm for proximal %.4f mm: transmission %.4f\n",
                 r->distal[o.steps] * 1e3, r->proximal[o.steps] * 1e3, r->transmission);
-        if (r->buckled)
-            fprintf(out.f, "    buckled at push %.3f mm (a centre %.2f diameters off the axis)\n",
-                    r->buckle_push * 1e3, o.buckle_offset);
+        if (r->buckled) {
+            const double *b = r->shape + (size_t)r->buckle_step * 3 * r->nbodies;
+            double off = 0;
+            int at = 0;
+            for (int k = 0; k < r->nbodies; k++)
+                if (fabs(b[3 * k + 1]) > off) {
+                    off = fabs(b[3 * k + 1]);
+                    at = k;
+                }
+            fprintf(out.f, "    buckled at push %.3f mm (a centre %.2f diameters off the axis;"
+                           " body %d of %d from the rod, %.3f mm off)\n",
+                    r->buckle_push * 1e3, o.buckle_offset, at, r->nbodies - 1, off * 1e3);
+        }
         else
             fprintf(out.f, "    not buckled (every centre within %.2f diameters of the axis)\n",
                     o.buckle_offset);
         if (isfinite(ch[i].mu_cr))
-            fprintf(out.f, "    straight state unstable above mu_k = %.4g (lowest stiffness now %.4g N/m)\n",
+            fprintf(out.f, "    straight state unstable above mu_k = %.4g (its lowest stiffness at this mu_k: %.4g N/m)\n",
                     ch[i].mu_cr, r->lambda0);
         else
             fprintf(out.f, "    straight state stable up to mu_k = 20\n");

@@ -65,15 +65,20 @@ static void last_line(int fd, char *msg, size_t n)
     msg[j] = '\0';
 }
 
-/* Copy gnuplot's output (warnings of a good run) to stderr. */
+/* Copy gnuplot's output (warnings of a good run) to stderr, without the gif
+ * terminal's "N frames in animation sequence" note. */
 static void pass_on(int fd)
 {
     char buf[4096];
     ssize_t k;
     off_t at = 0;
-    while ((k = pread(fd, buf, sizeof buf, at)) > 0) {
-        fwrite(buf, 1, (size_t)k, stderr);
-        at += k;
+    while ((k = pread(fd, buf, sizeof buf - 1, at)) > 0) {
+        buf[k] = '\0';
+        char *nl = strchr(buf, '\n');
+        size_t len = nl ? (size_t)(nl - buf) + 1 : (size_t)k;
+        if (!strstr(buf, " frames in animation sequence") || (nl && strstr(buf, " frames in animation sequence") > nl))
+            fwrite(buf, 1, len, stderr);
+        at += (off_t)len;
     }
 }
 

@@ -41,8 +41,9 @@ static const char help[] =
     "  --ball-roll MU_R     the spheres roll sideways about the chain axis (which\n"
     "                       leaves their dipoles in place) against this rolling\n"
     "                       coefficient (default: they do not roll; isotropic sliding)\n"
-    "  --out DIR            push.csv, push.json, figures push_shapes, push_displacement\n"
-    "                       (and push_sweep) as PNG/SVG, the animation push_anim.gif\n"
+    "  --out DIR            also write push.csv, push.json, the figures push_shapes,\n"
+    "                       push_displacement (and push_sweep) as PNG/SVG and the\n"
+    "                       animation push_anim.gif into DIR\n"
     "  --json               JSON (SI units)\n"
     "  FILE, --set          as for 'somac design'\n";
 
@@ -454,9 +455,11 @@ int cmd_push(int argc, char **argv)
             rc = cli_emit_json(root);
             goto done;
         }
+        json_t *copy = c.json && root ? json_deep_copy(root) : NULL;
         outdir od;
         if ((rc = outdir_begin(&od, out_s))) {
             json_decref(root);
+            json_decref(copy);
             goto done;
         }
         cli_write_json(&od, "push.json", root);
@@ -476,8 +479,14 @@ int cmd_push(int argc, char **argv)
         }
         if (figures(&od, ch, nch, o.steps, sw_mu, sw_t, nsw))
             outdir_error(&od, "push figures failed");
-        rc = outdir_commit(&od);
-        goto done;
+        if ((rc = outdir_commit(&od))) {
+            json_decref(copy);
+            goto done;
+        }
+        if (c.json) { /* then the summary on stdout */
+            rc = cli_emit_json(copy);
+            goto done;
+        }
     }
     cli_out out;
     if ((rc = cli_out_open(&out)))

@@ -42,7 +42,8 @@ set(SOMAC_SOURCES
   src/spring/wahl.c src/spring/catalogue.c src/spring/select.c
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
   src/measure/validate.c src/measure/calibrate.c
-  src/util/msg.c src/util/stats.c src/spring/search.c src/analysis/paper.c)
+  src/util/msg.c src/util/stats.c src/spring/search.c src/analysis/paper.c
+  src/push/bodies.c src/push/energy.c src/push/step.c src/push/push.c)
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})
@@ -66,7 +67,7 @@ add_executable(somac cli/somac.c cli/common.c
   cli/write/diag.c cli/write/outdir.c cli/write/figure.c cli/write/plots.c
   cli/cmd/design.c cli/cmd/shape.c cli/cmd/advance.c cli/cmd/sweep.c cli/cmd/efficiency.c
   cli/cmd/reproduce.c cli/cmd/spring.c cli/cmd/select.c
-  cli/cmd/validate.c
+  cli/cmd/validate.c cli/cmd/push.c
   cli/results.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
@@ -112,3 +113,7 @@ add_executable(somac_bench_field bench/bench_field.c)
 target_link_libraries(somac_bench_field PRIVATE somac_static)
 # Fuzz harnesses: replay drivers and ctest fuzz_regressions_* always; libFuzzer with -DSOMAC_FUZZ=ON
 add_subdirectory(fuzz)
+
+# The frictional push: one 15 mm push of each catheter.
+add_executable(somac_bench_push bench/bench_push.c)
+target_link_libraries(somac_bench_push PRIVATE somac_static)

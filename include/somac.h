@@ -14,6 +14,7 @@
  *   somac/paper.h      the numbers the paper prints (Tables I, II; Figs. 5, 6)
  *   somac/measure.h    measurements, triangulation, registration, validation,
  *                      calibration, synthesis
+ *   somac/push.h       propulsion transmission: a frictional push simulation
  *
  * A planar kinetostatic model of a magnet-spring catheter (Tan et al.,
  * "Stiffness Optimization for Concentrated Bending in Magnetically Actuated
@@ -59,5 +60,6 @@
 #include "somac/spring.h"
 #include "somac/measure.h"
 #include "somac/paper.h"
+#include "somac/push.h"
 
 #endif /* SOMAC_H */

@@ -86,6 +86,31 @@ install(DIRECTORY include/somac DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MA
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/somac.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES docs/somac.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 
+# Python bindings (issue 13): python/ builds the module into build/python/somac.
+# Debian's interpreter (numpy from apt) is preferred to one found first on PATH.
+# An unsanitised python cannot load ASan/UBSan objects, so the sanitizer build
+# leaves the bindings out (tests/CMakeLists.txt reports test_python as skipped).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the bindings")
+endif()
+find_package(Python3 3.8 COMPONENTS Interpreter Development.Module NumPy)
+if(Python3_FOUND AND NOT SOMAC_SANITIZE)
+  set(SOMAC_PYTHON_DEFAULT ON)
+else()
+  set(SOMAC_PYTHON_DEFAULT OFF)
+endif()
+option(SOMAC_PYTHON "Build the Python bindings (python3-dev, python3-numpy)" ${SOMAC_PYTHON_DEFAULT})
+if(SOMAC_PYTHON AND SOMAC_SANITIZE)
+  message(STATUS "SOMAC_PYTHON: off in the sanitizer build (python cannot load ASan objects)")
+  set(SOMAC_PYTHON OFF)
+elseif(SOMAC_PYTHON AND NOT Python3_FOUND)
+  message(FATAL_ERROR "SOMAC_PYTHON=ON needs Python3 with Development.Module and NumPy "
+                      "(apt-get install python3-dev python3-numpy)")
+endif()
+if(SOMAC_PYTHON)
+  add_subdirectory(python)
+endif()
+
 if(SOMAC_TESTS)
   enable_testing()
   add_subdirectory(tests)

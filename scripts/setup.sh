@@ -1,7 +1,7 @@
 #!/bin/sh
 # Install the Debian 12 packages somac needs (as root, or through sudo).
 set -eu
-pkgs="build-essential cmake pkg-config libgsl-dev libjansson-dev libinih-dev check jq gnuplot-nox"
+pkgs="build-essential cmake pkg-config libgsl-dev libjansson-dev libinih-dev check jq gnuplot-nox python3-dev python3-numpy python3-pytest python3-matplotlib"
 missing=""
 for p in $pkgs; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

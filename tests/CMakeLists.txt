@@ -42,3 +42,23 @@ add_test(NAME cli_stdout_full
 # needing root and tmpfs print "skip:" and pass.
 add_test(NAME test_faults
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.sh $<TARGET_FILE:somac>)
+
+# Python bindings (issue 13): pytest with the interpreter the module was built
+# for (exit 77, skipped, when that interpreter has no pytest); the tutorial
+# writes its figures into the build tree.  Not in the sanitizer build.
+if(SOMAC_PYTHON)
+  set(SOMAC_PY_ENV "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "PYTHONDONTWRITEBYTECODE=1"
+      "SOMAC_CLI=$<TARGET_FILE:somac>" "SOMAC_DATA=${CMAKE_SOURCE_DIR}/data" "MPLBACKEND=Agg")
+  add_test(NAME test_python
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/python/run_pytest.py
+                   ${CMAKE_CURRENT_SOURCE_DIR}/test_python.py)
+  add_test(NAME python_tutorial
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/examples/tutorial.py
+                   ${CMAKE_BINARY_DIR}/python_tutorial)
+  set_tests_properties(test_python python_tutorial PROPERTIES
+                       ENVIRONMENT "${SOMAC_PY_ENV}" SKIP_RETURN_CODE 77)
+elseif(SOMAC_SANITIZE)
+  add_test(NAME test_python
+           COMMAND sh -c "echo 'skipped: the Python bindings are not built with SOMAC_SANITIZE=ON (an unsanitised python cannot load ASan objects); the -Werror build runs them'; exit 77")
+  set_tests_properties(test_python PROPERTIES SKIP_RETURN_CODE 77)
+endif()

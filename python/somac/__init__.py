@@ -43,7 +43,7 @@ from ._somac import (
     State, Stiffness, Advance, Efficiency,
     LIBRARY_VERSION, MAX_SEGMENTS, MU0,
     parse_quantity, nonoptimized_stiffness, pivot_errors, wrap_theta,
-    spring, spring_kb_from_kc, spring_kc_from_kb, spring_ekb, read_catalog,
+    spring_kb_from_kc, spring_kc_from_kb, spring_ekb, read_catalog,
 )
 
 __version__ = LIBRARY_VERSION
@@ -172,8 +172,7 @@ class Design(_somac.Design):
         ConvergenceError when no stable state exists on the path.
         """
         if _np.ndim(theta):
-            return [super(Design, self).shape(float(t), free)
-                    for t in _np.asarray(theta, dtype=float).ravel()]
+            return [super(Design, self).shape(t, free) for t in _array1(theta, "theta")]
         return super().shape(theta, free)
 
     def efficiency(self, gamma):
@@ -182,8 +181,7 @@ class Design(_somac.Design):
         A scalar gives a somac.Efficiency, an array a list of them.
         """
         if _np.ndim(gamma):
-            return [super(Design, self).efficiency(float(g))
-                    for g in _np.asarray(gamma, dtype=float).ravel()]
+            return [super(Design, self).efficiency(g) for g in _array1(gamma, "gamma")]
         return super().efficiency(gamma)
 
     def sweep(self, vary, gamma="0:180deg:10deg", threads=0):
@@ -212,11 +210,36 @@ class Design(_somac.Design):
         return self._sweep(axes, gamma, threads)
 
 
+def _array1(x, name):
+    """A 1-D sequence of numbers as a list of floats (InputError otherwise)."""
+    try:
+        a = _np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("%s: expected numbers" % name) from None
+    if a.ndim != 1:
+        raise InputError("%s: expected a scalar or a 1-D array, got shape %s"
+                         % (name, a.shape))
+    return a.tolist()
+
+
 def _rebuild(cls, keys):
     d = cls()
     for k, v in keys.items():
         d.set(k, v)
     return d
+
+
+def spring(wire, outer, coils, E=200e9, nu=0.3, design=None):
+    """A helical spring by Wahl's formulas (Section V), checked against design.
+
+    wire, outer [m] or text ("0.1 mm"), coils, E [Pa] or "200 GPa", nu.
+    Returns a dict keyed as ``somac spring stiffness --json``: wire, outer,
+    coils, E, nu, D, kb [N m/rad], kc [N/m], index, solid_height, fits,
+    solid_ok, index_ok.
+    """
+    return _somac.spring(quantity(wire, "length"), quantity(outer, "length"),
+                         quantity(coils, "number"), quantity(E, "modulus"),
+                         quantity(nu, "number"), design)
 
 
 def spring_measure(mass, dl, g=9.80665):

@@ -68,10 +68,8 @@ END_TEST
  * with 3..8 active coils (k_c = G d^4 / (8 c D^3)). */
 START_TEST(table_two)
 {
-    static const double kb[6] = {3.81, 13.37, 18.71, 21.28, 22.54, 23.17};
-    static const double kbs[6] = {3.96, 13.69, 18.24, 20.94, 21.54, 23.83};
-    static const double kcs[6] = {97.48, 265.93, 419.77, 489.73, 495.63, 548.49};
-    static const double ekb[6] = {3.94, 2.39, 2.51, 1.60, 4.44, 2.85};
+    const double *kb = somac_paper.table1_kb, *kbs = somac_paper.table2_kb_star,
+                 *kcs = somac_paper.table2_kc_star, *ekb = somac_paper.table2_ekb;
     double E = 200e9, nu = 0.3, G = E / (2 + 2 * nu);
     for (int n = 0; n < 6; n++) {
         double e = somac_spring_ekb(kbs[n] * 1e-5, kb[n] * 1e-5) * 100;
@@ -159,7 +157,7 @@ END_TEST
 /* The selection is the least total relative error with each unit used at
  * most its stock, checked by enumerating every assignment. */
 static double best_total;
-static void brute(int r, int N, const double *kb, const somac_catalog_item *it, int n, int *left,
+static void brute(int r, int N, const double *kb, const somac_catalogue_item *it, int n, int *left,
                   double acc)
 {
     if (acc >= best_total)
@@ -184,7 +182,7 @@ START_TEST(selection_is_optimal)
     for (int rep = 0; rep < 60; rep++) {
         int N = 2 + (int)gsl_rng_uniform_int(g, 4), n = 2 + (int)gsl_rng_uniform_int(g, 5);
         double kb[8];
-        somac_catalog_item it[8];
+        somac_catalogue_item it[8];
         char ids[8][16];
         int choice[8], left[8], tot = 0;
         for (int r = 0; r < N; r++)
@@ -218,7 +216,7 @@ START_TEST(selection_is_optimal)
         ck_assert_msg(fabs(got - best_total) < 1e-12, "rep %d: %g vs optimum %g", rep, got, best_total);
     }
     /* springs that do not fit the magnets are never chosen */
-    somac_catalog_item it[2];
+    somac_catalogue_item it[2];
     memset(it, 0, sizeof it);
     it[0].spring = spring(0.1, 1.8, 5); /* wider than 1.5 mm */
     it[0].kb = 1e-5;
@@ -249,12 +247,12 @@ static const char *write_file(const char *text)
 
 START_TEST(catalogue)
 {
-    somac_catalog_item *it;
+    somac_catalogue_item *it;
     int n;
     char msg[400];
     const char *p = write_file("# a comment\nid,wire [mm],outer [mm],coils,stock,kc [N/m]\n"
                                "A,0.1,1.3,5,2,\nB,0.15,1.4,4,1,265.93\n");
-    ck_assert_msg(somac_catalog_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+    ck_assert_msg(somac_catalogue_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
     ck_assert_int_eq(n, 2);
     ck_assert_str_eq(it[0].id, "A");
     ck_assert(it[0].stock == 2 && it[0].kc_measured == 0);
@@ -275,7 +273,7 @@ START_TEST(catalogue)
     snprintf(text, sizeof text, "id,wire [mm],outer [mm],coils\n%s,0.1,1.3,5\n%s,0.1,1.2,5\n",
              id1, id2);
     p = write_file(text);
-    ck_assert_msg(somac_catalog_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
+    ck_assert_msg(somac_catalogue_read(p, &it, &n, msg, sizeof msg) == SOMAC_OK, "%s", msg);
     ck_assert_int_eq(n, 2);
     ck_assert_str_eq(it[0].id, id1);
     ck_assert_str_eq(it[1].id, id2);
@@ -304,12 +302,12 @@ START_TEST(catalogue)
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         p = write_file(bad[k].text);
         msg[0] = '\0';
-        ck_assert_int_eq(somac_catalog_read(p, &it, &n, msg, sizeof msg), SOMAC_EINVAL);
+        ck_assert_int_eq(somac_catalogue_read(p, &it, &n, msg, sizeof msg), SOMAC_EINVAL);
         ck_assert_msg(strstr(msg, bad[k].needle) != NULL, "case %zu: '%s' lacks '%s'", k, msg,
                       bad[k].needle);
         ck_assert(it == NULL && n == 0);
     }
-    ck_assert_int_eq(somac_catalog_read("/nonexistent.csv", &it, &n, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_int_eq(somac_catalogue_read("/nonexistent.csv", &it, &n, msg, sizeof msg), SOMAC_EINVAL);
     ck_assert_ptr_nonnull(strstr(msg, "cannot open"));
 }
 END_TEST

@@ -1,8 +1,10 @@
 /* select.c -- springs for a design from a catalogue: each position gets the
  * stock unit closest in relative k_b error, every unit used at most once,
- * the total error least (rectangular assignment by the Hungarian method). */
+ * the total error least (rectangular assignment by the Hungarian method);
+ * and what a selection costs in pivot error and efficiency. */
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "spring_impl.h"
 
@@ -73,7 +75,7 @@ done:
 }
 
 int somac_select_springs(const somac_design *d, const double *kb, int N,
-                         const somac_catalog_item *items, int nitems, int *choice,
+                         const somac_catalogue_item *items, int nitems, int *choice,
                          char *msg, size_t n)
 {
     /* one column per usable stock unit (at most N of any one spring) */
@@ -85,10 +87,9 @@ int somac_select_springs(const somac_design *d, const double *kb, int N,
         m += items[i].stock < N ? items[i].stock : N;
     }
     if (m < N) {
-        if (msg && n)
-            snprintf(msg, n, "the catalogue has %d usable springs (fitting the %g mm magnets, "
-                     "solid height below l_s = %.4g mm) for %d positions", m,
-                     d->magnet_diameter * 1e3, somac_spring_length(d) * 1e3, N);
+        somac__msg(msg, n, "the catalogue has %d usable springs (fitting the %g mm magnets, "
+                   "solid height below l_s = %.4g mm) for %d positions", m,
+                   d->magnet_diameter * 1e3, somac_design_spring_length(d) * 1e3, N);
         return SOMAC_EDESIGN;
     }
     int *unit = malloc(sizeof(int) * (size_t)m), *rc_col = malloc(sizeof(int) * (size_t)N);
@@ -113,10 +114,41 @@ int somac_select_springs(const somac_design *d, const double *kb, int N,
         choice[r] = unit[rc_col[r]];
     rc = SOMAC_OK;
 done:
-    if (rc == SOMAC_ENOMEM && msg && n)
-        snprintf(msg, n, "out of memory");
+    if (rc == SOMAC_ENOMEM)
+        somac__msg(msg, n, "out of memory");
     free(unit);
     free(rc_col);
     free(cost);
     return rc;
+}
+
+int somac_selection_cost_of(const somac_design *d, const double *kb, somac_selection_cost *out)
+{
+    somac *s = somac__create_with_kb(d, kb, NULL);
+    somac_advance *a = malloc(sizeof *a);
+    if (!s || !a) {
+        somac_free(s);
+        free(a);
+        return SOMAC_ENOMEM;
+    }
+    memset(out, 0, sizeof *out);
+    out->bending_min = out->propulsion_min = HUGE_VAL;
+    for (int g = 0; g <= 180; g += 10) {
+        if (somac_advance_gamma(s, g * M_PI / 180, a) != SOMAC_OK) {
+            out->failed++;
+            continue;
+        }
+        out->sigma_max = fmax(out->sigma_max, a->sigma);
+        out->dmax_max = fmax(out->dmax_max, a->dmax);
+        out->advanced++;
+        somac_efficiency ef;
+        if (g >= 30 && somac_efficiency_of(s, a, &ef) == SOMAC_OK) {
+            out->bending_min = fmin(out->bending_min, ef.bending_mean);
+            out->propulsion_min = fmin(out->propulsion_min, ef.propulsion_mean);
+            out->efficient++;
+        }
+    }
+    free(a);
+    somac_free(s);
+    return SOMAC_OK;
 }

@@ -797,14 +797,12 @@ static PyObject *design_get(DesignObject *self, PyObject *arg)
     LOCK(self);
     somac_design d = self->d;
     UNLOCK(self);
-    const struct { const char *key; double *v; } real[] = {
-        {"magnet.remanence", &d.remanence}, {"magnet.diameter", &d.magnet_diameter},
-        {"magnet.length", &d.magnet_length}, {"spring.bend_radius", &d.bend_radius},
-        {"spring.design_angle", &d.design_angle}, {"field.strength", &d.field},
-        {"field.beta", &d.beta}, {"lumen.distance", &d.lumen_distance}};
-    for (size_t i = 0; i < sizeof real / sizeof real[0]; i++)
-        if (!strcmp(k, real[i].key))
-            return PyFloat_FromDouble(*real[i].v);
+    int i = somac_key_index(k);
+    if (i >= 0) {
+        double v = somac_key_value(&d, i);
+        if (!isnan(v))
+            return PyFloat_FromDouble(v);
+    }
     if (!strcmp(k, "spring.segments"))
         return PyLong_FromLong(d.segments);
     if (!strcmp(k, "spring.stiffness")) {
@@ -905,9 +903,9 @@ static PyObject *design_derived(DesignObject *self, double (*f)(const somac_desi
     return PyFloat_FromDouble(v);
 }
 
-static PyObject *design_spring_length(DesignObject *s, PyObject *u) { (void)u; return design_derived(s, somac_spring_length); }
-static PyObject *design_dipole_moment(DesignObject *s, PyObject *u) { (void)u; return design_derived(s, somac_dipole_moment); }
-static PyObject *design_total_length(DesignObject *s, PyObject *u) { (void)u; return design_derived(s, somac_total_length); }
+static PyObject *design_spring_length(DesignObject *s, PyObject *u) { (void)u; return design_derived(s, somac_design_spring_length); }
+static PyObject *design_dipole_moment(DesignObject *s, PyObject *u) { (void)u; return design_derived(s, somac_design_dipole_moment); }
+static PyObject *design_total_length(DesignObject *s, PyObject *u) { (void)u; return design_derived(s, somac_design_total_length); }
 
 static PyObject *design_kb(DesignObject *self, PyObject *Py_UNUSED(ignored))
 {
@@ -919,7 +917,7 @@ static PyObject *design_kb(DesignObject *self, PyObject *Py_UNUSED(ignored))
     N = self->d.segments;
     st = design_ctx(self);
     if (!st)
-        st = somac_stiffness(self->ctx, kb);
+        st = somac_kb(self->ctx, kb);
     if (st)
         design_msg(self, st, msg);
     PyThread_release_lock(self->lock);
@@ -940,7 +938,7 @@ static PyObject *design_stiffness(DesignObject *self, PyObject *Py_UNUSED(ignore
     PyThread_acquire_lock(self->lock, WAIT_LOCK);
     st = design_ctx(self);
     if (!st)
-        st = somac_design_stiffness(self->ctx, SDES(r));
+        st = somac_stiffness_design_of(self->ctx, SDES(r));
     if (st)
         design_msg(self, st, msg);
     PyThread_release_lock(self->lock);
@@ -1125,7 +1123,7 @@ static PyObject *design_shape(DesignObject *self, PyObject *args, PyObject *kw)
     PyThread_acquire_lock(self->lock, WAIT_LOCK);
     st = design_ctx(self);
     if (!st)
-        st = somac_shape(self->ctx, th, t, STATE(r));
+        st = somac_shape_state(self->ctx, th, t, STATE(r));
     if (st)
         design_msg(self, st, msg);
     PyThread_release_lock(self->lock);
@@ -1314,7 +1312,7 @@ static PyObject *design_centerline(DesignObject *self, PyObject *args, PyObject 
     else if (st)
         design_msg(self, st, msg);
     if (!st)
-        n = somac_centerline(self->ctx, s, per, pts, max);
+        n = somac_centreline(self->ctx, s, per, pts, max);
     UNLOCK(self);
     if (st) {
         PyMem_Free(pts);
@@ -1479,11 +1477,11 @@ static PyObject *design_select_springs(DesignObject *self, PyObject *args, PyObj
                 return input_error("kb: every value must be %s", "> 0");
             }
     }
-    somac_catalog_item *items = NULL;
+    somac_catalogue_item *items = NULL;
     int nitems = 0, choice[SOMAC_MAX_SEGMENTS], st;
     char msg[MSGLEN];
     Py_BEGIN_ALLOW_THREADS
-    st = somac_catalog_read(PyBytes_AS_STRING(b), &items, &nitems, msg, sizeof msg);
+    st = somac_catalogue_read(PyBytes_AS_STRING(b), &items, &nitems, msg, sizeof msg);
     if (!st)
         st = somac_select_springs(&d, kb, N, items, nitems, choice, msg, sizeof msg);
     Py_END_ALLOW_THREADS
@@ -1495,7 +1493,7 @@ static PyObject *design_select_springs(DesignObject *self, PyObject *args, PyObj
     double col[8][SOMAC_MAX_SEGMENTS];
     PyObject *ids = PyList_New(N), *meas = PyList_New(N), *out = NULL;
     for (int n = 0; ids && meas && n < N; n++) {
-        const somac_catalog_item *it = &items[choice[n]];
+        const somac_catalogue_item *it = &items[choice[n]];
         col[0][n] = n + 1;
         col[1][n] = kb[n];
         col[2][n] = it->spring.wire;
@@ -2355,11 +2353,11 @@ static PyObject *f_read_catalog(PyObject *m, PyObject *arg)
     PyObject *b = to_path(arg, "catalog");
     if (!b)
         return NULL;
-    somac_catalog_item *it = NULL;
+    somac_catalogue_item *it = NULL;
     int n = 0, st;
     char msg[MSGLEN];
     Py_BEGIN_ALLOW_THREADS
-    st = somac_catalog_read(PyBytes_AS_STRING(b), &it, &n, msg, sizeof msg);
+    st = somac_catalogue_read(PyBytes_AS_STRING(b), &it, &n, msg, sizeof msg);
     Py_END_ALLOW_THREADS
     Py_DECREF(b);
     if (st)
@@ -2405,6 +2403,125 @@ static PyObject *f_read_catalog(PyObject *m, PyObject *arg)
     return out;
 }
 
+/* A (FROM, TO, STEP) triple of finite numbers. */
+static int to_range(PyObject *o, const char *name, double r[3])
+{
+    PyArrayObject *a = to_array(o, name, 1, 1);
+    if (!a)
+        return -1;
+    int ok = PyArray_DIM(a, 0) == 3;
+    if (ok)
+        memcpy(r, PyArray_DATA(a), 3 * sizeof(double));
+    Py_DECREF(a);
+    if (!ok)
+        input_error("%s: expected (from, to, step)", name);
+    return ok ? 0 : -1;
+}
+
+/* The feasible springs of a grid, nearest a target k_b first (or by k_b). */
+static PyObject *f_spring_search(PyObject *m, PyObject *args, PyObject *kw)
+{
+    (void)m;
+    static char *kwlist[] = {"kb", "design", "wire", "outer", "coils", "E", "nu", NULL};
+    PyObject *kbo, *dso, *wo = Py_None, *oo = Py_None, *co = Py_None, *Eo = NULL, *nuo = NULL;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|OOOOO:_spring_search", kwlist, &kbo, &dso,
+                                     &wo, &oo, &co, &Eo, &nuo))
+        return NULL;
+    double target;
+    somac_spring sp;
+    somac_spring_default(&sp);
+    somac_spring_grid g;
+    somac_spring_grid_default(&g);
+    if (to_double(kbo, "kb", &target) || (Eo && to_double(Eo, "E", &sp.E)) ||
+        (nuo && to_double(nuo, "nu", &sp.nu)) || (oo != Py_None && to_range(oo, "outer", g.outer)) ||
+        (co != Py_None && to_range(co, "coils", g.coils)))
+        return NULL;
+    if (target < 0)
+        return input_error("kb: must be %s", ">= 0 (0: the reachable range)");
+    if (wo != Py_None) {
+        PyArrayObject *w = to_array(wo, "wire", 1, 1);
+        if (!w)
+            return NULL;
+        npy_intp n = PyArray_DIM(w, 0);
+        if (n < 1 || n > SOMAC_SPRING_MAX_WIRES) {
+            Py_DECREF(w);
+            PyErr_Format(InputError, "wire: expected 1..%d diameters", SOMAC_SPRING_MAX_WIRES);
+            return NULL;
+        }
+        memcpy(g.wire, PyArray_DATA(w), (size_t)n * sizeof(double));
+        g.nwire = (int)n;
+        Py_DECREF(w);
+    }
+    if (!PyObject_TypeCheck(dso, &DesignType))
+        return input_error("design: expected a %s", "somac.Design");
+    DesignObject *dd = (DesignObject *)dso;
+    LOCK(dd);
+    somac_design d = dd->d;
+    UNLOCK(dd);
+    somac_spring_candidate *cs = NULL;
+    int nc = 0, st;
+    char msg[MSGLEN];
+    Py_BEGIN_ALLOW_THREADS
+    st = somac_spring_search(&sp, &d, &g, target, &cs, &nc, msg, sizeof msg);
+    Py_END_ALLOW_THREADS
+    if (st)
+        return raise_status(st, msg);
+    static const char *names[] = {"wire", "outer", "coils", "E", "nu", "D", "kb", "kc", "index",
+                                  "solid_height", "error"};
+    static const char *flags[] = {"fits", "solid_ok", "index_ok"};
+    npy_intp d1[1] = {nc};
+    PyObject *out = PyDict_New();
+    for (int k = 0; out && k < 11; k++) {
+        PyObject *a = PyArray_SimpleNew(1, d1, NPY_DOUBLE);
+        for (int i = 0; a && i < nc; i++) {
+            const somac_spring_candidate *c = &cs[i];
+            double v[11] = {c->spring.wire, c->spring.outer, c->spring.coils, c->spring.E,
+                            c->spring.nu, c->props.D, c->props.kb, c->props.kc, c->props.index,
+                            c->props.solid, c->error};
+            ((double *)PyArray_DATA((PyArrayObject *)a))[i] = v[k];
+        }
+        if (dset(out, names[k], a))
+            Py_CLEAR(out);
+    }
+    for (int k = 0; out && k < 3; k++) {
+        PyObject *a = PyArray_SimpleNew(1, d1, NPY_BOOL);
+        for (int i = 0; a && i < nc; i++) {
+            const somac_spring_props *p = &cs[i].props;
+            int v[3] = {p->fits, p->solid_ok, p->index_ok};
+            ((npy_bool *)PyArray_DATA((PyArrayObject *)a))[i] = (npy_bool)(v[k] != 0);
+        }
+        if (dset(out, flags[k], a))
+            Py_CLEAR(out);
+    }
+    free(cs);
+    return out;
+}
+
+/* The design keys (somac_key_info), for the Python layer. */
+static PyObject *f_keys(PyObject *m, PyObject *Py_UNUSED(ignored))
+{
+    (void)m;
+    static const char *kinds[] = {"number", "length", "field", "angle", "stiffness", "mass",
+                                  "modulus", "spring_rate", "pixel"};
+    PyObject *out = PyDict_New();
+    for (int i = 0; out && i < somac_key_count(); i++) {
+        somac_key_info k;
+        if (somac_key_info_of(i, &k))
+            continue;
+        char name[96];
+        snprintf(name, sizeof name, "%s.%s", k.section, k.name);
+        int q = (int)k.quantity;
+        PyObject *e = Py_BuildValue("{s:s, s:s, s:d, s:d, s:d, s:O, s:O}", "kind",
+                                    q >= 0 && q < 9 ? kinds[q] : "number", "unit", k.unit,
+                                    "scale", k.scale, "lo", k.lo, "hi", k.hi, "hi_open",
+                                    k.hi_open ? Py_True : Py_False, "real",
+                                    k.real ? Py_True : Py_False);
+        if (dset(out, name, e))
+            Py_CLEAR(out);
+    }
+    return out;
+}
+
 static PyObject *f_parse_quantity(PyObject *m, PyObject *args)
 {
     (void)m;
@@ -2443,7 +2560,7 @@ static PyObject *f_nonopt(PyObject *m, PyObject *arg)
         return input_error("kb: needs 2..32 values (%s)", "one per segment");
     }
     double out[SOMAC_MAX_SEGMENTS];
-    somac_nonoptimized_stiffness(N, PyArray_DATA(k), out);
+    somac_nonoptimised_stiffness(N, PyArray_DATA(k), out);
     Py_DECREF(k);
     return arr1(out, N);
 }
@@ -2508,12 +2625,16 @@ static PyMethodDef module_methods[] = {
     {"read_catalog", f_read_catalog, METH_O,
      "read_catalog(path)\n--\n\nA spring catalogue as a dict of columns (SI): id, wire, "
      "outer, coils, E, nu, stock, kc_measured, kb, kc, line."},
+    {"_spring_search", (PyCFunction)(void (*)(void))f_spring_search, METH_VARARGS | METH_KEYWORDS,
+     "_spring_search(kb, design, wire=None, outer=None, coils=None, E=200e9, nu=0.3)\n--\n\n"
+     "Low level: use somac.spring_search()."},
+    {"_keys", f_keys, METH_NOARGS, "_keys()\n--\n\nThe design-key table (somac_key_info)."},
     {"parse_quantity", f_parse_quantity, METH_VARARGS,
      "parse_quantity(text, kind)\n--\n\n'40 mT' as kind 'field' -> 0.04: the library's unit "
      "parser (kinds: number, length, field, angle, stiffness, mass, modulus, spring_rate, "
      "pixel)."},
-    {"nonoptimized_stiffness", f_nonopt, METH_O,
-     "nonoptimized_stiffness(kb)\n--\n\nThe paper's non-optimised comparison "
+    {"nonoptimised_stiffness", f_nonopt, METH_O,
+     "nonoptimised_stiffness(kb)\n--\n\nThe paper's non-optimised comparison "
      "[k1, k2, 2 kN, 2 kN, 4 kN, 4 kN] [N m/rad]."},
     {"pivot_errors", f_pivot_errors, METH_O,
      "pivot_errors(pivots)\n--\n\nsigma (eq. 14) and dmax (eq. 15) [m] of n >= 2 pivot "

@@ -182,10 +182,10 @@ def test_efficiency_json():
     g = np.deg2rad([0.0, 90.0, 180.0])
     theirs = cli_json("efficiency", "--gamma", "0:180deg:90deg")
     assert plain(d.kb()) == theirs["kb"]
-    assert plain(somac.nonoptimized_stiffness(d.kb())) == theirs["kb_comparison"]
+    assert plain(somac.nonoptimised_stiffness(d.kb())) == theirs["kb_comparison"]
     for ours, obj in zip(d.efficiency(g), theirs["design"]):
         same_as_json(plain(ours.to_dict()), obj, "efficiency")
-    for ours, obj in zip(d.nonoptimized().efficiency(g), theirs["comparison"]):
+    for ours, obj in zip(d.nonoptimised().efficiency(g), theirs["comparison"]):
         same_as_json(plain(ours.to_dict()), obj, "comparison")
 
 
@@ -198,6 +198,19 @@ def test_spring_json_and_wahl():
     G = E / (2 + 2 * nu)
     assert ours["kb"] == pytest.approx(E * d**4 / (32 * c * D) / (1 + E / (2 * G)), rel=1e-12)
     assert ours["kc"] == pytest.approx(G * d**4 / (8 * c * D**3), rel=1e-12)
+
+
+def test_spring_search_json():
+    ours = somac.spring_search("13.37e-5")
+    theirs = cli_json("spring", "search", "--kb", "13.37e-5", "--top", "5")["springs"]
+    for i, row in enumerate(theirs):
+        for k, v in row.items():
+            assert plain(ours[k][i]) == v, (i, k)
+    assert (np.diff(ours["error"]) >= 0).all()
+    rng = somac.spring_search()
+    ends = cli_json("spring", "search")["range"]
+    for i, row in zip((0, -1), ends):
+        assert plain(rng["kb"][i]) == row["kb"]
 
 
 def test_select_json():

@@ -42,7 +42,7 @@ from ._somac import (
     Error, InputError, DesignError, ConvergenceError,
     State, Stiffness, Advance, Efficiency,
     LIBRARY_VERSION, MAX_SEGMENTS, MU0,
-    parse_quantity, nonoptimized_stiffness, pivot_errors, wrap_theta,
+    parse_quantity, nonoptimised_stiffness, pivot_errors, wrap_theta,
     spring_kb_from_kc, spring_kc_from_kb, spring_ekb, read_catalog,
 )
 
@@ -51,25 +51,19 @@ __version__ = LIBRARY_VERSION
 __all__ = [
     "Design", "Error", "InputError", "DesignError", "ConvergenceError",
     "State", "Stiffness", "Advance", "Efficiency",
-    "deg", "quantity", "parse_quantity", "nonoptimized_stiffness", "pivot_errors",
+    "deg", "quantity", "parse_quantity", "nonoptimised_stiffness", "pivot_errors",
     "wrap_theta", "spring", "spring_kb_from_kc", "spring_kc_from_kb", "spring_ekb",
-    "spring_measure", "read_catalog", "field", "plot", "KEYS",
+    "spring_measure", "spring_search", "read_catalog", "field", "plot", "KEYS",
     "LIBRARY_VERSION", "MAX_SEGMENTS", "MU0",
 ]
 
-#: Every design key and its kind of quantity (README, "Design files").
-KEYS = {
-    "magnet.remanence": "field",
-    "magnet.diameter": "length",
-    "magnet.length": "length",
-    "spring.bend_radius": "length",
-    "spring.design_angle": "angle",
-    "spring.segments": "number",
-    "spring.stiffness": "stiffness",
-    "field.strength": "field",
-    "field.beta": "angle",
-    "lumen.distance": "length",
-}
+#: Every design key: its kind of quantity, display unit, valid range [SI]
+#: (lo, hi] (or open at hi), and whether a sweep can vary it (the library's
+#: key table; README, "Design files").
+KEYS = _somac._keys()
+
+#: The American spelling, as the CLI still accepts --nonoptimized.
+nonoptimized_stiffness = nonoptimised_stiffness
 
 
 def deg(x):
@@ -118,7 +112,7 @@ def _axis(key, spec):
         lo, hi, step = spec
     except (TypeError, ValueError):
         raise InputError("%s: expected (from, to, step) or 'FROM:TO:STEP'" % key) from None
-    kind = KEYS.get(key, "number")
+    kind = KEYS[key]["kind"] if key in KEYS else "number"
     return "%s=%s:%s:%s" % (key, _num(lo, kind), _num(hi, kind), _num(step, kind))
 
 
@@ -160,9 +154,12 @@ class Design(_somac.Design):
         d.set("spring.stiffness", _np.asarray(kb, dtype=float))
         return d
 
-    def nonoptimized(self):
-        """A copy with the paper's non-optimised comparison stiffness."""
-        return self.with_stiffness(nonoptimized_stiffness(self.kb()))
+    def nonoptimised(self):
+        """A copy with the paper's non-optimised comparison stiffness
+        [k1, k2, 2 kN, 2 kN, 4 kN, 4 kN] (Fig. 6 g-i)."""
+        return self.with_stiffness(nonoptimised_stiffness(self.kb()))
+
+    nonoptimized = nonoptimised
 
     def shape(self, theta, free=None):
         """Forward shape for field direction theta [rad] with `free` segments.
@@ -240,6 +237,24 @@ def spring(wire, outer, coils, E=200e9, nu=0.3, design=None):
     return _somac.spring(quantity(wire, "length"), quantity(outer, "length"),
                          quantity(coils, "number"), quantity(E, "modulus"),
                          quantity(nu, "number"), design)
+
+
+def spring_search(kb=0.0, design=None, wire=None, outer=None, coils=None, E=200e9, nu=0.3):
+    """The feasible springs of a grid for design (default: the SO-MAC).
+
+    kb [N m/rad] > 0: sorted nearest that k_b first (column ``error``, the
+    relative error); kb = 0: sorted by k_b, so the first and last rows bound
+    the reachable range.  Grid (default the paper's): wire, a list of wire
+    diameters; outer and coils, (from, to, step); lengths in m or text.
+    Returns a dict of arrays: wire, outer, coils, E, nu, D, kb, kc, index,
+    solid_height, error, fits, solid_ok, index_ok.
+    """
+    def rng(r, kind):
+        return None if r is None else [quantity(x, kind) for x in r]
+    return _somac._spring_search(
+        quantity(kb, "stiffness"), design if design is not None else Design(),
+        rng(wire, "length"), rng(outer, "length"), rng(coils, "number"),
+        quantity(E, "modulus"), quantity(nu, "number"))
 
 
 def spring_measure(mass, dl, g=9.80665):

@@ -1291,14 +1291,14 @@ static PyObject *design_residual(DesignObject *self, PyObject *args, PyObject *k
 static PyObject *design_centerline(DesignObject *self, PyObject *args, PyObject *kw)
 {
     static char *kwlist[] = {"state", "per_spring", NULL};
-    PyObject *so;
+    PyObject *so, *pero = NULL;
     int per = 16;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|i:centerline", kwlist, &so, &per))
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|O:centerline", kwlist, &so, &pero))
         return NULL;
     if (!PyObject_TypeCheck(so, &StateType))
         return input_error("state: expected a %s", "somac.State");
-    if (per < 1 || per > 1000)
-        return input_error("per_spring: must be in %s", "1..1000");
+    if (pero && to_int(pero, "per_spring", 1, 1000, &per))
+        return NULL;
     const somac_state *s = STATE(so);
     int max = 2 * (s->t + 1) + s->t * (per - 1);
     double (*pts)[2] = PyMem_Malloc((size_t)max * sizeof *pts);
@@ -1331,9 +1331,11 @@ static PyObject *design_centerline(DesignObject *self, PyObject *args, PyObject 
 static PyObject *design_sweep(DesignObject *self, PyObject *args, PyObject *kw)
 {
     static char *kwlist[] = {"vary", "gamma", "threads", NULL};
-    PyObject *vary, *gamma;
+    PyObject *vary, *gamma, *tho = NULL;
     int threads = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|i:_sweep", kwlist, &vary, &gamma, &threads))
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|O:_sweep", kwlist, &vary, &gamma, &tho))
+        return NULL;
+    if (tho && to_int(tho, "threads", 0, 1024, &threads))
         return NULL;
     if (!PyList_Check(vary) || PyList_GET_SIZE(vary) < 1 || PyList_GET_SIZE(vary) > 2)
         return input_error("vary: expected 1 or 2 axes (%s)", "'section.key=FROM:TO:STEP'");
@@ -1803,8 +1805,11 @@ static PyObject *source_eval(SourceObject *self, PyObject *args, PyObject *kw)
 {
     static char *kwlist[] = {"p", "theta", "tip", "what", NULL};
     PyObject *po, *tho = NULL, *tipo = Py_None;
-    const char *what = "all";
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|OOs:eval", kwlist, &po, &tho, &tipo, &what))
+    PyObject *whato = NULL;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "O|OOO:eval", kwlist, &po, &tho, &tipo, &whato))
+        return NULL;
+    const char *what = whato ? to_cstr(whato, "what") : "all";
+    if (!what)
         return NULL;
     if (source_ok(self))
         return NULL;
@@ -2525,12 +2530,11 @@ static PyObject *f_keys(PyObject *m, PyObject *Py_UNUSED(ignored))
 static PyObject *f_parse_quantity(PyObject *m, PyObject *args)
 {
     (void)m;
-    PyObject *to;
-    const char *kind;
-    if (!PyArg_ParseTuple(args, "Os:parse_quantity", &to, &kind))
+    PyObject *to, *ko;
+    if (!PyArg_ParseTuple(args, "OO:parse_quantity", &to, &ko))
         return NULL;
-    const char *text = to_cstr(to, "text");
-    if (!text)
+    const char *text = to_cstr(to, "text"), *kind = text ? to_cstr(ko, "kind") : NULL;
+    if (!kind)
         return NULL;
     static const char *kinds[] = {"number", "length", "field", "angle", "stiffness", "mass",
                                   "modulus", "spring_rate", "pixel"};

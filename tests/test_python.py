@@ -539,3 +539,35 @@ def test_threads_share_one_design():
     for t in ts:
         t.join()
     assert res == [ref] * 600
+
+
+def test_junk_arguments_never_crash():
+    # Every public callable with random junk: somac.Error or TypeError, or a
+    # result; never another exception (and never a crash of the process).
+    import random
+    junk = [None, True, 0, -1, 1e308, float("nan"), float("inf"), -0.0, 3, 2**70, "", "x",
+            "\0", "1e999 mT", b"x", [], [1], [[1, 2, 3]], np.zeros((2, 2, 2)),
+            np.array([np.nan]), {}, object(), 1j, np.float32(1), np.int64(3), "35 mT",
+            "/nonexistent", "/dev/null", ".", np.zeros(3), [0, 0, 0]]
+    d = somac.Design()
+    src = F.uniform(0.04)
+    calls = [getattr(d, n) for n in dir(d)
+             if not n.startswith("_") and callable(getattr(d, n))]
+    calls += [getattr(d, "_sweep")]
+    for mod in (somac, F):
+        calls += [getattr(mod, n) for n in mod.__all__
+                  if callable(getattr(mod, n)) and not isinstance(getattr(mod, n), type)]
+    calls += [getattr(src, n) for n in ("B", "G", "eval", "currents")]
+    rng = random.Random(13)
+    odd = []
+    for f in calls:
+        for k in range(4):
+            for _ in range(25 if k else 1):
+                args = [rng.choice(junk) for _ in range(k)]
+                try:
+                    f(*args)
+                except (somac.Error, TypeError):
+                    pass
+                except Exception as e:  # noqa: BLE001 (what the test looks for)
+                    odd.append((getattr(f, "__name__", f), args, repr(e)))
+    assert not odd, odd[:5]

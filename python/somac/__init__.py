@@ -151,7 +151,7 @@ class Design(_somac.Design):
     def with_stiffness(self, kb):
         """A copy of this design with the explicit stiffnesses kb [N m/rad]."""
         d = self.copy()
-        d.set("spring.stiffness", _np.asarray(kb, dtype=float))
+        d.set("spring.stiffness", kb)
         return d
 
     def nonoptimised(self):

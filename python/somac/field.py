@@ -145,7 +145,11 @@ def coil_system(coils, aim, strength, gradient_weight=0.0, gradient=None):
     gradient_weight > 0).  coils: a list of dicts with the arguments of
     coil() (current = the coil's bound [A])."""
     specs = []
+    if isinstance(coils, (str, bytes)) or not hasattr(coils, "__iter__"):
+        raise _somac.InputError("coils: expected a list of dicts")
     for c in coils:
+        if not isinstance(c, dict):
+            raise _somac.InputError("coils: expected dicts, got %s" % type(c).__name__)
         c = dict(c)
         c.setdefault("n_radial", 0)
         c.setdefault("n_axial", 0)

@@ -653,6 +653,25 @@ static void design_msg(DesignObject *self, int st, char *msg)
     } while (0)
 #define UNLOCK(self) PyThread_release_lock((self)->lock)
 
+/* Run fn(ctx, arg) on the design's context with the GIL released and the
+ * lock held; on failure the message is written to msg.  Returns the status. */
+typedef int (*ctx_fn)(somac *ctx, void *arg);
+
+static int with_ctx(DesignObject *self, ctx_fn fn, void *arg, char *msg)
+{
+    int st;
+    Py_BEGIN_ALLOW_THREADS
+    PyThread_acquire_lock(self->lock, WAIT_LOCK);
+    st = design_ctx(self);
+    if (!st)
+        st = fn(self->ctx, arg);
+    if (st)
+        design_msg(self, st, msg);
+    PyThread_release_lock(self->lock);
+    Py_END_ALLOW_THREADS
+    return st;
+}
+
 static PyObject *design_new(PyTypeObject *type, PyObject *args, PyObject *kw)
 {
     (void)args;
@@ -907,24 +926,31 @@ static PyObject *design_spring_length(DesignObject *s, PyObject *u) { (void)u; r
 static PyObject *design_dipole_moment(DesignObject *s, PyObject *u) { (void)u; return design_derived(s, somac_design_dipole_moment); }
 static PyObject *design_total_length(DesignObject *s, PyObject *u) { (void)u; return design_derived(s, somac_design_total_length); }
 
+struct kb_arg {
+    double kb[SOMAC_MAX_SEGMENTS];
+    int N;
+};
+
+static int run_kb(somac *ctx, void *arg)
+{
+    struct kb_arg *k = arg;
+    k->N = somac_get_design(ctx)->segments;
+    return somac_kb(ctx, k->kb);
+}
+
 static PyObject *design_kb(DesignObject *self, PyObject *Py_UNUSED(ignored))
 {
-    double kb[SOMAC_MAX_SEGMENTS];
+    struct kb_arg k;
     char msg[MSGLEN];
-    int st, N;
-    Py_BEGIN_ALLOW_THREADS
-    PyThread_acquire_lock(self->lock, WAIT_LOCK);
-    N = self->d.segments;
-    st = design_ctx(self);
-    if (!st)
-        st = somac_kb(self->ctx, kb);
-    if (st)
-        design_msg(self, st, msg);
-    PyThread_release_lock(self->lock);
-    Py_END_ALLOW_THREADS
+    int st = with_ctx(self, run_kb, &k, msg);
     if (st)
         return raise_status(st, msg);
-    return arr1(kb, N);
+    return arr1(k.kb, k.N);
+}
+
+static int run_stiffness(somac *ctx, void *out)
+{
+    return somac_stiffness_design_of(ctx, out);
 }
 
 static PyObject *design_stiffness(DesignObject *self, PyObject *Py_UNUSED(ignored))
@@ -933,16 +959,7 @@ static PyObject *design_stiffness(DesignObject *self, PyObject *Py_UNUSED(ignore
     if (!r)
         return NULL;
     char msg[MSGLEN];
-    int st;
-    Py_BEGIN_ALLOW_THREADS
-    PyThread_acquire_lock(self->lock, WAIT_LOCK);
-    st = design_ctx(self);
-    if (!st)
-        st = somac_stiffness_design_of(self->ctx, SDES(r));
-    if (st)
-        design_msg(self, st, msg);
-    PyThread_release_lock(self->lock);
-    Py_END_ALLOW_THREADS
+    int st = with_ctx(self, run_stiffness, SDES(r), msg);
     if (st) {
         Py_DECREF(r);
         return raise_status(st, msg);
@@ -1067,6 +1084,22 @@ done:
     return out;
 }
 
+/* One advancement, and with eff != NULL its efficiency. */
+struct advance_arg {
+    double gamma;
+    somac_advance *a;
+    somac_efficiency *eff;
+};
+
+static int run_advance(somac *ctx, void *arg)
+{
+    struct advance_arg *aa = arg;
+    int st = somac_advance_gamma(ctx, aa->gamma, aa->a);
+    if (!st && aa->eff)
+        st = somac_efficiency_of(ctx, aa->a, aa->eff);
+    return st;
+}
+
 static PyObject *design_advance(DesignObject *self, PyObject *gamma)
 {
     if (!PyFloat_CheckExact(gamma) && !PyLong_CheckExact(gamma) && !PyUnicode_Check(gamma) &&
@@ -1080,21 +1113,25 @@ static PyObject *design_advance(DesignObject *self, PyObject *gamma)
     if (!r)
         return NULL;
     char msg[MSGLEN];
-    int st;
-    Py_BEGIN_ALLOW_THREADS
-    PyThread_acquire_lock(self->lock, WAIT_LOCK);
-    st = design_ctx(self);
-    if (!st)
-        st = somac_advance_gamma(self->ctx, g, ADV(r));
-    if (st)
-        design_msg(self, st, msg);
-    PyThread_release_lock(self->lock);
-    Py_END_ALLOW_THREADS
+    struct advance_arg aa = {g, ADV(r), NULL};
+    int st = with_ctx(self, run_advance, &aa, msg);
     if (st) {
         Py_DECREF(r);
         return raise_status(st, msg);
     }
     return r;
+}
+
+struct shape_arg {
+    double theta;
+    int t;
+    somac_state *out;
+};
+
+static int run_shape(somac *ctx, void *arg)
+{
+    struct shape_arg *sa = arg;
+    return somac_shape_state(ctx, sa->theta, sa->t, sa->out);
 }
 
 static PyObject *design_shape(DesignObject *self, PyObject *args, PyObject *kw)
@@ -1118,16 +1155,8 @@ static PyObject *design_shape(DesignObject *self, PyObject *args, PyObject *kw)
     if (!r)
         return NULL;
     char msg[MSGLEN];
-    int st;
-    Py_BEGIN_ALLOW_THREADS
-    PyThread_acquire_lock(self->lock, WAIT_LOCK);
-    st = design_ctx(self);
-    if (!st)
-        st = somac_shape_state(self->ctx, th, t, STATE(r));
-    if (st)
-        design_msg(self, st, msg);
-    PyThread_release_lock(self->lock);
-    Py_END_ALLOW_THREADS
+    struct shape_arg sa = {th, t, STATE(r)};
+    int st = with_ctx(self, run_shape, &sa, msg);
     if (st) {
         Py_DECREF(r);
         return raise_status(st, msg);
@@ -1148,18 +1177,8 @@ static PyObject *design_efficiency(DesignObject *self, PyObject *gamma)
         return PyErr_NoMemory();
     }
     char msg[MSGLEN];
-    int st;
-    Py_BEGIN_ALLOW_THREADS
-    PyThread_acquire_lock(self->lock, WAIT_LOCK);
-    st = design_ctx(self);
-    if (!st)
-        st = somac_advance_gamma(self->ctx, g, a);
-    if (!st)
-        st = somac_efficiency_of(self->ctx, a, EFF(r));
-    if (st)
-        design_msg(self, st, msg);
-    PyThread_release_lock(self->lock);
-    Py_END_ALLOW_THREADS
+    struct advance_arg aa = {g, a, EFF(r)};
+    int st = with_ctx(self, run_advance, &aa, msg);
     PyMem_Free(a);
     if (st) {
         Py_DECREF(r);
@@ -1197,11 +1216,14 @@ static PyObject *design_state(DesignObject *self, PyObject *args)
     char msg[MSGLEN];
     LOCK(self);
     int st = design_ctx(self);
+    int more = !st && t > self->d.segments; /* the design changed meanwhile */
+    if (more)
+        st = SOMAC_EINVAL, snprintf(msg, sizeof msg, "alpha: more angles than segments");
     if (!st) {
         memset(STATE(r), 0, sizeof(somac_state));
         st = somac_state_eval(self->ctx, t, th, PyArray_DATA(a), STATE(r));
     }
-    if (st)
+    if (st && !more)
         design_msg(self, st, msg);
     UNLOCK(self);
     Py_DECREF(a);
@@ -1244,6 +1266,11 @@ static PyObject *design_residual(DesignObject *self, PyObject *args, PyObject *k
             Py_DECREF(a);
             return NULL;
         }
+        if (PyArray_DIM((PyArrayObject *)k, 0) < t) { /* changed by another thread */
+            Py_DECREF(k);
+            Py_DECREF(a);
+            return input_error("alpha: more angles than the design has %s", "segments");
+        }
         memcpy(kb, PyArray_DATA((PyArrayObject *)k), (size_t)t * sizeof(double));
         Py_DECREF(k);
     } else if (!st) {
@@ -1267,8 +1294,13 @@ static PyObject *design_residual(DesignObject *self, PyObject *args, PyObject *k
     }
     if (!st) {
         LOCK(self);
-        st = somac_equilibrium(self->ctx, t, th, PyArray_DATA(a), kb, F, jac ? J : NULL);
-        if (st)
+        st = design_ctx(self);
+        int more = !st && t > self->d.segments; /* the design changed meanwhile */
+        if (more)
+            st = SOMAC_EINVAL, snprintf(msg, sizeof msg, "alpha: more angles than segments");
+        if (!st)
+            st = somac_equilibrium(self->ctx, t, th, PyArray_DATA(a), kb, F, jac ? J : NULL);
+        if (st && !more)
             design_msg(self, st, msg);
         UNLOCK(self);
     }
@@ -1327,49 +1359,12 @@ static PyObject *design_centerline(DesignObject *self, PyObject *args, PyObject 
     return r;
 }
 
-/* Sweep: axes as "key=FROM:TO:STEP" strings, gamma as "FROM:TO:STEP". */
-static PyObject *design_sweep(DesignObject *self, PyObject *args, PyObject *kw)
+/* A sweep as a dict: the keys of `somac sweep --json` (status, axes, kb),
+ * ncases and columns (one array per CSV column). */
+static PyObject *sweep_dict(const somac_sweep *sw)
 {
-    static char *kwlist[] = {"vary", "gamma", "threads", NULL};
-    PyObject *vary, *gamma, *tho = NULL;
-    int threads = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|O:_sweep", kwlist, &vary, &gamma, &tho))
-        return NULL;
-    if (tho && to_int(tho, "threads", 0, 1024, &threads))
-        return NULL;
-    if (!PyList_Check(vary) || PyList_GET_SIZE(vary) < 1 || PyList_GET_SIZE(vary) > 2)
-        return input_error("vary: expected 1 or 2 axes (%s)", "'section.key=FROM:TO:STEP'");
-    somac_axis ax[2], gax;
-    char msg[MSGLEN];
-    int naxes = (int)PyList_GET_SIZE(vary);
-    for (int i = 0; i < naxes; i++) {
-        const char *s = to_cstr(PyList_GET_ITEM(vary, i), "vary");
-        if (!s)
-            return NULL;
-        int st = somac_axis_parse(s, &ax[i], msg, sizeof msg);
-        if (st)
-            return raise_status(st, msg);
-    }
-    const char *gs = to_cstr(gamma, "gamma");
-    if (!gs)
-        return NULL;
-    int st = somac_gamma_axis_parse(gs, &gax, msg, sizeof msg);
-    if (st)
-        return raise_status(st, msg);
-    if (threads < 0 || threads > 1024)
-        return input_error("threads: must be in %s (0: the library's default)", "0..1024");
-    somac_sweep *sw = NULL;
-    Py_BEGIN_ALLOW_THREADS
-    PyThread_acquire_lock(self->lock, WAIT_LOCK);
-    st = design_ctx(self);
-    if (!st)
-        st = somac_sweep_run(self->ctx, ax, naxes, &gax, threads, NULL, NULL, &sw);
-    if (st)
-        design_msg(self, st, msg);
-    PyThread_release_lock(self->lock);
-    Py_END_ALLOW_THREADS
-    if (st)
-        return raise_status(st, msg);
+    if (!sw)
+        Py_RETURN_NONE;
     PyObject *out = PyDict_New(), *cols = PyDict_New(), *axes = PyList_New(sw->naxes);
     npy_intp n = sw->ncases, d1[1] = {n};
     PyObject *c[5] = {NULL, NULL, NULL, NULL, NULL}, *val[2] = {NULL, NULL},
@@ -1427,13 +1422,175 @@ static PyObject *design_sweep(DesignObject *self, PyObject *args, PyObject *kw)
     Py_XDECREF(stat);
     Py_XDECREF(cols);
     Py_XDECREF(axes);
-    somac_sweep_free(sw);
     if (fail) {
         Py_XDECREF(out);
         if (!PyErr_Occurred())
             PyErr_NoMemory();
         return NULL;
     }
+    return out;
+}
+
+struct sweep_arg {
+    const somac_axis *axes;
+    int naxes;
+    const somac_axis *gamma;
+    int threads;
+    somac_sweep *out;
+};
+
+static int run_sweep(somac *ctx, void *arg)
+{
+    struct sweep_arg *sa = arg;
+    return somac_sweep_run(ctx, sa->axes, sa->naxes, sa->gamma, sa->threads, NULL, NULL,
+                           &sa->out);
+}
+
+/* Sweep: axes as "key=FROM:TO:STEP" strings, gamma as "FROM:TO:STEP". */
+static PyObject *design_sweep(DesignObject *self, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"vary", "gamma", "threads", NULL};
+    PyObject *vary, *gamma, *tho = NULL;
+    int threads = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "OO|O:_sweep", kwlist, &vary, &gamma, &tho))
+        return NULL;
+    if (tho && to_int(tho, "threads", 0, 1024, &threads))
+        return NULL;
+    if (!PyList_Check(vary) || PyList_GET_SIZE(vary) < 1 || PyList_GET_SIZE(vary) > 2)
+        return input_error("vary: expected 1 or 2 axes (%s)", "'section.key=FROM:TO:STEP'");
+    somac_axis ax[2], gax;
+    char msg[MSGLEN];
+    int naxes = (int)PyList_GET_SIZE(vary);
+    for (int i = 0; i < naxes; i++) {
+        const char *s = to_cstr(PyList_GET_ITEM(vary, i), "vary");
+        if (!s)
+            return NULL;
+        int st = somac_axis_parse(s, &ax[i], msg, sizeof msg);
+        if (st)
+            return raise_status(st, msg);
+    }
+    const char *gs = to_cstr(gamma, "gamma");
+    if (!gs)
+        return NULL;
+    int st = somac_gamma_axis_parse(gs, &gax, msg, sizeof msg);
+    if (st)
+        return raise_status(st, msg);
+    if (threads < 0 || threads > 1024)
+        return input_error("threads: must be in %s (0: the library's default)", "0..1024");
+    struct sweep_arg sa = {ax, naxes, &gax, threads, NULL};
+    st = with_ctx(self, run_sweep, &sa, msg);
+    somac_sweep *sw = sa.out;
+    if (st)
+        return raise_status(st, msg);
+    PyObject *out = sweep_dict(sw);
+    somac_sweep_free(sw);
+    return out;
+}
+
+/* A list of n results made by wrap(i), or None where ok(i) is false. */
+static PyObject *list_of(int n, PyObject *(*wrap)(const void *, int), const void *base,
+                         const int *status)
+{
+    PyObject *l = PyList_New(n);
+    for (int i = 0; l && i < n; i++) {
+        PyObject *e;
+        if (status && status[i] != SOMAC_OK) {
+            e = Py_None;
+            Py_INCREF(e);
+        } else
+            e = wrap(base, i);
+        if (!e) {
+            Py_CLEAR(l);
+            break;
+        }
+        PyList_SET_ITEM(l, i, e);
+    }
+    return l;
+}
+
+static PyObject *wrap_advance(const void *base, int i)
+{
+    PyObject *o = result_new(&AdvanceType);
+    if (o)
+        *ADV(o) = ((const somac_advance *)base)[i];
+    return o;
+}
+
+static PyObject *wrap_efficiency(const void *base, int i)
+{
+    PyObject *o = result_new(&EfficiencyType);
+    if (o)
+        *EFF(o) = ((const somac_efficiency *)base)[i];
+    return o;
+}
+
+static PyObject *wrap_state(const void *base, int i)
+{
+    return state_wrap(&((const somac_state *)base)[i]);
+}
+
+struct reproduce_arg {
+    int threads;
+    somac_reproduction *out;
+};
+
+static int run_reproduce(somac *ctx, void *arg)
+{
+    struct reproduce_arg *ra = arg;
+    return somac_reproduce(ctx, ra->threads, NULL, NULL, &ra->out);
+}
+
+/* The whole simulation section (somac_reproduce). */
+static PyObject *design_reproduce(DesignObject *self, PyObject *args, PyObject *kw)
+{
+    static char *kwlist[] = {"threads", NULL};
+    PyObject *tho = NULL;
+    int threads = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "|O:reproduce", kwlist, &tho))
+        return NULL;
+    if (tho && to_int(tho, "threads", 0, 1024, &threads))
+        return NULL;
+    char msg[MSGLEN];
+    struct reproduce_arg ra = {threads, NULL};
+    int st = with_ctx(self, run_reproduce, &ra, msg);
+    somac_reproduction *r = ra.out;
+    if (st)
+        return raise_status(st, msg);
+    int N = r->design.segments, ns = r->nshape_t * r->nshape_theta;
+    PyObject *t1 = result_new(&StiffnessType), *shapes = PyList_New(ns), *out = NULL;
+    if (t1)
+        *SDES(t1) = r->design;
+    for (int k = 0; shapes && k < ns; k++) {
+        PyObject *e = Py_BuildValue("{s:i, s:d, s:s}", "free", 2 + k / r->nshape_theta, "theta",
+                                    r->shape_theta[k % r->nshape_theta], "status",
+                                    somac_strerror(r->shape_status[k]));
+        if (e && r->shape_status[k] == SOMAC_OK &&
+            (dset(e, "alpha", arr1(r->shapes[k].alpha, r->shapes[k].t)) ||
+             dset(e, "magnets", arr2(r->shapes[k].pos, r->shapes[k].t + 1)) ||
+             dset(e, "state", wrap_state(r->shapes, k))))
+            Py_CLEAR(e);
+        if (!e) {
+            Py_CLEAR(shapes);
+            break;
+        }
+        PyList_SET_ITEM(shapes, k, e);
+    }
+    if (t1 && shapes)
+        out = Py_BuildValue(
+            "{s:s, s:N, s:N, s:O, s:N, s:N, s:N, s:N, s:N, s:N, s:d, s:d, s:d, s:d, s:O, s:N, s:N}",
+            "status", "ok", "kb", arr1(r->design.kb, N), "target", arr1(r->design.target, 2),
+            "table1", t1, "kb_nonoptimized", arr1(r->kb_nonopt, N), "advance",
+            list_of(r->ngamma, wrap_advance, r->advance, NULL), "advance_nonoptimized",
+            list_of(r->ngamma, wrap_advance, r->advance_nonopt, r->nonopt_status), "efficiency",
+            list_of(r->ngamma, wrap_efficiency, r->eff, NULL), "efficiency_nonoptimized",
+            list_of(r->ngamma, wrap_efficiency, r->eff_nonopt, r->nonopt_status),
+            "shape_theta", arr1(r->shape_theta, r->nshape_theta), "sigma_max", r->sigma_max,
+            "dmax_max", r->dmax_max, "gamma_sigma_max", r->gamma_sigma_max, "gamma_dmax_max",
+            r->gamma_dmax_max, "shapes", shapes, "field_sweep", sweep_dict(r->field_sweep),
+            "distance_sweep", sweep_dict(r->distance_sweep));
+    Py_XDECREF(t1);
+    Py_XDECREF(shapes);
+    somac_reproduction_free(r);
     return out;
 }
 
@@ -1457,6 +1614,11 @@ static PyObject *design_select_springs(DesignObject *self, PyObject *args, PyObj
         if (!k) {
             Py_DECREF(b);
             return NULL;
+        }
+        if (PyArray_DIM((PyArrayObject *)k, 0) != N) { /* changed by another thread */
+            Py_DECREF(k);
+            Py_DECREF(b);
+            return raise_status(SOMAC_EINVAL, "select_springs: the design changed meanwhile");
         }
         memcpy(kb, PyArray_DATA((PyArrayObject *)k), (size_t)N * sizeof(double));
         Py_DECREF(k);
@@ -1733,6 +1895,13 @@ static PyMethodDef design_methods[] = {
      "to base, shape (n, 2)."},
     {"_sweep", (PyCFunction)(void (*)(void))design_sweep, METH_VARARGS | METH_KEYWORDS,
      "_sweep(vary, gamma, threads=0)\n--\n\nLow level: use Design.sweep()."},
+    {"reproduce", (PyCFunction)(void (*)(void))design_reproduce, METH_VARARGS | METH_KEYWORDS,
+     "reproduce(threads=0)\n--\n\nThe paper's whole simulation section (somac_reproduce): a "
+     "dict with status, kb, target, table1 (Stiffness), advance (list of Advance per gamma = "
+     "0, 10, .. deg), advance_nonoptimized, efficiency, efficiency_nonoptimized (None where "
+     "the comparison failed), kb_nonoptimized, field_sweep and distance_sweep (as sweep()), "
+     "shapes (Fig. 7: dicts of free, theta, status, alpha, magnets, state), shape_theta, "
+     "sigma_max, dmax_max and where (gamma_sigma_max, gamma_dmax_max)."},
     {"select_springs", (PyCFunction)(void (*)(void))design_select_springs,
      METH_VARARGS | METH_KEYWORDS,
      "select_springs(catalog, kb=None)\n--\n\nOne catalogue unit per spring position with "

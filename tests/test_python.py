@@ -143,15 +143,7 @@ def test_sweep_json():
     ours = d.sweep("field.strength=35mT:45mT:5mT", gamma="0:180deg:30deg")
     theirs = cli_json("sweep", "--vary", "field.strength=35mT:45mT:5mT", "--gamma",
                       "0:180deg:30deg")
-    same_as_json(plain({k: ours[k] for k in ("status", "axes", "kb")}),
-                 {k: theirs[k] for k in ("status", "axes", "kb")}, "sweep")
-    cols = ours["columns"]
-    assert ours["ncases"] == len(theirs["cases"])
-    for i, c in enumerate(theirs["cases"]):
-        assert [cols["field.strength"][i]] == c["value"]
-        assert cols["gamma"][i] == c["gamma"] and cols["status"][i] == c["status"]
-        for k in ("sigma", "dmax", "shape_error"):
-            assert cols[k][i] == c[k]
+    sweep_same_as_json(ours, theirs)
 
 
 def test_sweep_two_axes_and_tuple_forms():
@@ -227,6 +219,47 @@ def test_validate_json():
     ours = somac.Design().validate(path, calibrate=True, fit_offset=True)
     theirs = cli_json("validate", path, "--fit-offset")
     same_as_json(plain(ours), theirs, "validate")
+
+
+def sweep_same_as_json(ours, theirs):
+    same_as_json(plain({k: ours[k] for k in ("status", "axes", "kb")}),
+                 {k: theirs[k] for k in ("status", "axes", "kb")}, "sweep")
+    cols = ours["columns"]
+    assert ours["ncases"] == len(theirs["cases"])
+    names = [a["name"] for a in theirs["axes"]]
+    for i, c in enumerate(theirs["cases"]):
+        assert [cols[n][i] for n in names] == c["value"]
+        assert cols["gamma"][i] == c["gamma"] and cols["status"][i] == c["status"]
+        for k in ("sigma", "dmax", "shape_error"):
+            if k in c:
+                assert cols[k][i] == c[k]
+
+
+def test_reproduce_json(tmp_path):
+    out = tmp_path / "out"
+    p = subprocess.run([CLI, "reproduce", "--out", str(out), "--no-figures"],
+                       stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, check=False)
+    assert p.returncode == 0, p.stderr.decode()
+    theirs = json.loads((out / "results.json").read_text())
+    ours = somac.Design().reproduce()
+    for k in ("status", "kb", "target", "sigma_max", "dmax_max", "kb_nonoptimized"):
+        assert plain(ours[k]) == theirs[k], k
+    for a, b in zip(ours["advance"], theirs["advance"]):
+        same_as_json(plain(a.to_dict()), b, "advance")
+    for a, b in zip(ours["shapes"], theirs["shapes"]):
+        same_as_json(plain(a), b, "shapes")
+    for key in ("efficiency", "efficiency_nonoptimized"):
+        for a, b in zip(ours[key], theirs[key]):
+            if a is None:
+                assert b["status"] != "ok"
+            else:
+                same_as_json(plain(a.to_dict()), b, key)
+    for key in ("field_sweep", "distance_sweep"):
+        sweep_same_as_json(ours[key], theirs[key])
+    # The paper's Fig. 5 maxima, 0.33 mm and 0.13 mm (README: "About sigma = 0.13 mm"
+    # on the rounding of the latter).
+    assert round(ours["dmax_max"] * 1e3, 2) == 0.33
+    assert abs(ours["sigma_max"] * 1e3 - 0.13) < 0.01
 
 
 # ---------------------------------------------------------------------------

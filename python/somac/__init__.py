@@ -131,9 +131,11 @@ class Design(_somac.Design):
     (Table I), ``kb()``, ``advance(gamma)`` (scalar or array),
     ``shape(theta, free)``, ``efficiency(gamma)``, ``sweep(vary, gamma)``,
     ``select_springs(catalog)``, ``validate(measurements)``,
-    ``nonoptimized()``, ``residual(theta, alpha)``, ``state(theta, alpha)``,
-    ``centerline(state)``, ``set_solver(...)``.
+    ``nonoptimised()``, ``reproduce()``, ``residual(theta, alpha)``,
+    ``state(theta, alpha)``, ``centreline(state)``, ``set_solver(...)``.
     """
+
+    centreline = _somac.Design.centerline  # the library's spelling
 
     def __init__(self, path=None, **keys):
         super().__init__(path)

@@ -28,16 +28,18 @@ static int parse_range(const char *text, somac_quantity q, somac_axis *ax, char 
                        size_t n)
 {
     double v[3];
-    char sub[300];
+    char sub[300], t[SOMAC_SANITIZE_MAX]; /* the name is echoed user text */
     if (somac_range_parse(text, q, 0.0, v, sub, sizeof sub))
-        return somac__msg(msg, n, "%s: %s", ax->name, sub);
+        return somac__msg(msg, n, "%s: %s", somac_sanitize(ax->name, t, sizeof t), sub);
     double cnt = floor((v[1] - v[0]) / v[2] * (1.0 + 1e-12) + 1e-9) + 1.0;
     if (cnt > MAX_POINTS)
-        return somac__msg(msg, n, "%s: more than 100000 points", ax->name);
+        return somac__msg(msg, n, "%s: more than 100000 points",
+                          somac_sanitize(ax->name, t, sizeof t));
     ax->from = v[0];
     ax->to = v[0] + (cnt - 1.0) * v[2];
-    if (fabs(ax->to - v[1]) <= 1e-9 * fmax(fabs(v[1]), v[2]))
-        ax->to = v[1]; /* hit TO exactly, not by accumulated rounding */
+    if (cnt > 1.0 && fabs(ax->to - v[1]) <= 1e-9 * fmax(fabs(v[1]), v[2]))
+        ax->to = v[1]; /* hit TO exactly, not by accumulated rounding; a
+                        * one-value axis ends where it starts */
     ax->step = v[2];
     ax->n = (int)cnt;
     return SOMAC_OK;
@@ -54,12 +56,14 @@ int somac_axis_parse(const char *text, somac_axis *ax, char *msg, size_t n)
                           somac_sanitize(text, t, sizeof t));
     }
     memcpy(ax->name, text, (size_t)(eq - text));
+    char t[SOMAC_SANITIZE_MAX]; /* the name is echoed user text */
+    somac_sanitize(ax->name, t, sizeof t);
     int k = somac__key_lookup(text, (size_t)(eq - text));
     if (k < 0)
-        return somac__msg(msg, n, "%s: unknown key", ax->name);
+        return somac__msg(msg, n, "%s: unknown key", t);
     const somac__key *key = &somac__keys[k];
     if (key->type != SOMAC__KEY_REAL)
-        return somac__msg(msg, n, "%s: cannot be swept (only real-valued keys)", ax->name);
+        return somac__msg(msg, n, "%s: cannot be swept (only real-valued keys)", t);
     ax->key = k;
     int rc = parse_range(eq + 1, key->q, ax, msg, n);
     if (rc)
@@ -72,7 +76,7 @@ int somac_axis_parse(const char *text, somac_axis *ax, char *msg, size_t n)
         char val[64];
         snprintf(val, sizeof val, "%.17g", e ? ax->to : ax->from);
         if (somac__key_set(&d, k, val, sub, sizeof sub))
-            return somac__msg(msg, n, "%s: %s", ax->name, sub);
+            return somac__msg(msg, n, "%s: %s", t, sub);
     }
     return SOMAC_OK;
 }

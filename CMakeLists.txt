@@ -11,13 +11,16 @@ endif()
 option(SOMAC_WERROR "Treat warnings as errors" OFF)
 option(SOMAC_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SOMAC_TESTS "Build the test suite (needs Check)" ON)
+option(SOMAC_WASM "WebAssembly build for the browser explorer (emcmake; web/wasm.cmake)" OFF)
 
 include(GNUInstallDirs)
+if(NOT SOMAC_WASM)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 find_package(OpenMP REQUIRED COMPONENTS C)
+endif()
 
 add_compile_definitions(_DEFAULT_SOURCE)
 add_compile_options(-Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
@@ -42,6 +45,11 @@ set(SOMAC_SOURCES
   src/spring/wahl.c src/spring/catalog.c src/spring/select.c
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
   src/measure/validate.c src/measure/calibrate.c)
+
+if(SOMAC_WASM)
+  include(web/wasm.cmake)
+  return()
+endif()
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})

@@ -116,3 +116,13 @@ target_link_libraries(make_example PRIVATE somac_static)
 # Field-source timings (ns per evaluation).
 add_executable(somac_bench_field bench/bench_field.c)
 target_link_libraries(somac_bench_field PRIVATE somac_static)
+
+# The browser explorer (issue 17): `somac explore` copies the built page
+# (scripts/build_web.sh -> web/dist/) into a directory; installed with the
+# library as share/somac/web when it has been built.
+target_sources(somac PRIVATE cli/cmd/explore.c)
+target_compile_definitions(somac PRIVATE
+  SOMAC_WEB_BUILD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web/dist"
+  SOMAC_WEB_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/somac/web")
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/web/dist/ DESTINATION ${CMAKE_INSTALL_DATADIR}/somac/web
+        OPTIONAL)

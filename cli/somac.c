@@ -23,6 +23,7 @@ static const char usage[] =
     "  spring    helical springs: stiffness, search, measured k_c (Section V)\n"
     "  select    springs from a catalogue for a design (Table II)\n"
     "  validate  measured shapes against the model; calibration (Section VI)\n"
+    "  explore   the interactive explorer in the browser (WebAssembly page)\n"
     "\n"
     "Run 'somac COMMAND --help' for a command's options.\n"
     "  -h, --help       show this help\n"
@@ -30,6 +31,8 @@ static const char usage[] =
     "\n"
     "Exit codes: 0 ok, 1 output/memory error, 2 usage, 3 bad input,\n"
     "4 solver did not converge, 5 impossible design.\n";
+
+int cmd_explore(int argc, char **argv); /* cli/cmd/explore.c */
 
 int main(int argc, char **argv)
 {
@@ -52,7 +55,8 @@ int main(int argc, char **argv)
     } cmds[] = {{"design", cmd_design}, {"shape", cmd_shape}, {"advance", cmd_advance},
                   {"sweep", cmd_sweep}, {"efficiency", cmd_efficiency},
                   {"reproduce", cmd_reproduce}, {"spring", cmd_spring},
-                  {"select", cmd_select}, {"validate", cmd_validate}};
+                  {"select", cmd_select}, {"validate", cmd_validate},
+                  {"explore", cmd_explore}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

@@ -37,7 +37,7 @@
      * stiffness in 1e-5 N m/rad as in Table I. */
     function display(k) {
         if (k.kind === 'list')
-            return {unit: 'e-5 N m/rad', scale: 1e5, send: 'e-5 N m/rad'};
+            return {unit: 'uN m/rad', scale: 1e6, send: 'uN m/rad'};
         if (k.kind === 'count')
             return {unit: '', scale: 1, send: ''};
         return {unit: k.unit, scale: k.scale, send: k.unit};
@@ -89,7 +89,7 @@
             /* each value without a unit gets the display unit */
             const parts = text.split(',').map((p) => p.trim());
             r = S.assign(name + '=' + parts.map((p) =>
-                /[a-zA-Z]\s*$/.test(p) && !/e-?\d+\s*$/i.test(p) ? p : p + ' ' + d.send).join(','));
+                /[a-df-zA-DF-Z]/.test(p) ? p : p + ' ' + d.send).join(','));
         } else {
             r = S.assign(name + '=' + (/[a-zA-Z]$/.test(text) || !d.send ? text : text + ' ' + d.send));
         }
@@ -517,6 +517,11 @@
                 break;
             }
             r = r && r.status === 'error' ? r : {status: 'ok'};
+        }
+        if (pre && pre.sets && pre.sets.length && r.status === 'ok') {
+            buildKeys();
+            refreshAll();
+            status('loaded ' + (designName || "the paper's design") + ' with --set ' + pre.sets.join(' '), 'good');
         }
         if (!r || r.status === 'error') {
             buildKeys();

@@ -1,0 +1,270 @@
+#!/usr/bin/env node
+/* browser_test.js -- the somac explorer in a real headless Chromium
+ * (puppeteer-core driving the system chromium).
+ *
+ *   node browser_test.js --somac BUILD/somac --dist web/dist [--chromium PATH] [--bench]
+ *
+ * Checks, each against the native somac CLI run here (an independent
+ * build of the same library):
+ *   1. the page loads and the library reports ready;
+ *   2. Table I in the page equals `somac design --json` to the last digit
+ *      (every k_b, theta*, alpha*, p_t as doubles) and its printed digits
+ *      equal `somac design`'s text table;
+ *   3. dragging the theta slider with the mouse changes the drawn shape, and
+ *      the new shape matches `somac shape --theta X --json`;
+ *   4. an impossible design (d_p inside the catheter's advance) shows the
+ *      library's message -- the CLI's -- and no advancement is drawn;
+ *   5. a saved INI (the real download) reloads through the file input to the
+ *      same design and the same Table I, and the CLI reads it to the same
+ *      Table I;
+ *   6. `somac explore FILE --set ...` writes a page that opens with that
+ *      design (Table I equals the CLI's for the same FILE and --set).
+ * --bench: instead, the time from a slider move to the redrawn shape
+ * (performance.now() in the page), median of 60 moves.
+ * Exit 0 when every check passes, 1 otherwise. */
+'use strict';
+const fs = require('fs');
+const os = require('os');
+const path = require('path');
+const {execFileSync, spawnSync} = require('child_process');
+const puppeteer = require('puppeteer-core');
+
+const args = {chromium: '/usr/bin/chromium'};
+for (let i = 2; i < process.argv.length; i++) {
+    const a = process.argv[i];
+    if (a === '--bench') args.bench = true;
+    else if (a.startsWith('--')) args[a.slice(2)] = process.argv[++i];
+}
+if (!args.somac || !args.dist) {
+    console.error('usage: browser_test.js --somac BUILD/somac --dist web/dist [--chromium PATH] [--bench]');
+    process.exit(2);
+}
+const somac = path.resolve(args.somac), dist = path.resolve(args.dist);
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'somac-web-test-'));
+let failures = 0;
+
+function check(ok, what, detail) {
+    console.log((ok ? 'ok   ' : 'FAIL ') + what + (ok || !detail ? '' : ': ' + detail));
+    if (!ok) failures++;
+}
+
+function cliJson(argv) {
+    return JSON.parse(execFileSync(somac, argv, {encoding: 'utf8'}));
+}
+
+/* Table I of the page: the full-precision values behind each cell. */
+async function pageTable1(page) {
+    return page.evaluate(() => {
+        const rows = [...document.querySelectorAll('#table1 tbody tr')];
+        return {
+            kb: rows.map((r) => Number(r.querySelector('.kb').dataset.si)),
+            kbText: rows.map((r) => r.querySelector('.kb').textContent),
+            theta: rows.slice(1).map((r) => Number(r.querySelector('.theta').dataset.si)),
+            thetaText: rows.slice(1).map((r) => r.querySelector('.theta').textContent),
+            alpha: rows.slice(1).map((r) => r.querySelector('.alpha').dataset.si.split(' ').map(Number)),
+            alphaText: rows.slice(1).map((r) => r.querySelector('.alpha').textContent),
+            target: document.getElementById('target').dataset.si.split(' ').map(Number),
+        };
+    });
+}
+
+function sameDoubles(a, b) {
+    return Array.isArray(a) && Array.isArray(b) && a.length === b.length &&
+        a.every((x, i) => Array.isArray(x) ? sameDoubles(x, b[i]) : x === b[i]);
+}
+
+function firstDiff(a, b) {
+    return JSON.stringify(a).slice(0, 200) + ' vs ' + JSON.stringify(b).slice(0, 200);
+}
+
+function compareTable1(t, cli, label) {
+    check(sameDoubles(t.kb, cli.kb), label + ': k_b equals the CLI to the last digit', firstDiff(t.kb, cli.kb));
+    check(sameDoubles(t.theta, cli.theta), label + ': theta* equals the CLI to the last digit', firstDiff(t.theta, cli.theta));
+    check(sameDoubles(t.alpha, cli.alpha), label + ': alpha* equals the CLI to the last digit', firstDiff(t.alpha, cli.alpha));
+    check(sameDoubles(t.target, cli.target), label + ': p_t equals the CLI to the last digit', firstDiff(t.target, cli.target));
+}
+
+async function open(browser, url) {
+    const page = await browser.newPage();
+    await page.setViewport({width: 1400, height: 1500});
+    const errors = [];
+    page.on('pageerror', (e) => errors.push(e.message));
+    await page.goto(url);
+    await page.waitForFunction(() => document.body.dataset.ready, {timeout: 20000});
+    page.somacErrors = errors;
+    return page;
+}
+
+const shapePoints = (page) => page.$eval('#shape-svg .centerline', (e) => e.getAttribute('points'));
+
+async function main() {
+    const browser = await puppeteer.launch({
+        executablePath: args.chromium,
+        headless: true,
+        userDataDir: path.join(tmp, 'profile'),
+        args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking',
+               '--disable-component-update', '--disable-sync', '--no-first-run',
+               '--allow-file-access-from-files'],
+    });
+    try {
+        const url = 'file://' + dist + '/index.html';
+        const page = await open(browser, url);
+        if (args.bench)
+            return await bench(page);
+
+        /* 1. loads */
+        const ready = await page.evaluate(() => document.body.dataset.ready);
+        check(ready === '1' && page.somacErrors.length === 0, 'the page loads and the library is ready',
+              'ready=' + ready + ' ' + page.somacErrors.join('; '));
+
+        /* 2. Table I */
+        const cli = cliJson(['design', '--json']);
+        const t = await pageTable1(page);
+        compareTable1(t, cli, 'Table I');
+        const text = execFileSync(somac, ['design'], {encoding: 'utf8'}).split('\n')
+            .map((l) => l.trim().split(/\s+/)).filter((w) => /^\d+$/.test(w[0]) && w.length >= 2);
+        const kbText = text.map((w) => w[1]);
+        check(sameDoubles(t.kbText, kbText), 'Table I: printed k_b digits equal `somac design`', firstDiff(t.kbText, kbText));
+        const thText = text.slice(1).map((w) => w[2]);
+        check(sameDoubles(t.thetaText, thText), 'Table I: printed theta* digits equal `somac design`', firstDiff(t.thetaText, thText));
+        const alText = text.slice(1).map((w) => w.slice(3).join(' '));
+        check(sameDoubles(t.alphaText, alText), 'Table I: printed alpha* digits equal `somac design`', firstDiff(t.alphaText, alText));
+
+        /* 3. drag theta */
+        const before = await shapePoints(page);
+        const theta0 = await page.$eval('#theta', (e) => +e.value);
+        const slider = await page.$('#theta');
+        await slider.scrollIntoView();
+        const box = await slider.boundingBox();
+        const xOf = (deg) => box.x + 8 + (box.width - 16) * (deg + 180) / 360;
+        await page.mouse.move(xOf(theta0), box.y + box.height / 2);
+        await page.mouse.down();
+        for (let k = 1; k <= 10; k++)
+            await page.mouse.move(xOf(theta0) - k * (box.width / 40), box.y + box.height / 2);
+        await page.mouse.up();
+        const theta1 = await page.$eval('#theta', (e) => +e.value);
+        const after = await shapePoints(page);
+        check(theta1 < theta0 - 10, 'dragging moves the theta slider', theta0 + ' -> ' + theta1);
+        check(before && after && before !== after, 'dragging theta changes the drawn shape');
+        const shown = await page.evaluate(() => window.somacExplorer.last.shape);
+        const native = cliJson(['shape', '--theta', theta1 + 'deg', '--free', '6', '--json']);
+        const dev = Math.max(...native.alpha.map((a, i) => Math.abs(a - shown.alpha[i])));
+        check(shown.status === 'ok' && dev < 1e-12, 'the dragged shape equals `somac shape --theta ' + theta1 +
+              'deg` (max |d alpha| ' + dev.toExponential(1) + ' rad)', JSON.stringify(shown).slice(0, 200));
+        const tableRows = await page.$$eval('#shape-table tbody tr', (r) => r.length);
+        check(tableRows === 6, 'the spring angles and torques are listed per spring', tableRows + ' rows');
+
+        /* 4. impossible design */
+        const res = spawnSync(somac, ['design', '--set', 'lumen.distance=5mm'], {encoding: 'utf8'});
+        const cliMsg = res.stderr.trim().replace(/^somac: design: /, '');
+        await page.$eval('#key-lumen\\.distance', (e) => { e.value = ''; });
+        await page.type('#key-lumen\\.distance', '5');
+        await page.keyboard.press('Enter');
+        const t1err = await page.$eval('#table1-error', (e) => (e.hidden ? '' : e.textContent));
+        const advErr = await page.$eval('#advance-error', (e) => (e.hidden ? '' : e.textContent));
+        const pivots = await page.$$eval('#advance-svg .pivot', (p) => p.length);
+        const rows = await page.$$eval('#table1 tbody tr', (r) => r.length);
+        check(res.status === 5 && cliMsg.length > 20, 'the CLI refuses d_p = 5 mm as impossible (exit 5)', res.stderr);
+        check(t1err.endsWith(cliMsg) && t1err.startsWith('impossible design'),
+              'Table I shows the library\'s message for the impossible design', JSON.stringify(t1err) + ' vs ' + JSON.stringify(cliMsg));
+        check(advErr.endsWith(cliMsg) && pivots === 0 && rows === 0,
+              'the advancement shows the message and draws no states', advErr + ' pivots=' + pivots);
+        await page.click('#reset');
+
+        /* 5. save INI, reload */
+        const cdp = await page.target().createCDPSession();
+        const dl = path.join(tmp, 'downloads');
+        fs.mkdirSync(dl);
+        await cdp.send('Browser.setDownloadBehavior', {behavior: 'allow', downloadPath: dl});
+        for (const [key, v] of [['field.strength', '37.5'], ['field.beta', '25'], ['magnet.length', '2.2'],
+                                ['spring.segments', '5'], ['lumen.distance', '90']]) {
+            await page.$eval('#key-' + key.replace('.', '\\.'), (e) => { e.value = ''; });
+            await page.type('#key-' + key.replace('.', '\\.'), v);
+            await page.keyboard.press('Enter');
+        }
+        const stiff = '40, 125, 170, 195, 210';
+        await page.$eval('#key-spring\\.stiffness', (e) => { e.value = ''; });
+        await page.type('#key-spring\\.stiffness', stiff);
+        await page.keyboard.press('Enter');
+        const designErr = await page.$eval('#design-error', (e) => (e.hidden ? '' : e.textContent));
+        check(designErr === '', 'edited keys are accepted', designErr);
+        const keysBefore = await page.evaluate(() => window.somacExplorer.lib.keys());
+        const tBefore = await pageTable1(page);
+        await page.click('#save-ini');
+        let saved = null;
+        for (let i = 0; i < 100 && !saved; i++) {
+            await new Promise((r) => setTimeout(r, 50));
+            saved = fs.readdirSync(dl).find((f) => f.endsWith('.ini'));
+        }
+        check(!!saved, 'Save INI downloads a design file', fs.readdirSync(dl).join(','));
+        if (saved) {
+            const file = path.join(dl, saved);
+            await page.click('#reset');
+            const keysReset = await page.evaluate(() => window.somacExplorer.lib.keys());
+            check(JSON.stringify(keysReset) !== JSON.stringify(keysBefore), 'reset changes the design');
+            const input = await page.$('#load-ini');
+            await input.uploadFile(file);
+            await page.waitForFunction(() => /loaded/.test(document.getElementById('status').textContent), {timeout: 5000});
+            const keysAfter = await page.evaluate(() => window.somacExplorer.lib.keys());
+            check(JSON.stringify(keysAfter) === JSON.stringify(keysBefore),
+                  'the saved INI reloads to the same design (every key, every digit)',
+                  firstDiff(keysAfter.map((k) => k.value), keysBefore.map((k) => k.value)));
+            const tAfter = await pageTable1(page);
+            check(sameDoubles(tAfter.kb, tBefore.kb) && sameDoubles(tAfter.alpha, tBefore.alpha),
+                  'the reloaded design gives the same Table I');
+            const cliSaved = cliJson(['design', file, '--json']);
+            compareTable1(tAfter, cliSaved, 'saved INI read by the CLI');
+        }
+        await page.close();
+
+        /* 6. somac explore */
+        const out = path.join(tmp, 'explore');
+        const so = path.resolve(__dirname, '../../data/so-mac.ini');
+        const printed = execFileSync(somac, ['explore', so, '--set', 'field.strength=35mT', '--out', out],
+                                     {encoding: 'utf8', env: Object.assign({}, process.env, {SOMAC_WEB_DIR: dist})}).trim();
+        check(printed === 'file://' + out + '/index.html', 'somac explore prints the page\'s file:// URL', printed);
+        const p2 = await open(browser, printed);
+        const cli35 = cliJson(['design', so, '--set', 'field.strength=35mT', '--json']);
+        compareTable1(await pageTable1(p2), cli35, 'somac explore FILE --set field.strength=35mT');
+        const name = await p2.$eval('#design-name', (e) => e.textContent);
+        check(name === '(so-mac.ini)', 'the explore page names the design file', name);
+        check(p2.somacErrors.length === 0, 'no script errors', p2.somacErrors.join('; '));
+    } finally {
+        await browser.close();
+        fs.rmSync(tmp, {recursive: true, force: true});
+    }
+    console.log(failures ? failures + ' check(s) failed' : 'all browser checks passed');
+    process.exitCode = failures ? 1 : 0;
+}
+
+/* Slider move -> shape solved and the SVG rebuilt -> the next frame. */
+async function bench(page) {
+    const r = await page.evaluate(async () => {
+        const s = document.getElementById('theta');
+        const frame = () => new Promise((res) => requestAnimationFrame(() => res()));
+        const total = [], solve = [], sync = [];
+        for (let i = 0; i < 60; i++) {
+            await frame();
+            const t0 = performance.now();
+            s.value = String(-170 + (i * 37) % 340);
+            s.dispatchEvent(new Event('input'));
+            sync.push(performance.now() - t0);
+            solve.push(window.somacTiming.shape.solve);
+            await frame();
+            total.push(performance.now() - t0);
+        }
+        const med = (v) => { const w = [...v].sort((a, b) => a - b); return w[w.length >> 1]; };
+        return {solve: med(solve), sync: med(sync), frame: med(total),
+                advance: window.somacTiming.advance, fig5: window.somacTiming.fig5};
+    });
+    console.log('slider move -> shape solve: median ' + r.solve.toFixed(3) + ' ms');
+    console.log('slider move -> solve + SVG rebuilt (synchronous): median ' + r.sync.toFixed(3) + ' ms');
+    console.log('slider move -> next animation frame (painted): median ' + r.frame.toFixed(3) + ' ms');
+    console.log('advancement (last, solve + redraw): ' + r.advance.total.toFixed(3) + ' ms; Fig. 5 (91 gamma): ' +
+                r.fig5.total.toFixed(2) + ' ms');
+}
+
+main().catch((e) => {
+    console.error('browser_test: ' + (e && e.stack || e));
+    process.exitCode = 1;
+});

@@ -2,6 +2,10 @@
 # Install the Debian 12 packages somac needs (as root, or through sudo).
 set -eu
 pkgs="build-essential cmake pkg-config libgsl-dev libjansson-dev libinih-dev check jq gnuplot-nox"
+# the browser explorer (web/, ctest web_browser): Emscripten, Chromium, node;
+# npm only when no npm is on PATH (a node from elsewhere brings its own)
+pkgs="$pkgs emscripten chromium nodejs"
+command -v npm >/dev/null 2>&1 || pkgs="$pkgs npm"
 missing=""
 for p in $pkgs; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -42,3 +42,16 @@ add_test(NAME cli_stdout_full
 # needing root and tmpfs print "skip:" and pass.
 add_test(NAME test_faults
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.sh $<TARGET_FILE:somac>)
+
+# The browser explorer (issue 17): the page in headless Chromium against the
+# native CLI.  Needs emcc, chromium, node and npm (scripts/setup.sh); without
+# them the test reports SKIPPED with the reason.
+find_program(SOMAC_EMCC emcc)
+find_program(SOMAC_CHROMIUM chromium)
+find_program(SOMAC_NODE node)
+if(NOT SOMAC_EMCC OR NOT SOMAC_CHROMIUM OR NOT SOMAC_NODE)
+  message(STATUS "web_browser: emcc, chromium or node not found; the browser test will be skipped")
+endif()
+add_test(NAME web_browser
+         COMMAND sh ${CMAKE_SOURCE_DIR}/web/test/run.sh $<TARGET_FILE:somac> ${CMAKE_BINARY_DIR}/web-dist)
+set_tests_properties(web_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)

@@ -7,9 +7,10 @@
  * Checks, each against the native somac CLI run here (an independent
  * build of the same library):
  *   1. the page loads and the library reports ready;
- *   2. Table I in the page equals `somac design --json` to the last digit
- *      (every k_b, theta*, alpha*, p_t as doubles) and its printed digits
- *      equal `somac design`'s text table;
+ *   2. Table I in the page equals `somac design`'s text table digit for
+ *      digit, and `somac design --json` (every k_b, theta*, alpha*, p_t as
+ *      doubles) within 1e-13 relative, reporting the ulps (see
+ *      compareTable1 for why not bit for bit);
  *   3. dragging the theta slider with the mouse changes the drawn shape, and
  *      the new shape matches `somac shape --theta X --json`;
  *   4. an impossible design (d_p inside the catheter's advance) shows the
@@ -77,11 +78,39 @@ function firstDiff(a, b) {
     return JSON.stringify(a).slice(0, 200) + ' vs ' + JSON.stringify(b).slice(0, 200);
 }
 
+/* Distance in units in the last place between two doubles. */
+function ulps(a, b) {
+    const f = new Float64Array([a, b]), i = new BigInt64Array(f.buffer);
+    const o = (x) => (x < 0n ? -0x8000000000000000n - x : x);
+    const d = o(i[0]) - o(i[1]);
+    return Number(d < 0n ? -d : d);
+}
+
+function flat(a) {
+    return a.flat(Infinity);
+}
+
+/* The page's doubles against the native CLI's.  Bit-identical is not
+ * possible: on an FMA-capable x86-64 CPU glibc runs its FMA variants of
+ * sin, cos and atan2 (chosen per CPU at run time), while the wasm build has
+ * musl's libm, so single results differ in the last bit and the solver's
+ * root by a few ulps.  Asserted: every value equal within 1e-13 relative
+ * (~450 ulps; the solver converges to a residual of 1e-12 rad) and every
+ * printed digit equal (checked separately); the ulps are reported. */
 function compareTable1(t, cli, label) {
-    check(sameDoubles(t.kb, cli.kb), label + ': k_b equals the CLI to the last digit', firstDiff(t.kb, cli.kb));
-    check(sameDoubles(t.theta, cli.theta), label + ': theta* equals the CLI to the last digit', firstDiff(t.theta, cli.theta));
-    check(sameDoubles(t.alpha, cli.alpha), label + ': alpha* equals the CLI to the last digit', firstDiff(t.alpha, cli.alpha));
-    check(sameDoubles(t.target, cli.target), label + ': p_t equals the CLI to the last digit', firstDiff(t.target, cli.target));
+    for (const key of ['kb', 'theta', 'alpha', 'target']) {
+        const a = flat(t[key]), b = flat(cli[key]);
+        let worst = 0, rel = 0, exact = 0;
+        const ok = a.length === b.length && a.every((x, i) => {
+            worst = Math.max(worst, ulps(x, b[i]));
+            exact += x === b[i];
+            rel = Math.max(rel, Math.abs(x - b[i]) / Math.max(Math.abs(b[i]), 1e-300));
+            return Math.abs(x - b[i]) <= 1e-13 * Math.abs(b[i]);
+        });
+        check(ok, label + ': ' + key + ' equals the CLI\'s JSON within 1e-13 relative (' + exact + '/' +
+              b.length + ' bit-identical, worst ' + worst + ' ulp, ' + rel.toExponential(1) + ')',
+              firstDiff(t[key], cli[key]));
+    }
 }
 
 async function open(browser, url) {

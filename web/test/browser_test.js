@@ -20,8 +20,8 @@
  *      Table I;
  *   6. `somac explore FILE --set ...` writes a page that opens with that
  *      design (Table I equals the CLI's for the same FILE and --set).
- * --bench: instead, the time from a slider move to the redrawn shape
- * (performance.now() in the page), median of 60 moves.
+ * --bench: instead, times in the page (performance.now()): slider moves
+ * and design edits to the redrawn SVG (see bench()).
  * Exit 0 when every check passes, 1 otherwise. */
 'use strict';
 const fs = require('fs');
@@ -266,31 +266,49 @@ async function main() {
     process.exitCode = failures ? 1 : 0;
 }
 
-/* Slider move -> shape solved and the SVG rebuilt -> the next frame. */
+/* Slider move -> shape solved and the SVG rebuilt (-> layout forced) ->
+ * the next frame; the same for gamma, and for a design edit (Table I,
+ * shape, advancement and Fig. 5 all redone).  Medians, after a warm-up. */
 async function bench(page) {
     const r = await page.evaluate(async () => {
-        const s = document.getElementById('theta');
         const frame = () => new Promise((res) => requestAnimationFrame(() => res()));
-        const total = [], solve = [], sync = [];
-        for (let i = 0; i < 60; i++) {
-            await frame();
-            const t0 = performance.now();
-            s.value = String(-170 + (i * 37) % 340);
-            s.dispatchEvent(new Event('input'));
-            sync.push(performance.now() - t0);
-            solve.push(window.somacTiming.shape.solve);
-            await frame();
-            total.push(performance.now() - t0);
-        }
         const med = (v) => { const w = [...v].sort((a, b) => a - b); return w[w.length >> 1]; };
-        return {solve: med(solve), sync: med(sync), frame: med(total),
-                advance: window.somacTiming.advance, fig5: window.somacTiming.fig5};
+        async function moves(id, n, value, ev) {
+            const el = document.getElementById(id);
+            const solve = [], sync = [], layout = [], painted = [];
+            for (let i = 0; i < n + 5; i++) {
+                await frame();
+                const t0 = performance.now();
+                el.value = value(i);
+                el.dispatchEvent(new Event(ev));
+                const t1 = performance.now();
+                document.getElementById('shape-svg').getBoundingClientRect();
+                document.body.offsetHeight;
+                const t2 = performance.now();
+                await frame();
+                const t3 = performance.now();
+                if (i >= 5) {
+                    sync.push(t1 - t0);
+                    layout.push(t2 - t0);
+                    painted.push(t3 - t0);
+                    const tm = window.somacTiming[id === 'gamma' ? 'advance' : 'shape'];
+                    solve.push(tm.solve);
+                }
+            }
+            return {solve: med(solve), sync: med(sync), layout: med(layout), painted: med(painted)};
+        }
+        const theta = await moves('theta', 60, (i) => String(-170 + (i * 37) % 340), 'input');
+        const gamma = await moves('gamma', 40, (i) => String((i * 23) % 181), 'input');
+        const edit = await moves('key-field.strength', 20, (i) => String(36 + (i % 8)), 'change');
+        return {theta, gamma, edit, fig5: window.somacTiming.fig5.total};
     });
-    console.log('slider move -> shape solve: median ' + r.solve.toFixed(3) + ' ms');
-    console.log('slider move -> solve + SVG rebuilt (synchronous): median ' + r.sync.toFixed(3) + ' ms');
-    console.log('slider move -> next animation frame (painted): median ' + r.frame.toFixed(3) + ' ms');
-    console.log('advancement (last, solve + redraw): ' + r.advance.total.toFixed(3) + ' ms; Fig. 5 (91 gamma): ' +
-                r.fig5.total.toFixed(2) + ' ms');
+    const line = (what, x, solve) => console.log(what + ': ' + (solve ? 'solve ' + x.solve.toFixed(3) + ' ms, ' : '') +
+        'solve + SVG rebuilt ' + x.sync.toFixed(3) + ' ms, + layout ' + x.layout.toFixed(3) +
+        ' ms, next frame ' + x.painted.toFixed(1) + ' ms (medians)');
+    line('theta slider -> forward shape (t = 6)', r.theta, true);
+    line('gamma slider -> advancement (t = 2..6)', r.gamma, true);
+    line('design edit -> Table I, shape, advancement, Fig. 5 (91 gamma)', r.edit, false);
+    console.log('Fig. 5 alone, last edit: ' + r.fig5.toFixed(2) + ' ms');
 }
 
 main().catch((e) => {

@@ -6,16 +6,16 @@
 # Exit 77 (ctest: skipped) with the reason when emcc, chromium, node or npm
 # is missing.
 set -eu
-somac=$1
-dist=$2
-here=$(cd "$(dirname "$0")" && pwd)
-root=$(cd "$here/../.." && pwd)
 for tool in emcc chromium node npm; do
     if ! command -v "$tool" >/dev/null 2>&1; then
         echo "web_browser: SKIPPED: $tool not found (sh scripts/setup.sh installs emscripten, chromium, nodejs, npm)"
         exit 77
     fi
 done
+somac=$1
+dist=$2
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
 start=$(date +%s)
 # one wasm build tree shared by the -Werror and the sanitizer runs
 SOMAC_WEB_BUILD=${SOMAC_WEB_BUILD:-$root/build-web} sh "$root/scripts/build_web.sh" "$dist"

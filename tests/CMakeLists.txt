@@ -55,3 +55,11 @@ endif()
 add_test(NAME web_browser
          COMMAND sh ${CMAKE_SOURCE_DIR}/web/test/run.sh $<TARGET_FILE:somac> ${CMAKE_BINARY_DIR}/web-dist)
 set_tests_properties(web_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+
+# The wasm build's inih parser (web/ini_compat.c) against Debian's libinih.
+add_executable(web_ini_compat_test ${CMAKE_SOURCE_DIR}/web/test/ini_compat_test.c
+               ${CMAKE_SOURCE_DIR}/web/ini_compat.c)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/web/ini_compat.c PROPERTIES
+  COMPILE_DEFINITIONS "ini_parse_stream=web_ini_parse_stream")
+target_link_libraries(web_ini_compat_test PRIVATE PkgConfig::INIH)
+add_test(NAME web_ini_compat COMMAND web_ini_compat_test)

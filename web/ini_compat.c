@@ -1,6 +1,7 @@
 /* ini_compat.c -- ini_parse_stream() with the behaviour of inih r55 as
  * Debian builds it (libinih 55: handler without line numbers, multi-line
- * values, ';' and '#' start comments, ';' inline comments after whitespace,
+ * values, ';' and '#' start comments, ';' inline comments after whitespace
+ * (not on continuation lines),
  * 200-byte lines, 50-byte section and key names, every line parsed, the
  * first failing line returned).  Only for the WebAssembly build, where
  * Debian's libinih is not available as wasm: src/io/design_file.c is the
@@ -69,11 +70,8 @@ int ini_parse_stream(ini_reader reader, void *stream, ini_handler handler, void 
         if (strchr(";#", *start) && *start) {
             /* a comment line */
         } else if (*prev_name && *start && start > line) {
-            /* a continuation line: another value for the previous name */
-            char *end = find_chars_or_comment(start, NULL);
-            if (*end)
-                *end = '\0';
-            rstrip(start);
+            /* a continuation line: another value for the previous name,
+             * taken whole (inih r55 strips no inline comment here) */
             if (!handler(user, section, prev_name, start) && !error)
                 error = lineno;
         } else if (*start == '[') {

@@ -227,6 +227,43 @@
             el('text', {x: hx + 6, y: hy + 4, 'font-size': 13, fill: colour}, svg).textContent = label;
     }
 
+    /* The field of a source over the view, as arrows (drawing only: the
+     * model's solve uses the uniform field |B| u(theta)). */
+    function drawSource(svg, v, theta, half) {
+        const kind = $('source').value;
+        $('source-info').textContent = '';
+        if (kind === 'none')
+            return;
+        const src = kind === 'coil pair' ? {kind, radius: 0.05, separation: 0.05}
+            : kind === 'epm' ? {kind, remanence: 1.42, diameter: 0.02, length: 0.02, height: 0}
+            : {kind};
+        const n = 15;
+        const r = S.field(src, theta, [-half, half, -half, half], n, n);
+        last.field = r;
+        if (r.status === 'error') {
+            $('source-info').textContent = 'source: ' + r.message;
+            return;
+        }
+        const g = el('g', {class: 'field', opacity: 0.55}, svg);
+        let bmax = 0;
+        for (const b of r.B)
+            if (b) bmax = Math.max(bmax, Math.hypot(b[0], b[1]));
+        const cell = 2 * half / (n - 1) * v.s * 0.42;
+        r.B.forEach((b, k) => {
+            if (!b) return;
+            const i = k % n, j = Math.floor(k / n);
+            const y = -half + 2 * half * i / (n - 1), z = -half + 2 * half * j / (n - 1);
+            const m = Math.hypot(b[0], b[1]);
+            if (!(m > 0)) return;
+            const x0 = v.X(y), y0 = v.Y(z), dx = b[0] / m * cell, dy = -b[1] / m * cell;
+            const c = 'hsl(' + (220 - 200 * m / bmax).toFixed(0) + ',70%,45%)';
+            el('line', {x1: x0 - dx, y1: y0 - dy, x2: x0 + dx, y2: y0 + dy, stroke: c, 'stroke-width': 1.2}, g);
+            el('circle', {cx: x0 + dx, cy: y0 + dy, r: 1.6, fill: c}, g);
+        });
+        $('source-info').textContent = 'source: ' + r.source + ', |B| up to ' + (bmax * 1e3).toFixed(1) +
+            ' mT in view (arrows: direction; colour: magnitude). Drawing only: the shape is solved in the uniform field |B| u(θ).';
+    }
+
     /* ---- forward shape ---- */
 
     function drawShape() {
@@ -242,6 +279,7 @@
         const v = view(svg, dv.total_length * 1.05);
         hatch(svg);
         drawBase(svg, v);
+        drawSource(svg, v, theta, dv.total_length * 1.05);
         arrow(svg, 350, 60, theta, 40, '#2471a3', 'B');
         const body = $('shape-table').tBodies[0];
         body.textContent = '';
@@ -466,6 +504,7 @@
     function wire() {
         $('theta').addEventListener('input', drawShape);
         $('free').addEventListener('input', drawShape);
+        $('source').addEventListener('change', drawShape);
         $('gamma').addEventListener('input', drawAdvance);
         $('reset').addEventListener('click', () => {
             S.reset();

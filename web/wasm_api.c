@@ -639,7 +639,8 @@ API const char *sw_fig5(double step)
  * uniform (strength |B|), 1 the coil pair of the model (radius, separation
  * [m], centred at (y, z) = (c1, c2)), 2 an EPM (a cylinder magnet of
  * remanence a1 [T], diameter a2, length a3 [m], at height a4 [m] above the
- * aim point (c1, c2)).  Gives B (y, z) [T] at ny x nz points of the rectangle
+ * aim point (c1, c2); a4 <= 0: the height where |B| below it is the
+ * design's |B|).  Gives B (y, z) [T] at ny x nz points of the rectangle
  * [y0, y1] x [z0, z1] [m]. */
 API const char *sw_field(int kind, double theta, double a1, double a2, double a3,
                          double a4, double c1, double c2, double y0, double y1, double z0,
@@ -658,7 +659,10 @@ API const char *sw_field(int kind, double theta, double a1, double a2, double a3
         rc = somac_source_coil_pair(a1, a2, centre, g_design.field, &src, msg, sizeof msg);
     } else if (kind == 2) {
         somac_magnet m = {a1, a2, a3, SOMAC_MAGNET_CYLINDER};
-        rc = somac_source_epm(&m, a4, centre, &src, msg, sizeof msg);
+        double h = a4;
+        rc = h > 0 ? SOMAC_OK : somac_epm_height(&m, g_design.field, &h, msg, sizeof msg);
+        if (!rc)
+            rc = somac_source_epm(&m, h, centre, &src, msg, sizeof msg);
     } else {
         return jerror(SOMAC_EINVAL, "unknown source kind");
     }

@@ -13,6 +13,7 @@
  *      compareTable1 for why not bit for bit);
  *   3. dragging the theta slider with the mouse changes the drawn shape, and
  *      the new shape matches `somac shape --theta X --json`;
+ *      a coil pair drawn over it has B = |B| u(theta) at its centre;
  *   4. an impossible design (d_p inside the catheter's advance) shows the
  *      library's message -- the CLI's -- and no advancement is drawn;
  *   5. a saved INI (the real download) reloads through the file input to the
@@ -182,6 +183,19 @@ async function main() {
               'deg` (max |d alpha| ' + dev.toExponential(1) + ' rad)', JSON.stringify(shown).slice(0, 200));
         const tableRows = await page.$$eval('#shape-table tbody tr', (r) => r.length);
         check(tableRows === 6, 'the spring angles and torques are listed per spring', tableRows + ' rows');
+
+        /* 3b. a field source drawn over the shape: the coil pair is scaled so
+         * that B at its centre (the grid's middle point, the origin) is
+         * |B| u(theta) = 40 mT (-sin theta, cos theta) */
+        await page.select('#source', 'coil pair');
+        const fld = await page.evaluate(() => window.somacExplorer.last.field);
+        const arrows = await page.$$eval('#shape-svg .field line', (l) => l.length);
+        const th = theta1 * Math.PI / 180, mid = fld.B[7 * 15 + 7];
+        const fdev = Math.hypot(mid[0] + 0.04 * Math.sin(th), mid[1] - 0.04 * Math.cos(th));
+        check(fld.status === 'ok' && arrows > 100 && fdev < 1e-12,
+              'the coil pair is drawn, B at its centre is |B| u(theta) (|dB| ' + fdev.toExponential(1) + ' T)',
+              JSON.stringify(mid) + ' arrows=' + arrows);
+        await page.select('#source', 'none');
 
         /* 4. impossible design */
         const res = spawnSync(somac, ['design', '--set', 'lumen.distance=5mm'], {encoding: 'utf8'});

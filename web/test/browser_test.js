@@ -18,7 +18,8 @@
  *      library's message -- the CLI's -- and no advancement is drawn;
  *   5. a saved INI (the real download) reloads through the file input to the
  *      same design and the same Table I, and the CLI reads it to the same
- *      Table I;
+ *      Table I; SVG, PNG and JSON export download whole files, and the
+ *      exported advancement equals the CLI's;
  *   6. `somac explore FILE --set ...` writes a page that opens with that
  *      design (Table I equals the CLI's for the same FILE and --set).
  * --bench: instead, times in the page (performance.now()): slider moves
@@ -258,6 +259,34 @@ async function main() {
             const cliSaved = cliJson(['design', file, '--json']);
             compareTable1(tAfter, cliSaved, 'saved INI read by the CLI');
         }
+
+        /* 5b. exports: SVG, PNG and JSON of the advancement */
+        const waitFile = async (re) => {
+            for (let i = 0; i < 100; i++) {
+                const f = fs.readdirSync(dl).find((n) => re.test(n) && !n.endsWith('.crdownload'));
+                if (f) return path.join(dl, f);
+                await new Promise((r) => setTimeout(r, 50));
+            }
+            return null;
+        };
+        await page.click('#advance-panel [data-svg]');
+        await page.click('#advance-panel [data-png]');
+        await page.click('#advance-panel [data-json]');
+        const fsvg = await waitFile(/^advance.*\.svg$/), fpng = await waitFile(/^advance.*\.png$/),
+            fjson = await waitFile(/^advance.*\.json$/);
+        const svgText = fsvg ? fs.readFileSync(fsvg, 'utf8') : '';
+        check(/^<\?xml/.test(svgText) && /<\/svg>\s*$/.test(svgText) && (svgText.match(/class="pivot"/g) || []).length === 4,
+              'SVG export: a whole SVG with the 4 pivots of N = 5', svgText.slice(0, 80));
+        const png = fpng ? fs.readFileSync(fpng) : Buffer.alloc(0);
+        check(png.length > 1000 && png.slice(1, 4).toString() === 'PNG' && png.slice(-8, -4).toString() === 'IEND',
+              'PNG export: a whole PNG', png.length + ' bytes');
+        const exported = fjson ? JSON.parse(fs.readFileSync(fjson, 'utf8')) : null;
+        const shownAdv = await page.evaluate(() => window.somacExplorer.last.advance);
+        check(exported && JSON.stringify(exported) === JSON.stringify(shownAdv) && exported.status === 'ok',
+              'JSON export: the advancement shown');
+        const nativeAdv = cliJson(['advance', path.join(dl, saved), '--gamma', (await page.$eval('#gamma', (e) => e.value)) + 'deg', '--json']);
+        const sdev = Math.abs(nativeAdv.sigma - exported.sigma) / nativeAdv.sigma;
+        check(sdev < 1e-12, 'the exported sigma equals `somac advance --json` (' + sdev.toExponential(1) + ' relative)');
         await page.close();
 
         /* 6. somac explore */

@@ -1,11 +1,17 @@
 /* explore.c -- somac explore: write the browser explorer (libsomac in
  * WebAssembly, web/) into a directory with the design loaded. */
+#include <arpa/inet.h>
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
+#include <netinet/in.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include "cli.h"
@@ -19,6 +25,7 @@
 
 static const char help[] =
     "Usage: somac explore [FILE] [--set SECTION.KEY=VALUE]... [--out DIR]\n"
+    "                     [--serve [--port N]]\n"
     "\n"
     "Write the interactive explorer -- libsomac compiled to WebAssembly, one\n"
     "static page -- into DIR with the design loaded, and print its file:// URL.\n"
@@ -29,6 +36,9 @@ static const char help[] =
     "  --set S.K=VALUE      override one design key (applied after FILE)\n"
     "  --out DIR            output directory (default: somac-explore), replaced\n"
     "                       all at once\n"
+    "  --serve              then serve DIR on http://127.0.0.1 (only there) until\n"
+    "                       interrupted, for browsers that refuse file://\n"
+    "  --port N             the port for --serve (default: any free one)\n"
     "  --help               show this help\n"
     "\n"
     "The page comes from the built web files: $SOMAC_WEB_DIR if set, else\n"
@@ -202,6 +212,142 @@ static void print_url(FILE *f, const char *dir)
     fputs("/index.html\n", f);
 }
 
+/* ---- --serve: the written files over HTTP on the loopback interface ---- */
+
+static const char *content_type(const char *name)
+{
+    const char *dot = strrchr(name, '.');
+    if (dot && !strcmp(dot, ".html"))
+        return "text/html; charset=utf-8";
+    if (dot && !strcmp(dot, ".js"))
+        return "text/javascript; charset=utf-8";
+    if (dot && !strcmp(dot, ".css"))
+        return "text/css; charset=utf-8";
+    return "application/octet-stream";
+}
+
+static void send_all(int c, const char *buf, size_t n)
+{
+    while (n) {
+        ssize_t k = send(c, buf, n, MSG_NOSIGNAL);
+        if (k <= 0)
+            return;
+        buf += k;
+        n -= (size_t)k;
+    }
+}
+
+static void reply(int c, const char *status, const char *type, const char *body, size_t n)
+{
+    char head[256];
+    int k = snprintf(head, sizeof head,
+                     "HTTP/1.0 %s\r\nContent-Type: %s\r\nContent-Length: %zu\r\n"
+                     "Cache-Control: no-store\r\nConnection: close\r\n\r\n",
+                     status, type, n);
+    send_all(c, head, (size_t)k);
+    send_all(c, body, n);
+}
+
+/* One request: "GET /NAME" for a file NAME of the written directory (a
+ * plain name: letters, digits, '.', '_', '-', not starting with '.'). */
+static void handle(int c, int dfd)
+{
+    char req[2048];
+    size_t n = 0;
+    while (n < sizeof req - 1) {
+        ssize_t k = recv(c, req + n, sizeof req - 1 - n, 0);
+        if (k <= 0)
+            break;
+        n += (size_t)k;
+        req[n] = '\0';
+        if (strstr(req, "\r\n\r\n") || strstr(req, "\n\n"))
+            break;
+    }
+    req[n] = '\0';
+    const char *e404 = "not found\n";
+    if (strncmp(req, "GET /", 5)) {
+        reply(c, "405 Method Not Allowed", "text/plain", "GET only\n", 9);
+        return;
+    }
+    char name[NAME_MAX + 1];
+    size_t len = strcspn(req + 5, " ?#\r\n");
+    if (len == 0) {
+        strcpy(name, "index.html");
+    } else if (len > NAME_MAX) {
+        reply(c, "404 Not Found", "text/plain", e404, strlen(e404));
+        return;
+    } else {
+        memcpy(name, req + 5, len);
+        name[len] = '\0';
+    }
+    int ok = name[0] != '.';
+    for (const char *p = name; *p && ok; p++)
+        ok = (*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9')
+             || *p == '.' || *p == '_' || *p == '-';
+    int fd = ok ? openat(dfd, name, O_RDONLY | O_NOFOLLOW | O_CLOEXEC) : -1;
+    struct stat st;
+    if (fd < 0 || fstat(fd, &st) || !S_ISREG(st.st_mode) || (size_t)st.st_size > MAX_WEB_FILE) {
+        if (fd >= 0)
+            close(fd);
+        reply(c, "404 Not Found", "text/plain", e404, strlen(e404));
+        return;
+    }
+    char *buf = malloc((size_t)st.st_size + 1);
+    ssize_t got = buf ? read(fd, buf, (size_t)st.st_size) : -1;
+    close(fd);
+    if (got == (ssize_t)st.st_size)
+        reply(c, "200 OK", content_type(name), buf, (size_t)got);
+    else
+        reply(c, "500 Internal Server Error", "text/plain", "read error\n", 11);
+    free(buf);
+}
+
+static int serve(const char *dir, int port)
+{
+    int dfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((unsigned short)port)};
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    int one = 1;
+    socklen_t al = sizeof a;
+    if (dfd < 0 || fd < 0 || setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one)
+        || bind(fd, (struct sockaddr *)&a, sizeof a) || listen(fd, 16)
+        || getsockname(fd, (struct sockaddr *)&a, &al)) {
+        cli_error("explore: cannot serve on 127.0.0.1:%d: %s", port, strerror(errno));
+        if (fd >= 0)
+            close(fd);
+        if (dfd >= 0)
+            close(dfd);
+        return EXIT_IO;
+    }
+    printf("http://127.0.0.1:%d/index.html\n", ntohs(a.sin_port));
+    if (fflush(stdout)) {
+        close(fd);
+        close(dfd);
+        return EXIT_IO;
+    }
+    fprintf(stderr, "somac: explore: serving %s on 127.0.0.1 only; interrupt (Ctrl-C) to stop\n",
+            cli_q(dir));
+    signal(SIGPIPE, SIG_IGN);
+    for (;;) {
+        int c = accept(fd, NULL, NULL);
+        if (c < 0) {
+            if (errno == EINTR || errno == ECONNABORTED)
+                continue;
+            cli_error("explore: accept: %s", strerror(errno));
+            break;
+        }
+        struct timeval tv = {5, 0};
+        setsockopt(c, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+        setsockopt(c, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+        handle(c, dfd);
+        close(c);
+    }
+    close(fd);
+    close(dfd);
+    return EXIT_IO;
+}
+
 #define MAX_EXPLORE_SETS 64
 
 /* declared here and in somac.c until cli.h (shared) lists it */
@@ -210,11 +356,25 @@ int cmd_explore(int argc, char **argv);
 int cmd_explore(int argc, char **argv)
 {
     cli_common c;
-    const char *out_s = "somac-explore";
-    cli_opt ex[] = {{.name = "out", .dest = &out_s}};
-    int rc = cli_parse(argc, argv, "explore", help, ex, 1, &c);
+    const char *out_s = "somac-explore", *port_s = NULL;
+    int serve_f = 0;
+    cli_opt ex[] = {{.name = "out", .dest = &out_s}, {.name = "serve", .flag = &serve_f},
+                    {.name = "port", .dest = &port_s}};
+    int rc = cli_parse(argc, argv, "explore", help, ex, 3, &c);
     if (rc != CLI_CONTINUE)
         return rc;
+    long port = 0;
+    if (port_s) {
+        char *end;
+        errno = 0;
+        port = strtol(port_s, &end, 10);
+        if (!serve_f || errno || end == port_s || *end || port < 1 || port > 65535) {
+            cli_error(serve_f ? "explore: --port takes a port number 1..65535, not '%s'"
+                              : "explore: --port '%s' needs --serve",
+                      cli_q(port_s));
+            return EXIT_USAGE;
+        }
+    }
     if (c.json) {
         cli_error("explore: --json does not apply (the page exports JSON itself)");
         return EXIT_USAGE;
@@ -229,7 +389,7 @@ int cmd_explore(int argc, char **argv)
             sets[nsets++] = argv[++i];
         else if (!strncmp(argv[i], "--set=", 6))
             sets[nsets++] = argv[i] + 6;
-        else if (!strcmp(argv[i], "--out"))
+        else if (!strcmp(argv[i], "--out") || !strcmp(argv[i], "--port"))
             i++;
     }
     char wbuf[PATH_MAX];
@@ -253,6 +413,8 @@ int cmd_explore(int argc, char **argv)
     free(text);
     if ((rc = outdir_commit(&o)))
         return rc;
+    if (serve_f)
+        return serve(out_s, (int)port);
     cli_out co;
     if ((rc = cli_out_open(&co)))
         return rc;

@@ -21,7 +21,8 @@
  *      Table I; SVG, PNG and JSON export download whole files, and the
  *      exported advancement equals the CLI's;
  *   6. `somac explore FILE --set ...` writes a page that opens with that
- *      design (Table I equals the CLI's for the same FILE and --set).
+ *      design (Table I equals the CLI's for the same FILE and --set), and
+ *      with --serve the same page over http://127.0.0.1.
  * --bench: instead, times in the page (performance.now()): slider moves
  * and design edits to the redrawn SVG (see bench()).
  * Exit 0 when every check passes, 1 otherwise. */
@@ -301,6 +302,26 @@ async function main() {
         const name = await p2.$eval('#design-name', (e) => e.textContent);
         check(name === '(so-mac.ini)', 'the explore page names the design file', name);
         check(p2.somacErrors.length === 0, 'no script errors', p2.somacErrors.join('; '));
+
+        /* 6b. --serve: the same page over http on 127.0.0.1 */
+        const {spawn} = require('child_process');
+        const srv = spawn(somac, ['explore', so, '--out', path.join(tmp, 'served'), '--serve'],
+                          {env: Object.assign({}, process.env, {SOMAC_WEB_DIR: dist}), stdio: ['ignore', 'pipe', 'pipe']});
+        try {
+            const served = await new Promise((res, rej) => {
+                let buf = '';
+                srv.stdout.on('data', (d) => { buf += d; if (buf.includes('\n')) res(buf.trim()); });
+                srv.on('exit', (code) => rej(new Error('explore --serve exited ' + code)));
+                setTimeout(() => rej(new Error('explore --serve printed no URL')), 10000);
+            });
+            check(/^http:\/\/127\.0\.0\.1:\d+\/index\.html$/.test(served), 'explore --serve prints a 127.0.0.1 URL', served);
+            const p3 = await open(browser, served);
+            compareTable1(await pageTable1(p3), cliJson(['design', so, '--json']), 'served page');
+            const res404 = await p3.evaluate(async (u) => (await fetch(u.replace('index.html', '..%2Fetc%2Fpasswd'))).status, served);
+            check(res404 === 404, 'the server refuses names outside the page', String(res404));
+        } finally {
+            srv.kill('SIGTERM');
+        }
     } finally {
         await browser.close();
         fs.rmSync(tmp, {recursive: true, force: true});

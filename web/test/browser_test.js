@@ -13,6 +13,7 @@
  *      compareTable1 for why not bit for bit);
  *   3. dragging the theta slider with the mouse changes the drawn shape, and
  *      the new shape matches `somac shape --theta X --json`;
+ *      a shape with no equilibrium shows the CLI's message and no shape;
  *      a coil pair drawn over it has B = |B| u(theta) at its centre;
  *   4. an impossible design (d_p inside the catheter's advance) shows the
  *      library's message -- the CLI's -- and no advancement is drawn;
@@ -185,6 +186,28 @@ async function main() {
               'deg` (max |d alpha| ' + dev.toExponential(1) + ' rad)', JSON.stringify(shown).slice(0, 200));
         const tableRows = await page.$$eval('#shape-table tbody tr', (r) => r.length);
         check(tableRows === 6, 'the spring angles and torques are listed per spring', tableRows + ' rows');
+
+        /* 3a. a forward solve with no equilibrium (t = 1 folds past ~165 deg):
+         * the library's message, the CLI's, and no shape */
+        const fold = spawnSync(somac, ['shape', '--theta', '175deg', '--free', '1'], {encoding: 'utf8'});
+        const foldMsg = fold.stderr.trim().replace(/^somac: shape: /, '');
+        await page.evaluate(() => {
+            const f = document.getElementById('free'), t = document.getElementById('theta');
+            f.value = '1';
+            t.value = '175';
+            t.dispatchEvent(new Event('input'));
+        });
+        const foldErr = await page.$eval('#shape-error', (e) => (e.hidden ? '' : e.textContent));
+        const foldLines = await page.$$eval('#shape-svg .centerline', (l) => l.length);
+        check(fold.status === 4 && foldErr === 'solver did not converge: ' + foldMsg && foldLines === 0,
+              'a shape with no equilibrium shows the library\'s message (the CLI\'s) and no shape',
+              JSON.stringify(foldErr) + ' vs ' + JSON.stringify(foldMsg) + ', lines ' + foldLines);
+        await page.evaluate((v) => {
+            const f = document.getElementById('free'), t = document.getElementById('theta');
+            f.value = '6';
+            t.value = String(v);
+            t.dispatchEvent(new Event('input'));
+        }, theta1);
 
         /* 3b. a field source drawn over the shape: the coil pair is scaled so
          * that B at its centre (the grid's middle point, the origin) is

@@ -70,44 +70,62 @@
                 : k.kind === 'count' ? 'whole number 2..32'
                 : 'valid (' + +(k.lo * d.scale).toPrecision(6) + ', ' +
                   +(k.hi * d.scale).toPrecision(6) + (k.hi_open ? ')' : ']') + ' ' + d.unit;
-            const apply = () => applyKey(k, input);
-            input.addEventListener('change', apply);
-            input.addEventListener('keydown', (e) => { if (e.key === 'Enter') apply(); });
+            /* live: every keystroke that makes a valid value is applied;
+             * Enter or leaving the field applies it for good, or shows the
+             * library's message and goes back to the value before the edit */
+            input.addEventListener('focus', () => { input.dataset.before = keyText(keyOf(name)); });
+            input.addEventListener('input', () => applyKey(k, input, true));
+            input.addEventListener('change', () => applyKey(k, input, false));
+            input.addEventListener('keydown', (e) => { if (e.key === 'Enter') applyKey(k, input, false); });
             body.appendChild(tr);
         }
         $('design-name').textContent = designName ? '(' + designName + ')' : '';
     }
 
-    function applyKey(k, input) {
+    function keyOf(name) {
+        return S.keys().find((k) => k.section + '.' + k.name === name);
+    }
+
+    function assignText(k, text) {
         const d = display(k);
         const name = k.section + '.' + k.name;
-        const text = input.value.trim();
-        let r;
-        if (k.kind === 'list' && text === '') {
-            r = S.assign(name + '=');
-        } else if (k.kind === 'list') {
+        if (k.kind === 'list' && text === '')
+            return S.assign(name + '=');
+        if (k.kind === 'list')
             /* each value without a unit gets the display unit */
-            const parts = text.split(',').map((p) => p.trim());
-            r = S.assign(name + '=' + parts.map((p) =>
+            return S.assign(name + '=' + text.split(',').map((p) => p.trim()).map((p) =>
                 /[a-df-zA-DF-Z]/.test(p) ? p : p + ' ' + d.send).join(','));
-        } else {
-            r = S.assign(name + '=' + (/[a-zA-Z]$/.test(text) || !d.send ? text : text + ' ' + d.send));
-        }
-        if (showError('design-error', r)) {
+        return S.assign(name + '=' + (/[a-zA-Z]$/.test(text) || !d.send ? text : text + ' ' + d.send));
+    }
+
+    function applyKey(k, input, live) {
+        const text = input.value.trim();
+        const r = assignText(k, text);
+        if (r.status === 'error') {
             input.classList.add('bad');
+            if (!live) {
+                showError('design-error', r);
+                /* back to the design before this edit (a live keystroke may
+                 * have applied part of it) */
+                if (input.dataset.before !== undefined && assignText(k, input.dataset.before).status === 'ok')
+                    refreshAll(input);
+            }
             return;
         }
         input.classList.remove('bad');
-        refreshAll();
+        showError('design-error', null);
+        if (!live)
+            input.dataset.before = text;
+        refreshAll(input);
     }
 
-    function refreshKeys() {
+    function refreshKeys(editing) {
         for (const k of S.keys()) {
             const input = $('key-' + k.section + '.' + k.name);
-            if (input && document.activeElement !== input)
+            if (input && input !== editing) {
                 input.value = keyText(k);
-            if (input)
                 input.classList.remove('bad');
+            }
         }
         const dv = S.derived();
         $('derived').textContent = 'l_s = r_d α_d = ' + fmt(dv.spring_length * 1e3, 4) +
@@ -443,8 +461,8 @@
         window.somacTiming = timing;
     }
 
-    function refreshAll() {
-        refreshKeys();
+    function refreshAll(editing) {
+        refreshKeys(editing);
         drawTable1();
         drawShape();
         drawAdvance();

@@ -239,6 +239,20 @@ async function main() {
               'the advancement shows the message and draws no states', advErr + ' pivots=' + pivots);
         await page.click('#reset');
 
+        /* 4b. a refused value: the library's message (the CLI's for --set),
+         * and the design stays as it was before the edit */
+        const beta = spawnSync(somac, ['design', '--set', 'field.beta=95deg'], {encoding: 'utf8'});
+        const betaMsg = beta.stderr.trim().replace(/^somac: --set /, '');
+        await page.$eval('#key-field\\.beta', (e) => { e.value = ''; });
+        await page.type('#key-field\\.beta', '95');
+        await page.keyboard.press('Enter');
+        const betaErr = await page.$eval('#design-error', (e) => (e.hidden ? '' : e.textContent));
+        const betaNow = await page.evaluate(() => window.somacExplorer.lib.keys().find((k) => k.name === 'beta').value);
+        check(beta.status === 3 && betaErr === 'invalid argument: ' + betaMsg && betaNow === 20 * Math.PI / 180,
+              'a refused value shows the library\'s message and keeps the design',
+              JSON.stringify(betaErr) + ' vs ' + JSON.stringify(betaMsg) + ', beta ' + betaNow);
+        await page.click('#reset');
+
         /* 5. save INI, reload */
         const cdp = await page.target().createCDPSession();
         const dl = path.join(tmp, 'downloads');

@@ -308,6 +308,15 @@
             $('shape-info').textContent = '';
         } else {
             drawCatheter(svg, v, r, '#7f8c8d', dv);
+            /* the spring angles beside their springs */
+            const lab = el('g', {'font-size': 10, fill: '#1a5276', class: 'alpha-labels'}, svg);
+            for (let n = 1; n <= t; n++) {
+                const a = r.magnets[n - 1], b = r.magnets[n];
+                const mx = v.X((a[0] + b[0]) / 2), my = v.Y((a[1] + b[1]) / 2);
+                const dx = v.X(a[0]) - v.X(b[0]), dy = v.Y(a[1]) - v.Y(b[1]), L = Math.hypot(dx, dy) || 1;
+                el('text', {x: (mx - dy / L * 13).toFixed(1), y: (my + dx / L * 13 + 3).toFixed(1),
+                    'text-anchor': 'middle'}, lab).textContent = (r.alpha[n - 1] / DEG).toFixed(1) + '°';
+            }
             svg.dataset.state = 'ok';
             for (let n = 1; n <= t; n++) {
                 const tr = body.insertRow();

@@ -42,9 +42,10 @@ set(SOMAC_SOURCES
   src/analysis/stage.c src/analysis/stiffness.c src/analysis/advance.c src/analysis/metrics.c
   src/analysis/shape.c src/analysis/sweep.c src/analysis/sweep_csv.c
   src/analysis/efficiency.c src/analysis/reproduce.c
-  src/spring/wahl.c src/spring/catalog.c src/spring/select.c
+  src/spring/wahl.c src/spring/catalogue.c src/spring/select.c
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
-  src/measure/validate.c src/measure/calibrate.c)
+  src/measure/validate.c src/measure/calibrate.c
+  src/util/msg.c src/util/stats.c src/spring/search.c src/analysis/paper.c)
 
 if(SOMAC_WASM)
   include(web/wasm.cmake)
@@ -73,7 +74,8 @@ add_executable(somac cli/somac.c cli/common.c
   cli/write/diag.c cli/write/outdir.c cli/write/figure.c cli/write/plots.c
   cli/cmd/design.c cli/cmd/shape.c cli/cmd/advance.c cli/cmd/sweep.c cli/cmd/efficiency.c
   cli/cmd/reproduce.c cli/cmd/spring.c cli/cmd/select.c
-  cli/cmd/validate.c)
+  cli/cmd/validate.c
+  cli/results.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
 target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION}")
@@ -116,6 +118,8 @@ target_link_libraries(make_example PRIVATE somac_static)
 # Field-source timings (ns per evaluation).
 add_executable(somac_bench_field bench/bench_field.c)
 target_link_libraries(somac_bench_field PRIVATE somac_static)
+# Fuzz harnesses: replay drivers and ctest fuzz_regressions_* always; libFuzzer with -DSOMAC_FUZZ=ON
+add_subdirectory(fuzz)
 
 # The browser explorer (issue 17): `somac explore` copies the built page
 # (scripts/build_web.sh -> web/dist/) into a directory; installed with the

@@ -5,6 +5,7 @@
 #define SOMAC_UTIL_IMPL_H
 
 #include <math.h>
+#include <stddef.h>
 
 #include "somac/core.h"
 
@@ -14,7 +15,23 @@
  * overwritten); -1 if singular. */
 int somac__dense_solve(int n, double *A, const double *F, double *dx);
 
+/* msg.c: format a one-line message into buf (nothing when buf is NULL or len
+ * is 0, truncated to len); returns SOMAC_EINVAL, the usual status, so that
+ * `return somac__msg(msg, n, ...)` reports bad input in one line. */
+int somac__msg(char *buf, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+
+/* stats.c: mean and sample standard deviation (1/(n-1); 0 for n < 2; mean
+ * 0 for n = 0) of v[0..n-1]. */
+void somac__mean_sd(const double *v, int n, double *mean, double *sd);
+
 /* vec3.c: c = a x b (c may alias a or b). */
 void somac__cross(const double a[3], const double b[3], double c[3]);
+/* c = a - b */
+void somac__sub3(const double a[3], const double b[3], double c[3]);
+double somac__dot3(const double a[3], const double b[3]);
+/* a /= |a|; -1 (a unchanged) if |a| <= 1e-12 */
+int somac__unit3(double a[3]);
+/* C = A B, 3x3 row-major (C may alias A or B) */
+void somac__mul33(const double A[9], const double B[9], double C[9]);
 
 #endif

@@ -18,7 +18,6 @@
 #include <emscripten/emscripten.h>
 
 #include "somac.h"
-#include "io/io_impl.h" /* the design-key table: names, units, ranges */
 
 #define API EMSCRIPTEN_KEEPALIVE
 
@@ -237,33 +236,35 @@ API const char *sw_keys(void)
     ensure();
     jbegin();
     jputs("[");
-    for (int k = 0; k < somac__nkeys; k++) {
-        const somac__key *K = &somac__keys[k];
-        const char *base = (const char *)&g_design + K->offset;
+    for (int k = 0; k < somac_key_count(); k++) {
+        somac_key_info K;
+        if (somac_key_info_of(k, &K))
+            break;
+        const char *kind = K.real ? "real" : K.quantity == SOMAC_Q_NUMBER ? "count" : "list";
         jputs(k ? ",{" : "{");
         jkey("section");
-        jstr(K->section);
+        jstr(K.section);
         jkey("name");
-        jstr(K->name);
+        jstr(K.name);
         jkey("kind");
-        jstr(K->type == SOMAC__KEY_REAL ? "real" : K->type == SOMAC__KEY_COUNT ? "count" : "list");
+        jstr(kind);
         jkey("quantity");
-        jstr(somac_quantity_name(K->q));
+        jstr(somac_quantity_name(K.quantity));
         jkey("unit");
-        jstr(K->unit);
+        jstr(K.unit);
         jkey("scale");
-        jnum(K->scale);
+        jnum(K.scale);
         jkey("lo");
-        jnum(K->lo);
+        jnum(K.lo);
         jkey("hi");
-        jnum(K->hi);
+        jnum(K.hi);
         jkey("hi_open");
-        jputs(K->hi_open ? "true" : "false");
+        jputs(K.hi_open ? "true" : "false");
         jkey("value");
-        if (K->type == SOMAC__KEY_REAL)
-            jnum(*(const double *)base);
-        else if (K->type == SOMAC__KEY_COUNT)
-            jprintf("%d", *(const int *)base);
+        if (K.real)
+            jnum(somac_key_value(&g_design, k));
+        else if (K.quantity == SOMAC_Q_NUMBER)
+            jprintf("%d", g_design.segments);
         else
             jarr(g_design.stiffness, g_design.n_stiffness);
         jputs("}");
@@ -378,11 +379,11 @@ API const char *sw_derived(void)
     jbegin();
     jputs("{");
     jkey("spring_length");
-    jnum(somac_spring_length(&g_design));
+    jnum(somac_design_spring_length(&g_design));
     jkey("dipole_moment");
-    jnum(somac_dipole_moment(&g_design));
+    jnum(somac_design_dipole_moment(&g_design));
     jkey("total_length");
-    jnum(somac_total_length(&g_design));
+    jnum(somac_design_total_length(&g_design));
     jkey("segments");
     jprintf("%d", g_design.segments);
     jkey("magnet_length");
@@ -410,7 +411,7 @@ static void jcontact(const somac_state *st)
 static void jcenterline(const somac_state *st, int per_spring)
 {
     static double pts[2 * (SOMAC_MAX_SEGMENTS + 1) + SOMAC_MAX_SEGMENTS * 64][2];
-    int n = somac_centerline(g_ctx, st, per_spring, pts, (int)(sizeof pts / sizeof pts[0]));
+    int n = somac_centreline(g_ctx, st, per_spring, pts, (int)(sizeof pts / sizeof pts[0]));
     if (n < 0)
         jputs("[]");
     else
@@ -424,7 +425,7 @@ API const char *sw_design(void)
     if (!g_ctx || somac_status_of(g_ctx))
         return context_error();
     static somac_stiffness_design r;
-    if (somac_design_stiffness(g_ctx, &r))
+    if (somac_stiffness_design_of(g_ctx, &r))
         return context_error();
     jbegin();
     jputs("{");
@@ -471,7 +472,7 @@ API const char *sw_stiffness(void)
 {
     ensure();
     double kb[SOMAC_MAX_SEGMENTS];
-    if (!g_ctx || somac_status_of(g_ctx) || somac_stiffness(g_ctx, kb))
+    if (!g_ctx || somac_status_of(g_ctx) || somac_kb(g_ctx, kb))
         return context_error();
     jbegin();
     jputs("{\"status\":\"ok\",\"kb\":");
@@ -490,7 +491,7 @@ API const char *sw_shape(double theta, int t, int per_spring)
     if (!g_ctx || somac_status_of(g_ctx))
         return context_error();
     static somac_state st;
-    if (somac_shape(g_ctx, theta, t, &st))
+    if (somac_shape_state(g_ctx, theta, t, &st))
         return context_error();
     jbegin();
     jputs("{");

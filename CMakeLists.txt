@@ -11,13 +11,16 @@ endif()
 option(SOMAC_WERROR "Treat warnings as errors" OFF)
 option(SOMAC_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SOMAC_TESTS "Build the test suite (needs Check)" ON)
+option(SOMAC_WASM "WebAssembly build for the browser explorer (emcmake; web/wasm.cmake)" OFF)
 
 include(GNUInstallDirs)
+if(NOT SOMAC_WASM)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 find_package(OpenMP REQUIRED COMPONENTS C)
+endif()
 
 add_compile_definitions(_DEFAULT_SOURCE)
 add_compile_options(-Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
@@ -44,6 +47,11 @@ set(SOMAC_SOURCES
   src/measure/validate.c src/measure/calibrate.c
   src/util/msg.c src/util/stats.c src/spring/search.c src/analysis/paper.c
   src/push/bodies.c src/push/energy.c src/push/step.c src/push/push.c)
+
+if(SOMAC_WASM)
+  include(web/wasm.cmake)
+  return()
+endif()
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})
@@ -142,3 +150,13 @@ add_subdirectory(fuzz)
 # The frictional push: one 15 mm push of each catheter.
 add_executable(somac_bench_push bench/bench_push.c)
 target_link_libraries(somac_bench_push PRIVATE somac_static)
+
+# The browser explorer (issue 17): `somac explore` copies the built page
+# (scripts/build_web.sh -> web/dist/) into a directory; installed with the
+# library as share/somac/web when it has been built.
+target_sources(somac PRIVATE cli/cmd/explore.c)
+target_compile_definitions(somac PRIVATE
+  SOMAC_WEB_BUILD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web/dist"
+  SOMAC_WEB_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/somac/web")
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/web/dist/ DESTINATION ${CMAKE_INSTALL_DATADIR}/somac/web
+        OPTIONAL)

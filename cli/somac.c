@@ -24,6 +24,7 @@ static const char usage[] =
     "  select    springs from a catalogue for a design (Table II)\n"
     "  validate  measured shapes against the model; calibration (Section VI)\n"
     "  push      propulsion transmission: SO-MAC and ball chain on a frictional substrate\n"
+    "  explore   the interactive explorer in the browser (WebAssembly page)\n"
     "\n"
     "Run 'somac COMMAND --help' for a command's options.\n"
     "  -h, --help       show this help\n"
@@ -33,6 +34,7 @@ static const char usage[] =
     "4 solver did not converge, 5 impossible design.\n";
 
 int cmd_push(int argc, char **argv); /* cli/cmd/push.c */
+int cmd_explore(int argc, char **argv); /* cli/cmd/explore.c */
 
 int main(int argc, char **argv)
 {
@@ -56,7 +58,7 @@ int main(int argc, char **argv)
                   {"sweep", cmd_sweep}, {"efficiency", cmd_efficiency},
                   {"reproduce", cmd_reproduce}, {"spring", cmd_spring},
                   {"select", cmd_select}, {"validate", cmd_validate},
-                  {"push", cmd_push}};
+                  {"push", cmd_push}, {"explore", cmd_explore}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

@@ -69,3 +69,24 @@ elseif(SOMAC_SANITIZE)
            COMMAND sh -c "echo 'skipped: the Python bindings are not built with SOMAC_SANITIZE=ON (an unsanitised python cannot load ASan objects); the -Werror build runs them'; exit 77")
   set_tests_properties(test_python PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# The browser explorer (issue 17): the page in headless Chromium against the
+# native CLI.  Needs emcc, chromium, node and npm (scripts/setup.sh); without
+# them the test reports SKIPPED with the reason.
+find_program(SOMAC_EMCC emcc)
+find_program(SOMAC_CHROMIUM chromium)
+find_program(SOMAC_NODE node)
+if(NOT SOMAC_EMCC OR NOT SOMAC_CHROMIUM OR NOT SOMAC_NODE)
+  message(STATUS "web_browser: emcc, chromium or node not found; the browser test will be skipped")
+endif()
+add_test(NAME web_browser
+         COMMAND sh ${CMAKE_SOURCE_DIR}/web/test/run.sh $<TARGET_FILE:somac> ${CMAKE_BINARY_DIR}/web-dist)
+set_tests_properties(web_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+
+# The wasm build's inih parser (web/ini_compat.c) against Debian's libinih.
+add_executable(web_ini_compat_test ${CMAKE_SOURCE_DIR}/web/test/ini_compat_test.c
+               ${CMAKE_SOURCE_DIR}/web/ini_compat.c)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/web/ini_compat.c PROPERTIES
+  COMPILE_DEFINITIONS "ini_parse_stream=web_ini_parse_stream")
+target_link_libraries(web_ini_compat_test PRIVATE PkgConfig::INIH)
+add_test(NAME web_ini_compat COMMAND web_ini_compat_test)

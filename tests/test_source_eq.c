@@ -302,6 +302,52 @@ START_TEST(loads_inside_magnet)
 }
 END_TEST
 
+/* Gravity ([magnet] density, [gravity] g, direction) in a uniform field:
+ * the force on every magnet is rho V g along the direction, and the
+ * Jacobian (exact here: G = 0) matches central differences. */
+START_TEST(gravity_loads_and_jacobian)
+{
+    somac_design d;
+    somac_design_default(&d);
+    d.magnet_density = 7500.0;
+    d.gravity = 9.81;
+    d.gravity_direction = 0.5 * M_PI;
+    somac *s = somac_create(&d);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+    somac_advance a;
+    ck_assert_int_eq(somac_advance_gamma(s, 90 * M_PI / 180, &a), SOMAC_OK);
+    somac_loads L;
+    const somac_state *st = &a.state[3];
+    ck_assert_int_eq(somac_state_loads(s, st, &L), SOMAC_OK);
+    double w = 7500.0 * M_PI * 0.75e-3 * 0.75e-3 * 2e-3 * 9.81;
+    for (int i = 0; i < st->t; i++) {
+        ck_assert_double_eq_tol(L.force[i][1], -w, 1e-12 * w);
+        ck_assert_double_eq_tol(L.force[i][2], 0.0, 1e-12 * w);
+    }
+    /* the spring torque's weight part: sum_{i<=n} ((p_i - s_n) x F_i)_x */
+    for (int n = 0; n < st->t; n++) {
+        double sy = st->pos[n][0] + 1e-3 * sin(st->phi[n]), sz = st->pos[n][1] - 1e-3 * cos(st->phi[n]);
+        double q = 0;
+        for (int i = 0; i <= n; i++)
+            q += (st->pos[i][0] - sy) * 0.0 - (st->pos[i][1] - sz) * (-w);
+        ck_assert_double_eq_tol(L.force_torque[n], q, 1e-12 * fabs(q) + 1e-20);
+    }
+    for (int rep = 0; rep < 6; rep++) {
+        somac__problem p = {.s = s, .kind = rep % 2 ? SOMAC__FORWARD : SOMAC__ADVANCE,
+                            .t = 2 + rep % 5, .kb = kb, .theta = 1.7, .gamma = 1.5,
+                            .target = {-40e-3, -60e-3}};
+        double x[40];
+        for (int i = 0; i < somac__problem_size(&p); i++)
+            x[i] = 0.1 + 0.07 * (i + rep);
+        if (p.kind != SOMAC__FORWARD)
+            x[0] = 1.8;
+        check_jacobian(&p, x, 1e-6);
+    }
+    somac_free(s);
+}
+END_TEST
+
 int main(void)
 {
     Suite *su = suite_create("source_eq");
@@ -315,6 +361,7 @@ int main(void)
     tcase_add_test(tc, shipped_setups);
     tcase_add_test(tc, open_loop_uniform);
     tcase_add_test(tc, loads_inside_magnet);
+    tcase_add_test(tc, gravity_loads_and_jacobian);
     suite_add_tcase(su, tc);
     return test_run(su);
 }

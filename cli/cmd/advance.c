@@ -153,7 +153,8 @@ int cmd_advance(int argc, char **argv)
     }
     static somac_advance a;
     static somac_source_advance r;
-    int in_source = open_loop || c.design.source.kind != SOMAC_SOURCE_UNIFORM;
+    int in_source = open_loop || c.design.source.kind != SOMAC_SOURCE_UNIFORM
+                    || c.design.gravity * c.design.magnet_density != 0.0;
     int status = in_source ? somac_advance_source(s, gamma, open_loop, &r)
                            : somac_advance_gamma(s, gamma, &a);
     if (in_source)

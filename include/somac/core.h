@@ -80,6 +80,11 @@ typedef struct somac_design {
     double lumen_distance;  /* lumen-centre distance d_p [m] */
     int n_stiffness;        /* 0: k_b from the recursive design; else == segments */
     double stiffness[SOMAC_MAX_SEGMENTS]; /* explicit k_b,n [N m/rad] */
+    double magnet_density;    /* magnet density [kg/m^3] (gravity); 0: none */
+    double gravity;           /* |g| [m/s^2]; 0: no gravity */
+    double gravity_direction; /* in-plane direction of g, an angle about +x
+                                 as every angle (0: +z; the model's world
+                                 frame is the clamp's) [rad] */
     somac_source_spec source; /* the field source (zero: the uniform field);
                                  somac_create() builds it on the context */
 } somac_design;

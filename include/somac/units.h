@@ -23,7 +23,8 @@ typedef enum {
     SOMAC_Q_SPRING_RATE, /* N/m; also N/mm */
     SOMAC_Q_PIXEL,       /* px (image coordinates) */
     SOMAC_Q_CURRENT,     /* A; also mA, kA */
-    SOMAC_Q_ACCELERATION /* m/s2; also m/s^2, g0 (9.80665 m/s2) */
+    SOMAC_Q_ACCELERATION, /* m/s2; also m/s^2, g0 (9.80665 m/s2) */
+    SOMAC_Q_DENSITY      /* kg/m3; also g/cm3 */
 } somac_quantity;
 
 const char *somac_quantity_name(somac_quantity q);

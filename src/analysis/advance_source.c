@@ -18,6 +18,7 @@
 static void uniform_twin(const somac *s, somac *u)
 {
     somac__init(u, &s->d);
+    u->d.gravity = 0.0; /* the paper's model: no weight */
     u->opts = s->opts;
     if (s->have_kb) {
         memcpy(u->kb, s->kb, sizeof u->kb);

@@ -23,7 +23,7 @@ int somac__solve_state(const somac__problem *p, double *x, somac_state *st)
 int somac__source_fail(somac *s, const somac__problem *p, const double *x, const char *what)
 {
     somac__field f = somac__problem_field(p);
-    if (!f.src)
+    if (!f.src) /* uniform (with or without gravity): defined everywhere */
         return SOMAC_OK;
     double theta, alpha[SOMAC__NMAX], phi[SOMAC__NMAX], pos[SOMAC__NMAX][2];
     somac__unpack(p, x, &theta, alpha);

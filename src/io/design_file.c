@@ -85,7 +85,7 @@ static char *reader(char *str, int num, void *stream)
         name[k] = '\0';
         if (!known_section(name)) {
             record(L, L->line,
-                   "unknown section [%s] (sections: magnet, spring, field, lumen, source)",
+                   "unknown section [%s] (sections: magnet, spring, field, lumen, source, gravity)",
                    somac_sanitize(name, t, sizeof t));
             return NULL;
         }

@@ -21,6 +21,10 @@ const somac__key somac__keys[] = {
     {"field", "strength", SOMAC__KEY_REAL, SOMAC_Q_FIELD, DOFF(field), 0.0, 2.0, 0, "mT", 1e3},
     {"field", "beta", SOMAC__KEY_REAL, SOMAC_Q_ANGLE, DOFF(beta), 0.0, M_PI / 2, 1, "deg", 180.0 / M_PI},
     {"lumen", "distance", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(lumen_distance), 0.0, 10.0, 0, "mm", 1e3},
+    /* gravity on the magnets (MODEL.md, "Non-uniform fields"); 0: none */
+    {"magnet", "density", SOMAC__KEY_REAL, SOMAC_Q_DENSITY, DOFF(magnet_density), 0.0, 1e5, 0, "kg/m3", 1.0},
+    {"gravity", "g", SOMAC__KEY_REAL, SOMAC_Q_ACCELERATION, DOFF(gravity), 0.0, 1e3, 0, "m/s2", 1.0},
+    {"gravity", "direction", SOMAC__KEY_REAL, SOMAC_Q_ANGLE, DOFF(gravity_direction), -2 * M_PI, 2 * M_PI, 0, "deg", 180.0 / M_PI},
     /* the field source (MODEL.md, "Non-uniform fields") */
     {"source", "type", SOMAC__KEY_CHOICE, SOMAC_Q_NUMBER, DOFF(source.kind), 0, 0, 0, "uniform|coils|magnet", 1.0},
     {"source", "radius", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(source.radius), 0.0, 10.0, 0, "mm", 1e3},
@@ -189,7 +193,9 @@ int somac__design_check(const somac_design *d, int *key, char *msg, size_t n)
         const char *base = (const char *)d + k->offset;
         *key = i;
         char sub[200];
-        int unset_source = !strcmp(k->section, "source") && *(const double *)base == 0.0;
+        int unset_source = (!strcmp(k->section, "source") || !strcmp(k->section, "gravity")
+                            || k->offset == DOFF(magnet_density))
+                           && *(const double *)base == 0.0;
         if (k->type == SOMAC__KEY_REAL && !unset_source && !in_range(k, *(const double *)base)) {
             range_msg(k, *(const double *)base, sub, sizeof sub);
             return bad(msg, n, "%s.%s = %s", k->section, k->name, sub);

@@ -34,6 +34,8 @@ static const unit units[] = {
     {"A", SOMAC_Q_CURRENT, 1.0},         {"mA", SOMAC_Q_CURRENT, 1e-3},
     {"kA", SOMAC_Q_CURRENT, 1e3},        {"m/s2", SOMAC_Q_ACCELERATION, 1.0},
     {"m/s^2", SOMAC_Q_ACCELERATION, 1.0}, {"g0", SOMAC_Q_ACCELERATION, 9.80665},
+    {"kg/m3", SOMAC_Q_DENSITY, 1.0},     {"kg/m^3", SOMAC_Q_DENSITY, 1.0},
+    {"g/cm3", SOMAC_Q_DENSITY, 1e3},
 };
 
 const char *somac_quantity_name(somac_quantity q)
@@ -50,13 +52,14 @@ const char *somac_quantity_name(somac_quantity q)
     case SOMAC_Q_PIXEL: return "pixel";
     case SOMAC_Q_CURRENT: return "current";
     case SOMAC_Q_ACCELERATION: return "acceleration";
+    case SOMAC_Q_DENSITY: return "density";
     }
     return "quantity";
 }
 
 static const char *si_name(somac_quantity q)
 {
-    static const char *si[] = {"", "m", "T", "rad", "N m/rad", "kg", "Pa", "N/m", "px", "A", "m/s2"};
+    static const char *si[] = {"", "m", "T", "rad", "N m/rad", "kg", "Pa", "N/m", "px", "A", "m/s2", "kg/m3"};
     return si[q];
 }
 
@@ -109,6 +112,7 @@ static const double limits[] = {
     [SOMAC_Q_PIXEL] = 1e9,
     [SOMAC_Q_CURRENT] = 1e9,     /* A */
     [SOMAC_Q_ACCELERATION] = 1e6, /* m/s2 */
+    [SOMAC_Q_DENSITY] = 1e9,     /* kg/m3 */
 };
 
 int somac__check_magnitude(double v, somac_quantity q, const char *text, char *msg, size_t n)

@@ -84,14 +84,18 @@ void somac_free(somac *s)
 
 somac__field somac__field_ctx(const somac *s)
 {
-    if (s->general)
-        return (somac__field){s->src, 0.0, {0.0, 0.0, 0.0}};
-    return (somac__field){NULL, s->m * s->Bu, {0.0, 0.0, 0.0}};
+    const somac_design *d = &s->d;
+    double r = 0.5 * d->magnet_diameter;
+    /* gravity on each magnet: rho V g along the in-plane direction */
+    double w = d->magnet_density * M_PI * r * r * d->magnet_length * d->gravity;
+    somac__field f = {s->general || w != 0.0, s->general ? s->src : NULL, s->m * s->Bu,
+                      s->Bu, {0.0, -w * sin(d->gravity_direction), w * cos(d->gravity_direction)}};
+    return f;
 }
 
 somac__field somac__field_design(const somac *s)
 {
-    return (somac__field){NULL, s->m * s->d.field, {0.0, 0.0, 0.0}};
+    return (somac__field){0, NULL, s->m * s->d.field, s->d.field, {0.0, 0.0, 0.0}};
 }
 
 void somac_set_source(somac *s, somac_source *src)

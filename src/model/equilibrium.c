@@ -40,10 +40,10 @@ static void full_eval(const somac *s, const somac__field *f, int t, double theta
     double st, ct;
     sincos(theta, &st, &ct);
     double S = 0.0, Cs = 0.0;
-    if (f->src) /* a general source: field_eq.c */
+    if (f->general) /* a general source, or gravity: field_eq.c */
         somac__source_rows(s, f, t, theta, arc, phi, (const double(*)[2])pos, alpha, kb,
                            neq, F, J, NULL);
-    for (int n = 0; n < neq && !f->src; n++) {
+    for (int n = 0; n < neq && !f->general; n++) {
         /* sin and cos of theta - phi_n by angle difference */
         S += mB * (st * cphi[n] - ct * sphi[n]);
         Cs += mB * (ct * cphi[n] + st * sphi[n]);

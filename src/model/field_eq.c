@@ -3,8 +3,10 @@
  * (m_i x B(p_i))_x and the moments of the gradient forces F_i = G(p_i)^T m_i
  * about the distal end of spring n, s_n = p_n - (l_m/2) z_n:
  *   T_n = sum_{i<=n} [ (m_i x B_i)_x + ((p_i - s_n) x F_i)_x ] + t_in,n + t_eq,n.
- * With a uniform field F_i = 0 and this is eq. (8); uniform fields take the
- * fast path of equilibrium.c instead.
+ * plus, with [magnet] density and [gravity] g, the weight rho V g of every
+ * magnet in F_i (the magnet mass only).  With a uniform field and no gravity
+ * F_i = 0 and this is eq. (8); that case takes the fast path of
+ * equilibrium.c instead.
  *
  * Jacobian.  The field-torque terms are exact: they need G (B moves with
  * p_i), dB/dtheta and dB/dtip (sources that follow the tip).  The
@@ -22,7 +24,18 @@
 
 #include "model_impl.h"
 
-/* B, G, dB/dtheta, dB/dtip at p, or NaN when the source rejects p. */
+/* B, G, dB/dtheta, dB/dtip at p (src NULL: the uniform field Bu u(theta)),
+ * or -1 when the source rejects p. */
+static int eval_uniform(double Bu, double theta, somac_field_value *v)
+{
+    memset(v, 0, sizeof *v);
+    v->B[1] = -Bu * sin(theta);
+    v->B[2] = Bu * cos(theta);
+    v->dB_dtheta[1] = -Bu * cos(theta);
+    v->dB_dtheta[2] = -Bu * sin(theta);
+    return 0;
+}
+
 static int eval_at(const somac_source *src, double theta, const double tip[3],
                    const double p[3], somac_field_value *v)
 {
@@ -110,7 +123,7 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     for (int i = 0; i < t; i++) {
         somac_field_value v;
         double p[3] = {0.0, pos[i][0], pos[i][1]};
-        if (eval_at(src, theta, tip, p, &v)) {
+        if (src ? eval_at(src, theta, tip, p, &v) : eval_uniform(f->Bu, theta, &v)) {
             for (int n = 0; n < neq; n++)
                 F[n] = NAN;
             return -1;
@@ -130,7 +143,7 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
         if (!want)
             continue;
         double dGk[5][3][3];
-        int exact = s->exact_jac && dG_fd(src, theta, tip, p, dGk) == 0;
+        int exact = s->exact_jac && src && dG_fd(src, theta, tip, p, dGk) == 0;
         for (int c = 0; c < nc; c++) {
             double dB[3], dmv[3] = {0.0, 0.0, 0.0}, dpi[2] = {0.0, 0.0}, dtip[2] = {0.0, 0.0};
             if (c == 0) {
@@ -246,7 +259,7 @@ int somac_state_loads(somac *s, const somac_state *st, somac_loads *out)
         if (!isfinite(st->alpha[i]))
             return somac__fail(s, SOMAC_EINVAL, "loads: alpha_%d is not finite", i + 1);
     somac__field f = somac__field_ctx(s);
-    if (!f.src) { /* the uniform fast path: B = |B| u(theta), G = 0 */
+    if (!f.general) { /* the uniform fast path: B = |B| u(theta), G = 0 */
         memset(out, 0, sizeof *out);
         out->t = st->t;
         double S = 0.0;

@@ -43,8 +43,11 @@ struct somac {
 /* The field a problem or a state sees: a general source, or the uniform
  * fast path (G = 0, B = |B| u(theta)) with |m||B|. */
 typedef struct somac__field {
-    const somac_source *src; /* non-uniform source, or NULL: uniform */
+    int general;             /* 0: the uniform fast path; 1: field_eq.c */
+    const somac_source *src; /* general: the source, or NULL for the uniform
+                                field Bu u(theta) (with gravity) */
     double mB;               /* uniform: |m||B| [N m] */
+    double Bu;               /* uniform: |B| [T] */
     double fg[3];            /* constant force on every magnet (gravity) [N] */
 } somac__field;
 /* The context's field (advancement, shapes, states). */

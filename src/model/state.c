@@ -11,9 +11,9 @@ void somac__fill_state(const somac *s, const somac__field *f, int t, double thet
         st->alpha[i] = alpha[i];
     somac__chain(s, t, alpha, st->phi, st->pos, NULL);
     double S = 0.0;
-    if (f->src)
+    if (f->general)
         somac__fill_torque_src(s, f, st);
-    for (int n = 0; n < t && !f->src; n++) {
+    for (int n = 0; n < t && !f->general; n++) {
         double tin, teq;
         S += f->mB * sin(theta - st->phi[n]);
         somac__interaction(s, alpha[n], &tin, &teq, NULL);

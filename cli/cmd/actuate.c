@@ -65,6 +65,11 @@ int cmd_actuate(int argc, char **argv)
                 json_object_set_new(o, "quaternion", cli_jarray(x->quat, 4));
             if (kind == SOMAC_SOURCE_COILS)
                 cli_jset(o, "current", x->current);
+            if (kind == SOMAC_SOURCE_SYSTEM) {
+                json_object_set_new(o, "currents", cli_jarray(x->currents, x->n_coils));
+                cli_jset(o, "residual", x->residual);
+                json_object_set_new(o, "at_bound", json_integer(x->n_bound));
+            }
             json_array_append_new(states, o);
         }
         return cli_emit_json(cli_jpack("{s:s, s:f, s:o, s:o}", "status", "ok", "gamma", gamma,
@@ -74,13 +79,17 @@ int cmd_actuate(int argc, char **argv)
     if ((rc = cli_out_open(&o)))
         return rc;
     fprintf(o.f, "Actuation toward gamma = %g deg (%s)\n\n", gamma * RAD2DEG,
-            kind == SOMAC_SOURCE_MAGNET ? "EPM" : kind == SOMAC_SOURCE_COILS ? "coil pair"
-                                                                               : "uniform field");
+            kind == SOMAC_SOURCE_MAGNET   ? "EPM"
+            : kind == SOMAC_SOURCE_COILS  ? "coil pair"
+            : kind == SOMAC_SOURCE_SYSTEM ? "coil system"
+                                          : "uniform field");
     if (kind == SOMAC_SOURCE_MAGNET)
         fprintf(o.f, "   t   theta [deg]   EPM centre x, y, z [mm]          axis (north)"
                      "                quaternion w, x, y, z\n");
     else if (kind == SOMAC_SOURCE_COILS)
         fprintf(o.f, "   t   theta [deg]   pair angle [deg]   current [A]   axis\n");
+    else if (kind == SOMAC_SOURCE_SYSTEM)
+        fprintf(o.f, "   t   theta [deg]   residual [mT]   at bound   currents [A]\n");
     else
         fprintf(o.f, "   t   theta [deg]   field direction\n");
     for (int t = 2; t <= a.segments; t++) {
@@ -94,6 +103,11 @@ int cmd_actuate(int argc, char **argv)
         else if (kind == SOMAC_SOURCE_COILS)
             fprintf(o.f, "   %16.4f   %11.2f   (%.4f, %.4f, %.4f)", x->theta * RAD2DEG,
                     x->current, x->axis[0], x->axis[1], x->axis[2]);
+        else if (kind == SOMAC_SOURCE_SYSTEM) {
+            fprintf(o.f, "   %13.6f   %8d  ", x->residual * 1e3, x->n_bound);
+            for (int k = 0; k < x->n_coils; k++)
+                fprintf(o.f, " %.2f", x->currents[k]);
+        }
         else
             fprintf(o.f, "   (%.4f, %.4f, %.4f)", x->axis[0], x->axis[1], x->axis[2]);
         fputc('\n', o.f);

@@ -54,6 +54,19 @@ json_t *cli_source_json(const somac_design *d)
                          "height", sp->height,
                          "aim", sp->aim_tip ? json_string("tip") : cli_jpoint(sp->aim),
                          "model", sp->dipole ? "dipole" : "cylinder");
+    if (sp->kind == SOMAC_SOURCE_SYSTEM) {
+        json_t *coils = json_array();
+        for (int k = 0; k < SOMAC_SPEC_MAX_COILS && sp->coil[k].radius > 0.0; k++)
+            json_array_append_new(coils, cli_jpack("{s:o, s:o, s:f, s:f, s:f}", "centre",
+                                                   cli_jarray(sp->coil[k].centre, 3), "axis",
+                                                   cli_jarray(sp->coil[k].axis, 3), "radius",
+                                                   sp->coil[k].radius, "turns",
+                                                   sp->coil[k].turns > 0 ? sp->coil[k].turns : 1.0,
+                                                   "current_bound", sp->coil[k].current));
+        return cli_jpack("{s:s, s:o, s:o, s:f, s:f}", "type", "system", "coils", coils, "aim",
+                         cli_jpoint(sp->aim), "gradient_weight", sp->gradient_weight,
+                         "strength", d->field);
+    }
     return cli_jpack("{s:s, s:f}", "type", "uniform", "strength", d->field);
 }
 
@@ -183,8 +196,10 @@ int cmd_advance(int argc, char **argv)
     to_text(o.f, &a);
     if (in_source) {
         fprintf(o.f, "\n  in the source (%s, %s): largest shift from the uniform model: tip "
-                "%.4f mm, any magnet %.4f mm\n", c.design.source.kind == SOMAC_SOURCE_COILS
-                ? "coil pair" : c.design.source.kind == SOMAC_SOURCE_MAGNET ? "magnet" : "uniform",
+                "%.4f mm, any magnet %.4f mm\n", c.design.source.kind == SOMAC_SOURCE_COILS    ? "coil pair"
+                : c.design.source.kind == SOMAC_SOURCE_MAGNET ? "magnet"
+                : c.design.source.kind == SOMAC_SOURCE_SYSTEM ? "coil system"
+                                                              : "uniform field",
                 open_loop ? "open loop" : "compensated", r.tip_shift * 1e3, r.shape_shift * 1e3);
         fprintf(o.f, "  gradient-force / field torque on the pivot spring: up to %.4f; "
                 "out-of-plane force up to %.4g mN\n", r.gradient_ratio, r.out_of_plane * 1e3);

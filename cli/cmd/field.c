@@ -200,6 +200,8 @@ int cmd_field(int argc, char **argv)
         return rc;
     }
     somac_field_value v;
+    char name[64];
+    snprintf(name, sizeof name, "%s", somac_source_name(src));
     int st = somac_source_eval_full(src, theta, tip, p, &v, msg, sizeof msg);
     somac_source_free(own);
     somac_free(s);
@@ -220,9 +222,7 @@ int cmd_field(int argc, char **argv)
     if ((rc = cli_out_open(&o)))
         return rc;
     double b = sqrt(v.B[0] * v.B[0] + v.B[1] * v.B[1] + v.B[2] * v.B[2]);
-    fprintf(o.f, "Field of the %s at (%.4f, %.4f, %.4f) mm, theta = %g deg\n",
-            d->source.kind == SOMAC_SOURCE_COILS ? "coil pair"
-            : d->source.kind == SOMAC_SOURCE_MAGNET ? "magnet" : "uniform field",
+    fprintf(o.f, "Field of the %s at (%.4f, %.4f, %.4f) mm, theta = %g deg\n", name,
             p[0] * 1e3, p[1] * 1e3, p[2] * 1e3, theta * RAD2DEG);
     fprintf(o.f, "  B = (%.6f, %.6f, %.6f) mT   |B| = %.6f mT\n", v.B[0] * 1e3, v.B[1] * 1e3,
             v.B[2] * 1e3, b * 1e3);

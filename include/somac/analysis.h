@@ -90,8 +90,7 @@ int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_adv
  * (w, x, y, z) rotating +z onto the axis (for a robot's tool frame); for a
  * coil pair its axis u(theta), centre and the current per one-turn loop
  * [A]; for the uniform field its direction.  loads: B and G at every
- * magnet (somac_state_loads()).  Coil systems (somac_coil_system_currents())
- * are not yet named by design files. */
+ * magnet (somac_state_loads()); for a coil system the currents. */
 typedef struct somac_actuation {
     int kind;          /* somac_source_kind */
     double theta;      /* commanded direction [rad] */
@@ -99,6 +98,12 @@ typedef struct somac_actuation {
     double axis[3];    /* EPM north axis / coil pair axis [-] */
     double quat[4];    /* EPM orientation (w, x, y, z) */
     double current;    /* coil pair [A] */
+    int n_coils;       /* coil system: the currents [A] (least squares within
+                          the bounds, somac_coil_system_currents()), the
+                          weighted residual [T] and how many sit at a bound */
+    double currents[SOMAC_SPEC_MAX_COILS];
+    double residual;
+    int n_bound;
     somac_loads loads;
 } somac_actuation;
 

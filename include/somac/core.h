@@ -51,8 +51,19 @@ const char *somac_strerror(int status);
 typedef enum {
     SOMAC_SOURCE_UNIFORM = 0, /* design.field u(theta) */
     SOMAC_SOURCE_COILS = 1,   /* a coil pair turned about centre by theta */
-    SOMAC_SOURCE_MAGNET = 2   /* an EPM above the plane, axis -u(theta) */
+    SOMAC_SOURCE_MAGNET = 2,  /* an EPM above the plane, axis -u(theta) */
+    SOMAC_SOURCE_SYSTEM = 3   /* fixed coils [coil1].. whose currents make
+                                 field.strength u(theta) at the aim */
 } somac_source_kind;
+
+#define SOMAC_SPEC_MAX_COILS 8 /* [coil1] .. [coil8] */
+typedef struct somac_coil_spec {
+    double centre[3];  /* [m] */
+    double axis[3];    /* any length > 0 [-] */
+    double radius;     /* one-layer loop radius [m]; 0: no such coil */
+    double turns;      /* [-] (0: 1) */
+    double current;    /* bound |I| <= current [A] */
+} somac_coil_spec;
 
 typedef struct somac_source_spec {
     int kind;            /* somac_source_kind */
@@ -66,6 +77,10 @@ typedef struct somac_source_spec {
     int aim_tip;         /* magnet: 1 the magnet follows magnet 1 (the tip) */
     double aim[2];       /* magnet, aim_tip = 0: fixed aim (y, z) [m] */
     int dipole;          /* magnet: 1 point dipole, 0 exact cylinder */
+    /* system: the coils (radius 0 ends the list), the aim (aim[]) and the
+       weight [m] of a commanded zero gradient at the aim (0: field only) */
+    somac_coil_spec coil[SOMAC_SPEC_MAX_COILS];
+    double gradient_weight;
 } somac_source_spec;
 
 typedef struct somac_design {

@@ -201,6 +201,17 @@ int somac_actuation_of(somac *s, const somac_state *st, somac_actuation *out)
         double sg = cos(half) < 0.0 ? -1.0 : 1.0; /* w >= 0 */
         out->quat[0] = sg * cos(half);
         out->quat[1] = sg * sin(half);
+    } else if (sp->kind == SOMAC_SOURCE_SYSTEM && s->src) {
+        while (out->n_coils < SOMAC_SPEC_MAX_COILS && sp->coil[out->n_coils].radius > 0.0)
+            out->n_coils++;
+        out->centre[1] = sp->aim[0];
+        out->centre[2] = sp->aim[1];
+        for (int i = 0; i < 3; i++)
+            out->axis[i] = u[i];
+        if (somac_coil_system_currents(s->src, st->theta, out->currents, &out->residual,
+                                       &out->n_bound))
+            return somac__fail(s, SOMAC_EINVAL, "coil system: no currents for theta = %g deg",
+                               st->theta * 180.0 / M_PI);
     } else if (sp->kind == SOMAC_SOURCE_COILS) {
         out->current = somac_coil_pair_current(sp->radius, sp->separation, s->d.field);
         out->centre[1] = sp->centre[0];

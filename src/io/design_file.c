@@ -22,7 +22,7 @@ typedef struct {
     const char *path;
     int line;                    /* lines read so far */
     somac_design d;              /* working copy */
-    int seen[64];                /* line where each key was set, 0 = unset */
+    int seen[128];                /* line where each key was set, 0 = unset */
     int failed;                  /* first error recorded */
     char *msg;
     size_t n;
@@ -85,7 +85,7 @@ static char *reader(char *str, int num, void *stream)
         name[k] = '\0';
         if (!known_section(name)) {
             record(L, L->line,
-                   "unknown section [%s] (sections: magnet, spring, field, lumen, source, gravity)",
+                   "unknown section [%s] (sections: magnet, spring, field, lumen, source, gravity, coil1..coil8)",
                    somac_sanitize(name, t, sizeof t));
             return NULL;
         }

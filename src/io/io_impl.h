@@ -31,6 +31,7 @@ typedef enum {
     SOMAC__KEY_REAL, SOMAC__KEY_COUNT, SOMAC__KEY_LIST,
     SOMAC__KEY_CHOICE, /* one word of `unit` ("a|b|c"), stored as its index (int) */
     SOMAC__KEY_PAIR,   /* "Y, Z" of quantity q into double[2] */
+    SOMAC__KEY_TRIPLE, /* "X, Y, Z" of quantity q into double[3] */
     SOMAC__KEY_AIM     /* "tip" or "Y, Z" (or "X, Y, Z" with X = 0): int flag
                           at offset, double[2] at offset2 */
 } somac__keytype;

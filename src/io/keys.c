@@ -26,7 +26,7 @@ const somac__key somac__keys[] = {
     {"gravity", "g", SOMAC__KEY_REAL, SOMAC_Q_ACCELERATION, DOFF(gravity), 0.0, 1e3, 0, "m/s2", 1.0},
     {"gravity", "direction", SOMAC__KEY_REAL, SOMAC_Q_ANGLE, DOFF(gravity_direction), -2 * M_PI, 2 * M_PI, 0, "deg", 180.0 / M_PI},
     /* the field source (MODEL.md, "Non-uniform fields") */
-    {"source", "type", SOMAC__KEY_CHOICE, SOMAC_Q_NUMBER, DOFF(source.kind), 0, 0, 0, "uniform|coils|magnet", 1.0},
+    {"source", "type", SOMAC__KEY_CHOICE, SOMAC_Q_NUMBER, DOFF(source.kind), 0, 0, 0, "uniform|coils|magnet|system", 1.0},
     {"source", "radius", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(source.radius), 0.0, 10.0, 0, "mm", 1e3},
     {"source", "separation", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(source.separation), 0.0, 10.0, 0, "mm", 1e3},
     {"source", "centre", SOMAC__KEY_PAIR, SOMAC_Q_LENGTH, DOFF(source.centre), -10.0, 10.0, 0, "mm", 1e3},
@@ -36,6 +36,16 @@ const somac__key somac__keys[] = {
     {"source", "height", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(source.height), 0.0, 10.0, 0, "mm", 1e3},
     {"source", "aim", SOMAC__KEY_AIM, SOMAC_Q_LENGTH, DOFF(source.aim_tip), -10.0, 10.0, 0, "mm", 1e3},
     {"source", "model", SOMAC__KEY_CHOICE, SOMAC_Q_NUMBER, DOFF(source.dipole), 0, 0, 0, "cylinder|dipole", 1.0},
+    {"source", "gradient_weight", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(source.gradient_weight), 0.0, 10.0, 0, "mm", 1e3},
+#define COIL_KEYS(k)                                                                               \
+    {"coil" #k, "centre", SOMAC__KEY_TRIPLE, SOMAC_Q_LENGTH, DOFF(source.coil[k - 1].centre), -10.0, 10.0, 0, "mm", 1e3}, \
+    {"coil" #k, "axis", SOMAC__KEY_TRIPLE, SOMAC_Q_NUMBER, DOFF(source.coil[k - 1].axis), -1e6, 1e6, 0, "", 1.0}, \
+    {"coil" #k, "radius", SOMAC__KEY_REAL, SOMAC_Q_LENGTH, DOFF(source.coil[k - 1].radius), 0.0, 10.0, 0, "mm", 1e3}, \
+    {"coil" #k, "turns", SOMAC__KEY_REAL, SOMAC_Q_NUMBER, DOFF(source.coil[k - 1].turns), 0.0, 1e7, 0, "", 1.0}, \
+    {"coil" #k, "current", SOMAC__KEY_REAL, SOMAC_Q_CURRENT, DOFF(source.coil[k - 1].current), 0.0, 1e7, 0, "A", 1.0}
+    COIL_KEYS(1), COIL_KEYS(2), COIL_KEYS(3), COIL_KEYS(4),
+    COIL_KEYS(5), COIL_KEYS(6), COIL_KEYS(7), COIL_KEYS(8),
+#undef COIL_KEYS
 };
 const int somac__nkeys = (int)(sizeof somac__keys / sizeof somac__keys[0]);
 
@@ -109,7 +119,7 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
         char t[SOMAC_SANITIZE_MAX];
         return bad(msg, n, "'%s' is not one of %s", somac_sanitize(text, t, sizeof t), k->unit);
     }
-    if (k->type == SOMAC__KEY_PAIR || k->type == SOMAC__KEY_AIM) {
+    if (k->type == SOMAC__KEY_PAIR || k->type == SOMAC__KEY_AIM || k->type == SOMAC__KEY_TRIPLE) {
         if (k->type == SOMAC__KEY_AIM && !strcmp(text, "tip")) {
             *(int *)base = 1;
             return SOMAC_OK;
@@ -134,12 +144,19 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
             if (somac_parse_quantity(it, k->q, &xyz[cnt], sub, sizeof sub))
                 return bad(msg, n, "value %d: %s", cnt + 1, sub);
             if (!(fabs(xyz[cnt]) <= k->hi))
-                return bad(msg, n, "value %d: %g mm is outside -%g..%g mm", cnt + 1,
-                           xyz[cnt] * 1e3, k->hi * 1e3, k->hi * 1e3);
+                return bad(msg, n, "value %d: %g %s is outside -%g..%g %s", cnt + 1,
+                           xyz[cnt] * k->scale, k->unit, k->hi * k->scale, k->hi * k->scale,
+                           k->unit);
             cnt++;
             if (!comma)
                 break;
             p = comma + 1;
+        }
+        if (k->type == SOMAC__KEY_TRIPLE) {
+            if (cnt != 3)
+                return bad(msg, n, "expected 'X, Y, Z'");
+            memcpy(base, xyz, sizeof xyz);
+            return SOMAC_OK;
         }
         if (cnt == 3 && xyz[0] != 0.0)
             return bad(msg, n, "the point lies %g mm off the bending plane: x must be 0 "
@@ -194,6 +211,7 @@ int somac__design_check(const somac_design *d, int *key, char *msg, size_t n)
         *key = i;
         char sub[200];
         int unset_source = (!strcmp(k->section, "source") || !strcmp(k->section, "gravity")
+                            || !strncmp(k->section, "coil", 4)
                             || k->offset == DOFF(magnet_density))
                            && *(const double *)base == 0.0;
         if (k->type == SOMAC__KEY_REAL && !unset_source && !in_range(k, *(const double *)base)) {
@@ -236,7 +254,7 @@ int somac_design_check(const somac_design *d, char *msg, size_t n)
  * (message in msg). */
 int somac__source_spec_check(const somac_source_spec *sp, char *msg, size_t n)
 {
-    if (sp->kind < SOMAC_SOURCE_UNIFORM || sp->kind > SOMAC_SOURCE_MAGNET) {
+    if (sp->kind < SOMAC_SOURCE_UNIFORM || sp->kind > SOMAC_SOURCE_SYSTEM) {
         bad(msg, n, "source.type = %d is not a source kind", sp->kind);
         return somac__key_find("source", "type");
     }
@@ -250,6 +268,34 @@ int somac__source_spec_check(const somac_source_spec *sp, char *msg, size_t n)
         name[1] = "diameter", val[1] = sp->diameter;
         name[2] = "length", val[2] = sp->length;
         name[3] = "height", val[3] = sp->height;
+    }
+    if (sp->kind == SOMAC_SOURCE_SYSTEM) {
+        int nc = 0;
+        while (nc < SOMAC_SPEC_MAX_COILS && sp->coil[nc].radius > 0.0)
+            nc++;
+        for (int k = nc; k < SOMAC_SPEC_MAX_COILS; k++)
+            if (sp->coil[k].radius > 0.0) {
+                bad(msg, n, "[coil%d] is set but [coil%d] is not: number the coils 1, 2, ..",
+                    k + 1, nc + 1);
+                return somac__key_find("source", "type");
+            }
+        if (nc == 0) {
+            bad(msg, n, "source.type = system needs at least [coil1] (radius, current)");
+            return somac__key_find("source", "type");
+        }
+        for (int k = 0; k < nc; k++) {
+            char sec[8];
+            snprintf(sec, sizeof sec, "coil%d", k + 1);
+            const somac_coil_spec *c = &sp->coil[k];
+            if (!(c->current > 0.0)) {
+                bad(msg, n, "%s.current (the bound) must be set (> 0)", sec);
+                return somac__key_find(sec, "radius");
+            }
+            if (!(c->axis[0] * c->axis[0] + c->axis[1] * c->axis[1] + c->axis[2] * c->axis[2] > 0.0)) {
+                bad(msg, n, "%s.axis must be set (not zero)", sec);
+                return somac__key_find(sec, "radius");
+            }
+        }
     }
     for (int i = 0; i < 4 && name[i]; i++)
         if (!(val[i] > 0.0) || !isfinite(val[i])) {

@@ -17,5 +17,19 @@ int somac_source_from_spec(const somac_source_spec *sp, double strength, somac_s
         double aim[3] = {0.0, sp->aim[0], sp->aim[1]};
         return somac_source_epm(&m, sp->height, sp->aim_tip ? NULL : aim, out, msg, msglen);
     }
+    if (sp->kind == SOMAC_SOURCE_SYSTEM) {
+        somac_coil coils[SOMAC_SPEC_MAX_COILS];
+        int n = 0;
+        for (; n < SOMAC_SPEC_MAX_COILS && sp->coil[n].radius > 0.0; n++) {
+            const somac_coil_spec *c = &sp->coil[n];
+            somac_coil_loop(&coils[n], c->centre, c->axis, c->radius, c->current);
+            coils[n].turns = c->turns > 0.0 ? c->turns : 1.0;
+        }
+        somac_coil_system_spec sys = {.n = n, .coils = coils,
+                                      .aim = {0.0, sp->aim[0], sp->aim[1]},
+                                      .strength = strength,
+                                      .gradient_weight = sp->gradient_weight};
+        return somac_source_coil_system(&sys, out, msg, msglen);
+    }
     return somac_source_uniform(strength, out, msg, msglen);
 }

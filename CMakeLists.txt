@@ -39,9 +39,11 @@ set(SOMAC_SOURCES
   src/analysis/stage.c src/analysis/stiffness.c src/analysis/advance.c src/analysis/metrics.c
   src/analysis/shape.c src/analysis/sweep.c src/analysis/sweep_csv.c
   src/analysis/efficiency.c src/analysis/reproduce.c
-  src/spring/wahl.c src/spring/catalog.c src/spring/select.c
+  src/spring/wahl.c src/spring/catalogue.c src/spring/select.c
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
-  src/measure/validate.c src/measure/calibrate.c)
+  src/measure/validate.c src/measure/calibrate.c
+  src/util/msg.c src/util/stats.c src/spring/search.c src/analysis/paper.c
+  src/push/bodies.c src/push/energy.c src/push/step.c src/push/push.c)
 # Field sources in the equilibrium and their analyses (issue 10).
 list(APPEND SOMAC_SOURCES src/model/field_eq.c src/model/source_spec.c src/analysis/advance_source.c src/field/lines.c)
 
@@ -67,7 +69,8 @@ add_executable(somac cli/somac.c cli/common.c
   cli/write/diag.c cli/write/outdir.c cli/write/figure.c cli/write/plots.c
   cli/cmd/design.c cli/cmd/shape.c cli/cmd/advance.c cli/cmd/sweep.c cli/cmd/efficiency.c
   cli/cmd/reproduce.c cli/cmd/spring.c cli/cmd/select.c
-  cli/cmd/validate.c
+  cli/cmd/validate.c cli/cmd/push.c
+  cli/results.c
   cli/cmd/field.c cli/cmd/actuate.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
@@ -88,6 +91,31 @@ install(FILES include/somac.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/somac DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/somac.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES docs/somac.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+
+# Python bindings (issue 13): python/ builds the module into build/python/somac.
+# Debian's interpreter (numpy from apt) is preferred to one found first on PATH.
+# An unsanitised python cannot load ASan/UBSan objects, so the sanitizer build
+# leaves the bindings out (tests/CMakeLists.txt reports test_python as skipped).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the bindings")
+endif()
+find_package(Python3 3.8 COMPONENTS Interpreter Development.Module NumPy)
+if(Python3_FOUND AND NOT SOMAC_SANITIZE)
+  set(SOMAC_PYTHON_DEFAULT ON)
+else()
+  set(SOMAC_PYTHON_DEFAULT OFF)
+endif()
+option(SOMAC_PYTHON "Build the Python bindings (python3-dev, python3-numpy)" ${SOMAC_PYTHON_DEFAULT})
+if(SOMAC_PYTHON AND SOMAC_SANITIZE)
+  message(STATUS "SOMAC_PYTHON: off in the sanitizer build (python cannot load ASan objects)")
+  set(SOMAC_PYTHON OFF)
+elseif(SOMAC_PYTHON AND NOT Python3_FOUND)
+  message(FATAL_ERROR "SOMAC_PYTHON=ON needs Python3 with Development.Module and NumPy "
+                      "(apt-get install python3-dev python3-numpy)")
+endif()
+if(SOMAC_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SOMAC_TESTS)
   enable_testing()
@@ -111,3 +139,9 @@ target_link_libraries(make_example PRIVATE somac_static)
 # Field-source timings (ns per evaluation).
 add_executable(somac_bench_field bench/bench_field.c)
 target_link_libraries(somac_bench_field PRIVATE somac_static)
+# Fuzz harnesses: replay drivers and ctest fuzz_regressions_* always; libFuzzer with -DSOMAC_FUZZ=ON
+add_subdirectory(fuzz)
+
+# The frictional push: one 15 mm push of each catheter.
+add_executable(somac_bench_push bench/bench_push.c)
+target_link_libraries(somac_bench_push PRIVATE somac_static)

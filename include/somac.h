@@ -11,8 +11,10 @@
  *   somac/sweep.h      sensitivity sweeps and their CSV writer
  *   somac/reproduce.h  the paper's whole simulation section
  *   somac/spring.h     helical springs, catalogues, selection
+ *   somac/paper.h      the numbers the paper prints (Tables I, II; Figs. 5, 6)
  *   somac/measure.h    measurements, triangulation, registration, validation,
  *                      calibration, synthesis
+ *   somac/push.h       propulsion transmission: a frictional push simulation
  *
  * A planar kinetostatic model of a magnet-spring catheter (Tan et al.,
  * "Stiffness Optimization for Concentrated Bending in Magnetically Actuated
@@ -32,7 +34,7 @@
  * variable-size result allocate it and name the function that frees it:
  * somac_create() (somac_free), somac_sweep_run() (somac_sweep_free),
  * somac_reproduce() (somac_reproduction_free), somac_csv_read()
- * (somac_csv_free), somac_catalog_read() (free), somac_measurements_read() and
+ * (somac_csv_free), somac_catalogue_read() (free), somac_measurements_read() and
  * somac_synthesize() (somac_measurements_free), somac_validate()
  * (somac_validation_free).  Some calls allocate working memory and free it
  * before returning: a stage solve that falls back to GSL's hybridsj (and so
@@ -57,5 +59,7 @@
 #include "somac/reproduce.h"
 #include "somac/spring.h"
 #include "somac/measure.h"
+#include "somac/paper.h"
+#include "somac/push.h"
 
 #endif /* SOMAC_H */

@@ -55,7 +55,8 @@ START_TEST(field_sweep)
     ck_assert_int_eq(sw->ncases, 11 * 19);
     double ms, md, me;
     maxima(sw, &ms, &md, &me);
-    ck_assert_msg(ms < 0.35e-3 && md < 0.85e-3 && me < 0.8e-3, "%g %g %g", ms, md, me);
+    ck_assert_msg(ms < somac_paper.field_sigma * 1e-3 && md < somac_paper.field_dmax * 1e-3
+                  && me < somac_paper.field_shape * 1e-3, "%g %g %g", ms, md, me);
     const somac_sweep_case *dp = &sw->cases[5 * 19 + 18]; /* 40 mT, 180 deg */
     ck_assert(fabs(dp->value[0] - 0.040) < 1e-15 && fabs(dp->gamma - M_PI) < 1e-15);
     ck_assert(dp->sigma < 1e-12 && dp->dmax < 1e-12 && dp->shape_error < 1e-12);
@@ -76,7 +77,8 @@ START_TEST(distance_sweep)
     somac_sweep *sw = run(s, "lumen.distance=4cm:14cm:1cm", 0);
     double ms, md, me;
     maxima(sw, &ms, &md, &me);
-    ck_assert_msg(ms < 0.14e-3 && md < 0.4e-3 && me < 0.35e-3, "%g %g %g", ms, md, me);
+    ck_assert_msg(ms < somac_paper.distance_sigma * 1e-3 && md < somac_paper.distance_dmax * 1e-3
+                  && me < somac_paper.distance_shape * 1e-3, "%g %g %g", ms, md, me);
     ck_assert(sw->cases[4 * 19 + 18].sigma < 1e-12); /* 8 cm, 180 deg */
     somac_sweep_free(sw);
     somac_free(s);
@@ -104,8 +106,8 @@ START_TEST(efficiency)
 {
     somac *s = paper();
     double kb[SOMAC_MAX_SEGMENTS], kn[SOMAC_MAX_SEGMENTS];
-    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
-    somac_nonoptimized_stiffness(6, kb, kn);
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+    somac_nonoptimised_stiffness(6, kb, kn);
     ck_assert(kn[0] == kb[0] && kn[1] == kb[1] && kn[2] == 2 * kb[5] && kn[3] == 2 * kb[5]
               && kn[4] == 4 * kb[5] && kn[5] == 4 * kb[5]);
     somac_design d;
@@ -119,13 +121,15 @@ START_TEST(efficiency)
         ck_assert_int_eq(somac_advance_gamma(s, g * DEG, &a), SOMAC_OK);
         ck_assert_int_eq(somac_efficiency_of(s, &a, &ea), SOMAC_OK);
         ck_assert(ea.bending_defined && ea.lengths == 5);
-        ck_assert_msg(ea.bending_mean > 0.8 && ea.propulsion_mean > 0.8, "gamma %d: %g %g", g,
+        ck_assert_msg(ea.bending_mean > somac_paper.efficiency_min
+                      && ea.propulsion_mean > somac_paper.efficiency_min, "gamma %d: %g %g", g,
                       ea.bending_mean, ea.propulsion_mean);
         ck_assert_int_eq(somac_advance_gamma(n, g * DEG, &b), SOMAC_OK);
         ck_assert_int_eq(somac_efficiency_of(n, &b, &eb), SOMAC_OK);
         ck_assert(eb.bending_mean < ea.bending_mean);
         if (g >= 120) {
-            ck_assert(eb.bending_mean < 0.8 && eb.propulsion_mean < 0.8);
+            ck_assert(eb.bending_mean < somac_paper.efficiency_min
+                      && eb.propulsion_mean < somac_paper.efficiency_min);
             ck_assert(eb.bending_sd > ea.bending_sd && eb.propulsion_sd > ea.propulsion_sd);
         }
     }
@@ -254,6 +258,42 @@ START_TEST(gamma_ranges)
 }
 END_TEST
 
+/* somac_efficiency_compare gives, to the bit, what advancing the design and a
+ * context with the comparison stiffness gives one gamma at a time. */
+START_TEST(efficiency_compare)
+{
+    somac *s = paper();
+    double kb[SOMAC_MAX_SEGMENTS], kn[SOMAC_MAX_SEGMENTS], gam[4] = {0, 60 * DEG, 120 * DEG, M_PI};
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+    somac_nonoptimised_stiffness(6, kb, kn);
+    somac_efficiency ea[4], eb[4];
+    int oka[4], okb[4];
+    ck_assert_int_eq(somac_efficiency_compare(s, kn, 4, gam, ea, oka, eb, okb), SOMAC_OK);
+    somac_design d;
+    somac_design_default(&d);
+    d.n_stiffness = 6;
+    memcpy(d.stiffness, kn, sizeof kn[0] * 6);
+    somac *n = somac_create(&d);
+    static somac_advance a;
+    for (int i = 0; i < 4; i++) {
+        somac_efficiency e;
+        ck_assert(oka[i] && okb[i]);
+        ck_assert_int_eq(somac_advance_gamma(s, gam[i], &a), SOMAC_OK);
+        ck_assert_int_eq(somac_efficiency_of(s, &a, &e), SOMAC_OK);
+        ck_assert(memcmp(&e, &ea[i], sizeof e) == 0);
+        ck_assert_int_eq(somac_advance_gamma(n, gam[i], &a), SOMAC_OK);
+        ck_assert_int_eq(somac_efficiency_of(n, &a, &e), SOMAC_OK);
+        ck_assert(memcmp(&e, &eb[i], sizeof e) == 0);
+    }
+    /* a rejected comparison stiffness names itself */
+    kn[2] = -1;
+    ck_assert_int_eq(somac_efficiency_compare(s, kn, 4, gam, ea, oka, eb, okb), SOMAC_EINVAL);
+    ck_assert_ptr_nonnull(strstr(somac_errmsg(s), "comparison stiffness"));
+    somac_free(n);
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("analysis");
@@ -266,6 +306,7 @@ static Suite *suite(void)
     tcase_add_test(tc, csv_round_trip);
     tcase_add_loop_test(tc, bad_ranges, 0, (int)(sizeof bad_axes / sizeof bad_axes[0]));
     tcase_add_test(tc, gamma_ranges);
+    tcase_add_test(tc, efficiency_compare);
     suite_add_tcase(s, tc);
     return s;
 }

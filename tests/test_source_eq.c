@@ -81,7 +81,7 @@ START_TEST(jacobian_fd_sources)
     for (int kind = 0; kind < 4; kind++) {
         somac *s = paper_ctx();
         double kb[SOMAC_MAX_SEGMENTS];
-        ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+        ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
         somac_set_source(s, make_source(kind));
         s->exact_jac = 1;
         unsigned seed = 11u + (unsigned)kind;
@@ -160,8 +160,8 @@ START_TEST(uniform_source_exact)
     ck_assert_int_eq(somac_source_uniform(40e-3, &u, NULL, 0), 0);
     somac_set_source(b, u);
     double ka[SOMAC_MAX_SEGMENTS], kbb[SOMAC_MAX_SEGMENTS];
-    ck_assert_int_eq(somac_stiffness(a, ka), SOMAC_OK);
-    ck_assert_int_eq(somac_stiffness(b, kbb), SOMAC_OK);
+    ck_assert_int_eq(somac_kb(a, ka), SOMAC_OK);
+    ck_assert_int_eq(somac_kb(b, kbb), SOMAC_OK);
     const double table1[6] = {3.81, 13.37, 18.71, 21.28, 22.54, 23.17};
     for (int i = 0; i < 6; i++) {
         ck_assert_double_eq_tol(kbb[i] * 1e5, table1[i], 0.005);
@@ -195,7 +195,7 @@ START_TEST(loads_direct)
         const somac_state *st = &r.state[r.segments - 2];
         somac_loads L;
         ck_assert_int_eq(somac_state_loads(s, st, &L), SOMAC_OK);
-        double m = somac_dipole_moment(somac_get_design(s));
+        double m = somac_design_dipole_moment(somac_get_design(s));
         double tip[3] = {0, st->pos[0][0], st->pos[0][1]};
         for (int i = 0; i < st->t; i++) {
             double mv[3] = {0, -m * sin(st->phi[i]), m * cos(st->phi[i])};
@@ -314,7 +314,7 @@ START_TEST(gravity_loads_and_jacobian)
     d.gravity_direction = 0.5 * M_PI;
     somac *s = somac_create(&d);
     double kb[SOMAC_MAX_SEGMENTS];
-    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
     somac_advance a;
     ck_assert_int_eq(somac_advance_gamma(s, 90 * M_PI / 180, &a), SOMAC_OK);
     somac_loads L;

@@ -65,7 +65,7 @@ static int write_map(const char *out, const somac *s, const somac_source *src, d
                      double gamma)
 {
     const somac_design *d = somac_get_design(s);
-    double L = somac_total_length(d);
+    double L = somac_design_total_length(d);
     static somac_advance a;
     somac *sc = somac_create(d);
     if (!sc)
@@ -117,7 +117,7 @@ static int write_map(const char *out, const somac *s, const somac_source *src, d
         fprintf(f, "\n\n");
         static double cl[4096][2];
         for (int t = 2; t <= d->segments; t++) {
-            int n = somac_centerline(sc, &a.state[t - 2], 8, cl, 4096);
+            int n = somac_centreline(sc, &a.state[t - 2], 8, cl, 4096);
             for (int k = 0; k < n; k++)
                 fprintf(f, "%.6g %.6g\n", cl[k][0] * 1e3, cl[k][1] * 1e3);
             fputc('\n', f);
@@ -165,7 +165,7 @@ int cmd_field(int argc, char **argv)
         || (at_s && (rc = parse_lengths("at", at_s, 3, p))))
         return rc;
     const somac_design *d = &c.design;
-    double tip[3] = {0.0, 0.0, d->segments * (somac_spring_length(d) + d->magnet_length)};
+    double tip[3] = {0.0, 0.0, d->segments * (somac_design_spring_length(d) + d->magnet_length)};
     if (tip_s) {
         if ((rc = parse_lengths("tip", tip_s, 2, tipyz)))
             return rc;

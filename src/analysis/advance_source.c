@@ -38,7 +38,7 @@ int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_adv
     memset(out, 0, sizeof *out);
     out->open_loop = open_loop;
     double kb[SOMAC_MAX_SEGMENTS];
-    int rc = somac_stiffness(s, kb);
+    int rc = somac_kb(s, kb);
     if (rc)
         return rc;
     somac u;

@@ -32,13 +32,8 @@ static somac_axis axis_of(const char *name, double from, double to, int n)
     somac_axis a;
     memset(&a, 0, sizeof a);
     a.key = -1;
-    if (strcmp(name, "gamma")) {
-        char sec[40];
-        const char *dot = strchr(name, '.');
-        memcpy(sec, name, (size_t)(dot - name));
-        sec[dot - name] = '\0';
-        a.key = somac__key_find(sec, dot + 1);
-    }
+    if (strcmp(name, "gamma"))
+        a.key = somac__key_lookup(name, strlen(name));
     snprintf(a.name, sizeof a.name, "%s", name);
     a.from = from;
     a.to = to;
@@ -59,10 +54,10 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     somac *cmp = NULL;
     if (!r)
         return somac__fail(s, SOMAC_ENOMEM, "out of memory");
-    if ((rc = somac_design_stiffness(s, &r->design)) != SOMAC_OK)
+    if ((rc = somac_stiffness_design_of(s, &r->design)) != SOMAC_OK)
         goto fail;
     double kb[SOMAC_MAX_SEGMENTS];
-    if ((rc = somac_stiffness(s, kb)) != SOMAC_OK)
+    if ((rc = somac_kb(s, kb)) != SOMAC_OK)
         goto fail;
 
     /* gamma = 0, 10, ... deg up to the largest steering angle */
@@ -103,15 +98,11 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
         }
     }
     /* the non-optimised comparison: its advancements may fail, which is data */
-    somac_nonoptimized_stiffness(N, kb, r->kb_nonopt);
-    somac_design dc = *d;
-    dc.n_stiffness = N;
-    memcpy(dc.stiffness, r->kb_nonopt, sizeof(double) * (size_t)N);
-    cmp = somac_create(&dc);
+    somac_nonoptimised_stiffness(N, kb, r->kb_nonopt);
+    cmp = somac__create_with_kb(d, r->kb_nonopt, &s->opts);
     rc = SOMAC_ENOMEM;
     if (!cmp)
         goto fail;
-    somac_set_solver(cmp, &s->opts);
     for (int g = 0; g < ng; g++) {
         r->nonopt_status[g] = somac_advance_gamma(cmp, somac_axis_value(&gam, g),
                                                   &r->advance_nonopt[g]);
@@ -132,7 +123,7 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     for (int t = 2; t <= N; t++)
         for (int j = 0; j < 6; j++) {
             int k = (t - 2) * 6 + j;
-            r->shape_status[k] = somac_shape(s, r->shape_theta[j], t, &r->shapes[k]);
+            r->shape_status[k] = somac_shape_state(s, r->shape_theta[j], t, &r->shapes[k]);
         }
     /* the gradient study in the paper's two setups (gamma from 10 deg) */
     r->ngrad = ng - 1;

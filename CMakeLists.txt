@@ -47,6 +47,8 @@ set(SOMAC_SOURCES
   src/measure/validate.c src/measure/calibrate.c
   src/util/msg.c src/util/stats.c src/spring/search.c src/analysis/paper.c
   src/push/bodies.c src/push/energy.c src/push/step.c src/push/push.c)
+# Field sources in the equilibrium and their analyses (issue 10).
+list(APPEND SOMAC_SOURCES src/model/field_eq.c src/model/source_spec.c src/analysis/advance_source.c src/field/lines.c)
 
 if(SOMAC_WASM)
   include(web/wasm.cmake)
@@ -76,7 +78,8 @@ add_executable(somac cli/somac.c cli/common.c
   cli/cmd/design.c cli/cmd/shape.c cli/cmd/advance.c cli/cmd/sweep.c cli/cmd/efficiency.c
   cli/cmd/reproduce.c cli/cmd/spring.c cli/cmd/select.c
   cli/cmd/validate.c cli/cmd/push.c
-  cli/results.c)
+  cli/results.c
+  cli/cmd/field.c cli/cmd/actuate.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
 target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION}")

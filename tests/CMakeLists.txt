@@ -90,3 +90,10 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/web/ini_compat.c PROPERTIES
   COMPILE_DEFINITIONS "ini_parse_stream=web_ini_parse_stream")
 target_link_libraries(web_ini_compat_test PRIVATE PkgConfig::INIH)
 add_test(NAME web_ini_compat COMMAND web_ini_compat_test)
+
+# The equilibrium in a field source (issue 10).
+add_executable(test_source_eq test_source_eq.c)
+target_include_directories(test_source_eq PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_source_eq PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_source_eq COMMAND test_source_eq)
+set_tests_properties(test_source_eq PROPERTIES ENVIRONMENT "CK_FORK=no;SOMAC_ROOT=${CMAKE_SOURCE_DIR}")

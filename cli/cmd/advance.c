@@ -2,7 +2,7 @@
 #include "cli.h"
 
 static const char help[] =
-    "Usage: somac advance --gamma ANGLE [FILE] [--set S.K=VALUE]... [--json]\n"
+    "Usage: somac advance --gamma ANGLE [FILE] [--open-loop] [--set S.K=VALUE]... [--json]\n"
     "\n"
     "Steering-pivot advancement (paper Section IV-A): for t = 2..N free segments,\n"
     "the field direction theta and spring angles that keep the tip aligned with\n"
@@ -13,7 +13,84 @@ static const char help[] =
     "                       (a bare number is rad)\n"
     "  FILE, --set, --json  as for 'somac design'; JSON keys gamma, theta, alpha,\n"
     "                       magnets, pivot, sigma, dmax, status (SI units)\n"
+    "  --open-loop          with a [source]: apply the uniform model's theta\n"
+    "                       schedule in the source (forward solves) instead of\n"
+    "                       solving the compensated schedule in it\n"
+    "  With a [source] (or --open-loop) the output adds the shift from the uniform\n"
+    "  model (JSON: tip_shift, loads per state and magnet, source).\n"
     "  --help               show this help\n";
+
+int cli_gamma(const char *cmd, const char *gamma_s, double *gamma)
+{
+    int rc;
+    if (!gamma_s) {
+        cli_error("%s: --gamma is required (try 'somac %s --help')", cmd, cmd);
+        return EXIT_USAGE;
+    }
+    if ((rc = cli_angle("gamma", gamma_s, gamma)))
+        return rc;
+    if (*gamma < 0.0 || *gamma > M_PI) {
+        if (*gamma > M_PI && *gamma <= 180.0 && cli_bare_number(gamma_s))
+            cli_error("%s: --gamma %s is outside 0..pi rad; a bare number is "
+                      "radians: did you mean --gamma %sdeg?", cmd, cli_q(gamma_s), cli_q(gamma_s));
+        else
+            cli_error("%s: --gamma %s is outside 0..180 deg", cmd, cli_q(gamma_s));
+        return EXIT_USAGE;
+    }
+    return EXIT_OK;
+}
+
+/* The source's settings, as the design file gives them (SI). */
+json_t *cli_source_json(const somac_design *d)
+{
+    const somac_source_spec *sp = &d->source;
+    if (sp->kind == SOMAC_SOURCE_COILS)
+        return cli_jpack("{s:s, s:f, s:f, s:o, s:f}", "type", "coils", "radius", sp->radius,
+                         "separation", sp->separation, "centre", cli_jpoint(sp->centre),
+                         "strength", d->field);
+    if (sp->kind == SOMAC_SOURCE_MAGNET)
+        return cli_jpack("{s:s, s:f, s:f, s:f, s:f, s:o, s:s}", "type", "magnet", "remanence",
+                         sp->remanence, "diameter", sp->diameter, "length", sp->length,
+                         "height", sp->height,
+                         "aim", sp->aim_tip ? json_string("tip") : cli_jpoint(sp->aim),
+                         "model", sp->dipole ? "dipole" : "cylinder");
+    if (sp->kind == SOMAC_SOURCE_SYSTEM) {
+        json_t *coils = json_array();
+        for (int k = 0; k < SOMAC_SPEC_MAX_COILS && sp->coil[k].radius > 0.0; k++)
+            json_array_append_new(coils, cli_jpack("{s:o, s:o, s:f, s:f, s:f}", "centre",
+                                                   cli_jarray(sp->coil[k].centre, 3), "axis",
+                                                   cli_jarray(sp->coil[k].axis, 3), "radius",
+                                                   sp->coil[k].radius, "turns",
+                                                   sp->coil[k].turns > 0 ? sp->coil[k].turns : 1.0,
+                                                   "current_bound", sp->coil[k].current));
+        return cli_jpack("{s:s, s:o, s:o, s:f, s:f}", "type", "system", "coils", coils, "aim",
+                         cli_jpoint(sp->aim), "gradient_weight", sp->gradient_weight,
+                         "strength", d->field);
+    }
+    return cli_jpack("{s:s, s:f}", "type", "uniform", "strength", d->field);
+}
+
+static json_t *loads_json(const somac_source_advance *r)
+{
+    json_t *all = json_array();
+    for (int t = 2; t <= r->adv.segments; t++) {
+        const somac_loads *L = &r->loads[t - 2];
+        json_t *B = json_array(), *F = json_array(), *oop = json_array(), *tq = json_array();
+        for (int i = 0; i < t; i++) {
+            json_array_append_new(B, cli_jarray(L->B[i], 3));
+            json_array_append_new(F, cli_jarray(L->force[i], 3));
+            json_array_append_new(oop, cli_jreal(L->force[i][0]));
+            json_array_append_new(tq, cli_jarray(L->torque[i], 3));
+        }
+        json_array_append_new(all, cli_jpack("{s:i, s:o, s:o, s:o, s:o, s:o, s:o}", "t", t,
+                                             "B", B, "force", F, "out_of_plane_force", oop,
+                                             "field_torque", tq, "spring_field_torque",
+                                             cli_jarray(L->field_torque, t),
+                                             "spring_gradient_torque",
+                                             cli_jarray(L->force_torque, t)));
+    }
+    return all;
+}
 
 static json_t *to_json(const somac_advance *a)
 {
@@ -74,43 +151,58 @@ int cmd_advance(int argc, char **argv)
 {
     cli_common c;
     const char *gamma_s = NULL;
-    cli_opt ex[] = {{.name = "gamma", .dest = &gamma_s}};
-    int rc = cli_parse(argc, argv, "advance", help, ex, 1, &c);
+    int open_loop = 0;
+    cli_opt ex[] = {{.name = "gamma", .dest = &gamma_s}, {.name = "open-loop", .flag = &open_loop}};
+    int rc = cli_parse(argc, argv, "advance", help, ex, 2, &c);
     if (rc != CLI_CONTINUE)
         return rc;
-    if (!gamma_s) {
-        cli_error("advance: --gamma is required (try 'somac advance --help')");
-        return EXIT_USAGE;
-    }
     double gamma;
-    if ((rc = cli_angle("gamma", gamma_s, &gamma)))
+    if ((rc = cli_gamma("advance", gamma_s, &gamma)))
         return rc;
-    if (gamma < 0.0 || gamma > M_PI) {
-        if (gamma > M_PI && gamma <= 180.0 && cli_bare_number(gamma_s))
-            cli_error("advance: --gamma %s is outside 0..pi rad; a bare number is "
-                      "radians: did you mean --gamma %sdeg?", cli_q(gamma_s), cli_q(gamma_s));
-        else
-            cli_error("advance: --gamma %s is outside 0..180 deg", cli_q(gamma_s));
-        return EXIT_USAGE;
-    }
     somac *s = somac_create(&c.design);
     if (!s) {
         cli_error("out of memory");
         return EXIT_IO;
     }
     static somac_advance a;
-    int status = somac_advance_gamma(s, gamma, &a);
+    static somac_source_advance r;
+    int in_source = open_loop || c.design.source.kind != SOMAC_SOURCE_UNIFORM
+                    || c.design.gravity * c.design.magnet_density != 0.0;
+    int status = in_source ? somac_advance_source(s, gamma, open_loop, &r)
+                           : somac_advance_gamma(s, gamma, &a);
+    if (in_source)
+        a = r.adv;
     if (status != SOMAC_OK) {
         cli_error("advance: %s", somac_errmsg(s));
         somac_free(s);
         return cli_exit_for(status);
     }
     somac_free(s);
-    if (c.json)
-        return cli_emit_json(to_json(&a));
+    if (c.json) {
+        json_t *j = to_json(&a);
+        if (in_source) {
+            json_object_set_new(j, "open_loop", json_boolean(open_loop));
+            cli_jset(j, "tip_shift", r.tip_shift);
+            cli_jset(j, "shape_shift", r.shape_shift);
+            cli_jset(j, "gradient_ratio", r.gradient_ratio);
+            json_object_set_new(j, "loads", loads_json(&r));
+            json_object_set_new(j, "source", cli_source_json(&c.design));
+        }
+        return cli_emit_json(j);
+    }
     cli_out o;
     if ((rc = cli_out_open(&o)))
         return rc;
     to_text(o.f, &a);
+    if (in_source) {
+        fprintf(o.f, "\n  in the source (%s, %s): largest shift from the uniform model: tip "
+                "%.4f mm, any magnet %.4f mm\n", c.design.source.kind == SOMAC_SOURCE_COILS    ? "coil pair"
+                : c.design.source.kind == SOMAC_SOURCE_MAGNET ? "magnet"
+                : c.design.source.kind == SOMAC_SOURCE_SYSTEM ? "coil system"
+                                                              : "uniform field",
+                open_loop ? "open loop" : "compensated", r.tip_shift * 1e3, r.shape_shift * 1e3);
+        fprintf(o.f, "  gradient-force / field torque on the pivot spring: up to %.4f; "
+                "out-of-plane force up to %.4g mN\n", r.gradient_ratio, r.out_of_plane * 1e3);
+    }
     return cli_out_emit(&o);
 }

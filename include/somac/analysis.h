@@ -14,6 +14,7 @@
 #define SOMAC_ANALYSIS_H
 
 #include "core.h"
+#include "model.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -64,6 +65,83 @@ void somac_pivot_errors(int n, const double (*p)[2], double *sigma, double *dmax
  * per length t = 2..N the RMSE over the t+1 magnet positions, then the mean
  * over the lengths [m]. */
 double somac_shape_error(const somac_advance *a, const somac_advance *ref);
+
+/* Advancement in the context's field source against the uniform model
+ * (MODEL.md, "Non-uniform fields").  open_loop = 0: compensated (the
+ * advancement solved in the source, p_t from its own t = 2 state, as
+ * somac_advance_gamma()); 1: the uniform model's theta schedule applied in
+ * the source (each state a forward solve warm-started from the uniform
+ * state).  k_b stay the uniform design's. */
+typedef struct somac_source_advance {
+    int open_loop;
+    somac_advance adv;       /* the states in the source; sigma, dmax theirs */
+    somac_advance uniform;   /* the uniform model's advancement */
+    somac_loads loads[SOMAC_MAX_SEGMENTS]; /* per state t = 2..N at t-2 */
+    double tip_shift;        /* largest tip (magnet 1) displacement from the
+                                uniform model's state, over t [m] */
+    double shape_shift;      /* the same over every magnet [m] */
+    double shape_error;      /* somac_shape_error() against the uniform [m] */
+    double gradient_ratio;   /* largest |gradient-force torque| / |field
+                                torque| on the pivot spring (spring t) [-] */
+    double out_of_plane;     /* largest |F_x| on a magnet [N] */
+} somac_source_advance;
+
+int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_advance *out);
+
+/* The commands that make state st in the context's source: for an EPM its
+ * centre [m] and axis (north, unit), and the same as a unit quaternion
+ * (w, x, y, z) rotating +z onto the axis (for a robot's tool frame); for a
+ * coil pair its axis u(theta), centre and the current per one-turn loop
+ * [A]; for the uniform field its direction.  loads: B and G at every
+ * magnet (somac_state_loads()); for a coil system the currents. */
+typedef struct somac_actuation {
+    int kind;          /* somac_source_kind */
+    double theta;      /* commanded direction [rad] */
+    double centre[3];  /* EPM centre / coil pair centre [m] */
+    double axis[3];    /* EPM north axis / coil pair axis [-] */
+    double quat[4];    /* EPM orientation (w, x, y, z) */
+    double current;    /* coil pair [A] */
+    int n_coils;       /* coil system: the currents [A] (least squares within
+                          the bounds, somac_coil_system_currents()), the
+                          weighted residual [T] and how many sit at a bound */
+    double currents[SOMAC_SPEC_MAX_COILS];
+    double residual;
+    int n_bound;
+    somac_loads loads;
+} somac_actuation;
+
+int somac_actuation_of(somac *s, const somac_state *st, somac_actuation *out);
+
+/* The sources of the paper's two setups: a coil pair fitted to its measured
+ * 42/38/42 mT profile (data/coils_paper.ini) and an N52-like 50 mm EPM 40 mT
+ * above the tip (data/epm_ur5e.ini). */
+void somac_setup_coils_paper(somac_source_spec *sp);
+void somac_setup_epm_ur5e(somac_source_spec *sp);
+
+/* The paper's "gradient effects are negligible", tested for design d in its
+ * source (d->source), per gamma: the largest ratio of gradient-force torque
+ * to field torque on the pivot spring (compensated schedule), the pivot
+ * errors compensated, open loop and in the uniform model, the shape change
+ * against the uniform model (shape error and tip shift, both schedules),
+ * the largest out-of-plane force, and for an exact cylinder magnet the
+ * largest magnet displacement between its dipole model and it (compensated).
+ * A gamma that fails has status != SOMAC_OK and zeros.  Allocates only
+ * temporary contexts. */
+typedef struct somac_gradient_row {
+    double gamma;                 /* [rad] */
+    int status;
+    double ratio;                 /* [-] */
+    double sigma, dmax;           /* compensated, eq. (14), (15) [m] */
+    double sigma_open, dmax_open; /* open loop [m] */
+    double sigma_uniform;         /* the uniform model's [m] */
+    double shape_comp, shape_open;/* somac_shape_error() vs uniform [m] */
+    double tip_comp, tip_open;    /* tip shift vs uniform [m] */
+    double out_of_plane;          /* largest |F_x| on a magnet [N] */
+    double dipole_diff;           /* [m]; 0 unless an exact magnet */
+} somac_gradient_row;
+
+int somac_gradient_study(const somac_design *d, int n, const double *gamma,
+                         somac_gradient_row *rows, char *msg, size_t msglen);
 
 /* Bending and propulsion efficiency of one advancement (Section IV-C). */
 typedef struct somac_efficiency {

@@ -18,6 +18,8 @@
 
 #include <stddef.h>
 
+#include "field.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -43,6 +45,44 @@ const char *somac_strerror(int status);
 /* ------------------------------------------------------------------------ */
 /* Design                                                                    */
 
+/* The field source of a design ([source] in design files; MODEL.md,
+ * "Non-uniform fields").  kind 0 (uniform, every other member unused) is
+ * the paper's field; lengths [m], remanence [T]. */
+typedef enum {
+    SOMAC_SOURCE_UNIFORM = 0, /* design.field u(theta) */
+    SOMAC_SOURCE_COILS = 1,   /* a coil pair turned about centre by theta */
+    SOMAC_SOURCE_MAGNET = 2,  /* an EPM above the plane, axis -u(theta) */
+    SOMAC_SOURCE_SYSTEM = 3   /* fixed coils [coil1].. whose currents make
+                                 field.strength u(theta) at the aim */
+} somac_source_kind;
+
+#define SOMAC_SPEC_MAX_COILS 8 /* [coil1] .. [coil8] */
+typedef struct somac_coil_spec {
+    double centre[3];  /* [m] */
+    double axis[3];    /* any length > 0 [-] */
+    double radius;     /* one-layer loop radius [m]; 0: no such coil */
+    double turns;      /* [-] (0: 1) */
+    double current;    /* bound |I| <= current [A] */
+} somac_coil_spec;
+
+typedef struct somac_source_spec {
+    int kind;            /* somac_source_kind */
+    double radius;       /* coils: loop radius [m] */
+    double separation;   /* coils: centre to centre [m] */
+    double centre[2];    /* coils: the pair's centre (y, z) [m] */
+    double remanence;    /* magnet: B_r [T] */
+    double diameter;     /* magnet [m] */
+    double length;       /* magnet [m] */
+    double height;       /* magnet: centre above the bending plane [m] */
+    int aim_tip;         /* magnet: 1 the magnet follows magnet 1 (the tip) */
+    double aim[2];       /* magnet, aim_tip = 0: fixed aim (y, z) [m] */
+    int dipole;          /* magnet: 1 point dipole, 0 exact cylinder */
+    /* system: the coils (radius 0 ends the list), the aim (aim[]) and the
+       weight [m] of a commanded zero gradient at the aim (0: field only) */
+    somac_coil_spec coil[SOMAC_SPEC_MAX_COILS];
+    double gradient_weight;
+} somac_source_spec;
+
 typedef struct somac_design {
     double remanence;       /* magnet remanence B_r [T] */
     double magnet_diameter; /* magnet diameter d_m [m] */
@@ -55,6 +95,13 @@ typedef struct somac_design {
     double lumen_distance;  /* lumen-centre distance d_p [m] */
     int n_stiffness;        /* 0: k_b from the recursive design; else == segments */
     double stiffness[SOMAC_MAX_SEGMENTS]; /* explicit k_b,n [N m/rad] */
+    double magnet_density;    /* magnet density [kg/m^3] (gravity); 0: none */
+    double gravity;           /* |g| [m/s^2]; 0: no gravity */
+    double gravity_direction; /* in-plane direction of g, an angle about +x
+                                 as every angle (0: +z; the model's world
+                                 frame is the clamp's) [rad] */
+    somac_source_spec source; /* the field source (zero: the uniform field);
+                                 somac_create() builds it on the context */
 } somac_design;
 
 /* Fill d with the paper's SO-MAC: 1.42 T, 1.5 mm x 2 mm magnets, r_d = 2 mm,
@@ -100,6 +147,23 @@ const char *somac_errmsg(const somac *s);
 
 const somac_design *somac_get_design(const somac *s);
 void somac_set_solver(somac *s, const somac_solver_opts *o);
+
+/* The field source of the context.  By default (src NULL) the context uses
+ * the paper's uniform field design.field u(theta).  somac_set_source() takes
+ * ownership of src (freed by the next somac_set_source() or by somac_free();
+ * NULL returns to the default).  The source steers advancement, forward
+ * shapes and states (the equilibrium asks it for B and G at every magnet
+ * centre); the stiffness design (k_b, Table I) always stays the uniform
+ * design at design.field.  A uniform source takes the same fast path as
+ * the default, bit for bit.  somac_get_source() gives the context's source
+ * (NULL: the default), still owned by the context. */
+void somac_set_source(somac *s, somac_source *src);
+/* Build the source a design names (a coil pair whose |B(centre)| is
+ * strength [T], an EPM, or the uniform field strength u(theta)).
+ * somac_create() does this for design.source; the caller owns *out. */
+int somac_source_from_spec(const somac_source_spec *sp, double strength, somac_source **out,
+                           char *msg, size_t msglen);
+const somac_source *somac_get_source(const somac *s);
 
 /* Cached accessor: k_b [N m/rad], the bending stiffnesses used by analyses:
  * the explicit list of the design if it has one, otherwise those of the

@@ -98,6 +98,10 @@ void somac_source_free(somac_source *s); /* NULL is fine */
 /* Uniform field B = strength u(theta), G = 0 (the paper's model). */
 int somac_source_uniform(double strength, somac_source **out, char *msg, size_t msglen);
 
+/* 1 and *strength [T] if s is a uniform source (made by
+ * somac_source_uniform()), else 0 (strength untouched). */
+int somac_source_uniform_strength(const somac_source *s, double *strength);
+
 /* A coil: filament loop (r_inner == r_outer, length == 0) or a thick coil
  * with a rectangular winding cross-section and uniform current density. */
 typedef struct somac_coil {
@@ -219,6 +223,16 @@ double somac_magnet_side_field(const somac_magnet *m, double d);
  * SOMAC_FIELD_EINVAL if no height above the magnet's radius gives it). */
 int somac_epm_height(const somac_magnet *m, double strength, double *height,
                      char *msg, size_t msglen);
+
+/* A field line in the bending plane (x = 0), for drawing: from start
+ * (y, z) [m] along the in-plane part of B (step [m] > 0, < 0 against it),
+ * fixed-length RK4 steps, until max points, leaving the box lo..hi (y, z)
+ * or a point where the source is undefined or B has no in-plane part.
+ * Writes pts[0..n-1] (start first) and returns n >= 1, or
+ * SOMAC_FIELD_EINVAL for a bad argument. */
+int somac_field_line(const somac_source *s, double theta, const double tip[3],
+                     const double start[2], double step, const double lo[2], const double hi[2],
+                     int max, double (*pts)[2]);
 
 /* Superposition of n >= 1 sources.  On success the sum owns parts[0..n-1]
  * (they are freed with it; the array itself stays the caller's); on failure

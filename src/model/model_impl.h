@@ -7,6 +7,7 @@
 #include <math.h>
 
 #include "somac/core.h"
+#include "somac/field.h"
 #include "somac/model.h"
 #include "util/util_impl.h"
 
@@ -23,7 +24,14 @@ struct somac {
     double h;     /* lm / 2 [m] */
     double ls;    /* spring length [m] */
     double m;     /* |m| [A m^2] */
-    double mB;    /* |m| |B| [N m] */
+    somac_source *src; /* the field source, owned (somac_set_source()); NULL:
+                          the uniform field d.field u(theta) of the paper */
+    int general;  /* src is set and not uniform: the equilibrium asks it for
+                     B and G at every magnet */
+    int exact_jac; /* tests: add the dG terms of the gradient-force moments
+                      to the Jacobian by central differences (field_eq.c) */
+    double Bu;    /* uniform fast path: |B| [T] (d.field, or the strength of
+                     a uniform src) */
     double kdip;  /* mu0 |m|^2 / (4 pi) [N m^4] */
     int valid;    /* the design passed somac_design_check() */
     int have_kb;  /* kb[] valid */
@@ -31,6 +39,21 @@ struct somac {
     int status;
     char err[256];
 };
+
+/* The field a problem or a state sees: a general source, or the uniform
+ * fast path (G = 0, B = |B| u(theta)) with |m||B|. */
+typedef struct somac__field {
+    int general;             /* 0: the uniform fast path; 1: field_eq.c */
+    const somac_source *src; /* general: the source, or NULL for the uniform
+                                field Bu u(theta) (with gravity) */
+    double mB;               /* uniform: |m||B| [N m] */
+    double Bu;               /* uniform: |B| [T] */
+    double fg[3];            /* constant force on every magnet (gravity) [N] */
+} somac__field;
+/* The context's field (advancement, shapes, states). */
+somac__field somac__field_ctx(const somac *s);
+/* The uniform field at d.field: the stiffness design always uses it. */
+somac__field somac__field_design(const somac *s);
 
 /* Record an error on the context and return status. */
 int somac__fail(somac *s, int status, const char *fmt, ...)
@@ -97,9 +120,24 @@ int somac__residual(const somac__problem *p, const double *x, double *F, double 
 void somac__bounds(const somac__problem *p, double *lo, double *hi);
 /* Largest |F_i| at x, or +inf when non-finite. */
 double somac__residual_norm(const somac__problem *p, const double *x);
+/* The field problem p sees (DESIGN: the uniform design field). */
+somac__field somac__problem_field(const somac__problem *p);
+
+/* field_eq.c: the torque rows F[0..neq-1] (and J, neq x (t+1), if not NULL)
+ * in the general source f->src, from the chain (arc, phi[0..t], pos[0..t]);
+ * loads (may be NULL) gets the per-magnet B, G, forces, torques.  Returns
+ * -1 (F set to NaN) when the source rejects a magnet centre. */
+int somac__source_rows(const somac *s, const somac__field *f, int t, double theta,
+                       const somac__arc *arc, const double *phi, const double (*pos)[2],
+                       const double *alpha, const double *kb, int neq, double *F, double *J,
+                       somac_loads *loads);
+
+/* field_eq.c: st->torque[] of a state in the general source f->src (NaN
+ * where the source is undefined). */
+void somac__fill_torque_src(const somac *s, const somac__field *f, somac_state *st);
 
 /* state.c: fill a state from theta and alpha (phi, pos, torque, contact). */
-void somac__fill_state(const somac *s, int t, double theta, const double *alpha,
-                       somac_state *st);
+void somac__fill_state(const somac *s, const somac__field *f, int t, double theta,
+                       const double *alpha, somac_state *st);
 
 #endif

@@ -1,0 +1,226 @@
+/* advance_source.c -- advancement in a field source against the uniform
+ * model (MODEL.md, "Non-uniform fields"), and the study of the paper's claim
+ * that the gradient effects are negligible (issue 10, item 7).
+ *
+ * Compensated: the advancement of advance.c solved in the source (p_t from
+ * its own t = 2 state).  Open loop: the uniform model's theta schedule
+ * applied in the source, each state a forward solve warm-started from the
+ * uniform state of the same t.
+ */
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis_impl.h"
+
+/* The uniform model of s's design on the stack (same k_b). */
+static void uniform_twin(const somac *s, somac *u)
+{
+    somac__init(u, &s->d);
+    u->d.gravity = 0.0; /* the paper's model: no weight */
+    u->opts = s->opts;
+    if (s->have_kb) {
+        memcpy(u->kb, s->kb, sizeof u->kb);
+        u->have_kb = 1;
+    }
+}
+
+static double dist2(const double a[2], const double b[2])
+{
+    return hypot(a[0] - b[0], a[1] - b[1]);
+}
+
+int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_advance *out)
+{
+    if (!s->valid)
+        return SOMAC_EINVAL;
+    memset(out, 0, sizeof *out);
+    out->open_loop = open_loop;
+    double kb[SOMAC_MAX_SEGMENTS];
+    int rc = somac_kb(s, kb);
+    if (rc)
+        return rc;
+    somac u;
+    uniform_twin(s, &u);
+    if ((rc = somac_advance_gamma(&u, gamma, &out->uniform)) != SOMAC_OK)
+        return somac__fail(s, rc, "uniform model: %s", somac_errmsg(&u));
+    somac_advance *a = &out->adv;
+    int N = s->d.segments;
+    if (!open_loop) {
+        if ((rc = somac_advance_gamma(s, gamma, a)) != SOMAC_OK)
+            return rc;
+    } else {
+        *a = out->uniform; /* header; the states are replaced */
+        for (int t = 2; t <= N; t++) {
+            const somac_state *us = &out->uniform.state[t - 2];
+            somac__problem p = {.s = s, .kind = SOMAC__FORWARD, .t = t, .kb = kb,
+                                .theta = us->theta};
+            double x[SOMAC__NMAX];
+            memcpy(x, us->alpha, sizeof(double) * (size_t)t);
+            somac_state *st = &a->state[t - 2];
+            if (somac__solve_state(&p, x, st) != SOMAC_OK) {
+                char what[96];
+                snprintf(what, sizeof what, "open loop toward gamma = %.4g deg: state t = %d",
+                         gamma * 180.0 / M_PI, t);
+                return somac__stage_fail(s, &p, &st->stats, what);
+            }
+            a->pivot[t - 2][0] = st->pos[t - 1][0];
+            a->pivot[t - 2][1] = st->pos[t - 1][1];
+        }
+        somac_pivot_errors(N - 1, (const double(*)[2])a->pivot, &a->sigma, &a->dmax);
+    }
+    for (int t = 2; t <= N; t++) {
+        const somac_state *st = &a->state[t - 2], *us = &out->uniform.state[t - 2];
+        out->tip_shift = fmax(out->tip_shift, dist2(st->pos[0], us->pos[0]));
+        for (int i = 0; i <= t; i++)
+            out->shape_shift = fmax(out->shape_shift, dist2(st->pos[i], us->pos[i]));
+        if ((rc = somac_state_loads(s, st, &out->loads[t - 2])) != SOMAC_OK)
+            return rc;
+        const somac_loads *L = &out->loads[t - 2];
+        /* the pivot spring of state t is spring t (distal end at magnet t) */
+        double r = fabs(L->force_torque[t - 1]) / fabs(L->field_torque[t - 1]);
+        out->gradient_ratio = fmax(out->gradient_ratio, r);
+        for (int i = 0; i < t; i++)
+            out->out_of_plane = fmax(out->out_of_plane, fabs(L->force[i][0]));
+    }
+    out->shape_error = somac_shape_error(a, &out->uniform);
+    a->status = SOMAC_OK;
+    return somac__ok(s);
+}
+
+/* The two setups of the paper's experiments (data/coils_paper.ini,
+ * data/epm_ur5e.ini; tests/test_source_eq.c checks the files against
+ * these). */
+void somac_setup_coils_paper(somac_source_spec *sp)
+{
+    memset(sp, 0, sizeof *sp);
+    sp->kind = SOMAC_SOURCE_COILS;
+    sp->radius = 30e-3;     /* fitted to 42/38/42 mT at -15/0/+15 mm: */
+    sp->separation = 42.80e-3; /* somac_coil_pair_fit() gives 42.80 mm */
+    sp->centre[0] = 0.0;
+    sp->centre[1] = 15e-3;
+}
+
+void somac_setup_epm_ur5e(somac_source_spec *sp)
+{
+    memset(sp, 0, sizeof *sp);
+    sp->kind = SOMAC_SOURCE_MAGNET;
+    sp->remanence = 1.44; /* N52-like */
+    sp->diameter = 50e-3;
+    sp->length = 50e-3;
+    sp->height = 63.437e-3; /* somac_epm_height() for 40 mT: 63.4366 mm */
+    sp->aim_tip = 1;
+}
+
+static double max_shift(const somac_advance *a, const somac_advance *b)
+{
+    double m = 0.0;
+    for (int t = 2; t <= a->segments; t++)
+        for (int i = 0; i <= t; i++)
+            m = fmax(m, dist2(a->state[t - 2].pos[i], b->state[t - 2].pos[i]));
+    return m;
+}
+
+int somac_gradient_study(const somac_design *d, int n, const double *gamma,
+                         somac_gradient_row *rows, char *msg, size_t msglen)
+{
+    somac *s = somac_create(d), *sd = NULL;
+    if (!s)
+        return SOMAC_ENOMEM;
+    int rc = somac_status_of(s);
+    if (rc == SOMAC_OK && d->source.kind == SOMAC_SOURCE_MAGNET && !d->source.dipole) {
+        somac_design dd = *d;
+        dd.source.dipole = 1;
+        if (!(sd = somac_create(&dd)))
+            rc = SOMAC_ENOMEM;
+        else
+            rc = somac_status_of(sd);
+    }
+    if (rc != SOMAC_OK) {
+        if (msg && msglen)
+            snprintf(msg, msglen, "%s", rc == SOMAC_ENOMEM ? "out of memory" : somac_errmsg(s));
+        somac_free(s);
+        somac_free(sd);
+        return rc;
+    }
+    somac_source_advance *buf = malloc(3 * sizeof *buf);
+    if (!buf) {
+        somac_free(s);
+        somac_free(sd);
+        return SOMAC_ENOMEM;
+    }
+    somac_source_advance *c = &buf[0], *o = &buf[1], *dp = &buf[2];
+    for (int g = 0; g < n; g++) {
+        somac_gradient_row *r = &rows[g];
+        memset(r, 0, sizeof *r);
+        r->gamma = gamma[g];
+        if ((r->status = somac_advance_source(s, gamma[g], 0, c)) != SOMAC_OK
+            || (r->status = somac_advance_source(s, gamma[g], 1, o)) != SOMAC_OK)
+            continue;
+        r->ratio = c->gradient_ratio;
+        r->sigma = c->adv.sigma;
+        r->dmax = c->adv.dmax;
+        r->sigma_open = o->adv.sigma;
+        r->dmax_open = o->adv.dmax;
+        r->sigma_uniform = c->uniform.sigma;
+        r->shape_comp = c->shape_error;
+        r->shape_open = o->shape_error;
+        r->tip_comp = c->tip_shift;
+        r->tip_open = o->tip_shift;
+        r->out_of_plane = c->out_of_plane;
+        if (sd) {
+            if ((r->status = somac_advance_source(sd, gamma[g], 0, dp)) != SOMAC_OK)
+                continue;
+            r->dipole_diff = max_shift(&dp->adv, &c->adv);
+        }
+    }
+    free(buf);
+    somac_free(s);
+    somac_free(sd);
+    return SOMAC_OK;
+}
+
+int somac_actuation_of(somac *s, const somac_state *st, somac_actuation *out)
+{
+    memset(out, 0, sizeof *out);
+    const somac_source_spec *sp = &s->d.source;
+    out->kind = sp->kind;
+    out->theta = st->theta;
+    double u[3] = {0.0, -sin(st->theta), cos(st->theta)};
+    if (sp->kind == SOMAC_SOURCE_MAGNET) {
+        double a[2] = {sp->aim_tip ? st->pos[0][0] : sp->aim[0],
+                       sp->aim_tip ? st->pos[0][1] : sp->aim[1]};
+        out->centre[0] = sp->height;
+        out->centre[1] = a[0];
+        out->centre[2] = a[1];
+        for (int i = 0; i < 3; i++)
+            out->axis[i] = -u[i];
+        /* the rotation about +x by theta + pi takes +z to -u(theta) */
+        double half = 0.5 * (st->theta + M_PI);
+        double sg = cos(half) < 0.0 ? -1.0 : 1.0; /* w >= 0 */
+        out->quat[0] = sg * cos(half);
+        out->quat[1] = sg * sin(half);
+    } else if (sp->kind == SOMAC_SOURCE_SYSTEM && s->src) {
+        while (out->n_coils < SOMAC_SPEC_MAX_COILS && sp->coil[out->n_coils].radius > 0.0)
+            out->n_coils++;
+        out->centre[1] = sp->aim[0];
+        out->centre[2] = sp->aim[1];
+        for (int i = 0; i < 3; i++)
+            out->axis[i] = u[i];
+        if (somac_coil_system_currents(s->src, st->theta, out->currents, &out->residual,
+                                       &out->n_bound))
+            return somac__fail(s, SOMAC_EINVAL, "coil system: no currents for theta = %g deg",
+                               st->theta * 180.0 / M_PI);
+    } else if (sp->kind == SOMAC_SOURCE_COILS) {
+        out->current = somac_coil_pair_current(sp->radius, sp->separation, s->d.field);
+        out->centre[1] = sp->centre[0];
+        out->centre[2] = sp->centre[1];
+        for (int i = 0; i < 3; i++)
+            out->axis[i] = u[i];
+    } else {
+        for (int i = 0; i < 3; i++)
+            out->axis[i] = u[i];
+    }
+    return somac_state_loads(s, st, &out->loads);
+}

@@ -13,6 +13,7 @@
  *   somac/spring.h     helical springs, catalogues, selection
  *   somac/measure.h    measurements, triangulation, registration, validation,
  *                      calibration, synthesis
+ *   somac/tolerance.h  manufacturing tolerance study: Monte Carlo, Sobol indices
  *
  * A planar kinetostatic model of a magnet-spring catheter (Tan et al.,
  * "Stiffness Optimization for Concentrated Bending in Magnetically Actuated
@@ -57,5 +58,6 @@
 #include "somac/reproduce.h"
 #include "somac/spring.h"
 #include "somac/measure.h"
+#include "somac/tolerance.h"
 
 #endif /* SOMAC_H */

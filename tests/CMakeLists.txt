@@ -42,3 +42,11 @@ add_test(NAME cli_stdout_full
 # needing root and tmpfs print "skip:" and pass.
 add_test(NAME test_faults
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.sh $<TARGET_FILE:somac>)
+
+# Tolerance study (issue 14): zero tolerances, one-factor Sobol indices,
+# thread and split invariance, bad [tolerance] sections.
+add_executable(test_tolerance test_tolerance.c)
+target_include_directories(test_tolerance PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_tolerance PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_tolerance COMMAND test_tolerance)
+set_tests_properties(test_tolerance PROPERTIES ENVIRONMENT "CK_FORK=no")

@@ -44,8 +44,21 @@ static void record(loader *L, int line, const char *fmt, ...)
         snprintf(L->msg, L->n, "%s:%d: %s", L->path, line, sub);
 }
 
+/* Sections whose keys another reader owns (they are skipped here). */
+static const char *const other_sections[] = {"tolerance"};
+
+static int other_section(const char *name)
+{
+    for (size_t k = 0; k < sizeof other_sections / sizeof other_sections[0]; k++)
+        if (!strcmp(other_sections[k], name))
+            return 1;
+    return 0;
+}
+
 static int known_section(const char *name)
 {
+    if (other_section(name))
+        return 1;
     for (int k = 0; k < somac__nkeys; k++)
         if (!strcmp(somac__keys[k].section, name))
             return 1;
@@ -85,7 +98,7 @@ static char *reader(char *str, int num, void *stream)
         name[k] = '\0';
         if (!known_section(name)) {
             record(L, L->line,
-                   "unknown section [%s] (sections: magnet, spring, field, lumen)",
+                   "unknown section [%s] (sections: magnet, spring, field, lumen, tolerance)",
                    somac_sanitize(name, t, sizeof t));
             return NULL;
         }
@@ -104,6 +117,8 @@ static int handler(void *user, const char *section, const char *name, const char
         record(L, L->line, "key '%s' is outside a section", somac_sanitize(name, t1, sizeof t1));
         return 0;
     }
+    if (other_section(section))
+        return 1; /* e.g. [tolerance]: read by somac_tol_load() */
     snprintf(full, sizeof full, "%s.%s", somac_sanitize(section, t1, sizeof t1),
              somac_sanitize(name, t2, sizeof t2));
     int k = somac__key_find(section, name);

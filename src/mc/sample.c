@@ -1,0 +1,146 @@
+/* sample.c -- one perturbed prototype: its random draws (Philox4x64-10 keyed
+ * by the seed, counted by sample, factor and stream) and its evaluation, the
+ * nominal advancement schedule applied open loop.
+ *
+ * What a lab's experiment is (Section VI-C): "Using the theoretical magnetic
+ * field directions theta derived in Section IV, we performed open-loop
+ * control".  So each state t of the prototype is a forward equilibrium at the
+ * nominal schedule theta_t(gamma) plus that state's protractor error, less
+ * the clamp's angle error (the field is fixed in the world, the chain turns
+ * with its clamp); the lumen plays no part.  The measured centres are the
+ * model's in the world frame (the clamp's pose applied) plus the measurement
+ * error; they are compared with the nominal model's states.
+ */
+#include <string.h>
+
+#include <Random123/philox.h>
+
+#include "mc_impl.h"
+
+#define KEY_TAG 0x736f6d6163746f6cULL /* "somactol" */
+
+static double u01(uint64_t v) /* (0, 1) */
+{
+    return ((double)(v >> 11) + 0.5) * 0x1.0p-53;
+}
+
+void somac__tol_draw(const somac_tol_study *st, long j, int stream, int f, double *x)
+{
+    int n = st->fdim[f];
+    const somac_tol *t = f < st->N ? &st->sp.kb[f] : &st->sp.param[f - st->N];
+    if (t->dist == SOMAC_TOL_NONE || t->value == 0.0) {
+        for (int i = 0; i < n; i++)
+            x[i] = 0.0;
+        return;
+    }
+    philox4x64_key_t key = {{st->o.seed, KEY_TAG}};
+    for (int b = 0; b * 4 < n; b++) {
+        philox4x64_ctr_t ctr = {{(uint64_t)j, (uint64_t)f, (uint64_t)stream, (uint64_t)b}};
+        philox4x64_ctr_t r = philox4x64(ctr, key);
+        double z[4];
+        if (t->dist == SOMAC_TOL_NORMAL) { /* Box-Muller, both variates */
+            for (int k = 0; k < 4; k += 2) {
+                double rad = sqrt(-2.0 * log(u01(r.v[k])));
+                double a = 2.0 * M_PI * u01(r.v[k + 1]);
+                z[k] = rad * cos(a);
+                z[k + 1] = rad * sin(a);
+            }
+        } else {
+            for (int k = 0; k < 4; k++)
+                z[k] = 2.0 * u01(r.v[k]) - 1.0;
+        }
+        for (int k = 0; k < 4 && b * 4 + k < n; k++)
+            x[b * 4 + k] = t->value * z[k];
+    }
+}
+
+static double perturb(double nominal, const somac_tol *t, double x)
+{
+    return t->relative ? nominal * (1.0 + x) : nominal + x;
+}
+
+int somac__tol_eval(const somac_tol_study *st, const double *x, somac__tol_ws *w,
+                    double *r, long *solves)
+{
+    const int N = st->N, L = st->L, G = st->G;
+    const somac_tol *P = st->sp.param;
+    /* the prototype */
+    somac_design d = st->d;
+    double kb[SOMAC_MAX_SEGMENTS];
+    for (int n = 0; n < N; n++) {
+        kb[n] = perturb(st->kb[n], &st->sp.kb[n], x[st->foff[n]]);
+        if (!(kb[n] > 0.0))
+            return SOMAC_EDESIGN;
+        d.stiffness[n] = kb[n];
+    }
+    d.n_stiffness = N;
+    d.remanence = perturb(d.remanence, &P[SOMAC_TOL_REMANENCE], x[st->foff[N + SOMAC_TOL_REMANENCE]]);
+    d.magnet_length = perturb(d.magnet_length, &P[SOMAC_TOL_MAGNET_LENGTH],
+                              x[st->foff[N + SOMAC_TOL_MAGNET_LENGTH]]);
+    d.magnet_diameter = perturb(d.magnet_diameter, &P[SOMAC_TOL_MAGNET_DIAMETER],
+                                x[st->foff[N + SOMAC_TOL_MAGNET_DIAMETER]]);
+    double ls = somac_spring_length(&st->d);
+    double ls2 = perturb(ls, &P[SOMAC_TOL_SPRING_LENGTH], x[st->foff[N + SOMAC_TOL_SPRING_LENGTH]]);
+    d.bend_radius *= ls2 / ls; /* alpha_d kept: l_s = r_d alpha_d */
+    d.field = perturb(d.field, &P[SOMAC_TOL_FIELD], x[st->foff[N + SOMAC_TOL_FIELD]]);
+    somac__init(&w->ctx, &d);
+    if (!w->ctx.valid)
+        return SOMAC_EDESIGN;
+    const double *prot = x + st->foff[N + SOMAC_TOL_PROTRACTOR];
+    const double *bpos = x + st->foff[N + SOMAC_TOL_BASE_POSITION];
+    double psi = x[st->foff[N + SOMAC_TOL_BASE_ANGLE]];
+    const double *meas = x + st->foff[N + SOMAC_TOL_MEASUREMENT];
+    double cp = cos(psi), sp = sin(psi);
+
+    somac__problem p = {.s = &w->ctx, .kind = SOMAC__FORWARD, .kb = kb};
+    double ymean[4] = {0};
+    for (int g = 0; g < G; g++) {
+        double piv[SOMAC_MAX_SEGMENTS][2], tipsum = 0.0, shsum = 0.0;
+        double *rg = r + somac__tol_idx(st, g, 0);
+        for (int t = 2; t <= N; t++) {
+            int l = t - 2;
+            double a[SOMAC__NMAX], phi[SOMAC_MAX_SEGMENTS + 1];
+            double pos[SOMAC_MAX_SEGMENTS + 1][2];
+            memcpy(a, st->alpha[g][l], sizeof(double) * (size_t)t); /* warm start */
+            p.t = t;
+            p.theta = st->theta[g][l] + prot[g * L + l] - psi;
+            somac_stats ss;
+            ++*solves;
+            if (somac__solve_local(&p, a, &ss) != SOMAC_OK) {
+                memcpy(a, st->alpha[g][l], sizeof(double) * (size_t)t);
+                if (somac__solve(&p, a, &ss) != SOMAC_OK)
+                    return SOMAC_ENOCONV;
+            }
+            somac__chain(&w->ctx, t, a, phi, pos, NULL);
+            /* world frame (clamp pose), then the measurement error */
+            double e2 = 0.0;
+            for (int i = 0; i <= t; i++) {
+                double y = cp * pos[i][0] - sp * pos[i][1] + bpos[0];
+                double z = sp * pos[i][0] + cp * pos[i][1] + bpos[1];
+                int m = (g * L + l) * (N + 1) + i;
+                y += meas[2 * m];
+                z += meas[2 * m + 1];
+                pos[i][0] = y;
+                pos[i][1] = z;
+                double dy = y - st->pos[g][l][i][0], dz = z - st->pos[g][l][i][1];
+                e2 += dy * dy + dz * dz;
+            }
+            piv[l][0] = pos[t - 1][0];
+            piv[l][1] = pos[t - 1][1];
+            double tip = hypot(pos[0][0] - st->pos[g][l][0][0], pos[0][1] - st->pos[g][l][0][1]);
+            double sh = sqrt(e2 / (t + 1));
+            rg[4 + l] = tip;
+            rg[4 + L + l] = sh;
+            tipsum += tip;
+            shsum += sh;
+        }
+        somac_pivot_errors(L, (const double (*)[2])piv, &rg[SOMAC_TOLQ_SIGMA], &rg[SOMAC_TOLQ_DMAX]);
+        rg[SOMAC_TOLQ_TIP] = tipsum / L;
+        rg[SOMAC_TOLQ_SHAPE] = shsum / L;
+        for (int q = 0; q < 4; q++)
+            ymean[q] += rg[q];
+    }
+    for (int q = 0; q < 4; q++)
+        r[somac__tol_idx(st, G, q)] = ymean[q] / G;
+    return SOMAC_OK;
+}

@@ -68,7 +68,7 @@ add_executable(somac cli/somac.c cli/common.c
   cli/write/diag.c cli/write/outdir.c cli/write/figure.c cli/write/plots.c
   cli/cmd/design.c cli/cmd/shape.c cli/cmd/advance.c cli/cmd/sweep.c cli/cmd/efficiency.c
   cli/cmd/reproduce.c cli/cmd/spring.c cli/cmd/select.c
-  cli/cmd/validate.c)
+  cli/cmd/validate.c cli/cmd/tolerance.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
 target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION}")

@@ -3,6 +3,8 @@
 
 #include "cli.h"
 
+int cmd_tolerance(int argc, char **argv); /* cli/cmd/tolerance.h */
+
 #ifndef SOMAC_VERSION_STRING
 #define SOMAC_VERSION_STRING SOMAC_VERSION
 #endif
@@ -23,6 +25,7 @@ static const char usage[] =
     "  spring    helical springs: stiffness, search, measured k_c (Section V)\n"
     "  select    springs from a catalogue for a design (Table II)\n"
     "  validate  measured shapes against the model; calibration (Section VI)\n"
+    "  tolerance manufacturing tolerance study: Monte Carlo, Sobol indices\n"
     "\n"
     "Run 'somac COMMAND --help' for a command's options.\n"
     "  -h, --help       show this help\n"
@@ -52,7 +55,8 @@ int main(int argc, char **argv)
     } cmds[] = {{"design", cmd_design}, {"shape", cmd_shape}, {"advance", cmd_advance},
                   {"sweep", cmd_sweep}, {"efficiency", cmd_efficiency},
                   {"reproduce", cmd_reproduce}, {"spring", cmd_spring},
-                  {"select", cmd_select}, {"validate", cmd_validate}};
+                  {"select", cmd_select}, {"validate", cmd_validate},
+                  {"tolerance", cmd_tolerance}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

@@ -77,6 +77,17 @@ add_executable(somac_bench bench/bench.c)
 target_include_directories(somac_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(somac_bench PRIVATE somac_static)
 
+# somac-mpi: the tolerance study over MPI ranks (issue 14), built whenever
+# MPI is found.  It reuses the CLI's objects; libsomac never links MPI.
+find_package(MPI COMPONENTS C QUIET)
+if(MPI_C_FOUND)
+  add_executable(somac_mpi mpi/somac_mpi.c cli/common.c
+    cli/write/diag.c cli/write/outdir.c cli/write/figure.c cli/cmd/tolerance.c)
+  set_target_properties(somac_mpi PROPERTIES OUTPUT_NAME somac-mpi)
+  target_include_directories(somac_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+  target_link_libraries(somac_mpi PRIVATE somac_static PkgConfig::JANSSON MPI::MPI_C)
+endif()
+
 # prefix relative to the .pc file, so the installed tree is relocatable
 file(RELATIVE_PATH SOMAC_PC_UP "/r/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/r")
 configure_file(somac.pc.in ${CMAKE_CURRENT_BINARY_DIR}/somac.pc @ONLY)

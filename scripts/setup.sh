@@ -2,6 +2,8 @@
 # Install the Debian 12 packages somac needs (as root, or through sudo).
 set -eu
 pkgs="build-essential cmake pkg-config libgsl-dev libjansson-dev libinih-dev check jq gnuplot-nox"
+# the tolerance study (issue 14): Random123 (header-only RNG), Open MPI for somac-mpi
+pkgs="$pkgs librandom123-dev libopenmpi-dev openmpi-bin"
 missing=""
 for p in $pkgs; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

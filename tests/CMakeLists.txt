@@ -50,3 +50,15 @@ target_include_directories(test_tolerance PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(test_tolerance PRIVATE somac_static PkgConfig::CHECK)
 add_test(NAME test_tolerance COMMAND test_tolerance)
 set_tests_properties(test_tolerance PROPERTIES ENVIRONMENT "CK_FORK=no")
+
+# somac tolerance and somac-mpi from the command line; the rank invariance
+# runs only where mpirun exists.
+find_program(SOMAC_MPIRUN NAMES mpirun mpiexec)
+if(TARGET somac_mpi AND SOMAC_MPIRUN)
+  add_test(NAME test_tolerance_cli
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_tolerance.sh $<TARGET_FILE:somac>
+                   $<TARGET_FILE:somac_mpi> ${SOMAC_MPIRUN})
+else()
+  add_test(NAME test_tolerance_cli
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_tolerance.sh $<TARGET_FILE:somac>)
+endif()

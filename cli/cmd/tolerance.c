@@ -373,7 +373,7 @@ static int plots(outdir *od, const somac_tol_study *st, const somac_tol_opts *o)
     k = (size_t)snprintf(body, sizeof body,
                          "set multiplot layout 2,2 title \"Sobol indices per tolerance (95 %% CI)\"\n"
                          "set style data histograms\nset style histogram errorbars gap 1 lw 1\n"
-                         "set style fill solid 0.6\nset xtics rotate by -45 font \",8\"\n"
+                         "set style fill solid 0.6\nset xtics rotate by -45 font \",8\" noenhanced\n"
                          "set yrange [0:1.1]\nset grid y\nset key top right\n");
     for (int q = 0; q < SOMAC_TOLQ_N && k < sizeof body; q++) {
         int c = 2 + 4 * q;

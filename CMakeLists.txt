@@ -122,3 +122,7 @@ target_link_libraries(make_example PRIVATE somac_static)
 # Field-source timings (ns per evaluation).
 add_executable(somac_bench_field bench/bench_field.c)
 target_link_libraries(somac_bench_field PRIVATE somac_static)
+
+# Tolerance-study throughput (issue 14): solves/s/core, 1 vs 2 threads.
+add_executable(somac_bench_tolerance bench/bench_tolerance.c)
+target_link_libraries(somac_bench_tolerance PRIVATE somac_static)

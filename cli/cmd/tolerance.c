@@ -117,8 +117,9 @@ static json_t *result_json(const somac_tol_study *st, const somac_tol_opts *o, i
         }
         json_array_append_new(sob, e);
     }
-    return cli_jpack("{s:s, s:I, s:I, s:I, s:I, s:o, s:o, s:o}", "status", "ok", "samples",
+    return cli_jpack("{s:s, s:I, s:I, s:I, s:I, s:I, s:o, s:o, s:o}", "status", "ok", "samples",
                      (json_int_t)somac_tol_done(st), "failed", (json_int_t)somac_tol_failed(st),
+                     "continuation", (json_int_t)somac_tol_fallbacks(st),
                      "seed", (json_int_t)o->seed, "solves", (json_int_t)somac_tol_solves(st),
                      "percentiles", cli_jarray(somac_tol_percentiles, SOMAC_TOL_NPCT),
                      "statistics", per, "sobol", sob);
@@ -215,6 +216,12 @@ static void write_md(FILE *f, const somac_tol_study *st, const somac_tol_opts *o
                 t->dist == SOMAC_TOL_NORMAL ? "normal sd" : "uniform +-",
                 t->relative ? t->value * 100 : t->value * scale[p], t->relative ? "%" : unit[p]);
     }
+    if (somac_tol_failed(st))
+        fprintf(f, "\n%ld prototypes have a state without a contact-free equilibrium near the "
+                   "nominal one or on the way from theta = 0 (typically gamma = 180 deg, t = 2 "
+                   "with soft tip springs: the tip folds onto the chain); they are left out of "
+                   "every statistic, which understates the errors.\n",
+                somac_tol_failed(st));
     fprintf(f, "\n## Do these tolerances explain the measured errors?\n\n"
                "Pooled over the directions (the paper's measured numbers are means +- sd over "
                "trials and directions):\n\n"

@@ -153,10 +153,15 @@ int somac_tol_stat_of(const somac_tol_study *st, int q, int g, int t, somac_tol_
  * overflow in counts[nbins]. */
 int somac_tol_hist(const somac_tol_study *st, int q, int g, int t,
                    const int64_t **counts, int *nbins, double *width);
-/* Samples evaluated, and those with a solve that did not converge (left out
- * of every statistic). */
+/* Samples evaluated, and those left out of every statistic: a state with no
+ * equilibrium near the nominal one (Newton from it fails) nor on the way from
+ * theta = 0 (somac_shape(): e.g. gamma = 180 deg, t = 2 with soft tip springs,
+ * where the tip folds onto the chain and the model has no contact). */
 long somac_tol_done(const somac_tol_study *st);
 long somac_tol_failed(const somac_tol_study *st);
+/* States whose Newton solve from the nominal state failed and that were
+ * solved by continuation from theta = 0 instead (somac_shape()). */
+long somac_tol_fallbacks(const somac_tol_study *st);
 /* Stage solves made (for throughput). */
 long long somac_tol_solves(const somac_tol_study *st);
 

@@ -26,7 +26,7 @@ typedef struct {
     uint64_t magic;
     int64_t nq, nb, nf;
     int64_t done, failed, sobol_n, sobol_failed;
-    int64_t solves, pad;
+    int64_t solves, fallbacks;
 } somac__tol_head;
 
 typedef struct {
@@ -74,6 +74,8 @@ typedef struct {
     double *xa, *xb, *xab;     /* draws [D] */
     double *ra, *rb, *rab;     /* results [nr] */
     double (*yab)[4];          /* Sobol outputs of AB_f [nf] */
+    somac_state state;         /* fallback solve */
+    long fallbacks;            /* states solved by continuation */
 } somac__tol_ws;
 
 /* Index of per-sample result / accumulator: direction g (G = pooled), offset k

@@ -107,9 +107,13 @@ int somac__tol_eval(const somac_tol_study *st, const double *x, somac__tol_ws *w
             somac_stats ss;
             ++*solves;
             if (somac__solve_local(&p, a, &ss) != SOMAC_OK) {
-                memcpy(a, st->alpha[g][l], sizeof(double) * (size_t)t);
-                if (somac__solve(&p, a, &ss) != SOMAC_OK)
-                    return SOMAC_ENOCONV;
+                /* far from the nominal state: the shape reached by turning
+                 * the field from 0 (continuation, snaps included) */
+                somac_state *z = &w->state;
+                if (somac_shape(&w->ctx, p.theta, t, z) != SOMAC_OK)
+                    return SOMAC_ENOCONV; /* no contact-free equilibrium */
+                memcpy(a, z->alpha, sizeof(double) * (size_t)t);
+                w->fallbacks++;
             }
             somac__chain(&w->ctx, t, a, phi, pos, NULL);
             /* world frame (clamp pose), then the measurement error */

@@ -81,6 +81,7 @@ void somac_tol_merge_raw(void *dst, const void *src)
     a.h->sobol_n += b.h->sobol_n;
     a.h->sobol_failed += b.h->sobol_failed;
     a.h->solves += b.h->solves;
+    a.h->fallbacks += b.h->fallbacks;
     for (int i = 0; i < nq; i++) {
         a.acc[i].s1 += b.acc[i].s1;
         a.acc[i].s2 += b.acc[i].s2;

@@ -97,6 +97,7 @@ somac_tol_study *somac_tol_create(somac *s, const somac_tol_spec *sp, const soma
     free(adv);
     /* nominal results: the evaluation with every draw zero */
     somac__tol_ws w;
+    w.fallbacks = 0;
     double *x = calloc((size_t)st->D, sizeof *x);
     long solves = 0;
     if (!x) {
@@ -214,6 +215,7 @@ static int run_items(somac_tol_study *st, long from, long to, long stride)
 #pragma omp parallel num_threads(threads) reduction(| : err)
     {
         somac__tol_ws w;
+        w.fallbacks = 0;
         size_t D = (size_t)st->D, R = (size_t)st->nr;
         double *buf = malloc(sizeof(double) * (3 * D + 3 * R + 4 * (size_t)st->nf));
         void *raw = aligned_alloc(16, st->rawsize);
@@ -231,6 +233,7 @@ static int run_items(somac_tol_study *st, long from, long to, long stride)
 #pragma omp for schedule(dynamic, 1)
             for (long i = from; i < to; i += stride)
                 run_item(st, i, &w, raw);
+            ((somac__tol_head *)raw)->fallbacks += w.fallbacks;
 #pragma omp critical(somac_tol_merge)
             somac_tol_merge_raw(st->raw, raw); /* exact: any order */
         }
@@ -260,6 +263,11 @@ long somac_tol_done(const somac_tol_study *st)
 long somac_tol_failed(const somac_tol_study *st)
 {
     return (long)((const somac__tol_head *)st->raw)->failed;
+}
+
+long somac_tol_fallbacks(const somac_tol_study *st)
+{
+    return (long)((const somac__tol_head *)st->raw)->fallbacks;
 }
 
 long long somac_tol_solves(const somac_tol_study *st)

@@ -62,6 +62,8 @@ struct somac_tol_study {
     double (*theta)[SOMAC_MAX_SEGMENTS];                       /* [G][L] */
     double (*alpha)[SOMAC_MAX_SEGMENTS][SOMAC_MAX_SEGMENTS];   /* [G][L][t] */
     double (*pos)[SOMAC_MAX_SEGMENTS][SOMAC_MAX_SEGMENTS + 1][2]; /* [G][L][t+1] */
+    double *jinv;              /* J^-1 of the nominal forward problem per
+                                  (gamma, t), NMAX x NMAX blocks, t x t used */
     double *nomr;              /* nominal per-sample results [nr] */
     double *shift;             /* per accumulator [nq] */
     void *raw;

@@ -106,7 +106,26 @@ int somac__tol_eval(const somac_tol_study *st, const double *x, somac__tol_ws *w
             p.theta = st->theta[g][l] + prot[g * L + l] - psi;
             somac_stats ss;
             ++*solves;
-            if (somac__solve_local(&p, a, &ss) != SOMAC_OK) {
+            /* chord predictor: one step with the nominal Jacobian, x0 = x_nom -
+             * J_nom^-1 F(x_nom), saves Newton one full evaluation; skipped
+             * when x_nom already solves (a zero tolerance stays exact) */
+            double F[SOMAC__NMAX];
+            const double *Ji = st->jinv + ((size_t)g * L + l) * SOMAC__NMAX * SOMAC__NMAX;
+            if (somac__residual(&p, a, F, NULL) == 0) {
+                double m = 0.0;
+                for (int i = 0; i < t; i++)
+                    m = fmax(m, fabs(F[i]));
+                if (m > w->ctx.opts.ftol)
+                    for (int i = 0; i < t; i++) {
+                        double dx = 0.0;
+                        for (int k = 0; k < t; k++)
+                            dx -= Ji[i * t + k] * F[k];
+                        a[i] += dx;
+                    }
+            }
+            if (somac__solve_local(&p, a, &ss) != SOMAC_OK
+                && (memcpy(a, st->alpha[g][l], sizeof(double) * (size_t)t),
+                    somac__solve_local(&p, a, &ss) != SOMAC_OK)) {
                 /* far from the nominal state: the shape reached by turning
                  * the field from 0 (continuation, snaps included) */
                 somac_state *z = &w->state;

@@ -28,6 +28,31 @@ int somac__tol_active(const somac_tol_study *st, int f)
     return t->dist != SOMAC_TOL_NONE && t->value != 0.0;
 }
 
+/* J^-1 of the forward problem at the nominal state (g, t = l + 2), column by
+ * column; left zero (no predictor) if singular. */
+static void nominal_jinv(somac_tol_study *st, somac *s, int g, int l)
+{
+    int t = l + 2;
+    somac__problem p = {.s = s, .kind = SOMAC__FORWARD, .t = t, .kb = st->kb,
+                        .theta = st->theta[g][l]};
+    double F[SOMAC__NMAX], J[SOMAC__NMAX * SOMAC__NMAX], A[SOMAC__NMAX * SOMAC__NMAX];
+    double e[SOMAC__NMAX], col[SOMAC__NMAX];
+    double *Ji = st->jinv + ((size_t)g * st->L + l) * SOMAC__NMAX * SOMAC__NMAX;
+    if (somac__residual(&p, st->alpha[g][l], F, J) != 0)
+        return;
+    for (int k = 0; k < t; k++) {
+        memcpy(A, J, sizeof(double) * (size_t)(t * t));
+        for (int i = 0; i < t; i++)
+            e[i] = i == k ? -1.0 : 0.0; /* solves A col = e_k */
+        if (somac__dense_solve(t, A, e, col) != 0) {
+            memset(Ji, 0, sizeof(double) * (size_t)(t * t));
+            return;
+        }
+        for (int i = 0; i < t; i++)
+            Ji[i * t + k] = col[i];
+    }
+}
+
 somac_tol_study *somac_tol_create(somac *s, const somac_tol_spec *sp, const somac_tol_opts *o)
 {
     somac_tol_study *st = calloc(1, sizeof *st);
@@ -63,11 +88,13 @@ somac_tol_study *somac_tol_create(somac *s, const somac_tol_spec *sp, const soma
     st->alpha = calloc((size_t)G, sizeof *st->alpha);
     st->pos = calloc((size_t)G, sizeof *st->pos);
     st->nomr = calloc((size_t)st->nr, sizeof *st->nomr);
+    st->jinv = calloc((size_t)G * (size_t)L * SOMAC__NMAX * SOMAC__NMAX, sizeof *st->jinv);
     st->shift = calloc((size_t)st->nq, sizeof *st->shift);
     size_t oh, oy, os;
     st->rawsize = somac__tol_raw_layout(st->nq, st->nf, &oh, &oy, &os);
     st->raw = aligned_alloc(16, st->rawsize);
-    if (!st->theta || !st->alpha || !st->pos || !st->nomr || !st->shift || !st->raw) {
+    if (!st->theta || !st->alpha || !st->pos || !st->nomr || !st->jinv || !st->shift
+        || !st->raw) {
         somac_tol_free(st);
         return NULL;
     }
@@ -92,6 +119,7 @@ somac_tol_study *somac_tol_create(somac *s, const somac_tol_spec *sp, const soma
             st->theta[g][l] = z->theta;
             memcpy(st->alpha[g][l], z->alpha, sizeof(double) * (size_t)(l + 2));
             memcpy(st->pos[g][l], z->pos, sizeof(double) * 2 * (size_t)(l + 3));
+            nominal_jinv(st, s, g, l);
         }
     }
     free(adv);
@@ -125,6 +153,7 @@ void somac_tol_free(somac_tol_study *st)
     free(st->alpha);
     free(st->pos);
     free(st->nomr);
+    free(st->jinv);
     free(st->shift);
     free(st->raw);
     free(st);

@@ -20,9 +20,13 @@ grep -q '"samples": 300' "$d/t1.json" || fail "samples not 300"
 
 if [ -n "$mpi" ] && [ -n "$mpirun" ]; then
     flags="--allow-run-as-root --oversubscribe --bind-to none"
+    # Open MPI leaks inside MPI_Init/its components (unloaded at exit, so not
+    # suppressible by name): leak checking off for somac-mpi only; the same
+    # tolerance code is leak-checked in the runs of somac above.
     for n in 1 2; do
         # shellcheck disable=SC2086
-        "$mpirun" $flags -n $n "$mpi" $args --threads 1 >"$d/r$n.json" || fail "mpirun -n $n"
+        ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0" \
+            "$mpirun" $flags -n $n "$mpi" $args --threads 1 >"$d/r$n.json" || fail "mpirun -n $n"
         cmp -s "$d/t1.json" "$d/r$n.json" || fail "$n ranks differ from one process"
     done
     echo "mpi: 1 and 2 ranks identical to one process"

@@ -306,7 +306,7 @@ static int plots(outdir *od, const somac_tol_study *st, const somac_tol_opts *o)
     snprintf(body, sizeof body,
              "set multiplot layout 2,2 title \"Tolerance study: distributions pooled over gamma "
              "(measured value dashed)\"\nset style fill solid 0.5\nset boxwidth %.6g\n"
-             "set xlabel \"[mm]\"\nset ylabel \"samples\"\nset grid\nunset key\n"
+             "set xlabel \"[mm]\"\nset ylabel \"samples\"\nset grid\nunset key\nset xrange [0:*]\n"
              "set arrow 1 from %.3f, graph 0 to %.3f, graph 1 nohead dt 2 lw 2\n"
              "set title \"{/Symbol s}_{/Symbol g}\"\nplot 'tolerance_hist.dat' u 1:2 w boxes\n"
              "set arrow 1 from %.3f, graph 0 to %.3f, graph 1 nohead dt 2 lw 2\n"
@@ -340,16 +340,22 @@ static int plots(outdir *od, const somac_tol_study *st, const somac_tol_opts *o)
                                 "(shaded), mean, nominal model; measured mean dashed\"\n"
                                 "set style fill transparent solid 0.3 noborder\nset grid\n"
                                 "set xlabel \"{/Symbol g} [deg]\"\nset ylabel \"[mm]\"\n"
-                                "set key top left\nset yrange [0:*]\n");
+                                "set key top left\n");
     static const char *title[SOMAC_TOLQ_N] = {"{/Symbol s}_{/Symbol g}", "d_{{/Symbol g},max}",
                                               "tip error", "shape error"};
     for (int q = 0; q < SOMAC_TOLQ_N && k < sizeof body; q++) {
         int c = 2 + 5 * q;
+        double top = measured[q][0];
+        for (int g = 0; g < o->ngamma; g++) {
+            somac_tol_stat s;
+            somac_tol_stat_of(st, q, g, 0, &s);
+            top = fmax(top, s.pct[4] * MM);
+        }
         k += (size_t)snprintf(body + k, sizeof body - k,
-                              "set title \"%s\"\nplot 'tolerance_gamma.dat' u 1:%d:%d w filledcurves "
+                              "set yrange [0:%.4g]\nset title \"%s\"\nplot 'tolerance_gamma.dat' u 1:%d:%d w filledcurves "
                               "title \"5-95 %%\", '' u 1:%d w lp pt 7 title \"mean\", '' u 1:%d w l "
                               "dt 3 title \"nominal\", %.3f w l dt 2 lw 2 title \"measured\"\n",
-                              title[q], c + 2, c + 3, c, c + 4, measured[q][0]);
+                              1.5 * top, title[q], c + 2, c + 3, c, c + 4, measured[q][0]);
     }
     if (k < sizeof body)
         snprintf(body + k, sizeof body - k, "unset multiplot\n");

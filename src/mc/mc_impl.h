@@ -14,7 +14,8 @@
  * counted as round(x * SCALE). */
 #define SOMAC__TOL_SCALE 17592186044416.0   /* 2^44 per m: 5.7e-14 m */
 #define SOMAC__TOL_YSCALE 1073741824.0      /* 2^30 per m (Sobol outputs) */
-#define SOMAC__TOL_YCLIP 67108864LL         /* |q| <= 2^26 (6.2 cm) */
+#define SOMAC__TOL_YCLIP 33554432LL         /* |q| <= 2^25 (3.1 cm): Sobol sums of
+                                               squares < 2^127 for 2^20 samples */
 #define SOMAC__TOL_NBINS 1000               /* histogram bins ... */
 #define SOMAC__TOL_BINW 5e-6                /* ... of 0.005 mm: 0..5 mm */
 #define SOMAC__TOL_BLOCK 16                 /* samples per work item */

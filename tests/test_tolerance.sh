@@ -42,6 +42,10 @@ if command -v jq >/dev/null 2>&1; then
     z=$(jq '.statistics[1].sigma.mean' "$d/zero.json")
     [ "$a" = "$z" ] || fail "zero tolerance sigma $z is not the advancement's $a"
     [ "$(jq '.statistics[1].tip.max' "$d/zero.json")" = 0 ] || fail "zero tolerance tip error"
+    # --scale 0 switches the default set off: the same nominal numbers
+    "$somac" tolerance --scale 0 --samples 20 --sobol 0 --gamma 130deg:130deg:10deg --json \
+        >"$d/scale0.json" || fail "--scale 0"
+    [ "$(jq '.statistics[1].sigma.mean' "$d/scale0.json")" = "$a" ] || fail "--scale 0 sigma"
 fi
 
 # bad sections: exit 3, one line, file:line:key

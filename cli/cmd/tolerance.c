@@ -15,7 +15,8 @@
 
 static const char help[] =
     "Usage: somac tolerance [FILE] [--samples N] [--seed S] [--sobol M] [--threads K]\n"
-    "                       [--gamma FROM:TO:STEP] [--out DIR] [--no-figures] [--json]\n"
+    "                       [--gamma FROM:TO:STEP] [--scale X] [--out DIR] [--no-figures]\n"
+    "                       [--json]\n"
     "                       [--set S.K=VALUE]...\n"
     "\n"
     "Manufacturing tolerance study: N prototypes drawn from the [tolerance] section\n"
@@ -31,6 +32,8 @@ static const char help[] =
     "                    0: none); costs M (factors + 1) more evaluations\n"
     "  --threads K       threads (default: all cores); results do not depend on K\n"
     "  --gamma F:T:S     directions (default 30:180deg:30deg, the paper's experiments)\n"
+    "  --scale X         multiply every tolerance by X (e.g. 4: which widths would\n"
+    "                    reach the measured errors?)\n"
     "  --out DIR         write tolerance.csv, sobol.csv, tolerance.json, tolerance.md\n"
     "                    and the figures (histograms, per-gamma bands, Sobol indices)\n"
     "  --no-figures      with --out: no figures (no gnuplot needed)\n"
@@ -430,13 +433,13 @@ int tolerance_main(int argc, char **argv, const tolerance_par *par)
 {
     cli_common c;
     const char *samples_s = "10000", *seed_s = "1", *sobol_s = NULL, *threads_s = NULL,
-               *gamma_s = "30deg:180deg:30deg", *out_s = NULL;
+               *gamma_s = "30deg:180deg:30deg", *out_s = NULL, *scale_s = NULL;
     int nofig = 0;
     cli_opt ex[] = {{.name = "samples", .dest = &samples_s}, {.name = "seed", .dest = &seed_s},
                     {.name = "sobol", .dest = &sobol_s},     {.name = "threads", .dest = &threads_s},
                     {.name = "gamma", .dest = &gamma_s},     {.name = "out", .dest = &out_s},
-                    {.name = "no-figures", .flag = &nofig}};
-    int rc = cli_parse(argc, argv, "tolerance", help, ex, 7, &c);
+                    {.name = "no-figures", .flag = &nofig}, {.name = "scale", .dest = &scale_s}};
+    int rc = cli_parse(argc, argv, "tolerance", help, ex, 8, &c);
     if (rc != CLI_CONTINUE)
         return rc;
     /* getopt has moved the positional FILE (if any) to argv[optind] */
@@ -470,6 +473,18 @@ int tolerance_main(int argc, char **argv, const tolerance_par *par)
     if (file && somac_tol_load(&sp, c.design.segments, file, &from_file, msg, sizeof msg)) {
         cli_error("%s", msg);
         return EXIT_INPUT;
+    }
+    if (scale_s) {
+        double x;
+        if (somac_parse_quantity(scale_s, SOMAC_Q_NUMBER, &x, msg, sizeof msg) || !(x >= 0.0)
+            || x > 100.0) {
+            cli_error("tolerance: --scale '%s' is not a factor in 0..100", cli_q(scale_s));
+            return EXIT_USAGE;
+        }
+        for (int n = 0; n < sp.segments; n++)
+            sp.kb[n].value *= x;
+        for (int p = 0; p < SOMAC_TOL_NPARAMS; p++)
+            sp.param[p].value *= x;
     }
     if (out_s && !nofig && !fig_available()) {
         cli_error("tolerance: gnuplot not found on PATH (install gnuplot-nox, or --no-figures)");

@@ -126,3 +126,5 @@ target_link_libraries(somac_bench_field PRIVATE somac_static)
 # Tolerance-study throughput (issue 14): solves/s/core, 1 vs 2 threads.
 add_executable(somac_bench_tolerance bench/bench_tolerance.c)
 target_link_libraries(somac_bench_tolerance PRIVATE somac_static)
+# Fuzz harnesses: replay drivers and ctest fuzz_regressions_* always; libFuzzer with -DSOMAC_FUZZ=ON
+add_subdirectory(fuzz)

@@ -1,7 +1,7 @@
 #!/bin/sh
 # Install the Debian 12 packages somac needs (as root, or through sudo).
 set -eu
-pkgs="build-essential cmake pkg-config libgsl-dev libjansson-dev libinih-dev check jq gnuplot-nox"
+pkgs="build-essential cmake pkg-config libgsl-dev libjansson-dev libinih-dev check jq gnuplot-nox clang libclang-rt-14-dev libomp-dev"
 # the tolerance study (issue 14): Random123 (header-only RNG), Open MPI for somac-mpi
 pkgs="$pkgs librandom123-dev libopenmpi-dev openmpi-bin"
 missing=""

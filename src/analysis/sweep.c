@@ -25,8 +25,10 @@ double somac_axis_value(const somac_axis *ax, int i)
 
 static int axis_fail(char *msg, size_t n, const char *name, const char *what)
 {
-    if (msg && n)
-        snprintf(msg, n, "%s: %s", name, what);
+    if (msg && n) {
+        char t[SOMAC_SANITIZE_MAX]; /* the name is echoed user text */
+        snprintf(msg, n, "%s: %s", somac_sanitize(name, t, sizeof t), what);
+    }
     return SOMAC_EINVAL;
 }
 
@@ -63,8 +65,9 @@ static int parse_range(const char *text, somac_quantity q, somac_axis *ax, char 
         return axis_fail(msg, n, ax->name, "more than 100000 points");
     ax->from = v[0];
     ax->to = v[0] + (cnt - 1.0) * v[2];
-    if (fabs(ax->to - v[1]) <= 1e-9 * fmax(fabs(v[1]), v[2]))
-        ax->to = v[1]; /* hit TO exactly, not by accumulated rounding */
+    if (cnt > 1.0 && fabs(ax->to - v[1]) <= 1e-9 * fmax(fabs(v[1]), v[2]))
+        ax->to = v[1]; /* hit TO exactly, not by accumulated rounding; a
+                        * one-value axis ends where it starts */
     ax->step = v[2];
     ax->n = (int)cnt;
     return SOMAC_OK;

@@ -268,11 +268,12 @@ static void write_md(FILE *f, const somac_tol_study *st, const somac_tol_opts *o
             somac_tol_factor_name(st, b, name, sizeof name);
         fprintf(f, "| %s | %s | %.2f | %.2f |\n", qname[q], name, tot, ratio[q]);
     }
-    fprintf(f, "\nThe errors grow about linearly with the tolerances' widths, so a ratio r "
-               "above 1 means the tolerances would have to be about r times wider -- the "
-               "dominant one alone about r / sqrt(S_T) times -- to reach the measurement.  "
-               "Full tables: tolerance.csv, sobol.csv; figures tolerance_hist, "
-               "tolerance_gamma, tolerance_sobol.\n");
+    fprintf(f, "\nThe tip and shape errors grow about linearly with the tolerances' widths "
+               "(sigma and d_max from their nominal values), so a ratio r above 1 means "
+               "every tolerance about r times wider would reach the measured mean; check it "
+               "with 'somac tolerance --scale r', or widen only the factors with the largest "
+               "total indices.  Full tables: tolerance.csv, sobol.csv; figures "
+               "tolerance_hist, tolerance_gamma, tolerance_sobol.\n");
 }
 
 static int plots(outdir *od, const somac_tol_study *st, const somac_tol_opts *o)

@@ -78,7 +78,10 @@ START_TEST(zero_is_nominal)
 END_TEST
 
 /* One tolerance at a time: its first-order and total indices are 1 within
- * their intervals; every other factor is inactive. */
+ * their intervals; every other factor is inactive.  24 interval checks are
+ * made, so each is at twice the 95 % half-width (4 standard errors, a false
+ * alarm about once in 16 000 checks), and the intervals must be narrow (< 0.3)
+ * for the check to mean something. */
 START_TEST(one_factor_index_one)
 {
     somac_design d;
@@ -97,16 +100,17 @@ START_TEST(one_factor_index_one)
                                              which[c] == SOMAC_TOL_FIELD ? 3e-3 : 0.03};
             f = d.segments + which[c];
         }
-        somac_tol_study *st = study(s, &sp, 200, 200, 2);
+        somac_tol_study *st = study(s, &sp, 1000, 1000, 2);
         for (int q = 0; q < SOMAC_TOLQ_N; q++) {
             somac_tol_sobol r;
             ck_assert_int_eq(somac_tol_sobol_of(st, q, f, &r), SOMAC_OK);
             ck_assert(r.active);
-            ck_assert_int_eq(r.n, 200);
-            ck_assert_msg(fabs(r.first - 1.0) <= r.first_ci, "case %d q %d: S = %g +- %g", c,
-                          q, r.first, r.first_ci);
-            ck_assert_msg(fabs(r.total - 1.0) <= r.total_ci, "case %d q %d: ST = %g +- %g", c,
-                          q, r.total, r.total_ci);
+            ck_assert_int_eq(r.n, 1000);
+            ck_assert(r.first_ci > 0.0 && r.first_ci < 0.3 && r.total_ci < 0.3);
+            ck_assert_msg(fabs(r.first - 1.0) <= 2.0 * r.first_ci, "case %d q %d: S = %g +- %g",
+                          c, q, r.first, r.first_ci);
+            ck_assert_msg(fabs(r.total - 1.0) <= 2.0 * r.total_ci, "case %d q %d: ST = %g +- %g",
+                          c, q, r.total, r.total_ci);
             for (int k = 0; k < somac_tol_factors(st); k++)
                 if (k != f) {
                     ck_assert_int_eq(somac_tol_sobol_of(st, q, k, &r), SOMAC_OK);

@@ -167,8 +167,10 @@ long long somac_tol_solves(const somac_tol_study *st);
 
 /* Sobol indices of factor f (0..somac_tol_factors()-1: springs 1..N, then
  * the somac_tol_param in order) for the per-sample mean over gamma of
- * quantity q: Saltelli (2010) first order, Jansen total, 95 % intervals
- * from the central limit theorem.  active = 0 for a zero tolerance. */
+ * quantity q: Saltelli's (2010) first-order estimator with f(B) centred on
+ * the sample mean, Jansen's total, 95 % intervals from the central limit
+ * theorem by the delta method (the variance's own error included).
+ * active = 0 for a zero tolerance; NaN indices when the output does not vary. */
 typedef struct somac_tol_sobol {
     int active;
     long n;                 /* base samples used */

@@ -38,11 +38,17 @@ typedef struct {
 
 typedef struct {
     somac__i128 sa, saa, sb, sbb; /* f(A), f(B): sums and squares */
+    /* for the intervals (delta method), with s = a + b and h = a^2 + b^2: */
+    somac__i128 hh, hs, ss;       /* sums of h^2, h s, s^2 */
+    somac__i128 pad;
 } somac__tol_ysum;
 
 typedef struct {
-    somac__i128 g1, g2; /* sum of f(B)(f(AB_i) - f(A)) and of its square */
-    somac__i128 t1, t2; /* sum of (f(A) - f(AB_i))^2 and of its square */
+    somac__i128 g1, g2; /* sum of f(B) d and of (f(B) d)^2, d = f(AB_i) - f(A) */
+    somac__i128 t1, t2; /* sum of d^2 and of d^4 */
+    somac__i128 d1, bd2; /* sum of d and of f(B) d^2 (to centre f(B) at the end) */
+    somac__i128 bdh, dh, bds, ds; /* sums of b d h, d h, b d s, d s */
+    somac__i128 tth, tts;         /* sums of d^2 h, d^2 s */
 } somac__tol_sob;
 
 struct somac_tol_study {

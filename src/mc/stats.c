@@ -96,12 +96,23 @@ void somac_tol_merge_raw(void *dst, const void *src)
         a.y[q].saa += b.y[q].saa;
         a.y[q].sb += b.y[q].sb;
         a.y[q].sbb += b.y[q].sbb;
+        a.y[q].hh += b.y[q].hh;
+        a.y[q].hs += b.y[q].hs;
+        a.y[q].ss += b.y[q].ss;
     }
     for (int k = 0; k < NQ * nf; k++) {
         a.sob[k].g1 += b.sob[k].g1;
         a.sob[k].g2 += b.sob[k].g2;
         a.sob[k].t1 += b.sob[k].t1;
         a.sob[k].t2 += b.sob[k].t2;
+        a.sob[k].d1 += b.sob[k].d1;
+        a.sob[k].bd2 += b.sob[k].bd2;
+        a.sob[k].bdh += b.sob[k].bdh;
+        a.sob[k].dh += b.sob[k].dh;
+        a.sob[k].bds += b.sob[k].bds;
+        a.sob[k].ds += b.sob[k].ds;
+        a.sob[k].tth += b.sob[k].tth;
+        a.sob[k].tts += b.sob[k].tts;
     }
 }
 
@@ -154,16 +165,29 @@ void somac__tol_add_sobol(const somac_tol_study *st, void *raw, const double *ya
         v.y[q].saa += (somac__i128)a * a;
         v.y[q].sb += b;
         v.y[q].sbb += (somac__i128)b * b;
+        int64_t sab = a + b;
+        somac__i128 h = (somac__i128)a * a + (somac__i128)b * b;
+        v.y[q].hh += h * h;
+        v.y[q].hs += h * sab;
+        v.y[q].ss += (somac__i128)sab * sab;
         for (int f = 0; f < st->nf; f++) {
             if (!somac__tol_active(st, f))
                 continue;
-            int64_t ab = yq(yab[f][q], c);
-            somac__i128 g = (somac__i128)b * (ab - a), t = (somac__i128)(a - ab) * (a - ab);
+            int64_t ab = yq(yab[f][q], c), d = ab - a;
+            somac__i128 g = (somac__i128)b * d, t = (somac__i128)d * d;
             somac__tol_sob *s = &v.sob[q * st->nf + f];
             s->g1 += g;
             s->g2 += g * g;
             s->t1 += t;
             s->t2 += t * t;
+            s->d1 += d;
+            s->bd2 += (somac__i128)b * t;
+            s->bdh += g * h;
+            s->dh += (somac__i128)d * h;
+            s->bds += g * sab;
+            s->ds += (somac__i128)d * sab;
+            s->tth += t * h;
+            s->tts += t * sab;
         }
     }
 }
@@ -260,12 +284,37 @@ int somac_tol_sobol_of(const somac_tol_study *st, int q, int f, somac_tol_sobol 
     if (!(V > 0))
         return SOMAC_OK; /* the output does not vary: no index */
     const somac__tol_sob *s = &v.sob[q * st->nf + f];
-    long double g = (long double)s->g1 / n, g2 = (long double)s->g2 / n;
-    long double t = (long double)s->t1 / (2 * n), t2 = (long double)s->t2 / (4 * n);
-    long double sg = g2 - g * g, tg = t2 - t * t;
-    out->first = (double)(g / V);
-    out->first_ci = (double)(1.96L * sqrtl(sg > 0 ? sg : 0) / sqrtl(n) / V);
-    out->total = (double)(t / V);
-    out->total_ci = (double)(1.96L * sqrtl(tg > 0 ? tg : 0) / sqrtl(n) / V);
+    /* first order: Saltelli (2010), alpha = (f(B) - m) d with m the mean of
+     * f(A) and f(B) (centring removes the mean's share of the estimator's
+     * variance); total: Jansen, alpha = d^2 / 2.  Both are R = mean(alpha) / V,
+     * V = mean(h) / 2 - m^2; the interval is the delta method's, with the
+     * influence (alpha - R V) / V - R (w - mean w) / V, w = h / 2 - m s. */
+    long double H = ((long double)y->saa + (long double)y->sbb) / n;     /* mean h */
+    long double HH = (long double)y->hh / n, HS = (long double)y->hs / n;
+    long double SS = (long double)y->ss / n, S1 = 2 * m;                /* mean s */
+    long double Ew = H / 2 - m * S1, Eww = HH / 4 - m * HS + m * m * SS;
+    long double varw = Eww - Ew * Ew;
+    long double d1 = (long double)s->d1 / n;
+    /* first order: sums of alpha, alpha^2, alpha h, alpha s */
+    long double A = (long double)s->g1 / n - m * d1;
+    long double AA = ((long double)s->g2 - 2 * m * (long double)s->bd2
+                      + m * m * (long double)s->t1) / n;
+    long double AH = ((long double)s->bdh - m * (long double)s->dh) / n;
+    long double AS = ((long double)s->bds - m * (long double)s->ds) / n;
+    long double R = A / V;
+    long double cov = (AH / 2 - m * AS) - A * Ew;
+    long double var = (AA - A * A - 2 * R * cov + R * R * varw) / (V * V);
+    out->first = (double)R;
+    out->first_ci = (double)(1.96L * sqrtl(var > 0 ? var / n : 0));
+    /* total */
+    A = (long double)s->t1 / (2 * n);
+    AA = (long double)s->t2 / (4 * n);
+    AH = (long double)s->tth / (2 * n);
+    AS = (long double)s->tts / (2 * n);
+    R = A / V;
+    cov = (AH / 2 - m * AS) - A * Ew;
+    var = (AA - A * A - 2 * R * cov + R * R * varw) / (V * V);
+    out->total = (double)R;
+    out->total_ci = (double)(1.96L * sqrtl(var > 0 ? var / n : 0));
     return SOMAC_OK;
 }

@@ -41,9 +41,11 @@ set(SOMAC_SOURCES
   src/analysis/stage.c src/analysis/stiffness.c src/analysis/advance.c src/analysis/metrics.c
   src/analysis/shape.c src/analysis/sweep.c src/analysis/sweep_csv.c
   src/analysis/efficiency.c src/analysis/reproduce.c
-  src/spring/wahl.c src/spring/catalog.c src/spring/select.c
+  src/spring/wahl.c src/spring/catalogue.c src/spring/select.c
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
   src/measure/validate.c src/measure/calibrate.c
+  src/util/msg.c src/util/stats.c src/spring/search.c src/analysis/paper.c
+  src/push/bodies.c src/push/energy.c src/push/step.c src/push/push.c
   src/mc/spec.c src/mc/sample.c src/mc/stats.c src/mc/study.c)
 
 # One set of objects for both libraries.
@@ -68,7 +70,8 @@ add_executable(somac cli/somac.c cli/common.c
   cli/write/diag.c cli/write/outdir.c cli/write/figure.c cli/write/plots.c
   cli/cmd/design.c cli/cmd/shape.c cli/cmd/advance.c cli/cmd/sweep.c cli/cmd/efficiency.c
   cli/cmd/reproduce.c cli/cmd/spring.c cli/cmd/select.c
-  cli/cmd/validate.c cli/cmd/tolerance.c)
+  cli/cmd/validate.c cli/cmd/push.c
+  cli/results.c cli/cmd/tolerance.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
 target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION}")
@@ -128,3 +131,7 @@ add_executable(somac_bench_tolerance bench/bench_tolerance.c)
 target_link_libraries(somac_bench_tolerance PRIVATE somac_static)
 # Fuzz harnesses: replay drivers and ctest fuzz_regressions_* always; libFuzzer with -DSOMAC_FUZZ=ON
 add_subdirectory(fuzz)
+
+# The frictional push: one 15 mm push of each catheter.
+add_executable(somac_bench_push bench/bench_push.c)
+target_link_libraries(somac_bench_push PRIVATE somac_static)

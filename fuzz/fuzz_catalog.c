@@ -1,6 +1,6 @@
-/* fuzz_catalog.c -- the spring catalogue (somac_catalog_read), then the
+/* fuzz_catalog.c -- the spring catalogue (somac_catalogue_read), then the
  * selection for the paper's design (somac_select_springs), as `somac select
- * --catalog` does.  Contract: a catalogue read has unique ids and positive
+ * --catalogue` does.  Contract: a catalogue read has unique ids and positive
  * springs; a selection uses every unit at most its stock. */
 #include <math.h>
 #include <stdlib.h>
@@ -18,7 +18,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     (void)argv;
     somac_design_default(&design);
     somac *s = somac_create(&design);
-    FUZZ_CHECK(s && somac_stiffness(s, kb) == SOMAC_OK);
+    FUZZ_CHECK(s && somac_kb(s, kb) == SOMAC_OK);
     somac_free(s);
     return 0;
 }
@@ -26,11 +26,11 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     const char *path = fuzz_file(data, size);
-    somac_catalog_item *items = (somac_catalog_item *)&items; /* must be reset */
+    somac_catalogue_item *items = (somac_catalogue_item *)&items; /* must be reset */
     int n = -1;
     char msg[FUZZ_MSG];
     fuzz_msg_reset(msg, sizeof msg);
-    int rc = somac_catalog_read(path, &items, &n, msg, sizeof msg);
+    int rc = somac_catalogue_read(path, &items, &n, msg, sizeof msg);
     FUZZ_CHECK(rc == SOMAC_OK || rc == SOMAC_EINVAL);
     if (rc) {
         fuzz_msg_check(msg, sizeof msg);
@@ -39,7 +39,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     FUZZ_CHECK(n >= 0 && items != NULL);
     for (int i = 0; i < n; i++) {
-        const somac_catalog_item *x = &items[i];
+        const somac_catalogue_item *x = &items[i];
         FUZZ_CHECK(x->id != NULL);
         FUZZ_CHECK(x->stock >= 0 && x->line >= 2);
         FUZZ_CHECK(x->spring.wire > 0 && x->spring.outer > x->spring.wire);

@@ -79,7 +79,7 @@ int somac__tol_eval(const somac_tol_study *st, const double *x, somac__tol_ws *w
                               x[st->foff[N + SOMAC_TOL_MAGNET_LENGTH]]);
     d.magnet_diameter = perturb(d.magnet_diameter, &P[SOMAC_TOL_MAGNET_DIAMETER],
                                 x[st->foff[N + SOMAC_TOL_MAGNET_DIAMETER]]);
-    double ls = somac_spring_length(&st->d);
+    double ls = somac_design_spring_length(&st->d);
     double ls2 = perturb(ls, &P[SOMAC_TOL_SPRING_LENGTH], x[st->foff[N + SOMAC_TOL_SPRING_LENGTH]]);
     d.bend_radius *= ls2 / ls; /* alpha_d kept: l_s = r_d alpha_d */
     d.field = perturb(d.field, &P[SOMAC_TOL_FIELD], x[st->foff[N + SOMAC_TOL_FIELD]]);
@@ -129,7 +129,7 @@ int somac__tol_eval(const somac_tol_study *st, const double *x, somac__tol_ws *w
                 /* far from the nominal state: the shape reached by turning
                  * the field from 0 (continuation, snaps included) */
                 somac_state *z = &w->state;
-                if (somac_shape(&w->ctx, p.theta, t, z) != SOMAC_OK)
+                if (somac_shape_state(&w->ctx, p.theta, t, z) != SOMAC_OK)
                     return SOMAC_ENOCONV; /* no contact-free equilibrium */
                 memcpy(a, z->alpha, sizeof(double) * (size_t)t);
                 w->fallbacks++;

@@ -69,7 +69,7 @@ somac_tol_study *somac_tol_create(somac *s, const somac_tol_spec *sp, const soma
     if (o->samples < 1 || o->sobol < 0 || o->sobol > o->samples || o->sobol > (1L << 20))
         return fail(st, SOMAC_EINVAL, "%s",
                     "samples must be >= 1 and 0 <= sobol <= min(samples, 2^20)");
-    int rc = somac_stiffness(s, st->kb);
+    int rc = somac_kb(s, st->kb);
     if (rc != SOMAC_OK)
         return fail(st, rc, "%s", somac_errmsg(s));
     st->nf = N + SOMAC_TOL_NPARAMS;

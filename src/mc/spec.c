@@ -110,8 +110,7 @@ static void tfail(tloader *L, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(sub, sizeof sub, fmt, ap);
     va_end(ap);
-    if (L->msg && L->n)
-        snprintf(L->msg, L->n, "%s:%d: %s", L->path, L->line, sub);
+    somac__msg(L->msg, L->n, "%s:%d: %s", L->path, L->line, sub);
 }
 
 static char *treader(char *str, int num, void *stream)

@@ -20,6 +20,8 @@ pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 find_package(OpenMP REQUIRED COMPONENTS C)
+# Random123 (header-only counter-based RNG) for the tolerance study (src/mc/).
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 endif()
 
 add_compile_definitions(_DEFAULT_SOURCE)
@@ -46,7 +48,8 @@ set(SOMAC_SOURCES
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
   src/measure/validate.c src/measure/calibrate.c
   src/util/msg.c src/util/stats.c src/spring/search.c src/analysis/paper.c
-  src/push/bodies.c src/push/energy.c src/push/step.c src/push/push.c)
+  src/push/bodies.c src/push/energy.c src/push/step.c src/push/push.c
+  src/mc/spec.c src/mc/sample.c src/mc/stats.c src/mc/study.c)
 # Field sources in the equilibrium and their analyses (issue 10).
 list(APPEND SOMAC_SOURCES src/model/field_eq.c src/model/source_spec.c src/analysis/advance_source.c src/field/lines.c)
 
@@ -78,7 +81,7 @@ add_executable(somac cli/somac.c cli/common.c
   cli/cmd/design.c cli/cmd/shape.c cli/cmd/advance.c cli/cmd/sweep.c cli/cmd/efficiency.c
   cli/cmd/reproduce.c cli/cmd/spring.c cli/cmd/select.c
   cli/cmd/validate.c cli/cmd/push.c
-  cli/results.c
+  cli/results.c cli/cmd/tolerance.c
   cli/cmd/field.c cli/cmd/actuate.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
@@ -87,6 +90,17 @@ target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION
 add_executable(somac_bench bench/bench.c)
 target_include_directories(somac_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(somac_bench PRIVATE somac_static)
+
+# somac-mpi: the tolerance study over MPI ranks (issue 14), built whenever
+# MPI is found.  It reuses the CLI's objects; libsomac never links MPI.
+find_package(MPI COMPONENTS C QUIET)
+if(MPI_C_FOUND)
+  add_executable(somac_mpi mpi/somac_mpi.c cli/common.c
+    cli/write/diag.c cli/write/outdir.c cli/write/figure.c cli/cmd/tolerance.c)
+  set_target_properties(somac_mpi PROPERTIES OUTPUT_NAME somac-mpi)
+  target_include_directories(somac_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+  target_link_libraries(somac_mpi PRIVATE somac_static PkgConfig::JANSSON MPI::MPI_C)
+endif()
 
 # prefix relative to the .pc file, so the installed tree is relocatable
 file(RELATIVE_PATH SOMAC_PC_UP "/r/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/r")
@@ -147,6 +161,10 @@ target_link_libraries(make_example PRIVATE somac_static)
 # Field-source timings (ns per evaluation).
 add_executable(somac_bench_field bench/bench_field.c)
 target_link_libraries(somac_bench_field PRIVATE somac_static)
+
+# Tolerance-study throughput (issue 14): solves/s/core, 1 vs 2 threads.
+add_executable(somac_bench_tolerance bench/bench_tolerance.c)
+target_link_libraries(somac_bench_tolerance PRIVATE somac_static)
 # Fuzz harnesses: replay drivers and ctest fuzz_regressions_* always; libFuzzer with -DSOMAC_FUZZ=ON
 add_subdirectory(fuzz)
 

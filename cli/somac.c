@@ -3,6 +3,8 @@
 
 #include "cli.h"
 
+int cmd_tolerance(int argc, char **argv); /* cli/cmd/tolerance.h */
+
 #ifndef SOMAC_VERSION_STRING
 #define SOMAC_VERSION_STRING SOMAC_VERSION
 #endif
@@ -27,6 +29,7 @@ static const char usage[] =
     "  validate  measured shapes against the model; calibration (Section VI)\n"
     "  push      propulsion transmission: SO-MAC and ball chain on a frictional substrate\n"
     "  explore   the interactive explorer in the browser (WebAssembly page)\n"
+    "  tolerance manufacturing tolerance study: Monte Carlo, Sobol indices\n"
     "\n"
     "Run 'somac COMMAND --help' for a command's options.\n"
     "  -h, --help       show this help\n"
@@ -61,7 +64,8 @@ int main(int argc, char **argv)
                   {"reproduce", cmd_reproduce}, {"spring", cmd_spring},
                   {"select", cmd_select}, {"validate", cmd_validate},
                   {"push", cmd_push}, {"explore", cmd_explore},
-                  {"field", cmd_field}, {"actuate", cmd_actuate}};
+                  {"field", cmd_field}, {"actuate", cmd_actuate},
+                  {"tolerance", cmd_tolerance}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

@@ -15,6 +15,7 @@
  *   somac/measure.h    measurements, triangulation, registration, validation,
  *                      calibration, synthesis
  *   somac/push.h       propulsion transmission: a frictional push simulation
+ *   somac/tolerance.h  manufacturing tolerance study: Monte Carlo, Sobol indices
  *
  * A planar kinetostatic model of a magnet-spring catheter (Tan et al.,
  * "Stiffness Optimization for Concentrated Bending in Magnetically Actuated
@@ -61,5 +62,6 @@
 #include "somac/measure.h"
 #include "somac/paper.h"
 #include "somac/push.h"
+#include "somac/tolerance.h"
 
 #endif /* SOMAC_H */

@@ -50,6 +50,26 @@ target_link_libraries(test_push PRIVATE somac_static PkgConfig::CHECK)
 add_test(NAME test_push COMMAND test_push)
 set_tests_properties(test_push PROPERTIES ENVIRONMENT "CK_FORK=no")
 
+# Tolerance study (issue 14): zero tolerances, one-factor Sobol indices,
+# thread and split invariance, bad [tolerance] sections.
+add_executable(test_tolerance test_tolerance.c)
+target_include_directories(test_tolerance PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_tolerance PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_tolerance COMMAND test_tolerance)
+set_tests_properties(test_tolerance PROPERTIES ENVIRONMENT "CK_FORK=no")
+
+# somac tolerance and somac-mpi from the command line; the rank invariance
+# runs only where mpirun exists.
+find_program(SOMAC_MPIRUN NAMES mpirun mpiexec)
+if(TARGET somac_mpi AND SOMAC_MPIRUN)
+  add_test(NAME test_tolerance_cli
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_tolerance.sh $<TARGET_FILE:somac>
+                   $<TARGET_FILE:somac_mpi> ${SOMAC_MPIRUN})
+else()
+  add_test(NAME test_tolerance_cli
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_tolerance.sh $<TARGET_FILE:somac>)
+endif()
+
 # Python bindings (issue 13): pytest with the interpreter the module was built
 # for (exit 77, skipped, when that interpreter has no pytest); the tutorial
 # writes its figures into the build tree.  Not in the sanitizer build.

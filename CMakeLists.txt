@@ -11,13 +11,18 @@ endif()
 option(SOMAC_WERROR "Treat warnings as errors" OFF)
 option(SOMAC_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SOMAC_TESTS "Build the test suite (needs Check)" ON)
+option(SOMAC_WASM "WebAssembly build for the browser explorer (emcmake; web/wasm.cmake)" OFF)
 
 include(GNUInstallDirs)
+if(NOT SOMAC_WASM)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 find_package(OpenMP REQUIRED COMPONENTS C)
+# Random123 (header-only counter-based RNG) for the tolerance study (src/mc/).
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+endif()
 
 add_compile_definitions(_DEFAULT_SOURCE)
 add_compile_options(-Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
@@ -39,11 +44,19 @@ set(SOMAC_SOURCES
   src/analysis/stage.c src/analysis/stiffness.c src/analysis/advance.c src/analysis/metrics.c
   src/analysis/shape.c src/analysis/sweep.c src/analysis/sweep_csv.c
   src/analysis/efficiency.c src/analysis/reproduce.c
-  src/spring/wahl.c src/spring/catalog.c src/spring/select.c
+  src/spring/wahl.c src/spring/catalogue.c src/spring/select.c
   src/measure/index.c src/measure/measurements.c src/measure/triangulate.c src/measure/register.c src/measure/synth.c
-  src/measure/validate.c src/measure/calibrate.c)
+  src/measure/validate.c src/measure/calibrate.c
+  src/util/msg.c src/util/stats.c src/spring/search.c src/analysis/paper.c
+  src/push/bodies.c src/push/energy.c src/push/step.c src/push/push.c
+  src/mc/spec.c src/mc/sample.c src/mc/stats.c src/mc/study.c)
 # Field sources in the equilibrium and their analyses (issue 10).
 list(APPEND SOMAC_SOURCES src/model/field_eq.c src/model/source_spec.c src/analysis/advance_source.c src/field/lines.c)
+
+if(SOMAC_WASM)
+  include(web/wasm.cmake)
+  return()
+endif()
 
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})
@@ -67,7 +80,8 @@ add_executable(somac cli/somac.c cli/common.c
   cli/write/diag.c cli/write/outdir.c cli/write/figure.c cli/write/plots.c
   cli/cmd/design.c cli/cmd/shape.c cli/cmd/advance.c cli/cmd/sweep.c cli/cmd/efficiency.c
   cli/cmd/reproduce.c cli/cmd/spring.c cli/cmd/select.c
-  cli/cmd/validate.c
+  cli/cmd/validate.c cli/cmd/push.c
+  cli/results.c cli/cmd/tolerance.c
   cli/cmd/field.c cli/cmd/actuate.c)
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
@@ -76,6 +90,17 @@ target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION
 add_executable(somac_bench bench/bench.c)
 target_include_directories(somac_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(somac_bench PRIVATE somac_static)
+
+# somac-mpi: the tolerance study over MPI ranks (issue 14), built whenever
+# MPI is found.  It reuses the CLI's objects; libsomac never links MPI.
+find_package(MPI COMPONENTS C QUIET)
+if(MPI_C_FOUND)
+  add_executable(somac_mpi mpi/somac_mpi.c cli/common.c
+    cli/write/diag.c cli/write/outdir.c cli/write/figure.c cli/cmd/tolerance.c)
+  set_target_properties(somac_mpi PROPERTIES OUTPUT_NAME somac-mpi)
+  target_include_directories(somac_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+  target_link_libraries(somac_mpi PRIVATE somac_static PkgConfig::JANSSON MPI::MPI_C)
+endif()
 
 # prefix relative to the .pc file, so the installed tree is relocatable
 file(RELATIVE_PATH SOMAC_PC_UP "/r/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/r")
@@ -88,6 +113,31 @@ install(FILES include/somac.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/somac DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/somac.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES docs/somac.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+
+# Python bindings (issue 13): python/ builds the module into build/python/somac.
+# Debian's interpreter (numpy from apt) is preferred to one found first on PATH.
+# An unsanitised python cannot load ASan/UBSan objects, so the sanitizer build
+# leaves the bindings out (tests/CMakeLists.txt reports test_python as skipped).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the bindings")
+endif()
+find_package(Python3 3.8 COMPONENTS Interpreter Development.Module NumPy)
+if(Python3_FOUND AND NOT SOMAC_SANITIZE)
+  set(SOMAC_PYTHON_DEFAULT ON)
+else()
+  set(SOMAC_PYTHON_DEFAULT OFF)
+endif()
+option(SOMAC_PYTHON "Build the Python bindings (python3-dev, python3-numpy)" ${SOMAC_PYTHON_DEFAULT})
+if(SOMAC_PYTHON AND SOMAC_SANITIZE)
+  message(STATUS "SOMAC_PYTHON: off in the sanitizer build (python cannot load ASan objects)")
+  set(SOMAC_PYTHON OFF)
+elseif(SOMAC_PYTHON AND NOT Python3_FOUND)
+  message(FATAL_ERROR "SOMAC_PYTHON=ON needs Python3 with Development.Module and NumPy "
+                      "(apt-get install python3-dev python3-numpy)")
+endif()
+if(SOMAC_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SOMAC_TESTS)
   enable_testing()
@@ -111,6 +161,26 @@ target_link_libraries(make_example PRIVATE somac_static)
 # Field-source timings (ns per evaluation).
 add_executable(somac_bench_field bench/bench_field.c)
 target_link_libraries(somac_bench_field PRIVATE somac_static)
+
+# Tolerance-study throughput (issue 14): solves/s/core, 1 vs 2 threads.
+add_executable(somac_bench_tolerance bench/bench_tolerance.c)
+target_link_libraries(somac_bench_tolerance PRIVATE somac_static)
+# Fuzz harnesses: replay drivers and ctest fuzz_regressions_* always; libFuzzer with -DSOMAC_FUZZ=ON
+add_subdirectory(fuzz)
+
+# The frictional push: one 15 mm push of each catheter.
+add_executable(somac_bench_push bench/bench_push.c)
+target_link_libraries(somac_bench_push PRIVATE somac_static)
+
+# The browser explorer (issue 17): `somac explore` copies the built page
+# (scripts/build_web.sh -> web/dist/) into a directory; installed with the
+# library as share/somac/web when it has been built.
+target_sources(somac PRIVATE cli/cmd/explore.c)
+target_compile_definitions(somac PRIVATE
+  SOMAC_WEB_BUILD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web/dist"
+  SOMAC_WEB_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/somac/web")
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/web/dist/ DESTINATION ${CMAKE_INSTALL_DATADIR}/somac/web
+        OPTIONAL)
 
 # Bronchoscopic navigation, simulated (issue 11): the phantom reader links
 # jansson into the library.

@@ -1,7 +1,13 @@
 #!/bin/sh
 # Install the Debian 12 packages somac needs (as root, or through sudo).
 set -eu
-pkgs="build-essential cmake pkg-config libgsl-dev libjansson-dev libinih-dev check jq gnuplot-nox"
+pkgs="build-essential cmake pkg-config libgsl-dev libjansson-dev libinih-dev check jq gnuplot-nox clang libclang-rt-14-dev libomp-dev python3-dev python3-numpy python3-pytest python3-matplotlib"
+# the browser explorer (web/, ctest web_browser): Emscripten, Chromium, node;
+# npm only when no npm is on PATH (a node from elsewhere brings its own)
+pkgs="$pkgs emscripten chromium nodejs"
+command -v npm >/dev/null 2>&1 || pkgs="$pkgs npm"
+# the tolerance study (issue 14): Random123 (header-only RNG), Open MPI for somac-mpi
+pkgs="$pkgs librandom123-dev libopenmpi-dev openmpi-bin"
 missing=""
 for p in $pkgs; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

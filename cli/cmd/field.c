@@ -65,7 +65,7 @@ static int write_map(const char *out, const somac *s, const somac_source *src, d
                      double gamma)
 {
     const somac_design *d = somac_get_design(s);
-    double L = somac_total_length(d);
+    double L = somac_design_total_length(d);
     static somac_advance a;
     somac *sc = somac_create(d);
     if (!sc)
@@ -117,7 +117,7 @@ static int write_map(const char *out, const somac *s, const somac_source *src, d
         fprintf(f, "\n\n");
         static double cl[4096][2];
         for (int t = 2; t <= d->segments; t++) {
-            int n = somac_centerline(sc, &a.state[t - 2], 8, cl, 4096);
+            int n = somac_centreline(sc, &a.state[t - 2], 8, cl, 4096);
             for (int k = 0; k < n; k++)
                 fprintf(f, "%.6g %.6g\n", cl[k][0] * 1e3, cl[k][1] * 1e3);
             fputc('\n', f);
@@ -165,7 +165,7 @@ int cmd_field(int argc, char **argv)
         || (at_s && (rc = parse_lengths("at", at_s, 3, p))))
         return rc;
     const somac_design *d = &c.design;
-    double tip[3] = {0.0, 0.0, d->segments * (somac_spring_length(d) + d->magnet_length)};
+    double tip[3] = {0.0, 0.0, d->segments * (somac_design_spring_length(d) + d->magnet_length)};
     if (tip_s) {
         if ((rc = parse_lengths("tip", tip_s, 2, tipyz)))
             return rc;
@@ -200,6 +200,8 @@ int cmd_field(int argc, char **argv)
         return rc;
     }
     somac_field_value v;
+    char name[64];
+    snprintf(name, sizeof name, "%s", somac_source_name(src));
     int st = somac_source_eval_full(src, theta, tip, p, &v, msg, sizeof msg);
     somac_source_free(own);
     somac_free(s);
@@ -220,9 +222,7 @@ int cmd_field(int argc, char **argv)
     if ((rc = cli_out_open(&o)))
         return rc;
     double b = sqrt(v.B[0] * v.B[0] + v.B[1] * v.B[1] + v.B[2] * v.B[2]);
-    fprintf(o.f, "Field of the %s at (%.4f, %.4f, %.4f) mm, theta = %g deg\n",
-            d->source.kind == SOMAC_SOURCE_COILS ? "coil pair"
-            : d->source.kind == SOMAC_SOURCE_MAGNET ? "magnet" : "uniform field",
+    fprintf(o.f, "Field of the %s at (%.4f, %.4f, %.4f) mm, theta = %g deg\n", name,
             p[0] * 1e3, p[1] * 1e3, p[2] * 1e3, theta * RAD2DEG);
     fprintf(o.f, "  B = (%.6f, %.6f, %.6f) mT   |B| = %.6f mT\n", v.B[0] * 1e3, v.B[1] * 1e3,
             v.B[2] * 1e3, b * 1e3);

@@ -6,7 +6,7 @@
  * the caller and filled in place.
  *
  * Threads: a context records the status and the error text of the last call
- * that takes `somac *`, and somac_stiffness() caches k_b on it, so such calls
+ * that takes `somac *`, and somac_kb() caches k_b on it, so such calls
  * on one context must not overlap.  Calls that take `const somac *` only read
  * the context: several threads may make them on one context as long as no
  * thread makes a `somac *` call on it at the same time.  Different contexts
@@ -51,8 +51,19 @@ const char *somac_strerror(int status);
 typedef enum {
     SOMAC_SOURCE_UNIFORM = 0, /* design.field u(theta) */
     SOMAC_SOURCE_COILS = 1,   /* a coil pair turned about centre by theta */
-    SOMAC_SOURCE_MAGNET = 2   /* an EPM above the plane, axis -u(theta) */
+    SOMAC_SOURCE_MAGNET = 2,  /* an EPM above the plane, axis -u(theta) */
+    SOMAC_SOURCE_SYSTEM = 3   /* fixed coils [coil1].. whose currents make
+                                 field.strength u(theta) at the aim */
 } somac_source_kind;
+
+#define SOMAC_SPEC_MAX_COILS 8 /* [coil1] .. [coil8] */
+typedef struct somac_coil_spec {
+    double centre[3];  /* [m] */
+    double axis[3];    /* any length > 0 [-] */
+    double radius;     /* one-layer loop radius [m]; 0: no such coil */
+    double turns;      /* [-] (0: 1) */
+    double current;    /* bound |I| <= current [A] */
+} somac_coil_spec;
 
 typedef struct somac_source_spec {
     int kind;            /* somac_source_kind */
@@ -66,6 +77,10 @@ typedef struct somac_source_spec {
     int aim_tip;         /* magnet: 1 the magnet follows magnet 1 (the tip) */
     double aim[2];       /* magnet, aim_tip = 0: fixed aim (y, z) [m] */
     int dipole;          /* magnet: 1 point dipole, 0 exact cylinder */
+    /* system: the coils (radius 0 ends the list), the aim (aim[]) and the
+       weight [m] of a commanded zero gradient at the aim (0: field only) */
+    somac_coil_spec coil[SOMAC_SPEC_MAX_COILS];
+    double gradient_weight;
 } somac_source_spec;
 
 typedef struct somac_design {
@@ -80,6 +95,11 @@ typedef struct somac_design {
     double lumen_distance;  /* lumen-centre distance d_p [m] */
     int n_stiffness;        /* 0: k_b from the recursive design; else == segments */
     double stiffness[SOMAC_MAX_SEGMENTS]; /* explicit k_b,n [N m/rad] */
+    double magnet_density;    /* magnet density [kg/m^3] (gravity); 0: none */
+    double gravity;           /* |g| [m/s^2]; 0: no gravity */
+    double gravity_direction; /* in-plane direction of g, an angle about +x
+                                 as every angle (0: +z; the model's world
+                                 frame is the clamp's) [rad] */
     somac_source_spec source; /* the field source (zero: the uniform field);
                                  somac_create() builds it on the context */
 } somac_design;
@@ -93,9 +113,9 @@ void somac_design_default(somac_design *d);
 int somac_design_check(const somac_design *d, char *msg, size_t msglen);
 
 /* Derived quantities. */
-double somac_spring_length(const somac_design *d);   /* l_s = r_d alpha_d [m] */
-double somac_dipole_moment(const somac_design *d);   /* |m| = B_r V / mu0 [A m^2] */
-double somac_total_length(const somac_design *d);    /* N l_s + (N+1) l_m [m] */
+double somac_design_spring_length(const somac_design *d); /* l_s = r_d alpha_d [m] */
+double somac_design_dipole_moment(const somac_design *d); /* |m| = B_r V / mu0 [A m^2] */
+double somac_design_total_length(const somac_design *d);  /* N l_s + (N+1) l_m [m] */
 
 /* ------------------------------------------------------------------------ */
 /* Context                                                                   */
@@ -145,10 +165,11 @@ int somac_source_from_spec(const somac_source_spec *sp, double strength, somac_s
                            char *msg, size_t msglen);
 const somac_source *somac_get_source(const somac *s);
 
-/* The bending stiffnesses used by analyses: the explicit list of the design
- * if it has one, otherwise those of the recursive design (computed on first
- * use).  Writes N values into kb. */
-int somac_stiffness(somac *s, double kb[SOMAC_MAX_SEGMENTS]);
+/* Cached accessor: k_b [N m/rad], the bending stiffnesses used by analyses:
+ * the explicit list of the design if it has one, otherwise those of the
+ * recursive design (somac_stiffness_design_of(), run on first use and cached
+ * on s).  Writes N values into kb. */
+int somac_kb(somac *s, double kb[SOMAC_MAX_SEGMENTS]);
 
 /* ------------------------------------------------------------------------ */
 /* Results                                                                   */

@@ -23,7 +23,8 @@ typedef enum {
     SOMAC_Q_SPRING_RATE, /* N/m; also N/mm */
     SOMAC_Q_PIXEL,       /* px (image coordinates) */
     SOMAC_Q_CURRENT,     /* A; also mA, kA */
-    SOMAC_Q_ACCELERATION /* m/s2; also m/s^2, g0 (9.80665 m/s2) */
+    SOMAC_Q_ACCELERATION, /* m/s2; also m/s^2, g0 (9.80665 m/s2) */
+    SOMAC_Q_DENSITY      /* kg/m3; also g/cm3 */
 } somac_quantity;
 
 const char *somac_quantity_name(somac_quantity q);
@@ -37,6 +38,15 @@ int somac_parse_quantity(const char *text, somac_quantity q, double *value,
  * 1e15 Pa, spring rates 1e12 N/m, masses 1e9 kg, plain numbers 1e15: "out of
  * range", naming value and limit) and a nonzero |value| at least the
  * smallest normal double ("too small"; an underflow is never "not finite"). */
+
+/* Parse a range "FROM:TO:STEP" of quantity q (units allowed on each number)
+ * into r = {from, to, step} [SI]; with def_step > 0, "FROM:TO" is accepted
+ * too and takes that step.  FROM must not exceed TO and STEP must be
+ * positive.  The one range syntax of the CLI (sweep axes, gamma, spring
+ * grids); messages: "expected FROM:TO:STEP", "FROM: <why>", "FROM (a) is
+ * greater than TO (b)", "STEP must be positive", "range too long". */
+int somac_range_parse(const char *text, somac_quantity q, double def_step, double r[3],
+                      char *msg, size_t msglen);
 
 /* Input echoed into a message: at most SOMAC_SANITIZE_CHARS characters, each
  * non-printable byte (and every byte >= 0x80) as \xNN, a backslash as \\,

@@ -18,6 +18,7 @@
 static void uniform_twin(const somac *s, somac *u)
 {
     somac__init(u, &s->d);
+    u->d.gravity = 0.0; /* the paper's model: no weight */
     u->opts = s->opts;
     if (s->have_kb) {
         memcpy(u->kb, s->kb, sizeof u->kb);
@@ -37,7 +38,7 @@ int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_adv
     memset(out, 0, sizeof *out);
     out->open_loop = open_loop;
     double kb[SOMAC_MAX_SEGMENTS];
-    int rc = somac_stiffness(s, kb);
+    int rc = somac_kb(s, kb);
     if (rc)
         return rc;
     somac u;
@@ -200,6 +201,17 @@ int somac_actuation_of(somac *s, const somac_state *st, somac_actuation *out)
         double sg = cos(half) < 0.0 ? -1.0 : 1.0; /* w >= 0 */
         out->quat[0] = sg * cos(half);
         out->quat[1] = sg * sin(half);
+    } else if (sp->kind == SOMAC_SOURCE_SYSTEM && s->src) {
+        while (out->n_coils < SOMAC_SPEC_MAX_COILS && sp->coil[out->n_coils].radius > 0.0)
+            out->n_coils++;
+        out->centre[1] = sp->aim[0];
+        out->centre[2] = sp->aim[1];
+        for (int i = 0; i < 3; i++)
+            out->axis[i] = u[i];
+        if (somac_coil_system_currents(s->src, st->theta, out->currents, &out->residual,
+                                       &out->n_bound))
+            return somac__fail(s, SOMAC_EINVAL, "coil system: no currents for theta = %g deg",
+                               st->theta * 180.0 / M_PI);
     } else if (sp->kind == SOMAC_SOURCE_COILS) {
         out->current = somac_coil_pair_current(sp->radius, sp->separation, s->d.field);
         out->centre[1] = sp->centre[0];

@@ -1,6 +1,8 @@
 /* io_impl.h -- private to libsomac: the design keys (shared by the design
- * check, the design-file reader, --set and the sweep axes), the text-file
- * reader every reader uses, and the range check of parsed quantities.
+ * check, the design-file reader, --set, the sweep axes and the public key
+ * metadata of somac/io.h), the text-file reader every reader uses, and the
+ * range check of parsed quantities.  It brings util/util_impl.h (somac__msg)
+ * to every reader.
  * Folders above io/ may include it, as may tests/ and bench/. */
 #ifndef SOMAC_IO_IMPL_H
 #define SOMAC_IO_IMPL_H
@@ -8,6 +10,7 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "util/util_impl.h"
 #include "somac/core.h"
 #include "somac/units.h"
 #include "somac/io.h"
@@ -29,13 +32,16 @@ char *somac__text_line(char **cursor);
 /* keys.c: one entry per design-file key. */
 typedef enum {
     SOMAC__KEY_REAL, SOMAC__KEY_COUNT, SOMAC__KEY_LIST,
+    SOMAC__KEY_OPTREAL, /* as REAL, but 0 (the default) means unset ([source],
+                           [gravity], [coilK], magnet.density); not sweepable */
     SOMAC__KEY_CHOICE, /* one word of `unit` ("a|b|c"), stored as its index (int) */
     SOMAC__KEY_PAIR,   /* "Y, Z" of quantity q into double[2] */
+    SOMAC__KEY_TRIPLE, /* "X, Y, Z" of quantity q into double[3] */
     SOMAC__KEY_AIM     /* "tip" or "Y, Z" (or "X, Y, Z" with X = 0): int flag
                           at offset, double[2] at offset2 */
 } somac__keytype;
-/* Keys of section [source] may stay 0 (unset) in the generic check: the
- * source spec is checked as a whole by somac_source_spec_check(). */
+/* OPTREAL keys may stay 0 (unset) in the generic check: the source spec is
+ * checked as a whole by somac__source_spec_check(). */
 typedef struct somac__key {
     const char *section, *name;
     somac__keytype type;
@@ -50,6 +56,9 @@ extern const somac__key somac__keys[];
 extern const int somac__nkeys;
 /* Index of the key section.name, or -1. */
 int somac__key_find(const char *section, const char *name);
+/* Index of the key named "section.key" by text[0..len) (split at the first
+ * '.'), or -1: the one splitter of design_set, sweep axes and reproduce. */
+int somac__key_lookup(const char *text, size_t len);
 /* Parse text into d for key k (range-checked, d changed only on success). */
 int somac__key_set(somac_design *d, int k, const char *text, char *msg, size_t n);
 /* The source spec as a whole (keys.c): -1 if good, else the key to blame. */

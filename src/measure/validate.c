@@ -8,13 +8,7 @@
 
 static void stat_of(const double *v, int n, somac_stat *s)
 {
-    double m = 0, ss = 0;
-    for (int i = 0; i < n; i++)
-        m += v[i] / n;
-    for (int i = 0; i < n; i++)
-        ss += (v[i] - m) * (v[i] - m);
-    s->mean = n ? m : 0;
-    s->sd = n > 1 ? sqrt(ss / (n - 1)) : 0;
+    somac__mean_sd(v, n, &s->mean, &s->sd);
     s->n = n;
 }
 
@@ -143,7 +137,7 @@ int somac_validate(somac *s, const somac_measurements *m, somac_validation **out
     v->ngroups = gs.ngroups;
     for (int g = 0; g < v->ngroups; g++) {
         somac_state st;
-        int ok = somac_shape(s, v->groups[g].theta, v->groups[g].t, &st) == SOMAC_OK;
+        int ok = somac_shape_state(s, v->groups[g].theta, v->groups[g].t, &st) == SOMAC_OK;
         int k = 0;
         for (int j = gs.head[g]; j >= 0; j = gs.next[j]) {
             const somac_capture *c = &m->cap[j];

@@ -251,7 +251,7 @@ static void base_frame(const nav *v, double s, int e, frame *f)
         T[j] = v->ct[lo][j] + w * (v->ct[hi][j] - v->ct[lo][j]);
     }
     /* the branches the chain can touch: within its length of the base */
-    double reach = somac_total_length(somac_get_design(v->ctx)) + 5e-3;
+    double reach = somac_design_total_length(somac_get_design(v->ctx)) + 5e-3;
     f->nnear = 0;
     for (int k = 0; k < v->ph->nb && f->nnear >= 0; k++) {
         const double *a = v->ph->p[v->ph->br[k][0]], *b = v->ph->p[v->ph->br[k][1]];
@@ -564,12 +564,12 @@ static int nav_init(somac *s, const somac_phantom *ph, int path, const somac_nav
         return SOMAC_ENOMEM;
     if (somac_status_of(v->ctx))
         return somac__fail(s, somac_status_of(v->ctx), "%s", somac_errmsg(v->ctx));
-    int rc = somac_stiffness(v->ctx, v->kb);
+    int rc = somac_kb(v->ctx, v->kb);
     if (rc)
         return somac__fail(s, rc, "%s", somac_errmsg(v->ctx));
     v->N = d.segments;
     v->lm = d.magnet_length;
-    v->ls = somac_spring_length(&d);
+    v->ls = somac_design_spring_length(&d);
     v->rm = d.magnet_diameter / 2.0;
     v->height = d.source.height;
     if (o->reach > 0.0) {
@@ -653,7 +653,7 @@ static void record(run *r, somac_nav_step *st)
     /* the wall check on the whole body, denser than the contact points:
      * the centreline of the free chain, 8 pieces per spring */
     double pts[4 * NMAX + 8 * NMAX + 8][2];
-    int np = somac_centerline(v->ctx, &sst, 8, pts, (int)(sizeof pts / sizeof pts[0]));
+    int np = somac_centreline(v->ctx, &sst, 8, pts, (int)(sizeof pts / sizeof pts[0]));
     for (int k = 0; k < np - 2; k++) { /* the last two: the base magnet */
         double w[3];
         to_world(&r->fr, pts[k], w);

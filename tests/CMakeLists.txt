@@ -117,3 +117,13 @@ target_include_directories(test_source_eq PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(test_source_eq PRIVATE somac_static PkgConfig::CHECK)
 add_test(NAME test_source_eq COMMAND test_source_eq)
 set_tests_properties(test_source_eq PROPERTIES ENVIRONMENT "CK_FORK=no;SOMAC_ROOT=${CMAKE_SOURCE_DIR}")
+
+# Bronchoscopic navigation (issue 11); the shipped phantom is what
+# tools/make_phantom.c writes.
+add_executable(test_nav test_nav.c)
+target_link_libraries(test_nav PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_nav COMMAND test_nav)
+set_tests_properties(test_nav PROPERTIES ENVIRONMENT
+  "CK_FORK=no;SOMAC_PHANTOM=${CMAKE_SOURCE_DIR}/data/phantom_bronchial.json")
+add_test(NAME phantom_data_reproducible
+         COMMAND sh -c "$<TARGET_FILE:make_phantom> | cmp - '${CMAKE_SOURCE_DIR}/data/phantom_bronchial.json'")

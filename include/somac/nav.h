@@ -132,6 +132,10 @@ typedef struct somac_nav_opts {
     double reach;        /* robot reach [m]; 0: the phantom's robot, else none */
     double robot_base[3];/* with reach > 0 [m] */
     int frames_every;    /* call the frame callback every this many pushes [10] */
+    int detect_width;    /* the controller's image: the camera's view rendered
+                            this wide (when narrower than the camera; errors
+                            are scaled to the camera's pixels); 0: the
+                            camera's own [100] */
 } somac_nav_opts;
 void somac_nav_default(somac_nav_opts *o);
 
@@ -146,8 +150,9 @@ typedef struct somac_nav_step {
     double B_tip[3];      /* field at magnet 1 [T] (phantom frame) */
     double err[2];        /* image error: detected lumen centre minus
                              image centre (u, v) [px] */
-    double det_err;       /* detected minus projected true lumen centre [px]
-                             (NAN when the true centre is out of view) */
+    double det_err;       /* |detected minus projected true lumen centre| [px]
+                             (NAN when the true centre is out of view or the
+                             path's dead end is within the look-ahead) */
     double contact_max;   /* largest contact force [N] */
     double contact_sum;   /* sum of contact forces [N] */
     double clearance;     /* smallest wall clearance minus the body radius [m] */

@@ -47,6 +47,7 @@ void somac_nav_default(somac_nav_opts *o)
     o->dhat = 1e-4;
     o->kappa = 50.0;
     o->frames_every = 10;
+    o->detect_width = 100;
 }
 
 typedef struct {
@@ -690,7 +691,16 @@ static int look(run *r, unsigned char *img, double e[2], double *det, int *nblob
                 int *tvis)
 {
     nav *v = r->v;
-    const somac_camera *cam = &v->o.camera;
+    /* detection on the camera's view at detect_width, errors in the
+     * camera's pixels */
+    somac_camera dc = v->o.camera;
+    const somac_camera *cam = &dc;
+    double scale = 1.0;
+    if (v->o.detect_width > 0 && v->o.detect_width < dc.width) {
+        scale = (double)dc.width / v->o.detect_width;
+        dc.width = v->o.detect_width;
+        dc.height = (int)lrint(dc.height / scale);
+    }
     somac_camera_render(v->ph, cam, r->eye, r->dir, r->fr.X, img);
     double target[3];
     target_point(r, target);
@@ -730,10 +740,14 @@ static int look(run *r, unsigned char *img, double e[2], double *det, int *nblob
     if (!found)
         return 0;
     somac_blob *blp = &pick;
-    e[0] = blp->c[0] - 0.5 * cam->width;
-    e[1] = blp->c[1] - 0.5 * cam->height;
-    if (*tvis)
-        *det = hypot(blp->c[0] - tpx[0], blp->c[1] - tpx[1]);
+    e[0] = scale * (blp->c[0] - 0.5 * cam->width);
+    e[1] = scale * (blp->c[1] - 0.5 * cam->height);
+    /* the detection error: only with the intended lumen open ahead (not
+     * the dead end of the path within the look-ahead) */
+    if (*tvis && r->sig_tip + v->o.look_ahead < v->L)
+        *det = scale * hypot(blp->c[0] - tpx[0], blp->c[1] - tpx[1]);
+    tpx[0] *= scale;
+    tpx[1] *= scale;
     return 1;
 }
 
@@ -850,7 +864,10 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
     }
     const somac_camera *cam = &v.o.camera;
     unsigned char *img = malloc((size_t)cam->width * (size_t)cam->height);
-    if (!img) {
+    unsigned char *frame_img = malloc((size_t)cam->width * (size_t)cam->height);
+    if (!img || !frame_img) {
+        free(frame_img);
+        free(img);
         nav_free(&v);
         return somac__fail(s, SOMAC_ENOMEM, "navigate: out of memory");
     }
@@ -894,8 +911,10 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
         res->min_clearance = fmin(res->min_clearance, st->clearance);
         if (isfinite(det))
             res->max_image_error = fmax(res->max_image_error, det);
-        if (frame_fn && (pushes % v.o.frames_every == 0))
-            frame_fn(img, cam->width, cam->height, res->n - 1, user);
+        if (frame_fn && (pushes % v.o.frames_every == 0)) { /* at the camera's size */
+            somac_camera_render(ph, cam, r.eye, r.dir, r.fr.X, frame_img);
+            frame_fn(frame_img, cam->width, cam->height, res->n - 1, user);
+        }
         pushed = 0;
         /* the EPM's reach */
         if (v.reach > 0.0 && somac__v3_dist(st->epm, v.rbase) > v.reach) {
@@ -1086,6 +1105,7 @@ done:
     rc = somac__ok(s);
 out:
     free(img);
+    free(frame_img);
     nav_free(&v);
     if (rc)
         somac_nav_result_free(res);

@@ -235,7 +235,11 @@ int cmd_navigate(int argc, char **argv)
     }
     int path = somac_phantom_path_find(ph, path_s);
     if (path < 0) {
-        cli_error("navigate: %s has no path %s", cli_q(ph_s), cli_q(path_s));
+        char names[256] = "";
+        for (int k = 0; k < somac_phantom_n_paths(ph) && strlen(names) < 200; k++)
+            snprintf(names + strlen(names), sizeof names - strlen(names), "%s%s", k ? ", " : "",
+                     cli_q(somac_phantom_path_name(ph, k)));
+        cli_error("navigate: the phantom has no path %s (its paths: %s)", cli_q(path_s), names);
         somac_phantom_free(ph);
         return EXIT_INPUT;
     }

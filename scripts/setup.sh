@@ -8,6 +8,8 @@ pkgs="$pkgs emscripten chromium nodejs"
 command -v npm >/dev/null 2>&1 || pkgs="$pkgs npm"
 # the tolerance study (issue 14): Random123 (header-only RNG), Open MPI for somac-mpi
 pkgs="$pkgs librandom123-dev libopenmpi-dev openmpi-bin"
+# bronchoscopic navigation (issue 11): stb_image_write for the endoscope frames
+pkgs="$pkgs libstb-dev"
 missing=""
 for p in $pkgs; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

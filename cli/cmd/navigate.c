@@ -25,8 +25,8 @@ static const char help[] =
     "  --phantom FILE     phantom JSON (nodes, branches, paths; see README)\n"
     "  --path NAME        the path to follow\n"
     "  --out DIR          steps.csv, summary.json, endoscope frames frame_K.png (state K)\n"
-    "                     every 10 pushes (--frames-every N; at most 200),\n"
-    "                     overview.png/.svg (the airway with the catheter)\n"
+    "                     every 10 pushes (--frames-every N; at most 200), overview.png/\n"
+    "                     .svg and animation.gif (the airway with the catheter, top view)\n"
     "  --model-based      steer with the model and the map instead (to compare)\n"
     "  --size PX          camera width = height [400]; --fov ANGLE [120deg]\n"
     "  --step LENGTH      insertion per push [1mm]; --tol PX push tolerance [4 %% of size]\n"
@@ -165,7 +165,45 @@ static int overview(outdir *o, const somac_phantom *ph, const somac_nav_result *
              "plot 'overview.dat' index 0 u 1:2 w l lc rgb '#888888' lw 1, "
              "'' index 1 u 1:2 w lp lc rgb '#c03020' pt 7 ps 0.4 lw 1.5\n",
              path, r->reached ? "reached" : "not reached");
-    return fig_render(o, "overview", body, 900, 1100);
+    if (fig_render(o, "overview", body, 900, 1100))
+        return -1;
+    /* the animation: the catheter every 5 mm of insertion (and the last
+     * state) over the airway, the axes fixed to the phantom's extent */
+    f = outdir_open(o, "animation.dat");
+    if (!f)
+        return EXIT_IO;
+    double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (int b = 0; b < somac_phantom_n_branches(ph); b++) {
+        double a[3], c2[3], ra, rb;
+        somac_phantom_branch(ph, b, a, c2, &ra, &rb);
+        for (int j = 0; j < 2; j++) {
+            lo[j] = fmin(lo[j], fmin(a[j] - ra, c2[j] - rb) * 1e3);
+            hi[j] = fmax(hi[j], fmax(a[j] + ra, c2[j] + rb) * 1e3);
+        }
+    }
+    int nf = 0;
+    last = -1;
+    for (int k = 0; k < r->n; k++) {
+        const somac_nav_step *s = &r->steps[k];
+        int mm = (int)lrint(s->insertion * 1e3);
+        if (!(k == r->n - 1 || (s->push && mm % 5 == 0 && mm != last)))
+            continue;
+        last = mm;
+        for (int i = 0; i <= N; i++)
+            fprintf(f, "%.5f %.5f\n", s->magnets[i][0] * 1e3, s->magnets[i][1] * 1e3);
+        fprintf(f, "\n\n");
+        nf++;
+    }
+    if ((rc = outdir_close(o, f, "animation.dat")))
+        return rc;
+    snprintf(body, sizeof body,
+             "set xlabel \"x [mm]\"\nset ylabel \"y [mm]\"\nset size ratio -1\nunset key\n"
+             "set xrange [%.3f:%.3f]\nset yrange [%.3f:%.3f]\n"
+             "do for [i=0:%d] {\n  set title sprintf(\"path %s: frame %%d of %d\", i + 1)\n"
+             "  plot 'overview.dat' index 0 u 1:2 w l lc rgb '#888888' lw 1, "
+             "'animation.dat' index i u 1:2 w lp lc rgb '#c03020' pt 7 ps 0.6 lw 2\n}\n",
+             lo[0] - 5, hi[0] + 5, lo[1] - 5, hi[1] + 5, nf - 1, path, nf);
+    return fig_render_gif(o, "animation", body, 500, 700, 8);
 }
 
 int cmd_navigate(int argc, char **argv)

@@ -191,3 +191,6 @@ target_link_libraries(somac_shared PUBLIC PkgConfig::JANSSON)
 add_executable(make_phantom tools/make_phantom.c)
 target_link_libraries(make_phantom PRIVATE m)
 target_sources(somac PRIVATE cli/cmd/navigate.c cli/write/png.c)
+# Simulated navigation timings (issue 11).
+add_executable(somac_bench_nav bench/bench_nav.c)
+target_link_libraries(somac_bench_nav PRIVATE somac_static)

@@ -82,7 +82,7 @@ double somac_phantom_clearance(const somac_phantom *ph, const double p[3], doubl
 typedef struct somac_camera {
     int width, height;  /* pixels [default 400 x 400] */
     double fov;         /* full horizontal field of view [rad] [120 deg] */
-    double range;       /* rays end here: dark beyond [m] [0.06] */
+    double range;       /* rays end here: dark beyond [m] [0.04] */
     double falloff;     /* brightness 1 / (1 + (d / falloff)^2) [m] [0.015] */
 } somac_camera;
 void somac_camera_default(somac_camera *c);

@@ -14,7 +14,7 @@ void somac_camera_default(somac_camera *c)
     c->width = 400;
     c->height = 400;
     c->fov = 120.0 * M_PI / 180.0;
-    c->range = 0.06;
+    c->range = 0.04;
     c->falloff = 0.015;
 }
 

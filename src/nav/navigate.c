@@ -881,7 +881,7 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
     rc = run_solve(&r, why, sizeof why);
     if (rc) {
         fail_run(res, "the start state cannot be solved", 0, 0);
-        snprintf(res->reason, sizeof res->reason, "the start state cannot be solved: %s", why);
+        snprintf(res->reason, sizeof res->reason, "the start state cannot be solved: %.120s", why);
         goto done;
     }
     double J[2] = {0, 0}, e[2] = {0, 0};
@@ -953,7 +953,13 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
             e[0] = em[0], e[1] = em[1];
         int final_edge = r.tip_edge == v.ne - 1;
         if (!have && !final_edge) {
-            fail_run(res, "no lumen in view at insertion %.1f mm", r.s * 1e3, 0);
+            double tq[3], dq[3];
+            target_point(&r, tq);
+            for (int j = 0; j < 3; j++)
+                dq[j] = tq[j] - r.eye[j];
+            fail_run(res, "no lumen in view at insertion %.1f mm: the intended lumen is %.0f deg "
+                     "off the tip's axis (a turn the tip cannot be steered into view of)",
+                     r.s * 1e3, angle_between(r.dir, dq) * 180.0 / M_PI);
             break;
         }
         /* The planar model steers in the plane only: the image's u (the
@@ -981,7 +987,7 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
             res->stalled++;
             r.theta = best_th;
             if (run_solve(&r, why, sizeof why)) {
-                snprintf(res->reason, sizeof res->reason, "the best state cannot be solved: %s",
+                snprintf(res->reason, sizeof res->reason, "the best state cannot be solved: %.120s",
                          why);
                 break;
             }
@@ -1001,7 +1007,7 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
             }
             if (push_to(&r, r.s + v.o.step, why, sizeof why)) {
                 snprintf(res->reason, sizeof res->reason,
-                         "the push to insertion %.1f mm cannot be solved: %s",
+                         "the push to insertion %.1f mm cannot be solved: %.120s",
                          (r.s + v.o.step) * 1e3, why);
                 break;
             }
@@ -1027,7 +1033,7 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
             /* probing move (model-free: once; model-based: the model's derivative) */
             r.theta = th_old + v.o.probe;
             if (run_solve(&r, why, sizeof why)) {
-                snprintf(res->reason, sizeof res->reason, "a probing move cannot be solved: %s",
+                snprintf(res->reason, sizeof res->reason, "a probing move cannot be solved: %.120s",
                          why);
                 break;
             }
@@ -1077,7 +1083,7 @@ int somac_navigate(somac *s, const somac_phantom *ph, int path, const somac_nav_
         }
         if (bad) {
             snprintf(res->reason, sizeof res->reason,
-                     "the state at theta = %.1f deg, insertion %.1f mm cannot be solved: %s",
+                     "the state at theta = %.1f deg, insertion %.1f mm cannot be solved: %.120s",
                      r.theta * 180.0 / M_PI, r.s * 1e3, why);
             break;
         }

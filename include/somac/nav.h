@@ -40,7 +40,8 @@ typedef struct somac_phantom somac_phantom; /* opaque */
  *   {"nodes": [{"id": "t0", "p": [x, y, z], "r": radius}, ...],
  *    "branches": [["t0", "c1"], ...],
  *    "paths": {"a": ["t0", "c1", ...], ...},
- *    "robot": {"base": [x, y, z], "reach": R}}          (optional)
+ *    "robot": {"base": [x, y, z], "reach": R},           (optional)
+ *    "comment": "..."}                                   (optional)
  * Checked: every member's type, finite numbers, unique ids, radius > 0,
  * each branch's nodes known and the branch longer than its larger radius,
  * no repeated branch, each path at least two nodes along branches.  On

@@ -281,7 +281,7 @@ int somac_phantom_parse(const char *text, size_t len, const char *name, somac_ph
         json_t *val;
         json_object_foreach(root, key, val) {
             if (strcmp(key, "nodes") && strcmp(key, "branches") && strcmp(key, "paths") &&
-                strcmp(key, "robot") && strcmp(key, "source") && strcmp(key, "comment")) {
+                strcmp(key, "robot") && strcmp(key, "comment")) {
                 rc = fail(msg, msglen, name, "unknown member \"%s\"", q(key, b, sizeof b));
                 break;
             }

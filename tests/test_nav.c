@@ -99,6 +99,44 @@ START_TEST(shipped_phantom)
         ck_assert_int_ge(p, 0);
         ck_assert_double_eq_tol(somac_phantom_path_length(ph, p) * 100.0, paper_cm[k], 0.05);
     }
+    /* turns at the interior nodes, from the coordinates */
+    double turn[3][16];
+    int nt[3];
+    for (int k = 0; k < 3; k++) {
+        int p = somac_phantom_path_find(ph, names[k]);
+        int n = somac_phantom_path_node(ph, p, 0, NULL);
+        double q[16][3];
+        for (int i = 0; i < n && i < 16; i++)
+            somac_phantom_path_node(ph, p, i, q[i]);
+        nt[k] = 0;
+        for (int i = 1; i + 1 < n && i < 15; i++) {
+            double u[3], w[3], uu = 0, ww = 0, uw = 0;
+            for (int j = 0; j < 3; j++) {
+                u[j] = q[i][j] - q[i - 1][j];
+                w[j] = q[i + 1][j] - q[i][j];
+                uu += u[j] * u[j];
+                ww += w[j] * w[j];
+                uw += u[j] * w[j];
+            }
+            turn[k][nt[k]++] = acos(uw / sqrt(uu * ww)) / DEG;
+        }
+        if (k == 2) { /* path c: the last branch against the trachea */
+            double u[3], w[3], uu = 0, ww = 0, uw = 0;
+            for (int j = 0; j < 3; j++) {
+                u[j] = q[1][j] - q[0][j];
+                w[j] = q[n - 1][j] - q[n - 2][j];
+                uu += u[j] * u[j];
+                ww += w[j] * w[j];
+                uw += u[j] * w[j];
+            }
+            double ang = acos(uw / sqrt(uu * ww)) / DEG;
+            ck_assert_msg(ang > 80.0 && ang <= 90.0, "path c ends %g deg from the trachea", ang);
+        }
+    }
+    int sixty = 0;
+    for (int i = 0; i < nt[0]; i++)
+        sixty += fabs(turn[0][i] - 60.0) < 0.5;
+    ck_assert_int_eq(sixty, 2); /* path a: two 60 deg turns */
     ck_assert_int_eq(somac_phantom_path_find(ph, "z"), -1);
     somac_phantom_free(ph);
 }

@@ -61,6 +61,9 @@ const char *somac_phantom_path_name(const somac_phantom *ph, int k);
 int somac_phantom_path_find(const somac_phantom *ph, const char *name);
 /* Path length [m]: the sum of its branches' lengths, node to node. */
 double somac_phantom_path_length(const somac_phantom *ph, int k);
+/* Node i of path k: its position p [m] (may be NULL); returns the path's
+ * number of nodes (0 for a bad k; p untouched when i is out of range). */
+int somac_phantom_path_node(const somac_phantom *ph, int k, int i, double p[3]);
 /* Branch i: end points a, b [m] and radii ra, rb [m]. */
 void somac_phantom_branch(const somac_phantom *ph, int i, double a[3], double b[3],
                           double *ra, double *rb);

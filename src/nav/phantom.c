@@ -463,3 +463,13 @@ int somac_phantom_robot(const somac_phantom *ph, double base[3], double *reach)
         *reach = ph->reach;
     return 1;
 }
+
+int somac_phantom_path_node(const somac_phantom *ph, int k, int i, double p[3])
+{
+    if (!ph || k < 0 || k >= ph->np)
+        return 0;
+    if (p && i >= 0 && i < ph->plen[k])
+        for (int j = 0; j < 3; j++)
+            p[j] = ph->p[ph->pnode[k][i]][j];
+    return ph->plen[k];
+}

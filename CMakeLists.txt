@@ -181,3 +181,16 @@ target_compile_definitions(somac PRIVATE
   SOMAC_WEB_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/somac/web")
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/web/dist/ DESTINATION ${CMAKE_INSTALL_DATADIR}/somac/web
         OPTIONAL)
+
+# Bronchoscopic navigation, simulated (issue 11): the phantom reader links
+# jansson into the library.
+target_sources(somac_obj PRIVATE src/nav/phantom.c src/nav/camera.c src/nav/navigate.c)
+target_link_libraries(somac_obj PUBLIC PkgConfig::JANSSON)
+target_link_libraries(somac_static PUBLIC PkgConfig::JANSSON)
+target_link_libraries(somac_shared PUBLIC PkgConfig::JANSSON)
+add_executable(make_phantom tools/make_phantom.c)
+target_link_libraries(make_phantom PRIVATE m)
+target_sources(somac PRIVATE cli/cmd/navigate.c cli/write/png.c)
+# Simulated navigation timings (issue 11).
+add_executable(somac_bench_nav bench/bench_nav.c)
+target_link_libraries(somac_bench_nav PRIVATE somac_static)

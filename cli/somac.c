@@ -21,6 +21,7 @@ static const char usage[] =
     "  advance   steering-pivot advancement toward a target direction\n"
     "  field     the source's field and gradient at a point, or a map\n"
     "  actuate   EPM poses or coil currents for an advancement\n"
+    "  navigate  bronchoscopic navigation through an airway phantom (simulated)\n"
     "  sweep     sensitivity of the pivot and shape to design parameters\n"
     "  efficiency  bending and propulsion efficiency against a comparison\n"
     "  reproduce the paper's whole simulation section: tables, figures, report\n"
@@ -65,7 +66,8 @@ int main(int argc, char **argv)
                   {"select", cmd_select}, {"validate", cmd_validate},
                   {"push", cmd_push}, {"explore", cmd_explore},
                   {"field", cmd_field}, {"actuate", cmd_actuate},
-                  {"tolerance", cmd_tolerance}};
+                  {"tolerance", cmd_tolerance},
+                  {"navigate", cmd_navigate}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

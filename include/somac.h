@@ -12,6 +12,8 @@
  *   somac/reproduce.h  the paper's whole simulation section
  *   somac/spring.h     helical springs, catalogues, selection
  *   somac/paper.h      the numbers the paper prints (Tables I, II; Figs. 5, 6)
+ *   somac/nav.h        airway phantoms, the catheter in the airway, tip camera,
+ *                      lumen detection, visual-feedback navigation
  *   somac/measure.h    measurements, triangulation, registration, validation,
  *                      calibration, synthesis
  *   somac/push.h       propulsion transmission: a frictional push simulation
@@ -63,5 +65,6 @@
 #include "somac/paper.h"
 #include "somac/push.h"
 #include "somac/tolerance.h"
+#include "somac/nav.h"
 
 #endif /* SOMAC_H */

@@ -108,3 +108,6 @@ target_link_libraries(make_example PRIVATE somac_static)
 # Field-source timings (ns per evaluation).
 add_executable(somac_bench_field bench/bench_field.c)
 target_link_libraries(somac_bench_field PRIVATE somac_static)
+
+# Performance (issue 15): the O(t) Newton step, the batch kernel, the number printer.
+target_sources(somac_obj PRIVATE src/solve/structured.c)

@@ -42,3 +42,14 @@ add_test(NAME cli_stdout_full
 # needing root and tmpfs print "skip:" and pass.
 add_test(NAME test_faults
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.sh $<TARGET_FILE:somac>)
+
+# The O(t) Newton step against the dense LU; the batch kernel against the
+# scalar path; the shortest round-trip number printer (issue 15).
+foreach(t test_solve)
+  add_executable(${t} ${t}.c)
+  target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_compile_definitions(${t} PRIVATE SOMAC_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
+  target_link_libraries(${t} PRIVATE somac_static PkgConfig::CHECK)
+  add_test(NAME ${t} COMMAND ${t})
+  set_tests_properties(${t} PROPERTIES ENVIRONMENT "CK_FORK=no")
+endforeach()

@@ -183,3 +183,65 @@ int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
     full_eval(s, t, theta, alpha, kb, t, F, J, NULL, NULL, NULL);
     return SOMAC_OK;
 }
+
+/* somac__residual() with the Jacobian by its terms (somac__jparts) instead of
+ * the dense n x n matrix: the same loop as full_eval() with the same rounding
+ * of F, O(t) work and memory.  Only for the uniform field of the design (a
+ * field with a gradient adds position terms to every row and the structure is
+ * lost: such problems return 1 and take the dense path). */
+int somac__residual_parts(const somac__problem *p, const double *x, double *F,
+                          somac__jparts *jp)
+{
+    const somac *s = p->s;
+    int t = p->t;
+    int align = p->kind == SOMAC__DESIGN || (p->kind == SOMAC__ADVANCE && t >= 3);
+    int neq = p->kind == SOMAC__DESIGN ? t - 1 : t;
+    const double *kb = p->kb;
+    double theta, alpha[SOMAC__NMAX];
+    double phi[SOMAC__NMAX], pos[SOMAC__NMAX][2], dp1[SOMAC__NMAX][2];
+    double cphi[SOMAC__NMAX], sphi[SOMAC__NMAX];
+    somac__arc arc[SOMAC__NMAX];
+
+    somac__unpack(p, x, &theta, alpha);
+    for (int i = 0; i < t; i++)
+        somac__arc_eval(s, alpha[i], &arc[i]);
+    somac__chain_arcs(t, arc, phi, cphi, sphi, pos, (align && jp) ? dp1 : NULL);
+    double st, ct;
+    sincos(theta, &st, &ct);
+    double S = 0.0, bad = 0.0; /* bad: 0 * (sum of everything), NaN if any is not finite */
+    for (int n = 0; n < neq; n++) {
+        S += s->mB * (st * cphi[n] - ct * sphi[n]);
+        double dg, tin, teq;
+        somac__interaction_arc(s, &arc[n], &tin, &teq, jp ? &dg : NULL);
+        F[n] = (S + tin + teq) / kb[n] - alpha[n];
+        bad += 0.0 * F[n];
+        if (jp) {
+            jp->c[n] = s->mB * (ct * cphi[n] + st * sphi[n]);
+            jp->e[n] = dg - kb[n];
+            jp->kb[n] = kb[n];
+            bad += 0.0 * (jp->c[n] + jp->e[n]);
+        }
+    }
+    if (jp) {
+        jp->m = neq;
+        jp->bordered = p->kind != SOMAC__FORWARD;
+    }
+    if (align) {
+        double wy = p->target[0] - pos[0][0], wz = p->target[1] - pos[0][1];
+        F[neq] = remainder(phi[0] - atan2(-wy, wz), 2.0 * M_PI);
+        bad += 0.0 * F[neq];
+        if (jp) {
+            double iw2 = 1.0 / (wy * wy + wz * wz);
+            for (int k = 0; k < neq; k++) {
+                jp->a[k] = 1.0 - (wz * dp1[k][0] - wy * dp1[k][1]) * iw2;
+                bad += 0.0 * jp->a[k];
+            }
+        }
+    } else if (p->kind == SOMAC__ADVANCE) { /* t = 2: alpha_1 + alpha_2 = gamma */
+        F[neq] = alpha[0] + alpha[1] - p->gamma;
+        bad += 0.0 * F[neq];
+        if (jp)
+            jp->a[0] = jp->a[1] = 1.0;
+    }
+    return bad == 0.0 ? 0 : -1;
+}

@@ -85,6 +85,7 @@ typedef struct somac__problem {
     double alpha_fix;  /* DESIGN: alpha_t */
     double gamma;      /* ADVANCE, t = 2 */
     double target[2];  /* DESIGN, ADVANCE t >= 3: lumen centre p_t */
+    int dense;         /* 1: Newton uses the dense Jacobian (the reference path) */
 } somac__problem;
 
 int somac__problem_size(const somac__problem *p);
@@ -93,6 +94,27 @@ void somac__unpack(const somac__problem *p, const double *x, double *theta,
                    double *alpha);
 /* F (and J row-major n x n if J != NULL); returns 0, or -1 if non-finite. */
 int somac__residual(const somac__problem *p, const double *x, double *F, double *J);
+/* The Newton matrix of somac__residual() by its terms, for the O(t) step of
+ * solve/structured.c.  With m angle unknowns in the torque rows (t, DESIGN
+ * t-1), c_i = |m||B| cos(theta - phi_i), e_i = dg_i/dalpha_i - k_b,i and L the
+ * all-ones lower triangle, the torque rows times k_b read
+ *   (L c) dtheta + (diag(e) - L diag(c) L^T) dalpha = -k_b F,
+ * and the extra row (alignment or alpha_1 + alpha_2 = gamma) is
+ *   a . dalpha = -F_extra (no theta term).  FORWARD has neither theta nor the
+ * extra row. */
+typedef struct somac__jparts {
+    int m;                    /* angle unknowns of the torque block */
+    int bordered;             /* 1: theta column and extra row (DESIGN, ADVANCE) */
+    double c[SOMAC__NMAX];    /* |m||B| cos(theta - phi_i) [N m] */
+    double e[SOMAC__NMAX];    /* d(t_in + t_eq)/dalpha_i - k_b,i [N m/rad] */
+    double kb[SOMAC__NMAX];   /* k_b,i [N m/rad] */
+    double a[SOMAC__NMAX];    /* extra row, d/dalpha_1..m [1/rad] */
+} somac__jparts;
+/* F as somac__residual() (same rounding) and, if jp != NULL, the parts of J.
+ * Returns 0, -1 if non-finite, 1 if the problem has no such structure (then
+ * use somac__residual()). */
+int somac__residual_parts(const somac__problem *p, const double *x, double *F,
+                          somac__jparts *jp);
 /* Bounds of the unknowns. */
 void somac__bounds(const somac__problem *p, double *lo, double *hi);
 /* Largest |F_i| at x, or +inf when non-finite. */

@@ -3,9 +3,11 @@
  * (hybrid.c) and the final check of check.c; relax.c holds the
  * pseudo-transient continuation used where a forward branch ends.
  *
- * Newton allocates nothing: the residual and Jacobian live in stack arrays and
- * each step is solved in place by somac__dense_solve() (Gaussian elimination
- * with partial pivoting); GSL is used only by the hybridsj fallback, which
+ * Newton allocates nothing: the residual and Jacobian live in stack arrays.
+ * By default each step is solved in O(t) from the Jacobian's terms
+ * (structured.c); a problem with dense = 1, one without that structure, or a
+ * step meeting a small pivot uses the dense Jacobian and somac__dense_solve()
+ * (Gaussian elimination with partial pivoting), the tested reference; GSL is used only by the hybridsj fallback, which
  * allocates its workspace per call.  Success is declared only after the
  * residual is re-evaluated at the returned point and found below ftol with
  * every unknown inside its bounds.
@@ -14,10 +16,42 @@
 
 #include "solve_impl.h"
 
+/* x into [lo, hi]; comparisons rather than fmin/fmax (no calls; a NaN goes to
+ * lo exactly as with fmax) */
 static void clamp(int n, double *x, const double *lo, const double *hi)
 {
-    for (int i = 0; i < n; i++)
-        x[i] = fmin(fmax(x[i], lo[i]), hi[i]);
+    for (int i = 0; i < n; i++) {
+        double v = x[i] > lo[i] ? x[i] : lo[i];
+        x[i] = v < hi[i] ? v : hi[i];
+    }
+}
+
+/* One evaluation and its Jacobian: the parts (structured) or dense J. */
+typedef struct jac {
+    somac__jparts jp;
+    double J[SOMAC__NMAX * SOMAC__NMAX];
+} jac;
+
+static int eval(const somac__problem *p, int structured, const double *x, double *F,
+                jac *j)
+{
+    return structured ? somac__residual_parts(p, x, F, &j->jp) : somac__residual(p, x, F, j->J);
+}
+
+/* The step dx at x: the O(t) solve, or the dense LU (also where the structured
+ * solve meets a small pivot; the dense Jacobian is then evaluated at x). */
+static int step(const somac__problem *p, int structured, const double *x, const double *F,
+                jac *j, double *dx)
+{
+    int n = somac__problem_size(p);
+    if (structured) {
+        if (somac__structured_step(&j->jp, F, dx) == 0)
+            return 0;
+        double Fd[SOMAC__NMAX];
+        if (somac__residual(p, x, Fd, j->J) != 0)
+            return -1;
+    }
+    return somac__dense_solve(n, j->J, F, dx);
 }
 
 static int newton(const somac__problem *p, double *x, somac_stats *st)
@@ -25,21 +59,26 @@ static int newton(const somac__problem *p, double *x, somac_stats *st)
     const somac_solver_opts *o = &p->s->opts;
     int n = somac__problem_size(p);
     double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
-    double F[SOMAC__NMAX], J[SOMAC__NMAX * SOMAC__NMAX];
-    double Ft[SOMAC__NMAX], Jt[SOMAC__NMAX * SOMAC__NMAX];
-    double dx[SOMAC__NMAX], xt[SOMAC__NMAX];
+    double Fbuf[2][SOMAC__NMAX], dx[SOMAC__NMAX], xt[SOMAC__NMAX];
+    jac jbuf[2];
+    double *F = Fbuf[0], *Ft = Fbuf[1];
+    jac *J = &jbuf[0], *Jt = &jbuf[1];
+    int structured = !p->dense;
 
     somac__bounds(p, lo, hi);
     clamp(n, x, lo, hi);
     st->evaluations++;
-    if (somac__residual(p, x, F, J) != 0)
+    int rc = eval(p, structured, x, F, J);
+    if (rc == 1) /* no structure (a field with a gradient): dense from here on */
+        rc = eval(p, structured = 0, x, F, J);
+    if (rc != 0)
         return SOMAC_ENOCONV;
     for (int it = 0; it < o->max_iter; it++) {
         st->residual = somac__maxabs(n, F); /* F is evaluated at the current x */
         if (st->residual <= o->ftol)
             return SOMAC_OK;
         double f2 = somac__sumsq(n, F);
-        if (somac__dense_solve(n, J, F, dx) != 0)
+        if (step(p, structured, x, F, J, dx) != 0)
             return SOMAC_ENOCONV;
         st->iterations++;
         double lambda = 1.0;
@@ -48,7 +87,7 @@ static int newton(const somac__problem *p, double *x, somac_stats *st)
                 xt[i] = x[i] + lambda * dx[i];
             clamp(n, xt, lo, hi);
             st->evaluations++;
-            if (somac__residual(p, xt, Ft, Jt) == 0
+            if (eval(p, structured, xt, Ft, Jt) == 0
                 && somac__sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2)
                 break;
             lambda *= 0.5;
@@ -56,8 +95,12 @@ static int newton(const somac__problem *p, double *x, somac_stats *st)
                 return SOMAC_ENOCONV;
         }
         memcpy(x, xt, sizeof(double) * (size_t)n);
-        memcpy(F, Ft, sizeof(double) * (size_t)n);
-        memcpy(J, Jt, sizeof(double) * (size_t)n * (size_t)n);
+        double *tf = F;
+        F = Ft;
+        Ft = tf;
+        jac *tj = J;
+        J = Jt;
+        Jt = tj;
     }
     st->residual = somac__maxabs(n, F);
     return st->residual <= o->ftol ? SOMAC_OK : SOMAC_ENOCONV;

@@ -25,17 +25,24 @@ static inline double somac__sumsq(int n, const double *F)
     return s;
 }
 
+/* (a comparison, not fmax(): the same result, NaN ignored, without a call) */
 static inline double somac__maxabs(int n, const double *F)
 {
     double m = 0.0;
-    for (int i = 0; i < n; i++)
-        m = fmax(m, fabs(F[i]));
+    for (int i = 0; i < n; i++) {
+        double a = fabs(F[i]);
+        m = a > m ? a : m;
+    }
     return m;
 }
 
 /* check.c: the final test of a solve: finite, inside the bounds, residual
  * below tolerance (fresh != 0: the residual is evaluated again at x). */
 int somac__check(const somac__problem *p, const double *x, somac_stats *st, int fresh);
+
+/* structured.c: the Newton step J dx = -F from the parts of J in O(t); -1 on
+ * a small pivot (then solve densely). */
+int somac__structured_step(const somac__jparts *jp, const double *F, double *dx);
 
 /* hybrid.c: GSL's hybridsj from x (unbounded; allocates its workspace). */
 int somac__hybrid(const somac__problem *p, double *x, somac_stats *st);

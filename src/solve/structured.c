@@ -1,0 +1,188 @@
+/* structured.c -- the Newton step of eq. (8) in O(t) from the Jacobian's
+ * terms (somac__jparts, model/equilibrium.c).
+ *
+ * The torque rows times k_b are  (L c) dtheta + (E - L C L^T) dalpha = -k_b F,
+ * with E = diag(e), C = diag(c) and L the all-ones lower triangle.  In
+ * y = L^T dalpha (y_i = dalpha_i + ... + dalpha_m) and after L^-1 on the left
+ * (differences of consecutive rows) this is
+ *   c dtheta + T y = g,   g_i = r_i - r_{i-1},  r = -k_b F,
+ *   T = L^-1 E L^-T - C   tridiagonal, symmetric:
+ *   T_ii = e_i + e_{i-1} - c_i (e_0 term absent for i = 1), T_{i,i-1} = -e_{i-1},
+ * and the extra row a . dalpha = -F_x becomes b . y = -F_x with b = L^-1 a
+ * (b_i = a_i - a_{i-1}).  One factorisation of T serves T u = g and T v = c;
+ * then dtheta = (b.u + F_x) / (b.v) and y = u - dtheta v (block elimination of
+ * the border, i.e. Sherman-Morrison for the theta column), and
+ * dalpha_i = y_i - y_{i+1}.  The factorisation is Gaussian elimination with
+ * partial pivoting on the tridiagonal (LAPACK's dgtsv); a pivot small against
+ * the norm of T, or a border b.v small against its terms (cancellation), sends
+ * the step to the dense LU (the caller does that when this returns -1). */
+#include "solve_impl.h"
+
+#define SOMAC__PIVOT_TOL 1e-12 /* pivot / max row sum of T below which the dense LU is used */
+#define SOMAC__BORDER_TOL 1e-2 /* |b.v| / sum |b_i v_i| below which the dense LU is used */
+
+static inline double absd(double v)
+{
+    return v < 0.0 ? -v : v;
+}
+
+/* T factorised by rows: pivots (inverted), the two super-diagonals of U and
+ * the multipliers with their row interchanges. */
+typedef struct tri {
+    int m;
+    double iw[SOMAC__NMAX], du[SOMAC__NMAX], du2[SOMAC__NMAX], l[SOMAC__NMAX];
+    int swap[SOMAC__NMAX];
+} tri;
+
+/* Gaussian elimination with partial pivoting (LAPACK's dgtsv scheme); -1 if
+ * a pivot is below SOMAC__PIVOT_TOL times the largest row sum (or NaN). */
+static int tri_factor(tri *f, int m, double *dl, double *d, double *du)
+{
+    double tnorm = 0.0;
+    for (int i = 0; i < m; i++) {
+        double rs = absd(d[i]) + (i ? absd(dl[i - 1]) : 0.0) + (i + 1 < m ? absd(du[i]) : 0.0);
+        tnorm = rs > tnorm ? rs : tnorm;
+        f->du2[i] = 0.0;
+    }
+    f->m = m;
+    for (int i = 0; i < m - 1; i++) {
+        if (absd(d[i]) >= absd(dl[i])) {
+            double l = dl[i] / d[i];
+            d[i + 1] -= l * du[i];
+            f->l[i] = l;
+            f->swap[i] = 0;
+        } else {
+            double l = d[i] / dl[i], tmp = d[i + 1];
+            d[i] = dl[i];
+            d[i + 1] = du[i] - l * tmp;
+            if (i < m - 2) {
+                f->du2[i] = du[i + 1];
+                du[i + 1] = -l * du[i + 1];
+            }
+            du[i] = tmp;
+            f->l[i] = l;
+            f->swap[i] = 1;
+        }
+    }
+    for (int i = 0; i < m; i++) {
+        if (!(absd(d[i]) > SOMAC__PIVOT_TOL * tnorm))
+            return -1;
+        f->iw[i] = 1.0 / d[i];
+        f->du[i] = i + 1 < m ? du[i] : 0.0;
+    }
+    return 0;
+}
+
+/* T x = b in place. */
+static void tri_solve(const tri *f, double *b)
+{
+    int m = f->m;
+    for (int i = 0; i < m - 1; i++) {
+        if (f->swap[i]) {
+            double tmp = b[i];
+            b[i] = b[i + 1];
+            b[i + 1] = tmp - f->l[i] * b[i + 1];
+        } else {
+            b[i + 1] -= f->l[i] * b[i];
+        }
+    }
+    double b1 = 0.0, b2 = 0.0;
+    for (int i = m - 1; i >= 0; i--) {
+        double x = (b[i] - f->du[i] * b1 - f->du2[i] * b2) * f->iw[i];
+        b[i] = x;
+        b2 = b1;
+        b1 = x;
+    }
+}
+
+/* The residual of the torque rows times k_b, rho = -k_b F - (L c dth +
+ * (E - L C L^T) dalpha), differenced (L^-1 rho) into g, and of the extra row,
+ * -F_x - a.dalpha (returned). */
+static double residual(const somac__jparts *jp, const double *F, double dth,
+                       const double *da, double *g)
+{
+    int m = jp->m;
+    double y[SOMAC__NMAX + 1];
+    y[m] = 0.0;
+    for (int i = m - 1; i >= 0; i--)
+        y[i] = y[i + 1] + da[i];
+    double lc = 0.0, lcy = 0.0, rp = 0.0, ra = jp->bordered ? -F[m] : 0.0;
+    for (int i = 0; i < m; i++) {
+        lc += jp->c[i];
+        lcy += jp->c[i] * y[i];
+        double r = -jp->kb[i] * F[i] - (lc * dth + jp->e[i] * da[i] - lcy);
+        g[i] = r - rp;
+        rp = r;
+        ra -= jp->a[i] * da[i];
+    }
+    return ra;
+}
+
+/* From u = T^-1 g, v = T^-1 c and the extra row's right-hand side f: the
+ * step (dth, dalpha); dth = 0 when not bordered.  -1 on a small border. */
+static int border(const somac__jparts *jp, const double *u, const double *v, double f,
+                  double *dth, double *da)
+{
+    int m = jp->m;
+    double t = 0.0;
+    if (jp->bordered) {
+        double bu = 0.0, bv = 0.0, bvabs = 0.0, ap = 0.0;
+        for (int i = 0; i < m; i++) {
+            double b = jp->a[i] - ap;
+            ap = jp->a[i];
+            bu += b * u[i];
+            bv += b * v[i];
+            bvabs += absd(b * v[i]);
+        }
+        if (!(absd(bv) > SOMAC__BORDER_TOL * bvabs))
+            return -1;
+        t = (bu - f) / bv;
+    }
+    double yn = 0.0;
+    for (int i = m - 1; i >= 0; i--) {
+        double y = u[i] - t * v[i];
+        da[i] = y - yn;
+        yn = y;
+    }
+    *dth = t;
+    return 0;
+}
+
+int somac__structured_step(const somac__jparts *jp, const double *F, double *dx)
+{
+    int m = jp->m, b = jp->bordered;
+    double dl[SOMAC__NMAX], d[SOMAC__NMAX], du[SOMAC__NMAX];
+    double u[SOMAC__NMAX], v[SOMAC__NMAX], da[SOMAC__NMAX], dth;
+    const double *e = jp->e, *c = jp->c;
+    tri f;
+
+    double rp = 0.0;
+    for (int i = 0; i < m; i++) {
+        double r = -jp->kb[i] * F[i];
+        d[i] = e[i] + (i ? e[i - 1] : 0.0) - c[i];
+        du[i] = dl[i] = -e[i]; /* T_{i,i+1} = T_{i+1,i} = -e_i */
+        u[i] = r - rp;
+        v[i] = c[i];
+        rp = r;
+    }
+    if (tri_factor(&f, m, dl, d, du) != 0)
+        return -1;
+    tri_solve(&f, u);
+    if (b)
+        tri_solve(&f, v);
+    if (border(jp, u, v, b ? -F[m] : 0.0, &dth, da) != 0)
+        return -1;
+    /* one step of iterative refinement in the original variables: the change
+     * of variables squares the conditioning (L has condition ~t^2), the
+     * refined step is as accurate as the dense LU */
+    double ddth, dda[SOMAC__NMAX];
+    double fr = residual(jp, F, dth, da, u);
+    tri_solve(&f, u);
+    border(jp, u, v, fr, &ddth, dda);
+    double bad = 0.0;
+    if (b)
+        bad = 0.0 * (dx[0] = dth + ddth);
+    for (int i = 0; i < m; i++)
+        bad += 0.0 * (dx[b + i] = da[i] + dda[i]);
+    return bad == 0.0 ? 0 : -1;
+}

@@ -1,0 +1,321 @@
+/* test_solve.c -- the O(t) Newton step (solve/structured.c) against the dense
+ * LU of the full analytic Jacobian (model/equilibrium.c, util/dense.c): on
+ * every state met by the stiffness design and the advancement of the test
+ * designs (N = 2..32, explicit stiffnesses) the two steps agree to 1e-13
+ * (relative to max |dx|) with no fallback; at 10^4 random points (random
+ * angles, stiffnesses, targets; many ill-conditioned) all but 1% agree to
+ * 1e-13 and the rest solve their own matrix to 1e-11 against long double.  The
+ * residual of the parts is the dense path's residual bit for bit and the parts
+ * rebuild the dense Jacobian; whole solves on both paths reach the same roots. */
+#include <check.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_rng.h>
+
+#include "somac.h"
+#include "testutil.h"
+#include "analysis/analysis_impl.h" /* private: problems, both Newton paths */
+#include "solve/solve_impl.h"
+
+#define STEP_TOL 1e-13 /* max |dx_s - dx_d| / max |dx_d| */
+
+static int n_cmp, n_fallback, n_ref;
+static double worst, worst_ref_s, worst_ref_d;
+
+/* A x = -F in long double with partial pivoting (A row-major n x n): the
+ * reference for steps where the two double solves part by more than STEP_TOL. */
+static void solve_ld(int n, const long double *A, const double *F, long double *x)
+{
+    long double M[SOMAC__NMAX][SOMAC__NMAX + 1];
+    for (int i = 0; i < n; i++) {
+        for (int j = 0; j < n; j++)
+            M[i][j] = A[(size_t)i * n + j];
+        M[i][n] = -(long double)F[i];
+    }
+    for (int k = 0; k < n; k++) {
+        int q = k;
+        for (int i = k + 1; i < n; i++)
+            if (fabsl(M[i][k]) > fabsl(M[q][k]))
+                q = i;
+        for (int j = 0; j <= n; j++) {
+            long double tmp = M[k][j];
+            M[k][j] = M[q][j];
+            M[q][j] = tmp;
+        }
+        for (int i = k + 1; i < n; i++) {
+            long double f = M[i][k] / M[k][k];
+            for (int j = k; j <= n; j++)
+                M[i][j] -= f * M[k][j];
+        }
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        long double v = M[i][n];
+        for (int j = i + 1; j < n; j++)
+            v -= M[i][j] * x[j];
+        x[i] = v / M[i][i];
+    }
+}
+
+/* Structured and dense steps at x agree; returns 1 if the structured step
+ * declined (small pivot). */
+static int compare_at(const somac__problem *p, const double *x)
+{
+    int n = somac__problem_size(p);
+    double Fd[SOMAC__NMAX], Fs[SOMAC__NMAX], J[SOMAC__NMAX * SOMAC__NMAX];
+    double dxd[SOMAC__NMAX], dxs[SOMAC__NMAX];
+    somac__jparts jp;
+    int rd = somac__residual(p, x, Fd, J);
+    int rs = somac__residual_parts(p, x, Fs, &jp);
+    ck_assert_int_eq(rs, rd);
+    if (rd != 0)
+        return 0;
+    for (int i = 0; i < n; i++)
+        ck_assert_msg(Fs[i] == Fd[i], "F_%d: parts %.17g, dense %.17g", i, Fs[i], Fd[i]);
+    /* the parts rebuild the dense Jacobian (to rounding) */
+    int m = jp.m, b = jp.bordered;
+    for (int r = 0; r < m; r++) {
+        double cum = 0.0;
+        for (int q = 0; q <= r; q++)
+            cum += jp.c[q];
+        if (b)
+            ck_assert(fabs(J[(size_t)r * n] - cum / jp.kb[r]) <= 1e-12 * (fabs(cum / jp.kb[r]) + 1));
+        for (int k = 0; k < m; k++) {
+            double ck = 0.0;
+            for (int q = 0; q <= (k < r ? k : r); q++)
+                ck += jp.c[q];
+            double want = (-ck + (k == r ? jp.e[r] : 0.0)) / jp.kb[r];
+            double got = J[(size_t)r * n + b + k];
+            ck_assert_msg(fabs(got - want) <= 1e-12 * (fabs(want) + 1e-3),
+                          "J[%d][%d] = %.17g, parts give %.17g", r, b + k, got, want);
+        }
+    }
+    if (b)
+        for (int k = 0; k < m; k++)
+            ck_assert(J[(size_t)m * n + 1 + k] == jp.a[k]);
+    double J0[SOMAC__NMAX * SOMAC__NMAX];
+    memcpy(J0, J, sizeof(double) * (size_t)n * (size_t)n);
+    if (somac__dense_solve(n, J, Fd, dxd) != 0)
+        return 0;
+    n_cmp++;
+    if (somac__structured_step(&jp, Fs, dxs) != 0) {
+        n_fallback++;
+        return 1;
+    }
+    double big = 0.0, diff = 0.0;
+    for (int i = 0; i < n; i++) {
+        big = fmax(big, fabs(dxd[i]));
+        diff = fmax(diff, fabs(dxs[i] - dxd[i]));
+    }
+    double rel = big > 0.0 ? diff / big : diff;
+    worst = fmax(worst, rel);
+    if (rel <= STEP_TOL)
+        return 0;
+    /* An ill-conditioned J: its two representations (dense entries, the
+     * parts) differ by rounding and so do their exact solutions.  Each solve
+     * must then be accurate for its own matrix: the long-double solutions of
+     * the dense J and of J rebuilt from the parts in long double. */
+    long double ref[SOMAC__NMAX], refs[SOMAC__NMAX];
+    long double Jl[SOMAC__NMAX * SOMAC__NMAX] = {0};
+    for (int i = 0; i < n * n; i++)
+        Jl[i] = J0[i];
+    solve_ld(n, Jl, Fd, ref);
+    memset(Jl, 0, sizeof Jl);
+    for (int r = 0; r < m; r++) {
+        long double cum = 0.0L;
+        for (int k = 0; k <= r; k++)
+            cum += jp.c[k];
+        if (b)
+            Jl[(size_t)r * n] = cum / jp.kb[r];
+        for (int k = 0; k < m; k++) {
+            long double ck = 0.0L;
+            for (int q = 0; q <= (k < r ? k : r); q++)
+                ck += jp.c[q];
+            Jl[(size_t)r * n + b + k] = (-ck + (k == r ? (long double)jp.e[r] : 0.0L)) / jp.kb[r];
+        }
+    }
+    if (b)
+        for (int k = 0; k < m; k++)
+            Jl[(size_t)m * n + 1 + k] = jp.a[k];
+    solve_ld(n, Jl, Fs, refs);
+    double es = 0.0, ed = 0.0, br = 0.0;
+    for (int i = 0; i < n; i++) {
+        es = fmax(es, (double)fabsl(dxs[i] - refs[i]));
+        ed = fmax(ed, (double)fabsl(dxd[i] - ref[i]));
+        br = fmax(br, (double)fabsl(ref[i]));
+    }
+    n_ref++;
+    worst_ref_s = fmax(worst_ref_s, es / br);
+    worst_ref_d = fmax(worst_ref_d, ed / br);
+    ck_assert_msg(es <= 1e-11 * br,
+                  "kind %d t = %d: steps differ by %.3g (rel); errors against long double: "
+                  "structured %.3g, dense %.3g", p->kind, p->t, rel, es / br, ed / br);
+    return 0;
+}
+
+/* Both Newton paths from x0: the same root. */
+static void compare_solve(const somac__problem *p, const double *x0)
+{
+    int n = somac__problem_size(p);
+    double xs[SOMAC__NMAX], xd[SOMAC__NMAX];
+    somac_stats ss, sd;
+    somac__problem q = *p;
+    memcpy(xs, x0, sizeof xs);
+    memcpy(xd, x0, sizeof xd);
+    q.dense = 0;
+    int rs = somac__solve(&q, xs, &ss);
+    q.dense = 1;
+    int rd = somac__solve(&q, xd, &sd);
+    ck_assert_int_eq(rs, rd);
+    if (rs != SOMAC_OK)
+        return;
+    for (int i = 0; i < n; i++)
+        ck_assert_msg(fabs(xs[i] - xd[i]) <= 1e-12, "root x_%d: %.17g vs %.17g", i, xs[i], xd[i]);
+}
+
+/* Every state of design d: the design steps, then the advancement of 19
+ * gammas; each problem at its start value and at its root. */
+static void check_design(const somac_design *d)
+{
+    somac *s = somac_create(d);
+    ck_assert_ptr_nonnull(s);
+    somac_stiffness_design sd;
+    double kb[SOMAC_MAX_SEGMENTS];
+    if (d->n_stiffness == 0) {
+        ck_assert_int_eq(somac_design_stiffness(s, &sd), SOMAC_OK);
+        for (int n = 3; n <= d->segments; n++) {
+            const somac_state *st = &sd.step[n - 2], *prev = &sd.step[n - 3];
+            somac__problem p = {.s = s, .kind = SOMAC__DESIGN, .t = n, .kb = sd.kb,
+                                .alpha_fix = d->design_angle,
+                                .target = {sd.target[0], sd.target[1]}};
+            double x[SOMAC__NMAX] = {prev->theta, SOMAC__DELTA};
+            for (int i = 0; i < n - 2; i++)
+                x[2 + i] = prev->alpha[i];
+            compare_at(&p, x);
+            compare_solve(&p, x);
+            x[0] = st->theta;
+            memcpy(&x[1], st->alpha, sizeof(double) * (size_t)(n - 1));
+            compare_at(&p, x);
+        }
+    }
+    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+    for (int g = 0; g <= 18; g++) {
+        static somac_advance a;
+        ck_assert_int_eq(somac_advance_gamma(s, g * 10 * M_PI / 180, &a), SOMAC_OK);
+        for (int t = 2; t <= d->segments; t++) {
+            const somac_state *st = &a.state[t - 2];
+            somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
+                                .gamma = a.gamma, .target = {a.target[0], a.target[1]}};
+            double x[SOMAC__NMAX];
+            if (t == 2) {
+                x[0] = a.gamma + d->beta * a.gamma / (2 * d->design_angle);
+                x[1] = x[2] = 0.5 * a.gamma;
+            } else {
+                x[0] = a.state[t - 3].theta;
+                x[1] = SOMAC__DELTA;
+                memcpy(&x[2], a.state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
+            }
+            compare_at(&p, x);
+            compare_solve(&p, x);
+            x[0] = st->theta;
+            memcpy(&x[1], st->alpha, sizeof(double) * (size_t)t);
+            compare_at(&p, x);
+            /* the forward problem at this state */
+            somac__problem f = {.s = s, .kind = SOMAC__FORWARD, .t = t, .kb = kb,
+                                .theta = st->theta};
+            compare_at(&f, st->alpha);
+        }
+    }
+    somac_free(s);
+}
+
+START_TEST(steps_on_test_designs)
+{
+    n_cmp = n_fallback = n_ref = 0;
+    worst = worst_ref_s = worst_ref_d = 0.0;
+    somac_design d;
+    somac_design_default(&d);
+    check_design(&d);
+    char msg[256];
+    ck_assert_msg(somac_design_load(&d, SOMAC_DATA_DIR "/table2.ini", msg, sizeof msg) == 0, "%s",
+                  msg);
+    check_design(&d);
+    /* N = 2..32 with the lumen beyond the reach */
+    for (int N = 2; N <= SOMAC_MAX_SEGMENTS; N += N < 8 ? 1 : 4) {
+        somac_design_default(&d);
+        d.segments = N;
+        double reach = (N - 2) * (somac_spring_length(&d) + d.magnet_length);
+        d.lumen_distance = fmax(d.lumen_distance, reach + 0.03);
+        check_design(&d);
+    }
+    fprintf(stderr, "test designs: %d steps compared, %d fell back to the dense LU, "
+            "worst relative difference %.3g\n", n_cmp, n_fallback, worst);
+    ck_assert_int_gt(n_cmp, 1000);
+    ck_assert_int_eq(n_fallback, 0); /* no small pivot on any state of the test designs */
+    ck_assert_int_eq(n_ref, 0);      /* and all within STEP_TOL of the dense LU */
+}
+END_TEST
+
+START_TEST(steps_at_random_points)
+{
+    n_cmp = n_fallback = n_ref = 0;
+    worst = worst_ref_s = worst_ref_d = 0.0;
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 15);
+    somac_design d;
+    somac_design_default(&d);
+    d.segments = SOMAC_MAX_SEGMENTS;
+    d.lumen_distance = 0.3;
+    d.n_stiffness = SOMAC_MAX_SEGMENTS;
+    for (int i = 0; i < SOMAC_MAX_SEGMENTS; i++)
+        d.stiffness[i] = 1e-4;
+    somac *s = somac_create(&d);
+    ck_assert_ptr_nonnull(s);
+    for (int k = 0; k < 10000; k++) {
+        double kb[SOMAC_MAX_SEGMENTS], x[SOMAC__NMAX];
+        int t = 2 + (int)gsl_rng_uniform_int(r, 9);
+        if (k % 10 == 0)
+            t = 2 + (int)gsl_rng_uniform_int(r, SOMAC_MAX_SEGMENTS - 1);
+        for (int i = 0; i < t; i++)
+            kb[i] = 1e-5 * pow(30.0, gsl_rng_uniform(r));
+        somac__kind kind = (somac__kind)gsl_rng_uniform_int(r, 3);
+        somac__problem p = {.s = s, .kind = kind, .t = t, .kb = kb,
+                            .theta = 2 * M_PI * gsl_rng_uniform(r) - 0.5 * M_PI,
+                            .alpha_fix = M_PI / 2 * gsl_rng_uniform(r),
+                            .gamma = M_PI * gsl_rng_uniform(r),
+                            .target = {0.08 * (gsl_rng_uniform(r) - 0.5),
+                                       0.02 + 0.08 * gsl_rng_uniform(r)}};
+        int n = somac__problem_size(&p);
+        x[0] = 2 * M_PI * gsl_rng_uniform(r) - 0.5 * M_PI;
+        for (int i = kind == SOMAC__FORWARD ? 0 : 1; i < n; i++)
+            x[i] = (M_PI / 2) * gsl_rng_uniform(r) / sqrt(t);
+        compare_at(&p, x);
+    }
+    gsl_rng_free(r);
+    somac_free(s);
+    fprintf(stderr, "random points: %d steps compared, %d fell back to the dense LU, "
+            "worst relative difference %.3g; %d beyond %g, there worst error against long "
+            "double: structured %.3g, dense LU %.3g\n", n_cmp, n_fallback, worst, n_ref,
+            STEP_TOL, worst_ref_s, worst_ref_d);
+    ck_assert_int_ge(n_cmp, 9000);
+    ck_assert_int_le(n_fallback, n_cmp / 100);
+    ck_assert_int_le(n_ref, n_cmp / 100);
+}
+END_TEST
+
+static Suite *suite(void)
+{
+    Suite *s = suite_create("solve");
+    TCase *tc = tcase_create("structured");
+    tcase_set_timeout(tc, 120);
+    tcase_add_test(tc, steps_on_test_designs);
+    tcase_add_test(tc, steps_at_random_points);
+    suite_add_tcase(s, tc);
+    return s;
+}
+
+int main(void)
+{
+    return test_run(suite());
+}

@@ -20,6 +20,7 @@
 
 #include "somac.h"
 #include "analysis/analysis_impl.h" /* private: one stage solve */
+#include "solve/solve_impl.h"       /* private: somac__newton_dense */
 
 static double now(void)
 {
@@ -41,6 +42,127 @@ static double median(double *v, int n)
 }
 
 #define NG 19
+
+/* thread CPU time [s]: the compute comparisons (less noise on a shared machine) */
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* The paper's design with N segments, the lumen 30 mm beyond the reach. */
+static somac *design_n(int N, somac_design *d)
+{
+    somac_design_default(d);
+    d->segments = N;
+    double reach = (N - 2) * (somac_spring_length(d) + d->magnet_length);
+    d->lumen_distance = fmax(d->lumen_distance, reach + 0.03);
+    return somac_create(d);
+}
+
+/* Median time [us] of one stage solve at t for the 19 gammas of adv. */
+static double time_stages(somac *s, const somac_design *d, const double *kb,
+                          const somac_advance *adv, int t, int R, double *sample, double *iters)
+{
+    somac__problem p[NG];
+    double x0[NG][SOMAC__NMAX];
+    for (int g = 0; g < NG; g++) {
+        const somac_advance *a = &adv[g];
+        p[g] = (somac__problem){.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
+                                .gamma = a->gamma, .target = {a->target[0], a->target[1]}};
+        if (t == 2) {
+            x0[g][0] = a->gamma + d->beta * a->gamma / (2 * d->design_angle);
+            x0[g][1] = x0[g][2] = 0.5 * a->gamma;
+        } else {
+            x0[g][0] = a->state[t - 3].theta;
+            x0[g][1] = SOMAC__DELTA;
+            memcpy(&x0[g][2], a->state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
+        }
+    }
+    int it = 0, reps = t <= 8 ? 100 : t <= 16 ? 30 : 10;
+    for (int r = 0; r < R; r++) {
+        double t0 = cpu_now();
+        for (int k = 0; k < reps; k++)
+            for (int g = 0; g < NG; g++) {
+                double x[SOMAC__NMAX];
+                somac_stats st;
+                memcpy(x, x0[g], sizeof x);
+                if (somac__solve(&p[g], x, &st) != SOMAC_OK)
+                    return -1.0;
+                if (r == 0 && k == 0)
+                    it += st.iterations;
+            }
+        sample[r] = (cpu_now() - t0) / (reps * NG) * 1e6;
+    }
+    *iters = (double)it / NG;
+    return median(sample, R);
+}
+
+/* Median time [us] of one advancement (per gamma, 19 gammas). */
+static double time_advance(somac *s, int N, int R, double *sample, somac_advance *adv)
+{
+    int reps = N <= 8 ? 10 : N <= 16 ? 3 : 1;
+    for (int r = 0; r < R; r++) {
+        double t0 = cpu_now();
+        for (int k = 0; k < reps; k++)
+            for (int g = 0; g < NG; g++)
+                if (somac_advance_gamma(s, g * 10 * M_PI / 180, &adv[g]) != SOMAC_OK)
+                    return -1.0;
+        sample[r] = (cpu_now() - t0) / (reps * NG) * 1e6;
+    }
+    return median(sample, R);
+}
+
+/* Dense LU (the reference) against the O(t) structured step, same run. */
+static int bench_structured(int R, double *sample)
+{
+    static const int Ns[] = {2, 3, 4, 6, 8, 12, 16, 24, 32};
+    static somac_advance adv[NG];
+    printf("\nNewton step: dense LU (reference) vs structured O(t), thread CPU time\n");
+    printf("per-gamma advancement (19 gammas, t = 2..N)\n");
+    printf("  N    dense us   structured us   speedup\n");
+    for (size_t i = 0; i < sizeof Ns / sizeof *Ns; i++) {
+        somac_design d;
+        double kb[SOMAC_MAX_SEGMENTS];
+        somac *s = design_n(Ns[i], &d);
+        if (!s || somac_stiffness(s, kb) != SOMAC_OK)
+            return -1;
+        somac__newton_dense = 1;
+        double td = time_advance(s, Ns[i], R, sample, adv);
+        somac__newton_dense = 0;
+        double ts = time_advance(s, Ns[i], R, sample, adv);
+        if (td < 0 || ts < 0)
+            return -1;
+        printf("  %2d  %10.3f  %14.3f   %6.2fx\n", Ns[i], td, ts, td / ts);
+        somac_free(s);
+    }
+    static const int Nt[] = {6, 32};
+    for (size_t j = 0; j < 2; j++) {
+        int N = Nt[j];
+        somac_design d;
+        double kb[SOMAC_MAX_SEGMENTS];
+        somac *s = design_n(N, &d);
+        if (!s || somac_stiffness(s, kb) != SOMAC_OK)
+            return -1;
+        for (int g = 0; g < NG; g++)
+            somac_advance_gamma(s, g * 10 * M_PI / 180, &adv[g]);
+        printf("stage solve in the N = %d design (mean over 19 gammas)\n", N);
+        printf("  t    dense us   structured us   speedup   iterations\n");
+        for (int t = 2; t <= N; t += (N <= 8 || t < 8) ? 1 : 4 + 4 * (t >= 16)) {
+            double it;
+            somac__newton_dense = 1;
+            double td = time_stages(s, &d, kb, adv, t, R, sample, &it);
+            somac__newton_dense = 0;
+            double ts = time_stages(s, &d, kb, adv, t, R, sample, &it);
+            if (td < 0 || ts < 0)
+                return -1;
+            printf("  %2d  %10.3f  %14.3f   %6.2fx   %5.1f\n", t, td, ts, td / ts, it);
+        }
+        somac_free(s);
+    }
+    return 0;
+}
 
 int main(int argc, char **argv)
 {
@@ -170,6 +292,10 @@ int main(int argc, char **argv)
         snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
         if (system(cmd) != 0)
             return 1;
+    }
+    if (bench_structured(R, sample) != 0) {
+        fprintf(stderr, "somac_bench: structured comparison failed\n");
+        return 1;
     }
     free(sample);
     somac_free(s);

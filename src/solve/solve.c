@@ -26,6 +26,8 @@ static void clamp(int n, double *x, const double *lo, const double *hi)
     }
 }
 
+int somac__newton_dense = 0;
+
 /* One evaluation and its Jacobian: the parts (structured) or dense J. */
 typedef struct jac {
     somac__jparts jp;
@@ -63,7 +65,7 @@ static int newton(const somac__problem *p, double *x, somac_stats *st)
     jac jbuf[2];
     double *F = Fbuf[0], *Ft = Fbuf[1];
     jac *J = &jbuf[0], *Jt = &jbuf[1];
-    int structured = !p->dense;
+    int structured = !p->dense && !somac__newton_dense;
 
     somac__bounds(p, lo, hi);
     clamp(n, x, lo, hi);

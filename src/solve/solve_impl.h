@@ -14,6 +14,11 @@ int somac__solve_local(const somac__problem *p, double *x, somac_stats *st);
  * verified. */
 int somac__relax(const somac__problem *p, double *x, somac_stats *st);
 
+/* bench/ and tests only: non-zero forces the dense reference path in every
+ * Newton solve (as problem.dense = 1), for before/after timings in one run.
+ * Set it only while no solve runs. */
+extern int somac__newton_dense;
+
 /* ---- inside src/solve/ only ---- */
 
 /* Sum of squares and largest magnitude of F[0..n-1]. */

@@ -16,6 +16,8 @@
  * partial pivoting on the tridiagonal (LAPACK's dgtsv); a pivot small against
  * the norm of T, or a border b.v small against its terms (cancellation), sends
  * the step to the dense LU (the caller does that when this returns -1). */
+#include <string.h>
+
 #include "solve_impl.h"
 
 #define SOMAC__PIVOT_TOL 1e-12 /* pivot / max row sum of T below which the dense LU is used */
@@ -73,49 +75,37 @@ static int tri_factor(tri *f, int m, double *dl, double *d, double *du)
     return 0;
 }
 
-/* T x = b in place. */
-static void tri_solve(const tri *f, double *b)
+/* T x = b in place for one or two right-hand sides (b2 may be NULL). */
+static void tri_solve(const tri *f, double *b, double *b2)
 {
     int m = f->m;
+    double z[SOMAC__NMAX];
+    if (!b2)
+        b2 = z, memset(z, 0, sizeof(double) * (size_t)m);
     for (int i = 0; i < m - 1; i++) {
+        double l = f->l[i];
         if (f->swap[i]) {
-            double tmp = b[i];
+            double t1 = b[i], t2 = b2[i];
             b[i] = b[i + 1];
-            b[i + 1] = tmp - f->l[i] * b[i + 1];
+            b2[i] = b2[i + 1];
+            b[i + 1] = t1 - l * b[i + 1];
+            b2[i + 1] = t2 - l * b2[i + 1];
         } else {
-            b[i + 1] -= f->l[i] * b[i];
+            b[i + 1] -= l * b[i];
+            b2[i + 1] -= l * b2[i];
         }
     }
-    double b1 = 0.0, b2 = 0.0;
+    double x1 = 0.0, x2 = 0.0, y1 = 0.0, y2 = 0.0;
     for (int i = m - 1; i >= 0; i--) {
-        double x = (b[i] - f->du[i] * b1 - f->du2[i] * b2) * f->iw[i];
+        double x = (b[i] - f->du[i] * x1 - f->du2[i] * x2) * f->iw[i];
+        double y = (b2[i] - f->du[i] * y1 - f->du2[i] * y2) * f->iw[i];
         b[i] = x;
-        b2 = b1;
-        b1 = x;
+        b2[i] = y;
+        x2 = x1;
+        x1 = x;
+        y2 = y1;
+        y1 = y;
     }
-}
-
-/* The residual of the torque rows times k_b, rho = -k_b F - (L c dth +
- * (E - L C L^T) dalpha), differenced (L^-1 rho) into g, and of the extra row,
- * -F_x - a.dalpha (returned). */
-static double residual(const somac__jparts *jp, const double *F, double dth,
-                       const double *da, double *g)
-{
-    int m = jp->m;
-    double y[SOMAC__NMAX + 1];
-    y[m] = 0.0;
-    for (int i = m - 1; i >= 0; i--)
-        y[i] = y[i + 1] + da[i];
-    double lc = 0.0, lcy = 0.0, rp = 0.0, ra = jp->bordered ? -F[m] : 0.0;
-    for (int i = 0; i < m; i++) {
-        lc += jp->c[i];
-        lcy += jp->c[i] * y[i];
-        double r = -jp->kb[i] * F[i] - (lc * dth + jp->e[i] * da[i] - lcy);
-        g[i] = r - rp;
-        rp = r;
-        ra -= jp->a[i] * da[i];
-    }
-    return ra;
 }
 
 /* From u = T^-1 g, v = T^-1 c and the extra row's right-hand side f: the
@@ -167,22 +157,15 @@ int somac__structured_step(const somac__jparts *jp, const double *F, double *dx)
     }
     if (tri_factor(&f, m, dl, d, du) != 0)
         return -1;
-    tri_solve(&f, u);
-    if (b)
-        tri_solve(&f, v);
+    tri_solve(&f, u, b ? v : NULL);
     if (border(jp, u, v, b ? -F[m] : 0.0, &dth, da) != 0)
         return -1;
-    /* one step of iterative refinement in the original variables: the change
-     * of variables squares the conditioning (L has condition ~t^2), the
-     * refined step is as accurate as the dense LU */
-    double ddth, dda[SOMAC__NMAX];
-    double fr = residual(jp, F, dth, da, u);
-    tri_solve(&f, u);
-    border(jp, u, v, fr, &ddth, dda);
+    /* (one step of iterative refinement in the original variables was tried:
+     * it left the agreement with the dense LU unchanged, test_solve) */
     double bad = 0.0;
     if (b)
-        bad = 0.0 * (dx[0] = dth + ddth);
+        bad = 0.0 * (dx[0] = dth);
     for (int i = 0; i < m; i++)
-        bad += 0.0 * (dx[b + i] = da[i] + dda[i]);
+        bad += 0.0 * (dx[b + i] = da[i]);
     return bad == 0.0 ? 0 : -1;
 }

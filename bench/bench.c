@@ -2,11 +2,16 @@
  *
  *   stage t     one advancement stage solve (t = 2..N) from the start value
  *               the advancement uses (eq. 13), averaged over gamma = 0..180 deg
+ *               (thread CPU time)
  *   shape       one forward solve, theta = 120 deg, t = N (continuation from 0)
  *   full        stiffness design + advancement for the 19 gammas, new context
  *   reproduce   somac_reproduce(): the whole simulation section (no files)
  *   process     the command 'somac reproduce --no-figures' end to end, when
  *               the somac binary is given with --somac PATH
+ *
+ *   Newton step the dense LU (reference) against the O(t) structured step:
+ *               per-gamma advancement for N = 2..32 and stage solves per t,
+ *               samples of the two taken alternately
  *
  * Usage: somac_bench [--repeat R] [--somac PATH]   (R samples, default 31)
  */
@@ -61,12 +66,12 @@ static somac *design_n(int N, somac_design *d)
     return somac_create(d);
 }
 
-/* Median time [us] of one stage solve at t for the 19 gammas of adv. */
-static double time_stages(somac *s, const somac_design *d, const double *kb,
-                          const somac_advance *adv, int t, int R, double *sample, double *iters)
+/* The 19 stage problems at t of the advancements adv and their start values
+ * (those somac_advance_gamma() uses, eq. 13). */
+static void stage_problems(somac *s, const somac_design *d, const double *kb,
+                           const somac_advance *adv, int t, somac__problem *p,
+                           double (*x0)[SOMAC__NMAX])
 {
-    somac__problem p[NG];
-    double x0[NG][SOMAC__NMAX];
     for (int g = 0; g < NG; g++) {
         const somac_advance *a = &adv[g];
         p[g] = (somac__problem){.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
@@ -80,61 +85,94 @@ static double time_stages(somac *s, const somac_design *d, const double *kb,
             memcpy(&x0[g][2], a->state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
         }
     }
-    int it = 0, reps = t <= 8 ? 100 : t <= 16 ? 30 : 10;
-    for (int r = 0; r < R; r++) {
-        double t0 = cpu_now();
-        for (int k = 0; k < reps; k++)
-            for (int g = 0; g < NG; g++) {
-                double x[SOMAC__NMAX];
-                somac_stats st;
-                memcpy(x, x0[g], sizeof x);
-                if (somac__solve(&p[g], x, &st) != SOMAC_OK)
-                    return -1.0;
-                if (r == 0 && k == 0)
-                    it += st.iterations;
-            }
-        sample[r] = (cpu_now() - t0) / (reps * NG) * 1e6;
-    }
-    *iters = (double)it / NG;
-    return median(sample, R);
 }
 
-/* Median time [us] of one advancement (per gamma, 19 gammas). */
-static double time_advance(somac *s, int N, int R, double *sample, somac_advance *adv)
+/* One sample [us per solve] of the 19 stage solves, reps times; the mean
+ * Newton iteration count into *iters if not NULL. */
+static double sample_stages(const somac__problem *p, double (*x0)[SOMAC__NMAX], int reps,
+                            double *iters)
 {
-    int reps = N <= 8 ? 10 : N <= 16 ? 3 : 1;
+    int it = 0;
+    double t0 = cpu_now();
+    for (int k = 0; k < reps; k++)
+        for (int g = 0; g < NG; g++) {
+            double x[SOMAC__NMAX];
+            somac_stats st;
+            memcpy(x, x0[g], sizeof x);
+            if (somac__solve(&p[g], x, &st) != SOMAC_OK)
+                return -1.0;
+            it += st.iterations;
+        }
+    double us = (cpu_now() - t0) / (reps * NG) * 1e6;
+    if (iters)
+        *iters = (double)it / (reps * NG);
+    return us;
+}
+
+/* One sample [us per advancement] of the 19 gammas, reps times. */
+static double sample_advance(somac *s, int reps, somac_advance *adv)
+{
+    double t0 = cpu_now();
+    for (int k = 0; k < reps; k++)
+        for (int g = 0; g < NG; g++)
+            if (somac_advance_gamma(s, g * 10 * M_PI / 180, &adv[g]) != SOMAC_OK)
+                return -1.0;
+    return (cpu_now() - t0) / (reps * NG) * 1e6;
+}
+
+/* Medians of R samples of dense (somac__newton_dense = 1) and structured,
+ * taken alternately so that load on the machine hits both alike. */
+typedef struct pair {
+    double dense, structured;
+} pair;
+
+static int pair_stages(const somac__problem *p, double (*x0)[SOMAC__NMAX], int t, int R,
+                       double *sa, double *sb, pair *out, double *iters)
+{
+    int reps = t <= 8 ? 100 : t <= 16 ? 30 : 10;
     for (int r = 0; r < R; r++) {
-        double t0 = cpu_now();
-        for (int k = 0; k < reps; k++)
-            for (int g = 0; g < NG; g++)
-                if (somac_advance_gamma(s, g * 10 * M_PI / 180, &adv[g]) != SOMAC_OK)
-                    return -1.0;
-        sample[r] = (cpu_now() - t0) / (reps * NG) * 1e6;
+        somac__newton_dense = 1;
+        sa[r] = sample_stages(p, x0, reps, NULL);
+        somac__newton_dense = 0;
+        sb[r] = sample_stages(p, x0, reps, iters);
+        if (sa[r] < 0 || sb[r] < 0)
+            return -1;
     }
-    return median(sample, R);
+    out->dense = median(sa, R);
+    out->structured = median(sb, R);
+    return 0;
 }
 
 /* Dense LU (the reference) against the O(t) structured step, same run. */
-static int bench_structured(int R, double *sample)
+static int bench_structured(int R)
 {
     static const int Ns[] = {2, 3, 4, 6, 8, 12, 16, 24, 32};
     static somac_advance adv[NG];
-    printf("\nNewton step: dense LU (reference) vs structured O(t), thread CPU time\n");
-    printf("per-gamma advancement (19 gammas, t = 2..N)\n");
+    double *sa = malloc(sizeof(double) * (size_t)R), *sb = malloc(sizeof(double) * (size_t)R);
+    int rc = -1;
+    if (!sa || !sb)
+        goto out;
+    printf("\nNewton step: dense LU (reference) vs structured O(t); thread CPU time,\n"
+           "medians of %d alternating samples\n", R);
+    printf("per-gamma advancement (19 gammas, states t = 2..N)\n");
     printf("  N    dense us   structured us   speedup\n");
     for (size_t i = 0; i < sizeof Ns / sizeof *Ns; i++) {
         somac_design d;
         double kb[SOMAC_MAX_SEGMENTS];
-        somac *s = design_n(Ns[i], &d);
+        int N = Ns[i], reps = N <= 8 ? 10 : N <= 16 ? 3 : 1;
+        somac *s = design_n(N, &d);
         if (!s || somac_stiffness(s, kb) != SOMAC_OK)
-            return -1;
-        somac__newton_dense = 1;
-        double td = time_advance(s, Ns[i], R, sample, adv);
-        somac__newton_dense = 0;
-        double ts = time_advance(s, Ns[i], R, sample, adv);
-        if (td < 0 || ts < 0)
-            return -1;
-        printf("  %2d  %10.3f  %14.3f   %6.2fx\n", Ns[i], td, ts, td / ts);
+            goto out;
+        for (int r = 0; r < R; r++) {
+            somac__newton_dense = 1;
+            sa[r] = sample_advance(s, reps, adv);
+            somac__newton_dense = 0;
+            sb[r] = sample_advance(s, reps, adv);
+            if (sa[r] < 0 || sb[r] < 0)
+                goto out;
+        }
+        double td = median(sa, R), ts = median(sb, R);
+        printf("  %2d  %10.3f  %14.3f   %6.2fx\n", N, td, ts, td / ts);
         somac_free(s);
     }
     static const int Nt[] = {6, 32};
@@ -144,24 +182,28 @@ static int bench_structured(int R, double *sample)
         double kb[SOMAC_MAX_SEGMENTS];
         somac *s = design_n(N, &d);
         if (!s || somac_stiffness(s, kb) != SOMAC_OK)
-            return -1;
+            goto out;
         for (int g = 0; g < NG; g++)
             somac_advance_gamma(s, g * 10 * M_PI / 180, &adv[g]);
         printf("stage solve in the N = %d design (mean over 19 gammas)\n", N);
         printf("  t    dense us   structured us   speedup   iterations\n");
         for (int t = 2; t <= N; t += (N <= 8 || t < 8) ? 1 : 4 + 4 * (t >= 16)) {
-            double it;
-            somac__newton_dense = 1;
-            double td = time_stages(s, &d, kb, adv, t, R, sample, &it);
-            somac__newton_dense = 0;
-            double ts = time_stages(s, &d, kb, adv, t, R, sample, &it);
-            if (td < 0 || ts < 0)
-                return -1;
-            printf("  %2d  %10.3f  %14.3f   %6.2fx   %5.1f\n", t, td, ts, td / ts, it);
+            somac__problem p[NG];
+            double x0[NG][SOMAC__NMAX], it;
+            pair q;
+            stage_problems(s, &d, kb, adv, t, p, x0);
+            if (pair_stages(p, x0, t, R, sa, sb, &q, &it) != 0)
+                goto out;
+            printf("  %2d  %10.3f  %14.3f   %6.2fx   %5.1f\n", t, q.dense, q.structured,
+                   q.dense / q.structured, it);
         }
         somac_free(s);
     }
-    return 0;
+    rc = 0;
+out:
+    free(sa);
+    free(sb);
+    return rc;
 }
 
 int main(int argc, char **argv)
@@ -196,40 +238,15 @@ int main(int argc, char **argv)
     /* stage solves: rebuild the problem and start value of each state */
     for (int t = 2; t <= N; t++) {
         somac__problem p[NG];
-        double x0[NG][SOMAC__NMAX];
-        for (int g = 0; g < NG; g++) {
-            const somac_advance *a = &adv[g];
-            p[g] = (somac__problem){.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
-                                    .gamma = a->gamma,
-                                    .target = {a->target[0], a->target[1]}};
-            if (t == 2) {
-                x0[g][0] = a->gamma + d.beta * a->gamma / (2 * d.design_angle);
-                x0[g][1] = x0[g][2] = 0.5 * a->gamma;
-            } else {
-                x0[g][0] = a->state[t - 3].theta;
-                x0[g][1] = SOMAC__DELTA;
-                memcpy(&x0[g][2], a->state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
+        double x0[NG][SOMAC__NMAX], iters = 0.0;
+        stage_problems(s, &d, kb, adv, t, p, x0);
+        for (int r = 0; r < R; r++)
+            if ((sample[r] = sample_stages(p, x0, 200, &iters)) < 0) {
+                fprintf(stderr, "somac_bench: stage t=%d failed\n", t);
+                return 1;
             }
-        }
-        int iters = 0, reps = 200;
-        for (int r = 0; r < R; r++) {
-            double t0 = now();
-            for (int k = 0; k < reps; k++)
-                for (int g = 0; g < NG; g++) {
-                    double x[SOMAC__NMAX];
-                    somac_stats st;
-                    memcpy(x, x0[g], sizeof x);
-                    if (somac__solve(&p[g], x, &st) != SOMAC_OK) {
-                        fprintf(stderr, "somac_bench: stage t=%d failed\n", t);
-                        return 1;
-                    }
-                    if (r == 0 && k == 0)
-                        iters += st.iterations;
-                }
-            sample[r] = (now() - t0) / (reps * NG) * 1e6;
-        }
         printf("stage solve t = %d     %8.3f us   (%.1f Newton iterations)\n", t,
-               median(sample, R), (double)iters / NG);
+               median(sample, R), iters);
     }
     /* forward solve */
     for (int r = 0; r < R; r++) {
@@ -293,7 +310,7 @@ int main(int argc, char **argv)
         if (system(cmd) != 0)
             return 1;
     }
-    if (bench_structured(R, sample) != 0) {
+    if (bench_structured(R) != 0) {
         fprintf(stderr, "somac_bench: structured comparison failed\n");
         return 1;
     }

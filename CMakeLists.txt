@@ -111,3 +111,4 @@ target_link_libraries(somac_bench_field PRIVATE somac_static)
 
 # Performance (issue 15): the O(t) Newton step, the batch kernel, the number printer.
 target_sources(somac_obj PRIVATE src/solve/structured.c)
+target_sources(somac_obj PRIVATE src/util/numfmt.c)

@@ -6,6 +6,25 @@
 #include "io/io_impl.h"
 #include "analysis_impl.h"
 
+/* Numbers print as %.12g, the format of the shipped data and the tests.
+ * Building with SOMAC__CSV_EXACT=1 switches to the shortest decimal that
+ * reads back bit for bit (util/numfmt.c); that changes the CSV text (the
+ * expected outputs would need regenerating), so it is off. */
+#ifndef SOMAC__CSV_EXACT
+#define SOMAC__CSV_EXACT 0
+#endif
+static void put_num(FILE *f, double v, const char *after)
+{
+#if SOMAC__CSV_EXACT
+    char buf[SOMAC__FMT_DOUBLE_MAX];
+    somac__fmt_double(buf, sizeof buf, v);
+    fputs(buf, f);
+    fputs(after, f);
+#else
+    fprintf(f, "%.12g%s", v, after);
+#endif
+}
+
 /* display unit and scale of a swept key */
 static void axis_unit(const somac_axis *ax, const char **unit, double *scale)
 {
@@ -30,12 +49,13 @@ int somac_sweep_write_csv(const somac_sweep *sw, FILE *f)
     for (int i = 0; i < sw->ncases; i++) {
         const somac_sweep_case *c = &sw->cases[i];
         for (int a = 0; a < sw->naxes; a++)
-            fprintf(f, "%.12g,", c->value[a] * sc[a]);
-        fprintf(f, "%.12g,", c->gamma * 180.0 / M_PI);
-        if (c->status == SOMAC_OK)
-            fprintf(f, "%.12g,%.12g,%.12g,ok\n", c->sigma * 1e3, c->dmax * 1e3,
-                    c->shape_error * 1e3);
-        else
+            put_num(f, c->value[a] * sc[a], ",");
+        put_num(f, c->gamma * 180.0 / M_PI, ",");
+        if (c->status == SOMAC_OK) {
+            put_num(f, c->sigma * 1e3, ",");
+            put_num(f, c->dmax * 1e3, ",");
+            put_num(f, c->shape_error * 1e3, ",ok\n");
+        } else
             fprintf(f, ",,,%s\n", somac_strerror(c->status));
     }
     return ferror(f) ? SOMAC_EINVAL : SOMAC_OK;

@@ -14,6 +14,14 @@
  * overwritten); -1 if singular. */
 int somac__dense_solve(int n, double *A, const double *F, double *dx);
 
+/* numfmt.c: v as the shortest of %.15g, %.16g, %.17g that strtod() reads
+ * back bit for bit (a 15-digit decimal stays as written, every double round
+ * trips).  Writes at most size bytes with the NUL ("" if it does not fit) and
+ * returns the length, as snprintf().  SOMAC__FMT_DOUBLE_MAX always fits. */
+#include <stddef.h>
+#define SOMAC__FMT_DOUBLE_MAX 32
+int somac__fmt_double(char *buf, size_t size, double v);
+
 /* vec3.c: c = a x b (c may alias a or b). */
 void somac__cross(const double a[3], const double b[3], double c[3]);
 

@@ -112,3 +112,11 @@ target_link_libraries(somac_bench_field PRIVATE somac_static)
 # Performance (issue 15): the O(t) Newton step, the batch kernel, the number printer.
 target_sources(somac_obj PRIVATE src/solve/structured.c)
 target_sources(somac_obj PRIVATE src/util/numfmt.c)
+target_sources(somac_obj PRIVATE src/solve/batch.c)
+# the batch kernel: vector sqrt needs no errno, if-converted selects no traps
+# (neither changes a result; no -ffast-math); libmvec has the vector sin, cos
+set_source_files_properties(src/solve/batch.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+foreach(t somac_obj somac_static somac_shared)
+  target_link_libraries(${t} PUBLIC mvec)
+endforeach()
+target_sources(somac_obj PRIVATE src/analysis/batch_advance.c)

@@ -57,5 +57,6 @@
 #include "somac/reproduce.h"
 #include "somac/spring.h"
 #include "somac/measure.h"
+#include "somac/batch.h"
 
 #endif /* SOMAC_H */

@@ -45,7 +45,7 @@ add_test(NAME test_faults
 
 # The O(t) Newton step against the dense LU; the batch kernel against the
 # scalar path; the shortest round-trip number printer (issue 15).
-foreach(t test_solve test_solve_fmt)
+foreach(t test_solve test_solve_fmt test_batch)
   add_executable(${t} ${t}.c)
   target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_compile_definitions(${t} PRIVATE SOMAC_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")

@@ -1,0 +1,176 @@
+/* test_batch.c -- the batch kernel (somac/batch.h) against the scalar path:
+ * somac_batch_advance() against somac_advance_gamma() state by state on the
+ * test designs (N = 2..32, explicit stiffnesses); forward lanes at many field
+ * directions against somac__solve(); each lane its own status (a batch mixing
+ * contexts that cannot converge with ones that can); bad arguments. */
+#include <check.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "somac.h"
+#include "testutil.h"
+#include "analysis/analysis_impl.h" /* private: problems and the scalar solve */
+
+#define TOL 1e-13
+
+static double worst_angle, worst_pos;
+
+static void close_abs(double got, double want, double tol, const char *what, double *worst)
+{
+    double e = fabs(got - want);
+    if (e > *worst)
+        *worst = e;
+    ck_assert_msg(e <= tol, "%s: batch %.17g, scalar %.17g", what, got, want);
+}
+
+static void check_advance(const somac_design *d, int K)
+{
+    somac *s = somac_create(d), *s2 = somac_create(d);
+    ck_assert_ptr_nonnull(s);
+    double *gamma = malloc(sizeof(double) * (size_t)K);
+    somac_advance *b = malloc(sizeof *b * (size_t)K);
+    static somac_advance a;
+    for (int k = 0; k < K; k++)
+        gamma[k] = M_PI * k / (K - 1);
+    ck_assert_int_eq(somac_batch_advance(s, K, gamma, b), SOMAC_OK);
+    double L = somac_spring_length(d) + d->magnet_length; /* length scale [m] */
+    for (int k = 0; k < K; k++) {
+        ck_assert_int_eq(somac_advance_gamma(s2, gamma[k], &a), SOMAC_OK);
+        ck_assert_int_eq(b[k].status, SOMAC_OK);
+        ck_assert_int_eq(b[k].segments, a.segments);
+        for (int t = 2; t <= d->segments; t++) {
+            const somac_state *x = &b[k].state[t - 2], *y = &a.state[t - 2];
+            ck_assert_int_eq(x->t, y->t);
+            ck_assert_int_eq(x->stats.status, SOMAC_OK);
+            close_abs(x->theta, y->theta, TOL, "theta", &worst_angle);
+            for (int i = 0; i < t; i++)
+                close_abs(x->alpha[i], y->alpha[i], TOL, "alpha", &worst_angle);
+            for (int i = 0; i <= t; i++) {
+                close_abs(x->pos[i][0], y->pos[i][0], TOL * L, "y", &worst_pos);
+                close_abs(x->pos[i][1], y->pos[i][1], TOL * L, "z", &worst_pos);
+            }
+            ck_assert_int_eq(x->contact[0], y->contact[0]);
+        }
+        close_abs(b[k].sigma, a.sigma, TOL * L, "sigma", &worst_pos);
+        close_abs(b[k].dmax, a.dmax, TOL * L, "dmax", &worst_pos);
+        close_abs(b[k].target[0], a.target[0], TOL * L, "target y", &worst_pos);
+    }
+    free(gamma);
+    free(b);
+    somac_free(s);
+    somac_free(s2);
+}
+
+START_TEST(advance_matches_scalar)
+{
+    somac_design d;
+    somac_design_default(&d);
+    check_advance(&d, 37);
+    char msg[256];
+    ck_assert_msg(somac_design_load(&d, SOMAC_DATA_DIR "/table2.ini", msg, sizeof msg) == 0, "%s",
+                  msg);
+    check_advance(&d, 19);
+    for (int N = 2; N <= SOMAC_MAX_SEGMENTS; N += N < 8 ? 2 : 8) {
+        somac_design_default(&d);
+        d.segments = N;
+        double reach = (N - 2) * (somac_spring_length(&d) + d.magnet_length);
+        d.lumen_distance = fmax(d.lumen_distance, reach + 0.03);
+        check_advance(&d, N == 32 ? 7 : 19);
+    }
+    fprintf(stderr, "batch advance vs scalar: largest difference %.3g rad (angles), %.3g m "
+            "(positions)\n", worst_angle, worst_pos);
+}
+END_TEST
+
+START_TEST(forward_lanes_match_scalar)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+    enum { K = 41 };
+    static somac_batch_lane lane[K];
+    double worst = 0.0;
+    for (int t = 1; t <= d.segments; t++) {
+        for (int k = 0; k < K; k++) {
+            lane[k] = (somac_batch_lane){.s = s, .kb = kb, .theta = (k - 20) * 3.0 * M_PI / 180};
+            for (int i = 0; i < t; i++)
+                lane[k].x[i] = 0.5 * lane[k].theta / t;
+        }
+        somac_batch_stage(SOMAC_BATCH_FORWARD, t, K, lane);
+        for (int k = 0; k < K; k++) {
+            somac__problem p = {.s = s, .kind = SOMAC__FORWARD, .t = t, .kb = kb,
+                                .theta = lane[k].theta};
+            double x[SOMAC__NMAX];
+            somac_stats st;
+            for (int i = 0; i < t; i++)
+                x[i] = 0.5 * lane[k].theta / t;
+            int rc = somac__solve(&p, x, &st);
+            ck_assert_int_eq(lane[k].stats.status, rc);
+            if (rc != SOMAC_OK)
+                continue;
+            for (int i = 0; i < t; i++)
+                close_abs(lane[k].x[i], x[i], TOL, "forward alpha", &worst);
+        }
+    }
+    fprintf(stderr, "batch forward vs scalar: largest difference %.3g rad\n", worst);
+    somac_free(s);
+}
+END_TEST
+
+START_TEST(lanes_have_their_own_status)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac *good = somac_create(&d), *bad = somac_create(&d);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_stiffness(good, kb), SOMAC_OK);
+    somac_solver_opts o;
+    somac_solver_default(&o);
+    o.max_iter = 0; /* no Newton step, no fallback: only a start that is a root */
+    o.fallback = 0;
+    somac_set_solver(bad, &o);
+    enum { K = 20 };
+    static somac_batch_lane lane[K];
+    for (int k = 0; k < K; k++) {
+        lane[k] = (somac_batch_lane){.s = k % 3 ? good : bad, .kb = kb, .theta = 1.0};
+        lane[k].x[0] = lane[k].x[1] = 0.3;
+    }
+    int rc = somac_batch_stage(SOMAC_BATCH_FORWARD, 2, K, lane);
+    ck_assert_int_eq(rc, SOMAC_ENOCONV);
+    for (int k = 0; k < K; k++) {
+        ck_assert_int_eq(lane[k].stats.status, k % 3 ? SOMAC_OK : SOMAC_ENOCONV);
+        if (k % 3)
+            ck_assert_int_gt(lane[k].stats.iterations, 0);
+    }
+    /* bad arguments: nothing solved */
+    ck_assert_int_eq(somac_batch_stage(SOMAC_BATCH_ADVANCE, 1, K, lane), SOMAC_EINVAL);
+    ck_assert_int_eq(somac_batch_stage(SOMAC_BATCH_FORWARD, 7, K, lane), SOMAC_EINVAL);
+    ck_assert_int_eq(somac_batch_stage(SOMAC_BATCH_FORWARD, 2, -1, lane), SOMAC_EINVAL);
+    ck_assert_int_eq(somac_batch_stage(SOMAC_BATCH_FORWARD, 2, 0, NULL), SOMAC_OK);
+    double g[2] = {0.5, 4.0};
+    static somac_advance out[2];
+    ck_assert_int_eq(somac_batch_advance(good, 2, g, out), SOMAC_EINVAL);
+    somac_free(good);
+    somac_free(bad);
+}
+END_TEST
+
+static Suite *suite(void)
+{
+    Suite *s = suite_create("batch");
+    TCase *tc = tcase_create("against_scalar");
+    tcase_set_timeout(tc, 120);
+    tcase_add_test(tc, advance_matches_scalar);
+    tcase_add_test(tc, forward_lanes_match_scalar);
+    tcase_add_test(tc, lanes_have_their_own_status);
+    suite_add_tcase(s, tc);
+    return s;
+}
+
+int main(void)
+{
+    return test_run(suite());
+}

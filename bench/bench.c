@@ -13,6 +13,9 @@
  *               per-gamma advancement for N = 2..32 and stage solves per t,
  *               samples of the two taken alternately
  *
+ *   batch       somac_batch_stage() / somac_batch_advance() against the scalar
+ *               solves, per lane (N = 6, 16, 32)
+ *
  * Usage: somac_bench [--repeat R] [--somac PATH]   (R samples, default 31)
  */
 #include <stdio.h>
@@ -206,6 +209,85 @@ out:
     return rc;
 }
 
+/* The batch kernel against the scalar path, per lane, same run. */
+static int bench_batch(int R)
+{
+    enum { REP = 8, KL = NG * REP };
+    static somac_advance adv[NG], advb[KL];
+    static somac_batch_lane lane[KL];
+    double *sa = malloc(sizeof(double) * (size_t)R), *sb = malloc(sizeof(double) * (size_t)R);
+    int rc = -1;
+    if (!sa || !sb)
+        goto out;
+    printf("\nbatch kernel (somac_batch_*) vs scalar, per lane; thread CPU time, medians of %d "
+           "alternating samples\n", R);
+    printf("stage solves, %d lanes (19 gammas x %d)\n", KL, REP);
+    printf("  N   t   scalar us   batch us/lane   speedup\n");
+    static const int Nt[] = {6, 16, 32};
+    for (size_t j = 0; j < 3; j++) {
+        int N = Nt[j];
+        somac_design d;
+        double kb[SOMAC_MAX_SEGMENTS];
+        somac *s = design_n(N, &d);
+        if (!s || somac_stiffness(s, kb) != SOMAC_OK)
+            goto out;
+        for (int g = 0; g < NG; g++)
+            somac_advance_gamma(s, g * 10 * M_PI / 180, &adv[g]);
+        for (int t = 2; t <= N; t = t < 6 ? t + 2 : t == 6 ? (N > 6 ? 16 : N + 1) : t + 16) {
+            somac__problem p[NG];
+            double x0[NG][SOMAC__NMAX];
+            stage_problems(s, &d, kb, adv, t, p, x0);
+            int reps = t <= 8 ? 10 : 3;
+            for (int r = 0; r < R; r++) {
+                sa[r] = sample_stages(p, x0, reps * REP, NULL);
+                double t0 = cpu_now();
+                for (int q = 0; q < reps; q++) {
+                    for (int k = 0; k < KL; k++) {
+                        const somac__problem *pk = &p[k % NG];
+                        lane[k] = (somac_batch_lane){.s = s, .kb = kb, .gamma = pk->gamma,
+                                                    .target = {pk->target[0], pk->target[1]}};
+                        memcpy(lane[k].x, x0[k % NG], sizeof(double) * (size_t)(t + 1));
+                    }
+                    if (somac_batch_stage(SOMAC_BATCH_ADVANCE, t, KL, lane) != SOMAC_OK)
+                        goto out;
+                }
+                sb[r] = (cpu_now() - t0) / (reps * KL) * 1e6;
+                if (sa[r] < 0)
+                    goto out;
+            }
+            double ts = median(sa, R), tb = median(sb, R);
+            printf("  %2d  %2d  %10.3f  %14.3f   %6.2fx\n", N, t, ts, tb, ts / tb);
+        }
+        /* whole advancements */
+        double gam[KL];
+        for (int k = 0; k < KL; k++)
+            gam[k] = (k % NG) * 10 * M_PI / 180;
+        int reps = N <= 8 ? 2 : 1;
+        for (int r = 0; r < R; r++) {
+            double t0 = cpu_now();
+            for (int q = 0; q < reps; q++)
+                for (int k = 0; k < KL; k++)
+                    if (somac_advance_gamma(s, gam[k], &advb[k]) != SOMAC_OK)
+                        goto out;
+            sa[r] = (cpu_now() - t0) / (reps * KL) * 1e6;
+            t0 = cpu_now();
+            for (int q = 0; q < reps; q++)
+                if (somac_batch_advance(s, KL, gam, advb) != SOMAC_OK)
+                    goto out;
+            sb[r] = (cpu_now() - t0) / (reps * KL) * 1e6;
+        }
+        double ts = median(sa, R), tb = median(sb, R);
+        printf("  %2d  advancement per gamma: scalar %8.3f us, batch %8.3f us   %6.2fx\n", N,
+               ts, tb, ts / tb);
+        somac_free(s);
+    }
+    rc = 0;
+out:
+    free(sa);
+    free(sb);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     int R = 31;
@@ -309,6 +391,10 @@ int main(int argc, char **argv)
         snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
         if (system(cmd) != 0)
             return 1;
+    }
+    if (bench_batch(R) != 0) {
+        fprintf(stderr, "somac_bench: batch comparison failed\n");
+        return 1;
     }
     if (bench_structured(R) != 0) {
         fprintf(stderr, "somac_bench: structured comparison failed\n");

@@ -184,6 +184,50 @@ static void batch_eval(const chunk *ch, double (*x)[BL], evalout *o)
         o->bad[k] = !(bad[k] == 0.0);
 }
 
+/* batch_eval() for the na lanes idx[] only, packed side by side (the lanes
+ * still iterating; the others would be evaluated for nothing). */
+static void eval_lanes(const chunk *ch, double (*x)[BL], evalout *o, const int *idx, int na)
+{
+    static __thread chunk sub;
+    static __thread evalout so;
+    double xs[SOMAC__NMAX][BL];
+    int t = ch->t, nu = t + (ch->kind == SOMAC__ADVANCE);
+    if (na == ch->n) {
+        batch_eval(ch, x, o);
+        return;
+    }
+    sub.n = na;
+    sub.t = t;
+    sub.kind = ch->kind;
+    for (int j = 0; j < na; j++) {
+        int k = idx[j];
+        sub.h[j] = ch->h[k];
+        sub.ls[j] = ch->ls[k];
+        sub.mB[j] = ch->mB[k];
+        sub.kdip[j] = ch->kdip[k];
+        sub.ty[j] = ch->ty[k];
+        sub.tz[j] = ch->tz[k];
+        sub.gamma[j] = ch->gamma[k];
+        sub.theta[j] = ch->theta[k];
+        for (int i = 0; i < t; i++)
+            sub.kb[i][j] = ch->kb[i][k];
+        for (int i = 0; i < nu; i++)
+            xs[i][j] = x[i][k];
+    }
+    batch_eval(&sub, xs, &so);
+    for (int j = 0; j < na; j++) {
+        int k = idx[j];
+        o->bad[k] = so.bad[j];
+        for (int i = 0; i < nu; i++)
+            o->F[i][k] = so.F[i][j];
+        for (int i = 0; i < t; i++) {
+            o->c[i][k] = so.c[i][j];
+            o->e[i][k] = so.e[i][j];
+            o->a[i][k] = so.a[i][j];
+        }
+    }
+}
+
 /* Lane k's step from the chunk's evaluation (structured, else dense). */
 static int lane_step(const chunk *ch, const evalout *o, int k, const double *x, double *dx)
 {
@@ -266,18 +310,22 @@ static void solve_chunk(chunk *ch, somac_batch_lane *lanes)
             lambda[k] = 1.0;
             state[k] = SEARCH;
         }
+        int idx[BL];
         for (int k = 0; k < n; k++)
-            searching += state[k] == SEARCH;
+            if (state[k] == SEARCH)
+                idx[searching++] = k;
         if (!searching)
             break;
         /* one round of the line search for every searching lane */
-        for (int k = 0; k < n; k++)
+        for (int q = 0; q < searching; q++) {
+            int k = idx[q];
             for (int j = 0; j < nu; j++) {
-                double v = state[k] == SEARCH ? x[j][k] + lambda[k] * dx[k][j] : x[j][k];
+                double v = x[j][k] + lambda[k] * dx[k][j];
                 v = v > lo[k][j] ? v : lo[k][j];
                 xt[j][k] = v < hi[k][j] ? v : hi[k][j];
             }
-        batch_eval(ch, xt, &evt);
+        }
+        eval_lanes(ch, xt, &evt, idx, searching);
         for (int k = 0; k < n; k++) {
             if (state[k] != SEARCH)
                 continue;

@@ -90,6 +90,22 @@ static void stage_problems(somac *s, const somac_design *d, const double *kb,
     }
 }
 
+/* design_n() with its stiffnesses and the advancements of the 19 gammas. */
+static somac *advanced_design(int N, somac_design *d, double *kb, somac_advance *adv)
+{
+    somac *s = design_n(N, d);
+    if (!s || somac_stiffness(s, kb) != SOMAC_OK) {
+        somac_free(s);
+        return NULL;
+    }
+    for (int g = 0; g < NG; g++)
+        if (somac_advance_gamma(s, g * 10 * M_PI / 180, &adv[g]) != SOMAC_OK) {
+            somac_free(s);
+            return NULL;
+        }
+    return s;
+}
+
 /* One sample [us per solve] of the 19 stage solves, reps times; the mean
  * Newton iteration count into *iters if not NULL. */
 static double sample_stages(const somac__problem *p, double (*x0)[SOMAC__NMAX], int reps,
@@ -183,11 +199,9 @@ static int bench_structured(int R)
         int N = Nt[j];
         somac_design d;
         double kb[SOMAC_MAX_SEGMENTS];
-        somac *s = design_n(N, &d);
-        if (!s || somac_stiffness(s, kb) != SOMAC_OK)
+        somac *s = advanced_design(N, &d, kb, adv);
+        if (!s)
             goto out;
-        for (int g = 0; g < NG; g++)
-            somac_advance_gamma(s, g * 10 * M_PI / 180, &adv[g]);
         printf("stage solve in the N = %d design (mean over 19 gammas)\n", N);
         printf("  t    dense us   structured us   speedup   iterations\n");
         for (int t = 2; t <= N; t += (N <= 8 || t < 8) ? 1 : 4 + 4 * (t >= 16)) {
@@ -228,11 +242,9 @@ static int bench_batch(int R)
         int N = Nt[j];
         somac_design d;
         double kb[SOMAC_MAX_SEGMENTS];
-        somac *s = design_n(N, &d);
-        if (!s || somac_stiffness(s, kb) != SOMAC_OK)
+        somac *s = advanced_design(N, &d, kb, adv);
+        if (!s)
             goto out;
-        for (int g = 0; g < NG; g++)
-            somac_advance_gamma(s, g * 10 * M_PI / 180, &adv[g]);
         for (int t = 2; t <= N; t = t < 6 ? t + 2 : t == 6 ? (N > 6 ? 16 : N + 1) : t + 16) {
             somac__problem p[NG];
             double x0[NG][SOMAC__NMAX];

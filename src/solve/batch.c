@@ -6,9 +6,9 @@
  * each step of the evaluation -- arc trigonometry and offsets (eq. 1), chain
  * poses (eq. 5), field and interaction torques (eqs. 4-8) -- is one loop over
  * the lanes under '#pragma omp simd'.  sin and cos there are glibc's libmvec
- * vector functions (_ZGVbN2v_sin/_cos, declared below under their scalar
- * names; no -ffast-math needed), so the evaluation runs two lanes per
- * instruction on any x86-64.  The expressions are those of
+ * vector functions (_ZGVbN2v_sin, _ZGVdN4v_sin, _ZGVeN8v_sin and the cos
+ * ones, declared below under their scalar names; no -ffast-math needed), so
+ * the evaluation runs 2, 4 or 8 lanes per instruction (SSE2, AVX2, AVX-512).  The expressions are those of
  * model/chain.c, model/magnet.c and model/equilibrium.c written for a lane
  * (kept in the same order, so that only the vector sin and cos, within a few
  * ulp of the scalar ones, differ); tests/test_batch.c checks every lane
@@ -25,13 +25,17 @@
 #define BL 16 /* lanes per chunk */
 
 #if defined(__x86_64__) && defined(_OPENMP) && !defined(SOMAC_NO_MVEC)
-#pragma omp declare simd simdlen(2) notinbranch
+#pragma omp declare simd notinbranch
 double somac__vsin(double) __asm__("sin");
-#pragma omp declare simd simdlen(2) notinbranch
+#pragma omp declare simd notinbranch
 double somac__vcos(double) __asm__("cos");
+/* the evaluation is compiled for SSE2 (2 lanes), AVX2 (4) and AVX-512 (8),
+ * the CPU's best chosen at load time */
+#define SOMAC__CLONES __attribute__((target_clones("default", "avx2", "avx512f")))
 #else /* scalar fallback */
 #define somac__vsin sin
 #define somac__vcos cos
+#define SOMAC__CLONES
 #endif
 
 /* One chunk: the lanes' constants and problems. */
@@ -51,7 +55,7 @@ typedef struct evalout {
     int bad[BL];
 } evalout;
 
-static void batch_eval(const chunk *ch, double (*x)[BL], evalout *o)
+SOMAC__CLONES static void batch_eval(const chunk *ch, double (*x)[BL], evalout *o)
 {
     int n = ch->n, t = ch->t, adv = ch->kind == SOMAC__ADVANCE, align = adv && t >= 3;
     int off = adv; /* x[0] is theta */

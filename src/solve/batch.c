@@ -232,6 +232,130 @@ static void eval_lanes(const chunk *ch, double (*x)[BL], evalout *o, const int *
     }
 }
 
+/* structured.c's step for the na lanes idx[] side by side (packed), the
+ * pivoting by selects: dx[idx[j]] and ok[j] (0: small pivot or border, or
+ * not finite; the caller then takes lane_step()).  The operations are those
+ * of somac__structured_step(), so the steps are the same to the bit. */
+SOMAC__CLONES static void batch_steps(const chunk *ch, const evalout *o, const int *idx, int na,
+                                      double (*dxo)[SOMAC__NMAX], int *ok)
+{
+    int m = ch->t, b = ch->kind == SOMAC__ADVANCE;
+    double dl[SOMAC__NMAX][BL], d[SOMAC__NMAX][BL], du[SOMAC__NMAX][BL], du2[SOMAC__NMAX][BL];
+    double u[SOMAC__NMAX][BL], v[SOMAC__NMAX][BL], iw[SOMAC__NMAX][BL], dx[SOMAC__NMAX][BL];
+    double tol[BL], good[BL], rp[BL], fx[BL];
+    for (int i = 0; i < m; i++)
+        for (int j = 0; j < na; j++) {
+            int k = idx[j];
+            double e = o->e[i][k], ep = i ? o->e[i - 1][k] : 0.0;
+            double r = -ch->kb[i][k] * o->F[i][k];
+            d[i][j] = e + ep - o->c[i][k];
+            du[i][j] = dl[i][j] = -e;
+            du2[i][j] = 0.0;
+            u[i][j] = r - (i ? rp[j] : 0.0);
+            v[i][j] = o->c[i][k];
+            rp[j] = r;
+        }
+    for (int j = 0; j < na; j++) {
+        fx[j] = b ? o->F[m][idx[j]] : 0.0;
+        double tn = 0.0;
+        for (int i = 0; i < m; i++) {
+            double rs = fabs(d[i][j]) + (i ? fabs(dl[i - 1][j]) : 0.0)
+                        + (i + 1 < m ? fabs(du[i][j]) : 0.0);
+            tn = rs > tn ? rs : tn;
+        }
+        tol[j] = SOMAC__PIVOT_TOL * tn;
+        good[j] = 1.0;
+    }
+    for (int i = 0; i < m - 1; i++) {
+        int last = i >= m - 2;
+#pragma omp simd
+        for (int j = 0; j < na; j++) {
+            double di = d[i][j], li = dl[i][j], d1 = d[i + 1][j], ui = du[i][j];
+            double u1n = last ? 0.0 : du[i + 1][j];
+            int sw = !(fabs(di) >= fabs(li));
+            double p = sw ? li : di, ip = 1.0 / p, l = (sw ? di : li) * ip;
+            good[j] = fabs(p) > tol[j] ? good[j] : 0.0;
+            iw[i][j] = ip;
+            d[i][j] = p;
+            d[i + 1][j] = sw ? ui - l * d1 : d1 - l * ui;
+            du2[i][j] = sw && !last ? u1n : 0.0;
+            if (!last)
+                du[i + 1][j] = sw ? -l * u1n : u1n;
+            du[i][j] = sw ? d1 : ui;
+            double a0 = u[i][j], a1 = u[i + 1][j], b0 = v[i][j], b1 = v[i + 1][j];
+            u[i][j] = sw ? a1 : a0;
+            u[i + 1][j] = sw ? a0 - l * a1 : a1 - l * a0;
+            v[i][j] = sw ? b1 : b0;
+            v[i + 1][j] = sw ? b0 - l * b1 : b1 - l * b0;
+        }
+    }
+#pragma omp simd
+    for (int j = 0; j < na; j++) {
+        double p = d[m - 1][j];
+        good[j] = fabs(p) > tol[j] ? good[j] : 0.0;
+        iw[m - 1][j] = 1.0 / p;
+    }
+    double x1[BL], x2[BL], y1[BL], y2[BL];
+    for (int j = 0; j < na; j++)
+        x1[j] = x2[j] = y1[j] = y2[j] = 0.0;
+    for (int i = m - 1; i >= 0; i--) {
+        int lastrow = i + 1 >= m;
+#pragma omp simd
+        for (int j = 0; j < na; j++) {
+            double a1 = lastrow ? 0.0 : du[i][j];
+            double xx = (u[i][j] - a1 * x1[j] - du2[i][j] * x2[j]) * iw[i][j];
+            double yy = (v[i][j] - a1 * y1[j] - du2[i][j] * y2[j]) * iw[i][j];
+            u[i][j] = xx;
+            v[i][j] = yy;
+            x2[j] = x1[j];
+            x1[j] = xx;
+            y2[j] = y1[j];
+            y1[j] = yy;
+        }
+    }
+    double dth[BL];
+    for (int j = 0; j < na; j++)
+        dth[j] = 0.0;
+    if (b) {
+        double bu[BL], bv[BL], bva[BL], ap[BL];
+        for (int j = 0; j < na; j++)
+            bu[j] = bv[j] = bva[j] = ap[j] = 0.0;
+        for (int i = 0; i < m; i++)
+#pragma omp simd
+            for (int j = 0; j < na; j++) {
+                double ai = o->a[i][idx[j]], bb = ai - ap[j];
+                ap[j] = ai;
+                bu[j] += bb * u[i][j];
+                bv[j] += bb * v[i][j];
+                bva[j] += fabs(bb * v[i][j]);
+            }
+#pragma omp simd
+        for (int j = 0; j < na; j++) {
+            good[j] = fabs(bv[j]) > SOMAC__BORDER_TOL * bva[j] ? good[j] : 0.0;
+            dth[j] = (bu[j] - (-fx[j])) / bv[j];
+        }
+    }
+    double yn[BL];
+    for (int j = 0; j < na; j++)
+        yn[j] = 0.0;
+    for (int i = m - 1; i >= 0; i--)
+#pragma omp simd
+        for (int j = 0; j < na; j++) {
+            double y = u[i][j] - dth[j] * v[i][j];
+            dx[i][j] = y - yn[j];
+            yn[j] = y;
+            good[j] += 0.0 * dx[i][j];
+        }
+    for (int j = 0; j < na; j++) {
+        double *out = dxo[idx[j]];
+        ok[j] = good[j] == 1.0 && isfinite(dth[j]);
+        if (b)
+            out[0] = dth[j];
+        for (int i = 0; i < m; i++)
+            out[b + i] = dx[i][j];
+    }
+}
+
 /* Lane k's step from the chunk's evaluation (structured, else dense). */
 static int lane_step(const chunk *ch, const evalout *o, int k, const double *x, double *dx)
 {
@@ -285,17 +409,15 @@ static void solve_chunk(chunk *ch, somac_batch_lane *lanes)
             state[k] = DONE_FAIL;
     for (;;) {
         /* lanes at a new point: converged, out of iterations, or a step */
-        int searching = 0;
+        int searching = 0, nstep = 0, sidx[BL], sok[BL];
         for (int k = 0; k < n; k++) {
             if (state[k] != STEP)
                 continue;
             const somac_solver_opts *op = &ch->p[k].s->opts;
             somac_stats *st = &lanes[k].stats;
-            double F[SOMAC__NMAX], xk[SOMAC__NMAX];
-            for (int j = 0; j < nu; j++) {
+            double F[SOMAC__NMAX];
+            for (int j = 0; j < nu; j++)
                 F[j] = ev.F[j][k];
-                xk[j] = x[j][k];
-            }
             st->residual = somac__maxabs(nu, F);
             if (st->residual <= op->ftol) {
                 state[k] = DONE_OK;
@@ -306,11 +428,23 @@ static void solve_chunk(chunk *ch, somac_batch_lane *lanes)
                 continue;
             }
             f2[k] = somac__sumsq(nu, F);
-            if (lane_step(ch, &ev, k, xk, dx[k]) != 0) {
-                state[k] = DONE_FAIL;
-                continue;
+            sidx[nstep++] = k;
+        }
+        /* the steps of those lanes side by side, lane by lane where declined */
+        if (nstep && !somac__newton_dense)
+            batch_steps(ch, &ev, sidx, nstep, dx, sok);
+        for (int q = 0; q < nstep; q++) {
+            int k = sidx[q];
+            if (somac__newton_dense || !sok[q]) {
+                double xk[SOMAC__NMAX];
+                for (int j = 0; j < nu; j++)
+                    xk[j] = x[j][k];
+                if (lane_step(ch, &ev, k, xk, dx[k]) != 0) {
+                    state[k] = DONE_FAIL;
+                    continue;
+                }
             }
-            st->iterations++;
+            lanes[k].stats.iterations++;
             lambda[k] = 1.0;
             state[k] = SEARCH;
         }

@@ -45,6 +45,11 @@ static inline double somac__maxabs(int n, const double *F)
  * below tolerance (fresh != 0: the residual is evaluated again at x). */
 int somac__check(const somac__problem *p, const double *x, somac_stats *st, int fresh);
 
+/* structured.c (and its lane-parallel copy in batch.c): the dense LU takes
+ * over below these */
+#define SOMAC__PIVOT_TOL 1e-12 /* pivot / largest row sum of T */
+#define SOMAC__BORDER_TOL 1e-2 /* |b.v| / sum |b_i v_i| (cancellation) */
+
 /* structured.c: the Newton step J dx = -F from the parts of J in O(t); -1 on
  * a small pivot (then solve densely). */
 int somac__structured_step(const somac__jparts *jp, const double *F, double *dx);

@@ -16,96 +16,75 @@
  * partial pivoting on the tridiagonal (LAPACK's dgtsv); a pivot small against
  * the norm of T, or a border b.v small against its terms (cancellation), sends
  * the step to the dense LU (the caller does that when this returns -1). */
-#include <string.h>
-
 #include "solve_impl.h"
 
-#define SOMAC__PIVOT_TOL 1e-12 /* pivot / max row sum of T below which the dense LU is used */
-#define SOMAC__BORDER_TOL 1e-2 /* |b.v| / sum |b_i v_i| below which the dense LU is used */
 
 static inline double absd(double v)
 {
     return v < 0.0 ? -v : v;
 }
 
-/* T factorised by rows: pivots (inverted), the two super-diagonals of U and
- * the multipliers with their row interchanges. */
-typedef struct tri {
-    int m;
-    double iw[SOMAC__NMAX], du[SOMAC__NMAX], du2[SOMAC__NMAX], l[SOMAC__NMAX];
-    int swap[SOMAC__NMAX];
-} tri;
-
-/* Gaussian elimination with partial pivoting (LAPACK's dgtsv scheme); -1 if
- * a pivot is below SOMAC__PIVOT_TOL times the largest row sum (or NaN). */
-static int tri_factor(tri *f, int m, double *dl, double *d, double *du)
+/* T u = u and T v = v in place (v only if nv), T given by its diagonals dl
+ * (sub), d, du (super), overwritten: Gaussian elimination with partial
+ * pivoting (LAPACK's dgtsv scheme, one reciprocal per pivot), both
+ * right-hand sides carried along.  -1 if a pivot is below SOMAC__PIVOT_TOL
+ * times the largest row sum of T (or NaN). */
+static int tri_solve(int m, double *dl, double *d, double *du, double *u, double *v, int nv)
 {
-    double tnorm = 0.0;
+    double du2[SOMAC__NMAX], iw[SOMAC__NMAX], tnorm = 0.0;
     for (int i = 0; i < m; i++) {
         double rs = absd(d[i]) + (i ? absd(dl[i - 1]) : 0.0) + (i + 1 < m ? absd(du[i]) : 0.0);
         tnorm = rs > tnorm ? rs : tnorm;
-        f->du2[i] = 0.0;
+        du2[i] = 0.0;
     }
-    f->m = m;
+    double tol = SOMAC__PIVOT_TOL * tnorm;
     for (int i = 0; i < m - 1; i++) {
         if (absd(d[i]) >= absd(dl[i])) {
-            double l = dl[i] / d[i];
+            if (!(absd(d[i]) > tol))
+                return -1;
+            double ip = 1.0 / d[i], l = dl[i] * ip;
+            iw[i] = ip;
             d[i + 1] -= l * du[i];
-            f->l[i] = l;
-            f->swap[i] = 0;
+            u[i + 1] -= l * u[i];
+            v[i + 1] -= l * v[i];
         } else {
-            double l = d[i] / dl[i], tmp = d[i + 1];
+            if (!(absd(dl[i]) > tol))
+                return -1;
+            double ip = 1.0 / dl[i], l = d[i] * ip, tmp = d[i + 1];
+            iw[i] = ip;
             d[i] = dl[i];
             d[i + 1] = du[i] - l * tmp;
             if (i < m - 2) {
-                f->du2[i] = du[i + 1];
+                du2[i] = du[i + 1];
                 du[i + 1] = -l * du[i + 1];
             }
             du[i] = tmp;
-            f->l[i] = l;
-            f->swap[i] = 1;
+            tmp = u[i];
+            u[i] = u[i + 1];
+            u[i + 1] = tmp - l * u[i + 1];
+            tmp = v[i];
+            v[i] = v[i + 1];
+            v[i + 1] = tmp - l * v[i + 1];
         }
     }
-    for (int i = 0; i < m; i++) {
-        if (!(absd(d[i]) > SOMAC__PIVOT_TOL * tnorm))
-            return -1;
-        f->iw[i] = 1.0 / d[i];
-        f->du[i] = i + 1 < m ? du[i] : 0.0;
-    }
-    return 0;
-}
-
-/* T x = b in place for one or two right-hand sides (b2 may be NULL). */
-static void tri_solve(const tri *f, double *b, double *b2)
-{
-    int m = f->m;
-    double z[SOMAC__NMAX];
-    if (!b2)
-        b2 = z, memset(z, 0, sizeof(double) * (size_t)m);
-    for (int i = 0; i < m - 1; i++) {
-        double l = f->l[i];
-        if (f->swap[i]) {
-            double t1 = b[i], t2 = b2[i];
-            b[i] = b[i + 1];
-            b2[i] = b2[i + 1];
-            b[i + 1] = t1 - l * b[i + 1];
-            b2[i + 1] = t2 - l * b2[i + 1];
-        } else {
-            b[i + 1] -= l * b[i];
-            b2[i + 1] -= l * b2[i];
-        }
-    }
+    if (!(absd(d[m - 1]) > tol))
+        return -1;
+    iw[m - 1] = 1.0 / d[m - 1];
     double x1 = 0.0, x2 = 0.0, y1 = 0.0, y2 = 0.0;
     for (int i = m - 1; i >= 0; i--) {
-        double x = (b[i] - f->du[i] * x1 - f->du2[i] * x2) * f->iw[i];
-        double y = (b2[i] - f->du[i] * y1 - f->du2[i] * y2) * f->iw[i];
-        b[i] = x;
-        b2[i] = y;
+        double a1 = i + 1 < m ? du[i] : 0.0;
+        double x = (u[i] - a1 * x1 - du2[i] * x2) * iw[i];
+        u[i] = x;
         x2 = x1;
         x1 = x;
-        y2 = y1;
-        y1 = y;
+        if (nv) {
+            double y = (v[i] - a1 * y1 - du2[i] * y2) * iw[i];
+            v[i] = y;
+            y2 = y1;
+            y1 = y;
+        }
     }
+    return 0;
 }
 
 /* From u = T^-1 g, v = T^-1 c and the extra row's right-hand side f: the
@@ -144,7 +123,6 @@ int somac__structured_step(const somac__jparts *jp, const double *F, double *dx)
     double dl[SOMAC__NMAX], d[SOMAC__NMAX], du[SOMAC__NMAX];
     double u[SOMAC__NMAX], v[SOMAC__NMAX], da[SOMAC__NMAX], dth;
     const double *e = jp->e, *c = jp->c;
-    tri f;
 
     double rp = 0.0;
     for (int i = 0; i < m; i++) {
@@ -155,9 +133,8 @@ int somac__structured_step(const somac__jparts *jp, const double *F, double *dx)
         v[i] = c[i];
         rp = r;
     }
-    if (tri_factor(&f, m, dl, d, du) != 0)
+    if (tri_solve(m, dl, d, du, u, v, b) != 0)
         return -1;
-    tri_solve(&f, u, b ? v : NULL);
     if (border(jp, u, v, b ? -F[m] : 0.0, &dth, da) != 0)
         return -1;
     /* (one step of iterative refinement in the original variables was tried:

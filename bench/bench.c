@@ -194,6 +194,27 @@ static int bench_structured(int R)
         printf("  %2d  %10.3f  %14.3f   %6.2fx\n", N, td, ts, td / ts);
         somac_free(s);
     }
+    /* the whole simulation section */
+    {
+        somac_design d;
+        somac_design_default(&d);
+        for (int r = 0; r < R; r++)
+            for (int dense = 1; dense >= 0; dense--) {
+                somac__newton_dense = dense;
+                double t0 = cpu_now();
+                somac *c = somac_create(&d);
+                somac_reproduction *rep;
+                if (!c || somac_reproduce(c, 0, NULL, NULL, &rep) != SOMAC_OK)
+                    goto out;
+                somac_reproduction_free(rep);
+                somac_free(c);
+                (dense ? sa : sb)[r] = (cpu_now() - t0) * 1e3;
+            }
+        somac__newton_dense = 0;
+        double td = median(sa, R), ts = median(sb, R);
+        printf("reproduce (compute): dense %.3f ms, structured %.3f ms   %.2fx\n", td, ts,
+               td / ts);
+    }
     static const int Nt[] = {6, 32};
     for (size_t j = 0; j < 2; j++) {
         int N = Nt[j];

@@ -1,7 +1,8 @@
 /* test_batch.c -- the batch kernel (somac/batch.h) against the scalar path:
  * somac_batch_advance() against somac_advance_gamma() state by state on the
  * test designs (N = 2..32, explicit stiffnesses); forward lanes at many field
- * directions against somac__solve(); each lane its own status (a batch mixing
+ * directions against somac__solve(); designs mixed in one batch
+ * (somac_batch_advance_designs); each lane its own status (a batch mixing
  * contexts that cannot converge with ones that can); bad arguments. */
 #include <check.h>
 #include <math.h>
@@ -158,6 +159,59 @@ START_TEST(lanes_have_their_own_status)
 }
 END_TEST
 
+START_TEST(designs_mixed_in_one_batch)
+{
+    /* (design, gamma) pairs: the paper's design, Table II's stiffnesses, N = 16,
+     * and a design whose lumen lies within reach (fails alone) */
+    somac_design d[4];
+    somac_design_default(&d[0]);
+    char msg[256];
+    somac_design_default(&d[1]);
+    ck_assert_msg(somac_design_load(&d[1], SOMAC_DATA_DIR "/table2.ini", msg, sizeof msg) == 0,
+                  "%s", msg);
+    somac_design_default(&d[2]);
+    d[2].segments = 16;
+    d[2].lumen_distance = 14 * (somac_spring_length(&d[2]) + d[2].magnet_length) + 0.03;
+    somac_design_default(&d[3]);
+    d[3].lumen_distance = 0.01;
+    somac *c[4];
+    for (int i = 0; i < 4; i++)
+        ck_assert_ptr_nonnull(c[i] = somac_create(&d[i]));
+    enum { K = 40 };
+    somac *ctx[K];
+    double gamma[K];
+    static somac_advance out[K], ref;
+    for (int k = 0; k < K; k++) {
+        ctx[k] = c[(k * 7) % 4];
+        gamma[k] = M_PI * (k % 10) / 9;
+    }
+    ck_assert_int_eq(somac_batch_advance_designs(K, ctx, gamma, out), SOMAC_EDESIGN);
+    double worst = 0.0, wp = 0.0;
+    for (int k = 0; k < K; k++) {
+        int i = (k * 7) % 4;
+        somac *s2 = somac_create(&d[i]);
+        int rc = somac_advance_gamma(s2, gamma[k], &ref);
+        ck_assert_int_eq(out[k].status, rc);
+        ck_assert_int_eq(rc, i == 3 ? SOMAC_EDESIGN : SOMAC_OK);
+        if (rc == SOMAC_OK) {
+            ck_assert_int_eq(out[k].segments, d[i].segments);
+            double L = somac_spring_length(&d[i]) + d[i].magnet_length;
+            for (int t = 2; t <= d[i].segments; t++) {
+                close_abs(out[k].state[t - 2].theta, ref.state[t - 2].theta, TOL, "theta",
+                          &worst);
+                for (int j = 0; j < t; j++)
+                    close_abs(out[k].state[t - 2].alpha[j], ref.state[t - 2].alpha[j], TOL,
+                              "alpha", &worst);
+            }
+            close_abs(out[k].sigma, ref.sigma, TOL * L, "sigma", &wp);
+        }
+        somac_free(s2);
+    }
+    for (int i = 0; i < 4; i++)
+        somac_free(c[i]);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("batch");
@@ -166,6 +220,7 @@ static Suite *suite(void)
     tcase_add_test(tc, advance_matches_scalar);
     tcase_add_test(tc, forward_lanes_match_scalar);
     tcase_add_test(tc, lanes_have_their_own_status);
+    tcase_add_test(tc, designs_mixed_in_one_batch);
     suite_add_tcase(s, tc);
     return s;
 }

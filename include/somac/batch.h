@@ -43,4 +43,13 @@ int somac_batch_stage(somac_batch_kind kind, int t, int K, somac_batch_lane *lan
  * and the context's error say why). */
 int somac_batch_advance(somac *s, int K, const double *gamma, somac_advance *out);
 
+/* As somac_batch_advance(), direction k with its own context ctx[k]
+ * (designs may differ, N too: a lane leaves after its last state; contexts
+ * may repeat): the (design, gamma) pairs of a sweep or a tolerance study in
+ * one call.  A context that cannot advance (reach, stiffness) fails only its
+ * own directions.  Returns SOMAC_OK or the first failing direction's status;
+ * each out[k].status and each context's error say which and why. */
+int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
+                                somac_advance *out);
+
 #endif

@@ -1,6 +1,6 @@
 /* batch_advance.c -- somac_batch_advance(): advancement (Section IV-A) toward
- * many directions at once, each stage t solved for all directions side by
- * side by somac_batch_stage().  The steps per direction are advance.c's:
+ * many directions (and designs) at once, each stage t solved for all
+ * directions side by side by somac_batch_stage().  The steps per direction are advance.c's:
  * the start value of eq. (13), the lumen centre from state 2 (eq. 12), the
  * wrapped theta, the state and the pivot errors of eqs. (14)-(15). */
 #include <stddef.h>
@@ -13,50 +13,73 @@
 
 int somac_batch_advance(somac *s, int K, const double *gamma, somac_advance *out)
 {
-    if (!s->valid || K < 0 || (K > 0 && (!gamma || !out)))
+    if (K < 0 || (K > 0 && (!gamma || !out)))
         return SOMAC_EINVAL;
+    somac **ctx = malloc(sizeof *ctx * (size_t)(K > 0 ? K : 1));
+    if (!ctx)
+        return somac__fail(s, SOMAC_ENOMEM, "out of memory for %d directions", K);
+    for (int k = 0; k < K; k++)
+        ctx[k] = s;
+    int rc = somac_batch_advance_designs(K, ctx, gamma, out);
+    free(ctx);
+    return rc == SOMAC_OK ? somac__ok(s) : rc;
+}
+
+int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
+                                somac_advance *out)
+{
+    if (K < 0 || (K > 0 && (!ctx || !gamma || !out)))
+        return SOMAC_EINVAL;
+    int first_fail = SOMAC_OK, Nmax = 0;
     for (int k = 0; k < K; k++) {
+        somac *s = ctx[k];
         memset(&out[k], 0, offsetof(somac_advance, state));
         out[k].status = SOMAC_EINVAL;
+        if (!s || !s->valid)
+            return SOMAC_EINVAL;
         if (!isfinite(gamma[k]) || gamma[k] < 0.0 || gamma[k] > M_PI)
             return somac__fail(s, SOMAC_EINVAL, "gamma = %g rad is outside 0..pi (0..180 deg)",
                                gamma[k]);
     }
-    double kb[SOMAC_MAX_SEGMENTS];
-    int rc = somac__check_reach(s);
-    if (rc == SOMAC_OK)
-        rc = somac_stiffness(s, kb);
-    if (rc != SOMAC_OK) {
-        for (int k = 0; k < K; k++)
-            out[k].status = rc;
-        return rc;
-    }
-    if (K == 0)
-        return somac__ok(s);
-    somac_batch_lane *lane = malloc(sizeof *lane * (size_t)K);
-    int *idx = malloc(sizeof *idx * (size_t)K); /* lane -> direction */
-    if (!lane || !idx) {
+    somac_batch_lane *lane = malloc(sizeof *lane * (size_t)(K > 0 ? K : 1));
+    int *idx = malloc(sizeof *idx * (size_t)(K > 0 ? K : 1)); /* lane -> direction */
+    double (*kb)[SOMAC_MAX_SEGMENTS] = malloc(sizeof *kb * (size_t)(K > 0 ? K : 1));
+    int *live = malloc(sizeof *live * (size_t)(K > 0 ? K : 1)); /* still advancing */
+    if (!lane || !idx || !kb || !live) {
         free(lane);
         free(idx);
-        return somac__fail(s, SOMAC_ENOMEM, "out of memory for %d directions", K);
+        free(kb);
+        free(live);
+        return K > 0 ? somac__fail(ctx[0], SOMAC_ENOMEM, "out of memory for %d directions", K)
+                     : SOMAC_ENOMEM;
     }
-    const somac_design *d = &s->d;
-    int N = d->segments, first_fail = SOMAC_OK;
-    double gmax = 2.0 * d->design_angle;
     for (int k = 0; k < K; k++) {
+        somac *s = ctx[k];
+        int rc = somac__check_reach(s);
+        if (rc == SOMAC_OK)
+            rc = somac_stiffness(s, kb[k]);
+        live[k] = rc == SOMAC_OK;
+        if (rc != SOMAC_OK) {
+            out[k].status = rc;
+            if (first_fail == SOMAC_OK)
+                first_fail = rc;
+            continue;
+        }
         out[k].gamma = gamma[k];
-        out[k].segments = N;
+        out[k].segments = s->d.segments;
+        Nmax = s->d.segments > Nmax ? s->d.segments : Nmax;
     }
-    for (int t = 2; t <= N; t++) {
+    for (int t = 2; t <= Nmax; t++) {
         int L = 0;
         for (int k = 0; k < K; k++) {
-            if (t > 2 && out[k].status != SOMAC_EINVAL)
-                continue; /* failed at an earlier stage */
+            if (!live[k] || t > ctx[k]->d.segments)
+                continue;
+            const somac_design *d = &ctx[k]->d;
             somac_batch_lane *l = &lane[L];
-            *l = (somac_batch_lane){.s = s, .kb = kb, .gamma = gamma[k],
+            *l = (somac_batch_lane){.s = ctx[k], .kb = kb[k], .gamma = gamma[k],
                                     .target = {out[k].target[0], out[k].target[1]}};
-            if (t == 2) {
-                l->x[0] = gamma[k] + d->beta * gamma[k] / gmax;
+            if (t == 2) { /* eq. (13) */
+                l->x[0] = gamma[k] + d->beta * gamma[k] / (2.0 * d->design_angle);
                 l->x[1] = l->x[2] = 0.5 * gamma[k];
             } else {
                 const somac_state *prev = &out[k].state[t - 3];
@@ -71,11 +94,13 @@ int somac_batch_advance(somac *s, int K, const double *gamma, somac_advance *out
             break;
         somac_batch_stage(SOMAC_BATCH_ADVANCE, t, L, lane);
         for (int j = 0; j < L; j++) {
-            somac_advance *a = &out[idx[j]];
+            int k = idx[j];
+            somac_advance *a = &out[k];
             somac_batch_lane *l = &lane[j];
+            somac *s = ctx[k];
             somac_state *st = &a->state[t - 2];
             memset(st, 0, sizeof *st);
-            somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
+            somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb[k],
                                 .gamma = l->gamma, .target = {l->target[0], l->target[1]}};
             if (l->stats.status == SOMAC_OK) {
                 double theta, alpha[SOMAC__NMAX];
@@ -89,6 +114,7 @@ int somac_batch_advance(somac *s, int K, const double *gamma, somac_advance *out
                 snprintf(what, sizeof what, "advance toward gamma = %.4g deg: state t = %d",
                          l->gamma * 180.0 / M_PI, t);
                 a->status = somac__stage_fail(s, &p, &st->stats, what);
+                live[k] = 0;
                 if (first_fail == SOMAC_OK)
                     first_fail = a->status;
                 continue;
@@ -101,12 +127,15 @@ int somac_batch_advance(somac *s, int K, const double *gamma, somac_advance *out
     }
     for (int k = 0; k < K; k++) {
         somac_advance *a = &out[k];
-        if (a->status != SOMAC_EINVAL)
+        if (!live[k])
             continue;
-        somac_pivot_errors(N - 1, (const double (*)[2])a->pivot, &a->sigma, &a->dmax);
+        somac_pivot_errors(a->segments - 1, (const double (*)[2])a->pivot, &a->sigma, &a->dmax);
         a->status = SOMAC_OK;
+        somac__ok(ctx[k]);
     }
     free(lane);
     free(idx);
-    return first_fail == SOMAC_OK ? somac__ok(s) : first_fail;
+    free(kb);
+    free(live);
+    return first_fail;
 }

@@ -6,8 +6,9 @@
  * each step of the evaluation -- arc trigonometry and offsets (eq. 1), chain
  * poses (eq. 5), field and interaction torques (eqs. 4-8) -- is one loop over
  * the lanes under '#pragma omp simd'.  sin and cos there are glibc's libmvec
- * vector functions (_ZGVbN2v_sin, _ZGVdN4v_sin, _ZGVeN8v_sin and the cos
- * ones, declared below under their scalar names; no -ffast-math needed), so
+ * vector functions (_ZGVbN2v_sin, _ZGVdN4v_sin, _ZGVeN8v_sin, the cos and
+ * atan2 ones (glibc >= 2.35), declared below under their scalar names; no
+ * -ffast-math needed), so
  * the evaluation runs 2, 4 or 8 lanes per instruction (SSE2, AVX2, AVX-512).  The expressions are those of
  * model/chain.c, model/magnet.c and model/equilibrium.c written for a lane
  * (kept in the same order, so that only the vector sin and cos, within a few
@@ -29,12 +30,15 @@
 double somac__vsin(double) __asm__("sin");
 #pragma omp declare simd notinbranch
 double somac__vcos(double) __asm__("cos");
+#pragma omp declare simd notinbranch
+double somac__vatan2(double, double) __asm__("atan2");
 /* the evaluation is compiled for SSE2 (2 lanes), AVX2 (4) and AVX-512 (8),
  * the CPU's best chosen at load time */
 #define SOMAC__CLONES __attribute__((target_clones("default", "avx2", "avx512f")))
 #else /* scalar fallback */
 #define somac__vsin sin
 #define somac__vcos cos
+#define somac__vatan2 atan2
 #define SOMAC__CLONES
 #endif
 
@@ -160,9 +164,17 @@ SOMAC__CLONES static void batch_eval(const chunk *ch, double (*x)[BL], evalout *
     }
     /* the extra row: alignment (eqs. 11-12) or alpha_1 + alpha_2 = gamma */
     if (align) {
-        for (int k = 0; k < n; k++) { /* atan2 and remainder: scalar */
-            double wy = ch->ty[k] - p0[0][k], wz = ch->tz[k] - p1[0][k];
-            o->F[t][k] = remainder(phi[0][k] - atan2(-wy, wz), 2.0 * M_PI);
+        double w[BL];
+#pragma omp simd
+        for (int k = 0; k < n; k++)
+            w[k] = somac__vatan2(-(ch->ty[k] - p0[0][k]), ch->tz[k] - p1[0][k]);
+#pragma omp simd
+        for (int k = 0; k < n; k++) {
+            /* remainder(v, 2 pi) as v - 2 pi rint(v / 2 pi), rint by the 1.5 * 2^52
+             * shift (no call; exact where no turn is taken off, |v| < pi) */
+            double v = phi[0][k] - w[k], q = v * (0.5 / M_PI);
+            double r = (q + 6755399441055744.0) - 6755399441055744.0;
+            o->F[t][k] = r == 0.0 ? v : v - 2.0 * M_PI * r;
             bad[k] += 0.0 * o->F[t][k];
         }
         for (int j = 0; j < t; j++) {

@@ -77,12 +77,13 @@ int cli_jset(json_t *o, const char *key, double v);
 json_t *cli_jarray(const double *v, int n);
 json_t *cli_jpoint(const double p[2]);
 json_t *cli_jstats(const somac_stats *s);
+/* The design's [source] settings (SI), for JSON output (cmd/advance.c). */
+json_t *cli_source_json(const somac_design *d);
+/* --gamma (required, 0..180 deg) of command cmd: an exit code (cmd/advance.c). */
+int cli_gamma(const char *cmd, const char *gamma_s, double *gamma);
 
-/* Efficiency of the design and a comparison stiffness over gamma: ok[i] is
- * 0 where that advancement did not converge.  Returns an exit code. */
-int efficiency_compute(const somac_design *d, const double *kb_cmp,
-                       const somac_axis *gam, somac_efficiency *ea, int *oka,
-                       somac_efficiency *eb, int *okb);
+/* results.c: results that several commands write.  The computations are
+ * the library's (somac_sweep_run(), somac_efficiency_compare()). */
 json_t *sweep_json(const somac_sweep *sw);
 /* The efficiency table as CSV: gamma, then mean and sd of bending and
  * propulsion for the design and the comparison (columns prefixed cmp). */
@@ -99,5 +100,7 @@ int cmd_reproduce(int argc, char **argv);
 int cmd_spring(int argc, char **argv);
 int cmd_select(int argc, char **argv);
 int cmd_validate(int argc, char **argv);
+int cmd_field(int argc, char **argv);
+int cmd_actuate(int argc, char **argv);
 
 #endif

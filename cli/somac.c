@@ -3,6 +3,8 @@
 
 #include "cli.h"
 
+int cmd_tolerance(int argc, char **argv); /* cli/cmd/tolerance.h */
+
 #ifndef SOMAC_VERSION_STRING
 #define SOMAC_VERSION_STRING SOMAC_VERSION
 #endif
@@ -17,12 +19,17 @@ static const char usage[] =
     "  design    recursive gradient-stiffness design (the paper's Table I)\n"
     "  shape     forward solve: spring angles for a field direction\n"
     "  advance   steering-pivot advancement toward a target direction\n"
+    "  field     the source's field and gradient at a point, or a map\n"
+    "  actuate   EPM poses or coil currents for an advancement\n"
     "  sweep     sensitivity of the pivot and shape to design parameters\n"
     "  efficiency  bending and propulsion efficiency against a comparison\n"
     "  reproduce the paper's whole simulation section: tables, figures, report\n"
     "  spring    helical springs: stiffness, search, measured k_c (Section V)\n"
     "  select    springs from a catalogue for a design (Table II)\n"
     "  validate  measured shapes against the model; calibration (Section VI)\n"
+    "  push      propulsion transmission: SO-MAC and ball chain on a frictional substrate\n"
+    "  explore   the interactive explorer in the browser (WebAssembly page)\n"
+    "  tolerance manufacturing tolerance study: Monte Carlo, Sobol indices\n"
     "\n"
     "Run 'somac COMMAND --help' for a command's options.\n"
     "  -h, --help       show this help\n"
@@ -30,6 +37,9 @@ static const char usage[] =
     "\n"
     "Exit codes: 0 ok, 1 output/memory error, 2 usage, 3 bad input,\n"
     "4 solver did not converge, 5 impossible design.\n";
+
+int cmd_push(int argc, char **argv); /* cli/cmd/push.c */
+int cmd_explore(int argc, char **argv); /* cli/cmd/explore.c */
 
 int main(int argc, char **argv)
 {
@@ -52,7 +62,10 @@ int main(int argc, char **argv)
     } cmds[] = {{"design", cmd_design}, {"shape", cmd_shape}, {"advance", cmd_advance},
                   {"sweep", cmd_sweep}, {"efficiency", cmd_efficiency},
                   {"reproduce", cmd_reproduce}, {"spring", cmd_spring},
-                  {"select", cmd_select}, {"validate", cmd_validate}};
+                  {"select", cmd_select}, {"validate", cmd_validate},
+                  {"push", cmd_push}, {"explore", cmd_explore},
+                  {"field", cmd_field}, {"actuate", cmd_actuate},
+                  {"tolerance", cmd_tolerance}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

@@ -53,3 +53,77 @@ foreach(t test_solve test_solve_fmt test_batch)
   add_test(NAME ${t} COMMAND ${t})
   set_tests_properties(${t} PROPERTIES ENVIRONMENT "CK_FORK=no")
 endforeach()
+# The frictional push (include/somac/push.h).
+add_executable(test_push test_push.c)
+target_include_directories(test_push PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_push PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_push COMMAND test_push)
+set_tests_properties(test_push PROPERTIES ENVIRONMENT "CK_FORK=no")
+
+# Tolerance study (issue 14): zero tolerances, one-factor Sobol indices,
+# thread and split invariance, bad [tolerance] sections.
+add_executable(test_tolerance test_tolerance.c)
+target_include_directories(test_tolerance PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_tolerance PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_tolerance COMMAND test_tolerance)
+set_tests_properties(test_tolerance PROPERTIES ENVIRONMENT "CK_FORK=no")
+
+# somac tolerance and somac-mpi from the command line; the rank invariance
+# runs only where mpirun exists.
+find_program(SOMAC_MPIRUN NAMES mpirun mpiexec)
+if(TARGET somac_mpi AND SOMAC_MPIRUN)
+  add_test(NAME test_tolerance_cli
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_tolerance.sh $<TARGET_FILE:somac>
+                   $<TARGET_FILE:somac_mpi> ${SOMAC_MPIRUN})
+else()
+  add_test(NAME test_tolerance_cli
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_tolerance.sh $<TARGET_FILE:somac>)
+endif()
+
+# Python bindings (issue 13): pytest with the interpreter the module was built
+# for (exit 77, skipped, when that interpreter has no pytest); the tutorial
+# writes its figures into the build tree.  Not in the sanitizer build.
+if(SOMAC_PYTHON)
+  set(SOMAC_PY_ENV "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "PYTHONDONTWRITEBYTECODE=1"
+      "SOMAC_CLI=$<TARGET_FILE:somac>" "SOMAC_DATA=${CMAKE_SOURCE_DIR}/data" "MPLBACKEND=Agg")
+  add_test(NAME test_python
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/python/run_pytest.py
+                   ${CMAKE_CURRENT_SOURCE_DIR}/test_python.py)
+  add_test(NAME python_tutorial
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/examples/tutorial.py
+                   ${CMAKE_BINARY_DIR}/python_tutorial)
+  set_tests_properties(test_python python_tutorial PROPERTIES
+                       ENVIRONMENT "${SOMAC_PY_ENV}" SKIP_RETURN_CODE 77)
+elseif(SOMAC_SANITIZE)
+  add_test(NAME test_python
+           COMMAND sh -c "echo 'skipped: the Python bindings are not built with SOMAC_SANITIZE=ON (an unsanitised python cannot load ASan objects); the -Werror build runs them'; exit 77")
+  set_tests_properties(test_python PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
+# The browser explorer (issue 17): the page in headless Chromium against the
+# native CLI.  Needs emcc, chromium, node and npm (scripts/setup.sh); without
+# them the test reports SKIPPED with the reason.
+find_program(SOMAC_EMCC emcc)
+find_program(SOMAC_CHROMIUM chromium)
+find_program(SOMAC_NODE node)
+if(NOT SOMAC_EMCC OR NOT SOMAC_CHROMIUM OR NOT SOMAC_NODE)
+  message(STATUS "web_browser: emcc, chromium or node not found; the browser test will be skipped")
+endif()
+add_test(NAME web_browser
+         COMMAND sh ${CMAKE_SOURCE_DIR}/web/test/run.sh $<TARGET_FILE:somac> ${CMAKE_BINARY_DIR}/web-dist)
+set_tests_properties(web_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+
+# The wasm build's inih parser (web/ini_compat.c) against Debian's libinih.
+add_executable(web_ini_compat_test ${CMAKE_SOURCE_DIR}/web/test/ini_compat_test.c
+               ${CMAKE_SOURCE_DIR}/web/ini_compat.c)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/web/ini_compat.c PROPERTIES
+  COMPILE_DEFINITIONS "ini_parse_stream=web_ini_parse_stream")
+target_link_libraries(web_ini_compat_test PRIVATE PkgConfig::INIH)
+add_test(NAME web_ini_compat COMMAND web_ini_compat_test)
+
+# The equilibrium in a field source (issue 10).
+add_executable(test_source_eq test_source_eq.c)
+target_include_directories(test_source_eq PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_source_eq PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_source_eq COMMAND test_source_eq)
+set_tests_properties(test_source_eq PROPERTIES ENVIRONMENT "CK_FORK=no;SOMAC_ROOT=${CMAKE_SOURCE_DIR}")

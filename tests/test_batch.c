@@ -35,7 +35,7 @@ static void check_advance(const somac_design *d, int K)
     for (int k = 0; k < K; k++)
         gamma[k] = M_PI * k / (K - 1);
     ck_assert_int_eq(somac_batch_advance(s, K, gamma, b), SOMAC_OK);
-    double L = somac_spring_length(d) + d->magnet_length; /* length scale [m] */
+    double L = somac_design_spring_length(d) + d->magnet_length; /* length scale [m] */
     for (int k = 0; k < K; k++) {
         ck_assert_int_eq(somac_advance_gamma(s2, gamma[k], &a), SOMAC_OK);
         ck_assert_int_eq(b[k].status, SOMAC_OK);
@@ -75,7 +75,7 @@ START_TEST(advance_matches_scalar)
     for (int N = 2; N <= SOMAC_MAX_SEGMENTS; N += N < 8 ? 2 : 8) {
         somac_design_default(&d);
         d.segments = N;
-        double reach = (N - 2) * (somac_spring_length(&d) + d.magnet_length);
+        double reach = (N - 2) * (somac_design_spring_length(&d) + d.magnet_length);
         d.lumen_distance = fmax(d.lumen_distance, reach + 0.03);
         check_advance(&d, N == 32 ? 7 : 19);
     }
@@ -90,7 +90,7 @@ START_TEST(forward_lanes_match_scalar)
     somac_design_default(&d);
     somac *s = somac_create(&d);
     double kb[SOMAC_MAX_SEGMENTS];
-    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
     enum { K = 41 };
     static somac_batch_lane lane[K];
     double worst = 0.0;
@@ -127,7 +127,7 @@ START_TEST(lanes_have_their_own_status)
     somac_design_default(&d);
     somac *good = somac_create(&d), *bad = somac_create(&d);
     double kb[SOMAC_MAX_SEGMENTS];
-    ck_assert_int_eq(somac_stiffness(good, kb), SOMAC_OK);
+    ck_assert_int_eq(somac_kb(good, kb), SOMAC_OK);
     somac_solver_opts o;
     somac_solver_default(&o);
     o.max_iter = 0; /* no Newton step, no fallback: only a start that is a root */
@@ -171,7 +171,7 @@ START_TEST(designs_mixed_in_one_batch)
                   "%s", msg);
     somac_design_default(&d[2]);
     d[2].segments = 16;
-    d[2].lumen_distance = 14 * (somac_spring_length(&d[2]) + d[2].magnet_length) + 0.03;
+    d[2].lumen_distance = 14 * (somac_design_spring_length(&d[2]) + d[2].magnet_length) + 0.03;
     somac_design_default(&d[3]);
     d[3].lumen_distance = 0.01;
     somac *c[4];
@@ -195,7 +195,7 @@ START_TEST(designs_mixed_in_one_batch)
         ck_assert_int_eq(rc, i == 3 ? SOMAC_EDESIGN : SOMAC_OK);
         if (rc == SOMAC_OK) {
             ck_assert_int_eq(out[k].segments, d[i].segments);
-            double L = somac_spring_length(&d[i]) + d[i].magnet_length;
+            double L = somac_design_spring_length(&d[i]) + d[i].magnet_length;
             for (int t = 2; t <= d[i].segments; t++) {
                 close_abs(out[k].state[t - 2].theta, ref.state[t - 2].theta, TOL, "theta",
                           &worst);
@@ -212,6 +212,76 @@ START_TEST(designs_mixed_in_one_batch)
 }
 END_TEST
 
+START_TEST(only_uniform_lanes_batched)
+{
+    /* contexts in a uniform field of another strength (a uniform source: the
+     * fast path with that field's |m||B|), a coil pair and gravity (general:
+     * no structure, residual_parts declines and the lane is solved by the
+     * scalar path) mixed with the paper's design in one batch */
+    somac_design d, dg;
+    somac_design_default(&d);
+    dg = d;
+    dg.gravity = 9.81;
+    dg.magnet_density = 7500.0; /* NdFeB [kg/m^3] */
+    double c0[3] = {0, 0, 0};
+    somac_source *uni = NULL, *pair = NULL;
+    ck_assert_int_eq(somac_source_uniform(1.1 * d.field, &uni, NULL, 0), SOMAC_OK);
+    ck_assert_int_eq(somac_source_coil_pair(60e-3, 90e-3, c0, d.field, &pair, NULL, 0), SOMAC_OK);
+    somac *c[4] = {somac_create(&d), somac_create(&d), somac_create(&d), somac_create(&dg)};
+    somac *r[4] = {somac_create(&d), somac_create(&d), somac_create(&d), somac_create(&dg)};
+    for (int i = 0; i < 4; i++)
+        ck_assert(c[i] && r[i]);
+    somac_source *uni2 = NULL, *pair2 = NULL;
+    ck_assert_int_eq(somac_source_uniform(1.1 * d.field, &uni2, NULL, 0), SOMAC_OK);
+    ck_assert_int_eq(somac_source_coil_pair(60e-3, 90e-3, c0, d.field, &pair2, NULL, 0),
+                     SOMAC_OK);
+    somac_set_source(c[1], uni);
+    somac_set_source(r[1], uni2);
+    somac_set_source(c[2], pair);
+    somac_set_source(r[2], pair2);
+    /* the structured evaluation declines exactly the general fields */
+    double kb[SOMAC_MAX_SEGMENTS];
+    for (int i = 0; i < 4; i++) {
+        ck_assert_int_eq(somac_kb(c[i], kb), SOMAC_OK);
+        somac__problem p = {.s = c[i], .kind = SOMAC__FORWARD, .t = d.segments, .kb = kb,
+                            .theta = 1.0};
+        double x[SOMAC__NMAX] = {0}, F[SOMAC__NMAX];
+        somac__jparts jp;
+        ck_assert_int_eq(somac__residual_parts(&p, x, F, &jp), (i >= 2 ? 1 : 0));
+    }
+    enum { K = 24 };
+    somac *ctx[K];
+    double gamma[K];
+    static somac_advance out[K], ref;
+    for (int k = 0; k < K; k++) {
+        ctx[k] = c[k % 4];
+        gamma[k] = M_PI * (k / 4) / 5;
+    }
+    ck_assert_int_eq(somac_batch_advance_designs(K, ctx, gamma, out), SOMAC_OK);
+    double worst = 0.0;
+    for (int k = 0; k < K; k++) {
+        int i = k % 4;
+        ck_assert_int_eq(somac_advance_gamma(r[i], gamma[k], &ref), SOMAC_OK);
+        ck_assert_int_eq(out[k].status, SOMAC_OK);
+        for (int t = 2; t <= d.segments; t++) {
+            const somac_state *x = &out[k].state[t - 2], *y = &ref.state[t - 2];
+            if (i >= 2) /* the scalar path itself: identical */
+                ck_assert(x->theta == y->theta);
+            close_abs(x->theta, y->theta, TOL, "theta", &worst);
+            for (int j = 0; j < t; j++) {
+                if (i >= 2)
+                    ck_assert(x->alpha[j] == y->alpha[j]);
+                close_abs(x->alpha[j], y->alpha[j], TOL, "alpha", &worst);
+            }
+        }
+    }
+    for (int i = 0; i < 4; i++) {
+        somac_free(c[i]);
+        somac_free(r[i]);
+    }
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("batch");
@@ -221,6 +291,7 @@ static Suite *suite(void)
     tcase_add_test(tc, forward_lanes_match_scalar);
     tcase_add_test(tc, lanes_have_their_own_status);
     tcase_add_test(tc, designs_mixed_in_one_batch);
+    tcase_add_test(tc, only_uniform_lanes_batched);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -183,7 +183,7 @@ static void check_design(const somac_design *d)
     somac_stiffness_design sd;
     double kb[SOMAC_MAX_SEGMENTS];
     if (d->n_stiffness == 0) {
-        ck_assert_int_eq(somac_design_stiffness(s, &sd), SOMAC_OK);
+        ck_assert_int_eq(somac_stiffness_design_of(s, &sd), SOMAC_OK);
         for (int n = 3; n <= d->segments; n++) {
             const somac_state *st = &sd.step[n - 2], *prev = &sd.step[n - 3];
             somac__problem p = {.s = s, .kind = SOMAC__DESIGN, .t = n, .kb = sd.kb,
@@ -199,7 +199,7 @@ static void check_design(const somac_design *d)
             compare_at(&p, x);
         }
     }
-    ck_assert_int_eq(somac_stiffness(s, kb), SOMAC_OK);
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
     for (int g = 0; g <= 18; g++) {
         static somac_advance a;
         ck_assert_int_eq(somac_advance_gamma(s, g * 10 * M_PI / 180, &a), SOMAC_OK);
@@ -245,7 +245,7 @@ START_TEST(steps_on_test_designs)
     for (int N = 2; N <= SOMAC_MAX_SEGMENTS; N += N < 8 ? 1 : 4) {
         somac_design_default(&d);
         d.segments = N;
-        double reach = (N - 2) * (somac_spring_length(&d) + d.magnet_length);
+        double reach = (N - 2) * (somac_design_spring_length(&d) + d.magnet_length);
         d.lumen_distance = fmax(d.lumen_distance, reach + 0.03);
         check_design(&d);
     }

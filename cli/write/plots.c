@@ -6,35 +6,16 @@
 #include "figure.h"
 #include "plots.h"
 
+/* The display unit and scale of a swept key (the library's key table). */
 static const char *key_unit(const somac_axis *ax, double *scale)
 {
-    /* the display unit of a swept key, from its name */
-    static const struct {
-        const char *name, *unit;
-        double scale;
-    } u[] = {{"magnet.remanence", "T", 1},      {"magnet.diameter", "mm", 1e3},
-             {"magnet.length", "mm", 1e3},      {"spring.bend_radius", "mm", 1e3},
-             {"spring.design_angle", "deg", RAD2DEG}, {"field.strength", "mT", 1e3},
-             {"field.beta", "deg", RAD2DEG},    {"lumen.distance", "mm", 1e3}};
-    for (size_t i = 0; i < sizeof u / sizeof u[0]; i++)
-        if (!strcmp(ax->name, u[i].name)) {
-            *scale = u[i].scale;
-            return u[i].unit;
-        }
+    somac_key_info k;
+    if (somac_key_info_of(ax->key, &k) == SOMAC_OK) {
+        *scale = k.scale;
+        return k.unit;
+    }
     *scale = 1;
     return "SI";
-}
-
-static double design_value(const somac_design *d, const char *name)
-{
-    if (!strcmp(name, "magnet.remanence")) return d->remanence;
-    if (!strcmp(name, "magnet.diameter")) return d->magnet_diameter;
-    if (!strcmp(name, "magnet.length")) return d->magnet_length;
-    if (!strcmp(name, "spring.bend_radius")) return d->bend_radius;
-    if (!strcmp(name, "spring.design_angle")) return d->design_angle;
-    if (!strcmp(name, "field.strength")) return d->field;
-    if (!strcmp(name, "field.beta")) return d->beta;
-    return d->lumen_distance;
 }
 
 #define NUM(ok, v) ((ok) ? (v) : NAN)
@@ -92,12 +73,12 @@ int plot_sweep(outdir *o, const char *name, const somac_sweep *sw, const somac_d
     char xl[128], yl[128];
     if (sw->naxes == 1) {
         mx = 2 * d->design_angle * RAD2DEG;
-        my = design_value(d, sw->axis[0].name) * s0;
+        my = somac_key_value(d, sw->axis[0].key) * s0;
         snprintf(xl, sizeof xl, "target direction {/Symbol g} [deg]");
         snprintf(yl, sizeof yl, "%s [%s]", sw->axis[0].name, u0);
     } else {
-        mx = design_value(d, sw->axis[0].name) * s0;
-        my = design_value(d, sw->axis[1].name) * s1;
+        mx = somac_key_value(d, sw->axis[0].key) * s0;
+        my = somac_key_value(d, sw->axis[1].key) * s1;
         snprintf(xl, sizeof xl, "%s [%s]", sw->axis[0].name, u0);
         snprintf(yl, sizeof yl, "%s [%s]", sw->axis[1].name, u1);
     }
@@ -191,7 +172,7 @@ static int shapes(outdir *o, const char *name, const somac *s, int npanels, int 
             ncurves);
     for (int k = 0; k < npanels * ncurves; k++) {
         const somac_state *st = states[k];
-        int np = st ? somac_centerline(s, st, 12, cl, 4096) : -1;
+        int np = st ? somac_centreline(s, st, 12, cl, 4096) : -1;
         if (np < 0)
             fprintf(f, "NaN NaN\n");
         for (int i = 0; i < np; i++)
@@ -303,4 +284,44 @@ int plot_validation_pivot(outdir *o, const char *name, const somac_validation *v
              "'' u ($1+2):6:7 w yerrorbars pt 9 ps 1.4 lw 2 lc rgb '#2ca02c' title \"tip position error\"\n",
              name);
     return fig_render(o, name, body, 800, 500);
+}
+
+int plot_gradient(outdir *o, const char *name, int n, const somac_gradient_row *a,
+                  const somac_gradient_row *b)
+{
+    char file[256], body[3072];
+    snprintf(file, sizeof file, "%s.dat", name);
+    FILE *f = outdir_open(o, file);
+    if (!f)
+        return -1;
+    fprintf(f, "# gamma [deg]; coils: ratio sigma sigma_open sigma_uniform [mm]; epm: the same "
+               "(NaN where a gamma failed)\n");
+    for (int i = 0; i < n; i++) {
+        fprintf(f, "%.10g", a[i].gamma * RAD2DEG);
+        const somac_gradient_row *x[2] = {&a[i], &b[i]};
+        for (int k = 0; k < 2; k++) {
+            int ok = x[k]->status == SOMAC_OK;
+            fprintf(f, " %.10g %.10g %.10g %.10g", ok ? x[k]->ratio : NAN,
+                    ok ? x[k]->sigma * 1e3 : NAN, ok ? x[k]->sigma_open * 1e3 : NAN,
+                    ok ? x[k]->sigma_uniform * 1e3 : NAN);
+        }
+        fputc('\n', f);
+    }
+    if (outdir_close(o, f, file))
+        return -1;
+    snprintf(body, sizeof body,
+             "set multiplot layout 1,2 title \"Gradients in the paper's setups\"\n"
+             "set xlabel \"target direction {/Symbol g} [deg]\"\nset grid\nset key top left\n"
+             "set xrange [5:185]\nset yrange [0:*]\n"
+             "set title \"gradient-force / field torque, pivot spring\"\nset ylabel \"ratio\"\n"
+             "plot '%s.dat' u 1:2 w lp pt 7 lw 2 title \"coil pair\", '' u 1:6 w lp pt 5 lw 2 "
+             "title \"EPM\", 0.1 w l dt 2 lc rgb 'black' title \"paper: an order below\"\n"
+             "set title \"pivot fluctuation {/Symbol s}_{/Symbol g}\"\nset ylabel \"[mm]\"\n"
+             "plot '%s.dat' u 1:3 w lp pt 7 lw 2 title \"coil pair\", '' u 1:4 w lp pt 6 dt 2 "
+             "title \"coil pair, open loop\", '' u 1:7 w lp pt 5 lw 2 title \"EPM\", '' u 1:8 "
+             "w lp pt 4 dt 2 title \"EPM, open loop\", '' u 1:9 w l lw 2 lc rgb 'black' title "
+             "\"uniform\", 0.22 w l dt 3 lc rgb 'red' title \"paper, measured\"\n"
+             "unset multiplot\n",
+             name, name);
+    return fig_render(o, name, body, 1200, 500);
 }

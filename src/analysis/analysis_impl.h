@@ -1,5 +1,6 @@
 /* analysis_impl.h -- private to libsomac: the stage solves shared by the
- * staged analyses (stiffness design, advancement) and the synthesis.
+ * staged analyses (stiffness design, advancement) and the synthesis, and
+ * the comparison contexts of efficiency, reproduction and selection.
  * Folders above analysis/ may include it, as may tests/ and bench/. */
 #ifndef SOMAC_ANALYSIS_IMPL_H
 #define SOMAC_ANALYSIS_IMPL_H
@@ -18,6 +19,12 @@ int somac__solve_state(const somac__problem *p, double *x, somac_state *st);
  * whose angle lies outside the bounds.  Returns the status. */
 int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
                       const char *what);
+/* After a failed stage in a general source: SOMAC_EDESIGN with a message
+ * when the iterate x put a magnet where the source is undefined (in a
+ * magnet, on a wire) or where |B| exceeds SOMAC__NEAR_SOURCE x the design
+ * field (next to a wire); else SOMAC_OK (nothing recorded). */
+#define SOMAC__NEAR_SOURCE 10.0
+int somac__source_fail(somac *s, const somac__problem *p, const double *x, const char *what);
 /* SOMAC_EDESIGN if the field is too weak to steer (the field torque |m||B|
  * under 1 % of the neighbouring magnets' mutual torque; see stage.c). */
 int somac__check_field(somac *s);
@@ -26,5 +33,11 @@ int somac__check_field(somac *s);
 int somac__check_reach(somac *s);
 /* The lumen centre d_p ahead of magnet 1 along z_1 (eq. 12). */
 void somac__lumen_target(const somac *s, const somac_state *st, double target[2]);
+
+/* efficiency.c: a new context for design d with the explicit bending
+ * stiffnesses kb[0..N-1] and solver options opts (NULL: defaults); NULL when
+ * out of memory; check somac_status_of() (free with somac_free()). */
+somac *somac__create_with_kb(const somac_design *d, const double *kb,
+                             const somac_solver_opts *opts);
 
 #endif

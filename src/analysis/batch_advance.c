@@ -55,9 +55,18 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
     }
     for (int k = 0; k < K; k++) {
         somac *s = ctx[k];
+        live[k] = 0;
+        if (somac__field_ctx(s).general) {
+            /* a general source (or gravity): no structure to share; the
+             * scalar advancement, its source checks included */
+            int rc = somac_advance_gamma(s, gamma[k], &out[k]);
+            if (rc != SOMAC_OK && first_fail == SOMAC_OK)
+                first_fail = rc;
+            continue;
+        }
         int rc = somac__check_reach(s);
         if (rc == SOMAC_OK)
-            rc = somac_stiffness(s, kb[k]);
+            rc = somac_kb(s, kb[k]);
         live[k] = rc == SOMAC_OK;
         if (rc != SOMAC_OK) {
             out[k].status = rc;
@@ -106,7 +115,8 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
                 double theta, alpha[SOMAC__NMAX];
                 l->x[0] = somac_wrap_theta(l->x[0]);
                 somac__unpack(&p, l->x, &theta, alpha);
-                somac__fill_state(s, t, theta, alpha, st);
+                somac__field f = somac__field_ctx(s);
+                somac__fill_state(s, &f, t, theta, alpha, st);
             }
             st->stats = l->stats;
             if (l->stats.status != SOMAC_OK) {

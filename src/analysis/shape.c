@@ -26,7 +26,7 @@ static double max_move(int n, const double *a, const double *b)
     return m;
 }
 
-int somac_shape(somac *s, double theta, int t, somac_state *out)
+int somac_shape_state(somac *s, double theta, int t, somac_state *out)
 {
     if (!s->valid)
         return SOMAC_EINVAL;
@@ -38,7 +38,7 @@ int somac_shape(somac *s, double theta, int t, somac_state *out)
         return somac__fail(s, SOMAC_EINVAL, "free segments t = %d outside 1..%d", t,
                            s->d.segments);
     double kb[SOMAC_MAX_SEGMENTS];
-    int rc = somac_stiffness(s, kb);
+    int rc = somac_kb(s, kb);
     if (rc != SOMAC_OK)
         return rc;
 
@@ -91,7 +91,8 @@ int somac_shape(somac *s, double theta, int t, somac_state *out)
         h = fmin(2.0 * h, MAX_STEP);
         total.method = ++steps > 1 ? SOMAC_METHOD_CONTINUATION : st.method;
     }
-    somac__fill_state(s, t, theta, x, out);
+    somac__field f = somac__field_ctx(s);
+    somac__fill_state(s, &f, t, theta, x, out);
     out->snaps = snaps;
     out->stats = total;
     out->stats.status = SOMAC_OK;

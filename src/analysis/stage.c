@@ -13,10 +13,42 @@ int somac__solve_state(const somac__problem *p, double *x, somac_state *st)
         if (p->kind != SOMAC__FORWARD) /* a solved theta: one stated range */
             x[0] = somac_wrap_theta(x[0]);
         somac__unpack(p, x, &theta, alpha);
-        somac__fill_state(p->s, p->t, theta, alpha, st);
+        somac__field f = somac__problem_field(p);
+        somac__fill_state(p->s, &f, p->t, theta, alpha, st);
     }
     st->stats = stats;
     return rc;
+}
+
+int somac__source_fail(somac *s, const somac__problem *p, const double *x, const char *what)
+{
+    somac__field f = somac__problem_field(p);
+    if (!f.src) /* uniform (with or without gravity): defined everywhere */
+        return SOMAC_OK;
+    double theta, alpha[SOMAC__NMAX], phi[SOMAC__NMAX], pos[SOMAC__NMAX][2];
+    somac__unpack(p, x, &theta, alpha);
+    for (int i = 0; i < p->t; i++)
+        if (!isfinite(alpha[i]))
+            return SOMAC_OK;
+    somac__chain(s, p->t, alpha, phi, pos, NULL);
+    double tip[3] = {0.0, pos[0][0], pos[0][1]};
+    for (int i = 0; i < p->t; i++) {
+        somac_field_value v;
+        char why[200];
+        double q[3] = {0.0, pos[i][0], pos[i][1]};
+        if (somac_source_eval_full(f.src, theta, tip, q, &v, why, sizeof why))
+            return somac__fail(s, SOMAC_EDESIGN, "%s: magnet %d at (%.2f, %.2f) mm: %s", what,
+                               i + 1, q[1] * 1e3, q[2] * 1e3, why);
+        double b = sqrt(v.B[0] * v.B[0] + v.B[1] * v.B[1] + v.B[2] * v.B[2]);
+        if (b > SOMAC__NEAR_SOURCE * s->d.field)
+            return somac__fail(s, SOMAC_EDESIGN,
+                               "%s: magnet %d reaches (%.2f, %.2f) mm, where the %s gives "
+                               "|B| = %.4g mT (> %g x field.strength): a coil wire or the "
+                               "magnet lies within the catheter's reach", what, i + 1,
+                               q[1] * 1e3, q[2] * 1e3, somac_source_name(f.src), b * 1e3,
+                               SOMAC__NEAR_SOURCE);
+    }
+    return SOMAC_OK;
 }
 
 double somac_wrap_theta(double theta)
@@ -71,12 +103,13 @@ int somac__check_field(somac *s)
 {
     double rho = s->lm + s->ls;
     double mutual = s->kdip / (rho * rho * rho);
-    if (!(s->mB >= SOMAC__FIELD_RATIO * mutual))
+    double mB = somac__field_design(s).mB; /* the design field steers the design */
+    if (!(mB >= SOMAC__FIELD_RATIO * mutual))
         return somac__fail(s, SOMAC_EDESIGN,
                            "field.strength = %g mT is too weak to steer: the field torque "
                            "|m||B| = %.3g N m is below %g x the magnets' mutual torque "
                            "mu0 |m|^2/(4 pi rho^3) = %.3g N m (field.strength >= %.3g mT)",
-                           s->d.field * 1e3, s->mB, SOMAC__FIELD_RATIO, mutual,
+                           s->d.field * 1e3, mB, SOMAC__FIELD_RATIO, mutual,
                            SOMAC__FIELD_RATIO * mutual / s->m * 1e3);
     return SOMAC_OK;
 }

@@ -10,7 +10,7 @@
  * Start values as the paper's: theta_0 = theta*_n-1, alpha^0 =
  * [alpha*_1/2, alpha*_1/2] for n = 3 and [delta, alpha*_{n-2}] for n >= 4.
  *
- * somac_stiffness(), the context's cached k_b, is here too: when the design
+ * somac_kb(), the context's cached k_b, is here too: when the design
  * has no explicit list it runs this design.
  */
 #include <stdio.h>
@@ -30,7 +30,7 @@ static int design_k(somac *s, const somac_state *st, int n, double *k)
     return SOMAC_OK;
 }
 
-int somac_design_stiffness(somac *s, somac_stiffness_design *out)
+int somac_stiffness_design_of(somac *s, somac_stiffness_design *out)
 {
     if (!s->valid)
         return SOMAC_EINVAL;
@@ -47,7 +47,8 @@ int somac_design_stiffness(somac *s, somac_stiffness_design *out)
     /* n = 2: direct */
     double alpha[SOMAC__NMAX] = {ad, ad};
     somac_state *st = &out->step[0];
-    somac__fill_state(s, 2, 2.0 * ad + d->beta, alpha, st);
+    somac__field fd = somac__field_design(s);
+    somac__fill_state(s, &fd, 2, 2.0 * ad + d->beta, alpha, st);
     st->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0, 0, 0.0};
     if ((rc = design_k(s, st, 1, &out->kb[0])) || (rc = design_k(s, st, 2, &out->kb[1])))
         return out->status = rc;
@@ -87,11 +88,11 @@ int somac_design_stiffness(somac *s, somac_stiffness_design *out)
 /* The context's cached stiffnesses, computed by the recursive design on
  * first use (so this accessor sits here, above the solver, not on the
  * context). */
-int somac_stiffness(somac *s, double kb[SOMAC_MAX_SEGMENTS])
+int somac_kb(somac *s, double kb[SOMAC_MAX_SEGMENTS])
 {
     if (!s->have_kb) {
         somac_stiffness_design sd;
-        int rc = somac_design_stiffness(s, &sd);
+        int rc = somac_stiffness_design_of(s, &sd);
         if (rc != SOMAC_OK)
             return rc;
     }

@@ -22,7 +22,7 @@ typedef struct {
     const char *path;
     int line;                    /* lines read so far */
     somac_design d;              /* working copy */
-    int seen[32];                /* line where each key was set, 0 = unset */
+    int seen[128];                /* line where each key was set, 0 = unset */
     int failed;                  /* first error recorded */
     char *msg;
     size_t n;
@@ -40,12 +40,24 @@ static void record(loader *L, int line, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(sub, sizeof sub, fmt, ap);
     va_end(ap);
-    if (L->msg && L->n)
-        snprintf(L->msg, L->n, "%s:%d: %s", L->path, line, sub);
+    somac__msg(L->msg, L->n, "%s:%d: %s", L->path, line, sub);
+}
+
+/* Sections whose keys another reader owns (they are skipped here). */
+static const char *const other_sections[] = {"tolerance"};
+
+static int other_section(const char *name)
+{
+    for (size_t k = 0; k < sizeof other_sections / sizeof other_sections[0]; k++)
+        if (!strcmp(other_sections[k], name))
+            return 1;
+    return 0;
 }
 
 static int known_section(const char *name)
 {
+    if (other_section(name))
+        return 1;
     for (int k = 0; k < somac__nkeys; k++)
         if (!strcmp(somac__keys[k].section, name))
             return 1;
@@ -85,7 +97,7 @@ static char *reader(char *str, int num, void *stream)
         name[k] = '\0';
         if (!known_section(name)) {
             record(L, L->line,
-                   "unknown section [%s] (sections: magnet, spring, field, lumen)",
+                   "unknown section [%s] (sections: magnet, spring, field, lumen, source, gravity, coil1..coil8, tolerance)",
                    somac_sanitize(name, t, sizeof t));
             return NULL;
         }
@@ -104,6 +116,8 @@ static int handler(void *user, const char *section, const char *name, const char
         record(L, L->line, "key '%s' is outside a section", somac_sanitize(name, t1, sizeof t1));
         return 0;
     }
+    if (other_section(section))
+        return 1; /* e.g. [tolerance]: read by somac_tol_load() */
     snprintf(full, sizeof full, "%s.%s", somac_sanitize(section, t1, sizeof t1),
              somac_sanitize(name, t2, sizeof t2));
     int k = somac__key_find(section, name);
@@ -146,13 +160,9 @@ int somac_design_load(somac_design *d, const char *path, char *msg, size_t n)
     char sub[200];
     if (somac__design_check(&L.d, &key, sub, sizeof sub)) {
         int line = key >= 0 ? L.seen[key] : 0;
-        if (line) {
-            if (msg && n)
-                snprintf(msg, n, "%s:%d: %s", path, line, sub);
-        } else if (msg && n) {
-            snprintf(msg, n, "%s: %s", path, sub);
-        }
-        return SOMAC_EINVAL;
+        if (line)
+            return somac__msg(msg, n, "%s:%d: %s", path, line, sub);
+        return somac__msg(msg, n, "%s: %s", path, sub);
     }
     *d = L.d;
     return SOMAC_OK;
@@ -162,34 +172,19 @@ int somac_design_set(somac_design *d, const char *assign, char *msg, size_t n)
 {
     const char *eq = strchr(assign, '=');
     const char *dot = strchr(assign, '.');
-    char section[32], name[32], sub[200], t[SOMAC_SANITIZE_MAX];
-    if (!eq || !dot || dot > eq || (size_t)(dot - assign) >= sizeof section
-        || (size_t)(eq - dot - 1) >= sizeof name) {
-        if (msg && n)
-            snprintf(msg, n, "'%s': expected SECTION.KEY=VALUE",
-                     somac_sanitize(assign, t, sizeof t));
-        return SOMAC_EINVAL;
-    }
-    memcpy(section, assign, (size_t)(dot - assign));
-    section[dot - assign] = '\0';
-    memcpy(name, dot + 1, (size_t)(eq - dot - 1));
-    name[eq - dot - 1] = '\0';
-    int k = somac__key_find(section, name);
-    if (k < 0) {
-        if (msg && n)
-        {
-            char full[72];
-            snprintf(full, sizeof full, "%s.%s", section, name);
-            snprintf(msg, n, "%s: unknown key", somac_sanitize(full, t, sizeof t));
-        }
-        return SOMAC_EINVAL;
-    }
+    char sub[200], t[SOMAC_SANITIZE_MAX];
+    if (!eq || !dot || dot > eq || (size_t)(dot - assign) >= 32 || (size_t)(eq - dot - 1) >= 32)
+        return somac__msg(msg, n, "'%s': expected SECTION.KEY=VALUE",
+                          somac_sanitize(assign, t, sizeof t));
+    char full[72]; /* "section.key" */
+    memcpy(full, assign, (size_t)(eq - assign));
+    full[eq - assign] = '\0';
+    int k = somac__key_lookup(assign, (size_t)(eq - assign));
+    if (k < 0)
+        return somac__msg(msg, n, "%s: unknown key", somac_sanitize(full, t, sizeof t));
     somac_design tmp = *d;
-    if (somac__key_set(&tmp, k, eq + 1, sub, sizeof sub)) {
-        if (msg && n)
-            snprintf(msg, n, "%s.%s: %s", section, name, sub);
-        return SOMAC_EINVAL;
-    }
+    if (somac__key_set(&tmp, k, eq + 1, sub, sizeof sub))
+        return somac__msg(msg, n, "%s: %s", full, sub);
     *d = tmp;
     return SOMAC_OK;
 }

@@ -23,8 +23,8 @@
 
 /* Torque rows n = 1..neq, their Jacobian (neq x (t+1), column 0 = theta)
  * and, when target != NULL, the alignment row. */
-static void full_eval(const somac *s, int t, double theta, const double *alpha,
-                      const double *kb, int neq, double *F, double *J,
+static void full_eval(const somac *s, const somac__field *f, int t, double theta,
+                      const double *alpha, const double *kb, int neq, double *F, double *J,
                       const double *target, double *Fa, double *Ja)
 {
     double phi[SOMAC__NMAX], pos[SOMAC__NMAX][2], dp1[SOMAC__NMAX][2];
@@ -36,13 +36,17 @@ static void full_eval(const somac *s, int t, double theta, const double *alpha,
         somac__arc_eval(s, alpha[i], &arc[i]);
     somac__chain_arcs(t, arc, phi, cphi, sphi, pos, (target && Ja) ? dp1 : NULL);
 
+    double mB = f->mB;
     double st, ct;
     sincos(theta, &st, &ct);
     double S = 0.0, Cs = 0.0;
-    for (int n = 0; n < neq; n++) {
+    if (f->general) /* a general source, or gravity: field_eq.c */
+        somac__source_rows(s, f, t, theta, arc, phi, (const double(*)[2])pos, alpha, kb,
+                           neq, F, J, NULL);
+    for (int n = 0; n < neq && !f->general; n++) {
         /* sin and cos of theta - phi_n by angle difference */
-        S += s->mB * (st * cphi[n] - ct * sphi[n]);
-        Cs += s->mB * (ct * cphi[n] + st * sphi[n]);
+        S += mB * (st * cphi[n] - ct * sphi[n]);
+        Cs += mB * (ct * cphi[n] + st * sphi[n]);
         C[n] = Cs;
         double dg, tin, teq;
         somac__interaction_arc(s, &arc[n], &tin, &teq, J ? &dg : NULL);
@@ -70,6 +74,11 @@ static void full_eval(const somac *s, int t, double theta, const double *alpha,
                 Ja[1 + k] = 1.0 - (wz * dp1[k][0] - wy * dp1[k][1]) * iw2;
         }
     }
+}
+
+somac__field somac__problem_field(const somac__problem *p)
+{
+    return p->kind == SOMAC__DESIGN ? somac__field_design(p->s) : somac__field_ctx(p->s);
 }
 
 int somac__problem_size(const somac__problem *p)
@@ -124,8 +133,9 @@ int somac__residual(const somac__problem *p, const double *x, double *F, double 
     int align = p->kind == SOMAC__DESIGN || (p->kind == SOMAC__ADVANCE && t >= 3);
     int neq = p->kind == SOMAC__DESIGN ? t - 1 : t;
 
+    somac__field f = somac__problem_field(p);
     somac__unpack(p, x, &theta, alpha);
-    full_eval(s, t, theta, alpha, p->kb, neq, Ff, J ? Jf : NULL,
+    full_eval(s, &f, t, theta, alpha, p->kb, neq, Ff, J ? Jf : NULL,
               align ? p->target : NULL, &Fa, Ja);
 
     /* rows: the neq equilibria, then the extra equation if any */
@@ -180,19 +190,25 @@ int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
     for (int i = 0; i < t; i++)
         if (!(kb[i] > 0.0) || !isfinite(kb[i]) || !isfinite(alpha[i]))
             return SOMAC_EINVAL;
-    full_eval(s, t, theta, alpha, kb, t, F, J, NULL, NULL, NULL);
+    somac__field f = somac__field_ctx(s);
+    full_eval(s, &f, t, theta, alpha, kb, t, F, J, NULL, NULL, NULL);
     return SOMAC_OK;
 }
 
 /* somac__residual() with the Jacobian by its terms (somac__jparts) instead of
  * the dense n x n matrix: the same loop as full_eval() with the same rounding
- * of F, O(t) work and memory.  Only for the uniform field of the design (a
- * field with a gradient adds position terms to every row and the structure is
- * lost: such problems return 1 and take the dense path). */
+ * of F, O(t) work and memory.  Only on the uniform fast path (somac__field
+ * with general = 0: the design field, or a uniform source without gravity); a
+ * general source or gravity adds position terms to every row and the
+ * structure is lost: such problems return 1 and take the dense path. */
 int somac__residual_parts(const somac__problem *p, const double *x, double *F,
                           somac__jparts *jp)
 {
     const somac *s = p->s;
+    somac__field f = somac__problem_field(p);
+    if (f.general)
+        return 1;
+    const double mB = f.mB;
     int t = p->t;
     int align = p->kind == SOMAC__DESIGN || (p->kind == SOMAC__ADVANCE && t >= 3);
     int neq = p->kind == SOMAC__DESIGN ? t - 1 : t;
@@ -210,13 +226,13 @@ int somac__residual_parts(const somac__problem *p, const double *x, double *F,
     sincos(theta, &st, &ct);
     double S = 0.0, bad = 0.0; /* bad: 0 * (sum of everything), NaN if any is not finite */
     for (int n = 0; n < neq; n++) {
-        S += s->mB * (st * cphi[n] - ct * sphi[n]);
+        S += mB * (st * cphi[n] - ct * sphi[n]);
         double dg, tin, teq;
         somac__interaction_arc(s, &arc[n], &tin, &teq, jp ? &dg : NULL);
         F[n] = (S + tin + teq) / kb[n] - alpha[n];
         bad += 0.0 * F[n];
         if (jp) {
-            jp->c[n] = s->mB * (ct * cphi[n] + st * sphi[n]);
+            jp->c[n] = mB * (ct * cphi[n] + st * sphi[n]);
             jp->e[n] = dg - kb[n];
             jp->kb[n] = kb[n];
             bad += 0.0 * (jp->c[n] + jp->e[n]);

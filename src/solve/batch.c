@@ -523,33 +523,52 @@ int somac_batch_stage(somac_batch_kind kind, int t, int K, somac_batch_lane *lan
         if (!lanes[k].s || !lanes[k].kb || t > lanes[k].s->d.segments)
             return SOMAC_EINVAL;
     static __thread chunk ch;
+    somac_batch_lane buf[BL]; /* the uniform-field lanes of one chunk */
+    int idx[BL];
     int rc = SOMAC_OK;
-    for (int k0 = 0; k0 < K; k0 += BL) {
-        int n = K - k0 < BL ? K - k0 : BL;
+    somac__kind pk = kind == SOMAC_BATCH_ADVANCE ? SOMAC__ADVANCE : SOMAC__FORWARD;
+    for (int k0 = 0; k0 < K;) {
+        /* the next up to BL lanes on the uniform fast path; a lane in a
+         * general source (or with gravity) has no such structure and goes to
+         * the scalar somac__solve() as it is */
+        int n = 0;
+        for (; k0 < K && n < BL; k0++) {
+            somac_batch_lane *l = &lanes[k0];
+            const somac *s = l->s;
+            somac__field f = somac__field_ctx(s);
+            somac__problem p = {.s = s, .kind = pk, .t = t, .kb = l->kb, .theta = l->theta,
+                                .gamma = l->gamma, .target = {l->target[0], l->target[1]}};
+            if (f.general) {
+                somac__solve(&p, l->x, &l->stats);
+                continue;
+            }
+            ch.h[n] = s->h;
+            ch.ls[n] = s->ls;
+            ch.mB[n] = f.mB;
+            ch.kdip[n] = s->kdip;
+            for (int i = 0; i < t; i++)
+                ch.kb[i][n] = l->kb[i];
+            ch.ty[n] = l->target[0];
+            ch.tz[n] = l->target[1];
+            ch.gamma[n] = l->gamma;
+            ch.theta[n] = l->theta;
+            ch.p[n] = p;
+            buf[n] = *l;
+            idx[n++] = k0;
+        }
+        if (n == 0)
+            continue;
         ch.n = n;
         ch.t = t;
-        ch.kind = kind == SOMAC_BATCH_ADVANCE ? SOMAC__ADVANCE : SOMAC__FORWARD;
-        for (int k = 0; k < n; k++) {
-            const somac_batch_lane *l = &lanes[k0 + k];
-            const somac *s = l->s;
-            ch.h[k] = s->h;
-            ch.ls[k] = s->ls;
-            ch.mB[k] = s->mB;
-            ch.kdip[k] = s->kdip;
-            for (int i = 0; i < t; i++)
-                ch.kb[i][k] = l->kb[i];
-            ch.ty[k] = l->target[0];
-            ch.tz[k] = l->target[1];
-            ch.gamma[k] = l->gamma;
-            ch.theta[k] = l->theta;
-            ch.p[k] = (somac__problem){.s = s, .kind = ch.kind, .t = t, .kb = l->kb,
-                                       .theta = l->theta, .gamma = l->gamma,
-                                       .target = {l->target[0], l->target[1]}};
-        }
-        solve_chunk(&ch, lanes + k0);
+        ch.kind = pk;
+        solve_chunk(&ch, buf);
         for (int k = 0; k < n; k++)
-            if (rc == SOMAC_OK && lanes[k0 + k].stats.status != SOMAC_OK)
-                rc = lanes[k0 + k].stats.status;
+            lanes[idx[k]] = buf[k];
     }
+    for (int k = 0; k < K; k++) /* the first lane that failed */
+        if (lanes[k].stats.status != SOMAC_OK) {
+            rc = lanes[k].stats.status;
+            break;
+        }
     return rc;
 }

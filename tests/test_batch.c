@@ -282,6 +282,51 @@ START_TEST(only_uniform_lanes_batched)
 }
 END_TEST
 
+START_TEST(sweep_matches_scalar)
+{
+    /* somac_sweep_run() (blocks through the batch kernel) against each case
+     * solved by somac_advance_gamma() in its own context: 11 fields x 19
+     * gammas, 1 and 2 threads */
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    ck_assert_ptr_nonnull(s);
+    somac_axis a, g;
+    char msg[300];
+    ck_assert(somac_axis_parse("field.strength=35mT:45mT:1mT", &a, msg, sizeof msg) == 0);
+    ck_assert(somac_gamma_axis_parse("0:180deg:10deg", &g, msg, sizeof msg) == 0);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+    static somac_advance ref[19], adv;
+    for (int j = 0; j < g.n; j++)
+        ck_assert_int_eq(somac_advance_gamma(s, somac_axis_value(&g, j), &ref[j]), SOMAC_OK);
+    double L = somac_design_spring_length(&d) + d.magnet_length, worst = 0.0;
+    for (int threads = 1; threads <= 2; threads++) {
+        somac_sweep *sw;
+        ck_assert_int_eq(somac_sweep_run(s, &a, 1, &g, threads, NULL, NULL, &sw), SOMAC_OK);
+        ck_assert_int_eq(sw->ncases, 11 * 19);
+        for (int c = 0; c < sw->ncases; c++) {
+            const somac_sweep_case *k = &sw->cases[c];
+            somac_design dc = d;
+            dc.n_stiffness = dc.segments;
+            memcpy(dc.stiffness, kb, sizeof(double) * (size_t)dc.segments);
+            dc.field = somac_axis_value(&a, c / g.n);
+            somac *sc = somac_create(&dc);
+            ck_assert_ptr_nonnull(sc);
+            ck_assert_int_eq(k->status, somac_advance_gamma(sc, k->gamma, &adv));
+            ck_assert_int_eq(k->status, SOMAC_OK);
+            close_abs(k->sigma, adv.sigma, TOL * L, "sigma", &worst);
+            close_abs(k->dmax, adv.dmax, TOL * L, "dmax", &worst);
+            close_abs(k->shape_error, somac_shape_error(&adv, &ref[c % g.n]), TOL * L,
+                      "shape error", &worst);
+            somac_free(sc);
+        }
+        somac_sweep_free(sw);
+    }
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("batch");
@@ -292,6 +337,7 @@ static Suite *suite(void)
     tcase_add_test(tc, lanes_have_their_own_status);
     tcase_add_test(tc, designs_mixed_in_one_batch);
     tcase_add_test(tc, only_uniform_lanes_batched);
+    tcase_add_test(tc, sweep_matches_scalar);
     suite_add_tcase(s, tc);
     return s;
 }

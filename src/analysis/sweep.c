@@ -3,7 +3,9 @@
  *
  * For every case (swept values x gamma) the advancement is solved afresh and
  * compared with the standard shape: the base design's advancement toward the
- * same gamma.  Cases are independent and each is computed the same way on any
+ * same gamma.  Cases are independent; they are solved in fixed blocks of
+ * SWEEP_BLOCK by the batch kernel (somac_batch_advance_designs(), the same
+ * results as somac_advance_gamma() to 1e-13), each block the same way on any
  * thread, so the results do not depend on the thread count.
  */
 #include <stdio.h>
@@ -15,8 +17,10 @@
 
 #include "io/io_impl.h"
 #include "analysis_impl.h"
+#include "somac/batch.h"
 
 #define MAX_POINTS 100000
+#define SWEEP_BLOCK 64 /* cases per batch (fixed ranges: results independent of threads) */
 
 double somac_axis_value(const somac_axis *ax, int i)
 {
@@ -150,56 +154,98 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
     d0.n_stiffness = d0.segments;
     memcpy(d0.stiffness, sw->kb, sizeof(double) * (size_t)d0.segments);
     somac_solver_opts opts = base->opts;
-    int done = 0, total = sw->ncases;
+    int done = 0, total = sw->ncases, nblocks = (total + SWEEP_BLOCK - 1) / SWEEP_BLOCK;
+    int nomem = 0;
 #ifdef _OPENMP
     /* auto: below ~1000 cases (a few ms of work) starting and parking threads
      * costs more than it saves (measured on a 2-vCPU machine: the paper's
      * 209-case sweep, whole process, 14 ms on one thread, 20 ms on two) */
     if (nthreads <= 0)
         nthreads = total < 1000 ? 1 : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 4) num_threads(nthreads)
+#pragma omp parallel num_threads(nthreads) reduction(| : nomem)
 #else
     (void)nthreads;
 #endif
-    for (int c = 0; c < total; c++) {
-        somac_sweep_case *sc = &sw->cases[c];
-        int g = c % ng, i0 = (c / ng) % n0, i1 = c / ng / n0;
-        somac_design d = d0;
-        sc->value[0] = somac_axis_value(&axes[0], i0);
-        *(double *)((char *)&d + somac__keys[axes[0].key].offset) = sc->value[0];
-        if (naxes == 2) {
-            sc->value[1] = somac_axis_value(&axes[1], i1);
-            *(double *)((char *)&d + somac__keys[axes[1].key].offset) = sc->value[1];
-        }
-        sc->gamma = somac_axis_value(gamma, g);
-        somac ctx;           /* on the stack: no allocation per case (but its source) */
-        somac_advance adv;
-        somac__init(&ctx, &d);
-        somac_source *src = NULL;
-        if (ctx.valid && d.source.kind != SOMAC_SOURCE_UNIFORM) {
-            if (somac_source_from_spec(&d.source, d.field, &src, NULL, 0))
-                ctx.valid = 0; /* e.g. a swept EPM height inside the magnet */
-            else
-                somac_set_source(&ctx, src);
-        }
-        if (!ctx.valid) {
-            sc->status = SOMAC_EINVAL; /* e.g. bend radius below half the diameter */
-        } else {
-            ctx.opts = opts;
-            sc->status = somac_advance_gamma(&ctx, sc->gamma, &adv);
-            if (sc->status == SOMAC_OK) {
-                sc->sigma = adv.sigma;
-                sc->dmax = adv.dmax;
-                sc->shape_error = somac_shape_error(&adv, &ref[g]);
+    {
+        /* per thread: a block of cases' contexts and advancements, solved
+         * side by side by the batch kernel (somac/batch.h); a case in a
+         * general source is solved by the scalar path inside it */
+        somac *ctx = malloc(sizeof *ctx * SWEEP_BLOCK);
+        somac **cp = malloc(sizeof *cp * SWEEP_BLOCK);
+        somac_advance *adv = malloc(sizeof *adv * SWEEP_BLOCK);
+        double *gam = malloc(sizeof *gam * SWEEP_BLOCK);
+        int *cs = malloc(sizeof *cs * SWEEP_BLOCK);
+        int ok = ctx && cp && adv && gam && cs;
+        nomem |= !ok;
+#ifdef _OPENMP
+#pragma omp for schedule(dynamic, 1)
+#endif
+        for (int b = 0; b < nblocks; b++) {
+            int c0 = b * SWEEP_BLOCK, c1 = c0 + SWEEP_BLOCK < total ? c0 + SWEEP_BLOCK : total;
+            int L = 0;
+            for (int c = c0; c < c1 && ok; c++) {
+                somac_sweep_case *sc = &sw->cases[c];
+                int g = c % ng, i0 = (c / ng) % n0, i1 = c / ng / n0;
+                somac_design d = d0;
+                sc->value[0] = somac_axis_value(&axes[0], i0);
+                *(double *)((char *)&d + somac__keys[axes[0].key].offset) = sc->value[0];
+                if (naxes == 2) {
+                    sc->value[1] = somac_axis_value(&axes[1], i1);
+                    *(double *)((char *)&d + somac__keys[axes[1].key].offset) = sc->value[1];
+                }
+                sc->gamma = somac_axis_value(gamma, g);
+                somac *x = &ctx[L]; /* no allocation per case (but its source) */
+                somac__init(x, &d);
+                somac_source *src = NULL;
+                if (x->valid && d.source.kind != SOMAC_SOURCE_UNIFORM) {
+                    if (somac_source_from_spec(&d.source, d.field, &src, NULL, 0))
+                        x->valid = 0; /* e.g. a swept EPM height inside the magnet */
+                    else
+                        somac_set_source(x, src);
+                }
+                if (!x->valid) {
+                    sc->status = SOMAC_EINVAL; /* e.g. bend radius below half the diameter */
+                    continue;
+                }
+                x->opts = opts;
+                if (!(sc->gamma >= 0.0 && sc->gamma <= M_PI)) { /* its own error */
+                    sc->status = somac_advance_gamma(x, sc->gamma, &adv[0]);
+                    somac_set_source(x, NULL);
+                    continue;
+                }
+                cp[L] = x;
+                gam[L] = sc->gamma;
+                cs[L++] = c;
             }
-        }
-        somac_set_source(&ctx, NULL); /* frees the case's source */
-        if (progress) {
+            if (L > 0)
+                somac_batch_advance_designs(L, cp, gam, adv);
+            for (int j = 0; j < L; j++) {
+                somac_sweep_case *sc = &sw->cases[cs[j]];
+                sc->status = adv[j].status;
+                if (sc->status == SOMAC_OK) {
+                    sc->sigma = adv[j].sigma;
+                    sc->dmax = adv[j].dmax;
+                    sc->shape_error = somac_shape_error(&adv[j], &ref[cs[j] % ng]);
+                }
+                somac_set_source(cp[j], NULL); /* frees the case's source */
+            }
+            if (progress && ok) {
 #ifdef _OPENMP
 #pragma omp critical(somac_progress)
 #endif
-            progress(++done, total, user);
+                for (int c = c0; c < c1; c++)
+                    progress(++done, total, user);
+            }
         }
+        free(ctx);
+        free(cp);
+        free(adv);
+        free(gam);
+        free(cs);
+    }
+    if (nomem) {
+        rc = SOMAC_ENOMEM;
+        goto fail;
     }
     free(ref);
     *out = sw;

@@ -18,6 +18,7 @@
  *
  *   batch       somac_batch_stage() / somac_batch_advance() against the scalar
  *               solves, per lane (N = 6, 16, 32)
+ *   tolerance   the tolerance study's stage solves, batch against scalar
  *
  * Usage: somac_bench [--repeat R] [--somac PATH]   (R samples, default 31)
  */
@@ -32,6 +33,9 @@
 #include "somac.h"
 #include "analysis/analysis_impl.h" /* private: one stage solve */
 #include "solve/solve_impl.h"       /* private: somac__newton_dense */
+#ifndef __EMSCRIPTEN__
+#include "mc/mc_impl.h" /* private: somac__tol_scalar */
+#endif
 
 static double now(void)
 {
@@ -398,6 +402,58 @@ static int bench_sources(const somac_design *d, int R, double *sample)
     return 0;
 }
 
+#ifndef __EMSCRIPTEN__ /* src/mc/ is not in the wasm build */
+/* The tolerance study (somac__tol_eval) with the G directions of each stage
+ * in the batch kernel against one direction at a time, same run. */
+static int bench_tolerance(int R)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    somac_tol_spec sp;
+    somac_tol_default(&sp, d.segments);
+    somac_tol_opts o;
+    memset(&o, 0, sizeof o);
+    o.samples = 400;
+    o.sobol = 0;
+    o.seed = 1;
+    o.threads = 1;
+    o.ngamma = 6; /* the paper's 30:180deg:30deg */
+    for (int g = 0; g < o.ngamma; g++)
+        o.gamma[g] = (g + 1) * 30.0 * M_PI / 180.0;
+    double *sa = malloc(sizeof(double) * (size_t)R), *sb = malloc(sizeof(double) * (size_t)R);
+    int rc = -1;
+    long long solves = 0;
+    if (!s || !sa || !sb)
+        goto out;
+    for (int r = 0; r < R; r++)
+        for (int scalar = 1; scalar >= 0; scalar--) {
+            somac__tol_scalar = scalar;
+            double t0 = cpu_now();
+            somac_tol_study *st = somac_tol_create(s, &sp, &o);
+            if (!st || somac_tol_status(st) != SOMAC_OK
+                || somac_tol_run(st, 0, somac_tol_items(st)) != SOMAC_OK) {
+                somac_tol_free(st);
+                goto out;
+            }
+            solves = somac_tol_solves(st);
+            somac_tol_free(st);
+            (scalar ? sa : sb)[r] = (cpu_now() - t0) / (double)solves * 1e6;
+        }
+    somac__tol_scalar = 0;
+    double ts = median(sa, R), tb = median(sb, R);
+    printf("\ntolerance study (%ld samples x %d gammas, 1 thread, %lld stage solves): "
+           "per solve scalar %.3f us, batch %.3f us   %.2fx\n", o.samples, o.ngamma, solves, ts,
+           tb, ts / tb);
+    rc = 0;
+out:
+    free(sa);
+    free(sb);
+    somac_free(s);
+    return rc;
+}
+#endif
+
 int main(int argc, char **argv)
 {
     int R = 31;
@@ -508,6 +564,12 @@ int main(int argc, char **argv)
         fprintf(stderr, "somac_bench: batch comparison failed\n");
         return 1;
     }
+#ifndef __EMSCRIPTEN__
+    if (bench_tolerance(R) != 0) {
+        fprintf(stderr, "somac_bench: tolerance comparison failed\n");
+        return 1;
+    }
+#endif
     if (bench_structured(R) != 0) {
         fprintf(stderr, "somac_bench: structured comparison failed\n");
         return 1;

@@ -12,6 +12,7 @@
 #include "somac.h"
 #include "testutil.h"
 #include "analysis/analysis_impl.h" /* private: problems and the scalar solve */
+#include "mc/mc_impl.h"                /* private: somac__tol_scalar */
 
 #define TOL 1e-13
 
@@ -327,6 +328,69 @@ START_TEST(sweep_matches_scalar)
 }
 END_TEST
 
+static somac_tol_study *tol_run(somac *s, const somac_tol_spec *sp)
+{
+    somac_tol_opts o;
+    memset(&o, 0, sizeof o);
+    o.samples = 300;
+    o.sobol = 20;
+    o.seed = 2024;
+    o.threads = 1;
+    o.ngamma = 19;
+    for (int g = 0; g < o.ngamma; g++)
+        o.gamma[g] = g * 10.0 * M_PI / 180.0;
+    somac_tol_study *st = somac_tol_create(s, sp, &o);
+    ck_assert_ptr_nonnull(st);
+    ck_assert_msg(somac_tol_status(st) == SOMAC_OK, "%s", somac_tol_errmsg(st));
+    ck_assert_int_eq(somac_tol_run(st, 0, somac_tol_items(st)), SOMAC_OK);
+    return st;
+}
+
+START_TEST(tolerance_matches_scalar)
+{
+    /* the tolerance study with the batch kernel against each direction solved
+     * alone (somac__tol_scalar), the default tolerances (5x wider, so that
+     * some prototypes need the continuation fallback or fail): counts
+     * exactly, statistics to 1e-13 L */
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    ck_assert_ptr_nonnull(s);
+    somac_tol_spec sp;
+    somac_tol_default(&sp, d.segments);
+    for (int n = 0; n < d.segments; n++)
+        sp.kb[n].value *= 5.0;
+    for (int k = 0; k < SOMAC_TOL_NPARAMS; k++)
+        sp.param[k].value *= 5.0;
+    somac__tol_scalar = 1;
+    somac_tol_study *a = tol_run(s, &sp);
+    somac__tol_scalar = 0;
+    somac_tol_study *b = tol_run(s, &sp);
+    ck_assert_int_eq(somac_tol_done(a), somac_tol_done(b));
+    ck_assert_int_eq(somac_tol_failed(a), somac_tol_failed(b));
+    ck_assert_int_eq(somac_tol_fallbacks(a), somac_tol_fallbacks(b));
+    ck_assert(somac_tol_solves(a) == somac_tol_solves(b));
+    double L = somac_design_spring_length(&d) + d.magnet_length, worst = 0.0;
+    for (int q = 0; q < SOMAC_TOLQ_N; q++)
+        for (int g = 0; g < 19; g++) {
+            somac_tol_stat x, y;
+            ck_assert_int_eq(somac_tol_stat_of(a, q, g, 0, &x), SOMAC_OK);
+            ck_assert_int_eq(somac_tol_stat_of(b, q, g, 0, &y), SOMAC_OK);
+            ck_assert_int_eq(x.n, y.n);
+            close_abs(y.mean, x.mean, TOL * L, "mean", &worst);
+            close_abs(y.sd, x.sd, TOL * L, "sd", &worst);
+            close_abs(y.min, x.min, TOL * L, "min", &worst);
+            close_abs(y.max, x.max, TOL * L, "max", &worst);
+        }
+    printf("tolerance study batch vs scalar: %ld of %ld failed, %ld fallbacks; largest "
+           "difference %.3g m\n", somac_tol_failed(b), somac_tol_done(b), somac_tol_fallbacks(b),
+           worst);
+    somac_tol_free(a);
+    somac_tol_free(b);
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("batch");
@@ -338,6 +402,7 @@ static Suite *suite(void)
     tcase_add_test(tc, designs_mixed_in_one_batch);
     tcase_add_test(tc, only_uniform_lanes_batched);
     tcase_add_test(tc, sweep_matches_scalar);
+    tcase_add_test(tc, tolerance_matches_scalar);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -7,6 +7,7 @@
 #include <stdint.h>
 
 #include "somac/tolerance.h"
+#include "somac/batch.h"
 #include "analysis/analysis_impl.h"
 #include "io/io_impl.h"
 
@@ -85,6 +86,13 @@ typedef struct {
     double (*yab)[4];          /* Sobol outputs of AB_f [nf] */
     somac_state state;         /* fallback solve */
     long fallbacks;            /* states solved by continuation */
+    /* somac__tol_eval(): one stage's lanes (one per direction), per direction
+     * its pivots [m], tip and shape sums [m], first failed state */
+    somac_batch_lane lane[SOMAC_TOL_MAX_GAMMA];
+    int lane_g[SOMAC_TOL_MAX_GAMMA];
+    double piv[SOMAC_TOL_MAX_GAMMA][SOMAC_MAX_SEGMENTS][2];
+    double tipsum[SOMAC_TOL_MAX_GAMMA], shsum[SOMAC_TOL_MAX_GAMMA];
+    int failed_at[SOMAC_TOL_MAX_GAMMA];
 } somac__tol_ws;
 
 /* Index of per-sample result / accumulator: direction g (G = pooled), offset k
@@ -103,6 +111,9 @@ void somac__tol_draw(const somac_tol_study *st, long j, int stream, int f, doubl
  * replaces. */
 int somac__tol_eval(const somac_tol_study *st, const double *x, somac__tol_ws *w,
                     double *r, long *solves);
+/* tests and bench/ only: non-zero solves each direction alone (the scalar
+ * reference of the batch path) */
+extern int somac__tol_scalar;
 
 /* stats.c */
 size_t somac__tol_raw_layout(int nq, int nf, size_t *off_hist, size_t *off_y,

@@ -16,6 +16,9 @@
 #include <Random123/philox.h>
 
 #include "mc_impl.h"
+#include "somac/batch.h"
+
+int somac__tol_scalar = 0;
 
 #define KEY_TAG 0x736f6d6163746f6cULL /* "somactol" */
 
@@ -93,19 +96,32 @@ int somac__tol_eval(const somac_tol_study *st, const double *x, somac__tol_ws *w
     double cp = cos(psi), sp = sin(psi);
 
     somac__problem p = {.s = &w->ctx, .kind = SOMAC__FORWARD, .kb = kb};
-    double ymean[4] = {0};
+    /* stage by stage, the G directions' forward solves side by side in the
+     * batch kernel (their Newton only, as somac__solve_local(): no hybrid
+     * fallback); per direction the same operations in the same order as one
+     * direction at a time, and the same solve and fallback counts: a sample
+     * fails where the first direction (g, then t) fails */
+    double (*piv)[SOMAC_MAX_SEGMENTS][2] = w->piv;
+    double *tipsum = w->tipsum, *shsum = w->shsum;
+    int *failed = w->failed_at; /* l of the first failed state of g, or L */
+    int fb_at[SOMAC_TOL_MAX_GAMMA][SOMAC_MAX_SEGMENTS]; /* fallback at (g, l) */
     for (int g = 0; g < G; g++) {
-        double piv[SOMAC_MAX_SEGMENTS][2], tipsum = 0.0, shsum = 0.0;
-        double *rg = r + somac__tol_idx(st, g, 0);
-        for (int t = 2; t <= N; t++) {
-            int l = t - 2;
-            double a[SOMAC__NMAX], phi[SOMAC_MAX_SEGMENTS + 1];
-            double pos[SOMAC_MAX_SEGMENTS + 1][2];
-            memcpy(a, st->alpha[g][l], sizeof(double) * (size_t)t); /* warm start */
-            p.t = t;
+        tipsum[g] = shsum[g] = 0.0;
+        failed[g] = L;
+    }
+    int fallback = w->ctx.opts.fallback;
+    for (int t = 2; t <= N; t++) {
+        int l = t - 2, K = 0;
+        p.t = t;
+        for (int g = 0; g < G; g++) {
+            if (failed[g] < L)
+                continue;
+            somac_batch_lane *ln = &w->lane[K++];
             p.theta = st->theta[g][l] + prot[g * L + l] - psi;
-            somac_stats ss;
-            ++*solves;
+            *ln = (somac_batch_lane){.s = &w->ctx, .kb = kb, .theta = p.theta};
+            double *a = ln->x;
+            memcpy(a, st->alpha[g][l], sizeof(double) * (size_t)t); /* warm start */
+            w->lane_g[K - 1] = g;
             /* chord predictor: one step with the nominal Jacobian, x0 = x_nom -
              * J_nom^-1 F(x_nom), saves Newton one full evaluation; skipped
              * when x_nom already solves (a zero tolerance stays exact) */
@@ -123,16 +139,37 @@ int somac__tol_eval(const somac_tol_study *st, const double *x, somac__tol_ws *w
                         a[i] += dx;
                     }
             }
-            if (somac__solve_local(&p, a, &ss) != SOMAC_OK
+        }
+        if (somac__tol_scalar) { /* the reference: one direction at a time */
+            for (int k = 0; k < K; k++) {
+                p.theta = w->lane[k].theta;
+                somac__solve_local(&p, w->lane[k].x, &w->lane[k].stats);
+            }
+        } else {
+            w->ctx.opts.fallback = 0; /* a failed lane: Newton again, as solve_local */
+            somac_batch_stage(SOMAC_BATCH_FORWARD, t, K, w->lane);
+            w->ctx.opts.fallback = fallback;
+        }
+        for (int k = 0; k < K; k++) {
+            int g = w->lane_g[k];
+            double *a = w->lane[k].x, phi[SOMAC_MAX_SEGMENTS + 1];
+            double pos[SOMAC_MAX_SEGMENTS + 1][2];
+            double *rg = r + somac__tol_idx(st, g, 0);
+            somac_stats ss;
+            p.theta = w->lane[k].theta;
+            fb_at[g][l] = 0;
+            if (w->lane[k].stats.status != SOMAC_OK
                 && (memcpy(a, st->alpha[g][l], sizeof(double) * (size_t)t),
                     somac__solve_local(&p, a, &ss) != SOMAC_OK)) {
                 /* far from the nominal state: the shape reached by turning
                  * the field from 0 (continuation, snaps included) */
                 somac_state *z = &w->state;
-                if (somac_shape_state(&w->ctx, p.theta, t, z) != SOMAC_OK)
-                    return SOMAC_ENOCONV; /* no contact-free equilibrium */
+                if (somac_shape_state(&w->ctx, p.theta, t, z) != SOMAC_OK) {
+                    failed[g] = l; /* no contact-free equilibrium */
+                    continue;
+                }
                 memcpy(a, z->alpha, sizeof(double) * (size_t)t);
-                w->fallbacks++;
+                fb_at[g][l] = 1;
             }
             somac__chain(&w->ctx, t, a, phi, pos, NULL);
             /* world frame (clamp pose), then the measurement error */
@@ -148,18 +185,33 @@ int somac__tol_eval(const somac_tol_study *st, const double *x, somac__tol_ws *w
                 double dy = y - st->pos[g][l][i][0], dz = z - st->pos[g][l][i][1];
                 e2 += dy * dy + dz * dz;
             }
-            piv[l][0] = pos[t - 1][0];
-            piv[l][1] = pos[t - 1][1];
+            piv[g][l][0] = pos[t - 1][0];
+            piv[g][l][1] = pos[t - 1][1];
             double tip = hypot(pos[0][0] - st->pos[g][l][0][0], pos[0][1] - st->pos[g][l][0][1]);
             double sh = sqrt(e2 / (t + 1));
             rg[4 + l] = tip;
             rg[4 + L + l] = sh;
-            tipsum += tip;
-            shsum += sh;
+            tipsum[g] += tip;
+            shsum[g] += sh;
         }
-        somac_pivot_errors(L, (const double (*)[2])piv, &rg[SOMAC_TOLQ_SIGMA], &rg[SOMAC_TOLQ_DMAX]);
-        rg[SOMAC_TOLQ_TIP] = tipsum / L;
-        rg[SOMAC_TOLQ_SHAPE] = shsum / L;
+    }
+    /* solves and fallbacks up to the first failure in (g, t) order */
+    for (int g = 0; g < G; g++) {
+        int last = failed[g] < L ? failed[g] : L - 1;
+        for (int l = 0; l <= last; l++) {
+            ++*solves;
+            if (l < failed[g] && fb_at[g][l])
+                w->fallbacks++;
+        }
+        if (failed[g] < L)
+            return SOMAC_ENOCONV;
+    }
+    double ymean[4] = {0};
+    for (int g = 0; g < G; g++) {
+        double *rg = r + somac__tol_idx(st, g, 0);
+        somac_pivot_errors(L, (const double (*)[2])piv[g], &rg[SOMAC_TOLQ_SIGMA], &rg[SOMAC_TOLQ_DMAX]);
+        rg[SOMAC_TOLQ_TIP] = tipsum[g] / L;
+        rg[SOMAC_TOLQ_SHAPE] = shsum[g] / L;
         for (int q = 0; q < 4; q++)
             ymean[q] += rg[q];
     }

@@ -274,6 +274,39 @@ int fig_render_gif(outdir *o, const char *name, const char *body, int w, int h, 
     return run_gnuplot(o, name, cmds) || check_file(o, gif, 2) ? -1 : 0;
 }
 
+/* The figures fig_render() queued for o: their commands, rendered by one
+ * gnuplot at outdir_commit() (fig_flush), and the files to check then. */
+static struct {
+    outdir *o;
+    char *cmds;
+    size_t len, cap;
+    int n;
+    char names[1024]; /* "a.gp, b.gp" for messages */
+    char png[OUTDIR_MAX_FILES][256], svg[OUTDIR_MAX_FILES][256];
+} queue;
+
+static void queue_drop(void)
+{
+    free(queue.cmds);
+    memset(&queue, 0, sizeof queue);
+}
+
+static int fig_flush(void *vo)
+{
+    outdir *o = vo;
+    o->flush = NULL;
+    if (queue.o != o || queue.n == 0) {
+        queue_drop();
+        return 0;
+    }
+    int rc = run_gnuplot(o, queue.names, queue.cmds);
+    for (int i = 0; i < queue.n && rc == 0; i++)
+        if (check_file(o, queue.png[i], 1) || check_file(o, queue.svg[i], 0))
+            rc = -1;
+    queue_drop();
+    return rc;
+}
+
 int fig_render(outdir *o, const char *name, const char *body, int w, int h)
 {
     char file[256], png[256], svg[256];
@@ -299,13 +332,38 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h)
     if (outdir_add(o, png) || outdir_add(o, svg)) /* before gnuplot creates them */
         return -1;
     char cmds[2048];
-    snprintf(cmds, sizeof cmds,
-             "set terminal pngcairo size %d,%d font 'Sans,11'\nset output '%s'\n"
-             "load '%s'\nunset output\n"
-             "set terminal svg size %d,%d font 'Sans,11' dynamic\nset output '%s'\n"
-             "load '%s'\nunset output\n",
-             w, h, png, file, w, h, svg, file);
-    if (run_gnuplot(o, name, cmds) || check_file(o, png, 1) || check_file(o, svg, 0))
+    /* each figure from gnuplot's initial state: one process renders all */
+    int k = snprintf(cmds, sizeof cmds,
+                     "reset session\n"
+                     "set terminal pngcairo size %d,%d font 'Sans,11'\nset output '%s'\n"
+                     "load '%s'\nunset output\n"
+                     "set terminal svg size %d,%d font 'Sans,11' dynamic\nset output '%s'\n"
+                     "load '%s'\nunset output\n",
+                     w, h, png, file, w, h, svg, file);
+    if (queue.o != o)
+        queue_drop();
+    if (queue.n >= OUTDIR_MAX_FILES) {
+        outdir_error(o, "%s: too many figures in one directory", name);
         return -1;
+    }
+    if (queue.len + (size_t)k + 1 > queue.cap) {
+        size_t cap = queue.cap ? 2 * queue.cap : 8192;
+        char *c = realloc(queue.cmds, cap);
+        if (!c) {
+            outdir_error(o, "%s: out of memory for the figure queue", name);
+            return -1;
+        }
+        queue.cmds = c;
+        queue.cap = cap;
+    }
+    memcpy(queue.cmds + queue.len, cmds, (size_t)k + 1);
+    queue.len += (size_t)k;
+    size_t nl = strlen(queue.names);
+    snprintf(queue.names + nl, sizeof queue.names - nl, "%s%s", nl ? ", " : "", file);
+    snprintf(queue.png[queue.n], sizeof queue.png[0], "%s", png);
+    snprintf(queue.svg[queue.n], sizeof queue.svg[0], "%s", svg);
+    queue.n++;
+    queue.o = o;
+    o->flush = fig_flush;
     return 0;
 }

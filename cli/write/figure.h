@@ -7,10 +7,12 @@
 
 #include "outdir.h"
 
-/* Write NAME.gp with body, then render NAME.png and NAME.svg at w x h px;
- * NAME is a plain name ([A-Za-z0-9_]).  Returns 0 when gnuplot exited 0 and
- * both files are complete (PNG through its IEND chunk, SVG through </svg>),
- * else -1 after a one-line message (gnuplot missing or failing, disk full). */
+/* Write NAME.gp with body and queue NAME.png and NAME.svg at w x h px; NAME
+ * is a plain name ([A-Za-z0-9_]).  All figures queued for o are rendered by
+ * one gnuplot at outdir_commit(), which fails (a one-line message, nothing
+ * written) unless gnuplot exited 0 and every file is complete (PNG through
+ * its IEND chunk, SVG through </svg>).  Returns 0, or -1 after a one-line
+ * message (a bad name, disk full). */
 int fig_render(outdir *o, const char *name, const char *body, int w, int h);
 /* As fig_render, for an animation: NAME.gp (each plot command a frame) is
  * rendered to NAME.gif with gnuplot's animated gif terminal, delay in 1/100 s;

@@ -741,6 +741,8 @@ static int commit_in_place(outdir *o)
 int outdir_commit(outdir *o)
 {
     char show_[512];
+    if (o->flush && !o->failed && o->flush(o) != 0)
+        o->failed = 1;
     if (o->failed) {
         outdir_error(o, "%s: not written (an output step failed)", DIRNAME(o));
         outdir_abort(o);

@@ -52,6 +52,9 @@ typedef struct {
     char *files[OUTDIR_MAX_FILES];
     int failed;
     int reported;     /* a message about the failure was printed */
+    /* work queued for the commit (figure.c: the figures, one gnuplot run);
+     * 0, or -1 after a message; NULL when nothing is queued */
+    int (*flush)(void *o);
 } outdir;
 
 int outdir_begin(outdir *o, const char *dir);

@@ -19,16 +19,23 @@ void somac__fill_state(const somac *s, const somac__field *f, int t, double thet
         somac__interaction(s, alpha[n], &tin, &teq, NULL);
         st->torque[n] = S + tin + teq;
     }
-    /* overlapping magnets: the chain has passed through itself */
+    /* overlapping magnets: the chain has passed through itself.  The squared
+     * distance (within a few ulp of hypot's square) rules out the far pairs;
+     * the few within lim (1 + 1e-9) are decided by hypot, as before */
     double lim = fmin(s->d.magnet_diameter, s->d.magnet_length);
+    double lim2 = lim * lim * (1.0 + 1e-9);
     st->contact[0] = st->contact[1] = 0;
     for (int i = 0; i <= t && !st->contact[0]; i++)
-        for (int j = i + 2; j <= t; j++)
-            if (hypot(st->pos[i][0] - st->pos[j][0], st->pos[i][1] - st->pos[j][1]) < lim) {
+        for (int j = i + 2; j <= t; j++) {
+            double dy = st->pos[i][0] - st->pos[j][0], dz = st->pos[i][1] - st->pos[j][1];
+            if (!(dy * dy + dz * dz < lim2) && isfinite(dy) && isfinite(dz))
+                continue;
+            if (hypot(dy, dz) < lim) {
                 st->contact[0] = i + 1;
                 st->contact[1] = j + 1;
                 break;
             }
+        }
 }
 
 static int check_state_args(somac *s, int t, double theta, const double *alpha)

@@ -82,11 +82,19 @@ static void pass_on(int fd)
     }
 }
 
-/* Run gnuplot with cmds on its stdin, in the staging directory.  Returns 0
- * when it exited 0 after reading every command; else -1 after a message. */
-static int run_gnuplot(outdir *o, const char *name, const char *cmds)
+/* A gnuplot being fed: its pid, its output, the write end of its stdin. */
+typedef struct gp {
+    pid_t pid;
+    int log, in;
+} gp;
+
+/* Start gnuplot in the staging directory, its stdin a pipe; slot 0 or 1 for
+ * the signal handler.  Returns 0, or -1 after a message. */
+static int start_gnuplot(outdir *o, int slot, gp *g)
 {
-    char exe[PATH_MAX], why[200];
+    char exe[PATH_MAX];
+    g->pid = 0;
+    g->log = g->in = -1;
     if (find_gnuplot(exe, sizeof exe)) {
         outdir_error(o, "gnuplot not found on PATH (install gnuplot-nox)");
         return -1;
@@ -128,9 +136,16 @@ static int run_gnuplot(outdir *o, const char *name, const char *cmds)
         outdir_error(o, "cannot run gnuplot: %s", strerror(e));
         return -1;
     }
-    outdir_set_child(pid);
-    outdir_test_stop("gnuplot");
+    (slot ? outdir_set_child2 : outdir_set_child)(pid);
+    g->pid = pid;
+    g->log = log;
+    g->in = p[1];
+    return 0;
+}
 
+/* Write cmds to g's stdin and close it; 0 or the errno. */
+static int feed_gnuplot(gp *g, const char *cmds)
+{
     /* a gnuplot that stops reading gives EPIPE here, not SIGPIPE */
     struct sigaction ign, old;
     memset(&ign, 0, sizeof ign);
@@ -140,7 +155,7 @@ static int run_gnuplot(outdir *o, const char *name, const char *cmds)
     size_t left = strlen(cmds);
     int werr = 0;
     for (const char *q = cmds; left;) {
-        ssize_t k = write(p[1], q, left);
+        ssize_t k = write(g->in, q, left);
         if (k < 0 && errno == EINTR)
             continue;
         if (k < 0) {
@@ -150,17 +165,26 @@ static int run_gnuplot(outdir *o, const char *name, const char *cmds)
         q += k;
         left -= (size_t)k;
     }
-    close(p[1]);
+    close(g->in);
+    g->in = -1;
     sigaction(SIGPIPE, &old, NULL);
+    return werr;
+}
+
+/* Wait for g; 0 when it exited 0 after reading every command (werr 0), else
+ * -1 after a message naming the scripts name. */
+static int finish_gnuplot(outdir *o, int slot, gp *g, int werr, const char *name)
+{
+    char why[200];
     int st = 0;
     pid_t w;
-    while ((w = waitpid(pid, &st, 0)) < 0 && errno == EINTR)
+    while ((w = waitpid(g->pid, &st, 0)) < 0 && errno == EINTR)
         ;
-    outdir_set_child(0);
+    (slot ? outdir_set_child2 : outdir_set_child)(0);
     int rc = 0;
     if (w < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0 || werr) {
         char tail[200];
-        last_line(log, tail, sizeof tail);
+        last_line(g->log, tail, sizeof tail);
         if (w < 0)
             snprintf(why, sizeof why, "%s", strerror(errno));
         else if (WIFSIGNALED(st))
@@ -169,13 +193,26 @@ static int run_gnuplot(outdir *o, const char *name, const char *cmds)
             snprintf(why, sizeof why, "exit status %d", WEXITSTATUS(st));
         else
             snprintf(why, sizeof why, "it stopped reading commands: %s", strerror(werr));
-        outdir_error(o, "gnuplot failed on %s.gp (%s)%s%s", name, why, *tail ? ": " : "", tail);
+        outdir_error(o, "gnuplot failed on %s (%s)%s%s", name, why, *tail ? ": " : "", tail);
         rc = -1;
     } else {
-        pass_on(log);
+        pass_on(g->log);
     }
-    close(log);
+    close(g->log);
+    g->log = -1;
     return rc;
+}
+
+/* Run gnuplot with cmds on its stdin, in the staging directory.  Returns 0
+ * when it exited 0 after reading every command; else -1 after a message. */
+static int run_gnuplot(outdir *o, const char *name, const char *cmds)
+{
+    gp g;
+    if (start_gnuplot(o, 0, &g))
+        return -1;
+    outdir_test_stop("gnuplot");
+    int werr = feed_gnuplot(&g, cmds);
+    return finish_gnuplot(o, 0, &g, werr, name);
 }
 
 static uint32_t be32(const unsigned char *b)
@@ -271,23 +308,30 @@ int fig_render_gif(outdir *o, const char *name, const char *body, int w, int h, 
              "set terminal gif animate delay %d size %d,%d font 'Sans,10'\nset output '%s'\n"
              "load '%s'\nunset output\n",
              delay, w, h, gif, file);
-    return run_gnuplot(o, name, cmds) || check_file(o, gif, 2) ? -1 : 0;
+    return run_gnuplot(o, file, cmds) || check_file(o, gif, 2) ? -1 : 0;
 }
 
-/* The figures fig_render() queued for o: their commands, rendered by one
- * gnuplot at outdir_commit() (fig_flush), and the files to check then. */
-static struct {
-    outdir *o;
+/* The figures fig_render() queued for o, in two groups of about equal
+ * pixel area, rendered by two gnuplots side by side (two cores) at
+ * outdir_commit() (fig_flush), and the files to check then. */
+typedef struct figgroup {
     char *cmds;
     size_t len, cap;
+    double area;       /* w h of its figures [px^2] */
+    char names[1024];  /* "a.gp, b.gp" for messages */
+} figgroup;
+
+static struct {
+    outdir *o;
+    figgroup g[2];
     int n;
-    char names[1024]; /* "a.gp, b.gp" for messages */
     char png[OUTDIR_MAX_FILES][256], svg[OUTDIR_MAX_FILES][256];
 } queue;
 
 static void queue_drop(void)
 {
-    free(queue.cmds);
+    free(queue.g[0].cmds);
+    free(queue.g[1].cmds);
     memset(&queue, 0, sizeof queue);
 }
 
@@ -299,7 +343,32 @@ static int fig_flush(void *vo)
         queue_drop();
         return 0;
     }
-    int rc = run_gnuplot(o, queue.names, queue.cmds);
+    gp g[2];
+    int ng = queue.g[1].len ? 2 : 1, rc = 0, started = 0;
+    for (; started < ng; started++)
+        if (start_gnuplot(o, started, &g[started])) {
+            rc = -1;
+            break;
+        }
+    if (rc) { /* the second could not start (a message said why): stop the first */
+        for (int k = 0; k < started; k++) {
+            kill(g[k].pid, SIGKILL);
+            close(g[k].in);
+            while (waitpid(g[k].pid, NULL, 0) < 0 && errno == EINTR)
+                ;
+            (k ? outdir_set_child2 : outdir_set_child)(0);
+            close(g[k].log);
+        }
+        queue_drop();
+        return -1;
+    }
+    outdir_test_stop("gnuplot");
+    int werr[2] = {0, 0};
+    for (int k = 0; k < ng; k++)
+        werr[k] = feed_gnuplot(&g[k], queue.g[k].cmds);
+    for (int k = 0; k < ng; k++)
+        if (finish_gnuplot(o, k, &g[k], werr[k], queue.g[k].names) && rc == 0)
+            rc = -1;
     for (int i = 0; i < queue.n && rc == 0; i++)
         if (check_file(o, queue.png[i], 1) || check_file(o, queue.svg[i], 0))
             rc = -1;
@@ -346,20 +415,22 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h)
         outdir_error(o, "%s: too many figures in one directory", name);
         return -1;
     }
-    if (queue.len + (size_t)k + 1 > queue.cap) {
-        size_t cap = queue.cap ? 2 * queue.cap : 8192;
-        char *c = realloc(queue.cmds, cap);
+    figgroup *q = &queue.g[queue.g[1].area < queue.g[0].area];
+    if (q->len + (size_t)k + 1 > q->cap) {
+        size_t cap = q->cap ? 2 * q->cap : 8192;
+        char *c = realloc(q->cmds, cap);
         if (!c) {
             outdir_error(o, "%s: out of memory for the figure queue", name);
             return -1;
         }
-        queue.cmds = c;
-        queue.cap = cap;
+        q->cmds = c;
+        q->cap = cap;
     }
-    memcpy(queue.cmds + queue.len, cmds, (size_t)k + 1);
-    queue.len += (size_t)k;
-    size_t nl = strlen(queue.names);
-    snprintf(queue.names + nl, sizeof queue.names - nl, "%s%s", nl ? ", " : "", file);
+    memcpy(q->cmds + q->len, cmds, (size_t)k + 1);
+    q->len += (size_t)k;
+    q->area += (double)w * h;
+    size_t nl = strlen(q->names);
+    snprintf(q->names + nl, sizeof q->names - nl, "%s%s", nl ? ", " : "", file);
     snprintf(queue.png[queue.n], sizeof queue.png[0], "%s", png);
     snprintf(queue.svg[queue.n], sizeof queue.svg[0], "%s", svg);
     queue.n++;

@@ -19,7 +19,7 @@
 #define NAME_SHOWN 200 /* bytes of NAME in a staging name (NAME_MAX is 255) */
 
 static outdir *volatile active;       /* what a signal must clean up */
-static volatile pid_t child;          /* a running gnuplot */
+static volatile pid_t child[2];       /* running gnuplots */
 /* The commit blocks the signals in its own thread only; one delivered to
  * another thread (OpenMP workers) during the commit is kept for its end. */
 static volatile sig_atomic_t committing, pending;
@@ -97,7 +97,12 @@ void outdir_error(outdir *o, const char *fmt, ...)
 
 void outdir_set_child(pid_t pid)
 {
-    child = pid;
+    child[0] = pid;
+}
+
+void outdir_set_child2(pid_t pid)
+{
+    child[1] = pid;
 }
 
 static void on_signal(int sig)
@@ -107,10 +112,12 @@ static void on_signal(int sig)
         return;
     }
     outdir *o = active;
-    pid_t c = child;
-    if (c > 0) {
-        kill(c, SIGKILL);
-        waitpid(c, NULL, 0);
+    for (int k = 0; k < 2; k++) {
+        pid_t c = child[k];
+        if (c > 0) {
+            kill(c, SIGKILL);
+            waitpid(c, NULL, 0);
+        }
     }
     if (o) { /* before the commit the staging directory holds recorded names only */
         for (int i = 0; i < o->nfiles; i++)

@@ -73,6 +73,8 @@ void outdir_abort(outdir *o);
 /* A child process (gnuplot) writing into the staging directory, killed by
  * the signal handler; 0 when none. */
 void outdir_set_child(pid_t pid);
+/* A second one (figure.c renders on two cores). */
+void outdir_set_child2(pid_t pid);
 /* Test hook: stop here if SOMAC_TEST_STOP names this point. */
 void outdir_test_stop(const char *point);
 

@@ -52,6 +52,10 @@ set(SOMAC_SOURCES
   src/mc/spec.c src/mc/sample.c src/mc/stats.c src/mc/study.c)
 # Field sources in the equilibrium and their analyses (issue 10).
 list(APPEND SOMAC_SOURCES src/model/field_eq.c src/model/source_spec.c src/analysis/advance_source.c src/field/lines.c)
+# Performance (issue 15): the O(t) Newton step, the number printer, the batch
+# kernel (in wasm too: there without OpenMP or libmvec, its scalar fallback).
+list(APPEND SOMAC_SOURCES src/solve/structured.c src/util/numfmt.c src/solve/batch.c
+     src/analysis/batch_advance.c)
 
 if(SOMAC_WASM)
   include(web/wasm.cmake)
@@ -162,6 +166,13 @@ target_link_libraries(make_example PRIVATE somac_static)
 add_executable(somac_bench_field bench/bench_field.c)
 target_link_libraries(somac_bench_field PRIVATE somac_static)
 
+# Performance (issue 15): the sources are in SOMAC_SOURCES above.
+# the batch kernel: vector sqrt needs no errno, if-converted selects no traps
+# (neither changes a result; no -ffast-math); libmvec has the vector sin, cos
+set_source_files_properties(src/solve/batch.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+foreach(t somac_obj somac_static somac_shared)
+  target_link_libraries(${t} PUBLIC mvec)
+endforeach()
 # Tolerance-study throughput (issue 14): solves/s/core, 1 vs 2 threads.
 add_executable(somac_bench_tolerance bench/bench_tolerance.c)
 target_link_libraries(somac_bench_tolerance PRIVATE somac_static)

@@ -62,6 +62,7 @@
 #include "somac/reproduce.h"
 #include "somac/spring.h"
 #include "somac/measure.h"
+#include "somac/batch.h"
 #include "somac/paper.h"
 #include "somac/push.h"
 #include "somac/tolerance.h"

@@ -15,6 +15,13 @@
  * overwritten); -1 if singular. */
 int somac__dense_solve(int n, double *A, const double *F, double *dx);
 
+/* numfmt.c: v as the shortest of %.15g, %.16g, %.17g that strtod() reads
+ * back bit for bit (a 15-digit decimal stays as written, every double round
+ * trips).  Writes at most size bytes with the NUL ("" if it does not fit) and
+ * returns the length, as snprintf().  SOMAC__FMT_DOUBLE_MAX always fits. */
+#include <stddef.h>
+#define SOMAC__FMT_DOUBLE_MAX 32
+int somac__fmt_double(char *buf, size_t size, double v);
 /* msg.c: format a one-line message into buf (nothing when buf is NULL or len
  * is 0, truncated to len); returns SOMAC_EINVAL, the usual status, so that
  * `return somac__msg(msg, n, ...)` reports bad input in one line. */

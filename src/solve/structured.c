@@ -1,0 +1,148 @@
+/* structured.c -- the Newton step of eq. (8) in O(t) from the Jacobian's
+ * terms (somac__jparts, model/equilibrium.c).
+ *
+ * The torque rows times k_b are  (L c) dtheta + (E - L C L^T) dalpha = -k_b F,
+ * with E = diag(e), C = diag(c) and L the all-ones lower triangle.  In
+ * y = L^T dalpha (y_i = dalpha_i + ... + dalpha_m) and after L^-1 on the left
+ * (differences of consecutive rows) this is
+ *   c dtheta + T y = g,   g_i = r_i - r_{i-1},  r = -k_b F,
+ *   T = L^-1 E L^-T - C   tridiagonal, symmetric:
+ *   T_ii = e_i + e_{i-1} - c_i (e_0 term absent for i = 1), T_{i,i-1} = -e_{i-1},
+ * and the extra row a . dalpha = -F_x becomes b . y = -F_x with b = L^-1 a
+ * (b_i = a_i - a_{i-1}).  One factorisation of T serves T u = g and T v = c;
+ * then dtheta = (b.u + F_x) / (b.v) and y = u - dtheta v (block elimination of
+ * the border, i.e. Sherman-Morrison for the theta column), and
+ * dalpha_i = y_i - y_{i+1}.  The factorisation is Gaussian elimination with
+ * partial pivoting on the tridiagonal (LAPACK's dgtsv); a pivot small against
+ * the norm of T, or a border b.v small against its terms (cancellation), sends
+ * the step to the dense LU (the caller does that when this returns -1). */
+#include "solve_impl.h"
+
+
+static inline double absd(double v)
+{
+    return v < 0.0 ? -v : v;
+}
+
+/* T u = u and T v = v in place (v only if nv), T given by its diagonals dl
+ * (sub), d, du (super), overwritten: Gaussian elimination with partial
+ * pivoting (LAPACK's dgtsv scheme, one reciprocal per pivot), both
+ * right-hand sides carried along.  -1 if a pivot is below SOMAC__PIVOT_TOL
+ * times the largest row sum of T (or NaN). */
+static int tri_solve(int m, double *dl, double *d, double *du, double *u, double *v, int nv)
+{
+    double du2[SOMAC__NMAX], iw[SOMAC__NMAX], tnorm = 0.0;
+    for (int i = 0; i < m; i++) {
+        double rs = absd(d[i]) + (i ? absd(dl[i - 1]) : 0.0) + (i + 1 < m ? absd(du[i]) : 0.0);
+        tnorm = rs > tnorm ? rs : tnorm;
+        du2[i] = 0.0;
+    }
+    double tol = SOMAC__PIVOT_TOL * tnorm;
+    for (int i = 0; i < m - 1; i++) {
+        if (absd(d[i]) >= absd(dl[i])) {
+            if (!(absd(d[i]) > tol))
+                return -1;
+            double ip = 1.0 / d[i], l = dl[i] * ip;
+            iw[i] = ip;
+            d[i + 1] -= l * du[i];
+            u[i + 1] -= l * u[i];
+            v[i + 1] -= l * v[i];
+        } else {
+            if (!(absd(dl[i]) > tol))
+                return -1;
+            double ip = 1.0 / dl[i], l = d[i] * ip, tmp = d[i + 1];
+            iw[i] = ip;
+            d[i] = dl[i];
+            d[i + 1] = du[i] - l * tmp;
+            if (i < m - 2) {
+                du2[i] = du[i + 1];
+                du[i + 1] = -l * du[i + 1];
+            }
+            du[i] = tmp;
+            tmp = u[i];
+            u[i] = u[i + 1];
+            u[i + 1] = tmp - l * u[i + 1];
+            tmp = v[i];
+            v[i] = v[i + 1];
+            v[i + 1] = tmp - l * v[i + 1];
+        }
+    }
+    if (!(absd(d[m - 1]) > tol))
+        return -1;
+    iw[m - 1] = 1.0 / d[m - 1];
+    double x1 = 0.0, x2 = 0.0, y1 = 0.0, y2 = 0.0;
+    for (int i = m - 1; i >= 0; i--) {
+        double a1 = i + 1 < m ? du[i] : 0.0;
+        double x = (u[i] - a1 * x1 - du2[i] * x2) * iw[i];
+        u[i] = x;
+        x2 = x1;
+        x1 = x;
+        if (nv) {
+            double y = (v[i] - a1 * y1 - du2[i] * y2) * iw[i];
+            v[i] = y;
+            y2 = y1;
+            y1 = y;
+        }
+    }
+    return 0;
+}
+
+/* From u = T^-1 g, v = T^-1 c and the extra row's right-hand side f: the
+ * step (dth, dalpha); dth = 0 when not bordered.  -1 on a small border. */
+static int border(const somac__jparts *jp, const double *u, const double *v, double f,
+                  double *dth, double *da)
+{
+    int m = jp->m;
+    double t = 0.0;
+    if (jp->bordered) {
+        double bu = 0.0, bv = 0.0, bvabs = 0.0, ap = 0.0;
+        for (int i = 0; i < m; i++) {
+            double b = jp->a[i] - ap;
+            ap = jp->a[i];
+            bu += b * u[i];
+            bv += b * v[i];
+            bvabs += absd(b * v[i]);
+        }
+        if (!(absd(bv) > SOMAC__BORDER_TOL * bvabs))
+            return -1;
+        t = (bu - f) / bv;
+    }
+    double yn = 0.0;
+    for (int i = m - 1; i >= 0; i--) {
+        double y = u[i] - t * v[i];
+        da[i] = y - yn;
+        yn = y;
+    }
+    *dth = t;
+    return 0;
+}
+
+int somac__structured_step(const somac__jparts *jp, const double *F, double *dx)
+{
+    int m = jp->m, b = jp->bordered;
+    double dl[SOMAC__NMAX], d[SOMAC__NMAX], du[SOMAC__NMAX];
+    double u[SOMAC__NMAX], v[SOMAC__NMAX], da[SOMAC__NMAX], dth;
+    const double *e = jp->e, *c = jp->c;
+
+    double rp = 0.0;
+    for (int i = 0; i < m; i++) {
+        double r = -jp->kb[i] * F[i];
+        d[i] = e[i] + (i ? e[i - 1] : 0.0) - c[i];
+        du[i] = dl[i] = -e[i]; /* T_{i,i+1} = T_{i+1,i} = -e_i */
+        u[i] = r - rp;
+        v[i] = c[i];
+        rp = r;
+    }
+    if (tri_solve(m, dl, d, du, u, v, b) != 0)
+        return -1;
+    if (border(jp, u, v, b ? -F[m] : 0.0, &dth, da) != 0)
+        return -1;
+    /* (one step of iterative refinement in the original variables was tried:
+     * it left the agreement with the dense LU unchanged, test_solve) */
+    double bad = 0.0;
+    if (b)
+        bad = 0.0 * (dx[0] = dth);
+    for (int i = 0; i < m; i++)
+        bad += 0.0 * (dx[b + i] = da[i]);
+    return bad == 0.0 ? 0 : -1;
+}

@@ -137,3 +137,9 @@ set_tests_properties(test_nav PROPERTIES ENVIRONMENT
   "CK_FORK=no;SOMAC_PHANTOM=${CMAKE_SOURCE_DIR}/data/phantom_bronchial.json")
 add_test(NAME phantom_data_reproducible
          COMMAND sh -c "$<TARGET_FILE:make_phantom> | cmp - '${CMAKE_SOURCE_DIR}/data/phantom_bronchial.json'")
+
+# The benchmarks run once in CI as a smoke test (they must run to the end and
+# print their tables); their numbers are read from a quiet machine, never here.
+add_test(NAME bench_smoke
+         COMMAND sh -c "$<TARGET_FILE:somac_bench> --repeat 1 && $<TARGET_FILE:somac_bench_field> --repeat 1 && $<TARGET_FILE:somac_bench_push> --repeat 1 && $<TARGET_FILE:somac_bench_tolerance> 200 1")
+set_tests_properties(bench_smoke PROPERTIES TIMEOUT 600)

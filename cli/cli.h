@@ -82,6 +82,14 @@ json_t *cli_source_json(const somac_design *d);
 /* --gamma (required, 0..180 deg) of command cmd: an exit code (cmd/advance.c). */
 int cli_gamma(const char *cmd, const char *gamma_s, double *gamma);
 
+/* The gamma axis of command cmd: gamma_s, or (NULL) the design's range
+ * 0..2 alpha_d; warns when it goes past 2 alpha_d.  An exit code. */
+int cli_gamma_range(const char *cmd, const char *gamma_s, const somac_design *d,
+                    somac_axis *gam);
+/* Warn when a state bends a spring past alpha_d (alpha[0..n)). */
+void cli_warn_alpha(const char *cmd, const somac_design *d, const double *alpha, int n,
+                    const char *where);
+
 /* results.c: results that several commands write.  The computations are
  * the library's (somac_sweep_run(), somac_efficiency_compare()). */
 json_t *sweep_json(const somac_sweep *sw);

@@ -360,3 +360,35 @@ static int parse(int argc, char **argv, const char *cmd, const char *help,
     int rc = load_design(c, argc - optind, argv + optind, nsets, sets);
     return rc == EXIT_OK ? CLI_CONTINUE : rc;
 }
+
+int cli_gamma_range(const char *cmd, const char *gamma_s, const somac_design *d,
+                    somac_axis *gam)
+{
+    char msg[300];
+    double gmax = somac_design_gamma_max(d);
+    if (!gamma_s) {
+        somac_gamma_axis_default(d, gam);
+        return EXIT_OK;
+    }
+    if (somac_gamma_axis_parse(gamma_s, gam, msg, sizeof msg)) {
+        cli_error("%s: --gamma %s", cmd, msg);
+        return EXIT_USAGE;
+    }
+    if (gam->to > gmax * (1.0 + 1e-9))
+        cli_warn("%s: gamma up to %.4g deg is past this design's range 0..%.4g deg "
+                 "(2 alpha_d): the tip springs bend past alpha_d there and cases may not converge",
+                 cmd, gam->to * RAD2DEG, gmax * RAD2DEG);
+    return EXIT_OK;
+}
+
+void cli_warn_alpha(const char *cmd, const somac_design *d, const double *alpha, int n,
+                    const char *where)
+{
+    for (int i = 0; i < n; i++)
+        if (fabs(alpha[i]) > d->design_angle * (1.0 + 1e-6) + 1e-9) {
+            cli_warn("%s: %s bends spring %d to %.2f deg, past alpha_d = %.4g deg "
+                     "(the design's largest bending angle)",
+                     cmd, where, i + 1, alpha[i] * RAD2DEG, d->design_angle * RAD2DEG);
+            return;
+        }
+}

@@ -19,12 +19,23 @@ json_t *sweep_json(const somac_sweep *sw)
         if (c->status == SOMAC_OK) {
             cli_jset(o, "sigma", c->sigma);
             cli_jset(o, "dmax", c->dmax);
-            cli_jset(o, "shape_error", c->shape_error);
+            if (isfinite(c->shape_error))
+                cli_jset(o, "shape_error", c->shape_error);
+            else
+                json_object_set_new(o, "shape_error", json_null());
+        }
+        if (c->reason >= 0 && c->reason < sw->nreasons)
+            json_object_set_new(o, "reason", json_string(sw->reasons[c->reason]));
+        if (sw->redesign) {
+            json_object_set_new(o, "segments", json_integer(c->segments));
+            if (c->status == SOMAC_OK)
+                json_object_set_new(o, "kb", cli_jarray(&sw->case_kb[(size_t)i * SOMAC_MAX_SEGMENTS],
+                                                        c->segments));
         }
         json_array_append_new(cases, o);
     }
-    return cli_jpack("{s:s, s:o, s:o, s:o}", "status", "ok", "axes", axes, "kb",
-                     cli_jarray(sw->kb, sw->segments), "cases", cases);
+    return cli_jpack("{s:s, s:o, s:o, s:b, s:o}", "status", "ok", "axes", axes, "kb",
+                     cli_jarray(sw->kb, sw->segments), "redesign", sw->redesign, "cases", cases);
 }
 
 void efficiency_write_csv(FILE *f, int n, const somac_efficiency *ea, const int *oka,

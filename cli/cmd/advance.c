@@ -1,5 +1,6 @@
 /* cmd_advance.c -- somac advance: steering-pivot advancement toward gamma. */
 #include "cli.h"
+#include <string.h>
 
 static const char help[] =
     "Usage: somac advance --gamma ANGLE [FILE] [--open-loop] [--set S.K=VALUE]... [--json]\n"
@@ -159,6 +160,11 @@ int cmd_advance(int argc, char **argv)
     double gamma;
     if ((rc = cli_gamma("advance", gamma_s, &gamma)))
         return rc;
+    if (gamma > somac_design_gamma_max(&c.design) * (1.0 + 1e-9))
+        cli_warn("advance: --gamma %.4g deg is past this design's range 0..%.4g deg (2 alpha_d): "
+                 "the tip springs must bend past alpha_d = %.4g deg",
+                 gamma * RAD2DEG, somac_design_gamma_max(&c.design) * RAD2DEG,
+                 c.design.design_angle * RAD2DEG);
     somac *s = somac_create(&c.design);
     if (!s) {
         cli_error("out of memory");
@@ -178,6 +184,20 @@ int cmd_advance(int argc, char **argv)
         return cli_exit_for(status);
     }
     somac_free(s);
+    {
+        int tw = 2; /* one warning: the state with the largest bend */
+        double big = 0.0, al[SOMAC_MAX_SEGMENTS] = {0};
+        for (int t = 2; t <= a.segments; t++)
+            for (int i = 0; i < t; i++)
+                if (fabs(a.state[t - 2].alpha[i]) > big) {
+                    big = fabs(a.state[t - 2].alpha[i]);
+                    tw = t;
+                }
+        memcpy(al, a.state[tw - 2].alpha, sizeof(double) * (size_t)tw);
+        char where[32];
+        snprintf(where, sizeof where, "state t = %d", tw);
+        cli_warn_alpha("advance", &c.design, al, tw, where);
+    }
     if (c.json) {
         json_t *j = to_json(&a);
         if (in_source) {

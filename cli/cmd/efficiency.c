@@ -19,7 +19,8 @@ static const char help[] =
     "  --nonoptimised       compare with [k1, k2, 2k6, 2k6, 4k6, 4k6] (the default;\n"
     "                       --nonoptimized is accepted too)\n"
     "  --stiffness LIST     compare with this k_b list (N values, units allowed)\n"
-    "  --gamma FROM:TO:STEP target directions (default 0:180deg:10deg)\n"
+    "  --gamma FROM:TO:STEP target directions (default 0 .. 2 alpha_d, the design's\n"
+    "                       range; a warning past it)\n"
     "  --out DIR            also write efficiency.csv and the figure into DIR\n"
     "  --json               JSON (SI units)\n"
     "  FILE, --set          as for 'somac design'\n"
@@ -38,7 +39,7 @@ static void cell(FILE *f, int ok, double m, double sd)
 int cmd_efficiency(int argc, char **argv)
 {
     cli_common c;
-    const char *kb_s = NULL, *gamma_s = "0:180deg:10deg", *out_s = NULL;
+    const char *kb_s = NULL, *gamma_s = NULL, *out_s = NULL;
     int nonopt = 0;
     cli_opt ex[] = {{.name = "stiffness", .dest = &kb_s},
                     {.name = "nonoptimised", .flag = &nonopt},
@@ -58,10 +59,8 @@ int cmd_efficiency(int argc, char **argv)
     }
     somac_axis gam;
     char msg[300];
-    if (somac_gamma_axis_parse(gamma_s, &gam, msg, sizeof msg)) {
-        cli_error("efficiency: --gamma %s", msg);
-        return EXIT_USAGE;
-    }
+    if ((rc = cli_gamma_range("efficiency", gamma_s, &c.design, &gam)))
+        return rc;
     int N = c.design.segments;
     double kb[SOMAC_MAX_SEGMENTS], kc[SOMAC_MAX_SEGMENTS];
     somac_efficiency *ea = NULL, *eb = NULL;
@@ -156,6 +155,29 @@ int cmd_efficiency(int argc, char **argv)
         cell(o.f, okb[i], eb[i].propulsion_mean, eb[i].propulsion_sd);
         fputc('\n', o.f);
     }
+    int nfail = 0, nover = 0;
+    double over_g = 0.0;
+    for (int i = 0; i < gam.n; i++) {
+        nfail += !oka[i] + !okb[i];
+        for (int k = 0; k < 2; k++) {
+            const somac_efficiency *e = k ? &eb[i] : &ea[i];
+            if ((k ? okb[i] : oka[i]) && e->propulsion_mean > 1.0 + 5e-4) {
+                if (!nover++)
+                    over_g = e->gamma;
+            }
+        }
+    }
+    if (nfail)
+        fprintf(o.f, "\n  '-': the advancement did not converge (%d cases)%s\n", nfail,
+                gam.to > somac_design_gamma_max(&c.design) * (1 + 1e-9)
+                    ? "; gamma past 2 alpha_d is outside the design's range" : "");
+    if (nover)
+        fprintf(o.f, "\n  propulsion efficiency above 1 (first at gamma = %.1f deg): the tip moves along\n"
+                     "  gamma by more than the push l_s + l_m there, because the bent section still\n"
+                     "  swings toward gamma as it grows (it is a ratio of displacements, not an energy\n"
+                     "  efficiency)%s\n", over_g * RAD2DEG,
+                gam.to > somac_design_gamma_max(&c.design) * (1 + 1e-9)
+                    ? "; near or past 2 alpha_d the tip springs bend past alpha_d" : "");
     rc = cli_out_emit(&o);
 done:
     somac_free(s);

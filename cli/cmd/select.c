@@ -7,14 +7,19 @@
 #include "cli.h"
 
 static const char help[] =
-    "Usage: somac select --catalogue FILE.csv [DESIGN] [--set S.K=VALUE]... [--json]\n"
-    "(--catalog is accepted too)\n"
+    "Usage: somac select --catalogue FILE.csv [--tolerance E] [DESIGN] [--set S.K=VALUE]...\n"
+    "                    [--json]   (--catalog is accepted too)\n"
     "\n"
     "For each spring position, the catalogue spring closest to the designed k_b\n"
     "(every stock unit used once; the total relative error is the least possible),\n"
     "reported as the paper's Table II (k_b*, k_c*, e_kb = |k_b* - k_b| / k_b).\n"
-    "Then the advancement (gamma = 0..180 deg) is re-run with the selected k_b* and\n"
-    "its pivot errors and efficiencies are set beside the ideal design's.\n"
+    "Then the advancement (gamma = 0..2 alpha_d, the design's range) is re-run with\n"
+    "the selected k_b* and its pivot errors and efficiencies are set beside the\n"
+    "ideal design's.\n"
+    "\n"
+    "  --tolerance E        largest acceptable e_kb (default 10%%; '15%%' or 0.15):\n"
+    "                       a catalogue that cannot meet every spring within it is an\n"
+    "                       error naming the springs (exit 5, nothing on stdout)\n"
     "\n"
     "Catalogue columns (header row, units in brackets): id, wire [mm], outer [mm],\n"
     "coils, and optional stock (units on hand, default 1) and kc [N/m] (measured\n"
@@ -49,15 +54,30 @@ static const char *cell(char *buf, size_t n, int have, int w, int prec, double v
 int cmd_select(int argc, char **argv)
 {
     cli_common c;
-    const char *cat_s = NULL;
+    const char *cat_s = NULL, *tol_s = NULL;
     cli_opt ex[] = {{.name = "catalogue", .dest = &cat_s},
-                    {.name = "catalog", .dest = &cat_s}}; /* the old spelling */
-    int rc = cli_parse(argc, argv, "select", help, ex, 2, &c);
+                    {.name = "catalog", .dest = &cat_s}, /* the old spelling */
+                    {.name = "tolerance", .dest = &tol_s}};
+    int rc = cli_parse(argc, argv, "select", help, ex, 3, &c);
     if (rc != CLI_CONTINUE)
         return rc;
     if (!cat_s) {
         cli_error("select: --catalogue is required (try 'somac select --help')");
         return EXIT_USAGE;
+    }
+    double tol = 0.10;
+    if (tol_s) {
+        char *end;
+        tol = strtod(tol_s, &end);
+        if (end != tol_s && *end == '%' && end[1] == '\0')
+            tol /= 100.0;
+        else if (end == tol_s || *end != '\0')
+            tol = -1.0;
+        if (!(tol > 0.0) || !isfinite(tol)) {
+            cli_error("select: --tolerance '%s' is not a positive relative error (e.g. 10%% or 0.1)",
+                      cli_q(tol_s));
+            return EXIT_USAGE;
+        }
     }
     const somac_design *d = &c.design;
     int N = d->segments;
@@ -84,6 +104,28 @@ int cmd_select(int argc, char **argv)
     }
     for (int n = 0; n < N; n++)
         kstar[n] = items[choice[n]].kb;
+    {
+        char bad[1024] = "";
+        size_t len = 0;
+        int nbad = 0;
+        for (int n = 0; n < N; n++) {
+            double e = somac_spring_ekb(kstar[n], kb[n]);
+            if (e > tol && len < sizeof bad - 64) {
+                len += (size_t)snprintf(bad + len, sizeof bad - len, "%s spring %d %.4g%% (%s)",
+                                        nbad ? "," : "", n + 1, e * 100,
+                                        cli_q(items[choice[n]].id));
+                nbad++;
+            }
+        }
+        if (nbad) {
+            cli_error("select: the catalogue cannot meet %d spring%s within e_kb %.4g%%:%s; "
+                      "widen it, or run 'somac spring search' for springs to order "
+                      "(--tolerance sets the bound)",
+                      nbad, nbad > 1 ? "s" : "", tol * 100, bad);
+            free(items);
+            return EXIT_DESIGN;
+        }
+    }
     somac_selection_cost ideal, sel;
     if (somac_selection_cost_of(d, kb, &ideal) || somac_selection_cost_of(d, kstar, &sel)) {
         free(items);
@@ -133,7 +175,9 @@ int cmd_select(int argc, char **argv)
         if (first)
             fprintf(o.f, " %s x %d%s", items[choice[n]].id, cnt, "");
     }
-    fprintf(o.f, "\n\nWhat the selection costs (gamma = 0..180 deg, efficiencies over 30..180 deg)\n\n");
+    double gmax = somac_design_gamma_max(d) * RAD2DEG;
+    fprintf(o.f, "\n\nWhat the selection costs (gamma = 0..%.4g deg, efficiencies over 30..%.4g deg)\n\n",
+            gmax, gmax);
     fprintf(o.f, "                              ideal k_b    selected k_b*\n");
     char b1[40], b2[40];
     fprintf(o.f, "  max sigma_gamma [mm]        %s    %s\n",

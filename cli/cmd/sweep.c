@@ -17,7 +17,12 @@ static const char help[] =
     "\n"
     "  --vary S.K=FROM:TO:STEP  a real-valued design key, e.g.\n"
     "                       field.strength=35mT:45mT:1mT (once or twice)\n"
-    "  --gamma FROM:TO:STEP target directions (default 0:180deg:10deg)\n"
+    "  --gamma FROM:TO:STEP target directions (default 0 .. 2 alpha_d, the design's\n"
+    "                       range, in steps of at most 10 deg; a warning past it)\n"
+    "  --redesign           re-run the stiffness design for every case, so any design\n"
+    "                       key can be swept (spring.segments, magnet.*, spring.*,\n"
+    "                       field.*, lumen.distance); an infeasible case keeps its\n"
+    "                       row with the reason in the status column\n"
     "  --out DIR            also write sweep.csv, sweep.json and the heat maps\n"
     "                       (sweep.png, .svg, with sweep.gp and sweep.dat) into DIR\n"
     "  --threads N          threads (default: all cores); results do not depend on N\n"
@@ -25,18 +30,20 @@ static const char help[] =
     "  FILE, --set          as for 'somac design'\n"
     "\n"
     "CSV columns: the swept keys, gamma [deg], sigma [mm], dmax [mm],\n"
-    "shape_error [mm], status; a case that did not converge has empty numbers.\n";
+    "shape_error [mm], status; a case that did not converge has empty numbers and\n"
+    "its reason; a case whose standard shape failed has shape_error '-'.\n";
 
 int cmd_sweep(int argc, char **argv)
 {
     cli_common c;
-    const char *vary[2], *gamma_s = "0:180deg:10deg", *out_s = NULL, *threads_s = NULL;
-    int nvary = 0;
+    const char *vary[2], *gamma_s = NULL, *out_s = NULL, *threads_s = NULL;
+    int nvary = 0, redesign = 0;
     cli_opt ex[] = {{.name = "vary", .list = vary, .count = &nvary, .max = 2},
                     {.name = "gamma", .dest = &gamma_s},
                     {.name = "out", .dest = &out_s},
-                    {.name = "threads", .dest = &threads_s}};
-    int rc = cli_parse(argc, argv, "sweep", help, ex, 4, &c);
+                    {.name = "threads", .dest = &threads_s},
+                    {.name = "redesign", .flag = &redesign}};
+    int rc = cli_parse(argc, argv, "sweep", help, ex, 5, &c);
     if (rc != CLI_CONTINUE)
         return rc;
     if (nvary == 0) {
@@ -46,7 +53,8 @@ int cmd_sweep(int argc, char **argv)
     somac_axis axes[2], gam;
     char msg[300];
     for (int i = 0; i < nvary; i++)
-        if (somac_axis_parse(vary[i], &axes[i], msg, sizeof msg)) {
+        if ((redesign ? somac_axis_parse_any : somac_axis_parse)(vary[i], &axes[i], msg,
+                                                                   sizeof msg)) {
             cli_error("sweep: --vary %s", msg);
             return EXIT_USAGE;
         }
@@ -54,10 +62,8 @@ int cmd_sweep(int argc, char **argv)
         cli_error("sweep: --vary names %s twice", axes[0].name);
         return EXIT_USAGE;
     }
-    if (somac_gamma_axis_parse(gamma_s, &gam, msg, sizeof msg)) {
-        cli_error("sweep: --gamma %s", msg);
-        return EXIT_USAGE;
-    }
+    if ((rc = cli_gamma_range("sweep", gamma_s, &c.design, &gam)))
+        return rc;
     int nthreads;
     if ((rc = cli_threads(threads_s, &nthreads)))
         return rc;
@@ -71,7 +77,8 @@ int cmd_sweep(int argc, char **argv)
         return EXIT_IO;
     }
     somac_sweep *sw;
-    int st = somac_sweep_run(s, axes, nvary, &gam, nthreads, cli_progress, "sweep", &sw);
+    int st = somac_sweep_run_flags(s, axes, nvary, &gam, redesign ? SOMAC_SWEEP_REDESIGN : 0,
+                                   nthreads, cli_progress, "sweep", &sw);
     if (st != SOMAC_OK) {
         cli_error("sweep: %s", somac_errmsg(s));
         somac_free(s);

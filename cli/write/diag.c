@@ -29,6 +29,18 @@ __attribute__((constructor)) static void check_stdout_at_exit(void)
     atexit(close_stdout);
 }
 
+static void put_line(const char *prefix, const char *buf);
+
+void cli_warn(const char *fmt, ...)
+{
+    char buf[2048];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    put_line("somac: warning: ", buf);
+}
+
 void cli_error(const char *fmt, ...)
 {
     char buf[2048];
@@ -37,9 +49,14 @@ void cli_error(const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
+    put_line("somac: ", buf);
+}
+
+static void put_line(const char *prefix, const char *buf)
+{
     /* one line, whatever a path or a library message holds: control bytes
      * escaped (echoed input is already cut by somac_sanitize()) */
-    fputs("somac: ", stderr);
+    fputs(prefix, stderr);
     for (const unsigned char *c = (const unsigned char *)buf; *c; c++)
         if (*c < 0x20 || *c == 0x7f)
             fprintf(stderr, "\\x%02x", *c);

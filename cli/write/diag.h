@@ -20,6 +20,9 @@ enum {
 /* "somac: message" on stderr. */
 void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
+/* "somac: warning: message" on stderr (the run goes on). */
+void cli_warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
 /* Angles are shown in degrees. */
 #define RAD2DEG (180.0 / M_PI)
 

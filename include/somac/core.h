@@ -116,6 +116,13 @@ int somac_design_check(const somac_design *d, char *msg, size_t msglen);
 double somac_design_spring_length(const somac_design *d); /* l_s = r_d alpha_d [m] */
 double somac_design_dipole_moment(const somac_design *d); /* |m| = B_r V / mu0 [A m^2] */
 double somac_design_total_length(const somac_design *d);  /* N l_s + (N+1) l_m [m] */
+/* The design's largest steering angle gamma_max = 2 alpha_d (the tip's two
+ * springs each at alpha_d, Section III-C), capped at pi [rad].  Analyses
+ * default to gamma = 0..gamma_max. */
+double somac_design_gamma_max(const somac_design *d);
+/* 1 if d is the paper's design (somac_design_default(), field and springs
+ * unchanged), so reports may set the paper's numbers beside it. */
+int somac_design_is_paper(const somac_design *d);
 
 /* ------------------------------------------------------------------------ */
 /* Context                                                                   */

@@ -113,7 +113,8 @@ int somac_select_springs(const somac_design *d, const double *kb, int N,
 
 /* What a set of bending stiffnesses costs against another (Table II's
  * selection against the ideal design): design d with kb[0..N-1] advanced
- * toward gamma = 0, 10, .., 180 deg. */
+ * toward the design's range gamma = 0..2 alpha_d (somac_gamma_axis_default(),
+ * 0, 10, .., 180 deg for the paper); efficiencies from 30 deg. */
 typedef struct somac_selection_cost {
     double sigma_max, dmax_max;         /* largest pivot errors over the gammas that
                                            advanced [m] (valid when advanced > 0) */

@@ -27,8 +27,12 @@ typedef struct somac_axis {
 } somac_axis;
 
 /* Parse "section.key=FROM:TO:STEP" (units allowed on each number).  FROM must
- * not exceed TO, STEP must be positive, both ends valid for the key. */
+ * not exceed TO, STEP must be positive, both ends valid for the key.  Real
+ * keys only, unless integer keys are allowed (somac_axis_parse_any). */
 int somac_axis_parse(const char *text, somac_axis *ax, char *msg, size_t msglen);
+/* As somac_axis_parse(), also for integer keys (spring.segments), for a
+ * redesign sweep. */
+int somac_axis_parse_any(const char *text, somac_axis *ax, char *msg, size_t msglen);
 /* Parse a gamma range "FROM:TO:STEP" within 0..180 deg. */
 int somac_gamma_axis_parse(const char *text, somac_axis *ax, char *msg, size_t msglen);
 double somac_axis_value(const somac_axis *ax, int i);
@@ -39,6 +43,10 @@ typedef struct somac_sweep_case {
     double sigma, dmax;  /* pivot errors [m] */
     double shape_error;  /* against the standard shape at the same gamma [m] */
     int status;          /* SOMAC_OK, or why this case has no numbers */
+    int reason;          /* index into somac_sweep.reasons of the one-line
+                            reason of a failed case, or -1 */
+    int segments;        /* the case's N (differs from the base's only in a
+                            redesign sweep of spring.segments) */
 } somac_sweep_case;
 
 typedef struct somac_sweep {
@@ -49,6 +57,15 @@ typedef struct somac_sweep {
     double kb[SOMAC_MAX_SEGMENTS]; /* held fixed: the base design's */
     int ncases;          /* axis[0].n * axis[1].n * gamma.n, gamma fastest */
     somac_sweep_case *cases;
+    int redesign;        /* 1: the stiffness design re-run per case */
+    int *ref_status;     /* [gamma.n] status of the standard shape per gamma;
+                            a case whose standard shape failed has
+                            shape_error NaN but keeps its own numbers */
+    double *case_kb;     /* redesign only: [ncases * SOMAC_MAX_SEGMENTS] the
+                            case's own k_b [N m/rad] (its first segments
+                            values; NULL otherwise) */
+    char **reasons;      /* distinct failure reasons (nreasons) */
+    int nreasons;
 } somac_sweep;
 
 /* Progress callback: done of total cases (called from one thread at a time). */
@@ -64,6 +81,21 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
                     const somac_axis *gamma, int nthreads, somac_progress_fn progress,
                     void *user, somac_sweep **out);
 void somac_sweep_free(somac_sweep *sw);
+
+/* Flags of somac_sweep_run_flags(). */
+enum { SOMAC_SWEEP_REDESIGN = 1 };
+/* As somac_sweep_run(); with SOMAC_SWEEP_REDESIGN the recursive stiffness
+ * design (Section III-C) is re-run for every case, so any design key may be
+ * swept, integer keys (spring.segments) included; a case whose design is
+ * infeasible keeps its status and reason (somac_sweep.reasons).  The shape
+ * error compares with the base design's advancement and is NaN where the
+ * case's N differs from the base's. */
+int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
+                          const somac_axis *gamma, int flags, int nthreads,
+                          somac_progress_fn progress, void *user, somac_sweep **out);
+/* The default gamma axis of a design: 0..somac_design_gamma_max(d) in steps of
+ * at most 10 deg that divide it. */
+void somac_gamma_axis_default(const somac_design *d, somac_axis *ax);
 
 /* Write the sweep as CSV (one row per case, display units in the header). */
 int somac_sweep_write_csv(const somac_sweep *sw, FILE *f);

@@ -45,7 +45,19 @@ static int parse_range(const char *text, somac_quantity q, somac_axis *ax, char 
     return SOMAC_OK;
 }
 
+static int axis_parse(const char *text, somac_axis *ax, int any, char *msg, size_t n);
+
 int somac_axis_parse(const char *text, somac_axis *ax, char *msg, size_t n)
+{
+    return axis_parse(text, ax, 0, msg, n);
+}
+
+int somac_axis_parse_any(const char *text, somac_axis *ax, char *msg, size_t n)
+{
+    return axis_parse(text, ax, 1, msg, n);
+}
+
+static int axis_parse(const char *text, somac_axis *ax, int any, char *msg, size_t n)
 {
     const char *eq = strchr(text, '=');
     const char *dot = strchr(text, '.');
@@ -62,8 +74,9 @@ int somac_axis_parse(const char *text, somac_axis *ax, char *msg, size_t n)
     if (k < 0)
         return somac__msg(msg, n, "%s: unknown key", t);
     const somac__key *key = &somac__keys[k];
-    if (key->type != SOMAC__KEY_REAL)
-        return somac__msg(msg, n, "%s: cannot be swept (only real-valued keys)", t);
+    if (key->type != SOMAC__KEY_REAL && !(any && key->type == SOMAC__KEY_COUNT))
+        return somac__msg(msg, n, any ? "%s: cannot be swept (only real-valued keys and spring.segments)"
+                                      : "%s: cannot be swept with the stiffness held fixed (only real-valued keys; --redesign sweeps spring.segments too)", t);
     ax->key = k;
     int rc = parse_range(eq + 1, key->q, ax, msg, n);
     if (rc)
@@ -94,18 +107,73 @@ int somac_gamma_axis_parse(const char *text, somac_axis *ax, char *msg, size_t n
     return SOMAC_OK;
 }
 
+void somac_gamma_axis_default(const somac_design *d, somac_axis *ax)
+{
+    memset(ax, 0, sizeof *ax);
+    ax->key = -1;
+    strcpy(ax->name, "gamma");
+    double gmax = somac_design_gamma_max(d), ten = M_PI / 18.0;
+    int steps = (int)ceil(gmax / ten * (1.0 - 1e-12));
+    if (steps < 1)
+        steps = 1;
+    ax->to = gmax;
+    ax->step = gmax / steps;
+    ax->n = steps + 1;
+}
+
 void somac_sweep_free(somac_sweep *sw)
 {
     if (sw) {
+        for (int i = 0; i < sw->nreasons; i++)
+            free(sw->reasons[i]);
+        free(sw->reasons);
+        free(sw->ref_status);
+        free(sw->case_kb);
         free(sw->cases);
         free(sw);
     }
+}
+
+/* The index of reason text in sw->reasons (added when new), or -1 when out of
+ * memory; called by one thread at a time. */
+static int reason_index(somac_sweep *sw, const char *text)
+{
+    for (int i = 0; i < sw->nreasons; i++)
+        if (!strcmp(sw->reasons[i], text))
+            return i;
+    char **r = realloc(sw->reasons, sizeof *r * (size_t)(sw->nreasons + 1));
+    if (!r)
+        return -1;
+    sw->reasons = r;
+    if (!(r[sw->nreasons] = strdup(text)))
+        return -1;
+    return sw->nreasons++;
+}
+
+/* Set key k of d to v (SI; integer keys rounded): 0, or nonzero with msg. */
+static int set_key(somac_design *d, int k, double v, char *msg, size_t n)
+{
+    if (somac__keys[k].type == SOMAC__KEY_REAL) {
+        *(double *)((char *)d + somac__keys[k].offset) = v;
+        return 0;
+    }
+    char val[64];
+    snprintf(val, sizeof val, "%.0f", v);
+    return somac__key_set(d, k, val, msg, n);
 }
 
 int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
                     const somac_axis *gamma, int nthreads, somac_progress_fn progress,
                     void *user, somac_sweep **out)
 {
+    return somac_sweep_run_flags(base, axes, naxes, gamma, 0, nthreads, progress, user, out);
+}
+
+int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
+                          const somac_axis *gamma, int flags, int nthreads,
+                          somac_progress_fn progress, void *user, somac_sweep **out)
+{
+    int redesign = (flags & SOMAC_SWEEP_REDESIGN) != 0;
     *out = NULL;
     if (!base->valid)
         return SOMAC_EINVAL;
@@ -115,7 +183,8 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
         return somac__fail(base, SOMAC_EINVAL, "a sweep needs a gamma range");
     for (int a = 0; a < naxes; a++)
         if (axes[a].key < 0 || axes[a].key >= somac__nkeys || axes[a].n < 1
-            || somac__keys[axes[a].key].type != SOMAC__KEY_REAL)
+            || (somac__keys[axes[a].key].type != SOMAC__KEY_REAL
+                && !(redesign && somac__keys[axes[a].key].type == SOMAC__KEY_COUNT)))
             return somac__fail(base, SOMAC_EINVAL, "sweep axis %d is not a design key", a + 1);
     if (naxes == 2 && axes[0].key == axes[1].key)
         return somac__fail(base, SOMAC_EINVAL, "both sweep axes are %s", axes[0].name);
@@ -129,26 +198,39 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
     memcpy(sw->axis, axes, sizeof(somac_axis) * (size_t)naxes);
     sw->gamma = *gamma;
     sw->segments = base->d.segments;
+    sw->redesign = redesign;
     int n0 = axes[0].n, n1 = naxes == 2 ? axes[1].n : 1, ng = gamma->n;
     if ((double)n0 * n1 * ng > 1e7) {
         rc = somac__fail(base, SOMAC_EINVAL, "a sweep of %g cases is too large",
                          (double)n0 * n1 * ng);
         goto fail;
     }
+    if (redesign && (double)n0 * n1 * ng > 2e5) {
+        rc = somac__fail(base, SOMAC_EINVAL, "a redesign sweep of %g cases is too large (at most 200000)",
+                         (double)n0 * n1 * ng);
+        goto fail;
+    }
     sw->ncases = n0 * n1 * ng;
     sw->cases = calloc((size_t)sw->ncases, sizeof *sw->cases);
+    sw->ref_status = calloc((size_t)ng, sizeof *sw->ref_status);
     ref = calloc((size_t)ng, sizeof *ref);
-    if (!sw->cases || !ref)
+    if (!sw->cases || !ref || !sw->ref_status)
+        goto fail;
+    if (redesign
+        && !(sw->case_kb = calloc((size_t)sw->ncases * SOMAC_MAX_SEGMENTS, sizeof(double))))
         goto fail;
     if ((rc = somac_kb(base, sw->kb)) != SOMAC_OK)
         goto fail;
-    for (int g = 0; g < ng; g++) /* the standard shapes */
-        if ((rc = somac_advance_gamma(base, somac_axis_value(gamma, g), &ref[g])) != SOMAC_OK)
-            goto fail;
+    /* the standard shapes; a gamma whose standard shape fails leaves its
+     * cases without a shape error, not the sweep without results */
+    for (int g = 0; g < ng; g++)
+        sw->ref_status[g] = somac_advance_gamma(base, somac_axis_value(gamma, g), &ref[g]);
 
     somac_design d0 = base->d;
-    d0.n_stiffness = d0.segments;
-    memcpy(d0.stiffness, sw->kb, sizeof(double) * (size_t)d0.segments);
+    if (!redesign) {
+        d0.n_stiffness = d0.segments;
+        memcpy(d0.stiffness, sw->kb, sizeof(double) * (size_t)d0.segments);
+    }
     somac_solver_opts opts = base->opts;
     int done = 0, total = sw->ncases;
 #ifdef _OPENMP
@@ -165,33 +247,60 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
         somac_sweep_case *sc = &sw->cases[c];
         int g = c % ng, i0 = (c / ng) % n0, i1 = c / ng / n0;
         somac_design d = d0;
+        char why[300] = "";
+        sc->reason = -1;
         sc->value[0] = somac_axis_value(&axes[0], i0);
-        *(double *)((char *)&d + somac__keys[axes[0].key].offset) = sc->value[0];
+        int bad = set_key(&d, axes[0].key, sc->value[0], why, sizeof why);
         if (naxes == 2) {
             sc->value[1] = somac_axis_value(&axes[1], i1);
-            *(double *)((char *)&d + somac__keys[axes[1].key].offset) = sc->value[1];
+            if (!bad)
+                bad = set_key(&d, axes[1].key, sc->value[1], why, sizeof why);
         }
         sc->gamma = somac_axis_value(gamma, g);
+        sc->segments = d.segments;
         somac ctx;           /* on the stack: no allocation per case (but its source) */
         somac_advance adv;
         somac__init(&ctx, &d);
         somac_source *src = NULL;
+        if (bad)
+            ctx.valid = 0;
         if (ctx.valid && d.source.kind != SOMAC_SOURCE_UNIFORM) {
-            if (somac_source_from_spec(&d.source, d.field, &src, NULL, 0))
+            if (somac_source_from_spec(&d.source, d.field, &src, why, sizeof why))
                 ctx.valid = 0; /* e.g. a swept EPM height inside the magnet */
             else
                 somac_set_source(&ctx, src);
         }
         if (!ctx.valid) {
             sc->status = SOMAC_EINVAL; /* e.g. bend radius below half the diameter */
+            if (!why[0])
+                snprintf(why, sizeof why, "%s", ctx.err);
         } else {
             ctx.opts = opts;
-            sc->status = somac_advance_gamma(&ctx, sc->gamma, &adv);
+            sc->status = SOMAC_OK;
+            if (redesign) {
+                double *kb = &sw->case_kb[(size_t)c * SOMAC_MAX_SEGMENTS];
+                sc->status = somac_kb(&ctx, kb);
+                if (sc->status != SOMAC_OK)
+                    snprintf(why, sizeof why, "design: %s", ctx.err);
+            }
+            if (sc->status == SOMAC_OK) {
+                sc->status = somac_advance_gamma(&ctx, sc->gamma, &adv);
+                if (sc->status != SOMAC_OK)
+                    snprintf(why, sizeof why, "%s", ctx.err);
+            }
             if (sc->status == SOMAC_OK) {
                 sc->sigma = adv.sigma;
                 sc->dmax = adv.dmax;
-                sc->shape_error = somac_shape_error(&adv, &ref[g]);
+                sc->shape_error = sw->ref_status[g] == SOMAC_OK && d.segments == d0.segments
+                                      ? somac_shape_error(&adv, &ref[g])
+                                      : NAN;
             }
+        }
+        if (sc->status != SOMAC_OK && why[0]) {
+#ifdef _OPENMP
+#pragma omp critical(somac_reason)
+#endif
+            sc->reason = reason_index(sw, why);
         }
         somac_set_source(&ctx, NULL); /* frees the case's source */
         if (progress) {

@@ -1,6 +1,7 @@
 /* sweep_csv.c -- a sweep as CSV: one row per case, display units in the
  * header ("field.strength [mT]"), empty numbers and the status for a case
  * without a result. */
+#include <math.h>
 #include <stdio.h>
 
 #include "io/io_impl.h"
@@ -32,10 +33,18 @@ int somac_sweep_write_csv(const somac_sweep *sw, FILE *f)
         for (int a = 0; a < sw->naxes; a++)
             fprintf(f, "%.12g,", c->value[a] * sc[a]);
         fprintf(f, "%.12g,", c->gamma * 180.0 / M_PI);
-        if (c->status == SOMAC_OK)
+        if (c->status == SOMAC_OK && isfinite(c->shape_error))
             fprintf(f, "%.12g,%.12g,%.12g,ok\n", c->sigma * 1e3, c->dmax * 1e3,
                     c->shape_error * 1e3);
-        else
+        else if (c->status == SOMAC_OK) /* no standard shape at this gamma (or another N) */
+            fprintf(f, "%.12g,%.12g,-,ok\n", c->sigma * 1e3, c->dmax * 1e3);
+        else if (c->reason >= 0 && c->reason < sw->nreasons) {
+            /* the reason, quoted as CSV (RFC 4180) */
+            fprintf(f, ",,,\"%s: ", somac_strerror(c->status));
+            for (const char *p = sw->reasons[c->reason]; *p; p++)
+                fputs(*p == '"' ? "\"\"" : (char[2]){*p, 0}, f);
+            fputs("\"\n", f);
+        } else
             fprintf(f, ",,,%s\n", somac_strerror(c->status));
     }
     return ferror(f) ? SOMAC_EINVAL : SOMAC_OK;

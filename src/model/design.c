@@ -34,3 +34,20 @@ double somac_design_total_length(const somac_design *d)
 {
     return d->segments * somac_design_spring_length(d) + (d->segments + 1) * d->magnet_length;
 }
+
+double somac_design_gamma_max(const somac_design *d)
+{
+    return fmin(M_PI, 2.0 * d->design_angle);
+}
+
+int somac_design_is_paper(const somac_design *d)
+{
+    somac_design p;
+    somac_design_default(&p);
+    return d->remanence == p.remanence && d->magnet_diameter == p.magnet_diameter
+           && d->magnet_length == p.magnet_length && d->bend_radius == p.bend_radius
+           && d->design_angle == p.design_angle && d->segments == p.segments
+           && d->field == p.field && d->beta == p.beta
+           && d->lumen_distance == p.lumen_distance && d->n_stiffness == 0
+           && d->source.kind == SOMAC_SOURCE_UNIFORM && d->gravity == 0.0;
+}

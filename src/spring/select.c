@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "spring_impl.h"
+#include "somac/sweep.h"
 
 /* Least-cost assignment of n rows to distinct columns of the n x m cost
  * matrix (n <= m), by the shortest augmenting path form of the Hungarian
@@ -133,8 +134,11 @@ int somac_selection_cost_of(const somac_design *d, const double *kb, somac_selec
     }
     memset(out, 0, sizeof *out);
     out->bending_min = out->propulsion_min = HUGE_VAL;
-    for (int g = 0; g <= 180; g += 10) {
-        if (somac_advance_gamma(s, g * M_PI / 180, a) != SOMAC_OK) {
+    somac_axis gax; /* the design's range 0..2 alpha_d */
+    somac_gamma_axis_default(d, &gax);
+    for (int gi = 0; gi < gax.n; gi++) {
+        double g = somac_axis_value(&gax, gi);
+        if (somac_advance_gamma(s, g, a) != SOMAC_OK) {
             out->failed++;
             continue;
         }
@@ -142,7 +146,7 @@ int somac_selection_cost_of(const somac_design *d, const double *kb, somac_selec
         out->dmax_max = fmax(out->dmax_max, a->dmax);
         out->advanced++;
         somac_efficiency ef;
-        if (g >= 30 && somac_efficiency_of(s, a, &ef) == SOMAC_OK) {
+        if (g >= M_PI / 6 * (1 - 1e-12) && somac_efficiency_of(s, a, &ef) == SOMAC_OK) {
             out->bending_min = fmin(out->bending_min, ef.bending_mean);
             out->propulsion_min = fmin(out->propulsion_min, ef.propulsion_mean);
             out->efficient++;

@@ -17,16 +17,18 @@ static const char help[] =
     "efficiency against the non-optimised stiffness), Fig. 7 (forward shapes) and\n"
     "Fig. 9 (advancement toward the largest angle), written into DIR as CSV and\n"
     "JSON tables, PNG and SVG figures (each with its .gp script and .dat data)\n"
-    "and report.md, which sets every number the paper states beside ours.\n"
+    "and report.md; for the paper's design (or --paper) the report sets every\n"
+    "number the paper states beside ours.  gamma runs over 0..2 alpha_d.\n"
     "\n"
     "  --out DIR            output directory (default: somac-out); files are\n"
     "                       staged and moved in only when all were written\n"
     "  --no-figures         tables and report only\n"
     "  --threads N          threads for the sweeps (default: all cores)\n"
+    "  --paper              set the paper's numbers beside this design's in report.md\n"
+    "                       (automatic for the paper's own design)\n"
     "  --json               also print results.json on stdout (SI units)\n"
     "  FILE, --set          as for 'somac design'\n";
 
-static const double TABLE1[6] = {3.81, 13.37, 18.71, 21.28, 22.54, 23.17};
 
 static double now(void)
 {
@@ -51,12 +53,6 @@ static void sweep_max(const somac_sweep *sw, double *s, double *d, double *e, in
     }
 }
 
-static int is_paper(const somac_design *d)
-{
-    somac_design p;
-    somac_design_default(&p);
-    return !memcmp(&p, d, sizeof p);
-}
 
 /* The gradient section: the paper's "negligible" tested in its two setups. */
 static void write_gradient_report(FILE *f, const somac_reproduction *r)
@@ -142,100 +138,175 @@ static void write_gradient_report(FILE *f, const somac_reproduction *r)
             "See fig_gradient.png.");
 }
 
+/* The comparison stiffness as the report names it: "[k1, k2, 2k6, ...]". */
+static void nonopt_label(const somac_design *d, const double *kb, char *buf, size_t n)
+{
+    int N = d->segments;
+    double kc[SOMAC_MAX_SEGMENTS];
+    somac_nonoptimised_stiffness(N, kb, kc);
+    size_t len = (size_t)snprintf(buf, n, "[");
+    for (int i = 0; i < N && len < n; i++) {
+        double f = kc[i] / kb[N - 1];
+        if (kc[i] == kb[i] && (i < 2 || fabs(f - 1.0) > 1e-12))
+            len += (size_t)snprintf(buf + len, n - len, "%sk%d", i ? ", " : "", i + 1);
+        else
+            len += (size_t)snprintf(buf + len, n - len, "%s%gk%d", i ? ", " : "", f, N);
+    }
+    if (len < n)
+        snprintf(buf + len, n - len, "]");
+}
+
+/* "| a | b |" cells: with the paper (paper = 1) a paper column is included. */
+static int compare_paper; /* --paper */
+
+/* A length below the solver's resolution (1 nm) is shown as 0. */
+static double noise0(double v)
+{
+    return fabs(v) < 1e-9 ? 0.0 : v;
+}
+
 static void write_report(FILE *f, const somac_design *d, const somac_reproduction *r,
                          double ms)
 {
-    int N = d->segments, paper = is_paper(d), ng = r->ngamma;
+    int paper = compare_paper || somac_design_is_paper(d);
+    int N = d->segments, ng = r->ngamma, own = somac_design_is_paper(d);
+    const somac_paper_numbers *P = &somac_paper;
     const somac_stiffness_design *sd = &r->design;
-    double L = somac_design_total_length(d);
+    double L = somac_design_total_length(d), gmax = (ng - 1) * 10.0;
+    char nonopt[400];
+    nonopt_label(d, sd->kb, nonopt, sizeof nonopt);
     fprintf(f, "# somac reproduce: simulation section of Tan et al. (SO-MAC)\n\n");
-    fprintf(f, "Design: B_r = %g T, magnets %g x %g mm, r_d = %g mm, alpha_d = %g deg, N = %d, "
-               "|B| = %g mT, beta = %g deg, d_p = %g mm.%s\n\n",
-            d->remanence, d->magnet_diameter * 1e3, d->magnet_length * 1e3, d->bend_radius * 1e3,
-            d->design_angle * RAD2DEG, N, d->field * 1e3, d->beta * RAD2DEG,
-            d->lumen_distance * 1e3,
-            paper ? " This is the paper's design." :
-                    " **Not the paper's design: the paper's numbers below are for its own "
-                    "design and are shown for reference only.**");
+    fprintf(f, "somac %s. Design: B_r = %g T, magnets %g x %g mm, r_d = %g mm, alpha_d = %g deg, "
+               "N = %d, |B| = %g mT, beta = %g deg, d_p = %g mm; l_s = %.4f mm, gamma = 0..%g deg "
+               "(2 alpha_d).%s\n\n",
+            SOMAC_VERSION, d->remanence, d->magnet_diameter * 1e3, d->magnet_length * 1e3,
+            d->bend_radius * 1e3, d->design_angle * RAD2DEG, N, d->field * 1e3, d->beta * RAD2DEG,
+            d->lumen_distance * 1e3, somac_design_spring_length(d) * 1e3, gmax,
+            own ? " This is the paper's design." :
+            paper ? " **Not the paper's design (--paper): the paper's numbers are for its own "
+                    "design and are shown for reference only.**" : "");
     fprintf(f, "Computed in %.1f ms (all tables, before figures).\n\n", ms);
 
     fprintf(f, "## Table I: bending stiffness k_b,n [1e-5 N m/rad]\n\n");
-    fprintf(f, "| spring | paper | somac | difference |\n|---|---|---|---|\n");
-    for (int n = 0; n < N; n++) {
-        if (n < 6)
-            fprintf(f, "| %d | %.2f | %.4f | %+.4f |\n", n + 1, TABLE1[n], sd->kb[n] * 1e5,
-                    sd->kb[n] * 1e5 - TABLE1[n]);
-        else
-            fprintf(f, "| %d | - | %.4f | - |\n", n + 1, sd->kb[n] * 1e5);
+    if (paper) {
+        fprintf(f, "| spring | paper | somac | difference |\n|---|---|---|---|\n");
+        for (int n = 0; n < N; n++) {
+            if (n < 6)
+                fprintf(f, "| %d | %.2f | %.4f | %+.4f |\n", n + 1, P->table1_kb[n],
+                        sd->kb[n] * 1e5, sd->kb[n] * 1e5 - P->table1_kb[n]);
+            else
+                fprintf(f, "| %d | - | %.4f | - |\n", n + 1, sd->kb[n] * 1e5);
+        }
+        fprintf(f, "\nLumen centre p_t: paper (%g, %g) mm; somac (%.4f, %.4f) mm.\n",
+                P->target[0], P->target[1], sd->target[0] * 1e3, sd->target[1] * 1e3);
+        fprintf(f, "Total length N l_s + (N+1) l_m: paper %.2f mm; somac %.4f mm "
+                   "(the paper rounds l_s = pi mm down to 3.14 mm).\n\n", P->total_length, L * 1e3);
+    } else {
+        fprintf(f, "| spring | k_b |\n|---|---|\n");
+        for (int n = 0; n < N; n++)
+            fprintf(f, "| %d | %.4f |\n", n + 1, sd->kb[n] * 1e5);
+        fprintf(f, "\nLumen centre p_t: (%.4f, %.4f) mm. Total length N l_s + (N+1) l_m: %.4f mm.\n\n",
+                sd->target[0] * 1e3, sd->target[1] * 1e3, L * 1e3);
     }
-    fprintf(f, "\nLumen centre p_t: paper (-6, -80) mm; somac (%.4f, %.4f) mm.\n", sd->target[0] * 1e3,
-            sd->target[1] * 1e3);
-    fprintf(f, "Total length N l_s + (N+1) l_m: paper 32.84 mm; somac %.4f mm "
-               "(the paper rounds l_s = pi mm down to 3.14 mm).\n\n", L * 1e3);
 
-    fprintf(f, "## Fig. 5: steering-pivot errors over gamma = 0..%g deg (10 deg steps)\n\n",
-            (ng - 1) * 10.0);
-    fprintf(f, "| quantity | paper | somac | difference |\n|---|---|---|---|\n");
-    fprintf(f, "| max sigma_gamma [mm] | 0.13 | %.5f (at %g deg) | %+.5f |\n", r->sigma_max * 1e3,
-            r->gamma_sigma_max * RAD2DEG, r->sigma_max * 1e3 - 0.13);
-    fprintf(f, "| max d_gamma,max [mm] | 0.33 | %.5f (at %g deg) | %+.5f |\n", r->dmax_max * 1e3,
-            r->gamma_dmax_max * RAD2DEG, r->dmax_max * 1e3 - 0.33);
-    fprintf(f, "| max e_r(sigma) = sigma / length | 0.38 %% | %.3f %% | %+.3f %% |\n",
-            r->sigma_max / L * 100, r->sigma_max / L * 100 - 0.38);
-    fprintf(f, "| max e_r(d_max) | 1.02 %% | %.3f %% | %+.3f %% |\n", r->dmax_max / L * 100,
-            r->dmax_max / L * 100 - 1.02);
+    fprintf(f, "## Fig. 5: steering-pivot errors over gamma = 0..%g deg (10 deg steps)\n\n", gmax);
     const somac_advance *top = &r->advance[ng - 1];
-    fprintf(f, "| pivot error at gamma = %g deg [mm] | 0 | sigma %.2e, d_max %.2e | |\n\n",
-            top->gamma * RAD2DEG, top->sigma * 1e3, top->dmax * 1e3);
-    fprintf(f, "The 10-deg maximum of sigma_gamma is %.5f mm: 0.1250 at four places, which the "
-               "paper prints as 0.13 (rounded half up; at three places it is 0.125). On a 1-deg "
-               "grid the maximum is about 0.1253 mm near 136 deg.\n\n",
-            r->sigma_max * 1e3);
+    if (paper) {
+        fprintf(f, "| quantity | paper | somac | difference |\n|---|---|---|---|\n");
+        fprintf(f, "| max sigma_gamma [mm] | %.2f | %.5f (at %g deg) | %+.5f |\n", P->sigma_max,
+                r->sigma_max * 1e3, r->gamma_sigma_max * RAD2DEG, r->sigma_max * 1e3 - P->sigma_max);
+        fprintf(f, "| max d_gamma,max [mm] | %.2f | %.5f (at %g deg) | %+.5f |\n", P->dmax_max,
+                r->dmax_max * 1e3, r->gamma_dmax_max * RAD2DEG, r->dmax_max * 1e3 - P->dmax_max);
+        fprintf(f, "| max e_r(sigma) = sigma / length | 0.38 %% | %.3f %% | %+.3f %% |\n",
+                r->sigma_max / L * 100, r->sigma_max / L * 100 - 0.38);
+        fprintf(f, "| max e_r(d_max) | 1.02 %% | %.3f %% | %+.3f %% |\n", r->dmax_max / L * 100,
+                r->dmax_max / L * 100 - 1.02);
+        fprintf(f, "| pivot error at gamma = %g deg [mm] | 0 | sigma %.2e, d_max %.2e | |\n\n",
+                top->gamma * RAD2DEG, noise0(top->sigma) * 1e3, noise0(top->dmax) * 1e3);
+        if (own)
+            fprintf(f, "The 10-deg maximum of sigma_gamma is %.5f mm: 0.1250 at four places, which "
+                       "the paper prints as 0.13 (rounded half up; at three places it is 0.125). On "
+                       "a 1-deg grid the maximum is about 0.1253 mm near 136 deg.\n\n",
+                    r->sigma_max * 1e3);
+    } else {
+        fprintf(f, "| quantity | somac |\n|---|---|\n");
+        fprintf(f, "| max sigma_gamma [mm] | %.5f (at %g deg) |\n", r->sigma_max * 1e3,
+                r->gamma_sigma_max * RAD2DEG);
+        fprintf(f, "| max d_gamma,max [mm] | %.5f (at %g deg) |\n", r->dmax_max * 1e3,
+                r->gamma_dmax_max * RAD2DEG);
+        fprintf(f, "| max sigma / length | %.3f %% |\n| max d_max / length | %.3f %% |\n",
+                r->sigma_max / L * 100, r->dmax_max / L * 100);
+        fprintf(f, "| pivot error at gamma = %g deg [mm] | sigma %.2e, d_max %.2e |\n\n",
+                top->gamma * RAD2DEG, noise0(top->sigma) * 1e3, noise0(top->dmax) * 1e3);
+    }
 
     double s, dm, e;
     int bad;
+    const somac_sweep *sws[2] = {r->field_sweep, r->distance_sweep};
+    const char *what[2] = {"\\|B\\|", "d_p"}, *unit[2] = {"mT", "mm"};
+    double bound[2][3] = {{P->field_sigma, P->field_dmax, P->field_shape},
+                          {P->distance_sigma, P->distance_dmax, P->distance_shape}};
+    const char *qn[3] = {"sigma [mm]", "d_max [mm]", "shape error [mm]"};
+    int badsum = 0;
     fprintf(f, "## Fig. 6 (a)-(f): sensitivity, k_b held at the design's\n\n");
-    fprintf(f, "| sweep | quantity | paper | somac (max) | holds |\n|---|---|---|---|---|\n");
-    sweep_max(r->field_sweep, &s, &dm, &e, &bad);
-    fprintf(f, "| |B| %g..%g mT | sigma [mm] | < 0.35 | %.4f | %s |\n", r->field_sweep->axis[0].from * 1e3,
-            r->field_sweep->axis[0].to * 1e3, s * 1e3, s * 1e3 < 0.35 ? "yes" : "no");
-    fprintf(f, "| | d_max [mm] | < 0.85 | %.4f | %s |\n", dm * 1e3, dm * 1e3 < 0.85 ? "yes" : "no");
-    fprintf(f, "| | shape error [mm] | < 0.8 | %.4f | %s |\n", e * 1e3, e * 1e3 < 0.8 ? "yes" : "no");
-    int bad1 = bad;
-    sweep_max(r->distance_sweep, &s, &dm, &e, &bad);
-    fprintf(f, "| d_p %g..%g mm | sigma [mm] | < 0.14 | %.4f | %s |\n",
-            r->distance_sweep->axis[0].from * 1e3, r->distance_sweep->axis[0].to * 1e3, s * 1e3,
-            s * 1e3 < 0.14 ? "yes" : "no");
-    fprintf(f, "| | d_max [mm] | < 0.4 | %.4f | %s |\n", dm * 1e3, dm * 1e3 < 0.4 ? "yes" : "no");
-    fprintf(f, "| | shape error [mm] | < 0.35 | %.4f | %s |\n\n", e * 1e3,
-            e * 1e3 < 0.35 ? "yes" : "no");
-    if (bad1 + bad)
+    fprintf(f, paper ? "| sweep | quantity | paper | somac (max) | holds |\n|---|---|---|---|---|\n"
+                     : "| sweep | quantity | somac (max) |\n|---|---|---|\n");
+    for (int k = 0; k < 2; k++) {
+        sweep_max(sws[k], &s, &dm, &e, &bad);
+        badsum += bad;
+        double v[3] = {s * 1e3, dm * 1e3, e * 1e3};
+        for (int q = 0; q < 3; q++) {
+            char head[80] = "";
+            if (q == 0)
+                snprintf(head, sizeof head, "%s %g..%g %s", what[k], /* markdown-escaped */ sws[k]->axis[0].from * 1e3,
+                         sws[k]->axis[0].to * 1e3, unit[k]);
+            if (paper)
+                fprintf(f, "| %s | %s | < %g | %.4f | %s |\n", head, qn[q], bound[k][q], v[q],
+                        v[q] < bound[k][q] ? "yes" : "no");
+            else
+                fprintf(f, "| %s | %s | %.4f |\n", head, qn[q], v[q]);
+        }
+    }
+    fputc('\n', f);
+    if (badsum)
         fprintf(f, "%d sweep cases have no result (see their status in the CSV) and are left "
-                   "out.\n\n", bad1 + bad);
+                   "out.\n\n", badsum);
 
-    fprintf(f, "## Fig. 6 (g)-(i): efficiency, optimised against [k1, k2, 2k6, 2k6, 4k6, 4k6]\n\n");
+    fprintf(f, "## Fig. 6 (g)-(i): efficiency, optimised against %s\n\n", nonopt);
     double bmin = 1e9, pmin = 1e9;
     for (int g = 0; g < ng; g++)
         if (r->eff[g].gamma >= 30 * M_PI / 180 - 1e-9) {
             bmin = fmin(bmin, r->eff[g].bending_mean);
             pmin = fmin(pmin, r->eff[g].propulsion_mean);
         }
-    fprintf(f, "| quantity | paper | somac |\n|---|---|---|\n");
-    fprintf(f, "| optimised bending efficiency, gamma 30..%g deg | > 0.8 | min %.3f |\n",
-            (ng - 1) * 10.0, bmin);
-    fprintf(f, "| optimised propulsion efficiency, gamma 30..%g deg | > 0.8 | min %.3f |\n",
-            (ng - 1) * 10.0, pmin);
     const somac_efficiency *eo = &r->eff[ng - 1], *en = &r->eff_nonopt[ng - 1];
+    if (paper) {
+        fprintf(f, "| quantity | paper | somac |\n|---|---|---|\n");
+        fprintf(f, "| optimised bending efficiency, gamma 30..%g deg | > %g | min %.3f |\n", gmax,
+                P->efficiency_min, bmin);
+        fprintf(f, "| optimised propulsion efficiency, gamma 30..%g deg | > %g | min %.3f |\n", gmax,
+                P->efficiency_min, pmin);
+    } else {
+        fprintf(f, "| quantity | somac |\n|---|---|\n");
+        fprintf(f, "| optimised bending efficiency, gamma 30..%g deg | min %.3f |\n", gmax, bmin);
+        fprintf(f, "| optimised propulsion efficiency, gamma 30..%g deg | min %.3f |\n", gmax, pmin);
+    }
+    const char *cmpcol = paper ? " non-opt lower, larger spread |" : "";
     if (r->nonopt_status[ng - 1] == SOMAC_OK)
-        fprintf(f, "| at gamma = %g deg, bending (opt / non-opt) | non-opt lower, larger spread | "
+        fprintf(f, "| at gamma = %g deg, bending (opt / non-opt) |%s "
                    "%.3f +- %.3f / %.3f +- %.3f |\n"
-                   "| at gamma = %g deg, propulsion (opt / non-opt) | non-opt lower, larger spread | "
+                   "| at gamma = %g deg, propulsion (opt / non-opt) |%s "
                    "%.3f +- %.3f / %.3f +- %.3f |\n\n",
-                eo->gamma * RAD2DEG, eo->bending_mean, eo->bending_sd, en->bending_mean,
-                en->bending_sd, eo->gamma * RAD2DEG, eo->propulsion_mean, eo->propulsion_sd,
-                en->propulsion_mean, en->propulsion_sd);
+                eo->gamma * RAD2DEG, cmpcol, eo->bending_mean, eo->bending_sd, en->bending_mean,
+                en->bending_sd, eo->gamma * RAD2DEG, cmpcol, eo->propulsion_mean,
+                eo->propulsion_sd, en->propulsion_mean, en->propulsion_sd);
     else
-        fprintf(f, "| non-optimised at gamma = %g deg | | did not converge |\n\n", eo->gamma * RAD2DEG);
+        fprintf(f, "| non-optimised at gamma = %g deg |%s did not converge |\n\n",
+                eo->gamma * RAD2DEG, paper ? " |" : "");
+    if (pmin > 1.0 + 5e-4)
+        fprintf(f, "A propulsion efficiency above 1 means the tip moved along gamma by more than the "
+                   "push l_s + l_m: the bent section still swings toward gamma as it grows (a ratio of "
+                   "displacements, not an energy efficiency).\n\n");
 
     int fails = 0;
     for (int k = 0; k < r->nshape_t * r->nshape_theta; k++)
@@ -243,7 +314,7 @@ static void write_report(FILE *f, const somac_design *d, const somac_reproductio
     fprintf(f, "## Fig. 7: forward shapes\n\ntheta = 30..180 deg at lengths t = 2..%d: %d of %d "
                "solved (see fig7_shapes.csv).\n\n",
             N, r->nshape_t * r->nshape_theta - fails, r->nshape_t * r->nshape_theta);
-    if (r->ngrad > 0)
+    if (r->ngrad > 0 && (own || paper))
         write_gradient_report(f, r);
     fprintf(f, "## Files\n\ngradient_study.csv, table1.csv, fig5_pivot_errors.csv, fig6_field_sweep.csv, "
                "fig6_distance_sweep.csv, fig6_efficiency.csv, fig7_shapes.csv, fig9_advance.csv, "
@@ -470,7 +541,10 @@ static int write_figures(outdir *o, const somac *s, const somac_design *d,
     double mark9[1][2] = {{r->advance[ng - 1].pivot[0][0], r->advance[ng - 1].pivot[0][1]}};
     rc |= plot_shapes(o, "fig9_advance", s, 1, N - 1, st9, p9, ctp, (const double (*)[2])mark9,
                       800, 700);
-    const char *p6[2] = {"optimised", "non-optimised [k1, k2, 2k6, 2k6, 4k6, 4k6]"};
+    char p6b[440], nl[400];
+    nonopt_label(d, r->design.kb, nl, sizeof nl);
+    snprintf(p6b, sizeof p6b, "non-optimised %s", nl);
+    const char *p6[2] = {"optimised", p6b};
     char tg[SOMAC_MAX_SEGMENTS][24];
     for (int t = 2; t <= N; t++) {
         snprintf(tg[t - 2], sizeof tg[0], "t = %d", t);
@@ -489,8 +563,9 @@ int cmd_reproduce(int argc, char **argv)
     int nofig = 0;
     cli_opt ex[] = {{.name = "out", .dest = &out_s},
                     {.name = "no-figures", .flag = &nofig},
-                    {.name = "threads", .dest = &threads_s}};
-    int rc = cli_parse(argc, argv, "reproduce", help, ex, 3, &c);
+                    {.name = "threads", .dest = &threads_s},
+                    {.name = "paper", .flag = &compare_paper}};
+    int rc = cli_parse(argc, argv, "reproduce", help, ex, 4, &c);
     if (rc != CLI_CONTINUE)
         return rc;
     int nthreads;

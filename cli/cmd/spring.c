@@ -20,8 +20,10 @@ static const char help[] =
     "\n"
     "  stiffness   k_b, k_c, index and checks of one spring\n"
     "  search      feasible springs nearest a target k_b, ranked by relative error;\n"
-    "              without --kb, the reachable k_b range.  Defaults: --wire\n"
-    "              0.1mm,0.15mm --outer 1mm:1.5mm:0.05mm --coils 3:7:1 --top 10\n"
+    "              without --kb, the reachable k_b range.  Defaults from the\n"
+    "              design's magnet diameter d_m (the paper's grid for 1.5 mm):\n"
+    "              --wire d_m/15,d_m/10 (to 0.01 mm) --outer 2/3 d_m:d_m:d_m/30\n"
+    "              --coils 3:7:1 --top 10; for the paper 0.1mm,0.15mm, 1mm:1.5mm:0.05mm\n"
     "  measure     k_c = m g / mean(dl) over the trials (with the standard deviation\n"
     "              of m g / dl_i), k_b from it, and e_kb = |k_b - k_design| / k_design\n"
     "              against --kb or the design's k_b,N at --position N\n"
@@ -33,6 +35,12 @@ static int qty(const char *opt, const char *text, somac_quantity q, double *v)
     char msg[256];
     if (somac_parse_quantity(text, q, v, msg, sizeof msg)) {
         cli_error("spring: --%s: %s", opt, msg);
+        return EXIT_USAGE;
+    }
+    /* a bare number is SI: "--wire 0.08" is 80 mm, no catheter spring */
+    if (q == SOMAC_Q_LENGTH && *v > 0.01 && cli_bare_number(text)) {
+        cli_error("spring: --%s %s: a bare number is SI (%g mm), implausible for a catheter "
+                  "spring; did you mean %smm?", opt, cli_q(text), *v * 1e3, cli_q(text));
         return EXIT_USAGE;
     }
     return EXIT_OK;
@@ -231,7 +239,7 @@ int cmd_spring(int argc, char **argv)
     /* search */
     double target = 0;
     somac_spring_grid grid;
-    somac_spring_grid_default(&grid);
+    somac_spring_grid_for(d, &grid);
     int top = 10;
     if ((kb_s && (rc = qty("kb", kb_s, SOMAC_Q_STIFFNESS, &target)))
         || (wire_s && (rc = parse_list("wire", wire_s, SOMAC_Q_LENGTH, grid.wire,

@@ -68,6 +68,10 @@ typedef struct somac_spring_grid {
 
 /* The paper's grid: wire 0.1, 0.15 mm; outer 1..1.5 mm in 0.05 mm; 3..7 coils. */
 void somac_spring_grid_default(somac_spring_grid *g);
+/* The paper's grid scaled to design d's magnets (d_m / 1.5 mm): wires d_m/15 and
+ * d_m/10 (to 0.01 mm), outer 2/3 d_m .. d_m in d_m/30 steps, 3..7 coils; the
+ * paper's grid for the paper's 1.5 mm magnets. */
+void somac_spring_grid_for(const somac_design *d, somac_spring_grid *g);
 
 typedef struct somac_spring_candidate {
     somac_spring spring;

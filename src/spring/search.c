@@ -20,6 +20,23 @@ void somac_spring_grid_default(somac_spring_grid *g)
     g->coils[2] = 1;
 }
 
+void somac_spring_grid_for(const somac_design *d, somac_spring_grid *g)
+{
+    /* the paper's grid scaled by d_m / 1.5 mm: wire d_m/15 and d_m/10 (rounded
+     * to 0.01 mm, a stock step), outer 2/3 d_m .. d_m in d_m/30 steps */
+    somac_spring_grid_default(g);
+    double dm = d->magnet_diameter;
+    for (int i = 0; i < 2; i++) {
+        double w = dm / (i ? 10.0 : 15.0);
+        g->wire[i] = fmax(0.01e-3, round(w / 0.01e-3) * 0.01e-3);
+    }
+    if (g->wire[0] == g->wire[1])
+        g->nwire = 1;
+    g->outer[0] = dm * 2.0 / 3.0;
+    g->outer[1] = dm;
+    g->outer[2] = dm / 30.0;
+}
+
 static int by_error(const void *a, const void *b)
 {
     double x = ((const somac_spring_candidate *)a)->error,

@@ -334,6 +334,15 @@ static int parse(int argc, char **argv, const char *cmd, const char *help,
                 cli_error("%s: too many --set options (at most %d)", cmd, MAX_SETS);
                 return EXIT_USAGE;
             }
+            if (!strchr(optarg, '=')) {
+                /* "--set field.strength 35mT": explain the one form */
+                const char *next = optind < argc ? argv[optind] : NULL;
+                if (next && next[0] != '-' && strchr(optarg, '.')) {
+                    cli_error("--set %s %s: write --set %s=%s (SECTION.KEY=VALUE, one "
+                              "argument)", cli_q(optarg), cli_q(next), cli_q(optarg), cli_q(next));
+                    return EXIT_INPUT;
+                }
+            }
             sets[nsets++] = optarg;
         } else if (o == OPT_JSON) {
             c->json = 1;

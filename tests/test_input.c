@@ -103,7 +103,7 @@ static const struct {
     {"[magnet]\nlength = -2 mm\n", "bad.ini:2: magnet.length: -2 mm is outside (0, 100] mm"},
     {"[field]\nbeta = 95 deg\n", "bad.ini:2: field.beta: 95 deg is outside (0, 90) deg"},
     {"[field]\nbeta = 0\n", "field.beta: 0 deg is outside (0, 90) deg"},
-    {"[spring]\nsegments = 1\n", "bad.ini:2: spring.segments: 1 is not a whole number in 2..32"},
+    {"[spring]\nsegments = 1\n", "bad.ini:2: spring.segments: 1 is outside 2..32"},
     {"[spring]\nsegments = 2.5\n", "spring.segments: 2.5 is not a whole number"},
     {"[field]\nstrength = 40 mm\n", "bad.ini:2: field.strength: unit 'mm' is a length unit"},
     {"[field]\nstrength = nan\n", "field.strength: 'nan' is not a finite number"},

@@ -28,6 +28,8 @@ typedef enum {
 } somac_quantity;
 
 const char *somac_quantity_name(somac_quantity q);
+/* The SI unit a bare number of quantity q means ("T", "m", "rad", ...). */
+const char *somac_quantity_si_unit(somac_quantity q);
 
 /* Parse "40 mT", "2mm", "90 deg", "1.5708" (bare: SI) as quantity q into
  * *value [SI].  On failure returns SOMAC_EINVAL with a one-line message. */

@@ -71,8 +71,13 @@ static int axis_parse(const char *text, somac_axis *ax, int any, char *msg, size
     char t[SOMAC_SANITIZE_MAX]; /* the name is echoed user text */
     somac_sanitize(ax->name, t, sizeof t);
     int k = somac__key_lookup(text, (size_t)(eq - text));
-    if (k < 0)
+    if (k < 0) {
+        int near = somac__key_nearest(ax->name);
+        if (near >= 0)
+            return somac__msg(msg, n, "%s: unknown key (did you mean %s.%s?)", t,
+                              somac__keys[near].section, somac__keys[near].name);
         return somac__msg(msg, n, "%s: unknown key", t);
+    }
     const somac__key *key = &somac__keys[k];
     if (key->type != SOMAC__KEY_REAL && !(any && key->type == SOMAC__KEY_COUNT))
         return somac__msg(msg, n, any ? "%s: cannot be swept (only real-valued keys and spring.segments)"

@@ -61,6 +61,8 @@ int somac__key_find(const char *section, const char *name);
 int somac__key_lookup(const char *text, size_t len);
 /* Parse text into d for key k (range-checked, d changed only on success). */
 int somac__key_set(somac_design *d, int k, const char *text, char *msg, size_t n);
+/* The key whose "section.key" is nearest full (at most 3 edits), or -1. */
+int somac__key_nearest(const char *full);
 /* The source spec as a whole (keys.c): -1 if good, else the key to blame. */
 int somac__source_spec_check(const somac_source_spec *sp, char *msg, size_t n);
 /* As somac_design_check(), also giving the index of the offending key. */

@@ -4,6 +4,7 @@
  * table so that the file reader can name the line of the offending key. */
 #include <stddef.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "io_impl.h"
@@ -108,6 +109,30 @@ static int range_msg(const somac__key *k, double v, char *msg, size_t n)
                k->lo * k->scale, k->hi * k->scale, k->hi_open ? ")" : "]", k->unit);
 }
 
+/* 1 if text is a number without a unit */
+static int bare_number(const char *text)
+{
+    char *end;
+    strtod(text, &end);
+    if (end == text)
+        return 0;
+    while (*end == ' ' || *end == '\t')
+        end++;
+    return *end == '\0';
+}
+
+/* The unit after the number in text ("" when none): blanks trimmed. */
+static const char *unit_of(const char *text)
+{
+    char *end;
+    strtod(text, &end);
+    if (end == text)
+        return "";
+    while (*end == ' ' || *end == '\t')
+        end++;
+    return end;
+}
+
 int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t n)
 {
     const somac__key *k = &somac__keys[ki];
@@ -116,6 +141,16 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
     if (k->type == SOMAC__KEY_REAL || k->type == SOMAC__KEY_OPTREAL) {
         if (somac_parse_quantity(text, k->q, &v, msg, n))
             return SOMAC_EINVAL;
+        if (!in_range(k, v) && k->scale != 1.0 && bare_number(text)) {
+            /* "35" for field.strength: a bare number is SI (35 T) */
+            char t[SOMAC_SANITIZE_MAX], r[160];
+            somac_sanitize(text, t, sizeof t);
+            range_msg(k, v, r, sizeof r);
+            while (strlen(t) && t[strlen(t) - 1] == ' ')
+                t[strlen(t) - 1] = '\0';
+            return somac__msg(msg, n, "%s: a bare number is SI (%s %s); did you mean %s%s?", r, t,
+                              somac_quantity_si_unit(k->q), t, k->unit);
+        }
         if (!in_range(k, v))
             return range_msg(k, v, msg, n);
         *(double *)base = v;
@@ -124,8 +159,10 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
     if (k->type == SOMAC__KEY_COUNT) {
         if (somac_parse_quantity(text, SOMAC_Q_NUMBER, &v, msg, n))
             return SOMAC_EINVAL;
-        if (v != floor(v) || v < 2 || v > k->hi)
-            return somac__msg(msg, n, "%g is not a whole number in 2..%d", v, (int)k->hi);
+        if (v != floor(v))
+            return somac__msg(msg, n, "%g is not a whole number (2..%d)", v, (int)k->hi);
+        if (v < 2 || v > k->hi)
+            return somac__msg(msg, n, "%g is outside 2..%d", v, (int)k->hi);
         *(int *)base = (int)v;
         return SOMAC_OK;
     }
@@ -200,10 +237,15 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
             *(int *)base = 0;
         return SOMAC_OK;
     }
-    /* comma list of stiffnesses */
+    /* comma list of stiffnesses; a unit on the last value alone applies to
+     * every bare value ("12.7, 47.7, 60.9 uN m/rad") */
     double vals[SOMAC_MAX_SEGMENTS];
     int cnt = 0;
     const char *p = text;
+    const char *last = strrchr(text, ',');
+    char lunit[32] = "";
+    if (last && strlen(unit_of(last + 1)) < sizeof lunit)
+        strcpy(lunit, unit_of(last + 1));
     for (;;) {
         const char *comma = strchr(p, ',');
         size_t len = comma ? (size_t)(comma - p) : strlen(p);
@@ -214,12 +256,19 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
             return somac__msg(msg, n, "more than %d values", SOMAC_MAX_SEGMENTS);
         memcpy(item, p, len);
         item[len] = '\0';
-        char sub[160];
-        if (somac_parse_quantity(item, k->q, &v, sub, sizeof sub))
+        char sub[160], withunit[128];
+        const char *it = item;
+        int bare = bare_number(item);
+        if (bare && lunit[0]) {
+            snprintf(withunit, sizeof withunit, "%s %s", item, lunit);
+            it = withunit;
+        }
+        if (somac_parse_quantity(it, k->q, &v, sub, sizeof sub))
             return somac__msg(msg, n, "value %d: %s", cnt + 1, sub);
         if (!in_range(k, v))
-            return somac__msg(msg, n, "value %d: %g N m/rad must be positive (and below 1)",
-                       cnt + 1, v);
+            return somac__msg(msg, n, "value %d: %g N m/rad is outside (0, 1) N m/rad%s",
+                       cnt + 1, v, bare && !lunit[0] ? " (a bare number is SI; give a unit, "
+                                        "e.g. '12.7 uN m/rad' or '12.7e-6')" : "");
         vals[cnt++] = v;
         if (!comma)
             break;
@@ -228,6 +277,47 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
     memcpy(d->stiffness, vals, sizeof(double) * (size_t)cnt);
     d->n_stiffness = cnt;
     return SOMAC_OK;
+}
+
+/* Levenshtein distance of a and b (short strings) */
+static int edit_distance(const char *a, const char *b)
+{
+    size_t la = strlen(a), lb = strlen(b);
+    int row[80];
+    if (lb >= sizeof row / sizeof row[0])
+        return 99;
+    for (size_t j = 0; j <= lb; j++)
+        row[j] = (int)j;
+    for (size_t i = 1; i <= la; i++) {
+        int diag = row[0];
+        row[0] = (int)i;
+        for (size_t j = 1; j <= lb; j++) {
+            int up = row[j];
+            int c = diag + (a[i - 1] != b[j - 1]);
+            if (row[j] + 1 < c)
+                c = row[j] + 1;
+            if (row[j - 1] + 1 < c)
+                c = row[j - 1] + 1;
+            row[j] = c;
+            diag = up;
+        }
+    }
+    return row[lb];
+}
+
+int somac__key_nearest(const char *full)
+{
+    int best = -1, bd = 4; /* at most 3 edits */
+    for (int i = 0; i < somac__nkeys; i++) {
+        char name[80];
+        snprintf(name, sizeof name, "%s.%s", somac__keys[i].section, somac__keys[i].name);
+        int dd = edit_distance(full, name);
+        if (dd < bd) {
+            bd = dd;
+            best = i;
+        }
+    }
+    return best;
 }
 
 int somac__design_check(const somac_design *d, int *key, char *msg, size_t n)

@@ -63,6 +63,11 @@ static const char *si_name(somac_quantity q)
     return si[q];
 }
 
+const char *somac_quantity_si_unit(somac_quantity q)
+{
+    return (unsigned)q < 12 ? si_name(q) : "";
+}
+
 const char *somac_sanitize(const char *text, char *buf, size_t n)
 {
     static const char hex[] = "0123456789abcdef";

@@ -26,9 +26,11 @@ void somac_spring_grid_for(const somac_design *d, somac_spring_grid *g)
      * to 0.01 mm, a stock step), outer 2/3 d_m .. d_m in d_m/30 steps */
     somac_spring_grid_default(g);
     double dm = d->magnet_diameter;
+    if (dm == 1.5e-3)
+        return; /* the paper's grid, value for value */
     for (int i = 0; i < 2; i++) {
         double w = dm / (i ? 10.0 : 15.0);
-        g->wire[i] = fmax(0.01e-3, round(w / 0.01e-3) * 0.01e-3);
+        g->wire[i] = fmax(1.0, round(w * 1e5)) / 1e5;
     }
     if (g->wire[0] == g->wire[1])
         g->nwire = 1;

@@ -90,6 +90,10 @@ int cli_gamma_range(const char *cmd, const char *gamma_s, const somac_design *d,
 void cli_warn_alpha(const char *cmd, const somac_design *d, const double *alpha, int n,
                     const char *where);
 
+/* The design as JSON: every real key "section.key" [SI], spring.segments,
+ * spring.stiffness (when explicit), source.kind. */
+json_t *cli_design_json(const somac_design *d);
+
 /* results.c: results that several commands write.  The computations are
  * the library's (somac_sweep_run(), somac_efficiency_compare()). */
 json_t *sweep_json(const somac_sweep *sw);

@@ -32,9 +32,46 @@ int cli_exit_for(int status)
     }
 }
 
+static const somac_design *prov_design; /* the loaded design, for provenance */
+
+json_t *cli_design_json(const somac_design *d)
+{
+    json_t *o = json_object();
+    for (int i = 0; i < somac_key_count(); i++) {
+        somac_key_info k;
+        if (somac_key_info_of(i, &k) || !k.real)
+            continue;
+        double v = somac_key_value(d, i);
+        char name[80];
+        snprintf(name, sizeof name, "%s.%s", k.section, k.name);
+        if (isfinite(v) && (v != 0.0 || strcmp(k.section, "source")))
+            json_object_set_new(o, name, json_real(v));
+    }
+    json_object_set_new(o, "spring.segments", json_integer(d->segments));
+    if (d->n_stiffness)
+        json_object_set_new(o, "spring.stiffness", cli_jarray(d->stiffness, d->n_stiffness));
+    json_object_set_new(o, "source.kind", json_integer(d->source.kind));
+    return o;
+}
+
+/* Every JSON object a command writes records the version and the design
+ * (SI, keyed by design key) under "provenance". */
+static json_t *with_provenance(json_t *root)
+{
+    if (json_is_object(root) && !json_object_get(root, "provenance")) {
+        json_t *p = json_object();
+        json_object_set_new(p, "somac_version", json_string(SOMAC_VERSION));
+        if (prov_design)
+            json_object_set_new(p, "design", cli_design_json(prov_design));
+        json_object_set_new(root, "provenance", p);
+    }
+    return root;
+}
+
 static int load_design(cli_common *c, int nfiles, char **files, int nsets,
                     const char **sets)
 {
+    prov_design = &c->design;
     char msg[512];
     somac_design_default(&c->design);
     if (nfiles > 1) {
@@ -191,7 +228,7 @@ int cli_emit_json(json_t *root)
         cli_error("out of memory");
         return EXIT_IO;
     }
-    char *s = json_dumps(root, JSON_INDENT(2) | JSON_REAL_PRECISION(17));
+    char *s = json_dumps(with_provenance(root), JSON_INDENT(2) | JSON_REAL_PRECISION(17));
     json_decref(root);
     if (!s) {
         cli_error("out of memory while formatting JSON");
@@ -243,7 +280,8 @@ void cli_progress(int done, int total, void *label)
 
 void cli_write_json(outdir *o, const char *name, json_t *root)
 {
-    char *js = root && !jerr[0] ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17))
+    char *js = root && !jerr[0] ? json_dumps(with_provenance(root),
+                                             JSON_INDENT(1) | JSON_REAL_PRECISION(17))
                                 : NULL;
     json_decref(root);
     FILE *f;
@@ -297,6 +335,9 @@ int cli_parse_data(int argc, char **argv, const char *cmd, const char *help,
 static int parse(int argc, char **argv, const char *cmd, const char *help,
                  const cli_opt *extra, int nextra, cli_common *c, const char **data)
 {
+    for (int i = 1; i < argc && strcmp(argv[i], "--"); i++)
+        if (!strcmp(argv[i], "--json"))
+            cli_json_errors(1); /* errors from here on also as JSON on stdout */
     struct option opts[MAX_OPTS + 4];
     const char *sets[MAX_SETS];
     int nsets = 0, n = 0;

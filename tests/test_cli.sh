@@ -35,7 +35,17 @@ while IFS= read -r line; do
             cat "$tmp/out" "$tmp/err" | grep -qF -- "$expect" || why="output lacks '$expect'" ;;
         esac
         if [ -z "$why" ] && [ "$want" != 0 ] && [ "$args" != "" ]; then
-            [ -s "$tmp/out" ] && why="failure wrote to stdout"
+            # a failure prints nothing on stdout; under --json (issue 12) exactly
+            # one JSON object {"status": "error", "error": "..."}
+            case " $args " in
+            *" --json "*)
+                if [ $have_jq = 1 ]; then
+                    jq -e -s 'length == 1 and .[0].status == "error" and (.[0].error|length) > 0' \
+                        "$tmp/out" >/dev/null 2>&1 || why="failure under --json lacks the JSON error object"
+                fi ;;
+            *)
+                [ -s "$tmp/out" ] && why="failure wrote to stdout" ;;
+            esac
             [ "$(wc -l <"$tmp/err")" -eq 1 ] || why="stderr is not one line"
         fi
     fi

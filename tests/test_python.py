@@ -55,6 +55,8 @@ def same_as_json(ours, theirs, where=""):
     if isinstance(theirs, dict):
         assert isinstance(ours, dict), where
         for k, v in theirs.items():
+            if k == "provenance" and "." not in where and "[" not in where:
+                continue  # the CLI's record of its version and design (issue 12)
             assert k in ours, "%s: key %r missing" % (where, k)
             same_as_json(ours[k], v, where + "." + k)
     elif isinstance(theirs, list):

@@ -10,6 +10,27 @@
 #include "diag.h"
 
 static int reported; /* an error is on stderr: the exit code already says so */
+static int json_errors; /* --json: the first error also as a JSON object on stdout */
+
+void cli_json_errors(int on)
+{
+    json_errors = on;
+}
+
+/* {"status": "error", "error": "..."} on stdout (the error text escaped). */
+static void json_error(const char *buf)
+{
+    fputs("{\"status\": \"error\", \"error\": \"", stdout);
+    for (const unsigned char *c = (const unsigned char *)buf; *c; c++)
+        if (*c == '"' || *c == '\\')
+            fprintf(stdout, "\\%c", *c);
+        else if (*c < 0x20 || *c == 0x7f)
+            fprintf(stdout, "\\u%04x", *c);
+        else
+            fputc(*c, stdout);
+    fputs("\"}\n", stdout);
+    fflush(stdout);
+}
 
 /* Every command's stdout is checked at exit (help and version texts too):
  * a failed write, flush or close -- a full disk, /dev/full -- must not end
@@ -50,6 +71,10 @@ void cli_error(const char *fmt, ...)
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
     put_line("somac: ", buf);
+    if (json_errors == 1) {
+        json_errors = 2; /* one object: the first error */
+        json_error(buf);
+    }
 }
 
 static void put_line(const char *prefix, const char *buf)

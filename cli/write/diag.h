@@ -20,6 +20,10 @@ enum {
 /* "somac: message" on stderr. */
 void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
+/* With on = 1 (--json), the first cli_error() also prints
+ * {"status": "error", "error": "message"} on stdout. */
+void cli_json_errors(int on);
+
 /* "somac: warning: message" on stderr (the run goes on). */
 void cli_warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 

@@ -58,12 +58,17 @@ if(SOMAC_WASM)
   return()
 endif()
 
+# Buildable-design optimisation with NLopt (issue 12; not in the WASM build).
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+list(APPEND SOMAC_SOURCES src/optimize/optimize.c)
+
 # One set of objects for both libraries.
 add_library(somac_obj OBJECT ${SOMAC_SOURCES})
 set_target_properties(somac_obj PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(somac_obj PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(somac_obj PUBLIC PkgConfig::GSL PkgConfig::INIH OpenMP::OpenMP_C m)
+target_link_libraries(somac_obj PUBLIC PkgConfig::NLOPT)
 
 add_library(somac_static STATIC $<TARGET_OBJECTS:somac_obj>)
 add_library(somac_shared SHARED $<TARGET_OBJECTS:somac_obj>)
@@ -73,6 +78,7 @@ foreach(t somac_static somac_shared)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${t} PUBLIC PkgConfig::GSL PkgConfig::INIH OpenMP::OpenMP_C m)
+  target_link_libraries(${t} PUBLIC PkgConfig::NLOPT)
 endforeach()
 set_target_properties(somac_shared PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
@@ -83,6 +89,7 @@ add_executable(somac cli/somac.c cli/common.c
   cli/cmd/validate.c cli/cmd/push.c
   cli/results.c cli/cmd/tolerance.c
   cli/cmd/field.c cli/cmd/actuate.c)
+target_sources(somac PRIVATE cli/cmd/optimize.c) # issue 12
 target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(somac PRIVATE somac_static PkgConfig::JANSSON)
 target_compile_definitions(somac PRIVATE SOMAC_VERSION_STRING="${PROJECT_VERSION}")

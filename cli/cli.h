@@ -114,5 +114,6 @@ int cmd_select(int argc, char **argv);
 int cmd_validate(int argc, char **argv);
 int cmd_field(int argc, char **argv);
 int cmd_actuate(int argc, char **argv);
+int cmd_optimize(int argc, char **argv);
 
 #endif

@@ -30,6 +30,7 @@ static const char usage[] =
     "  push      propulsion transmission: SO-MAC and ball chain on a frictional substrate\n"
     "  explore   the interactive explorer in the browser (WebAssembly page)\n"
     "  tolerance manufacturing tolerance study: Monte Carlo, Sobol indices\n"
+    "  optimize  the best buildable design over free parameters (NLopt)\n"
     "\n"
     "Run 'somac COMMAND --help' for a command's options.\n"
     "  -h, --help       show this help\n"
@@ -65,7 +66,7 @@ int main(int argc, char **argv)
                   {"select", cmd_select}, {"validate", cmd_validate},
                   {"push", cmd_push}, {"explore", cmd_explore},
                   {"field", cmd_field}, {"actuate", cmd_actuate},
-                  {"tolerance", cmd_tolerance}};
+                  {"tolerance", cmd_tolerance}, {"optimize", cmd_optimize}};
     for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
         if (!strcmp(cmd, cmds[i].name))
             return cmds[i].run(argc - 1, argv + 1);

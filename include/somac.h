@@ -63,5 +63,6 @@
 #include "somac/paper.h"
 #include "somac/push.h"
 #include "somac/tolerance.h"
+#include "somac/optimize.h"
 
 #endif /* SOMAC_H */

@@ -294,6 +294,46 @@ START_TEST(efficiency_compare)
 }
 END_TEST
 
+/* The optimiser (issue 12): its best point is re-computed independently
+ * here (its own stiffness design and advancement over 0..2 alpha_d), it stays
+ * in its bounds, it is no worse than the start and buildable by its bound. */
+START_TEST(optimize_best_is_what_it_says)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac_optimize_opts o;
+    memset(&o, 0, sizeof o);
+    o.free = SOMAC_OPT_BETA;
+    o.ekb_max = 10.0; /* every design buildable: the objective alone */
+    o.maxeval = 25;
+    somac_optimize_result r;
+    char msg[200];
+    ck_assert_int_eq(somac_optimize(&d, &o, &r, msg, sizeof msg), SOMAC_OK);
+    ck_assert(r.found);
+    ck_assert_int_ge(r.ntrace, 2);
+    ck_assert(r.best.beta >= 5 * M_PI / 180 - 1e-12 && r.best.beta <= 45 * M_PI / 180 + 1e-12);
+    ck_assert(r.best_point.sigma_worst <= r.trace[0].sigma_worst);
+    ck_assert(r.best_point.ekb_worst <= o.ekb_max);
+    /* the start is the design itself: the paper's 10-deg maximum 0.12496 mm */
+    ck_assert(fabs(r.trace[0].sigma_worst - 0.12496e-3) < 0.00001e-3);
+    somac *s = somac_create(&r.best);
+    somac_advance a;
+    double worst = 0;
+    for (int g = 0; g <= 18; g++) {
+        ck_assert_int_eq(somac_advance_gamma(s, g * M_PI / 18, &a), SOMAC_OK);
+        worst = fmax(worst, a.sigma);
+    }
+    ck_assert(fabs(worst - r.best_point.sigma_worst) <= 1e-12);
+    somac_free(s);
+    somac_optimize_free(&r);
+    /* bad options are refused with a reason */
+    o.seg_min = 5;
+    o.seg_max = 4;
+    ck_assert_int_eq(somac_optimize(&d, &o, &r, msg, sizeof msg), SOMAC_EINVAL);
+    ck_assert_ptr_nonnull(strstr(msg, "segments"));
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("analysis");
@@ -307,6 +347,7 @@ static Suite *suite(void)
     tcase_add_loop_test(tc, bad_ranges, 0, (int)(sizeof bad_axes / sizeof bad_axes[0]));
     tcase_add_test(tc, gamma_ranges);
     tcase_add_test(tc, efficiency_compare);
+    tcase_add_test(tc, optimize_best_is_what_it_says);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -7,7 +7,7 @@
 # "somac/..."), which anyone may include.
 # Usage: test_layers.sh SRC_DIR [CLI_DIR]
 set -u
-SRC_LAYERS="util io field model solve analysis spring measure push mc"
+SRC_LAYERS="util io field model solve analysis spring measure push mc optimize"
 CLI_LAYERS="write . cmd"    # cli/write/ < cli/ (options, JSON) < cli/cmd/
 
 # check TREE_DIR NAME "LAYERS": "." is the tree's top folder.

@@ -334,6 +334,26 @@ START_TEST(optimize_best_is_what_it_says)
 }
 END_TEST
 
+/* The warm start reaches the state the continuation from 0 reaches (the same
+ * branch), and for a small change of theta in fewer iterations. */
+START_TEST(shape_warm_start)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    somac_state a, b, c;
+    ck_assert_int_eq(somac_shape_state(s, 120 * M_PI / 180, 6, &a), SOMAC_OK);
+    ck_assert_int_eq(somac_shape_state(s, 122 * M_PI / 180, 6, &b), SOMAC_OK);
+    ck_assert_int_eq(somac_shape_from(s, &a, 122 * M_PI / 180, &c), SOMAC_OK);
+    for (int i = 0; i < 6; i++)
+        ck_assert(fabs(b.alpha[i] - c.alpha[i]) < 1e-9);
+    ck_assert_int_lt(c.stats.iterations, b.stats.iterations);
+    a.t = 0;
+    ck_assert_int_eq(somac_shape_from(s, &a, 1.0, &c), SOMAC_EINVAL);
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("analysis");
@@ -348,6 +368,7 @@ static Suite *suite(void)
     tcase_add_test(tc, gamma_ranges);
     tcase_add_test(tc, efficiency_compare);
     tcase_add_test(tc, optimize_best_is_what_it_says);
+    tcase_add_test(tc, shape_warm_start);
     suite_add_tcase(s, tc);
     return s;
 }

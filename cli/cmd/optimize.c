@@ -157,7 +157,7 @@ int cmd_optimize(int argc, char **argv)
     }
     somac_optimize_result r;
     int st = somac_optimize(&c.design, &o, &r, msg, sizeof msg);
-    free(items);
+    somac_catalogue_free(items);
     if (st) {
         cli_error("optimize: %s", msg);
         return cli_exit_for(st);

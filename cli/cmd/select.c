@@ -99,7 +99,7 @@ int cmd_select(int argc, char **argv)
     }
     if ((st = somac_select_springs(d, kb, N, items, nitems, choice, msg, sizeof msg))) {
         cli_error("select: %s", msg);
-        free(items);
+        somac_catalogue_free(items);
         return cli_exit_for(st);
     }
     for (int n = 0; n < N; n++)
@@ -122,13 +122,13 @@ int cmd_select(int argc, char **argv)
                       "widen it, or run 'somac spring search' for springs to order "
                       "(--tolerance sets the bound)",
                       nbad, nbad > 1 ? "s" : "", tol * 100, bad);
-            free(items);
+            somac_catalogue_free(items);
             return EXIT_DESIGN;
         }
     }
     somac_selection_cost ideal, sel;
     if (somac_selection_cost_of(d, kb, &ideal) || somac_selection_cost_of(d, kstar, &sel)) {
-        free(items);
+        somac_catalogue_free(items);
         cli_error("out of memory");
         return EXIT_IO;
     }
@@ -143,14 +143,14 @@ int cmd_select(int argc, char **argv)
                                 "kc_star", it->kc, "e_kb", somac_spring_ekb(it->kb, kb[n]),
                                 "measured", it->kc_measured > 0));
         }
-        free(items);
+        somac_catalogue_free(items);
         return cli_emit_json(cli_jpack("{s:s, s:o, s:o, s:o}", "status", "ok", "selection", rows,
                                        "ideal", cost_json(&ideal), "selected",
                                        cost_json(&sel)));
     }
     cli_out o;
     if ((rc = cli_out_open(&o))) {
-        free(items);
+        somac_catalogue_free(items);
         return rc;
     }
     fprintf(o.f, "Spring selection from %s (%d catalogue rows), as Table II\n\n", cat_s, nitems);
@@ -194,6 +194,6 @@ int cmd_select(int argc, char **argv)
             cell(b2, sizeof b2, sel.efficient, 13, 3, sel.propulsion_min));
     if (sel.failed)
         fprintf(o.f, "  (%d gammas did not converge with the selected springs)\n", sel.failed);
-    free(items);
+    somac_catalogue_free(items);
     return cli_out_emit(&o);
 }

@@ -48,6 +48,13 @@ typedef struct somac_advance {
  * segments (1..N), reached by rotating the field from 0 to theta
  * (continuation).  A negative theta bends the other way. */
 int somac_shape_state(somac *s, double theta, int t, somac_state *out);
+/* Warm-started forward solve (control loops): the spring angles for field
+ * direction theta with from->t free segments, continued in theta from the
+ * equilibrium *from (e.g. the last control step's state) instead of from the
+ * straight chain at theta = 0.  From a state reached from 0, it gives the
+ * state somac_shape_state() reaches on the same branch, in a few iterations
+ * for a small change of theta. */
+int somac_shape_from(somac *s, const somac_state *from, double theta, somac_state *out);
 
 /* The recursive stiffness design (Section III-C) of the context's design,
  * computed afresh into *out (k_b, theta*_n, alpha*, solver statistics); the

@@ -1,8 +1,9 @@
 /* somac/spring.h -- helical springs (Section V): Wahl's formulas, a spring maker's
  * checks, measured k_c, catalogues and the selection of stock springs.
  *
- * Ownership: somac_catalogue_read() and somac_spring_search() allocate
- * their result array; the caller frees it with free().  somac_select_springs(),
+ * Ownership: somac_catalogue_read() allocates its items (free with
+ * somac_catalogue_free()); somac_spring_search() allocates its result array
+ * (free with free()).  somac_select_springs(),
  * somac_spring_measure() and somac_selection_cost_of() allocate working
  * memory (the last a context) and free it before returning.  Everything else is pure and
  * allocates nothing.  No shared context: all calls are safe from any thread
@@ -104,6 +105,8 @@ typedef struct somac_catalogue_item {
 
 int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *n, char *msg,
                          size_t msglen);
+/* Free what somac_catalogue_read() allocated (items and their ids; NULL is fine). */
+void somac_catalogue_free(somac_catalogue_item *items);
 
 /* For each spring position n, the catalogue unit whose k_b is closest to
  * kb[n] in relative error; every stock unit is used at most once, and the

@@ -26,7 +26,30 @@ static double max_move(int n, const double *a, const double *b)
     return m;
 }
 
+static int shape_continue(somac *s, double th0, const double *x0, double theta, int t,
+                          somac_state *out);
+
 int somac_shape_state(somac *s, double theta, int t, somac_state *out)
+{
+    double zero[SOMAC__NMAX] = {0};
+    return shape_continue(s, 0.0, zero, theta, t, out);
+}
+
+int somac_shape_from(somac *s, const somac_state *from, double theta, somac_state *out)
+{
+    if (!s->valid)
+        return SOMAC_EINVAL;
+    if (!from || from->t < 1 || from->t > s->d.segments || !isfinite(from->theta))
+        return somac__fail(s, SOMAC_EINVAL, "the start state is not a state of this design");
+    double x0[SOMAC__NMAX] = {0};
+    for (int i = 0; i < from->t; i++)
+        x0[i] = from->alpha[i];
+    return shape_continue(s, from->theta, x0, theta, from->t, out);
+}
+
+/* Continuation in theta from the equilibrium x0 at th0 to theta. */
+static int shape_continue(somac *s, double th0, const double *x0, double theta, int t,
+                          somac_state *out)
 {
     if (!s->valid)
         return SOMAC_EINVAL;
@@ -42,16 +65,17 @@ int somac_shape_state(somac *s, double theta, int t, somac_state *out)
     if (rc != SOMAC_OK)
         return rc;
 
-    double target = fabs(theta), sgn = theta < 0.0 ? -1.0 : 1.0;
+    double target = fabs(theta - th0), sgn = theta - th0 < 0.0 ? -1.0 : 1.0;
     double at = 0.0, h = fmin(target, MAX_STEP);
     double x[SOMAC__NMAX] = {0}, xs[SOMAC__NMAX];
+    memcpy(x, x0, sizeof x);
     somac_stats total = {SOMAC_OK, SOMAC_METHOD_DIRECT, 0, 0, 0.0, 0, 0.0}, st;
     somac__problem p = {.s = s, .kind = SOMAC__FORWARD, .t = t, .kb = kb};
     int steps = 0, snaps = 0;
     double xp[SOMAC__NMAX] = {0}, hp = 0.0; /* previous state and step: secant predictor */
     while (at < target) {
         double next = fmin(target, at + h);
-        p.theta = sgn * next;
+        p.theta = th0 + sgn * next;
         memcpy(xs, x, sizeof xs);
         if (hp > 0.0) /* predict along the branch, then correct */
             for (int i = 0; i < t; i++)
@@ -68,7 +92,7 @@ int somac_shape_state(somac *s, double theta, int t, somac_state *out)
             /* the branch ends: snap to a stable state just beyond the fold */
             hp = 0.0;
             next = fmin(target, at + 10.0 * FOLD_STEP);
-            p.theta = sgn * next;
+            p.theta = th0 + sgn * next;
             rc = somac__relax(&p, x, &st);
             if (rc != SOMAC_OK) {
                 out->stats = total;
@@ -77,7 +101,7 @@ int somac_shape_state(somac *s, double theta, int t, somac_state *out)
                                    "theta = %.4g deg, t = %d: no equilibrium "
                                    "beyond %.4g deg on the way from the straight state "
                                    "(the chain folds onto itself)",
-                                   theta * 180.0 / M_PI, t, sgn * at * 180.0 / M_PI);
+                                   theta * 180.0 / M_PI, t, (th0 + sgn * at) * 180.0 / M_PI);
             }
             snaps++;
             h = 10.0 * FOLD_STEP;

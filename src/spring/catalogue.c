@@ -116,3 +116,8 @@ fail:
     somac_csv_free(c);
     return rc;
 }
+
+void somac_catalogue_free(somac_catalogue_item *items)
+{
+    free(items); /* the ids live in the same block */
+}

@@ -94,6 +94,10 @@ void cli_warn_alpha(const char *cmd, const somac_design *d, const double *alpha,
  * spring.stiffness (when explicit), source.kind. */
 json_t *cli_design_json(const somac_design *d);
 
+/* Begin output directory dir for command cmd, which draws figures: an exit
+ * code (EXIT_IO when gnuplot is missing). */
+int cli_outdir_figures(const char *cmd, const char *dir, outdir *o);
+
 /* results.c: results that several commands write.  The computations are
  * the library's (somac_sweep_run(), somac_efficiency_compare()). */
 json_t *sweep_json(const somac_sweep *sw);

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "write/figure.h"
 
 #define MAX_SETS 64
 #define MAX_OPTS 16
@@ -441,4 +442,14 @@ void cli_warn_alpha(const char *cmd, const somac_design *d, const double *alpha,
                      cmd, where, i + 1, alpha[i] * RAD2DEG, d->design_angle * RAD2DEG);
             return;
         }
+}
+
+int cli_outdir_figures(const char *cmd, const char *dir, outdir *o)
+{
+    if (!fig_available()) {
+        cli_error("%s: gnuplot not found on PATH (install gnuplot-nox); --out draws the "
+                  "figure with it", cmd);
+        return EXIT_IO;
+    }
+    return outdir_begin(o, dir);
 }

@@ -2,8 +2,11 @@
 #include "cli.h"
 #include <string.h>
 
+#include "write/plots.h"
+
 static const char help[] =
     "Usage: somac advance --gamma ANGLE [FILE] [--open-loop] [--set S.K=VALUE]... [--json]\n"
+    "                     [--out DIR]\n"
     "\n"
     "Steering-pivot advancement (paper Section IV-A): for t = 2..N free segments,\n"
     "the field direction theta and spring angles that keep the tip aligned with\n"
@@ -19,7 +22,24 @@ static const char help[] =
     "                       solving the compensated schedule in it\n"
     "  With a [source] (or --open-loop) the output adds the shift from the uniform\n"
     "  model (JSON: tip_shift, loads per state and magnet, source).\n"
+    "  --out DIR            also write advance.csv (one row per state and magnet),\n"
+    "                       advance.json and the figure advance (.png, .svg) into DIR\n"
     "  --help               show this help\n";
+
+/* One row per state t and magnet i: the shape, alpha_i and theta. */
+static void write_csv(FILE *f, const somac_advance *a)
+{
+    fprintf(f, "t,magnet,y [mm],z [mm],alpha [deg],theta [deg],pivot\n");
+    for (int t = 2; t <= a->segments; t++) {
+        const somac_state *st = &a->state[t - 2];
+        for (int i = 0; i <= t; i++) {
+            fprintf(f, "%d,%d,%.10g,%.10g,", t, i + 1, st->pos[i][0] * 1e3, st->pos[i][1] * 1e3);
+            if (i < t)
+                fprintf(f, "%.10g", st->alpha[i] * RAD2DEG);
+            fprintf(f, ",%.10g,%d\n", st->theta * RAD2DEG, i + 1 == t);
+        }
+    }
+}
 
 int cli_gamma(const char *cmd, const char *gamma_s, double *gamma)
 {
@@ -151,10 +171,11 @@ static void to_text(FILE *f, const somac_advance *a)
 int cmd_advance(int argc, char **argv)
 {
     cli_common c;
-    const char *gamma_s = NULL;
+    const char *gamma_s = NULL, *out_s = NULL;
     int open_loop = 0;
-    cli_opt ex[] = {{.name = "gamma", .dest = &gamma_s}, {.name = "open-loop", .flag = &open_loop}};
-    int rc = cli_parse(argc, argv, "advance", help, ex, 2, &c);
+    cli_opt ex[] = {{.name = "gamma", .dest = &gamma_s}, {.name = "open-loop", .flag = &open_loop},
+                    {.name = "out", .dest = &out_s}};
+    int rc = cli_parse(argc, argv, "advance", help, ex, 3, &c);
     if (rc != CLI_CONTINUE)
         return rc;
     double gamma;
@@ -182,6 +203,37 @@ int cmd_advance(int argc, char **argv)
         cli_error("advance: %s", somac_errmsg(s));
         somac_free(s);
         return cli_exit_for(status);
+    }
+    if (out_s) {
+        outdir od;
+        if ((rc = cli_outdir_figures("advance", out_s, &od))) {
+            somac_free(s);
+            return rc;
+        }
+        FILE *f;
+        if ((f = outdir_open(&od, "advance.csv"))) {
+            write_csv(f, &a);
+            outdir_close(&od, f, "advance.csv");
+        }
+        cli_write_json(&od, "advance.json", to_json(&a));
+        const somac_state *st[SOMAC_MAX_SEGMENTS];
+        char tt[SOMAC_MAX_SEGMENTS][24], title[64];
+        const char *ct[SOMAC_MAX_SEGMENTS];
+        for (int t = 2; t <= a.segments; t++) {
+            st[t - 2] = &a.state[t - 2];
+            snprintf(tt[t - 2], sizeof tt[t - 2], "t = %d", t);
+            ct[t - 2] = tt[t - 2];
+        }
+        snprintf(title, sizeof title, "advancement toward gamma = %.4g deg", gamma * RAD2DEG);
+        const char *pt[1] = {title};
+        double mark[1][2] = {{a.pivot[0][0], a.pivot[0][1]}};
+        if (plot_shapes(&od, "advance", s, 1, a.segments - 1, st, pt, ct,
+                        (const double (*)[2])mark, 800, 700))
+            outdir_error(&od, "advance figure failed");
+        if ((rc = outdir_commit(&od))) {
+            somac_free(s);
+            return rc;
+        }
     }
     somac_free(s);
     {

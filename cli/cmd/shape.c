@@ -2,9 +2,11 @@
 #include <stdlib.h>
 
 #include "cli.h"
+#include "write/plots.h"
 
 static const char help[] =
     "Usage: somac shape --theta ANGLE --free T [FILE] [--set S.K=VALUE]... [--json]\n"
+    "                   [--out DIR]\n"
     "\n"
     "Forward kinetostatic solve (the theoretical shapes of the paper's Fig. 7):\n"
     "the spring angles with T free segments when the field, of the design's\n"
@@ -15,14 +17,17 @@ static const char help[] =
     "  --free T             free segments, 1..N\n"
     "  FILE, --set, --json  as for 'somac design'; JSON keys theta, alpha,\n"
     "                       magnets [[y, z] for magnets 1..T+1], status\n"
+    "  --out DIR            also write shape.csv (one row per magnet) and the figure\n"
+    "                       shape (.png, .svg) into DIR\n"
     "  --help               show this help\n";
 
 int cmd_shape(int argc, char **argv)
 {
     cli_common c;
-    const char *theta_s = NULL, *free_s = NULL;
-    cli_opt ex[] = {{.name = "theta", .dest = &theta_s}, {.name = "free", .dest = &free_s}};
-    int rc = cli_parse(argc, argv, "shape", help, ex, 2, &c);
+    const char *theta_s = NULL, *free_s = NULL, *out_s = NULL;
+    cli_opt ex[] = {{.name = "theta", .dest = &theta_s}, {.name = "free", .dest = &free_s},
+                    {.name = "out", .dest = &out_s}};
+    int rc = cli_parse(argc, argv, "shape", help, ex, 3, &c);
     if (rc != CLI_CONTINUE)
         return rc;
     if (!theta_s || !free_s) {
@@ -56,6 +61,36 @@ int cmd_shape(int argc, char **argv)
         cli_error("shape: %s", somac_errmsg(s));
         somac_free(s);
         return cli_exit_for(status);
+    }
+    if (out_s) {
+        outdir od;
+        if ((rc = cli_outdir_figures("shape", out_s, &od))) {
+            somac_free(s);
+            return rc;
+        }
+        FILE *f;
+        if ((f = outdir_open(&od, "shape.csv"))) {
+            fprintf(f, "magnet,y [mm],z [mm],alpha [deg],torque [N m]\n");
+            for (int i = 0; i <= t; i++) {
+                fprintf(f, "%d,%.10g,%.10g,", i + 1, st.pos[i][0] * 1e3, st.pos[i][1] * 1e3);
+                if (i < t)
+                    fprintf(f, "%.10g,%.10g", st.alpha[i] * RAD2DEG, st.torque[i]);
+                else
+                    fputc(',', f);
+                fputc('\n', f);
+            }
+            outdir_close(&od, f, "shape.csv");
+        }
+        char title[64];
+        snprintf(title, sizeof title, "theta = %.4g deg, t = %ld", theta * RAD2DEG, t);
+        const somac_state *sts[1] = {&st};
+        const char *pt[1] = {title}, *ct[1] = {"model"};
+        if (plot_shapes(&od, "shape", s, 1, 1, sts, pt, ct, NULL, 700, 600))
+            outdir_error(&od, "shape figure failed");
+        if ((rc = outdir_commit(&od))) {
+            somac_free(s);
+            return rc;
+        }
     }
     somac_free(s);
     if (c.json) {

@@ -6,6 +6,24 @@
 #include "figure.h"
 #include "plots.h"
 
+/* The symbol of a design key for an axis label ("|B|", "d_p"), or its name. */
+static const char *key_symbol(const char *name)
+{
+    static const char *const map[][2] = {
+        {"field.strength", "|B|"},          {"lumen.distance", "d_p"},
+        {"field.beta", "{/Symbol b}"},      {"spring.bend_radius", "r_d"},
+        {"spring.design_angle", "{/Symbol a}_d"}, {"magnet.remanence", "B_r"},
+        {"magnet.diameter", "d_m"},         {"magnet.length", "l_m"},
+        {"spring.segments", "N"}};
+    for (size_t i = 0; i < sizeof map / sizeof map[0]; i++)
+        if (!strcmp(name, map[i][0]))
+            return map[i][1];
+    return name;
+}
+
+/* A perceptual palette (viridis, five stops) for the heat maps. */
+#define VIRIDIS "set palette defined (0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', 4 '#fde725')\n"
+
 /* The display unit and scale of a swept key (the library's key table). */
 static const char *key_unit(const somac_axis *ax, double *scale)
 {
@@ -75,16 +93,16 @@ int plot_sweep(outdir *o, const char *name, const somac_sweep *sw, const somac_d
         mx = 2 * d->design_angle * RAD2DEG;
         my = somac_key_value(d, sw->axis[0].key) * s0;
         snprintf(xl, sizeof xl, "target direction {/Symbol g} [deg]");
-        snprintf(yl, sizeof yl, "%s [%s]", sw->axis[0].name, u0);
+        snprintf(yl, sizeof yl, "%s [%s]", key_symbol(sw->axis[0].name), u0);
     } else {
         mx = somac_key_value(d, sw->axis[0].key) * s0;
         my = somac_key_value(d, sw->axis[1].key) * s1;
-        snprintf(xl, sizeof xl, "%s [%s]", sw->axis[0].name, u0);
-        snprintf(yl, sizeof yl, "%s [%s]", sw->axis[1].name, u1);
+        snprintf(xl, sizeof xl, "%s [%s]", key_symbol(sw->axis[0].name), u0);
+        snprintf(yl, sizeof yl, "%s [%s]", key_symbol(sw->axis[1].name), u1);
     }
     snprintf(body, sizeof body,
              "set multiplot layout 1,3 title \"Sensitivity%s: design point marked (o)\"\n"
-             "set xlabel \"%s\"\nset ylabel \"%s\"\nset palette rgb 33,13,10\n"
+             "set xlabel \"%s\"\nset ylabel \"%s\"\n" VIRIDIS
              "set label 1 at %.10g,%.10g point pt 6 ps 2.5 lw 2 lc rgb 'white' front\n"
              "unset key\nset tics out\nset autoscale xfix\nset autoscale yfix\n"
              "set title \"{/Symbol s}_{/Symbol g} [mm]\"\n"
@@ -121,16 +139,17 @@ int plot_efficiency(outdir *o, const char *name, int n, const somac_efficiency *
         return -1;
     snprintf(body, sizeof body,
              "set multiplot layout 1,2 title \"Bending and propulsion efficiency (mean \xc2\xb1 sd over lengths)\"\n"
-             "set xlabel \"target direction {/Symbol g} [deg]\"\nset xrange [-5:185]\n"
-             "set yrange [0:1.2]\nset grid\nset key bottom left\n"
-             "set title \"bending efficiency\"\nset ylabel \"(alpha_t + alpha_{t-1}) / sum alpha\"\n"
+             "set xlabel \"target direction {/Symbol g} [deg]\"\nset xrange [-5:%g]\n"
+             "set yrange [0:1.25]\nset grid\nset key bottom left opaque box\n"
+             "set title \"bending efficiency\"\nset ylabel \"({/Symbol a}_t + {/Symbol a}_{t-1}) / {/Symbol S}{/Symbol a}\"\n"
              "plot '%s.dat' u 1:2:3 w yerrorlines pt 7 lw 2 title \"%s\", "
              "'' u ($1+1):6:7 w yerrorlines pt 5 lw 2 title \"%s\"\n"
              "set title \"propulsion efficiency\"\nset ylabel \"tip advance along {/Symbol g} / push\"\n"
              "plot '%s.dat' u 1:4:5 w yerrorlines pt 7 lw 2 title \"%s\", "
              "'' u ($1+1):8:9 w yerrorlines pt 5 lw 2 title \"%s\"\n"
              "unset multiplot\n",
-             name, label_a, label_b, name, label_a, label_b);
+             (n > 0 ? a[n - 1].gamma * RAD2DEG : 180.0) + 5.0, name, label_a, label_b, name,
+             label_a, label_b);
     return fig_render(o, name, body, 1200, 500);
 }
 

@@ -99,8 +99,18 @@ int cmd_sweep(int argc, char **argv)
         cli_write_json(&o, "sweep.json", sweep_json(sw));
         if (plot_sweep(&o, "sweep", sw, &c.design))
             outdir_error(&o, "sweep figure failed");
+        int nok = 0, n = sw->ncases;
+        for (int i = 0; i < n; i++)
+            nok += sw->cases[i].status == SOMAC_OK;
         somac_sweep_free(sw);
-        return outdir_commit(&o);
+        if ((rc = outdir_commit(&o)))
+            return rc;
+        if (!c.json) {
+            printf("sweep: %d cases (%d solved, %d kept with their status), written to %s/: "
+                   "sweep.csv, sweep.json, sweep.png, sweep.svg\n", n, nok, n - nok, out_s);
+            return fflush(stdout) ? EXIT_IO : EXIT_OK;
+        }
+        return EXIT_OK;
     }
     if (c.json) {
         rc = cli_emit_json(sweep_json(sw));

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "write/figure.h"
 
 #define MAX_SETS 64
 #define MAX_OPTS 16
@@ -32,9 +33,46 @@ int cli_exit_for(int status)
     }
 }
 
+static const somac_design *prov_design; /* the loaded design, for provenance */
+
+json_t *cli_design_json(const somac_design *d)
+{
+    json_t *o = json_object();
+    for (int i = 0; i < somac_key_count(); i++) {
+        somac_key_info k;
+        if (somac_key_info_of(i, &k) || !k.real)
+            continue;
+        double v = somac_key_value(d, i);
+        char name[80];
+        snprintf(name, sizeof name, "%s.%s", k.section, k.name);
+        if (isfinite(v) && (v != 0.0 || strcmp(k.section, "source")))
+            json_object_set_new(o, name, json_real(v));
+    }
+    json_object_set_new(o, "spring.segments", json_integer(d->segments));
+    if (d->n_stiffness)
+        json_object_set_new(o, "spring.stiffness", cli_jarray(d->stiffness, d->n_stiffness));
+    json_object_set_new(o, "source.kind", json_integer(d->source.kind));
+    return o;
+}
+
+/* Every JSON object a command writes records the version and the design
+ * (SI, keyed by design key) under "provenance". */
+static json_t *with_provenance(json_t *root)
+{
+    if (json_is_object(root) && !json_object_get(root, "provenance")) {
+        json_t *p = json_object();
+        json_object_set_new(p, "somac_version", json_string(SOMAC_VERSION));
+        if (prov_design)
+            json_object_set_new(p, "design", cli_design_json(prov_design));
+        json_object_set_new(root, "provenance", p);
+    }
+    return root;
+}
+
 static int load_design(cli_common *c, int nfiles, char **files, int nsets,
                     const char **sets)
 {
+    prov_design = &c->design;
     char msg[512];
     somac_design_default(&c->design);
     if (nfiles > 1) {
@@ -191,7 +229,7 @@ int cli_emit_json(json_t *root)
         cli_error("out of memory");
         return EXIT_IO;
     }
-    char *s = json_dumps(root, JSON_INDENT(2) | JSON_REAL_PRECISION(17));
+    char *s = json_dumps(with_provenance(root), JSON_INDENT(2) | JSON_REAL_PRECISION(17));
     json_decref(root);
     if (!s) {
         cli_error("out of memory while formatting JSON");
@@ -243,7 +281,8 @@ void cli_progress(int done, int total, void *label)
 
 void cli_write_json(outdir *o, const char *name, json_t *root)
 {
-    char *js = root && !jerr[0] ? json_dumps(root, JSON_INDENT(1) | JSON_REAL_PRECISION(17))
+    char *js = root && !jerr[0] ? json_dumps(with_provenance(root),
+                                             JSON_INDENT(1) | JSON_REAL_PRECISION(17))
                                 : NULL;
     json_decref(root);
     FILE *f;
@@ -297,6 +336,9 @@ int cli_parse_data(int argc, char **argv, const char *cmd, const char *help,
 static int parse(int argc, char **argv, const char *cmd, const char *help,
                  const cli_opt *extra, int nextra, cli_common *c, const char **data)
 {
+    for (int i = 1; i < argc && strcmp(argv[i], "--"); i++)
+        if (!strcmp(argv[i], "--json"))
+            cli_json_errors(1); /* errors from here on also as JSON on stdout */
     struct option opts[MAX_OPTS + 4];
     const char *sets[MAX_SETS];
     int nsets = 0, n = 0;
@@ -334,6 +376,15 @@ static int parse(int argc, char **argv, const char *cmd, const char *help,
                 cli_error("%s: too many --set options (at most %d)", cmd, MAX_SETS);
                 return EXIT_USAGE;
             }
+            if (!strchr(optarg, '=')) {
+                /* "--set field.strength 35mT": explain the one form */
+                const char *next = optind < argc ? argv[optind] : NULL;
+                if (next && next[0] != '-' && strchr(optarg, '.')) {
+                    cli_error("--set %s %s: write --set %s=%s (SECTION.KEY=VALUE, one "
+                              "argument)", cli_q(optarg), cli_q(next), cli_q(optarg), cli_q(next));
+                    return EXIT_INPUT;
+                }
+            }
             sets[nsets++] = optarg;
         } else if (o == OPT_JSON) {
             c->json = 1;
@@ -359,4 +410,46 @@ static int parse(int argc, char **argv, const char *cmd, const char *help,
     }
     int rc = load_design(c, argc - optind, argv + optind, nsets, sets);
     return rc == EXIT_OK ? CLI_CONTINUE : rc;
+}
+
+int cli_gamma_range(const char *cmd, const char *gamma_s, const somac_design *d,
+                    somac_axis *gam)
+{
+    char msg[300];
+    double gmax = somac_design_gamma_max(d);
+    if (!gamma_s) {
+        somac_gamma_axis_default(d, gam);
+        return EXIT_OK;
+    }
+    if (somac_gamma_axis_parse(gamma_s, gam, msg, sizeof msg)) {
+        cli_error("%s: --gamma %s", cmd, msg);
+        return EXIT_USAGE;
+    }
+    if (gam->to > gmax * (1.0 + 1e-9))
+        cli_warn("%s: gamma up to %.4g deg is past this design's range 0..%.4g deg "
+                 "(2 alpha_d): the tip springs bend past alpha_d there and cases may not converge",
+                 cmd, gam->to * RAD2DEG, gmax * RAD2DEG);
+    return EXIT_OK;
+}
+
+void cli_warn_alpha(const char *cmd, const somac_design *d, const double *alpha, int n,
+                    const char *where)
+{
+    for (int i = 0; i < n; i++)
+        if (fabs(alpha[i]) > d->design_angle * (1.0 + 1e-6) + 1e-9) {
+            cli_warn("%s: %s bends spring %d to %.2f deg, past alpha_d = %.4g deg "
+                     "(the design's largest bending angle)",
+                     cmd, where, i + 1, alpha[i] * RAD2DEG, d->design_angle * RAD2DEG);
+            return;
+        }
+}
+
+int cli_outdir_figures(const char *cmd, const char *dir, outdir *o)
+{
+    if (!fig_available()) {
+        cli_error("%s: gnuplot not found on PATH (install gnuplot-nox); --out draws the "
+                  "figure with it", cmd);
+        return EXIT_IO;
+    }
+    return outdir_begin(o, dir);
 }

@@ -67,5 +67,6 @@
 #include "somac/push.h"
 #include "somac/tolerance.h"
 #include "somac/nav.h"
+#include "somac/optimize.h"
 
 #endif /* SOMAC_H */

@@ -1,8 +1,9 @@
 /* somac/spring.h -- helical springs (Section V): Wahl's formulas, a spring maker's
  * checks, measured k_c, catalogues and the selection of stock springs.
  *
- * Ownership: somac_catalogue_read() and somac_spring_search() allocate
- * their result array; the caller frees it with free().  somac_select_springs(),
+ * Ownership: somac_catalogue_read() allocates its items (free with
+ * somac_catalogue_free()); somac_spring_search() allocates its result array
+ * (free with free()).  somac_select_springs(),
  * somac_spring_measure() and somac_selection_cost_of() allocate working
  * memory (the last a context) and free it before returning.  Everything else is pure and
  * allocates nothing.  No shared context: all calls are safe from any thread
@@ -68,6 +69,10 @@ typedef struct somac_spring_grid {
 
 /* The paper's grid: wire 0.1, 0.15 mm; outer 1..1.5 mm in 0.05 mm; 3..7 coils. */
 void somac_spring_grid_default(somac_spring_grid *g);
+/* The paper's grid scaled to design d's magnets (d_m / 1.5 mm): wires d_m/15 and
+ * d_m/10 (to 0.01 mm), outer 2/3 d_m .. d_m in d_m/30 steps, 3..7 coils; the
+ * paper's grid for the paper's 1.5 mm magnets. */
+void somac_spring_grid_for(const somac_design *d, somac_spring_grid *g);
 
 typedef struct somac_spring_candidate {
     somac_spring spring;
@@ -100,6 +105,8 @@ typedef struct somac_catalogue_item {
 
 int somac_catalogue_read(const char *path, somac_catalogue_item **items, int *n, char *msg,
                          size_t msglen);
+/* Free what somac_catalogue_read() allocated (items and their ids; NULL is fine). */
+void somac_catalogue_free(somac_catalogue_item *items);
 
 /* For each spring position n, the catalogue unit whose k_b is closest to
  * kb[n] in relative error; every stock unit is used at most once, and the
@@ -113,7 +120,8 @@ int somac_select_springs(const somac_design *d, const double *kb, int N,
 
 /* What a set of bending stiffnesses costs against another (Table II's
  * selection against the ideal design): design d with kb[0..N-1] advanced
- * toward gamma = 0, 10, .., 180 deg. */
+ * toward the design's range gamma = 0..2 alpha_d (somac_gamma_axis_default(),
+ * 0, 10, .., 180 deg for the paper); efficiencies from 30 deg. */
 typedef struct somac_selection_cost {
     double sigma_max, dmax_max;         /* largest pivot errors over the gammas that
                                            advanced [m] (valid when advanced > 0) */

@@ -1,6 +1,7 @@
 /* sweep_csv.c -- a sweep as CSV: one row per case, display units in the
  * header ("field.strength [mT]"), empty numbers and the status for a case
  * without a result. */
+#include <math.h>
 #include <stdio.h>
 
 #include "io/io_impl.h"
@@ -51,10 +52,19 @@ int somac_sweep_write_csv(const somac_sweep *sw, FILE *f)
         for (int a = 0; a < sw->naxes; a++)
             put_num(f, c->value[a] * sc[a], ",");
         put_num(f, c->gamma * 180.0 / M_PI, ",");
-        if (c->status == SOMAC_OK) {
+        if (c->status == SOMAC_OK && isfinite(c->shape_error)) {
             put_num(f, c->sigma * 1e3, ",");
             put_num(f, c->dmax * 1e3, ",");
             put_num(f, c->shape_error * 1e3, ",ok\n");
+        } else if (c->status == SOMAC_OK) { /* no standard shape at this gamma (or another N) */
+            put_num(f, c->sigma * 1e3, ",");
+            put_num(f, c->dmax * 1e3, ",-,ok\n");
+        } else if (c->reason >= 0 && c->reason < sw->nreasons) {
+            /* the reason, quoted as CSV (RFC 4180) */
+            fprintf(f, ",,,\"%s: ", somac_strerror(c->status));
+            for (const char *p = sw->reasons[c->reason]; *p; p++)
+                fputs(*p == '"' ? "\"\"" : (char[2]){*p, 0}, f);
+            fputs("\"\n", f);
         } else
             fprintf(f, ",,,%s\n", somac_strerror(c->status));
     }

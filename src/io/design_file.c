@@ -70,20 +70,12 @@ static int known_section(const char *name)
 static char *reader(char *str, int num, void *stream)
 {
     loader *L = stream;
-    char *line;
-    if (L->failed || !(line = somac__text_line(&L->cur)))
-        return NULL;
-    L->line++;
-    while (*line == ' ' || *line == '\t')
-        line++;
-    size_t len = strlen(line);
-    if (len + 2 > (size_t)num) {
-        record(L, L->line, "line is longer than %d characters", num - 2);
+    int too_long;
+    if (L->failed || !somac__ini_line(&L->cur, &L->line, str, num, &too_long)) {
+        if (!L->failed && too_long)
+            record(L, L->line, "line is longer than %d characters", num - 2);
         return NULL;
     }
-    memcpy(str, line, len);
-    str[len] = '\n';
-    str[len + 1] = '\0';
     const char *p = str;
     if (*p == '[') {
         const char *e = strchr(p, ']');

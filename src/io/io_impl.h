@@ -28,6 +28,11 @@ int somac__text_read(const char *path, const char *what, size_t max, char **buf,
 /* The next line of a buffer from somac__text_read() (its '\n' removed), or
  * NULL at the end; *cursor advances. */
 char *somac__text_line(char **cursor);
+/* The next line for inih's stream reader (ini_parse_stream): the line at
+ * *cursor with its indentation dropped (inih would take an indented line for
+ * a continuation) and "\n" restored, into str of num bytes; *line counts
+ * lines.  NULL at the end, or with *too_long set when the line does not fit. */
+char *somac__ini_line(char **cursor, int *line, char *str, int num, int *too_long);
 
 /* keys.c: one entry per design-file key. */
 typedef enum {

@@ -96,3 +96,23 @@ char *somac__text_line(char **cursor)
     }
     return p;
 }
+
+char *somac__ini_line(char **cursor, int *line, char *str, int num, int *too_long)
+{
+    char *p = somac__text_line(cursor);
+    *too_long = 0;
+    if (!p)
+        return NULL;
+    ++*line;
+    while (*p == ' ' || *p == '\t')
+        p++;
+    size_t len = strlen(p);
+    if (len + 2 > (size_t)num) {
+        *too_long = 1;
+        return NULL;
+    }
+    memcpy(str, p, len);
+    str[len] = '\n';
+    str[len + 1] = '\0';
+    return str;
+}

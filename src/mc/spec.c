@@ -116,20 +116,13 @@ static void tfail(tloader *L, const char *fmt, ...)
 static char *treader(char *str, int num, void *stream)
 {
     tloader *L = stream;
+    int too_long;
     char *line;
-    if (L->failed || !(line = somac__text_line(&L->cur)))
-        return NULL;
-    L->line++;
-    while (*line == ' ' || *line == '\t')
-        line++;
-    size_t len = strlen(line);
-    if (len + 2 > (size_t)num) {
-        tfail(L, "line is longer than %d characters", num - 2);
+    if (L->failed || !(line = somac__ini_line(&L->cur, &L->line, str, num, &too_long))) {
+        if (!L->failed && too_long)
+            tfail(L, "line is longer than %d characters", num - 2);
         return NULL;
     }
-    memcpy(str, line, len);
-    str[len] = '\n';
-    str[len + 1] = '\0';
     if (*line == '[') {
         const char *e = strchr(line, ']');
         L->in_tol = e && (size_t)(e - line) == 10 && !strncmp(line + 1, "tolerance", 9);

@@ -124,6 +124,15 @@ install(FILES include/somac.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/somac DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/somac.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES docs/somac.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+# The documents the man pages point to, under share/doc/somac with the
+# README's relative links kept (docs/MODEL.md, docs/python.md, docs/img/).
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES docs/MODEL.md docs/python.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
+install(DIRECTORY docs/img DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
+if(MPI_C_FOUND)
+  install(TARGETS somac_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES docs/somac-mpi.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+endif()
 
 # Python bindings (issue 13): python/ builds the module into build/python/somac.
 # Debian's interpreter (numpy from apt) is preferred to one found first on PATH.

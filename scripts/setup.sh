@@ -10,6 +10,8 @@ command -v npm >/dev/null 2>&1 || pkgs="$pkgs npm"
 pkgs="$pkgs librandom123-dev libopenmpi-dev openmpi-bin"
 # bronchoscopic navigation (issue 11): stb_image_write for the endoscope frames
 pkgs="$pkgs libstb-dev"
+# the man pages are rendered and linted by ctest test_manpage
+pkgs="$pkgs groff-base mandoc"
 missing=""
 for p in $pkgs; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -143,3 +143,4 @@ add_test(NAME phantom_data_reproducible
 add_test(NAME bench_smoke
          COMMAND sh -c "$<TARGET_FILE:somac_bench> --repeat 1 && $<TARGET_FILE:somac_bench_field> --repeat 1 && $<TARGET_FILE:somac_bench_push> --repeat 1 && $<TARGET_FILE:somac_bench_tolerance> 200 1")
 set_tests_properties(bench_smoke PROPERTIES TIMEOUT 600)
+add_test(NAME test_manpage COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_manpage.sh $<TARGET_FILE:somac> ${CMAKE_SOURCE_DIR})

@@ -12,6 +12,7 @@
 #   src/mc/spec.c is an entry of FILES, and every INI section is named there;
 # - every installed document the page names (share/doc/somac/PATH) exists in
 #   the source tree and has an install() line in CMakeLists.txt;
+# - docs/somac-mpi.1 names every option of 'somac tolerance --help';
 # and for docs/somac.1 and docs/somac-mpi.1: they render without a warning
 # (groff -man -ww -z; mandoc -Tlint -W warning when mandoc is installed).
 # The checker is first run on a copy of the page with one option removed and
@@ -112,7 +113,10 @@ for s in $(sed -n 's/^ *{"\([a-z]*\)", "[a-z_]*", SOMAC__KEY.*/\1/p' "$src/src/i
          coil1 coil8 tolerance; do
     grep -q "\[$s\]" "$tmp/files" || { echo "FAIL: section [$s] is not named under FILES"; fail=1; }
 done
-[ -n "$keys" ] && [ -n "$tolkeys" ] || { echo "FAIL: no keys read from keys.c / spec.c"; fail=1; }
+if [ -z "$keys" ] || [ -z "$tolkeys" ]; then
+    echo "FAIL: no keys read from keys.c / spec.c"
+    fail=1
+fi
 
 # 5. installed documents the page names
 for d in $(grep -o 'share/doc/somac/[A-Za-z0-9_./-]*[A-Za-z0-9]' "$page" "$mpipage" | cut -d: -f2 | sort -u); do
@@ -139,7 +143,17 @@ for p in "$page" "$mpipage"; do
         echo "skip: mandoc is not installed; $p not linted"
     fi
 done
-grep -q 'tolerance' "$mpipage" 2>/dev/null || { echo "FAIL: $mpipage does not describe tolerance"; fail=1; }
+# somac-mpi takes the options of 'somac tolerance': its OPTIONS name each one
+if [ -f "$mpipage" ]; then
+    section "$mpipage" ".SH OPTIONS" > "$tmp/sec"
+    grep -qx '\.B tolerance' "$mpipage" || { echo "FAIL: $mpipage does not describe tolerance"; fail=1; }
+    for o in $("$somac" tolerance --help | grep -oE -- '--[A-Za-z][A-Za-z0-9-]*' | sort -u); do
+        grep -qE -- "$o([^A-Za-z0-9-]|\$)" "$tmp/sec" || {
+            echo "FAIL: 'somac tolerance --help' lists $o, OPTIONS of $mpipage do not"
+            fail=1
+        }
+    done
+fi
 
 [ $fail = 0 ] && echo "man pages: $ncmd subcommands, every --help option, exit codes, keys; render clean"
 exit $fail

@@ -11,7 +11,7 @@ static const char help[] =
     "Usage: somac navigate [FILE] --phantom PHANTOM.json --path NAME [--out DIR]\n"
     "                      [--model-based] [--size PX] [--fov ANGLE] [--step LENGTH]\n"
     "                      [--tol PX] [--budget N] [--theta0 ANGLE] [--reach LENGTH]\n"
-    "                      [--no-figures] [--set S.K=VALUE]... [--json]\n"
+    "                      [--frames-every N] [--no-figures] [--set S.K=VALUE]... [--json]\n"
     "\n"
     "Pushes the catheter of the design through the named path of the phantom: the\n"
     "base moves along the path's centreline, the free chain is the model in the EPM's\n"
@@ -22,14 +22,14 @@ static const char help[] =
     "the tolerance of the image centre, then pushes.  At each bifurcation the\n"
     "lumen of the path is the operator's choice.\n"
     "\n"
-    "  --phantom FILE     phantom JSON (nodes, branches, paths; see README)\n"
+    "  --phantom FILE     phantom JSON (nodes, branches, paths; see somac(1), FILES)\n"
     "  --path NAME        the path to follow\n"
     "  --out DIR          steps.csv, summary.json, endoscope frames frame_K.png (state K)\n"
     "                     every 10 pushes (--frames-every N; at most 200), overview.png/\n"
     "                     .svg and animation.gif (the airway with the catheter, top view)\n"
     "  --model-based      steer with the model and the map instead (to compare)\n"
     "  --size PX          camera width = height [400]; --fov ANGLE [120deg]\n"
-    "  --step LENGTH      insertion per push [1mm]; --tol PX push tolerance [4 %% of size]\n"
+    "  --step LENGTH      insertion per push [1mm]; --tol PX push tolerance [4 % of size]\n"
     "  --budget N         controller iterations per push [40]\n"
     "  --theta0 ANGLE     start field direction from the base axis [0deg]\n"
     "  --reach LENGTH     the robot's reach from the phantom's robot base [phantom's]\n"
@@ -251,6 +251,15 @@ int cmd_navigate(int argc, char **argv)
     if (step_s && !(no.step >= 1e-5 && no.step <= 0.01)) {
         cli_error("--step: %s is outside 0.01..10 mm", cli_q(step_s));
         return EXIT_USAGE;
+    }
+    char tolbuf[64];
+    if (tol_s) { /* pixels: a bare number or one with "px" */
+        size_t n = strlen(tol_s);
+        if (n > 2 && n < sizeof tolbuf && strcmp(tol_s + n - 2, "px") == 0) {
+            memcpy(tolbuf, tol_s, n - 2);
+            tolbuf[n - 2] = 0;
+            tol_s = tolbuf;
+        }
     }
     if (tol_s && (rc = parse_q("tol", tol_s, SOMAC_Q_NUMBER, &no.tol_px)))
         return rc;

@@ -13,7 +13,7 @@ static const char help[] =
     "Usage: somac push [FILE] [--chain ball|design|both] [--distance LEN]\n"
     "                  [--friction MU_S,MU_K] [--steps N] [--sweep-friction FROM:TO:STEP]\n"
     "                  [--springs table2|design] [--imperfection LEN] [--seed N]\n"
-    "                  [--density KG_M3] [--ball-remanence B] [--ball-roll MU_R]\n"
+    "                  [--density RHO] [--ball-remanence B] [--ball-roll MU_R]\n"
     "                  [--set S.K=VALUE]...\n"
     "                  [--out DIR] [--json]\n"
     "\n"

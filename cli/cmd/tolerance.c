@@ -31,7 +31,8 @@ static const char help[] =
     "  --sobol M         base samples of the Sobol estimators (default min(N, 1000);\n"
     "                    0: none); costs M (factors + 1) more evaluations\n"
     "  --threads K       threads (default: all cores); results do not depend on K\n"
-    "  --gamma F:T:S     directions (default 30:180deg:30deg, the paper's experiments)\n"
+    "  --gamma F:T:S     directions (default 30:180deg:30deg, the paper's experiments,\n"
+    "                    cut to the design's range 0..2 alpha_d)\n"
     "  --scale X         multiply every tolerance by X (e.g. 4: which widths would\n"
     "                    reach the measured errors?)\n"
     "  --out DIR         write tolerance.csv, sobol.csv, tolerance.json, tolerance.md\n"
@@ -46,7 +47,7 @@ static const char help[] =
     "                    keys: stiffness remanence magnet_length magnet_diameter\n"
     "                    spring_length field protractor base_position base_angle\n"
     "                    measurement; 'normal SD' or 'uniform HALF-WIDTH', with a unit\n"
-    "                    or in %% (relative; not for angles, base and measurement)\n";
+    "                    or in % (relative; not for angles, base and measurement)\n";
 
 static const char *const qname[SOMAC_TOLQ_N] = {"sigma", "dmax", "tip", "shape"};
 /* the paper's measurements (Section VI-B, VI-C): mean, sd [mm] */
@@ -434,7 +435,7 @@ int tolerance_main(int argc, char **argv, const tolerance_par *par)
 {
     cli_common c;
     const char *samples_s = "10000", *seed_s = "1", *sobol_s = NULL, *threads_s = NULL,
-               *gamma_s = "30deg:180deg:30deg", *out_s = NULL, *scale_s = NULL;
+               *gamma_s = NULL, *out_s = NULL, *scale_s = NULL;
     int nofig = 0;
     cli_opt ex[] = {{.name = "samples", .dest = &samples_s}, {.name = "seed", .dest = &seed_s},
                     {.name = "sobol", .dest = &sobol_s},     {.name = "threads", .dest = &threads_s},
@@ -456,11 +457,24 @@ int tolerance_main(int argc, char **argv, const tolerance_par *par)
     if ((rc = cli_threads(threads_s, &o.threads)))
         return rc;
     somac_axis gam;
-    char msg[400];
+    char msg[400], defgam[80];
+    double gmax = somac_design_gamma_max(&c.design);
+    if (!gamma_s) { /* the paper's experiments, 30..180 deg in 30 deg steps, within 0..2 alpha_d */
+        double to = 30.0 * floor(fmin(180.0, gmax * RAD2DEG) / 30.0 + 1e-9);
+        if (to < 30.0)
+            snprintf(defgam, sizeof defgam, "%.17gdeg", gmax * RAD2DEG);
+        else
+            snprintf(defgam, sizeof defgam, "30deg:%.17gdeg:30deg", to);
+        gamma_s = defgam;
+    }
     if (somac_gamma_axis_parse(gamma_s, &gam, msg, sizeof msg)) {
         cli_error("tolerance: --gamma %s", msg);
         return EXIT_USAGE;
     }
+    if (gam.to > gmax * (1.0 + 1e-9) || somac_axis_value(&gam, 0) > gmax * (1.0 + 1e-9))
+        cli_warn("tolerance: gamma up to %.4g deg is past this design's range 0..%.4g deg "
+                 "(2 alpha_d): the tip springs bend past alpha_d there",
+                 fmax(gam.to, somac_axis_value(&gam, 0)) * RAD2DEG, gmax * RAD2DEG);
     if (gam.n > SOMAC_TOL_MAX_GAMMA) {
         cli_error("tolerance: --gamma gives %d directions (at most %d)", gam.n, SOMAC_TOL_MAX_GAMMA);
         return EXIT_USAGE;

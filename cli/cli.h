@@ -48,6 +48,18 @@ int cli_load_design(cli_common *c, int nfiles, char **files, int nsets,
                     const char **sets);
 /* 1 if text is a number without a unit (so a "did you mean ...deg" hint fits). */
 int cli_bare_number(const char *text);
+/* The comma list of option --opt (somac_parse_list(): one unit for the whole
+ * list, per-item units, bare numbers SI) into v[0 .. *n), at most max; bare
+ * SI items flagged in si_bare (may be NULL).  An exit code; the message reads
+ * "CMD: --OPT: value K: why" (cmd may be NULL). */
+int cli_list(const char *cmd, const char *opt, const char *text, somac_quantity q, double *v,
+             int max, int *n, int *si_bare);
+/* Refuse an item of such a list taken as a bare SI number (si_bare[i]) whose
+ * |v[i]| exceeds max [SI]: "CMD: --OPT 0.08: a bare number is SI (80 mm),
+ * implausible for WHAT; did you mean 0.08mm?" (unit and scale: SI -> unit).
+ * An exit code. */
+int cli_bare_hint(const char *cmd, const char *opt, const double *v, const int *si_bare, int n,
+                  double max, const char *unit, double scale, const char *what);
 /* Parse an angle ("130deg", "2.27 rad", bare = rad). */
 int cli_angle(const char *opt, const char *text, double *v);
 

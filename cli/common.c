@@ -105,6 +105,29 @@ int cli_angle(const char *opt, const char *text, double *v)
     return EXIT_OK;
 }
 
+int cli_list(const char *cmd, const char *opt, const char *text, somac_quantity q, double *v,
+             int max, int *n, int *si_bare)
+{
+    char msg[300];
+    if (somac_parse_list(text, q, v, max, n, si_bare, msg, sizeof msg)) {
+        cli_error("%s%s--%s: %s", cmd ? cmd : "", cmd ? ": " : "", opt, msg);
+        return EXIT_USAGE;
+    }
+    return EXIT_OK;
+}
+
+int cli_bare_hint(const char *cmd, const char *opt, const double *v, const int *si_bare, int n,
+                  double max, const char *unit, double scale, const char *what)
+{
+    for (int i = 0; i < n; i++)
+        if (si_bare[i] && fabs(v[i]) > max) {
+            cli_error("%s: --%s %g: a bare number is SI (%g %s), implausible for %s; did you "
+                      "mean %g%s?", cmd, opt, v[i], v[i] * scale, unit, what, v[i], unit);
+            return EXIT_USAGE;
+        }
+    return EXIT_OK;
+}
+
 int cli_bare_number(const char *text)
 {
     char *end;

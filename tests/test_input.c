@@ -76,7 +76,7 @@ START_TEST(good_file)
                                "; an SO-MAC variant\n"
                                "[magnet]\nremanence = 1.3 T\ndiameter = 1 mm\nlength = 0.15 cm\n"
                                "[spring]\nbend_radius = 3mm\ndesign_angle = 60 deg\nsegments = 3\n"
-                               "stiffness = 1e-5, 2e-5 N m/rad, 0.03 mN m/rad\n"
+                               "stiffness = 1e-5 N m/rad, 2e-5 N m/rad, 0.03 mN m/rad\n"
                                "[field]\nstrength = 30 mT ; inline comment\nbeta = 0.5\n"
                                "[lumen]\ndistance = 5 cm\n");
     somac_design d;
@@ -87,6 +87,7 @@ START_TEST(good_file)
     ck_assert(fabs(d.magnet_length - 1.5e-3) < 1e-18 && fabs(d.bend_radius - 3e-3) < 1e-18);
     ck_assert(fabs(d.design_angle - M_PI / 3) < 1e-15 && d.segments == 3);
     ck_assert_int_eq(d.n_stiffness, 3);
+    ck_assert(d.stiffness[0] == 1e-5 && d.stiffness[1] == 2e-5);
     ck_assert(fabs(d.stiffness[2] - 3e-5) < 1e-20);
     ck_assert(fabs(d.field - 0.03) < 1e-17 && d.beta == 0.5 && fabs(d.lumen_distance - 0.05) < 1e-17);
     ck_assert_int_eq(somac_design_check(&d, msg, sizeof msg), SOMAC_OK);
@@ -112,6 +113,9 @@ static const struct {
     {"[spring]\nstiffness = 1e-5, 2e-5\n", "bad.ini:2: spring.stiffness has 2 values but spring.segments = 6"},
     {"[spring]\nstiffness = 1e-5, -2e-5, 1, 1, 1, 1\n", "spring.stiffness: value 2:"},
     {"[spring]\nstiffness = 1e-5,,\n", "spring.stiffness: value 2: empty value"},
+    /* a bare item among items with different units is ambiguous (issue 12) */
+    {"[spring]\nstiffness = 1e-5, 2e-5 N m/rad, 0.03 mN m/rad, 1, 1, 1\n",
+     "spring.stiffness: value 1: '1e-5' has no unit and the others mix 'Nm/rad' and 'mNm/rad'"},
     {"[spring]\nbend_radius = 0.5 mm\n", "bad.ini:2: spring.bend_radius = 0.5 mm must exceed half the magnet diameter"},
     {"strength = 40 mT\n", "bad.ini:1: key 'strength' is outside a section"},
     {"[field]\nthis line has no equals sign\n", "bad.ini:2: syntax error"},
@@ -317,7 +321,23 @@ START_TEST(ranges)
     ck_assert(fabs(r[0] - 1e-3) < 1e-18 && fabs(r[1] - 1.5e-3) < 1e-18 && fabs(r[2] - 5e-5) < 1e-18);
     ck_assert_int_eq(somac_range_parse("3:7", SOMAC_Q_NUMBER, 1, r, msg, sizeof msg), SOMAC_OK);
     ck_assert(r[0] == 3 && r[1] == 7 && r[2] == 1);
+    /* one unit for the whole range (issue 12): a bare part takes the unit
+     * the others carry; "90deg:120deg:10" is not a 10 rad step */
+    ck_assert_int_eq(somac_range_parse("90:120:10deg", SOMAC_Q_ANGLE, 0, r, msg, sizeof msg),
+                     SOMAC_OK);
+    ck_assert(fabs(r[0] - M_PI / 2) < 1e-15 && fabs(r[1] - 2 * M_PI / 3) < 1e-15
+              && fabs(r[2] - M_PI / 18) < 1e-15);
+    ck_assert_int_eq(somac_range_parse("90deg:120deg:10", SOMAC_Q_ANGLE, 0, r, msg, sizeof msg),
+                     SOMAC_OK);
+    ck_assert(fabs(r[2] - M_PI / 18) < 1e-15);
+    ck_assert_int_eq(somac_range_parse("1:1.5mm", SOMAC_Q_LENGTH, 5e-5, r, msg, sizeof msg),
+                     SOMAC_OK);
+    ck_assert(fabs(r[0] - 1e-3) < 1e-18 && r[2] == 5e-5);
+    ck_assert_int_eq(somac_range_parse("0:2cm:5mm", SOMAC_Q_LENGTH, 0, r, msg, sizeof msg),
+                     SOMAC_OK); /* each part as written; a bare 0 is 0 in any unit */
+    ck_assert(r[0] == 0 && fabs(r[1] - 0.02) < 1e-17 && fabs(r[2] - 5e-3) < 1e-18);
     static const struct { const char *text; double def; const char *want; } bad[] = {
+        {"1:2cm:5mm", 0, "FROM: '1' has no unit and the others mix 'cm' and 'mm'"},
         {"3:7", 0, "expected FROM:TO:STEP"},
         {"3", 1, "expected FROM:TO[:STEP]"},
         {"1:2:3:4", 1, "expected FROM:TO[:STEP]"},
@@ -331,6 +351,45 @@ START_TEST(ranges)
                                            sizeof msg), SOMAC_EINVAL);
         ck_assert_msg(strstr(msg, bad[i].want) != NULL, "%s: %s", bad[i].text, msg);
     }
+}
+END_TEST
+
+/* Comma lists: one unit for the list, per-item units, bare SI flagged. */
+START_TEST(lists)
+{
+    double v[SOMAC_MAX_LIST];
+    int n, bare[SOMAC_MAX_LIST];
+    char msg[256];
+    ck_assert_int_eq(somac_parse_list("1.28e-5,4.77e-5", SOMAC_Q_STIFFNESS, v, 8, &n, bare, msg,
+                                      sizeof msg), SOMAC_OK);
+    ck_assert(n == 2 && v[0] == 1.28e-5 && v[1] == 4.77e-5 && bare[0] && bare[1]);
+    ck_assert_int_eq(somac_parse_list("12.7, 47.7 ,60.9 uN m/rad", SOMAC_Q_STIFFNESS, v, 8, &n,
+                                      bare, msg, sizeof msg), SOMAC_OK);
+    ck_assert(n == 3 && fabs(v[0] - 12.7e-6) < 1e-20 && fabs(v[2] - 60.9e-6) < 1e-20);
+    ck_assert(!bare[0] && !bare[2]);
+    ck_assert_int_eq(somac_parse_list("0.1mm, 150um", SOMAC_Q_LENGTH, v, 8, &n, NULL, msg,
+                                      sizeof msg), SOMAC_OK);
+    ck_assert(n == 2 && fabs(v[0] - 1e-4) < 1e-19 && fabs(v[1] - 1.5e-4) < 1e-19);
+    static const struct { const char *text; int max; const char *want; } bad[] = {
+        {"1,2,3", 2, "more than 2 values"},
+        {"1,2", 1, "expected one value, not a list"},
+        {"1mm,,2mm", 8, "value 2: empty value"},
+        {"1mm,x", 8, "value 2: 'x' is not a number"},
+        {"1mm,2mT", 8, "value 2: unit 'mT' is a magnetic field unit; expected a length"},
+        {"1,2cm,3mm", 8, "value 1: '1' has no unit and the others mix 'cm' and 'mm'"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        ck_assert_int_eq(somac_parse_list(bad[i].text, SOMAC_Q_LENGTH, v, bad[i].max, &n, NULL,
+                                          msg, sizeof msg), SOMAC_EINVAL);
+        ck_assert_msg(strstr(msg, bad[i].want) != NULL, "%s: %s", bad[i].text, msg);
+    }
+    /* the article agrees with the quantity ("an elastic modulus") */
+    ck_assert_int_eq(somac_parse_quantity("3 mm", SOMAC_Q_MODULUS, v, msg, sizeof msg),
+                     SOMAC_EINVAL);
+    ck_assert_msg(strstr(msg, "is a length unit; expected an elastic modulus") != NULL, "%s", msg);
+    ck_assert_int_eq(somac_parse_quantity("3 GPa", SOMAC_Q_ANGLE, v, msg, sizeof msg),
+                     SOMAC_EINVAL);
+    ck_assert_msg(strstr(msg, "is an elastic modulus unit; expected an angle") != NULL, "%s", msg);
 }
 END_TEST
 
@@ -380,6 +439,7 @@ static Suite *suite(void)
     tcase_add_test(tc, sanitize);
     tcase_add_test(tc, file_edges);
     tcase_add_test(tc, ranges);
+    tcase_add_test(tc, lists);
     tcase_add_test(tc, key_metadata);
     suite_add_tcase(s, tc);
     return s;

@@ -31,33 +31,16 @@ static const char help[] =
 /* "a,b[,c]" of lengths into v[0..n-1]; n the count wanted. */
 static int parse_lengths(const char *opt, const char *text, int n, double *v)
 {
-    char buf[256];
-    if (strlen(text) >= sizeof buf) {
-        cli_error("--%s: too long", opt);
+    double w[SOMAC_MAX_LIST];
+    int k, bare[SOMAC_MAX_LIST];
+    if (cli_list(NULL, opt, text, SOMAC_Q_LENGTH, w, SOMAC_MAX_LIST, &k, bare)
+        || cli_bare_hint("field", opt, w, bare, k, 1.0, "mm", 1e3, "a point near the catheter"))
         return EXIT_USAGE;
-    }
-    strcpy(buf, text);
-    int k = 0;
-    for (char *p = buf, *next; p; p = next, k++) {
-        next = strchr(p, ',');
-        if (next)
-            *next++ = '\0';
-        while (*p == ' ')
-            p++;
-        char msg[256];
-        if (k >= n) {
-            cli_error("--%s %s: expected %d comma-separated lengths", opt, cli_q(text), n);
-            return EXIT_USAGE;
-        }
-        if (somac_parse_quantity(p, SOMAC_Q_LENGTH, &v[k], msg, sizeof msg)) {
-            cli_error("--%s: value %d: %s", opt, k + 1, msg);
-            return EXIT_USAGE;
-        }
-    }
     if (k != n) {
         cli_error("--%s %s: expected %d comma-separated lengths", opt, cli_q(text), n);
         return EXIT_USAGE;
     }
+    memcpy(v, w, sizeof *v * (size_t)n);
     return EXIT_OK;
 }
 

@@ -6,7 +6,7 @@
 
 static const char help[] =
     "Usage: somac spring stiffness --wire D --outer D --coils C [--E E] [--nu NU] [FILE]\n"
-    "       somac spring search [--kb K] [--wire LIST] [--outer FROM:TO[:STEP]]\n"
+    "       somac spring search [--kb LIST] [--wire LIST] [--outer FROM:TO[:STEP]]\n"
     "                           [--coils FROM:TO[:STEP]] [--top N] [--E E] [--nu NU] [FILE]\n"
     "       somac spring measure --mass M --dl L1,L2,... --wire D --outer D\n"
     "                           [--kb K | --position N] [--gravity G] [--E E] [--nu NU] [FILE]\n"
@@ -19,7 +19,9 @@ static const char help[] =
     "4..16 (a warning).\n"
     "\n"
     "  stiffness   k_b, k_c, index and checks of one spring\n"
-    "  search      feasible springs nearest a target k_b, ranked by relative error;\n"
+    "  search      feasible springs nearest each target k_b of --kb (a list: one\n"
+    "              unit for the list, 1.28e-5,4.77e-5 or 12.8,47.7 uN m/rad), ranked\n"
+    "              by relative error;\n"
     "              without --kb, the reachable k_b range.  Defaults from the\n"
     "              design's magnet diameter d_m (the paper's grid for 1.5 mm):\n"
     "              --wire d_m/15,d_m/10 (to 0.01 mm) --outer 2/3 d_m:d_m:d_m/30\n"
@@ -38,11 +40,10 @@ static int qty(const char *opt, const char *text, somac_quantity q, double *v)
         return EXIT_USAGE;
     }
     /* a bare number is SI: "--wire 0.08" is 80 mm, no catheter spring */
-    if (q == SOMAC_Q_LENGTH && *v > 0.01 && cli_bare_number(text)) {
-        cli_error("spring: --%s %s: a bare number is SI (%g mm), implausible for a catheter "
-                  "spring; did you mean %smm?", opt, cli_q(text), *v * 1e3, cli_q(text));
+    int bare = cli_bare_number(text);
+    if (q == SOMAC_Q_LENGTH && cli_bare_hint("spring", opt, v, &bare, 1, 0.01, "mm", 1e3,
+                                             "a catheter spring"))
         return EXIT_USAGE;
-    }
     return EXIT_OK;
 }
 
@@ -77,28 +78,24 @@ static void checks_text(FILE *f, const somac_design *d, const somac_spring *sp,
             p->index_ok ? "yes" : "no (warning: hard to wind or unstable)");
 }
 
+/* A comma list (one unit for the list, per-item units; cli_list()); bare
+ * lengths above 10 mm refused with the SI hint, stiffnesses kept in (0, 1)
+ * N m/rad with the hint of the spring.stiffness key. */
 static int parse_list(const char *opt, const char *text, somac_quantity q, double *v, int max,
                       int *n)
 {
-    char buf[1024];
-    if (strlen(text) >= sizeof buf) {
-        cli_error("spring: --%s: list too long", opt);
+    int bare[SOMAC_MAX_LIST];
+    if (cli_list("spring", opt, text, q, v, max, n, bare))
         return EXIT_USAGE;
-    }
-    strcpy(buf, text);
-    *n = 0;
-    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
-        if (*n == max) {
-            cli_error("spring: --%s: more than %d values", opt, max);
+    if (q == SOMAC_Q_LENGTH)
+        return cli_bare_hint("spring", opt, v, bare, *n, 0.01, "mm", 1e3, "a catheter spring");
+    for (int i = 0; q == SOMAC_Q_STIFFNESS && i < *n; i++)
+        if (!(v[i] > 0.0 && v[i] < 1.0)) {
+            cli_error("spring: --%s: value %d: %g N m/rad is outside (0, 1) N m/rad%s", opt,
+                      i + 1, v[i], bare[i] ? " (a bare number is SI; give a unit, e.g. "
+                      "'12.7 uN m/rad' or '12.7e-6')" : "");
             return EXIT_USAGE;
         }
-        if (qty(opt, tok, q, &v[(*n)++]))
-            return EXIT_USAGE;
-    }
-    if (*n == 0) {
-        cli_error("spring: --%s: empty list", opt);
-        return EXIT_USAGE;
-    }
     return EXIT_OK;
 }
 
@@ -194,7 +191,8 @@ int cmd_spring(int argc, char **argv)
         }
         double kb = somac_spring_kb_from_kc(kc, p.D, sp.E, sp.nu);
         double kbsd = somac_spring_kb_from_kc(sd, p.D, sp.E, sp.nu);
-        if (kb_s && (rc = qty("kb", kb_s, SOMAC_Q_STIFFNESS, &kdes)))
+        int one;
+        if (kb_s && (rc = parse_list("kb", kb_s, SOMAC_Q_STIFFNESS, &kdes, 1, &one)))
             return rc;
         if (pos_s) {
             char *end;
@@ -236,21 +234,19 @@ int cmd_spring(int argc, char **argv)
             fprintf(o.f, "  design k_b = %.4f e-5 N m/rad: e_kb = %.2f %%\n", kdes * 1e5, e * 100);
         return cli_out_emit(&o);
     }
-    /* search */
-    double target = 0;
+    /* search: one ranking per --kb target */
+    double target[SOMAC_MAX_SEGMENTS] = {0};
+    int ntarget = 1;
     somac_spring_grid grid;
     somac_spring_grid_for(d, &grid);
     int top = 10;
-    if ((kb_s && (rc = qty("kb", kb_s, SOMAC_Q_STIFFNESS, &target)))
+    if ((kb_s && (rc = parse_list("kb", kb_s, SOMAC_Q_STIFFNESS, target, SOMAC_MAX_SEGMENTS,
+                                  &ntarget)))
         || (wire_s && (rc = parse_list("wire", wire_s, SOMAC_Q_LENGTH, grid.wire,
                                        SOMAC_SPRING_MAX_WIRES, &grid.nwire)))
         || (outer_s && (rc = range("outer", outer_s, SOMAC_Q_LENGTH, 0.05e-3, grid.outer)))
         || (coils_s && (rc = range("coils", coils_s, SOMAC_Q_NUMBER, 1, grid.coils))))
         return rc;
-    if (kb_s && !(target > 0)) {
-        cli_error("spring search: --kb must be positive");
-        return EXIT_USAGE;
-    }
     if (top_s) {
         char *end;
         long t = strtol(top_s, &end, 10);
@@ -260,53 +256,73 @@ int cmd_spring(int argc, char **argv)
         }
         top = (int)t;
     }
-    somac_spring_candidate *cs;
-    int nc;
-    if ((rc = somac_spring_search(&sp, d, &grid, target, &cs, &nc, msg, sizeof msg))) {
-        cli_error("spring search: %s", msg);
-        return rc == SOMAC_EINVAL ? EXIT_USAGE : cli_exit_for(rc);
-    }
-    int nfeas = nc;
-    json_t *j = c.json ? json_array() : NULL;
+    json_t *searches = c.json ? json_array() : NULL, *j = NULL;
     cli_out o = {0};
-    if (!c.json && (rc = cli_out_open(&o))) {
-        free(cs);
+    if (!c.json && (rc = cli_out_open(&o)))
         return rc;
-    }
-    if (target > 0) {
-        if (!c.json)
-            fprintf(o.f, "Springs nearest k_b = %.4f e-5 N m/rad (%d feasible of the grid)\n\n"
-                         "  rank  wire [mm]  outer [mm]  coils  k_b [1e-5 N m/rad]  k_c [N/m]  error\n",
-                    target * 1e5, nfeas);
-        for (int i = 0; i < nc && i < top; i++) {
+    for (int t = 0; t < ntarget; t++) {
+        somac_spring_candidate *cs;
+        int nc;
+        if ((rc = somac_spring_search(&sp, d, &grid, target[t], &cs, &nc, msg, sizeof msg))) {
+            cli_error("spring search: %s", msg);
+            json_decref(searches);
+            if (!c.json) {
+                fclose(o.f);
+                free(o.buf);
+            }
+            return rc == SOMAC_EINVAL ? EXIT_USAGE : cli_exit_for(rc);
+        }
+        j = c.json ? json_array() : NULL;
+        if (target[t] > 0) {
+            if (!c.json)
+                fprintf(o.f, "%sSprings nearest k_b = %.4f e-5 N m/rad (%d feasible of the grid)\n\n"
+                             "  rank  wire [mm]  outer [mm]  coils  k_b [1e-5 N m/rad]  k_c [N/m]  error\n",
+                        t ? "\n" : "", target[t] * 1e5, nc);
+            for (int i = 0; i < nc && i < top; i++) {
+                if (c.json) {
+                    json_t *e = props_json(&cs[i].spring, &cs[i].props);
+                    cli_jset(e, "error", cs[i].error);
+                    json_array_append_new(j, e);
+                } else {
+                    fprintf(o.f, "  %4d  %9.3f  %10.3f  %5g  %18.4f  %9.3f  %5.2f %%%s\n", i + 1,
+                            cs[i].spring.wire * 1e3, cs[i].spring.outer * 1e3, cs[i].spring.coils,
+                            cs[i].props.kb * 1e5, cs[i].props.kc, cs[i].error * 100,
+                            cs[i].props.index_ok ? "" : "  (index outside 4..16)");
+                }
+            }
+            if (c.json)
+                json_array_append_new(searches, cli_jpack("{s:f, s:O}", "kb", target[t], "springs", j));
+        } else {
+            const somac_spring_candidate *lo = &cs[0], *hi = &cs[nc - 1];
             if (c.json) {
-                json_t *e = props_json(&cs[i].spring, &cs[i].props);
-                cli_jset(e, "error", cs[i].error);
-                json_array_append_new(j, e);
+                json_array_append_new(j, props_json(&lo->spring, &lo->props));
+                json_array_append_new(j, props_json(&hi->spring, &hi->props));
             } else {
-                fprintf(o.f, "  %4d  %9.3f  %10.3f  %5g  %18.4f  %9.3f  %5.2f %%%s\n", i + 1,
-                        cs[i].spring.wire * 1e3, cs[i].spring.outer * 1e3, cs[i].spring.coils,
-                        cs[i].props.kb * 1e5, cs[i].props.kc, cs[i].error * 100,
-                        cs[i].props.index_ok ? "" : "  (index outside 4..16)");
+                fprintf(o.f, "Reachable k_b over %d feasible springs: %.2f .. %.2f e-5 N m/rad\n",
+                        nc, lo->props.kb * 1e5, hi->props.kb * 1e5);
+                fprintf(o.f, "  lowest:  wire %.3f mm, outer %.3f mm, %g coils\n",
+                        lo->spring.wire * 1e3, lo->spring.outer * 1e3, lo->spring.coils);
+                fprintf(o.f, "  highest: wire %.3f mm, outer %.3f mm, %g coils\n",
+                        hi->spring.wire * 1e3, hi->spring.outer * 1e3, hi->spring.coils);
             }
         }
-    } else {
-        const somac_spring_candidate *lo = &cs[0], *hi = &cs[nc - 1];
-        if (c.json) {
-            json_array_append_new(j, props_json(&lo->spring, &lo->props));
-            json_array_append_new(j, props_json(&hi->spring, &hi->props));
-        } else {
-            fprintf(o.f, "Reachable k_b over %d feasible springs: %.2f .. %.2f e-5 N m/rad\n",
-                    nfeas, lo->props.kb * 1e5, hi->props.kb * 1e5);
-            fprintf(o.f, "  lowest:  wire %.3f mm, outer %.3f mm, %g coils\n",
-                    lo->spring.wire * 1e3, lo->spring.outer * 1e3, lo->spring.coils);
-            fprintf(o.f, "  highest: wire %.3f mm, outer %.3f mm, %g coils\n",
-                    hi->spring.wire * 1e3, hi->spring.outer * 1e3, hi->spring.coils);
+        free(cs);
+        if (ntarget > 1) {
+            json_decref(j);
+            j = NULL;
         }
     }
-    free(cs);
-    if (c.json)
-        return cli_emit_json(cli_jpack("{s:s, s:o}", "status", "ok",
-                                       target > 0 ? "springs" : "range", j));
+    if (c.json) {
+        /* "searches": one ranking per --kb target; "springs": the ranking of a
+         * single target; "range": without --kb */
+        json_t *root = j ? cli_jpack("{s:s, s:o}", "status", "ok",
+                                     target[0] > 0 ? "springs" : "range", j)
+                         : cli_jpack("{s:s}", "status", "ok");
+        if (target[0] > 0)
+            json_object_set_new(root, "searches", searches);
+        else
+            json_decref(searches);
+        return cli_emit_json(root);
+    }
     return cli_out_emit(&o);
 }

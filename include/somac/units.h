@@ -41,9 +41,23 @@ int somac_parse_quantity(const char *text, somac_quantity q, double *value,
  * range", naming value and limit) and a nonzero |value| at least the
  * smallest normal double ("too small"; an underflow is never "not finite"). */
 
-/* Parse a range "FROM:TO:STEP" of quantity q (units allowed on each number)
- * into r = {from, to, step} [SI]; with def_step > 0, "FROM:TO" is accepted
- * too and takes that step.  FROM must not exceed TO and STEP must be
+/* Parse a comma list of quantity q ("0.1, 0.15 mm", "1.28e-5,4.77e-5") into
+ * v[0 .. *count), at most max (<= SOMAC_MAX_LIST) items.  One unit for the
+ * whole list: a bare item takes the unit the other items carry ("12.7, 47.7,
+ * 60.9 uN m/rad" is three stiffnesses in uN m/rad; "1, 2cm, 3cm" three in
+ * cm); items may carry their own units; a bare nonzero item in a list whose
+ * items carry different units is an error (ambiguous).  Without any unit a
+ * bare number is SI.  si_bare (may be NULL; max entries) gets 1 for each
+ * item taken as a bare SI number, for "a bare number is SI" hints.
+ * Messages read "value K: <why>" (K from 1), or "more than MAX values". */
+#define SOMAC_MAX_LIST 256
+int somac_parse_list(const char *text, somac_quantity q, double *v, int max, int *count,
+                     int *si_bare, char *msg, size_t msglen);
+
+/* Parse a range "FROM:TO:STEP" of quantity q into r = {from, to, step} [SI],
+ * with the unit rule of somac_parse_list() ("90:120:10deg" and
+ * "90deg:120deg:10deg" are the same range); with def_step > 0, "FROM:TO" is
+ * accepted too and takes that step.  FROM must not exceed TO and STEP must be
  * positive.  The one range syntax of the CLI (sweep axes, gamma, spring
  * grids); messages: "expected FROM:TO:STEP", "FROM: <why>", "FROM (a) is
  * greater than TO (b)", "STEP must be positive", "range too long". */

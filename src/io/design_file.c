@@ -114,7 +114,9 @@ static int handler(void *user, const char *section, const char *name, const char
              somac_sanitize(name, t2, sizeof t2));
     int k = somac__key_find(section, name);
     if (k < 0) {
-        record(L, L->line, "%s: unknown key", full);
+        snprintf(full, sizeof full, "%s.%s", section, name);
+        somac__key_unknown(full, sub, sizeof sub);
+        record(L, L->line, "%s", sub);
         return 0;
     }
     if (L->seen[k]) {
@@ -172,14 +174,8 @@ int somac_design_set(somac_design *d, const char *assign, char *msg, size_t n)
     memcpy(full, assign, (size_t)(eq - assign));
     full[eq - assign] = '\0';
     int k = somac__key_lookup(assign, (size_t)(eq - assign));
-    if (k < 0) {
-        int near = somac__key_nearest(full);
-        if (near >= 0)
-            return somac__msg(msg, n, "%s: unknown key (did you mean %s.%s?)",
-                              somac_sanitize(full, t, sizeof t), somac__keys[near].section,
-                              somac__keys[near].name);
-        return somac__msg(msg, n, "%s: unknown key", somac_sanitize(full, t, sizeof t));
-    }
+    if (k < 0)
+        return somac__key_unknown(full, msg, n);
     somac_design tmp = *d;
     if (somac__key_set(&tmp, k, eq + 1, sub, sizeof sub))
         return somac__msg(msg, n, "%s: %s", full, sub);

@@ -18,6 +18,14 @@
 /* units.c: the range check of somac_parse_quantity() on an SI value v
  * (text, sanitised, names it in the message). */
 int somac__check_magnitude(double v, somac_quantity q, const char *text, char *msg, size_t n);
+/* "an" before a word that starts with a vowel ("an elastic modulus"), else
+ * "a": the article of the messages built with "a %s". */
+const char *somac__article(const char *word);
+/* somac_parse_list() with separator sep; labels (NULL: "value K") name the
+ * items in messages. */
+int somac__list_parse(const char *text, somac_quantity q, char sep,
+                      const char *const *labels, double *v, int max, int *count,
+                      int *si_bare, char *msg, size_t n);
 
 /* text.c: a whole text file into *buf (NUL-terminated, free()), for every
  * reader: refuses a directory ("is a directory"), a file over max bytes and
@@ -68,6 +76,9 @@ int somac__key_lookup(const char *text, size_t len);
 int somac__key_set(somac_design *d, int k, const char *text, char *msg, size_t n);
 /* The key whose "section.key" is nearest full (at most 3 edits), or -1. */
 int somac__key_nearest(const char *full);
+/* "section.key: unknown key (did you mean field.strength?)" for the
+ * unknown key full (echoed sanitised); returns SOMAC_EINVAL. */
+int somac__key_unknown(const char *full, char *msg, size_t n);
 /* The source spec as a whole (keys.c): -1 if good, else the key to blame. */
 int somac__source_spec_check(const somac_source_spec *sp, char *msg, size_t n);
 /* As somac_design_check(), also giving the index of the offending key. */

@@ -121,18 +121,6 @@ static int bare_number(const char *text)
     return *end == '\0';
 }
 
-/* The unit after the number in text ("" when none): blanks trimmed. */
-static const char *unit_of(const char *text)
-{
-    char *end;
-    strtod(text, &end);
-    if (end == text)
-        return "";
-    while (*end == ' ' || *end == '\t')
-        end++;
-    return end;
-}
-
 int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t n)
 {
     const somac__key *k = &somac__keys[ki];
@@ -190,32 +178,17 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
         }
         double xyz[3];
         int cnt = 0;
-        const char *p = text;
-        for (;;) {
-            const char *comma = strchr(p, ',');
-            size_t len = comma ? (size_t)(comma - p) : strlen(p);
-            char item[64], sub[160];
-            if (cnt == 3 || len >= sizeof item)
-                return somac__msg(msg, n, "expected %s", k->type == SOMAC__KEY_AIM
-                           ? "'tip' or 'Y, Z' (lengths)" : "'Y, Z' (lengths)");
-            memcpy(item, p, len);
-            item[len] = '\0';
-            while (len && (item[len - 1] == ' ' || item[len - 1] == '\t'))
-                item[--len] = '\0';
-            const char *it = item;
-            while (*it == ' ' || *it == '\t')
-                it++;
-            if (somac_parse_quantity(it, k->q, &xyz[cnt], sub, sizeof sub))
-                return somac__msg(msg, n, "value %d: %s", cnt + 1, sub);
-            if (!(fabs(xyz[cnt]) <= k->hi))
-                return somac__msg(msg, n, "value %d: %g %s is outside -%g..%g %s", cnt + 1,
-                           xyz[cnt] * k->scale, k->unit, k->hi * k->scale, k->hi * k->scale,
+        const char *want = k->type == SOMAC__KEY_AIM ? "'tip' or 'Y, Z' (lengths)"
+                           : k->type == SOMAC__KEY_TRIPLE ? "'X, Y, Z'" : "'Y, Z' (lengths)";
+        char sub[200];
+        if (somac__list_parse(text, k->q, ',', NULL, xyz, 3, &cnt, NULL, sub, sizeof sub))
+            return strstr(sub, "more than") == sub ? somac__msg(msg, n, "expected %s", want)
+                                                   : somac__msg(msg, n, "%s", sub);
+        for (int i = 0; i < cnt; i++)
+            if (!(fabs(xyz[i]) <= k->hi))
+                return somac__msg(msg, n, "value %d: %g %s is outside -%g..%g %s", i + 1,
+                           xyz[i] * k->scale, k->unit, k->hi * k->scale, k->hi * k->scale,
                            k->unit);
-            cnt++;
-            if (!comma)
-                break;
-            p = comma + 1;
-        }
         if (k->type == SOMAC__KEY_TRIPLE) {
             if (cnt != 3)
                 return somac__msg(msg, n, "expected 'X, Y, Z'");
@@ -226,8 +199,7 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
             return somac__msg(msg, n, "the point lies %g mm off the bending plane: x must be 0 "
                        "(give 'Y, Z')", xyz[0] * 1e3);
         if (cnt < 2)
-            return somac__msg(msg, n, "expected %s", k->type == SOMAC__KEY_AIM
-                       ? "'tip' or 'Y, Z' (lengths)" : "'Y, Z' (lengths)");
+            return somac__msg(msg, n, "expected %s", want);
         double *out = k->type == SOMAC__KEY_AIM
                           ? (double *)((char *)d + offsetof(somac_design, source.aim))
                           : (double *)base;
@@ -237,43 +209,17 @@ int somac__key_set(somac_design *d, int ki, const char *text, char *msg, size_t 
             *(int *)base = 0;
         return SOMAC_OK;
     }
-    /* comma list of stiffnesses; a unit on the last value alone applies to
-     * every bare value ("12.7, 47.7, 60.9 uN m/rad") */
+    /* comma list of stiffnesses, one unit for the list ("12.7, 47.7, 60.9
+     * uN m/rad"; somac_parse_list()) */
     double vals[SOMAC_MAX_SEGMENTS];
-    int cnt = 0;
-    const char *p = text;
-    const char *last = strrchr(text, ',');
-    char lunit[32] = "";
-    if (last && strlen(unit_of(last + 1)) < sizeof lunit)
-        strcpy(lunit, unit_of(last + 1));
-    for (;;) {
-        const char *comma = strchr(p, ',');
-        size_t len = comma ? (size_t)(comma - p) : strlen(p);
-        char item[64];
-        if (len >= sizeof item)
-            return somac__msg(msg, n, "list item %d is too long", cnt + 1);
-        if (cnt == SOMAC_MAX_SEGMENTS)
-            return somac__msg(msg, n, "more than %d values", SOMAC_MAX_SEGMENTS);
-        memcpy(item, p, len);
-        item[len] = '\0';
-        char sub[160], withunit[128];
-        const char *it = item;
-        int bare = bare_number(item);
-        if (bare && lunit[0]) {
-            snprintf(withunit, sizeof withunit, "%s %s", item, lunit);
-            it = withunit;
-        }
-        if (somac_parse_quantity(it, k->q, &v, sub, sizeof sub))
-            return somac__msg(msg, n, "value %d: %s", cnt + 1, sub);
-        if (!in_range(k, v))
-            return somac__msg(msg, n, "value %d: %g N m/rad is outside (0, 1) N m/rad%s",
-                       cnt + 1, v, bare && !lunit[0] ? " (a bare number is SI; give a unit, "
-                                        "e.g. '12.7 uN m/rad' or '12.7e-6')" : "");
-        vals[cnt++] = v;
-        if (!comma)
-            break;
-        p = comma + 1;
-    }
+    int cnt, si_bare[SOMAC_MAX_SEGMENTS];
+    if (somac_parse_list(text, k->q, vals, SOMAC_MAX_SEGMENTS, &cnt, si_bare, msg, n))
+        return SOMAC_EINVAL;
+    for (int i = 0; i < cnt; i++)
+        if (!in_range(k, vals[i]))
+            return somac__msg(msg, n, "value %d: %g N m/rad is outside (0, 1) N m/rad%s", i + 1,
+                              vals[i], si_bare[i] ? " (a bare number is SI; give a unit, "
+                              "e.g. '12.7 uN m/rad' or '12.7e-6')" : "");
     memcpy(d->stiffness, vals, sizeof(double) * (size_t)cnt);
     d->n_stiffness = cnt;
     return SOMAC_OK;
@@ -318,6 +264,17 @@ int somac__key_nearest(const char *full)
         }
     }
     return best;
+}
+
+int somac__key_unknown(const char *full, char *msg, size_t n)
+{
+    char t[SOMAC_SANITIZE_MAX];
+    int near = somac__key_nearest(full);
+    somac_sanitize(full, t, sizeof t);
+    if (near >= 0)
+        return somac__msg(msg, n, "%s: unknown key (did you mean %s.%s?)", t,
+                          somac__keys[near].section, somac__keys[near].name);
+    return somac__msg(msg, n, "%s: unknown key", t);
 }
 
 int somac__design_check(const somac_design *d, int *key, char *msg, size_t n)

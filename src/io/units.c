@@ -57,6 +57,11 @@ const char *somac_quantity_name(somac_quantity q)
     return "quantity";
 }
 
+const char *somac__article(const char *word)
+{
+    return word && strchr("aeiouAEIOU", word[0]) && word[0] ? "an" : "a";
+}
+
 static const char *si_name(somac_quantity q)
 {
     static const char *si[] = {"", "m", "T", "rad", "N m/rad", "kg", "Pa", "N/m", "px", "A", "m/s2", "kg/m3"};
@@ -178,9 +183,10 @@ int somac_parse_quantity(const char *text, somac_quantity q, double *value,
         if (units[i].q != q) {
             if (q == SOMAC_Q_NUMBER)
                 return somac__msg(msg, n, "'%s' has a unit; expected a plain number", t);
-            return somac__msg(msg, n, "unit '%s' is a %s unit; expected a %s (SI: %s)", ut,
-                              somac_quantity_name(units[i].q), somac_quantity_name(q),
-                              si_name(q));
+            return somac__msg(msg, n, "unit '%s' is %s %s unit; expected %s %s (SI: %s)", ut,
+                              somac__article(somac_quantity_name(units[i].q)),
+                              somac_quantity_name(units[i].q), somac__article(somac_quantity_name(q)),
+                              somac_quantity_name(q), si_name(q));
         }
         scale = units[i].scale;
     }
@@ -201,29 +207,118 @@ int somac_parse_quantity(const char *text, somac_quantity q, double *value,
     return SOMAC_OK;
 }
 
+/* The unit after the number in item, blanks and '*' removed, into u ("" when
+ * bare); 0 when item does not start with a number. */
+static int item_unit(const char *item, char *u, size_t n)
+{
+    char *end;
+    size_t k = 0;
+    strtod(item, &end);
+    u[0] = '\0';
+    if (end == item)
+        return 0;
+    for (const char *c = end; *c && k + 1 < n; c++)
+        if (!isspace((unsigned char)*c) && *c != '*')
+            u[k++] = *c;
+    u[k] = '\0';
+    return 1;
+}
+
+int somac__list_parse(const char *text, somac_quantity q, char sep,
+                      const char *const *labels, double *v, int max, int *count,
+                      int *si_bare, char *msg, size_t n)
+{
+    enum { ITEM = 64 };
+    char item[SOMAC_MAX_LIST][ITEM], lab[32];
+    int cnt = 0;
+    if (max > SOMAC_MAX_LIST)
+        max = SOMAC_MAX_LIST;
+    for (const char *p = text;;) {
+        const char *end = strchr(p, sep);
+        size_t len = end ? (size_t)(end - p) : strlen(p);
+        if (cnt == max)
+            return max == 1 ? somac__msg(msg, n, "expected one value, not a list")
+                            : somac__msg(msg, n, "more than %d values", max);
+        while (len && isspace((unsigned char)*p))
+            p++, len--;
+        while (len && isspace((unsigned char)p[len - 1]))
+            len--;
+        if (len >= ITEM) {
+            if (labels)
+                return somac__msg(msg, n, "%s is too long", labels[cnt]);
+            return somac__msg(msg, n, "value %d is too long", cnt + 1);
+        }
+        memcpy(item[cnt], p, len);
+        item[cnt++][len] = '\0';
+        if (!end)
+            break;
+        p = end + 1;
+    }
+    /* one unit for the whole list: the unit the items that carry one agree on */
+    char lu[ITEM] = "", other[ITEM] = "", u[ITEM];
+    for (int i = 0; i < cnt; i++)
+        if (item_unit(item[i], u, sizeof u) && u[0]) {
+            if (!lu[0])
+                strcpy(lu, u);
+            else if (strcmp(lu, u) && !other[0])
+                strcpy(other, u);
+        }
+    for (int i = 0; i < cnt; i++) {
+        char sub[200], withunit[2 * ITEM + 2], t[SOMAC_SANITIZE_MAX];
+        const char *it = item[i];
+        int bare = item_unit(item[i], u, sizeof u) && !u[0];
+        if (labels)
+            snprintf(lab, sizeof lab, "%s", labels[i]);
+        else
+            snprintf(lab, sizeof lab, "value %d", i + 1);
+        if (bare && other[0] && strtod(item[i], NULL) != 0.0) {
+            char t1[SOMAC_SANITIZE_MAX], t2[SOMAC_SANITIZE_MAX];
+            return somac__msg(msg, n, "%s: '%s' has no unit and the others mix '%s' and '%s': "
+                              "give it one", lab, somac_sanitize(item[i], t, sizeof t),
+                              somac_sanitize(lu, t1, sizeof t1),
+                              somac_sanitize(other, t2, sizeof t2));
+        }
+        if (bare && lu[0] && !other[0]) {
+            snprintf(withunit, sizeof withunit, "%.63s %.63s", item[i], lu);
+            it = withunit;
+        }
+        if (somac_parse_quantity(it, q, &v[i], sub, sizeof sub))
+            return somac__msg(msg, n, "%s: %s", lab, sub);
+        if (si_bare)
+            si_bare[i] = bare && !lu[0];
+    }
+    *count = cnt;
+    return SOMAC_OK;
+}
+
+int somac_parse_list(const char *text, somac_quantity q, double *v, int max, int *count,
+                     int *si_bare, char *msg, size_t n)
+{
+    return somac__list_parse(text, q, ',', NULL, v, max, count, si_bare, msg, n);
+}
+
 int somac_range_parse(const char *text, somac_quantity q, double def_step, double r[3],
                       char *msg, size_t n)
 {
     const char *form = def_step > 0 ? "FROM:TO[:STEP]" : "FROM:TO:STEP";
-    char buf[128];
-    if (strlen(text) >= sizeof buf)
+    if (strlen(text) >= 128)
         return somac__msg(msg, n, "range too long");
-    strcpy(buf, text);
-    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
-    if (!c1 || (!c2 && !(def_step > 0)) || (c2 && strchr(c2 + 1, ':')))
+    int colons = 0;
+    for (const char *c = text; *c; c++)
+        colons += *c == ':';
+    if (colons < 1 || colons > 2 || (colons == 1 && !(def_step > 0)))
         return somac__msg(msg, n, "expected %s", form);
-    *c1 = '\0';
-    if (c2)
-        *c2 = '\0';
-    const char *part[3] = {buf, c1 + 1, c2 ? c2 + 1 : NULL};
     static const char *const label[3] = {"FROM", "TO", "STEP"};
     double v[3] = {0, 0, def_step};
-    char sub[200];
-    for (int i = 0; i < 3 && part[i]; i++)
-        if (somac_parse_quantity(part[i], q, &v[i], sub, sizeof sub))
-            return somac__msg(msg, n, "%s: %s", label[i], sub);
+    int cnt;
+    if (somac__list_parse(text, q, ':', label, v, 3, &cnt, NULL, msg, n))
+        return SOMAC_EINVAL;
     if (v[0] > v[1]) {
-        char t0[SOMAC_SANITIZE_MAX], t1[SOMAC_SANITIZE_MAX];
+        char t0[SOMAC_SANITIZE_MAX], t1[SOMAC_SANITIZE_MAX], part[2][64];
+        const char *c1 = strchr(text, ':'), *c2 = strchr(c1 + 1, ':');
+        snprintf(part[0], sizeof part[0], "%.*s", (int)(c1 - text), text);
+        snprintf(part[1], sizeof part[1], "%.*s", (int)(c2 ? c2 - c1 - 1 : (long)strlen(c1 + 1)),
+                 c1 + 1);
         return somac__msg(msg, n, "FROM (%s) is greater than TO (%s)",
                           somac_sanitize(part[0], t0, sizeof t0),
                           somac_sanitize(part[1], t1, sizeof t1));

@@ -156,8 +156,8 @@ static int parse_one(const char *text, somac_quantity q, int allow_rel, double a
     double v;
     if (len && buf[len - 1] == '%') {
         if (!allow_rel) {
-            snprintf(sub, n, "a relative (%%) tolerance is not allowed here; give a %s",
-                     somac_quantity_name(q));
+            snprintf(sub, n, "a relative (%%) tolerance is not allowed here; give %s %s",
+                     somac__article(somac_quantity_name(q)), somac_quantity_name(q));
             return -1;
         }
         buf[len - 1] = '\0';

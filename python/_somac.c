@@ -1651,7 +1651,7 @@ static PyObject *design_select_springs(DesignObject *self, PyObject *args, PyObj
     Py_END_ALLOW_THREADS
     Py_DECREF(b);
     if (st) {
-        free(items);
+        somac_catalogue_free(items);
         return raise_status(st, msg);
     }
     double col[8][SOMAC_MAX_SEGMENTS];
@@ -1669,7 +1669,7 @@ static PyObject *design_select_springs(DesignObject *self, PyObject *args, PyObj
         PyList_SET_ITEM(ids, n, PyUnicode_FromString(it->id));
         PyList_SET_ITEM(meas, n, PyBool_FromLong(it->kc_measured > 0));
     }
-    free(items);
+    somac_catalogue_free(items);
     if (ids && meas) {
         for (int n = 0; n < N; n++)
             if (!PyList_GET_ITEM(ids, n))
@@ -2558,7 +2558,7 @@ static PyObject *f_read_catalog(PyObject *m, PyObject *arg)
         PyList_SET_ITEM(stock, i, PyLong_FromLong(it[i].stock));
         PyList_SET_ITEM(line, i, PyLong_FromLong(it[i].line));
     }
-    free(it);
+    somac_catalogue_free(it);
     for (int k = 0; k < 8; k++)
         if (!fail && PyDict_SetItemString(out, names[k], cols[k]))
             fail = 1;
@@ -2667,7 +2667,7 @@ static PyObject *f_spring_search(PyObject *m, PyObject *args, PyObject *kw)
         if (dset(out, flags[k], a))
             Py_CLEAR(out);
     }
-    free(cs);
+    somac_spring_candidates_free(cs);
     return out;
 }
 

@@ -143,3 +143,20 @@ add_test(NAME phantom_data_reproducible
 add_test(NAME bench_smoke
          COMMAND sh -c "$<TARGET_FILE:somac_bench> --repeat 1 && $<TARGET_FILE:somac_bench_field> --repeat 1 && $<TARGET_FILE:somac_bench_push> --repeat 1 && $<TARGET_FILE:somac_bench_tolerance> 200 1")
 set_tests_properties(bench_smoke PROPERTIES TIMEOUT 600)
+
+# The one error convention and the free functions of the public API (issue 12).
+add_executable(test_api test_api.c)
+target_link_libraries(test_api PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_api COMMAND test_api)
+set_tests_properties(test_api PROPERTIES ENVIRONMENT "CK_FORK=no")
+
+# The README's C programs, compiled with -std=c11 -Wall -Wextra -Werror against
+# an install into a temporary prefix and run there (issue 12).
+if(SOMAC_SANITIZE)
+  set(SOMAC_README_CFLAGS "-fsanitize=address,undefined")
+else()
+  set(SOMAC_README_CFLAGS "")
+endif()
+add_test(NAME readme_c_snippets
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_readme_c.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_C_COMPILER} "${SOMAC_README_CFLAGS}")

@@ -262,7 +262,7 @@ START_TEST(catalogue)
     ck_assert(it[1].kc_measured == 265.93 && fabs(it[1].kc - 265.93) < 1e-12);
     ck_assert(fabs(it[1].kb - somac_spring_kb_from_kc(265.93, 1.25e-3, 200e9, 0.3)) < 1e-18);
     ck_assert_int_eq(it[1].line, 4);
-    free(it);
+    somac_catalogue_free(it);
     /* ids of any length: two that agree in their first 40 characters differ */
     char text[600], id1[80], id2[80];
     memset(id1, 'S', 70);
@@ -277,7 +277,7 @@ START_TEST(catalogue)
     ck_assert_int_eq(n, 2);
     ck_assert_str_eq(it[0].id, id1);
     ck_assert_str_eq(it[1].id, id2);
-    free(it);
+    somac_catalogue_free(it);
     static const struct {
         const char *text, *needle;
     } bad[] = {
@@ -347,12 +347,12 @@ START_TEST(search_grid)
         if (i)
             ck_assert(cs[i - 1].error <= cs[i].error);
     }
-    free(cs);
+    somac_spring_candidates_free(cs);
     /* target 0: sorted by k_b, so the ends bound the reachable range */
     ck_assert_int_eq(somac_spring_search(&base, &d, &g, 0, &cs, &n, msg, sizeof msg), SOMAC_OK);
     for (int i = 1; i < n; i++)
         ck_assert(cs[i - 1].props.kb <= cs[i].props.kb);
-    free(cs);
+    somac_spring_candidates_free(cs);
     /* nothing feasible: magnets thinner than any outer diameter of the grid */
     d.magnet_diameter = 0.5e-3;
     ck_assert_int_eq(somac_spring_search(&base, &d, &g, target, &cs, &n, msg, sizeof msg),

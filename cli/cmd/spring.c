@@ -306,7 +306,7 @@ int cmd_spring(int argc, char **argv)
                         hi->spring.wire * 1e3, hi->spring.outer * 1e3, hi->spring.coils);
             }
         }
-        free(cs);
+        somac_spring_candidates_free(cs);
         if (ntarget > 1) {
             json_decref(j);
             j = NULL;

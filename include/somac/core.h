@@ -12,6 +12,35 @@
  * thread makes a `somac *` call on it at the same time.  Different contexts
  * are independent.  somac_create() switches GSL's error handler off, a
  * process-wide GSL setting: create the first context before starting threads.
+ *
+ * Errors: one convention for the whole API (every somac/ header).
+ *   1. Every call that can fail returns an int from somac_status: SOMAC_OK (0)
+ *      or a negative code.  The field layer's SOMAC_FIELD_* (somac/field.h,
+ *      which is usable without this header) are the same numbers.  A call
+ *      that returns a count returns it (>= 0) or a negative code
+ *      (somac_centreline(), somac_lumen_detect(), somac_field_line()).
+ *   2. The one-line reason goes to the object the call is about:
+ *      - a call on a context (`somac *s`) records the status and the reason
+ *        on s: somac_status_of(s), somac_errmsg(s), valid until the next
+ *        call that takes `somac *`; a success sets SOMAC_OK;
+ *      - a call on a tolerance study records them on the study
+ *        (somac_tol_status(), somac_tol_errmsg()); a push on its result
+ *        (somac_push_result.msg);
+ *      - every other call that can fail takes `char *msg, size_t msglen` as
+ *        its last two parameters and writes the reason there on failure,
+ *        NUL-terminated and cut to msglen; msg may be NULL (or msglen 0).
+ *      The few numerical calls with neither (somac_source_eval(),
+ *      somac_triangulate(), somac_efficiency_of(), somac_push_stability(),
+ *      the writers to a FILE *) fail only as their comment says: an
+ *      argument outside its domain (SOMAC_EINVAL) or a failed write.
+ *   3. Calls that cannot fail return their value: names, counts, derived
+ *      quantities, a lookup's index or -1 when not found (somac_key_index(),
+ *      somac_csv_find()), a test's 1 or 0.
+ *   4. Every call that allocates names its free function in its header
+ *      (somac_free(), somac_source_free(), somac_csv_free(),
+ *      somac_catalogue_free(), somac_spring_candidates_free(), ...); each
+ *      free accepts NULL.  Nothing the library returns is freed with free().
+ * The library never prints and never exits.
  */
 #ifndef SOMAC_CORE_H
 #define SOMAC_CORE_H

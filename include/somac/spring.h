@@ -3,7 +3,7 @@
  *
  * Ownership: somac_catalogue_read() allocates its items (free with
  * somac_catalogue_free()); somac_spring_search() allocates its result array
- * (free with free()).  somac_select_springs(),
+ * (free with somac_spring_candidates_free()).  somac_select_springs(),
  * somac_spring_measure() and somac_selection_cost_of() allocate working
  * memory (the last a context) and free it before returning.  Everything else is pure and
  * allocates nothing.  No shared context: all calls are safe from any thread
@@ -84,11 +84,14 @@ typedef struct somac_spring_candidate {
  * magnets, solid height below l_s), with E and nu of base, sorted by error:
  * nearest the target k_b [N m/rad] first, or, with target 0, by k_b (so
  * (*out)[0] and (*out)[*n - 1] bound the reachable range).  *out is
- * allocated (free()).  SOMAC_EINVAL for a bad grid or more than a million
+ * allocated: free it with somac_spring_candidates_free() (on failure *out is
+ * NULL).  SOMAC_EINVAL for a bad grid or more than a million
  * combinations, SOMAC_EDESIGN when no spring is feasible. */
 int somac_spring_search(const somac_spring *base, const somac_design *d,
                         const somac_spring_grid *g, double target,
                         somac_spring_candidate **out, int *n, char *msg, size_t msglen);
+/* Free the array of somac_spring_search() (NULL is allowed). */
+void somac_spring_candidates_free(somac_spring_candidate *c);
 
 /* A catalogue of springs (CSV with columns id, wire [mm], outer [mm], coils,
  * and optional stock (default 1) and kc [N/m] (measured; empty = from

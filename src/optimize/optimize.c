@@ -58,7 +58,7 @@ static double nearest_ekb(const opt_ctx *c, const somac_design *d, double kb)
     int n = 0;
     if (somac_spring_search(&sp, d, &g, kb, &cs, &n, NULL, 0) == SOMAC_OK && n > 0)
         best = cs[0].error;
-    free(cs);
+    somac_spring_candidates_free(cs);
     return best;
 }
 

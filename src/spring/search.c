@@ -102,3 +102,8 @@ int somac_spring_search(const somac_spring *base, const somac_design *d,
     *n = nc;
     return SOMAC_OK;
 }
+
+void somac_spring_candidates_free(somac_spring_candidate *c)
+{
+    free(c);
+}

@@ -155,10 +155,11 @@ int cmd_efficiency(int argc, char **argv)
         cell(o.f, okb[i], eb[i].propulsion_mean, eb[i].propulsion_sd);
         fputc('\n', o.f);
     }
-    int nfail = 0, nover = 0;
+    int nfail = 0, nover = 0, nstraight = 0;
     double over_g = 0.0;
     for (int i = 0; i < gam.n; i++) {
         nfail += !oka[i] + !okb[i];
+        nstraight += (oka[i] && !ea[i].bending_defined) + (okb[i] && !eb[i].bending_defined);
         for (int k = 0; k < 2; k++) {
             const somac_efficiency *e = k ? &eb[i] : &ea[i];
             if ((k ? okb[i] : oka[i]) && e->propulsion_mean > 1.0 + 5e-4) {
@@ -171,6 +172,9 @@ int cmd_efficiency(int argc, char **argv)
         fprintf(o.f, "\n  '-': the advancement did not converge (%d cases)%s\n", nfail,
                 gam.to > somac_design_gamma_max(&c.design) * (1 + 1e-9)
                     ? "; gamma past 2 alpha_d is outside the design's range" : "");
+    if (nstraight)
+        fprintf(o.f, "\n  '-' bending: the catheter stays straight there (as at gamma = 0), so the bending\n"
+                     "  efficiency is 0/0, undefined (%d cases)\n", nstraight);
     if (nover)
         fprintf(o.f, "\n  propulsion efficiency above 1 (first at gamma = %.1f deg): the tip moves along\n"
                      "  gamma by more than the push l_s + l_m there, because the bent section still\n"

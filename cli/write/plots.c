@@ -38,6 +38,15 @@ static const char *key_unit(const somac_axis *ax, double *scale)
 
 #define NUM(ok, v) ((ok) ? (v) : NAN)
 
+/* The design's value of an axis key for the design-point marker: a count key
+ * (spring.segments, swept with --redesign) has no real value, so its count
+ * (a "nan" in the script would stop gnuplot). */
+static double key_point(const somac_design *d, int key)
+{
+    double v = somac_key_value(d, key);
+    return isnan(v) ? (double)d->segments : v;
+}
+
 int plot_sweep(outdir *o, const char *name, const somac_sweep *sw, const somac_design *d)
 {
     char file[256], body[4096];
@@ -91,12 +100,12 @@ int plot_sweep(outdir *o, const char *name, const somac_sweep *sw, const somac_d
     char xl[128], yl[128];
     if (sw->naxes == 1) {
         mx = 2 * d->design_angle * RAD2DEG;
-        my = somac_key_value(d, sw->axis[0].key) * s0;
+        my = key_point(d, sw->axis[0].key) * s0;
         snprintf(xl, sizeof xl, "target direction {/Symbol g} [deg]");
         snprintf(yl, sizeof yl, "%s [%s]", key_symbol(sw->axis[0].name), u0);
     } else {
-        mx = somac_key_value(d, sw->axis[0].key) * s0;
-        my = somac_key_value(d, sw->axis[1].key) * s1;
+        mx = key_point(d, sw->axis[0].key) * s0;
+        my = key_point(d, sw->axis[1].key) * s1;
         snprintf(xl, sizeof xl, "%s [%s]", key_symbol(sw->axis[0].name), u0);
         snprintf(yl, sizeof yl, "%s [%s]", key_symbol(sw->axis[1].name), u1);
     }

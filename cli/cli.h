@@ -60,6 +60,10 @@ int cli_list(const char *cmd, const char *opt, const char *text, somac_quantity 
  * An exit code. */
 int cli_bare_hint(const char *cmd, const char *opt, const double *v, const int *si_bare, int n,
                   double max, const char *unit, double scale, const char *what);
+/* A positive relative error "10%" or "0.1" of option --opt into *v (0.1); an
+ * exit code ("CMD: --OPT 'x' is not a positive relative error (e.g. EXAMPLE)"). */
+int cli_relative(const char *cmd, const char *opt, const char *text, const char *example,
+                 double *v);
 /* Parse an angle ("130deg", "2.27 rad", bare = rad). */
 int cli_angle(const char *opt, const char *text, double *v);
 

@@ -128,6 +128,27 @@ int cli_bare_hint(const char *cmd, const char *opt, const double *v, const int *
     return EXIT_OK;
 }
 
+int cli_relative(const char *cmd, const char *opt, const char *text, const char *example,
+                 double *v)
+{
+    char *end;
+    errno = 0;
+    double r = strtod(text, &end);
+    while (end != text && *end == ' ')
+        end++;
+    if (end != text && *end == '%' && end[1] == '\0')
+        r /= 100.0;
+    else if (end == text || *end != '\0')
+        r = -1.0;
+    if (!(r > 0.0) || !isfinite(r) || errno == ERANGE) {
+        cli_error("%s: --%s '%s' is not a positive relative error (e.g. %s)", cmd, opt,
+                  cli_q(text), example);
+        return EXIT_USAGE;
+    }
+    *v = r;
+    return EXIT_OK;
+}
+
 int cli_bare_number(const char *text)
 {
     char *end;

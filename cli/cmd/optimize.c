@@ -41,6 +41,8 @@ static int parse_free(const char *text, int *mask)
     for (char *save = NULL, *w = strtok_r(buf, ",", &save); w; w = strtok_r(NULL, ",", &save)) {
         while (*w == ' ')
             w++;
+        for (size_t k = strlen(w); k && w[k - 1] == ' '; k--)
+            w[k - 1] = '\0';
         if (!strcmp(w, "field.beta") || !strcmp(w, "beta"))
             *mask |= SOMAC_OPT_BETA;
         else if (!strcmp(w, "field.strength") || !strcmp(w, "field"))
@@ -123,19 +125,8 @@ int cmd_optimize(int argc, char **argv)
             return EXIT_USAGE;
         }
     }
-    if (ekb_s) {
-        char *end;
-        o.ekb_max = strtod(ekb_s, &end);
-        if (end != ekb_s && *end == '%' && end[1] == '\0')
-            o.ekb_max /= 100.0;
-        else if (end == ekb_s || *end)
-            o.ekb_max = -1;
-        if (!(o.ekb_max > 0.0) || !isfinite(o.ekb_max)) {
-            cli_error("optimize: --ekb '%s' is not a positive relative error (e.g. 5%% or 0.05)",
-                      cli_q(ekb_s));
-            return EXIT_USAGE;
-        }
-    }
+    if (ekb_s && (rc = cli_relative("optimize", "ekb", ekb_s, "5% or 0.05", &o.ekb_max)))
+        return rc;
     if (max_s) {
         char *end;
         long m = strtol(max_s, &end, 10);

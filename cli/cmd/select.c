@@ -66,19 +66,8 @@ int cmd_select(int argc, char **argv)
         return EXIT_USAGE;
     }
     double tol = 0.10;
-    if (tol_s) {
-        char *end;
-        tol = strtod(tol_s, &end);
-        if (end != tol_s && *end == '%' && end[1] == '\0')
-            tol /= 100.0;
-        else if (end == tol_s || *end != '\0')
-            tol = -1.0;
-        if (!(tol > 0.0) || !isfinite(tol)) {
-            cli_error("select: --tolerance '%s' is not a positive relative error (e.g. 10%% or 0.1)",
-                      cli_q(tol_s));
-            return EXIT_USAGE;
-        }
-    }
+    if (tol_s && (rc = cli_relative("select", "tolerance", tol_s, "10% or 0.1", &tol)))
+        return rc;
     const somac_design *d = &c.design;
     int N = d->segments;
     double kb[SOMAC_MAX_SEGMENTS], kstar[SOMAC_MAX_SEGMENTS];

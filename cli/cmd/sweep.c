@@ -58,6 +58,10 @@ int cmd_sweep(int argc, char **argv)
             cli_error("sweep: --vary %s", msg);
             return EXIT_USAGE;
         }
+    for (int i = 0; i < nvary && !redesign; i++) /* issue 12: beta enters only the design */
+        if (axes[i].key == somac_key_index("field.beta"))
+            cli_warn("sweep: field.beta enters only the stiffness design: with k_b held at "
+                     "the design's the rows do not change; --redesign re-runs the design per case");
     if (nvary == 2 && axes[0].key == axes[1].key) {
         cli_error("sweep: --vary names %s twice", axes[0].name);
         return EXIT_USAGE;

@@ -64,6 +64,9 @@ int cli_bare_hint(const char *cmd, const char *opt, const double *v, const int *
  * exit code ("CMD: --OPT 'x' is not a positive relative error (e.g. EXAMPLE)"). */
 int cli_relative(const char *cmd, const char *opt, const char *text, const char *example,
                  double *v);
+/* 1 if text is numbers alone ("0:120:10", "1,2"), not one unit in it: a
+ * range or list of bare (SI) numbers, for "did you mean ...deg?" hints. */
+int cli_bare_text(const char *text);
 /* Parse an angle ("130deg", "2.27 rad", bare = rad). */
 int cli_angle(const char *opt, const char *text, double *v);
 

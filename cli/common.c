@@ -149,6 +149,19 @@ int cli_relative(const char *cmd, const char *opt, const char *text, const char 
     return EXIT_OK;
 }
 
+int cli_bare_text(const char *text)
+{
+    int digits = 0;
+    for (const char *c = text; *c; c++) {
+        if (isalpha((unsigned char)*c) && *c != 'e' && *c != 'E')
+            return 0;
+        if (!isdigit((unsigned char)*c) && !strchr("+-.eE:, \t", *c))
+            return 0;
+        digits += isdigit((unsigned char)*c) != 0;
+    }
+    return digits > 0;
+}
+
 int cli_bare_number(const char *text)
 {
     char *end;
@@ -466,7 +479,12 @@ int cli_gamma_range(const char *cmd, const char *gamma_s, const somac_design *d,
         return EXIT_OK;
     }
     if (somac_gamma_axis_parse(gamma_s, gam, msg, sizeof msg)) {
-        cli_error("%s: --gamma %s", cmd, msg);
+        const char *why = strncmp(msg, "gamma: ", 7) ? msg : msg + 7;
+        if (cli_bare_text(gamma_s) && strstr(why, "must lie within"))
+            cli_error("%s: --gamma: %s: a bare number is SI (rad); did you mean %sdeg?", cmd, why,
+                      cli_q(gamma_s));
+        else
+            cli_error("%s: --gamma: %s", cmd, why);
         return EXIT_USAGE;
     }
     if (gam->to > gmax * (1.0 + 1e-9))

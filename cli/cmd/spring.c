@@ -56,6 +56,13 @@ static int range(const char *opt, const char *text, somac_quantity q, double def
         cli_error("spring: --%s: %s", opt, msg);
         return EXIT_USAGE;
     }
+    /* "--outer 1:1.5" is 1..1.5 m: no catheter spring */
+    if (q == SOMAC_Q_LENGTH && cli_bare_text(text) && r[1] > 0.01) {
+        cli_error("spring: --%s %s: a bare number is SI (%g..%g mm), implausible for a catheter "
+                  "spring; did you mean %smm?", opt, cli_q(text), r[0] * 1e3, r[1] * 1e3,
+                  cli_q(text));
+        return EXIT_USAGE;
+    }
     return EXIT_OK;
 }
 

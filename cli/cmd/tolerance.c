@@ -462,7 +462,7 @@ int tolerance_main(int argc, char **argv, const tolerance_par *par)
     if (!gamma_s) { /* the paper's experiments, 30..180 deg in 30 deg steps, within 0..2 alpha_d */
         double to = 30.0 * floor(fmin(180.0, gmax * RAD2DEG) / 30.0 + 1e-9);
         if (to < 30.0)
-            snprintf(defgam, sizeof defgam, "%.17gdeg", gmax * RAD2DEG);
+            snprintf(defgam, sizeof defgam, "%.17gdeg:%.17gdeg:1deg", gmax * RAD2DEG, gmax * RAD2DEG);
         else
             snprintf(defgam, sizeof defgam, "30deg:%.17gdeg:30deg", to);
         gamma_s = defgam;

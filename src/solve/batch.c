@@ -1,29 +1,43 @@
 /* batch.c -- somac_batch_stage(): the damped, bounded Newton of solve.c run
  * on many lanes at once (somac/batch.h).
  *
- * The lanes are taken in chunks of BL.  Their unknowns, residuals and
- * Jacobian terms are stored by unknown, then lane (structure of arrays), and
- * each step of the evaluation -- arc trigonometry and offsets (eq. 1), chain
- * poses (eq. 5), field and interaction torques (eqs. 4-8) -- is one loop over
- * the lanes under '#pragma omp simd'.  sin and cos there are glibc's libmvec
- * vector functions (_ZGVbN2v_sin, _ZGVdN4v_sin, _ZGVeN8v_sin, the cos and
- * atan2 ones (glibc >= 2.35), declared below under their scalar names; no
- * -ffast-math needed), so
- * the evaluation runs 2, 4 or 8 lanes per instruction (SSE2, AVX2, AVX-512).  The expressions are those of
- * model/chain.c, model/magnet.c and model/equilibrium.c written for a lane
- * (kept in the same order, so that only the vector sin and cos, within a few
- * ulp of the scalar ones, differ); tests/test_batch.c checks every lane
- * against the scalar solve.  The Newton logic per lane is solve.c's: the same
- * step (structured.c, the dense LU on a small pivot), line search, bounds and
- * final check; a lane that fails is solved again by somac__solve() from its
- * start value, fallback included.
+ * The lanes stream through W = 8 slots.  Each slot's unknowns, residuals,
+ * Jacobian terms and constants are stored by unknown, then slot (structure
+ * of arrays, the slot index innermost and contiguous), and every loop of the
+ * evaluation -- arc trigonometry and offsets (eq. 1), chain poses (eq. 5),
+ * field and interaction torques (eqs. 4-8) -- and of the O(t) bordered
+ * tridiagonal Newton step is one loop over the W slots, compiled with the
+ * width known (no remainder loop, no gathers, the pivoting and every
+ * per-slot decision by selects).  sin, cos and atan2 there are glibc's
+ * libmvec vector functions (_ZGVeN8v_sin, _ZGVdN4v_sin, _ZGVbN2v_sin, the
+ * cos and atan2 ones; glibc >= 2.35), declared below under their scalar
+ * names; no -ffast-math needed.  The whole slot loop is compiled for SSE2,
+ * AVX2 and AVX-512 (target_clones, the CPU's best chosen at load time; W = 8
+ * doubles is one AVX-512 register, two AVX2 ones, four SSE2 ones).
+ *
+ * All slots run in lock step, one round at a time: a slot at a new point
+ * tests convergence and takes its Newton step, then every slot evaluates its
+ * trial point (the line search's, or a new lane's start) in one vector
+ * evaluation, and each slot accepts, halves its own lambda or gives up.  A
+ * slot whose lane is done (converged, or failed) takes the next lane at
+ * once, so the slots stay full until the lanes run out and a hard lane only
+ * delays its own slot.
+ *
+ * The expressions are those of model/chain.c, model/magnet.c,
+ * model/equilibrium.c and solve/structured.c written for a slot (kept in the
+ * same order, so that only the vector sin, cos and atan2, within a few ulp of
+ * the scalar ones, differ); tests/test_batch.c checks every lane against the
+ * scalar solve.  The Newton logic per lane is solve.c's: the same step (the
+ * dense LU on a small pivot, lane by lane), line search, bounds and final
+ * check; a lane that fails is solved again by somac__solve() from its start
+ * value, fallback included.
  */
 #include <string.h>
 
 #include "solve_impl.h"
 #include "somac/batch.h"
 
-#define BL 16 /* lanes per chunk */
+#define W 8 /* slots (lanes side by side) */
 
 #if defined(__x86_64__) && defined(_OPENMP) && !defined(SOMAC_NO_MVEC)
 #pragma omp declare simd notinbranch
@@ -32,8 +46,6 @@ double somac__vsin(double) __asm__("sin");
 double somac__vcos(double) __asm__("cos");
 #pragma omp declare simd notinbranch
 double somac__vatan2(double, double) __asm__("atan2");
-/* the evaluation is compiled for SSE2 (2 lanes), AVX2 (4) and AVX-512 (8),
- * the CPU's best chosen at load time */
 #define SOMAC__CLONES __attribute__((target_clones("default", "avx2", "avx512f")))
 #else /* scalar fallback */
 #define somac__vsin sin
@@ -41,45 +53,50 @@ double somac__vatan2(double, double) __asm__("atan2");
 #define somac__vatan2 atan2
 #define SOMAC__CLONES
 #endif
+/* the helpers are inlined into the cloned slot loop (compiled for its ISA) */
+#define SOMAC__INL static inline __attribute__((always_inline))
 
-/* One chunk: the lanes' constants and problems. */
-typedef struct chunk {
-    int n, kind, t;               /* lanes, somac__kind, t */
-    double h[BL], ls[BL], mB[BL], kdip[BL]; /* model constants per lane */
-    double kb[SOMAC__NMAX][BL];
-    double ty[BL], tz[BL], gamma[BL], theta[BL];
-    somac__problem p[BL];
-} chunk;
+/* The slots' problems: constants per slot. */
+typedef struct slots {
+    int kind, t, nu;                       /* somac__kind, t, unknowns */
+    double h[W], ls[W], mB[W], kdip[W];    /* model constants [m], [m], [N m], [N m^3] */
+    double kb[SOMAC__NMAX][W];             /* k_b,i [N m/rad] */
+    double ty[W], tz[W], gamma[W], theta[W]; /* [m], [m], [rad], [rad] */
+    double lo[SOMAC__NMAX][W], hi[SOMAC__NMAX][W]; /* bounds [rad] */
+    double ftol[W];                        /* residual tolerance [rad] */
+    int max_iter[W];
+    somac__problem p[W];                   /* for the scalar fallbacks */
+} slots;
 
-/* Residuals F[row][lane] and Jacobian terms at x[unknown][lane]; bad[lane] is
- * non-zero where something is not finite. */
+/* Residuals F[row][slot] and Jacobian terms at x[unknown][slot]; bad[slot]
+ * is non-zero where something is not finite. */
 typedef struct evalout {
-    double F[SOMAC__NMAX][BL];
-    double c[SOMAC__NMAX][BL], e[SOMAC__NMAX][BL], a[SOMAC__NMAX][BL];
-    int bad[BL];
+    double F[SOMAC__NMAX][W];
+    double c[SOMAC__NMAX][W], e[SOMAC__NMAX][W], a[SOMAC__NMAX][W];
+    int bad[W];
 } evalout;
 
-SOMAC__CLONES static void batch_eval(const chunk *ch, double (*x)[BL], evalout *o)
+SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
 {
-    int n = ch->n, t = ch->t, adv = ch->kind == SOMAC__ADVANCE, align = adv && t >= 3;
+    int t = ch->t, adv = ch->kind == SOMAC__ADVANCE, align = adv && t >= 3;
     int off = adv; /* x[0] is theta */
-    double sa[SOMAC__NMAX][BL], ca[SOMAC__NMAX][BL];
-    double r0[SOMAC__NMAX][BL], r1[SOMAC__NMAX][BL], d0[SOMAC__NMAX][BL], d1[SOMAC__NMAX][BL];
-    double phi[SOMAC__NMAX][BL], cph[SOMAC__NMAX][BL], sph[SOMAC__NMAX][BL];
-    double p0[SOMAC__NMAX][BL], p1[SOMAC__NMAX][BL];
-    double st[BL], ct[BL], S[BL], bad[BL];
+    double sa[SOMAC__NMAX][W], ca[SOMAC__NMAX][W];
+    double r0[SOMAC__NMAX][W], r1[SOMAC__NMAX][W], d0[SOMAC__NMAX][W], d1[SOMAC__NMAX][W];
+    double cph[SOMAC__NMAX][W], sph[SOMAC__NMAX][W];
+    double p0[SOMAC__NMAX][W], p1[SOMAC__NMAX][W];
+    double phi0[W], st[W], ct[W], S[W], bad[W];
 
     /* arcs: chain.c, somac__arc_eval() */
     for (int i = 0; i < t; i++) {
         const double *al = x[off + i];
         /* GCC 12 if-converts no loop with a call: sin and cos on their own */
 #pragma omp simd
-        for (int k = 0; k < n; k++) {
+        for (int k = 0; k < W; k++) {
             sa[i][k] = somac__vsin(al[k]);
             ca[i][k] = somac__vcos(al[k]);
         }
 #pragma omp simd
-        for (int k = 0; k < n; k++) {
+        for (int k = 0; k < W; k++) {
             double a = al[k], s_ = sa[i][k], c_ = ca[i][k], a2 = a * a;
             double f1s = a * (0.5 - a2 / 24.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
             double df1s = 0.5 - a2 / 8.0 + a2 * a2 / 144.0 - a2 * a2 * a2 / 5760.0;
@@ -102,8 +119,8 @@ SOMAC__CLONES static void batch_eval(const chunk *ch, double (*x)[BL], evalout *
     /* poses: chain.c, somac__chain_arcs() */
     const double *thp = adv ? x[0] : ch->theta;
 #pragma omp simd
-    for (int k = 0; k < n; k++) {
-        phi[t][k] = 0.0;
+    for (int k = 0; k < W; k++) {
+        phi0[k] = 0.0;
         cph[t][k] = 1.0;
         sph[t][k] = 0.0;
         p0[t][k] = p1[t][k] = 0.0;
@@ -116,11 +133,11 @@ SOMAC__CLONES static void batch_eval(const chunk *ch, double (*x)[BL], evalout *
     for (int i = t - 1; i >= 0; i--) {
         const double *al = x[off + i];
 #pragma omp simd
-        for (int k = 0; k < n; k++) {
+        for (int k = 0; k < W; k++) {
             double cp = cph[i + 1][k], sp = sph[i + 1][k];
             p0[i][k] = p0[i + 1][k] + cp * r0[i][k] - sp * r1[i][k];
             p1[i][k] = p1[i + 1][k] + sp * r0[i][k] + cp * r1[i][k];
-            phi[i][k] = phi[i + 1][k] + al[k];
+            phi0[k] = phi0[k] + al[k];
             cph[i][k] = cp * ca[i][k] - sp * sa[i][k];
             sph[i][k] = sp * ca[i][k] + cp * sa[i][k];
         }
@@ -129,7 +146,7 @@ SOMAC__CLONES static void batch_eval(const chunk *ch, double (*x)[BL], evalout *
     for (int i = 0; i < t; i++) {
         const double *al = x[off + i];
 #pragma omp simd
-        for (int k = 0; k < n; k++) {
+        for (int k = 0; k < W; k++) {
             double sa_ = sa[i][k], ca_ = ca[i][k];
             double ry = r0[i][k], rz = r1[i][k], dry = d0[i][k], drz = d1[i][k];
             double ny = -sa_, nz = ca_, dny = -ca_, dnz = -sa_;
@@ -164,22 +181,22 @@ SOMAC__CLONES static void batch_eval(const chunk *ch, double (*x)[BL], evalout *
     }
     /* the extra row: alignment (eqs. 11-12) or alpha_1 + alpha_2 = gamma */
     if (align) {
-        double w[BL];
+        double w[W];
 #pragma omp simd
-        for (int k = 0; k < n; k++)
+        for (int k = 0; k < W; k++)
             w[k] = somac__vatan2(-(ch->ty[k] - p0[0][k]), ch->tz[k] - p1[0][k]);
 #pragma omp simd
-        for (int k = 0; k < n; k++) {
+        for (int k = 0; k < W; k++) {
             /* remainder(v, 2 pi) as v - 2 pi rint(v / 2 pi), rint by the 1.5 * 2^52
              * shift (no call; exact where no turn is taken off, |v| < pi) */
-            double v = phi[0][k] - w[k], q = v * (0.5 / M_PI);
+            double v = phi0[k] - w[k], q = v * (0.5 / M_PI);
             double r = (q + 6755399441055744.0) - 6755399441055744.0;
             o->F[t][k] = r == 0.0 ? v : v - 2.0 * M_PI * r;
             bad[k] += 0.0 * o->F[t][k];
         }
         for (int j = 0; j < t; j++) {
 #pragma omp simd
-            for (int k = 0; k < n; k++) {
+            for (int k = 0; k < W; k++) {
                 double wy = ch->ty[k] - p0[0][k], wz = ch->tz[k] - p1[0][k];
                 double iw2 = 1.0 / (wy * wy + wz * wz);
                 double cp = cph[j + 1][k], sp = sph[j + 1][k];
@@ -190,98 +207,58 @@ SOMAC__CLONES static void batch_eval(const chunk *ch, double (*x)[BL], evalout *
             }
         }
     } else if (adv) {
-        for (int k = 0; k < n; k++) {
+#pragma omp simd
+        for (int k = 0; k < W; k++) {
             o->F[2][k] = x[1][k] + x[2][k] - ch->gamma[k];
             o->a[0][k] = o->a[1][k] = 1.0;
             bad[k] += 0.0 * o->F[2][k];
         }
     }
-    for (int k = 0; k < n; k++)
+#pragma omp simd
+    for (int k = 0; k < W; k++)
         o->bad[k] = !(bad[k] == 0.0);
 }
 
-/* batch_eval() for the na lanes idx[] only, packed side by side (the lanes
- * still iterating; the others would be evaluated for nothing). */
-static void eval_lanes(const chunk *ch, double (*x)[BL], evalout *o, const int *idx, int na)
-{
-    static __thread chunk sub;
-    static __thread evalout so;
-    double xs[SOMAC__NMAX][BL];
-    int t = ch->t, nu = t + (ch->kind == SOMAC__ADVANCE);
-    if (na == ch->n) {
-        batch_eval(ch, x, o);
-        return;
-    }
-    sub.n = na;
-    sub.t = t;
-    sub.kind = ch->kind;
-    for (int j = 0; j < na; j++) {
-        int k = idx[j];
-        sub.h[j] = ch->h[k];
-        sub.ls[j] = ch->ls[k];
-        sub.mB[j] = ch->mB[k];
-        sub.kdip[j] = ch->kdip[k];
-        sub.ty[j] = ch->ty[k];
-        sub.tz[j] = ch->tz[k];
-        sub.gamma[j] = ch->gamma[k];
-        sub.theta[j] = ch->theta[k];
-        for (int i = 0; i < t; i++)
-            sub.kb[i][j] = ch->kb[i][k];
-        for (int i = 0; i < nu; i++)
-            xs[i][j] = x[i][k];
-    }
-    batch_eval(&sub, xs, &so);
-    for (int j = 0; j < na; j++) {
-        int k = idx[j];
-        o->bad[k] = so.bad[j];
-        for (int i = 0; i < nu; i++)
-            o->F[i][k] = so.F[i][j];
-        for (int i = 0; i < t; i++) {
-            o->c[i][k] = so.c[i][j];
-            o->e[i][k] = so.e[i][j];
-            o->a[i][k] = so.a[i][j];
-        }
-    }
-}
-
-/* structured.c's step for the na lanes idx[] side by side (packed), the
- * pivoting by selects: dx[idx[j]] and ok[j] (0: small pivot or border, or
- * not finite; the caller then takes lane_step()).  The operations are those
- * of somac__structured_step(), so the steps are the same to the bit. */
-SOMAC__CLONES static void batch_steps(const chunk *ch, const evalout *o, const int *idx, int na,
-                                      double (*dxo)[SOMAC__NMAX], int *ok)
+/* structured.c's step for all slots side by side, the pivoting by selects:
+ * dx[unknown][slot] and ok[slot] (0: small pivot or border, or not finite;
+ * the caller then takes lane_step()).  The operations are those of
+ * somac__structured_step(), so the steps are the same to the bit. */
+SOMAC__INL void slots_step(const slots *ch, const evalout *o, double (*dxo)[W], int *ok)
 {
     int m = ch->t, b = ch->kind == SOMAC__ADVANCE;
-    double dl[SOMAC__NMAX][BL], d[SOMAC__NMAX][BL], du[SOMAC__NMAX][BL], du2[SOMAC__NMAX][BL];
-    double u[SOMAC__NMAX][BL], v[SOMAC__NMAX][BL], iw[SOMAC__NMAX][BL], dx[SOMAC__NMAX][BL];
-    double tol[BL], good[BL], rp[BL], fx[BL];
+    double dl[SOMAC__NMAX][W], d[SOMAC__NMAX][W], du[SOMAC__NMAX][W], du2[SOMAC__NMAX][W];
+    double u[SOMAC__NMAX][W], v[SOMAC__NMAX][W], iw[SOMAC__NMAX][W];
+    double tol[W], good[W], rp[W], tn[W];
     for (int i = 0; i < m; i++)
-        for (int j = 0; j < na; j++) {
-            int k = idx[j];
-            double e = o->e[i][k], ep = i ? o->e[i - 1][k] : 0.0;
-            double r = -ch->kb[i][k] * o->F[i][k];
-            d[i][j] = e + ep - o->c[i][k];
+#pragma omp simd
+        for (int j = 0; j < W; j++) {
+            double e = o->e[i][j], ep = i ? o->e[i - 1][j] : 0.0;
+            double r = -ch->kb[i][j] * o->F[i][j];
+            d[i][j] = e + ep - o->c[i][j];
             du[i][j] = dl[i][j] = -e;
             du2[i][j] = 0.0;
             u[i][j] = r - (i ? rp[j] : 0.0);
-            v[i][j] = o->c[i][k];
+            v[i][j] = o->c[i][j];
             rp[j] = r;
         }
-    for (int j = 0; j < na; j++) {
-        fx[j] = b ? o->F[m][idx[j]] : 0.0;
-        double tn = 0.0;
-        for (int i = 0; i < m; i++) {
+    for (int j = 0; j < W; j++)
+        tn[j] = 0.0;
+    for (int i = 0; i < m; i++)
+#pragma omp simd
+        for (int j = 0; j < W; j++) {
             double rs = fabs(d[i][j]) + (i ? fabs(dl[i - 1][j]) : 0.0)
                         + (i + 1 < m ? fabs(du[i][j]) : 0.0);
-            tn = rs > tn ? rs : tn;
+            tn[j] = rs > tn[j] ? rs : tn[j];
         }
-        tol[j] = SOMAC__PIVOT_TOL * tn;
+#pragma omp simd
+    for (int j = 0; j < W; j++) {
+        tol[j] = SOMAC__PIVOT_TOL * tn[j];
         good[j] = 1.0;
     }
     for (int i = 0; i < m - 1; i++) {
         int last = i >= m - 2;
 #pragma omp simd
-        for (int j = 0; j < na; j++) {
+        for (int j = 0; j < W; j++) {
             double di = d[i][j], li = dl[i][j], d1 = d[i + 1][j], ui = du[i][j];
             double u1n = last ? 0.0 : du[i + 1][j];
             int sw = !(fabs(di) >= fabs(li));
@@ -301,19 +278,18 @@ SOMAC__CLONES static void batch_steps(const chunk *ch, const evalout *o, const i
             v[i + 1][j] = sw ? b0 - l * b1 : b1 - l * b0;
         }
     }
+    double x1[W], x2[W], y1[W], y2[W];
 #pragma omp simd
-    for (int j = 0; j < na; j++) {
+    for (int j = 0; j < W; j++) {
         double p = d[m - 1][j];
         good[j] = fabs(p) > tol[j] ? good[j] : 0.0;
         iw[m - 1][j] = 1.0 / p;
-    }
-    double x1[BL], x2[BL], y1[BL], y2[BL];
-    for (int j = 0; j < na; j++)
         x1[j] = x2[j] = y1[j] = y2[j] = 0.0;
+    }
     for (int i = m - 1; i >= 0; i--) {
         int lastrow = i + 1 >= m;
 #pragma omp simd
-        for (int j = 0; j < na; j++) {
+        for (int j = 0; j < W; j++) {
             double a1 = lastrow ? 0.0 : du[i][j];
             double xx = (u[i][j] - a1 * x1[j] - du2[i][j] * x2[j]) * iw[i][j];
             double yy = (v[i][j] - a1 * y1[j] - du2[i][j] * y2[j]) * iw[i][j];
@@ -325,191 +301,292 @@ SOMAC__CLONES static void batch_steps(const chunk *ch, const evalout *o, const i
             y1[j] = yy;
         }
     }
-    double dth[BL];
-    for (int j = 0; j < na; j++)
-        dth[j] = 0.0;
+    double dth[W], yn[W];
+#pragma omp simd
+    for (int j = 0; j < W; j++)
+        dth[j] = yn[j] = 0.0;
     if (b) {
-        double bu[BL], bv[BL], bva[BL], ap[BL];
-        for (int j = 0; j < na; j++)
+        double bu[W], bv[W], bva[W], ap[W];
+#pragma omp simd
+        for (int j = 0; j < W; j++)
             bu[j] = bv[j] = bva[j] = ap[j] = 0.0;
         for (int i = 0; i < m; i++)
 #pragma omp simd
-            for (int j = 0; j < na; j++) {
-                double ai = o->a[i][idx[j]], bb = ai - ap[j];
+            for (int j = 0; j < W; j++) {
+                double ai = o->a[i][j], bb = ai - ap[j];
                 ap[j] = ai;
                 bu[j] += bb * u[i][j];
                 bv[j] += bb * v[i][j];
                 bva[j] += fabs(bb * v[i][j]);
             }
 #pragma omp simd
-        for (int j = 0; j < na; j++) {
+        for (int j = 0; j < W; j++) {
             good[j] = fabs(bv[j]) > SOMAC__BORDER_TOL * bva[j] ? good[j] : 0.0;
-            dth[j] = (bu[j] - (-fx[j])) / bv[j];
+            dth[j] = (bu[j] - (-o->F[m][j])) / bv[j];
+            dxo[0][j] = dth[j];
+            good[j] += 0.0 * dth[j];
         }
     }
-    double yn[BL];
-    for (int j = 0; j < na; j++)
-        yn[j] = 0.0;
     for (int i = m - 1; i >= 0; i--)
 #pragma omp simd
-        for (int j = 0; j < na; j++) {
+        for (int j = 0; j < W; j++) {
             double y = u[i][j] - dth[j] * v[i][j];
-            dx[i][j] = y - yn[j];
+            double dx = y - yn[j];
+            dxo[b + i][j] = dx;
             yn[j] = y;
-            good[j] += 0.0 * dx[i][j];
+            good[j] += 0.0 * dx;
         }
-    for (int j = 0; j < na; j++) {
-        double *out = dxo[idx[j]];
-        ok[j] = good[j] == 1.0 && isfinite(dth[j]);
-        if (b)
-            out[0] = dth[j];
-        for (int i = 0; i < m; i++)
-            out[b + i] = dx[i][j];
-    }
+#pragma omp simd
+    for (int j = 0; j < W; j++)
+        ok[j] = good[j] == 1.0;
 }
 
-/* Lane k's step from the chunk's evaluation (structured, else dense). */
-static int lane_step(const chunk *ch, const evalout *o, int k, const double *x, double *dx)
+/* Slot j's step from the slots' evaluation, lane by lane: the structured
+ * step (scalar), else the dense LU (as solve.c's step()). */
+static int lane_step(const slots *ch, const evalout *o, int j, double (*x)[W], double (*dx)[W])
 {
-    int t = ch->t, adv = ch->kind == SOMAC__ADVANCE, n = t + adv;
+    int t = ch->t, n = ch->nu;
     somac__jparts jp;
-    double F[SOMAC__NMAX];
+    double F[SOMAC__NMAX], xk[SOMAC__NMAX], d[SOMAC__NMAX];
     jp.m = t;
-    jp.bordered = adv;
-    for (int i = 0; i < n; i++)
-        F[i] = o->F[i][k];
-    for (int i = 0; i < t; i++) {
-        jp.c[i] = o->c[i][k];
-        jp.e[i] = o->e[i][k];
-        jp.kb[i] = ch->kb[i][k];
-        jp.a[i] = o->a[i][k];
+    jp.bordered = ch->kind == SOMAC__ADVANCE;
+    for (int i = 0; i < n; i++) {
+        F[i] = o->F[i][j];
+        xk[i] = x[i][j];
     }
-    if (!somac__newton_dense && somac__structured_step(&jp, F, dx) == 0)
-        return 0;
-    double J[SOMAC__NMAX * SOMAC__NMAX], Fd[SOMAC__NMAX];
-    if (somac__residual(&ch->p[k], x, Fd, J) != 0)
-        return -1;
-    return somac__dense_solve(n, J, F, dx);
+    for (int i = 0; i < t; i++) {
+        jp.c[i] = o->c[i][j];
+        jp.e[i] = o->e[i][j];
+        jp.kb[i] = ch->kb[i][j];
+        jp.a[i] = o->a[i][j];
+    }
+    int rc = 0;
+    if (somac__newton_dense || somac__structured_step(&jp, F, d) != 0) {
+        double J[SOMAC__NMAX * SOMAC__NMAX], Fd[SOMAC__NMAX];
+        rc = somac__residual(&ch->p[j], xk, Fd, J) != 0 ? -1 : somac__dense_solve(n, J, F, d);
+    }
+    for (int i = 0; i < n; i++)
+        dx[i][j] = d[i];
+    return rc;
 }
 
-enum { DONE_OK, DONE_FAIL, STEP, SEARCH };
+enum { EMPTY, INIT, STEP, SEARCH, DONE_OK, DONE_FAIL };
 
-static void solve_chunk(chunk *ch, somac_batch_lane *lanes)
+/* The stream of lanes: the next one on the uniform fast path (a lane in a
+ * general source, or with gravity, has no such structure and is solved by
+ * the scalar somac__solve() as it is met).  -1 when none is left. */
+static int next_lane(somac__kind pk, int t, int K, somac_batch_lane *lanes, int *k0,
+                     somac__field *fo)
 {
-    int n = ch->n, t = ch->t, nu = t + (ch->kind == SOMAC__ADVANCE);
-    double x[SOMAC__NMAX][BL], xt[SOMAC__NMAX][BL];
-    double lo[BL][SOMAC__NMAX], hi[BL][SOMAC__NMAX], dx[BL][SOMAC__NMAX];
-    double f2[BL], lambda[BL];
-    int state[BL], it[BL];
-    static __thread evalout ev, evt; /* large: kept off the stack */
-
-    for (int k = 0; k < n; k++) {
-        somac_stats *st = &lanes[k].stats;
-        *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL, 0, 0.0};
-        somac__bounds(&ch->p[k], lo[k], hi[k]);
-        for (int j = 0; j < nu; j++) {
-            double v = lanes[k].x[j] > lo[k][j] ? lanes[k].x[j] : lo[k][j];
-            x[j][k] = v < hi[k][j] ? v : hi[k][j];
+    for (; *k0 < K; (*k0)++) {
+        somac_batch_lane *l = &lanes[*k0];
+        somac__field f = somac__field_ctx(l->s);
+        if (!f.general) {
+            *fo = f;
+            return (*k0)++;
         }
-        st->evaluations++;
-        it[k] = 0;
-        state[k] = STEP;
+        somac__problem p = {.s = l->s, .kind = pk, .t = t, .kb = l->kb, .theta = l->theta,
+                            .gamma = l->gamma, .target = {l->target[0], l->target[1]}};
+        somac__solve(&p, l->x, &l->stats);
     }
-    batch_eval(ch, x, &ev);
-    for (int k = 0; k < n; k++)
-        if (ev.bad[k])
-            state[k] = DONE_FAIL;
+    return -1;
+}
+
+/* Lane k into slot j: its constants, bounds and clamped start. */
+static void load_slot(slots *ch, int j, somac_batch_lane *l, const somac__field *f,
+                      double (*x)[W])
+{
+    const somac *s = l->s;
+    int t = ch->t;
+    somac__problem p = {.s = s, .kind = ch->kind, .t = t, .kb = l->kb, .theta = l->theta,
+                        .gamma = l->gamma, .target = {l->target[0], l->target[1]}};
+    double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
+    ch->p[j] = p;
+    ch->h[j] = s->h;
+    ch->ls[j] = s->ls;
+    ch->mB[j] = f->mB;
+    ch->kdip[j] = s->kdip;
+    for (int i = 0; i < t; i++)
+        ch->kb[i][j] = l->kb[i];
+    ch->ty[j] = l->target[0];
+    ch->tz[j] = l->target[1];
+    ch->gamma[j] = l->gamma;
+    ch->theta[j] = l->theta;
+    ch->ftol[j] = s->opts.ftol;
+    ch->max_iter[j] = s->opts.max_iter;
+    somac__bounds(&p, lo, hi);
+    for (int i = 0; i < ch->nu; i++) {
+        ch->lo[i][j] = lo[i];
+        ch->hi[i][j] = hi[i];
+        double v = l->x[i] > lo[i] ? l->x[i] : lo[i];
+        x[i][j] = v < hi[i] ? v : hi[i];
+    }
+}
+
+/* Slot j (a copy of slot 0, its lane's problem) idle: finite values to
+ * evaluate for nothing. */
+static void copy_slot(slots *ch, int j, double (*x)[W])
+{
+    ch->p[j] = ch->p[0];
+    ch->h[j] = ch->h[0];
+    ch->ls[j] = ch->ls[0];
+    ch->mB[j] = ch->mB[0];
+    ch->kdip[j] = ch->kdip[0];
+    for (int i = 0; i < ch->t; i++)
+        ch->kb[i][j] = ch->kb[i][0];
+    ch->ty[j] = ch->ty[0];
+    ch->tz[j] = ch->tz[0];
+    ch->gamma[j] = ch->gamma[0];
+    ch->theta[j] = ch->theta[0];
+    ch->ftol[j] = ch->ftol[0];
+    ch->max_iter[j] = ch->max_iter[0];
+    for (int i = 0; i < ch->nu; i++) {
+        ch->lo[i][j] = ch->lo[i][0];
+        ch->hi[i][j] = ch->hi[i][0];
+        x[i][j] = x[i][0];
+    }
+}
+
+/* The lanes of one kind and t through the W slots (see the top). */
+SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch_lane *lanes)
+{
+    slots ch;
+    evalout ev, evt;
+    double x[SOMAC__NMAX][W], xt[SOMAC__NMAX][W], dx[SOMAC__NMAX][W];
+    double f2[W], lambda[W], res[W];
+    int state[W], lane[W], it[W], nit[W], nev[W], sok[W];
+    int k0 = 0, nu = t + (pk == SOMAC__ADVANCE);
+    somac__field f;
+    ch.kind = pk;
+    ch.t = t;
+    ch.nu = nu;
+    for (int j = 0; j < W; j++) {
+        lane[j] = next_lane(pk, t, K, lanes, &k0, &f);
+        state[j] = lane[j] < 0 ? EMPTY : INIT;
+        if (lane[j] >= 0)
+            load_slot(&ch, j, &lanes[lane[j]], &f, x);
+        else if (j == 0)
+            return; /* nothing on the fast path */
+        else
+            copy_slot(&ch, j, x);
+        it[j] = nit[j] = 0;
+        nev[j] = 1;
+        res[j] = HUGE_VAL;
+        f2[j] = lambda[j] = 0.0;
+    }
     for (;;) {
-        /* lanes at a new point: converged, out of iterations, or a step */
-        int searching = 0, nstep = 0, sidx[BL], sok[BL];
-        for (int k = 0; k < n; k++) {
-            if (state[k] != STEP)
+        /* slots at a new point: converged, out of iterations, or a step */
+        int nstep = 0, live = 0;
+        for (int j = 0; j < W; j++) {
+            if (state[j] != STEP)
                 continue;
-            const somac_solver_opts *op = &ch->p[k].s->opts;
-            somac_stats *st = &lanes[k].stats;
-            double F[SOMAC__NMAX];
-            for (int j = 0; j < nu; j++)
-                F[j] = ev.F[j][k];
-            st->residual = somac__maxabs(nu, F);
-            if (st->residual <= op->ftol) {
-                state[k] = DONE_OK;
-                continue;
+            double m = 0.0, s2 = 0.0;
+            for (int i = 0; i < nu; i++) { /* somac__maxabs(), somac__sumsq() */
+                double a = fabs(ev.F[i][j]);
+                m = a > m ? a : m;
+                s2 += ev.F[i][j] * ev.F[i][j];
             }
-            if (it[k] >= op->max_iter) {
-                state[k] = DONE_FAIL;
-                continue;
+            res[j] = m;
+            if (m <= ch.ftol[j])
+                state[j] = DONE_OK;
+            else if (it[j] >= ch.max_iter[j])
+                state[j] = DONE_FAIL;
+            else {
+                f2[j] = s2;
+                nstep++;
             }
-            f2[k] = somac__sumsq(nu, F);
-            sidx[nstep++] = k;
         }
-        /* the steps of those lanes side by side, lane by lane where declined */
-        if (nstep && !somac__newton_dense)
-            batch_steps(ch, &ev, sidx, nstep, dx, sok);
-        for (int q = 0; q < nstep; q++) {
-            int k = sidx[q];
-            if (somac__newton_dense || !sok[q]) {
-                double xk[SOMAC__NMAX];
-                for (int j = 0; j < nu; j++)
-                    xk[j] = x[j][k];
-                if (lane_step(ch, &ev, k, xk, dx[k]) != 0) {
-                    state[k] = DONE_FAIL;
+        /* lanes done: the final check (else the scalar path from the
+         * start), the next lane into the slot */
+        for (int j = 0; j < W; j++) {
+            if (state[j] != DONE_OK && state[j] != DONE_FAIL)
+                continue;
+            somac_batch_lane *l = &lanes[lane[j]];
+            double xk[SOMAC__NMAX];
+            for (int i = 0; i < nu; i++)
+                xk[i] = x[i][j];
+            l->stats = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, nit[j], nev[j],
+                                     res[j], 0, 0.0};
+            if (state[j] == DONE_OK && somac__check(&ch.p[j], xk, &l->stats, 0) == SOMAC_OK) {
+                l->stats.status = SOMAC_OK;
+                memcpy(l->x, xk, sizeof(double) * (size_t)nu);
+            } else {
+                somac__solve(&ch.p[j], l->x, &l->stats);
+            }
+            lane[j] = next_lane(pk, t, K, lanes, &k0, &f);
+            state[j] = lane[j] < 0 ? EMPTY : INIT;
+            if (lane[j] >= 0) {
+                load_slot(&ch, j, &lanes[lane[j]], &f, x);
+                it[j] = nit[j] = 0;
+                nev[j] = 1;
+                res[j] = HUGE_VAL;
+            }
+        }
+        /* the steps of the slots side by side, lane by lane where declined */
+        if (nstep) {
+            if (!somac__newton_dense)
+                slots_step(&ch, &ev, dx, sok);
+            for (int j = 0; j < W; j++) {
+                if (state[j] != STEP)
+                    continue;
+                if ((somac__newton_dense || !sok[j]) && lane_step(&ch, &ev, j, x, dx) != 0) {
+                    state[j] = DONE_FAIL;
                     continue;
                 }
+                nit[j]++;
+                lambda[j] = 1.0;
+                state[j] = SEARCH;
             }
-            lanes[k].stats.iterations++;
-            lambda[k] = 1.0;
-            state[k] = SEARCH;
         }
-        int idx[BL];
-        for (int k = 0; k < n; k++)
-            if (state[k] == SEARCH)
-                idx[searching++] = k;
-        if (!searching)
+        for (int j = 0; j < W; j++)
+            live += state[j] != EMPTY;
+        if (!live)
             break;
-        /* one round of the line search for every searching lane */
-        for (int q = 0; q < searching; q++) {
-            int k = idx[q];
-            for (int j = 0; j < nu; j++) {
-                double v = x[j][k] + lambda[k] * dx[k][j];
-                v = v > lo[k][j] ? v : lo[k][j];
-                xt[j][k] = v < hi[k][j] ? v : hi[k][j];
+        /* the trial points: the line search's, a new lane's start; all slots
+         * evaluated at once */
+        for (int i = 0; i < nu; i++)
+#pragma omp simd
+            for (int j = 0; j < W; j++) {
+                double v = x[i][j] + lambda[j] * dx[i][j];
+                v = v > ch.lo[i][j] ? v : ch.lo[i][j];
+                v = v < ch.hi[i][j] ? v : ch.hi[i][j];
+                xt[i][j] = state[j] == SEARCH ? v : x[i][j];
             }
-        }
-        eval_lanes(ch, xt, &evt, idx, searching);
-        for (int k = 0; k < n; k++) {
-            if (state[k] != SEARCH)
-                continue;
-            lanes[k].stats.evaluations++;
-            double Ft[SOMAC__NMAX];
-            for (int j = 0; j < nu; j++)
-                Ft[j] = evt.F[j][k];
-            if (!evt.bad[k] && somac__sumsq(nu, Ft) <= (1.0 - 1e-4 * lambda[k]) * f2[k]) {
-                for (int j = 0; j < nu; j++) {
-                    x[j][k] = xt[j][k];
-                    ev.F[j][k] = evt.F[j][k];
-                    ev.c[j][k] = evt.c[j][k];
-                    ev.e[j][k] = evt.e[j][k];
-                    ev.a[j][k] = evt.a[j][k];
+        slots_eval(&ch, xt, &evt);
+        int acc[W];
+        for (int j = 0; j < W; j++) {
+            acc[j] = 0;
+            if (state[j] == INIT) {
+                acc[j] = !evt.bad[j];
+                state[j] = evt.bad[j] ? DONE_FAIL : STEP;
+            } else if (state[j] == SEARCH) {
+                nev[j]++;
+                double s2 = 0.0;
+                for (int i = 0; i < nu; i++)
+                    s2 += evt.F[i][j] * evt.F[i][j];
+                if (!evt.bad[j] && s2 <= (1.0 - 1e-4 * lambda[j]) * f2[j]) {
+                    acc[j] = 1;
+                    it[j]++;
+                    state[j] = STEP;
+                } else if ((lambda[j] *= 0.5) < 1e-10) {
+                    state[j] = DONE_FAIL;
                 }
-                it[k]++;
-                state[k] = STEP;
-            } else if ((lambda[k] *= 0.5) < 1e-10) {
-                state[k] = DONE_FAIL;
             }
         }
-    }
-    /* as somac__solve(): the final check, else the scalar path from the start */
-    for (int k = 0; k < n; k++) {
-        somac_batch_lane *l = &lanes[k];
-        double xk[SOMAC__NMAX];
-        for (int j = 0; j < nu; j++)
-            xk[j] = x[j][k];
-        if (state[k] == DONE_OK && somac__check(&ch->p[k], xk, &l->stats, 0) == SOMAC_OK) {
-            l->stats.status = SOMAC_OK;
-            memcpy(l->x, xk, sizeof(double) * (size_t)nu);
-        } else {
-            somac__solve(&ch->p[k], l->x, &l->stats);
-        }
+        /* accepted: the trial point and its evaluation become the slot's */
+        for (int i = 0; i < nu; i++)
+#pragma omp simd
+            for (int j = 0; j < W; j++) {
+                x[i][j] = acc[j] ? xt[i][j] : x[i][j];
+                ev.F[i][j] = acc[j] ? evt.F[i][j] : ev.F[i][j];
+            }
+        for (int i = 0; i < t; i++)
+#pragma omp simd
+            for (int j = 0; j < W; j++) {
+                ev.c[i][j] = acc[j] ? evt.c[i][j] : ev.c[i][j];
+                ev.e[i][j] = acc[j] ? evt.e[i][j] : ev.e[i][j];
+                ev.a[i][j] = acc[j] ? evt.a[i][j] : ev.a[i][j];
+            }
     }
 }
 
@@ -522,53 +599,9 @@ int somac_batch_stage(somac_batch_kind kind, int t, int K, somac_batch_lane *lan
     for (int k = 0; k < K; k++)
         if (!lanes[k].s || !lanes[k].kb || t > lanes[k].s->d.segments)
             return SOMAC_EINVAL;
-    static __thread chunk ch;
-    somac_batch_lane buf[BL]; /* the uniform-field lanes of one chunk */
-    int idx[BL];
-    int rc = SOMAC_OK;
-    somac__kind pk = kind == SOMAC_BATCH_ADVANCE ? SOMAC__ADVANCE : SOMAC__FORWARD;
-    for (int k0 = 0; k0 < K;) {
-        /* the next up to BL lanes on the uniform fast path; a lane in a
-         * general source (or with gravity) has no such structure and goes to
-         * the scalar somac__solve() as it is */
-        int n = 0;
-        for (; k0 < K && n < BL; k0++) {
-            somac_batch_lane *l = &lanes[k0];
-            const somac *s = l->s;
-            somac__field f = somac__field_ctx(s);
-            somac__problem p = {.s = s, .kind = pk, .t = t, .kb = l->kb, .theta = l->theta,
-                                .gamma = l->gamma, .target = {l->target[0], l->target[1]}};
-            if (f.general) {
-                somac__solve(&p, l->x, &l->stats);
-                continue;
-            }
-            ch.h[n] = s->h;
-            ch.ls[n] = s->ls;
-            ch.mB[n] = f.mB;
-            ch.kdip[n] = s->kdip;
-            for (int i = 0; i < t; i++)
-                ch.kb[i][n] = l->kb[i];
-            ch.ty[n] = l->target[0];
-            ch.tz[n] = l->target[1];
-            ch.gamma[n] = l->gamma;
-            ch.theta[n] = l->theta;
-            ch.p[n] = p;
-            buf[n] = *l;
-            idx[n++] = k0;
-        }
-        if (n == 0)
-            continue;
-        ch.n = n;
-        ch.t = t;
-        ch.kind = pk;
-        solve_chunk(&ch, buf);
-        for (int k = 0; k < n; k++)
-            lanes[idx[k]] = buf[k];
-    }
+    solve_stream(kind == SOMAC_BATCH_ADVANCE ? SOMAC__ADVANCE : SOMAC__FORWARD, t, K, lanes);
     for (int k = 0; k < K; k++) /* the first lane that failed */
-        if (lanes[k].stats.status != SOMAC_OK) {
-            rc = lanes[k].stats.status;
-            break;
-        }
-    return rc;
+        if (lanes[k].stats.status != SOMAC_OK)
+            return lanes[k].stats.status;
+    return SOMAC_OK;
 }

@@ -61,12 +61,25 @@ typedef struct slots {
     int kind, t, nu;                       /* somac__kind, t, unknowns */
     double h[W], ls[W], mB[W], kdip[W];    /* model constants [m], [m], [N m], [N m^3] */
     double kb[SOMAC__NMAX][W];             /* k_b,i [N m/rad] */
+    double ikb[SOMAC__NMAX][W];            /* 1 / k_b,i [rad/(N m)] */
     double ty[W], tz[W], gamma[W], theta[W]; /* [m], [m], [rad], [rad] */
     double lo[SOMAC__NMAX][W], hi[SOMAC__NMAX][W]; /* bounds [rad] */
     double ftol[W];                        /* residual tolerance [rad] */
     int max_iter[W];
-    somac__problem p[W];                   /* for the scalar fallbacks */
+    somac_batch_lane *lane[W];             /* each slot's lane (NULL: idle) */
+    /* the last context loaded and what depends only on it and the kind */
+    const somac *s_last;
+    somac__field f_last;
+    double lo_last[SOMAC__NMAX], hi_last[SOMAC__NMAX];
 } slots;
+
+/* Lane l's problem (for the scalar paths). */
+static somac__problem lane_problem(const slots *ch, const somac_batch_lane *l)
+{
+    return (somac__problem){.s = l->s, .kind = ch->kind, .t = ch->t, .kb = l->kb,
+                            .theta = l->theta, .gamma = l->gamma,
+                            .target = {l->target[0], l->target[1]}};
+}
 
 /* Residuals F[row][slot] and Jacobian terms at x[unknown][slot]; bad[slot]
  * is non-zero where something is not finite. */
@@ -102,10 +115,12 @@ SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
             double df1s = 0.5 - a2 / 8.0 + a2 * a2 / 144.0 - a2 * a2 * a2 / 5760.0;
             double f2s = 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0));
             double df2s = a * (-1.0 / 3.0 + a2 / 30.0 - a2 * a2 / 840.0);
+            /* one reciprocal for the four quotients by a (chain.c divides: the
+             * same to an ulp) */
             double q = s_ * s_ / (1.0 + c_); /* both sides computed, one kept */
-            double omc = c_ > 0.0 ? q : 1.0 - c_;
-            double f1c = omc / a, f2c = s_ / a;
-            double df1c = (s_ - f1c) / a, df2c = (c_ - f2c) / a;
+            double omc = c_ > 0.0 ? q : 1.0 - c_, ia = 1.0 / a;
+            double f1c = omc * ia, f2c = s_ * ia;
+            double df1c = (s_ - f1c) * ia, df2c = (c_ - f2c) * ia;
             int small = fabs(a) < 1e-2;
             double f1 = small ? f1s : f1c, f2 = small ? f2s : f2c;
             double df1 = small ? df1s : df1c, df2 = small ? df2s : df2c;
@@ -170,7 +185,7 @@ SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
                                          - 5.0 * dC * i7 + 35.0 * C * D * i9);
             double dg = dtin + dteq, mB = ch->mB[k], kb = ch->kb[i][k];
             S[k] += mB * (st[k] * cph[i][k] - ct[k] * sph[i][k]);
-            double F = (S[k] + tin + teq) / kb - al[k];
+            double F = (S[k] + tin + teq) * ch->ikb[i][k] - al[k]; /* / k_b to an ulp */
             double c = mB * (ct[k] * cph[i][k] + st[k] * sph[i][k]);
             double e = dg - kb;
             o->F[i][k] = F;
@@ -181,10 +196,16 @@ SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
     }
     /* the extra row: alignment (eqs. 11-12) or alpha_1 + alpha_2 = gamma */
     if (align) {
-        double w[W];
+        double w[W], wy[W], wz[W], iw2[W];
+#pragma omp simd
+        for (int k = 0; k < W; k++) {
+            wy[k] = ch->ty[k] - p0[0][k];
+            wz[k] = ch->tz[k] - p1[0][k];
+            iw2[k] = 1.0 / (wy[k] * wy[k] + wz[k] * wz[k]);
+        }
 #pragma omp simd
         for (int k = 0; k < W; k++)
-            w[k] = somac__vatan2(-(ch->ty[k] - p0[0][k]), ch->tz[k] - p1[0][k]);
+            w[k] = somac__vatan2(-wy[k], wz[k]);
 #pragma omp simd
         for (int k = 0; k < W; k++) {
             /* remainder(v, 2 pi) as v - 2 pi rint(v / 2 pi), rint by the 1.5 * 2^52
@@ -197,12 +218,10 @@ SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
         for (int j = 0; j < t; j++) {
 #pragma omp simd
             for (int k = 0; k < W; k++) {
-                double wy = ch->ty[k] - p0[0][k], wz = ch->tz[k] - p1[0][k];
-                double iw2 = 1.0 / (wy * wy + wz * wz);
                 double cp = cph[j + 1][k], sp = sph[j + 1][k];
                 double q0 = cp * d0[j][k] - sp * d1[j][k] - (p1[0][k] - p1[j][k]);
                 double q1 = sp * d0[j][k] + cp * d1[j][k] + (p0[0][k] - p0[j][k]);
-                o->a[j][k] = 1.0 - (wz * q0 - wy * q1) * iw2;
+                o->a[j][k] = 1.0 - (wz[k] * q0 - wy[k] * q1) * iw2[k];
                 bad[k] += 0.0 * o->a[j][k];
             }
         }
@@ -363,7 +382,8 @@ static int lane_step(const slots *ch, const evalout *o, int j, double (*x)[W], d
     int rc = 0;
     if (somac__newton_dense || somac__structured_step(&jp, F, d) != 0) {
         double J[SOMAC__NMAX * SOMAC__NMAX], Fd[SOMAC__NMAX];
-        rc = somac__residual(&ch->p[j], xk, Fd, J) != 0 ? -1 : somac__dense_solve(n, J, F, d);
+        somac__problem p = lane_problem(ch, ch->lane[j]);
+        rc = somac__residual(&p, xk, Fd, J) != 0 ? -1 : somac__dense_solve(n, J, F, d);
     }
     for (int i = 0; i < n; i++)
         dx[i][j] = d[i];
@@ -374,47 +394,50 @@ enum { EMPTY, INIT, STEP, SEARCH, DONE_OK, DONE_FAIL };
 
 /* The stream of lanes: the next one on the uniform fast path (a lane in a
  * general source, or with gravity, has no such structure and is solved by
- * the scalar somac__solve() as it is met).  -1 when none is left. */
-static int next_lane(somac__kind pk, int t, int K, somac_batch_lane *lanes, int *k0,
-                     somac__field *fo)
+ * the scalar somac__solve() as it is met), its context's field and bounds in
+ * ch->f_last, ch->lo_last, ch->hi_last (kept while the context repeats).
+ * NULL when none is left. */
+static somac_batch_lane *next_lane(slots *ch, int K, somac_batch_lane *lanes, int *k0)
 {
     for (; *k0 < K; (*k0)++) {
         somac_batch_lane *l = &lanes[*k0];
-        somac__field f = somac__field_ctx(l->s);
-        if (!f.general) {
-            *fo = f;
-            return (*k0)++;
+        if (l->s != ch->s_last) {
+            somac__problem p = lane_problem(ch, l);
+            ch->s_last = l->s;
+            ch->f_last = somac__field_ctx(l->s);
+            somac__bounds(&p, ch->lo_last, ch->hi_last);
         }
-        somac__problem p = {.s = l->s, .kind = pk, .t = t, .kb = l->kb, .theta = l->theta,
-                            .gamma = l->gamma, .target = {l->target[0], l->target[1]}};
+        if (!ch->f_last.general) {
+            (*k0)++;
+            return l;
+        }
+        somac__problem p = lane_problem(ch, l);
         somac__solve(&p, l->x, &l->stats);
     }
-    return -1;
+    return NULL;
 }
 
-/* Lane k into slot j: its constants, bounds and clamped start. */
-static void load_slot(slots *ch, int j, somac_batch_lane *l, const somac__field *f,
-                      double (*x)[W])
+/* Lane l (from next_lane()) into slot j: its constants, bounds and clamped
+ * start. */
+static void load_slot(slots *ch, int j, somac_batch_lane *l, double (*x)[W])
 {
     const somac *s = l->s;
-    int t = ch->t;
-    somac__problem p = {.s = s, .kind = ch->kind, .t = t, .kb = l->kb, .theta = l->theta,
-                        .gamma = l->gamma, .target = {l->target[0], l->target[1]}};
-    double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
-    ch->p[j] = p;
+    const double *lo = ch->lo_last, *hi = ch->hi_last;
+    ch->lane[j] = l;
     ch->h[j] = s->h;
     ch->ls[j] = s->ls;
-    ch->mB[j] = f->mB;
+    ch->mB[j] = ch->f_last.mB;
     ch->kdip[j] = s->kdip;
-    for (int i = 0; i < t; i++)
+    for (int i = 0; i < ch->t; i++) {
         ch->kb[i][j] = l->kb[i];
+        ch->ikb[i][j] = 1.0 / l->kb[i];
+    }
     ch->ty[j] = l->target[0];
     ch->tz[j] = l->target[1];
     ch->gamma[j] = l->gamma;
     ch->theta[j] = l->theta;
     ch->ftol[j] = s->opts.ftol;
     ch->max_iter[j] = s->opts.max_iter;
-    somac__bounds(&p, lo, hi);
     for (int i = 0; i < ch->nu; i++) {
         ch->lo[i][j] = lo[i];
         ch->hi[i][j] = hi[i];
@@ -427,13 +450,15 @@ static void load_slot(slots *ch, int j, somac_batch_lane *l, const somac__field 
  * evaluate for nothing. */
 static void copy_slot(slots *ch, int j, double (*x)[W])
 {
-    ch->p[j] = ch->p[0];
+    ch->lane[j] = NULL;
     ch->h[j] = ch->h[0];
     ch->ls[j] = ch->ls[0];
     ch->mB[j] = ch->mB[0];
     ch->kdip[j] = ch->kdip[0];
-    for (int i = 0; i < ch->t; i++)
+    for (int i = 0; i < ch->t; i++) {
         ch->kb[i][j] = ch->kb[i][0];
+        ch->ikb[i][j] = ch->ikb[i][0];
+    }
     ch->ty[j] = ch->ty[0];
     ch->tz[j] = ch->tz[0];
     ch->gamma[j] = ch->gamma[0];
@@ -454,17 +479,17 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
     evalout ev, evt;
     double x[SOMAC__NMAX][W], xt[SOMAC__NMAX][W], dx[SOMAC__NMAX][W];
     double f2[W], lambda[W], res[W];
-    int state[W], lane[W], it[W], nit[W], nev[W], sok[W];
+    int state[W], it[W], nit[W], nev[W], sok[W];
     int k0 = 0, nu = t + (pk == SOMAC__ADVANCE);
-    somac__field f;
     ch.kind = pk;
     ch.t = t;
     ch.nu = nu;
+    ch.s_last = NULL;
     for (int j = 0; j < W; j++) {
-        lane[j] = next_lane(pk, t, K, lanes, &k0, &f);
-        state[j] = lane[j] < 0 ? EMPTY : INIT;
-        if (lane[j] >= 0)
-            load_slot(&ch, j, &lanes[lane[j]], &f, x);
+        somac_batch_lane *l = next_lane(&ch, K, lanes, &k0);
+        state[j] = l ? INIT : EMPTY;
+        if (l)
+            load_slot(&ch, j, l, x);
         else if (j == 0)
             return; /* nothing on the fast path */
         else
@@ -501,22 +526,24 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
         for (int j = 0; j < W; j++) {
             if (state[j] != DONE_OK && state[j] != DONE_FAIL)
                 continue;
-            somac_batch_lane *l = &lanes[lane[j]];
-            double xk[SOMAC__NMAX];
+            somac_batch_lane *l = ch.lane[j];
+            /* somac__check(): finite, inside the bounds (the residual is) */
+            int in = state[j] == DONE_OK;
             for (int i = 0; i < nu; i++)
-                xk[i] = x[i][j];
-            l->stats = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, nit[j], nev[j],
-                                     res[j], 0, 0.0};
-            if (state[j] == DONE_OK && somac__check(&ch.p[j], xk, &l->stats, 0) == SOMAC_OK) {
-                l->stats.status = SOMAC_OK;
-                memcpy(l->x, xk, sizeof(double) * (size_t)nu);
+                in &= isfinite(x[i][j]) && x[i][j] >= ch.lo[i][j] && x[i][j] <= ch.hi[i][j];
+            if (in) {
+                l->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_NEWTON, nit[j], nev[j], res[j],
+                                         0, 0.0};
+                for (int i = 0; i < nu; i++)
+                    l->x[i] = x[i][j];
             } else {
-                somac__solve(&ch.p[j], l->x, &l->stats);
+                somac__problem p = lane_problem(&ch, l);
+                somac__solve(&p, l->x, &l->stats);
             }
-            lane[j] = next_lane(pk, t, K, lanes, &k0, &f);
-            state[j] = lane[j] < 0 ? EMPTY : INIT;
-            if (lane[j] >= 0) {
-                load_slot(&ch, j, &lanes[lane[j]], &f, x);
+            l = next_lane(&ch, K, lanes, &k0);
+            state[j] = l ? INIT : EMPTY;
+            if (l) {
+                load_slot(&ch, j, l, x);
                 it[j] = nit[j] = 0;
                 nev[j] = 1;
                 res[j] = HUGE_VAL;

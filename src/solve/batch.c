@@ -89,6 +89,47 @@ typedef struct evalout {
     int bad[W];
 } evalout;
 
+/* Arc i of every slot (chain.c, somac__arc_eval()): sin, cos, offset r and
+ * dr/dalpha (eq. 1); the series for |alpha| < 1e-2 only when some slot has
+ * such an angle (series = 0: none has; the same values either way). */
+SOMAC__INL void arc_row(const slots *ch, const double *al, double *sa, double *ca,
+                        double *r0, double *r1, double *d0, double *d1, int series)
+{
+    /* GCC 12 if-converts no loop with a call: sin and cos on their own */
+#pragma omp simd
+    for (int k = 0; k < W; k++) {
+        sa[k] = somac__vsin(al[k]);
+        ca[k] = somac__vcos(al[k]);
+    }
+#pragma omp simd
+    for (int k = 0; k < W; k++) {
+        double a = al[k], s_ = sa[k], c_ = ca[k];
+        /* one reciprocal for the four quotients by a (chain.c divides: the
+         * same to an ulp) */
+        double q = s_ * s_ / (1.0 + c_); /* both sides computed, one kept */
+        double omc = c_ > 0.0 ? q : 1.0 - c_, ia = 1.0 / a;
+        double f1 = omc * ia, f2 = s_ * ia;
+        double df1 = (s_ - f1) * ia, df2 = (c_ - f2) * ia;
+        if (series) {
+            double a2 = a * a;
+            double f1s = a * (0.5 - a2 / 24.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
+            double df1s = 0.5 - a2 / 8.0 + a2 * a2 / 144.0 - a2 * a2 * a2 / 5760.0;
+            double f2s = 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0));
+            double df2s = a * (-1.0 / 3.0 + a2 / 30.0 - a2 * a2 / 840.0);
+            int small = fabs(a) < 1e-2;
+            f1 = small ? f1s : f1;
+            f2 = small ? f2s : f2;
+            df1 = small ? df1s : df1;
+            df2 = small ? df2s : df2;
+        }
+        double h = ch->h[k], ls = ch->ls[k];
+        r0[k] = -ls * f1 - h * s_;
+        r1[k] = h * (1.0 + c_) + ls * f2;
+        d0[k] = -ls * df1 - h * c_;
+        d1[k] = -h * s_ + ls * df2;
+    }
+}
+
 SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
 {
     int t = ch->t, adv = ch->kind == SOMAC__ADVANCE, align = adv && t >= 3;
@@ -99,37 +140,16 @@ SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
     double p0[SOMAC__NMAX][W], p1[SOMAC__NMAX][W];
     double phi0[W], st[W], ct[W], S[W], bad[W];
 
-    /* arcs: chain.c, somac__arc_eval() */
     for (int i = 0; i < t; i++) {
         const double *al = x[off + i];
-        /* GCC 12 if-converts no loop with a call: sin and cos on their own */
-#pragma omp simd
-        for (int k = 0; k < W; k++) {
-            sa[i][k] = somac__vsin(al[k]);
-            ca[i][k] = somac__vcos(al[k]);
-        }
-#pragma omp simd
-        for (int k = 0; k < W; k++) {
-            double a = al[k], s_ = sa[i][k], c_ = ca[i][k], a2 = a * a;
-            double f1s = a * (0.5 - a2 / 24.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
-            double df1s = 0.5 - a2 / 8.0 + a2 * a2 / 144.0 - a2 * a2 * a2 / 5760.0;
-            double f2s = 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0));
-            double df2s = a * (-1.0 / 3.0 + a2 / 30.0 - a2 * a2 / 840.0);
-            /* one reciprocal for the four quotients by a (chain.c divides: the
-             * same to an ulp) */
-            double q = s_ * s_ / (1.0 + c_); /* both sides computed, one kept */
-            double omc = c_ > 0.0 ? q : 1.0 - c_, ia = 1.0 / a;
-            double f1c = omc * ia, f2c = s_ * ia;
-            double df1c = (s_ - f1c) * ia, df2c = (c_ - f2c) * ia;
-            int small = fabs(a) < 1e-2;
-            double f1 = small ? f1s : f1c, f2 = small ? f2s : f2c;
-            double df1 = small ? df1s : df1c, df2 = small ? df2s : df2c;
-            double h = ch->h[k], ls = ch->ls[k];
-            r0[i][k] = -ls * f1 - h * s_;
-            r1[i][k] = h * (1.0 + c_) + ls * f2;
-            d0[i][k] = -ls * df1 - h * c_;
-            d1[i][k] = -h * s_ + ls * df2;
-        }
+        double amin = HUGE_VAL; /* smallest |alpha| (a NaN left out) */
+#pragma omp simd reduction(min : amin)
+        for (int k = 0; k < W; k++)
+            amin = fabs(al[k]) < amin ? fabs(al[k]) : amin;
+        if (amin < 1e-2)
+            arc_row(ch, al, sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 1);
+        else
+            arc_row(ch, al, sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 0);
     }
     /* poses: chain.c, somac__chain_arcs() */
     const double *thp = adv ? x[0] : ch->theta;
@@ -238,6 +258,42 @@ SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
         o->bad[k] = !(bad[k] == 0.0);
 }
 
+/* Row i of the elimination (structured.c, tri_solve()) in every slot, the
+ * row interchange by selects (keep: |d_i| >= |dl_i|; a NaN interchanges, as
+ * there); last: i = m - 2, no second superdiagonal. */
+SOMAC__INL void elim_row(int i, double (*d)[W], double (*dl)[W], double (*du)[W],
+                         double (*du2)[W], double (*u)[W], double (*v)[W], double (*iw)[W],
+                         const double *tol, double *good, int last)
+{
+#pragma omp simd
+    for (int j = 0; j < W; j++) {
+        /* (the rows selected first, the arithmetic after: selects of one
+         * condition around arithmetic are threaded into branches by GCC,
+         * then masked stores) */
+        double di = d[i][j], li = dl[i][j], d1 = d[i + 1][j], ui = du[i][j];
+        double u1n = last ? 0.0 : du[i + 1][j];
+        int keep = fabs(di) >= fabs(li);
+        double p = keep ? di : li, q = keep ? li : di;
+        double tn = keep ? ui : d1, bn = keep ? d1 : ui; /* column i+1: top, bottom row */
+        double t2 = keep ? 0.0 : u1n;                    /* column i+2 of the top row */
+        double a0 = u[i][j], a1 = u[i + 1][j], b0 = v[i][j], b1 = v[i + 1][j];
+        double ut = keep ? a0 : a1, ub = keep ? a1 : a0, vt = keep ? b0 : b1, vb = keep ? b1 : b0;
+        double ip = 1.0 / p, l = q * ip;
+        good[j] = fabs(p) > tol[j] ? good[j] : 0.0;
+        iw[i][j] = ip;
+        d[i][j] = p;
+        du[i][j] = tn;
+        d[i + 1][j] = bn - l * tn;
+        du2[i][j] = t2;
+        if (!last)
+            du[i + 1][j] = keep ? u1n : -l * u1n;
+        u[i][j] = ut;
+        u[i + 1][j] = ub - l * ut;
+        v[i][j] = vt;
+        v[i + 1][j] = vb - l * vt;
+    }
+}
+
 /* structured.c's step for all slots side by side, the pivoting by selects:
  * dx[unknown][slot] and ok[slot] (0: small pivot or border, or not finite;
  * the caller then takes lane_step()).  The operations are those of
@@ -274,29 +330,10 @@ SOMAC__INL void slots_step(const slots *ch, const evalout *o, double (*dxo)[W], 
         tol[j] = SOMAC__PIVOT_TOL * tn[j];
         good[j] = 1.0;
     }
-    for (int i = 0; i < m - 1; i++) {
-        int last = i >= m - 2;
-#pragma omp simd
-        for (int j = 0; j < W; j++) {
-            double di = d[i][j], li = dl[i][j], d1 = d[i + 1][j], ui = du[i][j];
-            double u1n = last ? 0.0 : du[i + 1][j];
-            int sw = !(fabs(di) >= fabs(li));
-            double p = sw ? li : di, ip = 1.0 / p, l = (sw ? di : li) * ip;
-            good[j] = fabs(p) > tol[j] ? good[j] : 0.0;
-            iw[i][j] = ip;
-            d[i][j] = p;
-            d[i + 1][j] = sw ? ui - l * d1 : d1 - l * ui;
-            du2[i][j] = sw && !last ? u1n : 0.0;
-            if (!last)
-                du[i + 1][j] = sw ? -l * u1n : u1n;
-            du[i][j] = sw ? d1 : ui;
-            double a0 = u[i][j], a1 = u[i + 1][j], b0 = v[i][j], b1 = v[i + 1][j];
-            u[i][j] = sw ? a1 : a0;
-            u[i + 1][j] = sw ? a0 - l * a1 : a1 - l * a0;
-            v[i][j] = sw ? b1 : b0;
-            v[i + 1][j] = sw ? b0 - l * b1 : b1 - l * b0;
-        }
-    }
+    for (int i = 0; i < m - 2; i++)
+        elim_row(i, d, dl, du, du2, u, v, iw, tol, good, 0);
+    if (m >= 2)
+        elim_row(m - 2, d, dl, du, du2, u, v, iw, tol, good, 1);
     double x1[W], x2[W], y1[W], y2[W];
 #pragma omp simd
     for (int j = 0; j < W; j++) {
@@ -472,6 +509,22 @@ static void copy_slot(slots *ch, int j, double (*x)[W])
     }
 }
 
+/* m[j] = somac__maxabs() and s2[j] = somac__sumsq() of the rows F[0..n-1]
+ * of slot j (the same operations in the same order). */
+SOMAC__INL void sum_max(int n, double (*F)[W], double *m, double *s2)
+{
+#pragma omp simd
+    for (int j = 0; j < W; j++)
+        m[j] = s2[j] = 0.0;
+    for (int i = 0; i < n; i++)
+#pragma omp simd
+        for (int j = 0; j < W; j++) {
+            double a = fabs(F[i][j]);
+            m[j] = a > m[j] ? a : m[j];
+            s2[j] += F[i][j] * F[i][j];
+        }
+}
+
 /* The lanes of one kind and t through the W slots (see the top). */
 SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch_lane *lanes)
 {
@@ -502,24 +555,16 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
     for (;;) {
         /* slots at a new point: converged, out of iterations, or a step */
         int nstep = 0, live = 0;
+        double m[W], s2[W];
+        sum_max(nu, ev.F, m, s2);
+#pragma omp simd reduction(+ : nstep)
         for (int j = 0; j < W; j++) {
-            if (state[j] != STEP)
-                continue;
-            double m = 0.0, s2 = 0.0;
-            for (int i = 0; i < nu; i++) { /* somac__maxabs(), somac__sumsq() */
-                double a = fabs(ev.F[i][j]);
-                m = a > m ? a : m;
-                s2 += ev.F[i][j] * ev.F[i][j];
-            }
-            res[j] = m;
-            if (m <= ch.ftol[j])
-                state[j] = DONE_OK;
-            else if (it[j] >= ch.max_iter[j])
-                state[j] = DONE_FAIL;
-            else {
-                f2[j] = s2;
-                nstep++;
-            }
+            int at = state[j] == STEP, conv = m[j] <= ch.ftol[j];
+            int out = !conv && it[j] >= ch.max_iter[j];
+            res[j] = at ? m[j] : res[j];
+            f2[j] = at ? s2[j] : f2[j];
+            state[j] = !at ? state[j] : conv ? DONE_OK : out ? DONE_FAIL : STEP;
+            nstep += at && !conv && !out;
         }
         /* lanes done: the final check (else the scalar path from the
          * start), the next lane into the slot */
@@ -529,8 +574,8 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
             somac_batch_lane *l = ch.lane[j];
             /* somac__check(): finite, inside the bounds (the residual is) */
             int in = state[j] == DONE_OK;
-            for (int i = 0; i < nu; i++)
-                in &= isfinite(x[i][j]) && x[i][j] >= ch.lo[i][j] && x[i][j] <= ch.hi[i][j];
+            for (int i = 0; i < nu; i++) /* (a NaN fails both) */
+                in &= (x[i][j] >= ch.lo[i][j]) & (x[i][j] <= ch.hi[i][j]) & (fabs(x[i][j]) < HUGE_VAL);
             if (in) {
                 l->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_NEWTON, nit[j], nev[j], res[j],
                                          0, 0.0};
@@ -581,24 +626,18 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
             }
         slots_eval(&ch, xt, &evt);
         int acc[W];
+        sum_max(nu, evt.F, m, s2);
+#pragma omp simd
         for (int j = 0; j < W; j++) {
-            acc[j] = 0;
-            if (state[j] == INIT) {
-                acc[j] = !evt.bad[j];
-                state[j] = evt.bad[j] ? DONE_FAIL : STEP;
-            } else if (state[j] == SEARCH) {
-                nev[j]++;
-                double s2 = 0.0;
-                for (int i = 0; i < nu; i++)
-                    s2 += evt.F[i][j] * evt.F[i][j];
-                if (!evt.bad[j] && s2 <= (1.0 - 1e-4 * lambda[j]) * f2[j]) {
-                    acc[j] = 1;
-                    it[j]++;
-                    state[j] = STEP;
-                } else if ((lambda[j] *= 0.5) < 1e-10) {
-                    state[j] = DONE_FAIL;
-                }
-            }
+            int ini = state[j] == INIT, sea = state[j] == SEARCH, bad = evt.bad[j];
+            int ok = sea && !bad && s2[j] <= (1.0 - 1e-4 * lambda[j]) * f2[j];
+            double lh = sea && !ok ? 0.5 * lambda[j] : lambda[j];
+            acc[j] = (ini && !bad) || ok;
+            nev[j] += sea;
+            it[j] += ok;
+            lambda[j] = lh;
+            state[j] = ini ? (bad ? DONE_FAIL : STEP)
+                     : !sea ? state[j] : ok ? STEP : lh < 1e-10 ? DONE_FAIL : SEARCH;
         }
         /* accepted: the trial point and its evaluation become the slot's */
         for (int i = 0; i < nu; i++)

@@ -16,7 +16,7 @@
 
 #define TOL 1e-13
 
-static double worst_angle, worst_pos;
+static double worst_angle, worst_pos, worst_torque;
 
 static void close_abs(double got, double want, double tol, const char *what, double *worst)
 {
@@ -48,6 +48,13 @@ static void check_advance(const somac_design *d, int K)
             close_abs(x->theta, y->theta, TOL, "theta", &worst_angle);
             for (int i = 0; i < t; i++)
                 close_abs(x->alpha[i], y->alpha[i], TOL, "alpha", &worst_angle);
+            /* the state's torques and orientations (somac__batch_states()
+             * against somac__fill_state()), torques on the scale |m||B| */
+            double T = somac_design_dipole_moment(d) * d->field;
+            for (int i = 0; i < t; i++)
+                close_abs(x->torque[i], y->torque[i], TOL * T, "torque", &worst_torque);
+            for (int i = 0; i <= t; i++)
+                close_abs(x->phi[i], y->phi[i], TOL, "phi", &worst_angle);
             for (int i = 0; i <= t; i++) {
                 close_abs(x->pos[i][0], y->pos[i][0], TOL * L, "y", &worst_pos);
                 close_abs(x->pos[i][1], y->pos[i][1], TOL * L, "z", &worst_pos);
@@ -81,7 +88,7 @@ START_TEST(advance_matches_scalar)
         check_advance(&d, N == 32 ? 7 : 19);
     }
     fprintf(stderr, "batch advance vs scalar: largest difference %.3g rad (angles), %.3g m "
-            "(positions)\n", worst_angle, worst_pos);
+            "(positions), %.3g N m (torques)\n", worst_angle, worst_pos, worst_torque);
 }
 END_TEST
 

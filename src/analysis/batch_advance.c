@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "analysis_impl.h"
-#include "somac/batch.h"
+#include "solve/batch_impl.h"
 
 int somac_batch_advance(somac *s, int K, const double *gamma, somac_advance *out)
 {
@@ -45,11 +45,13 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
     int *idx = malloc(sizeof *idx * (size_t)(K > 0 ? K : 1)); /* lane -> direction */
     double (*kb)[SOMAC_MAX_SEGMENTS] = malloc(sizeof *kb * (size_t)(K > 0 ? K : 1));
     int *live = malloc(sizeof *live * (size_t)(K > 0 ? K : 1)); /* still advancing */
-    if (!lane || !idx || !kb || !live) {
+    somac_state **sto = malloc(sizeof *sto * (size_t)(K > 0 ? K : 1)); /* lane -> state */
+    if (!lane || !idx || !kb || !live || !sto) {
         free(lane);
         free(idx);
         free(kb);
         free(live);
+        free(sto);
         return K > 0 ? somac__fail(ctx[0], SOMAC_ENOMEM, "out of memory for %d directions", K)
                      : SOMAC_ENOMEM;
     }
@@ -102,22 +104,23 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
         if (L == 0)
             break;
         somac_batch_stage(SOMAC_BATCH_ADVANCE, t, L, lane);
+        /* the states of the solved lanes side by side (x = theta, alpha) */
+        for (int j = 0; j < L; j++) {
+            somac_state *st = &out[idx[j]].state[t - 2];
+            memset(st, 0, sizeof *st);
+            sto[j] = lane[j].stats.status == SOMAC_OK ? st : NULL;
+            if (sto[j])
+                lane[j].x[0] = somac_wrap_theta(lane[j].x[0]);
+        }
+        somac__batch_states(t, L, lane, sto);
         for (int j = 0; j < L; j++) {
             int k = idx[j];
             somac_advance *a = &out[k];
             somac_batch_lane *l = &lane[j];
             somac *s = ctx[k];
             somac_state *st = &a->state[t - 2];
-            memset(st, 0, sizeof *st);
             somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb[k],
                                 .gamma = l->gamma, .target = {l->target[0], l->target[1]}};
-            if (l->stats.status == SOMAC_OK) {
-                double theta, alpha[SOMAC__NMAX];
-                l->x[0] = somac_wrap_theta(l->x[0]);
-                somac__unpack(&p, l->x, &theta, alpha);
-                somac__field f = somac__field_ctx(s);
-                somac__fill_state(s, &f, t, theta, alpha, st);
-            }
             st->stats = l->stats;
             if (l->stats.status != SOMAC_OK) {
                 char what[80];
@@ -147,5 +150,6 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
     free(idx);
     free(kb);
     free(live);
+    free(sto);
     return first_fail;
 }

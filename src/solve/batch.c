@@ -35,7 +35,7 @@
 #include <string.h>
 
 #include "solve_impl.h"
-#include "somac/batch.h"
+#include "batch_impl.h"
 
 #define W 8 /* slots (lanes side by side) */
 
@@ -670,4 +670,138 @@ int somac_batch_stage(somac_batch_kind kind, int t, int K, somac_batch_lane *lan
         if (lanes[k].stats.status != SOMAC_OK)
             return lanes[k].stats.status;
     return SOMAC_OK;
+}
+
+/* ---- the states of solved lanes (somac__batch_states) ---- */
+
+/* The W lanes' chain and torques (state.c, somac__fill_state(), with
+ * chain.c and magnet.c): phi, pos and T_n by slot. */
+typedef struct stateout {
+    double phi[SOMAC__NMAX][W], p0[SOMAC__NMAX][W], p1[SOMAC__NMAX][W];
+    double torque[SOMAC__NMAX][W];
+} stateout;
+
+SOMAC__CLONES static void states_block(const slots *ch, double (*x)[W], stateout *o)
+{
+    int t = ch->t;
+    double sa[SOMAC__NMAX][W], ca[SOMAC__NMAX][W];
+    double r0[SOMAC__NMAX][W], r1[SOMAC__NMAX][W], d0[SOMAC__NMAX][W], d1[SOMAC__NMAX][W];
+    double cph[SOMAC__NMAX][W], sph[SOMAC__NMAX][W], S[W];
+    for (int i = 0; i < t; i++)
+        arc_row(ch, x[1 + i], sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 1);
+#pragma omp simd
+    for (int k = 0; k < W; k++) {
+        o->phi[t][k] = 0.0;
+        cph[t][k] = 1.0;
+        sph[t][k] = 0.0;
+        o->p0[t][k] = o->p1[t][k] = 0.0;
+        S[k] = 0.0;
+    }
+    for (int i = t - 1; i >= 0; i--) /* chain.c, somac__chain_arcs() */
+#pragma omp simd
+        for (int k = 0; k < W; k++) {
+            double cp = cph[i + 1][k], sp = sph[i + 1][k];
+            o->p0[i][k] = o->p0[i + 1][k] + cp * r0[i][k] - sp * r1[i][k];
+            o->p1[i][k] = o->p1[i + 1][k] + sp * r0[i][k] + cp * r1[i][k];
+            o->phi[i][k] = o->phi[i + 1][k] + x[1 + i][k];
+            cph[i][k] = cp * ca[i][k] - sp * sa[i][k];
+            sph[i][k] = sp * ca[i][k] + cp * sa[i][k];
+        }
+    for (int i = 0; i < t; i++) {
+        double sd[W];
+#pragma omp simd
+        for (int k = 0; k < W; k++)
+            sd[k] = somac__vsin(x[0][k] - o->phi[i][k]);
+#pragma omp simd
+        for (int k = 0; k < W; k++) { /* magnet.c, somac__interaction_arc() */
+            double sa_ = sa[i][k], ca_ = ca[i][k], ry = r0[i][k], rz = r1[i][k];
+            double ny = -sa_, nz = ca_;
+            double P = ny * ry + nz * rz;
+            double Q = ny * rz - nz * ry;
+            double i2 = 1.0 / (ry * ry + rz * rz);
+            double i3 = i2 * sqrt(i2), i5 = i3 * i2, i7 = i5 * i2;
+            double K = ch->kdip[k], h = ch->h[k];
+            double tin = K * (3.0 * rz * Q * i5 + sa_ * i3);
+            double A = P * ny + nz * Q;
+            double C = rz * P * Q;
+            double teq = 3.0 * K * h * (A * i5 - 5.0 * C * i7);
+            S[k] += ch->mB[k] * sd[k];
+            o->torque[i][k] = S[k] + tin + teq;
+        }
+    }
+}
+
+void somac__batch_states(int t, int L, const somac_batch_lane *lanes, somac_state *const *out)
+{
+    slots ch;
+    stateout so;
+    double x[SOMAC__NMAX][W];
+    int idx[W];
+    ch.kind = SOMAC__ADVANCE;
+    ch.t = t;
+    ch.nu = t + 1;
+    ch.s_last = NULL;
+    for (int k0 = 0; k0 < L;) {
+        int n = 0;
+        for (; k0 < L && n < W; k0++) {
+            const somac_batch_lane *l = &lanes[k0];
+            if (!out[k0])
+                continue;
+            if (l->s != ch.s_last) {
+                ch.s_last = l->s;
+                ch.f_last = somac__field_ctx(l->s);
+            }
+            ch.h[n] = l->s->h;
+            ch.ls[n] = l->s->ls;
+            ch.mB[n] = ch.f_last.mB;
+            ch.kdip[n] = l->s->kdip;
+            for (int i = 0; i <= t; i++)
+                x[i][n] = l->x[i];
+            idx[n++] = k0;
+        }
+        if (n == 0)
+            break;
+        for (int j = n; j < W; j++) { /* idle slots: lane 0's values */
+            ch.h[j] = ch.h[0];
+            ch.ls[j] = ch.ls[0];
+            ch.mB[j] = ch.mB[0];
+            ch.kdip[j] = ch.kdip[0];
+            for (int i = 0; i <= t; i++)
+                x[i][j] = x[i][0];
+        }
+        states_block(&ch, x, &so);
+        for (int j = 0; j < n; j++) {
+            const somac_batch_lane *l = &lanes[idx[j]];
+            somac_state *st = out[idx[j]];
+            st->t = t;
+            st->theta = x[0][j];
+            for (int i = 0; i < t; i++) {
+                st->alpha[i] = x[1 + i][j];
+                st->torque[i] = so.torque[i][j];
+            }
+            for (int i = 0; i <= t; i++) {
+                st->phi[i] = so.phi[i][j];
+                st->pos[i][0] = so.p0[i][j];
+                st->pos[i][1] = so.p1[i][j];
+            }
+            /* overlapping magnets (state.c): the squared distance rules out
+             * the far pairs, hypot decides the few within lim (1 + 1e-9) */
+            const somac_design *d = &l->s->d;
+            double lim = d->magnet_diameter < d->magnet_length ? d->magnet_diameter
+                                                               : d->magnet_length;
+            double lim2 = lim * lim * (1.0 + 1e-9);
+            st->contact[0] = st->contact[1] = 0;
+            for (int i = 0; i <= t && !st->contact[0]; i++)
+                for (int m = i + 2; m <= t; m++) {
+                    double dy = st->pos[i][0] - st->pos[m][0], dz = st->pos[i][1] - st->pos[m][1];
+                    if (!(dy * dy + dz * dz < lim2) && isfinite(dy) && isfinite(dz))
+                        continue;
+                    if (hypot(dy, dz) < lim) {
+                        st->contact[0] = i + 1;
+                        st->contact[1] = m + 1;
+                        break;
+                    }
+                }
+        }
+    }
 }

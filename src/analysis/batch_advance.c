@@ -46,7 +46,9 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
     double (*kb)[SOMAC_MAX_SEGMENTS] = malloc(sizeof *kb * (size_t)(K > 0 ? K : 1));
     int *live = malloc(sizeof *live * (size_t)(K > 0 ? K : 1)); /* still advancing */
     somac_state **sto = malloc(sizeof *sto * (size_t)(K > 0 ? K : 1)); /* lane -> state */
-    if (!lane || !idx || !kb || !live || !sto) {
+    const double **kbp = malloc(sizeof *kbp * (size_t)(K > 0 ? K : 1)); /* k_b of k */
+    if (!lane || !idx || !kb || !live || !sto || !kbp) {
+        free(kbp);
         free(lane);
         free(idx);
         free(kb);
@@ -69,6 +71,10 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
         int rc = somac__check_reach(s);
         if (rc == SOMAC_OK)
             rc = somac_kb(s, kb[k]);
+        kbp[k] = kb[k];
+        if (k > 0 && ctx[k - 1] == s && live[k - 1])
+            kbp[k] = kbp[k - 1]; /* the same stiffnesses: one array (the kernel
+                                    takes its reciprocals once) */
         live[k] = rc == SOMAC_OK;
         if (rc != SOMAC_OK) {
             out[k].status = rc;
@@ -87,7 +93,7 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
                 continue;
             const somac_design *d = &ctx[k]->d;
             somac_batch_lane *l = &lane[L];
-            *l = (somac_batch_lane){.s = ctx[k], .kb = kb[k], .gamma = gamma[k],
+            *l = (somac_batch_lane){.s = ctx[k], .kb = kbp[k], .gamma = gamma[k],
                                     .target = {out[k].target[0], out[k].target[1]}};
             if (t == 2) { /* eq. (13) */
                 l->x[0] = gamma[k] + d->beta * gamma[k] / (2.0 * d->design_angle);
@@ -119,7 +125,7 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
             somac_batch_lane *l = &lane[j];
             somac *s = ctx[k];
             somac_state *st = &a->state[t - 2];
-            somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb[k],
+            somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kbp[k],
                                 .gamma = l->gamma, .target = {l->target[0], l->target[1]}};
             st->stats = l->stats;
             if (l->stats.status != SOMAC_OK) {
@@ -151,5 +157,6 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
     free(kb);
     free(live);
     free(sto);
+    free(kbp);
     return first_fail;
 }

@@ -71,6 +71,8 @@ typedef struct slots {
     const somac *s_last;
     somac__field f_last;
     double lo_last[SOMAC__NMAX], hi_last[SOMAC__NMAX];
+    const double *kb_last;                 /* the last k_b array loaded, 1 / k_b */
+    double ikb_last[SOMAC__NMAX];
 } slots;
 
 /* Lane l's problem (for the scalar paths). */
@@ -465,9 +467,14 @@ static void load_slot(slots *ch, int j, somac_batch_lane *l, double (*x)[W])
     ch->ls[j] = s->ls;
     ch->mB[j] = ch->f_last.mB;
     ch->kdip[j] = s->kdip;
+    if (l->kb != ch->kb_last) { /* (lanes of one context share theirs) */
+        ch->kb_last = l->kb;
+        for (int i = 0; i < ch->t; i++)
+            ch->ikb_last[i] = 1.0 / l->kb[i];
+    }
     for (int i = 0; i < ch->t; i++) {
         ch->kb[i][j] = l->kb[i];
-        ch->ikb[i][j] = 1.0 / l->kb[i];
+        ch->ikb[i][j] = ch->ikb_last[i];
     }
     ch->ty[j] = l->target[0];
     ch->tz[j] = l->target[1];
@@ -538,6 +545,7 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
     ch.t = t;
     ch.nu = nu;
     ch.s_last = NULL;
+    ch.kb_last = NULL;
     for (int j = 0; j < W; j++) {
         somac_batch_lane *l = next_lane(&ch, K, lanes, &k0);
         state[j] = l ? INIT : EMPTY;

@@ -576,15 +576,23 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
         }
         /* lanes done: the final check (else the scalar path from the
          * start), the next lane into the slot */
+        double inb[W]; /* somac__check(): x finite and inside the bounds (the
+                          residual is below ftol); 1 or 0 (or NaN) */
+#pragma omp simd
+        for (int j = 0; j < W; j++)
+            inb[j] = 1.0;
+        for (int i = 0; i < nu; i++)
+#pragma omp simd
+            for (int j = 0; j < W; j++) {
+                double v = x[i][j];
+                int fin = v >= ch.lo[i][j] && v <= ch.hi[i][j] && fabs(v) < HUGE_VAL;
+                inb[j] = fin ? inb[j] : 0.0;
+            }
         for (int j = 0; j < W; j++) {
             if (state[j] != DONE_OK && state[j] != DONE_FAIL)
                 continue;
             somac_batch_lane *l = ch.lane[j];
-            /* somac__check(): finite, inside the bounds (the residual is) */
-            int in = state[j] == DONE_OK;
-            for (int i = 0; i < nu; i++) /* (a NaN fails both) */
-                in &= (x[i][j] >= ch.lo[i][j]) & (x[i][j] <= ch.hi[i][j]) & (fabs(x[i][j]) < HUGE_VAL);
-            if (in) {
+            if (state[j] == DONE_OK && inb[j] == 1.0) {
                 l->stats = (somac_stats){SOMAC_OK, SOMAC_METHOD_NEWTON, nit[j], nev[j], res[j],
                                          0, 0.0};
                 for (int i = 0; i < nu; i++)

@@ -24,13 +24,19 @@
  * delays its own slot.
  *
  * The expressions are those of model/chain.c, model/magnet.c,
- * model/equilibrium.c and solve/structured.c written for a slot (kept in the
- * same order, so that only the vector sin, cos and atan2, within a few ulp of
- * the scalar ones, differ); tests/test_batch.c checks every lane against the
- * scalar solve.  The Newton logic per lane is solve.c's: the same step (the
+ * model/equilibrium.c and solve/structured.c written for a slot, kept in the
+ * same order: only the vector sin, cos and atan2 (within a few ulp of the
+ * scalar ones) and the quotients by alpha and by k_b (products with one
+ * reciprocal, within an ulp) differ; tests/test_batch.c checks every lane
+ * against the scalar solve (1e-13).  The Newton logic per lane is solve.c's: the same step (the
  * dense LU on a small pivot, lane by lane), line search, bounds and final
  * check; a lane that fails is solved again by somac__solve() from its start
  * value, fallback included.
+ *
+ * somac__batch_states() (batch_impl.h) computes the states of solved lanes
+ * the same way, W at a time, for somac_batch_advance_designs(): chain and
+ * torques as state.c's somac__fill_state(), its contact test copied here
+ * (model/ is not this file's to change).
  */
 #include <string.h>
 
@@ -59,7 +65,7 @@ double somac__vatan2(double, double) __asm__("atan2");
 /* The slots' problems: constants per slot. */
 typedef struct slots {
     int kind, t, nu;                       /* somac__kind, t, unknowns */
-    double h[W], ls[W], mB[W], kdip[W];    /* model constants [m], [m], [N m], [N m^3] */
+    double h[W], ls[W], mB[W], kdip[W];    /* h, l_s [m]; |m||B| [N m]; kdip [N m^4] */
     double kb[SOMAC__NMAX][W];             /* k_b,i [N m/rad] */
     double ikb[SOMAC__NMAX][W];            /* 1 / k_b,i [rad/(N m)] */
     double ty[W], tz[W], gamma[W], theta[W]; /* [m], [m], [rad], [rad] */

@@ -129,6 +129,71 @@ START_TEST(forward_lanes_match_scalar)
 }
 END_TEST
 
+START_TEST(streamed_lanes_match_scalar)
+{
+    /* the slot stream: K = 1..2W+3 forward lanes whose contexts alternate
+     * among the uniform field (two contexts, so the field and bounds are
+     * looked up again), a uniform source of another strength and a coil pair
+     * (a general source: solved by the scalar path as met), with the
+     * structured and with the dense Newton step (somac__newton_dense): every
+     * lane's status, iterations, evaluations and solution are the scalar
+     * solve's (the counts exactly) */
+    somac_design d;
+    somac_design_default(&d);
+    somac *c[4];
+    for (int i = 0; i < 4; i++)
+        ck_assert_ptr_nonnull(c[i] = somac_create(&d));
+    somac_source *u = NULL, *pair = NULL;
+    double ctr[3] = {0, 0, 0};
+    ck_assert_int_eq(somac_source_uniform(0.8 * d.field, &u, NULL, 0), SOMAC_OK);
+    ck_assert_int_eq(somac_source_coil_pair(60e-3, 90e-3, ctr, d.field, &pair, NULL, 0),
+                     SOMAC_OK);
+    somac_set_source(c[2], u);
+    somac_set_source(c[3], pair);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_kb(c[0], kb), SOMAC_OK);
+    enum { KMAX = 19 };
+    static somac_batch_lane lane[KMAX];
+    double worst = 0.0;
+    for (int dense = 0; dense <= 1; dense++)
+        for (int K = 1; K <= KMAX; K += K < 9 ? 1 : 5)
+            for (int t = 2; t <= d.segments; t += 2) {
+                somac__newton_dense = dense;
+                for (int k = 0; k < K; k++) {
+                    lane[k] = (somac_batch_lane){.s = c[(k * 5 + K) % 4], .kb = kb,
+                                                 .theta = (10.0 + 13.0 * k) * M_PI / 180};
+                    for (int i = 0; i < t; i++)
+                        lane[k].x[i] = 0.4 * lane[k].theta / t;
+                }
+                int rc = somac_batch_stage(SOMAC_BATCH_FORWARD, t, K, lane), first = SOMAC_OK;
+                for (int k = 0; k < K; k++) {
+                    somac__problem p = {.s = lane[k].s, .kind = SOMAC__FORWARD, .t = t,
+                                        .kb = kb, .theta = lane[k].theta};
+                    double x[SOMAC__NMAX];
+                    somac_stats st;
+                    for (int i = 0; i < t; i++)
+                        x[i] = 0.4 * lane[k].theta / t;
+                    int want = somac__solve(&p, x, &st);
+                    if (want != SOMAC_OK && first == SOMAC_OK)
+                        first = want;
+                    ck_assert_int_eq(lane[k].stats.status, want);
+                    ck_assert_int_eq(lane[k].stats.method, st.method);
+                    ck_assert_int_eq(lane[k].stats.iterations, st.iterations);
+                    ck_assert_int_eq(lane[k].stats.evaluations, st.evaluations);
+                    if (want != SOMAC_OK)
+                        continue;
+                    for (int i = 0; i < t; i++)
+                        close_abs(lane[k].x[i], x[i], TOL, "streamed alpha", &worst);
+                }
+                ck_assert_int_eq(rc, first);
+            }
+    somac__newton_dense = 0;
+    fprintf(stderr, "streamed lanes vs scalar: largest difference %.3g rad\n", worst);
+    for (int i = 0; i < 4; i++)
+        somac_free(c[i]);
+}
+END_TEST
+
 START_TEST(lanes_have_their_own_status)
 {
     somac_design d;
@@ -405,6 +470,7 @@ static Suite *suite(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, advance_matches_scalar);
     tcase_add_test(tc, forward_lanes_match_scalar);
+    tcase_add_test(tc, streamed_lanes_match_scalar);
     tcase_add_test(tc, lanes_have_their_own_status);
     tcase_add_test(tc, designs_mixed_in_one_batch);
     tcase_add_test(tc, only_uniform_lanes_batched);

@@ -312,6 +312,9 @@ SOMAC__INL void slots_step(const slots *ch, const evalout *o, double (*dxo)[W], 
     double dl[SOMAC__NMAX][W], d[SOMAC__NMAX][W], du[SOMAC__NMAX][W], du2[SOMAC__NMAX][W];
     double u[SOMAC__NMAX][W], v[SOMAC__NMAX][W], iw[SOMAC__NMAX][W];
     double tol[W], good[W], rp[W], tn[W];
+#pragma omp simd
+    for (int j = 0; j < W; j++)
+        rp[j] = 0.0;
     for (int i = 0; i < m; i++)
 #pragma omp simd
         for (int j = 0; j < W; j++) {
@@ -552,6 +555,10 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
     ch.nu = nu;
     ch.s_last = NULL;
     ch.kb_last = NULL;
+    /* defined values where a slot has none yet (read, then not selected) */
+    for (int i = 0; i < nu; i++)
+        for (int j = 0; j < W; j++)
+            ev.F[i][j] = ev.c[i][j] = ev.e[i][j] = ev.a[i][j] = evt.a[i][j] = dx[i][j] = 0.0;
     for (int j = 0; j < W; j++) {
         somac_batch_lane *l = next_lane(&ch, K, lanes, &k0);
         state[j] = l ? INIT : EMPTY;

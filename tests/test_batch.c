@@ -16,7 +16,7 @@
 
 #define TOL 1e-13
 
-static double worst_angle, worst_pos;
+static double worst_angle, worst_pos, worst_torque;
 
 static void close_abs(double got, double want, double tol, const char *what, double *worst)
 {
@@ -48,6 +48,13 @@ static void check_advance(const somac_design *d, int K)
             close_abs(x->theta, y->theta, TOL, "theta", &worst_angle);
             for (int i = 0; i < t; i++)
                 close_abs(x->alpha[i], y->alpha[i], TOL, "alpha", &worst_angle);
+            /* the state's torques and orientations (somac__batch_states()
+             * against somac__fill_state()), torques on the scale |m||B| */
+            double T = somac_design_dipole_moment(d) * d->field;
+            for (int i = 0; i < t; i++)
+                close_abs(x->torque[i], y->torque[i], TOL * T, "torque", &worst_torque);
+            for (int i = 0; i <= t; i++)
+                close_abs(x->phi[i], y->phi[i], TOL, "phi", &worst_angle);
             for (int i = 0; i <= t; i++) {
                 close_abs(x->pos[i][0], y->pos[i][0], TOL * L, "y", &worst_pos);
                 close_abs(x->pos[i][1], y->pos[i][1], TOL * L, "z", &worst_pos);
@@ -81,7 +88,7 @@ START_TEST(advance_matches_scalar)
         check_advance(&d, N == 32 ? 7 : 19);
     }
     fprintf(stderr, "batch advance vs scalar: largest difference %.3g rad (angles), %.3g m "
-            "(positions)\n", worst_angle, worst_pos);
+            "(positions), %.3g N m (torques)\n", worst_angle, worst_pos, worst_torque);
 }
 END_TEST
 
@@ -119,6 +126,71 @@ START_TEST(forward_lanes_match_scalar)
     }
     fprintf(stderr, "batch forward vs scalar: largest difference %.3g rad\n", worst);
     somac_free(s);
+}
+END_TEST
+
+START_TEST(streamed_lanes_match_scalar)
+{
+    /* the slot stream: K = 1..2W+3 forward lanes whose contexts alternate
+     * among the uniform field (two contexts, so the field and bounds are
+     * looked up again), a uniform source of another strength and a coil pair
+     * (a general source: solved by the scalar path as met), with the
+     * structured and with the dense Newton step (somac__newton_dense): every
+     * lane's status, iterations, evaluations and solution are the scalar
+     * solve's (the counts exactly) */
+    somac_design d;
+    somac_design_default(&d);
+    somac *c[4];
+    for (int i = 0; i < 4; i++)
+        ck_assert_ptr_nonnull(c[i] = somac_create(&d));
+    somac_source *u = NULL, *pair = NULL;
+    double ctr[3] = {0, 0, 0};
+    ck_assert_int_eq(somac_source_uniform(0.8 * d.field, &u, NULL, 0), SOMAC_OK);
+    ck_assert_int_eq(somac_source_coil_pair(60e-3, 90e-3, ctr, d.field, &pair, NULL, 0),
+                     SOMAC_OK);
+    somac_set_source(c[2], u);
+    somac_set_source(c[3], pair);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_kb(c[0], kb), SOMAC_OK);
+    enum { KMAX = 19 };
+    static somac_batch_lane lane[KMAX];
+    double worst = 0.0;
+    for (int dense = 0; dense <= 1; dense++)
+        for (int K = 1; K <= KMAX; K += K < 9 ? 1 : 5)
+            for (int t = 2; t <= d.segments; t += 2) {
+                somac__newton_dense = dense;
+                for (int k = 0; k < K; k++) {
+                    lane[k] = (somac_batch_lane){.s = c[(k * 5 + K) % 4], .kb = kb,
+                                                 .theta = (10.0 + 13.0 * k) * M_PI / 180};
+                    for (int i = 0; i < t; i++)
+                        lane[k].x[i] = 0.4 * lane[k].theta / t;
+                }
+                int rc = somac_batch_stage(SOMAC_BATCH_FORWARD, t, K, lane), first = SOMAC_OK;
+                for (int k = 0; k < K; k++) {
+                    somac__problem p = {.s = lane[k].s, .kind = SOMAC__FORWARD, .t = t,
+                                        .kb = kb, .theta = lane[k].theta};
+                    double x[SOMAC__NMAX];
+                    somac_stats st;
+                    for (int i = 0; i < t; i++)
+                        x[i] = 0.4 * lane[k].theta / t;
+                    int want = somac__solve(&p, x, &st);
+                    if (want != SOMAC_OK && first == SOMAC_OK)
+                        first = want;
+                    ck_assert_int_eq(lane[k].stats.status, want);
+                    ck_assert_int_eq(lane[k].stats.method, st.method);
+                    ck_assert_int_eq(lane[k].stats.iterations, st.iterations);
+                    ck_assert_int_eq(lane[k].stats.evaluations, st.evaluations);
+                    if (want != SOMAC_OK)
+                        continue;
+                    for (int i = 0; i < t; i++)
+                        close_abs(lane[k].x[i], x[i], TOL, "streamed alpha", &worst);
+                }
+                ck_assert_int_eq(rc, first);
+            }
+    somac__newton_dense = 0;
+    fprintf(stderr, "streamed lanes vs scalar: largest difference %.3g rad\n", worst);
+    for (int i = 0; i < 4; i++)
+        somac_free(c[i]);
 }
 END_TEST
 
@@ -398,6 +470,7 @@ static Suite *suite(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, advance_matches_scalar);
     tcase_add_test(tc, forward_lanes_match_scalar);
+    tcase_add_test(tc, streamed_lanes_match_scalar);
     tcase_add_test(tc, lanes_have_their_own_status);
     tcase_add_test(tc, designs_mixed_in_one_batch);
     tcase_add_test(tc, only_uniform_lanes_batched);

@@ -312,32 +312,38 @@ out:
 
 /* Median time [us] of one advancement stage solve at t in context c (start
  * values as the advancement's, eq. 13, from c's own advancement), over the
- * 19 gammas; *iters gets the mean Newton iterations.  -1 on a failure. */
-static double stage_median(somac *c, int t, int R, double *sample, double *iters)
+ * gammas g * 10 deg with use[g] set; *iters gets the mean Newton iterations.
+ * -1 on a failure. */
+static double stage_median(somac *c, int t, int R, const int *use, double *sample,
+                           double *iters)
 {
     static somac_advance a[NG];
-    const somac_design *d = somac_get_design(c);
     double kb[SOMAC_MAX_SEGMENTS];
     if (somac_kb(c, kb) != SOMAC_OK)
         return -1;
     somac__problem p[NG];
     double x0[NG][SOMAC__NMAX];
+    int ng = 0;
     for (int g = 0; g < NG; g++) {
-        if (somac_advance_gamma(c, g * 10 * M_PI / 180, &a[g]) != SOMAC_OK)
+        if (!use[g])
+            continue;
+        if (somac_advance_gamma(c, g * 10 * M_PI / 180, &a[ng]) != SOMAC_OK)
             return -1;
-        p[g] = (somac__problem){.s = c, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
-                                .gamma = a[g].gamma,
-                                .target = {a[g].target[0], a[g].target[1]}};
-        x0[g][0] = a[g].state[t - 3].theta;
-        x0[g][1] = SOMAC__DELTA;
-        memcpy(&x0[g][2], a[g].state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
+        p[ng] = (somac__problem){.s = c, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
+                                 .gamma = a[ng].gamma,
+                                 .target = {a[ng].target[0], a[ng].target[1]}};
+        x0[ng][0] = a[ng].state[t - 3].theta;
+        x0[ng][1] = SOMAC__DELTA;
+        memcpy(&x0[ng][2], a[ng].state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
+        ng++;
     }
-    (void)d;
+    if (!ng)
+        return -1;
     int it = 0, reps = 50;
     for (int r = 0; r < R; r++) {
-        double t0 = now();
+        double t0 = cpu_now();
         for (int k = 0; k < reps; k++)
-            for (int g = 0; g < NG; g++) {
+            for (int g = 0; g < ng; g++) {
                 double x[SOMAC__NMAX];
                 somac_stats st;
                 memcpy(x, x0[g], sizeof x);
@@ -346,42 +352,59 @@ static double stage_median(somac *c, int t, int R, double *sample, double *iters
                 if (r == 0 && k == 0)
                     it += st.iterations;
             }
-        sample[r] = (now() - t0) / (reps * NG) * 1e6;
+        sample[r] = (cpu_now() - t0) / (reps * ng) * 1e6;
     }
-    *iters = (double)it / NG;
+    *iters = (double)it / ng;
     return median(sample, R);
 }
 
-/* The t = N stage solve in the shipped non-uniform setups (a coil pair
- * fitted to 42/38/42 mT, an N52 EPM 40 mT below it following the tip) next
- * to the uniform field, same run. */
+/* The t = N stage solve in the shipped non-uniform setups next to the
+ * uniform field, same run, thread CPU time: data/coils_paper.ini (a pair of
+ * radius 30 mm, 42.80 mm apart, centred at (0, 15 mm), fitted to 42/38/42
+ * mT) and data/epm_ur5e.ini (an N52 cylinder 50 x 50 mm 40 mT below it,
+ * following the tip).  All three over the gammas (0..180 deg by 10) that
+ * every setup advances to (the pair's wires stop the catheter near 180). */
 static int bench_sources(const somac_design *d, int R, double *sample)
 {
     somac_magnet mag = {1.44, 50e-3, 50e-3, SOMAC_MAGNET_CYLINDER};
-    double h, c[3] = {0, 0, 0}, it;
+    double h, c[3] = {0, 0, 15e-3}, it;
     somac_source *pair = NULL, *epm = NULL;
-    if (somac_source_coil_pair(60e-3, 90e-3, c, d->field, &pair, NULL, 0)
+    if (somac_source_coil_pair(30e-3, 42.80e-3, c, d->field, &pair, NULL, 0)
         || somac_epm_height(&mag, d->field, &h, NULL, 0)
         || somac_source_epm(&mag, h, NULL, &epm, NULL, 0))
         return 1;
     const char *name[3] = {"uniform", "coil pair", "EPM (tip)"};
     somac_source *src[3] = {NULL, pair, epm};
-    double base = 0;
+    somac *c2[3];
+    int use[NG], nuse = 0;
     for (int k = 0; k < 3; k++) {
-        somac *c2 = somac_create(d);
-        somac_set_source(c2, src[k]);
-        double med = stage_median(c2, d->segments, R, sample, &it);
-        somac_free(c2);
+        c2[k] = somac_create(d);
+        somac_set_source(c2[k], src[k]);
+    }
+    for (int g = 0; g < NG; g++) {
+        static somac_advance a;
+        use[g] = 1;
+        for (int k = 0; k < 3; k++)
+            use[g] &= somac_advance_gamma(c2[k], g * 10 * M_PI / 180, &a) == SOMAC_OK;
+        nuse += use[g];
+    }
+    double base = 0;
+    int rc = 0;
+    for (int k = 0; k < 3 && !rc; k++) {
+        double med = stage_median(c2[k], d->segments, R, use, sample, &it);
         if (med < 0) {
             fprintf(stderr, "somac_bench: %s stage solve failed\n", name[k]);
-            return 1;
+            rc = 1;
+            break;
         }
         if (k == 0)
             base = med;
-        printf("stage t = %d, %-10s %8.3f us   (%.1f Newton iterations, %.2fx uniform)\n",
-               d->segments, name[k], med, it, med / base);
+        printf("stage t = %d, %-10s %8.3f us   (%.1f Newton iterations, %.2fx uniform; %d gammas)\n",
+               d->segments, name[k], med, it, med / base, nuse);
     }
-    return 0;
+    for (int k = 0; k < 3; k++)
+        somac_free(c2[k]);
+    return rc;
 }
 
 #ifndef __EMSCRIPTEN__ /* src/mc/ is not in the wasm build */

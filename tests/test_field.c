@@ -14,8 +14,13 @@
 
 #define MU0 (4e-7 * M_PI)
 
-/* private kernel, checked against GSL */
+/* private kernels, checked against GSL */
 double somac__cel(double kc, double p, double a, double b);
+void somac__agm(double kc, double m, double *K, double *sigma);
+/* private (src/field/field_jac.h): the field with the in-plane dG */
+int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3],
+                          const double p[3], somac_field_value *v, double dG[5][3][3],
+                          int *have, char *msg, size_t msglen);
 
 static void close_rel(double got, double want, double rel, const char *what)
 {
@@ -123,6 +128,167 @@ START_TEST(cel_against_gsl)
         double n = 0.3;
         close_rel(somac__cel(kc, 1 - n, 1, 1), gsl_sf_ellint_Pcomp(k, -n, GSL_PREC_DOUBLE), 1e-14, "Pi");
     }
+}
+END_TEST
+
+/* One AGM gives K, and K - E = K m (1/2 + m sigma) without cancellation:
+ * against GSL for m from 1e-12 to 0.9999 (the relative error of GSL's own
+ * K - E at small m limits the check of (K - E)/m to m >= 1e-3). */
+START_TEST(agm_against_gsl)
+{
+    for (double m = 1e-12; m < 0.9999; m *= 1.37) {
+        double k = sqrt(m), kc = sqrt(1 - m), K, sg;
+        somac__agm(kc, m, &K, &sg);
+        double Kg = gsl_sf_ellint_Kcomp(k, GSL_PREC_DOUBLE), Eg = gsl_sf_ellint_Ecomp(k, GSL_PREC_DOUBLE);
+        close_rel(K, Kg, 1e-15, "AGM K");
+        close_rel(K - K * m * (0.5 + m * sg), Eg, 1e-15, "AGM E");
+        if (m >= 1e-3)
+            close_rel(K * (0.5 + m * sg), (Kg - Eg) / m, 1e-12, "AGM (K - E)/m");
+        else /* K - E = (pi/2) sum_n c_n 2n/(2n-1) m^n, c_n = ((2n-1)!!/(2n)!!)^2 */
+            close_rel(K * (0.5 + m * sg),
+                      M_PI / 4 * (1 + m * (3.0 / 8 + m * (15.0 / 64 + m * (175.0 / 1024 + m * 2205.0 / 16384)))),
+                      1e-14, "AGM (K - E)/m, series");
+    }
+}
+END_TEST
+
+/* The derivatives of the in-plane gradient block (the third derivatives of
+ * the potential, for the equilibrium's Jacobian) against central differences
+ * of G (h = 1e-5 L in p and the tip, 1e-5 in theta), along p_y, p_z, theta,
+ * tip y, tip z; the field itself is the plain evaluation's, bit for bit;
+ * want_have: whether the source has them at p. */
+static void check_dG(const somac_source *s, double th, const double *tip, const double p[3],
+                     double L, int want_have)
+{
+    somac_field_value v, w, a, b;
+    double dG[5][3][3];
+    int have = -1;
+    char msg[256] = "";
+    ck_assert_msg(somac__source_eval_dG(s, th, tip, p, &v, dG, &have, msg, sizeof msg) == 0,
+                  "%s", msg);
+    ck_assert_msg(have == want_have, "%s at (%g, %g, %g): have %d", somac_source_name(s), p[0],
+                  p[1], p[2], have);
+    eval_ok(s, th, tip, p, &w);
+    ck_assert(memcmp(&v, &w, sizeof v) == 0);
+    if (!have)
+        return;
+    double gn = 0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            gn = fmax(gn, fabs(v.G[i][j]));
+    for (int k = 0; k < 5; k++) {
+        double h = k == 2 ? 1e-5 : 1e-5 * L, pp[3], pm[3], tp[3] = {0, 0, 0}, tm[3] = {0, 0, 0};
+        if (k >= 3 && somac_source_tip_dependence(s) == SOMAC_TIP_NONE) {
+            for (int i = 1; i < 3; i++)
+                for (int j = 1; j < 3; j++)
+                    ck_assert(dG[k][i][j] == 0);
+            continue;
+        }
+        memcpy(pp, p, sizeof pp);
+        memcpy(pm, p, sizeof pm);
+        if (tip) {
+            memcpy(tp, tip, sizeof tp);
+            memcpy(tm, tip, sizeof tm);
+        }
+        if (k < 2) {
+            pp[1 + k] += h;
+            pm[1 + k] -= h;
+        } else if (k >= 3) {
+            tp[k - 2] += h;
+            tm[k - 2] -= h;
+        }
+        eval_ok(s, th + (k == 2 ? h : 0), tip ? tp : NULL, pp, &a);
+        eval_ok(s, th - (k == 2 ? h : 0), tip ? tm : NULL, pm, &b);
+        double fd[3][3], sc = 0;
+        for (int i = 1; i < 3; i++)
+            for (int j = 1; j < 3; j++) {
+                fd[i][j] = (a.G[i][j] - b.G[i][j]) / (2 * h);
+                sc = fmax(sc, fabs(fd[i][j]));
+            }
+        for (int i = 1; i < 3; i++)
+            for (int j = 1; j < 3; j++)
+                ck_assert_msg(fabs(dG[k][i][j] - fd[i][j]) <= 1e-6 * (sc + gn / (k == 2 ? 1 : L)),
+                              "%s at (%g, %g, %g), theta %g: dG[%d][%d][%d] = %.12g, central "
+                              "difference %.12g", somac_source_name(s), p[0], p[1], p[2], th, k,
+                              i, j, dG[k][i][j], fd[i][j]);
+    }
+}
+
+START_TEST(third_derivatives)
+{
+    char msg[256];
+    /* a loop, across the kernel's branches (axis expansion, series, elliptic) */
+    double o[3] = {0, 0, 0}, zax[3] = {0, 0, 1};
+    somac_source *s = loop_source(o, zax, 0.03, 2);
+    for (double z = -0.05; z <= 0.05; z += 0.025)
+        for (double rho = 1e-7; rho < 0.3; rho *= 1.6) {
+            double p[3] = {0.6 * rho, -0.8 * rho, z};
+            double dw = hypot(rho - 0.03, z);
+            if (dw > 1e-3)
+                check_dG(s, 0, NULL, p, fmin(dw, 0.01), 1);
+        }
+    somac_source_free(s);
+    /* a tilted loop and a thick coil */
+    double c[3] = {0.001, 0.02, -0.01}, ax[3] = {0.2, 1, 0.4};
+    s = loop_source(c, ax, 0.03, 4);
+    double pts[][3] = {{0.0, 0.05, 0.02}, {0.02, -0.04, 0.1}, {0.0, 0.3, -0.5}, {0.0, 0.02, -0.01}};
+    for (int k = 0; k < 4; k++)
+        check_dG(s, 0.3, NULL, pts[k], 0.01, 1);
+    somac_source_free(s);
+    somac_coil k;
+    somac_coil_loop(&k, o, ax, 0.04, 10);
+    k.r_outer = 0.06;
+    k.length = 0.03;
+    k.turns = 200;
+    ck_assert_int_eq(somac_source_coil(&k, &s, msg, sizeof msg), 0);
+    double pk[3] = {0, 0.01, 0.08};
+    check_dG(s, 0, NULL, pk, 0.01, 1);
+    somac_source_free(s);
+    /* the coil pair, turning: on its axis, off it, near a wire */
+    double pc[3] = {0, 0, 15e-3};
+    ck_assert_int_eq(somac_source_coil_pair(30e-3, 42.8e-3, pc, 0.04, &s, msg, sizeof msg), 0);
+    for (double th = -0.4; th < 3.5; th += 0.6) {
+        double on[3] = {0, 0.004 * -sin(th), 15e-3 + 0.004 * cos(th)};
+        double off[3] = {0, 0.008, 0.03}, wire[3] = {0, 0.03, 0.004};
+        check_dG(s, th, NULL, on, 0.01, 1);
+        check_dG(s, th, NULL, off, 0.01, 1);
+        check_dG(s, th, NULL, wire, 0.002, 1);
+    }
+    check_dG(s, 0, NULL, pc, 0.01, 1);
+    /* EPMs (exact cylinder, fixed aim and following the tip; dipole) */
+    somac_magnet m = {1.44, 0.05, 0.05, SOMAC_MAGNET_CYLINDER};
+    double h, aim[3] = {0, -0.004, 0.008}, tip[3] = {0, 0.002, 0.03};
+    ck_assert_int_eq(somac_epm_height(&m, 0.04, &h, msg, sizeof msg), 0);
+    somac_source *e[3], *fixed;
+    ck_assert_int_eq(somac_source_epm(&m, h, aim, &e[0], msg, sizeof msg), 0);
+    ck_assert_int_eq(somac_source_epm(&m, h, NULL, &e[1], msg, sizeof msg), 0);
+    somac_magnet md = m;
+    md.model = SOMAC_MAGNET_DIPOLE;
+    ck_assert_int_eq(somac_source_epm(&md, h, NULL, &e[2], msg, sizeof msg), 0);
+    for (int q = 0; q < 3; q++)
+        for (double th = 0.1; th < 3.2; th += 0.75) {
+            double p1[3] = {0, 0.012, 0.02}, p2[3] = {0, -0.02, 0.0};
+            check_dG(e[q], th, q ? tip : NULL, p1, 0.01, 1);
+            check_dG(e[q], th, q ? tip : NULL, p2, 0.01, 1);
+        }
+    /* a fixed cylinder: analytic off its axis, none close to it */
+    double cz[3] = {0, 0, 0.05};
+    ck_assert_int_eq(somac_source_magnet(&m, cz, zax, &fixed, msg, sizeof msg), 0);
+    double offax[3] = {0.01, 0.03, -0.01}, nearax[3] = {0, 0.001, -0.04};
+    check_dG(fixed, 0, NULL, offax, 0.01, 1);
+    check_dG(fixed, 0, NULL, nearax, 0.01, 0);
+    /* a sum adds them; with the near-axis cylinder in it, none */
+    somac_source *parts[2] = {s, e[1]}, *sum, *sum2;
+    ck_assert_int_eq(somac_source_sum(parts, 2, &sum, msg, sizeof msg), 0);
+    double ps[3] = {0, 0.005, 0.02};
+    check_dG(sum, 1.1, tip, ps, 0.01, 1);
+    somac_source *parts2[2] = {e[0], fixed};
+    ck_assert_int_eq(somac_source_sum(parts2, 2, &sum2, msg, sizeof msg), 0);
+    check_dG(sum2, 1.1, NULL, nearax, 0.01, 0);
+    check_dG(sum2, 1.1, NULL, offax, 0.01, 1);
+    somac_source_free(sum); /* owns s and e[1] */
+    somac_source_free(sum2); /* owns e[0] and fixed */
+    somac_source_free(e[2]);
 }
 END_TEST
 
@@ -758,6 +924,8 @@ static Suite *suite(void)
     tcase_add_test(t, cel_against_gsl);
     tcase_add_test(t, loop_on_axis);
     tcase_add_test(t, loop_near_axis);
+    tcase_add_test(t, agm_against_gsl);
+    tcase_add_test(t, third_derivatives);
     tcase_add_test(t, loop_magpylib);
     tcase_add_test(t, loop_far_is_dipole);
     tcase_add_test(t, loop_gradients);

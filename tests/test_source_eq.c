@@ -29,7 +29,9 @@ static somac_magnet n52(void)
 }
 
 /* kind 0: coil pair, 1: EPM at a fixed aim, 2: EPM following the tip,
- * 3: uniform 40 mT inside a sum (the general path) */
+ * 3: uniform 40 mT inside a sum (the general path), 4: the shipped pair
+ * (data/coils_paper.ini), 5: dipole EPM following the tip, 6: coil pair +
+ * EPM following the tip (a sum) */
 static somac_source *make_source(int kind)
 {
     somac_source *src = NULL;
@@ -38,6 +40,18 @@ static somac_source *make_source(int kind)
     if (kind == 0) {
         double c[3] = {0, -3e-3, 5e-3};
         rc = somac_source_coil_pair(60e-3, 90e-3, c, 40e-3, &src, msg, sizeof msg);
+    } else if (kind == 4) {
+        double c[3] = {0, 0, 15e-3};
+        rc = somac_source_coil_pair(30e-3, 42.80e-3, c, 40e-3, &src, msg, sizeof msg);
+    } else if (kind == 5) {
+        somac_magnet m = n52();
+        m.model = SOMAC_MAGNET_DIPOLE;
+        double h;
+        ck_assert_int_eq(somac_epm_height(&m, 40e-3, &h, msg, sizeof msg), 0);
+        rc = somac_source_epm(&m, h, NULL, &src, msg, sizeof msg);
+    } else if (kind == 6) {
+        somac_source *parts[2] = {make_source(0), make_source(2)};
+        rc = somac_source_sum(parts, 2, &src, msg, sizeof msg);
     } else if (kind == 3) {
         somac_source *u;
         ck_assert_int_eq(somac_source_uniform(40e-3, &u, msg, sizeof msg), 0);
@@ -74,16 +88,17 @@ static void check_jacobian(const somac__problem *p, const double *x, double tol)
     }
 }
 
-/* The Jacobian with the exact dG terms (central differences of G) matches
- * the central differences of the residual in every source. */
-START_TEST(jacobian_fd_sources)
+/* The Jacobian matches the central differences of the residual in every
+ * source: with the sources' analytic dG terms (the default, exact = 0) and
+ * with those terms from central differences of G (s->exact_jac). */
+static void jacobian_fd(int kind, int exact)
 {
-    for (int kind = 0; kind < 4; kind++) {
+    {
         somac *s = paper_ctx();
         double kb[SOMAC_MAX_SEGMENTS];
         ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
         somac_set_source(s, make_source(kind));
-        s->exact_jac = 1;
+        s->exact_jac = exact;
         unsigned seed = 11u + (unsigned)kind;
         for (int rep = 0; rep < 12; rep++) {
             seed = seed * 1103515245u + 12345u;
@@ -104,27 +119,61 @@ START_TEST(jacobian_fd_sources)
         somac_free(s);
     }
 }
+
+START_TEST(jacobian_fd_sources)
+{
+    for (int kind = 0; kind < 4; kind++)
+        jacobian_fd(kind, 1);
+}
 END_TEST
 
-/* The default (inexact) Jacobian converges to the root of the exact one. */
+START_TEST(jacobian_fd_analytic)
+{
+    for (int kind = 0; kind < 7; kind++)
+        jacobian_fd(kind, 0);
+}
+END_TEST
+
+/* The advancement toward gamma [deg] in source kind reaches the states of
+ * the one whose dG terms come from central differences of G; with iters,
+ * each stage solve also takes as many Newton iterations (within one, for
+ * rounding at the tolerance): the analytic dG make the same Newton steps. */
+static void same_roots(int kind, double gamma, int iters)
+{
+    somac *a = paper_ctx(), *b = paper_ctx();
+    somac_set_source(a, make_source(kind));
+    somac_set_source(b, make_source(kind));
+    b->exact_jac = 1;
+    somac_advance ra, rb;
+    ck_assert_int_eq(somac_advance_gamma(a, gamma * M_PI / 180, &ra), SOMAC_OK);
+    ck_assert_int_eq(somac_advance_gamma(b, gamma * M_PI / 180, &rb), SOMAC_OK);
+    for (int k = 0; k < ra.segments - 1; k++) {
+        if (iters)
+            ck_assert_msg(abs(ra.state[k].stats.iterations - rb.state[k].stats.iterations) <= 1,
+                          "kind %d state %d: %d iterations, %d with the FD dG", kind, k,
+                          ra.state[k].stats.iterations, rb.state[k].stats.iterations);
+        ck_assert_double_eq_tol(ra.state[k].theta, rb.state[k].theta, 1e-10);
+        for (int i = 0; i < ra.state[k].t; i++)
+            ck_assert_double_eq_tol(ra.state[k].alpha[i], rb.state[k].alpha[i], 1e-10);
+    }
+    somac_free(a);
+    somac_free(b);
+}
+
+/* The default Jacobian (analytic dG) converges to the root of the one with
+ * central-difference dG. */
 START_TEST(inexact_newton_root)
 {
-    for (int kind = 0; kind < 3; kind++) {
-        somac *a = paper_ctx(), *b = paper_ctx();
-        somac_set_source(a, make_source(kind));
-        somac_set_source(b, make_source(kind));
-        b->exact_jac = 1;
-        somac_advance ra, rb;
-        ck_assert_int_eq(somac_advance_gamma(a, 130 * M_PI / 180, &ra), SOMAC_OK);
-        ck_assert_int_eq(somac_advance_gamma(b, 130 * M_PI / 180, &rb), SOMAC_OK);
-        for (int k = 0; k < ra.segments - 1; k++) {
-            ck_assert_double_eq_tol(ra.state[k].theta, rb.state[k].theta, 1e-10);
-            for (int i = 0; i < ra.state[k].t; i++)
-                ck_assert_double_eq_tol(ra.state[k].alpha[i], rb.state[k].alpha[i], 1e-10);
-        }
-        somac_free(a);
-        somac_free(b);
-    }
+    for (int kind = 0; kind < 3; kind++)
+        same_roots(kind, 130, 0);
+}
+END_TEST
+
+START_TEST(analytic_newton_steps)
+{
+    for (int kind = 0; kind < 6; kind++)
+        if (kind != 3)
+            same_roots(kind, 110, 1);
 }
 END_TEST
 
@@ -354,6 +403,8 @@ int main(void)
     TCase *tc = tcase_create("core");
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, jacobian_fd_sources);
+    tcase_add_test(tc, jacobian_fd_analytic);
+    tcase_add_test(tc, analytic_newton_steps);
     tcase_add_test(tc, inexact_newton_root);
     tcase_add_test(tc, general_path_uniform);
     tcase_add_test(tc, uniform_source_exact);

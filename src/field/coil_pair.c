@@ -26,36 +26,52 @@ double somac_coil_pair_current(double R, double D, double strength)
     return strength / pair_axial(R, D, 0);
 }
 
-static int pair_eval(const somac_source *s, double theta, const double tip[3],
-                     const double p[3], somac_field_value *v, char *msg, size_t msglen)
+/* Both loops share the frame Q (axis u(theta), e1 = x_hat): their local
+ * points differ only in z, the jets add in that frame and one rotation takes
+ * the sum to the world; likewise the third derivatives (dG != NULL). */
+static int pair_eval_any(const somac_source *s, double theta, const double tip[3],
+                         const double p[3], somac_field_value *v, double dG[5][3][3],
+                         char *msg, size_t msglen)
 {
     (void)tip;
     const pair_src *c = (const pair_src *)s;
-    double u[3], Q[3][3];
+    double u[3], Q[3][3], pl[3], Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0};
     somac__u(theta, u);
     somac__frame(u, Q);
-    memset(v, 0, sizeof *v);
+    somac__frame_in(Q, c->c, p, pl);
+    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]), zc = pl[2];
     for (int side = -1; side <= 1; side += 2) {
-        double ck[3], pl[3], Bl[3], Gl[3][3], B[3], G[3][3];
-        for (int i = 0; i < 3; i++)
-            ck[i] = c->c[i] + side * 0.5 * c->D * u[i];
-        somac__frame_in(Q, ck, p, pl);
+        pl[2] = zc - side * 0.5 * c->D;
         if (somac__loop_wire_distance(c->R, pl) <= 1e-9 * c->R)
             return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on a coil's wire",
                               p[0], p[1], p[2]);
-        somac__loop_local_bg(c->R, c->I, pl, Bl, Gl);
-        somac__frame_out(Q, Bl, Gl, B, G);
+        somac__axi j;
+        double B[3], G[3][3];
+        somac__loop_axi(c->R, c->I, rho, pl[2], dG != NULL, &j, NULL);
+        somac__axi_bg(&j, pl, B, G);
         for (int i = 0; i < 3; i++) {
-            v->B[i] += B[i];
-            for (int j = 0; j < 3; j++)
-                v->G[i][j] += G[i][j];
+            Bl[i] += B[i];
+            for (int k = 0; k < 3; k++)
+                Gl[i][k] += G[i][k];
         }
+        if (dG)
+            somac__axi_t4(&j, pl, Q, t4);
     }
+    memset(v, 0, sizeof *v);
+    somac__frame_out(Q, Bl, Gl, v->B, v->G);
     somac__rigid_dtheta(v, p, c->c);
+    if (dG)
+        somac__dG_fill(v->G, t4, p, c->c, 0, dG);
     return SOMAC_FIELD_OK;
 }
 
-static const somac__source_type pair_type = {"coil pair", pair_eval, NULL};
+static int pair_eval(const somac_source *s, double theta, const double tip[3],
+                     const double p[3], somac_field_value *v, char *msg, size_t msglen)
+{
+    return pair_eval_any(s, theta, tip, p, v, NULL, msg, msglen);
+}
+
+static const somac__source_type pair_type = {"coil pair", pair_eval, NULL, pair_eval_any};
 
 int somac_source_coil_pair(double R, double D, const double centre[3], double strength,
                            somac_source **out, char *msg, size_t msglen)

@@ -259,7 +259,7 @@ static void sys_free(somac_source *src)
         somac_source_free(s->coil[k]);
 }
 
-static const somac__source_type sys_type = {"coil system", sys_eval, sys_free};
+static const somac__source_type sys_type = {"coil system", sys_eval, sys_free, NULL};
 
 int somac_coil_system_currents(const somac_source *src, double theta, double *I,
                                double *residual, int *n_bound)

@@ -13,46 +13,57 @@
  *                             - beta- cel(kc-, gamma^2, 1, gamma)].
  * The cylinder is a solenoid sheet of current K = J / mu0 per length, the
  * integral over z' in [-b, b] of loops at z'.  So, with the loop's A_phi
- * (B_rho = -dA_phi/dz) and its field per ampere (somac__loop_rz):
+ * (B_rho = -dA_phi/dz) and its field per ampere (somac__loop_axi):
  *   B_rho / rho = K [A_phi/rho (z - b) - A_phi/rho (z + b)]   (= D&O's B_rho)
  *   dB/dz       = K [B_loop(z + b) - B_loop(z - b)]           (both components)
  * and div B = 0 gives dB_rho/drho = -B_rho/rho - dB_z/dz: the gradient is
  * exact and analytic, and finite on the axis.  B_z is D&O's.  Far away the
  * differences between the two ends cancel: absolute error ~1e-16 J, i.e.
- * relative ~1e-16 (r/a)^3 (1e-10 at 100 sizes).  The dipole's gradient is
- * analytic too. */
+ * relative ~1e-16 (r/a)^3 (1e-10 at 100 sizes).  The third derivatives
+ * (for the equilibrium's Jacobian) the same way: q_z = K [q_loop(z + b) -
+ * q_loop(z - b)], f_zz likewise from the loops' f_z, r = -(4 q + f_zz)/rho^2;
+ * the last divides by rho^2, so near the axis (rho^2 < 1e-2 (a^2 + (|z| +
+ * b)^2)) the cylinder reports none (SOMAC__NO_DG).  The dipole's gradient
+ * and third derivatives are analytic too. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "field_impl.h"
 
-void somac__cylinder_local(double J, double a, double b, const double pl[3], double B[3],
-                           double G[3][3])
+int somac__cylinder_axi(double J, double a, double b, const double pl[3], int third,
+                        somac__axi *j)
 {
     double x = pl[0], y = pl[1], z = pl[2];
-    double rho = sqrt(x * x + y * y), B0 = J / M_PI;
+    double r2 = x * x + y * y, rho = sqrt(r2), B0 = J / M_PI;
     double zp = z + b, zm = z - b, ap = a + rho, am = a - rho;
     double dp = sqrt(zp * zp + ap * ap), dm = sqrt(zm * zm + ap * ap);
     double kp = sqrt(zp * zp + am * am) / dp, km = sqrt(zm * zm + am * am) / dm;
-    double g = am / ap, K = J / SOMAC_MU0, lp[3], lm[3];
-    somac__loop_rz(a, rho, zp, lp);
-    somac__loop_rz(a, rho, zm, lm);
-    double f = K * (lm[2] - lp[2]);      /* B_rho / rho */
-    double hz = K * (lp[0] - lm[0]);     /* (dB_rho/dz) / rho */
-    double bzz = K * (lp[1] - lm[1]);    /* dB_z/dz */
-    double P = -2 * f - bzz;             /* dB_rho/drho - B_rho/rho */
-    B[0] = f * x;
-    B[1] = f * y;
-    B[2] = B0 * a / ap * (zp / dp * somac__cel(kp, g * g, 1, g) - zm / dm * somac__cel(km, g * g, 1, g));
-    double r2 = rho * rho, cxx = r2 > 0 ? x * x / r2 : 0.5, cyy = r2 > 0 ? y * y / r2 : 0.5;
-    double cxy = r2 > 0 ? x * y / r2 : 0;
-    G[0][0] = f + P * cxx;
-    G[1][1] = f + P * cyy;
-    G[0][1] = G[1][0] = P * cxy;
-    G[0][2] = G[2][0] = x * hz;
-    G[1][2] = G[2][1] = y * hz;
-    G[2][2] = bzz;
+    double g = am / ap, K = J / SOMAC_MU0, Ap, Am;
+    somac__axi lp, lm;
+    somac__loop_axi(a, 1, rho, zp, third, &lp, &Ap);
+    somac__loop_axi(a, 1, rho, zm, third, &lm, &Am);
+    j->f = K * (Am - Ap);           /* B_rho / rho */
+    j->fz = K * (lp.f - lm.f);      /* (dB_rho/dz) / rho */
+    double bzz = K * (lp.bz - lm.bz); /* dB_z/dz */
+    j->p2 = -2 * j->f - bzz;        /* dB_rho/drho - B_rho/rho = rho^2 q */
+    j->q = r2 > 0 ? j->p2 / r2 : 0;
+    j->bz = B0 * a / ap * (zp / dp * somac__cel(kp, g * g, 1, g) - zm / dm * somac__cel(km, g * g, 1, g));
+    j->r = j->qz = 0;
+    double s = fabs(z) + b;
+    if (!third || r2 < 1e-2 * (a * a + s * s))
+        return 0;
+    j->qz = K * (lp.q - lm.q);
+    j->r = -(4 * j->q + K * (lp.fz - lm.fz)) / r2; /* f_zz = -(4 q + rho^2 r) */
+    return 1;
+}
+
+void somac__cylinder_local(double J, double a, double b, const double pl[3], double B[3],
+                           double G[3][3])
+{
+    somac__axi j;
+    somac__cylinder_axi(J, a, b, pl, 0, &j);
+    somac__axi_bg(&j, pl, B, G);
 }
 
 void somac__dipole_bg(const double m[3], const double r[3], double B[3], double G[3][3])
@@ -67,9 +78,11 @@ void somac__dipole_bg(const double m[3], const double r[3], double B[3], double 
     }
 }
 
-/* B and G of magnet m with centre c and frame Q (axis = third column) at p. */
+/* B and G of magnet m with centre c and frame Q (axis = third column) at p;
+ * with t4 != NULL also the in-plane third derivatives (somac__axi_t4):
+ * returns SOMAC__NO_DG where the exact cylinder has none. */
 static int magnet_bg(const somac_magnet *m, const double c[3], const double Q[3][3],
-                     const double p[3], somac_field_value *v, const char *name,
+                     const double p[3], somac_field_value *v, double t4[4], const char *name,
                      char *msg, size_t msglen)
 {
     double pl[3], Bl[3], Gl[3][3], a = 0.5 * m->diameter, b = 0.5 * m->length;
@@ -80,14 +93,28 @@ static int magnet_bg(const somac_magnet *m, const double c[3], const double Q[3]
         return somac__msg(msg, msglen, "%s: the point (%g, %g, %g) m is inside the magnet",
                           name, p[0], p[1], p[2]);
     memset(v, 0, sizeof *v);
+    int rc = SOMAC_FIELD_OK;
     if (m->model == SOMAC_MAGNET_DIPOLE) {
         double mz[3] = {0, 0, m->remanence * M_PI * a * a * m->length / SOMAC_MU0};
         somac__dipole_bg(mz, pl, Bl, Gl);
+        if (t4) {
+            t4[0] = t4[1] = t4[2] = t4[3] = 0;
+            somac__dipole_t4(mz, pl, Q, t4);
+        }
     } else {
-        somac__cylinder_local(m->remanence, a, b, pl, Bl, Gl);
+        somac__axi j;
+        int have = somac__cylinder_axi(m->remanence, a, b, pl, t4 != NULL, &j);
+        somac__axi_bg(&j, pl, Bl, Gl);
+        if (t4) {
+            t4[0] = t4[1] = t4[2] = t4[3] = 0;
+            if (have)
+                somac__axi_t4(&j, pl, Q, t4);
+            else
+                rc = SOMAC__NO_DG;
+        }
     }
     somac__frame_out(Q, Bl, Gl, v->B, v->G);
-    return SOMAC_FIELD_OK;
+    return rc;
 }
 
 static int magnet_check(const somac_magnet *m, const char *name, char *msg, size_t msglen)
@@ -120,11 +147,25 @@ static int magnet_eval(const somac_source *s, double theta, const double tip[3],
     (void)theta;
     (void)tip;
     const magnet_src *g = (const magnet_src *)s;
-    return magnet_bg(&g->m, g->c, g->Q, p, v, s->type->name, msg, msglen);
+    return magnet_bg(&g->m, g->c, g->Q, p, v, NULL, s->type->name, msg, msglen);
 }
 
-static const somac__source_type cylinder_type = {"cylinder", magnet_eval, NULL};
-static const somac__source_type dipole_type = {"dipole", magnet_eval, NULL};
+static int magnet_eval_dG(const somac_source *s, double theta, const double tip[3],
+                          const double p[3], somac_field_value *v, double dG[5][3][3],
+                          char *msg, size_t msglen)
+{
+    (void)theta;
+    (void)tip;
+    const magnet_src *g = (const magnet_src *)s;
+    double t4[4];
+    int rc = magnet_bg(&g->m, g->c, g->Q, p, v, t4, s->type->name, msg, msglen);
+    if (rc == SOMAC_FIELD_OK)
+        somac__dG_fill(v->G, t4, p, NULL, 0, dG);
+    return rc;
+}
+
+static const somac__source_type cylinder_type = {"cylinder", magnet_eval, NULL, magnet_eval_dG};
+static const somac__source_type dipole_type = {"dipole", magnet_eval, NULL, magnet_eval_dG};
 
 int somac_source_magnet(const somac_magnet *m, const double centre[3], const double axis[3],
                         somac_source **out, char *msg, size_t msglen)
@@ -159,28 +200,37 @@ typedef struct {
     double aim[3];  /* fixed aim point [m] (unused when following the tip) */
 } epm_src;
 
-static int epm_eval(const somac_source *s, double theta, const double tip[3],
-                    const double p[3], somac_field_value *v, char *msg, size_t msglen)
+static int epm_eval_any(const somac_source *s, double theta, const double tip[3],
+                        const double p[3], somac_field_value *v, double dG[5][3][3],
+                        char *msg, size_t msglen)
 {
     const epm_src *g = (const epm_src *)s;
     const double *aim = s->tip == SOMAC_TIP_TRANSLATES ? tip : g->aim;
-    double c[3] = {aim[0] + g->height, aim[1], aim[2]}, axis[3], Q[3][3];
+    double c[3] = {aim[0] + g->height, aim[1], aim[2]}, axis[3], Q[3][3], t4[4];
     somac__u(theta, axis);
     for (int i = 0; i < 3; i++)
         axis[i] = -axis[i];
     somac__frame(axis, Q);
-    int rc = magnet_bg(&g->m, c, Q, p, v, "epm", msg, msglen);
-    if (rc)
+    int rc = magnet_bg(&g->m, c, Q, p, v, dG ? t4 : NULL, "epm", msg, msglen);
+    if (rc < 0)
         return rc;
     somac__rigid_dtheta(v, p, c);
     if (s->tip == SOMAC_TIP_TRANSLATES)
         for (int i = 0; i < 3; i++)
             for (int j = 0; j < 3; j++)
                 v->dB_dtip[i][j] = -v->G[i][j];
-    return SOMAC_FIELD_OK;
+    if (dG && rc == SOMAC_FIELD_OK)
+        somac__dG_fill(v->G, t4, p, c, s->tip == SOMAC_TIP_TRANSLATES, dG);
+    return rc;
 }
 
-static const somac__source_type epm_type = {"epm", epm_eval, NULL};
+static int epm_eval(const somac_source *s, double theta, const double tip[3],
+                    const double p[3], somac_field_value *v, char *msg, size_t msglen)
+{
+    return epm_eval_any(s, theta, tip, p, v, NULL, msg, msglen);
+}
+
+static const somac__source_type epm_type = {"epm", epm_eval, NULL, epm_eval_any};
 
 int somac_source_epm(const somac_magnet *m, double height, const double aim[3],
                      somac_source **out, char *msg, size_t msglen)

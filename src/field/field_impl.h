@@ -7,14 +7,21 @@
 
 #include "util/util_impl.h"
 #include "somac/field.h"
+#include "field_jac.h"
 
 /* One kind of source.  eval fills all of *v (B, G, dB_dtheta, dB_dtip) or
- * returns SOMAC_FIELD_EINVAL with a message; it must not write to s. */
+ * returns SOMAC_FIELD_EINVAL with a message; it must not write to s.
+ * eval_dG (may be NULL) does the same and fills dG (field/field_jac.h),
+ * returning SOMAC_FIELD_OK, an error, or SOMAC__NO_DG where it has v but no
+ * analytic dG at that point. */
 typedef struct somac__source_type {
     const char *name;
     int (*eval)(const somac_source *s, double theta, const double tip[3],
                 const double p[3], somac_field_value *v, char *msg, size_t msglen);
     void (*free)(somac_source *s); /* frees what s owns besides itself; may be NULL */
+    int (*eval_dG)(const somac_source *s, double theta, const double tip[3],
+                   const double p[3], somac_field_value *v, double dG[5][3][3], char *msg,
+                   size_t msglen);
 } somac__source_type;
 
 /* The first member of every concrete source. */
@@ -59,15 +66,55 @@ void somac__u(double theta, double u[3]);
  * kc != 0 (cel.c). */
 double somac__cel(double kc, double p, double a, double b);
 
-/* Field B [T] and gradient G [T/m] (analytic) of a one-turn filament loop
- * of radius a [m] carrying I [A], centred at the origin with axis +z, at pl
- * (loop.c).  The caller keeps pl off the wire. */
+/* An axisymmetric field (axis z) near a point of local cylindrical (rho, z):
+ * with f = B_rho/rho, curl B = 0 and div B = 0 give
+ *   G_ab = f delta_ab + x_a x_b q (a, b in x, y), G_az = x_a f_z,
+ *   G_zz = -(2 f + rho^2 q),
+ * and the third derivatives of the potential, T_abc = dG_ab/dx_c, as the
+ * symmetric form (u_t the part of u across the axis, X = (x, y))
+ *   T(u,v,w) = q [(X.u)(v.w)_t + (X.v)(u.w)_t + (X.w)(u.v)_t] + r (X.u)(X.v)(X.w)
+ *            + f_z [u_z (v.w)_t + ...] + q_z [u_z (X.v)(X.w) + ...]
+ *            - (4 q + rho^2 r) [u_z v_z (X.w) + ...] - (2 f_z + rho^2 q_z) u_z v_z w_z
+ * (f_zz = -(4 q + rho^2 r) by Laplace's equation). */
+typedef struct somac__axi {
+    double f;  /* B_rho / rho [T/m] */
+    double bz; /* B_z [T] */
+    double fz; /* df/dz [T/m^2] */
+    double q;  /* (df/drho) / rho [T/m^3] */
+    double p2; /* rho^2 q [T/m] */
+    double r;  /* (dq/drho) / rho [T/m^5] (third derivatives only) */
+    double qz; /* dq/dz [T/m^4] (third derivatives only) */
+} somac__axi;
+
+/* Local B, G of a jet at pl. */
+void somac__axi_bg(const somac__axi *j, const double pl[3], double B[3], double G[3][3]);
+/* The in-plane third derivatives in the world frame, t4 = (T_yyy, T_yyz,
+ * T_yzz, T_zzz), of a jet at local pl, local frame Q (world = Q local);
+ * added to t4. */
+void somac__axi_t4(const somac__axi *j, const double pl[3], const double Q[3][3],
+                   double t4[4]);
+/* The same for a point dipole of local moment m at local offset r. */
+void somac__dipole_t4(const double m[3], const double r[3], const double Q[3][3],
+                      double t4[4]);
+/* dG (field/field_jac.h) from G and t4 at p: d/dp from t4; d/dtheta of a
+ * source turned rigidly by theta about x through c (if c != NULL); d/dtip
+ * = -d/dp if translates. */
+void somac__dG_fill(const double G[3][3], const double t4[4], const double p[3],
+                    const double *c, int translates, double dG[5][3][3]);
+
+/* K(m) and sigma (K - E = K m (1/2 + m sigma)) by the AGM, kc = sqrt(1 - m)
+ * (cel.c). */
+void somac__agm(double kc, double m, double *K, double *sigma);
+
+/* The jet of a one-turn filament loop of radius a [m] carrying I [A],
+ * centred at the origin with axis +z, at (rho, z) (loop.c); with third, r
+ * and q_z too; *Ar (if not NULL) = A_phi/rho [T].  The caller keeps the
+ * point off the wire. */
+void somac__loop_axi(double a, double I, double rho, double z, int third, somac__axi *j,
+                     double *Ar);
+/* Its field B [T] and gradient G [T/m] at pl. */
 void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
                           double G[3][3]);
-/* Per ampere, for the same loop at cylindrical (rho, z): out[0] = B_rho/rho
- * [T/(A m)], out[1] = B_z [T/A], out[2] = A_phi/rho [T/A] (the vector
- * potential; B_rho = -dA_phi/dz).  All finite on the axis. */
-void somac__loop_rz(double a, double rho, double z, double out[3]);
 /* Distance [m] from pl to that loop's wire. */
 double somac__loop_wire_distance(double a, const double pl[3]);
 
@@ -76,6 +123,10 @@ double somac__loop_wire_distance(double a, const double pl[3]);
  * pl outside it (cylinder.c). */
 void somac__cylinder_local(double J, double a, double b, const double pl[3], double B[3],
                            double G[3][3]);
+/* Its jet at pl; with third, r and q_z too where they are well conditioned
+ * (rho^2 >= 1e-2 (a^2 + (|z| + b)^2)): returns 1 if they are set, else 0. */
+int somac__cylinder_axi(double J, double a, double b, const double pl[3], int third,
+                        somac__axi *j);
 
 /* Point dipole m [A m^2] at the origin: B and G at r != 0 (analytic). */
 void somac__dipole_bg(const double m[3], const double r[3], double B[3], double G[3][3]);

@@ -1,46 +1,49 @@
-/* loop.c -- the circular filament loop (exact, Bulirsch's cel) and the coil
- * source built on it: a filament loop or a thick coil as a Gauss-Legendre
- * quadrature of loops over its winding cross-section.
+/* loop.c -- the circular filament loop (exact, complete elliptic integrals)
+ * and the coil source built on it: a filament loop or a thick coil as a
+ * Gauss-Legendre quadrature of loops over its winding cross-section.
  *
  * Loop of radius a, current I, at the origin with axis +z; at (rho, z):
- *   alpha^2 = (a - rho)^2 + z^2, beta^2 = (a + rho)^2 + z^2,
- *   k^2 = 4 a rho / beta^2, kc = alpha / beta, C = mu0 I / pi.
+ *   u = beta^2 = (a + rho)^2 + z^2, alpha^2 = (a - rho)^2 + z^2,
+ *   m = k^2 = 4 a rho / u, kc^2 = 1 - m = alpha^2 / u, C = mu0 I / pi.
  * The textbook form (e.g. Simpson et al., NASA TM 2001)
  *   B_z   = C / (2 alpha^2 beta) [(a^2 - rho^2 - z^2) E + alpha^2 K]
  *   B_rho = C z / (2 alpha^2 beta rho) [(a^2 + rho^2 + z^2) E - alpha^2 K]
- * cancels badly near the axis and far away.  Writing K = cel(kc,1,1,1) and
- * E = cel(kc,1,1,kc^2) and collecting the linear combination inside one cel
- * (cel is linear in its last two arguments) gives forms without it:
- *   B_z       = C a / (alpha^2 beta) cel(kc, 1, a - rho, (a + rho) kc^2)
- *   B_rho/rho = C a z / (alpha^2 beta) cel(kc, 1, 1, -kc^2) / rho,
- * and for k^2 < 1e-2 (near the axis, far away) the power series
- *   cel(kc, 1, 1, -kc^2) = pi sum_{n>=2} d_n k^(2n-2)
- * (d_n from the series of K and E; d_2 = 3/16) makes B_rho/rho exact on the
- * axis.  The gradient is analytic (somac__loop_local_bg below; checked in
- * tests/test_field.c against central differences of B). */
+ * cancels badly near the axis and far away.  One arithmetic-geometric mean
+ * (somac__agm, cel.c) gives K and sigma with K - E = K m (1/2 + m sigma),
+ * and with them, without a difference of large terms (D = (K - E)/m):
+ *   B_z       = C a / (alpha^2 beta) [(a - rho)(K - D) + (a + rho) kc^2 D],
+ *   B_rho/rho = f = 4 mu0 I a^2 z H(m) / (u^2 beta),   H = S / kc^2,
+ *   S(m) = [(2 - m) E - 2 (1 - m) K] / (pi m^2) = K [1/2 - (2 - m) sigma] / pi,
+ *   A_phi/rho = 8 mu0 I a^2 K sigma / (pi u beta)   (B_rho = -dA_phi/dz).
+ * dK/dm = (K - D)/(2 kc^2), dD/dm = T/(2 kc^2 m) with T = pi m S give S' and
+ * S''; for m < 1e-2 (near the axis, far away), where those lose digits, the
+ * power series S = sum_{n>=2} d_n m^(n-2) (d_n from the series of K and E;
+ * d_2 = 3/16).  f, its derivatives in rho and z follow by the chain rule
+ * from m(rho, z) and u(rho, z); the gradient and the third derivatives of
+ * the potential from those (somac__axi_bg, somac__axi_t4 in source.c; checked
+ * in tests/test_field.c against central differences). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "field_impl.h"
 
-/* S(m) = cel(kc, 1, 1, -kc^2) / (pi m) and dS/dm for m = k^2 < 1e-2:
- * S = sum_{n>=2} d_n m^(n-2), d_n = e_n - e_{n-1}/2 - c_n + c_{n-1}, from
- * K = pi/2 sum c_n m^n, E = pi/2 sum e_n m^n, c_n = ((2n-1)!!/(2n)!!)^2,
- * e_n = -c_n/(2n-1); and, if A, A(m) = cel(kc, 1, -1, 1) / (pi m)
- * = sum_{n>=2} a_n m^(n-2), a_n = c_n - c_{n-1}/2 - e_n (from
- * (1 - m/2) K - E).  Terms to n = 12: the next is below 1e-20 relative. */
-static void cel_rho_series(double m, double *S, double *Sm, double *A)
+/* S(m), S'(m), S''(m) for m = k^2 < 1e-2: S = sum_{n>=2} d_n m^(n-2),
+ * d_n = e_n - e_{n-1}/2 - c_n + c_{n-1}, from K = pi/2 sum c_n m^n,
+ * E = pi/2 sum e_n m^n, c_n = ((2n-1)!!/(2n)!!)^2, e_n = -c_n/(2n-1).
+ * Terms to n = 12: the next is below 1e-20 relative. */
+static void s_series(double m, double *S, double *Sm, double *Smm)
 {
-    double s = 1, c_prev = 1, e_prev = 1, sum = 0, dsum = 0, asum = 0, mp = 1, mq = 0;
+    double s = 1, c_prev = 1, e_prev = 1, sum = 0, d1 = 0, d2 = 0, mp = 1, mq = 0, mr = 0;
     for (int n = 1; n <= 12; n++) {
         s *= (2.0 * n - 1) / (2.0 * n);
         double c = s * s, e = -c / (2.0 * n - 1);
         if (n >= 2) {
             double d = e - 0.5 * e_prev - c + c_prev;
             sum += d * mp;
-            dsum += (n - 2) * d * mq;
-            asum += (c - 0.5 * c_prev - e) * mp;
+            d1 += (n - 2) * d * mq;
+            d2 += (n - 2) * (n - 3) * d * mr;
+            mr = mq;
             mq = mp;
             mp *= m;
         }
@@ -48,93 +51,97 @@ static void cel_rho_series(double m, double *S, double *Sm, double *A)
         e_prev = e;
     }
     *S = sum;
-    *Sm = dsum;
-    if (A)
-        *A = asum;
+    *Sm = d1;
+    *Smm = d2;
 }
 
-void somac__loop_rz(double a, double rho, double z, double out[3])
+/* B0(z) = mu0 I a^2 / (2 s^(3/2)), s = a^2 + z^2, and its z-derivatives
+ * Bn[0..7]: d^n/dz^n s^(-3/2) = n! (-1)^n s^(-3/2 - n/2) C_n^(3/2)(z / sqrt s)
+ * (the generating function of the Gegenbauer polynomials). */
+static void axis_derivs(double a, double I, double z, double Bn[8])
 {
-    double al2 = (a - rho) * (a - rho) + z * z, be2 = (a + rho) * (a + rho) + z * z;
-    double be = sqrt(be2), kc2 = al2 / be2, kc = sqrt(kc2), m = 4 * a * rho / be2;
-    double C = SOMAC_MU0 / M_PI, W = 1 / (al2 * be), U, V;
-    if (m < 1e-2) {
-        double S, Sm, A;
-        cel_rho_series(m, &S, &Sm, &A);
-        U = 4 * M_PI * a * S / be2;
-        V = 4 * M_PI * a * A / be2;
-    } else {
-        U = somac__cel(kc, 1, 1, -kc2) / rho;
-        V = somac__cel(kc, 1, -1, 1) / rho;
+    double s = a * a + z * z, rs = sqrt(s), x = z / rs, C[8];
+    C[0] = 1;
+    C[1] = 3 * x;
+    for (int n = 2; n < 8; n++)
+        C[n] = (2 * x * (n + 0.5) * C[n - 1] - (n + 1) * C[n - 2]) / n;
+    double k = 0.5 * SOMAC_MU0 * I * a * a / (s * rs);
+    for (int n = 0; n < 8; n++) {
+        Bn[n] = k * C[n];
+        k *= -(n + 1) / rs;
     }
-    out[0] = C * a * z * U * W;
-    out[1] = C * a * W * somac__cel(kc, 1, a - rho, (a + rho) * kc2);
-    out[2] = C * a * V / be;
 }
 
-/* Field and gradient in the loop's frame.  With f = B_rho/rho, g = B_z the
- * gradient is, by curl B = 0 (dg/drho = rho df/dz) and div B = 0,
- *   G_xx = f + x^2 q, G_yy = f + y^2 q, G_xy = x y q, G_xz = G_zx = x f_z,
- *   G_yz = G_zy = y f_z, G_zz = -(2 f + rho^2 q),  q = (df/drho) / rho,
- * so only f, f_z and q are needed.  f = C a z U / (alpha^2 beta) with
- * U = cel(kc, 1, 1, -kc^2) / rho = T / rho; T = [(2-m)E - 2(1-m)K]/m gives
- * (from dK/dm, dE/dm) dT/dm = [3 m (K - E)/2 - T]/m, K - E = m cel(kc,1,0,1),
- * evaluated without the cancellation of K - E.  For m < 1e-2 the series S.
- * Near the axis (rho < 1e-3 sqrt(a^2 + z^2)), where q = f_rho/rho would
- * lose digits, the expansion of B in rho about the axis, with
- * B0(z) = mu0 I a^2 / (2 (a^2 + z^2)^(3/2)) and Bn its n-th z-derivative:
- *   q = B3/8 - rho^2 B5/96,  f_z = -B2/2 + rho^2 B4/16
+/* The loop's jet (somac__axi) at (rho, z); *Ar (if not NULL) = A_phi/rho.
+ * Near the axis (rho < 1e-3 sqrt(a^2 + z^2)), where q = f_rho/rho and
+ * r = q_rho/rho would lose digits, the expansion of B in rho about the axis
+ * (Bn the z-derivatives of the on-axis field):
+ *   q = B3/8 - rho^2 B5/96,  f_z = -B2/2 + rho^2 B4/16,
+ *   r = -B5/48 + rho^2 B7/768,  q_z = B4/8 - rho^2 B6/96
  * (next terms ~1e-12 relative). */
+void somac__loop_axi(double a, double I, double rho, double z, int third, somac__axi *j,
+                     double *Ar)
+{
+    double u = (a + rho) * (a + rho) + z * z, al2 = (a - rho) * (a - rho) + z * z;
+    double be = sqrt(u), kc2 = al2 / u, kc = sqrt(kc2), m = 4 * a * rho / u;
+    double C = SOMAC_MU0 * I / M_PI, K, sg;
+    somac__agm(kc, m, &K, &sg);
+    double D = K * (0.5 + m * sg), KmD = K * (0.5 - m * sg), Tq = K * (0.5 - (2 - m) * sg);
+    double S, Sm, Smm = 0;
+    if (m < 1e-2) {
+        s_series(m, &S, &Sm, &Smm);
+    } else { /* Tq = T/m; T' = 3D/2 - T/m, T'' = 3T/(4 kc^2 m) - 3D/(2m) + 2T/m^2 */
+        double Tm = 1.5 * D - Tq;
+        S = Tq / M_PI;
+        Sm = (Tm - Tq) / (M_PI * m);
+        if (third) {
+            double Tmm = 0.75 * Tq / kc2 - 1.5 * D / m + 2 * Tq / m;
+            Smm = (Tmm - 2 * Tm / m + 2 * Tq / m) / (M_PI * m);
+        }
+    }
+    double H = S / kc2, Hm = (Sm + H) / kc2;
+    double A = 1 / (u * u * be), A1 = -2.5 * A / u, K0 = 4 * SOMAC_MU0 * I * a * a;
+    double ur = 2 * (a + rho), uz = 2 * z, g2 = a * a - rho * rho + z * z, u2 = u * u;
+    double mr = 4 * a * g2 / u2, mz = -8 * a * rho * z / u2;
+    double P = A * H, Pr = A1 * ur * H + A * Hm * mr, Pz = A1 * uz * H + A * Hm * mz;
+    j->f = K0 * z * P;
+    j->fz = K0 * (P + z * Pz);
+    j->bz = C * a / (al2 * be) * ((a - rho) * KmD + (a + rho) * kc2 * D);
+    if (Ar)
+        *Ar = 8 * SOMAC_MU0 * I * a * a * K * sg / (M_PI * u * be);
+    j->r = j->qz = 0;
+    if (rho < 1e-3 * sqrt(a * a + z * z)) {
+        double Bn[8], r2 = rho * rho;
+        axis_derivs(a, I, z, Bn);
+        j->q = Bn[3] / 8 - r2 * Bn[5] / 96;
+        j->fz = -Bn[2] / 2 + r2 * Bn[4] / 16;
+        if (third) {
+            j->r = -Bn[5] / 48 + r2 * Bn[7] / 768;
+            j->qz = Bn[4] / 8 - r2 * Bn[6] / 96;
+        }
+    } else {
+        j->q = K0 * z * Pr / rho;
+        if (third) {
+            double Hmm = (Smm + 2 * Hm) / kc2, A2 = 8.75 * A / u2, u3 = u2 * u;
+            double mrr = -8 * a * (rho * u + 2 * (a + rho) * g2) / u3;
+            double mrz = 8 * a * z * (-a * a + 2 * a * rho + 3 * rho * rho - z * z) / u3;
+            double Prr = A2 * ur * ur * H + A1 * (2 * H + 2 * ur * Hm * mr)
+                         + A * (Hmm * mr * mr + Hm * mrr);
+            double Prz = A2 * ur * uz * H + A1 * (ur * Hm * mz + uz * Hm * mr)
+                         + A * (Hmm * mr * mz + Hm * mrz);
+            j->r = (K0 * z * Prr - j->q) / (rho * rho);
+            j->qz = K0 * (Pr + z * Prz) / rho;
+        }
+    }
+    j->p2 = rho * rho * j->q;
+}
+
 void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
                           double G[3][3])
 {
-    double x = pl[0], y = pl[1], z = pl[2];
-    double rho = sqrt(x * x + y * y);
-    double al2 = (a - rho) * (a - rho) + z * z, be2 = (a + rho) * (a + rho) + z * z;
-    double be = sqrt(be2), kc2 = al2 / be2, kc = sqrt(kc2), m = 4 * a * rho / be2;
-    double C = SOMAC_MU0 * I / M_PI, W = 1 / (al2 * be);
-    double be_r = (a + rho) / be, be_z = z / be, be4 = be2 * be2;
-    double m_r = 4 * a / be2 - 8 * a * rho * (a + rho) / be4;
-    double U, Ur, Uz;
-    if (m < 1e-2) {
-        double S, Sm;
-        cel_rho_series(m, &S, &Sm, NULL);
-        double k4 = 4 * M_PI * a;
-        U = k4 * S / be2;
-        Ur = k4 * (Sm * m_r / be2 - 2 * S * be_r / (be2 * be));
-        Uz = k4 * (Sm * (-8 * a * rho * z / be4) / be2 - 2 * S * be_z / (be2 * be));
-    } else {
-        double T = somac__cel(kc, 1, 1, -kc2), c0 = somac__cel(kc, 1, 0, 1);
-        double Tm = (1.5 * m * c0 - T) / m;
-        U = T / rho;
-        Ur = Tm * m_r / rho - T / (rho * rho);
-        Uz = Tm * (-8 * a * z / be4);
-    }
-    double f = C * a * z * U * W;
-    double Wr = -W * (-2 * (a - rho) / al2 + be_r / be), Wz = -W * (2 * z / al2 + be_z / be);
-    double fr = C * a * z * (Ur * W + U * Wr);
-    double fz = C * a * (U * W + z * (Uz * W + U * Wz));
-    double s2 = a * a + z * z, q;
-    if (rho < 1e-3 * sqrt(s2)) {
-        double a2 = a * a, z2 = z * z, w1 = 1 / s2, k0 = SOMAC_MU0 * I * a2 / sqrt(s2 * s2 * s2);
-        double B2 = k0 * w1 * w1 * 1.5 * (4 * z2 - a2);
-        double B3 = k0 * w1 * w1 * w1 * 7.5 * z * (3 * a2 - 4 * z2);
-        double B4 = k0 * w1 * w1 * w1 * w1 * 22.5 * (a2 * a2 - 12 * a2 * z2 + 8 * z2 * z2);
-        double B5 = -k0 * w1 * w1 * w1 * w1 * w1 * 157.5 * z * (5 * a2 * a2 - 20 * a2 * z2 + 8 * z2 * z2);
-        q = B3 / 8 - rho * rho * B5 / 96;
-        fz = -B2 / 2 + rho * rho * B4 / 16;
-    } else {
-        q = fr / rho;
-    }
-    B[0] = f * x;
-    B[1] = f * y;
-    B[2] = C * a * W * somac__cel(kc, 1, a - rho, (a + rho) * kc2);
-    G[0][0] = f + x * x * q;
-    G[1][1] = f + y * y * q;
-    G[0][1] = G[1][0] = x * y * q;
-    G[0][2] = G[2][0] = x * fz;
-    G[1][2] = G[2][1] = y * fz;
-    G[2][2] = -(2 * f + rho * rho * q);
+    somac__axi j;
+    somac__loop_axi(a, I, sqrt(pl[0] * pl[0] + pl[1] * pl[1]), pl[2], 0, &j, NULL);
+    somac__axi_bg(&j, pl, B, G);
 }
 
 double somac__loop_wire_distance(double a, const double pl[3])
@@ -156,34 +163,47 @@ typedef struct {
     double *r, *dz, *I; /* per loop: radius [m], axial offset [m], amp-turns [A] */
 } coil_src;
 
-static int coil_eval(const somac_source *s, double theta, const double tip[3],
-                     const double p[3], somac_field_value *v, char *msg, size_t msglen)
+static int coil_eval_any(const somac_source *s, double theta, const double tip[3],
+                         const double p[3], somac_field_value *v, double dG[5][3][3],
+                         char *msg, size_t msglen)
 {
     (void)theta;
     (void)tip;
     const coil_src *c = (const coil_src *)s;
     double pl[3];
     somac__frame_in(c->Q, c->c.centre, p, pl);
-    double rho = hypot(pl[0], pl[1]);
+    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
     double dr = fmax(fmax(c->c.r_inner - rho, rho - c->c.r_outer), 0);
     double dz = fmax(fabs(pl[2]) - 0.5 * c->c.length, 0);
     if (hypot(dr, dz) <= 1e-9 * c->c.r_outer)
         return somac__msg(msg, msglen, "%s: the point (%g, %g, %g) m is %s",
                           s->type->name, p[0], p[1], p[2],
                           c->n == 1 ? "on the loop's wire" : "inside the coil's winding");
-    double Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}};
+    double Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0};
     for (int k = 0; k < c->n; k++) {
         double q[3] = {pl[0], pl[1], pl[2] - c->dz[k]}, b[3], g[3][3];
-        somac__loop_local_bg(c->r[k], c->I[k], q, b, g);
+        somac__axi j;
+        somac__loop_axi(c->r[k], c->I[k], rho, q[2], dG != NULL, &j, NULL);
+        somac__axi_bg(&j, q, b, g);
+        if (dG)
+            somac__axi_t4(&j, q, c->Q, t4);
         for (int i = 0; i < 3; i++) {
             Bl[i] += b[i];
-            for (int j = 0; j < 3; j++)
-                Gl[i][j] += g[i][j];
+            for (int l = 0; l < 3; l++)
+                Gl[i][l] += g[i][l];
         }
     }
     memset(v, 0, sizeof *v);
     somac__frame_out(c->Q, Bl, Gl, v->B, v->G);
+    if (dG)
+        somac__dG_fill(v->G, t4, p, NULL, 0, dG);
     return SOMAC_FIELD_OK;
+}
+
+static int coil_eval(const somac_source *s, double theta, const double tip[3],
+                     const double p[3], somac_field_value *v, char *msg, size_t msglen)
+{
+    return coil_eval_any(s, theta, tip, p, v, NULL, msg, msglen);
 }
 
 static void coil_free(somac_source *s)
@@ -191,7 +211,7 @@ static void coil_free(somac_source *s)
     free(((coil_src *)s)->r);
 }
 
-static const somac__source_type coil_type = {"coil", coil_eval, coil_free};
+static const somac__source_type coil_type = {"coil", coil_eval, coil_free, coil_eval_any};
 
 void somac_coil_loop(somac_coil *c, const double centre[3], const double axis[3],
                      double radius, double current)

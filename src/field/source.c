@@ -56,6 +56,23 @@ int somac_source_eval(const somac_source *s, double theta, const double tip[3],
     return SOMAC_FIELD_OK;
 }
 
+int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3],
+                          const double p[3], somac_field_value *v, double dG[5][3][3],
+                          int *have, char *msg, size_t msglen)
+{
+    *have = 0;
+    if (!s || !s->type->eval_dG)
+        return somac_source_eval_full(s, theta, tip, p, v, msg, msglen);
+    if (!isfinite(theta) || !somac__finite3(p)
+        || (s->tip != SOMAC_TIP_NONE && (!tip || !somac__finite3(tip))))
+        return somac_source_eval_full(s, theta, tip, p, v, msg, msglen); /* its message */
+    int rc = s->type->eval_dG(s, theta, tip, p, v, dG, msg, msglen);
+    if (rc == SOMAC__NO_DG)
+        return SOMAC_FIELD_OK;
+    *have = rc == SOMAC_FIELD_OK;
+    return rc;
+}
+
 const char *somac_source_name(const somac_source *s)
 {
     return s ? s->type->name : "none";
@@ -153,6 +170,110 @@ void somac__rigid_dtheta(somac_field_value *v, const double p[3], const double c
     double xb[3] = {0, -v->B[2], v->B[1]};           /* x_hat x B */
     for (int i = 0; i < 3; i++)
         v->dB_dtheta[i] = xb[i] - (v->G[i][1] * r[1] + v->G[i][2] * r[2]);
+}
+
+void somac__axi_bg(const somac__axi *j, const double pl[3], double B[3], double G[3][3])
+{
+    double x = pl[0], y = pl[1];
+    B[0] = j->f * x;
+    B[1] = j->f * y;
+    B[2] = j->bz;
+    G[0][0] = j->f + x * x * j->q;
+    G[1][1] = j->f + y * y * j->q;
+    G[0][1] = G[1][0] = x * y * j->q;
+    G[0][2] = G[2][0] = x * j->fz;
+    G[1][2] = G[2][1] = y * j->fz;
+    G[2][2] = -(2 * j->f + j->p2);
+}
+
+/* The form T(u, v, w) of somac__axi (field_impl.h) from xu = X.u, uz = u_z,
+ * uv = (u.v) across the axis, ... */
+static double axi_form(const somac__axi *j, double r2, double xu, double xv, double xw,
+                       double uz, double vz, double wz, double uv, double uw, double vw)
+{
+    return j->q * (xu * vw + xv * uw + xw * uv) + j->r * xu * xv * xw
+           + j->fz * (uz * vw + vz * uw + wz * uv)
+           + j->qz * (uz * xv * xw + vz * xu * xw + wz * xu * xv)
+           - (4 * j->q + r2 * j->r) * (uz * vz * xw + uz * wz * xv + vz * wz * xu)
+           - (2 * j->fz + r2 * j->qz) * uz * vz * wz;
+}
+
+/* World e_y, e_z in the local frame: Y = Q^T e_y (row 1 of Q), Z = row 2. */
+void somac__axi_t4(const somac__axi *j, const double pl[3], const double Q[3][3],
+                   double t4[4])
+{
+    const double *Y = Q[1], *Z = Q[2];
+    double r2 = pl[0] * pl[0] + pl[1] * pl[1];
+    double xy = pl[0] * Y[0] + pl[1] * Y[1], xz = pl[0] * Z[0] + pl[1] * Z[1];
+    double yy = Y[0] * Y[0] + Y[1] * Y[1], yz = Y[0] * Z[0] + Y[1] * Z[1];
+    double zz = Z[0] * Z[0] + Z[1] * Z[1], Yz = Y[2], Zz = Z[2];
+    t4[0] += axi_form(j, r2, xy, xy, xy, Yz, Yz, Yz, yy, yy, yy);
+    t4[1] += axi_form(j, r2, xy, xy, xz, Yz, Yz, Zz, yy, yz, yz);
+    t4[2] += axi_form(j, r2, xy, xz, xz, Yz, Zz, Zz, yz, yz, zz);
+    t4[3] += axi_form(j, r2, xz, xz, xz, Zz, Zz, Zz, zz, zz, zz);
+}
+
+/* T_ijk = 3 mu0 / (4 pi r^5) [delta_ij m_k + delta_ik m_j + delta_jk m_i
+ *   - 5/r^2 ((m.r)(delta_ij r_k + delta_ik r_j + delta_jk r_i)
+ *            + m_i r_j r_k + m_j r_i r_k + m_k r_i r_j)
+ *   + 35 (m.r) r_i r_j r_k / r^4]   (the derivative of somac__dipole_bg's G). */
+static double dipole_form(const double m[3], const double r[3], const double *u,
+                          const double *v, const double *w)
+{
+    double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    double dot[3][3], mu[3], ru[3];
+    const double *e[3] = {u, v, w};
+    for (int a = 0; a < 3; a++) {
+        mu[a] = m[0] * e[a][0] + m[1] * e[a][1] + m[2] * e[a][2];
+        ru[a] = r[0] * e[a][0] + r[1] * e[a][1] + r[2] * e[a][2];
+        for (int b = 0; b < 3; b++)
+            dot[a][b] = e[a][0] * e[b][0] + e[a][1] * e[b][1] + e[a][2] * e[b][2];
+    }
+    double mr = m[0] * r[0] + m[1] * r[1] + m[2] * r[2];
+    double k = 3 * SOMAC_MU0 / (4 * M_PI * r2 * r2 * sqrt(r2));
+    return k * (dot[0][1] * mu[2] + dot[0][2] * mu[1] + dot[1][2] * mu[0]
+                - 5 / r2 * (mr * (dot[0][1] * ru[2] + dot[0][2] * ru[1] + dot[1][2] * ru[0])
+                            + mu[0] * ru[1] * ru[2] + mu[1] * ru[0] * ru[2] + mu[2] * ru[0] * ru[1])
+                + 35 * mr * ru[0] * ru[1] * ru[2] / (r2 * r2));
+}
+
+void somac__dipole_t4(const double m[3], const double r[3], const double Q[3][3],
+                      double t4[4])
+{
+    const double *Y = Q[1], *Z = Q[2];
+    t4[0] += dipole_form(m, r, Y, Y, Y);
+    t4[1] += dipole_form(m, r, Y, Y, Z);
+    t4[2] += dipole_form(m, r, Y, Z, Z);
+    t4[3] += dipole_form(m, r, Z, Z, Z);
+}
+
+/* G_theta(p) = R G_0(R^T (p - c)) R^T gives, as somac__rigid_dtheta() for B,
+ * dG/dtheta = [x]G - G[x] - T (x_hat x (p - c)); its in-plane block of
+ * [x]G - G[x] is ((-2 G_yz, G_yy - G_zz), (G_yy - G_zz, 2 G_yz)). */
+void somac__dG_fill(const double G[3][3], const double t4[4], const double p[3],
+                    const double *c, int translates, double dG[5][3][3])
+{
+    memset(dG, 0, sizeof(double) * 45);
+    dG[0][1][1] = t4[0];
+    dG[0][1][2] = dG[0][2][1] = dG[1][1][1] = t4[1];
+    dG[0][2][2] = dG[1][1][2] = dG[1][2][1] = t4[2];
+    dG[1][2][2] = t4[3];
+    if (c) {
+        double ry = -(p[2] - c[2]), rz = p[1] - c[1], d = G[1][1] - G[2][2];
+        for (int a = 1; a < 3; a++)
+            for (int b = 1; b < 3; b++)
+                dG[2][a][b] = -(dG[0][a][b] * ry + dG[1][a][b] * rz);
+        dG[2][1][1] -= 2 * G[1][2];
+        dG[2][1][2] += d;
+        dG[2][2][1] += d;
+        dG[2][2][2] += 2 * G[1][2];
+    }
+    if (translates)
+        for (int a = 1; a < 3; a++)
+            for (int b = 1; b < 3; b++) {
+                dG[3][a][b] = -dG[0][a][b];
+                dG[4][a][b] = -dG[1][a][b];
+            }
 }
 
 /* Gauss-Legendre nodes by Newton's method on P_n (Golub-Welsch would need

@@ -25,6 +25,36 @@ static int sum_eval(const somac_source *s, double theta, const double tip[3],
     return SOMAC_FIELD_OK;
 }
 
+/* The parts' dG add; SOMAC__NO_DG if a part has none. */
+static int sum_eval_dG(const somac_source *s, double theta, const double tip[3],
+                       const double p[3], somac_field_value *v, double dG[5][3][3],
+                       char *msg, size_t msglen)
+{
+    const sum_src *g = (const sum_src *)s;
+    int none = 0;
+    memset(v, 0, sizeof *v);
+    memset(dG, 0, sizeof(double) * 45);
+    for (int k = 0; k < g->n; k++) {
+        somac_field_value w;
+        double d[5][3][3];
+        const somac__source_type *t = g->parts[k]->type;
+        int rc = t->eval_dG ? t->eval_dG(g->parts[k], theta, tip, p, &w, d, msg, msglen)
+                            : t->eval(g->parts[k], theta, tip, p, &w, msg, msglen);
+        if (rc < 0)
+            return rc;
+        somac__value_add(v, &w);
+        if (rc != SOMAC_FIELD_OK || !t->eval_dG) {
+            none = 1;
+            continue;
+        }
+        for (int a = 0; a < 5; a++)
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < 3; j++)
+                    dG[a][i][j] += d[a][i][j];
+    }
+    return none ? SOMAC__NO_DG : SOMAC_FIELD_OK;
+}
+
 static void sum_free(somac_source *s)
 {
     sum_src *g = (sum_src *)s;
@@ -33,7 +63,7 @@ static void sum_free(somac_source *s)
     free(g->parts);
 }
 
-static const somac__source_type sum_type = {"sum", sum_eval, sum_free};
+static const somac__source_type sum_type = {"sum", sum_eval, sum_free, sum_eval_dG};
 
 int somac_source_sum(somac_source *const *parts, int n, somac_source **out,
                      char *msg, size_t msglen)

@@ -24,7 +24,15 @@ static int uniform_eval(const somac_source *s, double theta, const double tip[3]
     return SOMAC_FIELD_OK;
 }
 
-static const somac__source_type uniform_type = {"uniform", uniform_eval, NULL};
+static int uniform_eval_dG(const somac_source *s, double theta, const double tip[3],
+                           const double p[3], somac_field_value *v, double dG[5][3][3],
+                           char *msg, size_t msglen)
+{
+    memset(dG, 0, sizeof(double) * 45); /* G = 0 everywhere */
+    return uniform_eval(s, theta, tip, p, v, msg, msglen);
+}
+
+static const somac__source_type uniform_type = {"uniform", uniform_eval, NULL, uniform_eval_dG};
 
 int somac_source_uniform(double strength, somac_source **out, char *msg, size_t msglen)
 {

@@ -8,20 +8,25 @@
  * F_i = 0 and this is eq. (8); that case takes the fast path of
  * equilibrium.c instead.
  *
- * Jacobian.  The field-torque terms are exact: they need G (B moves with
- * p_i), dB/dtheta and dB/dtip (sources that follow the tip).  The
- * gradient-force terms are exact in their lever arms (p_i - s_n) and in the
- * moment direction (F changes with m_i through G^T dm_i), but the change of
- * G itself with p, theta and the tip (third derivatives of the potential) is
- * dropped: an inexact Newton.  The residual is exact, so the root is exact;
- * the dropped terms are those of the gradient force, small against the
- * field torque's, so the iteration still contracts fast (a few extra steps;
- * tests/test_source_eq.c checks that it converges to the root found with
- * the full Jacobian).  s->exact_jac (tests) adds them by central differences
- * of G, which makes the Jacobian exact up to O(h^2).
+ * Jacobian.  The field-torque terms need G (B moves with p_i), dB/dtheta
+ * and dB/dtip (sources that follow the tip); the gradient-force terms their
+ * lever arms (p_i - s_n), the moment direction (F changes with m_i through
+ * G^T dm_i) and the change of G itself with p, theta and the tip: the third
+ * derivatives of the potential, which the sources give analytically with
+ * the field in one evaluation (somac__source_eval_dG: loops, coil pairs and
+ * coils, the exact cylinder off its axis, the dipole, sums of those).  The
+ * Jacobian is then exact and Newton quadratic (2-3 steps, as in the uniform
+ * field).  A source without them there (a coil system; the cylinder close
+ * to its own axis) drops those terms for that magnet: an inexact Newton
+ * whose residual, and so root, is still exact, and which still contracts
+ * (the dropped terms are the gradient force's, small against the field
+ * torque's; tests/test_source_eq.c checks the root).  s->exact_jac (tests)
+ * takes the dG terms from central differences of G instead, exact up to
+ * O(h^2): the reference the analytic ones are checked against.
  */
 #include <string.h>
 
+#include "field/field_jac.h"
 #include "model_impl.h"
 
 /* B, G, dB/dtheta, dB/dtip at p (src NULL: the uniform field Bu u(theta)),
@@ -122,8 +127,15 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     }
     for (int i = 0; i < t; i++) {
         somac_field_value v;
-        double p[3] = {0.0, pos[i][0], pos[i][1]};
-        if (src ? eval_at(src, theta, tip, p, &v) : eval_uniform(f->Bu, theta, &v)) {
+        double p[3] = {0.0, pos[i][0], pos[i][1]}, dGk[5][3][3];
+        int exact = 0, rc;
+        if (!src)
+            rc = eval_uniform(f->Bu, theta, &v); /* G = 0: no dG terms */
+        else if (want && !s->exact_jac)
+            rc = somac__source_eval_dG(src, theta, tip, p, &v, dGk, &exact, NULL, 0) ? -1 : 0;
+        else
+            rc = eval_at(src, theta, tip, p, &v);
+        if (rc) {
             for (int n = 0; n < neq; n++)
                 F[n] = NAN;
             return -1;
@@ -142,8 +154,8 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
         }
         if (!want)
             continue;
-        double dGk[5][3][3];
-        int exact = s->exact_jac && src && dG_fd(src, theta, tip, p, dGk) == 0;
+        if (s->exact_jac && src)
+            exact = dG_fd(src, theta, tip, p, dGk) == 0;
         for (int c = 0; c < nc; c++) {
             double dB[3], dmv[3] = {0.0, 0.0, 0.0}, dpi[2] = {0.0, 0.0}, dtip[2] = {0.0, 0.0};
             if (c == 0) {
@@ -165,7 +177,7 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
             dtau[i][c] = dmv[1] * v.B[2] - dmv[2] * v.B[1] + mv[1] * dB[2] - mv[2] * dB[1];
             for (int a = 1; a < 3; a++) {
                 double d = dmv[1] * v.G[1][a] + dmv[2] * v.G[2][a];
-                if (exact) { /* the change of G (dropped by default, see top) */
+                if (exact) { /* the change of G (see top) */
                     double dGa[3][3];
                     for (int r = 0; r < 3; r++)
                         for (int q = 0; q < 3; q++)

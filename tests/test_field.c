@@ -18,8 +18,8 @@
 double somac__cel(double kc, double p, double a, double b);
 void somac__agm(double kc, double m, double *K, double *sigma);
 /* private (src/field/field_jac.h): the field with the in-plane dG */
-int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3],
-                          const double p[3], somac_field_value *v, double dG[5][3][3],
+int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                          const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                           int *have, char *msg, size_t msglen);
 
 static void close_rel(double got, double want, double rel, const char *what)
@@ -164,7 +164,8 @@ static void check_dG(const somac_source *s, double th, const double *tip, const 
     double dG[5][3][3];
     int have = -1;
     char msg[256] = "";
-    ck_assert_msg(somac__source_eval_dG(s, th, tip, p, &v, dG, &have, msg, sizeof msg) == 0,
+    const double(*pv)[3] = (const double(*)[3])p;
+    ck_assert_msg(somac__source_eval_dG(s, th, tip, 1, pv, &v, &dG, &have, msg, sizeof msg) == 0,
                   "%s", msg);
     ck_assert_msg(have == want_have, "%s at (%g, %g, %g): have %d", somac_source_name(s), p[0],
                   p[1], p[2], have);

@@ -49,21 +49,24 @@ double somac__cel(double kc, double p, double a, double b)
  * K = pi / (2 a_N), K - E = K sum_{n>=0} 2^(n-1) c_n^2 = K m (1/2 + m sigma).
  * c_1 = (1 - kc)/2 = m / (2 (1 + kc)) and c_{n+1} = c_n^2 / (4 a_{n+1}) are
  * formed without a difference, so (K - E)/m, E - kc^2 K and the loop's
- * combinations below keep full precision for every m in [0, 1) (one square
- * root per step, quadratic convergence: 3 steps at m = 1e-2, 6 at 0.99). */
+ * combinations keep full precision for every m in [0, 1).  Once
+ * c_{n+1} = (a_n - b_n)/2 <= 1e-9 a_n, a_{n+1} is the mean to (c/a)^2: no
+ * further root (quadratic convergence: 2 roots at m = 1e-2, 4 at 0.99). */
 void somac__agm(double kc, double m, double *K, double *sigma)
 {
     double a = 0.5 * (1 + kc), b = sqrt(kc), g = 0.5 / (1 + kc); /* g_n = c_n / m */
     double sum = g * g, w = 1;
     for (int it = 0; it < 40; it++) {
         double an = 0.5 * (a + b);
-        b = sqrt(a * b);
-        a = an;
-        g = g * g * m / (4 * a);
+        g = g * g * m / (4 * an);
         w += w;
         sum += w * g * g;
-        if (g * m <= 1e-17 * a)
+        if (g * m <= 1e-9 * an) {
+            a = an;
             break;
+        }
+        b = sqrt(a * b);
+        a = an;
     }
     *K = M_PI_2 / a;
     *sigma = sum;

@@ -29,15 +29,10 @@ double somac_coil_pair_current(double R, double D, double strength)
 /* Both loops share the frame Q (axis u(theta), e1 = x_hat): their local
  * points differ only in z, the jets add in that frame and one rotation takes
  * the sum to the world; likewise the third derivatives (dG != NULL). */
-static int pair_eval_any(const somac_source *s, double theta, const double tip[3],
-                         const double p[3], somac_field_value *v, double dG[5][3][3],
-                         char *msg, size_t msglen)
+static int pair_point(const pair_src *c, const double Q[3][3], const double p[3],
+                      somac_field_value *v, double dG[5][3][3], char *msg, size_t msglen)
 {
-    (void)tip;
-    const pair_src *c = (const pair_src *)s;
-    double u[3], Q[3][3], pl[3], Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0};
-    somac__u(theta, u);
-    somac__frame(u, Q);
+    double pl[3], Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0};
     somac__frame_in(Q, c->c, p, pl);
     double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]), zc = pl[2];
     for (int side = -1; side <= 1; side += 2) {
@@ -68,10 +63,29 @@ static int pair_eval_any(const somac_source *s, double theta, const double tip[3
 static int pair_eval(const somac_source *s, double theta, const double tip[3],
                      const double p[3], somac_field_value *v, char *msg, size_t msglen)
 {
-    return pair_eval_any(s, theta, tip, p, v, NULL, msg, msglen);
+    (void)tip;
+    double Q[3][3], u[3];
+    somac__frame_theta(theta, 1, Q, u);
+    return pair_point((const pair_src *)s, Q, p, v, NULL, msg, msglen);
 }
 
-static const somac__source_type pair_type = {"coil pair", pair_eval, NULL, pair_eval_any};
+static int pair_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                        const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                        int *have, char *msg, size_t msglen)
+{
+    (void)tip;
+    double Q[3][3], u[3];
+    somac__frame_theta(theta, 1, Q, u);
+    for (int i = 0; i < n; i++) {
+        int rc = pair_point((const pair_src *)s, Q, p[i], &v[i], dG[i], msg, msglen);
+        if (rc)
+            return rc;
+        have[i] = 1;
+    }
+    return SOMAC_FIELD_OK;
+}
+
+static const somac__source_type pair_type = {"coil pair", pair_eval, NULL, pair_eval_dG};
 
 int somac_source_coil_pair(double R, double D, const double centre[3], double strength,
                            somac_source **out, char *msg, size_t msglen)

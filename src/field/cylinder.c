@@ -87,9 +87,9 @@ static int magnet_bg(const somac_magnet *m, const double c[3], const double Q[3]
 {
     double pl[3], Bl[3], Gl[3][3], a = 0.5 * m->diameter, b = 0.5 * m->length;
     somac__frame_in(Q, c, p, pl);
-    double rho = hypot(pl[0], pl[1]);
-    double d = hypot(fmax(rho - a, 0), fmax(fabs(pl[2]) - b, 0));
-    if (d <= 1e-9 * fmax(a, b))
+    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
+    double dr = fmax(rho - a, 0), dz = fmax(fabs(pl[2]) - b, 0), tol = 1e-9 * fmax(a, b);
+    if (dr * dr + dz * dz <= tol * tol)
         return somac__msg(msg, msglen, "%s: the point (%g, %g, %g) m is inside the magnet",
                           name, p[0], p[1], p[2]);
     memset(v, 0, sizeof *v);
@@ -150,18 +150,22 @@ static int magnet_eval(const somac_source *s, double theta, const double tip[3],
     return magnet_bg(&g->m, g->c, g->Q, p, v, NULL, s->type->name, msg, msglen);
 }
 
-static int magnet_eval_dG(const somac_source *s, double theta, const double tip[3],
-                          const double p[3], somac_field_value *v, double dG[5][3][3],
-                          char *msg, size_t msglen)
+static int magnet_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                          const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                          int *have, char *msg, size_t msglen)
 {
     (void)theta;
     (void)tip;
     const magnet_src *g = (const magnet_src *)s;
-    double t4[4];
-    int rc = magnet_bg(&g->m, g->c, g->Q, p, v, t4, s->type->name, msg, msglen);
-    if (rc == SOMAC_FIELD_OK)
-        somac__dG_fill(v->G, t4, p, NULL, 0, dG);
-    return rc;
+    for (int i = 0; i < n; i++) {
+        double t4[4];
+        int rc = magnet_bg(&g->m, g->c, g->Q, p[i], &v[i], t4, s->type->name, msg, msglen);
+        if (rc < 0)
+            return rc;
+        if ((have[i] = rc == SOMAC_FIELD_OK))
+            somac__dG_fill(v[i].G, t4, p[i], NULL, 0, dG[i]);
+    }
+    return SOMAC_FIELD_OK;
 }
 
 static const somac__source_type cylinder_type = {"cylinder", magnet_eval, NULL, magnet_eval_dG};
@@ -200,17 +204,25 @@ typedef struct {
     double aim[3];  /* fixed aim point [m] (unused when following the tip) */
 } epm_src;
 
-static int epm_eval_any(const somac_source *s, double theta, const double tip[3],
-                        const double p[3], somac_field_value *v, double dG[5][3][3],
-                        char *msg, size_t msglen)
+/* The EPM's centre and frame for theta and the tip. */
+static void epm_place(const somac_source *s, double theta, const double tip[3], double c[3],
+                      double Q[3][3])
 {
     const epm_src *g = (const epm_src *)s;
     const double *aim = s->tip == SOMAC_TIP_TRANSLATES ? tip : g->aim;
-    double c[3] = {aim[0] + g->height, aim[1], aim[2]}, axis[3], Q[3][3], t4[4];
-    somac__u(theta, axis);
-    for (int i = 0; i < 3; i++)
-        axis[i] = -axis[i];
-    somac__frame(axis, Q);
+    double u[3];
+    c[0] = aim[0] + g->height;
+    c[1] = aim[1];
+    c[2] = aim[2];
+    somac__frame_theta(theta, -1, Q, u); /* axis -u(theta) */
+}
+
+static int epm_point(const somac_source *s, const double c[3], const double Q[3][3],
+                     const double p[3], somac_field_value *v, double dG[5][3][3], char *msg,
+                     size_t msglen)
+{
+    const epm_src *g = (const epm_src *)s;
+    double t4[4];
     int rc = magnet_bg(&g->m, c, Q, p, v, dG ? t4 : NULL, "epm", msg, msglen);
     if (rc < 0)
         return rc;
@@ -227,10 +239,27 @@ static int epm_eval_any(const somac_source *s, double theta, const double tip[3]
 static int epm_eval(const somac_source *s, double theta, const double tip[3],
                     const double p[3], somac_field_value *v, char *msg, size_t msglen)
 {
-    return epm_eval_any(s, theta, tip, p, v, NULL, msg, msglen);
+    double c[3], Q[3][3];
+    epm_place(s, theta, tip, c, Q);
+    return epm_point(s, c, Q, p, v, NULL, msg, msglen);
 }
 
-static const somac__source_type epm_type = {"epm", epm_eval, NULL, epm_eval_any};
+static int epm_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                       const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                       int *have, char *msg, size_t msglen)
+{
+    double c[3], Q[3][3];
+    epm_place(s, theta, tip, c, Q);
+    for (int i = 0; i < n; i++) {
+        int rc = epm_point(s, c, Q, p[i], &v[i], dG[i], msg, msglen);
+        if (rc < 0)
+            return rc;
+        have[i] = rc == SOMAC_FIELD_OK;
+    }
+    return SOMAC_FIELD_OK;
+}
+
+static const somac__source_type epm_type = {"epm", epm_eval, NULL, epm_eval_dG};
 
 int somac_source_epm(const somac_magnet *m, double height, const double aim[3],
                      somac_source **out, char *msg, size_t msglen)

@@ -11,18 +11,20 @@
 
 /* One kind of source.  eval fills all of *v (B, G, dB_dtheta, dB_dtip) or
  * returns SOMAC_FIELD_EINVAL with a message; it must not write to s.
- * eval_dG (may be NULL) does the same and fills dG (field/field_jac.h),
- * returning SOMAC_FIELD_OK, an error, or SOMAC__NO_DG where it has v but no
- * analytic dG at that point. */
+ * eval_dG (may be NULL) does the same at n points and fills dG and have
+ * (field_jac.h). */
 typedef struct somac__source_type {
     const char *name;
     int (*eval)(const somac_source *s, double theta, const double tip[3],
                 const double p[3], somac_field_value *v, char *msg, size_t msglen);
     void (*free)(somac_source *s); /* frees what s owns besides itself; may be NULL */
-    int (*eval_dG)(const somac_source *s, double theta, const double tip[3],
-                   const double p[3], somac_field_value *v, double dG[5][3][3], char *msg,
-                   size_t msglen);
+    int (*eval_dG)(const somac_source *s, double theta, const double tip[3], int n,
+                   const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                   int *have, char *msg, size_t msglen);
 } somac__source_type;
+
+/* A kernel's "B and G, but no analytic dG at this point". */
+#define SOMAC__NO_DG 1
 
 /* The first member of every concrete source. */
 struct somac_source {
@@ -59,6 +61,9 @@ void somac__rigid_dtheta(somac_field_value *v, const double p[3], const double c
 
 /* u(theta) = (0, -sin theta, cos theta). */
 void somac__u(double theta, double u[3]);
+/* The frame somac__frame() gives for the axis sign u(theta) (sign = +-1),
+ * from one sincos: e1 = x_hat, e3 = sign u, e2 = e3 x e1; u gets u(theta). */
+void somac__frame_theta(double theta, double sign, double Q[3][3], double u[3]);
 
 /* Bulirsch's generalised complete elliptic integral
  * cel(kc, p, a, b) = int_0^{pi/2} (a cos^2 + b sin^2) /

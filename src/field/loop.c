@@ -83,35 +83,37 @@ void somac__loop_axi(double a, double I, double rho, double z, int third, somac_
                      double *Ar)
 {
     double u = (a + rho) * (a + rho) + z * z, al2 = (a - rho) * (a - rho) + z * z;
-    double be = sqrt(u), kc2 = al2 / u, kc = sqrt(kc2), m = 4 * a * rho / u;
-    double C = SOMAC_MU0 * I / M_PI, K, sg;
+    double iu = 1 / u, be = sqrt(u), kc2 = al2 * iu, ikc2 = u / al2, kc = sqrt(kc2);
+    double m = 4 * a * rho * iu, K, sg;
     somac__agm(kc, m, &K, &sg);
     double D = K * (0.5 + m * sg), KmD = K * (0.5 - m * sg), Tq = K * (0.5 - (2 - m) * sg);
     double S, Sm, Smm = 0;
     if (m < 1e-2) {
         s_series(m, &S, &Sm, &Smm);
     } else { /* Tq = T/m; T' = 3D/2 - T/m, T'' = 3T/(4 kc^2 m) - 3D/(2m) + 2T/m^2 */
-        double Tm = 1.5 * D - Tq;
-        S = Tq / M_PI;
-        Sm = (Tm - Tq) / (M_PI * m);
+        double im = 1 / m, Tm = 1.5 * D - Tq;
+        S = Tq * (1 / M_PI);
+        Sm = (Tm - Tq) * im * (1 / M_PI);
         if (third) {
-            double Tmm = 0.75 * Tq / kc2 - 1.5 * D / m + 2 * Tq / m;
-            Smm = (Tmm - 2 * Tm / m + 2 * Tq / m) / (M_PI * m);
+            double Tmm = 0.75 * Tq * ikc2 + (2 * Tq - 1.5 * D) * im;
+            Smm = (Tmm + 2 * (Tq - Tm) * im) * im * (1 / M_PI);
         }
     }
-    double H = S / kc2, Hm = (Sm + H) / kc2;
-    double A = 1 / (u * u * be), A1 = -2.5 * A / u, K0 = 4 * SOMAC_MU0 * I * a * a;
-    double ur = 2 * (a + rho), uz = 2 * z, g2 = a * a - rho * rho + z * z, u2 = u * u;
-    double mr = 4 * a * g2 / u2, mz = -8 * a * rho * z / u2;
+    double H = S * ikc2, Hm = (Sm + H) * ikc2, ibe = 1 / be;
+    double A = iu * iu * ibe, A1 = -2.5 * A * iu, K0 = 4 * SOMAC_MU0 * I * a * a;
+    double ur = 2 * (a + rho), uz = 2 * z, g2 = a * a - rho * rho + z * z, iu2 = iu * iu;
+    double mr = 4 * a * g2 * iu2, mz = -8 * a * rho * z * iu2;
     double P = A * H, Pr = A1 * ur * H + A * Hm * mr, Pz = A1 * uz * H + A * Hm * mz;
     j->f = K0 * z * P;
     j->fz = K0 * (P + z * Pz);
-    j->bz = C * a / (al2 * be) * ((a - rho) * KmD + (a + rho) * kc2 * D);
+    j->bz = SOMAC_MU0 * I * (1 / M_PI) * a * ikc2 * iu * ibe
+            * ((a - rho) * KmD + (a + rho) * kc2 * D); /* C a / (alpha^2 beta) [...] */
     if (Ar)
-        *Ar = 8 * SOMAC_MU0 * I * a * a * K * sg / (M_PI * u * be);
+        *Ar = 8 * SOMAC_MU0 * I * (1 / M_PI) * a * a * K * sg * iu * ibe;
     j->r = j->qz = 0;
-    if (rho < 1e-3 * sqrt(a * a + z * z)) {
-        double Bn[8], r2 = rho * rho;
+    double r2 = rho * rho;
+    if (r2 < 1e-6 * (a * a + z * z)) {
+        double Bn[8];
         axis_derivs(a, I, z, Bn);
         j->q = Bn[3] / 8 - r2 * Bn[5] / 96;
         j->fz = -Bn[2] / 2 + r2 * Bn[4] / 16;
@@ -120,20 +122,21 @@ void somac__loop_axi(double a, double I, double rho, double z, int third, somac_
             j->qz = Bn[4] / 8 - r2 * Bn[6] / 96;
         }
     } else {
-        j->q = K0 * z * Pr / rho;
+        double irho = 1 / rho;
+        j->q = K0 * z * Pr * irho;
         if (third) {
-            double Hmm = (Smm + 2 * Hm) / kc2, A2 = 8.75 * A / u2, u3 = u2 * u;
-            double mrr = -8 * a * (rho * u + 2 * (a + rho) * g2) / u3;
-            double mrz = 8 * a * z * (-a * a + 2 * a * rho + 3 * rho * rho - z * z) / u3;
+            double Hmm = (Smm + 2 * Hm) * ikc2, A2 = 8.75 * A * iu2, iu3 = iu2 * iu;
+            double mrr = -8 * a * (rho * u + 2 * (a + rho) * g2) * iu3;
+            double mrz = 8 * a * z * (-a * a + 2 * a * rho + 3 * r2 - z * z) * iu3;
             double Prr = A2 * ur * ur * H + A1 * (2 * H + 2 * ur * Hm * mr)
                          + A * (Hmm * mr * mr + Hm * mrr);
             double Prz = A2 * ur * uz * H + A1 * (ur * Hm * mz + uz * Hm * mr)
                          + A * (Hmm * mr * mz + Hm * mrz);
-            j->r = (K0 * z * Prr - j->q) / (rho * rho);
-            j->qz = K0 * (Pr + z * Prz) / rho;
+            j->r = (K0 * z * Prr - j->q) * irho * irho;
+            j->qz = K0 * (Pr + z * Prz) * irho;
         }
     }
-    j->p2 = rho * rho * j->q;
+    j->p2 = r2 * j->q;
 }
 
 void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
@@ -146,8 +149,8 @@ void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
 
 double somac__loop_wire_distance(double a, const double pl[3])
 {
-    double rho = hypot(pl[0], pl[1]);
-    return hypot(rho - a, pl[2]);
+    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
+    return sqrt((rho - a) * (rho - a) + pl[2] * pl[2]);
 }
 
 /* ------------------------------------------------------------------------ */
@@ -206,12 +209,25 @@ static int coil_eval(const somac_source *s, double theta, const double tip[3],
     return coil_eval_any(s, theta, tip, p, v, NULL, msg, msglen);
 }
 
+static int coil_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                        const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                        int *have, char *msg, size_t msglen)
+{
+    for (int i = 0; i < n; i++) {
+        int rc = coil_eval_any(s, theta, tip, p[i], &v[i], dG[i], msg, msglen);
+        if (rc)
+            return rc;
+        have[i] = 1;
+    }
+    return SOMAC_FIELD_OK;
+}
+
 static void coil_free(somac_source *s)
 {
     free(((coil_src *)s)->r);
 }
 
-static const somac__source_type coil_type = {"coil", coil_eval, coil_free, coil_eval_any};
+static const somac__source_type coil_type = {"coil", coil_eval, coil_free, coil_eval_dG};
 
 void somac_coil_loop(somac_coil *c, const double centre[3], const double axis[3],
                      double radius, double current)

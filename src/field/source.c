@@ -1,5 +1,6 @@
 /* source.c -- what every source shares: evaluation through the type table,
  * name, tip dependence, free; messages, frames, Gauss-Legendre nodes. */
+#define _GNU_SOURCE /* sincos() */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -56,21 +57,23 @@ int somac_source_eval(const somac_source *s, double theta, const double tip[3],
     return SOMAC_FIELD_OK;
 }
 
-int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3],
-                          const double p[3], somac_field_value *v, double dG[5][3][3],
+int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                          const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                           int *have, char *msg, size_t msglen)
 {
-    *have = 0;
-    if (!s || !s->type->eval_dG)
-        return somac_source_eval_full(s, theta, tip, p, v, msg, msglen);
-    if (!isfinite(theta) || !somac__finite3(p)
-        || (s->tip != SOMAC_TIP_NONE && (!tip || !somac__finite3(tip))))
-        return somac_source_eval_full(s, theta, tip, p, v, msg, msglen); /* its message */
-    int rc = s->type->eval_dG(s, theta, tip, p, v, dG, msg, msglen);
-    if (rc == SOMAC__NO_DG)
+    int bad = !s || !isfinite(theta) || (s->tip != SOMAC_TIP_NONE && (!tip || !somac__finite3(tip)));
+    for (int i = 0; i < n && !bad; i++)
+        bad = !somac__finite3(p[i]);
+    if (bad || !s->type->eval_dG) { /* one at a time, with its messages */
+        for (int i = 0; i < n; i++) {
+            have[i] = 0;
+            int rc = somac_source_eval_full(s, theta, tip, p[i], &v[i], msg, msglen);
+            if (rc)
+                return rc;
+        }
         return SOMAC_FIELD_OK;
-    *have = rc == SOMAC_FIELD_OK;
-    return rc;
+    }
+    return s->type->eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
 }
 
 const char *somac_source_name(const somac_source *s)
@@ -97,6 +100,21 @@ void somac__u(double theta, double u[3])
     u[0] = 0;
     u[1] = -sin(theta);
     u[2] = cos(theta);
+}
+
+void somac__frame_theta(double theta, double sign, double Q[3][3], double u[3])
+{
+    double st, ct;
+    sincos(theta, &st, &ct);
+    u[0] = 0;
+    u[1] = -st;
+    u[2] = ct;
+    Q[0][0] = 1;
+    Q[0][1] = Q[0][2] = Q[1][0] = Q[2][0] = 0;
+    Q[1][1] = sign * ct; /* e2 = e3 x x_hat = (0, e3_z, -e3_y) */
+    Q[2][1] = sign * st;
+    Q[1][2] = -sign * st;
+    Q[2][2] = sign * ct;
 }
 
 int somac__frame(const double axis[3], double Q[3][3])

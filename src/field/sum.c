@@ -25,34 +25,40 @@ static int sum_eval(const somac_source *s, double theta, const double tip[3],
     return SOMAC_FIELD_OK;
 }
 
-/* The parts' dG add; SOMAC__NO_DG if a part has none. */
-static int sum_eval_dG(const somac_source *s, double theta, const double tip[3],
-                       const double p[3], somac_field_value *v, double dG[5][3][3],
-                       char *msg, size_t msglen)
+/* The parts' dG add, 8 points at a time; none where a part has none. */
+static int sum_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                       const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                       int *have, char *msg, size_t msglen)
 {
+    enum { CH = 8 };
     const sum_src *g = (const sum_src *)s;
-    int none = 0;
-    memset(v, 0, sizeof *v);
-    memset(dG, 0, sizeof(double) * 45);
-    for (int k = 0; k < g->n; k++) {
-        somac_field_value w;
-        double d[5][3][3];
-        const somac__source_type *t = g->parts[k]->type;
-        int rc = t->eval_dG ? t->eval_dG(g->parts[k], theta, tip, p, &w, d, msg, msglen)
-                            : t->eval(g->parts[k], theta, tip, p, &w, msg, msglen);
-        if (rc < 0)
-            return rc;
-        somac__value_add(v, &w);
-        if (rc != SOMAC_FIELD_OK || !t->eval_dG) {
-            none = 1;
-            continue;
+    for (int i0 = 0; i0 < n; i0 += CH) {
+        int m = n - i0 < CH ? n - i0 : CH;
+        for (int i = i0; i < i0 + m; i++) {
+            memset(&v[i], 0, sizeof v[i]);
+            memset(dG[i], 0, sizeof dG[i]);
+            have[i] = 1;
         }
-        for (int a = 0; a < 5; a++)
-            for (int i = 0; i < 3; i++)
-                for (int j = 0; j < 3; j++)
-                    dG[a][i][j] += d[a][i][j];
+        for (int k = 0; k < g->n; k++) {
+            somac_field_value w[CH];
+            double d[CH][5][3][3];
+            int hv[CH];
+            int rc = somac__source_eval_dG(g->parts[k], theta, tip, m, p + i0, w, d, hv, msg,
+                                           msglen);
+            if (rc)
+                return rc;
+            for (int i = 0; i < m; i++) {
+                somac__value_add(&v[i0 + i], &w[i]);
+                have[i0 + i] &= hv[i];
+                if (hv[i])
+                    for (int a = 0; a < 5; a++)
+                        for (int r = 0; r < 3; r++)
+                            for (int q = 0; q < 3; q++)
+                                dG[i0 + i][a][r][q] += d[i][a][r][q];
+            }
+        }
     }
-    return none ? SOMAC__NO_DG : SOMAC_FIELD_OK;
+    return SOMAC_FIELD_OK;
 }
 
 static void sum_free(somac_source *s)

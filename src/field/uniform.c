@@ -24,12 +24,16 @@ static int uniform_eval(const somac_source *s, double theta, const double tip[3]
     return SOMAC_FIELD_OK;
 }
 
-static int uniform_eval_dG(const somac_source *s, double theta, const double tip[3],
-                           const double p[3], somac_field_value *v, double dG[5][3][3],
-                           char *msg, size_t msglen)
+static int uniform_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                           const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                           int *have, char *msg, size_t msglen)
 {
-    memset(dG, 0, sizeof(double) * 45); /* G = 0 everywhere */
-    return uniform_eval(s, theta, tip, p, v, msg, msglen);
+    for (int i = 0; i < n; i++) {
+        memset(dG[i], 0, sizeof dG[i]); /* G = 0 everywhere */
+        have[i] = 1;
+        uniform_eval(s, theta, tip, p[i], &v[i], msg, msglen);
+    }
+    return SOMAC_FIELD_OK;
 }
 
 static const somac__source_type uniform_type = {"uniform", uniform_eval, NULL, uniform_eval_dG};

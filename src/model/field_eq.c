@@ -100,17 +100,26 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     double dp[SOMAC__NMAX][SOMAC__NMAX][2];
     int want = J != NULL;
 
+    /* cos, sin of phi_i as somac__chain_arcs() forms them (phi_t = 0,
+     * phi_i = phi_{i+1} + alpha_i by the arcs' rotations): no sincos */
+    double cph[SOMAC__NMAX], sph[SOMAC__NMAX];
+    (void)phi;
+    cph[t] = 1.0;
+    sph[t] = 0.0;
+    for (int i = t - 1; i >= 0; i--) {
+        cph[i] = cph[i + 1] * arc[i].ca - sph[i + 1] * arc[i].sa;
+        sph[i] = sph[i + 1] * arc[i].ca + cph[i + 1] * arc[i].sa;
+    }
     for (int i = 0; i <= t; i++) {
-        double sp = sin(phi[i]), cp = cos(phi[i]);
-        e[i][0] = -sp;
-        e[i][1] = cp;
-        de[i][0] = -cp;
-        de[i][1] = -sp;
+        e[i][0] = -sph[i];
+        e[i][1] = cph[i];
+        de[i][0] = -cph[i];
+        de[i][1] = -sph[i];
     }
     if (want || loads) {
         for (int k = 0; k < t; k++) {
             /* arc r(alpha_k) lives in the frame of magnet k+1 (angle phi_{k+1}) */
-            double c1 = cos(phi[k + 1]), s1 = sin(phi[k + 1]);
+            double c1 = cph[k + 1], s1 = sph[k + 1];
             double wy = c1 * arc[k].dr[0] - s1 * arc[k].dr[1];
             double wz = s1 * arc[k].dr[0] + c1 * arc[k].dr[1];
             for (int i = 0; i <= t; i++) {
@@ -125,21 +134,35 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
             }
         }
     }
+    /* the field at every magnet in one call (with the analytic dG for J) */
+    somac_field_value vv[SOMAC__NMAX];
+    double pp[SOMAC__NMAX][3], dGv[SOMAC__NMAX][5][3][3];
+    int have[SOMAC__NMAX], rc = 0;
     for (int i = 0; i < t; i++) {
-        somac_field_value v;
-        double p[3] = {0.0, pos[i][0], pos[i][1]}, dGk[5][3][3];
-        int exact = 0, rc;
-        if (!src)
-            rc = eval_uniform(f->Bu, theta, &v); /* G = 0: no dG terms */
-        else if (want && !s->exact_jac)
-            rc = somac__source_eval_dG(src, theta, tip, p, &v, dGk, &exact, NULL, 0) ? -1 : 0;
-        else
-            rc = eval_at(src, theta, tip, p, &v);
-        if (rc) {
-            for (int n = 0; n < neq; n++)
-                F[n] = NAN;
-            return -1;
-        }
+        pp[i][0] = 0.0;
+        pp[i][1] = pos[i][0];
+        pp[i][2] = pos[i][1];
+        have[i] = 0;
+    }
+    if (!src)
+        for (int i = 0; i < t; i++)
+            eval_uniform(f->Bu, theta, &vv[i]); /* G = 0: no dG terms */
+    else if (want && !s->exact_jac)
+        rc = somac__source_eval_dG(src, theta, tip, t, (const double(*)[3])pp, vv, dGv, have,
+                                   NULL, 0);
+    else
+        for (int i = 0; i < t && !rc; i++)
+            rc = eval_at(src, theta, tip, pp[i], &vv[i]);
+    if (rc) {
+        for (int n = 0; n < neq; n++)
+            F[n] = NAN;
+        return -1;
+    }
+    for (int i = 0; i < t; i++) {
+        const somac_field_value v = vv[i];
+        const double *p = pp[i];
+        double (*dGk)[3][3] = dGv[i];
+        int exact = have[i];
         double mv[3] = {0.0, m * e[i][0], m * e[i][1]};
         tau[i] = mv[1] * v.B[2] - mv[2] * v.B[1];
         for (int a = 0; a < 3; a++) /* F_a = d(m . B)/dp_a = sum_b m_b G[b][a] */
@@ -156,79 +179,79 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
             continue;
         if (s->exact_jac && src)
             exact = dG_fd(src, theta, tip, p, dGk) == 0;
-        for (int c = 0; c < nc; c++) {
-            double dB[3], dmv[3] = {0.0, 0.0, 0.0}, dpi[2] = {0.0, 0.0}, dtip[2] = {0.0, 0.0};
-            if (c == 0) {
-                memcpy(dB, v.dB_dtheta, sizeof dB);
-            } else {
-                int k = c - 1;
-                dpi[0] = dp[i][k][0];
-                dpi[1] = dp[i][k][1];
-                dtip[0] = dp[0][k][0];
-                dtip[1] = dp[0][k][1];
-                for (int a = 0; a < 3; a++)
-                    dB[a] = v.G[a][1] * dpi[0] + v.G[a][2] * dpi[1]
-                            + v.dB_dtip[a][1] * dtip[0] + v.dB_dtip[a][2] * dtip[1];
-                if (k >= i) { /* phi_i holds alpha_k */
-                    dmv[1] = m * de[i][0];
-                    dmv[2] = m * de[i][1];
-                }
-            }
-            dtau[i][c] = dmv[1] * v.B[2] - dmv[2] * v.B[1] + mv[1] * dB[2] - mv[2] * dB[1];
-            for (int a = 1; a < 3; a++) {
-                double d = dmv[1] * v.G[1][a] + dmv[2] * v.G[2][a];
-                if (exact) { /* the change of G (see top) */
-                    double dGa[3][3];
-                    for (int r = 0; r < 3; r++)
-                        for (int q = 0; q < 3; q++)
-                            dGa[r][q] = c == 0 ? dGk[2][r][q]
-                                               : dGk[0][r][q] * dpi[0] + dGk[1][r][q] * dpi[1]
-                                                     + dGk[3][r][q] * dtip[0]
-                                                     + dGk[4][r][q] * dtip[1];
-                    d += mv[1] * dGa[1][a] + mv[2] * dGa[2][a];
-                }
-                dF[i][c][a - 1] = d;
-            }
+        /* Column c = 0 (theta): dB = dB/dtheta, dG = dG/dtheta; c = 1 + k
+         * (alpha_k): dB = G dp_i + dB/dtip dp_1, dG likewise, and m_i turns
+         * (dm = m dz_i/dphi_i) if phi_i holds alpha_k (k >= i).  Per magnet
+         * the coefficients of dp_i and dp_1 in dtau = (m x dB + dm x B)_x and
+         * dF_a = (dm . G)_a + (m . dG)_a: */
+        double tg[3], tt[3], fm[3], md[5][3] = {{0.0}};
+        double tb = m * (de[i][0] * v.B[2] - de[i][1] * v.B[1]);
+        for (int a = 1; a < 3; a++) {
+            tg[a] = mv[1] * v.G[2][a] - mv[2] * v.G[1][a];
+            tt[a] = mv[1] * v.dB_dtip[2][a] - mv[2] * v.dB_dtip[1][a];
+            fm[a] = m * (de[i][0] * v.G[1][a] + de[i][1] * v.G[2][a]);
+            if (exact) /* the change of G (see top): sum_b m_b dG_ba/d(k) */
+                for (int k = 0; k < 5; k++)
+                    md[k][a] = mv[1] * dGk[k][1][a] + mv[2] * dGk[k][2][a];
+        }
+        dtau[i][0] = mv[1] * v.dB_dtheta[2] - mv[2] * v.dB_dtheta[1];
+        dF[i][0][0] = md[2][1];
+        dF[i][0][1] = md[2][2];
+        for (int k = 0; k < t; k++) {
+            double py = dp[i][k][0], pz = dp[i][k][1], ty = dp[0][k][0], tz = dp[0][k][1];
+            int turn = k >= i; /* phi_i holds alpha_k */
+            dtau[i][1 + k] = (turn ? tb : 0.0) + tg[1] * py + tg[2] * pz + tt[1] * ty + tt[2] * tz;
+            for (int a = 1; a < 3; a++)
+                dF[i][1 + k][a - 1] = (turn ? fm[a] : 0.0) + md[0][a] * py + md[1][a] * pz
+                                      + md[3][a] * ty + md[4][a] * tz;
         }
     }
+    /* Row n sums over magnets i <= n; with r_in = p_i - s_n and
+     * d r_in = dp_i - (dp_n - h dz_n) the sums split into running sums over
+     * i of terms without n (O(t) per column instead of O(t^2)):
+     *   dT_n = sum dtau_i + sum (dp_i x F_i)_x - ((dp_n - h dz_n) x sum F_i)_x
+     *        + sum (p_i x dF_i)_x - (s_n x sum dF_i)_x. */
+    double S1[SOMAC__NMAX + 1], S2[SOMAC__NMAX + 1], S3[SOMAC__NMAX + 1];
+    double Sy[SOMAC__NMAX + 1], Sz[SOMAC__NMAX + 1], SFy = 0.0, SFz = 0.0, T = 0.0;
+    for (int c = 0; c < nc; c++)
+        S1[c] = S2[c] = S3[c] = Sy[c] = Sz[c] = 0.0;
     for (int n = 0; n < neq; n++) {
-        double dg, tin, teq, T = 0.0, Tf = 0.0;
+        double dg, tin, teq;
         somac__interaction_arc(s, &arc[n], &tin, &teq, want ? &dg : NULL);
         /* s_n = p_n - h z_n */
         double sy = pos[n][0] - h * e[n][0], sz = pos[n][1] - h * e[n][1];
-        double *row = want ? J + (size_t)n * nc : NULL;
-        if (want)
-            for (int c = 0; c < nc; c++)
-                row[c] = 0.0;
-        for (int i = 0; i <= n; i++) {
-            double ry = pos[i][0] - sy, rz = pos[i][1] - sz;
-            double q = ry * Fo[i][2] - rz * Fo[i][1];
-            T += tau[i];
-            Tf += q;
-            if (!want)
-                continue;
-            for (int c = 0; c < nc; c++) {
-                double dry = 0.0, drz = 0.0;
-                if (c > 0) {
-                    int k = c - 1;
-                    /* d(p_i - p_n + h z_n) */
-                    dry = dp[i][k][0] - dp[n][k][0] + (k >= n ? h * de[n][0] : 0.0);
-                    drz = dp[i][k][1] - dp[n][k][1] + (k >= n ? h * de[n][1] : 0.0);
-                }
-                row[c] += dtau[i][c] + dry * Fo[i][2] - drz * Fo[i][1]
-                          + ry * dF[i][c][1] - rz * dF[i][c][0];
-            }
-        }
-        F[n] = (T + Tf + tin + teq) / kb[n] - alpha[n];
+        double Tfn = 0.0;
+        T += tau[n];
+        for (int i = 0; i <= n; i++) /* the lever arms change with n: O(t^2), scalar */
+            Tfn += (pos[i][0] - sy) * Fo[i][2] - (pos[i][1] - sz) * Fo[i][1];
+        F[n] = (T + Tfn + tin + teq) / kb[n] - alpha[n];
         if (loads) {
             loads->field_torque[n] = T;
-            loads->force_torque[n] = Tf;
+            loads->force_torque[n] = Tfn;
         }
-        if (want) {
-            for (int c = 0; c < nc; c++)
-                row[c] /= kb[n];
-            row[1 + n] += dg / kb[n] - 1.0;
+        if (!want)
+            continue;
+        double *row = J + (size_t)n * nc, ikb = 1.0 / kb[n];
+        SFy += Fo[n][1];
+        SFz += Fo[n][2];
+        for (int c = 0; c < nc; c++) {
+            double dpy = 0.0, dpz = 0.0, dny = 0.0, dnz = 0.0;
+            if (c > 0) {
+                int k = c - 1;
+                dpy = dp[n][k][0];
+                dpz = dp[n][k][1];
+                dny = dpy - (k >= n ? h * de[n][0] : 0.0);
+                dnz = dpz - (k >= n ? h * de[n][1] : 0.0);
+            }
+            S1[c] += dtau[n][c];
+            S2[c] += dpy * Fo[n][2] - dpz * Fo[n][1];
+            S3[c] += pos[n][0] * dF[n][c][1] - pos[n][1] * dF[n][c][0];
+            Sy[c] += dF[n][c][0];
+            Sz[c] += dF[n][c][1];
+            row[c] = (S1[c] + S2[c] - (dny * SFz - dnz * SFy) + S3[c] - (sy * Sz[c] - sz * Sy[c]))
+                     * ikb;
         }
+        row[1 + n] += dg * ikb - 1.0;
     }
     return 0;
 }

@@ -17,6 +17,7 @@
 /* private kernels, checked against GSL */
 double somac__cel(double kc, double p, double a, double b);
 void somac__agm(double kc, double m, double *K, double *sigma);
+double somac__cel_agm(double kc, double m, double p, double b, double *K, double *sigma);
 /* private (src/field/field_jac.h): the field with the in-plane dG */
 int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
                           const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
@@ -142,6 +143,12 @@ START_TEST(agm_against_gsl)
         double Kg = gsl_sf_ellint_Kcomp(k, GSL_PREC_DOUBLE), Eg = gsl_sf_ellint_Ecomp(k, GSL_PREC_DOUBLE);
         close_rel(K, Kg, 1e-15, "AGM K");
         close_rel(K - K * m * (0.5 + m * sg), Eg, 1e-15, "AGM E");
+        /* the cylinder's shared pass: cel unchanged, K and sigma as the AGM's */
+        double K2, sg2, g = 0.37;
+        close_rel(somac__cel_agm(kc, m, g * g, g, &K2, &sg2), somac__cel(kc, g * g, 1, g), 1e-15,
+                  "cel of the shared pass");
+        close_rel(K2, K, 2e-15, "K of the shared pass");
+        close_rel(sg2, sg, 1e-13, "sigma of the shared pass");
         if (m >= 1e-3)
             close_rel(K * (0.5 + m * sg), (Kg - Eg) / m, 1e-12, "AGM (K - E)/m");
         else /* K - E = (pi/2) sum_n c_n 2n/(2n-1) m^n, c_n = ((2n-1)!!/(2n)!!)^2 */

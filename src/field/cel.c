@@ -71,3 +71,38 @@ void somac__agm(double kc, double m, double *K, double *sigma)
     *K = M_PI_2 / a;
     *sigma = sum;
 }
+
+/* cel(kc, p, 1, bb) for p > 0 (Bulirsch's loop above, unchanged) and, from
+ * the same iteration, K and sigma of somac__agm(kc, m): Bulirsch's em and k
+ * are 2^n a_n and 2^n b_n of the AGM of 1 and kc, so the roots are shared. */
+double somac__cel_agm(double kc, double m, double p, double bb, double *K, double *sigma)
+{
+    double k = fabs(kc), e = k, em = 1, f, g, a = 1, b = bb, scale = 1;
+    double gn = 0.5 / (1 + kc), sum = gn * gn, w = 1; /* g_n = c_n / m */
+    p = sqrt(p);
+    b /= p;
+    for (int it = 0; it < 60; it++) {
+        f = a;
+        a += b / p;
+        g = e / p;
+        b += f * g;
+        b += b;
+        p += g;
+        g = em;
+        em += k;
+        scale += scale; /* em = scale a_n */
+        if (it > 0) {   /* c_n = c_{n-1}^2 / (4 a_n) from n = 2 */
+            gn = gn * gn * m * scale / (4 * em);
+            w += w;
+            sum += w * gn * gn;
+        }
+        if (fabs(g - k) <= g * 1e-9)
+            break;
+        k = sqrt(e);
+        k += k;
+        e = k * em;
+    }
+    *K = M_PI_2 * scale / em;
+    *sigma = sum;
+    return M_PI_2 * (b + a * em) / (em * (em + p));
+}

@@ -32,12 +32,13 @@ double somac_coil_pair_current(double R, double D, double strength)
 static int pair_point(const pair_src *c, const double Q[3][3], const double p[3],
                       somac_field_value *v, double dG[5][3][3], char *msg, size_t msglen)
 {
-    double pl[3], Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0};
+    double pl[3], Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0}, L[4] = {0, 0, 0, 0};
     somac__frame_in(Q, c->c, p, pl);
-    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]), zc = pl[2];
+    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]), zc = pl[2], tol = 1e-9 * c->R;
+    int planar = pl[0] == 0; /* a point of the bending plane: the 2-D form */
     for (int side = -1; side <= 1; side += 2) {
         pl[2] = zc - side * 0.5 * c->D;
-        if (somac__loop_wire_distance(c->R, pl) <= 1e-9 * c->R)
+        if ((rho - c->R) * (rho - c->R) + pl[2] * pl[2] <= tol * tol)
             return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on a coil's wire",
                               p[0], p[1], p[2]);
         somac__axi j;
@@ -49,9 +50,13 @@ static int pair_point(const pair_src *c, const double Q[3][3], const double p[3]
             for (int k = 0; k < 3; k++)
                 Gl[i][k] += G[i][k];
         }
-        if (dG)
+        if (dG && planar)
+            somac__axi_local(&j, pl[1], L);
+        else if (dG)
             somac__axi_t4(&j, pl, Q, t4);
     }
+    if (dG && planar)
+        somac__t4_rotate(L, Q, t4);
     memset(v, 0, sizeof *v);
     somac__frame_out(Q, Bl, Gl, v->B, v->G);
     somac__rigid_dtheta(v, p, c->c);

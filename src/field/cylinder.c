@@ -39,16 +39,18 @@ int somac__cylinder_axi(double J, double a, double b, const double pl[3], int th
     double zp = z + b, zm = z - b, ap = a + rho, am = a - rho;
     double dp = sqrt(zp * zp + ap * ap), dm = sqrt(zm * zm + ap * ap);
     double kp = sqrt(zp * zp + am * am) / dp, km = sqrt(zm * zm + am * am) / dm;
-    double g = am / ap, K = J / SOMAC_MU0, Ap, Am;
+    double g = am / ap, K = J / SOMAC_MU0, Ap, Am, Kp[2], Km[2];
+    double cp = somac__cel_agm(kp, 4 * a * rho / (dp * dp), g * g, g, &Kp[0], &Kp[1]);
+    double cm = somac__cel_agm(km, 4 * a * rho / (dm * dm), g * g, g, &Km[0], &Km[1]);
     somac__axi lp, lm;
-    somac__loop_axi(a, 1, rho, zp, third, &lp, &Ap);
-    somac__loop_axi(a, 1, rho, zm, third, &lm, &Am);
+    somac__loop_axi_k(a, 1, rho, zp, 0, Kp, &lp, &Ap); /* the loops' q, f_z give the */
+    somac__loop_axi_k(a, 1, rho, zm, 0, Km, &lm, &Am); /* third derivatives of the sheet */
     j->f = K * (Am - Ap);           /* B_rho / rho */
     j->fz = K * (lp.f - lm.f);      /* (dB_rho/dz) / rho */
     double bzz = K * (lp.bz - lm.bz); /* dB_z/dz */
     j->p2 = -2 * j->f - bzz;        /* dB_rho/drho - B_rho/rho = rho^2 q */
     j->q = r2 > 0 ? j->p2 / r2 : 0;
-    j->bz = B0 * a / ap * (zp / dp * somac__cel(kp, g * g, 1, g) - zm / dm * somac__cel(km, g * g, 1, g));
+    j->bz = B0 * a / ap * (zp / dp * cp - zm / dm * cm);
     j->r = j->qz = 0;
     double s = fabs(z) + b;
     if (!third || r2 < 1e-2 * (a * a + s * s))

@@ -98,6 +98,12 @@ void somac__axi_bg(const somac__axi *j, const double pl[3], double B[3], double 
  * added to t4. */
 void somac__axi_t4(const somac__axi *j, const double pl[3], const double Q[3][3],
                    double t4[4]);
+/* The same where the point and world y, z lie in the local y-z plane
+ * (pl[0] = 0, Q[1][0] = Q[2][0] = 0: an axis in the bending plane): the jet's
+ * local components L = (T_yyy, T_yyz, T_yzz, T_zzz) at local y are added to
+ * L (somac__axi_local), and somac__t4_rotate() turns a sum of them into t4. */
+void somac__axi_local(const somac__axi *j, double y, double L[4]);
+void somac__t4_rotate(const double L[4], const double Q[3][3], double t4[4]);
 /* The same for a point dipole of local moment m at local offset r. */
 void somac__dipole_t4(const double m[3], const double r[3], const double Q[3][3],
                       double t4[4]);
@@ -110,6 +116,8 @@ void somac__dG_fill(const double G[3][3], const double t4[4], const double p[3],
 /* K(m) and sigma (K - E = K m (1/2 + m sigma)) by the AGM, kc = sqrt(1 - m)
  * (cel.c). */
 void somac__agm(double kc, double m, double *K, double *sigma);
+/* cel(kc, p, 1, b), p > 0, with K and sigma of the same kc in one pass. */
+double somac__cel_agm(double kc, double m, double p, double b, double *K, double *sigma);
 
 /* The jet of a one-turn filament loop of radius a [m] carrying I [A],
  * centred at the origin with axis +z, at (rho, z) (loop.c); with third, r
@@ -117,6 +125,9 @@ void somac__agm(double kc, double m, double *K, double *sigma);
  * point off the wire. */
 void somac__loop_axi(double a, double I, double rho, double z, int third, somac__axi *j,
                      double *Ar);
+/* The same with K and sigma (somac__agm) of its modulus given in Ks[2]. */
+void somac__loop_axi_k(double a, double I, double rho, double z, int third, const double Ks[2],
+                       somac__axi *j, double *Ar);
 /* Its field B [T] and gradient G [T/m] at pl. */
 void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
                           double G[3][3]);

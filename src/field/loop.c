@@ -82,10 +82,21 @@ static void axis_derivs(double a, double I, double z, double Bn[8])
 void somac__loop_axi(double a, double I, double rho, double z, int third, somac__axi *j,
                      double *Ar)
 {
+    somac__loop_axi_k(a, I, rho, z, third, NULL, j, Ar);
+}
+
+void somac__loop_axi_k(double a, double I, double rho, double z, int third, const double Ks[2],
+                       somac__axi *j, double *Ar)
+{
     double u = (a + rho) * (a + rho) + z * z, al2 = (a - rho) * (a - rho) + z * z;
-    double iu = 1 / u, be = sqrt(u), kc2 = al2 * iu, ikc2 = u / al2, kc = sqrt(kc2);
+    double iu = 1 / u, be = sqrt(u), kc2 = al2 * iu, ikc2 = u / al2;
     double m = 4 * a * rho * iu, K, sg;
-    somac__agm(kc, m, &K, &sg);
+    if (Ks) {
+        K = Ks[0];
+        sg = Ks[1];
+    } else {
+        somac__agm(sqrt(kc2), m, &K, &sg);
+    }
     double D = K * (0.5 + m * sg), KmD = K * (0.5 - m * sg), Tq = K * (0.5 - (2 - m) * sg);
     double S, Sm, Smm = 0;
     if (m < 1e-2) {

@@ -231,6 +231,32 @@ void somac__axi_t4(const somac__axi *j, const double pl[3], const double Q[3][3]
     t4[3] += axi_form(j, r2, xz, xz, xz, Zz, Zz, Zz, zz, zz, zz);
 }
 
+/* The form at X = (0, y) with u, v, w in the y-z plane. */
+void somac__axi_local(const somac__axi *j, double y, double L[4])
+{
+    double r2 = y * y;
+    L[0] += y * (3 * j->q + r2 * j->r);
+    L[1] += j->fz + r2 * j->qz;
+    L[2] -= y * (4 * j->q + r2 * j->r);
+    L[3] -= 2 * j->fz + r2 * j->qz;
+}
+
+/* T(u, v, w) = sum L_{abc} u_a v_b w_c of a symmetric 2-D tensor (a, b, c in
+ * local y, z), at u, v, w = the local images of world e_y, e_z. */
+void somac__t4_rotate(const double L[4], const double Q[3][3], double t4[4])
+{
+    double y1 = Q[1][1], y2 = Q[1][2], z1 = Q[2][1], z2 = Q[2][2];
+    double e[4][3][2] = {{{y1, y2}, {y1, y2}, {y1, y2}}, {{y1, y2}, {y1, y2}, {z1, z2}},
+                         {{y1, y2}, {z1, z2}, {z1, z2}}, {{z1, z2}, {z1, z2}, {z1, z2}}};
+    for (int k = 0; k < 4; k++) {
+        const double *u = e[k][0], *v = e[k][1], *w = e[k][2];
+        t4[k] += L[0] * u[0] * v[0] * w[0]
+                 + L[1] * (u[0] * v[0] * w[1] + u[0] * v[1] * w[0] + u[1] * v[0] * w[0])
+                 + L[2] * (u[0] * v[1] * w[1] + u[1] * v[0] * w[1] + u[1] * v[1] * w[0])
+                 + L[3] * u[1] * v[1] * w[1];
+    }
+}
+
 /* T_ijk = 3 mu0 / (4 pi r^5) [delta_ij m_k + delta_ik m_j + delta_jk m_i
  *   - 5/r^2 ((m.r)(delta_ij r_k + delta_ik r_j + delta_jk r_i)
  *            + m_i r_j r_k + m_j r_i r_k + m_k r_i r_j)

@@ -159,21 +159,21 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
         return -1;
     }
     for (int i = 0; i < t; i++) {
-        const somac_field_value v = vv[i];
+        const somac_field_value *v = &vv[i];
         const double *p = pp[i];
         double (*dGk)[3][3] = dGv[i];
         int exact = have[i];
         double mv[3] = {0.0, m * e[i][0], m * e[i][1]};
-        tau[i] = mv[1] * v.B[2] - mv[2] * v.B[1];
+        tau[i] = mv[1] * v->B[2] - mv[2] * v->B[1];
         for (int a = 0; a < 3; a++) /* F_a = d(m . B)/dp_a = sum_b m_b G[b][a] */
-            Fo[i][a] = mv[1] * v.G[1][a] + mv[2] * v.G[2][a] + f->fg[a];
+            Fo[i][a] = mv[1] * v->G[1][a] + mv[2] * v->G[2][a] + f->fg[a];
         if (loads) {
-            memcpy(loads->B[i], v.B, sizeof v.B);
-            memcpy(loads->G[i], v.G, sizeof v.G);
+            memcpy(loads->B[i], v->B, sizeof v->B);
+            memcpy(loads->G[i], v->G, sizeof v->G);
             memcpy(loads->force[i], Fo[i], sizeof Fo[i]);
             loads->torque[i][0] = tau[i];
-            loads->torque[i][1] = mv[2] * v.B[0] - mv[0] * v.B[2];
-            loads->torque[i][2] = mv[0] * v.B[1] - mv[1] * v.B[0];
+            loads->torque[i][1] = mv[2] * v->B[0] - mv[0] * v->B[2];
+            loads->torque[i][2] = mv[0] * v->B[1] - mv[1] * v->B[0];
         }
         if (!want)
             continue;
@@ -185,16 +185,16 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
          * the coefficients of dp_i and dp_1 in dtau = (m x dB + dm x B)_x and
          * dF_a = (dm . G)_a + (m . dG)_a: */
         double tg[3], tt[3], fm[3], md[5][3] = {{0.0}};
-        double tb = m * (de[i][0] * v.B[2] - de[i][1] * v.B[1]);
+        double tb = m * (de[i][0] * v->B[2] - de[i][1] * v->B[1]);
         for (int a = 1; a < 3; a++) {
-            tg[a] = mv[1] * v.G[2][a] - mv[2] * v.G[1][a];
-            tt[a] = mv[1] * v.dB_dtip[2][a] - mv[2] * v.dB_dtip[1][a];
-            fm[a] = m * (de[i][0] * v.G[1][a] + de[i][1] * v.G[2][a]);
+            tg[a] = mv[1] * v->G[2][a] - mv[2] * v->G[1][a];
+            tt[a] = mv[1] * v->dB_dtip[2][a] - mv[2] * v->dB_dtip[1][a];
+            fm[a] = m * (de[i][0] * v->G[1][a] + de[i][1] * v->G[2][a]);
             if (exact) /* the change of G (see top): sum_b m_b dG_ba/d(k) */
                 for (int k = 0; k < 5; k++)
                     md[k][a] = mv[1] * dGk[k][1][a] + mv[2] * dGk[k][2][a];
         }
-        dtau[i][0] = mv[1] * v.dB_dtheta[2] - mv[2] * v.dB_dtheta[1];
+        dtau[i][0] = mv[1] * v->dB_dtheta[2] - mv[2] * v->dB_dtheta[1];
         dF[i][0][0] = md[2][1];
         dF[i][0][1] = md[2][2];
         for (int k = 0; k < t; k++) {

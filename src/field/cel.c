@@ -10,22 +10,14 @@
 
 #include "field_impl.h"
 
-double somac__cel(double kc, double p, double a, double b)
+/* Bulirsch's iteration from the prepared (p, a, b); with K != NULL also K
+ * and sigma of somac__agm(kc, m) (below): Bulirsch's em and k are 2^n a_n and
+ * 2^n b_n of the AGM of 1 and kc, so the roots are shared. */
+static double cel_iter(double kc, double p, double a, double b, double m, double *K,
+                       double *sigma)
 {
-    double k = fabs(kc), e = k, em = 1, f, g, q;
-    if (p > 0) {
-        p = sqrt(p);
-        b /= p;
-    } else {
-        f = k * k;
-        q = 1 - f;
-        g = 1 - p;
-        f -= p;
-        q *= b - a * p;
-        p = sqrt(f / g);
-        a = (a - b) / g;
-        b = -q / (g * g * p) + a * p;
-    }
+    double k = fabs(kc), e = k, em = 1, f, g, scale = 1;
+    double gn = 0.5 / (1 + k), sum = gn * gn, w = 1; /* g_n = c_n / m */
     for (int it = 0; it < 60; it++) {
         f = a;
         a += b / p;
@@ -35,13 +27,41 @@ double somac__cel(double kc, double p, double a, double b)
         p += g;
         g = em;
         em += k;
+        if (K) {
+            scale += scale; /* em = scale a_n */
+            if (it > 0) {   /* c_n = c_{n-1}^2 / (4 a_n) from n = 2 */
+                gn = gn * gn * m * scale / (4 * em);
+                w += w;
+                sum += w * gn * gn;
+            }
+        }
         if (fabs(g - k) <= g * 1e-9)
             break;
         k = sqrt(e);
         k += k;
         e = k * em;
     }
+    if (K) {
+        *K = M_PI_2 * scale / em;
+        *sigma = sum;
+    }
     return M_PI_2 * (b + a * em) / (em * (em + p));
+}
+
+double somac__cel(double kc, double p, double a, double b)
+{
+    if (p > 0) {
+        p = sqrt(p);
+        b /= p;
+    } else {
+        double k = fabs(kc), f = k * k, q = 1 - f, g = 1 - p;
+        f -= p;
+        q *= b - a * p;
+        p = sqrt(f / g);
+        a = (a - b) / g;
+        b = -q / (g * g * p) + a * p;
+    }
+    return cel_iter(kc, p, a, b, 0, NULL, NULL);
 }
 
 /* K(m) and sigma = sum_{n>=1} 2^(n-1) c_n^2 / m^2 by the arithmetic-geometric
@@ -72,37 +92,9 @@ void somac__agm(double kc, double m, double *K, double *sigma)
     *sigma = sum;
 }
 
-/* cel(kc, p, 1, bb) for p > 0 (Bulirsch's loop above, unchanged) and, from
- * the same iteration, K and sigma of somac__agm(kc, m): Bulirsch's em and k
- * are 2^n a_n and 2^n b_n of the AGM of 1 and kc, so the roots are shared. */
+/* cel(kc, p, 1, bb) for p > 0 with K and sigma of the same kc (cel_iter). */
 double somac__cel_agm(double kc, double m, double p, double bb, double *K, double *sigma)
 {
-    double k = fabs(kc), e = k, em = 1, f, g, a = 1, b = bb, scale = 1;
-    double gn = 0.5 / (1 + kc), sum = gn * gn, w = 1; /* g_n = c_n / m */
     p = sqrt(p);
-    b /= p;
-    for (int it = 0; it < 60; it++) {
-        f = a;
-        a += b / p;
-        g = e / p;
-        b += f * g;
-        b += b;
-        p += g;
-        g = em;
-        em += k;
-        scale += scale; /* em = scale a_n */
-        if (it > 0) {   /* c_n = c_{n-1}^2 / (4 a_n) from n = 2 */
-            gn = gn * gn * m * scale / (4 * em);
-            w += w;
-            sum += w * gn * gn;
-        }
-        if (fabs(g - k) <= g * 1e-9)
-            break;
-        k = sqrt(e);
-        k += k;
-        e = k * em;
-    }
-    *K = M_PI_2 * scale / em;
-    *sigma = sum;
-    return M_PI_2 * (b + a * em) / (em * (em + p));
+    return cel_iter(kc, p, 1, bb / p, m, K, sigma);
 }

@@ -156,6 +156,25 @@ void somac__frame_in(const double Q[3][3], const double c[3], const double p[3],
 void somac__frame_out(const double Q[3][3], const double Bl[3], const double Gl[3][3],
                       double B[3], double G[3][3])
 {
+    if (Q[0][0] == 1 && Q[0][1] == 0 && Q[0][2] == 0 && Q[1][0] == 0 && Q[2][0] == 0) {
+        /* e1 = x_hat (an axis in the bending plane): a turn of the y-z block */
+        double c = Q[1][1], s = Q[2][1], c2 = Q[1][2], s2 = Q[2][2];
+        double ty1 = c * Gl[1][1] + c2 * Gl[2][1], ty2 = c * Gl[1][2] + c2 * Gl[2][2];
+        double tz1 = s * Gl[1][1] + s2 * Gl[2][1], tz2 = s * Gl[1][2] + s2 * Gl[2][2];
+        B[0] = Bl[0];
+        B[1] = c * Bl[1] + c2 * Bl[2];
+        B[2] = s * Bl[1] + s2 * Bl[2];
+        G[0][0] = Gl[0][0];
+        G[0][1] = c * Gl[0][1] + c2 * Gl[0][2];
+        G[0][2] = s * Gl[0][1] + s2 * Gl[0][2];
+        G[1][0] = c * Gl[1][0] + c2 * Gl[2][0];
+        G[2][0] = s * Gl[1][0] + s2 * Gl[2][0];
+        G[1][1] = ty1 * c + ty2 * c2;
+        G[1][2] = ty1 * s + ty2 * s2;
+        G[2][1] = tz1 * c + tz2 * c2;
+        G[2][2] = tz1 * s + tz2 * s2;
+        return;
+    }
     double T[3][3];
     for (int i = 0; i < 3; i++) {
         B[i] = Q[i][0] * Bl[0] + Q[i][1] * Bl[1] + Q[i][2] * Bl[2];

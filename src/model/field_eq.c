@@ -184,11 +184,13 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
          * (dm = m dz_i/dphi_i) if phi_i holds alpha_k (k >= i).  Per magnet
          * the coefficients of dp_i and dp_1 in dtau = (m x dB + dm x B)_x and
          * dF_a = (dm . G)_a + (m . dG)_a: */
-        double tg[3], tt[3], fm[3], md[5][3] = {{0.0}};
+        double tg[3], tt[3] = {0.0, 0.0, 0.0}, fm[3], md[5][3] = {{0.0}};
+        int moves = somac_source_tip_dependence(src) != SOMAC_TIP_NONE; /* with the tip */
         double tb = m * (de[i][0] * v->B[2] - de[i][1] * v->B[1]);
         for (int a = 1; a < 3; a++) {
             tg[a] = mv[1] * v->G[2][a] - mv[2] * v->G[1][a];
-            tt[a] = mv[1] * v->dB_dtip[2][a] - mv[2] * v->dB_dtip[1][a];
+            if (moves)
+                tt[a] = mv[1] * v->dB_dtip[2][a] - mv[2] * v->dB_dtip[1][a];
             fm[a] = m * (de[i][0] * v->G[1][a] + de[i][1] * v->G[2][a]);
             if (exact) /* the change of G (see top): sum_b m_b dG_ba/d(k) */
                 for (int k = 0; k < 5; k++)

@@ -4,6 +4,7 @@
  * div B = 0 and curl B = 0 (G symmetric, trace-free) outside the sources. */
 #include <check.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -22,6 +23,8 @@ double somac__cel_agm(double kc, double m, double p, double b, double *K, double
 int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
                           const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                           int *have, char *msg, size_t msglen);
+int somac__source_contact(const somac_source *s, double theta, const double tip[3],
+                          const double p[3], double r, char *what, size_t len);
 
 static void close_rel(double got, double want, double rel, const char *what)
 {
@@ -297,6 +300,75 @@ START_TEST(third_derivatives)
     somac_source_free(sum); /* owns s and e[1] */
     somac_source_free(sum2); /* owns e[0] and fixed */
     somac_source_free(e[2]);
+}
+END_TEST
+
+/* Contacts of a ball (a catheter magnet's bounding sphere) with a source's
+ * conductors, at points placed from the geometry: the pair's wires cross the
+ * bending plane at c -+ (D/2) u -+ R v (v = (0, cos, sin) theta); the EPM's
+ * face lies height - radius from its aim point; a coil system names its coil. */
+START_TEST(contact_named)
+{
+    char msg[256], what[160];
+    double c[3] = {0, 0, 15e-3}, R = 30e-3, D = 42.8e-3, r = 1.25e-3;
+    somac_source *s;
+    ck_assert_int_eq(somac_source_coil_pair(R, D, c, 0.04, &s, msg, sizeof msg), 0);
+    for (double th = -0.5; th < 3.5; th += 0.7) {
+        double u[3] = {0, -sin(th), cos(th)}, v[3] = {0, cos(th), sin(th)};
+        for (int k = 0; k < 2; k++)
+            for (int side = -1; side <= 1; side += 2) {
+                double sg = k ? 1 : -1, near[3], far[3];
+                for (int i = 0; i < 3; i++) { /* 1 mm and 1.5 mm out from the wire */
+                    double w = c[i] + sg * 0.5 * D * u[i] + side * R * v[i];
+                    near[i] = w + 1e-3 * (0.6 * u[i] + 0.8 * side * v[i]);
+                    far[i] = w + 1.5e-3 * (0.6 * u[i] + 0.8 * side * v[i]);
+                }
+                ck_assert_int_eq(somac__source_contact(s, th, NULL, near, r, what, sizeof what), 1);
+                char want[32];
+                snprintf(want, sizeof want, "against coil %d's wire", k + 1);
+                ck_assert_msg(strstr(what, want), "theta %g: %s, want %s", th, what, want);
+                ck_assert_int_eq(somac__source_contact(s, th, NULL, far, r, what, sizeof what), 0);
+            }
+        ck_assert_int_eq(somac__source_contact(s, th, NULL, c, r, what, sizeof what), 0);
+    }
+    somac_source_free(s);
+    /* an EPM 26 mm above its aim point, radius 25 mm: the face is 1 mm away */
+    somac_magnet m = {1.44, 0.05, 0.05, SOMAC_MAGNET_CYLINDER};
+    double aim[3] = {0, 0.004, 0.02}, beside[3] = {0, 0.004 + 0.03, 0.02};
+    ck_assert_int_eq(somac_source_epm(&m, 0.026, aim, &s, msg, sizeof msg), 0);
+    ck_assert_int_eq(somac__source_contact(s, 0.3, NULL, aim, r, what, sizeof what), 1);
+    ck_assert_msg(strstr(what, "against the EPM"), "%s", what);
+    ck_assert_int_eq(somac__source_contact(s, 0.3, NULL, aim, 0.9e-3, what, sizeof what), 0);
+    somac_source_free(s);
+    /* at the shipped height (63.4 mm) no point of the plane meets it */
+    ck_assert_int_eq(somac_source_epm(&m, 0.063437, aim, &s, msg, sizeof msg), 0);
+    ck_assert_int_eq(somac__source_contact(s, 0.3, NULL, aim, r, what, sizeof what), 0);
+    ck_assert_int_eq(somac__source_contact(s, 2.3, NULL, beside, r, what, sizeof what), 0);
+    somac_source_free(s);
+    /* a coil system names the coil; a thick coil's winding; a uniform field none */
+    somac_coil ring[2];
+    double c1[3] = {0, 0, -0.03}, c2[3] = {0, 0, 0.03}, ax[3] = {0, 0, 1};
+    somac_coil_loop(&ring[0], c1, ax, 0.02, 10);
+    somac_coil_loop(&ring[1], c2, ax, 0.02, 10);
+    somac_coil_system_spec sp = {2, ring, {0, 0, 0}, 0.04, 0, {{0}}};
+    ck_assert_int_eq(somac_source_coil_system(&sp, &s, msg, sizeof msg), 0);
+    double q[3] = {0, 0.0205, 0.0302};
+    ck_assert_int_eq(somac__source_contact(s, 0, NULL, q, r, what, sizeof what), 1);
+    ck_assert_msg(strstr(what, "against coil 2's wire"), "%s", what);
+    somac_source_free(s);
+    somac_coil k;
+    somac_coil_loop(&k, c2, ax, 0.02, 10);
+    k.r_outer = 0.03;
+    k.length = 0.01;
+    ck_assert_int_eq(somac_source_coil(&k, &s, msg, sizeof msg), 0);
+    double qw[3] = {0, 0.025, 0.03 + 0.0055}, qo[3] = {0, 0.025, 0.03 + 0.007};
+    ck_assert_int_eq(somac__source_contact(s, 0, NULL, qw, r, what, sizeof what), 1);
+    ck_assert_msg(strstr(what, "inside the coil's winding"), "%s", what);
+    ck_assert_int_eq(somac__source_contact(s, 0, NULL, qo, r, what, sizeof what), 0);
+    somac_source_free(s);
+    ck_assert_int_eq(somac_source_uniform(0.04, &s, msg, sizeof msg), 0);
+    ck_assert_int_eq(somac__source_contact(s, 0, NULL, c, r, what, sizeof what), 0);
+    somac_source_free(s);
 }
 END_TEST
 
@@ -934,6 +1006,7 @@ static Suite *suite(void)
     tcase_add_test(t, loop_near_axis);
     tcase_add_test(t, agm_against_gsl);
     tcase_add_test(t, third_derivatives);
+    tcase_add_test(t, contact_named);
     tcase_add_test(t, loop_magpylib);
     tcase_add_test(t, loop_far_is_dipole);
     tcase_add_test(t, loop_gradients);

@@ -397,6 +397,57 @@ START_TEST(gravity_loads_and_jacobian)
 }
 END_TEST
 
+/* A catheter steered into a small coil pair (R = 6 mm, 16 mm apart, centred
+ * at (0, 15 mm)): its wires cross the bending plane 10 mm from the centre,
+ * inside the catheter's reach.  The advancement (compensated and open loop)
+ * ends with the contact named: which magnet, which coil's wire, where; and
+ * that point does lie within the magnet's bounding radius of that wire. */
+START_TEST(contact_named)
+{
+    somac_design d;
+    somac_design_default(&d);
+    d.source.kind = SOMAC_SOURCE_COILS;
+    d.source.radius = 6e-3;
+    d.source.separation = 16e-3;
+    d.source.centre[1] = 15e-3;
+    somac *s = somac_create(&d);
+    ck_assert_int_eq(somac_status_of(s), SOMAC_OK);
+    somac_advance a;
+    static somac_source_advance r;
+    int named = 0;
+    for (int g = 60; g <= 180; g += 30) {
+        int rc = somac_advance_gamma(s, g * M_PI / 180, &a);
+        const char *e = somac_errmsg(s);
+        if (rc == SOMAC_OK || !strstr(e, "wire"))
+            continue;
+        ck_assert_int_eq(rc, SOMAC_EDESIGN);
+        int mag, coil;
+        double y, z;
+        const char *at = strstr(e, "magnet ");
+        ck_assert_msg(at && sscanf(at, "magnet %d against coil %d's wire at (%lf, %lf) mm", &mag,
+                                   &coil, &y, &z) == 4, "%s", e);
+        ck_assert(!strchr(e, '\n'));
+        /* the wire of coil k: theta unknown here, so over every turn of the pair */
+        double best = INFINITY, rm = hypot(0.75e-3, 1e-3);
+        for (double th = -M_PI; th < M_PI; th += 1e-4) {
+            double u[2] = {-sin(th), cos(th)}, v[2] = {cos(th), sin(th)};
+            for (int side = -1; side <= 1; side += 2) {
+                double sg = coil == 1 ? -1 : 1;
+                double wy = sg * 8e-3 * u[0] + side * 6e-3 * v[0];
+                double wz = 15e-3 + sg * 8e-3 * u[1] + side * 6e-3 * v[1];
+                best = fmin(best, hypot(y * 1e-3 - wy, z * 1e-3 - wz));
+            }
+        }
+        ck_assert_msg(best <= rm + 1e-5, "%s: %g mm from coil %d's wire", e, best * 1e3, coil);
+        named++;
+        ck_assert_int_eq(somac_advance_source(s, g * M_PI / 180, 0, &r), SOMAC_EDESIGN);
+        ck_assert_msg(strstr(somac_errmsg(s), "'s wire"), "%s", somac_errmsg(s));
+    }
+    ck_assert_msg(named > 0, "no advancement ran into the pair's wires");
+    somac_free(s);
+}
+END_TEST
+
 int main(void)
 {
     Suite *su = suite_create("source_eq");
@@ -413,6 +464,7 @@ int main(void)
     tcase_add_test(tc, open_loop_uniform);
     tcase_add_test(tc, loads_inside_magnet);
     tcase_add_test(tc, gravity_loads_and_jacobian);
+    tcase_add_test(tc, contact_named);
     suite_add_tcase(su, tc);
     return test_run(su);
 }

@@ -12,7 +12,106 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_linalg.h>
+
 #include "analysis_impl.h"
+
+/* Whether the unknowns x of p put a magnet against a wire, into a winding
+ * or into a magnet of p's source (why gets the contact). */
+static int contact_at(const somac__problem *p, const somac_source *src, const double *x,
+                      char *why, size_t len)
+{
+    double theta, alpha[SOMAC__NMAX], phi[SOMAC__NMAX], pos[SOMAC__NMAX][2];
+    somac__unpack(p, x, &theta, alpha);
+    for (int i = 0; i < p->t; i++)
+        if (!isfinite(alpha[i]))
+            return 0;
+    somac__chain(p->s, p->t, alpha, phi, pos, NULL);
+    return somac__magnet_contact(p->s, src, theta, p->t, (const double(*)[2])pos, 1.0, why, len);
+}
+
+/* The Newton step dx = -J^-1 F (GSL's LU on the stack); -1 if singular. */
+static int newton_step(int n, double *J, const double *F, double *dx)
+{
+    size_t perm[SOMAC__NMAX];
+    gsl_permutation P = {(size_t)n, perm};
+    gsl_matrix_view A = gsl_matrix_view_array(J, (size_t)n, (size_t)n);
+    gsl_vector_const_view b = gsl_vector_const_view_array(F, (size_t)n);
+    gsl_vector_view d = gsl_vector_view_array(dx, (size_t)n);
+    int sg;
+    gsl_error_handler_t *old = gsl_set_error_handler_off();
+    int rc = gsl_linalg_LU_decomp(&A.matrix, &P, &sg) || gsl_linalg_LU_solve(&A.matrix, &P, &b.vector, &d.vector);
+    gsl_set_error_handler(old);
+    for (int i = 0; i < n; i++) {
+        dx[i] = -dx[i];
+        rc |= !isfinite(dx[i]);
+    }
+    return rc ? -1 : 0;
+}
+
+/* After a failed stage (MODEL.md: the residual has no root through a wire,
+ * a winding or a magnet; field_eq.c treats such points as undefined): the
+ * damped Newton of solve.c again from x, and if a step drives a magnet into
+ * the source, the first such point along it (bisection) named as the
+ * failure, SOMAC_EDESIGN.  Else SOMAC_OK, nothing recorded. */
+int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, const char *what)
+{
+    somac__field f = somac__problem_field(p);
+    if (!f.src)
+        return SOMAC_OK;
+    int n = somac__problem_size(p);
+    double x[SOMAC__NMAX], xt[SOMAC__NMAX], F[SOMAC__NMAX], Ft[SOMAC__NMAX], dx[SOMAC__NMAX];
+    double J[SOMAC__NMAX * SOMAC__NMAX], lo[SOMAC__NMAX], hi[SOMAC__NMAX];
+    char why[200];
+    somac__bounds(p, lo, hi);
+    memcpy(x, x0, sizeof(double) * (size_t)n);
+    for (int it = 0; it < s->opts.max_iter; it++) {
+        if (contact_at(p, f.src, x, why, sizeof why))
+            return somac__fail(s, SOMAC_EDESIGN, "%s: %s", what, why);
+        if (somac__residual(p, x, F, J) != 0 || newton_step(n, J, F, dx) != 0)
+            return SOMAC_OK;
+        double f2 = 0.0, fm = 0.0;
+        for (int i = 0; i < n; i++) {
+            f2 += F[i] * F[i];
+            fm = fmax(fm, fabs(F[i]));
+        }
+        if (fm <= s->opts.ftol)
+            return SOMAC_OK;
+        double lam = 1.0;
+        for (;; lam *= 0.5) {
+            if (lam < 1e-10)
+                return SOMAC_OK;
+            for (int i = 0; i < n; i++)
+                xt[i] = fmin(fmax(x[i] + lam * dx[i], lo[i]), hi[i]);
+            if (contact_at(p, f.src, xt, why, sizeof why)) { /* the first contact on the step */
+                double a = 0.0, b = lam;
+                for (int k = 0; k < 40; k++) {
+                    double c = 0.5 * (a + b);
+                    for (int i = 0; i < n; i++)
+                        xt[i] = fmin(fmax(x[i] + c * dx[i], lo[i]), hi[i]);
+                    if (contact_at(p, f.src, xt, why, sizeof why))
+                        b = c;
+                    else
+                        a = c;
+                }
+                for (int i = 0; i < n; i++)
+                    xt[i] = fmin(fmax(x[i] + b * dx[i], lo[i]), hi[i]);
+                contact_at(p, f.src, xt, why, sizeof why);
+                return somac__fail(s, SOMAC_EDESIGN, "%s: the solve is driven into the source: %s",
+                                   what, why);
+            }
+            double g2 = 0.0;
+            if (somac__residual(p, xt, Ft, NULL) == 0) {
+                for (int i = 0; i < n; i++)
+                    g2 += Ft[i] * Ft[i];
+                if (g2 <= (1.0 - 1e-4 * lam) * f2)
+                    break;
+            }
+        }
+        memcpy(x, xt, sizeof(double) * (size_t)n);
+    }
+    return SOMAC_OK;
+}
 
 /* The uniform model of s's design on the stack (same k_b). */
 static void uniform_twin(const somac *s, somac *u)
@@ -59,10 +158,15 @@ int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_adv
             double x[SOMAC__NMAX];
             memcpy(x, us->alpha, sizeof(double) * (size_t)t);
             somac_state *st = &a->state[t - 2];
+            double x0[SOMAC__NMAX];
+            memcpy(x0, x, sizeof x0);
             if (somac__solve_state(&p, x, st) != SOMAC_OK) {
                 char what[96];
                 snprintf(what, sizeof what, "open loop toward gamma = %.4g deg: state t = %d",
                          gamma * 180.0 / M_PI, t);
+                if ((rc = somac__source_fail(s, &p, x0, what))
+                    || (rc = somac__source_fail(s, &p, x, what)))
+                    return rc;
                 return somac__stage_fail(s, &p, &st->stats, what);
             }
             a->pivot[t - 2][0] = st->pos[t - 1][0];

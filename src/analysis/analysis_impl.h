@@ -25,6 +25,10 @@ int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,
  * field (next to a wire); else SOMAC_OK (nothing recorded). */
 #define SOMAC__NEAR_SOURCE 10.0
 int somac__source_fail(somac *s, const somac__problem *p, const double *x, const char *what);
+/* advance_source.c (called by somac__source_fail): SOMAC_EDESIGN with the
+ * contact named when Newton from x drives a magnet against a wire, into a
+ * winding or into a magnet of the source; else SOMAC_OK. */
+int somac__contact_walk(somac *s, const somac__problem *p, const double *x, const char *what);
 /* SOMAC_EDESIGN if the field is too weak to steer (the field torque |m||B|
  * under 1 % of the neighbouring magnets' mutual torque; see stage.c). */
 int somac__check_field(somac *s);

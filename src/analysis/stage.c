@@ -48,7 +48,7 @@ int somac__source_fail(somac *s, const somac__problem *p, const double *x, const
                                q[1] * 1e3, q[2] * 1e3, somac_source_name(f.src), b * 1e3,
                                SOMAC__NEAR_SOURCE);
     }
-    return SOMAC_OK;
+    return somac__contact_walk(s, p, x, what); /* driven into a wire (advance_source.c) */
 }
 
 double somac_wrap_theta(double theta)

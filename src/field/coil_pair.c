@@ -4,6 +4,7 @@
  * with theta about c (the paper's turntable).  Also the fit of a pair to a
  * measured on-axis profile. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -39,8 +40,8 @@ static int pair_point(const pair_src *c, const double Q[3][3], const double p[3]
     for (int side = -1; side <= 1; side += 2) {
         pl[2] = zc - side * 0.5 * c->D;
         if ((rho - c->R) * (rho - c->R) + pl[2] * pl[2] <= tol * tol)
-            return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on a coil's wire",
-                              p[0], p[1], p[2]);
+            return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on coil %d's wire",
+                              p[0], p[1], p[2], side < 0 ? 1 : 2);
         somac__axi j;
         double B[3], G[3][3];
         somac__loop_axi(c->R, c->I, rho, pl[2], dG != NULL, &j, NULL);
@@ -90,7 +91,28 @@ static int pair_eval_dG(const somac_source *s, double theta, const double tip[3]
     return SOMAC_FIELD_OK;
 }
 
-static const somac__source_type pair_type = {"coil pair", pair_eval, NULL, pair_eval_dG};
+/* Coil 1 at c - (D/2) u, coil 2 at c + (D/2) u. */
+static int pair_contact(const somac_source *s, double theta, const double tip[3],
+                        const double p[3], double r, char *what, size_t len)
+{
+    (void)tip;
+    const pair_src *c = (const pair_src *)s;
+    double Q[3][3], u[3], pl[3];
+    somac__frame_theta(theta, 1, Q, u);
+    somac__frame_in(Q, c->c, p, pl);
+    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
+    for (int k = 0; k < 2; k++) {
+        double z = pl[2] + (k ? -0.5 : 0.5) * c->D;
+        if ((rho - c->R) * (rho - c->R) + z * z < r * r) {
+            snprintf(what, len, "against coil %d's wire", k + 1);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static const somac__source_type pair_type = {"coil pair", pair_eval, NULL, pair_eval_dG,
+                                             pair_contact};
 
 int somac_source_coil_pair(double R, double D, const double centre[3], double strength,
                            somac_source **out, char *msg, size_t msglen)

@@ -15,6 +15,7 @@
  * dI_F = H_FF^-1 (A^T db/dtheta)_F, so dB/dtheta(p) = sum_k B_k(p) dI_k;
  * exact wherever the active set does not change with theta. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -259,7 +260,23 @@ static void sys_free(somac_source *src)
         somac_source_free(s->coil[k]);
 }
 
-static const somac__source_type sys_type = {"coil system", sys_eval, sys_free, NULL};
+static int sys_contact(const somac_source *src, double theta, const double tip[3],
+                       const double p[3], double r, char *what, size_t len)
+{
+    const sys_src *s = (const sys_src *)src;
+    char w[64];
+    for (int k = 0; k < s->n; k++)
+        if (somac__source_contact(s->coil[k], theta, tip, p, r, w, sizeof w)) {
+            int wire = strstr(w, "wire") != NULL;
+            snprintf(what, len, "%s coil %d's %s", wire ? "against" : "inside", k + 1,
+                     wire ? "wire" : "winding");
+            return 1;
+        }
+    return 0;
+}
+
+static const somac__source_type sys_type = {"coil system", sys_eval, sys_free, NULL,
+                                            sys_contact};
 
 int somac_coil_system_currents(const somac_source *src, double theta, double *I,
                                double *residual, int *n_bound)

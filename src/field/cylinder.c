@@ -26,6 +26,7 @@
  * b)^2)) the cylinder reports none (SOMAC__NO_DG).  The dipole's gradient
  * and third derivatives are analytic too. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -170,8 +171,32 @@ static int magnet_eval_dG(const somac_source *s, double theta, const double tip[
     return SOMAC_FIELD_OK;
 }
 
-static const somac__source_type cylinder_type = {"cylinder", magnet_eval, NULL, magnet_eval_dG};
-static const somac__source_type dipole_type = {"dipole", magnet_eval, NULL, magnet_eval_dG};
+/* The ball of radius r at p against magnet m's cylinder (centre c, frame Q;
+ * the dipole model has the same body). */
+static int body_contact(const somac_magnet *m, const double c[3], const double Q[3][3],
+                        const double p[3], double r)
+{
+    double pl[3], a = 0.5 * m->diameter, b = 0.5 * m->length;
+    somac__frame_in(Q, c, p, pl);
+    return somac__ring_distance(sqrt(pl[0] * pl[0] + pl[1] * pl[1]), pl[2], 0, a, -b, b) < r;
+}
+
+static int magnet_contact(const somac_source *s, double theta, const double tip[3],
+                          const double p[3], double r, char *what, size_t len)
+{
+    (void)theta;
+    (void)tip;
+    const magnet_src *g = (const magnet_src *)s;
+    if (!body_contact(&g->m, g->c, g->Q, p, r))
+        return 0;
+    snprintf(what, len, "against the magnet");
+    return 1;
+}
+
+static const somac__source_type cylinder_type = {"cylinder", magnet_eval, NULL, magnet_eval_dG,
+                                                 magnet_contact};
+static const somac__source_type dipole_type = {"dipole", magnet_eval, NULL, magnet_eval_dG,
+                                               magnet_contact};
 
 int somac_source_magnet(const somac_magnet *m, const double centre[3], const double axis[3],
                         somac_source **out, char *msg, size_t msglen)
@@ -261,7 +286,18 @@ static int epm_eval_dG(const somac_source *s, double theta, const double tip[3],
     return SOMAC_FIELD_OK;
 }
 
-static const somac__source_type epm_type = {"epm", epm_eval, NULL, epm_eval_dG};
+static int epm_contact(const somac_source *s, double theta, const double tip[3],
+                       const double p[3], double r, char *what, size_t len)
+{
+    double c[3], Q[3][3];
+    epm_place(s, theta, tip, c, Q);
+    if (!body_contact(&((const epm_src *)s)->m, c, Q, p, r))
+        return 0;
+    snprintf(what, len, "against the EPM");
+    return 1;
+}
+
+static const somac__source_type epm_type = {"epm", epm_eval, NULL, epm_eval_dG, epm_contact};
 
 int somac_source_epm(const somac_magnet *m, double height, const double aim[3],
                      somac_source **out, char *msg, size_t msglen)

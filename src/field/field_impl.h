@@ -21,7 +21,16 @@ typedef struct somac__source_type {
     int (*eval_dG)(const somac_source *s, double theta, const double tip[3], int n,
                    const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                    int *have, char *msg, size_t msglen);
+    /* may be NULL (no conductor or magnet: uniform): 1 if the ball of radius
+     * r [m] at p meets the source's wires, windings or magnet, with what it
+     * meets in what (field_jac.h), else 0 */
+    int (*contact)(const somac_source *s, double theta, const double tip[3], const double p[3],
+                   double r, char *what, size_t len);
 } somac__source_type;
+
+/* The distance [m] from local (rho, z) to the rectangle [r0, r1] x [z0, z1]
+ * of the meridional plane (0 inside). */
+double somac__ring_distance(double rho, double z, double r0, double r1, double z0, double z1);
 
 /* A kernel's "B and G, but no analytic dG at this point". */
 #define SOMAC__NO_DG 1

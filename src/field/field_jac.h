@@ -17,4 +17,12 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
                           const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                           int *have, char *msg, size_t msglen);
 
+/* Whether a magnet of bounding radius r [m] centred at p [m] meets the
+ * source's conductors or magnet (a coil's wire or winding, the EPM's or a
+ * fixed magnet's volume) for theta and the tip: 1 with what it meets in what
+ * ("inside coil 2's winding", "against coil 1's wire", "against the EPM"),
+ * else 0 (also for a uniform field). */
+int somac__source_contact(const somac_source *s, double theta, const double tip[3],
+                          const double p[3], double r, char *what, size_t len);
+
 #endif

@@ -76,6 +76,21 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
     return s->type->eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
 }
 
+int somac__source_contact(const somac_source *s, double theta, const double tip[3],
+                          const double p[3], double r, char *what, size_t len)
+{
+    if (!s || !s->type->contact || !isfinite(theta) || !somac__finite3(p)
+        || (s->tip != SOMAC_TIP_NONE && (!tip || !somac__finite3(tip))))
+        return 0;
+    return s->type->contact(s, theta, tip, p, r, what, len);
+}
+
+double somac__ring_distance(double rho, double z, double r0, double r1, double z0, double z1)
+{
+    double dr = fmax(fmax(r0 - rho, rho - r1), 0), dz = fmax(fmax(z0 - z, z - z1), 0);
+    return sqrt(dr * dr + dz * dz);
+}
+
 const char *somac_source_name(const somac_source *s)
 {
     return s ? s->type->name : "none";

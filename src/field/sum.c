@@ -1,4 +1,5 @@
 /* sum.c -- superposition of sources: every output is the sum of the parts'. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -69,7 +70,22 @@ static void sum_free(somac_source *s)
     free(g->parts);
 }
 
-static const somac__source_type sum_type = {"sum", sum_eval, sum_free, sum_eval_dG};
+static int sum_contact(const somac_source *s, double theta, const double tip[3],
+                       const double p[3], double r, char *what, size_t len)
+{
+    const sum_src *g = (const sum_src *)s;
+    char w[96];
+    for (int k = 0; k < g->n; k++)
+        if (somac__source_contact(g->parts[k], theta, tip, p, r, w, sizeof w)) {
+            snprintf(what, len, "%s (part %d of the sum, %s)", w, k + 1,
+                     somac_source_name(g->parts[k]));
+            return 1;
+        }
+    return 0;
+}
+
+static const somac__source_type sum_type = {"sum", sum_eval, sum_free, sum_eval_dG,
+                                            sum_contact};
 
 int somac_source_sum(somac_source *const *parts, int n, somac_source **out,
                      char *msg, size_t msglen)

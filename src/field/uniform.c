@@ -36,7 +36,8 @@ static int uniform_eval_dG(const somac_source *s, double theta, const double tip
     return SOMAC_FIELD_OK;
 }
 
-static const somac__source_type uniform_type = {"uniform", uniform_eval, NULL, uniform_eval_dG};
+static const somac__source_type uniform_type = {"uniform", uniform_eval, NULL, uniform_eval_dG,
+                                                NULL};
 
 int somac_source_uniform(double strength, somac_source **out, char *msg, size_t msglen)
 {

@@ -24,6 +24,7 @@
  * takes the dG terms from central differences of G instead, exact up to
  * O(h^2): the reference the analytic ones are checked against.
  */
+#include <stdio.h>
 #include <string.h>
 
 #include "field/field_jac.h"
@@ -78,6 +79,23 @@ static int dG_fd(const somac_source *src, double theta, const double tip[3],
         for (int i = 0; i < 3; i++)
             for (int j = 0; j < 3; j++)
                 dG[k][i][j] = (a.G[i][j] - b.G[i][j]) / (2.0 * h);
+    }
+    return 0;
+}
+
+int somac__magnet_contact(const somac *s, const somac_source *src, double theta, int t,
+                          const double (*pos)[2], double grow, char *what, size_t len)
+{
+    double r = grow * hypot(0.5 * s->d.magnet_diameter, 0.5 * s->lm);
+    double tip[3] = {0.0, pos[0][0], pos[0][1]};
+    for (int i = 0; i <= t; i++) {
+        double p[3] = {0.0, pos[i][0], pos[i][1]};
+        char w[160];
+        if (somac__source_contact(src, theta, tip, p, r, w, sizeof w)) {
+            snprintf(what, len, "magnet %d %s at (%.2f, %.2f) mm", i + 1, w, p[1] * 1e3,
+                     p[2] * 1e3);
+            return 1;
+        }
     }
     return 0;
 }
@@ -153,8 +171,9 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     else
         for (int i = 0; i < t && !rc; i++)
             rc = eval_at(src, theta, tip, pp[i], &vv[i]);
-    if (rc) {
-        for (int n = 0; n < neq; n++)
+    char why[8];
+    if (rc || (src && somac__magnet_contact(s, src, theta, t, pos, 1.0, why, sizeof why))) {
+        for (int n = 0; n < neq; n++) /* no equilibrium through a wire or a magnet */
             F[n] = NAN;
         return -1;
     }

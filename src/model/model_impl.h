@@ -154,6 +154,15 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
                        const double *alpha, const double *kb, int neq, double *F, double *J,
                        somac_loads *loads);
 
+/* field_eq.c: whether magnet i (0-based, of magnets 1..t+1 at pos) of a
+ * chain in the general source src meets a wire, a winding or a magnet's
+ * volume (its bounding ball, radius (d_m/2, l_m/2) scaled by grow); 1 with
+ * "magnet N against coil 1's wire at (y, z) mm" in what, else 0.  The
+ * residual treats a contact as undefined (grow = 1); a failed solve that
+ * stalls against one is named with grow slightly above 1. */
+int somac__magnet_contact(const somac *s, const somac_source *src, double theta, int t,
+                          const double (*pos)[2], double grow, char *what, size_t len);
+
 /* field_eq.c: st->torque[] of a state in the general source f->src (NaN
  * where the source is undefined). */
 void somac__fill_torque_src(const somac *s, const somac__field *f, somac_state *st);

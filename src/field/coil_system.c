@@ -265,14 +265,12 @@ static int sys_contact(const somac_source *src, double theta, const double tip[3
 {
     const sys_src *s = (const sys_src *)src;
     char w[64];
-    for (int k = 0; k < s->n; k++)
-        if (somac__source_contact(s->coil[k], theta, tip, p, r, w, sizeof w)) {
-            int wire = strstr(w, "wire") != NULL;
-            snprintf(what, len, "%s coil %d's %s", wire ? "against" : "inside", k + 1,
-                     wire ? "wire" : "winding");
-            return 1;
-        }
-    return 0;
+    int k = somac__parts_contact(s->coil, s->n, theta, tip, p, r, w, sizeof w);
+    if (!k)
+        return 0;
+    int wire = strstr(w, "wire") != NULL;
+    snprintf(what, len, "%s coil %d's %s", wire ? "against" : "inside", k, wire ? "wire" : "winding");
+    return 1;
 }
 
 static const somac__source_type sys_type = {"coil system", sys_eval, sys_free, NULL,

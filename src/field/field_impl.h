@@ -28,6 +28,11 @@ typedef struct somac__source_type {
                    double r, char *what, size_t len);
 } somac__source_type;
 
+/* The first of parts[0..n-1] the ball meets (somac__source_contact), 1-based
+ * with what it meets in what, or 0. */
+int somac__parts_contact(somac_source *const *parts, int n, double theta, const double tip[3],
+                         const double p[3], double r, char *what, size_t len);
+
 /* The distance [m] from local (rho, z) to the rectangle [r0, r1] x [z0, z1]
  * of the meridional plane (0 inside). */
 double somac__ring_distance(double rho, double z, double r0, double r1, double z0, double z1);

@@ -85,6 +85,15 @@ int somac__source_contact(const somac_source *s, double theta, const double tip[
     return s->type->contact(s, theta, tip, p, r, what, len);
 }
 
+int somac__parts_contact(somac_source *const *parts, int n, double theta, const double tip[3],
+                         const double p[3], double r, char *what, size_t len)
+{
+    for (int k = 0; k < n; k++)
+        if (somac__source_contact(parts[k], theta, tip, p, r, what, len))
+            return k + 1;
+    return 0;
+}
+
 double somac__ring_distance(double rho, double z, double r0, double r1, double z0, double z1)
 {
     double dr = fmax(fmax(r0 - rho, rho - r1), 0), dz = fmax(fmax(z0 - z, z - z1), 0);

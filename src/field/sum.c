@@ -75,13 +75,11 @@ static int sum_contact(const somac_source *s, double theta, const double tip[3],
 {
     const sum_src *g = (const sum_src *)s;
     char w[96];
-    for (int k = 0; k < g->n; k++)
-        if (somac__source_contact(g->parts[k], theta, tip, p, r, w, sizeof w)) {
-            snprintf(what, len, "%s (part %d of the sum, %s)", w, k + 1,
-                     somac_source_name(g->parts[k]));
-            return 1;
-        }
-    return 0;
+    int k = somac__parts_contact(g->parts, g->n, theta, tip, p, r, w, sizeof w);
+    if (!k)
+        return 0;
+    snprintf(what, len, "%s (part %d of the sum, %s)", w, k, somac_source_name(g->parts[k - 1]));
+    return 1;
 }
 
 static const somac__source_type sum_type = {"sum", sum_eval, sum_free, sum_eval_dG,

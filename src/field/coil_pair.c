@@ -92,20 +92,30 @@ static int pair_eval_dG(const somac_source *s, double theta, const double tip[3]
 }
 
 /* Coil 1 at c - (D/2) u, coil 2 at c + (D/2) u. */
-static int pair_contact(const somac_source *s, double theta, const double tip[3],
-                        const double p[3], double r, char *what, size_t len)
+static int pair_contact(const somac_source *s, double theta, const double tip[3], int n,
+                        const double (*p)[3], double r, char *what, size_t len)
 {
     (void)tip;
     const pair_src *c = (const pair_src *)s;
     double Q[3][3], u[3], pl[3];
-    somac__frame_theta(theta, 1, Q, u);
-    somac__frame_in(Q, c->c, p, pl);
-    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
-    for (int k = 0; k < 2; k++) {
-        double z = pl[2] + (k ? -0.5 : 0.5) * c->D;
-        if ((rho - c->R) * (rho - c->R) + z * z < r * r) {
-            snprintf(what, len, "against coil %d's wire", k + 1);
-            return 1;
+    /* every wire point lies |c - w| = sqrt(R^2 + D^2/4) from the centre */
+    double rw = sqrt(c->R * c->R + 0.25 * c->D * c->D), lo = fmax(rw - r, 0), hi = rw + r;
+    int framed = 0;
+    for (int i = 0; i < n; i++) {
+        double d[3] = {p[i][0] - c->c[0], p[i][1] - c->c[1], p[i][2] - c->c[2]};
+        double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        if (d2 <= lo * lo || d2 >= hi * hi)
+            continue;
+        if (!framed++)
+            somac__frame_theta(theta, 1, Q, u);
+        somac__frame_in(Q, c->c, p[i], pl);
+        double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
+        for (int k = 0; k < 2; k++) {
+            double z = pl[2] + (k ? -0.5 : 0.5) * c->D;
+            if ((rho - c->R) * (rho - c->R) + z * z < r * r) {
+                snprintf(what, len, "against coil %d's wire", k + 1);
+                return i + 1;
+            }
         }
     }
     return 0;

@@ -260,17 +260,18 @@ static void sys_free(somac_source *src)
         somac_source_free(s->coil[k]);
 }
 
-static int sys_contact(const somac_source *src, double theta, const double tip[3],
-                       const double p[3], double r, char *what, size_t len)
+static int sys_contact(const somac_source *src, double theta, const double tip[3], int n,
+                       const double (*p)[3], double r, char *what, size_t len)
 {
     const sys_src *s = (const sys_src *)src;
     char w[64];
-    int k = somac__parts_contact(s->coil, s->n, theta, tip, p, r, w, sizeof w);
-    if (!k)
-        return 0;
-    int wire = strstr(w, "wire") != NULL;
-    snprintf(what, len, "%s coil %d's %s", wire ? "against" : "inside", k, wire ? "wire" : "winding");
-    return 1;
+    int k = 0, i = somac__parts_contact(s->coil, s->n, theta, tip, n, p, r, &k, w, sizeof w);
+    if (i) {
+        int wire = strstr(w, "wire") != NULL;
+        snprintf(what, len, "%s coil %d's %s", wire ? "against" : "inside", k,
+                 wire ? "wire" : "winding");
+    }
+    return i;
 }
 
 static const somac__source_type sys_type = {"coil system", sys_eval, sys_free, NULL,

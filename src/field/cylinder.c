@@ -171,26 +171,31 @@ static int magnet_eval_dG(const somac_source *s, double theta, const double tip[
     return SOMAC_FIELD_OK;
 }
 
-/* The ball of radius r at p against magnet m's cylinder (centre c, frame Q;
- * the dipole model has the same body). */
-static int body_contact(const somac_magnet *m, const double c[3], const double Q[3][3],
-                        const double p[3], double r)
+/* The first of the balls of radius r at p[0..n-1] against magnet m's
+ * cylinder (centre c, frame Q; the dipole model has the same body), 1-based,
+ * or 0. */
+static int body_contact(const somac_magnet *m, const double c[3], const double Q[3][3], int n,
+                        const double (*p)[3], double r)
 {
     double pl[3], a = 0.5 * m->diameter, b = 0.5 * m->length;
-    somac__frame_in(Q, c, p, pl);
-    return somac__ring_distance(sqrt(pl[0] * pl[0] + pl[1] * pl[1]), pl[2], 0, a, -b, b) < r;
+    for (int i = 0; i < n; i++) {
+        somac__frame_in(Q, c, p[i], pl);
+        if (somac__ring_distance(sqrt(pl[0] * pl[0] + pl[1] * pl[1]), pl[2], 0, a, -b, b) < r)
+            return i + 1;
+    }
+    return 0;
 }
 
-static int magnet_contact(const somac_source *s, double theta, const double tip[3],
-                          const double p[3], double r, char *what, size_t len)
+static int magnet_contact(const somac_source *s, double theta, const double tip[3], int n,
+                          const double (*p)[3], double r, char *what, size_t len)
 {
     (void)theta;
     (void)tip;
     const magnet_src *g = (const magnet_src *)s;
-    if (!body_contact(&g->m, g->c, g->Q, p, r))
-        return 0;
-    snprintf(what, len, "against the magnet");
-    return 1;
+    int i = body_contact(&g->m, g->c, g->Q, n, p, r);
+    if (i)
+        snprintf(what, len, "against the magnet");
+    return i;
 }
 
 static const somac__source_type cylinder_type = {"cylinder", magnet_eval, NULL, magnet_eval_dG,
@@ -286,15 +291,26 @@ static int epm_eval_dG(const somac_source *s, double theta, const double tip[3],
     return SOMAC_FIELD_OK;
 }
 
-static int epm_contact(const somac_source *s, double theta, const double tip[3],
-                       const double p[3], double r, char *what, size_t len)
+static int epm_contact(const somac_source *s, double theta, const double tip[3], int n,
+                       const double (*p)[3], double r, char *what, size_t len)
 {
-    double c[3], Q[3][3];
-    epm_place(s, theta, tip, c, Q);
-    if (!body_contact(&((const epm_src *)s)->m, c, Q, p, r))
+    const epm_src *g = (const epm_src *)s;
+    const double *aim = s->tip == SOMAC_TIP_TRANSLATES ? tip : g->aim;
+    double c[3] = {aim[0] + g->height, aim[1], aim[2]}, Q[3][3];
+    /* the body lies within sqrt(a^2 + b^2) of its centre */
+    double rb = hypot(0.5 * g->m.diameter, 0.5 * g->m.length) + r;
+    int near = 0;
+    for (int i = 0; i < n && !near; i++) {
+        double d[3] = {p[i][0] - c[0], p[i][1] - c[1], p[i][2] - c[2]};
+        near = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < rb * rb;
+    }
+    if (!near)
         return 0;
-    snprintf(what, len, "against the EPM");
-    return 1;
+    epm_place(s, theta, tip, c, Q);
+    int i = body_contact(&g->m, c, Q, n, p, r);
+    if (i)
+        snprintf(what, len, "against the EPM");
+    return i;
 }
 
 static const somac__source_type epm_type = {"epm", epm_eval, NULL, epm_eval_dG, epm_contact};

@@ -21,17 +21,18 @@ typedef struct somac__source_type {
     int (*eval_dG)(const somac_source *s, double theta, const double tip[3], int n,
                    const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                    int *have, char *msg, size_t msglen);
-    /* may be NULL (no conductor or magnet: uniform): 1 if the ball of radius
-     * r [m] at p meets the source's wires, windings or magnet, with what it
-     * meets in what (field_jac.h), else 0 */
-    int (*contact)(const somac_source *s, double theta, const double tip[3], const double p[3],
-                   double r, char *what, size_t len);
+    /* may be NULL (no conductor or magnet: uniform): the first of the n
+     * points p whose ball of radius r [m] meets the source's wires, windings
+     * or magnet, 1-based, with what it meets in what (field_jac.h), or 0 */
+    int (*contact)(const somac_source *s, double theta, const double tip[3], int n,
+                   const double (*p)[3], double r, char *what, size_t len);
 } somac__source_type;
 
-/* The first of parts[0..n-1] the ball meets (somac__source_contact), 1-based
- * with what it meets in what, or 0. */
-int somac__parts_contact(somac_source *const *parts, int n, double theta, const double tip[3],
-                         const double p[3], double r, char *what, size_t len);
+/* The first point (1-based) whose ball meets one of parts[0..np-1]
+ * (somac__source_contact_n), *part = that part (1-based), or 0. */
+int somac__parts_contact(somac_source *const *parts, int np, double theta, const double tip[3],
+                         int n, const double (*p)[3], double r, int *part, char *what,
+                         size_t len);
 
 /* The distance [m] from local (rho, z) to the rectangle [r0, r1] x [z0, z1]
  * of the meridional plane (0 inside). */

@@ -24,5 +24,8 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
  * else 0 (also for a uniform field). */
 int somac__source_contact(const somac_source *s, double theta, const double tip[3],
                           const double p[3], double r, char *what, size_t len);
+/* The same for n points at once: the first in contact, 1-based, or 0. */
+int somac__source_contact_n(const somac_source *s, double theta, const double tip[3], int n,
+                            const double (*p)[3], double r, char *what, size_t len);
 
 #endif

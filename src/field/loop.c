@@ -239,21 +239,24 @@ static void coil_free(somac_source *s)
     free(((coil_src *)s)->r);
 }
 
-static int coil_contact(const somac_source *s, double theta, const double tip[3],
-                        const double p[3], double r, char *what, size_t len)
+static int coil_contact(const somac_source *s, double theta, const double tip[3], int n,
+                        const double (*p)[3], double r, char *what, size_t len)
 {
     (void)theta;
     (void)tip;
     const coil_src *c = (const coil_src *)s;
-    double pl[3];
-    somac__frame_in(c->Q, c->c.centre, p, pl);
-    double h = 0.5 * c->c.length;
-    double d = somac__ring_distance(sqrt(pl[0] * pl[0] + pl[1] * pl[1]), pl[2], c->c.r_inner,
-                                    c->c.r_outer, -h, h);
-    if (d >= r)
-        return 0;
-    snprintf(what, len, "%s", c->n == 1 ? "against the coil's wire" : "inside the coil's winding");
-    return 1;
+    double pl[3], h = 0.5 * c->c.length;
+    for (int i = 0; i < n; i++) {
+        somac__frame_in(c->Q, c->c.centre, p[i], pl);
+        double d = somac__ring_distance(sqrt(pl[0] * pl[0] + pl[1] * pl[1]), pl[2],
+                                        c->c.r_inner, c->c.r_outer, -h, h);
+        if (d < r) {
+            snprintf(what, len, "%s",
+                     c->n == 1 ? "against the coil's wire" : "inside the coil's winding");
+            return i + 1;
+        }
+    }
+    return 0;
 }
 
 static const somac__source_type coil_type = {"coil", coil_eval, coil_free, coil_eval_dG,

@@ -76,22 +76,40 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
     return s->type->eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
 }
 
+int somac__source_contact_n(const somac_source *s, double theta, const double tip[3], int n,
+                            const double (*p)[3], double r, char *what, size_t len)
+{
+    if (!s || !s->type->contact || !isfinite(theta)
+        || (s->tip != SOMAC_TIP_NONE && (!tip || !somac__finite3(tip))))
+        return 0;
+    for (int i = 0; i < n; i++)
+        if (!somac__finite3(p[i]))
+            return 0;
+    return s->type->contact(s, theta, tip, n, p, r, what, len);
+}
+
 int somac__source_contact(const somac_source *s, double theta, const double tip[3],
                           const double p[3], double r, char *what, size_t len)
 {
-    if (!s || !s->type->contact || !isfinite(theta) || !somac__finite3(p)
-        || (s->tip != SOMAC_TIP_NONE && (!tip || !somac__finite3(tip))))
-        return 0;
-    return s->type->contact(s, theta, tip, p, r, what, len);
+    return somac__source_contact_n(s, theta, tip, 1, (const double(*)[3])p, r, what, len) != 0;
 }
 
-int somac__parts_contact(somac_source *const *parts, int n, double theta, const double tip[3],
-                         const double p[3], double r, char *what, size_t len)
+int somac__parts_contact(somac_source *const *parts, int np, double theta, const double tip[3],
+                         int n, const double (*p)[3], double r, int *part, char *what,
+                         size_t len)
 {
-    for (int k = 0; k < n; k++)
-        if (somac__source_contact(parts[k], theta, tip, p, r, what, len))
-            return k + 1;
-    return 0;
+    int first = 0;
+    for (int k = 0; k < np; k++) {
+        char w[96];
+        int i = somac__source_contact_n(parts[k], theta, tip, first ? first - 1 : n, p, r, w,
+                                        sizeof w);
+        if (i && (!first || i < first)) { /* an earlier point than the parts before */
+            first = i;
+            *part = k + 1;
+            snprintf(what, len, "%s", w);
+        }
+    }
+    return first;
 }
 
 double somac__ring_distance(double rho, double z, double r0, double r1, double z0, double z1)

@@ -70,16 +70,15 @@ static void sum_free(somac_source *s)
     free(g->parts);
 }
 
-static int sum_contact(const somac_source *s, double theta, const double tip[3],
-                       const double p[3], double r, char *what, size_t len)
+static int sum_contact(const somac_source *s, double theta, const double tip[3], int n,
+                       const double (*p)[3], double r, char *what, size_t len)
 {
     const sum_src *g = (const sum_src *)s;
     char w[96];
-    int k = somac__parts_contact(g->parts, g->n, theta, tip, p, r, w, sizeof w);
-    if (!k)
-        return 0;
-    snprintf(what, len, "%s (part %d of the sum, %s)", w, k, somac_source_name(g->parts[k - 1]));
-    return 1;
+    int k = 0, i = somac__parts_contact(g->parts, g->n, theta, tip, n, p, r, &k, w, sizeof w);
+    if (i)
+        snprintf(what, len, "%s (part %d of the sum, %s)", w, k, somac_source_name(g->parts[k - 1]));
+    return i;
 }
 
 static const somac__source_type sum_type = {"sum", sum_eval, sum_free, sum_eval_dG,

@@ -87,17 +87,18 @@ int somac__magnet_contact(const somac *s, const somac_source *src, double theta,
                           const double (*pos)[2], double grow, char *what, size_t len)
 {
     double r = grow * hypot(0.5 * s->d.magnet_diameter, 0.5 * s->lm);
-    double tip[3] = {0.0, pos[0][0], pos[0][1]};
+    double tip[3] = {0.0, pos[0][0], pos[0][1]}, p[SOMAC__NMAX][3];
     for (int i = 0; i <= t; i++) {
-        double p[3] = {0.0, pos[i][0], pos[i][1]};
-        char w[160];
-        if (somac__source_contact(src, theta, tip, p, r, w, sizeof w)) {
-            snprintf(what, len, "magnet %d %s at (%.2f, %.2f) mm", i + 1, w, p[1] * 1e3,
-                     p[2] * 1e3);
-            return 1;
-        }
+        p[i][0] = 0.0;
+        p[i][1] = pos[i][0];
+        p[i][2] = pos[i][1];
     }
-    return 0;
+    char w[160];
+    int i = somac__source_contact_n(src, theta, tip, t + 1, (const double(*)[3])p, r, w, sizeof w);
+    if (i)
+        snprintf(what, len, "magnet %d %s at (%.2f, %.2f) mm", i, w, p[i - 1][1] * 1e3,
+                 p[i - 1][2] * 1e3);
+    return i != 0;
 }
 
 int somac__source_rows(const somac *s, const somac__field *f, int t, double theta,

@@ -1,5 +1,6 @@
 /* bench_field.c -- nanoseconds per evaluation of each field source (B, G and
- * dB/dtheta at one point; medians over R samples; not a test).
+ * dB/dtheta at one point; and with the third derivatives the equilibrium's
+ * Jacobian takes, 6 points a call; medians over R samples; not a test).
  *
  * Usage: somac_bench_field [--repeat R]   (R samples, default 15) */
 #include <math.h>
@@ -12,6 +13,42 @@
 #include "bench_util.h"
 
 static volatile double sink;
+
+/* private (src/field/field_jac.h): the field with the in-plane dG that the
+ * equilibrium's Jacobian needs, at n points */
+int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                          const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                          int *have, char *msg, size_t msglen);
+
+/* The same as time_source() for somac__source_eval_dG at 6 points per call
+ * (a t = 6 chain): ns per point. */
+static double time_source_dG(const somac_source *s, const double *tip, int R, int n)
+{
+    double *t = malloc(sizeof *t * (size_t)R);
+    for (int r = 0; r < R; r++) {
+        double t0 = now(), acc = 0;
+        for (int i = 0; i < n; i++) {
+            double p[6][3], dG[6][5][3][3];
+            somac_field_value v[6];
+            int have[6];
+            for (int k = 0; k < 6; k++) {
+                p[k][0] = 0.0;
+                p[k][1] = 0.004 + 1e-6 * i + 1e-3 * k;
+                p[k][2] = -0.003 + 2e-6 * i + 4e-3 * k;
+            }
+            if (somac__source_eval_dG(s, 0.3 + 1e-6 * i, tip, 6, (const double(*)[3])p, v, dG, have,
+                                      NULL, 0))
+                abort();
+            acc += v[5].B[0] + v[3].G[1][2] + dG[4][1][1][2];
+        }
+        t[r] = (now() - t0) / (6.0 * n) * 1e9;
+        sink = acc;
+    }
+    qsort(t, (size_t)R, sizeof *t, cmp);
+    double m = t[R / 2];
+    free(t);
+    return m;
+}
 
 /* Median ns per somac_source_eval over R samples of n evaluations each,
  * at points moving along a short segment (no cache of the previous point). */
@@ -86,13 +123,16 @@ int main(int argc, char **argv)
             fprintf(stderr, "somac_bench_field: could not make %s\n", label[i]);
             return 1;
         }
-    printf("source                    ns/eval (B, G, dB/dtheta; median of %d)\n", R);
+    printf("source                    ns/eval (B, G, dB/dtheta; median of %d)   with dG, per point "
+           "of 6\n", R);
     for (int i = 0; i < k; i++) {
         int n = 20000;
         double ns = time_source(s[i], tip, 1, 200); /* warm up, size the sample */
         if (ns > 0)
             n = (int)fmax(50, fmin(200000, 2e7 / ns));
-        printf("%-25s %10.0f\n", label[i], time_source(s[i], tip, R, n));
+        double plain = time_source(s[i], tip, R, n);
+        printf("%-25s %10.0f   %10.0f\n", label[i], plain,
+               time_source_dG(s[i], tip, R, (int)fmax(10, n / 6)));
     }
     for (int i = 0; i < k; i++)
         somac_source_free(s[i]);

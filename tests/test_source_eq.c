@@ -351,6 +351,31 @@ START_TEST(loads_inside_magnet)
 }
 END_TEST
 
+/* A state with magnet 1 against coil 2's wire (the pair placed from its
+ * position): its loads are refused with the contact named. */
+START_TEST(loads_against_wire)
+{
+    somac *s = paper_ctx();
+    somac_state st;
+    double alpha[2] = {0.0, 0.0};
+    ck_assert_int_eq(somac_state_eval(s, 2, 0.0, alpha, &st), SOMAC_OK);
+    /* theta = 0: u = z_hat, coil 2's wire crosses the plane at c + (D/2) u + R y_hat,
+     * here 0.8 mm from magnet 1 (inside its bounding radius 1.25 mm) */
+    double R = 5e-3, D = 10e-3;
+    double c[3] = {0, st.pos[0][0] - R - 0.8e-3, st.pos[0][1] - 0.5 * D};
+    somac_source *src;
+    ck_assert_int_eq(somac_source_coil_pair(R, D, c, 40e-3, &src, NULL, 0), 0);
+    somac_set_source(s, src);
+    somac_state in;
+    ck_assert_int_eq(somac_state_eval(s, 2, 0.0, alpha, &in), SOMAC_OK);
+    somac_loads L;
+    ck_assert_int_eq(somac_state_loads(s, &in, &L), SOMAC_EINVAL);
+    ck_assert_msg(strstr(somac_errmsg(s), "magnet 1 against coil 2's wire"), "%s",
+                  somac_errmsg(s));
+    somac_free(s);
+}
+END_TEST
+
 /* Gravity ([magnet] density, [gravity] g, direction) in a uniform field:
  * the force on every magnet is rho V g along the direction, and the
  * Jacobian (exact here: G = 0) matches central differences. */
@@ -465,6 +490,7 @@ int main(void)
     tcase_add_test(tc, loads_inside_magnet);
     tcase_add_test(tc, gravity_loads_and_jacobian);
     tcase_add_test(tc, contact_named);
+    tcase_add_test(tc, loads_against_wire);
     suite_add_tcase(su, tc);
     return test_run(su);
 }

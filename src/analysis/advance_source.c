@@ -12,8 +12,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <gsl/gsl_linalg.h>
-
 #include "analysis_impl.h"
 
 /* Whether the unknowns x of p put a magnet against a wire, into a winding
@@ -28,25 +26,6 @@ static int contact_at(const somac__problem *p, const somac_source *src, const do
             return 0;
     somac__chain(p->s, p->t, alpha, phi, pos, NULL);
     return somac__magnet_contact(p->s, src, theta, p->t, (const double(*)[2])pos, 1.0, why, len);
-}
-
-/* The Newton step dx = -J^-1 F (GSL's LU on the stack); -1 if singular. */
-static int newton_step(int n, double *J, const double *F, double *dx)
-{
-    size_t perm[SOMAC__NMAX];
-    gsl_permutation P = {(size_t)n, perm};
-    gsl_matrix_view A = gsl_matrix_view_array(J, (size_t)n, (size_t)n);
-    gsl_vector_const_view b = gsl_vector_const_view_array(F, (size_t)n);
-    gsl_vector_view d = gsl_vector_view_array(dx, (size_t)n);
-    int sg;
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
-    int rc = gsl_linalg_LU_decomp(&A.matrix, &P, &sg) || gsl_linalg_LU_solve(&A.matrix, &P, &b.vector, &d.vector);
-    gsl_set_error_handler(old);
-    for (int i = 0; i < n; i++) {
-        dx[i] = -dx[i];
-        rc |= !isfinite(dx[i]);
-    }
-    return rc ? -1 : 0;
 }
 
 /* After a failed stage (MODEL.md: the residual has no root through a wire,
@@ -68,7 +47,7 @@ int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, con
     for (int it = 0; it < s->opts.max_iter; it++) {
         if (contact_at(p, f.src, x, why, sizeof why))
             return somac__fail(s, SOMAC_EDESIGN, "%s: %s", what, why);
-        if (somac__residual(p, x, F, J) != 0 || newton_step(n, J, F, dx) != 0)
+        if (somac__residual(p, x, F, J) != 0 || somac__dense_solve(n, J, F, dx) != 0)
             return SOMAC_OK;
         double f2 = 0.0, fm = 0.0;
         for (int i = 0; i < n; i++) {

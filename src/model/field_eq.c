@@ -339,6 +339,9 @@ int somac_state_loads(somac *s, const somac_state *st, somac_loads *out)
             if (somac_source_eval_full(f.src, st->theta, tip, p, &v, why, sizeof why))
                 return somac__fail(s, SOMAC_EINVAL, "magnet %d: %s", i + 1, why);
         }
+        if (somac__magnet_contact(s, f.src, st->theta, st->t, (const double(*)[2])st->pos, 1.0,
+                                  why, sizeof why))
+            return somac__fail(s, SOMAC_EINVAL, "loads: %s", why);
         return somac__fail(s, SOMAC_EINVAL, "loads: the source is undefined at a magnet");
     }
     return somac__ok(s);

@@ -261,6 +261,8 @@ START_TEST(third_derivatives)
     for (double th = -0.4; th < 3.5; th += 0.6) {
         double on[3] = {0, 0.004 * -sin(th), 15e-3 + 0.004 * cos(th)};
         double off[3] = {0, 0.008, 0.03}, wire[3] = {0, 0.03, 0.004};
+        double outside[3] = {0.004, 0.008, 0.03}; /* off the plane: the general form */
+        check_dG(s, th, NULL, outside, 0.01, 1);
         check_dG(s, th, NULL, on, 0.01, 1);
         check_dG(s, th, NULL, off, 0.01, 1);
         check_dG(s, th, NULL, wire, 0.002, 1);

@@ -146,8 +146,6 @@ void somac__loop_axi_k(double a, double I, double rho, double z, int third, cons
 /* Its field B [T] and gradient G [T/m] at pl. */
 void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
                           double G[3][3]);
-/* Distance [m] from pl to that loop's wire. */
-double somac__loop_wire_distance(double a, const double pl[3]);
 
 /* Field B [T] and gradient G [T/m] (analytic) of a cylinder of radius a,
  * half length b [m], polarisation J [T] along +z centred at the origin, at

@@ -159,12 +159,6 @@ void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
     somac__axi_bg(&j, pl, B, G);
 }
 
-double somac__loop_wire_distance(double a, const double pl[3])
-{
-    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
-    return sqrt((rho - a) * (rho - a) + pl[2] * pl[2]);
-}
-
 /* ------------------------------------------------------------------------ */
 /* Coil source                                                               */
 

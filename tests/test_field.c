@@ -4,6 +4,7 @@
  * div B = 0 and curl B = 0 (G symmetric, trace-free) outside the sources. */
 #include <check.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -14,8 +15,16 @@
 
 #define MU0 (4e-7 * M_PI)
 
-/* private kernel, checked against GSL */
+/* private kernels, checked against GSL */
 double somac__cel(double kc, double p, double a, double b);
+void somac__agm(double kc, double m, double *K, double *sigma);
+double somac__cel_agm(double kc, double m, double p, double b, double *K, double *sigma);
+/* private (src/field/field_jac.h): the field with the in-plane dG */
+int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                          const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                          int *have, char *msg, size_t msglen);
+int somac__source_contact(const somac_source *s, double theta, const double tip[3],
+                          const double p[3], double r, char *what, size_t len);
 
 static void close_rel(double got, double want, double rel, const char *what)
 {
@@ -123,6 +132,245 @@ START_TEST(cel_against_gsl)
         double n = 0.3;
         close_rel(somac__cel(kc, 1 - n, 1, 1), gsl_sf_ellint_Pcomp(k, -n, GSL_PREC_DOUBLE), 1e-14, "Pi");
     }
+}
+END_TEST
+
+/* One AGM gives K, and K - E = K m (1/2 + m sigma) without cancellation:
+ * against GSL for m from 1e-12 to 0.9999 (the relative error of GSL's own
+ * K - E at small m limits the check of (K - E)/m to m >= 1e-3). */
+START_TEST(agm_against_gsl)
+{
+    for (double m = 1e-12; m < 0.9999; m *= 1.37) {
+        double k = sqrt(m), kc = sqrt(1 - m), K, sg;
+        somac__agm(kc, m, &K, &sg);
+        double Kg = gsl_sf_ellint_Kcomp(k, GSL_PREC_DOUBLE), Eg = gsl_sf_ellint_Ecomp(k, GSL_PREC_DOUBLE);
+        close_rel(K, Kg, 1e-15, "AGM K");
+        close_rel(K - K * m * (0.5 + m * sg), Eg, 1e-15, "AGM E");
+        /* the cylinder's shared pass: cel unchanged, K and sigma as the AGM's */
+        double K2, sg2, g = 0.37;
+        close_rel(somac__cel_agm(kc, m, g * g, g, &K2, &sg2), somac__cel(kc, g * g, 1, g), 1e-15,
+                  "cel of the shared pass");
+        close_rel(K2, K, 2e-15, "K of the shared pass");
+        close_rel(sg2, sg, 1e-13, "sigma of the shared pass");
+        if (m >= 1e-3)
+            close_rel(K * (0.5 + m * sg), (Kg - Eg) / m, 1e-12, "AGM (K - E)/m");
+        else /* K - E = (pi/2) sum_n c_n 2n/(2n-1) m^n, c_n = ((2n-1)!!/(2n)!!)^2 */
+            close_rel(K * (0.5 + m * sg),
+                      M_PI / 4 * (1 + m * (3.0 / 8 + m * (15.0 / 64 + m * (175.0 / 1024 + m * 2205.0 / 16384)))),
+                      1e-14, "AGM (K - E)/m, series");
+    }
+}
+END_TEST
+
+/* The derivatives of the in-plane gradient block (the third derivatives of
+ * the potential, for the equilibrium's Jacobian) against central differences
+ * of G (h = 1e-5 L in p and the tip, 1e-5 in theta), along p_y, p_z, theta,
+ * tip y, tip z; the field itself is the plain evaluation's, bit for bit;
+ * want_have: whether the source has them at p. */
+static void check_dG(const somac_source *s, double th, const double *tip, const double p[3],
+                     double L, int want_have)
+{
+    somac_field_value v, w, a, b;
+    double dG[5][3][3];
+    int have = -1;
+    char msg[256] = "";
+    const double(*pv)[3] = (const double(*)[3])p;
+    ck_assert_msg(somac__source_eval_dG(s, th, tip, 1, pv, &v, &dG, &have, msg, sizeof msg) == 0,
+                  "%s", msg);
+    ck_assert_msg(have == want_have, "%s at (%g, %g, %g): have %d", somac_source_name(s), p[0],
+                  p[1], p[2], have);
+    eval_ok(s, th, tip, p, &w);
+    ck_assert(memcmp(&v, &w, sizeof v) == 0);
+    if (!have)
+        return;
+    double gn = 0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            gn = fmax(gn, fabs(v.G[i][j]));
+    for (int k = 0; k < 5; k++) {
+        double h = k == 2 ? 1e-5 : 1e-5 * L, pp[3], pm[3], tp[3] = {0, 0, 0}, tm[3] = {0, 0, 0};
+        if (k >= 3 && somac_source_tip_dependence(s) == SOMAC_TIP_NONE) {
+            for (int i = 1; i < 3; i++)
+                for (int j = 1; j < 3; j++)
+                    ck_assert(dG[k][i][j] == 0);
+            continue;
+        }
+        memcpy(pp, p, sizeof pp);
+        memcpy(pm, p, sizeof pm);
+        if (tip) {
+            memcpy(tp, tip, sizeof tp);
+            memcpy(tm, tip, sizeof tm);
+        }
+        if (k < 2) {
+            pp[1 + k] += h;
+            pm[1 + k] -= h;
+        } else if (k >= 3) {
+            tp[k - 2] += h;
+            tm[k - 2] -= h;
+        }
+        eval_ok(s, th + (k == 2 ? h : 0), tip ? tp : NULL, pp, &a);
+        eval_ok(s, th - (k == 2 ? h : 0), tip ? tm : NULL, pm, &b);
+        double fd[3][3], sc = 0;
+        for (int i = 1; i < 3; i++)
+            for (int j = 1; j < 3; j++) {
+                fd[i][j] = (a.G[i][j] - b.G[i][j]) / (2 * h);
+                sc = fmax(sc, fabs(fd[i][j]));
+            }
+        for (int i = 1; i < 3; i++)
+            for (int j = 1; j < 3; j++)
+                ck_assert_msg(fabs(dG[k][i][j] - fd[i][j]) <= 1e-6 * (sc + gn / (k == 2 ? 1 : L)),
+                              "%s at (%g, %g, %g), theta %g: dG[%d][%d][%d] = %.12g, central "
+                              "difference %.12g", somac_source_name(s), p[0], p[1], p[2], th, k,
+                              i, j, dG[k][i][j], fd[i][j]);
+    }
+}
+
+START_TEST(third_derivatives)
+{
+    char msg[256];
+    /* a loop, across the kernel's branches (axis expansion, series, elliptic) */
+    double o[3] = {0, 0, 0}, zax[3] = {0, 0, 1};
+    somac_source *s = loop_source(o, zax, 0.03, 2);
+    for (double z = -0.05; z <= 0.05; z += 0.025)
+        for (double rho = 1e-7; rho < 0.3; rho *= 1.6) {
+            double p[3] = {0.6 * rho, -0.8 * rho, z};
+            double dw = hypot(rho - 0.03, z);
+            if (dw > 1e-3)
+                check_dG(s, 0, NULL, p, fmin(dw, 0.01), 1);
+        }
+    somac_source_free(s);
+    /* a tilted loop and a thick coil */
+    double c[3] = {0.001, 0.02, -0.01}, ax[3] = {0.2, 1, 0.4};
+    s = loop_source(c, ax, 0.03, 4);
+    double pts[][3] = {{0.0, 0.05, 0.02}, {0.02, -0.04, 0.1}, {0.0, 0.3, -0.5}, {0.0, 0.02, -0.01}};
+    for (int k = 0; k < 4; k++)
+        check_dG(s, 0.3, NULL, pts[k], 0.01, 1);
+    somac_source_free(s);
+    somac_coil k;
+    somac_coil_loop(&k, o, ax, 0.04, 10);
+    k.r_outer = 0.06;
+    k.length = 0.03;
+    k.turns = 200;
+    ck_assert_int_eq(somac_source_coil(&k, &s, msg, sizeof msg), 0);
+    double pk[3] = {0, 0.01, 0.08};
+    check_dG(s, 0, NULL, pk, 0.01, 1);
+    somac_source_free(s);
+    /* the coil pair, turning: on its axis, off it, near a wire */
+    double pc[3] = {0, 0, 15e-3};
+    ck_assert_int_eq(somac_source_coil_pair(30e-3, 42.8e-3, pc, 0.04, &s, msg, sizeof msg), 0);
+    for (double th = -0.4; th < 3.5; th += 0.6) {
+        double on[3] = {0, 0.004 * -sin(th), 15e-3 + 0.004 * cos(th)};
+        double off[3] = {0, 0.008, 0.03}, wire[3] = {0, 0.03, 0.004};
+        double outside[3] = {0.004, 0.008, 0.03}; /* off the plane: the general form */
+        check_dG(s, th, NULL, outside, 0.01, 1);
+        check_dG(s, th, NULL, on, 0.01, 1);
+        check_dG(s, th, NULL, off, 0.01, 1);
+        check_dG(s, th, NULL, wire, 0.002, 1);
+    }
+    check_dG(s, 0, NULL, pc, 0.01, 1);
+    /* EPMs (exact cylinder, fixed aim and following the tip; dipole) */
+    somac_magnet m = {1.44, 0.05, 0.05, SOMAC_MAGNET_CYLINDER};
+    double h, aim[3] = {0, -0.004, 0.008}, tip[3] = {0, 0.002, 0.03};
+    ck_assert_int_eq(somac_epm_height(&m, 0.04, &h, msg, sizeof msg), 0);
+    somac_source *e[3], *fixed;
+    ck_assert_int_eq(somac_source_epm(&m, h, aim, &e[0], msg, sizeof msg), 0);
+    ck_assert_int_eq(somac_source_epm(&m, h, NULL, &e[1], msg, sizeof msg), 0);
+    somac_magnet md = m;
+    md.model = SOMAC_MAGNET_DIPOLE;
+    ck_assert_int_eq(somac_source_epm(&md, h, NULL, &e[2], msg, sizeof msg), 0);
+    for (int q = 0; q < 3; q++)
+        for (double th = 0.1; th < 3.2; th += 0.75) {
+            double p1[3] = {0, 0.012, 0.02}, p2[3] = {0, -0.02, 0.0};
+            check_dG(e[q], th, q ? tip : NULL, p1, 0.01, 1);
+            check_dG(e[q], th, q ? tip : NULL, p2, 0.01, 1);
+        }
+    /* a fixed cylinder: analytic off its axis, none close to it */
+    double cz[3] = {0, 0, 0.05};
+    ck_assert_int_eq(somac_source_magnet(&m, cz, zax, &fixed, msg, sizeof msg), 0);
+    double offax[3] = {0.01, 0.03, -0.01}, nearax[3] = {0, 0.001, -0.04};
+    check_dG(fixed, 0, NULL, offax, 0.01, 1);
+    check_dG(fixed, 0, NULL, nearax, 0.01, 0);
+    /* a sum adds them; with the near-axis cylinder in it, none */
+    somac_source *parts[2] = {s, e[1]}, *sum, *sum2;
+    ck_assert_int_eq(somac_source_sum(parts, 2, &sum, msg, sizeof msg), 0);
+    double ps[3] = {0, 0.005, 0.02};
+    check_dG(sum, 1.1, tip, ps, 0.01, 1);
+    somac_source *parts2[2] = {e[0], fixed};
+    ck_assert_int_eq(somac_source_sum(parts2, 2, &sum2, msg, sizeof msg), 0);
+    check_dG(sum2, 1.1, NULL, nearax, 0.01, 0);
+    check_dG(sum2, 1.1, NULL, offax, 0.01, 1);
+    somac_source_free(sum); /* owns s and e[1] */
+    somac_source_free(sum2); /* owns e[0] and fixed */
+    somac_source_free(e[2]);
+}
+END_TEST
+
+/* Contacts of a ball (a catheter magnet's bounding sphere) with a source's
+ * conductors, at points placed from the geometry: the pair's wires cross the
+ * bending plane at c -+ (D/2) u -+ R v (v = (0, cos, sin) theta); the EPM's
+ * face lies height - radius from its aim point; a coil system names its coil. */
+START_TEST(contact_named)
+{
+    char msg[256], what[160];
+    double c[3] = {0, 0, 15e-3}, R = 30e-3, D = 42.8e-3, r = 1.25e-3;
+    somac_source *s;
+    ck_assert_int_eq(somac_source_coil_pair(R, D, c, 0.04, &s, msg, sizeof msg), 0);
+    for (double th = -0.5; th < 3.5; th += 0.7) {
+        double u[3] = {0, -sin(th), cos(th)}, v[3] = {0, cos(th), sin(th)};
+        for (int k = 0; k < 2; k++)
+            for (int side = -1; side <= 1; side += 2) {
+                double sg = k ? 1 : -1, near[3], far[3];
+                for (int i = 0; i < 3; i++) { /* 1 mm and 1.5 mm out from the wire */
+                    double w = c[i] + sg * 0.5 * D * u[i] + side * R * v[i];
+                    near[i] = w + 1e-3 * (0.6 * u[i] + 0.8 * side * v[i]);
+                    far[i] = w + 1.5e-3 * (0.6 * u[i] + 0.8 * side * v[i]);
+                }
+                ck_assert_int_eq(somac__source_contact(s, th, NULL, near, r, what, sizeof what), 1);
+                char want[32];
+                snprintf(want, sizeof want, "against coil %d's wire", k + 1);
+                ck_assert_msg(strstr(what, want), "theta %g: %s, want %s", th, what, want);
+                ck_assert_int_eq(somac__source_contact(s, th, NULL, far, r, what, sizeof what), 0);
+            }
+        ck_assert_int_eq(somac__source_contact(s, th, NULL, c, r, what, sizeof what), 0);
+    }
+    somac_source_free(s);
+    /* an EPM 26 mm above its aim point, radius 25 mm: the face is 1 mm away */
+    somac_magnet m = {1.44, 0.05, 0.05, SOMAC_MAGNET_CYLINDER};
+    double aim[3] = {0, 0.004, 0.02}, beside[3] = {0, 0.004 + 0.03, 0.02};
+    ck_assert_int_eq(somac_source_epm(&m, 0.026, aim, &s, msg, sizeof msg), 0);
+    ck_assert_int_eq(somac__source_contact(s, 0.3, NULL, aim, r, what, sizeof what), 1);
+    ck_assert_msg(strstr(what, "against the EPM"), "%s", what);
+    ck_assert_int_eq(somac__source_contact(s, 0.3, NULL, aim, 0.9e-3, what, sizeof what), 0);
+    somac_source_free(s);
+    /* at the shipped height (63.4 mm) no point of the plane meets it */
+    ck_assert_int_eq(somac_source_epm(&m, 0.063437, aim, &s, msg, sizeof msg), 0);
+    ck_assert_int_eq(somac__source_contact(s, 0.3, NULL, aim, r, what, sizeof what), 0);
+    ck_assert_int_eq(somac__source_contact(s, 2.3, NULL, beside, r, what, sizeof what), 0);
+    somac_source_free(s);
+    /* a coil system names the coil; a thick coil's winding; a uniform field none */
+    somac_coil ring[2];
+    double c1[3] = {0, 0, -0.03}, c2[3] = {0, 0, 0.03}, ax[3] = {0, 0, 1};
+    somac_coil_loop(&ring[0], c1, ax, 0.02, 10);
+    somac_coil_loop(&ring[1], c2, ax, 0.02, 10);
+    somac_coil_system_spec sp = {2, ring, {0, 0, 0}, 0.04, 0, {{0}}};
+    ck_assert_int_eq(somac_source_coil_system(&sp, &s, msg, sizeof msg), 0);
+    double q[3] = {0, 0.0205, 0.0302};
+    ck_assert_int_eq(somac__source_contact(s, 0, NULL, q, r, what, sizeof what), 1);
+    ck_assert_msg(strstr(what, "against coil 2's wire"), "%s", what);
+    somac_source_free(s);
+    somac_coil k;
+    somac_coil_loop(&k, c2, ax, 0.02, 10);
+    k.r_outer = 0.03;
+    k.length = 0.01;
+    ck_assert_int_eq(somac_source_coil(&k, &s, msg, sizeof msg), 0);
+    double qw[3] = {0, 0.025, 0.03 + 0.0055}, qo[3] = {0, 0.025, 0.03 + 0.007};
+    ck_assert_int_eq(somac__source_contact(s, 0, NULL, qw, r, what, sizeof what), 1);
+    ck_assert_msg(strstr(what, "inside the coil's winding"), "%s", what);
+    ck_assert_int_eq(somac__source_contact(s, 0, NULL, qo, r, what, sizeof what), 0);
+    somac_source_free(s);
+    ck_assert_int_eq(somac_source_uniform(0.04, &s, msg, sizeof msg), 0);
+    ck_assert_int_eq(somac__source_contact(s, 0, NULL, c, r, what, sizeof what), 0);
+    somac_source_free(s);
 }
 END_TEST
 
@@ -758,6 +1006,9 @@ static Suite *suite(void)
     tcase_add_test(t, cel_against_gsl);
     tcase_add_test(t, loop_on_axis);
     tcase_add_test(t, loop_near_axis);
+    tcase_add_test(t, agm_against_gsl);
+    tcase_add_test(t, third_derivatives);
+    tcase_add_test(t, contact_named);
     tcase_add_test(t, loop_magpylib);
     tcase_add_test(t, loop_far_is_dipole);
     tcase_add_test(t, loop_gradients);

@@ -29,7 +29,9 @@ static somac_magnet n52(void)
 }
 
 /* kind 0: coil pair, 1: EPM at a fixed aim, 2: EPM following the tip,
- * 3: uniform 40 mT inside a sum (the general path) */
+ * 3: uniform 40 mT inside a sum (the general path), 4: the shipped pair
+ * (data/coils_paper.ini), 5: dipole EPM following the tip, 6: coil pair +
+ * EPM following the tip (a sum) */
 static somac_source *make_source(int kind)
 {
     somac_source *src = NULL;
@@ -38,6 +40,18 @@ static somac_source *make_source(int kind)
     if (kind == 0) {
         double c[3] = {0, -3e-3, 5e-3};
         rc = somac_source_coil_pair(60e-3, 90e-3, c, 40e-3, &src, msg, sizeof msg);
+    } else if (kind == 4) {
+        double c[3] = {0, 0, 15e-3};
+        rc = somac_source_coil_pair(30e-3, 42.80e-3, c, 40e-3, &src, msg, sizeof msg);
+    } else if (kind == 5) {
+        somac_magnet m = n52();
+        m.model = SOMAC_MAGNET_DIPOLE;
+        double h;
+        ck_assert_int_eq(somac_epm_height(&m, 40e-3, &h, msg, sizeof msg), 0);
+        rc = somac_source_epm(&m, h, NULL, &src, msg, sizeof msg);
+    } else if (kind == 6) {
+        somac_source *parts[2] = {make_source(0), make_source(2)};
+        rc = somac_source_sum(parts, 2, &src, msg, sizeof msg);
     } else if (kind == 3) {
         somac_source *u;
         ck_assert_int_eq(somac_source_uniform(40e-3, &u, msg, sizeof msg), 0);
@@ -74,16 +88,17 @@ static void check_jacobian(const somac__problem *p, const double *x, double tol)
     }
 }
 
-/* The Jacobian with the exact dG terms (central differences of G) matches
- * the central differences of the residual in every source. */
-START_TEST(jacobian_fd_sources)
+/* The Jacobian matches the central differences of the residual in every
+ * source: with the sources' analytic dG terms (the default, exact = 0) and
+ * with those terms from central differences of G (s->exact_jac). */
+static void jacobian_fd(int kind, int exact)
 {
-    for (int kind = 0; kind < 4; kind++) {
+    {
         somac *s = paper_ctx();
         double kb[SOMAC_MAX_SEGMENTS];
         ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
         somac_set_source(s, make_source(kind));
-        s->exact_jac = 1;
+        s->exact_jac = exact;
         unsigned seed = 11u + (unsigned)kind;
         for (int rep = 0; rep < 12; rep++) {
             seed = seed * 1103515245u + 12345u;
@@ -104,27 +119,61 @@ START_TEST(jacobian_fd_sources)
         somac_free(s);
     }
 }
+
+START_TEST(jacobian_fd_sources)
+{
+    for (int kind = 0; kind < 4; kind++)
+        jacobian_fd(kind, 1);
+}
 END_TEST
 
-/* The default (inexact) Jacobian converges to the root of the exact one. */
+START_TEST(jacobian_fd_analytic)
+{
+    for (int kind = 0; kind < 7; kind++)
+        jacobian_fd(kind, 0);
+}
+END_TEST
+
+/* The advancement toward gamma [deg] in source kind reaches the states of
+ * the one whose dG terms come from central differences of G; with iters,
+ * each stage solve also takes as many Newton iterations (within one, for
+ * rounding at the tolerance): the analytic dG make the same Newton steps. */
+static void same_roots(int kind, double gamma, int iters)
+{
+    somac *a = paper_ctx(), *b = paper_ctx();
+    somac_set_source(a, make_source(kind));
+    somac_set_source(b, make_source(kind));
+    b->exact_jac = 1;
+    somac_advance ra, rb;
+    ck_assert_int_eq(somac_advance_gamma(a, gamma * M_PI / 180, &ra), SOMAC_OK);
+    ck_assert_int_eq(somac_advance_gamma(b, gamma * M_PI / 180, &rb), SOMAC_OK);
+    for (int k = 0; k < ra.segments - 1; k++) {
+        if (iters)
+            ck_assert_msg(abs(ra.state[k].stats.iterations - rb.state[k].stats.iterations) <= 1,
+                          "kind %d state %d: %d iterations, %d with the FD dG", kind, k,
+                          ra.state[k].stats.iterations, rb.state[k].stats.iterations);
+        ck_assert_double_eq_tol(ra.state[k].theta, rb.state[k].theta, 1e-10);
+        for (int i = 0; i < ra.state[k].t; i++)
+            ck_assert_double_eq_tol(ra.state[k].alpha[i], rb.state[k].alpha[i], 1e-10);
+    }
+    somac_free(a);
+    somac_free(b);
+}
+
+/* The default Jacobian (analytic dG) converges to the root of the one with
+ * central-difference dG. */
 START_TEST(inexact_newton_root)
 {
-    for (int kind = 0; kind < 3; kind++) {
-        somac *a = paper_ctx(), *b = paper_ctx();
-        somac_set_source(a, make_source(kind));
-        somac_set_source(b, make_source(kind));
-        b->exact_jac = 1;
-        somac_advance ra, rb;
-        ck_assert_int_eq(somac_advance_gamma(a, 130 * M_PI / 180, &ra), SOMAC_OK);
-        ck_assert_int_eq(somac_advance_gamma(b, 130 * M_PI / 180, &rb), SOMAC_OK);
-        for (int k = 0; k < ra.segments - 1; k++) {
-            ck_assert_double_eq_tol(ra.state[k].theta, rb.state[k].theta, 1e-10);
-            for (int i = 0; i < ra.state[k].t; i++)
-                ck_assert_double_eq_tol(ra.state[k].alpha[i], rb.state[k].alpha[i], 1e-10);
-        }
-        somac_free(a);
-        somac_free(b);
-    }
+    for (int kind = 0; kind < 3; kind++)
+        same_roots(kind, 130, 0);
+}
+END_TEST
+
+START_TEST(analytic_newton_steps)
+{
+    for (int kind = 0; kind < 6; kind++)
+        if (kind != 3)
+            same_roots(kind, 110, 1);
 }
 END_TEST
 
@@ -302,6 +351,31 @@ START_TEST(loads_inside_magnet)
 }
 END_TEST
 
+/* A state with magnet 1 against coil 2's wire (the pair placed from its
+ * position): its loads are refused with the contact named. */
+START_TEST(loads_against_wire)
+{
+    somac *s = paper_ctx();
+    somac_state st;
+    double alpha[2] = {0.0, 0.0};
+    ck_assert_int_eq(somac_state_eval(s, 2, 0.0, alpha, &st), SOMAC_OK);
+    /* theta = 0: u = z_hat, coil 2's wire crosses the plane at c + (D/2) u + R y_hat,
+     * here 0.8 mm from magnet 1 (inside its bounding radius 1.25 mm) */
+    double R = 5e-3, D = 10e-3;
+    double c[3] = {0, st.pos[0][0] - R - 0.8e-3, st.pos[0][1] - 0.5 * D};
+    somac_source *src;
+    ck_assert_int_eq(somac_source_coil_pair(R, D, c, 40e-3, &src, NULL, 0), 0);
+    somac_set_source(s, src);
+    somac_state in;
+    ck_assert_int_eq(somac_state_eval(s, 2, 0.0, alpha, &in), SOMAC_OK);
+    somac_loads L;
+    ck_assert_int_eq(somac_state_loads(s, &in, &L), SOMAC_EINVAL);
+    ck_assert_msg(strstr(somac_errmsg(s), "magnet 1 against coil 2's wire"), "%s",
+                  somac_errmsg(s));
+    somac_free(s);
+}
+END_TEST
+
 /* Gravity ([magnet] density, [gravity] g, direction) in a uniform field:
  * the force on every magnet is rho V g along the direction, and the
  * Jacobian (exact here: G = 0) matches central differences. */
@@ -348,12 +422,65 @@ START_TEST(gravity_loads_and_jacobian)
 }
 END_TEST
 
+/* A catheter steered into a small coil pair (R = 6 mm, 16 mm apart, centred
+ * at (0, 15 mm)): its wires cross the bending plane 10 mm from the centre,
+ * inside the catheter's reach.  The advancement (compensated and open loop)
+ * ends with the contact named: which magnet, which coil's wire, where; and
+ * that point does lie within the magnet's bounding radius of that wire. */
+START_TEST(contact_named)
+{
+    somac_design d;
+    somac_design_default(&d);
+    d.source.kind = SOMAC_SOURCE_COILS;
+    d.source.radius = 6e-3;
+    d.source.separation = 16e-3;
+    d.source.centre[1] = 15e-3;
+    somac *s = somac_create(&d);
+    ck_assert_int_eq(somac_status_of(s), SOMAC_OK);
+    somac_advance a;
+    static somac_source_advance r;
+    int named = 0;
+    for (int g = 60; g <= 180; g += 30) {
+        int rc = somac_advance_gamma(s, g * M_PI / 180, &a);
+        const char *e = somac_errmsg(s);
+        if (rc == SOMAC_OK || !strstr(e, "wire"))
+            continue;
+        ck_assert_int_eq(rc, SOMAC_EDESIGN);
+        int mag, coil;
+        double y, z;
+        const char *at = strstr(e, "magnet ");
+        ck_assert_msg(at && sscanf(at, "magnet %d against coil %d's wire at (%lf, %lf) mm", &mag,
+                                   &coil, &y, &z) == 4, "%s", e);
+        ck_assert(!strchr(e, '\n'));
+        /* the wire of coil k: theta unknown here, so over every turn of the pair */
+        double best = INFINITY, rm = hypot(0.75e-3, 1e-3);
+        for (double th = -M_PI; th < M_PI; th += 1e-4) {
+            double u[2] = {-sin(th), cos(th)}, v[2] = {cos(th), sin(th)};
+            for (int side = -1; side <= 1; side += 2) {
+                double sg = coil == 1 ? -1 : 1;
+                double wy = sg * 8e-3 * u[0] + side * 6e-3 * v[0];
+                double wz = 15e-3 + sg * 8e-3 * u[1] + side * 6e-3 * v[1];
+                best = fmin(best, hypot(y * 1e-3 - wy, z * 1e-3 - wz));
+            }
+        }
+        ck_assert_msg(best <= rm + 1e-5, "%s: %g mm from coil %d's wire", e, best * 1e3, coil);
+        named++;
+        ck_assert_int_eq(somac_advance_source(s, g * M_PI / 180, 0, &r), SOMAC_EDESIGN);
+        ck_assert_msg(strstr(somac_errmsg(s), "'s wire"), "%s", somac_errmsg(s));
+    }
+    ck_assert_msg(named > 0, "no advancement ran into the pair's wires");
+    somac_free(s);
+}
+END_TEST
+
 int main(void)
 {
     Suite *su = suite_create("source_eq");
     TCase *tc = tcase_create("core");
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, jacobian_fd_sources);
+    tcase_add_test(tc, jacobian_fd_analytic);
+    tcase_add_test(tc, analytic_newton_steps);
     tcase_add_test(tc, inexact_newton_root);
     tcase_add_test(tc, general_path_uniform);
     tcase_add_test(tc, uniform_source_exact);
@@ -362,6 +489,8 @@ int main(void)
     tcase_add_test(tc, open_loop_uniform);
     tcase_add_test(tc, loads_inside_magnet);
     tcase_add_test(tc, gravity_loads_and_jacobian);
+    tcase_add_test(tc, contact_named);
+    tcase_add_test(tc, loads_against_wire);
     suite_add_tcase(su, tc);
     return test_run(su);
 }

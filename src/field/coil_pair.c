@@ -4,6 +4,7 @@
  * with theta about c (the paper's turntable).  Also the fit of a pair to a
  * measured on-axis profile. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -26,36 +27,102 @@ double somac_coil_pair_current(double R, double D, double strength)
     return strength / pair_axial(R, D, 0);
 }
 
+/* Both loops share the frame Q (axis u(theta), e1 = x_hat): their local
+ * points differ only in z, the jets add in that frame and one rotation takes
+ * the sum to the world; likewise the third derivatives (dG != NULL). */
+static int pair_point(const pair_src *c, const double Q[3][3], const double p[3],
+                      somac_field_value *v, double dG[5][3][3], char *msg, size_t msglen)
+{
+    double pl[3], Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0}, L[4] = {0, 0, 0, 0};
+    somac__frame_in(Q, c->c, p, pl);
+    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]), zc = pl[2], tol = 1e-9 * c->R;
+    int planar = pl[0] == 0; /* a point of the bending plane: the 2-D form */
+    for (int side = -1; side <= 1; side += 2) {
+        pl[2] = zc - side * 0.5 * c->D;
+        if ((rho - c->R) * (rho - c->R) + pl[2] * pl[2] <= tol * tol)
+            return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on coil %d's wire",
+                              p[0], p[1], p[2], side < 0 ? 1 : 2);
+        somac__axi j;
+        double B[3], G[3][3];
+        somac__loop_axi(c->R, c->I, rho, pl[2], dG != NULL, &j, NULL);
+        somac__axi_bg(&j, pl, B, G);
+        for (int i = 0; i < 3; i++) {
+            Bl[i] += B[i];
+            for (int k = 0; k < 3; k++)
+                Gl[i][k] += G[i][k];
+        }
+        if (dG && planar)
+            somac__axi_local(&j, pl[1], L);
+        else if (dG)
+            somac__axi_t4(&j, pl, Q, t4);
+    }
+    if (dG && planar)
+        somac__t4_rotate(L, Q, t4);
+    memset(v, 0, sizeof *v);
+    somac__frame_out(Q, Bl, Gl, v->B, v->G);
+    somac__rigid_dtheta(v, p, c->c);
+    if (dG)
+        somac__dG_fill(v->G, t4, p, c->c, 0, dG);
+    return SOMAC_FIELD_OK;
+}
+
 static int pair_eval(const somac_source *s, double theta, const double tip[3],
                      const double p[3], somac_field_value *v, char *msg, size_t msglen)
 {
     (void)tip;
-    const pair_src *c = (const pair_src *)s;
-    double u[3], Q[3][3];
-    somac__u(theta, u);
-    somac__frame(u, Q);
-    memset(v, 0, sizeof *v);
-    for (int side = -1; side <= 1; side += 2) {
-        double ck[3], pl[3], Bl[3], Gl[3][3], B[3], G[3][3];
-        for (int i = 0; i < 3; i++)
-            ck[i] = c->c[i] + side * 0.5 * c->D * u[i];
-        somac__frame_in(Q, ck, p, pl);
-        if (somac__loop_wire_distance(c->R, pl) <= 1e-9 * c->R)
-            return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on a coil's wire",
-                              p[0], p[1], p[2]);
-        somac__loop_local_bg(c->R, c->I, pl, Bl, Gl);
-        somac__frame_out(Q, Bl, Gl, B, G);
-        for (int i = 0; i < 3; i++) {
-            v->B[i] += B[i];
-            for (int j = 0; j < 3; j++)
-                v->G[i][j] += G[i][j];
-        }
+    double Q[3][3], u[3];
+    somac__frame_theta(theta, 1, Q, u);
+    return pair_point((const pair_src *)s, Q, p, v, NULL, msg, msglen);
+}
+
+static int pair_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                        const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                        int *have, char *msg, size_t msglen)
+{
+    (void)tip;
+    double Q[3][3], u[3];
+    somac__frame_theta(theta, 1, Q, u);
+    for (int i = 0; i < n; i++) {
+        int rc = pair_point((const pair_src *)s, Q, p[i], &v[i], dG[i], msg, msglen);
+        if (rc)
+            return rc;
+        have[i] = 1;
     }
-    somac__rigid_dtheta(v, p, c->c);
     return SOMAC_FIELD_OK;
 }
 
-static const somac__source_type pair_type = {"coil pair", pair_eval, NULL};
+/* Coil 1 at c - (D/2) u, coil 2 at c + (D/2) u. */
+static int pair_contact(const somac_source *s, double theta, const double tip[3], int n,
+                        const double (*p)[3], double r, char *what, size_t len)
+{
+    (void)tip;
+    const pair_src *c = (const pair_src *)s;
+    double Q[3][3], u[3], pl[3];
+    /* every wire point lies |c - w| = sqrt(R^2 + D^2/4) from the centre */
+    double rw = sqrt(c->R * c->R + 0.25 * c->D * c->D), lo = fmax(rw - r, 0), hi = rw + r;
+    int framed = 0;
+    for (int i = 0; i < n; i++) {
+        double d[3] = {p[i][0] - c->c[0], p[i][1] - c->c[1], p[i][2] - c->c[2]};
+        double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        if (d2 <= lo * lo || d2 >= hi * hi)
+            continue;
+        if (!framed++)
+            somac__frame_theta(theta, 1, Q, u);
+        somac__frame_in(Q, c->c, p[i], pl);
+        double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
+        for (int k = 0; k < 2; k++) {
+            double z = pl[2] + (k ? -0.5 : 0.5) * c->D;
+            if ((rho - c->R) * (rho - c->R) + z * z < r * r) {
+                snprintf(what, len, "against coil %d's wire", k + 1);
+                return i + 1;
+            }
+        }
+    }
+    return 0;
+}
+
+static const somac__source_type pair_type = {"coil pair", pair_eval, NULL, pair_eval_dG,
+                                             pair_contact};
 
 int somac_source_coil_pair(double R, double D, const double centre[3], double strength,
                            somac_source **out, char *msg, size_t msglen)

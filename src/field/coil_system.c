@@ -15,6 +15,7 @@
  * dI_F = H_FF^-1 (A^T db/dtheta)_F, so dB/dtheta(p) = sum_k B_k(p) dI_k;
  * exact wherever the active set does not change with theta. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -259,7 +260,22 @@ static void sys_free(somac_source *src)
         somac_source_free(s->coil[k]);
 }
 
-static const somac__source_type sys_type = {"coil system", sys_eval, sys_free};
+static int sys_contact(const somac_source *src, double theta, const double tip[3], int n,
+                       const double (*p)[3], double r, char *what, size_t len)
+{
+    const sys_src *s = (const sys_src *)src;
+    char w[64];
+    int k = 0, i = somac__parts_contact(s->coil, s->n, theta, tip, n, p, r, &k, w, sizeof w);
+    if (i) {
+        int wire = strstr(w, "wire") != NULL;
+        snprintf(what, len, "%s coil %d's %s", wire ? "against" : "inside", k,
+                 wire ? "wire" : "winding");
+    }
+    return i;
+}
+
+static const somac__source_type sys_type = {"coil system", sys_eval, sys_free, NULL,
+                                            sys_contact};
 
 int somac_coil_system_currents(const somac_source *src, double theta, double *I,
                                double *residual, int *n_bound)

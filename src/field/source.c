@@ -1,5 +1,6 @@
 /* source.c -- what every source shares: evaluation through the type table,
  * name, tip dependence, free; messages, frames, Gauss-Legendre nodes. */
+#define _GNU_SOURCE /* sincos() */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -56,6 +57,67 @@ int somac_source_eval(const somac_source *s, double theta, const double tip[3],
     return SOMAC_FIELD_OK;
 }
 
+int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                          const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                          int *have, char *msg, size_t msglen)
+{
+    int bad = !s || !isfinite(theta) || (s->tip != SOMAC_TIP_NONE && (!tip || !somac__finite3(tip)));
+    for (int i = 0; i < n && !bad; i++)
+        bad = !somac__finite3(p[i]);
+    if (bad || !s->type->eval_dG) { /* one at a time, with its messages */
+        for (int i = 0; i < n; i++) {
+            have[i] = 0;
+            int rc = somac_source_eval_full(s, theta, tip, p[i], &v[i], msg, msglen);
+            if (rc)
+                return rc;
+        }
+        return SOMAC_FIELD_OK;
+    }
+    return s->type->eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
+}
+
+int somac__source_contact_n(const somac_source *s, double theta, const double tip[3], int n,
+                            const double (*p)[3], double r, char *what, size_t len)
+{
+    if (!s || !s->type->contact || !isfinite(theta)
+        || (s->tip != SOMAC_TIP_NONE && (!tip || !somac__finite3(tip))))
+        return 0;
+    for (int i = 0; i < n; i++)
+        if (!somac__finite3(p[i]))
+            return 0;
+    return s->type->contact(s, theta, tip, n, p, r, what, len);
+}
+
+int somac__source_contact(const somac_source *s, double theta, const double tip[3],
+                          const double p[3], double r, char *what, size_t len)
+{
+    return somac__source_contact_n(s, theta, tip, 1, (const double(*)[3])p, r, what, len) != 0;
+}
+
+int somac__parts_contact(somac_source *const *parts, int np, double theta, const double tip[3],
+                         int n, const double (*p)[3], double r, int *part, char *what,
+                         size_t len)
+{
+    int first = 0;
+    for (int k = 0; k < np; k++) {
+        char w[96];
+        int i = somac__source_contact_n(parts[k], theta, tip, first ? first - 1 : n, p, r, w,
+                                        sizeof w);
+        if (i && (!first || i < first)) { /* an earlier point than the parts before */
+            first = i;
+            *part = k + 1;
+            snprintf(what, len, "%s", w);
+        }
+    }
+    return first;
+}
+
+double somac__ring_distance(double rho, double z, double r0, double r1, double z0, double z1)
+{
+    double dr = fmax(fmax(r0 - rho, rho - r1), 0), dz = fmax(fmax(z0 - z, z - z1), 0);
+    return sqrt(dr * dr + dz * dz);
+}
+
 const char *somac_source_name(const somac_source *s)
 {
     return s ? s->type->name : "none";
@@ -80,6 +142,21 @@ void somac__u(double theta, double u[3])
     u[0] = 0;
     u[1] = -sin(theta);
     u[2] = cos(theta);
+}
+
+void somac__frame_theta(double theta, double sign, double Q[3][3], double u[3])
+{
+    double st, ct;
+    sincos(theta, &st, &ct);
+    u[0] = 0;
+    u[1] = -st;
+    u[2] = ct;
+    Q[0][0] = 1;
+    Q[0][1] = Q[0][2] = Q[1][0] = Q[2][0] = 0;
+    Q[1][1] = sign * ct; /* e2 = e3 x x_hat = (0, e3_z, -e3_y) */
+    Q[2][1] = sign * st;
+    Q[1][2] = -sign * st;
+    Q[2][2] = sign * ct;
 }
 
 int somac__frame(const double axis[3], double Q[3][3])
@@ -121,6 +198,25 @@ void somac__frame_in(const double Q[3][3], const double c[3], const double p[3],
 void somac__frame_out(const double Q[3][3], const double Bl[3], const double Gl[3][3],
                       double B[3], double G[3][3])
 {
+    if (Q[0][0] == 1 && Q[0][1] == 0 && Q[0][2] == 0 && Q[1][0] == 0 && Q[2][0] == 0) {
+        /* e1 = x_hat (an axis in the bending plane): a turn of the y-z block */
+        double c = Q[1][1], s = Q[2][1], c2 = Q[1][2], s2 = Q[2][2];
+        double ty1 = c * Gl[1][1] + c2 * Gl[2][1], ty2 = c * Gl[1][2] + c2 * Gl[2][2];
+        double tz1 = s * Gl[1][1] + s2 * Gl[2][1], tz2 = s * Gl[1][2] + s2 * Gl[2][2];
+        B[0] = Bl[0];
+        B[1] = c * Bl[1] + c2 * Bl[2];
+        B[2] = s * Bl[1] + s2 * Bl[2];
+        G[0][0] = Gl[0][0];
+        G[0][1] = c * Gl[0][1] + c2 * Gl[0][2];
+        G[0][2] = s * Gl[0][1] + s2 * Gl[0][2];
+        G[1][0] = c * Gl[1][0] + c2 * Gl[2][0];
+        G[2][0] = s * Gl[1][0] + s2 * Gl[2][0];
+        G[1][1] = ty1 * c + ty2 * c2;
+        G[1][2] = ty1 * s + ty2 * s2;
+        G[2][1] = tz1 * c + tz2 * c2;
+        G[2][2] = tz1 * s + tz2 * s2;
+        return;
+    }
     double T[3][3];
     for (int i = 0; i < 3; i++) {
         B[i] = Q[i][0] * Bl[0] + Q[i][1] * Bl[1] + Q[i][2] * Bl[2];
@@ -153,6 +249,136 @@ void somac__rigid_dtheta(somac_field_value *v, const double p[3], const double c
     double xb[3] = {0, -v->B[2], v->B[1]};           /* x_hat x B */
     for (int i = 0; i < 3; i++)
         v->dB_dtheta[i] = xb[i] - (v->G[i][1] * r[1] + v->G[i][2] * r[2]);
+}
+
+void somac__axi_bg(const somac__axi *j, const double pl[3], double B[3], double G[3][3])
+{
+    double x = pl[0], y = pl[1];
+    B[0] = j->f * x;
+    B[1] = j->f * y;
+    B[2] = j->bz;
+    G[0][0] = j->f + x * x * j->q;
+    G[1][1] = j->f + y * y * j->q;
+    G[0][1] = G[1][0] = x * y * j->q;
+    G[0][2] = G[2][0] = x * j->fz;
+    G[1][2] = G[2][1] = y * j->fz;
+    G[2][2] = -(2 * j->f + j->p2);
+}
+
+/* The form T(u, v, w) of somac__axi (field_impl.h) from xu = X.u, uz = u_z,
+ * uv = (u.v) across the axis, ... */
+static double axi_form(const somac__axi *j, double r2, double xu, double xv, double xw,
+                       double uz, double vz, double wz, double uv, double uw, double vw)
+{
+    return j->q * (xu * vw + xv * uw + xw * uv) + j->r * xu * xv * xw
+           + j->fz * (uz * vw + vz * uw + wz * uv)
+           + j->qz * (uz * xv * xw + vz * xu * xw + wz * xu * xv)
+           - (4 * j->q + r2 * j->r) * (uz * vz * xw + uz * wz * xv + vz * wz * xu)
+           - (2 * j->fz + r2 * j->qz) * uz * vz * wz;
+}
+
+/* World e_y, e_z in the local frame: Y = Q^T e_y (row 1 of Q), Z = row 2. */
+void somac__axi_t4(const somac__axi *j, const double pl[3], const double Q[3][3],
+                   double t4[4])
+{
+    const double *Y = Q[1], *Z = Q[2];
+    double r2 = pl[0] * pl[0] + pl[1] * pl[1];
+    double xy = pl[0] * Y[0] + pl[1] * Y[1], xz = pl[0] * Z[0] + pl[1] * Z[1];
+    double yy = Y[0] * Y[0] + Y[1] * Y[1], yz = Y[0] * Z[0] + Y[1] * Z[1];
+    double zz = Z[0] * Z[0] + Z[1] * Z[1], Yz = Y[2], Zz = Z[2];
+    t4[0] += axi_form(j, r2, xy, xy, xy, Yz, Yz, Yz, yy, yy, yy);
+    t4[1] += axi_form(j, r2, xy, xy, xz, Yz, Yz, Zz, yy, yz, yz);
+    t4[2] += axi_form(j, r2, xy, xz, xz, Yz, Zz, Zz, yz, yz, zz);
+    t4[3] += axi_form(j, r2, xz, xz, xz, Zz, Zz, Zz, zz, zz, zz);
+}
+
+/* The form at X = (0, y) with u, v, w in the y-z plane. */
+void somac__axi_local(const somac__axi *j, double y, double L[4])
+{
+    double r2 = y * y;
+    L[0] += y * (3 * j->q + r2 * j->r);
+    L[1] += j->fz + r2 * j->qz;
+    L[2] -= y * (4 * j->q + r2 * j->r);
+    L[3] -= 2 * j->fz + r2 * j->qz;
+}
+
+/* T(u, v, w) = sum L_{abc} u_a v_b w_c of a symmetric 2-D tensor (a, b, c in
+ * local y, z), at u, v, w = the local images of world e_y, e_z. */
+void somac__t4_rotate(const double L[4], const double Q[3][3], double t4[4])
+{
+    double y1 = Q[1][1], y2 = Q[1][2], z1 = Q[2][1], z2 = Q[2][2];
+    double e[4][3][2] = {{{y1, y2}, {y1, y2}, {y1, y2}}, {{y1, y2}, {y1, y2}, {z1, z2}},
+                         {{y1, y2}, {z1, z2}, {z1, z2}}, {{z1, z2}, {z1, z2}, {z1, z2}}};
+    for (int k = 0; k < 4; k++) {
+        const double *u = e[k][0], *v = e[k][1], *w = e[k][2];
+        t4[k] += L[0] * u[0] * v[0] * w[0]
+                 + L[1] * (u[0] * v[0] * w[1] + u[0] * v[1] * w[0] + u[1] * v[0] * w[0])
+                 + L[2] * (u[0] * v[1] * w[1] + u[1] * v[0] * w[1] + u[1] * v[1] * w[0])
+                 + L[3] * u[1] * v[1] * w[1];
+    }
+}
+
+/* T_ijk = 3 mu0 / (4 pi r^5) [delta_ij m_k + delta_ik m_j + delta_jk m_i
+ *   - 5/r^2 ((m.r)(delta_ij r_k + delta_ik r_j + delta_jk r_i)
+ *            + m_i r_j r_k + m_j r_i r_k + m_k r_i r_j)
+ *   + 35 (m.r) r_i r_j r_k / r^4]   (the derivative of somac__dipole_bg's G). */
+static double dipole_form(const double m[3], const double r[3], const double *u,
+                          const double *v, const double *w)
+{
+    double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    double dot[3][3], mu[3], ru[3];
+    const double *e[3] = {u, v, w};
+    for (int a = 0; a < 3; a++) {
+        mu[a] = m[0] * e[a][0] + m[1] * e[a][1] + m[2] * e[a][2];
+        ru[a] = r[0] * e[a][0] + r[1] * e[a][1] + r[2] * e[a][2];
+        for (int b = 0; b < 3; b++)
+            dot[a][b] = e[a][0] * e[b][0] + e[a][1] * e[b][1] + e[a][2] * e[b][2];
+    }
+    double mr = m[0] * r[0] + m[1] * r[1] + m[2] * r[2];
+    double k = 3 * SOMAC_MU0 / (4 * M_PI * r2 * r2 * sqrt(r2));
+    return k * (dot[0][1] * mu[2] + dot[0][2] * mu[1] + dot[1][2] * mu[0]
+                - 5 / r2 * (mr * (dot[0][1] * ru[2] + dot[0][2] * ru[1] + dot[1][2] * ru[0])
+                            + mu[0] * ru[1] * ru[2] + mu[1] * ru[0] * ru[2] + mu[2] * ru[0] * ru[1])
+                + 35 * mr * ru[0] * ru[1] * ru[2] / (r2 * r2));
+}
+
+void somac__dipole_t4(const double m[3], const double r[3], const double Q[3][3],
+                      double t4[4])
+{
+    const double *Y = Q[1], *Z = Q[2];
+    t4[0] += dipole_form(m, r, Y, Y, Y);
+    t4[1] += dipole_form(m, r, Y, Y, Z);
+    t4[2] += dipole_form(m, r, Y, Z, Z);
+    t4[3] += dipole_form(m, r, Z, Z, Z);
+}
+
+/* G_theta(p) = R G_0(R^T (p - c)) R^T gives, as somac__rigid_dtheta() for B,
+ * dG/dtheta = [x]G - G[x] - T (x_hat x (p - c)); its in-plane block of
+ * [x]G - G[x] is ((-2 G_yz, G_yy - G_zz), (G_yy - G_zz, 2 G_yz)). */
+void somac__dG_fill(const double G[3][3], const double t4[4], const double p[3],
+                    const double *c, int translates, double dG[5][3][3])
+{
+    memset(dG, 0, sizeof(double) * 45);
+    dG[0][1][1] = t4[0];
+    dG[0][1][2] = dG[0][2][1] = dG[1][1][1] = t4[1];
+    dG[0][2][2] = dG[1][1][2] = dG[1][2][1] = t4[2];
+    dG[1][2][2] = t4[3];
+    if (c) {
+        double ry = -(p[2] - c[2]), rz = p[1] - c[1], d = G[1][1] - G[2][2];
+        for (int a = 1; a < 3; a++)
+            for (int b = 1; b < 3; b++)
+                dG[2][a][b] = -(dG[0][a][b] * ry + dG[1][a][b] * rz);
+        dG[2][1][1] -= 2 * G[1][2];
+        dG[2][1][2] += d;
+        dG[2][2][1] += d;
+        dG[2][2][2] += 2 * G[1][2];
+    }
+    if (translates)
+        for (int a = 1; a < 3; a++)
+            for (int b = 1; b < 3; b++) {
+                dG[3][a][b] = -dG[0][a][b];
+                dG[4][a][b] = -dG[1][a][b];
+            }
 }
 
 /* Gauss-Legendre nodes by Newton's method on P_n (Golub-Welsch would need

@@ -1,4 +1,5 @@
 /* sum.c -- superposition of sources: every output is the sum of the parts'. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -25,6 +26,42 @@ static int sum_eval(const somac_source *s, double theta, const double tip[3],
     return SOMAC_FIELD_OK;
 }
 
+/* The parts' dG add, 8 points at a time; none where a part has none. */
+static int sum_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                       const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                       int *have, char *msg, size_t msglen)
+{
+    enum { CH = 8 };
+    const sum_src *g = (const sum_src *)s;
+    for (int i0 = 0; i0 < n; i0 += CH) {
+        int m = n - i0 < CH ? n - i0 : CH;
+        for (int i = i0; i < i0 + m; i++) {
+            memset(&v[i], 0, sizeof v[i]);
+            memset(dG[i], 0, sizeof dG[i]);
+            have[i] = 1;
+        }
+        for (int k = 0; k < g->n; k++) {
+            somac_field_value w[CH];
+            double d[CH][5][3][3];
+            int hv[CH];
+            int rc = somac__source_eval_dG(g->parts[k], theta, tip, m, p + i0, w, d, hv, msg,
+                                           msglen);
+            if (rc)
+                return rc;
+            for (int i = 0; i < m; i++) {
+                somac__value_add(&v[i0 + i], &w[i]);
+                have[i0 + i] &= hv[i];
+                if (hv[i])
+                    for (int a = 0; a < 5; a++)
+                        for (int r = 0; r < 3; r++)
+                            for (int q = 0; q < 3; q++)
+                                dG[i0 + i][a][r][q] += d[i][a][r][q];
+            }
+        }
+    }
+    return SOMAC_FIELD_OK;
+}
+
 static void sum_free(somac_source *s)
 {
     sum_src *g = (sum_src *)s;
@@ -33,7 +70,19 @@ static void sum_free(somac_source *s)
     free(g->parts);
 }
 
-static const somac__source_type sum_type = {"sum", sum_eval, sum_free};
+static int sum_contact(const somac_source *s, double theta, const double tip[3], int n,
+                       const double (*p)[3], double r, char *what, size_t len)
+{
+    const sum_src *g = (const sum_src *)s;
+    char w[96];
+    int k = 0, i = somac__parts_contact(g->parts, g->n, theta, tip, n, p, r, &k, w, sizeof w);
+    if (i)
+        snprintf(what, len, "%s (part %d of the sum, %s)", w, k, somac_source_name(g->parts[k - 1]));
+    return i;
+}
+
+static const somac__source_type sum_type = {"sum", sum_eval, sum_free, sum_eval_dG,
+                                            sum_contact};
 
 int somac_source_sum(somac_source *const *parts, int n, somac_source **out,
                      char *msg, size_t msglen)

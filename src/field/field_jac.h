@@ -1,0 +1,31 @@
+/* field_jac.h -- for the equilibrium's Jacobian (src/model/field_eq.c): a
+ * source's field with the derivatives of its in-plane gradient block, the
+ * third derivatives of the potential that the gradient-force moments need. */
+#ifndef SOMAC_FIELD_JAC_H
+#define SOMAC_FIELD_JAC_H
+
+#include "somac/field.h"
+
+/* As somac_source_eval_full() at the n points p[0..n-1] (one theta, one
+ * tip: what depends on them only is formed once), and dG[i][k][a][b] =
+ * dG_ab/d(k) at p[i] for a, b in {1, 2} (y, z; the x row and column are 0,
+ * not computed) along k = 0: p_y, 1: p_z, 2: theta, 3: tip y, 4: tip z
+ * [T/m^2, T/(m rad)].  have[i] = 1 if dG[i] is filled, 0 if the source has
+ * no analytic dG there (v[i] is still filled).  Returns SOMAC_FIELD_OK or
+ * the first point's error as somac_source_eval_full(). */
+int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
+                          const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                          int *have, char *msg, size_t msglen);
+
+/* Whether a magnet of bounding radius r [m] centred at p [m] meets the
+ * source's conductors or magnet (a coil's wire or winding, the EPM's or a
+ * fixed magnet's volume) for theta and the tip: 1 with what it meets in what
+ * ("inside coil 2's winding", "against coil 1's wire", "against the EPM"),
+ * else 0 (also for a uniform field). */
+int somac__source_contact(const somac_source *s, double theta, const double tip[3],
+                          const double p[3], double r, char *what, size_t len);
+/* The same for n points at once: the first in contact, 1-based, or 0. */
+int somac__source_contact_n(const somac_source *s, double theta, const double tip[3], int n,
+                            const double (*p)[3], double r, char *what, size_t len);
+
+#endif

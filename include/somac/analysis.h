@@ -145,6 +145,8 @@ typedef struct somac_gradient_row {
     double tip_comp, tip_open;    /* tip shift vs uniform [m] */
     double out_of_plane;          /* largest |F_x| on a magnet [N] */
     double dipole_diff;           /* [m]; 0 unless an exact magnet */
+    char reason[200];             /* why, when status != SOMAC_OK (the solve's message,
+                                     e.g. a named contact with a coil's wire); else "" */
 } somac_gradient_row;
 
 int somac_gradient_study(const somac_design *d, int n, const double *gamma,

@@ -239,8 +239,10 @@ int somac_gradient_study(const somac_design *d, int n, const double *gamma,
         memset(r, 0, sizeof *r);
         r->gamma = gamma[g];
         if ((r->status = somac_advance_source(s, gamma[g], 0, c)) != SOMAC_OK
-            || (r->status = somac_advance_source(s, gamma[g], 1, o)) != SOMAC_OK)
+            || (r->status = somac_advance_source(s, gamma[g], 1, o)) != SOMAC_OK) {
+            snprintf(r->reason, sizeof r->reason, "%s", somac_errmsg(s));
             continue;
+        }
         r->ratio = c->gradient_ratio;
         r->sigma = c->adv.sigma;
         r->dmax = c->adv.dmax;
@@ -253,8 +255,10 @@ int somac_gradient_study(const somac_design *d, int n, const double *gamma,
         r->tip_open = o->tip_shift;
         r->out_of_plane = c->out_of_plane;
         if (sd) {
-            if ((r->status = somac_advance_source(sd, gamma[g], 0, dp)) != SOMAC_OK)
+            if ((r->status = somac_advance_source(sd, gamma[g], 0, dp)) != SOMAC_OK) {
+                snprintf(r->reason, sizeof r->reason, "dipole model: %s", somac_errmsg(sd));
                 continue;
+            }
             r->dipole_diff = max_shift(&dp->adv, &c->adv);
         }
     }

@@ -257,12 +257,9 @@ START_TEST(steps_on_test_designs)
 }
 END_TEST
 
-START_TEST(steps_at_random_points)
+/* The context of the random points: N = 32, explicit stiffnesses. */
+static somac *random_context(void)
 {
-    n_cmp = n_fallback = n_ref = 0;
-    worst = worst_ref_s = worst_ref_d = 0.0;
-    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(r, 15);
     somac_design d;
     somac_design_default(&d);
     d.segments = SOMAC_MAX_SEGMENTS;
@@ -272,24 +269,43 @@ START_TEST(steps_at_random_points)
         d.stiffness[i] = 1e-4;
     somac *s = somac_create(&d);
     ck_assert_ptr_nonnull(s);
+    return s;
+}
+
+/* A random problem of a random kind with t springs in context s (stiffnesses
+ * into kb) and a random point x, its angles up to amax / sqrt(t). */
+static somac__problem random_problem(gsl_rng *r, const somac *s, int t, double *kb,
+                                     double amax, double *x)
+{
+    for (int i = 0; i < t; i++)
+        kb[i] = 1e-5 * pow(30.0, gsl_rng_uniform(r));
+    somac__kind kind = (somac__kind)gsl_rng_uniform_int(r, 3);
+    somac__problem p = {.s = s, .kind = kind, .t = t, .kb = kb,
+                        .theta = 2 * M_PI * gsl_rng_uniform(r) - 0.5 * M_PI,
+                        .alpha_fix = M_PI / 2 * gsl_rng_uniform(r),
+                        .gamma = M_PI * gsl_rng_uniform(r),
+                        .target = {0.08 * (gsl_rng_uniform(r) - 0.5),
+                                   0.02 + 0.08 * gsl_rng_uniform(r)}};
+    int n = somac__problem_size(&p);
+    x[0] = 2 * M_PI * gsl_rng_uniform(r) - 0.5 * M_PI;
+    for (int i = kind == SOMAC__FORWARD ? 0 : 1; i < n; i++)
+        x[i] = amax * gsl_rng_uniform(r) / sqrt(t);
+    return p;
+}
+
+START_TEST(steps_at_random_points)
+{
+    n_cmp = n_fallback = n_ref = 0;
+    worst = worst_ref_s = worst_ref_d = 0.0;
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 15);
+    somac *s = random_context();
     for (int k = 0; k < 10000; k++) {
         double kb[SOMAC_MAX_SEGMENTS], x[SOMAC__NMAX];
         int t = 2 + (int)gsl_rng_uniform_int(r, 9);
         if (k % 10 == 0)
             t = 2 + (int)gsl_rng_uniform_int(r, SOMAC_MAX_SEGMENTS - 1);
-        for (int i = 0; i < t; i++)
-            kb[i] = 1e-5 * pow(30.0, gsl_rng_uniform(r));
-        somac__kind kind = (somac__kind)gsl_rng_uniform_int(r, 3);
-        somac__problem p = {.s = s, .kind = kind, .t = t, .kb = kb,
-                            .theta = 2 * M_PI * gsl_rng_uniform(r) - 0.5 * M_PI,
-                            .alpha_fix = M_PI / 2 * gsl_rng_uniform(r),
-                            .gamma = M_PI * gsl_rng_uniform(r),
-                            .target = {0.08 * (gsl_rng_uniform(r) - 0.5),
-                                       0.02 + 0.08 * gsl_rng_uniform(r)}};
-        int n = somac__problem_size(&p);
-        x[0] = 2 * M_PI * gsl_rng_uniform(r) - 0.5 * M_PI;
-        for (int i = kind == SOMAC__FORWARD ? 0 : 1; i < n; i++)
-            x[i] = (M_PI / 2) * gsl_rng_uniform(r) / sqrt(t);
+        somac__problem p = random_problem(r, s, t, kb, M_PI / 2, x);
         compare_at(&p, x);
     }
     gsl_rng_free(r);
@@ -304,6 +320,132 @@ START_TEST(steps_at_random_points)
 }
 END_TEST
 
+/* The state from a converged evaluation (somac__fill_state_chain(), what the
+ * stage solves use) is somac__fill_state()'s bit for bit, at random points of
+ * every kind (DESIGN: the last spring's interaction computed apart), and the
+ * solves that leave such an evaluation leave it at their returned point. */
+static int same_state(const somac_state *a, const somac_state *b)
+{
+    if (a->t != b->t || memcmp(&a->theta, &b->theta, sizeof a->theta)
+        || a->contact[0] != b->contact[0] || a->contact[1] != b->contact[1])
+        return 0;
+    for (int i = 0; i < a->t; i++)
+        if (memcmp(&a->alpha[i], &b->alpha[i], sizeof(double))
+            || memcmp(&a->torque[i], &b->torque[i], sizeof(double)))
+            return 0;
+    for (int i = 0; i <= a->t; i++)
+        if (memcmp(&a->phi[i], &b->phi[i], sizeof(double))
+            || memcmp(a->pos[i], b->pos[i], 2 * sizeof(double)))
+            return 0;
+    return 1;
+}
+
+/* The two fills of the state at x (theta wrapped as the stages store it). */
+static int states_agree(const somac__problem *p, const double *x, const somac__chainout *ch)
+{
+    double theta, alpha[SOMAC__NMAX];
+    somac__unpack(p, x, &theta, alpha);
+    theta = somac_wrap_theta(theta);
+    somac__field f = somac__problem_field(p);
+    somac_state a, b;
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    somac__fill_state(p->s, &f, p->t, theta, alpha, &a);
+    somac__fill_state_chain(p->s, &f, p->t, theta, alpha, ch, &b);
+    return same_state(&a, &b);
+}
+
+START_TEST(state_from_evaluation)
+{
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 16);
+    somac_design d;
+    somac *s = random_context();
+    int filled = 0;
+    for (int k = 0; k < 3000; k++) {
+        double kb[SOMAC_MAX_SEGMENTS], x[SOMAC__NMAX], F[SOMAC__NMAX];
+        int t = 2 + (int)gsl_rng_uniform_int(r, SOMAC_MAX_SEGMENTS - 1);
+        somac__problem p = random_problem(r, s, t, kb, 2.5, x);
+        somac__kind kind = p.kind;
+        somac__chainout ch;
+        somac__jparts jp;
+        ck_assert_int_eq(somac__residual_chain(&p, x, F, &jp, &ch), 0);
+        ck_assert_int_eq(ch.t, t);
+        ck_assert_msg(states_agree(&p, x, &ch), "kind %d, t = %d: states differ", kind, t);
+        filled++;
+    }
+    ck_assert_int_eq(filled, 3000);
+    /* a converged solve: its evaluation is that of the returned point */
+    for (int N = 3; N <= 32; N += 29) {
+        somac_design_default(&d);
+        d.segments = N;
+        d.lumen_distance = fmax(d.lumen_distance,
+                                (N - 2) * (somac_design_spring_length(&d) + d.magnet_length) + 0.03);
+        somac *c = somac_create(&d);
+        double kb[SOMAC_MAX_SEGMENTS];
+        ck_assert_int_eq(somac_kb(c, kb), SOMAC_OK);
+        static somac_advance adv;
+        ck_assert_int_eq(somac_advance_gamma(c, 2.0, &adv), SOMAC_OK);
+        for (int t = 3; t <= N; t++) {
+            somac__problem p = {.s = c, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
+                                .target = {adv.target[0], adv.target[1]}};
+            double x[SOMAC__NMAX] = {adv.state[t - 3].theta, SOMAC__DELTA};
+            memcpy(&x[2], adv.state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
+            somac_stats st;
+            somac__chainout ch;
+            ck_assert_int_eq(somac__solve_chain(&p, x, &st, &ch), SOMAC_OK);
+            ck_assert_int_eq(ch.t, t);
+            ck_assert_msg(states_agree(&p, x, &ch), "N = %d, t = %d: solved state differs", N,
+                          t);
+        }
+        somac_free(c);
+    }
+    gsl_rng_free(r);
+    somac_free(s);
+}
+END_TEST
+
+/* The overlap check against every pair in order (the first (i, j), j >= i + 2,
+ * with hypot below min(d_m, l_m)) on random chains bent hard enough to
+ * curl through themselves. */
+START_TEST(contact_against_all_pairs)
+{
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 17);
+    somac_design d;
+    somac_design_default(&d);
+    d.segments = SOMAC_MAX_SEGMENTS;
+    d.lumen_distance = 0.3;
+    somac *s = somac_create(&d);
+    ck_assert_ptr_nonnull(s);
+    double lim = fmin(d.magnet_diameter, d.magnet_length);
+    int hits = 0;
+    for (int k = 0; k < 4000; k++) {
+        int t = 3 + (int)gsl_rng_uniform_int(r, SOMAC_MAX_SEGMENTS - 2);
+        double alpha[SOMAC_MAX_SEGMENTS];
+        for (int i = 0; i < t; i++)
+            alpha[i] = M_PI * (2.0 * gsl_rng_uniform(r) - 0.6);
+        somac_state st;
+        ck_assert_int_eq(somac_state_eval(s, t, 0.3, alpha, &st), SOMAC_OK);
+        int ci = 0, cj = 0;
+        for (int i = 0; i <= t && !ci; i++)
+            for (int j = i + 2; j <= t; j++)
+                if (hypot(st.pos[i][0] - st.pos[j][0], st.pos[i][1] - st.pos[j][1]) < lim) {
+                    ci = i + 1;
+                    cj = j + 1;
+                    break;
+                }
+        ck_assert_int_eq(st.contact[0], ci);
+        ck_assert_int_eq(st.contact[1], cj);
+        hits += ci != 0;
+    }
+    ck_assert_int_ge(hits, 100); /* the test meets contacts */
+    ck_assert_int_le(hits, 3900); /* and states without */
+    gsl_rng_free(r);
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("solve");
@@ -311,6 +453,8 @@ static Suite *suite(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, steps_on_test_designs);
     tcase_add_test(tc, steps_at_random_points);
+    tcase_add_test(tc, state_from_evaluation);
+    tcase_add_test(tc, contact_against_all_pairs);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -21,6 +21,14 @@
 #define _GNU_SOURCE /* sincos() */
 #include "model_impl.h"
 
+/* The wrap of the alignment angle into [-pi, pi]: remainder() is exact and
+ * returns its argument unchanged when |v| <= pi, so the call is needed only
+ * beyond (the same result bit for bit, without the call). */
+static inline double wrap_pi(double v)
+{
+    return (v <= M_PI && v >= -M_PI) ? v : remainder(v, 2.0 * M_PI);
+}
+
 /* Torque rows n = 1..neq, their Jacobian (neq x (t+1), column 0 = theta)
  * and, when target != NULL, the alignment row. */
 static void full_eval(const somac *s, const somac__field *f, int t, double theta,
@@ -66,7 +74,7 @@ static void full_eval(const somac *s, const somac__field *f, int t, double theta
     if (target) {
         double wy = target[0] - pos[0][0], wz = target[1] - pos[0][1];
         double phw = atan2(-wy, wz);
-        *Fa = remainder(phi[0] - phw, 2.0 * M_PI);
+        *Fa = wrap_pi(phi[0] - phw);
         if (Ja) {
             double iw2 = 1.0 / (wy * wy + wz * wz);
             Ja[0] = 0.0;
@@ -195,6 +203,26 @@ int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
     return SOMAC_OK;
 }
 
+/* |m||B| of the uniform fast path that problem p sees, or 0 (return value) if
+ * its field is general: somac__problem_field() without building the field
+ * (whose gravity term costs a sin and a cos per call).  The test is
+ * somac__field_ctx()'s: a general source, or a non-zero weight. */
+static inline int uniform_mB(const somac__problem *p, double *mB)
+{
+    const somac *s = p->s;
+    if (p->kind == SOMAC__DESIGN) {
+        *mB = s->m * s->d.field;
+        return 1;
+    }
+    const somac_design *d = &s->d;
+    double r = 0.5 * d->magnet_diameter;
+    double w = d->magnet_density * M_PI * r * r * d->magnet_length * d->gravity;
+    if (s->general || w != 0.0)
+        return 0;
+    *mB = s->m * s->Bu;
+    return 1;
+}
+
 /* somac__residual() with the Jacobian by its terms (somac__jparts) instead of
  * the dense n x n matrix: the same loop as full_eval() with the same rounding
  * of F, O(t) work and memory.  Only on the uniform fast path (somac__field
@@ -204,18 +232,27 @@ int somac_equilibrium(const somac *s, int t, double theta, const double *alpha,
 int somac__residual_parts(const somac__problem *p, const double *x, double *F,
                           somac__jparts *jp)
 {
+    return somac__residual_chain(p, x, F, jp, NULL);
+}
+
+int somac__residual_chain(const somac__problem *p, const double *x, double *F,
+                          somac__jparts *jp, somac__chainout *ch)
+{
     const somac *s = p->s;
-    somac__field f = somac__problem_field(p);
-    if (f.general)
+    double mB;
+    if (ch)
+        ch->t = 0;
+    if (!uniform_mB(p, &mB))
         return 1;
-    const double mB = f.mB;
     int t = p->t;
     int align = p->kind == SOMAC__DESIGN || (p->kind == SOMAC__ADVANCE && t >= 3);
     int neq = p->kind == SOMAC__DESIGN ? t - 1 : t;
     const double *kb = p->kb;
     double theta, alpha[SOMAC__NMAX];
-    double phi[SOMAC__NMAX], pos[SOMAC__NMAX][2], dp1[SOMAC__NMAX][2];
-    double cphi[SOMAC__NMAX], sphi[SOMAC__NMAX];
+    double phib[SOMAC__NMAX], posb[SOMAC__NMAX][2], dp1[SOMAC__NMAX][2];
+    double cphi[SOMAC__NMAX], sphi[SOMAC__NMAX], tinb[SOMAC__NMAX], teqb[SOMAC__NMAX];
+    double *phi = ch ? ch->phi : phib, (*pos)[2] = ch ? ch->pos : posb;
+    double *tin = ch ? ch->tin : tinb, *teq = ch ? ch->teq : teqb;
     somac__arc arc[SOMAC__NMAX];
 
     somac__unpack(p, x, &theta, alpha);
@@ -227,9 +264,9 @@ int somac__residual_parts(const somac__problem *p, const double *x, double *F,
     double S = 0.0, bad = 0.0; /* bad: 0 * (sum of everything), NaN if any is not finite */
     for (int n = 0; n < neq; n++) {
         S += mB * (st * cphi[n] - ct * sphi[n]);
-        double dg, tin, teq;
-        somac__interaction_arc(s, &arc[n], &tin, &teq, jp ? &dg : NULL);
-        F[n] = (S + tin + teq) / kb[n] - alpha[n];
+        double dg;
+        somac__interaction_arc(s, &arc[n], &tin[n], &teq[n], jp ? &dg : NULL);
+        F[n] = (S + tin[n] + teq[n]) / kb[n] - alpha[n];
         bad += 0.0 * F[n];
         if (jp) {
             jp->c[n] = mB * (ct * cphi[n] + st * sphi[n]);
@@ -244,7 +281,7 @@ int somac__residual_parts(const somac__problem *p, const double *x, double *F,
     }
     if (align) {
         double wy = p->target[0] - pos[0][0], wz = p->target[1] - pos[0][1];
-        F[neq] = remainder(phi[0] - atan2(-wy, wz), 2.0 * M_PI);
+        F[neq] = wrap_pi(phi[0] - atan2(-wy, wz));
         bad += 0.0 * F[neq];
         if (jp) {
             double iw2 = 1.0 / (wy * wy + wz * wz);
@@ -258,6 +295,10 @@ int somac__residual_parts(const somac__problem *p, const double *x, double *F,
         bad += 0.0 * F[neq];
         if (jp)
             jp->a[0] = jp->a[1] = 1.0;
+    }
+    if (ch) {
+        ch->t = t;
+        ch->ntq = neq;
     }
     return bad == 0.0 ? 0 : -1;
 }

@@ -138,6 +138,22 @@ typedef struct somac__jparts {
  * use somac__residual()). */
 int somac__residual_parts(const somac__problem *p, const double *x, double *F,
                           somac__jparts *jp);
+/* What an evaluation of somac__residual_chain() leaves for the state at x
+ * (somac__fill_state_chain()), so that a converged solve is not evaluated
+ * again: the poses and the interaction torques, with the rounding of
+ * somac__chain() and somac__interaction(). */
+typedef struct somac__chainout {
+    int t;                       /* springs; 0: not filled */
+    int ntq;                     /* springs 1..ntq have tin, teq */
+    double phi[SOMAC__NMAX];     /* magnet 1..t+1 orientation [rad] */
+    double pos[SOMAC__NMAX][2];  /* magnet 1..t+1 centre (y, z) [m] */
+    double tin[SOMAC__NMAX];     /* t_in of spring n [N m] */
+    double teq[SOMAC__NMAX];     /* t_eq of spring n [N m] */
+} somac__chainout;
+/* somac__residual_parts() that also fills ch (if not NULL; ch->t = 0 when
+ * the problem has no structure). */
+int somac__residual_chain(const somac__problem *p, const double *x, double *F,
+                          somac__jparts *jp, somac__chainout *ch);
 /* Bounds of the unknowns. */
 void somac__bounds(const somac__problem *p, double *lo, double *hi);
 /* Largest |F_i| at x, or +inf when non-finite. */
@@ -161,5 +177,11 @@ void somac__fill_torque_src(const somac *s, const somac__field *f, somac_state *
 /* state.c: fill a state from theta and alpha (phi, pos, torque, contact). */
 void somac__fill_state(const somac *s, const somac__field *f, int t, double theta,
                        const double *alpha, somac_state *st);
+/* The same state from the evaluation ch at alpha (ch->t == t; uniform fast
+ * path): bit for bit what somac__fill_state() gives, without evaluating the
+ * chain again. */
+void somac__fill_state_chain(const somac *s, const somac__field *f, int t, double theta,
+                             const double *alpha, const somac__chainout *ch,
+                             somac_state *st);
 
 #endif

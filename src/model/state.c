@@ -2,6 +2,45 @@
  * torque rows of eq. 8 without the spring term) and the overlap check. */
 #include "model_impl.h"
 
+/* st->contact from st->pos: overlapping magnets, the chain has passed through
+ * itself.  The first pair (i, j), j >= i + 2, in the order of i then j whose
+ * centres lie closer than lim = min(d_m, l_m) (by hypot).  The squared
+ * distance (within a few ulp of hypot's square) rules out the far pairs in
+ * one vectorisable pass per i over the centres by coordinate; the few within
+ * lim (1 + 1e-9) are decided by hypot, as before.  A pair with a coordinate
+ * that is not finite is never in contact (its hypot is not below lim). */
+static void contact_check(const somac *s, somac_state *st)
+{
+    int t = st->t;
+    double lim = s->d.magnet_diameter < s->d.magnet_length ? s->d.magnet_diameter
+                                                           : s->d.magnet_length;
+    double lim2 = lim * lim * (1.0 + 1e-9);
+    double y[SOMAC__NMAX], z[SOMAC__NMAX];
+    for (int i = 0; i <= t; i++) {
+        y[i] = st->pos[i][0];
+        z[i] = st->pos[i][1];
+    }
+    st->contact[0] = st->contact[1] = 0;
+    for (int i = 0; i + 2 <= t; i++) {
+        double yi = y[i], zi = z[i];
+        int near = 0;
+        for (int j = i + 2; j <= t; j++) {
+            double dy = yi - y[j], dz = zi - z[j];
+            near |= dy * dy + dz * dz < lim2;
+        }
+        if (!near)
+            continue;
+        for (int j = i + 2; j <= t; j++) {
+            double dy = yi - y[j], dz = zi - z[j];
+            if (dy * dy + dz * dz < lim2 && hypot(dy, dz) < lim) {
+                st->contact[0] = i + 1;
+                st->contact[1] = j + 1;
+                return;
+            }
+        }
+    }
+}
+
 void somac__fill_state(const somac *s, const somac__field *f, int t, double theta,
                        const double *alpha, somac_state *st)
 {
@@ -19,23 +58,37 @@ void somac__fill_state(const somac *s, const somac__field *f, int t, double thet
         somac__interaction(s, alpha[n], &tin, &teq, NULL);
         st->torque[n] = S + tin + teq;
     }
-    /* overlapping magnets: the chain has passed through itself.  The squared
-     * distance (within a few ulp of hypot's square) rules out the far pairs;
-     * the few within lim (1 + 1e-9) are decided by hypot, as before */
-    double lim = fmin(s->d.magnet_diameter, s->d.magnet_length);
-    double lim2 = lim * lim * (1.0 + 1e-9);
-    st->contact[0] = st->contact[1] = 0;
-    for (int i = 0; i <= t && !st->contact[0]; i++)
-        for (int j = i + 2; j <= t; j++) {
-            double dy = st->pos[i][0] - st->pos[j][0], dz = st->pos[i][1] - st->pos[j][1];
-            if (!(dy * dy + dz * dz < lim2) && isfinite(dy) && isfinite(dz))
-                continue;
-            if (hypot(dy, dz) < lim) {
-                st->contact[0] = i + 1;
-                st->contact[1] = j + 1;
-                break;
-            }
+    contact_check(s, st);
+}
+
+void somac__fill_state_chain(const somac *s, const somac__field *f, int t, double theta,
+                             const double *alpha, const somac__chainout *ch,
+                             somac_state *st)
+{
+    st->t = t;
+    st->theta = theta;
+    for (int i = 0; i < t; i++)
+        st->alpha[i] = alpha[i];
+    for (int i = 0; i <= t; i++) {
+        st->phi[i] = ch->phi[i];
+        st->pos[i][0] = ch->pos[i][0];
+        st->pos[i][1] = ch->pos[i][1];
+    }
+    /* the field term as somac__fill_state() has it (theta as stored, which
+     * may differ from the solved one by whole turns) */
+    double S = 0.0;
+    for (int n = 0; n < t; n++) {
+        double tin, teq;
+        S += f->mB * sin(theta - st->phi[n]);
+        if (n < ch->ntq) {
+            tin = ch->tin[n];
+            teq = ch->teq[n];
+        } else {
+            somac__interaction(s, alpha[n], &tin, &teq, NULL);
         }
+        st->torque[n] = S + tin + teq;
+    }
+    contact_check(s, st);
 }
 
 static int check_state_args(somac *s, int t, double theta, const double *alpha)

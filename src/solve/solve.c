@@ -28,16 +28,38 @@ static void clamp(int n, double *x, const double *lo, const double *hi)
 
 int somac__newton_dense = 0;
 
-/* One evaluation and its Jacobian: the parts (structured) or dense J. */
+/* One evaluation and its Jacobian: the parts (structured, with the chain for
+ * the state) or dense J. */
 typedef struct jac {
     somac__jparts jp;
+    somac__chainout ch;
     double J[SOMAC__NMAX * SOMAC__NMAX];
 } jac;
 
 static int eval(const somac__problem *p, int structured, const double *x, double *F,
                 jac *j)
 {
-    return structured ? somac__residual_parts(p, x, F, &j->jp) : somac__residual(p, x, F, j->J);
+    if (structured)
+        return somac__residual_chain(p, x, F, &j->jp, &j->ch);
+    j->ch.t = 0;
+    return somac__residual(p, x, F, j->J);
+}
+
+/* The used part of a chain evaluation. */
+static void copy_chain(somac__chainout *dst, const somac__chainout *src)
+{
+    int t = src->t;
+    dst->t = t;
+    dst->ntq = src->ntq;
+    for (int i = 0; i <= t && t > 0; i++) {
+        dst->phi[i] = src->phi[i];
+        dst->pos[i][0] = src->pos[i][0];
+        dst->pos[i][1] = src->pos[i][1];
+    }
+    for (int i = 0; i < src->ntq && t > 0; i++) {
+        dst->tin[i] = src->tin[i];
+        dst->teq[i] = src->teq[i];
+    }
 }
 
 /* The step dx at x: the O(t) solve, or the dense LU (also where the structured
@@ -56,7 +78,9 @@ static int step(const somac__problem *p, int structured, const double *x, const 
     return somac__dense_solve(n, j->J, F, dx);
 }
 
-static int newton(const somac__problem *p, double *x, somac_stats *st)
+/* Damped Newton from x; on SOMAC_OK with ch != NULL, ch gets the chain of
+ * the last evaluation (at the returned x; ch->t = 0 on the dense path). */
+static int newton(const somac__problem *p, double *x, somac_stats *st, somac__chainout *ch)
 {
     const somac_solver_opts *o = &p->s->opts;
     int n = somac__problem_size(p);
@@ -77,8 +101,11 @@ static int newton(const somac__problem *p, double *x, somac_stats *st)
         return SOMAC_ENOCONV;
     for (int it = 0; it < o->max_iter; it++) {
         st->residual = somac__maxabs(n, F); /* F is evaluated at the current x */
-        if (st->residual <= o->ftol)
+        if (st->residual <= o->ftol) {
+            if (ch)
+                copy_chain(ch, &J->ch);
             return SOMAC_OK;
+        }
         double f2 = somac__sumsq(n, F);
         if (step(p, structured, x, F, J, dx) != 0)
             return SOMAC_ENOCONV;
@@ -96,7 +123,8 @@ static int newton(const somac__problem *p, double *x, somac_stats *st)
             if (lambda < 1e-10)
                 return SOMAC_ENOCONV;
         }
-        memcpy(x, xt, sizeof(double) * (size_t)n);
+        for (int i = 0; i < n; i++)
+            x[i] = xt[i];
         double *tf = F;
         F = Ft;
         Ft = tf;
@@ -105,26 +133,39 @@ static int newton(const somac__problem *p, double *x, somac_stats *st)
         Jt = tj;
     }
     st->residual = somac__maxabs(n, F);
-    return st->residual <= o->ftol ? SOMAC_OK : SOMAC_ENOCONV;
+    if (st->residual > o->ftol)
+        return SOMAC_ENOCONV;
+    if (ch)
+        copy_chain(ch, &J->ch);
+    return SOMAC_OK;
 }
 
 int somac__solve_local(const somac__problem *p, double *x, somac_stats *st)
 {
     *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL, 0, 0.0};
-    if (newton(p, x, st) == SOMAC_OK && somac__check(p, x, st, 0) == SOMAC_OK)
+    if (newton(p, x, st, NULL) == SOMAC_OK && somac__check(p, x, st, 0) == SOMAC_OK)
         return st->status = SOMAC_OK;
     return st->status = SOMAC_ENOCONV;
 }
 
 int somac__solve(const somac__problem *p, double *x, somac_stats *st)
 {
+    return somac__solve_chain(p, x, st, NULL);
+}
+
+int somac__solve_chain(const somac__problem *p, double *x, somac_stats *st,
+                       somac__chainout *ch)
+{
     int n = somac__problem_size(p);
     double x0[SOMAC__NMAX];
-    memcpy(x0, x, sizeof(double) * (size_t)n);
+    for (int i = 0; i < n; i++)
+        x0[i] = x[i];
     *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL, 0, 0.0};
 
-    if (newton(p, x, st) == SOMAC_OK && somac__check(p, x, st, 0) == SOMAC_OK)
+    if (newton(p, x, st, ch) == SOMAC_OK && somac__check(p, x, st, 0) == SOMAC_OK)
         return st->status = SOMAC_OK;
+    if (ch)
+        ch->t = 0; /* the fallback leaves no evaluation */
     if (p->s->opts.fallback) {
         memcpy(x, x0, sizeof(double) * (size_t)n);
         st->method = SOMAC_METHOD_HYBRID;

@@ -8,6 +8,11 @@
 
 /* solve.c: damped, bounded Newton with fallback; x in/out. */
 int somac__solve(const somac__problem *p, double *x, somac_stats *st);
+/* somac__solve() that, when ch != NULL, leaves in ch the evaluation at the
+ * returned x (for somac__fill_state_chain()) if Newton converged on the
+ * structured path; ch->t = 0 otherwise. */
+int somac__solve_chain(const somac__problem *p, double *x, somac_stats *st,
+                       somac__chainout *ch);
 /* Newton only (no fallback), verified. */
 int somac__solve_local(const somac__problem *p, double *x, somac_stats *st);
 /* relax.c: pseudo-transient continuation to a stable equilibrium (FORWARD),

@@ -23,12 +23,13 @@ static void contact_check(const somac *s, somac_state *st)
     st->contact[0] = st->contact[1] = 0;
     for (int i = 0; i + 2 <= t; i++) {
         double yi = y[i], zi = z[i];
-        int near = 0;
+        double near = 0.0; /* pairs within lim2 (a count: exact in any order) */
+#pragma omp simd reduction(+ : near)
         for (int j = i + 2; j <= t; j++) {
             double dy = yi - y[j], dz = zi - z[j];
-            near |= dy * dy + dz * dz < lim2;
+            near += dy * dy + dz * dz < lim2 ? 1.0 : 0.0;
         }
-        if (!near)
+        if (near == 0.0)
             continue;
         for (int j = i + 2; j <= t; j++) {
             double dy = yi - y[j], dz = zi - z[j];

@@ -212,3 +212,8 @@ target_sources(somac PRIVATE cli/cmd/navigate.c cli/write/png.c)
 # Simulated navigation timings (issue 11).
 add_executable(somac_bench_nav bench/bench_nav.c)
 target_link_libraries(somac_bench_nav PRIVATE somac_static)
+# The scalar solve (issue 15): sqrt without errno so that the interaction
+# loop over springs vectorises; no result changes (no -ffast-math).
+set_source_files_properties(src/model/equilibrium.c src/model/magnet.c src/model/chain.c
+  src/model/state.c src/solve/solve.c src/solve/structured.c
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

@@ -7,36 +7,17 @@
  */
 #define _GNU_SOURCE /* sincos() */
 #include "model_impl.h"
+#include "arc_math.h"
 
-/* r_d(a) and its derivative from sin a, cos a.  With f1 = (1 - cos a)/a and
- * f2 = sin(a)/a, r_n (1 - cos a) = l_s f1 and r_n sin a = l_s f2; near a = 0
- * the closed forms divide by zero or cancel, so a series is used there. */
+/* r_d(a) and its derivative (arc_math.h) with the sine and cosine. */
 void somac__arc_eval(const somac *s, double a, somac__arc *arc)
 {
-    double sa, ca, f1, df1, f2, df2;
+    double sa, ca;
     sincos(a, &sa, &ca);
-    if (fabs(a) < 1e-2) {
-        double a2 = a * a;
-        f1 = a * (0.5 - a2 / 24.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
-        df1 = 0.5 - a2 / 8.0 + a2 * a2 / 144.0 - a2 * a2 * a2 / 5760.0;
-        f2 = 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0));
-        df2 = a * (-1.0 / 3.0 + a2 / 30.0 - a2 * a2 / 840.0);
-    } else {
-        /* 1 - cos a = sin^2 a / (1 + cos a) has no cancellation for cos a > 0 */
-        double omc = ca > 0.0 ? sa * sa / (1.0 + ca) : 1.0 - ca;
-        f1 = omc / a;
-        f2 = sa / a;
-        df1 = (sa - f1) / a;
-        df2 = (ca - f2) / a;
-    }
-    double h = s->h, ls = s->ls;
     arc->a = a;
     arc->sa = sa;
     arc->ca = ca;
-    arc->r[0] = -ls * f1 - h * sa;        /* eq. (1), y */
-    arc->r[1] = h * (1.0 + ca) + ls * f2; /* eq. (1), z */
-    arc->dr[0] = -ls * df1 - h * ca;
-    arc->dr[1] = -h * sa + ls * df2;
+    somac__arc_math(s->h, s->ls, a, sa, ca, arc->r, arc->dr);
 }
 
 void somac__offset(const somac *s, double a, double r[2], double dr[2])

@@ -20,6 +20,7 @@
  */
 #define _GNU_SOURCE /* sincos() */
 #include "model_impl.h"
+#include "arc_math.h"
 
 /* The wrap of the alignment angle into [-pi, pi]: remainder() is exact and
  * returns its argument unchanged when |v| <= pi, so the call is needed only
@@ -248,32 +249,55 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
     int align = p->kind == SOMAC__DESIGN || (p->kind == SOMAC__ADVANCE && t >= 3);
     int neq = p->kind == SOMAC__DESIGN ? t - 1 : t;
     const double *kb = p->kb;
+    const double K = s->kdip, h = s->h, ls = s->ls;
     double theta, alpha[SOMAC__NMAX];
     double phib[SOMAC__NMAX], posb[SOMAC__NMAX][2], dp1[SOMAC__NMAX][2];
     double cphi[SOMAC__NMAX], sphi[SOMAC__NMAX], tinb[SOMAC__NMAX], teqb[SOMAC__NMAX];
+    double fs[SOMAC__NMAX], dg[SOMAC__NMAX];
     double *phi = ch ? ch->phi : phib, (*pos)[2] = ch ? ch->pos : posb;
     double *tin = ch ? ch->tin : tinb, *teq = ch ? ch->teq : teqb;
+    somac__jparts jbuf, *jq = jp ? jp : &jbuf;
     somac__arc arc[SOMAC__NMAX];
+    /* the arcs again by component, for the loop over springs below */
+    double sa[SOMAC__NMAX], ca[SOMAC__NMAX], ry[SOMAC__NMAX], rz[SOMAC__NMAX];
+    double dry[SOMAC__NMAX], drz[SOMAC__NMAX];
 
     somac__unpack(p, x, &theta, alpha);
-    for (int i = 0; i < t; i++)
-        somac__arc_eval(s, alpha[i], &arc[i]);
+    for (int i = 0; i < t; i++) { /* somac__arc_eval(), inline */
+        double a = alpha[i];
+        sincos(a, &sa[i], &ca[i]);
+        arc[i].a = a;
+        arc[i].sa = sa[i];
+        arc[i].ca = ca[i];
+        somac__arc_math(h, ls, a, sa[i], ca[i], arc[i].r, arc[i].dr);
+        ry[i] = arc[i].r[0];
+        rz[i] = arc[i].r[1];
+        dry[i] = arc[i].dr[0];
+        drz[i] = arc[i].dr[1];
+    }
     somac__chain_arcs(t, arc, phi, cphi, sphi, pos, (align && jp) ? dp1 : NULL);
     double st, ct;
     sincos(theta, &st, &ct);
-    double S = 0.0, bad = 0.0; /* bad: 0 * (sum of everything), NaN if any is not finite */
+    /* the interaction and field terms of every spring side by side, then the
+     * field torques summed from the tip in order, as full_eval() */
+    const double *c_ = cphi, *s_ = sphi;
+#pragma omp simd
     for (int n = 0; n < neq; n++) {
-        S += mB * (st * cphi[n] - ct * sphi[n]);
-        double dg;
-        somac__interaction_arc(s, &arc[n], &tin[n], &teq[n], jp ? &dg : NULL);
+        somac__interaction_math(K, h, sa[n], ca[n], ry[n], rz[n], dry[n], drz[n], &tin[n],
+                                &teq[n], 1, &dg[n]);
+        fs[n] = mB * (st * c_[n] - ct * s_[n]);
+        jq->c[n] = mB * (ct * c_[n] + st * s_[n]);
+    }
+    double S = 0.0;
+    for (int n = 0; n < neq; n++) {
+        S += fs[n];
         F[n] = (S + tin[n] + teq[n]) / kb[n] - alpha[n];
-        bad += 0.0 * F[n];
-        if (jp) {
-            jp->c[n] = mB * (ct * cphi[n] + st * sphi[n]);
-            jp->e[n] = dg - kb[n];
-            jp->kb[n] = kb[n];
-            bad += 0.0 * (jp->c[n] + jp->e[n]);
-        }
+    }
+    double bad = 0.0; /* 0 * (sum of everything), NaN if any is not finite */
+    for (int n = 0; n < neq; n++) {
+        jq->e[n] = dg[n] - kb[n];
+        jq->kb[n] = kb[n];
+        bad += 0.0 * F[n] + 0.0 * (jq->c[n] + jq->e[n]);
     }
     if (jp) {
         jp->m = neq;

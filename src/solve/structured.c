@@ -25,20 +25,17 @@ static inline double absd(double v)
 }
 
 /* T u = u and T v = v in place (v only if nv), T given by its diagonals dl
- * (sub), d, du (super), overwritten: Gaussian elimination with partial
- * pivoting (LAPACK's dgtsv scheme, one reciprocal per pivot), both
- * right-hand sides carried along.  -1 if a pivot is below SOMAC__PIVOT_TOL
- * times the largest row sum of T (or NaN). */
-static int tri_solve(int m, double *dl, double *d, double *du, double *u, double *v, int nv)
+ * (sub), d, du (super), overwritten, and tnorm, its largest row sum:
+ * Gaussian elimination with partial pivoting (LAPACK's dgtsv scheme, one
+ * reciprocal per pivot), both right-hand sides carried along.  -1 if a pivot
+ * is below SOMAC__PIVOT_TOL times tnorm (or NaN). */
+static int tri_solve(int m, double *dl, double *d, double *du, double *u, double *v, int nv,
+                     double tnorm)
 {
-    double du2[SOMAC__NMAX], iw[SOMAC__NMAX], tnorm = 0.0;
-    for (int i = 0; i < m; i++) {
-        double rs = absd(d[i]) + (i ? absd(dl[i - 1]) : 0.0) + (i + 1 < m ? absd(du[i]) : 0.0);
-        tnorm = rs > tnorm ? rs : tnorm;
-        du2[i] = 0.0;
-    }
+    double du2[SOMAC__NMAX], iw[SOMAC__NMAX];
     double tol = SOMAC__PIVOT_TOL * tnorm;
     for (int i = 0; i < m - 1; i++) {
+        du2[i] = 0.0;
         if (absd(d[i]) >= absd(dl[i])) {
             if (!(absd(d[i]) > tol))
                 return -1;
@@ -70,9 +67,14 @@ static int tri_solve(int m, double *dl, double *d, double *du, double *u, double
     if (!(absd(d[m - 1]) > tol))
         return -1;
     iw[m - 1] = 1.0 / d[m - 1];
-    double x1 = 0.0, x2 = 0.0, y1 = 0.0, y2 = 0.0;
-    for (int i = m - 1; i >= 0; i--) {
-        double a1 = i + 1 < m ? du[i] : 0.0;
+    /* the last row (no super-diagonal: u * iw, what the general row gives
+     * with zero terms), then the rest (a1 = du[i]) */
+    double x1 = u[m - 1] * iw[m - 1], y1 = v[m - 1] * iw[m - 1], x2 = 0.0, y2 = 0.0;
+    u[m - 1] = x1;
+    if (nv)
+        v[m - 1] = y1;
+    for (int i = m - 2; i >= 0; i--) {
+        double a1 = du[i];
         double x = (u[i] - a1 * x1 - du2[i] * x2) * iw[i];
         u[i] = x;
         x2 = x1;
@@ -87,62 +89,55 @@ static int tri_solve(int m, double *dl, double *d, double *du, double *u, double
     return 0;
 }
 
-/* From u = T^-1 g, v = T^-1 c and the extra row's right-hand side f: the
- * step (dth, dalpha); dth = 0 when not bordered.  -1 on a small border. */
-static int border(const somac__jparts *jp, const double *u, const double *v, double f,
-                  double *dth, double *da)
-{
-    int m = jp->m;
-    double t = 0.0;
-    if (jp->bordered) {
-        double bu = 0.0, bv = 0.0, bvabs = 0.0, ap = 0.0;
-        for (int i = 0; i < m; i++) {
-            double b = jp->a[i] - ap;
-            ap = jp->a[i];
-            bu += b * u[i];
-            bv += b * v[i];
-            bvabs += absd(b * v[i]);
-        }
-        if (!(absd(bv) > SOMAC__BORDER_TOL * bvabs))
-            return -1;
-        t = (bu - f) / bv;
-    }
-    double yn = 0.0;
-    for (int i = m - 1; i >= 0; i--) {
-        double y = u[i] - t * v[i];
-        da[i] = y - yn;
-        yn = y;
-    }
-    *dth = t;
-    return 0;
-}
-
 int somac__structured_step(const somac__jparts *jp, const double *F, double *dx)
 {
     int m = jp->m, b = jp->bordered;
     double dl[SOMAC__NMAX], d[SOMAC__NMAX], du[SOMAC__NMAX];
-    double u[SOMAC__NMAX], v[SOMAC__NMAX], da[SOMAC__NMAX], dth;
+    double u[SOMAC__NMAX], v[SOMAC__NMAX];
     const double *e = jp->e, *c = jp->c;
 
-    double rp = 0.0;
+    /* T, its right-hand sides and its largest row sum |d_i| + |e_i-1| + |e_i| */
+    double rp = 0.0, ep = 0.0, aep = 0.0, tnorm = 0.0;
     for (int i = 0; i < m; i++) {
         double r = -jp->kb[i] * F[i];
-        d[i] = e[i] + (i ? e[i - 1] : 0.0) - c[i];
+        d[i] = e[i] + ep - c[i];
         du[i] = dl[i] = -e[i]; /* T_{i,i+1} = T_{i+1,i} = -e_i */
         u[i] = r - rp;
         v[i] = c[i];
+        double ae = absd(e[i]);
+        double rs = absd(d[i]) + aep + (i + 1 < m ? ae : 0.0);
+        tnorm = rs > tnorm ? rs : tnorm;
         rp = r;
+        ep = e[i];
+        aep = ae;
     }
-    if (tri_solve(m, dl, d, du, u, v, b) != 0)
+    if (tri_solve(m, dl, d, du, u, v, b, tnorm) != 0)
         return -1;
-    if (border(jp, u, v, b ? -F[m] : 0.0, &dth, da) != 0)
-        return -1;
+    /* the border: dth = (b.u + F_x) / (b.v), b_i = a_i - a_i-1 */
+    double th = 0.0;
+    if (b) {
+        double bu = 0.0, bv = 0.0, bvabs = 0.0, ap = 0.0;
+        for (int i = 0; i < m; i++) {
+            double bi = jp->a[i] - ap;
+            ap = jp->a[i];
+            bu += bi * u[i];
+            bv += bi * v[i];
+            bvabs += absd(bi * v[i]);
+        }
+        if (!(absd(bv) > SOMAC__BORDER_TOL * bvabs))
+            return -1;
+        th = (bu - -F[m]) / bv;
+    }
+    /* y = u - dth v and dalpha_i = y_i - y_i+1, into dx; NaN anywhere: -1 */
+    double yn = 0.0, bad = 0.0;
+    for (int i = m - 1; i >= 0; i--) {
+        double y = u[i] - th * v[i];
+        bad += 0.0 * (dx[b + i] = y - yn);
+        yn = y;
+    }
     /* (one step of iterative refinement in the original variables was tried:
      * it left the agreement with the dense LU unchanged, test_solve) */
-    double bad = 0.0;
     if (b)
-        bad = 0.0 * (dx[0] = dth);
-    for (int i = 0; i < m; i++)
-        bad += 0.0 * (dx[b + i] = da[i]);
+        bad += 0.0 * (dx[0] = th);
     return bad == 0.0 ? 0 : -1;
 }

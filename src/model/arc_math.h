@@ -1,0 +1,80 @@
+/* arc_math.h -- private to src/model/: the arithmetic of one spring's offset
+ * (eq. 1) and of the neighbour interaction (eqs. 4-7) from the sine and
+ * cosine of its angle, as inline functions.  chain.c and magnet.c build their
+ * functions on them, and equilibrium.c runs them in its own loops (the
+ * interaction side by side over the springs), so that every path evaluates
+ * the same expressions in the same order and rounds alike. */
+#ifndef SOMAC_ARC_MATH_H
+#define SOMAC_ARC_MATH_H
+
+#include <math.h>
+
+/* r_d(a) of eq. (1) and its derivative from a, sin a, cos a; h = l_m / 2 and
+ * ls = l_s [m].  With f1 = (1 - cos a)/a and f2 = sin(a)/a, r_n (1 - cos a) =
+ * l_s f1 and r_n sin a = l_s f2; near a = 0 the closed forms divide by zero
+ * or cancel, so a series is used there. */
+static inline void somac__arc_math(double h, double ls, double a, double sa, double ca,
+                                   double r[2], double dr[2])
+{
+    double f1, df1, f2, df2;
+    if (fabs(a) < 1e-2) {
+        double a2 = a * a;
+        f1 = a * (0.5 - a2 / 24.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
+        df1 = 0.5 - a2 / 8.0 + a2 * a2 / 144.0 - a2 * a2 * a2 / 5760.0;
+        f2 = 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0));
+        df2 = a * (-1.0 / 3.0 + a2 / 30.0 - a2 * a2 / 840.0);
+    } else {
+        /* 1 - cos a = sin^2 a / (1 + cos a) has no cancellation for cos a > 0 */
+        double omc = ca > 0.0 ? sa * sa / (1.0 + ca) : 1.0 - ca;
+        f1 = omc / a;
+        f2 = sa / a;
+        df1 = (sa - f1) / a;
+        df2 = (ca - f2) / a;
+    }
+    r[0] = -ls * f1 - h * sa;        /* eq. (1), y */
+    r[1] = h * (1.0 + ca) + ls * f2; /* eq. (1), z */
+    dr[0] = -ls * df1 - h * ca;
+    dr[1] = -h * sa + ls * df2;
+}
+
+/* Neighbour interaction on magnet n at bending angle a, in the frame of magnet
+ * n+1 (whose moment is |m| z).  With r = r_d,n(a) = (ry, rz) (eq. 1), its
+ * derivative (dry, drz), n2 = z_n = (-sin a, cos a), P = n2.r, Q = n2 x r,
+ * rho = |r| and K = mu0 |m|^2 / (4 pi):
+ *   t_in = m_n x B_{n+1}            = K [3 r_z Q / rho^5 + sin a / rho^3]
+ *   t_eq = (l_m/2) z_n x f_in,n     = 3 K h [(P n2_y + n2_z Q) / rho^5
+ *                                             - 5 r_z P Q / rho^7]
+ * (eq. 7 with s_2n - r_d,n = -(l_m/2) z_n).  *dg = d(t_in + t_eq)/da if
+ * want_dg. */
+static inline void somac__interaction_math(double K, double h, double sa, double ca,
+                                           double ry, double rz, double dry, double drz,
+                                           double *t_in, double *t_eq, int want_dg,
+                                           double *dg)
+{
+    double ny = -sa, nz = ca, dny = -ca, dnz = -sa;
+    double P = ny * ry + nz * rz;
+    double Q = ny * rz - nz * ry;
+    double dP = dny * ry + ny * dry + dnz * rz + nz * drz;
+    double dQ = dny * rz + ny * drz - dnz * ry - nz * dry;
+    double i2 = 1.0 / (ry * ry + rz * rz); /* 1/rho^2 */
+    double D = ry * dry + rz * drz;        /* rho rho' */
+    double i3 = i2 * sqrt(i2), i5 = i3 * i2, i7 = i5 * i2, i9 = i7 * i2;
+
+    double tin = K * (3.0 * rz * Q * i5 + sa * i3);
+    double A = P * ny + nz * Q;
+    double C = rz * P * Q;
+    double teq = 3.0 * K * h * (A * i5 - 5.0 * C * i7);
+    *t_in = tin;
+    *t_eq = teq;
+    if (want_dg) {
+        double dtin = K * (3.0 * (drz * Q + rz * dQ) * i5 - 15.0 * rz * Q * D * i7
+                           + ca * i3 - 3.0 * sa * D * i5);
+        double dA = dP * ny + P * dny + dnz * Q + nz * dQ;
+        double dC = drz * P * Q + rz * dP * Q + rz * P * dQ;
+        double dteq = 3.0 * K * h * (dA * i5 - 5.0 * A * D * i7
+                                     - 5.0 * dC * i7 + 35.0 * C * D * i9);
+        *dg = dtin + dteq;
+    }
+}
+
+#endif

@@ -236,6 +236,12 @@ int somac__residual_parts(const somac__problem *p, const double *x, double *F,
     return somac__residual_chain(p, x, F, jp, NULL);
 }
 
+/* (compiled for SSE2 and AVX2, the CPU's best chosen at load time: the loop
+ * over springs runs 2 or 4 springs per instruction; the same operations on
+ * each, so the same rounding) */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("default", "avx2")))
+#endif
 int somac__residual_chain(const somac__problem *p, const double *x, double *F,
                           somac__jparts *jp, somac__chainout *ch)
 {

@@ -19,9 +19,11 @@
 #include "solve_impl.h"
 
 
+/* |v| for the pivot and cancellation tests (fabs: one and-mask; only
+ * compared, so the sign of a zero does not matter) */
 static inline double absd(double v)
 {
-    return v < 0.0 ? -v : v;
+    return fabs(v);
 }
 
 /* T u = u and T v = v in place (v only if nv), T given by its diagonals dl

@@ -2,44 +2,60 @@
  * torque rows of eq. 8 without the spring term) and the overlap check. */
 #include "model_impl.h"
 
+/* Whether any pair (i, i + k), k >= 2, of the t + 1 centres (y, z) lies
+ * within lim2 in squared distance: by index distance k, in blocks of 4 pairs
+ * (2 or 4 per instruction; y and z hold NaN from t + 1 on, which is never
+ * near).  The count of such pairs is exact in any order; a coordinate that is
+ * not finite adds nothing. */
+#define NEAR_PAD 4
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("default", "avx2")))
+#endif
+static int any_near(int t, const double *y, const double *z, double lim2)
+{
+    double near[NEAR_PAD] = {0.0, 0.0, 0.0, 0.0};
+    for (int k = 2; k <= t; k++)
+        for (int i = 0; i <= t - k; i += NEAR_PAD)
+            for (int q = 0; q < NEAR_PAD; q++) {
+                double dy = y[i + q] - y[i + q + k], dz = z[i + q] - z[i + q + k];
+                near[q] += dy * dy + dz * dz < lim2 ? 1.0 : 0.0;
+            }
+    return near[0] + near[1] + near[2] + near[3] != 0.0;
+}
+
 /* st->contact from st->pos: overlapping magnets, the chain has passed through
  * itself.  The first pair (i, j), j >= i + 2, in the order of i then j whose
  * centres lie closer than lim = min(d_m, l_m) (by hypot).  The squared
- * distance (within a few ulp of hypot's square) rules out the far pairs in
- * one vectorisable pass per i over the centres by coordinate; the few within
- * lim (1 + 1e-9) are decided by hypot, as before.  A pair with a coordinate
- * that is not finite is never in contact (its hypot is not below lim). */
+ * distance (within a few ulp of hypot's square) rules out the far pairs, all
+ * of them at once in any_near() (the common case: no pair near); the few
+ * within lim (1 + 1e-9) are decided by hypot, as before.  A pair with a
+ * coordinate that is not finite is never in contact (its hypot is not below
+ * lim). */
 static void contact_check(const somac *s, somac_state *st)
 {
     int t = st->t;
     double lim = s->d.magnet_diameter < s->d.magnet_length ? s->d.magnet_diameter
                                                            : s->d.magnet_length;
     double lim2 = lim * lim * (1.0 + 1e-9);
-    double y[SOMAC__NMAX], z[SOMAC__NMAX];
+    double y[SOMAC__NMAX + 2 * NEAR_PAD], z[SOMAC__NMAX + 2 * NEAR_PAD];
     for (int i = 0; i <= t; i++) {
         y[i] = st->pos[i][0];
         z[i] = st->pos[i][1];
     }
+    for (int i = t + 1; i < t + 1 + 2 * NEAR_PAD; i++)
+        y[i] = z[i] = NAN;
     st->contact[0] = st->contact[1] = 0;
-    for (int i = 0; i + 2 <= t; i++) {
-        double yi = y[i], zi = z[i];
-        double near = 0.0; /* pairs within lim2 (a count: exact in any order) */
-#pragma omp simd reduction(+ : near)
+    if (!any_near(t, y, z, lim2))
+        return;
+    for (int i = 0; i + 2 <= t; i++)
         for (int j = i + 2; j <= t; j++) {
-            double dy = yi - y[j], dz = zi - z[j];
-            near += dy * dy + dz * dz < lim2 ? 1.0 : 0.0;
-        }
-        if (near == 0.0)
-            continue;
-        for (int j = i + 2; j <= t; j++) {
-            double dy = yi - y[j], dz = zi - z[j];
+            double dy = y[i] - y[j], dz = z[i] - z[j];
             if (dy * dy + dz * dz < lim2 && hypot(dy, dz) < lim) {
                 st->contact[0] = i + 1;
                 st->contact[1] = j + 1;
                 return;
             }
         }
-    }
 }
 
 void somac__fill_state(const somac *s, const somac__field *f, int t, double theta,

@@ -6,9 +6,15 @@
  * already be that of x (Newton's last evaluation is at its returned point). */
 int somac__check(const somac__problem *p, const double *x, somac_stats *st, int fresh)
 {
-    int n = somac__problem_size(p);
     double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
     somac__bounds(p, lo, hi);
+    return somac__check_in(p, x, st, fresh, lo, hi);
+}
+
+int somac__check_in(const somac__problem *p, const double *x, somac_stats *st, int fresh,
+                    const double *lo, const double *hi)
+{
+    int n = somac__problem_size(p);
     if (fresh) {
         st->evaluations++;
         st->residual = somac__residual_norm(p, x);

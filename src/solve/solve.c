@@ -62,6 +62,20 @@ static void copy_chain(somac__chainout *dst, const somac__chainout *src)
     }
 }
 
+/* max |F_i| (returned, NaN ignored as somac__maxabs()) and sum F_i^2 in
+ * *f2, in one pass */
+static inline double maxabs_sumsq(int n, const double *F, double *f2)
+{
+    double m = 0.0, q = 0.0;
+    for (int i = 0; i < n; i++) {
+        double a = fabs(F[i]);
+        m = a > m ? a : m;
+        q += F[i] * F[i];
+    }
+    *f2 = q;
+    return m;
+}
+
 /* The step dx at x: the O(t) solve, or the dense LU (also where the structured
  * solve meets a small pivot; the dense Jacobian is then evaluated at x). */
 static int step(const somac__problem *p, int structured, const double *x, const double *F,
@@ -80,18 +94,17 @@ static int step(const somac__problem *p, int structured, const double *x, const 
 
 /* Damped Newton from x; on SOMAC_OK with ch != NULL, ch gets the chain of
  * the last evaluation (at the returned x; ch->t = 0 on the dense path). */
-static int newton(const somac__problem *p, double *x, somac_stats *st, somac__chainout *ch)
+static int newton(const somac__problem *p, double *x, somac_stats *st, somac__chainout *ch,
+                  const double *lo, const double *hi)
 {
     const somac_solver_opts *o = &p->s->opts;
     int n = somac__problem_size(p);
-    double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
     double Fbuf[2][SOMAC__NMAX], dx[SOMAC__NMAX], xt[SOMAC__NMAX];
     jac jbuf[2];
     double *F = Fbuf[0], *Ft = Fbuf[1];
     jac *J = &jbuf[0], *Jt = &jbuf[1];
     int structured = !p->dense && !somac__newton_dense;
 
-    somac__bounds(p, lo, hi);
     clamp(n, x, lo, hi);
     st->evaluations++;
     int rc = eval(p, structured, x, F, J);
@@ -100,13 +113,13 @@ static int newton(const somac__problem *p, double *x, somac_stats *st, somac__ch
     if (rc != 0)
         return SOMAC_ENOCONV;
     for (int it = 0; it < o->max_iter; it++) {
-        st->residual = somac__maxabs(n, F); /* F is evaluated at the current x */
+        double f2;
+        st->residual = maxabs_sumsq(n, F, &f2); /* F is evaluated at the current x */
         if (st->residual <= o->ftol) {
             if (ch)
                 copy_chain(ch, &J->ch);
             return SOMAC_OK;
         }
-        double f2 = somac__sumsq(n, F);
         if (step(p, structured, x, F, J, dx) != 0)
             return SOMAC_ENOCONV;
         st->iterations++;
@@ -142,8 +155,11 @@ static int newton(const somac__problem *p, double *x, somac_stats *st, somac__ch
 
 int somac__solve_local(const somac__problem *p, double *x, somac_stats *st)
 {
+    double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
+    somac__bounds(p, lo, hi);
     *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL, 0, 0.0};
-    if (newton(p, x, st, NULL) == SOMAC_OK && somac__check(p, x, st, 0) == SOMAC_OK)
+    if (newton(p, x, st, NULL, lo, hi) == SOMAC_OK
+        && somac__check_in(p, x, st, 0, lo, hi) == SOMAC_OK)
         return st->status = SOMAC_OK;
     return st->status = SOMAC_ENOCONV;
 }
@@ -160,9 +176,12 @@ int somac__solve_chain(const somac__problem *p, double *x, somac_stats *st,
     double x0[SOMAC__NMAX];
     for (int i = 0; i < n; i++)
         x0[i] = x[i];
+    double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
+    somac__bounds(p, lo, hi);
     *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL, 0, 0.0};
 
-    if (newton(p, x, st, ch) == SOMAC_OK && somac__check(p, x, st, 0) == SOMAC_OK)
+    if (newton(p, x, st, ch, lo, hi) == SOMAC_OK
+        && somac__check_in(p, x, st, 0, lo, hi) == SOMAC_OK)
         return st->status = SOMAC_OK;
     if (ch)
         ch->t = 0; /* the fallback leaves no evaluation */

@@ -49,6 +49,9 @@ static inline double somac__maxabs(int n, const double *F)
 /* check.c: the final test of a solve: finite, inside the bounds, residual
  * below tolerance (fresh != 0: the residual is evaluated again at x). */
 int somac__check(const somac__problem *p, const double *x, somac_stats *st, int fresh);
+/* somac__check() with the bounds of p given (somac__bounds()). */
+int somac__check_in(const somac__problem *p, const double *x, somac_stats *st, int fresh,
+                    const double *lo, const double *hi);
 
 /* structured.c (and its lane-parallel copy in batch.c): the dense LU takes
  * over below these */

@@ -262,7 +262,6 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
     double fs[SOMAC__NMAX], dg[SOMAC__NMAX];
     double *phi = ch ? ch->phi : phib, (*pos)[2] = ch ? ch->pos : posb;
     double *tin = ch ? ch->tin : tinb, *teq = ch ? ch->teq : teqb;
-    somac__jparts jbuf, *jq = jp ? jp : &jbuf;
     somac__arc arc[SOMAC__NMAX];
     /* the arcs again by component, for the loop over springs below */
     double sa[SOMAC__NMAX], ca[SOMAC__NMAX], ry[SOMAC__NMAX], rz[SOMAC__NMAX];
@@ -287,12 +286,21 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
     /* the interaction and field terms of every spring side by side, then the
      * field torques summed from the tip in order, as full_eval() */
     const double *c_ = cphi, *s_ = sphi;
+    if (jp) {
 #pragma omp simd
-    for (int n = 0; n < neq; n++) {
-        somac__interaction_math(K, h, sa[n], ca[n], ry[n], rz[n], dry[n], drz[n], &tin[n],
-                                &teq[n], 1, &dg[n]);
-        fs[n] = mB * (st * c_[n] - ct * s_[n]);
-        jq->c[n] = mB * (ct * c_[n] + st * s_[n]);
+        for (int n = 0; n < neq; n++) {
+            somac__interaction_math(K, h, sa[n], ca[n], ry[n], rz[n], dry[n], drz[n], &tin[n],
+                                    &teq[n], 1, &dg[n]);
+            fs[n] = mB * (st * c_[n] - ct * s_[n]);
+            jp->c[n] = mB * (ct * c_[n] + st * s_[n]);
+        }
+    } else { /* F alone: no derivatives */
+#pragma omp simd
+        for (int n = 0; n < neq; n++) {
+            somac__interaction_math(K, h, sa[n], ca[n], ry[n], rz[n], dry[n], drz[n], &tin[n],
+                                    &teq[n], 0, &dg[n]);
+            fs[n] = mB * (st * c_[n] - ct * s_[n]);
+        }
     }
     double S = 0.0;
     for (int n = 0; n < neq; n++) {
@@ -300,10 +308,12 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
         F[n] = (S + tin[n] + teq[n]) / kb[n] - alpha[n];
     }
     double bad = 0.0; /* 0 * (sum of everything), NaN if any is not finite */
-    for (int n = 0; n < neq; n++) {
-        jq->e[n] = dg[n] - kb[n];
-        jq->kb[n] = kb[n];
-        bad += 0.0 * F[n] + 0.0 * (jq->c[n] + jq->e[n]);
+    for (int n = 0; n < neq; n++)
+        bad += 0.0 * F[n];
+    for (int n = 0; n < neq && jp; n++) {
+        jp->e[n] = dg[n] - kb[n];
+        jp->kb[n] = kb[n];
+        bad += 0.0 * (jp->c[n] + jp->e[n]);
     }
     if (jp) {
         jp->m = neq;

@@ -28,6 +28,13 @@ static void clamp(int n, double *x, const double *lo, const double *hi)
 
 int somac__newton_dense = 0;
 
+/* Below this max |F| [rad] Newton's next full step converges (quadratically:
+ * the residual of a step from r is of order r^2; on the test designs every
+ * step from below 1e-6 reached ftol = 1e-12), so its point is evaluated
+ * without the Jacobian first.  Only work depends on it, not the result: a
+ * point that did not converge is evaluated again with its Jacobian. */
+#define SOMAC__FONLY_TOL 1e-6
+
 /* One evaluation and its Jacobian: the parts (structured, with the chain for
  * the state) or dense J. */
 typedef struct jac {
@@ -124,14 +131,26 @@ static int newton(const somac__problem *p, double *x, somac_stats *st, somac__ch
             return SOMAC_ENOCONV;
         st->iterations++;
         double lambda = 1.0;
+        /* a full step from below SOMAC__FONLY_TOL lands within ftol: evaluate
+         * F alone there, and the Jacobian only if it did not */
+        int fonly = structured && st->residual <= SOMAC__FONLY_TOL;
         for (;;) {
             for (int i = 0; i < n; i++)
                 xt[i] = x[i] + lambda * dx[i];
             clamp(n, xt, lo, hi);
             st->evaluations++;
-            if (eval(p, structured, xt, Ft, Jt) == 0
-                && somac__sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2)
-                break;
+            int rt = fonly ? somac__residual_chain(p, xt, Ft, NULL, &Jt->ch)
+                           : eval(p, structured, xt, Ft, Jt);
+            if (rt == 0 && somac__sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2) {
+                if (!fonly || somac__maxabs(n, Ft) <= o->ftol)
+                    break;
+                /* not converged after all: the same point with its Jacobian
+                 * (the same F), accepted unless that is not finite */
+                st->evaluations++;
+                if (eval(p, structured, xt, Ft, Jt) == 0)
+                    break;
+            }
+            fonly = 0;
             lambda *= 0.5;
             if (lambda < 1e-10)
                 return SOMAC_ENOCONV;

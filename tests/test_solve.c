@@ -446,6 +446,50 @@ START_TEST(contact_against_all_pairs)
 }
 END_TEST
 
+/* A tolerance so tight that a step from below 1e-6 (evaluated first without
+ * its Jacobian, solve.c) often misses it: the point is evaluated again with
+ * the Jacobian and the solve goes on; both paths still reach the same roots. */
+START_TEST(tight_tolerance_reevaluates)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    ck_assert_ptr_nonnull(s);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+    static somac_advance a[19];
+    for (int g = 0; g <= 18; g++)
+        ck_assert_int_eq(somac_advance_gamma(s, g * 10 * M_PI / 180, &a[g]), SOMAC_OK);
+    somac_solver_opts o;
+    somac_solver_default(&o);
+    o.ftol = 2e-15;
+    o.fallback = 0;
+    somac_set_solver(s, &o);
+    int again = 0, solved = 0;
+    for (int g = 1; g <= 18; g++)
+        for (int t = 3; t <= d.segments; t++) {
+            somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
+                                .target = {a[g].target[0], a[g].target[1]}};
+            double x[SOMAC__NMAX] = {a[g].state[t - 3].theta, SOMAC__DELTA};
+            memcpy(&x[2], a[g].state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
+            somac_stats st;
+            double xs[SOMAC__NMAX];
+            memcpy(xs, x, sizeof xs);
+            if (somac__solve(&p, xs, &st) != SOMAC_OK)
+                continue;
+            solved++;
+            again += st.evaluations > st.iterations + 1;
+            ck_assert_double_le(st.residual, o.ftol);
+            compare_solve(&p, x);
+        }
+    fprintf(stderr, "ftol %g: %d stage solves converged, %d evaluated a point again\n", o.ftol,
+            solved, again);
+    ck_assert_int_ge(solved, 40);
+    ck_assert_int_ge(again, 5);
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("solve");
@@ -455,6 +499,7 @@ static Suite *suite(void)
     tcase_add_test(tc, steps_at_random_points);
     tcase_add_test(tc, state_from_evaluation);
     tcase_add_test(tc, contact_against_all_pairs);
+    tcase_add_test(tc, tight_tolerance_reevaluates);
     suite_add_tcase(s, tc);
     return s;
 }

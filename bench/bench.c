@@ -164,6 +164,7 @@ static int bench_structured(int R)
            "medians of %d alternating samples\n", R);
     printf("per-gamma advancement (19 gammas, states t = 2..N)\n");
     printf("  N    dense us   structured us   speedup\n");
+    double at16[2] = {0, 0}, at32[2] = {0, 0}; /* dense, structured at N = 16, 32 */
     for (size_t i = 0; i < sizeof Ns / sizeof *Ns; i++) {
         somac_design d;
         double kb[SOMAC_MAX_SEGMENTS];
@@ -181,8 +182,16 @@ static int bench_structured(int R)
         }
         double td = median(sa, R), ts = median(sb, R);
         printf("  %2d  %10.3f  %14.3f   %6.2fx\n", N, td, ts, td / ts);
+        if (N == 16 || N == 32) {
+            double *q = N == 16 ? at16 : at32;
+            q[0] = td;
+            q[1] = ts;
+        }
         somac_free(s);
     }
+    /* the growth with N (issue 15: no faster than N^2) */
+    printf("  exponent 16 -> 32: dense %.2f, structured %.2f\n", log(at32[0] / at16[0]) / log(2.0),
+           log(at32[1] / at16[1]) / log(2.0));
     /* the whole simulation section */
     {
         somac_design d;

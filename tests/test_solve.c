@@ -322,8 +322,10 @@ END_TEST
 
 /* The state from a converged evaluation (somac__fill_state_chain(), what the
  * stage solves use) is somac__fill_state()'s bit for bit, at random points of
- * every kind (DESIGN: the last spring's interaction computed apart), and the
- * solves that leave such an evaluation leave it at their returned point. */
+ * every kind (DESIGN: the last spring's interaction computed apart), the
+ * solves that leave such an evaluation leave it at their returned point, and
+ * a solve seeded with the stage before's evaluation is the unseeded one bit
+ * for bit. */
 static int same_state(const somac_state *a, const somac_state *b)
 {
     if (a->t != b->t || memcmp(&a->theta, &b->theta, sizeof a->theta)
@@ -369,7 +371,7 @@ START_TEST(state_from_evaluation)
         somac__kind kind = p.kind;
         somac__chainout ch;
         somac__jparts jp;
-        ck_assert_int_eq(somac__residual_chain(&p, x, F, &jp, &ch), 0);
+        ck_assert_int_eq(somac__residual_chain(&p, x, F, &jp, &ch, NULL), 0);
         ck_assert_int_eq(ch.t, t);
         ck_assert_msg(states_agree(&p, x, &ch), "kind %d, t = %d: states differ", kind, t);
         filled++;
@@ -386,15 +388,27 @@ START_TEST(state_from_evaluation)
         ck_assert_int_eq(somac_kb(c, kb), SOMAC_OK);
         static somac_advance adv;
         ck_assert_int_eq(somac_advance_gamma(c, 2.0, &adv), SOMAC_OK);
+        somac__chainout prev; /* the stage before's evaluation: the seed */
+        prev.t = 0;
         for (int t = 3; t <= N; t++) {
             somac__problem p = {.s = c, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
                                 .target = {adv.target[0], adv.target[1]}};
             double x[SOMAC__NMAX] = {adv.state[t - 3].theta, SOMAC__DELTA};
             memcpy(&x[2], adv.state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
-            somac_stats st;
+            double xs[SOMAC__NMAX];
+            memcpy(xs, x, sizeof xs);
+            somac_stats st, ss;
             somac__chainout ch;
-            ck_assert_int_eq(somac__solve_chain(&p, x, &st, &ch), SOMAC_OK);
+            ck_assert_int_eq(somac__solve_chain(&p, x, &st, &ch, NULL), SOMAC_OK);
             ck_assert_int_eq(ch.t, t);
+            /* seeded by the stage before (t >= 4): the same solve, bit for bit */
+            ck_assert_int_eq(somac__solve_chain(&p, xs, &ss, &prev, &prev), SOMAC_OK);
+            ck_assert_int_eq(prev.t, t);
+            ck_assert_msg(memcmp(x, xs, sizeof(double) * (size_t)(t + 1)) == 0,
+                          "N = %d, t = %d: the seeded solve differs", N, t);
+            ck_assert_int_eq(st.iterations, ss.iterations);
+            ck_assert_int_eq(st.evaluations, ss.evaluations);
+            ck_assert(memcmp(&st.residual, &ss.residual, sizeof st.residual) == 0);
             ck_assert_msg(states_agree(&p, x, &ch), "N = %d, t = %d: solved state differs", N,
                           t);
         }

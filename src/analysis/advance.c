@@ -38,6 +38,8 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
     out->segments = N;
 
     double x[SOMAC__NMAX];
+    somac__chainout chain; /* the last stage's evaluation, for the next */
+    chain.t = 0;
     x[0] = gamma + d->beta * gamma / gmax;
     x[1] = x[2] = 0.5 * gamma;
     for (int t = 2; t <= N; t++) {
@@ -55,7 +57,7 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
         }
         double x0[SOMAC__NMAX];
         memcpy(x0, x, sizeof x0);
-        if (somac__solve_state(&p, x, st) != SOMAC_OK) {
+        if (somac__solve_state_seeded(&p, x, st, &chain) != SOMAC_OK) {
             char what[80];
             snprintf(what, sizeof what, "advance toward gamma = %.4g deg: state t = %d",
                      gamma * 180.0 / M_PI, t);

@@ -15,6 +15,11 @@
 /* stage.c */
 /* Solve p from x (somac__solve) and, on success, fill st with the state. */
 int somac__solve_state(const somac__problem *p, double *x, somac_state *st);
+/* somac__solve_state() in a sequence of stages: chain holds the stage
+ * before's evaluation (or chain->t = 0) and gets this one's (chain->t = 0 if
+ * there is none); the same state as somac__solve_state(), with less work. */
+int somac__solve_state_seeded(const somac__problem *p, double *x, somac_state *st,
+                              somac__chainout *chain);
 /* Record why stage `what` of problem p failed: no convergence, or a root
  * whose angle lies outside the bounds.  Returns the status. */
 int somac__stage_fail(somac *s, const somac__problem *p, const somac_stats *st,

@@ -6,17 +6,25 @@
 
 int somac__solve_state(const somac__problem *p, double *x, somac_state *st)
 {
+    somac__chainout ch;
+    ch.t = 0;
+    return somac__solve_state_seeded(p, x, st, &ch);
+}
+
+int somac__solve_state_seeded(const somac__problem *p, double *x, somac_state *st,
+                              somac__chainout *chain)
+{
     somac_stats stats;
-    somac__chainout ch; /* the converged evaluation: no second one for the state */
-    int rc = somac__solve_chain(p, x, &stats, &ch);
+    somac__chainout *ch = chain; /* the converged evaluation: no second one for the state */
+    int rc = somac__solve_chain(p, x, &stats, ch, ch);
     if (rc == SOMAC_OK) {
         double theta, alpha[SOMAC__NMAX];
         if (p->kind != SOMAC__FORWARD) /* a solved theta: one stated range */
             x[0] = somac_wrap_theta(x[0]);
         somac__unpack(p, x, &theta, alpha);
         somac__field f = somac__problem_field(p);
-        if (ch.t == p->t && !f.general)
-            somac__fill_state_chain(p->s, &f, p->t, theta, alpha, &ch, st);
+        if (ch->t == p->t && !f.general)
+            somac__fill_state_chain(p->s, &f, p->t, theta, alpha, ch, st);
         else
             somac__fill_state(p->s, &f, p->t, theta, alpha, st);
     }

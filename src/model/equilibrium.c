@@ -19,6 +19,8 @@
  * turns a solve into a state.  State filling is in state.c.
  */
 #define _GNU_SOURCE /* sincos() */
+#include <string.h>
+
 #include "model_impl.h"
 #include "arc_math.h"
 
@@ -233,7 +235,7 @@ static inline int uniform_mB(const somac__problem *p, double *mB)
 int somac__residual_parts(const somac__problem *p, const double *x, double *F,
                           somac__jparts *jp)
 {
-    return somac__residual_chain(p, x, F, jp, NULL);
+    return somac__residual_chain(p, x, F, jp, NULL, NULL);
 }
 
 /* (compiled for SSE2 and AVX2, the CPU's best chosen at load time: the loop
@@ -243,7 +245,8 @@ int somac__residual_parts(const somac__problem *p, const double *x, double *F,
 __attribute__((target_clones("default", "avx2")))
 #endif
 int somac__residual_chain(const somac__problem *p, const double *x, double *F,
-                          somac__jparts *jp, somac__chainout *ch)
+                          somac__jparts *jp, somac__chainout *ch,
+                          const somac__chainout *seed)
 {
     const somac *s = p->s;
     double mB;
@@ -262,13 +265,30 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
     double fs[SOMAC__NMAX], dg[SOMAC__NMAX];
     double *phi = ch ? ch->phi : phib, (*pos)[2] = ch ? ch->pos : posb;
     double *tin = ch ? ch->tin : tinb, *teq = ch ? ch->teq : teqb;
-    somac__arc arc[SOMAC__NMAX];
+    somac__arc arcb[SOMAC__NMAX], *arc = ch ? ch->arc : arcb; /* kept for the next stage */
     /* the arcs again by component, for the loop over springs below */
     double sa[SOMAC__NMAX], ca[SOMAC__NMAX], ry[SOMAC__NMAX], rz[SOMAC__NMAX];
     double dry[SOMAC__NMAX], drz[SOMAC__NMAX];
 
     somac__unpack(p, x, &theta, alpha);
-    for (int i = 0; i < t; i++) { /* somac__arc_eval(), inline */
+    /* springs 2..t from the seed when their angles are its angles, bit for
+     * bit (the start of a stage); else every arc here */
+    int from = 0;
+    if (seed && seed->t == t - 1 && t > 1) {
+        from = 1;
+        for (int i = 1; i < t && from; i++)
+            from = memcmp(&seed->arc[i - 1].a, &alpha[i], sizeof(double)) == 0;
+    }
+    for (int i = (from ? 1 : t); i < t; i++) {
+        arc[i] = seed->arc[i - 1];
+        sa[i] = arc[i].sa;
+        ca[i] = arc[i].ca;
+        ry[i] = arc[i].r[0];
+        rz[i] = arc[i].r[1];
+        dry[i] = arc[i].dr[0];
+        drz[i] = arc[i].dr[1];
+    }
+    for (int i = 0; i < (from ? 1 : t); i++) { /* somac__arc_eval(), inline */
         double a = alpha[i];
         sincos(a, &sa[i], &ca[i]);
         arc[i].a = a;

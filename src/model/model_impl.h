@@ -149,11 +149,17 @@ typedef struct somac__chainout {
     double pos[SOMAC__NMAX][2];  /* magnet 1..t+1 centre (y, z) [m] */
     double tin[SOMAC__NMAX];     /* t_in of spring n [N m] */
     double teq[SOMAC__NMAX];     /* t_eq of spring n [N m] */
+    somac__arc arc[SOMAC__NMAX]; /* each spring's arc (somac__arc_eval()) */
 } somac__chainout;
 /* somac__residual_parts() that also fills ch (if not NULL; ch->t = 0 when
- * the problem has no structure). */
+ * the problem has no structure).  seed (may be NULL or have t = 0): the
+ * evaluation of the stage before (one spring fewer, added at the tip), whose
+ * spring k is spring k + 1 here: a spring whose angle is the seed's, bit for
+ * bit, takes its arc from there instead of computing the same numbers again
+ * (the staged analyses start each stage from the last one's angles). */
 int somac__residual_chain(const somac__problem *p, const double *x, double *F,
-                          somac__jparts *jp, somac__chainout *ch);
+                          somac__jparts *jp, somac__chainout *ch,
+                          const somac__chainout *seed);
 /* Bounds of the unknowns. */
 void somac__bounds(const somac__problem *p, double *lo, double *hi);
 /* Largest |F_i| at x, or +inf when non-finite. */

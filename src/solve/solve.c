@@ -44,10 +44,10 @@ typedef struct jac {
 } jac;
 
 static int eval(const somac__problem *p, int structured, const double *x, double *F,
-                jac *j)
+                jac *j, int want_ch)
 {
     if (structured)
-        return somac__residual_chain(p, x, F, &j->jp, &j->ch);
+        return somac__residual_chain(p, x, F, &j->jp, want_ch ? &j->ch : NULL, NULL);
     j->ch.t = 0;
     return somac__residual(p, x, F, j->J);
 }
@@ -67,6 +67,8 @@ static void copy_chain(somac__chainout *dst, const somac__chainout *src)
         dst->tin[i] = src->tin[i];
         dst->teq[i] = src->teq[i];
     }
+    for (int i = 0; i < t; i++)
+        dst->arc[i] = src->arc[i];
 }
 
 /* max |F_i| (returned, NaN ignored as somac__maxabs()) and sum F_i^2 in
@@ -102,7 +104,7 @@ static int step(const somac__problem *p, int structured, const double *x, const 
 /* Damped Newton from x; on SOMAC_OK with ch != NULL, ch gets the chain of
  * the last evaluation (at the returned x; ch->t = 0 on the dense path). */
 static int newton(const somac__problem *p, double *x, somac_stats *st, somac__chainout *ch,
-                  const double *lo, const double *hi)
+                  const somac__chainout *seed, const double *lo, const double *hi)
 {
     const somac_solver_opts *o = &p->s->opts;
     int n = somac__problem_size(p);
@@ -114,9 +116,12 @@ static int newton(const somac__problem *p, double *x, somac_stats *st, somac__ch
 
     clamp(n, x, lo, hi);
     st->evaluations++;
-    int rc = eval(p, structured, x, F, J);
+    /* the start: the arcs the stage before left, where the angles are its */
+    int wc = ch != NULL; /* the chain is kept only when asked for */
+    int rc = structured ? somac__residual_chain(p, x, F, &J->jp, wc ? &J->ch : NULL, seed)
+                        : eval(p, structured, x, F, J, wc);
     if (rc == 1) /* no structure (a field with a gradient): dense from here on */
-        rc = eval(p, structured = 0, x, F, J);
+        rc = eval(p, structured = 0, x, F, J, wc);
     if (rc != 0)
         return SOMAC_ENOCONV;
     for (int it = 0; it < o->max_iter; it++) {
@@ -139,15 +144,15 @@ static int newton(const somac__problem *p, double *x, somac_stats *st, somac__ch
                 xt[i] = x[i] + lambda * dx[i];
             clamp(n, xt, lo, hi);
             st->evaluations++;
-            int rt = fonly ? somac__residual_chain(p, xt, Ft, NULL, &Jt->ch)
-                           : eval(p, structured, xt, Ft, Jt);
+            int rt = fonly ? somac__residual_chain(p, xt, Ft, NULL, wc ? &Jt->ch : NULL, NULL)
+                           : eval(p, structured, xt, Ft, Jt, wc);
             if (rt == 0 && somac__sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2) {
                 if (!fonly || somac__maxabs(n, Ft) <= o->ftol)
                     break;
                 /* not converged after all: the same point with its Jacobian
                  * (the same F), accepted unless that is not finite */
                 st->evaluations++;
-                if (eval(p, structured, xt, Ft, Jt) == 0)
+                if (eval(p, structured, xt, Ft, Jt, wc) == 0)
                     break;
             }
             fonly = 0;
@@ -177,7 +182,7 @@ int somac__solve_local(const somac__problem *p, double *x, somac_stats *st)
     double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
     somac__bounds(p, lo, hi);
     *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL, 0, 0.0};
-    if (newton(p, x, st, NULL, lo, hi) == SOMAC_OK
+    if (newton(p, x, st, NULL, NULL, lo, hi) == SOMAC_OK
         && somac__check_in(p, x, st, 0, lo, hi) == SOMAC_OK)
         return st->status = SOMAC_OK;
     return st->status = SOMAC_ENOCONV;
@@ -185,11 +190,11 @@ int somac__solve_local(const somac__problem *p, double *x, somac_stats *st)
 
 int somac__solve(const somac__problem *p, double *x, somac_stats *st)
 {
-    return somac__solve_chain(p, x, st, NULL);
+    return somac__solve_chain(p, x, st, NULL, NULL);
 }
 
 int somac__solve_chain(const somac__problem *p, double *x, somac_stats *st,
-                       somac__chainout *ch)
+                       somac__chainout *ch, const somac__chainout *seed)
 {
     int n = somac__problem_size(p);
     double x0[SOMAC__NMAX];
@@ -199,7 +204,7 @@ int somac__solve_chain(const somac__problem *p, double *x, somac_stats *st,
     somac__bounds(p, lo, hi);
     *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL, 0, 0.0};
 
-    if (newton(p, x, st, ch, lo, hi) == SOMAC_OK
+    if (newton(p, x, st, ch, seed, lo, hi) == SOMAC_OK
         && somac__check_in(p, x, st, 0, lo, hi) == SOMAC_OK)
         return st->status = SOMAC_OK;
     if (ch)

@@ -10,9 +10,11 @@
 int somac__solve(const somac__problem *p, double *x, somac_stats *st);
 /* somac__solve() that, when ch != NULL, leaves in ch the evaluation at the
  * returned x (for somac__fill_state_chain()) if Newton converged on the
- * structured path; ch->t = 0 otherwise. */
+ * structured path; ch->t = 0 otherwise.  seed (may be NULL, or ch itself):
+ * the stage before's evaluation for the first one (somac__residual_chain());
+ * the result is the same with or without it. */
 int somac__solve_chain(const somac__problem *p, double *x, somac_stats *st,
-                       somac__chainout *ch);
+                       somac__chainout *ch, const somac__chainout *seed);
 /* Newton only (no fallback), verified. */
 int somac__solve_local(const somac__problem *p, double *x, somac_stats *st);
 /* relax.c: pseudo-transient continuation to a stable equilibrium (FORWARD),

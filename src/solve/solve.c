@@ -28,16 +28,61 @@ static void clamp(int n, double *x, const double *lo, const double *hi)
 
 int somac__newton_dense = 0;
 
-/* One evaluation and its Jacobian: the parts (structured) or dense J. */
+/* Below this max |F| [rad] Newton's next full step converges (quadratically:
+ * the residual of a step from r is of order r^2; on the test designs every
+ * step from below 1e-6 reached ftol = 1e-12), so its point is evaluated
+ * without the Jacobian first.  Only work depends on it, not the result: a
+ * point that did not converge is evaluated again with its Jacobian. */
+#define SOMAC__FONLY_TOL 1e-6
+
+/* One evaluation and its Jacobian: the parts (structured, with the chain for
+ * the state) or dense J. */
 typedef struct jac {
     somac__jparts jp;
+    somac__chainout ch;
     double J[SOMAC__NMAX * SOMAC__NMAX];
 } jac;
 
 static int eval(const somac__problem *p, int structured, const double *x, double *F,
-                jac *j)
+                jac *j, int want_ch)
 {
-    return structured ? somac__residual_parts(p, x, F, &j->jp) : somac__residual(p, x, F, j->J);
+    if (structured)
+        return somac__residual_chain(p, x, F, &j->jp, want_ch ? &j->ch : NULL, NULL);
+    j->ch.t = 0;
+    return somac__residual(p, x, F, j->J);
+}
+
+/* The used part of a chain evaluation. */
+static void copy_chain(somac__chainout *dst, const somac__chainout *src)
+{
+    int t = src->t;
+    dst->t = t;
+    dst->ntq = src->ntq;
+    for (int i = 0; i <= t && t > 0; i++) {
+        dst->phi[i] = src->phi[i];
+        dst->pos[i][0] = src->pos[i][0];
+        dst->pos[i][1] = src->pos[i][1];
+    }
+    for (int i = 0; i < src->ntq && t > 0; i++) {
+        dst->tin[i] = src->tin[i];
+        dst->teq[i] = src->teq[i];
+    }
+    for (int i = 0; i < t; i++)
+        dst->arc[i] = src->arc[i];
+}
+
+/* max |F_i| (returned, NaN ignored as somac__maxabs()) and sum F_i^2 in
+ * *f2, in one pass */
+static inline double maxabs_sumsq(int n, const double *F, double *f2)
+{
+    double m = 0.0, q = 0.0;
+    for (int i = 0; i < n; i++) {
+        double a = fabs(F[i]);
+        m = a > m ? a : m;
+        q += F[i] * F[i];
+    }
+    *f2 = q;
+    return m;
 }
 
 /* The step dx at x: the O(t) solve, or the dense LU (also where the structured
@@ -56,47 +101,67 @@ static int step(const somac__problem *p, int structured, const double *x, const 
     return somac__dense_solve(n, j->J, F, dx);
 }
 
-static int newton(const somac__problem *p, double *x, somac_stats *st)
+/* Damped Newton from x; on SOMAC_OK with ch != NULL, ch gets the chain of
+ * the last evaluation (at the returned x; ch->t = 0 on the dense path). */
+static int newton(const somac__problem *p, double *x, somac_stats *st, somac__chainout *ch,
+                  const somac__chainout *seed, const double *lo, const double *hi)
 {
     const somac_solver_opts *o = &p->s->opts;
     int n = somac__problem_size(p);
-    double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
     double Fbuf[2][SOMAC__NMAX], dx[SOMAC__NMAX], xt[SOMAC__NMAX];
     jac jbuf[2];
     double *F = Fbuf[0], *Ft = Fbuf[1];
     jac *J = &jbuf[0], *Jt = &jbuf[1];
     int structured = !p->dense && !somac__newton_dense;
 
-    somac__bounds(p, lo, hi);
     clamp(n, x, lo, hi);
     st->evaluations++;
-    int rc = eval(p, structured, x, F, J);
+    /* the start: the arcs the stage before left, where the angles are its */
+    int wc = ch != NULL; /* the chain is kept only when asked for */
+    int rc = structured ? somac__residual_chain(p, x, F, &J->jp, wc ? &J->ch : NULL, seed)
+                        : eval(p, structured, x, F, J, wc);
     if (rc == 1) /* no structure (a field with a gradient): dense from here on */
-        rc = eval(p, structured = 0, x, F, J);
+        rc = eval(p, structured = 0, x, F, J, wc);
     if (rc != 0)
         return SOMAC_ENOCONV;
     for (int it = 0; it < o->max_iter; it++) {
-        st->residual = somac__maxabs(n, F); /* F is evaluated at the current x */
-        if (st->residual <= o->ftol)
+        double f2;
+        st->residual = maxabs_sumsq(n, F, &f2); /* F is evaluated at the current x */
+        if (st->residual <= o->ftol) {
+            if (ch)
+                copy_chain(ch, &J->ch);
             return SOMAC_OK;
-        double f2 = somac__sumsq(n, F);
+        }
         if (step(p, structured, x, F, J, dx) != 0)
             return SOMAC_ENOCONV;
         st->iterations++;
         double lambda = 1.0;
+        /* a full step from below SOMAC__FONLY_TOL lands within ftol: evaluate
+         * F alone there, and the Jacobian only if it did not */
+        int fonly = structured && st->residual <= SOMAC__FONLY_TOL;
         for (;;) {
             for (int i = 0; i < n; i++)
                 xt[i] = x[i] + lambda * dx[i];
             clamp(n, xt, lo, hi);
             st->evaluations++;
-            if (eval(p, structured, xt, Ft, Jt) == 0
-                && somac__sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2)
-                break;
+            int rt = fonly ? somac__residual_chain(p, xt, Ft, NULL, wc ? &Jt->ch : NULL, NULL)
+                           : eval(p, structured, xt, Ft, Jt, wc);
+            if (rt == 0 && somac__sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2) {
+                if (!fonly || somac__maxabs(n, Ft) <= o->ftol)
+                    break;
+                /* not converged after all: the same point with its Jacobian
+                 * (the same F), accepted unless that is not finite */
+                st->evaluations++;
+                if (eval(p, structured, xt, Ft, Jt, wc) == 0)
+                    break;
+            }
+            fonly = 0;
             lambda *= 0.5;
             if (lambda < 1e-10)
                 return SOMAC_ENOCONV;
         }
-        memcpy(x, xt, sizeof(double) * (size_t)n);
+        for (int i = 0; i < n; i++)
+            x[i] = xt[i];
         double *tf = F;
         F = Ft;
         Ft = tf;
@@ -105,26 +170,45 @@ static int newton(const somac__problem *p, double *x, somac_stats *st)
         Jt = tj;
     }
     st->residual = somac__maxabs(n, F);
-    return st->residual <= o->ftol ? SOMAC_OK : SOMAC_ENOCONV;
+    if (st->residual > o->ftol)
+        return SOMAC_ENOCONV;
+    if (ch)
+        copy_chain(ch, &J->ch);
+    return SOMAC_OK;
 }
 
 int somac__solve_local(const somac__problem *p, double *x, somac_stats *st)
 {
+    double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
+    somac__bounds(p, lo, hi);
     *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL, 0, 0.0};
-    if (newton(p, x, st) == SOMAC_OK && somac__check(p, x, st, 0) == SOMAC_OK)
+    if (newton(p, x, st, NULL, NULL, lo, hi) == SOMAC_OK
+        && somac__check_in(p, x, st, 0, lo, hi) == SOMAC_OK)
         return st->status = SOMAC_OK;
     return st->status = SOMAC_ENOCONV;
 }
 
 int somac__solve(const somac__problem *p, double *x, somac_stats *st)
 {
+    return somac__solve_chain(p, x, st, NULL, NULL);
+}
+
+int somac__solve_chain(const somac__problem *p, double *x, somac_stats *st,
+                       somac__chainout *ch, const somac__chainout *seed)
+{
     int n = somac__problem_size(p);
     double x0[SOMAC__NMAX];
-    memcpy(x0, x, sizeof(double) * (size_t)n);
+    for (int i = 0; i < n; i++)
+        x0[i] = x[i];
+    double lo[SOMAC__NMAX], hi[SOMAC__NMAX];
+    somac__bounds(p, lo, hi);
     *st = (somac_stats){SOMAC_ENOCONV, SOMAC_METHOD_NEWTON, 0, 0, HUGE_VAL, 0, 0.0};
 
-    if (newton(p, x, st) == SOMAC_OK && somac__check(p, x, st, 0) == SOMAC_OK)
+    if (newton(p, x, st, ch, seed, lo, hi) == SOMAC_OK
+        && somac__check_in(p, x, st, 0, lo, hi) == SOMAC_OK)
         return st->status = SOMAC_OK;
+    if (ch)
+        ch->t = 0; /* the fallback leaves no evaluation */
     if (p->s->opts.fallback) {
         memcpy(x, x0, sizeof(double) * (size_t)n);
         st->method = SOMAC_METHOD_HYBRID;

@@ -8,6 +8,13 @@
 
 /* solve.c: damped, bounded Newton with fallback; x in/out. */
 int somac__solve(const somac__problem *p, double *x, somac_stats *st);
+/* somac__solve() that, when ch != NULL, leaves in ch the evaluation at the
+ * returned x (for somac__fill_state_chain()) if Newton converged on the
+ * structured path; ch->t = 0 otherwise.  seed (may be NULL, or ch itself):
+ * the stage before's evaluation for the first one (somac__residual_chain());
+ * the result is the same with or without it. */
+int somac__solve_chain(const somac__problem *p, double *x, somac_stats *st,
+                       somac__chainout *ch, const somac__chainout *seed);
 /* Newton only (no fallback), verified. */
 int somac__solve_local(const somac__problem *p, double *x, somac_stats *st);
 /* relax.c: pseudo-transient continuation to a stable equilibrium (FORWARD),
@@ -44,6 +51,9 @@ static inline double somac__maxabs(int n, const double *F)
 /* check.c: the final test of a solve: finite, inside the bounds, residual
  * below tolerance (fresh != 0: the residual is evaluated again at x). */
 int somac__check(const somac__problem *p, const double *x, somac_stats *st, int fresh);
+/* somac__check() with the bounds of p given (somac__bounds()). */
+int somac__check_in(const somac__problem *p, const double *x, somac_stats *st, int fresh,
+                    const double *lo, const double *hi);
 
 /* structured.c (and its lane-parallel copy in batch.c): the dense LU takes
  * over below these */

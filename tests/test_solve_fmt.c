@@ -133,6 +133,51 @@ START_TEST(random_decimals)
 }
 END_TEST
 
+/* The exact-integer fast path (1e-6 <= |v| < 2^53) against the plain
+ * snprintf()/strtod() search, string for string: 10^6 random significands
+ * over the path's exponents and two beyond each end, the powers of two
+ * (where the gap below is half the gap above), powers of ten and their
+ * neighbours, and decimals of 15-17 digits. */
+static void same_as_search(double v)
+{
+    char a[SOMAC__FMT_DOUBLE_MAX], b[SOMAC__FMT_DOUBLE_MAX];
+    int la = somac__fmt_double(a, sizeof a, v), lb = somac__fmt_double_reference(b, sizeof b, v);
+    ck_assert_msg(la == lb && !strcmp(a, b), "%a: '%s', search '%s'", v, a, b);
+}
+
+START_TEST(fast_path)
+{
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 5);
+    for (int k = 0; k < 1000000; k++) {
+        uint64_t u = ((uint64_t)gsl_rng_get(r) << 32) ^ (uint64_t)gsl_rng_get(r);
+        uint64_t be = 1023 - 21 + gsl_rng_uniform_int(r, 76);
+        u = (u & 0x800FFFFFFFFFFFFFull) | (be << 52);
+        if (k % 16 == 0)
+            u &= ~0xFFFFFFFFFFFFFull; /* a power of two */
+        same_as_search(from_bits(u));
+    }
+    for (int e = -8; e <= 17; e++) {
+        double p = strtod((char[8]){'1', 'e', (char)(e < 0 ? '-' : '+'),
+                                    (char)('0' + (e < 0 ? -e : e) / 10),
+                                    (char)('0' + (e < 0 ? -e : e) % 10), 0},
+                          NULL);
+        same_as_search(p);
+        same_as_search(nextafter(p, 0.0));
+        same_as_search(nextafter(p, HUGE_VAL));
+        same_as_search(-p);
+    }
+    for (int k = 0; k < 200000; k++) {
+        char in[40];
+        int p = 15 + (int)gsl_rng_uniform_int(r, 3);
+        int e = (int)gsl_rng_uniform_int(r, 24) - 7;
+        snprintf(in, sizeof in, "%.*fe%d", p - 1, 1.0 + 9.0 * gsl_rng_uniform(r), e);
+        same_as_search(strtod(in, NULL));
+    }
+    gsl_rng_free(r);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("numfmt");
@@ -141,6 +186,7 @@ static Suite *suite(void)
     tcase_add_test(tc, edge_values);
     tcase_add_test(tc, random_doubles);
     tcase_add_test(tc, random_decimals);
+    tcase_add_test(tc, fast_path);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -22,6 +22,9 @@ int somac__dense_solve(int n, double *A, const double *F, double *dx);
 #include <stddef.h>
 #define SOMAC__FMT_DOUBLE_MAX 32
 int somac__fmt_double(char *buf, size_t size, double v);
+/* The same by the plain search (snprintf() and strtod() per precision): the
+ * reference for the tests of the fast path. */
+int somac__fmt_double_reference(char *buf, size_t size, double v);
 /* msg.c: format a one-line message into buf (nothing when buf is NULL or len
  * is 0, truncated to len); returns SOMAC_EINVAL, the usual status, so that
  * `return somac__msg(msg, n, ...)` reports bad input in one line. */

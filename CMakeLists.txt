@@ -212,3 +212,10 @@ target_sources(somac PRIVATE cli/cmd/navigate.c cli/write/png.c)
 # Simulated navigation timings (issue 11).
 add_executable(somac_bench_nav bench/bench_nav.c)
 target_link_libraries(somac_bench_nav PRIVATE somac_static)
+
+# A 10^5-case sweep on 1 and 2 threads, library and CLI process (issue 15).
+add_executable(somac_bench_sweep bench/bench_sweep.c)
+target_include_directories(somac_bench_sweep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(somac_bench_sweep PRIVATE somac_static)
+target_compile_definitions(somac_bench_sweep PRIVATE SOMAC_CLI_PATH="$<TARGET_FILE:somac>")
+add_dependencies(somac_bench_sweep somac)

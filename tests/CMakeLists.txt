@@ -143,3 +143,10 @@ add_test(NAME phantom_data_reproducible
 add_test(NAME bench_smoke
          COMMAND sh -c "$<TARGET_FILE:somac_bench> --repeat 1 && $<TARGET_FILE:somac_bench_field> --repeat 1 && $<TARGET_FILE:somac_bench_push> --repeat 1 && $<TARGET_FILE:somac_bench_tolerance> 200 1")
 set_tests_properties(bench_smoke PROPERTIES TIMEOUT 600)
+
+# The sweep CSV: exact round trip of every number, the same text on any
+# thread count, solver noise as 0 (issue 15 item 3, issue 12 item 7).
+add_executable(test_sweep_csv test_sweep_csv.c)
+target_link_libraries(test_sweep_csv PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_sweep_csv COMMAND test_sweep_csv)
+set_tests_properties(test_sweep_csv PROPERTIES ENVIRONMENT "CK_FORK=no")

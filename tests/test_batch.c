@@ -316,10 +316,13 @@ START_TEST(sweep_matches_scalar)
             ck_assert_ptr_nonnull(sc);
             ck_assert_int_eq(k->status, somac_advance_gamma(sc, k->gamma, &adv));
             ck_assert_int_eq(k->status, SOMAC_OK);
-            close_abs(k->sigma, adv.sigma, TOL * L, "sigma", &worst);
-            close_abs(k->dmax, adv.dmax, TOL * L, "dmax", &worst);
-            close_abs(k->shape_error, somac_shape_error(&adv, &ref[c % g.n]), TOL * L,
-                      "shape error", &worst);
+            /* the sweep stores solver noise, below its length resolution
+             * ftol x total length (issue 12), as 0 */
+            double z = sw->zero_length, se = somac_shape_error(&adv, &ref[c % g.n]);
+            ck_assert(z <= 1e-12 * somac_design_total_length(&d));
+            close_abs(k->sigma, fabs(adv.sigma) < z ? 0.0 : adv.sigma, TOL * L, "sigma", &worst);
+            close_abs(k->dmax, fabs(adv.dmax) < z ? 0.0 : adv.dmax, TOL * L, "dmax", &worst);
+            close_abs(k->shape_error, fabs(se) < z ? 0.0 : se, TOL * L, "shape error", &worst);
             somac_free(sc);
         }
         somac_sweep_free(sw);

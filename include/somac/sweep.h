@@ -66,6 +66,13 @@ typedef struct somac_sweep {
                             values; NULL otherwise) */
     char **reasons;      /* distinct failure reasons (nreasons) */
     int nreasons;
+    int nthreads;        /* threads the run used (the CSV writer formats with
+                            as many) */
+    double zero_length;  /* [m] the resolution of a length: ftol (the Newton
+                            residual bound, rad) times the base design's
+                            total length; sigma, dmax and shape_error below
+                            it are solver noise and are stored (and so
+                            written in CSV and JSON) as 0 */
 } somac_sweep;
 
 /* Progress callback: done of total cases (called from one thread at a time). */
@@ -97,8 +104,13 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
  * at most 10 deg that divide it. */
 void somac_gamma_axis_default(const somac_design *d, somac_axis *ax);
 
-/* Write the sweep as CSV (one row per case, display units in the header). */
+/* Write the sweep as CSV (one row per case, display units in the header;
+ * numbers as the shortest decimal that reads back bit for bit).  The rows are formatted in parallel, in
+ * blocks, on sw->nthreads threads and written in order; SOMAC_ENOMEM or
+ * SOMAC_EINVAL (a write error) on failure. */
 int somac_sweep_write_csv(const somac_sweep *sw, FILE *f);
+/* The same on nthreads threads (<= 0: sw->nthreads). */
+int somac_sweep_write_csv_threads(const somac_sweep *sw, FILE *f, int nthreads);
 
 #ifdef __cplusplus
 }

@@ -208,6 +208,7 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
     sw->gamma = *gamma;
     sw->segments = base->d.segments;
     sw->redesign = redesign;
+    sw->zero_length = base->opts.ftol * somac_design_total_length(&base->d);
     int n0 = axes[0].n, n1 = naxes == 2 ? axes[1].n : 1, ng = gamma->n;
     if ((double)n0 * n1 * ng > 1e7) {
         rc = somac__fail(base, SOMAC_EINVAL, "a sweep of %g cases is too large",
@@ -337,11 +338,15 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
                 somac_sweep_case *sc = &sw->cases[c];
                 sc->status = adv[j].status;
                 if (sc->status == SOMAC_OK) {
-                    sc->sigma = adv[j].sigma;
-                    sc->dmax = adv[j].dmax;
+                    /* solver noise (e.g. 1e-16 m at gamma = 0) as 0 */
+                    double z = sw->zero_length;
+                    sc->sigma = fabs(adv[j].sigma) < z ? 0.0 : adv[j].sigma;
+                    sc->dmax = fabs(adv[j].dmax) < z ? 0.0 : adv[j].dmax;
                     sc->shape_error = sw->ref_status[g] == SOMAC_OK && sc->segments == d0.segments
                                           ? somac_shape_error(&adv[j], &ref[g])
                                           : NAN;
+                    if (fabs(sc->shape_error) < z)
+                        sc->shape_error = 0.0;
                 } else {
                     /* the reason: the scalar path again (rare), which
                      * leaves its message on the case's context */
@@ -375,6 +380,7 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
         goto fail;
     }
     free(ref);
+    sw->nthreads = nthreads > 0 ? nthreads : 1;
     *out = sw;
     return somac__ok(base);
 fail:

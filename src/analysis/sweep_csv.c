@@ -1,29 +1,60 @@
 /* sweep_csv.c -- a sweep as CSV: one row per case, display units in the
  * header ("field.strength [mT]"), empty numbers and the status for a case
- * without a result. */
+ * without a result.
+ *
+ * Numbers are the shortest decimal that reads back bit for bit
+ * (util/numfmt.c), so the file holds exactly the doubles computed (in
+ * display units; the sweep stores solver noise as 0, see sw->zero_length).  The rows are formatted
+ * in blocks of CSV_BLOCK, each by one thread into its own buffer, and the
+ * buffers are written in order (an ordered loop), so a 2-thread sweep does
+ * not wait for one thread to print 10^5 rows.
+ */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "io/io_impl.h"
+#include "util/util_impl.h"
 #include "analysis_impl.h"
 
-/* Numbers print as %.12g, the format of the shipped data and the tests.
- * Building with SOMAC__CSV_EXACT=1 switches to the shortest decimal that
- * reads back bit for bit (util/numfmt.c); that changes the CSV text (the
- * expected outputs would need regenerating), so it is off. */
-#ifndef SOMAC__CSV_EXACT
-#define SOMAC__CSV_EXACT 0
-#endif
-static void put_num(FILE *f, double v, const char *after)
+#define CSV_BLOCK 2048 /* rows per buffer */
+
+/* A growing text buffer, one per thread. */
+typedef struct {
+    char *p;
+    size_t len, cap;
+} tbuf;
+
+static int tb_reserve(tbuf *b, size_t more)
 {
-#if SOMAC__CSV_EXACT
-    char buf[SOMAC__FMT_DOUBLE_MAX];
-    somac__fmt_double(buf, sizeof buf, v);
-    fputs(buf, f);
-    fputs(after, f);
-#else
-    fprintf(f, "%.12g%s", v, after);
-#endif
+    if (b->len + more <= b->cap)
+        return 0;
+    size_t cap = b->cap ? b->cap : 1 << 16;
+    while (cap < b->len + more)
+        cap *= 2;
+    char *p = realloc(b->p, cap);
+    if (!p)
+        return -1;
+    b->p = p;
+    b->cap = cap;
+    return 0;
+}
+
+static void tb_put(tbuf *b, const char *s, size_t n)
+{
+    memcpy(b->p + b->len, s, n);
+    b->len += n;
+}
+
+/* v and the separator after it (room reserved by the caller) */
+static void tb_num(tbuf *b, double v, char sep)
+{
+    b->len += (size_t)somac__fmt_double(b->p + b->len, SOMAC__FMT_DOUBLE_MAX, v);
+    b->p[b->len++] = sep;
 }
 
 /* display unit and scale of a swept key */
@@ -38,7 +69,54 @@ static void axis_unit(const somac_axis *ax, const char **unit, double *scale)
     }
 }
 
+/* row i into b; -1 when out of memory */
+static int format_row(const somac_sweep *sw, const double *sc, int i, tbuf *b)
+{
+    const somac_sweep_case *c = &sw->cases[i];
+    const char *reason = c->status != SOMAC_OK && c->reason >= 0 && c->reason < sw->nreasons
+                             ? sw->reasons[c->reason]
+                             : NULL;
+    const char *st = somac_strerror(c->status);
+    size_t need = 6 * (SOMAC__FMT_DOUBLE_MAX + 1) + 2 * strlen(st) + 16
+                  + (reason ? 2 * strlen(reason) : 0);
+    if (tb_reserve(b, need))
+        return -1;
+    for (int a = 0; a < sw->naxes; a++)
+        tb_num(b, c->value[a] * sc[a], ',');
+    tb_num(b, c->gamma * (180.0 / M_PI), ',');
+    if (c->status == SOMAC_OK) {
+        tb_num(b, c->sigma * 1e3, ',');
+        tb_num(b, c->dmax * 1e3, ',');
+        if (isfinite(c->shape_error))
+            tb_num(b, c->shape_error * 1e3, ',');
+        else /* no standard shape at this gamma (or another N) */
+            tb_put(b, "-,", 2);
+        tb_put(b, "ok\n", 3);
+    } else if (reason) {
+        /* the reason, quoted as CSV (RFC 4180) */
+        tb_put(b, ",,,\"", 4);
+        tb_put(b, st, strlen(st));
+        tb_put(b, ": ", 2);
+        for (const char *p = reason; *p; p++) {
+            if (*p == '"')
+                b->p[b->len++] = '"';
+            b->p[b->len++] = *p;
+        }
+        tb_put(b, "\"\n", 2);
+    } else {
+        tb_put(b, ",,,", 3);
+        tb_put(b, st, strlen(st));
+        b->p[b->len++] = '\n';
+    }
+    return 0;
+}
+
 int somac_sweep_write_csv(const somac_sweep *sw, FILE *f)
+{
+    return somac_sweep_write_csv_threads(sw, f, 0);
+}
+
+int somac_sweep_write_csv_threads(const somac_sweep *sw, FILE *f, int nthreads)
 {
     const char *u[2];
     double sc[2];
@@ -47,26 +125,41 @@ int somac_sweep_write_csv(const somac_sweep *sw, FILE *f)
         fprintf(f, "%s [%s],", sw->axis[a].name, u[a]);
     }
     fprintf(f, "gamma [deg],sigma [mm],dmax [mm],shape_error [mm],status\n");
-    for (int i = 0; i < sw->ncases; i++) {
-        const somac_sweep_case *c = &sw->cases[i];
-        for (int a = 0; a < sw->naxes; a++)
-            put_num(f, c->value[a] * sc[a], ",");
-        put_num(f, c->gamma * 180.0 / M_PI, ",");
-        if (c->status == SOMAC_OK && isfinite(c->shape_error)) {
-            put_num(f, c->sigma * 1e3, ",");
-            put_num(f, c->dmax * 1e3, ",");
-            put_num(f, c->shape_error * 1e3, ",ok\n");
-        } else if (c->status == SOMAC_OK) { /* no standard shape at this gamma (or another N) */
-            put_num(f, c->sigma * 1e3, ",");
-            put_num(f, c->dmax * 1e3, ",-,ok\n");
-        } else if (c->reason >= 0 && c->reason < sw->nreasons) {
-            /* the reason, quoted as CSV (RFC 4180) */
-            fprintf(f, ",,,\"%s: ", somac_strerror(c->status));
-            for (const char *p = sw->reasons[c->reason]; *p; p++)
-                fputs(*p == '"' ? "\"\"" : (char[2]){*p, 0}, f);
-            fputs("\"\n", f);
-        } else
-            fprintf(f, ",,,%s\n", somac_strerror(c->status));
+    int nblocks = (sw->ncases + CSV_BLOCK - 1) / CSV_BLOCK;
+    int failed = 0; /* 1 out of memory, 2 a write failed: nothing after it is written */
+    if (nthreads <= 0)
+        nthreads = sw->nthreads > 0 ? sw->nthreads : 1;
+    if (nthreads > nblocks)
+        nthreads = nblocks > 0 ? nblocks : 1;
+#ifdef _OPENMP
+#pragma omp parallel num_threads(nthreads)
+#else
+    (void)nthreads;
+#endif
+    {
+        tbuf b = {NULL, 0, 0};
+#ifdef _OPENMP
+#pragma omp for ordered schedule(static, 1)
+#endif
+        for (int k = 0; k < nblocks; k++) {
+            int i1 = (k + 1) * CSV_BLOCK < sw->ncases ? (k + 1) * CSV_BLOCK : sw->ncases;
+            b.len = 0;
+            int ok = 1;
+            for (int i = k * CSV_BLOCK; i < i1 && ok; i++)
+                ok = format_row(sw, sc, i, &b) == 0;
+#ifdef _OPENMP
+#pragma omp ordered
+#endif
+            { /* one block at a time, in order */
+                if (!failed && !ok)
+                    failed = 1;
+                else if (!failed && b.len && fwrite(b.p, 1, b.len, f) != b.len)
+                    failed = 2;
+            }
+        }
+        free(b.p);
     }
-    return ferror(f) ? SOMAC_EINVAL : SOMAC_OK;
+    if (failed == 1)
+        return SOMAC_ENOMEM;
+    return failed || ferror(f) ? SOMAC_EINVAL : SOMAC_OK;
 }

@@ -1,0 +1,200 @@
+/* bench_sweep.c -- a 10^5-case sweep on 1 and 2 threads, in the same run
+ * (issue 15): field.strength 30..49.8 mT (100) x lumen.distance 50..149 mm
+ * (100) x gamma 0..90 deg (10), the paper's design.
+ *
+ *   somac_bench_sweep [--repeat R] [--cli PATH]
+ *
+ * 1. the library: somac_sweep_run() and somac_sweep_write_csv_threads() into
+ *    a memory stream, each timed, on 1 and 2 threads;
+ * 2. the CLI as a process: `somac sweep ... --threads N` writing the CSV to
+ *    a file (posix_spawn, no shell).
+ * Wall-clock medians over R samples, 1 and 2 threads interleaved (the
+ * machine is shared; the load average is printed before and after).  Also
+ * the number printer per value (fast path and the plain search).
+ */
+#include <fcntl.h>
+#include <spawn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "somac.h"
+#include "util/util_impl.h"
+#include "bench_util.h"
+
+extern char **environ;
+
+#ifndef SOMAC_CLI_PATH
+#define SOMAC_CLI_PATH "build/somac"
+#endif
+
+static const char *VARY1 = "field.strength=30mT:49.8mT:0.2mT";
+static const char *VARY2 = "lumen.distance=50mm:149mm:1mm";
+static const char *GAMMA = "0:90deg:10deg";
+
+static void load(const char *when)
+{
+    FILE *f = fopen("/proc/loadavg", "r");
+    char s[128] = "?";
+    if (f) {
+        if (!fgets(s, sizeof s, f))
+            strcpy(s, "?\n");
+        fclose(f);
+    }
+    printf("load average %s: %s", when, s);
+}
+
+/* one library sweep: compute and CSV seconds; the CSV size */
+static int lib_once(int nt, double *t_run, double *t_csv, size_t *bytes)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    somac_axis ax[2], g;
+    char msg[200];
+    if (!s || somac_axis_parse(VARY1, &ax[0], msg, sizeof msg)
+        || somac_axis_parse(VARY2, &ax[1], msg, sizeof msg)
+        || somac_gamma_axis_parse(GAMMA, &g, msg, sizeof msg)) {
+        fprintf(stderr, "bench_sweep: setup failed\n");
+        return -1;
+    }
+    somac_sweep *sw;
+    double t0 = now();
+    int rc = somac_sweep_run(s, ax, 2, &g, nt, NULL, NULL, &sw);
+    double t1 = now();
+    if (rc) {
+        fprintf(stderr, "bench_sweep: %s\n", somac_errmsg(s));
+        somac_free(s);
+        return -1;
+    }
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    rc = f ? somac_sweep_write_csv_threads(sw, f, nt) : SOMAC_ENOMEM;
+    if (f)
+        fclose(f);
+    double t2 = now();
+    *t_run = t1 - t0;
+    *t_csv = t2 - t1;
+    *bytes = len;
+    free(buf);
+    somac_sweep_free(sw);
+    somac_free(s);
+    return rc ? -1 : 0;
+}
+
+/* one CLI process writing the CSV to out; wall seconds or -1 */
+static double cli_once(const char *cli, int nt, const char *out)
+{
+    char threads[8];
+    snprintf(threads, sizeof threads, "%d", nt);
+    char *argv[] = {(char *)cli, "sweep", "--vary", (char *)VARY1, "--vary", (char *)VARY2,
+                    "--gamma", (char *)GAMMA, "--threads", threads, NULL};
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, out, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t pid;
+    double t0 = now();
+    int rc = posix_spawn(&pid, cli, &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc)
+        return -1;
+    int st;
+    if (waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) || WEXITSTATUS(st))
+        return -1;
+    return now() - t0;
+}
+
+static void printer(void)
+{
+    enum { N = 200000 };
+    double *v = malloc(sizeof *v * N);
+    char b[SOMAC__FMT_DOUBLE_MAX];
+    if (!v)
+        return;
+    unsigned x = 12345;
+    for (int i = 0; i < N; i++) { /* values like a sweep's: 1e-3..1e2 */
+        x = x * 1103515245u + 12345u;
+        v[i] = pow(10.0, -3.0 + 5.0 * (x >> 8) / 16777216.0);
+    }
+    size_t sink = 0;
+    double t0 = now();
+    for (int i = 0; i < N; i++)
+        sink += (size_t)somac__fmt_double(b, sizeof b, v[i]);
+    double t1 = now();
+    for (int i = 0; i < N; i++)
+        sink += (size_t)somac__fmt_double_reference(b, sizeof b, v[i]);
+    double t2 = now();
+    for (int i = 0; i < N; i++)
+        sink += (size_t)snprintf(b, sizeof b, "%.12g", v[i]);
+    double t3 = now();
+    printf("number printer, ns per value: shortest round trip %.0f (the plain snprintf/strtod "
+           "search %.0f; %%.12g %.0f) [%zu]\n",
+           (t1 - t0) * 1e9 / N, (t2 - t1) * 1e9 / N, (t3 - t2) * 1e9 / N, sink % 10);
+    free(v);
+}
+
+int main(int argc, char **argv)
+{
+    int R = 7;
+    const char *cli = SOMAC_CLI_PATH;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--repeat") && i + 1 < argc)
+            R = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--cli") && i + 1 < argc)
+            cli = argv[++i];
+        else {
+            fprintf(stderr, "usage: %s [--repeat R] [--cli PATH]\n", argv[0]);
+            return 2;
+        }
+    }
+    if (R < 1)
+        R = 1;
+    printer();
+    load("before");
+    double run[2][64], csv[2][64], tot[2][64], proc[2][64];
+    size_t bytes = 0;
+    char out[] = "/tmp/somac_bench_sweep_XXXXXX";
+    int fd = mkstemp(out);
+    if (fd < 0) {
+        perror("mkstemp");
+        return 1;
+    }
+    close(fd);
+    if (R > 64)
+        R = 64;
+    int cli_ok = access(cli, X_OK) == 0;
+    for (int r = 0; r < R; r++)
+        for (int t = 0; t < 2; t++) {
+            if (lib_once(t + 1, &run[t][r], &csv[t][r], &bytes)) {
+                unlink(out);
+                return 1;
+            }
+            tot[t][r] = run[t][r] + csv[t][r];
+            proc[t][r] = cli_ok ? cli_once(cli, t + 1, out) : -1;
+            if (cli_ok && proc[t][r] < 0) {
+                fprintf(stderr, "bench_sweep: %s sweep failed\n", cli);
+                cli_ok = 0;
+            }
+        }
+    unlink(out);
+    load("after");
+    printf("10^5-case sweep (100 x 100 x 10 gamma), CSV %.1f MB; medians of %d, wall ms:\n",
+           bytes / 1e6, R);
+    printf("%-34s %10s %10s %8s\n", "", "1 thread", "2 threads", "speedup");
+    double m[4][2];
+    for (int t = 0; t < 2; t++) {
+        m[0][t] = median(run[t], R);
+        m[1][t] = median(csv[t], R);
+        m[2][t] = median(tot[t], R);
+        m[3][t] = cli_ok ? median(proc[t], R) : NAN;
+    }
+    const char *what[4] = {"library: somac_sweep_run", "library: CSV (memory stream)",
+                           "library: run + CSV", "CLI process (CSV to a file)"};
+    for (int k = 0; k < 4; k++)
+        printf("%-34s %10.1f %10.1f %7.2fx\n", what[k], 1e3 * m[k][0], 1e3 * m[k][1],
+               m[k][0] / m[k][1]);
+    return 0;
+}

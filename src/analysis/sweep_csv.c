@@ -5,11 +5,16 @@
  * Numbers are the shortest decimal that reads back bit for bit
  * (util/numfmt.c), so the file holds exactly the doubles computed (in
  * display units; the sweep stores solver noise as 0, see sw->zero_length).  The rows are formatted
- * in blocks of CSV_BLOCK, each by one thread into its own buffer, and the
- * buffers are written in order (an ordered loop), so a 2-thread sweep does
- * not wait for one thread to print 10^5 rows.
+ * in blocks of CSV_BLOCK, each by whichever thread is free into its own
+ * buffer; a thread that finishes a block writes the finished blocks that
+ * are next in order, unless another thread is writing (no thread waits for
+ * another: an ordered loop spins, which on a loaded 2-core machine made the
+ * 2-thread writer 3x slower than one thread), and what is left is written
+ * after the loop.  So a 2-thread sweep does not wait for one thread to
+ * print 10^5 rows.
  */
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -55,6 +60,34 @@ static void tb_num(tbuf *b, double v, char sep)
 {
     b->len += (size_t)somac__fmt_double(b->p + b->len, SOMAC__FMT_DOUBLE_MAX, v);
     b->p[b->len++] = sep;
+}
+
+/* The blocks of rows and their writing in order. */
+typedef struct {
+    FILE *f;
+    tbuf *b;           /* [nblocks] the rows of each block */
+    atomic_int *ready; /* [nblocks] 0 formatting, 1 formatted, 2 out of memory */
+    int nblocks;
+    int next;          /* the first block not yet written */
+    int failed;        /* 1 out of memory, 2 a write failed: nothing after it is written */
+} csv_out;
+
+/* Write the formatted blocks from o->next on, in order, and free them (by
+ * one thread at a time). */
+static void drain(csv_out *o)
+{
+    while (o->next < o->nblocks) {
+        int st = atomic_load_explicit(&o->ready[o->next], memory_order_acquire);
+        if (!st)
+            return;
+        tbuf *b = &o->b[o->next++];
+        if (!o->failed && st == 2)
+            o->failed = 1;
+        else if (!o->failed && b->len && fwrite(b->p, 1, b->len, o->f) != b->len)
+            o->failed = 2;
+        free(b->p);
+        b->p = NULL;
+    }
 }
 
 /* display unit and scale of a swept key */
@@ -126,40 +159,46 @@ int somac_sweep_write_csv_threads(const somac_sweep *sw, FILE *f, int nthreads)
     }
     fprintf(f, "gamma [deg],sigma [mm],dmax [mm],shape_error [mm],status\n");
     int nblocks = (sw->ncases + CSV_BLOCK - 1) / CSV_BLOCK;
-    int failed = 0; /* 1 out of memory, 2 a write failed: nothing after it is written */
+    csv_out o = {f, calloc((size_t)nblocks + 1, sizeof(tbuf)),
+                 calloc((size_t)nblocks + 1, sizeof(atomic_int)), nblocks, 0, 0};
+    if (!o.b || !o.ready) {
+        free(o.b);
+        free(o.ready);
+        return SOMAC_ENOMEM;
+    }
     if (nthreads <= 0)
         nthreads = sw->nthreads > 0 ? sw->nthreads : 1;
     if (nthreads > nblocks)
         nthreads = nblocks > 0 ? nblocks : 1;
 #ifdef _OPENMP
-#pragma omp parallel num_threads(nthreads)
+    omp_lock_t lk;
+    omp_init_lock(&lk);
+#pragma omp parallel for num_threads(nthreads) schedule(dynamic, 1)
 #else
     (void)nthreads;
 #endif
-    {
-        tbuf b = {NULL, 0, 0};
+    for (int k = 0; k < nblocks; k++) {
+        int i1 = (k + 1) * CSV_BLOCK < sw->ncases ? (k + 1) * CSV_BLOCK : sw->ncases;
+        int ok = 1;
+        for (int i = k * CSV_BLOCK; i < i1 && ok; i++)
+            ok = format_row(sw, sc, i, &o.b[k]) == 0;
+        atomic_store_explicit(&o.ready[k], ok ? 1 : 2, memory_order_release);
 #ifdef _OPENMP
-#pragma omp for ordered schedule(static, 1)
-#endif
-        for (int k = 0; k < nblocks; k++) {
-            int i1 = (k + 1) * CSV_BLOCK < sw->ncases ? (k + 1) * CSV_BLOCK : sw->ncases;
-            b.len = 0;
-            int ok = 1;
-            for (int i = k * CSV_BLOCK; i < i1 && ok; i++)
-                ok = format_row(sw, sc, i, &b) == 0;
-#ifdef _OPENMP
-#pragma omp ordered
-#endif
-            { /* one block at a time, in order */
-                if (!failed && !ok)
-                    failed = 1;
-                else if (!failed && b.len && fwrite(b.p, 1, b.len, f) != b.len)
-                    failed = 2;
-            }
+        /* write what is ready, unless another thread is writing (then it
+         * or the drain after the loop writes this block): nobody waits */
+        if (omp_test_lock(&lk)) {
+            drain(&o);
+            omp_unset_lock(&lk);
         }
-        free(b.p);
+#endif
     }
-    if (failed == 1)
+#ifdef _OPENMP
+    omp_destroy_lock(&lk);
+#endif
+    drain(&o);
+    free(o.b);
+    free(o.ready);
+    if (o.failed == 1)
         return SOMAC_ENOMEM;
-    return failed || ferror(f) ? SOMAC_EINVAL : SOMAC_OK;
+    return o.failed || ferror(f) ? SOMAC_EINVAL : SOMAC_OK;
 }

@@ -100,7 +100,16 @@ int cli_outdir_figures(const char *cmd, const char *dir, outdir *o);
 
 /* results.c: results that several commands write.  The computations are
  * the library's (somac_sweep_run(), somac_efficiency_compare()). */
+/* json_dump.c: root as json_dumps() with JSON_INDENT(indent) writes it, but
+ * reals as the shortest decimal that reads back bit for bit; malloc'ed, NULL
+ * when out of memory. */
+char *cli_json_dumps(const json_t *root, int indent);
 json_t *sweep_json(const somac_sweep *sw);
+/* The commit hook of every output directory (outdir_set_commit_hook): when
+ * the output has CSV files, provenance.json beside them names them and
+ * records the somac version and the full design, so the CSV headers stay
+ * plain column names for pandas, R and spreadsheets. */
+int cli_csv_provenance(outdir *o);
 /* The efficiency table as CSV: gamma, then mean and sd of bending and
  * propulsion for the design and the comparison (columns prefixed cmp). */
 void efficiency_write_csv(FILE *f, int n, const somac_efficiency *ea, const int *oka,

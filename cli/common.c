@@ -229,7 +229,7 @@ int cli_emit_json(json_t *root)
         cli_error("out of memory");
         return EXIT_IO;
     }
-    char *s = json_dumps(with_provenance(root), JSON_INDENT(2) | JSON_REAL_PRECISION(17));
+    char *s = cli_json_dumps(with_provenance(root), 2);
     json_decref(root);
     if (!s) {
         cli_error("out of memory while formatting JSON");
@@ -281,8 +281,7 @@ void cli_progress(int done, int total, void *label)
 
 void cli_write_json(outdir *o, const char *name, json_t *root)
 {
-    char *js = root && !jerr[0] ? json_dumps(with_provenance(root),
-                                             JSON_INDENT(1) | JSON_REAL_PRECISION(17))
+    char *js = root && !jerr[0] ? cli_json_dumps(with_provenance(root), 1)
                                 : NULL;
     json_decref(root);
     FILE *f;

@@ -1,6 +1,8 @@
 /* results.c -- the JSON and CSV forms of results that several commands
  * write (sweeps: sweep, reproduce; efficiency tables: efficiency,
  * reproduce), so that no command reaches into another. */
+#include <string.h>
+
 #include "cli.h"
 
 json_t *sweep_json(const somac_sweep *sw)
@@ -83,4 +85,25 @@ json_t *efficiency_json(int n, const somac_efficiency *e, const int *ok)
         json_array_append_new(a, o);
     }
     return a;
+}
+
+int cli_csv_provenance(outdir *o)
+{
+    json_t *csv = json_array();
+    int have = 0;
+    for (int i = 0; i < o->nfiles; i++) {
+        const char *n = o->files[i];
+        size_t len = strlen(n);
+        if (!strcmp(n, "provenance.json"))
+            have = 1;
+        else if (len > 4 && !strcmp(n + len - 4, ".csv"))
+            json_array_append_new(csv, json_string(n));
+    }
+    if (have || json_array_size(csv) == 0) {
+        json_decref(csv);
+        return 0;
+    }
+    /* {"csv": [...], "provenance": {"somac_version", "design"}} */
+    cli_write_json(o, "provenance.json", cli_jpack("{s:o}", "csv", csv));
+    return o->failed ? -1 : 0;
 }

@@ -50,6 +50,7 @@ int main(int argc, char **argv)
         return EXIT_USAGE;
     }
     const char *cmd = argv[1];
+    outdir_set_commit_hook(cli_csv_provenance); /* provenance.json beside CSV */
     if (!strcmp(cmd, "-h") || !strcmp(cmd, "--help")) {
         fputs(usage, stdout);
         return EXIT_OK;

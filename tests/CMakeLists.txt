@@ -150,3 +150,6 @@ add_executable(test_sweep_csv test_sweep_csv.c)
 target_link_libraries(test_sweep_csv PRIVATE somac_static PkgConfig::CHECK)
 add_test(NAME test_sweep_csv COMMAND test_sweep_csv)
 set_tests_properties(test_sweep_csv PROPERTIES ENVIRONMENT "CK_FORK=no")
+# provenance.json beside every CSV output (issue 12 item 7)
+add_test(NAME test_provenance
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_provenance.sh $<TARGET_FILE:somac>)

@@ -24,14 +24,17 @@ static const char help[] =
     "                       field.*, lumen.distance); an infeasible case keeps its\n"
     "                       row with the reason in the status column\n"
     "  --out DIR            also write sweep.csv, sweep.json and the heat maps\n"
-    "                       (sweep.png, .svg, with sweep.gp and sweep.dat) into DIR\n"
+    "                       (sweep.png, .svg, with sweep.gp and sweep.dat) into DIR,\n"
+    "                       with provenance.json (somac version, full design)\n"
     "  --threads N          threads (default: all cores); results do not depend on N\n"
     "  --json               JSON (SI units) instead of CSV on stdout\n"
     "  FILE, --set          as for 'somac design'\n"
     "\n"
     "CSV columns: the swept keys, gamma [deg], sigma [mm], dmax [mm],\n"
     "shape_error [mm], status; a case that did not converge has empty numbers and\n"
-    "its reason; a case whose standard shape failed has shape_error '-'.\n";
+    "its reason; a case whose standard shape failed has shape_error '-'.  Numbers\n"
+    "are the shortest decimals that read back exactly; lengths below the solver's\n"
+    "resolution (ftol x total length, about 3e-11 mm for the paper's design) are 0.\n";
 
 int cmd_sweep(int argc, char **argv)
 {
@@ -107,7 +110,7 @@ int cmd_sweep(int argc, char **argv)
             return rc;
         if (!c.json) {
             printf("sweep: %d cases (%d solved, %d kept with their status), written to %s/: "
-                   "sweep.csv, sweep.json, sweep.png, sweep.svg\n", n, nok, n - nok, out_s);
+                   "sweep.csv, sweep.json, sweep.png, sweep.svg, provenance.json\n", n, nok, n - nok, out_s);
             return fflush(stdout) ? EXIT_IO : EXIT_OK;
         }
         return EXIT_OK;

@@ -745,10 +745,19 @@ static int commit_in_place(outdir *o)
     return 0;
 }
 
+static int (*commit_hook)(outdir *o);
+
+void outdir_set_commit_hook(int (*hook)(outdir *o))
+{
+    commit_hook = hook;
+}
+
 int outdir_commit(outdir *o)
 {
     char show_[512];
     if (o->flush && !o->failed && o->flush(o) != 0)
+        o->failed = 1;
+    if (commit_hook && !o->failed && commit_hook(o) != 0)
         o->failed = 1;
     if (o->failed) {
         outdir_error(o, "%s: not written (an output step failed)", DIRNAME(o));

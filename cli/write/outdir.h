@@ -68,6 +68,10 @@ int outdir_add(outdir *o, const char *name);
 /* Mark the output as failed; print the one-line reason (if none was yet). */
 void outdir_error(outdir *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 int outdir_commit(outdir *o);  /* exit code; on failure DIR is as it was */
+/* A last step of every commit, after the queued work and before the swap,
+ * that may write more files (cli/results.c: provenance.json beside CSV
+ * files); nonzero fails the output. */
+void outdir_set_commit_hook(int (*hook)(outdir *o));
 void outdir_abort(outdir *o);
 
 /* A child process (gnuplot) writing into the staging directory, killed by

@@ -226,3 +226,6 @@ if(TARGET somac_mpi)
   target_sources(somac_mpi PRIVATE cli/json_dump.c)
   target_include_directories(somac_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endif()
+# The library parts of reproduce (its gradient study) for bench/bench_reproduce.py
+add_executable(somac_bench_reproduce bench/bench_reproduce.c)
+target_link_libraries(somac_bench_reproduce PRIVATE somac_static)

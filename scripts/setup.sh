@@ -1,7 +1,7 @@
 #!/bin/sh
 # Install the Debian 12 packages somac needs (as root, or through sudo).
 set -eu
-pkgs="build-essential cmake pkg-config libgsl-dev libjansson-dev libinih-dev check jq gnuplot-nox clang libclang-rt-14-dev libomp-dev python3-dev python3-numpy python3-pytest python3-matplotlib libnlopt-dev"
+pkgs="build-essential cmake pkg-config libgsl-dev libjansson-dev libinih-dev check jq gnuplot-nox clang libclang-rt-14-dev libomp-dev python3-dev python3-numpy python3-pytest python3-matplotlib libnlopt-dev python3-scipy"
 # the browser explorer (web/, ctest web_browser): Emscripten, Chromium, node;
 # npm only when no npm is on PATH (a node from elsewhere brings its own)
 pkgs="$pkgs emscripten chromium nodejs"

@@ -58,7 +58,7 @@ static void jb_indent(jbuf *b, int indent, int depth)
 
 static void jb_string(jbuf *b, const char *s, size_t n)
 {
-    static const char hex[] = "0123456789abcdef";
+    static const char hex[] = "0123456789ABCDEF"; /* as jansson */
     if (jb_reserve(b, 6 * n + 2))
         return;
     char *o = b->p + b->len;

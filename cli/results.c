@@ -3,6 +3,7 @@
  * reproduce), so that no command reaches into another. */
 #include <string.h>
 
+#include "util/util_impl.h"
 #include "cli.h"
 
 json_t *sweep_json(const somac_sweep *sw)
@@ -40,6 +41,16 @@ json_t *sweep_json(const somac_sweep *sw)
                      cli_jarray(sw->kb, sw->segments), "redesign", sw->redesign, "cases", cases);
 }
 
+/* v as the shortest decimal that reads back bit for bit, after a comma
+ * unless first */
+static void put_num(FILE *f, double v, int comma)
+{
+    char b[SOMAC__FMT_DOUBLE_MAX + 1];
+    b[0] = ',';
+    somac__fmt_double(b + 1, SOMAC__FMT_DOUBLE_MAX, v);
+    fputs(comma ? b : b + 1, f);
+}
+
 void efficiency_write_csv(FILE *f, int n, const somac_efficiency *ea, const int *oka,
                           const somac_efficiency *eb, const int *okb, const char *cmp)
 {
@@ -49,16 +60,18 @@ void efficiency_write_csv(FILE *f, int n, const somac_efficiency *ea, const int 
     for (int i = 0; i < n; i++) {
         const somac_efficiency *e[2] = {&ea[i], &eb[i]};
         int ok[2] = {oka[i], okb[i]};
-        fprintf(f, "%.12g", ea[i].gamma * RAD2DEG);
+        put_num(f, ea[i].gamma * RAD2DEG, 0);
         for (int k = 0; k < 2; k++) {
-            if (ok[k] && e[k]->bending_defined)
-                fprintf(f, ",%.12g,%.12g", e[k]->bending_mean, e[k]->bending_sd);
-            else
-                fprintf(f, ",,");
-            if (ok[k])
-                fprintf(f, ",%.12g,%.12g", e[k]->propulsion_mean, e[k]->propulsion_sd);
-            else
-                fprintf(f, ",,");
+            if (ok[k] && e[k]->bending_defined) {
+                put_num(f, e[k]->bending_mean, 1);
+                put_num(f, e[k]->bending_sd, 1);
+            } else
+                fputs(",,", f);
+            if (ok[k]) {
+                put_num(f, e[k]->propulsion_mean, 1);
+                put_num(f, e[k]->propulsion_sd, 1);
+            } else
+                fputs(",,", f);
         }
         fputc('\n', f);
     }

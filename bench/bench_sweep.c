@@ -17,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -34,6 +35,14 @@ static const char *VARY1 = "field.strength=30mT:49.8mT:0.2mT";
 static const char *VARY2 = "lumen.distance=50mm:149mm:1mm";
 static const char *GAMMA = "0:90deg:10deg";
 
+/* CPU seconds of this process (all threads) */
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 static void load(const char *when)
 {
     FILE *f = fopen("/proc/loadavg", "r");
@@ -47,7 +56,7 @@ static void load(const char *when)
 }
 
 /* one library sweep: compute and CSV seconds; the CSV size */
-static int lib_once(int nt, double *t_run, double *t_csv, size_t *bytes)
+static int lib_once(int nt, double *t_run, double *t_csv, double *cpu, size_t *bytes)
 {
     somac_design d;
     somac_design_default(&d);
@@ -61,7 +70,7 @@ static int lib_once(int nt, double *t_run, double *t_csv, size_t *bytes)
         return -1;
     }
     somac_sweep *sw;
-    double t0 = now();
+    double c0 = cpu_now(), t0 = now();
     int rc = somac_sweep_run(s, ax, 2, &g, nt, NULL, NULL, &sw);
     double t1 = now();
     if (rc) {
@@ -76,6 +85,7 @@ static int lib_once(int nt, double *t_run, double *t_csv, size_t *bytes)
     if (f)
         fclose(f);
     double t2 = now();
+    *cpu = cpu_now() - c0;
     *t_run = t1 - t0;
     *t_csv = t2 - t1;
     *bytes = len;
@@ -86,7 +96,7 @@ static int lib_once(int nt, double *t_run, double *t_csv, size_t *bytes)
 }
 
 /* one CLI process writing the CSV to out; wall seconds or -1 */
-static double cli_once(const char *cli, int nt, const char *out)
+static double cli_once(const char *cli, int nt, const char *out, double *cpu)
 {
     char threads[8];
     snprintf(threads, sizeof threads, "%d", nt);
@@ -102,9 +112,13 @@ static double cli_once(const char *cli, int nt, const char *out)
     if (rc)
         return -1;
     int st;
-    if (waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) || WEXITSTATUS(st))
+    struct rusage ru;
+    if (wait4(pid, &st, 0, &ru) < 0 || !WIFEXITED(st) || WEXITSTATUS(st))
         return -1;
-    return now() - t0;
+    double t1 = now();
+    *cpu = ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec + ru.ru_stime.tv_sec
+           + 1e-6 * ru.ru_stime.tv_usec;
+    return t1 - t0;
 }
 
 static void printer(void)
@@ -154,7 +168,7 @@ int main(int argc, char **argv)
         R = 1;
     printer();
     load("before");
-    double run[2][64], csv[2][64], tot[2][64], proc[2][64];
+    double run[2][64], csv[2][64], tot[2][64], proc[2][64], lcpu[2][64], pcpu[2][64];
     size_t bytes = 0;
     char out[] = "/tmp/somac_bench_sweep_XXXXXX";
     int fd = mkstemp(out);
@@ -168,12 +182,12 @@ int main(int argc, char **argv)
     int cli_ok = access(cli, X_OK) == 0;
     for (int r = 0; r < R; r++)
         for (int t = 0; t < 2; t++) {
-            if (lib_once(t + 1, &run[t][r], &csv[t][r], &bytes)) {
+            if (lib_once(t + 1, &run[t][r], &csv[t][r], &lcpu[t][r], &bytes)) {
                 unlink(out);
                 return 1;
             }
             tot[t][r] = run[t][r] + csv[t][r];
-            proc[t][r] = cli_ok ? cli_once(cli, t + 1, out) : -1;
+            proc[t][r] = cli_ok ? cli_once(cli, t + 1, out, &pcpu[t][r]) : -1;
             if (cli_ok && proc[t][r] < 0) {
                 fprintf(stderr, "bench_sweep: %s sweep failed\n", cli);
                 cli_ok = 0;
@@ -184,17 +198,27 @@ int main(int argc, char **argv)
     printf("10^5-case sweep (100 x 100 x 10 gamma), CSV %.1f MB; medians of %d, wall ms:\n",
            bytes / 1e6, R);
     printf("%-34s %10s %10s %8s\n", "", "1 thread", "2 threads", "speedup");
-    double m[4][2];
+    double m[6][2];
     for (int t = 0; t < 2; t++) {
         m[0][t] = median(run[t], R);
         m[1][t] = median(csv[t], R);
         m[2][t] = median(tot[t], R);
         m[3][t] = cli_ok ? median(proc[t], R) : NAN;
+        m[4][t] = median(lcpu[t], R);
+        m[5][t] = cli_ok ? median(pcpu[t], R) : NAN;
     }
     const char *what[4] = {"library: somac_sweep_run", "library: CSV (memory stream)",
                            "library: run + CSV", "CLI process (CSV to a file)"};
     for (int k = 0; k < 4; k++)
         printf("%-34s %10.1f %10.1f %7.2fx\n", what[k], 1e3 * m[k][0], 1e3 * m[k][1],
                m[k][0] / m[k][1]);
+    /* CPU time summed over threads: 2 threads doing the same work need the
+     * same CPU time (ratio 1.00); more means overhead (spinning, contention)
+     * that no idle core can hide.  Less sensitive to other load than wall. */
+    printf("CPU ms (all threads), 1 thread / 2 threads:\n");
+    printf("%-34s %10.1f %10.1f %7.2f\n", "library: run + CSV", 1e3 * m[4][0], 1e3 * m[4][1],
+           m[4][0] / m[4][1]);
+    printf("%-34s %10.1f %10.1f %7.2f\n", "CLI process", 1e3 * m[5][0], 1e3 * m[5][1],
+           m[5][0] / m[5][1]);
     return 0;
 }

@@ -71,22 +71,26 @@ static u128 pow10_128(int k)
     return k <= 19 ? (u128)p10[k] : (u128)p10[19] * p10[k - 19];
 }
 
-/* M / (10^j 2^s) rounded half to even (j <= 2, s <= 72) */
+/* M / (10^j 2^s) rounded half to even (j <= 2, s <= 71, M / 2^s < 2^63):
+ * q0 = M >> s and the fraction r0 / 2^s, then q0 = 10^j q + rem in 64 bits;
+ * the remainder of the whole is (rem + r0 / 2^s) / 10^j, compared with 1/2
+ * as 2 r0 against (10^j - 2 rem) 2^s. */
 static uint64_t round_div(u128 M, int j, int s)
 {
-    u128 q, r, den;
-    if (j == 0) {
-        q = M >> s;
-        den = (u128)1 << s;
-        r = M & (den - 1);
-    } else {
-        den = (u128)p10[j] << s;
-        q = M / den;
-        r = M - q * den;
+    uint64_t q0 = (uint64_t)(M >> s);
+    u128 r0 = s ? M & (((u128)1 << s) - 1) : 0;
+    uint64_t q = j == 0 ? q0 : j == 1 ? q0 / 10 : q0 / 100;
+    int64_t D = (int64_t)p10[j] - 2 * (int64_t)(q0 - q * p10[j]);
+    int cmp; /* the remainder against one half: -1, 0, 1 */
+    if (D < 0)
+        cmp = 1;
+    else {
+        u128 X = 2 * r0, H = (u128)(uint64_t)D << s;
+        cmp = X > H ? 1 : X == H ? 0 : -1;
     }
-    if (2 * r > den || (2 * r == den && (q & 1)))
+    if (cmp > 0 || (cmp == 0 && (q & 1)))
         q++;
-    return (uint64_t)q;
+    return q;
 }
 
 /* the fast path: the length written into tmp, or 0 when v is outside it */
@@ -99,13 +103,15 @@ static int fmt_fast(char *tmp, double v)
         return 0;
     uint64_t m = (bits & 0xFFFFFFFFFFFFFull) | (1ull << 52);
     int s = 1075 - be; /* |v| = m 2^-s, 0 <= s <= 71 */
-    double av = fabs(v);
-    int E = (int)floor(log10(av));
+    /* floor(log10 |v|) or one less: floor(e2 log10 2) (78913 / 2^18 =
+     * 0.30103...), corrected below */
+    int e2 = be - 1023;
+    int E = (e2 * 78913) >> 18;
     u128 M;
     uint64_t d17;
     for (int tries = 0;; tries++) {
         int k = 16 - E;
-        if (k < 1 || k > 22 || tries > 2)
+        if (k < 1 || k > 22 || tries > 3)
             return 0;
         M = (u128)m * pow10_128(k);
         d17 = round_div(M, 0, s);

@@ -55,50 +55,57 @@ class Design:
         V = math.pi * (self.dm / 2) ** 2 * self.lm
         self.m = self.Br * V / MU0  # |m| [A m^2]
 
-    # --- geometry (eqs. 1-3) ---
+    # --- geometry (eqs. 1-3), vectorised over the springs ---
     def offset(self, a):
-        """Centre of magnet n in the frame of magnet n+1 (y, z)."""
-        if abs(a) < 1e-6:
-            f1, f2 = a / 2 - a ** 3 / 24, 1 - a * a / 6
-        else:
-            f1, f2 = (1 - math.cos(a)) / a, math.sin(a) / a
-        return np.array([-self.ls * f1 - self.h * math.sin(a),
-                         self.h * (1 + math.cos(a)) + self.ls * f2])
+        """Centres of magnets n in the frames of magnets n+1: (t, 2) array of
+        (y, z) for bending angles a (t,)."""
+        a = np.asarray(a, dtype=float)
+        small = np.abs(a) < 1e-6
+        safe = np.where(small, 1.0, a)
+        f1 = np.where(small, a / 2 - a ** 3 / 24, (1 - np.cos(a)) / safe)
+        f2 = np.where(small, 1 - a * a / 6, np.sin(a) / safe)
+        return np.stack([-self.ls * f1 - self.h * np.sin(a),
+                         self.h * (1 + np.cos(a)) + self.ls * f2], axis=-1)
 
     def chain(self, alpha):
         """World orientations phi_i and centres p_i of magnets 1..t+1
         (magnet t+1 clamped at the origin along +z)."""
+        alpha = np.asarray(alpha, dtype=float)
         t = len(alpha)
         phi = np.zeros(t + 1)
+        phi[:t] = np.cumsum(alpha[::-1])[::-1]  # phi_i = alpha_i + ... + alpha_t
+        r = self.offset(alpha)
+        c, s = np.cos(phi[1:]), np.sin(phi[1:])  # the frame of magnet i+1
+        step = np.stack([c * r[:, 0] - s * r[:, 1], s * r[:, 0] + c * r[:, 1]], axis=-1)
         pos = np.zeros((t + 1, 2))
-        for i in range(t - 1, -1, -1):
-            c, s = math.cos(phi[i + 1]), math.sin(phi[i + 1])
-            r = self.offset(alpha[i])
-            pos[i] = pos[i + 1] + np.array([c * r[0] - s * r[1], s * r[0] + c * r[1]])
-            phi[i] = phi[i + 1] + alpha[i]
+        pos[:t] = np.cumsum(step[::-1], axis=0)[::-1]
         return phi, pos
 
     # --- magnetics (eqs. 4-7): magnet n in the field of magnet n+1 ---
     def interaction(self, a):
-        """t_in + t_eq on spring n at bending angle a (x-components)."""
+        """t_in + t_eq on springs with bending angles a (x-components), from
+        the point-dipole field and force of magnet n+1 on magnet n."""
+        a = np.asarray(a, dtype=float)
         r = self.offset(a)
-        rho = math.hypot(r[0], r[1])
-        u = r / rho
-        m1 = np.array([0.0, self.m])                    # magnet n+1
-        m2 = self.m * np.array([-math.sin(a), math.cos(a)])  # magnet n
-        B = MU0 / (4 * math.pi * rho ** 3) * (3 * (m1 @ u) * u - m1)
-        t_in = m2[0] * B[1] - m2[1] * B[0]
-        f = 3 * MU0 / (4 * math.pi * rho ** 4) * (
-            (m1 @ u) * m2 + (m2 @ u) * m1 + (m1 @ m2) * u - 5 * (m1 @ u) * (m2 @ u) * u)
-        z = m2 / self.m
-        t_eq = self.h * (z[0] * f[1] - z[1] * f[0])
+        rho = np.hypot(r[:, 0], r[:, 1])
+        u = r / rho[:, None]
+        m1 = np.array([0.0, self.m])                                   # magnet n+1
+        z = np.stack([-np.sin(a), np.cos(a)], axis=-1)                 # z_n
+        m2 = self.m * z                                                # magnet n
+        m1u, m2u, m12 = u @ m1, np.sum(m2 * u, axis=1), m2 @ m1
+        B = MU0 / (4 * np.pi * rho ** 3)[:, None] * (3 * m1u[:, None] * u - m1)
+        t_in = m2[:, 0] * B[:, 1] - m2[:, 1] * B[:, 0]
+        f = 3 * MU0 / (4 * np.pi * rho ** 4)[:, None] * (
+            m1u[:, None] * m2 + m2u[:, None] * m1 + m12[:, None] * u
+            - 5 * (m1u * m2u)[:, None] * u)
+        t_eq = self.h * (z[:, 0] * f[:, 1] - z[:, 1] * f[:, 0])
         return t_in + t_eq
 
     def torques(self, theta, alpha):
         """T_n of eq. (8), n = 1..t, and the chain."""
+        alpha = np.asarray(alpha, dtype=float)
         phi, pos = self.chain(alpha)
-        field = self.m * self.B * np.sin(theta - phi[:len(alpha)])
-        T = np.cumsum(field) + np.array([self.interaction(a) for a in alpha])
+        T = np.cumsum(self.m * self.B * np.sin(theta - phi[:-1])) + self.interaction(alpha)
         return T, phi, pos
 
     def aim(self, phi, pos, target):

@@ -221,10 +221,8 @@ target_compile_definitions(somac_bench_sweep PRIVATE SOMAC_CLI_PATH="$<TARGET_FI
 add_dependencies(somac_bench_sweep somac)
 # JSON text with shortest round-trip reals (cli/json_dump.c, issue 15)
 target_sources(somac PRIVATE cli/json_dump.c)
-target_include_directories(somac PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 if(TARGET somac_mpi)
   target_sources(somac_mpi PRIVATE cli/json_dump.c)
-  target_include_directories(somac_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endif()
 # The library parts of reproduce (its gradient study) for bench/bench_reproduce.py
 add_executable(somac_bench_reproduce bench/bench_reproduce.c)

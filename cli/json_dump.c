@@ -10,7 +10,6 @@
 
 #include <jansson.h>
 
-#include "util/util_impl.h"
 #include "cli.h"
 
 typedef struct {
@@ -92,10 +91,10 @@ static void jb_string(jbuf *b, const char *s, size_t n)
 
 static void jb_real(jbuf *b, double v)
 {
-    if (jb_reserve(b, SOMAC__FMT_DOUBLE_MAX + 2))
+    if (jb_reserve(b, SOMAC_FORMAT_DOUBLE_MAX + 2))
         return;
     char *o = b->p + b->len;
-    int n = somac__fmt_double(o, SOMAC__FMT_DOUBLE_MAX, v);
+    int n = somac_format_double(o, SOMAC_FORMAT_DOUBLE_MAX, v);
     if (!memchr(o, '.', (size_t)n) && !memchr(o, 'e', (size_t)n)) {
         memcpy(o + n, ".0", 2);
         n += 2;

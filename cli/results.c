@@ -3,7 +3,6 @@
  * reproduce), so that no command reaches into another. */
 #include <string.h>
 
-#include "util/util_impl.h"
 #include "cli.h"
 
 json_t *sweep_json(const somac_sweep *sw)
@@ -45,9 +44,9 @@ json_t *sweep_json(const somac_sweep *sw)
  * unless first */
 static void put_num(FILE *f, double v, int comma)
 {
-    char b[SOMAC__FMT_DOUBLE_MAX + 1];
+    char b[SOMAC_FORMAT_DOUBLE_MAX + 1];
     b[0] = ',';
-    somac__fmt_double(b + 1, SOMAC__FMT_DOUBLE_MAX, v);
+    somac_format_double(b + 1, SOMAC_FORMAT_DOUBLE_MAX, v);
     fputs(comma ? b : b + 1, f);
 }
 

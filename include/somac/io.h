@@ -77,6 +77,14 @@ int somac_csv_find(const somac_csv *c, const char *name);
 int somac_csv_number(const somac_csv *c, int row, int col, somac_quantity q,
                      double *v, char *msg, size_t msglen);
 
+/* v as the shortest decimal that reads back as the same double (the first of
+ * %.15g, %.16g, %.17g that strtod() turns back into v bit for bit): what the
+ * CSV and JSON writers print.  Writes at most size bytes with the NUL (""
+ * if it does not fit) and returns the length, as snprintf();
+ * SOMAC_FORMAT_DOUBLE_MAX bytes always fit. */
+#define SOMAC_FORMAT_DOUBLE_MAX 32
+int somac_format_double(char *buf, size_t size, double v);
+
 #ifdef __cplusplus
 }
 #endif

@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "util_impl.h"
+#include "somac/io.h"
 
 typedef unsigned __int128 u128;
 
@@ -217,4 +218,9 @@ int somac__fmt_double_reference(char *buf, size_t size, double v)
     else if (size > 0)
         buf[0] = '\0';
     return len;
+}
+
+int somac_format_double(char *buf, size_t size, double v)
+{
+    return somac__fmt_double(buf, size, v);
 }

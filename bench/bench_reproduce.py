@@ -62,12 +62,19 @@ def main():
     parts = os.path.join(build, "somac_bench_reproduce")
     ns, np_ = max(21, arg("--somac-runs", 21)), max(3, arg("--scipy-runs", 3))
     tmp = tempfile.mkdtemp(prefix="bench_reproduce_")
+    shm = None
     try:
         out_c, out_py = os.path.join(tmp, "somac"), os.path.join(tmp, "scipy")
         somac_cmd = [somac, "reproduce", "--no-figures", "--out", out_c]
+        # the same into tmpfs: what the disk's fsync latency costs (outdir
+        # fsyncs every file before the swap)
+        shm = tempfile.mkdtemp(prefix="bench_reproduce_", dir="/dev/shm") \
+            if os.path.isdir("/dev/shm") else None
+        shm_cmd = [somac, "reproduce", "--no-figures", "--out", os.path.join(shm, "o")] \
+            if shm else None
         scipy_cmd = [sys.executable, os.path.join(HERE, "scipy_reproduce.py"), out_py, "--quiet"]
         print("load average before: " + load())
-        sw, sc, pw, pc = [], [], [], []
+        sw, sc, pw, pc, tw, tc = [], [], [], [], [], []
         per = (ns + np_ - 1) // np_
         timed(somac_cmd)  # warm the page cache
         for b in range(np_):
@@ -75,6 +82,10 @@ def main():
                 w, c = timed(somac_cmd)
                 sw.append(w)
                 sc.append(c)
+                if shm_cmd:
+                    w, c = timed(shm_cmd)
+                    tw.append(w)
+                    tc.append(c)
             w, c = timed(scipy_cmd)
             pw.append(w)
             pc.append(c)
@@ -89,10 +100,16 @@ def main():
         print("\n%-52s %12s %12s" % ("", "wall [ms]", "CPU [ms]"))
         print("%-52s %12.2f %12.2f" % ("somac reproduce --no-figures (median of %d)" % len(sw),
                                        1e3 * med(sw), 1e3 * med(sc)))
+        if tw:
+            print("%-52s %12.2f %12.2f" % ("  the same with --out on tmpfs (/dev/shm)",
+                                           1e3 * med(tw), 1e3 * med(tc)))
         print("%-52s %12.1f %12.1f" % ("SciPy scipy_reproduce.py (median of %d)" % len(pw),
                                        1e3 * med(pw), 1e3 * med(pc)))
         print("%-52s %11.0fx %11.0fx" % ("ratio, whole process", med(pw) / med(sw),
                                          med(pc) / med(sc)))
+        if tw:
+            print("%-52s %11.0fx %11.0fx" % ("ratio, whole process, --out on tmpfs",
+                                             med(pw) / med(tw), med(pc) / med(tc)))
         if grad is not None:
             print("%-52s %12.2f" % ("  of which the gradient study (library, median of 21)",
                                     1e3 * grad))
@@ -124,6 +141,8 @@ def main():
         diff("fig7_shapes.csv", [0, 1, 3, 4, 5, 6, 7, 8], list(range(8)))
     finally:
         shutil.rmtree(tmp)
+        if shm:
+            shutil.rmtree(shm)
 
 
 if __name__ == "__main__":

@@ -9,8 +9,12 @@
  * 2. the CLI as a process: `somac sweep ... --threads N` writing the CSV to
  *    a file (posix_spawn, no shell).
  * Wall-clock medians over R samples, 1 and 2 threads interleaved (the
- * machine is shared; the load average is printed before and after).  Also
- * the number printer per value (fast path and the plain search).
+ * machine is shared; the load average is printed before and after).  Wall
+ * speedups need two idle cores: with other sessions busy the scheduler
+ * (autogroups) gives this session the same share with 1 or 2 threads.  So
+ * also the CPU time over all threads (the work, and any threading overhead),
+ * the serial part measured on its own, and the speedup they imply on two
+ * idle cores.  Also the number printer per value (fast path and search).
  */
 #include <fcntl.h>
 #include <spawn.h>
@@ -34,6 +38,8 @@ extern char **environ;
 static const char *VARY1 = "field.strength=30mT:49.8mT:0.2mT";
 static const char *VARY2 = "lumen.distance=50mm:149mm:1mm";
 static const char *GAMMA = "0:90deg:10deg";
+static const char *ONE1 = "field.strength=40mT:40mT:1mT"; /* the serial part */
+static const char *ONE2 = "lumen.distance=80mm:80mm:1mm";
 
 /* CPU seconds of this process (all threads) */
 static double cpu_now(void)
@@ -56,15 +62,16 @@ static void load(const char *when)
 }
 
 /* one library sweep: compute and CSV seconds; the CSV size */
-static int lib_once(int nt, double *t_run, double *t_csv, double *cpu, size_t *bytes)
+static int lib_once(const char *v1, const char *v2, int nt, double *t_run, double *t_csv,
+                    double *cpu, size_t *bytes)
 {
     somac_design d;
     somac_design_default(&d);
     somac *s = somac_create(&d);
     somac_axis ax[2], g;
     char msg[200];
-    if (!s || somac_axis_parse(VARY1, &ax[0], msg, sizeof msg)
-        || somac_axis_parse(VARY2, &ax[1], msg, sizeof msg)
+    if (!s || somac_axis_parse(v1, &ax[0], msg, sizeof msg)
+        || somac_axis_parse(v2, &ax[1], msg, sizeof msg)
         || somac_gamma_axis_parse(GAMMA, &g, msg, sizeof msg)) {
         fprintf(stderr, "bench_sweep: setup failed\n");
         return -1;
@@ -96,11 +103,12 @@ static int lib_once(int nt, double *t_run, double *t_csv, double *cpu, size_t *b
 }
 
 /* one CLI process writing the CSV to out; wall seconds or -1 */
-static double cli_once(const char *cli, int nt, const char *out, double *cpu)
+static double cli_once(const char *cli, const char *v1, const char *v2, int nt,
+                       const char *out, double *cpu)
 {
     char threads[8];
     snprintf(threads, sizeof threads, "%d", nt);
-    char *argv[] = {(char *)cli, "sweep", "--vary", (char *)VARY1, "--vary", (char *)VARY2,
+    char *argv[] = {(char *)cli, "sweep", "--vary", (char *)v1, "--vary", (char *)v2,
                     "--gamma", (char *)GAMMA, "--threads", threads, NULL};
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
@@ -182,17 +190,40 @@ int main(int argc, char **argv)
     int cli_ok = access(cli, X_OK) == 0;
     for (int r = 0; r < R; r++)
         for (int t = 0; t < 2; t++) {
-            if (lib_once(t + 1, &run[t][r], &csv[t][r], &lcpu[t][r], &bytes)) {
+            if (lib_once(VARY1, VARY2, t + 1, &run[t][r], &csv[t][r], &lcpu[t][r], &bytes)) {
                 unlink(out);
                 return 1;
             }
             tot[t][r] = run[t][r] + csv[t][r];
-            proc[t][r] = cli_ok ? cli_once(cli, t + 1, out, &pcpu[t][r]) : -1;
+            proc[t][r] = cli_ok ? cli_once(cli, VARY1, VARY2, t + 1, out, &pcpu[t][r]) : -1;
             if (cli_ok && proc[t][r] < 0) {
                 fprintf(stderr, "bench_sweep: %s sweep failed\n", cli);
                 cli_ok = 0;
             }
         }
+    /* The serial part, measured (CPU time, 1 thread): the same process and
+     * library call with one value per axis (10 cases: start, design, the
+     * standard shapes, exit), and the write of the CSV bytes to a file (the
+     * CLI's stdout) */
+    double s_lib[64], s_cli[64], s_wr[64];
+    size_t b1;
+    char *blob = calloc(bytes ? bytes : 1, 1);
+    for (int r = 0; r < R; r++) {
+        double w0, w1;
+        lib_once(ONE1, ONE2, 1, &w0, &w1, &s_lib[r], &b1);
+        s_cli[r] = 0.0;
+        if (cli_ok && cli_once(cli, ONE1, ONE2, 1, out, &s_cli[r]) < 0)
+            s_cli[r] = NAN;
+        double t0 = now();
+        FILE *f = fopen(out, "w");
+        if (f && blob) {
+            fwrite(blob, 1, bytes, f);
+            fclose(f);
+        } else if (f)
+            fclose(f);
+        s_wr[r] = now() - t0;
+    }
+    free(blob);
     unlink(out);
     load("after");
     printf("10^5-case sweep (100 x 100 x 10 gamma), CSV %.1f MB; medians of %d, wall ms:\n",
@@ -220,5 +251,15 @@ int main(int argc, char **argv)
            m[4][0] / m[4][1]);
     printf("%-34s %10.1f %10.1f %7.2f\n", "CLI process", 1e3 * m[5][0], 1e3 * m[5][1],
            m[5][0] / m[5][1]);
+    /* Amdahl with what was measured: on two idle cores the 2-thread wall
+     * time is the serial part plus half the rest of the 2-thread CPU time
+     * (the blocks are scheduled dynamically, 1563 blocks of 64 cases) */
+    double sl = median(s_lib, R), sc = cli_ok ? median(s_cli, R) + median(s_wr, R) : NAN;
+    printf("serial part, ms: library %.1f (10 cases), CLI %.1f (10-case process %.1f + "
+           "writing %.1f MB %.1f)\n", 1e3 * sl, 1e3 * sc, 1e3 * median(s_cli, R), bytes / 1e6,
+           1e3 * median(s_wr, R));
+    printf("2-thread speedup on two idle cores from CPU times (serial + (CPU_2 - serial) / 2):\n"
+           "  library run + CSV %.2fx, CLI process %.2fx\n",
+           m[4][0] / (sl + (m[4][1] - sl) / 2), m[5][0] / (sc + (m[5][1] - sc) / 2));
     return 0;
 }

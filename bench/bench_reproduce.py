@@ -89,11 +89,12 @@ def main():
             w, c = timed(scipy_cmd)
             pw.append(w)
             pc.append(c)
-        grad = None
+        grad = grad_cpu = None
         if os.access(parts, os.X_OK):
             line = subprocess.run([parts, "21"], check=True, capture_output=True,
                                   text=True).stdout.split()
-            grad = float(line[4]) * 1e-3  # "reproduce X ms gradient Y ms"
+            # "reproduce X ms gradient Y ms cpu reproduce A ms gradient B ms"
+            grad, grad_cpu = float(line[4]) * 1e-3, float(line[11]) * 1e-3
         print("load average after:  " + load())
 
         med = statistics.median
@@ -111,11 +112,15 @@ def main():
             print("%-52s %11.0fx %11.0fx" % ("ratio, whole process, --out on tmpfs",
                                              med(pw) / med(tw), med(pc) / med(tc)))
         if grad is not None:
-            print("%-52s %12.2f" % ("  of which the gradient study (library, median of 21)",
-                                    1e3 * grad))
+            print("%-52s %12.2f %12.2f" % ("  of which the gradient study (library, median of 21)",
+                                           1e3 * grad, 1e3 * grad_cpu))
             print("%-52s %11.0fx %11.0fx" % (
                 "ratio, process minus the gradient study (estimate)",
-                med(pw) / (med(sw) - grad), med(pc) / (med(sc) - grad)))
+                med(pw) / (med(sw) - grad), med(pc) / (med(sc) - grad_cpu)))
+            if tw:
+                print("%-52s %11.0fx %11.0fx" % (
+                    "  the same, --out on tmpfs (estimate)",
+                    med(pw) / (med(tw) - grad), med(pc) / (med(tc) - grad_cpu)))
 
         # the two computations agree
         r = json.load(open(os.path.join(out_c, "results.json")))

@@ -226,3 +226,18 @@ target_link_libraries(somac_bench_nav PRIVATE somac_static)
 set_source_files_properties(src/model/equilibrium.c src/model/magnet.c src/model/chain.c
   src/model/state.c src/solve/solve.c src/solve/structured.c
   PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+
+# A 10^5-case sweep on 1 and 2 threads, library and CLI process (issue 15).
+add_executable(somac_bench_sweep bench/bench_sweep.c)
+target_include_directories(somac_bench_sweep PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(somac_bench_sweep PRIVATE somac_static)
+target_compile_definitions(somac_bench_sweep PRIVATE SOMAC_CLI_PATH="$<TARGET_FILE:somac>")
+add_dependencies(somac_bench_sweep somac)
+# JSON text with shortest round-trip reals (cli/json_dump.c, issue 15)
+target_sources(somac PRIVATE cli/json_dump.c)
+if(TARGET somac_mpi)
+  target_sources(somac_mpi PRIVATE cli/json_dump.c)
+endif()
+# The library parts of reproduce (its gradient study) for bench/bench_reproduce.py
+add_executable(somac_bench_reproduce bench/bench_reproduce.c)
+target_link_libraries(somac_bench_reproduce PRIVATE somac_static)

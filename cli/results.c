@@ -1,6 +1,8 @@
 /* results.c -- the JSON and CSV forms of results that several commands
  * write (sweeps: sweep, reproduce; efficiency tables: efficiency,
  * reproduce), so that no command reaches into another. */
+#include <string.h>
+
 #include "cli.h"
 
 json_t *sweep_json(const somac_sweep *sw)
@@ -38,6 +40,16 @@ json_t *sweep_json(const somac_sweep *sw)
                      cli_jarray(sw->kb, sw->segments), "redesign", sw->redesign, "cases", cases);
 }
 
+/* v as the shortest decimal that reads back bit for bit, after a comma
+ * unless first */
+static void put_num(FILE *f, double v, int comma)
+{
+    char b[SOMAC_FORMAT_DOUBLE_MAX + 1];
+    b[0] = ',';
+    somac_format_double(b + 1, SOMAC_FORMAT_DOUBLE_MAX, v);
+    fputs(comma ? b : b + 1, f);
+}
+
 void efficiency_write_csv(FILE *f, int n, const somac_efficiency *ea, const int *oka,
                           const somac_efficiency *eb, const int *okb, const char *cmp)
 {
@@ -47,16 +59,18 @@ void efficiency_write_csv(FILE *f, int n, const somac_efficiency *ea, const int 
     for (int i = 0; i < n; i++) {
         const somac_efficiency *e[2] = {&ea[i], &eb[i]};
         int ok[2] = {oka[i], okb[i]};
-        fprintf(f, "%.12g", ea[i].gamma * RAD2DEG);
+        put_num(f, ea[i].gamma * RAD2DEG, 0);
         for (int k = 0; k < 2; k++) {
-            if (ok[k] && e[k]->bending_defined)
-                fprintf(f, ",%.12g,%.12g", e[k]->bending_mean, e[k]->bending_sd);
-            else
-                fprintf(f, ",,");
-            if (ok[k])
-                fprintf(f, ",%.12g,%.12g", e[k]->propulsion_mean, e[k]->propulsion_sd);
-            else
-                fprintf(f, ",,");
+            if (ok[k] && e[k]->bending_defined) {
+                put_num(f, e[k]->bending_mean, 1);
+                put_num(f, e[k]->bending_sd, 1);
+            } else
+                fputs(",,", f);
+            if (ok[k]) {
+                put_num(f, e[k]->propulsion_mean, 1);
+                put_num(f, e[k]->propulsion_sd, 1);
+            } else
+                fputs(",,", f);
         }
         fputc('\n', f);
     }
@@ -83,4 +97,25 @@ json_t *efficiency_json(int n, const somac_efficiency *e, const int *ok)
         json_array_append_new(a, o);
     }
     return a;
+}
+
+int cli_csv_provenance(outdir *o)
+{
+    json_t *csv = json_array();
+    int have = 0;
+    for (int i = 0; i < o->nfiles; i++) {
+        const char *n = o->files[i];
+        size_t len = strlen(n);
+        if (!strcmp(n, "provenance.json"))
+            have = 1;
+        else if (len > 4 && !strcmp(n + len - 4, ".csv"))
+            json_array_append_new(csv, json_string(n));
+    }
+    if (have || json_array_size(csv) == 0) {
+        json_decref(csv);
+        return 0;
+    }
+    /* {"csv": [...], "provenance": {"somac_version", "design"}} */
+    cli_write_json(o, "provenance.json", cli_jpack("{s:o}", "csv", csv));
+    return o->failed ? -1 : 0;
 }

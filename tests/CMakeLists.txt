@@ -161,3 +161,19 @@ endif()
 add_test(NAME readme_c_snippets
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_readme_c.sh ${CMAKE_BINARY_DIR}
                  ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_C_COMPILER} "${SOMAC_README_CFLAGS}")
+
+# The sweep CSV: exact round trip of every number, the same text on any
+# thread count, solver noise as 0 (issue 15 item 3, issue 12 item 7).
+add_executable(test_sweep_csv test_sweep_csv.c)
+target_link_libraries(test_sweep_csv PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_sweep_csv COMMAND test_sweep_csv)
+set_tests_properties(test_sweep_csv PROPERTIES ENVIRONMENT "CK_FORK=no")
+# provenance.json beside every CSV output (issue 12 item 7)
+add_test(NAME test_provenance
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_provenance.sh $<TARGET_FILE:somac>)
+# The CLI's JSON text: reals read back bit for bit, jansson's layout (issue 15)
+add_executable(test_json_dump test_json_dump.c ${CMAKE_SOURCE_DIR}/cli/json_dump.c)
+target_include_directories(test_json_dump PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/cli)
+target_link_libraries(test_json_dump PRIVATE somac_static PkgConfig::CHECK PkgConfig::JANSSON)
+add_test(NAME test_json_dump COMMAND test_json_dump)
+set_tests_properties(test_json_dump PROPERTIES ENVIRONMENT "CK_FORK=no")

@@ -102,9 +102,10 @@ static void write_gradient_report(FILE *f, const somac_reproduction *r)
                 setup[k], k ? " dipole |" : "", k ? "---|" : "");
         for (int i = 0; i < r->ngrad; i++) {
             const somac_gradient_row *x = &g[i];
-            if (x->status != SOMAC_OK) {
-                fprintf(f, "| %.0f | %s | | | | |%s\n", x->gamma * RAD2DEG,
-                        somac_strerror(x->status), k ? " |" : "");
+            if (x->status != SOMAC_OK) { /* the reason, e.g. a named contact with a wire */
+                fprintf(f, "| %.0f | %s%s%s%s | | | | |%s\n", x->gamma * RAD2DEG,
+                        somac_strerror(x->status), x->reason[0] ? " (" : "", x->reason,
+                        x->reason[0] ? ")" : "", k ? " |" : "");
                 continue;
             }
             fprintf(f, "| %.0f | %.3f | %.4f / %.4f | %.4f / %.4f | %.4f / %.4f | %.4f / %.4f |",
@@ -468,12 +469,20 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
     if (r->ngrad > 0 && (f = outdir_open(o, "gradient_study.csv"))) {
         fprintf(f, "setup,gamma [deg],status,ratio,sigma [mm],dmax [mm],sigma_open [mm],"
                    "dmax_open [mm],sigma_uniform [mm],shape [mm],shape_open [mm],tip [mm],"
-                   "tip_open [mm],out_of_plane [mN],dipole_diff [mm]\n");
+                   "tip_open [mm],out_of_plane [mN],dipole_diff [mm],reason\n");
         for (int k = 0; k < 2; k++)
             for (int i = 0; i < r->ngrad; i++) {
                 const somac_gradient_row *x = &r->grad[k][i];
+                if (x->status != SOMAC_OK) { /* no numbers; the reason quoted (RFC 4180) */
+                    fprintf(f, "%s,%.10g,%s,,,,,,,,,,,,,\"", k ? "epm" : "coils",
+                            x->gamma * RAD2DEG, somac_strerror(x->status));
+                    for (const char *c = x->reason; *c; c++)
+                        fputs(*c == '"' ? "\"\"" : (char[2]){*c, 0}, f);
+                    fputs("\"\n", f);
+                    continue;
+                }
                 fprintf(f, "%s,%.10g,%s,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,"
-                           "%.10g,%.10g,%.10g\n", k ? "epm" : "coils", x->gamma * RAD2DEG,
+                           "%.10g,%.10g,%.10g,\n", k ? "epm" : "coils", x->gamma * RAD2DEG,
                         somac_strerror(x->status), x->ratio, x->sigma * 1e3, x->dmax * 1e3,
                         x->sigma_open * 1e3, x->dmax_open * 1e3, x->sigma_uniform * 1e3,
                         x->shape_comp * 1e3, x->shape_open * 1e3, x->tip_comp * 1e3,

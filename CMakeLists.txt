@@ -212,3 +212,15 @@ target_sources(somac PRIVATE cli/cmd/navigate.c cli/write/png.c)
 # Simulated navigation timings (issue 11).
 add_executable(somac_bench_nav bench/bench_nav.c)
 target_link_libraries(somac_bench_nav PRIVATE somac_static)
+
+# Figures drawn in process (issue 12 item 8, issue 15 item 3): cli/write/canvas.c
+# on cairo (recording, SVG, PDF surfaces), PNG deflated by libdeflate, two threads.
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg cairo-pdf)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+find_package(Threads REQUIRED)
+foreach(t somac somac_mpi)
+  if(TARGET ${t})
+    target_sources(${t} PRIVATE cli/write/canvas.c)
+    target_link_libraries(${t} PRIVATE PkgConfig::CAIRO PkgConfig::LIBDEFLATE Threads::Threads)
+  endif()
+endforeach()

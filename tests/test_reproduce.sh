@@ -9,6 +9,12 @@ trap 'chmod -R u+w "$tmp"; rm -rf "$tmp"' EXIT
 pass=0 fail=0
 check() { if eval "$2"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $1"; fi; }
 
+# a PDF: "%PDF-" first, "%%EOF" last (a newline after it allowed)
+pdf_ok() { [ "$(head -c 5 "$1")" = '%PDF-' ] && tail -c 8 "$1" | tr -d '\r\n' | grep -q '%%EOF$'; }
+# "W,H" from a PNG's IHDR (bytes 16..23, big-endian) and from a .gp header
+png_size() { od -An -tu1 -j16 -N8 "$1" | awk '{printf "%d,%d", (($1*256+$2)*256+$3)*256+$4, (($5*256+$6)*256+$7)*256+$8}'; }
+gp_size() { sed -n 's/.*pngcairo size \([0-9]*,[0-9]*\);.*/\1/p' "$1" | head -1; }
+
 figs=1
 command -v gnuplot >/dev/null 2>&1 || figs=0
 if [ $figs = 1 ]; then
@@ -23,6 +29,15 @@ if [ $figs = 1 ]; then
         check "$f.svg is SVG" "grep -q '<svg' '$tmp/out/$f.svg'"
     done
     check "no gnuplot warnings" "! grep -q -i 'warning\|unable' '$tmp/stderr'"
+    # figures drawn by somac (issue 12 item 8): a PDF beside each PNG and SVG,
+    # complete (its header, %%EOF at the end); each PNG as large as the .gp
+    # header says the layout asked for (IHDR width and height)
+    for f in fig5_pivot_errors fig6abc_field fig6def_distance fig6g_nonoptimized \
+             fig6hi_efficiency fig7_shapes fig9_advance fig_gradient; do
+        check "$f.pdf is a complete PDF" "pdf_ok '$tmp/out/$f.pdf'"
+        check "$f.png has the size in $f.gp" "[ \"\$(png_size '$tmp/out/$f.png')\" = \"\$(gp_size '$tmp/out/$f.gp')\" ]"
+        check "$f.gp says somac drew the figures" "head -3 '$tmp/out/$f.gp' | grep -q 'drawn by somac'"
+    done
     # the .gp scripts re-run as the README says
     (cd "$tmp/out" && gnuplot -e "set term pngcairo; set output 'again.png'" fig7_shapes.gp) 2>/dev/null
     check "fig7_shapes.gp re-runs" "[ -s '$tmp/out/again.png' ]"
@@ -52,6 +67,23 @@ if [ "$(id -u)" != 0 ]; then
     "$somac" reproduce --no-figures --out "$tmp/ro/x" >/dev/null 2>"$tmp/err"
     check "unwritable parent exits 1" "[ $? = 1 ]"
     check "one-line error" "[ \$(wc -l <'$tmp/err') = 1 ]"
+fi
+# issue 12: shapes for N = 8 wrap into rows (not a 2660 x 560 strip), and a
+# 32-segment design stays readable: fig7 at most 6 panels (380 px) wide
+if [ $figs = 1 ]; then
+    here=$(dirname "$0")
+    for n in 8 32; do
+        if [ $n = 8 ]; then set -- "$here/data/eight.ini"; else set -- --set spring.segments=32 --set lumen.distance=400mm; fi
+        "$somac" reproduce "$@" --out "$tmp/n$n" >/dev/null 2>"$tmp/err$n"
+        check "N = $n: reproduce with figures exits 0" "[ $? = 0 ]"
+        check "N = $n: 8 complete PDFs" "[ \$(ls '$tmp/n$n'/*.pdf | wc -l) = 8 ] && for p in '$tmp/n$n'/*.pdf; do pdf_ok \"\$p\" || exit 1; done"
+        w=$(png_size "$tmp/n$n/fig7_shapes.png" | cut -d, -f1)
+        h=$(png_size "$tmp/n$n/fig7_shapes.png" | cut -d, -f2)
+        check "N = $n: fig7 ($w x $h) at most 6 panels of 380 px wide, rows of 380 px" \
+              "[ $w -le 2280 ] && [ $h -ge \$(( (($n - 1 + 5) / 6) * 380 )) ]"
+        check "N = $n: fig7.png has the size in its .gp" "[ \"\$(png_size '$tmp/n$n/fig7_shapes.png')\" = \"\$(gp_size '$tmp/n$n/fig7_shapes.gp')\" ]"
+    done
+    check "fig9_advance.csv starts with its header (no # line)" "head -1 '$tmp/out/fig9_advance.csv' | grep -q '^t,theta'"
 fi
 echo "reproduce: $pass passed, $fail failed"
 [ $fail = 0 ]

@@ -16,7 +16,8 @@ static const char help[] =
     "SO-MAC): Table I, Fig. 5 (pivot errors), Fig. 6 (sensitivity to |B| and d_p,\n"
     "efficiency against the non-optimised stiffness), Fig. 7 (forward shapes) and\n"
     "Fig. 9 (advancement toward the largest angle), written into DIR as CSV and\n"
-    "JSON tables, PNG and SVG figures (each with its .gp script and .dat data)\n"
+    "JSON tables, PNG, SVG and PDF figures (each with a .gp script and .dat data\n"
+    "to edit and re-render it with gnuplot, which checks every script)\n"
     "and report.md; for the paper's design (or --paper) the report sets every\n"
     "number the paper states beside ours.  gamma runs over 0..2 alpha_d.\n"
     "\n"
@@ -320,7 +321,7 @@ static void write_report(FILE *f, const somac_design *d, const somac_reproductio
                "fig6_distance_sweep.csv, fig6_efficiency.csv, fig7_shapes.csv, fig9_advance.csv, "
                "results.json; figures (when rendered): fig5_pivot_errors, fig6abc_field, "
                "fig6def_distance, fig6g_nonoptimized, fig6hi_efficiency, fig7_shapes, "
-               "fig9_advance, fig_gradient (.png, .svg, .gp, .dat).\n");
+               "fig9_advance, fig_gradient (.png, .svg, .pdf, .gp, .dat).\n");
 }
 
 static json_t *adv_json(const somac_advance *a)
@@ -454,8 +455,7 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
     }
     if ((f = outdir_open(o, "fig9_advance.csv"))) {
         const somac_advance *a = &r->advance[ng - 1];
-        fprintf(f, "# advancement toward gamma = %g deg\nt,theta [deg],pivot_y [mm],pivot_z [mm]",
-                a->gamma * RAD2DEG);
+        fprintf(f, "t,theta [deg],pivot_y [mm],pivot_z [mm]"); /* gamma: the last row of fig5 */
         alpha_head(f, N);
         for (int t = 2; t <= N; t++) {
             fprintf(f, "%d,%.10g,%.10g,%.10g", t, a->state[t - 2].theta * RAD2DEG,
@@ -493,6 +493,7 @@ static int write_figures(outdir *o, const somac *s, const somac_design *d,
                          const somac_reproduction *r)
 {
     int N = d->segments, ng = r->ngamma, rc = 0;
+    plots_draw_in_process(1); /* PNG, SVG and PDF drawn by somac */
     rc |= plot_pivot_errors(o, "fig5_pivot_errors", ng, r->advance);
     if (r->ngrad > 0)
         rc |= plot_gradient(o, "fig_gradient", r->ngrad, r->grad[0], r->grad[1]);
@@ -511,7 +512,7 @@ static int write_figures(outdir *o, const somac *s, const somac_design *d,
     char pt[SOMAC_MAX_SEGMENTS][48], ct[6][48];
     const char *ptp[SOMAC_MAX_SEGMENTS], *ctp[SOMAC_MAX_SEGMENTS];
     for (int t = 2; t <= N; t++) {
-        snprintf(pt[t - 2], sizeof pt[0], "length %d (t = %d)", t - 1, t);
+        snprintf(pt[t - 2], sizeof pt[0], "t = %d (length %d)", t, t - 1);
         ptp[t - 2] = pt[t - 2];
         for (int j = 0; j < 6; j++) {
             int k = (t - 2) * 6 + j;
@@ -519,40 +520,55 @@ static int write_figures(outdir *o, const somac *s, const somac_design *d,
         }
     }
     for (int j = 0; j < 6; j++) {
-        snprintf(ct[j], sizeof ct[0], "{/Symbol q} = %g\xc2\xb0", r->shape_theta[j] * RAD2DEG);
+        snprintf(ct[j], sizeof ct[0], "\xce\xb8 = %g\xc2\xb0", r->shape_theta[j] * RAD2DEG);
         ctp[j] = ct[j];
     }
-    rc |= plot_shapes(o, "fig7_shapes", s, N - 1, 6, st7, ptp, ctp, NULL, 380 * (N - 1), 560);
+    plot_shape_opts o7 = {.gamma = NAN,
+                          .title = "Forward shapes for field directions \xce\xb8 at lengths t (Fig. 7)"};
+    rc |= plot_shapes_ex(o, "fig7_shapes", s, N - 1, 6, st7, ptp, ctp, &o7);
     /* Fig. 9 and 6 g: the advancement toward gamma_max, design and comparison */
+    const somac_advance *a9 = &r->advance[ng - 1], *n9 = &r->advance_nonopt[ng - 1];
+    int nok = r->nonopt_status[ng - 1] == SOMAC_OK;
     const somac_state *st9[2 * SOMAC_MAX_SEGMENTS];
     char tt[SOMAC_MAX_SEGMENTS][48];
+    double th9[SOMAC_MAX_SEGMENTS], tv[SOMAC_MAX_SEGMENTS];
     for (int t = 2; t <= N; t++) {
-        st9[t - 2] = &r->advance[ng - 1].state[t - 2];
-        st9[N - 1 + t - 2] = r->nonopt_status[ng - 1] == SOMAC_OK
-                                 ? &r->advance_nonopt[ng - 1].state[t - 2] : NULL;
-        snprintf(tt[t - 2], sizeof tt[0], "t = %d, {/Symbol q} = %.1f\xc2\xb0", t,
-                 r->advance[ng - 1].state[t - 2].theta * RAD2DEG);
+        st9[t - 2] = &a9->state[t - 2];
+        st9[N - 1 + t - 2] = nok ? &n9->state[t - 2] : NULL;
+        snprintf(tt[t - 2], sizeof tt[0], "t = %d, \xce\xb8 = %.1f\xc2\xb0", t,
+                 a9->state[t - 2].theta * RAD2DEG);
         ctp[t - 2] = tt[t - 2];
+        th9[t - 2] = a9->state[t - 2].theta;
+        tv[t - 2] = t;
     }
-    char title9[96];
-    snprintf(title9, sizeof title9, "advancement toward {/Symbol g} = %g\xc2\xb0 (pivot: square)",
-             r->advance[ng - 1].gamma * RAD2DEG);
-    const char *p9[1] = {title9};
-    double mark9[1][2] = {{r->advance[ng - 1].pivot[0][0], r->advance[ng - 1].pivot[0][1]}};
-    rc |= plot_shapes(o, "fig9_advance", s, 1, N - 1, st9, p9, ctp, (const double (*)[2])mark9,
-                      800, 700);
+    char title9[128];
+    snprintf(title9, sizeof title9, "Advancement toward \xce\xb3 = %g\xc2\xb0, lengths t = 2..%d (Fig. 9)",
+             a9->gamma * RAD2DEG, N);
+    const char *p9[1] = {"optimised stiffness (Table I)"};
+    double mark9[2][2] = {{a9->pivot[0][0], a9->pivot[0][1]},
+                          {nok ? n9->pivot[0][0] : NAN, nok ? n9->pivot[0][1] : NAN}};
+    double tg9[2][2] = {{a9->target[0], a9->target[1]},
+                        {nok ? n9->target[0] : NAN, nok ? n9->target[1] : NAN}};
+    plot_shape_opts o9 = {.mark = (const double (*)[2])mark9, .target = (const double (*)[2])tg9,
+                          .gamma = a9->gamma, .theta = th9, .title = title9,
+                          .key_name = "free segments t", .key_value = tv};
+    rc |= plot_shapes_ex(o, "fig9_advance", s, 1, N - 1, st9, p9, ctp, &o9);
     char p6b[440], nl[400];
     nonopt_label(d, r->design.kb, nl, sizeof nl);
-    snprintf(p6b, sizeof p6b, "non-optimised %s", nl);
-    const char *p6[2] = {"optimised", p6b};
+    snprintf(p6b, sizeof p6b, "non-optimised %s%s", nl, nok ? "" : ": did not converge");
+    const char *p6[2] = {"optimised (Table I)", p6b};
     char tg[SOMAC_MAX_SEGMENTS][24];
     for (int t = 2; t <= N; t++) {
         snprintf(tg[t - 2], sizeof tg[0], "t = %d", t);
         ctp[t - 2] = tg[t - 2];
     }
-    double mark6[2][2] = {{mark9[0][0], mark9[0][1]}, {NAN, NAN}};
-    rc |= plot_shapes(o, "fig6g_nonoptimized", s, 2, N - 1, st9, p6, ctp,
-                      (const double (*)[2])mark6, 1300, 650);
+    char title6[128];
+    snprintf(title6, sizeof title6, "Advancement toward \xce\xb3 = %g\xc2\xb0: optimised against non-optimised stiffness (Fig. 6 g)",
+             a9->gamma * RAD2DEG);
+    plot_shape_opts o6 = {.mark = (const double (*)[2])mark9, .target = (const double (*)[2])tg9,
+                          .gamma = a9->gamma, .title = title6, .key_name = "free segments t",
+                          .key_value = tv};
+    rc |= plot_shapes_ex(o, "fig6g_nonoptimized", s, 2, N - 1, st9, p6, ctp, &o6);
     return rc ? -1 : 0;
 }
 

@@ -3,6 +3,7 @@
  * only somac's own file names, so no path is ever part of a command. */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <pthread.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -14,6 +15,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+#include <libdeflate.h>
+
+#include "canvas.h"
 #include "diag.h"
 #include "figure.h"
 
@@ -65,8 +71,12 @@ static void last_line(int fd, char *msg, size_t n)
     msg[j] = '\0';
 }
 
+/* What the script check prints when gnuplot ran every script of the canvas
+ * figures to the end. */
+#define CHECK_MARK "somac: every figure script ran"
+
 /* Copy gnuplot's output (warnings of a good run) to stderr, without the gif
- * terminal's "N frames in animation sequence" note. */
+ * terminal's "N frames in animation sequence" note or the check's mark. */
 static void pass_on(int fd)
 {
     char buf[4096];
@@ -76,7 +86,13 @@ static void pass_on(int fd)
         buf[k] = '\0';
         char *nl = strchr(buf, '\n');
         size_t len = nl ? (size_t)(nl - buf) + 1 : (size_t)k;
-        if (!strstr(buf, " frames in animation sequence") || (nl && strstr(buf, " frames in animation sequence") > nl))
+        const char *skip[2] = {" frames in animation sequence", CHECK_MARK};
+        int keep = 1;
+        for (int j = 0; j < 2; j++) {
+            const char *m = strstr(buf, skip[j]);
+            keep &= !m || (nl && m > nl);
+        }
+        if (keep)
             fwrite(buf, 1, len, stderr);
         at += (off_t)len;
     }
@@ -171,9 +187,23 @@ static int feed_gnuplot(gp *g, const char *cmds)
     return werr;
 }
 
+/* 1 if gnuplot's output (the memfd fd) holds mark. */
+static int log_has(int fd, const char *mark)
+{
+    off_t size = lseek(fd, 0, SEEK_END);
+    if (size <= 0 || size > (1 << 24))
+        return 0;
+    char *b = malloc((size_t)size);
+    int found = b && pread(fd, b, (size_t)size, 0) == size
+                && memmem(b, (size_t)size, mark, strlen(mark)) != NULL;
+    free(b);
+    return found;
+}
+
 /* Wait for g; 0 when it exited 0 after reading every command (werr 0), else
  * -1 after a message naming the scripts name. */
-static int finish_gnuplot(outdir *o, int slot, gp *g, int werr, const char *name)
+static int finish_gnuplot(outdir *o, int slot, gp *g, int werr, const char *name,
+                          int want_mark)
 {
     char why[200];
     int st = 0;
@@ -195,6 +225,9 @@ static int finish_gnuplot(outdir *o, int slot, gp *g, int werr, const char *name
             snprintf(why, sizeof why, "it stopped reading commands: %s", strerror(werr));
         outdir_error(o, "gnuplot failed on %s (%s)%s%s", name, why, *tail ? ": " : "", tail);
         rc = -1;
+    } else if (want_mark && !log_has(g->log, CHECK_MARK)) {
+        outdir_error(o, "gnuplot exited before it ran %s to the end", name);
+        rc = -1;
     } else {
         pass_on(g->log);
     }
@@ -212,7 +245,7 @@ static int run_gnuplot(outdir *o, const char *name, const char *cmds)
         return -1;
     outdir_test_stop("gnuplot");
     int werr = feed_gnuplot(&g, cmds);
-    return finish_gnuplot(o, 0, &g, werr, name);
+    return finish_gnuplot(o, 0, &g, werr, name, 0);
 }
 
 static uint32_t be32(const unsigned char *b)
@@ -255,17 +288,33 @@ static int gif_complete(int fd, off_t size)
            && pread(fd, b, 1, size - 1) == 1 && b[0] == 0x3B;
 }
 
-/* file, written by gnuplot, is complete (png: 1 PNG, 0 SVG, 2 GIF); fsync it. */
-static int check_file(outdir *o, const char *file, int png)
+/* A PDF: its header, and %%EOF at the end (a newline after it allowed). */
+static int pdf_complete(int fd, off_t size)
+{
+    char b[16];
+    off_t from = size > 16 ? size - 16 : 0;
+    ssize_t k = pread(fd, b, (size_t)(size - from), from);
+    while (k > 0 && (b[k - 1] == '\n' || b[k - 1] == '\r'))
+        k--;
+    char h[5];
+    return k >= 5 && !memcmp(b + k - 5, "%%EOF", 5) && pread(fd, h, 5, 0) == 5
+           && !memcmp(h, "%PDF-", 5);
+}
+
+/* file, written by gnuplot (or by somac: canvas figures), is complete (png:
+ * 1 PNG, 0 SVG, 2 GIF, 3 PDF); fsync it. */
+static int check_file(outdir *o, const char *file, int png, int by_somac)
 {
     int fd = openat(o->sfd, file, O_RDONLY | O_CLOEXEC);
     struct stat st;
     int ok = fd >= 0 && fstat(fd, &st) == 0 && st.st_size > 0
-             && (png == 2   ? gif_complete(fd, st.st_size)
+             && (png == 3   ? pdf_complete(fd, st.st_size)
+                 : png == 2 ? gif_complete(fd, st.st_size)
                  : png == 1 ? png_complete(fd, st.st_size)
                             : svg_complete(fd, st.st_size));
     if (!ok) {
-        outdir_error(o, "gnuplot wrote %s incomplete or not at all (disk full?)", file);
+        outdir_error(o, "%s wrote %s incomplete or not at all (disk full?)",
+                     by_somac ? "somac" : "gnuplot", file);
     } else if (fsync(fd) != 0) {
         outdir_error(o, "%s: cannot sync: %s", file, strerror(errno));
         ok = 0;
@@ -275,15 +324,22 @@ static int check_file(outdir *o, const char *file, int png)
     return ok ? 0 : -1;
 }
 
-/* NAME.gp with the header and body; 0 or -1 after a message. */
-static int write_script(outdir *o, const char *name, const char *body, int w, int h,
-                        const char *term, const char *ext, char *file, size_t n)
+static int plain_name(outdir *o, const char *name)
 {
     if (strlen(name) > 200 || strspn(name, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
                                            "0123456789_") != strlen(name)) {
         outdir_error(o, "figure name '%s' is not a plain name", name);
         return -1;
     }
+    return 0;
+}
+
+/* NAME.gp with the header and body; 0 or -1 after a message. */
+static int write_script(outdir *o, const char *name, const char *body, int w, int h,
+                        const char *term, const char *ext, char *file, size_t n)
+{
+    if (plain_name(o, name))
+        return -1;
     snprintf(file, n, "%s.gp", name);
     FILE *f = outdir_open(o, file);
     if (!f)
@@ -308,43 +364,311 @@ int fig_render_gif(outdir *o, const char *name, const char *body, int w, int h, 
              "set terminal gif animate delay %d size %d,%d font 'Sans,10'\nset output '%s'\n"
              "load '%s'\nunset output\n",
              delay, w, h, gif, file);
-    return run_gnuplot(o, file, cmds) || check_file(o, gif, 2) ? -1 : 0;
+    return run_gnuplot(o, file, cmds) || check_file(o, gif, 2, 0) ? -1 : 0;
 }
 
-/* The figures fig_render() queued for o, in two groups of about equal
+/* The figures queued for o: fig_render()'s in two groups of about equal
  * pixel area, rendered by two gnuplots side by side (two cores) at
- * outdir_commit() (fig_flush), and the files to check then. */
+ * outdir_commit() (fig_flush), and the files to check then; fig_canvas()'s
+ * drawn by somac on two threads, their scripts run by gnuplot to the dumb
+ * terminal (into /dev/null) as a check, in the lighter group. */
 typedef struct figgroup {
     char *cmds;
     size_t len, cap;
     double area;       /* w h of its figures [px^2] */
     char names[1024];  /* "a.gp, b.gp" for messages */
+    int check;         /* it runs canvas figures' scripts: expect CHECK_MARK */
 } figgroup;
+
+typedef struct buf {
+    unsigned char *p;
+    size_t n, cap;
+    int err; /* out of memory */
+} buf;
+
+/* A figure drawn by somac: the recording, its three files in memory. */
+typedef struct canvasfig {
+    char name[208];
+    cv_fig *fig;
+    buf out[3];  /* PNG, SVG, PDF */
+    int err;     /* rendering failed (out of memory, cairo or libpng) */
+} canvasfig;
+
+static const char *const canvas_ext[3] = {"png", "svg", "pdf"};
 
 static struct {
     outdir *o;
     figgroup g[2];
     int n;
     char png[OUTDIR_MAX_FILES][256], svg[OUTDIR_MAX_FILES][256];
+    canvasfig cf[OUTDIR_MAX_FILES / 4];
+    int ncf;
+    int next; /* next canvas figure to render (both threads take from it) */
 } queue;
 
 static void queue_drop(void)
 {
     free(queue.g[0].cmds);
     free(queue.g[1].cmds);
+    for (int i = 0; i < queue.ncf; i++) {
+        cv_free(queue.cf[i].fig);
+        for (int k = 0; k < 3; k++)
+            free(queue.cf[i].out[k].p);
+    }
     memset(&queue, 0, sizeof queue);
+}
+
+/* Append cmds (k bytes) to group q; 0 or -1 after a message. */
+static int group_add(outdir *o, figgroup *q, const char *cmds, size_t k, const char *file,
+                     double area)
+{
+    if (q->len + k + 1 > q->cap) {
+        size_t cap = q->cap ? 2 * q->cap : 8192;
+        while (cap < q->len + k + 1)
+            cap *= 2;
+        char *c = realloc(q->cmds, cap);
+        if (!c) {
+            outdir_error(o, "%s: out of memory for the figure queue", file);
+            return -1;
+        }
+        q->cmds = c;
+        q->cap = cap;
+    }
+    memcpy(q->cmds + q->len, cmds, k + 1);
+    q->len += k;
+    q->area += area;
+    size_t nl = strlen(q->names);
+    snprintf(q->names + nl, sizeof q->names - nl, "%s%s", nl ? ", " : "", file);
+    return 0;
+}
+
+/* ---- canvas figures: PNG (libpng), SVG and PDF (cairo) into memory ---- */
+
+static void buf_put(buf *b, const void *d, size_t n)
+{
+    if (b->err)
+        return;
+    if (b->n + n > b->cap) {
+        size_t cap = b->cap ? 2 * b->cap : 65536;
+        while (cap < b->n + n)
+            cap *= 2;
+        unsigned char *p = realloc(b->p, cap);
+        if (!p) {
+            b->err = 1;
+            return;
+        }
+        b->p = p;
+        b->cap = cap;
+    }
+    memcpy(b->p + b->n, d, n);
+    b->n += n;
+}
+
+static cairo_status_t cairo_to_buf(void *c, const unsigned char *d, unsigned int n)
+{
+    buf *b = c;
+    buf_put(b, d, n);
+    return b->err ? CAIRO_STATUS_NO_MEMORY : CAIRO_STATUS_SUCCESS;
+}
+
+static void put32(buf *b, uint32_t v)
+{
+    unsigned char x[4] = {v >> 24, v >> 16 & 0xff, v >> 8 & 0xff, v & 0xff};
+    buf_put(b, x, 4);
+}
+
+/* One PNG chunk: length, type, data, CRC-32 of type and data. */
+static void png_chunk(buf *b, const char *type, const unsigned char *d, size_t n)
+{
+    put32(b, (uint32_t)n);
+    buf_put(b, type, 4);
+    buf_put(b, d, n);
+    uint32_t crc = libdeflate_crc32(0, type, 4);
+    if (n) /* libdeflate_crc32(crc, NULL, 0) is 0, not crc */
+        crc = libdeflate_crc32(crc, d, n);
+    put32(b, crc);
+}
+
+/* The recording rasterised on white and written as an 8-bit RGB PNG: each
+ * row with the Sub filter (plots are flat colour, so mostly zeros), the
+ * whole image deflated at once by libdeflate at level 1 (zlib's own level 1
+ * takes about 2.5 times as long here; the file is about as small). */
+/* Per-thread scratch, grown as needed and kept for the next figure: fresh
+ * large blocks would each be mapped and zero-filled by the kernel. */
+typedef struct scratch {
+    unsigned char *p[3]; /* pixels, filtered rows, deflated */
+    size_t n[3];
+} scratch;
+
+static unsigned char *grow_scratch(scratch *s, int k, size_t n)
+{
+    if (s->n[k] < n) {
+        free(s->p[k]);
+        s->p[k] = malloc(n);
+        s->n[k] = s->p[k] ? n : 0;
+    }
+    return s->p[k];
+}
+
+static int render_png(cv_fig *fig, buf *out, scratch *sc)
+{
+    int w = cv_width(fig), h = cv_height(fig);
+    int stride = cairo_format_stride_for_width(CAIRO_FORMAT_RGB24, w);
+    unsigned char *data = grow_scratch(sc, 0, (size_t)stride * h);
+    size_t row = 1 + 3 * (size_t)w, raw_n = row * (size_t)h;
+    unsigned char *raw = grow_scratch(sc, 1, raw_n);
+    if (!data || !raw)
+        return -1;
+    cairo_surface_t *img = cairo_image_surface_create_for_data(data, CAIRO_FORMAT_RGB24, w, h, stride);
+    cairo_t *cr = cairo_create(img);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    cairo_set_source_surface(cr, cv_surface(fig), 0, 0);
+    cairo_paint(cr);
+    int bad = cairo_status(cr) != CAIRO_STATUS_SUCCESS;
+    cairo_destroy(cr);
+    cairo_surface_flush(img);
+    cairo_surface_destroy(img);
+    struct libdeflate_compressor *c = bad ? NULL : libdeflate_alloc_compressor(1);
+    size_t zn = 0;
+    if (c) {
+        for (int y = 0; y < h; y++) {
+            /* cairo's RGB24: a native-endian 0x00RRGGBB word per pixel */
+            const uint32_t *px = (const uint32_t *)(const void *)(data + (size_t)y * stride);
+            unsigned char *r = raw + (size_t)y * row;
+            unsigned pr = 0, pg = 0, pb = 0;
+            r[0] = 1; /* Sub */
+            for (int x = 0; x < w; x++) {
+                unsigned R = px[x] >> 16 & 0xff, G = px[x] >> 8 & 0xff, B = px[x] & 0xff;
+                r[1 + 3 * x] = (unsigned char)(R - pr);
+                r[2 + 3 * x] = (unsigned char)(G - pg);
+                r[3 + 3 * x] = (unsigned char)(B - pb);
+                pr = R;
+                pg = G;
+                pb = B;
+            }
+        }
+        size_t bound = libdeflate_zlib_compress_bound(c, raw_n);
+        unsigned char *z = grow_scratch(sc, 2, bound);
+        zn = z ? libdeflate_zlib_compress(c, raw, raw_n, z, bound) : 0;
+        libdeflate_free_compressor(c);
+    }
+    if (zn > 0) {
+        unsigned char ihdr[13] = {w >> 24, w >> 16 & 0xff, w >> 8 & 0xff, w & 0xff,
+                                  h >> 24, h >> 16 & 0xff, h >> 8 & 0xff, h & 0xff,
+                                  8, 2, 0, 0, 0}; /* 8 bit, RGB, deflate, adaptive, no interlace */
+        buf_put(out, "\x89PNG\r\n\x1a\n", 8);
+        png_chunk(out, "IHDR", ihdr, sizeof ihdr);
+        png_chunk(out, "IDAT", sc->p[2], zn);
+        png_chunk(out, "IEND", NULL, 0);
+    }
+    return zn > 0 && !out->err ? 0 : -1;
+}
+
+/* The recording replayed into an SVG (pdf 0) or PDF (1 pt = 1/72 in, the
+ * pixel taken as 1/96 in) surface: vector paths and glyphs. */
+static int render_vector(cv_fig *fig, buf *out, int pdf)
+{
+    double w = cv_width(fig), h = cv_height(fig), k = pdf ? 0.75 : 1;
+    cairo_surface_t *sf = pdf ? cairo_pdf_surface_create_for_stream(cairo_to_buf, out, w * k, h * k)
+                              : cairo_svg_surface_create_for_stream(cairo_to_buf, out, w, h);
+    cairo_t *cr = cairo_create(sf);
+    cairo_scale(cr, k, k);
+    cairo_set_source_surface(cr, cv_surface(fig), 0, 0);
+    cairo_paint(cr);
+    int bad = cairo_status(cr) != CAIRO_STATUS_SUCCESS;
+    cairo_destroy(cr);
+    cairo_surface_finish(sf);
+    bad |= cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS;
+    cairo_surface_destroy(sf);
+    return bad || out->err ? -1 : 0;
+}
+
+static void *render_canvas(void *unused)
+{
+    (void)unused;
+    scratch sc = {{NULL, NULL, NULL}, {0, 0, 0}};
+    for (;;) {
+        int i = __atomic_fetch_add(&queue.next, 1, __ATOMIC_RELAXED);
+        if (i >= queue.ncf)
+            break;
+        canvasfig *c = &queue.cf[i];
+        c->err = render_png(c->fig, &c->out[0], &sc) || render_vector(c->fig, &c->out[1], 0)
+                 || render_vector(c->fig, &c->out[2], 1);
+    }
+    for (int k = 0; k < 3; k++)
+        free(sc.p[k]);
+    return NULL;
+}
+
+/* Render the canvas figures on this thread and one more, then write them
+ * (this thread: outdir is not thread-safe).  0 or -1 after a message. */
+static int flush_canvas(outdir *o)
+{
+    if (!queue.ncf)
+        return 0;
+    /* the larger figures first, so that the two threads end together */
+    for (int i = 1; i < queue.ncf; i++)
+        for (int j = i; j > 0; j--) {
+            double a = (double)cv_width(queue.cf[j].fig) * cv_height(queue.cf[j].fig);
+            double b = (double)cv_width(queue.cf[j - 1].fig) * cv_height(queue.cf[j - 1].fig);
+            if (a <= b)
+                break;
+            canvasfig t = queue.cf[j];
+            queue.cf[j] = queue.cf[j - 1];
+            queue.cf[j - 1] = t;
+        }
+    queue.next = 0;
+    /* the signals stay with this thread (outdir's handler) */
+    sigset_t all, old;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, &old);
+    pthread_t th;
+    int two = queue.ncf > 1 && pthread_create(&th, NULL, render_canvas, NULL) == 0;
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+    render_canvas(NULL);
+    if (two)
+        pthread_join(th, NULL);
+    for (int i = 0; i < queue.ncf; i++) {
+        canvasfig *c = &queue.cf[i];
+        if (c->err) {
+            outdir_error(o, "%s: the figure could not be drawn (out of memory?)", c->name);
+            return -1;
+        }
+        for (int k = 0; k < 3; k++) {
+            char file[256];
+            snprintf(file, sizeof file, "%s.%s", c->name, canvas_ext[k]);
+            FILE *f = outdir_open(o, file);
+            if (!f)
+                return -1;
+            fwrite(c->out[k].p, 1, c->out[k].n, f);
+            if (outdir_close(o, f, file))
+                return -1;
+            free(c->out[k].p);
+            c->out[k].p = NULL;
+        }
+    }
+    return 0;
 }
 
 static int fig_flush(void *vo)
 {
     outdir *o = vo;
     o->flush = NULL;
-    if (queue.o != o || queue.n == 0) {
+    if (queue.o != o || (queue.n == 0 && queue.ncf == 0)) {
         queue_drop();
         return 0;
     }
     gp g[2];
-    int ng = queue.g[1].len ? 2 : 1, rc = 0, started = 0;
+    int ng = queue.g[1].len ? 2 : queue.g[0].len ? 1 : 0, rc = 0, started = 0;
+    for (int k = 0; k < ng; k++)
+        if (queue.g[k].check) {
+            static const char mark[] = "print \"" CHECK_MARK "\"\n";
+            if (group_add(o, &queue.g[k], mark, sizeof mark - 1, "", 0)) {
+                queue_drop();
+                return -1;
+            }
+        }
     for (; started < ng; started++)
         if (start_gnuplot(o, started, &g[started])) {
             rc = -1;
@@ -362,16 +686,27 @@ static int fig_flush(void *vo)
         queue_drop();
         return -1;
     }
-    outdir_test_stop("gnuplot");
+    if (ng)
+        outdir_test_stop("gnuplot");
     int werr[2] = {0, 0};
     for (int k = 0; k < ng; k++)
         werr[k] = feed_gnuplot(&g[k], queue.g[k].cmds);
+    /* gnuplot works on its own core meanwhile */
+    rc = flush_canvas(o);
     for (int k = 0; k < ng; k++)
-        if (finish_gnuplot(o, k, &g[k], werr[k], queue.g[k].names) && rc == 0)
+        if (finish_gnuplot(o, k, &g[k], werr[k], queue.g[k].names, queue.g[k].check)
+            && rc == 0)
             rc = -1;
     for (int i = 0; i < queue.n && rc == 0; i++)
-        if (check_file(o, queue.png[i], 1) || check_file(o, queue.svg[i], 0))
+        if (check_file(o, queue.png[i], 1, 0) || check_file(o, queue.svg[i], 0, 0))
             rc = -1;
+    for (int i = 0; i < queue.ncf && rc == 0; i++)
+        for (int k = 0; k < 3 && rc == 0; k++) {
+            char file[256];
+            snprintf(file, sizeof file, "%s.%s", queue.cf[i].name, canvas_ext[k]);
+            if (check_file(o, file, k == 0 ? 1 : k == 1 ? 0 : 3, 1))
+                rc = -1;
+        }
     queue_drop();
     return rc;
 }
@@ -380,11 +715,8 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h)
 {
     char file[256], png[256], svg[256];
     /* names are somac's own; they are quoted in gnuplot commands below */
-    if (strlen(name) > 200 || strspn(name, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                           "0123456789_") != strlen(name)) {
-        outdir_error(o, "figure name '%s' is not a plain name", name);
+    if (plain_name(o, name))
         return -1;
-    }
     snprintf(file, sizeof file, "%s.gp", name);
     FILE *f = outdir_open(o, file);
     if (!f)
@@ -415,25 +747,71 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h)
         outdir_error(o, "%s: too many figures in one directory", name);
         return -1;
     }
-    figgroup *q = &queue.g[queue.g[1].area < queue.g[0].area];
-    if (q->len + (size_t)k + 1 > q->cap) {
-        size_t cap = q->cap ? 2 * q->cap : 8192;
-        char *c = realloc(q->cmds, cap);
-        if (!c) {
-            outdir_error(o, "%s: out of memory for the figure queue", name);
-            return -1;
-        }
-        q->cmds = c;
-        q->cap = cap;
-    }
-    memcpy(q->cmds + q->len, cmds, (size_t)k + 1);
-    q->len += (size_t)k;
-    q->area += (double)w * h;
-    size_t nl = strlen(q->names);
-    snprintf(q->names + nl, sizeof q->names - nl, "%s%s", nl ? ", " : "", file);
+    if (group_add(o, &queue.g[queue.g[1].area < queue.g[0].area], cmds, (size_t)k, file,
+                  (double)w * h))
+        return -1;
     snprintf(queue.png[queue.n], sizeof queue.png[0], "%s", png);
     snprintf(queue.svg[queue.n], sizeof queue.svg[0], "%s", svg);
     queue.n++;
+    queue.o = o;
+    o->flush = fig_flush;
+    return 0;
+}
+
+int fig_canvas(outdir *o, const char *name, const char *body, cv_fig *fig)
+{
+    char file[256];
+    if (!fig) {
+        outdir_error(o, "%s: out of memory for the figure", name);
+        return -1;
+    }
+    int w = cv_width(fig), h = cv_height(fig);
+    if (plain_name(o, name)) {
+        cv_free(fig);
+        return -1;
+    }
+    snprintf(file, sizeof file, "%s.gp", name);
+    FILE *f = outdir_open(o, file);
+    if (!f) {
+        cv_free(fig);
+        return -1;
+    }
+    fprintf(f, "# %s.gp -- made by somac.  %s.png, %s.svg and %s.pdf were drawn by somac\n"
+               "# itself (cairo); this script draws the same data (%s.dat) with gnuplot\n"
+               "# for editing, e.g.\n"
+               "#   gnuplot -e \"set term pngcairo size %d,%d; set output '%s.png'\" %s.gp\n"
+               "# (run in this directory: the data files are named relative to it)\n\n"
+               "set encoding utf8\n%s",
+            name, name, name, name, name, w, h, name, name, body);
+    if (outdir_close(o, f, file)) {
+        cv_free(fig);
+        return -1;
+    }
+    if (queue.o != o)
+        queue_drop();
+    if (queue.ncf >= (int)(sizeof queue.cf / sizeof queue.cf[0])) {
+        outdir_error(o, "%s: too many figures in one directory", name);
+        cv_free(fig);
+        return -1;
+    }
+    /* the script check: about 60 x 35 px per character cell */
+    char cmds[1024];
+    int k = snprintf(cmds, sizeof cmds,
+                     "reset session\nset terminal dumb size %d,%d\nset output '/dev/null'\n"
+                     "load '%s'\nunset output\n",
+                     w / 8 > 40 ? w / 8 : 40, h / 14 > 20 ? h / 14 : 20, file);
+    /* all checks in one gnuplot: the group that already has them, else the
+     * lighter one (they add no area) */
+    figgroup *q = &queue.g[queue.g[1].check || (!queue.g[0].check && queue.g[1].area < queue.g[0].area)];
+    if (group_add(o, q, cmds, (size_t)k, file, 0)) {
+        cv_free(fig);
+        return -1;
+    }
+    q->check = 1;
+    canvasfig *c = &queue.cf[queue.ncf++];
+    memset(c, 0, sizeof *c);
+    snprintf(c->name, sizeof c->name, "%s", name);
+    c->fig = fig;
     queue.o = o;
     o->flush = fig_flush;
     return 0;

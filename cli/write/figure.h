@@ -18,6 +18,15 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h);
  * rendered to NAME.gif with gnuplot's animated gif terminal, delay in 1/100 s;
  * complete when the file ends with the GIF trailer. */
 int fig_render_gif(outdir *o, const char *name, const char *body, int w, int h, int delay);
+/* A figure drawn by somac (canvas.h), which takes fig (NULL: out of memory,
+ * a message): NAME.gp with body (the same figure for gnuplot, to edit and
+ * re-render) is written now; NAME.png (libpng), NAME.svg and NAME.pdf
+ * (cairo) are rendered on two threads at outdir_commit(), while one gnuplot
+ * runs every such script to its dumb terminal as a check (a script that
+ * fails fails the output, as for fig_render).  Returns 0 or -1 after a
+ * message. */
+struct cv_fig;
+int fig_canvas(outdir *o, const char *name, const char *body, struct cv_fig *fig);
 /* 1 if an executable gnuplot is on PATH (no shell, nothing run). */
 int fig_available(void);
 

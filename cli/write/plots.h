@@ -6,6 +6,11 @@
 #include "outdir.h"
 #include "somac.h"
 
+/* 1: the figures below are drawn by somac (canvas.h: PNG, SVG and PDF;
+ * fig_canvas) instead of by gnuplot (PNG and SVG; fig_render); the .gp
+ * script and .dat data are written either way.  Default 0. */
+void plots_draw_in_process(int on);
+
 /* Heat maps of sigma, d_max and shape error (Fig. 6 a-f): over gamma x value
  * for one axis, over value1 x value2 (maximum over gamma) for two; the design
  * point (design value, gamma_max) is marked. */
@@ -23,6 +28,22 @@ int plot_efficiency(outdir *o, const char *name, int n, const somac_efficiency *
 int plot_shapes(outdir *o, const char *name, const somac *s, int npanels, int ncurves,
                 const somac_state *const *states, const char *const *panel_titles,
                 const char *const *curve_titles, const double (*mark)[2], int w, int h);
+/* What plot_shapes_ex draws beyond the curves (every field optional). */
+typedef struct plot_shape_opts {
+    const double (*mark)[2];  /* per panel: the pivot [m] (NaN: none), or NULL */
+    const double (*target)[2]; /* per panel: p_t (y, z) [m] (NaN: none), or NULL */
+    double gamma;             /* target direction [rad], an arrow from p_t; NaN none */
+    const double *theta;      /* per curve: field direction [rad] (a compass), or NULL */
+    const char *title;        /* over the figure, or NULL */
+    const char *key_name;     /* many curves: a colour key of key_value, named so */
+    const double *key_value;  /* per curve */
+} plot_shape_opts;
+/* As plot_shapes, sized and laid out by the figure (panels wrap into rows);
+ * drawn in process (plots_draw_in_process) with the magnets to scale and
+ * the clamp, else by gnuplot.  Titles are UTF-8 with _x subscripts. */
+int plot_shapes_ex(outdir *o, const char *name, const somac *s, int npanels, int ncurves,
+                   const somac_state *const *states, const char *const *panel_titles,
+                   const char *const *curve_titles, const plot_shape_opts *opt);
 /* As plot_shapes, with measured points pts[k] (npts[k] of them, [m]) drawn
  * as open markers over each model curve k instead of its magnet centres. */
 int plot_shapes_measured(outdir *o, const char *name, const somac *s, int npanels,

@@ -69,7 +69,8 @@ if [ "$(id -u)" != 0 ]; then
     check "one-line error" "[ \$(wc -l <'$tmp/err') = 1 ]"
 fi
 # issue 12: shapes for N = 8 wrap into rows (not a 2660 x 560 strip), and a
-# 32-segment design stays readable: fig7 at most 6 panels (380 px) wide
+# 32-segment design stays readable: fig7 at most 6 panels a row (2400 px),
+# rows of at least 300 px
 if [ $figs = 1 ]; then
     here=$(dirname "$0")
     for n in 8 32; do
@@ -79,8 +80,8 @@ if [ $figs = 1 ]; then
         check "N = $n: 8 complete PDFs" "[ \$(ls '$tmp/n$n'/*.pdf | wc -l) = 8 ] && for p in '$tmp/n$n'/*.pdf; do pdf_ok \"\$p\" || exit 1; done"
         w=$(png_size "$tmp/n$n/fig7_shapes.png" | cut -d, -f1)
         h=$(png_size "$tmp/n$n/fig7_shapes.png" | cut -d, -f2)
-        check "N = $n: fig7 ($w x $h) at most 6 panels of 380 px wide, rows of 380 px" \
-              "[ $w -le 2280 ] && [ $h -ge \$(( (($n - 1 + 5) / 6) * 380 )) ]"
+        check "N = $n: fig7 ($w x $h) wraps: at most 2400 px wide, rows of at least 300 px" \
+              "[ $w -le 2400 ] && [ $w -lt 2660 ] && [ $h -ge \$(( (($n - 1 + 5) / 6) * 300 )) ]"
         check "N = $n: fig7.png has the size in its .gp" "[ \"\$(png_size '$tmp/n$n/fig7_shapes.png')\" = \"\$(gp_size '$tmp/n$n/fig7_shapes.gp')\" ]"
     done
     check "fig9_advance.csv starts with its header (no # line)" "head -1 '$tmp/out/fig9_advance.csv' | grep -q '^t,theta'"

@@ -402,12 +402,33 @@ static struct {
     int n;
     char png[OUTDIR_MAX_FILES][256], svg[OUTDIR_MAX_FILES][256];
     canvasfig cf[OUTDIR_MAX_FILES / 4];
-    int ncf;
-    int next; /* next canvas figure to render (both threads take from it) */
+    int ncf;     /* queued (under qlock) */
+    int next;    /* next to render: the worker and, at the commit, this thread */
+    int closed;  /* no more figures: the worker renders what is left and ends */
+    int worker;  /* the worker thread runs */
+    pthread_t th;
 } queue;
+
+/* The worker starts with the first canvas figure and renders each as soon
+ * as it is queued, while this thread draws the next; qlock guards ncf,
+ * next and closed. */
+static pthread_mutex_t qlock = PTHREAD_MUTEX_INITIALIZER;
+static pthread_cond_t qwake = PTHREAD_COND_INITIALIZER;
+
+static void close_queue(void)
+{
+    pthread_mutex_lock(&qlock);
+    queue.closed = 1;
+    pthread_cond_broadcast(&qwake);
+    pthread_mutex_unlock(&qlock);
+}
 
 static void queue_drop(void)
 {
+    if (queue.worker) {
+        close_queue();
+        pthread_join(queue.th, NULL);
+    }
     free(queue.g[0].cmds);
     free(queue.g[1].cmds);
     for (int i = 0; i < queue.ncf; i++) {
@@ -589,8 +610,12 @@ static void *render_canvas(void *unused)
     (void)unused;
     scratch sc = {{NULL, NULL, NULL}, {0, 0, 0}};
     for (;;) {
-        int i = __atomic_fetch_add(&queue.next, 1, __ATOMIC_RELAXED);
-        if (i >= queue.ncf)
+        pthread_mutex_lock(&qlock);
+        while (queue.next >= queue.ncf && !queue.closed)
+            pthread_cond_wait(&qwake, &qlock);
+        int i = queue.next < queue.ncf ? queue.next++ : -1;
+        pthread_mutex_unlock(&qlock);
+        if (i < 0)
             break;
         canvasfig *c = &queue.cf[i];
         c->err = render_png(c->fig, &c->out[0], &sc) || render_vector(c->fig, &c->out[1], 0)
@@ -601,34 +626,33 @@ static void *render_canvas(void *unused)
     return NULL;
 }
 
-/* Render the canvas figures on this thread and one more, then write them
- * (this thread: outdir is not thread-safe).  0 or -1 after a message. */
-static int flush_canvas(outdir *o)
+/* Start the worker (once; if it cannot start, this thread renders
+ * everything at the commit). */
+static void start_worker(void)
 {
-    if (!queue.ncf)
-        return 0;
-    /* the larger figures first, so that the two threads end together */
-    for (int i = 1; i < queue.ncf; i++)
-        for (int j = i; j > 0; j--) {
-            double a = (double)cv_width(queue.cf[j].fig) * cv_height(queue.cf[j].fig);
-            double b = (double)cv_width(queue.cf[j - 1].fig) * cv_height(queue.cf[j - 1].fig);
-            if (a <= b)
-                break;
-            canvasfig t = queue.cf[j];
-            queue.cf[j] = queue.cf[j - 1];
-            queue.cf[j - 1] = t;
-        }
-    queue.next = 0;
+    if (queue.worker)
+        return;
     /* the signals stay with this thread (outdir's handler) */
     sigset_t all, old;
     sigfillset(&all);
     pthread_sigmask(SIG_BLOCK, &all, &old);
-    pthread_t th;
-    int two = queue.ncf > 1 && pthread_create(&th, NULL, render_canvas, NULL) == 0;
+    queue.worker = pthread_create(&queue.th, NULL, render_canvas, NULL) == 0;
     pthread_sigmask(SIG_SETMASK, &old, NULL);
+}
+
+/* Render what the worker has not yet (on this thread too), then write the
+ * figures (this thread: outdir is not thread-safe).  0 or -1 after a
+ * message. */
+static int flush_canvas(outdir *o)
+{
+    if (!queue.ncf)
+        return 0;
+    close_queue();
     render_canvas(NULL);
-    if (two)
-        pthread_join(th, NULL);
+    if (queue.worker) {
+        pthread_join(queue.th, NULL);
+        queue.worker = 0;
+    }
     for (int i = 0; i < queue.ncf; i++) {
         canvasfig *c = &queue.cf[i];
         if (c->err) {
@@ -808,10 +832,15 @@ int fig_canvas(outdir *o, const char *name, const char *body, cv_fig *fig)
         return -1;
     }
     q->check = 1;
-    canvasfig *c = &queue.cf[queue.ncf++];
+    canvasfig *c = &queue.cf[queue.ncf];
     memset(c, 0, sizeof *c);
     snprintf(c->name, sizeof c->name, "%s", name);
     c->fig = fig;
+    pthread_mutex_lock(&qlock);
+    queue.ncf++;
+    pthread_cond_signal(&qwake);
+    pthread_mutex_unlock(&qlock);
+    start_worker();
     queue.o = o;
     o->flush = fig_flush;
     return 0;

@@ -16,7 +16,7 @@ void plots_draw_in_process(int on)
 }
 
 #define GAMMA_LABEL "target direction \xce\xb3 [deg]"
-#define FONT 15.0
+#define FONT 14.0
 
 /* gamma ticks: 30 deg for a range of 90 deg or more */
 static void gamma_ticks(cv_ax *a, double gmax)
@@ -87,7 +87,7 @@ static cv_fig *draw_sweep(const somac_sweep *sw, const char *xl, const char *yl,
     int nx = two ? n0 : ng, ny = two ? sw->axis[1].n : n0;
     double *xs = malloc(sizeof *xs * (size_t)nx), *ys = malloc(sizeof *ys * (size_t)ny);
     double *v = malloc(sizeof *v * 3 * (size_t)nx * ny);
-    cv_fig *f = xs && ys && v ? cv_new(1680, 540, FONT) : NULL;
+    cv_fig *f = xs && ys && v ? cv_new(1500, 480, FONT) : NULL;
     if (!f)
         goto out;
     for (int i = 0; i < nx; i++)
@@ -117,7 +117,7 @@ static cv_fig *draw_sweep(const somac_sweep *sw, const char *xl, const char *yl,
                                       "pivot distance d_{\xce\xb3,max} [mm]",
                                       "shape error [mm]"};
     for (int q = 0; q < 3; q++) {
-        cv_ax *a = cv_panel(f, 0, top, 1680, 540 - top, 1, 3, 0, q, 5.2 * FONT);
+        cv_ax *a = cv_panel(f, 0, top, 1500, 480 - top, 1, 3, 0, q, 5.2 * FONT);
         if (!a)
             break;
         const double *vq = v + (size_t)q * nx * ny;
@@ -246,7 +246,7 @@ static cv_fig *draw_efficiency(int n, const somac_efficiency *a, const int *oka,
                                const somac_efficiency *b, const int *okb, const char *label_a,
                                const char *label_b)
 {
-    cv_fig *f = cv_new(1300, 560, FONT);
+    cv_fig *f = cv_new(1160, 500, FONT);
     double *d = malloc(sizeof *d * 10 * (size_t)(n > 0 ? n : 1));
     if (!f || !d) {
         cv_free(f);
@@ -275,7 +275,7 @@ static cv_fig *draw_efficiency(int n, const somac_efficiency *a, const int *oka,
                                       "tip advance along \xce\xb3 / push"};
     cv_rgb ca = cv_viridis(0.0), cb = cv_viridis(0.62);
     for (int p = 0; p < 2; p++) {
-        cv_ax *ax = cv_panel(f, 0, top, 1300, 560 - top, 1, 2, 0, p, 0);
+        cv_ax *ax = cv_panel(f, 0, top, 1160, 500 - top, 1, 2, 0, p, 0);
         if (!ax)
             break;
         double hi = 0, lo = 0;
@@ -365,16 +365,16 @@ static void shape_layout(int npanels, int ncurves, const plot_shape_opts *opt, i
     if (npanels <= 2) {
         *cols = npanels;
         *rows = 1;
-        sd = 330;
-        *w = (int)(npanels * (npanels == 1 ? 760 : 620) + sd);
-        *h = npanels == 1 ? 760 : 680;
+        sd = 300;
+        *w = (int)(npanels * (npanels == 1 ? 680 : 560) + sd);
+        *h = npanels == 1 ? 680 : 610;
     } else {
         *cols = npanels <= 5 ? npanels : (int)ceil(sqrt(npanels * 2.0));
         if (*cols > 6)
             *cols = 6;
         *rows = (npanels + *cols - 1) / *cols;
-        *w = *cols * 380;
-        *h = *rows * 380 + 40 + 60;
+        *w = *cols * 340;
+        *h = *rows * 340 + 36 + 54;
     }
     if (opt && opt->title && npanels <= 2)
         *h += 30;
@@ -459,7 +459,7 @@ static cv_fig *draw_shapes(const somac *s, int npanels, int ncurves,
     for (int c = 0; c < ncurves; c++)
         col[c] = cv_series(c, ncurves);
     double top = opt->title ? cv_suptitle(f, opt->title) : 0;
-    double gw = w - side, gh = h - top - (npanels > 2 ? 60 : 0);
+    double gw = w - side, gh = h - top - (npanels > 2 ? 54 : 0);
     double half = 0.5 * fmax(d->magnet_length, d->magnet_diameter) * 1e3;
     for (int p = 0; p < npanels; p++) {
         int r = p / cols, c = p % cols;
@@ -739,7 +739,7 @@ toolong:
 /* Fig. 5 in process. */
 static cv_fig *draw_pivot_errors(int n, const somac_advance *a)
 {
-    cv_fig *f = cv_new(900, 560, FONT);
+    cv_fig *f = cv_new(800, 500, FONT);
     double *d = malloc(sizeof *d * 3 * (size_t)(n > 0 ? n : 1));
     if (!f || !d) {
         cv_free(f);
@@ -752,7 +752,7 @@ static cv_fig *draw_pivot_errors(int n, const somac_advance *a)
         d[3 * i + 2] = a[i].dmax * 1e3;
     }
     double gmax = n > 0 ? d[3 * (n - 1)] : 180, top = cv_suptitle(f, "Steering-pivot errors during advancement (Fig. 5)");
-    cv_ax *ax = cv_panel(f, 0, top, 900, 560 - top, 1, 1, 0, 0, 0);
+    cv_ax *ax = cv_panel(f, 0, top, 800, 500 - top, 1, 1, 0, 0, 0);
     if (ax) {
         double lo = 0, hi = fmax_finite(d + 1, 2 * n, 1, 1e-6) * 1.3;
         cv_nice(&lo, &hi, 0);
@@ -774,7 +774,7 @@ static cv_fig *draw_pivot_errors(int n, const somac_advance *a)
 /* The gradient study in process. */
 static cv_fig *draw_gradient(int n, const somac_gradient_row *a, const somac_gradient_row *b)
 {
-    cv_fig *f = cv_new(1300, 580, FONT);
+    cv_fig *f = cv_new(1160, 520, FONT);
     double *d = malloc(sizeof *d * 9 * (size_t)(n > 0 ? n : 1));
     if (!f || !d) {
         cv_free(f);
@@ -797,7 +797,7 @@ static cv_fig *draw_gradient(int n, const somac_gradient_row *a, const somac_gra
     cv_rgb cc = cv_viridis(0.0), ce = cv_viridis(0.62);
     double xx[2] = {g0 - 0.04 * (gmax - g0), gmax + 0.04 * (gmax - g0)};
     for (int p = 0; p < 2; p++) {
-        cv_ax *ax = cv_panel(f, 0, top, 1300, 580 - top, 1, 2, 0, p, 0);
+        cv_ax *ax = cv_panel(f, 0, top, 1160, 520 - top, 1, 2, 0, p, 0);
         if (!ax)
             break;
         double hi = 0;

@@ -214,7 +214,8 @@ add_executable(somac_bench_nav bench/bench_nav.c)
 target_link_libraries(somac_bench_nav PRIVATE somac_static)
 
 # Figures drawn in process (issue 12 item 8, issue 15 item 3): cli/write/canvas.c
-# on cairo (recording, SVG, PDF surfaces), PNG deflated by libdeflate, two threads.
+# on cairo (recording, SVG, PDF surfaces), PNG written by figure.c (libdeflate: CRC-32,
+# Adler-32), two threads.
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg cairo-pdf)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 find_package(Threads REQUIRED)

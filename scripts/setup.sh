@@ -10,7 +10,7 @@ command -v npm >/dev/null 2>&1 || pkgs="$pkgs npm"
 pkgs="$pkgs librandom123-dev libopenmpi-dev openmpi-bin"
 # bronchoscopic navigation (issue 11): stb_image_write for the endoscope frames
 pkgs="$pkgs libstb-dev"
-# figures drawn in process (issue 12, 15): cairo (SVG, PDF), libdeflate (PNG), DejaVu Sans
+# figures drawn in process (issue 12, 15): cairo (SVG, PDF), libdeflate (PNG checksums), DejaVu Sans
 pkgs="$pkgs libcairo2-dev libdeflate-dev fonts-dejavu-core"
 missing=""
 for p in $pkgs; do

@@ -38,6 +38,31 @@ if [ $figs = 1 ]; then
         check "$f.png has the size in $f.gp" "[ \"\$(png_size '$tmp/out/$f.png')\" = \"\$(gp_size '$tmp/out/$f.gp')\" ]"
         check "$f.gp says somac drew the figures" "head -3 '$tmp/out/$f.gp' | grep -q 'drawn by somac'"
     done
+    # somac writes the PNGs itself: an independent reader (Python's zlib)
+    # checks every chunk's CRC and that the image data inflates to h rows of
+    # 1 + 3 w bytes, each with a valid filter type
+    if command -v python3 >/dev/null 2>&1; then
+        check "every PNG decodes (CRCs, zlib stream, rows)" "python3 - '$tmp/out'/*.png <<'PY'
+import struct, sys, zlib
+for f in sys.argv[1:]:
+    b = open(f, 'rb').read()
+    assert b[:8] == b'\\x89PNG\\r\\n\\x1a\\n', f
+    i, z = 8, b''
+    while i < len(b):
+        n, = struct.unpack('>I', b[i:i + 4])
+        t, d = b[i + 4:i + 8], b[i + 8:i + 8 + n]
+        assert zlib.crc32(t + d) == struct.unpack('>I', b[i + 8 + n:i + 12 + n])[0], (f, t)
+        if t == b'IHDR':
+            w, h, depth, ctype = struct.unpack('>IIBB', d[:10])
+            assert (depth, ctype) == (8, 2), f
+        if t == b'IDAT':
+            z += d
+        i += 12 + n
+    raw = zlib.decompress(z)
+    assert len(raw) == h * (1 + 3 * w), f
+    assert all(raw[y * (1 + 3 * w)] <= 4 for y in range(h)), f
+PY"
+    fi
     # the .gp scripts re-run as the README says
     (cd "$tmp/out" && gnuplot -e "set term pngcairo; set output 'again.png'" fig7_shapes.gp) 2>/dev/null
     check "fig7_shapes.gp re-runs" "[ -s '$tmp/out/again.png' ]"

@@ -1,6 +1,6 @@
 /* canvas.h -- a small plotting layer on cairo for the figures somac draws in
  * process: a figure is drawn once into a cairo recording surface (pixel
- * coordinates, w x h) and replayed into PNG (libpng), SVG and PDF by
+ * coordinates, w x h) and replayed into PNG, SVG and PDF by
  * figure.c (fig_canvas).  Panels sit on a grid; each has a data window,
  * axes with nice ticks, a grid, and series drawn in data coordinates.
  *

@@ -391,7 +391,7 @@ typedef struct canvasfig {
     char name[208];
     cv_fig *fig;
     buf out[3];  /* PNG, SVG, PDF */
-    int err;     /* rendering failed (out of memory, cairo or libpng) */
+    int err;     /* rendering failed (out of memory, cairo) */
 } canvasfig;
 
 static const char *const canvas_ext[3] = {"png", "svg", "pdf"};
@@ -415,9 +415,22 @@ static struct {
 static pthread_mutex_t qlock = PTHREAD_MUTEX_INITIALIZER;
 static pthread_cond_t qwake = PTHREAD_COND_INITIALIZER;
 
+static double area(const canvasfig *c)
+{
+    return (double)cv_width(c->fig) * cv_height(c->fig);
+}
+
+/* No more figures: those not yet taken largest first, so that the two
+ * threads end together. */
 static void close_queue(void)
 {
     pthread_mutex_lock(&qlock);
+    for (int i = queue.next + 1; i < queue.ncf; i++)
+        for (int j = i; j > queue.next && area(&queue.cf[j]) > area(&queue.cf[j - 1]); j--) {
+            canvasfig t = queue.cf[j];
+            queue.cf[j] = queue.cf[j - 1];
+            queue.cf[j - 1] = t;
+        }
     queue.closed = 1;
     pthread_cond_broadcast(&qwake);
     pthread_mutex_unlock(&qlock);
@@ -463,7 +476,7 @@ static int group_add(outdir *o, figgroup *q, const char *cmds, size_t k, const c
     return 0;
 }
 
-/* ---- canvas figures: PNG (libpng), SVG and PDF (cairo) into memory ---- */
+/* ---- canvas figures: PNG (written here), SVG and PDF (cairo) into memory ---- */
 
 static void buf_put(buf *b, const void *d, size_t n)
 {
@@ -510,10 +523,146 @@ static void png_chunk(buf *b, const char *type, const unsigned char *d, size_t n
     put32(b, crc);
 }
 
+/* ---- a run-length deflate for PNG rows ----
+ * One fixed-Huffman block (RFC 1951, 3.2.6) whose only matches are runs: a
+ * byte equal to the one before (distance 1) or bytes equal to those a row
+ * above (distance = the row's length), 3..258 bytes, the longer taken;
+ * anything else a literal.  After the Sub filter a plot's rows are mostly
+ * zeros and mostly repeat the row above, so no hashing is needed: on
+ * fig7_shapes about 6.5 times as fast as libdeflate's level 1 for a file
+ * about 1.3 times as large (bench/bench_figures.sh measures the whole). */
+typedef struct bits {
+    unsigned char *p;
+    size_t n;
+    uint64_t acc; /* pending bits, LSB first */
+    int nacc;
+} bits;
+
+static void put_bits(bits *b, uint32_t v, int n) /* v's n low bits (n <= 24) */
+{
+    b->acc |= (uint64_t)v << b->nacc;
+    b->nacc += n;
+    if (b->nacc >= 32) {
+        for (int k = 0; k < 4; k++)
+            b->p[b->n++] = (unsigned char)(b->acc >> 8 * k);
+        b->acc >>= 32;
+        b->nacc -= 32;
+    }
+}
+
+static uint32_t reverse_bits(uint32_t v, int n)
+{
+    uint32_t r = 0;
+    for (int i = 0; i < n; i++)
+        r |= (v >> i & 1) << (n - 1 - i);
+    return r;
+}
+
+/* The fixed literal/length code of symbol s (0..287), bit-reversed for the
+ * LSB-first stream, and its length. */
+static void fixed_code(int s, uint32_t *code, int *len)
+{
+    if (s < 144)
+        *code = 0x30 + (uint32_t)s, *len = 8;
+    else if (s < 256)
+        *code = 0x190 + (uint32_t)(s - 144), *len = 9;
+    else if (s < 280)
+        *code = (uint32_t)(s - 256), *len = 7;
+    else
+        *code = 0xC0 + (uint32_t)(s - 280), *len = 8;
+    *code = reverse_bits(*code, *len);
+}
+
+/* Room rle_deflate() needs for n bytes: a literal costs at most 9 bits. */
+static size_t rle_bound(size_t n)
+{
+    return n + n / 8 + 64;
+}
+
+/* How many bytes (at most max) at p equal those at q, 8 at a time. */
+static size_t same_run(const unsigned char *p, const unsigned char *q, size_t max)
+{
+    size_t L = 0;
+    for (; L + 8 <= max; L += 8) {
+        uint64_t a, b;
+        memcpy(&a, p + L, 8);
+        memcpy(&b, q + L, 8);
+        if (a != b)
+            break;
+    }
+    while (L < max && p[L] == q[L])
+        L++;
+    return L;
+}
+
+/* Deflate raw[0..n) (rows of row bytes) into out, zlib-wrapped; returns the
+ * length. */
+static size_t rle_deflate(const unsigned char *raw, size_t n, size_t row, unsigned char *out)
+{
+    static const int lbase[29] = {3,  4,  5,  6,  7,  8,  9,  10, 11,  13,  15,  17,  19,  23, 27,
+                                  31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
+    static const int lextra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
+                                   2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
+    static const int dbase[30] = {1,    2,    3,    4,    5,    7,    9,    13,   17,    25,
+                                  33,   49,   65,   97,   129,  193,  257,  385,  513,   769,
+                                  1025, 1537, 2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577};
+    uint32_t lit[256], lcode[259];
+    int litn[256], lcoden[259];
+    for (int v = 0; v < 256; v++)
+        fixed_code(v, &lit[v], &litn[v]);
+    for (int L = 3, k = 0; L <= 258; L++) {
+        while (k < 28 && L >= lbase[k + 1])
+            k++;
+        fixed_code(257 + k, &lcode[L], &lcoden[L]);
+        lcode[L] |= (uint32_t)(L - lbase[k]) << lcoden[L]; /* its extra bits */
+        lcoden[L] += lextra[k];
+    }
+    /* the row's distance code (5 bits, fixed) and extra bits; rows longer
+     * than the 32 KiB window get no row matches */
+    int up = row <= 32768, dc = 29;
+    while (dc > 0 && (size_t)dbase[dc] > row)
+        dc--;
+    uint32_t dup = reverse_bits((uint32_t)dc, 5) | (uint32_t)(row - (size_t)dbase[dc]) << 5;
+    int dupn = 5 + (dc < 4 ? 0 : dc / 2 - 1);
+    bits b = {out, 0, 0, 0};
+    b.p[b.n++] = 0x78; /* deflate, 32 KiB window */
+    b.p[b.n++] = 0x01; /* fastest; 0x7801 is a multiple of 31 */
+    put_bits(&b, 1 | 1 << 1, 3); /* BFINAL, BTYPE 01: fixed codes */
+    for (size_t i = 0; i < n;) {
+        size_t max = n - i < 258 ? n - i : 258, L1 = 0, L2 = 0;
+        if (i > 0)
+            while (L1 < max && raw[i + L1] == raw[i - 1])
+                L1++;
+        if (up && L1 < max && i >= row)
+            L2 = same_run(raw + i, raw + i - row, max);
+        if (L1 >= 3 && L1 >= L2) {
+            put_bits(&b, lcode[L1], lcoden[L1]);
+            put_bits(&b, 0, 5); /* distance 1: code 0 */
+            i += L1;
+        } else if (L2 >= 3) {
+            put_bits(&b, lcode[L2], lcoden[L2]);
+            put_bits(&b, dup, dupn);
+            i += L2;
+        } else {
+            put_bits(&b, lit[raw[i]], litn[raw[i]]);
+            i++;
+        }
+    }
+    uint32_t eob;
+    int eobn;
+    fixed_code(256, &eob, &eobn);
+    put_bits(&b, eob, eobn);
+    for (; b.nacc > 0; b.nacc -= 8, b.acc >>= 8)
+        b.p[b.n++] = (unsigned char)b.acc;
+    uint32_t ad = libdeflate_adler32(1, raw, n);
+    for (int k = 3; k >= 0; k--)
+        b.p[b.n++] = (unsigned char)(ad >> 8 * k);
+    return b.n;
+}
+
 /* The recording rasterised on white and written as an 8-bit RGB PNG: each
  * row with the Sub filter (plots are flat colour, so mostly zeros), the
- * whole image deflated at once by libdeflate at level 1 (zlib's own level 1
- * takes about 2.5 times as long here; the file is about as small). */
+ * image deflated by rle_deflate(). */
 /* Per-thread scratch, grown as needed and kept for the next figure: fresh
  * large blocks would each be mapped and zero-filled by the kernel. */
 typedef struct scratch {
@@ -550,9 +699,8 @@ static int render_png(cv_fig *fig, buf *out, scratch *sc)
     cairo_destroy(cr);
     cairo_surface_flush(img);
     cairo_surface_destroy(img);
-    struct libdeflate_compressor *c = bad ? NULL : libdeflate_alloc_compressor(1);
     size_t zn = 0;
-    if (c) {
+    if (!bad) {
         for (int y = 0; y < h; y++) {
             /* cairo's RGB24: a native-endian 0x00RRGGBB word per pixel */
             const uint32_t *px = (const uint32_t *)(const void *)(data + (size_t)y * stride);
@@ -569,10 +717,8 @@ static int render_png(cv_fig *fig, buf *out, scratch *sc)
                 pb = B;
             }
         }
-        size_t bound = libdeflate_zlib_compress_bound(c, raw_n);
-        unsigned char *z = grow_scratch(sc, 2, bound);
-        zn = z ? libdeflate_zlib_compress(c, raw, raw_n, z, bound) : 0;
-        libdeflate_free_compressor(c);
+        unsigned char *z = grow_scratch(sc, 2, rle_bound(raw_n));
+        zn = z ? rle_deflate(raw, raw_n, row, z) : 0;
     }
     if (zn > 0) {
         unsigned char ihdr[13] = {w >> 24, w >> 16 & 0xff, w >> 8 & 0xff, w & 0xff,

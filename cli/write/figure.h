@@ -1,7 +1,9 @@
-/* figure.h -- figures through gnuplot: the data (NAME.dat) and the script
- * (NAME.gp, terminal-free, so a user can restyle and re-run it) are written
- * beside NAME.png and NAME.svg, which gnuplot (found on PATH, started without
- * a shell in the staging directory) renders from commands on a pipe. */
+/* figure.h -- figures: the data (NAME.dat) and the script (NAME.gp,
+ * terminal-free, so a user can restyle and re-run it) are written beside
+ * NAME.png and NAME.svg, which gnuplot (found on PATH, started without a
+ * shell in the staging directory) renders from commands on a pipe
+ * (fig_render), or beside NAME.png, NAME.svg and NAME.pdf drawn by somac
+ * itself (fig_canvas, canvas.h). */
 #ifndef SOMAC_FIGURE_H
 #define SOMAC_FIGURE_H
 
@@ -20,7 +22,7 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h);
 int fig_render_gif(outdir *o, const char *name, const char *body, int w, int h, int delay);
 /* A figure drawn by somac (canvas.h), which takes fig (NULL: out of memory,
  * a message): NAME.gp with body (the same figure for gnuplot, to edit and
- * re-render) is written now; NAME.png (libpng), NAME.svg and NAME.pdf
+ * re-render) is written now; NAME.png (RGB, run-length deflate), NAME.svg and NAME.pdf
  * (cairo) are rendered on two threads at outdir_commit(), while one gnuplot
  * runs every such script to its dumb terminal as a check (a script that
  * fails fails the output, as for fig_render).  Returns 0 or -1 after a

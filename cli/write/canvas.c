@@ -6,6 +6,26 @@
 
 #include "canvas.h"
 
+#if defined(__SANITIZE_ADDRESS__)
+/* LeakSanitizer: cairo and fontconfig keep their font caches and
+ * configuration to the end of the process, and cairo 1.16 keeps a few
+ * recording surfaces replayed into all of PNG, SVG and PDF referenced
+ * (their commands are freed: cv_free finishes them);
+ * cairo_debug_reset_static_data() would free the caches, but asserts on
+ * the live font caches. */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void)
+{
+    return "leak:libfontconfig.so\nleak:libcairo.so\n";
+}
+/* and no list of the suppressions used on stderr (one-line errors) */
+const char *__lsan_default_options(void);
+const char *__lsan_default_options(void)
+{
+    return "print_suppressions=0";
+}
+#endif
+
 struct cv_fig {
     int w, h;
     double font;             /* base font size [px] */
@@ -81,8 +101,11 @@ void cv_free(cv_fig *f)
     }
     if (f->cr)
         cairo_destroy(f->cr);
-    if (f->rec)
+    if (f->rec) {
+        /* finish: drop the commands even if a replay left a reference */
+        cairo_surface_finish(f->rec);
         cairo_surface_destroy(f->rec);
+    }
     free(f);
 }
 

@@ -47,6 +47,7 @@ typedef struct cv_ax {
 /* A figure w x h px; base font size in px.  NULL when out of memory. */
 cv_fig *cv_new(int w, int h, double font);
 void cv_free(cv_fig *f);
+
 int cv_width(const cv_fig *f);
 int cv_height(const cv_fig *f);
 cairo_surface_t *cv_surface(cv_fig *f); /* the recording (finished drawing) */

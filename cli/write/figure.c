@@ -472,7 +472,8 @@ static int group_add(outdir *o, figgroup *q, const char *cmds, size_t k, const c
     q->len += k;
     q->area += area;
     size_t nl = strlen(q->names);
-    snprintf(q->names + nl, sizeof q->names - nl, "%s%s", nl ? ", " : "", file);
+    if (*file)
+        snprintf(q->names + nl, sizeof q->names - nl, "%s%s", nl ? ", " : "", file);
     return 0;
 }
 
@@ -480,7 +481,7 @@ static int group_add(outdir *o, figgroup *q, const char *cmds, size_t k, const c
 
 static void buf_put(buf *b, const void *d, size_t n)
 {
-    if (b->err)
+    if (b->err || n == 0)
         return;
     if (b->n + n > b->cap) {
         size_t cap = b->cap ? 2 * b->cap : 65536;
@@ -811,8 +812,9 @@ static int flush_canvas(outdir *o)
             FILE *f = outdir_open(o, file);
             if (!f)
                 return -1;
-            fwrite(c->out[k].p, 1, c->out[k].n, f);
-            if (outdir_close(o, f, file))
+            if (fwrite(c->out[k].p, 1, c->out[k].n, f) != c->out[k].n) /* say why first */
+                outdir_error(o, "%s: write error: %s", file, strerror(errno));
+            if (outdir_close(o, f, file) || o->failed)
                 return -1;
             free(c->out[k].p);
             c->out[k].p = NULL;

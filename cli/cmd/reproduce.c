@@ -489,6 +489,34 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
     return o->failed ? -1 : 0;
 }
 
+/* "[k1, k2, 2k32, 2k32, 2k32]" as "[k1, k2, 2k32 \u00d7 3]" for a figure title. */
+static void runs_label(const char *list, char *buf, size_t n)
+{
+    char item[64], prev[64] = "";
+    int count = 0;
+    size_t len = (size_t)snprintf(buf, n, "[");
+    for (const char *p = list + (*list == '['); len < n;) {
+        size_t k = strcspn(p, ",]");
+        snprintf(item, sizeof item, "%.*s", (int)(k < sizeof item ? k : sizeof item - 1), p);
+        int end = p[k] != ',';
+        if (count && strcmp(item, prev)) {
+            len += (size_t)snprintf(buf + len, n - len, count > 1 ? "%s%s \xc3\x97 %d" : "%s%s",
+                                    len > 1 ? ", " : "", prev, count);
+            count = 0;
+        }
+        snprintf(prev, sizeof prev, "%s", item);
+        count++;
+        if (end) {
+            if (len < n)
+                len += (size_t)snprintf(buf + len, n - len, count > 1 ? "%s%s \xc3\x97 %d]" : "%s%s]",
+                                        len > 1 ? ", " : "", prev, count);
+            break;
+        }
+        p += k + 1;
+        p += strspn(p, " ");
+    }
+}
+
 static int write_figures(outdir *o, const somac *s, const somac_design *d,
                          const somac_reproduction *r)
 {
@@ -553,9 +581,10 @@ static int write_figures(outdir *o, const somac *s, const somac_design *d,
                           .gamma = a9->gamma, .theta = th9, .title = title9,
                           .key_name = "free segments t", .key_value = tv};
     rc |= plot_shapes_ex(o, "fig9_advance", s, 1, N - 1, st9, p9, ctp, &o9);
-    char p6b[440], nl[400];
+    char p6b[440], nl[400], nr[400];
     nonopt_label(d, r->design.kb, nl, sizeof nl);
-    snprintf(p6b, sizeof p6b, "non-optimised %s%s", nl, nok ? "" : ": did not converge");
+    runs_label(nl, nr, sizeof nr);
+    snprintf(p6b, sizeof p6b, "non-optimised %s%s", nr, nok ? "" : ": did not converge");
     const char *p6[2] = {"optimised (Table I)", p6b};
     char tg[SOMAC_MAX_SEGMENTS][24];
     for (int t = 2; t <= N; t++) {

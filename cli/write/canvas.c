@@ -320,6 +320,8 @@ void cv_axes(cv_ax *a, const char *title, const char *xlabel, const char *ylabel
     double x0t, y0t;
     int nx, ny;
     ticks(a->x0, a->x1, xs, &x0t, &nx);
+    if (a->noxticks)
+        nx = 0;
     ticks(a->y0, a->y1, ys, &y0t, &ny);
     /* grid */
     cairo_save(cr);
@@ -376,8 +378,21 @@ void cv_axes(cv_ax *a, const char *title, const char *xlabel, const char *ylabel
     if (ylabel && *ylabel)
         cv_text(f, a->px - 12 - maxw, a->py + a->ph / 2, ylabel, F, 0.5, 1, -M_PI / 2,
                 cv_black);
-    if (title && *title)
-        cv_text(f, a->px + a->pw / 2, a->py - 0.45 * F, title, F, 0.5, 1, 0, cv_black);
+    if (title && *title) { /* shrunk (to 0.75) and cut to the panel's width */
+        double ts2 = F, w = cv_text_width(f, title, ts2);
+        if (w > a->pw)
+            ts2 = fmax(0.75 * F, F * a->pw / w);
+        char cut[512];
+        snprintf(cut, sizeof cut, "%s", title);
+        size_t n = strlen(cut);
+        while (n > 4 && cv_text_width(f, cut, ts2) > a->pw) {
+            do /* drop one UTF-8 character, end with an ellipsis */
+                n--;
+            while (n > 0 && ((unsigned char)cut[n] & 0xC0) == 0x80);
+            snprintf(cut + n, sizeof cut - n, "\xe2\x80\xa6");
+        }
+        cv_text(f, a->px + a->pw / 2, a->py - 0.45 * F, cut, ts2, 0.5, 1, 0, cv_black);
+    }
 }
 
 /* ---- data ---- */
@@ -628,7 +643,7 @@ void cv_clamp(cv_ax *a, double x0, double y0, double x1, double y1)
 static double edge(const double *v, int n, int i) /* boundary left of cell i */
 {
     if (n == 1)
-        return v[0] - 0.5;
+        return v[0] - 0.5 + i;
     if (i == 0)
         return v[0] - (v[1] - v[0]) / 2;
     if (i == n)

@@ -40,6 +40,7 @@ typedef struct cv_ax {
     double x0, x1, y0, y1;  /* data window */
     double xstep, ystep;    /* tick steps (0: automatic) */
     int noticks;            /* frame only: no grid, ticks or tick labels */
+    int noxticks;           /* no x ticks (a colour key) */
     double *occ;            /* pixel points drawn (x, y pairs), for the legend */
     int nocc, capocc;
 } cv_ax;

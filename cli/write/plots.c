@@ -508,11 +508,12 @@ static cv_fig *draw_shapes(const somac *s, int npanels, int ncurves,
             } else if (first) { /* the tip's aim at p_t, to the panel's edge */
                 double y0 = first->pos[0][0] * 1e3, z0 = first->pos[0][1] * 1e3;
                 double dy = tg[0] - y0, dz = tg[1] - z0, k = 1;
-                double m = 0.04 * (a->x1 - a->x0);
-                if (dy > 0) k = fmin(k, (a->x1 - m - y0) / dy);
-                if (dy < 0) k = fmin(k, (a->x0 + m - y0) / dy);
-                if (dz > 0) k = fmin(k, (a->y1 - m - z0) / dz);
-                if (dz < 0) k = fmin(k, (a->y0 + m - z0) / dz);
+                /* room for the label: a font size across, two and a half up */
+                double mx = (a->x1 - a->x0) / a->pw * FONT, mz = (a->y1 - a->y0) / a->ph * 2.5 * FONT;
+                if (dy > 0) k = fmin(k, (a->x1 - mx - y0) / dy);
+                if (dy < 0) k = fmin(k, (a->x0 + mx - y0) / dy);
+                if (dz > 0) k = fmin(k, (a->y1 - mz - z0) / dz);
+                if (dz < 0) k = fmin(k, (a->y0 + mz - z0) / dz);
                 double ey = y0 + k * dy, ez = z0 + k * dz, yy[2] = {y0, ey}, zz[2] = {z0, ez};
                 cv_style aim = {.colour = cv_red, .width = 1.2, .dash = 1};
                 cv_series_xy(a, yy, zz, 2, 1, &aim);
@@ -580,7 +581,7 @@ static cv_fig *draw_shapes(const somac *s, int npanels, int ncurves,
                         ys[ncurves + c] = c;
                     }
                     cv_window(k, 0, 1, ys[0] - 0.5, ys[ncurves - 1] + 0.5, 0);
-                    k->xstep = 10;
+                    k->noxticks = 1;
                     cv_axes(k, "", "", opt->key_name);
                     cv_cells(k, &xs, 1, ys, ncurves, ys + ncurves, 0, (ncurves - 1) / 0.86);
                     free(ys);

@@ -105,6 +105,63 @@ int cli_angle(const char *opt, const char *text, double *v)
     return EXIT_OK;
 }
 
+int cli_list(const char *cmd, const char *opt, const char *text, somac_quantity q, double *v,
+             int max, int *n, int *si_bare)
+{
+    char msg[300];
+    if (somac_parse_list(text, q, v, max, n, si_bare, msg, sizeof msg)) {
+        cli_error("%s%s--%s: %s", cmd ? cmd : "", cmd ? ": " : "", opt, msg);
+        return EXIT_USAGE;
+    }
+    return EXIT_OK;
+}
+
+int cli_bare_hint(const char *cmd, const char *opt, const double *v, const int *si_bare, int n,
+                  double max, const char *unit, double scale, const char *what)
+{
+    for (int i = 0; i < n; i++)
+        if (si_bare[i] && fabs(v[i]) > max) {
+            cli_error("%s: --%s %g: a bare number is SI (%g %s), implausible for %s; did you "
+                      "mean %g%s?", cmd, opt, v[i], v[i] * scale, unit, what, v[i], unit);
+            return EXIT_USAGE;
+        }
+    return EXIT_OK;
+}
+
+int cli_relative(const char *cmd, const char *opt, const char *text, const char *example,
+                 double *v)
+{
+    char *end;
+    errno = 0;
+    double r = strtod(text, &end);
+    while (end != text && *end == ' ')
+        end++;
+    if (end != text && *end == '%' && end[1] == '\0')
+        r /= 100.0;
+    else if (end == text || *end != '\0')
+        r = -1.0;
+    if (!(r > 0.0) || !isfinite(r) || errno == ERANGE) {
+        cli_error("%s: --%s '%s' is not a positive relative error (e.g. %s)", cmd, opt,
+                  cli_q(text), example);
+        return EXIT_USAGE;
+    }
+    *v = r;
+    return EXIT_OK;
+}
+
+int cli_bare_text(const char *text)
+{
+    int digits = 0;
+    for (const char *c = text; *c; c++) {
+        if (isalpha((unsigned char)*c) && *c != 'e' && *c != 'E')
+            return 0;
+        if (!isdigit((unsigned char)*c) && !strchr("+-.eE:, \t", *c))
+            return 0;
+        digits += isdigit((unsigned char)*c) != 0;
+    }
+    return digits > 0;
+}
+
 int cli_bare_number(const char *text)
 {
     char *end;
@@ -422,7 +479,12 @@ int cli_gamma_range(const char *cmd, const char *gamma_s, const somac_design *d,
         return EXIT_OK;
     }
     if (somac_gamma_axis_parse(gamma_s, gam, msg, sizeof msg)) {
-        cli_error("%s: --gamma %s", cmd, msg);
+        const char *why = strncmp(msg, "gamma: ", 7) ? msg : msg + 7;
+        if (cli_bare_text(gamma_s) && strstr(why, "must lie within"))
+            cli_error("%s: --gamma: %s: a bare number is SI (rad); did you mean %sdeg?", cmd, why,
+                      cli_q(gamma_s));
+        else
+            cli_error("%s: --gamma: %s", cmd, why);
         return EXIT_USAGE;
     }
     if (gam->to > gmax * (1.0 + 1e-9))

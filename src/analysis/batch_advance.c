@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "analysis_impl.h"
-#include "somac/batch.h"
+#include "solve/batch_impl.h"
 
 int somac_batch_advance(somac *s, int K, const double *gamma, somac_advance *out)
 {
@@ -45,11 +45,15 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
     int *idx = malloc(sizeof *idx * (size_t)(K > 0 ? K : 1)); /* lane -> direction */
     double (*kb)[SOMAC_MAX_SEGMENTS] = malloc(sizeof *kb * (size_t)(K > 0 ? K : 1));
     int *live = malloc(sizeof *live * (size_t)(K > 0 ? K : 1)); /* still advancing */
-    if (!lane || !idx || !kb || !live) {
+    somac_state **sto = malloc(sizeof *sto * (size_t)(K > 0 ? K : 1)); /* lane -> state */
+    const double **kbp = malloc(sizeof *kbp * (size_t)(K > 0 ? K : 1)); /* k_b of k */
+    if (!lane || !idx || !kb || !live || !sto || !kbp) {
+        free(kbp);
         free(lane);
         free(idx);
         free(kb);
         free(live);
+        free(sto);
         return K > 0 ? somac__fail(ctx[0], SOMAC_ENOMEM, "out of memory for %d directions", K)
                      : SOMAC_ENOMEM;
     }
@@ -67,6 +71,10 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
         int rc = somac__check_reach(s);
         if (rc == SOMAC_OK)
             rc = somac_kb(s, kb[k]);
+        kbp[k] = kb[k];
+        if (k > 0 && ctx[k - 1] == s && live[k - 1])
+            kbp[k] = kbp[k - 1]; /* the same stiffnesses: one array (the kernel
+                                    takes its reciprocals once) */
         live[k] = rc == SOMAC_OK;
         if (rc != SOMAC_OK) {
             out[k].status = rc;
@@ -85,7 +93,7 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
                 continue;
             const somac_design *d = &ctx[k]->d;
             somac_batch_lane *l = &lane[L];
-            *l = (somac_batch_lane){.s = ctx[k], .kb = kb[k], .gamma = gamma[k],
+            *l = (somac_batch_lane){.s = ctx[k], .kb = kbp[k], .gamma = gamma[k],
                                     .target = {out[k].target[0], out[k].target[1]}};
             if (t == 2) { /* eq. (13) */
                 l->x[0] = gamma[k] + d->beta * gamma[k] / (2.0 * d->design_angle);
@@ -102,22 +110,23 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
         if (L == 0)
             break;
         somac_batch_stage(SOMAC_BATCH_ADVANCE, t, L, lane);
+        /* the states of the solved lanes side by side (x = theta, alpha) */
+        for (int j = 0; j < L; j++) {
+            somac_state *st = &out[idx[j]].state[t - 2];
+            memset(st, 0, sizeof *st);
+            sto[j] = lane[j].stats.status == SOMAC_OK ? st : NULL;
+            if (sto[j])
+                lane[j].x[0] = somac_wrap_theta(lane[j].x[0]);
+        }
+        somac__batch_states(t, L, lane, sto);
         for (int j = 0; j < L; j++) {
             int k = idx[j];
             somac_advance *a = &out[k];
             somac_batch_lane *l = &lane[j];
             somac *s = ctx[k];
             somac_state *st = &a->state[t - 2];
-            memset(st, 0, sizeof *st);
-            somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb[k],
+            somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kbp[k],
                                 .gamma = l->gamma, .target = {l->target[0], l->target[1]}};
-            if (l->stats.status == SOMAC_OK) {
-                double theta, alpha[SOMAC__NMAX];
-                l->x[0] = somac_wrap_theta(l->x[0]);
-                somac__unpack(&p, l->x, &theta, alpha);
-                somac__field f = somac__field_ctx(s);
-                somac__fill_state(s, &f, t, theta, alpha, st);
-            }
             st->stats = l->stats;
             if (l->stats.status != SOMAC_OK) {
                 char what[80];
@@ -147,5 +156,7 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
     free(idx);
     free(kb);
     free(live);
+    free(sto);
+    free(kbp);
     return first_fail;
 }

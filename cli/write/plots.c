@@ -15,6 +15,17 @@ void plots_draw_in_process(int on)
     in_process = on;
 }
 
+/* The .dat files: synced with the canvas figures at the commit. */
+static FILE *dat_open(outdir *o, const char *name)
+{
+    return in_process ? fig_open(o, name) : outdir_open(o, name);
+}
+
+static int dat_close(outdir *o, FILE *f, const char *name)
+{
+    return in_process ? fig_close(o, f, name) : outdir_close(o, f, name);
+}
+
 #define GAMMA_LABEL "target direction \xce\xb3 [deg]"
 #define FONT 14.0
 
@@ -168,7 +179,7 @@ int plot_sweep(outdir *o, const char *name, const somac_sweep *sw, const somac_d
     if (sw->naxes == 2)
         u1 = key_unit(&sw->axis[1], &s1);
     snprintf(file, sizeof file, "%s.dat", name);
-    FILE *f = outdir_open(o, file);
+    FILE *f = dat_open(o, file);
     if (!f)
         return -1;
     int ng = sw->gamma.n, n0 = sw->axis[0].n, n1 = sw->naxes == 2 ? sw->axis[1].n : 1;
@@ -207,7 +218,7 @@ int plot_sweep(outdir *o, const char *name, const somac_sweep *sw, const somac_d
             fputc('\n', f);
         }
     }
-    if (outdir_close(o, f, file))
+    if (dat_close(o, f, file))
         return -1;
     double mx, my;
     char xl[128], yl[128];
@@ -323,7 +334,7 @@ int plot_efficiency(outdir *o, const char *name, int n, const somac_efficiency *
 {
     char file[256], body[4096];
     snprintf(file, sizeof file, "%s.dat", name);
-    FILE *f = outdir_open(o, file);
+    FILE *f = dat_open(o, file);
     if (!f)
         return -1;
     fprintf(f, "# gamma [deg]  %s: bending mean sd  propulsion mean sd  |  %s: same\n",
@@ -336,7 +347,7 @@ int plot_efficiency(outdir *o, const char *name, int n, const somac_efficiency *
                 NUM(bb, b[i].bending_mean), NUM(bb, b[i].bending_sd),
                 NUM(okb[i], b[i].propulsion_mean), NUM(okb[i], b[i].propulsion_sd));
     }
-    if (outdir_close(o, f, file))
+    if (dat_close(o, f, file))
         return -1;
     snprintf(body, sizeof body,
              "set multiplot layout 1,2 title \"Bending and propulsion efficiency (mean \xc2\xb1 sd over lengths)\"\n"
@@ -665,7 +676,7 @@ static int shapes(outdir *o, const char *name, const somac *s, int npanels, int 
 {
     char file[256];
     snprintf(file, sizeof file, "%s.dat", name);
-    FILE *f = outdir_open(o, file);
+    FILE *f = dat_open(o, file);
     if (!f)
         return -1;
     static double cl[4096][2]; /* centreline */
@@ -693,7 +704,7 @@ static int shapes(outdir *o, const char *name, const somac *s, int npanels, int 
         }
         fprintf(f, "\n\n");
     }
-    if (outdir_close(o, f, file))
+    if (dat_close(o, f, file))
         return -1;
     size_t cap = 8192 + (size_t)(npanels * ncurves) * 256;
     char *body = malloc(cap), *p = body;
@@ -867,14 +878,14 @@ int plot_pivot_errors(outdir *o, const char *name, int n, const somac_advance *a
 {
     char file[256], body[2048];
     snprintf(file, sizeof file, "%s.dat", name);
-    FILE *f = outdir_open(o, file);
+    FILE *f = dat_open(o, file);
     if (!f)
         return -1;
     fprintf(f, "# gamma [deg]  sigma [mm]  dmax [mm]\n");
     for (int i = 0; i < n; i++)
         fprintf(f, "%.10g %.10g %.10g\n", a[i].gamma * RAD2DEG, a[i].sigma * 1e3,
                 a[i].dmax * 1e3);
-    if (outdir_close(o, f, file))
+    if (dat_close(o, f, file))
         return -1;
     snprintf(body, sizeof body,
              "set title \"Steering-pivot errors during advancement (Fig. 5)\"\n"
@@ -892,7 +903,7 @@ int plot_validation_pivot(outdir *o, const char *name, const somac_validation *v
 {
     char file[256], body[2048];
     snprintf(file, sizeof file, "%s.dat", name);
-    FILE *f = outdir_open(o, file);
+    FILE *f = dat_open(o, file);
     if (!f)
         return -1;
     fprintf(f, "# gamma [deg]  sigma mean sd  dmax mean sd  tip mean sd [mm]  trials\n");
@@ -902,7 +913,7 @@ int plot_validation_pivot(outdir *o, const char *name, const somac_validation *v
                 p->sigma.mean * 1e3, p->sigma.sd * 1e3, p->dmax.mean * 1e3, p->dmax.sd * 1e3,
                 p->tip.n ? p->tip.mean * 1e3 : NAN, p->tip.sd * 1e3, p->sigma.n);
     }
-    if (outdir_close(o, f, file))
+    if (dat_close(o, f, file))
         return -1;
     snprintf(body, sizeof body,
              "set title \"Measured steering-pivot errors (Fig. 10): mean \xc2\xb1 sd over trials\"\n"
@@ -920,7 +931,7 @@ int plot_gradient(outdir *o, const char *name, int n, const somac_gradient_row *
 {
     char file[256], body[3072];
     snprintf(file, sizeof file, "%s.dat", name);
-    FILE *f = outdir_open(o, file);
+    FILE *f = dat_open(o, file);
     if (!f)
         return -1;
     fprintf(f, "# gamma [deg]; coils: ratio sigma sigma_open sigma_uniform [mm]; epm: the same "
@@ -936,7 +947,7 @@ int plot_gradient(outdir *o, const char *name, int n, const somac_gradient_row *
         }
         fputc('\n', f);
     }
-    if (outdir_close(o, f, file))
+    if (dat_close(o, f, file))
         return -1;
     snprintf(body, sizeof body,
              "set multiplot layout 1,2 title \"Gradients in the paper's setups\"\n"

@@ -241,3 +241,16 @@ endif()
 # The library parts of reproduce (its gradient study) for bench/bench_reproduce.py
 add_executable(somac_bench_reproduce bench/bench_reproduce.c)
 target_link_libraries(somac_bench_reproduce PRIVATE somac_static)
+
+# Figures drawn in process (issue 12 item 8, issue 15 item 3): cli/write/canvas.c
+# on cairo (recording, SVG, PDF surfaces), PNG written by figure.c (libdeflate: CRC-32,
+# Adler-32), two threads.
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg cairo-pdf)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+find_package(Threads REQUIRED)
+foreach(t somac somac_mpi)
+  if(TARGET ${t})
+    target_sources(${t} PRIVATE cli/write/canvas.c)
+    target_link_libraries(${t} PRIVATE PkgConfig::CAIRO PkgConfig::LIBDEFLATE Threads::Threads)
+  endif()
+endforeach()

@@ -12,6 +12,8 @@ pkgs="$pkgs librandom123-dev libopenmpi-dev openmpi-bin"
 pkgs="$pkgs libstb-dev"
 # the man pages are rendered and linted by ctest test_manpage
 pkgs="$pkgs groff-base mandoc"
+# figures drawn in process (issue 12, 15): cairo (SVG, PDF), libdeflate (PNG checksums), DejaVu Sans
+pkgs="$pkgs libcairo2-dev libdeflate-dev fonts-dejavu-core"
 missing=""
 for p in $pkgs; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -3,6 +3,7 @@
  * only somac's own file names, so no path is ever part of a command. */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <pthread.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -14,6 +15,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+#include <libdeflate.h>
+
+#include "canvas.h"
 #include "diag.h"
 #include "figure.h"
 
@@ -65,8 +71,12 @@ static void last_line(int fd, char *msg, size_t n)
     msg[j] = '\0';
 }
 
+/* What the script check prints when gnuplot ran every script of the canvas
+ * figures to the end. */
+#define CHECK_MARK "somac: every figure script ran"
+
 /* Copy gnuplot's output (warnings of a good run) to stderr, without the gif
- * terminal's "N frames in animation sequence" note. */
+ * terminal's "N frames in animation sequence" note or the check's mark. */
 static void pass_on(int fd)
 {
     char buf[4096];
@@ -76,7 +86,13 @@ static void pass_on(int fd)
         buf[k] = '\0';
         char *nl = strchr(buf, '\n');
         size_t len = nl ? (size_t)(nl - buf) + 1 : (size_t)k;
-        if (!strstr(buf, " frames in animation sequence") || (nl && strstr(buf, " frames in animation sequence") > nl))
+        const char *skip[2] = {" frames in animation sequence", CHECK_MARK};
+        int keep = 1;
+        for (int j = 0; j < 2; j++) {
+            const char *m = strstr(buf, skip[j]);
+            keep &= !m || (nl && m > nl);
+        }
+        if (keep)
             fwrite(buf, 1, len, stderr);
         at += (off_t)len;
     }
@@ -171,9 +187,23 @@ static int feed_gnuplot(gp *g, const char *cmds)
     return werr;
 }
 
+/* 1 if gnuplot's output (the memfd fd) holds mark. */
+static int log_has(int fd, const char *mark)
+{
+    off_t size = lseek(fd, 0, SEEK_END);
+    if (size <= 0 || size > (1 << 24))
+        return 0;
+    char *b = malloc((size_t)size);
+    int found = b && pread(fd, b, (size_t)size, 0) == size
+                && memmem(b, (size_t)size, mark, strlen(mark)) != NULL;
+    free(b);
+    return found;
+}
+
 /* Wait for g; 0 when it exited 0 after reading every command (werr 0), else
  * -1 after a message naming the scripts name. */
-static int finish_gnuplot(outdir *o, int slot, gp *g, int werr, const char *name)
+static int finish_gnuplot(outdir *o, int slot, gp *g, int werr, const char *name,
+                          int want_mark)
 {
     char why[200];
     int st = 0;
@@ -195,6 +225,9 @@ static int finish_gnuplot(outdir *o, int slot, gp *g, int werr, const char *name
             snprintf(why, sizeof why, "it stopped reading commands: %s", strerror(werr));
         outdir_error(o, "gnuplot failed on %s (%s)%s%s", name, why, *tail ? ": " : "", tail);
         rc = -1;
+    } else if (want_mark && !log_has(g->log, CHECK_MARK)) {
+        outdir_error(o, "gnuplot exited before it ran %s to the end", name);
+        rc = -1;
     } else {
         pass_on(g->log);
     }
@@ -212,7 +245,7 @@ static int run_gnuplot(outdir *o, const char *name, const char *cmds)
         return -1;
     outdir_test_stop("gnuplot");
     int werr = feed_gnuplot(&g, cmds);
-    return finish_gnuplot(o, 0, &g, werr, name);
+    return finish_gnuplot(o, 0, &g, werr, name, 0);
 }
 
 static uint32_t be32(const unsigned char *b)
@@ -255,18 +288,34 @@ static int gif_complete(int fd, off_t size)
            && pread(fd, b, 1, size - 1) == 1 && b[0] == 0x3B;
 }
 
-/* file, written by gnuplot, is complete (png: 1 PNG, 0 SVG, 2 GIF); fsync it. */
-static int check_file(outdir *o, const char *file, int png)
+/* A PDF: its header, and %%EOF at the end (a newline after it allowed). */
+static int pdf_complete(int fd, off_t size)
+{
+    char b[16];
+    off_t from = size > 16 ? size - 16 : 0;
+    ssize_t k = pread(fd, b, (size_t)(size - from), from);
+    while (k > 0 && (b[k - 1] == '\n' || b[k - 1] == '\r'))
+        k--;
+    char h[5];
+    return k >= 5 && !memcmp(b + k - 5, "%%EOF", 5) && pread(fd, h, 5, 0) == 5
+           && !memcmp(h, "%PDF-", 5);
+}
+
+/* file, written by gnuplot (or by somac: canvas figures), is complete (png:
+ * 1 PNG, 0 SVG, 2 GIF, 3 PDF); fsync it. */
+static int check_file(outdir *o, const char *file, int png, int by_somac)
 {
     int fd = openat(o->sfd, file, O_RDONLY | O_CLOEXEC);
     struct stat st;
     int ok = fd >= 0 && fstat(fd, &st) == 0 && st.st_size > 0
-             && (png == 2   ? gif_complete(fd, st.st_size)
+             && (png == 3   ? pdf_complete(fd, st.st_size)
+                 : png == 2 ? gif_complete(fd, st.st_size)
                  : png == 1 ? png_complete(fd, st.st_size)
                             : svg_complete(fd, st.st_size));
     if (!ok) {
-        outdir_error(o, "gnuplot wrote %s incomplete or not at all (disk full?)", file);
-    } else if (fsync(fd) != 0) {
+        outdir_error(o, "%s wrote %s incomplete or not at all (disk full?)",
+                     by_somac ? "somac" : "gnuplot", file);
+    } else if (!by_somac && fsync(fd) != 0) { /* somac's own are synced (write_canvas) */
         outdir_error(o, "%s: cannot sync: %s", file, strerror(errno));
         ok = 0;
     }
@@ -275,15 +324,22 @@ static int check_file(outdir *o, const char *file, int png)
     return ok ? 0 : -1;
 }
 
-/* NAME.gp with the header and body; 0 or -1 after a message. */
-static int write_script(outdir *o, const char *name, const char *body, int w, int h,
-                        const char *term, const char *ext, char *file, size_t n)
+static int plain_name(outdir *o, const char *name)
 {
     if (strlen(name) > 200 || strspn(name, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
                                            "0123456789_") != strlen(name)) {
         outdir_error(o, "figure name '%s' is not a plain name", name);
         return -1;
     }
+    return 0;
+}
+
+/* NAME.gp with the header and body; 0 or -1 after a message. */
+static int write_script(outdir *o, const char *name, const char *body, int w, int h,
+                        const char *term, const char *ext, char *file, size_t n)
+{
+    if (plain_name(o, name))
+        return -1;
     snprintf(file, n, "%s.gp", name);
     FILE *f = outdir_open(o, file);
     if (!f)
@@ -308,43 +364,560 @@ int fig_render_gif(outdir *o, const char *name, const char *body, int w, int h, 
              "set terminal gif animate delay %d size %d,%d font 'Sans,10'\nset output '%s'\n"
              "load '%s'\nunset output\n",
              delay, w, h, gif, file);
-    return run_gnuplot(o, file, cmds) || check_file(o, gif, 2) ? -1 : 0;
+    return run_gnuplot(o, file, cmds) || check_file(o, gif, 2, 0) ? -1 : 0;
 }
 
-/* The figures fig_render() queued for o, in two groups of about equal
+/* The figures queued for o: fig_render()'s in two groups of about equal
  * pixel area, rendered by two gnuplots side by side (two cores) at
- * outdir_commit() (fig_flush), and the files to check then. */
+ * outdir_commit() (fig_flush), and the files to check then; fig_canvas()'s
+ * drawn by somac on two threads, their scripts run by gnuplot to the dumb
+ * terminal (into /dev/null) as a check, in the lighter group. */
 typedef struct figgroup {
     char *cmds;
     size_t len, cap;
     double area;       /* w h of its figures [px^2] */
     char names[1024];  /* "a.gp, b.gp" for messages */
+    int check;         /* it runs canvas figures' scripts: expect CHECK_MARK */
 } figgroup;
+
+typedef struct buf {
+    unsigned char *p;
+    size_t n, cap;
+    int err; /* out of memory */
+} buf;
+
+/* A figure drawn by somac: the recording, its three files in memory. */
+typedef struct canvasfig {
+    char name[208];
+    cv_fig *fig;
+    buf out[3];  /* PNG, SVG, PDF */
+    int err;     /* rendering failed (out of memory, cairo) */
+} canvasfig;
+
+static const char *const canvas_ext[3] = {"png", "svg", "pdf"};
 
 static struct {
     outdir *o;
     figgroup g[2];
     int n;
     char png[OUTDIR_MAX_FILES][256], svg[OUTDIR_MAX_FILES][256];
+    canvasfig cf[OUTDIR_MAX_FILES / 4];
+    int ncf;     /* queued (under qlock) */
+    int next;    /* next to render: the worker and, at the commit, this thread */
+    int closed;  /* no more figures: the worker renders what is left and ends */
+    int worker;  /* the worker thread runs */
+    pthread_t th;
+    /* files written by fig_open/fig_close, to be synced at the commit */
+    int pend_fd[OUTDIR_MAX_FILES];
+    char pend_name[OUTDIR_MAX_FILES][208];
+    int npend;
 } queue;
+
+/* The worker starts with the first canvas figure and renders each as soon
+ * as it is queued, while this thread draws the next; qlock guards ncf,
+ * next and closed. */
+static pthread_mutex_t qlock = PTHREAD_MUTEX_INITIALIZER;
+static pthread_cond_t qwake = PTHREAD_COND_INITIALIZER;
+
+static double area(const canvasfig *c)
+{
+    return (double)cv_width(c->fig) * cv_height(c->fig);
+}
+
+/* No more figures: those not yet taken largest first, so that the two
+ * threads end together. */
+static void close_queue(void)
+{
+    pthread_mutex_lock(&qlock);
+    for (int i = queue.next + 1; i < queue.ncf; i++)
+        for (int j = i; j > queue.next && area(&queue.cf[j]) > area(&queue.cf[j - 1]); j--) {
+            canvasfig t = queue.cf[j];
+            queue.cf[j] = queue.cf[j - 1];
+            queue.cf[j - 1] = t;
+        }
+    queue.closed = 1;
+    pthread_cond_broadcast(&qwake);
+    pthread_mutex_unlock(&qlock);
+}
 
 static void queue_drop(void)
 {
+    if (queue.worker) {
+        close_queue();
+        pthread_join(queue.th, NULL);
+    }
+    for (int i = 0; i < queue.npend; i++)
+        close(queue.pend_fd[i]);
     free(queue.g[0].cmds);
     free(queue.g[1].cmds);
+    for (int i = 0; i < queue.ncf; i++) {
+        cv_free(queue.cf[i].fig);
+        for (int k = 0; k < 3; k++)
+            free(queue.cf[i].out[k].p);
+    }
     memset(&queue, 0, sizeof queue);
+}
+
+/* Append cmds (k bytes) to group q; 0 or -1 after a message. */
+static int group_add(outdir *o, figgroup *q, const char *cmds, size_t k, const char *file,
+                     double area)
+{
+    if (q->len + k + 1 > q->cap) {
+        size_t cap = q->cap ? 2 * q->cap : 8192;
+        while (cap < q->len + k + 1)
+            cap *= 2;
+        char *c = realloc(q->cmds, cap);
+        if (!c) {
+            outdir_error(o, "%s: out of memory for the figure queue", file);
+            return -1;
+        }
+        q->cmds = c;
+        q->cap = cap;
+    }
+    memcpy(q->cmds + q->len, cmds, k + 1);
+    q->len += k;
+    q->area += area;
+    size_t nl = strlen(q->names);
+    if (*file)
+        snprintf(q->names + nl, sizeof q->names - nl, "%s%s", nl ? ", " : "", file);
+    return 0;
+}
+
+/* ---- canvas figures: PNG (written here), SVG and PDF (cairo) into memory ---- */
+
+static void buf_put(buf *b, const void *d, size_t n)
+{
+    if (b->err || n == 0)
+        return;
+    if (b->n + n > b->cap) {
+        size_t cap = b->cap ? 2 * b->cap : 65536;
+        while (cap < b->n + n)
+            cap *= 2;
+        unsigned char *p = realloc(b->p, cap);
+        if (!p) {
+            b->err = 1;
+            return;
+        }
+        b->p = p;
+        b->cap = cap;
+    }
+    memcpy(b->p + b->n, d, n);
+    b->n += n;
+}
+
+static cairo_status_t cairo_to_buf(void *c, const unsigned char *d, unsigned int n)
+{
+    buf *b = c;
+    buf_put(b, d, n);
+    return b->err ? CAIRO_STATUS_NO_MEMORY : CAIRO_STATUS_SUCCESS;
+}
+
+static void put32(buf *b, uint32_t v)
+{
+    unsigned char x[4] = {v >> 24, v >> 16 & 0xff, v >> 8 & 0xff, v & 0xff};
+    buf_put(b, x, 4);
+}
+
+/* One PNG chunk: length, type, data, CRC-32 of type and data. */
+static void png_chunk(buf *b, const char *type, const unsigned char *d, size_t n)
+{
+    put32(b, (uint32_t)n);
+    buf_put(b, type, 4);
+    buf_put(b, d, n);
+    uint32_t crc = libdeflate_crc32(0, type, 4);
+    if (n) /* libdeflate_crc32(crc, NULL, 0) is 0, not crc */
+        crc = libdeflate_crc32(crc, d, n);
+    put32(b, crc);
+}
+
+/* ---- a run-length deflate for PNG rows ----
+ * One fixed-Huffman block (RFC 1951, 3.2.6) whose only matches are runs: a
+ * byte equal to the one before (distance 1) or bytes equal to those a row
+ * above (distance = the row's length), 3..258 bytes, the longer taken;
+ * anything else a literal.  After the Sub filter a plot's rows are mostly
+ * zeros and mostly repeat the row above, so no hashing is needed: on
+ * fig7_shapes about 6.5 times as fast as libdeflate's level 1 for a file
+ * about 1.3 times as large (bench/bench_figures.sh measures the whole). */
+typedef struct bits {
+    unsigned char *p;
+    size_t n;
+    uint64_t acc; /* pending bits, LSB first */
+    int nacc;
+} bits;
+
+static void put_bits(bits *b, uint32_t v, int n) /* v's n low bits (n <= 24) */
+{
+    b->acc |= (uint64_t)v << b->nacc;
+    b->nacc += n;
+    if (b->nacc >= 32) {
+        for (int k = 0; k < 4; k++)
+            b->p[b->n++] = (unsigned char)(b->acc >> 8 * k);
+        b->acc >>= 32;
+        b->nacc -= 32;
+    }
+}
+
+static uint32_t reverse_bits(uint32_t v, int n)
+{
+    uint32_t r = 0;
+    for (int i = 0; i < n; i++)
+        r |= (v >> i & 1) << (n - 1 - i);
+    return r;
+}
+
+/* The fixed literal/length code of symbol s (0..287), bit-reversed for the
+ * LSB-first stream, and its length. */
+static void fixed_code(int s, uint32_t *code, int *len)
+{
+    if (s < 144)
+        *code = 0x30 + (uint32_t)s, *len = 8;
+    else if (s < 256)
+        *code = 0x190 + (uint32_t)(s - 144), *len = 9;
+    else if (s < 280)
+        *code = (uint32_t)(s - 256), *len = 7;
+    else
+        *code = 0xC0 + (uint32_t)(s - 280), *len = 8;
+    *code = reverse_bits(*code, *len);
+}
+
+/* Room rle_deflate() needs for n bytes: a literal costs at most 9 bits. */
+static size_t rle_bound(size_t n)
+{
+    return n + n / 8 + 64;
+}
+
+/* How many bytes (at most max) at p equal those at q, 8 at a time. */
+static size_t same_run(const unsigned char *p, const unsigned char *q, size_t max)
+{
+    size_t L = 0;
+    for (; L + 8 <= max; L += 8) {
+        uint64_t a, b;
+        memcpy(&a, p + L, 8);
+        memcpy(&b, q + L, 8);
+        if (a != b)
+            break;
+    }
+    while (L < max && p[L] == q[L])
+        L++;
+    return L;
+}
+
+/* Deflate raw[0..n) (rows of row bytes) into out, zlib-wrapped; returns the
+ * length. */
+static size_t rle_deflate(const unsigned char *raw, size_t n, size_t row, unsigned char *out)
+{
+    static const int lbase[29] = {3,  4,  5,  6,  7,  8,  9,  10, 11,  13,  15,  17,  19,  23, 27,
+                                  31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
+    static const int lextra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
+                                   2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
+    static const int dbase[30] = {1,    2,    3,    4,    5,    7,    9,    13,   17,    25,
+                                  33,   49,   65,   97,   129,  193,  257,  385,  513,   769,
+                                  1025, 1537, 2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577};
+    uint32_t lit[256], lcode[259];
+    int litn[256], lcoden[259];
+    for (int v = 0; v < 256; v++)
+        fixed_code(v, &lit[v], &litn[v]);
+    for (int L = 3, k = 0; L <= 258; L++) {
+        while (k < 28 && L >= lbase[k + 1])
+            k++;
+        fixed_code(257 + k, &lcode[L], &lcoden[L]);
+        lcode[L] |= (uint32_t)(L - lbase[k]) << lcoden[L]; /* its extra bits */
+        lcoden[L] += lextra[k];
+    }
+    /* the row's distance code (5 bits, fixed) and extra bits; rows longer
+     * than the 32 KiB window get no row matches */
+    int up = row <= 32768, dc = 29;
+    while (dc > 0 && (size_t)dbase[dc] > row)
+        dc--;
+    uint32_t dup = reverse_bits((uint32_t)dc, 5) | (uint32_t)(row - (size_t)dbase[dc]) << 5;
+    int dupn = 5 + (dc < 4 ? 0 : dc / 2 - 1);
+    bits b = {out, 0, 0, 0};
+    b.p[b.n++] = 0x78; /* deflate, 32 KiB window */
+    b.p[b.n++] = 0x01; /* fastest; 0x7801 is a multiple of 31 */
+    put_bits(&b, 1 | 1 << 1, 3); /* BFINAL, BTYPE 01: fixed codes */
+    for (size_t i = 0; i < n;) {
+        size_t max = n - i < 258 ? n - i : 258, L1 = 0, L2 = 0;
+        if (i > 0)
+            while (L1 < max && raw[i + L1] == raw[i - 1])
+                L1++;
+        if (up && L1 < max && i >= row)
+            L2 = same_run(raw + i, raw + i - row, max);
+        if (L1 >= 3 && L1 >= L2) {
+            put_bits(&b, lcode[L1], lcoden[L1]);
+            put_bits(&b, 0, 5); /* distance 1: code 0 */
+            i += L1;
+        } else if (L2 >= 3) {
+            put_bits(&b, lcode[L2], lcoden[L2]);
+            put_bits(&b, dup, dupn);
+            i += L2;
+        } else {
+            put_bits(&b, lit[raw[i]], litn[raw[i]]);
+            i++;
+        }
+    }
+    uint32_t eob;
+    int eobn;
+    fixed_code(256, &eob, &eobn);
+    put_bits(&b, eob, eobn);
+    for (; b.nacc > 0; b.nacc -= 8, b.acc >>= 8)
+        b.p[b.n++] = (unsigned char)b.acc;
+    uint32_t ad = libdeflate_adler32(1, raw, n);
+    for (int k = 3; k >= 0; k--)
+        b.p[b.n++] = (unsigned char)(ad >> 8 * k);
+    return b.n;
+}
+
+/* The recording rasterised on white and written as an 8-bit RGB PNG: each
+ * row with the Sub filter (plots are flat colour, so mostly zeros), the
+ * image deflated by rle_deflate(). */
+/* Per-thread scratch, grown as needed and kept for the next figure: fresh
+ * large blocks would each be mapped and zero-filled by the kernel. */
+typedef struct scratch {
+    unsigned char *p[3]; /* pixels, filtered rows, deflated */
+    size_t n[3];
+} scratch;
+
+static unsigned char *grow_scratch(scratch *s, int k, size_t n)
+{
+    if (s->n[k] < n) {
+        free(s->p[k]);
+        s->p[k] = malloc(n);
+        s->n[k] = s->p[k] ? n : 0;
+    }
+    return s->p[k];
+}
+
+static int render_png(cv_fig *fig, buf *out, scratch *sc)
+{
+    int w = cv_width(fig), h = cv_height(fig);
+    int stride = cairo_format_stride_for_width(CAIRO_FORMAT_RGB24, w);
+    unsigned char *data = grow_scratch(sc, 0, (size_t)stride * h);
+    size_t row = 1 + 3 * (size_t)w, raw_n = row * (size_t)h;
+    unsigned char *raw = grow_scratch(sc, 1, raw_n);
+    if (!data || !raw)
+        return -1;
+    cairo_surface_t *img = cairo_image_surface_create_for_data(data, CAIRO_FORMAT_RGB24, w, h, stride);
+    cairo_t *cr = cairo_create(img);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    cairo_set_source_surface(cr, cv_surface(fig), 0, 0);
+    cairo_paint(cr);
+    int bad = cairo_status(cr) != CAIRO_STATUS_SUCCESS;
+    cairo_destroy(cr);
+    cairo_surface_flush(img);
+    cairo_surface_destroy(img);
+    size_t zn = 0;
+    if (!bad) {
+        for (int y = 0; y < h; y++) {
+            /* cairo's RGB24: a native-endian 0x00RRGGBB word per pixel */
+            const uint32_t *px = (const uint32_t *)(const void *)(data + (size_t)y * stride);
+            unsigned char *r = raw + (size_t)y * row;
+            unsigned pr = 0, pg = 0, pb = 0;
+            r[0] = 1; /* Sub */
+            for (int x = 0; x < w; x++) {
+                unsigned R = px[x] >> 16 & 0xff, G = px[x] >> 8 & 0xff, B = px[x] & 0xff;
+                r[1 + 3 * x] = (unsigned char)(R - pr);
+                r[2 + 3 * x] = (unsigned char)(G - pg);
+                r[3 + 3 * x] = (unsigned char)(B - pb);
+                pr = R;
+                pg = G;
+                pb = B;
+            }
+        }
+        unsigned char *z = grow_scratch(sc, 2, rle_bound(raw_n));
+        zn = z ? rle_deflate(raw, raw_n, row, z) : 0;
+    }
+    if (zn > 0) {
+        unsigned char ihdr[13] = {w >> 24, w >> 16 & 0xff, w >> 8 & 0xff, w & 0xff,
+                                  h >> 24, h >> 16 & 0xff, h >> 8 & 0xff, h & 0xff,
+                                  8, 2, 0, 0, 0}; /* 8 bit, RGB, deflate, adaptive, no interlace */
+        buf_put(out, "\x89PNG\r\n\x1a\n", 8);
+        png_chunk(out, "IHDR", ihdr, sizeof ihdr);
+        png_chunk(out, "IDAT", sc->p[2], zn);
+        png_chunk(out, "IEND", NULL, 0);
+    }
+    return zn > 0 && !out->err ? 0 : -1;
+}
+
+/* The recording replayed into an SVG (pdf 0) or PDF (1 pt = 1/72 in, the
+ * pixel taken as 1/96 in) surface: vector paths and glyphs. */
+static int render_vector(cv_fig *fig, buf *out, int pdf)
+{
+    double w = cv_width(fig), h = cv_height(fig), k = pdf ? 0.75 : 1;
+    cairo_surface_t *sf = pdf ? cairo_pdf_surface_create_for_stream(cairo_to_buf, out, w * k, h * k)
+                              : cairo_svg_surface_create_for_stream(cairo_to_buf, out, w, h);
+    cairo_t *cr = cairo_create(sf);
+    cairo_scale(cr, k, k);
+    cairo_set_source_surface(cr, cv_surface(fig), 0, 0);
+    cairo_paint(cr);
+    int bad = cairo_status(cr) != CAIRO_STATUS_SUCCESS;
+    cairo_destroy(cr);
+    cairo_surface_finish(sf);
+    bad |= cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS;
+    cairo_surface_destroy(sf);
+    return bad || out->err ? -1 : 0;
+}
+
+static void *render_canvas(void *unused)
+{
+    (void)unused;
+    scratch sc = {{NULL, NULL, NULL}, {0, 0, 0}};
+    for (;;) {
+        pthread_mutex_lock(&qlock);
+        while (queue.next >= queue.ncf && !queue.closed)
+            pthread_cond_wait(&qwake, &qlock);
+        int i = queue.next < queue.ncf ? queue.next++ : -1;
+        pthread_mutex_unlock(&qlock);
+        if (i < 0)
+            break;
+        canvasfig *c = &queue.cf[i];
+        c->err = render_png(c->fig, &c->out[0], &sc) || render_vector(c->fig, &c->out[1], 0)
+                 || render_vector(c->fig, &c->out[2], 1);
+    }
+    for (int k = 0; k < 3; k++)
+        free(sc.p[k]);
+    return NULL;
+}
+
+/* Start the worker (once; if it cannot start, this thread renders
+ * everything at the commit). */
+static void start_worker(void)
+{
+    if (queue.worker)
+        return;
+    /* the signals stay with this thread (outdir's handler) */
+    sigset_t all, old;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, &old);
+    queue.worker = pthread_create(&queue.th, NULL, render_canvas, NULL) == 0;
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+}
+
+/* The files of the canvas figures, written into the staging directory
+ * (each name recorded with outdir_add first, as for gnuplot's files) and
+ * then synced by several threads at once: the filesystem commits
+ * concurrent fsyncs together, where one after another each waits for its
+ * own commit (about 9 ms apiece on this machine's ext4). */
+typedef struct syncset {
+    int fd[2 * OUTDIR_MAX_FILES];
+    int err[2 * OUTDIR_MAX_FILES];
+    int n, next;
+} syncset;
+
+static void *sync_files(void *arg)
+{
+    syncset *ss = arg;
+    for (int i; (i = __atomic_fetch_add(&ss->next, 1, __ATOMIC_RELAXED)) < ss->n;)
+        if (!ss->err[i] && fsync(ss->fd[i]) != 0)
+            ss->err[i] = errno;
+    return NULL;
+}
+
+static int write_canvas(outdir *o)
+{
+    static syncset ss;
+    char file[256];
+    memset(&ss, 0, sizeof ss);
+    int rc = 0, np = queue.npend;
+    for (int i = 0; i < np; i++) /* the scripts and data (fig_close) */
+        ss.fd[ss.n++] = queue.pend_fd[i];
+    queue.npend = 0; /* closed below */
+    for (int i = 0; i < queue.ncf && rc == 0; i++)
+        for (int k = 0; k < 3 && rc == 0; k++) {
+            canvasfig *c = &queue.cf[i];
+            snprintf(file, sizeof file, "%s.%s", c->name, canvas_ext[k]);
+            if (outdir_add(o, file))
+                rc = -1;
+            int fd = rc ? -1 : openat(o->sfd, file, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+            if (!rc && fd < 0) {
+                outdir_error(o, "%s: cannot write: %s", file, strerror(errno));
+                rc = -1;
+            }
+            if (rc)
+                break;
+            int j = ss.n++;
+            ss.fd[j] = fd;
+            for (size_t at = 0; at < c->out[k].n;) {
+                ssize_t w = write(fd, c->out[k].p + at, c->out[k].n - at);
+                if (w < 0 && errno == EINTR)
+                    continue;
+                if (w <= 0) {
+                    ss.err[j] = w < 0 ? errno : EIO;
+                    break;
+                }
+                at += (size_t)w;
+            }
+            free(c->out[k].p);
+            c->out[k].p = NULL;
+        }
+    if (rc == 0) {
+        pthread_t th[6];
+        int nth = 0;
+        sigset_t all, old;
+        sigfillset(&all);
+        pthread_sigmask(SIG_BLOCK, &all, &old);
+        while (nth < 6 && nth < ss.n - 1 && pthread_create(&th[nth], NULL, sync_files, &ss) == 0)
+            nth++;
+        pthread_sigmask(SIG_SETMASK, &old, NULL);
+        sync_files(&ss);
+        for (int t = 0; t < nth; t++)
+            pthread_join(th[t], NULL);
+    }
+    for (int j = 0; j < ss.n; j++) {
+        if (close(ss.fd[j]) != 0 && !ss.err[j])
+            ss.err[j] = errno;
+        if (ss.err[j] && rc == 0) {
+            if (j < np)
+                snprintf(file, sizeof file, "%s", queue.pend_name[j]);
+            else
+                snprintf(file, sizeof file, "%s.%s", queue.cf[(j - np) / 3].name,
+                         canvas_ext[(j - np) % 3]);
+            outdir_error(o, "%s: write error: %s", file, strerror(ss.err[j]));
+            rc = -1;
+        }
+    }
+    return rc;
+}
+
+/* Render what the worker has not yet (on this thread too), then write the
+ * figures (this thread: outdir is not thread-safe).  0 or -1 after a
+ * message. */
+static int flush_canvas(outdir *o)
+{
+    if (!queue.ncf)
+        return queue.npend ? write_canvas(o) : 0;
+    close_queue();
+    render_canvas(NULL);
+    if (queue.worker) {
+        pthread_join(queue.th, NULL);
+        queue.worker = 0;
+    }
+    for (int i = 0; i < queue.ncf; i++)
+        if (queue.cf[i].err) {
+            outdir_error(o, "%s: the figure could not be drawn (out of memory?)", queue.cf[i].name);
+            return -1;
+        }
+    return write_canvas(o);
 }
 
 static int fig_flush(void *vo)
 {
     outdir *o = vo;
     o->flush = NULL;
-    if (queue.o != o || queue.n == 0) {
+    if (queue.o != o || (queue.n == 0 && queue.ncf == 0 && queue.npend == 0)) {
         queue_drop();
         return 0;
     }
     gp g[2];
-    int ng = queue.g[1].len ? 2 : 1, rc = 0, started = 0;
+    int ng = queue.g[1].len ? 2 : queue.g[0].len ? 1 : 0, rc = 0, started = 0;
+    for (int k = 0; k < ng; k++)
+        if (queue.g[k].check) {
+            static const char mark[] = "print \"" CHECK_MARK "\"\n";
+            if (group_add(o, &queue.g[k], mark, sizeof mark - 1, "", 0)) {
+                queue_drop();
+                return -1;
+            }
+        }
     for (; started < ng; started++)
         if (start_gnuplot(o, started, &g[started])) {
             rc = -1;
@@ -362,16 +935,27 @@ static int fig_flush(void *vo)
         queue_drop();
         return -1;
     }
-    outdir_test_stop("gnuplot");
+    if (ng)
+        outdir_test_stop("gnuplot");
     int werr[2] = {0, 0};
     for (int k = 0; k < ng; k++)
         werr[k] = feed_gnuplot(&g[k], queue.g[k].cmds);
+    /* gnuplot works on its own core meanwhile */
+    rc = flush_canvas(o);
     for (int k = 0; k < ng; k++)
-        if (finish_gnuplot(o, k, &g[k], werr[k], queue.g[k].names) && rc == 0)
+        if (finish_gnuplot(o, k, &g[k], werr[k], queue.g[k].names, queue.g[k].check)
+            && rc == 0)
             rc = -1;
     for (int i = 0; i < queue.n && rc == 0; i++)
-        if (check_file(o, queue.png[i], 1) || check_file(o, queue.svg[i], 0))
+        if (check_file(o, queue.png[i], 1, 0) || check_file(o, queue.svg[i], 0, 0))
             rc = -1;
+    for (int i = 0; i < queue.ncf && rc == 0; i++)
+        for (int k = 0; k < 3 && rc == 0; k++) {
+            char file[256];
+            snprintf(file, sizeof file, "%s.%s", queue.cf[i].name, canvas_ext[k]);
+            if (check_file(o, file, k == 0 ? 1 : k == 1 ? 0 : 3, 1))
+                rc = -1;
+        }
     queue_drop();
     return rc;
 }
@@ -380,11 +964,8 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h)
 {
     char file[256], png[256], svg[256];
     /* names are somac's own; they are quoted in gnuplot commands below */
-    if (strlen(name) > 200 || strspn(name, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                           "0123456789_") != strlen(name)) {
-        outdir_error(o, "figure name '%s' is not a plain name", name);
+    if (plain_name(o, name))
         return -1;
-    }
     snprintf(file, sizeof file, "%s.gp", name);
     FILE *f = outdir_open(o, file);
     if (!f)
@@ -415,25 +996,122 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h)
         outdir_error(o, "%s: too many figures in one directory", name);
         return -1;
     }
-    figgroup *q = &queue.g[queue.g[1].area < queue.g[0].area];
-    if (q->len + (size_t)k + 1 > q->cap) {
-        size_t cap = q->cap ? 2 * q->cap : 8192;
-        char *c = realloc(q->cmds, cap);
-        if (!c) {
-            outdir_error(o, "%s: out of memory for the figure queue", name);
-            return -1;
-        }
-        q->cmds = c;
-        q->cap = cap;
-    }
-    memcpy(q->cmds + q->len, cmds, (size_t)k + 1);
-    q->len += (size_t)k;
-    q->area += (double)w * h;
-    size_t nl = strlen(q->names);
-    snprintf(q->names + nl, sizeof q->names - nl, "%s%s", nl ? ", " : "", file);
+    if (group_add(o, &queue.g[queue.g[1].area < queue.g[0].area], cmds, (size_t)k, file,
+                  (double)w * h))
+        return -1;
     snprintf(queue.png[queue.n], sizeof queue.png[0], "%s", png);
     snprintf(queue.svg[queue.n], sizeof queue.svg[0], "%s", svg);
     queue.n++;
+    queue.o = o;
+    o->flush = fig_flush;
+    return 0;
+}
+
+/* Take over the queue for o (a new output drops what another left). */
+static void queue_for(outdir *o)
+{
+    if (queue.o != o)
+        queue_drop();
+    queue.o = o;
+    o->flush = fig_flush;
+}
+
+FILE *fig_open(outdir *o, const char *name)
+{
+    queue_for(o);
+    if (queue.npend == OUTDIR_MAX_FILES || strlen(name) >= sizeof queue.pend_name[0]) {
+        outdir_error(o, "%s: too many output files", name);
+        return NULL;
+    }
+    if (outdir_add(o, name))
+        return NULL;
+    int fd = openat(o->sfd, name, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (!f) {
+        outdir_error(o, "%s: cannot write: %s", name, strerror(errno));
+        if (fd >= 0)
+            close(fd);
+    }
+    return f;
+}
+
+int fig_close(outdir *o, FILE *f, const char *name)
+{
+    errno = 0;
+    int err = fflush(f) != 0 || ferror(f) ? (errno ? errno : EIO) : 0;
+    int keep = err ? -1 : dup(fileno(f)); /* synced at the commit */
+    if (!err && keep < 0)
+        err = errno;
+    if (fclose(f) != 0 && !err)
+        err = errno;
+    if (err) {
+        if (keep >= 0)
+            close(keep);
+        outdir_error(o, "%s: write error: %s", name, strerror(err));
+        return -1;
+    }
+    snprintf(queue.pend_name[queue.npend], sizeof queue.pend_name[0], "%s", name);
+    queue.pend_fd[queue.npend++] = keep;
+    return 0;
+}
+
+int fig_canvas(outdir *o, const char *name, const char *body, cv_fig *fig)
+{
+    char file[256];
+    if (!fig) {
+        outdir_error(o, "%s: out of memory for the figure", name);
+        return -1;
+    }
+    int w = cv_width(fig), h = cv_height(fig);
+    if (plain_name(o, name)) {
+        cv_free(fig);
+        return -1;
+    }
+    snprintf(file, sizeof file, "%s.gp", name);
+    FILE *f = fig_open(o, file);
+    if (!f) {
+        cv_free(fig);
+        return -1;
+    }
+    fprintf(f, "# %s.gp -- made by somac.  %s.png, %s.svg and %s.pdf were drawn by somac\n"
+               "# itself (cairo); this script draws the same data (%s.dat) with gnuplot\n"
+               "# for editing, e.g.\n"
+               "#   gnuplot -e \"set term pngcairo size %d,%d; set output '%s.png'\" %s.gp\n"
+               "# (run in this directory: the data files are named relative to it)\n\n"
+               "set encoding utf8\n%s",
+            name, name, name, name, name, w, h, name, name, body);
+    if (fig_close(o, f, file)) {
+        cv_free(fig);
+        return -1;
+    }
+    if (queue.ncf >= (int)(sizeof queue.cf / sizeof queue.cf[0])) {
+        outdir_error(o, "%s: too many figures in one directory", name);
+        cv_free(fig);
+        return -1;
+    }
+    /* the script check: about 60 x 35 px per character cell */
+    char cmds[1024];
+    int k = snprintf(cmds, sizeof cmds,
+                     "reset session\nset terminal dumb size %d,%d\nset output '/dev/null'\n"
+                     "load '%s'\nunset output\n",
+                     w / 8 > 40 ? w / 8 : 40, h / 14 > 20 ? h / 14 : 20, file);
+    /* all checks in one gnuplot: the group that already has them, else the
+     * lighter one (they add no area) */
+    figgroup *q = &queue.g[queue.g[1].check || (!queue.g[0].check && queue.g[1].area < queue.g[0].area)];
+    if (group_add(o, q, cmds, (size_t)k, file, 0)) {
+        cv_free(fig);
+        return -1;
+    }
+    q->check = 1;
+    canvasfig *c = &queue.cf[queue.ncf];
+    memset(c, 0, sizeof *c);
+    snprintf(c->name, sizeof c->name, "%s", name);
+    c->fig = fig;
+    pthread_mutex_lock(&qlock);
+    queue.ncf++;
+    pthread_cond_signal(&qwake);
+    pthread_mutex_unlock(&qlock);
+    start_worker();
     queue.o = o;
     o->flush = fig_flush;
     return 0;

@@ -178,6 +178,9 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
             F[n] = NAN;
         return -1;
     }
+    /* a source that follows the tip: dB/dtip and dG/dtip terms in every
+     * column (without it, column alpha_k has terms of magnets i <= k only) */
+    int moves = src && somac_source_tip_dependence(src) != SOMAC_TIP_NONE;
     for (int i = 0; i < t; i++) {
         const somac_field_value *v = &vv[i];
         const double *p = pp[i];
@@ -205,7 +208,6 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
          * the coefficients of dp_i and dp_1 in dtau = (m x dB + dm x B)_x and
          * dF_a = (dm . G)_a + (m . dG)_a: */
         double tg[3], tt[3] = {0.0, 0.0, 0.0}, fm[3], md[5][3] = {{0.0}};
-        int moves = somac_source_tip_dependence(src) != SOMAC_TIP_NONE; /* with the tip */
         double tb = m * (de[i][0] * v->B[2] - de[i][1] * v->B[1]);
         for (int a = 1; a < 3; a++) {
             tg[a] = mv[1] * v->G[2][a] - mv[2] * v->G[1][a];
@@ -213,12 +215,23 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
                 tt[a] = mv[1] * v->dB_dtip[2][a] - mv[2] * v->dB_dtip[1][a];
             fm[a] = m * (de[i][0] * v->G[1][a] + de[i][1] * v->G[2][a]);
             if (exact) /* the change of G (see top): sum_b m_b dG_ba/d(k) */
-                for (int k = 0; k < 5; k++)
+                for (int k = 0; k < (moves ? 5 : 3); k++)
                     md[k][a] = mv[1] * dGk[k][1][a] + mv[2] * dGk[k][2][a];
         }
         dtau[i][0] = mv[1] * v->dB_dtheta[2] - mv[2] * v->dB_dtheta[1];
         dF[i][0][0] = md[2][1];
         dF[i][0][1] = md[2][2];
+        if (!moves) { /* alpha_k, k < i, moves neither p_i, m_i nor the source */
+            for (int k = 0; k < i; k++)
+                dtau[i][1 + k] = dF[i][1 + k][0] = dF[i][1 + k][1] = 0.0;
+            for (int k = i; k < t; k++) {
+                double py = dp[i][k][0], pz = dp[i][k][1];
+                dtau[i][1 + k] = tb + tg[1] * py + tg[2] * pz;
+                for (int a = 1; a < 3; a++)
+                    dF[i][1 + k][a - 1] = fm[a] + md[0][a] * py + md[1][a] * pz;
+            }
+            continue;
+        }
         for (int k = 0; k < t; k++) {
             double py = dp[i][k][0], pz = dp[i][k][1], ty = dp[0][k][0], tz = dp[0][k][1];
             int turn = k >= i; /* phi_i holds alpha_k */
@@ -265,11 +278,13 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
                 dny = dpy - (k >= n ? h * de[n][0] : 0.0);
                 dnz = dpz - (k >= n ? h * de[n][1] : 0.0);
             }
-            S1[c] += dtau[n][c];
-            S2[c] += dpy * Fo[n][2] - dpz * Fo[n][1];
-            S3[c] += pos[n][0] * dF[n][c][1] - pos[n][1] * dF[n][c][0];
-            Sy[c] += dF[n][c][0];
-            Sz[c] += dF[n][c][1];
+            if (moves || c == 0 || c > n) { /* else magnet n adds zeros (above) */
+                S1[c] += dtau[n][c];
+                S2[c] += dpy * Fo[n][2] - dpz * Fo[n][1];
+                S3[c] += pos[n][0] * dF[n][c][1] - pos[n][1] * dF[n][c][0];
+                Sy[c] += dF[n][c][0];
+                Sz[c] += dF[n][c][1];
+            }
             row[c] = (S1[c] + S2[c] - (dny * SFz - dnz * SFy) + S3[c] - (sy * Sz[c] - sz * Sy[c]))
                      * ikb;
         }

@@ -101,6 +101,175 @@ static int step(const somac__problem *p, int structured, const double *x, const 
     return somac__dense_solve(n, j->J, F, dx);
 }
 
+/* LU with partial pivoting of A (n x n, row-major, overwritten: U and the
+ * multipliers), the rows' order in piv; the arithmetic of somac__dense_solve()
+ * (the same pivots, the same operations on every value), kept for a second
+ * right-hand side.  -1 if singular (or NaN). */
+static int lu_factor(int n, double *A, int *piv)
+{
+    for (int k = 0; k < n; k++) {
+        int p = k;
+        double big = fabs(A[(size_t)k * n + k]);
+        for (int i = k + 1; i < n; i++) {
+            double v = fabs(A[(size_t)i * n + k]);
+            if (v > big) {
+                big = v;
+                p = i;
+            }
+        }
+        if (!(big > 0.0))
+            return -1;
+        piv[k] = p;
+        if (p != k)
+            for (int j = 0; j < n; j++) {
+                double tmp = A[(size_t)k * n + j];
+                A[(size_t)k * n + j] = A[(size_t)p * n + j];
+                A[(size_t)p * n + j] = tmp;
+            }
+        const double *rk = A + (size_t)k * n;
+        double inv = 1.0 / rk[k];
+        for (int i = k + 1; i < n; i++) {
+            double *ri = A + (size_t)i * n;
+            double m = ri[k] * inv;
+            ri[k] = m;
+            if (m == 0.0)
+                continue;
+            for (int j = k + 1; j < n; j++)
+                ri[j] -= m * rk[j];
+        }
+    }
+    return 0;
+}
+
+/* dx = -A^-1 F from lu_factor()'s A and piv; -1 if dx is not finite. */
+static int lu_solve(int n, const double *A, const int *piv, const double *F, double *dx)
+{
+    double b[SOMAC__NMAX];
+    for (int i = 0; i < n; i++)
+        b[i] = -F[i];
+    for (int k = 0; k < n; k++) {
+        int p = piv[k];
+        if (p != k) {
+            double tmp = b[k];
+            b[k] = b[p];
+            b[p] = tmp;
+        }
+    }
+    for (int k = 0; k < n; k++)
+        for (int i = k + 1; i < n; i++) {
+            double m = A[(size_t)i * n + k];
+            if (m != 0.0)
+                b[i] -= m * b[k];
+        }
+    for (int i = n - 1; i >= 0; i--) {
+        const double *ri = A + (size_t)i * n;
+        double v = b[i];
+        for (int j = i + 1; j < n; j++)
+            v -= ri[j] * dx[j];
+        dx[i] = v / ri[i];
+        if (!isfinite(dx[i]))
+            return -1;
+    }
+    return 0;
+}
+
+/* Below this max |F| [rad] a general source's step may be planned to end
+ * without a Jacobian at its point (see newton_general()). */
+#define SOMAC__CHORD_TOL 1e-4
+
+/* Damped Newton in a general source (the dense step; F and J at x in F, J,
+ * evaluated by the caller).  The Jacobian costs the source's third
+ * derivatives and its assembly (field_eq.c), so it is evaluated only where a
+ * step needs it.  With r_k = max |F| at the k-th point, C = r_k / r_(k-1)^2
+ * the last full step's quadratic constant:
+ *   - a trial point whose own step would land within ftol/2 by the chord
+ *     rule, r_(k+1)^2 / r_k ~ C^2 r_k^3, is evaluated without its Jacobian;
+ *   - at such a point, if it did not converge and r_(k+1)^2 / r_k <= ftol/2,
+ *     the step reuses the previous point's LU (a chord step: its residual is
+ *     of order C r_k r_(k+1) instead of C r_(k+1)^2, both below ftol there);
+ *   - otherwise (or if the chord step's trial is not accepted, or does not
+ *     converge) the point's Jacobian is evaluated and the step is Newton's.
+ * Only work and the last digits depend on it: every accepted point passes
+ * the same line search, and success is the same max |F| <= ftol at the
+ * returned point. */
+static int newton_general(const somac__problem *p, double *x, double *F, double *Ft,
+                          double *J, somac_stats *st, const double *lo, const double *hi)
+{
+    const somac_solver_opts *o = &p->s->opts;
+    int n = somac__problem_size(p);
+    double dx[SOMAC__NMAX], xt[SOMAC__NMAX], Jt[SOMAC__NMAX * SOMAC__NMAX];
+    double LU[SOMAC__NMAX * SOMAC__NMAX];
+    int piv[SOMAC__NMAX];
+    int have_j = 1;  /* J is the Jacobian at x */
+    int have_lu = 0; /* LU, piv: the previous point's, usable for one chord step */
+    double rprev = 0.0; /* max |F| at the point the last full step started from */
+    for (int it = 0; it < o->max_iter; it++) {
+        double f2;
+        double r = st->residual = maxabs_sumsq(n, F, &f2);
+        if (r <= o->ftol)
+            return SOMAC_OK;
+        int chord = !have_j && have_lu && r * r <= 0.5 * o->ftol * rprev;
+        if (!have_j && !chord) { /* the Jacobian at x after all (the same F) */
+            st->evaluations++;
+            if (somac__residual(p, x, F, J) != 0)
+                return SOMAC_ENOCONV;
+            have_j = 1;
+            r = st->residual = maxabs_sumsq(n, F, &f2);
+        }
+        if (!chord) {
+            memcpy(LU, J, sizeof(double) * (size_t)(n * n));
+            if (lu_factor(n, LU, piv) != 0)
+                return SOMAC_ENOCONV;
+        }
+        if (lu_solve(n, LU, piv, F, dx) != 0)
+            return SOMAC_ENOCONV;
+        have_lu = !chord; /* one chord step per factorisation */
+        st->iterations++;
+        /* the trial point without its Jacobian where its own step is
+         * predicted to end within ftol/2 (C^2 r^3), C from the last full
+         * step (none yet: only below the structured path's 1e-6) */
+        double c = rprev > 0.0 ? r / (rprev * rprev) : 0.0;
+        int fonly = chord || (r <= SOMAC__CHORD_TOL
+                              && (c > 0.0 ? c * c * r * r * r <= 0.5 * o->ftol
+                                          : r <= SOMAC__FONLY_TOL));
+        double lambda = 1.0;
+        int redo = 0;
+        for (;;) {
+            for (int i = 0; i < n; i++)
+                xt[i] = x[i] + lambda * dx[i];
+            clamp(n, xt, lo, hi);
+            st->evaluations++;
+            int rt = somac__residual(p, xt, Ft, fonly ? NULL : Jt);
+            if (rt == 0 && somac__sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2
+                && (!chord || somac__maxabs(n, Ft) <= o->ftol))
+                break;
+            if (chord) { /* back to x, with its Jacobian */
+                redo = 1;
+                break;
+            }
+            fonly = 0;
+            lambda *= 0.5;
+            if (lambda < 1e-10)
+                return SOMAC_ENOCONV;
+        }
+        if (redo) {
+            have_lu = 0;
+            continue;
+        }
+        rprev = lambda == 1.0 && !chord ? r : 0.0;
+        for (int i = 0; i < n; i++)
+            x[i] = xt[i];
+        double *tf = F;
+        F = Ft;
+        Ft = tf;
+        have_j = !fonly;
+        if (have_j)
+            memcpy(J, Jt, sizeof(double) * (size_t)(n * n));
+    }
+    st->residual = somac__maxabs(n, F);
+    return st->residual <= o->ftol ? SOMAC_OK : SOMAC_ENOCONV;
+}
+
 /* Damped Newton from x; on SOMAC_OK with ch != NULL, ch gets the chain of
  * the last evaluation (at the returned x; ch->t = 0 on the dense path). */
 static int newton(const somac__problem *p, double *x, somac_stats *st, somac__chainout *ch,
@@ -120,8 +289,13 @@ static int newton(const somac__problem *p, double *x, somac_stats *st, somac__ch
     int wc = ch != NULL; /* the chain is kept only when asked for */
     int rc = structured ? somac__residual_chain(p, x, F, &J->jp, wc ? &J->ch : NULL, seed)
                         : eval(p, structured, x, F, J, wc);
-    if (rc == 1) /* no structure (a field with a gradient): dense from here on */
-        rc = eval(p, structured = 0, x, F, J, wc);
+    if (rc == 1) { /* no structure (a field with a gradient): dense from here on */
+        if (ch)
+            ch->t = ch->ntq = 0;
+        if (somac__residual(p, x, F, J->J) != 0)
+            return SOMAC_ENOCONV;
+        return newton_general(p, x, F, Ft, J->J, st, lo, hi);
+    }
     if (rc != 0)
         return SOMAC_ENOCONV;
     for (int it = 0; it < o->max_iter; it++) {

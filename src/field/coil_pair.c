@@ -83,10 +83,11 @@ static int pair_eval_dG(const somac_source *s, double theta, const double tip[3]
     double Q[3][3], u[3];
     somac__frame_theta(theta, 1, Q, u);
     for (int i = 0; i < n; i++) {
-        int rc = pair_point((const pair_src *)s, Q, p[i], &v[i], dG[i], msg, msglen);
+        int rc = pair_point((const pair_src *)s, Q, p[i], &v[i], dG ? dG[i] : NULL, msg, msglen);
         if (rc)
             return rc;
-        have[i] = 1;
+        if (have)
+            have[i] = dG != NULL;
     }
     return SOMAC_FIELD_OK;
 }

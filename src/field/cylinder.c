@@ -162,9 +162,12 @@ static int magnet_eval_dG(const somac_source *s, double theta, const double tip[
     const magnet_src *g = (const magnet_src *)s;
     for (int i = 0; i < n; i++) {
         double t4[4];
-        int rc = magnet_bg(&g->m, g->c, g->Q, p[i], &v[i], t4, s->type->name, msg, msglen);
+        int rc = magnet_bg(&g->m, g->c, g->Q, p[i], &v[i], dG ? t4 : NULL, s->type->name, msg,
+                           msglen);
         if (rc < 0)
             return rc;
+        if (!dG)
+            continue;
         if ((have[i] = rc == SOMAC_FIELD_OK))
             somac__dG_fill(v[i].G, t4, p[i], NULL, 0, dG[i]);
     }
@@ -283,10 +286,11 @@ static int epm_eval_dG(const somac_source *s, double theta, const double tip[3],
     double c[3], Q[3][3];
     epm_place(s, theta, tip, c, Q);
     for (int i = 0; i < n; i++) {
-        int rc = epm_point(s, c, Q, p[i], &v[i], dG[i], msg, msglen);
+        int rc = epm_point(s, c, Q, p[i], &v[i], dG ? dG[i] : NULL, msg, msglen);
         if (rc < 0)
             return rc;
-        have[i] = rc == SOMAC_FIELD_OK;
+        if (have)
+            have[i] = dG && rc == SOMAC_FIELD_OK;
     }
     return SOMAC_FIELD_OK;
 }

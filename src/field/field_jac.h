@@ -11,8 +11,10 @@
  * dG_ab/d(k) at p[i] for a, b in {1, 2} (y, z; the x row and column are 0,
  * not computed) along k = 0: p_y, 1: p_z, 2: theta, 3: tip y, 4: tip z
  * [T/m^2, T/(m rad)].  have[i] = 1 if dG[i] is filled, 0 if the source has
- * no analytic dG there (v[i] is still filled).  Returns SOMAC_FIELD_OK or
- * the first point's error as somac_source_eval_full(). */
+ * no analytic dG there (v[i] is still filled).  dG and have NULL: the field
+ * alone (as somac_source_eval_full() at each point, the per-call work done
+ * once).  Returns SOMAC_FIELD_OK or the first point's error as
+ * somac_source_eval_full(). */
 int somac__source_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
                           const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                           int *have, char *msg, size_t msglen);

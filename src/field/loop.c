@@ -220,10 +220,11 @@ static int coil_eval_dG(const somac_source *s, double theta, const double tip[3]
                         int *have, char *msg, size_t msglen)
 {
     for (int i = 0; i < n; i++) {
-        int rc = coil_eval_any(s, theta, tip, p[i], &v[i], dG[i], msg, msglen);
+        int rc = coil_eval_any(s, theta, tip, p[i], &v[i], dG ? dG[i] : NULL, msg, msglen);
         if (rc)
             return rc;
-        have[i] = 1;
+        if (have)
+            have[i] = dG != NULL;
     }
     return SOMAC_FIELD_OK;
 }

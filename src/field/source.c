@@ -66,7 +66,8 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
         bad = !somac__finite3(p[i]);
     if (bad || !s->type->eval_dG) { /* one at a time, with its messages */
         for (int i = 0; i < n; i++) {
-            have[i] = 0;
+            if (have)
+                have[i] = 0;
             int rc = somac_source_eval_full(s, theta, tip, p[i], &v[i], msg, msglen);
             if (rc)
                 return rc;

@@ -37,19 +37,23 @@ static int sum_eval_dG(const somac_source *s, double theta, const double tip[3],
         int m = n - i0 < CH ? n - i0 : CH;
         for (int i = i0; i < i0 + m; i++) {
             memset(&v[i], 0, sizeof v[i]);
-            memset(dG[i], 0, sizeof dG[i]);
-            have[i] = 1;
+            if (dG) {
+                memset(dG[i], 0, sizeof dG[i]);
+                have[i] = 1;
+            }
         }
         for (int k = 0; k < g->n; k++) {
             somac_field_value w[CH];
             double d[CH][5][3][3];
             int hv[CH];
-            int rc = somac__source_eval_dG(g->parts[k], theta, tip, m, p + i0, w, d, hv, msg,
-                                           msglen);
+            int rc = somac__source_eval_dG(g->parts[k], theta, tip, m, p + i0, w, dG ? d : NULL,
+                                           dG ? hv : NULL, msg, msglen);
             if (rc)
                 return rc;
             for (int i = 0; i < m; i++) {
                 somac__value_add(&v[i0 + i], &w[i]);
+                if (!dG)
+                    continue;
                 have[i0 + i] &= hv[i];
                 if (hv[i])
                     for (int a = 0; a < 5; a++)

@@ -29,8 +29,10 @@ static int uniform_eval_dG(const somac_source *s, double theta, const double tip
                            int *have, char *msg, size_t msglen)
 {
     for (int i = 0; i < n; i++) {
-        memset(dG[i], 0, sizeof dG[i]); /* G = 0 everywhere */
-        have[i] = 1;
+        if (dG) {
+            memset(dG[i], 0, sizeof dG[i]); /* G = 0 everywhere */
+            have[i] = 1;
+        }
         uniform_eval(s, theta, tip, p[i], &v[i], msg, msglen);
     }
     return SOMAC_FIELD_OK;

@@ -166,9 +166,9 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     if (!src)
         for (int i = 0; i < t; i++)
             eval_uniform(f->Bu, theta, &vv[i]); /* G = 0: no dG terms */
-    else if (want && !s->exact_jac)
-        rc = somac__source_eval_dG(src, theta, tip, t, (const double(*)[3])pp, vv, dGv, have,
-                                   NULL, 0);
+    else if (!want || !s->exact_jac) /* F alone: the field without dG */
+        rc = somac__source_eval_dG(src, theta, tip, t, (const double(*)[3])pp, vv,
+                                   want ? dGv : NULL, want ? have : NULL, NULL, 0);
     else
         for (int i = 0; i < t && !rc; i++)
             rc = eval_at(src, theta, tip, pp[i], &vv[i]);
@@ -247,7 +247,7 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
      *   dT_n = sum dtau_i + sum (dp_i x F_i)_x - ((dp_n - h dz_n) x sum F_i)_x
      *        + sum (p_i x dF_i)_x - (s_n x sum dF_i)_x. */
     double S1[SOMAC__NMAX + 1], S2[SOMAC__NMAX + 1], S3[SOMAC__NMAX + 1];
-    double Sy[SOMAC__NMAX + 1], Sz[SOMAC__NMAX + 1], SFy = 0.0, SFz = 0.0, T = 0.0;
+    double Sy[SOMAC__NMAX + 1], Sz[SOMAC__NMAX + 1], SFy = 0.0, SFz = 0.0, PF = 0.0, T = 0.0;
     for (int c = 0; c < nc; c++)
         S1[c] = S2[c] = S3[c] = Sy[c] = Sz[c] = 0.0;
     for (int n = 0; n < neq; n++) {
@@ -255,10 +255,12 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
         somac__interaction_arc(s, &arc[n], &tin, &teq, want ? &dg : NULL);
         /* s_n = p_n - h z_n */
         double sy = pos[n][0] - h * e[n][0], sz = pos[n][1] - h * e[n][1];
-        double Tfn = 0.0;
+        /* sum_{i<=n} ((p_i - s_n) x F_i)_x = sum p_i x F_i - s_n x sum F_i */
         T += tau[n];
-        for (int i = 0; i <= n; i++) /* the lever arms change with n: O(t^2), scalar */
-            Tfn += (pos[i][0] - sy) * Fo[i][2] - (pos[i][1] - sz) * Fo[i][1];
+        SFy += Fo[n][1];
+        SFz += Fo[n][2];
+        PF += pos[n][0] * Fo[n][2] - pos[n][1] * Fo[n][1];
+        double Tfn = PF - (sy * SFz - sz * SFy);
         F[n] = (T + Tfn + tin + teq) / kb[n] - alpha[n];
         if (loads) {
             loads->field_torque[n] = T;
@@ -267,24 +269,26 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
         if (!want)
             continue;
         double *row = J + (size_t)n * nc, ikb = 1.0 / kb[n];
-        SFy += Fo[n][1];
-        SFz += Fo[n][2];
-        for (int c = 0; c < nc; c++) {
-            double dpy = 0.0, dpz = 0.0, dny = 0.0, dnz = 0.0;
-            if (c > 0) {
-                int k = c - 1;
-                dpy = dp[n][k][0];
-                dpz = dp[n][k][1];
-                dny = dpy - (k >= n ? h * de[n][0] : 0.0);
-                dnz = dpz - (k >= n ? h * de[n][1] : 0.0);
-            }
-            if (moves || c == 0 || c > n) { /* else magnet n adds zeros (above) */
+        /* columns theta and alpha_k, k < n: dp_n = 0 there (p_n does not
+         * move with them), so only the sums change */
+        for (int c = 0; c <= n; c++) {
+            if (moves || c == 0) { /* else magnet n adds zeros (above) */
                 S1[c] += dtau[n][c];
-                S2[c] += dpy * Fo[n][2] - dpz * Fo[n][1];
                 S3[c] += pos[n][0] * dF[n][c][1] - pos[n][1] * dF[n][c][0];
                 Sy[c] += dF[n][c][0];
                 Sz[c] += dF[n][c][1];
             }
+            row[c] = (S1[c] + S2[c] + S3[c] - (sy * Sz[c] - sz * Sy[c])) * ikb;
+        }
+        for (int c = n + 1; c < nc; c++) { /* alpha_k, k >= n: p_n and z_n move */
+            int k = c - 1;
+            double dpy = dp[n][k][0], dpz = dp[n][k][1];
+            double dny = dpy - h * de[n][0], dnz = dpz - h * de[n][1];
+            S1[c] += dtau[n][c];
+            S2[c] += dpy * Fo[n][2] - dpz * Fo[n][1];
+            S3[c] += pos[n][0] * dF[n][c][1] - pos[n][1] * dF[n][c][0];
+            Sy[c] += dF[n][c][0];
+            Sz[c] += dF[n][c][1];
             row[c] = (S1[c] + S2[c] - (dny * SFz - dnz * SFy) + S3[c] - (sy * Sz[c] - sz * Sy[c]))
                      * ikb;
         }

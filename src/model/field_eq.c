@@ -118,6 +118,9 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     /* dp[i][k] = d p_i / d alpha_k (y, z); w[k] = d p_k / d alpha_k */
     double dp[SOMAC__NMAX][SOMAC__NMAX][2];
     int want = J != NULL;
+    /* a source that follows the tip: dB/dtip and dG/dtip terms in every
+     * column (without it, column alpha_k has terms of magnets i <= k only) */
+    int moves = src && somac_source_tip_dependence(src) != SOMAC_TIP_NONE;
 
     /* cos, sin of phi_i as somac__chain_arcs() forms them (phi_t = 0,
      * phi_i = phi_{i+1} + alpha_i by the arcs' rotations): no sincos */
@@ -141,7 +144,7 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
             double c1 = cph[k + 1], s1 = sph[k + 1];
             double wy = c1 * arc[k].dr[0] - s1 * arc[k].dr[1];
             double wz = s1 * arc[k].dr[0] + c1 * arc[k].dr[1];
-            for (int i = 0; i <= t; i++) {
+            for (int i = 0; i <= (moves ? t : k); i++) { /* (i > k: read only if moves) */
                 if (i > k) {
                     dp[i][k][0] = dp[i][k][1] = 0.0;
                     continue;
@@ -157,7 +160,7 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     somac_field_value vv[SOMAC__NMAX];
     double pp[SOMAC__NMAX][3], dGv[SOMAC__NMAX][5][3][3];
     int have[SOMAC__NMAX], rc = 0;
-    for (int i = 0; i < t; i++) {
+    for (int i = 0; i <= t; i++) { /* (p_t, the base, for the contact test only) */
         pp[i][0] = 0.0;
         pp[i][1] = pos[i][0];
         pp[i][2] = pos[i][1];
@@ -172,15 +175,15 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     else
         for (int i = 0; i < t && !rc; i++)
             rc = eval_at(src, theta, tip, pp[i], &vv[i]);
+    /* somac__magnet_contact() on the points at hand */
     char why[8];
-    if (rc || (src && somac__magnet_contact(s, src, theta, t, pos, 1.0, why, sizeof why))) {
+    double rb = hypot(0.5 * s->d.magnet_diameter, 0.5 * s->lm);
+    if (rc || (src && somac__source_contact_n(src, theta, tip, t + 1, (const double(*)[3])pp, rb,
+                                              why, sizeof why))) {
         for (int n = 0; n < neq; n++) /* no equilibrium through a wire or a magnet */
             F[n] = NAN;
         return -1;
     }
-    /* a source that follows the tip: dB/dtip and dG/dtip terms in every
-     * column (without it, column alpha_k has terms of magnets i <= k only) */
-    int moves = src && somac_source_tip_dependence(src) != SOMAC_TIP_NONE;
     for (int i = 0; i < t; i++) {
         const somac_field_value *v = &vv[i];
         const double *p = pp[i];
@@ -221,9 +224,8 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
         dtau[i][0] = mv[1] * v->dB_dtheta[2] - mv[2] * v->dB_dtheta[1];
         dF[i][0][0] = md[2][1];
         dF[i][0][1] = md[2][2];
-        if (!moves) { /* alpha_k, k < i, moves neither p_i, m_i nor the source */
-            for (int k = 0; k < i; k++)
-                dtau[i][1 + k] = dF[i][1 + k][0] = dF[i][1 + k][1] = 0.0;
+        if (!moves) { /* alpha_k, k < i, moves neither p_i, m_i nor the source:
+                       * zeros, not stored (the rows below skip them) */
             for (int k = i; k < t; k++) {
                 double py = dp[i][k][0], pz = dp[i][k][1];
                 dtau[i][1 + k] = tb + tg[1] * py + tg[2] * pz;

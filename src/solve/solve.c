@@ -105,7 +105,7 @@ static int step(const somac__problem *p, int structured, const double *x, const 
  * multipliers), the rows' order in piv; the arithmetic of somac__dense_solve()
  * (the same pivots, the same operations on every value), kept for a second
  * right-hand side.  -1 if singular (or NaN). */
-static int lu_factor(int n, double *A, int *piv)
+static inline __attribute__((always_inline)) int lu_factor_n(int n, double *A, int *piv)
 {
     for (int k = 0; k < n; k++) {
         int p = k;
@@ -142,7 +142,9 @@ static int lu_factor(int n, double *A, int *piv)
 }
 
 /* dx = -A^-1 F from lu_factor()'s A and piv; -1 if dx is not finite. */
-static int lu_solve(int n, const double *A, const int *piv, const double *F, double *dx)
+static inline __attribute__((always_inline)) int lu_solve_n(int n, const double *A,
+                                                            const int *piv, const double *F,
+                                                            double *dx)
 {
     double b[SOMAC__NMAX];
     for (int i = 0; i < n; i++)
@@ -173,6 +175,33 @@ static int lu_solve(int n, const double *A, const int *piv, const double *F, dou
     return 0;
 }
 
+/* The two with n a constant for the sizes of t = 3..8 (the loops unrolled). */
+static int lu_factor(int n, double *A, int *piv)
+{
+    switch (n) {
+    case 4: return lu_factor_n(4, A, piv);
+    case 5: return lu_factor_n(5, A, piv);
+    case 6: return lu_factor_n(6, A, piv);
+    case 7: return lu_factor_n(7, A, piv);
+    case 8: return lu_factor_n(8, A, piv);
+    case 9: return lu_factor_n(9, A, piv);
+    default: return lu_factor_n(n, A, piv);
+    }
+}
+
+static int lu_solve(int n, const double *A, const int *piv, const double *F, double *dx)
+{
+    switch (n) {
+    case 4: return lu_solve_n(4, A, piv, F, dx);
+    case 5: return lu_solve_n(5, A, piv, F, dx);
+    case 6: return lu_solve_n(6, A, piv, F, dx);
+    case 7: return lu_solve_n(7, A, piv, F, dx);
+    case 8: return lu_solve_n(8, A, piv, F, dx);
+    case 9: return lu_solve_n(9, A, piv, F, dx);
+    default: return lu_solve_n(n, A, piv, F, dx);
+    }
+}
+
 /* Below this max |F| [rad] a general source's step may be planned to end
  * without a Jacobian at its point (see newton_general()). */
 #define SOMAC__CHORD_TOL 1e-4
@@ -197,7 +226,7 @@ static int newton_general(const somac__problem *p, double *x, double *F, double 
 {
     const somac_solver_opts *o = &p->s->opts;
     int n = somac__problem_size(p);
-    double dx[SOMAC__NMAX], xt[SOMAC__NMAX], Jt[SOMAC__NMAX * SOMAC__NMAX];
+    double dx[SOMAC__NMAX], xt[SOMAC__NMAX], Jb[SOMAC__NMAX * SOMAC__NMAX], *Jt = Jb;
     double LU[SOMAC__NMAX * SOMAC__NMAX];
     int piv[SOMAC__NMAX];
     int have_j = 1;  /* J is the Jacobian at x */
@@ -263,8 +292,11 @@ static int newton_general(const somac__problem *p, double *x, double *F, double 
         F = Ft;
         Ft = tf;
         have_j = !fonly;
-        if (have_j)
-            memcpy(J, Jt, sizeof(double) * (size_t)(n * n));
+        if (have_j) {
+            double *tj = J;
+            J = Jt;
+            Jt = tj;
+        }
     }
     st->residual = somac__maxabs(n, F);
     return st->residual <= o->ftol ? SOMAC_OK : SOMAC_ENOCONV;

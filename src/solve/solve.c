@@ -107,6 +107,7 @@ static int step(const somac__problem *p, int structured, const double *x, const 
  * right-hand side.  -1 if singular (or NaN). */
 static inline __attribute__((always_inline)) int lu_factor_n(int n, double *A, int *piv)
 {
+#pragma GCC unroll 9
     for (int k = 0; k < n; k++) {
         int p = k;
         double big = fabs(A[(size_t)k * n + k]);
@@ -134,6 +135,7 @@ static inline __attribute__((always_inline)) int lu_factor_n(int n, double *A, i
             ri[k] = m;
             if (m == 0.0)
                 continue;
+#pragma GCC unroll 9
             for (int j = k + 1; j < n; j++)
                 ri[j] -= m * rk[j];
         }
@@ -157,7 +159,9 @@ static inline __attribute__((always_inline)) int lu_solve_n(int n, const double 
             b[p] = tmp;
         }
     }
+#pragma GCC unroll 9
     for (int k = 0; k < n; k++)
+#pragma GCC unroll 9
         for (int i = k + 1; i < n; i++) {
             double m = A[(size_t)i * n + k];
             if (m != 0.0)
@@ -166,6 +170,7 @@ static inline __attribute__((always_inline)) int lu_solve_n(int n, const double 
     for (int i = n - 1; i >= 0; i--) {
         const double *ri = A + (size_t)i * n;
         double v = b[i];
+#pragma GCC unroll 9
         for (int j = i + 1; j < n; j++)
             v -= ri[j] * dx[j];
         dx[i] = v / ri[i];

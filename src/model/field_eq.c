@@ -118,6 +118,9 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     /* dp[i][k] = d p_i / d alpha_k (y, z); w[k] = d p_k / d alpha_k */
     double dp[SOMAC__NMAX][SOMAC__NMAX][2];
     int want = J != NULL;
+    /* a source that follows the tip: dB/dtip and dG/dtip terms in every
+     * column (without it, column alpha_k has terms of magnets i <= k only) */
+    int moves = src && somac_source_tip_dependence(src) != SOMAC_TIP_NONE;
 
     /* cos, sin of phi_i as somac__chain_arcs() forms them (phi_t = 0,
      * phi_i = phi_{i+1} + alpha_i by the arcs' rotations): no sincos */
@@ -141,7 +144,7 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
             double c1 = cph[k + 1], s1 = sph[k + 1];
             double wy = c1 * arc[k].dr[0] - s1 * arc[k].dr[1];
             double wz = s1 * arc[k].dr[0] + c1 * arc[k].dr[1];
-            for (int i = 0; i <= t; i++) {
+            for (int i = 0; i <= (moves ? t : k); i++) { /* (i > k: read only if moves) */
                 if (i > k) {
                     dp[i][k][0] = dp[i][k][1] = 0.0;
                     continue;
@@ -157,7 +160,7 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     somac_field_value vv[SOMAC__NMAX];
     double pp[SOMAC__NMAX][3], dGv[SOMAC__NMAX][5][3][3];
     int have[SOMAC__NMAX], rc = 0;
-    for (int i = 0; i < t; i++) {
+    for (int i = 0; i <= t; i++) { /* (p_t, the base, for the contact test only) */
         pp[i][0] = 0.0;
         pp[i][1] = pos[i][0];
         pp[i][2] = pos[i][1];
@@ -166,14 +169,17 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     if (!src)
         for (int i = 0; i < t; i++)
             eval_uniform(f->Bu, theta, &vv[i]); /* G = 0: no dG terms */
-    else if (want && !s->exact_jac)
-        rc = somac__source_eval_dG(src, theta, tip, t, (const double(*)[3])pp, vv, dGv, have,
-                                   NULL, 0);
+    else if (!want || !s->exact_jac) /* F alone: the field without dG */
+        rc = somac__source_eval_dG(src, theta, tip, t, (const double(*)[3])pp, vv,
+                                   want ? dGv : NULL, want ? have : NULL, NULL, 0);
     else
         for (int i = 0; i < t && !rc; i++)
             rc = eval_at(src, theta, tip, pp[i], &vv[i]);
+    /* somac__magnet_contact() on the points at hand */
     char why[8];
-    if (rc || (src && somac__magnet_contact(s, src, theta, t, pos, 1.0, why, sizeof why))) {
+    double rb = hypot(0.5 * s->d.magnet_diameter, 0.5 * s->lm);
+    if (rc || (src && somac__source_contact_n(src, theta, tip, t + 1, (const double(*)[3])pp, rb,
+                                              why, sizeof why))) {
         for (int n = 0; n < neq; n++) /* no equilibrium through a wire or a magnet */
             F[n] = NAN;
         return -1;
@@ -205,7 +211,6 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
          * the coefficients of dp_i and dp_1 in dtau = (m x dB + dm x B)_x and
          * dF_a = (dm . G)_a + (m . dG)_a: */
         double tg[3], tt[3] = {0.0, 0.0, 0.0}, fm[3], md[5][3] = {{0.0}};
-        int moves = somac_source_tip_dependence(src) != SOMAC_TIP_NONE; /* with the tip */
         double tb = m * (de[i][0] * v->B[2] - de[i][1] * v->B[1]);
         for (int a = 1; a < 3; a++) {
             tg[a] = mv[1] * v->G[2][a] - mv[2] * v->G[1][a];
@@ -213,12 +218,22 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
                 tt[a] = mv[1] * v->dB_dtip[2][a] - mv[2] * v->dB_dtip[1][a];
             fm[a] = m * (de[i][0] * v->G[1][a] + de[i][1] * v->G[2][a]);
             if (exact) /* the change of G (see top): sum_b m_b dG_ba/d(k) */
-                for (int k = 0; k < 5; k++)
+                for (int k = 0; k < (moves ? 5 : 3); k++)
                     md[k][a] = mv[1] * dGk[k][1][a] + mv[2] * dGk[k][2][a];
         }
         dtau[i][0] = mv[1] * v->dB_dtheta[2] - mv[2] * v->dB_dtheta[1];
         dF[i][0][0] = md[2][1];
         dF[i][0][1] = md[2][2];
+        if (!moves) { /* alpha_k, k < i, moves neither p_i, m_i nor the source:
+                       * zeros, not stored (the rows below skip them) */
+            for (int k = i; k < t; k++) {
+                double py = dp[i][k][0], pz = dp[i][k][1];
+                dtau[i][1 + k] = tb + tg[1] * py + tg[2] * pz;
+                for (int a = 1; a < 3; a++)
+                    dF[i][1 + k][a - 1] = fm[a] + md[0][a] * py + md[1][a] * pz;
+            }
+            continue;
+        }
         for (int k = 0; k < t; k++) {
             double py = dp[i][k][0], pz = dp[i][k][1], ty = dp[0][k][0], tz = dp[0][k][1];
             int turn = k >= i; /* phi_i holds alpha_k */
@@ -234,7 +249,7 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
      *   dT_n = sum dtau_i + sum (dp_i x F_i)_x - ((dp_n - h dz_n) x sum F_i)_x
      *        + sum (p_i x dF_i)_x - (s_n x sum dF_i)_x. */
     double S1[SOMAC__NMAX + 1], S2[SOMAC__NMAX + 1], S3[SOMAC__NMAX + 1];
-    double Sy[SOMAC__NMAX + 1], Sz[SOMAC__NMAX + 1], SFy = 0.0, SFz = 0.0, T = 0.0;
+    double Sy[SOMAC__NMAX + 1], Sz[SOMAC__NMAX + 1], SFy = 0.0, SFz = 0.0, PF = 0.0, T = 0.0;
     for (int c = 0; c < nc; c++)
         S1[c] = S2[c] = S3[c] = Sy[c] = Sz[c] = 0.0;
     for (int n = 0; n < neq; n++) {
@@ -242,10 +257,12 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
         somac__interaction_arc(s, &arc[n], &tin, &teq, want ? &dg : NULL);
         /* s_n = p_n - h z_n */
         double sy = pos[n][0] - h * e[n][0], sz = pos[n][1] - h * e[n][1];
-        double Tfn = 0.0;
+        /* sum_{i<=n} ((p_i - s_n) x F_i)_x = sum p_i x F_i - s_n x sum F_i */
         T += tau[n];
-        for (int i = 0; i <= n; i++) /* the lever arms change with n: O(t^2), scalar */
-            Tfn += (pos[i][0] - sy) * Fo[i][2] - (pos[i][1] - sz) * Fo[i][1];
+        SFy += Fo[n][1];
+        SFz += Fo[n][2];
+        PF += pos[n][0] * Fo[n][2] - pos[n][1] * Fo[n][1];
+        double Tfn = PF - (sy * SFz - sz * SFy);
         F[n] = (T + Tfn + tin + teq) / kb[n] - alpha[n];
         if (loads) {
             loads->field_torque[n] = T;
@@ -254,17 +271,21 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
         if (!want)
             continue;
         double *row = J + (size_t)n * nc, ikb = 1.0 / kb[n];
-        SFy += Fo[n][1];
-        SFz += Fo[n][2];
-        for (int c = 0; c < nc; c++) {
-            double dpy = 0.0, dpz = 0.0, dny = 0.0, dnz = 0.0;
-            if (c > 0) {
-                int k = c - 1;
-                dpy = dp[n][k][0];
-                dpz = dp[n][k][1];
-                dny = dpy - (k >= n ? h * de[n][0] : 0.0);
-                dnz = dpz - (k >= n ? h * de[n][1] : 0.0);
+        /* columns theta and alpha_k, k < n: dp_n = 0 there (p_n does not
+         * move with them), so only the sums change */
+        for (int c = 0; c <= n; c++) {
+            if (moves || c == 0) { /* else magnet n adds zeros (above) */
+                S1[c] += dtau[n][c];
+                S3[c] += pos[n][0] * dF[n][c][1] - pos[n][1] * dF[n][c][0];
+                Sy[c] += dF[n][c][0];
+                Sz[c] += dF[n][c][1];
             }
+            row[c] = (S1[c] + S2[c] + S3[c] - (sy * Sz[c] - sz * Sy[c])) * ikb;
+        }
+        for (int c = n + 1; c < nc; c++) { /* alpha_k, k >= n: p_n and z_n move */
+            int k = c - 1;
+            double dpy = dp[n][k][0], dpz = dp[n][k][1];
+            double dny = dpy - h * de[n][0], dnz = dpz - h * de[n][1];
             S1[c] += dtau[n][c];
             S2[c] += dpy * Fo[n][2] - dpz * Fo[n][1];
             S3[c] += pos[n][0] * dF[n][c][1] - pos[n][1] * dF[n][c][0];

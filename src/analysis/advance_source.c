@@ -113,8 +113,11 @@ int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_adv
 {
     if (!s->valid)
         return SOMAC_EINVAL;
-    memset(out, 0, sizeof *out);
+    /* the scalars only: the advancements' headers are set by their solves and
+     * the states and loads t = 2..N written below (the whole struct is 250 kB) */
     out->open_loop = open_loop;
+    out->tip_shift = out->shape_shift = out->shape_error = 0.0;
+    out->gradient_ratio = out->out_of_plane = 0.0;
     double kb[SOMAC_MAX_SEGMENTS];
     int rc = somac_kb(s, kb);
     if (rc)
@@ -129,7 +132,7 @@ int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_adv
         if ((rc = somac_advance_gamma(s, gamma, a)) != SOMAC_OK)
             return rc;
     } else {
-        *a = out->uniform; /* header; the states are replaced */
+        memcpy(a, &out->uniform, offsetof(somac_advance, state)); /* the header */
         for (int t = 2; t <= N; t++) {
             const somac_state *us = &out->uniform.state[t - 2];
             somac__problem p = {.s = s, .kind = SOMAC__FORWARD, .t = t, .kb = kb,

@@ -514,3 +514,40 @@ int cli_outdir_figures(const char *cmd, const char *dir, outdir *o)
     }
     return outdir_begin(o, dir);
 }
+
+/* Solver noise shown as 0 (issue 12 item 7): an angle below the Newton
+ * tolerance ftol [rad] and a length below ftol times the chain's length [m]
+ * are below what the solve resolves (1.48e-11 deg is not data). */
+static double denoise(double v, double tol)
+{
+    return fabs(v) < tol ? 0.0 : v;
+}
+
+void cli_denoise_state(const somac_design *d, somac_state *st)
+{
+    somac_solver_opts so;
+    somac_solver_default(&so);
+    double ang = so.ftol, len = so.ftol * somac_design_total_length(d);
+    st->theta = denoise(st->theta, ang);
+    for (int i = 0; i < st->t && i < SOMAC_MAX_SEGMENTS; i++)
+        st->alpha[i] = denoise(st->alpha[i], ang);
+    for (int i = 0; i <= st->t && i <= SOMAC_MAX_SEGMENTS; i++) {
+        st->phi[i] = denoise(st->phi[i], ang);
+        st->pos[i][0] = denoise(st->pos[i][0], len);
+        st->pos[i][1] = denoise(st->pos[i][1], len);
+    }
+}
+
+void cli_denoise_advance(const somac_design *d, somac_advance *a)
+{
+    somac_solver_opts so;
+    somac_solver_default(&so);
+    double len = so.ftol * somac_design_total_length(d);
+    for (int t = 2; t <= a->segments && t - 2 < SOMAC_MAX_SEGMENTS; t++) {
+        cli_denoise_state(d, &a->state[t - 2]);
+        a->pivot[t - 2][0] = denoise(a->pivot[t - 2][0], len);
+        a->pivot[t - 2][1] = denoise(a->pivot[t - 2][1], len);
+    }
+    a->sigma = denoise(a->sigma, len);
+    a->dmax = denoise(a->dmax, len);
+}

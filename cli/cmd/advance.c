@@ -23,7 +23,7 @@ static const char help[] =
     "  With a [source] (or --open-loop) the output adds the shift from the uniform\n"
     "  model (JSON: tip_shift, loads per state and magnet, source).\n"
     "  --out DIR            also write advance.csv (one row per state and magnet),\n"
-    "                       advance.json and the figure advance (.png, .svg) into DIR\n"
+    "                       advance.json and the figure advance (.png, .svg, .pdf) into DIR\n"
     "  --help               show this help\n";
 
 /* One row per state t and magnet i: the shape, alpha_i and theta. */

@@ -17,7 +17,7 @@ static const char help[] =
     "0,-3mm,10mm; x points out of the bending plane) for the commanded direction\n"
     "theta.  With --map: |B| in the bending plane with field lines, and on top the\n"
     "catheter's states t = 2..N advancing toward --gamma (default 90 deg) in the\n"
-    "source, written to DIR as field_map.png/.svg (+ .gp, .dat).\n"
+    "source, written to DIR as field_map.png/.svg/.pdf (+ .gp, .dat).\n"
     "\n"
     "  --at X,Y,Z           evaluation point\n"
     "  --theta ANGLE        commanded field direction [0]\n"

@@ -26,7 +26,7 @@ static const char help[] =
     "  --path NAME        the path to follow\n"
     "  --out DIR          steps.csv, summary.json, endoscope frames frame_K.png (state K)\n"
     "                     every 10 pushes (--frames-every N; at most 200), overview.png/\n"
-    "                     .svg and animation.gif (the airway with the catheter, top view)\n"
+    "                     .svg/.pdf and animation.gif (the airway with the catheter, top view)\n"
     "  --model-based      steer with the model and the map instead (to compare)\n"
     "  --size PX          camera width = height [400]; --fov ANGLE [120deg]\n"
     "  --step LENGTH      insertion per push [1mm]; --tol PX push tolerance [4 % of size]\n"

@@ -18,7 +18,7 @@ static const char help[] =
     "  FILE, --set, --json  as for 'somac design'; JSON keys theta, alpha,\n"
     "                       magnets [[y, z] for magnets 1..T+1], status\n"
     "  --out DIR            also write shape.csv (one row per magnet) and the figure\n"
-    "                       shape (.png, .svg) into DIR\n"
+    "                       shape (.png, .svg, .pdf) into DIR\n"
     "  --help               show this help\n";
 
 int cmd_shape(int argc, char **argv)

@@ -24,7 +24,7 @@ static const char help[] =
     "                       field.*, lumen.distance); an infeasible case keeps its\n"
     "                       row with the reason in the status column\n"
     "  --out DIR            also write sweep.csv, sweep.json and the heat maps\n"
-    "                       (sweep.png, .svg, with sweep.gp and sweep.dat) into DIR,\n"
+    "                       (sweep.png, .svg, .pdf, with sweep.gp and sweep.dat) into DIR,\n"
     "                       with provenance.json (somac version, full design)\n"
     "  --threads N          threads (default: all cores); results do not depend on N\n"
     "  --json               JSON (SI units) instead of CSV on stdout\n"
@@ -114,7 +114,7 @@ int cmd_sweep(int argc, char **argv)
             return rc;
         if (!c.json) {
             printf("sweep: %d cases (%d solved, %d kept with their status), written to %s/: "
-                   "sweep.csv, sweep.json, sweep.png, sweep.svg, provenance.json\n", n, nok, n - nok, out_s);
+                   "sweep.csv, sweep.json, sweep.png, sweep.svg, sweep.pdf, provenance.json\n", n, nok, n - nok, out_s);
             return fflush(stdout) ? EXIT_IO : EXIT_OK;
         }
         return EXIT_OK;

@@ -946,9 +946,14 @@ static int fig_flush(void *vo)
         if (finish_gnuplot(o, k, &g[k], werr[k], queue.g[k].names, queue.g[k].check)
             && rc == 0)
             rc = -1;
-    for (int i = 0; i < queue.n && rc == 0; i++)
-        if (check_file(o, queue.png[i], 1, 0) || check_file(o, queue.svg[i], 0, 0))
+    for (int i = 0; i < queue.n && rc == 0; i++) {
+        char pdf[256];
+        size_t n = strlen(queue.png[i]);
+        snprintf(pdf, sizeof pdf, "%.*s.pdf", (int)(n > 4 ? n - 4 : n), queue.png[i]);
+        if (check_file(o, queue.png[i], 1, 0) || check_file(o, queue.svg[i], 0, 0)
+            || check_file(o, pdf, 3, 0))
             rc = -1;
+    }
     for (int i = 0; i < queue.ncf && rc == 0; i++)
         for (int k = 0; k < 3 && rc == 0; k++) {
             char file[256];
@@ -979,17 +984,22 @@ int fig_render(outdir *o, const char *name, const char *body, int w, int h)
         return -1;
     snprintf(png, sizeof png, "%s.png", name);
     snprintf(svg, sizeof svg, "%s.svg", name);
-    if (outdir_add(o, png) || outdir_add(o, svg)) /* before gnuplot creates them */
+    char pdf[256];
+    snprintf(pdf, sizeof pdf, "%s.pdf", name);
+    if (outdir_add(o, png) || outdir_add(o, svg) || outdir_add(o, pdf)) /* before gnuplot */
         return -1;
     char cmds[2048];
-    /* each figure from gnuplot's initial state: one process renders all */
+    /* each figure from gnuplot's initial state: one process renders all; the
+     * PDF at 72 px per inch, so that its text has the PNG's proportions */
     int k = snprintf(cmds, sizeof cmds,
                      "reset session\n"
                      "set terminal pngcairo size %d,%d font 'Sans,11'\nset output '%s'\n"
                      "load '%s'\nunset output\n"
                      "set terminal svg size %d,%d font 'Sans,11' dynamic\nset output '%s'\n"
+                     "load '%s'\nunset output\n"
+                     "set terminal pdfcairo size %.4fin,%.4fin font 'Sans,11'\nset output '%s'\n"
                      "load '%s'\nunset output\n",
-                     w, h, png, file, w, h, svg, file);
+                     w, h, png, file, w, h, svg, file, w / 72.0, h / 72.0, pdf, file);
     if (queue.o != o)
         queue_drop();
     if (queue.n >= OUTDIR_MAX_FILES) {

@@ -121,8 +121,8 @@ static void write_gradient_report(FILE *f, const somac_reproduction *r)
                    "compensated, %.4f mm open loop (uniform model %.4f mm); max d_max %.4f mm; "
                    "shape error up to %.4f mm compensated, %.4f mm open loop; tip shift up to "
                    "%.4f / %.4f mm; out-of-plane force up to %.3g mN",
-                ok, fails ? " (the advancement did not converge at the others: see the "
-                            "table)" : "",
+                ok, fails ? " (the advancement failed at the others, each with its reason "
+                            "in the table)" : "",
                 rmax, smax * 1e3, so * 1e3, su * 1e3, dm * 1e3, sh * 1e3, sho * 1e3, tp * 1e3,
                 tpo * 1e3, oop * 1e3);
         if (k)

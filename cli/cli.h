@@ -105,10 +105,6 @@ int cli_gamma(const char *cmd, const char *gamma_s, double *gamma);
  * 0..2 alpha_d; warns when it goes past 2 alpha_d.  An exit code. */
 int cli_gamma_range(const char *cmd, const char *gamma_s, const somac_design *d,
                     somac_axis *gam);
-/* Solver noise as 0 for output: angles below ftol [rad], lengths below ftol
- * times the chain's length [m] (the state's or the advancement's values). */
-void cli_denoise_state(const somac_design *d, somac_state *st);
-void cli_denoise_advance(const somac_design *d, somac_advance *a);
 /* Warn when a state bends a spring past alpha_d (alpha[0..n)). */
 void cli_warn_alpha(const char *cmd, const somac_design *d, const double *alpha, int n,
                     const char *where);

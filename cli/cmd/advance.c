@@ -204,7 +204,7 @@ int cmd_advance(int argc, char **argv)
         somac_free(s);
         return cli_exit_for(status);
     }
-    cli_denoise_advance(&c.design, &a);
+    somac_advance_denoise(&c.design, &a);
     if (out_s) {
         outdir od;
         if ((rc = cli_outdir_figures("advance", out_s, &od))) {

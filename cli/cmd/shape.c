@@ -62,7 +62,7 @@ int cmd_shape(int argc, char **argv)
         somac_free(s);
         return cli_exit_for(status);
     }
-    cli_denoise_state(&c.design, &st);
+    somac_state_denoise(&c.design, &st);
     if (out_s) {
         outdir od;
         if ((rc = cli_outdir_figures("shape", out_s, &od))) {

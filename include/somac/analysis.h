@@ -73,6 +73,12 @@ void somac_pivot_errors(int n, const double (*p)[2], double *sigma, double *dmax
  * over the lengths [m]. */
 double somac_shape_error(const somac_advance *a, const somac_advance *ref);
 
+/* Solver noise set to 0 in place: angles below the default Newton tolerance
+ * ftol (1e-12 rad) and lengths below ftol times d's chain length [m].  For
+ * output; somac_reproduce() and sweeps apply it, the solvers do not. */
+void somac_state_denoise(const somac_design *d, somac_state *st);
+void somac_advance_denoise(const somac_design *d, somac_advance *a);
+
 /* Advancement in the context's field source against the uniform model
  * (MODEL.md, "Non-uniform fields").  open_loop = 0: compensated (the
  * advancement solved in the source, p_t from its own t = 2 state, as

@@ -35,3 +35,40 @@ double somac_shape_error(const somac_advance *a, const somac_advance *ref)
     return sum / (N - 1);
 }
 
+
+/* Solver noise as 0 (issue 12 item 7): an angle below the Newton tolerance
+ * ftol [rad] and a length below ftol times the chain's length [m] are below
+ * what the solve resolves (gamma = 0 gives theta ~ 1.5e-11 deg). */
+static double denoise(double v, double tol)
+{
+    return fabs(v) < tol ? 0.0 : v;
+}
+
+void somac_state_denoise(const somac_design *d, somac_state *st)
+{
+    somac_solver_opts so;
+    somac_solver_default(&so);
+    double ang = so.ftol, len = so.ftol * somac_design_total_length(d);
+    st->theta = denoise(st->theta, ang);
+    for (int i = 0; i < st->t && i < SOMAC_MAX_SEGMENTS; i++)
+        st->alpha[i] = denoise(st->alpha[i], ang);
+    for (int i = 0; i <= st->t && i <= SOMAC_MAX_SEGMENTS; i++) {
+        st->phi[i] = denoise(st->phi[i], ang);
+        st->pos[i][0] = denoise(st->pos[i][0], len);
+        st->pos[i][1] = denoise(st->pos[i][1], len);
+    }
+}
+
+void somac_advance_denoise(const somac_design *d, somac_advance *a)
+{
+    somac_solver_opts so;
+    somac_solver_default(&so);
+    double len = so.ftol * somac_design_total_length(d);
+    for (int t = 2; t <= a->segments && t - 2 < SOMAC_MAX_SEGMENTS; t++) {
+        somac_state_denoise(d, &a->state[t - 2]);
+        a->pivot[t - 2][0] = denoise(a->pivot[t - 2][0], len);
+        a->pivot[t - 2][1] = denoise(a->pivot[t - 2][1], len);
+    }
+    a->sigma = denoise(a->sigma, len);
+    a->dmax = denoise(a->dmax, len);
+}

@@ -147,6 +147,14 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
             }
         }
     }
+    /* solver noise as 0 in every table (gamma = 0: theta ~ 1.5e-11 deg) */
+    for (int g = 0; g < r->ngamma; g++) {
+        somac_advance_denoise(d, &r->advance[g]);
+        if (r->advance_nonopt && r->nonopt_status && r->nonopt_status[g] == SOMAC_OK)
+            somac_advance_denoise(d, &r->advance_nonopt[g]);
+    }
+    for (int i = 0; r->shapes && i < r->nshape_t * r->nshape_theta; i++)
+        somac_state_denoise(d, &r->shapes[i]);
     somac_free(cmp);
     *out = r;
     return somac__ok(s);

@@ -218,18 +218,27 @@ int cmd_advance(int argc, char **argv)
         }
         cli_write_json(&od, "advance.json", to_json(&a));
         const somac_state *st[SOMAC_MAX_SEGMENTS];
-        char tt[SOMAC_MAX_SEGMENTS][24], title[64];
+        char tt[SOMAC_MAX_SEGMENTS][48], title[128];
         const char *ct[SOMAC_MAX_SEGMENTS];
+        double th[SOMAC_MAX_SEGMENTS], tv[SOMAC_MAX_SEGMENTS];
         for (int t = 2; t <= a.segments; t++) {
             st[t - 2] = &a.state[t - 2];
-            snprintf(tt[t - 2], sizeof tt[t - 2], "t = %d", t);
+            snprintf(tt[t - 2], sizeof tt[t - 2], "t = %d, \xce\xb8 = %.1f\xc2\xb0", t,
+                     a.state[t - 2].theta * RAD2DEG);
             ct[t - 2] = tt[t - 2];
+            th[t - 2] = a.state[t - 2].theta;
+            tv[t - 2] = t;
         }
-        snprintf(title, sizeof title, "advancement toward gamma = %.4g deg", gamma * RAD2DEG);
-        const char *pt[1] = {title};
+        snprintf(title, sizeof title, "Advancement toward \xce\xb3 = %.4g\xc2\xb0, lengths t = 2..%d%s",
+                 gamma * RAD2DEG, a.segments, open_loop ? " (open loop)" : "");
+        const char *pt[1] = {in_source ? "in the design's field source" : "uniform field"};
         double mark[1][2] = {{a.pivot[0][0], a.pivot[0][1]}};
-        if (plot_shapes(&od, "advance", s, 1, a.segments - 1, st, pt, ct,
-                        (const double (*)[2])mark, 800, 700))
+        double tg[1][2] = {{a.target[0], a.target[1]}};
+        plot_shape_opts po = {.mark = (const double (*)[2])mark, .target = (const double (*)[2])tg,
+                              .gamma = gamma, .theta = th, .title = title,
+                              .key_name = "free segments t", .key_value = tv};
+        plots_draw_in_process(1); /* PNG, SVG and PDF drawn by somac, magnets to scale */
+        if (plot_shapes_ex(&od, "advance", s, 1, a.segments - 1, st, pt, ct, &po))
             outdir_error(&od, "advance figure failed");
         if ((rc = outdir_commit(&od))) {
             somac_free(s);

@@ -82,11 +82,15 @@ int cmd_shape(int argc, char **argv)
             }
             outdir_close(&od, f, "shape.csv");
         }
-        char title[64];
-        snprintf(title, sizeof title, "theta = %.4g deg, t = %ld", theta * RAD2DEG, t);
+        char title[96], ctitle[64];
+        snprintf(title, sizeof title, "Forward shape, t = %ld free segments", t);
+        snprintf(ctitle, sizeof ctitle, "\xce\xb8 = %.4g\xc2\xb0", theta * RAD2DEG);
         const somac_state *sts[1] = {&st};
-        const char *pt[1] = {title}, *ct[1] = {"model"};
-        if (plot_shapes(&od, "shape", s, 1, 1, sts, pt, ct, NULL, 700, 600))
+        const char *pt[1] = {"model"}, *ct[1] = {ctitle};
+        double th[1] = {st.theta};
+        plot_shape_opts po = {.theta = th, .title = title, .gamma = NAN};
+        plots_draw_in_process(1); /* PNG, SVG and PDF drawn by somac, magnets to scale */
+        if (plot_shapes_ex(&od, "shape", s, 1, 1, sts, pt, ct, &po))
             outdir_error(&od, "shape figure failed");
         if ((rc = outdir_commit(&od))) {
             somac_free(s);

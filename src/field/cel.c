@@ -92,6 +92,41 @@ void somac__agm(double kc, double m, double *K, double *sigma)
     *sigma = sum;
 }
 
+/* Two AGMs (somac__agm) in one loop: the two roots of a step are
+ * independent, so their latencies overlap (the coil pair's two loops).
+ * Each lane stops at its own test and does exactly somac__agm's operations:
+ * the results are bit for bit those of two calls. */
+void somac__agm2(const double kc[2], const double m[2], double K[2], double sigma[2])
+{
+    double a[2], b[2], g[2], sum[2], w = 1;
+    int live[2] = {1, 1};
+    for (int l = 0; l < 2; l++) {
+        a[l] = 0.5 * (1 + kc[l]);
+        b[l] = sqrt(kc[l]);
+        g[l] = 0.5 / (1 + kc[l]);
+        sum[l] = g[l] * g[l];
+    }
+    for (int it = 0; it < 40 && (live[0] | live[1]); it++) {
+        w += w;
+        for (int l = 0; l < 2; l++) {
+            if (!live[l])
+                continue;
+            double an = 0.5 * (a[l] + b[l]);
+            g[l] = g[l] * g[l] * m[l] / (4 * an);
+            sum[l] += w * g[l] * g[l];
+            if (g[l] * m[l] <= 1e-9 * an)
+                live[l] = 0;
+            else
+                b[l] = sqrt(a[l] * b[l]);
+            a[l] = an;
+        }
+    }
+    for (int l = 0; l < 2; l++) {
+        K[l] = M_PI_2 / a[l];
+        sigma[l] = sum[l];
+    }
+}
+
 /* cel(kc, p, 1, bb) for p > 0 with K and sigma of the same kc (cel_iter). */
 double somac__cel_agm(double kc, double m, double p, double bb, double *K, double *sigma)
 {

@@ -37,14 +37,29 @@ static int pair_point(const pair_src *c, const double Q[3][3], const double p[3]
     somac__frame_in(Q, c->c, p, pl);
     double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]), zc = pl[2], tol = 1e-9 * c->R;
     int planar = pl[0] == 0; /* a point of the bending plane: the 2-D form */
+    /* both loops' K and sigma first, in one lockstep AGM (somac__agm2), with
+     * the modulus formed as somac__loop_axi_k forms it */
+    double a = c->R, kc[2], mm[2], Ks[2][2], KK[2], SS[2];
+    for (int l = 0; l < 2; l++) {
+        double z = zc - (2 * l - 1) * 0.5 * c->D;
+        if ((rho - a) * (rho - a) + z * z <= tol * tol)
+            return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on coil %d's wire",
+                              p[0], p[1], p[2], l + 1);
+        double u = (a + rho) * (a + rho) + z * z, al2 = (a - rho) * (a - rho) + z * z;
+        double iu = 1 / u;
+        kc[l] = sqrt(al2 * iu);
+        mm[l] = 4 * a * rho * iu;
+    }
+    somac__agm2(kc, mm, KK, SS);
+    for (int l = 0; l < 2; l++) {
+        Ks[l][0] = KK[l];
+        Ks[l][1] = SS[l];
+    }
     for (int side = -1; side <= 1; side += 2) {
         pl[2] = zc - side * 0.5 * c->D;
-        if ((rho - c->R) * (rho - c->R) + pl[2] * pl[2] <= tol * tol)
-            return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on coil %d's wire",
-                              p[0], p[1], p[2], side < 0 ? 1 : 2);
         somac__axi j;
         double B[3], G[3][3];
-        somac__loop_axi(c->R, c->I, rho, pl[2], dG != NULL, &j, NULL);
+        somac__loop_axi_k(a, c->I, rho, pl[2], dG != NULL, Ks[(side + 1) / 2], &j, NULL);
         somac__axi_bg(&j, pl, B, G);
         for (int i = 0; i < 3; i++) {
             Bl[i] += B[i];

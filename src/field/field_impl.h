@@ -131,6 +131,8 @@ void somac__dG_fill(const double G[3][3], const double t4[4], const double p[3],
 /* K(m) and sigma (K - E = K m (1/2 + m sigma)) by the AGM, kc = sqrt(1 - m)
  * (cel.c). */
 void somac__agm(double kc, double m, double *K, double *sigma);
+/* Two of them at once (their latencies overlap), bit for bit the same. */
+void somac__agm2(const double kc[2], const double m[2], double K[2], double sigma[2]);
 /* cel(kc, p, 1, b), p > 0, with K and sigma of the same kc in one pass. */
 double somac__cel_agm(double kc, double m, double p, double b, double *K, double *sigma);
 

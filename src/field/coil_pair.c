@@ -40,8 +40,9 @@ static int pair_point(const pair_src *c, const double Q[3][3], const double p[3]
     /* both loops' K and sigma first, in one lockstep AGM (somac__agm2), with
      * the modulus formed as somac__loop_axi_k forms it */
     double a = c->R, kc[2], mm[2], Ks[2][2], KK[2], SS[2];
+    double zz[2] = {zc + 0.5 * c->D, zc - 0.5 * c->D}; /* coil 1, coil 2 */
     for (int l = 0; l < 2; l++) {
-        double z = zc - (2 * l - 1) * 0.5 * c->D;
+        double z = zz[l];
         if ((rho - a) * (rho - a) + z * z <= tol * tol)
             return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on coil %d's wire",
                               p[0], p[1], p[2], l + 1);
@@ -55,11 +56,12 @@ static int pair_point(const pair_src *c, const double Q[3][3], const double p[3]
         Ks[l][0] = KK[l];
         Ks[l][1] = SS[l];
     }
+    somac__axi jj[2];
+    somac__loop_axi_k2(a, c->I, rho, zz, dG != NULL, (const double(*)[2])Ks, jj);
     for (int side = -1; side <= 1; side += 2) {
-        pl[2] = zc - side * 0.5 * c->D;
-        somac__axi j;
+        pl[2] = zz[(side + 1) / 2];
+        const somac__axi j = jj[(side + 1) / 2];
         double B[3], G[3][3];
-        somac__loop_axi_k(a, c->I, rho, pl[2], dG != NULL, Ks[(side + 1) / 2], &j, NULL);
         somac__axi_bg(&j, pl, B, G);
         for (int i = 0; i < 3; i++) {
             Bl[i] += B[i];

@@ -145,6 +145,9 @@ void somac__loop_axi(double a, double I, double rho, double z, int third, somac_
 /* The same with K and sigma (somac__agm) of its modulus given in Ks[2]. */
 void somac__loop_axi_k(double a, double I, double rho, double z, int third, const double Ks[2],
                        somac__axi *j, double *Ar);
+/* Two loops of radius a at (rho, z[0]) and (rho, z[1]), K and sigma in Ks. */
+void somac__loop_axi_k2(double a, double I, double rho, const double z[2], int third,
+                        const double Ks[2][2], somac__axi j[2]);
 /* Its field B [T] and gradient G [T/m] at pl. */
 void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
                           double G[3][3]);

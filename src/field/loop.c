@@ -86,8 +86,8 @@ void somac__loop_axi(double a, double I, double rho, double z, int third, somac_
     somac__loop_axi_k(a, I, rho, z, third, NULL, j, Ar);
 }
 
-void somac__loop_axi_k(double a, double I, double rho, double z, int third, const double Ks[2],
-                       somac__axi *j, double *Ar)
+static inline void loop_axi_k(double a, double I, double rho, double z, int third,
+                              const double Ks[2], somac__axi *j, double *Ar)
 {
     double u = (a + rho) * (a + rho) + z * z, al2 = (a - rho) * (a - rho) + z * z;
     double iu = 1 / u, be = sqrt(u), kc2 = al2 * iu, ikc2 = u / al2;
@@ -149,6 +149,21 @@ void somac__loop_axi_k(double a, double I, double rho, double z, int third, cons
         }
     }
     j->p2 = r2 * j->q;
+}
+
+void somac__loop_axi_k(double a, double I, double rho, double z, int third, const double Ks[2],
+                       somac__axi *j, double *Ar)
+{
+    loop_axi_k(a, I, rho, z, third, Ks, j, Ar);
+}
+
+/* Two loops of radius a at the same rho, axial offsets z[0], z[1] (the coil
+ * pair): one function, so the two independent kernels can be interleaved. */
+void somac__loop_axi_k2(double a, double I, double rho, const double z[2], int third,
+                        const double Ks[2][2], somac__axi j[2])
+{
+    loop_axi_k(a, I, rho, z[0], third, Ks[0], &j[0], NULL);
+    loop_axi_k(a, I, rho, z[1], third, Ks[1], &j[1], NULL);
 }
 
 void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],

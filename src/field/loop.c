@@ -86,8 +86,10 @@ void somac__loop_axi(double a, double I, double rho, double z, int third, somac_
     somac__loop_axi_k(a, I, rho, z, third, NULL, j, Ar);
 }
 
-static inline void loop_axi_k(double a, double I, double rho, double z, int third,
-                              const double Ks[2], somac__axi *j, double *Ar)
+/* (always inlined: in somac__loop_axi_k2 the two copies interleave) */
+static inline __attribute__((always_inline)) void
+loop_axi_k(double a, double I, double rho, double z, int third, const double Ks[2], somac__axi *j,
+           double *Ar)
 {
     double u = (a + rho) * (a + rho) + z * z, al2 = (a - rho) * (a - rho) + z * z;
     double iu = 1 / u, be = sqrt(u), kc2 = al2 * iu, ikc2 = u / al2;

@@ -35,8 +35,11 @@ static int pair_point(const pair_src *c, const double Q[3][3], const double p[3]
 {
     double pl[3], Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0}, L[4] = {0, 0, 0, 0};
     somac__frame_in(Q, c->c, p, pl);
-    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]), zc = pl[2], tol = 1e-9 * c->R;
     int planar = pl[0] == 0; /* a point of the bending plane: the 2-D form */
+    /* there rho = |y|: sqrt(fl(y^2)) = |y| exactly in binary round-to-nearest
+     * (no root on the AGM's critical path) */
+    double rho = planar ? fabs(pl[1]) : sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
+    double zc = pl[2], tol = 1e-9 * c->R;
     /* both loops' K and sigma first, in one lockstep AGM (somac__agm2), with
      * the modulus formed as somac__loop_axi_k forms it */
     double a = c->R, kc[2], mm[2], Ks[2][2], KK[2], SS[2];

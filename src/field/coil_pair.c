@@ -35,16 +35,36 @@ static int pair_point(const pair_src *c, const double Q[3][3], const double p[3]
 {
     double pl[3], Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0}, L[4] = {0, 0, 0, 0};
     somac__frame_in(Q, c->c, p, pl);
-    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]), zc = pl[2], tol = 1e-9 * c->R;
     int planar = pl[0] == 0; /* a point of the bending plane: the 2-D form */
-    for (int side = -1; side <= 1; side += 2) {
-        pl[2] = zc - side * 0.5 * c->D;
-        if ((rho - c->R) * (rho - c->R) + pl[2] * pl[2] <= tol * tol)
+    /* there rho = |y|: sqrt(fl(y^2)) = |y| exactly in binary round-to-nearest
+     * (no root on the AGM's critical path) */
+    double rho = planar ? fabs(pl[1]) : sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
+    double zc = pl[2], tol = 1e-9 * c->R;
+    /* both loops' K and sigma first, in one lockstep AGM (somac__agm2), with
+     * the modulus formed as somac__loop_axi_k forms it */
+    double a = c->R, kc[2], mm[2], Ks[2][2], KK[2], SS[2];
+    double zz[2] = {zc + 0.5 * c->D, zc - 0.5 * c->D}; /* coil 1, coil 2 */
+    for (int l = 0; l < 2; l++) {
+        double z = zz[l];
+        if ((rho - a) * (rho - a) + z * z <= tol * tol)
             return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on coil %d's wire",
-                              p[0], p[1], p[2], side < 0 ? 1 : 2);
-        somac__axi j;
+                              p[0], p[1], p[2], l + 1);
+        double u = (a + rho) * (a + rho) + z * z, al2 = (a - rho) * (a - rho) + z * z;
+        double iu = 1 / u;
+        kc[l] = sqrt(al2 * iu);
+        mm[l] = 4 * a * rho * iu;
+    }
+    somac__agm2(kc, mm, KK, SS);
+    for (int l = 0; l < 2; l++) {
+        Ks[l][0] = KK[l];
+        Ks[l][1] = SS[l];
+    }
+    somac__axi jj[2];
+    somac__loop_axi_k2(a, c->I, rho, zz, dG != NULL, (const double(*)[2])Ks, jj);
+    for (int side = -1; side <= 1; side += 2) {
+        pl[2] = zz[(side + 1) / 2];
+        const somac__axi j = jj[(side + 1) / 2];
         double B[3], G[3][3];
-        somac__loop_axi(c->R, c->I, rho, pl[2], dG != NULL, &j, NULL);
         somac__axi_bg(&j, pl, B, G);
         for (int i = 0; i < 3; i++) {
             Bl[i] += B[i];

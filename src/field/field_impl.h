@@ -131,6 +131,8 @@ void somac__dG_fill(const double G[3][3], const double t4[4], const double p[3],
 /* K(m) and sigma (K - E = K m (1/2 + m sigma)) by the AGM, kc = sqrt(1 - m)
  * (cel.c). */
 void somac__agm(double kc, double m, double *K, double *sigma);
+/* Two of them at once (their latencies overlap), bit for bit the same. */
+void somac__agm2(const double kc[2], const double m[2], double K[2], double sigma[2]);
 /* cel(kc, p, 1, b), p > 0, with K and sigma of the same kc in one pass. */
 double somac__cel_agm(double kc, double m, double p, double b, double *K, double *sigma);
 
@@ -143,6 +145,9 @@ void somac__loop_axi(double a, double I, double rho, double z, int third, somac_
 /* The same with K and sigma (somac__agm) of its modulus given in Ks[2]. */
 void somac__loop_axi_k(double a, double I, double rho, double z, int third, const double Ks[2],
                        somac__axi *j, double *Ar);
+/* Two loops of radius a at (rho, z[0]) and (rho, z[1]), K and sigma in Ks. */
+void somac__loop_axi_k2(double a, double I, double rho, const double z[2], int third,
+                        const double Ks[2][2], somac__axi j[2]);
 /* Its field B [T] and gradient G [T/m] at pl. */
 void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
                           double G[3][3]);

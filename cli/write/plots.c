@@ -775,7 +775,7 @@ static cv_fig *draw_pivot_errors(int n, const somac_advance *a)
     double gmax = n > 0 ? d[3 * (n - 1)] : 180, top = cv_suptitle(f, "Steering-pivot errors during advancement (Fig. 5)");
     cv_ax *ax = cv_panel(f, 0, top, 800, 500 - top, 1, 1, 0, 0, 0);
     if (ax) {
-        double lo = 0, hi = fmax_finite(d + 1, 2 * n, 1, 1e-6) * 1.3;
+        double lo = 0, hi = fmax(fmax_finite(d + 1, n, 3, 1e-6), fmax_finite(d + 2, n, 3, 1e-6)) * 1.3;
         cv_nice(&lo, &hi, 0);
         cv_window(ax, -0.04 * gmax, 1.04 * gmax, 0, hi, 0);
         gamma_ticks(ax, gmax);

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "solve_impl.h"
+#include "util/lu.h"
 
 /* x into [lo, hi]; comparisons rather than fmin/fmax (no calls; a NaN goes to
  * lo exactly as with fmax) */
@@ -101,109 +102,30 @@ static int step(const somac__problem *p, int structured, const double *x, const 
     return somac__dense_solve(n, j->J, F, dx);
 }
 
-/* LU with partial pivoting of A (n x n, row-major, overwritten: U and the
- * multipliers), the rows' order in piv; the arithmetic of somac__dense_solve()
- * (the same pivots, the same operations on every value), kept for a second
- * right-hand side.  -1 if singular (or NaN). */
-static inline __attribute__((always_inline)) int lu_factor_n(int n, double *A, int *piv)
-{
-#pragma GCC unroll 9
-    for (int k = 0; k < n; k++) {
-        int p = k;
-        double big = fabs(A[(size_t)k * n + k]);
-        for (int i = k + 1; i < n; i++) {
-            double v = fabs(A[(size_t)i * n + k]);
-            if (v > big) {
-                big = v;
-                p = i;
-            }
-        }
-        if (!(big > 0.0))
-            return -1;
-        piv[k] = p;
-        if (p != k)
-            for (int j = 0; j < n; j++) {
-                double tmp = A[(size_t)k * n + j];
-                A[(size_t)k * n + j] = A[(size_t)p * n + j];
-                A[(size_t)p * n + j] = tmp;
-            }
-        const double *rk = A + (size_t)k * n;
-        double inv = 1.0 / rk[k];
-        for (int i = k + 1; i < n; i++) {
-            double *ri = A + (size_t)i * n;
-            double m = ri[k] * inv;
-            ri[k] = m;
-            if (m == 0.0)
-                continue;
-#pragma GCC unroll 9
-            for (int j = k + 1; j < n; j++)
-                ri[j] -= m * rk[j];
-        }
-    }
-    return 0;
-}
-
-/* dx = -A^-1 F from lu_factor()'s A and piv; -1 if dx is not finite. */
-static inline __attribute__((always_inline)) int lu_solve_n(int n, const double *A,
-                                                            const int *piv, const double *F,
-                                                            double *dx)
-{
-    double b[SOMAC__NMAX];
-    for (int i = 0; i < n; i++)
-        b[i] = -F[i];
-    for (int k = 0; k < n; k++) {
-        int p = piv[k];
-        if (p != k) {
-            double tmp = b[k];
-            b[k] = b[p];
-            b[p] = tmp;
-        }
-    }
-#pragma GCC unroll 9
-    for (int k = 0; k < n; k++)
-#pragma GCC unroll 9
-        for (int i = k + 1; i < n; i++) {
-            double m = A[(size_t)i * n + k];
-            if (m != 0.0)
-                b[i] -= m * b[k];
-        }
-    for (int i = n - 1; i >= 0; i--) {
-        const double *ri = A + (size_t)i * n;
-        double v = b[i];
-#pragma GCC unroll 9
-        for (int j = i + 1; j < n; j++)
-            v -= ri[j] * dx[j];
-        dx[i] = v / ri[i];
-        if (!isfinite(dx[i]))
-            return -1;
-    }
-    return 0;
-}
-
 /* The two with n a constant for the sizes of t = 3..8 (the loops unrolled). */
 static int lu_factor(int n, double *A, int *piv)
 {
     switch (n) {
-    case 4: return lu_factor_n(4, A, piv);
-    case 5: return lu_factor_n(5, A, piv);
-    case 6: return lu_factor_n(6, A, piv);
-    case 7: return lu_factor_n(7, A, piv);
-    case 8: return lu_factor_n(8, A, piv);
-    case 9: return lu_factor_n(9, A, piv);
-    default: return lu_factor_n(n, A, piv);
+    case 4: return somac__lu_factor_n(4, A, piv);
+    case 5: return somac__lu_factor_n(5, A, piv);
+    case 6: return somac__lu_factor_n(6, A, piv);
+    case 7: return somac__lu_factor_n(7, A, piv);
+    case 8: return somac__lu_factor_n(8, A, piv);
+    case 9: return somac__lu_factor_n(9, A, piv);
+    default: return somac__lu_factor_n(n, A, piv);
     }
 }
 
 static int lu_solve(int n, const double *A, const int *piv, const double *F, double *dx)
 {
     switch (n) {
-    case 4: return lu_solve_n(4, A, piv, F, dx);
-    case 5: return lu_solve_n(5, A, piv, F, dx);
-    case 6: return lu_solve_n(6, A, piv, F, dx);
-    case 7: return lu_solve_n(7, A, piv, F, dx);
-    case 8: return lu_solve_n(8, A, piv, F, dx);
-    case 9: return lu_solve_n(9, A, piv, F, dx);
-    default: return lu_solve_n(n, A, piv, F, dx);
+    case 4: return somac__lu_solve_n(4, A, piv, F, dx);
+    case 5: return somac__lu_solve_n(5, A, piv, F, dx);
+    case 6: return somac__lu_solve_n(6, A, piv, F, dx);
+    case 7: return somac__lu_solve_n(7, A, piv, F, dx);
+    case 8: return somac__lu_solve_n(8, A, piv, F, dx);
+    case 9: return somac__lu_solve_n(9, A, piv, F, dx);
+    default: return somac__lu_solve_n(n, A, piv, F, dx);
     }
 }
 

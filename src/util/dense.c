@@ -1,5 +1,5 @@
 /* dense.c -- a small dense linear solve for the Newton steps. */
-#include "util_impl.h"
+#include "lu.h"
 
 /* Solve A dx = -F by Gaussian elimination with partial pivoting, A (n x n,
  * row-major) overwritten.  For the 3..33 unknowns here this is several times
@@ -7,51 +7,8 @@
  * dominate at this size (tests/test_model.c checks it against GSL's LU). */
 int somac__dense_solve(int n, double *A, const double *F, double *dx)
 {
-    double b[SOMAC__NMAX];
-    for (int i = 0; i < n; i++)
-        b[i] = -F[i];
-    for (int k = 0; k < n; k++) {
-        int p = k;
-        double big = fabs(A[(size_t)k * n + k]);
-        for (int i = k + 1; i < n; i++) {
-            double v = fabs(A[(size_t)i * n + k]);
-            if (v > big) {
-                big = v;
-                p = i;
-            }
-        }
-        if (!(big > 0.0))
-            return -1; /* singular (or NaN) */
-        if (p != k) {
-            for (int j = k; j < n; j++) {
-                double tmp = A[(size_t)k * n + j];
-                A[(size_t)k * n + j] = A[(size_t)p * n + j];
-                A[(size_t)p * n + j] = tmp;
-            }
-            double tmp = b[k];
-            b[k] = b[p];
-            b[p] = tmp;
-        }
-        const double *rk = A + (size_t)k * n;
-        double inv = 1.0 / rk[k];
-        for (int i = k + 1; i < n; i++) {
-            double *ri = A + (size_t)i * n;
-            double m = ri[k] * inv;
-            if (m == 0.0)
-                continue;
-            for (int j = k + 1; j < n; j++)
-                ri[j] -= m * rk[j];
-            b[i] -= m * b[k];
-        }
-    }
-    for (int i = n - 1; i >= 0; i--) {
-        const double *ri = A + (size_t)i * n;
-        double v = b[i];
-        for (int j = i + 1; j < n; j++)
-            v -= ri[j] * dx[j];
-        dx[i] = v / ri[i];
-        if (!isfinite(dx[i]))
-            return -1;
-    }
-    return 0;
+    int piv[SOMAC__NMAX];
+    if (somac__lu_factor_n(n, A, piv))
+        return -1; /* singular (or NaN) */
+    return somac__lu_solve_n(n, A, piv, F, dx);
 }

@@ -59,7 +59,7 @@ static somac *design_n(int N, somac_design *d)
 }
 
 /* The 19 stage problems at t of the advancements adv and their start values
- * (those somac_advance_gamma() uses, eq. 13). */
+ * (those somac_advance_gamma() uses, eq. 13 and somac__advance_start()). */
 static void stage_problems(somac *s, const somac_design *d, const double *kb,
                            const somac_advance *adv, int t, somac__problem *p,
                            double (*x0)[SOMAC__NMAX])
@@ -72,9 +72,7 @@ static void stage_problems(somac *s, const somac_design *d, const double *kb,
             x0[g][0] = a->gamma + d->beta * a->gamma / (2 * d->design_angle);
             x0[g][1] = x0[g][2] = 0.5 * a->gamma;
         } else {
-            x0[g][0] = a->state[t - 3].theta;
-            x0[g][1] = SOMAC__DELTA;
-            memcpy(&x0[g][2], a->state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
+            somac__advance_start(t, a->state, x0[g]);
         }
     }
 }
@@ -341,9 +339,7 @@ static double stage_median(somac *c, int t, int R, const int *use, double *sampl
         p[ng] = (somac__problem){.s = c, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
                                  .gamma = a[ng].gamma,
                                  .target = {a[ng].target[0], a[ng].target[1]}};
-        x0[ng][0] = a[ng].state[t - 3].theta;
-        x0[ng][1] = SOMAC__DELTA;
-        memcpy(&x0[ng][2], a[ng].state[t - 3].alpha, sizeof(double) * (size_t)(t - 1));
+        somac__advance_start(t, a[ng].state, x0[ng]);
         ng++;
     }
     if (!ng)

@@ -6,7 +6,9 @@
  *        (theta, alpha_1..alpha_t) (eq. 13).
  * Start values as eq. (13): theta_0 = gamma + beta gamma / gamma_max,
  * alpha^0 = [gamma/2, gamma/2] for t = 2; then theta*_t-1 and
- * [delta, alpha*_t-1].  The pivot magnet of state t is magnet t.
+ * [delta, alpha*_t-1], the tip spring's delta lowered where the tip angles
+ * shrink below it (somac__advance_start(), stage.c).  The pivot magnet of
+ * state t is magnet t.
  */
 #include <stddef.h>
 #include <stdio.h>
@@ -48,13 +50,8 @@ int somac_advance_gamma(somac *s, double gamma, somac_advance *out)
                             .target = {out->target[0], out->target[1]}};
         somac_state *st = &out->state[t - 2];
         memset(st, 0, sizeof *st);
-        if (t >= 3) {
-            const somac_state *prev = &out->state[t - 3];
-            x[0] = prev->theta;
-            x[1] = SOMAC__DELTA;
-            for (int i = 0; i < t - 1; i++)
-                x[2 + i] = prev->alpha[i];
-        }
+        if (t >= 3)
+            somac__advance_start(t, out->state, x);
         double x0[SOMAC__NMAX];
         memcpy(x0, x, sizeof x0);
         if (somac__solve_state_seeded(&p, x, st, &chain) != SOMAC_OK) {

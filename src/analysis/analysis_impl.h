@@ -43,6 +43,12 @@ int somac__check_reach(somac *s);
 /* The lumen centre d_p ahead of magnet 1 along z_1 (eq. 12). */
 void somac__lumen_target(const somac *s, const somac_state *st, double target[2]);
 
+/* The start value x of advancement stage t >= 3 (eq. 13, with the tip
+ * spring's start from the series of the tip angles before; stage.c) from
+ * the solved states t = 2..t-1 in state[0..t-3]: the same in the scalar and
+ * the batch advancement. */
+void somac__advance_start(int t, const somac_state *state, double *x);
+
 /* efficiency.c: a new context for design d with the explicit bending
  * stiffnesses kb[0..N-1] and solver options opts (NULL: defaults); NULL when
  * out of memory; check somac_status_of() (free with somac_free()). */

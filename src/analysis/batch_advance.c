@@ -99,11 +99,7 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
                 l->x[0] = gamma[k] + d->beta * gamma[k] / (2.0 * d->design_angle);
                 l->x[1] = l->x[2] = 0.5 * gamma[k];
             } else {
-                const somac_state *prev = &out[k].state[t - 3];
-                l->x[0] = prev->theta;
-                l->x[1] = SOMAC__DELTA;
-                for (int i = 0; i < t - 1; i++)
-                    l->x[2 + i] = prev->alpha[i];
+                somac__advance_start(t, out[k].state, l->x);
             }
             idx[L++] = k;
         }

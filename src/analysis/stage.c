@@ -140,3 +140,31 @@ int somac__check_reach(somac *s)
                            "before the last state", d->lumen_distance * 1e3, reach * 1e3);
     return SOMAC_OK;
 }
+
+/* The start of stage t >= 3 (eq. 13): theta*_t-1 and [delta, alpha*_t-1],
+ * except that the new tip spring starts below delta where the tip angles of
+ * the stages before shrink geometrically: alpha_1^0 = min(delta, a1^2 / a0)
+ * with a1, a0 the tip angles of states t-1 and t-2 (0 < a1 < a0), the next
+ * term of their series.  In long catheters the tip angle falls far below
+ * delta (N = 32: 3e-7 at t = 20, 2e-11 at t = 32), and the paper's delta
+ * start leaves a residual of order delta that takes an extra Newton step;
+ * where a1^2 / a0 >= delta (every state of the paper's N = 6) the start is
+ * eq. (13)'s exactly.  Springs 2..t keep alpha*_t-1 bit for bit, so the
+ * first evaluation still takes their arcs from the stage before
+ * (somac__residual_chain()).  The roots are the same to the solver's
+ * tolerance (tests/test_solve.c). */
+void somac__advance_start(int t, const somac_state *state, double *x)
+{
+    const somac_state *prev = &state[t - 3];
+    x[0] = prev->theta;
+    x[1] = SOMAC__DELTA;
+    for (int i = 0; i < t - 1; i++)
+        x[2 + i] = prev->alpha[i];
+    if (t < 4)
+        return;
+    double a1 = prev->alpha[0], a0 = state[t - 4].alpha[0];
+    if (a1 > 0.0 && a1 < a0) {
+        double next = a1 / a0 * a1;
+        x[1] = next < SOMAC__DELTA ? next : SOMAC__DELTA;
+    }
+}

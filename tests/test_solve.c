@@ -504,6 +504,61 @@ START_TEST(tight_tolerance_reevaluates)
 }
 END_TEST
 
+/* The advancement's start (somac__advance_start(): eq. 13 with the tip
+ * spring's start from the series of the tip angles) against eq. 13's own
+ * start: from the same state t-1, the stage solved from the paper's start
+ * [theta*_t-1, delta, alpha*_t-1] reaches the advancement's state t to
+ * 1e-12 in every angle, on N = 6, 16, 24, 32 and 19 gammas.  The start
+ * differs from eq. 13 only in the tip spring (springs 2..t bit for bit, for
+ * the seeded evaluation), only below delta, never in the paper's N = 6, and
+ * does in the long designs (else this compared nothing). */
+START_TEST(advance_start_same_roots)
+{
+    static const int Ns[] = {6, 16, 24, 32};
+    for (size_t q = 0; q < sizeof Ns / sizeof Ns[0]; q++) {
+        int N = Ns[q], lowered = 0;
+        somac_design d;
+        somac_design_default(&d);
+        d.segments = N;
+        d.lumen_distance = fmax(d.lumen_distance,
+                                (N - 2) * (somac_design_spring_length(&d) + d.magnet_length) + 0.03);
+        somac *c = somac_create(&d);
+        double kb[SOMAC_MAX_SEGMENTS];
+        ck_assert_int_eq(somac_kb(c, kb), SOMAC_OK);
+        for (int g = 0; g <= 18; g++) {
+            static somac_advance a;
+            ck_assert_int_eq(somac_advance_gamma(c, g * 10 * M_PI / 180, &a), SOMAC_OK);
+            for (int t = 3; t <= N; t++) {
+                const somac_state *st = &a.state[t - 2], *prev = &a.state[t - 3];
+                double xa[SOMAC__NMAX], x[SOMAC__NMAX] = {prev->theta, SOMAC__DELTA};
+                memcpy(&x[2], prev->alpha, sizeof(double) * (size_t)(t - 1));
+                somac__advance_start(t, a.state, xa);
+                ck_assert(memcmp(xa, x, sizeof(double)) == 0);
+                ck_assert(memcmp(&xa[2], &x[2], sizeof(double) * (size_t)(t - 1)) == 0);
+                ck_assert(xa[1] > 0.0 && xa[1] <= SOMAC__DELTA);
+                lowered += xa[1] != SOMAC__DELTA;
+                somac__problem p = {.s = c, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
+                                    .target = {a.target[0], a.target[1]}};
+                somac_stats ss;
+                ck_assert_int_eq(somac__solve(&p, x, &ss), SOMAC_OK);
+                double dth = fabs(somac_wrap_theta(x[0]) - st->theta);
+                ck_assert_msg(dth <= 1e-12, "N = %d, gamma %d deg, t = %d: theta differs by %g",
+                              N, 10 * g, t, dth);
+                for (int i = 0; i < t; i++)
+                    ck_assert_msg(fabs(x[1 + i] - st->alpha[i]) <= 1e-12,
+                                  "N = %d, gamma %d deg, t = %d: alpha_%d differs by %g", N,
+                                  10 * g, t, i + 1, fabs(x[1 + i] - st->alpha[i]));
+            }
+        }
+        if (N == 6)
+            ck_assert_int_eq(lowered, 0);
+        else
+            ck_assert_int_ge(lowered, 19);
+        somac_free(c);
+    }
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("solve");
@@ -514,6 +569,7 @@ static Suite *suite(void)
     tcase_add_test(tc, state_from_evaluation);
     tcase_add_test(tc, contact_against_all_pairs);
     tcase_add_test(tc, tight_tolerance_reevaluates);
+    tcase_add_test(tc, advance_start_same_roots);
     suite_add_tcase(s, tc);
     return s;
 }

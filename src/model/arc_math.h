@@ -9,6 +9,76 @@
 
 #include <math.h>
 
+/* sin and cos of a[0..n-1] into s, c: every spring's trigonometry and the
+ * field angle's go through here (somac__arc_eval(), somac__arcs_eval() and
+ * the evaluations of equilibrium.c), so that every path rounds alike.  On
+ * x86-64 with glibc these are libmvec's vector functions, within 4 ulp of sin
+ * and cos (a lane's value does not depend on the others): four angles per
+ * call on a CPU with AVX2 (_ZGVdN4v_sin, _ZGVdN4v_cos), else two
+ * (_ZGVbN2v_*, the SSE2 vector ABI), instead of one sincos() each; the choice
+ * is the CPU's, the same for every caller.  Elsewhere (or with
+ * SOMAC_NO_MVEC) sin() and cos(). */
+#if defined(__x86_64__) && defined(__GLIBC__) && defined(__GNUC__) && !defined(SOMAC_NO_MVEC)
+#include <immintrin.h>
+__m128d _ZGVbN2v_sin(__m128d x);
+__m128d _ZGVbN2v_cos(__m128d x);
+__attribute__((target("avx2"))) __m256d _ZGVdN4v_sin(__m256d x);
+__attribute__((target("avx2"))) __m256d _ZGVdN4v_cos(__m256d x);
+
+/* (a tail with its last angle repeated) */
+__attribute__((target("avx2"), noinline)) static void somac__sincos_avx2(int n,
+                                                                         const double *a,
+                                                                         double *s, double *c)
+{
+    int i = 0;
+    for (; i + 4 <= n; i += 4) {
+        __m256d x = _mm256_loadu_pd(a + i);
+        _mm256_storeu_pd(s + i, _ZGVdN4v_sin(x));
+        _mm256_storeu_pd(c + i, _ZGVdN4v_cos(x));
+    }
+    if (i < n) {
+        double b[4], sb[4], cb[4];
+        for (int k = 0; k < 4; k++)
+            b[k] = a[i + k < n ? i + k : n - 1];
+        __m256d x = _mm256_loadu_pd(b);
+        _mm256_storeu_pd(sb, _ZGVdN4v_sin(x));
+        _mm256_storeu_pd(cb, _ZGVdN4v_cos(x));
+        for (int k = 0; i + k < n; k++) {
+            s[i + k] = sb[k];
+            c[i + k] = cb[k];
+        }
+    }
+}
+
+static inline void somac__sincos_n(int n, const double *a, double *s, double *c)
+{
+    if (__builtin_cpu_supports("avx2")) {
+        somac__sincos_avx2(n, a, s, c);
+        return;
+    }
+    for (int i = 0; i < n; i += 2) {
+        __m128d x = _mm_set_pd(a[i + 1 < n ? i + 1 : i], a[i]);
+        double sb[2], cb[2];
+        _mm_storeu_pd(sb, _ZGVbN2v_sin(x));
+        _mm_storeu_pd(cb, _ZGVbN2v_cos(x));
+        s[i] = sb[0];
+        c[i] = cb[0];
+        if (i + 1 < n) {
+            s[i + 1] = sb[1];
+            c[i + 1] = cb[1];
+        }
+    }
+}
+#else
+static inline void somac__sincos_n(int n, const double *a, double *s, double *c)
+{
+    for (int i = 0; i < n; i++) {
+        s[i] = sin(a[i]);
+        c[i] = cos(a[i]);
+    }
+}
+#endif
+
 /* r_d(a) of eq. (1) and its derivative from a, sin a, cos a; h = l_m / 2 and
  * ls = l_s [m].  With f1 = (1 - cos a)/a and f2 = sin(a)/a, r_n (1 - cos a) =
  * l_s f1 and r_n sin a = l_s f2; near a = 0 the closed forms divide by zero

@@ -9,15 +9,27 @@
 #include "model_impl.h"
 #include "arc_math.h"
 
-/* r_d(a) and its derivative (arc_math.h) with the sine and cosine. */
+/* r_d(a) and its derivative (arc_math.h) with the sine and cosine: of one
+ * angle, and of n (their sines and cosines two at a time). */
 void somac__arc_eval(const somac *s, double a, somac__arc *arc)
 {
-    double sa, ca;
-    sincos(a, &sa, &ca);
-    arc->a = a;
-    arc->sa = sa;
-    arc->ca = ca;
-    somac__arc_math(s->h, s->ls, a, sa, ca, arc->r, arc->dr);
+    somac__arcs_eval(s, 1, &a, arc);
+}
+
+void somac__arcs_eval(const somac *s, int n, const double *alpha, somac__arc *arc)
+{
+    double sa[SOMAC__NMAX], ca[SOMAC__NMAX];
+    for (int i0 = 0; i0 < n; i0 += SOMAC__NMAX) { /* (n <= SOMAC__NMAX in the model) */
+        int m = n - i0 < SOMAC__NMAX ? n - i0 : SOMAC__NMAX;
+        somac__sincos_n(m, alpha + i0, sa, ca);
+        for (int i = 0; i < m; i++) {
+            somac__arc *q = &arc[i0 + i];
+            q->a = alpha[i0 + i];
+            q->sa = sa[i];
+            q->ca = ca[i];
+            somac__arc_math(s->h, s->ls, q->a, sa[i], ca[i], q->r, q->dr);
+        }
+    }
 }
 
 void somac__offset(const somac *s, double a, double r[2], double dr[2])
@@ -73,8 +85,7 @@ void somac__chain(const somac *s, int t, const double *alpha, double *phi,
                   double (*pos)[2], double (*dp1)[2])
 {
     somac__arc arc[SOMAC__NMAX];
-    for (int i = 0; i < t; i++)
-        somac__arc_eval(s, alpha[i], &arc[i]);
+    somac__arcs_eval(s, t, alpha, arc);
     somac__chain_arcs(t, arc, phi, NULL, NULL, pos, dp1);
 }
 

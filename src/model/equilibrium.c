@@ -43,13 +43,12 @@ static void full_eval(const somac *s, const somac__field *f, int t, double theta
     double C[SOMAC__NMAX]; /* cumulative |m||B| cos(theta - phi_i) */
     somac__arc arc[SOMAC__NMAX];
     int nc = t + 1;
-    for (int i = 0; i < t; i++)
-        somac__arc_eval(s, alpha[i], &arc[i]);
+    somac__arcs_eval(s, t, alpha, arc);
     somac__chain_arcs(t, arc, phi, cphi, sphi, pos, (target && Ja) ? dp1 : NULL);
 
     double mB = f->mB;
-    double st, ct;
-    sincos(theta, &st, &ct);
+    double st, ct; /* as somac__residual_chain() has them */
+    somac__sincos_n(1, &theta, &st, &ct);
     double S = 0.0, Cs = 0.0;
     if (f->general) /* a general source, or gravity: field_eq.c */
         somac__source_rows(s, f, t, theta, arc, phi, (const double(*)[2])pos, alpha, kb,
@@ -288,9 +287,20 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
         dry[i] = arc[i].dr[0];
         drz[i] = arc[i].dr[1];
     }
-    for (int i = 0; i < (from ? 1 : t); i++) { /* somac__arc_eval(), inline */
+    /* the new arcs' angles and theta: sin and cos of all in one go */
+    int na = from ? 1 : t;
+    double ang[SOMAC__NMAX + 1], sang[SOMAC__NMAX + 1], cang[SOMAC__NMAX + 1];
+    for (int i = 0; i < na; i++)
+        ang[i] = alpha[i];
+    ang[na] = theta;
+    sang[na] = 0.0; /* (set by the call; for the compiler's flow analysis) */
+    cang[na] = 1.0;
+    somac__sincos_n(na + 1, ang, sang, cang);
+    double st = sang[na], ct = cang[na];
+    for (int i = 0; i < na; i++) { /* somac__arcs_eval(), inline */
+        sa[i] = sang[i];
+        ca[i] = cang[i];
         double a = alpha[i];
-        sincos(a, &sa[i], &ca[i]);
         arc[i].a = a;
         arc[i].sa = sa[i];
         arc[i].ca = ca[i];
@@ -301,8 +311,6 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
         drz[i] = arc[i].dr[1];
     }
     somac__chain_arcs(t, arc, phi, cphi, sphi, pos, (align && jp) ? dp1 : NULL);
-    double st, ct;
-    sincos(theta, &st, &ct);
     /* the interaction and field terms of every spring side by side, then the
      * field torques summed from the tip in order, as full_eval() */
     const double *c_ = cphi, *s_ = sphi;

@@ -73,6 +73,7 @@ typedef struct somac__arc {
     double r[2], dr[2]; /* r_d(a) of eq. (1) in (y, z) and d r_d / da [m] */
 } somac__arc;
 void somac__arc_eval(const somac *s, double a, somac__arc *arc);
+void somac__arcs_eval(const somac *s, int n, const double *alpha, somac__arc *arc);
 
 /* Interaction torque g(a) = t_in + t_eq (x) on magnet n and dg/da. */
 void somac__interaction(const somac *s, double a, double *t_in, double *t_eq,

@@ -326,6 +326,21 @@ END_TEST
  * solves that leave such an evaluation leave it at their returned point, and
  * a solve seeded with the stage before's evaluation is the unseeded one bit
  * for bit. */
+/* The paper's design with N segments, the lumen 30 mm beyond the reach, and
+ * its stiffnesses in kb. */
+static somac *design_n(int N, double *kb)
+{
+    somac_design d;
+    somac_design_default(&d);
+    d.segments = N;
+    d.lumen_distance = fmax(d.lumen_distance,
+                            (N - 2) * (somac_design_spring_length(&d) + d.magnet_length) + 0.03);
+    somac *c = somac_create(&d);
+    ck_assert_ptr_nonnull(c);
+    ck_assert_int_eq(somac_kb(c, kb), SOMAC_OK);
+    return c;
+}
+
 static int same_state(const somac_state *a, const somac_state *b)
 {
     if (a->t != b->t || memcmp(&a->theta, &b->theta, sizeof a->theta)
@@ -361,7 +376,6 @@ START_TEST(state_from_evaluation)
 {
     gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(r, 16);
-    somac_design d;
     somac *s = random_context();
     int filled = 0;
     for (int k = 0; k < 3000; k++) {
@@ -379,13 +393,8 @@ START_TEST(state_from_evaluation)
     ck_assert_int_eq(filled, 3000);
     /* a converged solve: its evaluation is that of the returned point */
     for (int N = 3; N <= 32; N += 29) {
-        somac_design_default(&d);
-        d.segments = N;
-        d.lumen_distance = fmax(d.lumen_distance,
-                                (N - 2) * (somac_design_spring_length(&d) + d.magnet_length) + 0.03);
-        somac *c = somac_create(&d);
         double kb[SOMAC_MAX_SEGMENTS];
-        ck_assert_int_eq(somac_kb(c, kb), SOMAC_OK);
+        somac *c = design_n(N, kb);
         static somac_advance adv;
         ck_assert_int_eq(somac_advance_gamma(c, 2.0, &adv), SOMAC_OK);
         somac__chainout prev; /* the stage before's evaluation: the seed */
@@ -517,14 +526,8 @@ START_TEST(advance_start_same_roots)
     static const int Ns[] = {6, 16, 24, 32};
     for (size_t q = 0; q < sizeof Ns / sizeof Ns[0]; q++) {
         int N = Ns[q], lowered = 0;
-        somac_design d;
-        somac_design_default(&d);
-        d.segments = N;
-        d.lumen_distance = fmax(d.lumen_distance,
-                                (N - 2) * (somac_design_spring_length(&d) + d.magnet_length) + 0.03);
-        somac *c = somac_create(&d);
         double kb[SOMAC_MAX_SEGMENTS];
-        ck_assert_int_eq(somac_kb(c, kb), SOMAC_OK);
+        somac *c = design_n(N, kb);
         for (int g = 0; g <= 18; g++) {
             static somac_advance a;
             ck_assert_int_eq(somac_advance_gamma(c, g * 10 * M_PI / 180, &a), SOMAC_OK);

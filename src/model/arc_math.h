@@ -17,7 +17,9 @@
  * call on a CPU with AVX2 (_ZGVdN4v_sin, _ZGVdN4v_cos), else two
  * (_ZGVbN2v_*, the SSE2 vector ABI), instead of one sincos() each; the choice
  * is the CPU's, the same for every caller.  Elsewhere (or with
- * SOMAC_NO_MVEC) sin() and cos(). */
+ * SOMAC_NO_MVEC) sin() and cos().  a, s and c hold SOMAC__SINCOS_PAD(n)
+ * doubles: a[n..] is overwritten with a[n-1] (whole vectors, no tail). */
+#define SOMAC__SINCOS_PAD(n) (((n) + 3) & ~3)
 #if defined(__x86_64__) && defined(__GLIBC__) && defined(__GNUC__) && !defined(SOMAC_NO_MVEC)
 #include <immintrin.h>
 __m128d _ZGVbN2v_sin(__m128d x);
@@ -25,52 +27,33 @@ __m128d _ZGVbN2v_cos(__m128d x);
 __attribute__((target("avx2"))) __m256d _ZGVdN4v_sin(__m256d x);
 __attribute__((target("avx2"))) __m256d _ZGVdN4v_cos(__m256d x);
 
-/* (a tail with its last angle repeated) */
 __attribute__((target("avx2"), noinline)) static void somac__sincos_avx2(int n,
                                                                          const double *a,
                                                                          double *s, double *c)
 {
-    int i = 0;
-    for (; i + 4 <= n; i += 4) {
+    for (int i = 0; i < n; i += 4) {
         __m256d x = _mm256_loadu_pd(a + i);
         _mm256_storeu_pd(s + i, _ZGVdN4v_sin(x));
         _mm256_storeu_pd(c + i, _ZGVdN4v_cos(x));
     }
-    if (i < n) {
-        double b[4], sb[4], cb[4];
-        for (int k = 0; k < 4; k++)
-            b[k] = a[i + k < n ? i + k : n - 1];
-        __m256d x = _mm256_loadu_pd(b);
-        _mm256_storeu_pd(sb, _ZGVdN4v_sin(x));
-        _mm256_storeu_pd(cb, _ZGVdN4v_cos(x));
-        for (int k = 0; i + k < n; k++) {
-            s[i + k] = sb[k];
-            c[i + k] = cb[k];
-        }
-    }
 }
 
-static inline void somac__sincos_n(int n, const double *a, double *s, double *c)
+static inline void somac__sincos_n(int n, double *a, double *s, double *c)
 {
+    for (int i = n; i < SOMAC__SINCOS_PAD(n); i++)
+        a[i] = a[n - 1];
     if (__builtin_cpu_supports("avx2")) {
         somac__sincos_avx2(n, a, s, c);
         return;
     }
     for (int i = 0; i < n; i += 2) {
-        __m128d x = _mm_set_pd(a[i + 1 < n ? i + 1 : i], a[i]);
-        double sb[2], cb[2];
-        _mm_storeu_pd(sb, _ZGVbN2v_sin(x));
-        _mm_storeu_pd(cb, _ZGVbN2v_cos(x));
-        s[i] = sb[0];
-        c[i] = cb[0];
-        if (i + 1 < n) {
-            s[i + 1] = sb[1];
-            c[i + 1] = cb[1];
-        }
+        __m128d x = _mm_loadu_pd(a + i);
+        _mm_storeu_pd(s + i, _ZGVbN2v_sin(x));
+        _mm_storeu_pd(c + i, _ZGVbN2v_cos(x));
     }
 }
 #else
-static inline void somac__sincos_n(int n, const double *a, double *s, double *c)
+static inline void somac__sincos_n(int n, double *a, double *s, double *c)
 {
     for (int i = 0; i < n; i++) {
         s[i] = sin(a[i]);

@@ -18,10 +18,13 @@ void somac__arc_eval(const somac *s, double a, somac__arc *arc)
 
 void somac__arcs_eval(const somac *s, int n, const double *alpha, somac__arc *arc)
 {
-    double sa[SOMAC__NMAX], ca[SOMAC__NMAX];
-    for (int i0 = 0; i0 < n; i0 += SOMAC__NMAX) { /* (n <= SOMAC__NMAX in the model) */
-        int m = n - i0 < SOMAC__NMAX ? n - i0 : SOMAC__NMAX;
-        somac__sincos_n(m, alpha + i0, sa, ca);
+    enum { B = SOMAC__SINCOS_PAD(SOMAC__NMAX) };
+    double a[B], sa[B], ca[B];
+    for (int i0 = 0; i0 < n; i0 += B) { /* (n <= SOMAC__NMAX in the model) */
+        int m = n - i0 < B ? n - i0 : B;
+        for (int i = 0; i < m; i++)
+            a[i] = alpha[i0 + i];
+        somac__sincos_n(m, a, sa, ca);
         for (int i = 0; i < m; i++) {
             somac__arc *q = &arc[i0 + i];
             q->a = alpha[i0 + i];

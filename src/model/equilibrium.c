@@ -47,8 +47,9 @@ static void full_eval(const somac *s, const somac__field *f, int t, double theta
     somac__chain_arcs(t, arc, phi, cphi, sphi, pos, (target && Ja) ? dp1 : NULL);
 
     double mB = f->mB;
-    double st, ct; /* as somac__residual_chain() has them */
-    somac__sincos_n(1, &theta, &st, &ct);
+    double th4[4] = {theta}, st4[4], ct4[4]; /* as somac__residual_chain() has them */
+    somac__sincos_n(1, th4, st4, ct4);
+    double st = st4[0], ct = ct4[0];
     double S = 0.0, Cs = 0.0;
     if (f->general) /* a general source, or gravity: field_eq.c */
         somac__source_rows(s, f, t, theta, arc, phi, (const double(*)[2])pos, alpha, kb,
@@ -289,7 +290,8 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
     }
     /* the new arcs' angles and theta: sin and cos of all in one go */
     int na = from ? 1 : t;
-    double ang[SOMAC__NMAX + 1], sang[SOMAC__NMAX + 1], cang[SOMAC__NMAX + 1];
+    enum { B = SOMAC__SINCOS_PAD(SOMAC__NMAX + 1) };
+    double ang[B], sang[B], cang[B];
     for (int i = 0; i < na; i++)
         ang[i] = alpha[i];
     ang[na] = theta;

@@ -229,6 +229,14 @@ static int newton_general(const somac__problem *p, double *x, double *F, double 
     return st->residual <= o->ftol ? SOMAC_OK : SOMAC_ENOCONV;
 }
 
+/* x = y unless they are the same array (the end of newton()) */
+static inline void set_x(int n, double *x, const double *y)
+{
+    if (x != y)
+        for (int i = 0; i < n; i++)
+            x[i] = y[i];
+}
+
 /* Damped Newton from x; on SOMAC_OK with ch != NULL, ch gets the chain of
  * the last evaluation (at the returned x; ch->t = 0 on the dense path). */
 static int newton(const somac__problem *p, double *x, somac_stats *st, somac__chainout *ch,
@@ -236,7 +244,9 @@ static int newton(const somac__problem *p, double *x, somac_stats *st, somac__ch
 {
     const somac_solver_opts *o = &p->s->opts;
     int n = somac__problem_size(p);
-    double Fbuf[2][SOMAC__NMAX], dx[SOMAC__NMAX], xt[SOMAC__NMAX];
+    double Fbuf[2][SOMAC__NMAX], dx[SOMAC__NMAX], xb[SOMAC__NMAX];
+    double *const xout = x, *xt = xb; /* the point and the trial point, swapped
+                                         on acceptance; x is xout at return */
     jac jbuf[2];
     double *F = Fbuf[0], *Ft = Fbuf[1];
     jac *J = &jbuf[0], *Jt = &jbuf[1];
@@ -263,10 +273,13 @@ static int newton(const somac__problem *p, double *x, somac_stats *st, somac__ch
         if (st->residual <= o->ftol) {
             if (ch)
                 copy_chain(ch, &J->ch);
+            set_x(n, xout, x);
             return SOMAC_OK;
         }
-        if (step(p, structured, x, F, J, dx) != 0)
+        if (step(p, structured, x, F, J, dx) != 0) {
+            set_x(n, xout, x);
             return SOMAC_ENOCONV;
+        }
         st->iterations++;
         double lambda = 1.0;
         /* a full step from below SOMAC__FONLY_TOL lands within ftol: evaluate
@@ -290,18 +303,21 @@ static int newton(const somac__problem *p, double *x, somac_stats *st, somac__ch
             }
             fonly = 0;
             lambda *= 0.5;
-            if (lambda < 1e-10)
+            if (lambda < 1e-10) {
+                set_x(n, xout, x);
                 return SOMAC_ENOCONV;
+            }
         }
-        for (int i = 0; i < n; i++)
-            x[i] = xt[i];
-        double *tf = F;
+        double *tx = x, *tf = F;
+        x = xt;
+        xt = tx;
         F = Ft;
         Ft = tf;
         jac *tj = J;
         J = Jt;
         Jt = tj;
     }
+    set_x(n, xout, x);
     st->residual = somac__maxabs(n, F);
     if (st->residual > o->ftol)
         return SOMAC_ENOCONV;

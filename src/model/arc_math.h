@@ -77,12 +77,15 @@ static inline void somac__arc_math(double h, double ls, double a, double sa, dou
         f2 = 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0));
         df2 = a * (-1.0 / 3.0 + a2 / 30.0 - a2 * a2 / 840.0);
     } else {
-        /* 1 - cos a = sin^2 a / (1 + cos a) has no cancellation for cos a > 0 */
-        double omc = ca > 0.0 ? sa * sa / (1.0 + ca) : 1.0 - ca;
-        f1 = omc / a;
-        f2 = sa / a;
-        df1 = (sa - f1) / a;
-        df2 = (ca - f2) / a;
+        /* 1 - cos a = sin^2 a / (1 + cos a) has no cancellation for cos a > 0;
+         * the four quotients by a as products with one reciprocal (within an
+         * ulp of the quotients, and off the critical path: the divisions by
+         * a were a chain of three; solve/batch.c's arcs are the same) */
+        double omc = ca > 0.0 ? sa * sa / (1.0 + ca) : 1.0 - ca, ia = 1.0 / a;
+        f1 = omc * ia;
+        f2 = sa * ia;
+        df1 = (sa - f1) * ia;
+        df2 = (ca - f2) * ia;
     }
     r[0] = -ls * f1 - h * sa;        /* eq. (1), y */
     r[1] = h * (1.0 + ca) + ls * f2; /* eq. (1), z */

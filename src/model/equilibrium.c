@@ -259,7 +259,8 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
     int neq = p->kind == SOMAC__DESIGN ? t - 1 : t;
     const double *kb = p->kb;
     const double K = s->kdip, h = s->h, ls = s->ls;
-    double theta, alpha[SOMAC__NMAX];
+    enum { B = SOMAC__SINCOS_PAD(SOMAC__NMAX + 1) }; /* angles and theta, padded */
+    double theta, alpha[B];
     double phib[SOMAC__NMAX], posb[SOMAC__NMAX][2], dp1[SOMAC__NMAX][2];
     double cphi[SOMAC__NMAX], sphi[SOMAC__NMAX], tinb[SOMAC__NMAX], teqb[SOMAC__NMAX];
     double fs[SOMAC__NMAX], dg[SOMAC__NMAX];
@@ -267,7 +268,7 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
     double *tin = ch ? ch->tin : tinb, *teq = ch ? ch->teq : teqb;
     somac__arc arcb[SOMAC__NMAX], *arc = ch ? ch->arc : arcb; /* kept for the next stage */
     /* the arcs again by component, for the loop over springs below */
-    double sa[SOMAC__NMAX], ca[SOMAC__NMAX], ry[SOMAC__NMAX], rz[SOMAC__NMAX];
+    double sa[B], ca[B], ry[SOMAC__NMAX], rz[SOMAC__NMAX];
     double dry[SOMAC__NMAX], drz[SOMAC__NMAX];
 
     somac__unpack(p, x, &theta, alpha);
@@ -279,6 +280,21 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
         for (int i = 1; i < t && from; i++)
             from = memcmp(&seed->arc[i - 1].a, &alpha[i], sizeof(double)) == 0;
     }
+    /* sin and cos of the new arcs' angles and theta in one go, into sa, ca
+     * (before the seed's arcs: the padding overwrites sa, ca past na + 1) */
+    int na = from ? 1 : t;
+    double two[4], *ang = alpha;
+    if (from) {
+        two[0] = alpha[0];
+        two[1] = theta;
+        ang = two;
+    } else {
+        alpha[t] = theta; /* (alpha[t] is not an angle of this problem) */
+    }
+    sa[na] = 0.0; /* (set by the call; for the compiler's flow analysis) */
+    ca[na] = 1.0;
+    somac__sincos_n(na + 1, ang, sa, ca);
+    const double st = sa[na], ct = ca[na];
     for (int i = (from ? 1 : t); i < t; i++) {
         arc[i] = seed->arc[i - 1];
         sa[i] = arc[i].sa;
@@ -288,20 +304,7 @@ int somac__residual_chain(const somac__problem *p, const double *x, double *F,
         dry[i] = arc[i].dr[0];
         drz[i] = arc[i].dr[1];
     }
-    /* the new arcs' angles and theta: sin and cos of all in one go */
-    int na = from ? 1 : t;
-    enum { B = SOMAC__SINCOS_PAD(SOMAC__NMAX + 1) };
-    double ang[B], sang[B], cang[B];
-    for (int i = 0; i < na; i++)
-        ang[i] = alpha[i];
-    ang[na] = theta;
-    sang[na] = 0.0; /* (set by the call; for the compiler's flow analysis) */
-    cang[na] = 1.0;
-    somac__sincos_n(na + 1, ang, sang, cang);
-    double st = sang[na], ct = cang[na];
     for (int i = 0; i < na; i++) { /* somac__arcs_eval(), inline */
-        sa[i] = sang[i];
-        ca[i] = cang[i];
         double a = alpha[i];
         arc[i].a = a;
         arc[i].sa = sa[i];

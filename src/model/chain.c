@@ -65,22 +65,31 @@ void somac__chain_arcs(int t, const somac__arc *arc, double *phi, double *cphi,
     c[t] = 1.0;
     sn[t] = 0.0;
     pos[t][0] = pos[t][1] = 0.0;
+    /* the running pose in locals (the arrays may alias each other, so read
+     * back from them it waited on each store) */
+    double cp = 1.0, sp = 0.0, py = 0.0, pz = 0.0, ph = 0.0;
     for (int i = t - 1; i >= 0; i--) {
         const somac__arc *q = &arc[i];
-        double cp = c[i + 1], sp = sn[i + 1];
-        pos[i][0] = pos[i + 1][0] + cp * q->r[0] - sp * q->r[1];
-        pos[i][1] = pos[i + 1][1] + sp * q->r[0] + cp * q->r[1];
-        phi[i] = phi[i + 1] + q->a;
-        c[i] = cp * q->ca - sp * q->sa;
-        sn[i] = sp * q->ca + cp * q->sa;
+        double r0 = q->r[0], r1 = q->r[1], qc = q->ca, qs = q->sa;
+        py = py + cp * r0 - sp * r1;
+        pz = pz + sp * r0 + cp * r1;
+        ph = ph + q->a;
+        double cn = cp * qc - sp * qs, sn_ = sp * qc + cp * qs;
+        cp = cn;
+        sp = sn_;
+        pos[i][0] = py;
+        pos[i][1] = pz;
+        phi[i] = ph;
+        c[i] = cp;
+        sn[i] = sp;
     }
     if (!dp1)
         return;
     for (int k = 0; k < t; k++) {
-        double cp = c[k + 1], sp = sn[k + 1];
+        double ck = c[k + 1], sk = sn[k + 1];
         const double *d = arc[k].dr;
-        dp1[k][0] = cp * d[0] - sp * d[1] - (pos[0][1] - pos[k][1]);
-        dp1[k][1] = sp * d[0] + cp * d[1] + (pos[0][0] - pos[k][0]);
+        dp1[k][0] = ck * d[0] - sk * d[1] - (pz - pos[k][1]);
+        dp1[k][1] = sk * d[0] + ck * d[1] + (py - pos[k][0]);
     }
 }
 

@@ -34,41 +34,57 @@ static inline double absd(double v)
 static int tri_solve(int m, double *dl, double *d, double *du, double *u, double *v, int nv,
                      double tnorm)
 {
+    if (m < 1)
+        return -1;
     double du2[SOMAC__NMAX], iw[SOMAC__NMAX];
     double tol = SOMAC__PIVOT_TOL * tnorm;
+    /* the row being eliminated in locals (cd, cdu, cu, cv: its d, du, u, v
+     * so far; each step waited on the stores of the last), the same
+     * operations in the same order as the arrays' version */
+    double cd = d[0], cdu = du[0], cu = u[0], cv = v[0];
     for (int i = 0; i < m - 1; i++) {
+        double nl = dl[i], nd = d[i + 1], ndu = du[i + 1], nu = u[i + 1], nw = v[i + 1];
         du2[i] = 0.0;
-        if (absd(d[i]) >= absd(dl[i])) {
-            if (!(absd(d[i]) > tol))
+        if (absd(cd) >= absd(nl)) {
+            if (!(absd(cd) > tol))
                 return -1;
-            double ip = 1.0 / d[i], l = dl[i] * ip;
+            double ip = 1.0 / cd, l = nl * ip;
             iw[i] = ip;
-            d[i + 1] -= l * du[i];
-            u[i + 1] -= l * u[i];
-            v[i + 1] -= l * v[i];
+            d[i] = cd;
+            du[i] = cdu;
+            u[i] = cu;
+            v[i] = cv;
+            cd = nd - l * cdu;
+            cdu = ndu;
+            cu = nu - l * cu;
+            cv = nw - l * cv;
         } else {
-            if (!(absd(dl[i]) > tol))
+            if (!(absd(nl) > tol))
                 return -1;
-            double ip = 1.0 / dl[i], l = d[i] * ip, tmp = d[i + 1];
+            double ip = 1.0 / nl, l = cd * ip;
             iw[i] = ip;
-            d[i] = dl[i];
-            d[i + 1] = du[i] - l * tmp;
+            d[i] = nl;
+            du[i] = nd;
+            u[i] = nu;
+            v[i] = nw;
+            cd = cdu - l * nd;
             if (i < m - 2) {
-                du2[i] = du[i + 1];
-                du[i + 1] = -l * du[i + 1];
+                du2[i] = ndu;
+                cdu = -l * ndu;
+            } else {
+                cdu = ndu;
             }
-            du[i] = tmp;
-            tmp = u[i];
-            u[i] = u[i + 1];
-            u[i + 1] = tmp - l * u[i + 1];
-            tmp = v[i];
-            v[i] = v[i + 1];
-            v[i + 1] = tmp - l * v[i + 1];
+            cu = cu - l * nu;
+            cv = cv - l * nw;
         }
     }
-    if (!(absd(d[m - 1]) > tol))
+    d[m - 1] = cd;
+    du[m - 1] = cdu;
+    u[m - 1] = cu;
+    v[m - 1] = cv;
+    if (!(absd(cd) > tol))
         return -1;
-    iw[m - 1] = 1.0 / d[m - 1];
+    iw[m - 1] = 1.0 / cd;
     /* the last row (no super-diagonal: u * iw, what the general row gives
      * with zero terms), then the rest (a1 = du[i]) */
     double x1 = u[m - 1] * iw[m - 1], y1 = v[m - 1] * iw[m - 1], x2 = 0.0, y2 = 0.0;

@@ -9,6 +9,59 @@
 
 #include <math.h>
 
+/* sin and cos of a[0..n-1] into s, c: every spring's trigonometry and the
+ * field angle's go through here (somac__arc_eval(), somac__arcs_eval() and
+ * the evaluations of equilibrium.c), so that every path rounds alike.  On
+ * x86-64 with glibc these are libmvec's vector functions, within 4 ulp of sin
+ * and cos (a lane's value does not depend on the others): four angles per
+ * call on a CPU with AVX2 (_ZGVdN4v_sin, _ZGVdN4v_cos), else two
+ * (_ZGVbN2v_*, the SSE2 vector ABI), instead of one sincos() each; the choice
+ * is the CPU's, the same for every caller.  Elsewhere (or with
+ * SOMAC_NO_MVEC) sin() and cos().  a, s and c hold SOMAC__SINCOS_PAD(n)
+ * doubles: a[n..] is overwritten with a[n-1] (whole vectors, no tail). */
+#define SOMAC__SINCOS_PAD(n) (((n) + 3) & ~3)
+#if defined(__x86_64__) && defined(__GLIBC__) && defined(__GNUC__) && !defined(SOMAC_NO_MVEC)
+#include <immintrin.h>
+__m128d _ZGVbN2v_sin(__m128d x);
+__m128d _ZGVbN2v_cos(__m128d x);
+__attribute__((target("avx2"))) __m256d _ZGVdN4v_sin(__m256d x);
+__attribute__((target("avx2"))) __m256d _ZGVdN4v_cos(__m256d x);
+
+__attribute__((target("avx2"), noinline)) static void somac__sincos_avx2(int n,
+                                                                         const double *a,
+                                                                         double *s, double *c)
+{
+    for (int i = 0; i < n; i += 4) {
+        __m256d x = _mm256_loadu_pd(a + i);
+        _mm256_storeu_pd(s + i, _ZGVdN4v_sin(x));
+        _mm256_storeu_pd(c + i, _ZGVdN4v_cos(x));
+    }
+}
+
+static inline void somac__sincos_n(int n, double *a, double *s, double *c)
+{
+    for (int i = n; i < SOMAC__SINCOS_PAD(n); i++)
+        a[i] = a[n - 1];
+    if (__builtin_cpu_supports("avx2")) {
+        somac__sincos_avx2(n, a, s, c);
+        return;
+    }
+    for (int i = 0; i < n; i += 2) {
+        __m128d x = _mm_loadu_pd(a + i);
+        _mm_storeu_pd(s + i, _ZGVbN2v_sin(x));
+        _mm_storeu_pd(c + i, _ZGVbN2v_cos(x));
+    }
+}
+#else
+static inline void somac__sincos_n(int n, double *a, double *s, double *c)
+{
+    for (int i = 0; i < n; i++) {
+        s[i] = sin(a[i]);
+        c[i] = cos(a[i]);
+    }
+}
+#endif
+
 /* r_d(a) of eq. (1) and its derivative from a, sin a, cos a; h = l_m / 2 and
  * ls = l_s [m].  With f1 = (1 - cos a)/a and f2 = sin(a)/a, r_n (1 - cos a) =
  * l_s f1 and r_n sin a = l_s f2; near a = 0 the closed forms divide by zero
@@ -24,12 +77,15 @@ static inline void somac__arc_math(double h, double ls, double a, double sa, dou
         f2 = 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0));
         df2 = a * (-1.0 / 3.0 + a2 / 30.0 - a2 * a2 / 840.0);
     } else {
-        /* 1 - cos a = sin^2 a / (1 + cos a) has no cancellation for cos a > 0 */
-        double omc = ca > 0.0 ? sa * sa / (1.0 + ca) : 1.0 - ca;
-        f1 = omc / a;
-        f2 = sa / a;
-        df1 = (sa - f1) / a;
-        df2 = (ca - f2) / a;
+        /* 1 - cos a = sin^2 a / (1 + cos a) has no cancellation for cos a > 0;
+         * the four quotients by a as products with one reciprocal (within an
+         * ulp of the quotients, and off the critical path: the divisions by
+         * a were a chain of three; solve/batch.c's arcs are the same) */
+        double omc = ca > 0.0 ? sa * sa / (1.0 + ca) : 1.0 - ca, ia = 1.0 / a;
+        f1 = omc * ia;
+        f2 = sa * ia;
+        df1 = (sa - f1) * ia;
+        df2 = (ca - f2) * ia;
     }
     r[0] = -ls * f1 - h * sa;        /* eq. (1), y */
     r[1] = h * (1.0 + ca) + ls * f2; /* eq. (1), z */

@@ -9,15 +9,30 @@
 #include "model_impl.h"
 #include "arc_math.h"
 
-/* r_d(a) and its derivative (arc_math.h) with the sine and cosine. */
+/* r_d(a) and its derivative (arc_math.h) with the sine and cosine: of one
+ * angle, and of n (their sines and cosines two at a time). */
 void somac__arc_eval(const somac *s, double a, somac__arc *arc)
 {
-    double sa, ca;
-    sincos(a, &sa, &ca);
-    arc->a = a;
-    arc->sa = sa;
-    arc->ca = ca;
-    somac__arc_math(s->h, s->ls, a, sa, ca, arc->r, arc->dr);
+    somac__arcs_eval(s, 1, &a, arc);
+}
+
+void somac__arcs_eval(const somac *s, int n, const double *alpha, somac__arc *arc)
+{
+    enum { B = SOMAC__SINCOS_PAD(SOMAC__NMAX) };
+    double a[B], sa[B], ca[B];
+    for (int i0 = 0; i0 < n; i0 += B) { /* (n <= SOMAC__NMAX in the model) */
+        int m = n - i0 < B ? n - i0 : B;
+        for (int i = 0; i < m; i++)
+            a[i] = alpha[i0 + i];
+        somac__sincos_n(m, a, sa, ca);
+        for (int i = 0; i < m; i++) {
+            somac__arc *q = &arc[i0 + i];
+            q->a = alpha[i0 + i];
+            q->sa = sa[i];
+            q->ca = ca[i];
+            somac__arc_math(s->h, s->ls, q->a, sa[i], ca[i], q->r, q->dr);
+        }
+    }
 }
 
 void somac__offset(const somac *s, double a, double r[2], double dr[2])
@@ -50,22 +65,31 @@ void somac__chain_arcs(int t, const somac__arc *arc, double *phi, double *cphi,
     c[t] = 1.0;
     sn[t] = 0.0;
     pos[t][0] = pos[t][1] = 0.0;
+    /* the running pose in locals (the arrays may alias each other, so read
+     * back from them it waited on each store) */
+    double cp = 1.0, sp = 0.0, py = 0.0, pz = 0.0, ph = 0.0;
     for (int i = t - 1; i >= 0; i--) {
         const somac__arc *q = &arc[i];
-        double cp = c[i + 1], sp = sn[i + 1];
-        pos[i][0] = pos[i + 1][0] + cp * q->r[0] - sp * q->r[1];
-        pos[i][1] = pos[i + 1][1] + sp * q->r[0] + cp * q->r[1];
-        phi[i] = phi[i + 1] + q->a;
-        c[i] = cp * q->ca - sp * q->sa;
-        sn[i] = sp * q->ca + cp * q->sa;
+        double r0 = q->r[0], r1 = q->r[1], qc = q->ca, qs = q->sa;
+        py = py + cp * r0 - sp * r1;
+        pz = pz + sp * r0 + cp * r1;
+        ph = ph + q->a;
+        double cn = cp * qc - sp * qs, sn_ = sp * qc + cp * qs;
+        cp = cn;
+        sp = sn_;
+        pos[i][0] = py;
+        pos[i][1] = pz;
+        phi[i] = ph;
+        c[i] = cp;
+        sn[i] = sp;
     }
     if (!dp1)
         return;
     for (int k = 0; k < t; k++) {
-        double cp = c[k + 1], sp = sn[k + 1];
+        double ck = c[k + 1], sk = sn[k + 1];
         const double *d = arc[k].dr;
-        dp1[k][0] = cp * d[0] - sp * d[1] - (pos[0][1] - pos[k][1]);
-        dp1[k][1] = sp * d[0] + cp * d[1] + (pos[0][0] - pos[k][0]);
+        dp1[k][0] = ck * d[0] - sk * d[1] - (pz - pos[k][1]);
+        dp1[k][1] = sk * d[0] + ck * d[1] + (py - pos[k][0]);
     }
 }
 
@@ -73,8 +97,7 @@ void somac__chain(const somac *s, int t, const double *alpha, double *phi,
                   double (*pos)[2], double (*dp1)[2])
 {
     somac__arc arc[SOMAC__NMAX];
-    for (int i = 0; i < t; i++)
-        somac__arc_eval(s, alpha[i], &arc[i]);
+    somac__arcs_eval(s, t, alpha, arc);
     somac__chain_arcs(t, arc, phi, NULL, NULL, pos, dp1);
 }
 

@@ -302,7 +302,7 @@ static int pdf_complete(int fd, off_t size)
 }
 
 /* file, written by gnuplot (or by somac: canvas figures), is complete (png:
- * 1 PNG, 0 SVG, 2 GIF, 3 PDF); fsync it. */
+ * 1 PNG, 0 SVG, 2 GIF, 3 PDF); the commit syncs it (outdir.c). */
 static int check_file(outdir *o, const char *file, int png, int by_somac)
 {
     int fd = openat(o->sfd, file, O_RDONLY | O_CLOEXEC);
@@ -312,13 +312,9 @@ static int check_file(outdir *o, const char *file, int png, int by_somac)
                  : png == 2 ? gif_complete(fd, st.st_size)
                  : png == 1 ? png_complete(fd, st.st_size)
                             : svg_complete(fd, st.st_size));
-    if (!ok) {
+    if (!ok)
         outdir_error(o, "%s wrote %s incomplete or not at all (disk full?)",
                      by_somac ? "somac" : "gnuplot", file);
-    } else if (!by_somac && fsync(fd) != 0) { /* somac's own are synced (write_canvas) */
-        outdir_error(o, "%s: cannot sync: %s", file, strerror(errno));
-        ok = 0;
-    }
     if (fd >= 0)
         close(fd);
     return ok ? 0 : -1;
@@ -407,10 +403,6 @@ static struct {
     int closed;  /* no more figures: the worker renders what is left and ends */
     int worker;  /* the worker thread runs */
     pthread_t th;
-    /* files written by fig_open/fig_close, to be synced at the commit */
-    int pend_fd[OUTDIR_MAX_FILES];
-    char pend_name[OUTDIR_MAX_FILES][208];
-    int npend;
 } queue;
 
 /* The worker starts with the first canvas figure and renders each as soon
@@ -446,8 +438,6 @@ static void queue_drop(void)
         close_queue();
         pthread_join(queue.th, NULL);
     }
-    for (int i = 0; i < queue.npend; i++)
-        close(queue.pend_fd[i]);
     free(queue.g[0].cmds);
     free(queue.g[1].cmds);
     for (int i = 0; i < queue.ncf; i++) {
@@ -794,89 +784,42 @@ static void start_worker(void)
 }
 
 /* The files of the canvas figures, written into the staging directory
- * (each name recorded with outdir_add first, as for gnuplot's files) and
- * then synced by several threads at once: the filesystem commits
- * concurrent fsyncs together, where one after another each waits for its
- * own commit (about 9 ms apiece on this machine's ext4). */
-typedef struct syncset {
-    int fd[2 * OUTDIR_MAX_FILES];
-    int err[2 * OUTDIR_MAX_FILES];
-    int n, next;
-} syncset;
-
-static void *sync_files(void *arg)
-{
-    syncset *ss = arg;
-    for (int i; (i = __atomic_fetch_add(&ss->next, 1, __ATOMIC_RELAXED)) < ss->n;)
-        if (!ss->err[i] && fsync(ss->fd[i]) != 0)
-            ss->err[i] = errno;
-    return NULL;
-}
-
+ * (each name recorded with outdir_add first, as for gnuplot's files); the
+ * commit syncs them with the rest (outdir.c, sync_staged). */
 static int write_canvas(outdir *o)
 {
-    static syncset ss;
     char file[256];
-    memset(&ss, 0, sizeof ss);
-    int rc = 0, np = queue.npend;
-    for (int i = 0; i < np; i++) /* the scripts and data (fig_close) */
-        ss.fd[ss.n++] = queue.pend_fd[i];
-    queue.npend = 0; /* closed below */
-    for (int i = 0; i < queue.ncf && rc == 0; i++)
-        for (int k = 0; k < 3 && rc == 0; k++) {
+    for (int i = 0; i < queue.ncf; i++)
+        for (int k = 0; k < 3; k++) {
             canvasfig *c = &queue.cf[i];
             snprintf(file, sizeof file, "%s.%s", c->name, canvas_ext[k]);
             if (outdir_add(o, file))
-                rc = -1;
-            int fd = rc ? -1 : openat(o->sfd, file, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-            if (!rc && fd < 0) {
+                return -1;
+            int fd = openat(o->sfd, file, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666), err = 0;
+            if (fd < 0) {
                 outdir_error(o, "%s: cannot write: %s", file, strerror(errno));
-                rc = -1;
+                return -1;
             }
-            if (rc)
-                break;
-            int j = ss.n++;
-            ss.fd[j] = fd;
             for (size_t at = 0; at < c->out[k].n;) {
                 ssize_t w = write(fd, c->out[k].p + at, c->out[k].n - at);
                 if (w < 0 && errno == EINTR)
                     continue;
                 if (w <= 0) {
-                    ss.err[j] = w < 0 ? errno : EIO;
+                    err = w < 0 ? errno : EIO;
                     break;
                 }
                 at += (size_t)w;
             }
+            if (close(fd) != 0 && !err)
+                err = errno;
             free(c->out[k].p);
             c->out[k].p = NULL;
+            if (err) {
+                outdir_error(o, "%s: write error: %s", file, strerror(err));
+                return -1;
+            }
         }
-    if (rc == 0) {
-        pthread_t th[6];
-        int nth = 0;
-        sigset_t all, old;
-        sigfillset(&all);
-        pthread_sigmask(SIG_BLOCK, &all, &old);
-        while (nth < 6 && nth < ss.n - 1 && pthread_create(&th[nth], NULL, sync_files, &ss) == 0)
-            nth++;
-        pthread_sigmask(SIG_SETMASK, &old, NULL);
-        sync_files(&ss);
-        for (int t = 0; t < nth; t++)
-            pthread_join(th[t], NULL);
-    }
-    for (int j = 0; j < ss.n; j++) {
-        if (close(ss.fd[j]) != 0 && !ss.err[j])
-            ss.err[j] = errno;
-        if (ss.err[j] && rc == 0) {
-            if (j < np)
-                snprintf(file, sizeof file, "%s", queue.pend_name[j]);
-            else
-                snprintf(file, sizeof file, "%s.%s", queue.cf[(j - np) / 3].name,
-                         canvas_ext[(j - np) % 3]);
-            outdir_error(o, "%s: write error: %s", file, strerror(ss.err[j]));
-            rc = -1;
-        }
-    }
-    return rc;
+    return 0;
 }
 
 /* Render what the worker has not yet (on this thread too), then write the
@@ -885,7 +828,7 @@ static int write_canvas(outdir *o)
 static int flush_canvas(outdir *o)
 {
     if (!queue.ncf)
-        return queue.npend ? write_canvas(o) : 0;
+        return 0;
     close_queue();
     render_canvas(NULL);
     if (queue.worker) {
@@ -904,7 +847,7 @@ static int fig_flush(void *vo)
 {
     outdir *o = vo;
     o->flush = NULL;
-    if (queue.o != o || (queue.n == 0 && queue.ncf == 0 && queue.npend == 0)) {
+    if (queue.o != o || (queue.n == 0 && queue.ncf == 0)) {
         queue_drop();
         return 0;
     }
@@ -1029,40 +972,12 @@ static void queue_for(outdir *o)
 FILE *fig_open(outdir *o, const char *name)
 {
     queue_for(o);
-    if (queue.npend == OUTDIR_MAX_FILES || strlen(name) >= sizeof queue.pend_name[0]) {
-        outdir_error(o, "%s: too many output files", name);
-        return NULL;
-    }
-    if (outdir_add(o, name))
-        return NULL;
-    int fd = openat(o->sfd, name, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
-    if (!f) {
-        outdir_error(o, "%s: cannot write: %s", name, strerror(errno));
-        if (fd >= 0)
-            close(fd);
-    }
-    return f;
+    return outdir_open(o, name);
 }
 
 int fig_close(outdir *o, FILE *f, const char *name)
 {
-    errno = 0;
-    int err = fflush(f) != 0 || ferror(f) ? (errno ? errno : EIO) : 0;
-    int keep = err ? -1 : dup(fileno(f)); /* synced at the commit */
-    if (!err && keep < 0)
-        err = errno;
-    if (fclose(f) != 0 && !err)
-        err = errno;
-    if (err) {
-        if (keep >= 0)
-            close(keep);
-        outdir_error(o, "%s: write error: %s", name, strerror(err));
-        return -1;
-    }
-    snprintf(queue.pend_name[queue.npend], sizeof queue.pend_name[0], "%s", name);
-    queue.pend_fd[queue.npend++] = keep;
-    return 0;
+    return outdir_close(o, f, name);
 }
 
 int fig_canvas(outdir *o, const char *name, const char *body, cv_fig *fig)

@@ -29,9 +29,9 @@ int fig_render_gif(outdir *o, const char *name, const char *body, int w, int h, 
  * message. */
 struct cv_fig;
 int fig_canvas(outdir *o, const char *name, const char *body, struct cv_fig *fig);
-/* As outdir_open/outdir_close for the data and scripts of canvas figures:
- * the file is synced at outdir_commit() together with the figures (several
- * at once), not one after another now. */
+/* outdir_open/outdir_close for the data and scripts of canvas figures (the
+ * figure queue taken over for o); every staged file is synced at once at
+ * outdir_commit(). */
 FILE *fig_open(outdir *o, const char *name);
 int fig_close(outdir *o, FILE *f, const char *name);
 /* 1 if an executable gnuplot is on PATH (no shell, nothing run). */

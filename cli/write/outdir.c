@@ -18,6 +18,29 @@
 #define JOURNAL ".somac-journal."
 #define NAME_SHOWN 200 /* bytes of NAME in a staging name (NAME_MAX is 255) */
 
+/* Durability: every file of the new tree is on disk before the rename that
+ * publishes it, and the parent directory is synced after the rename.  On
+ * Linux the staged files are not synced one by one as they are closed:
+ * the commit makes one syncfs(2) on the staging directory (sync_staged),
+ * which writes back every dirty file and directory of that file system and
+ * commits its journal once.  On this machine's ext4 (2026-12, 20 kB files)
+ * that is 0.55 ms for 1 file (fsync 0.63 ms), 1.2 ms for 13 (fsync one
+ * after another 5.1 ms) and 3.5 ms for 45 (17 ms), so it is used for any
+ * number of files.  Its cost: it also flushes other processes' dirty data
+ * on that file system; with 64 MB of someone else's dirty data the
+ * per-file fsyncs wait as long (23 ms against 27 ms: ext4's ordered mode
+ * writes that data with the journal commit anyway).  Write errors still
+ * show: fflush/ferror/fclose at each close, and syncfs returns the
+ * writeback errors of the file system since the staging directory was
+ * opened (errseq, Linux >= 5.8; older kernels report only some).
+ * Elsewhere sync_staged fsyncs each recorded file at the commit (and the
+ * entries carried over from the old DIR are synced as they are copied). */
+#if defined(__linux__)
+#define SYNC_AT_COMMIT 1 /* one syncfs covers the files, so no fsync per file */
+#else
+#define SYNC_AT_COMMIT 0
+#endif
+
 static outdir *volatile active;       /* what a signal must clean up */
 static volatile pid_t child[2];       /* running gnuplots */
 /* The commit blocks the signals in its own thread only; one delivered to
@@ -216,7 +239,7 @@ static int copy_file(int from, int to, const char *name, mode_t mode)
             p += w;
             k -= w;
         }
-    if (k == 0 && fsync(out) == 0)
+    if (k == 0 && (SYNC_AT_COMMIT || fsync(out) == 0)) /* else sync_staged */
         rc = 0;
 done:
     if (in >= 0)
@@ -252,7 +275,7 @@ static int carry_entry(int from, int to, const char *name, int depth)
         closedir(d);
     else if (fi >= 0)
         close(fi);
-    if (rc == 0 && (fchmod(fo, st.st_mode & 07777) != 0 || fsync(fo) != 0))
+    if (rc == 0 && (fchmod(fo, st.st_mode & 07777) != 0 || (!SYNC_AT_COMMIT && fsync(fo) != 0)))
         rc = -1;
     if (fo >= 0)
         close(fo);
@@ -573,6 +596,7 @@ FILE *outdir_open(outdir *o, const char *name)
 
 static int nwrite, nclosed;
 
+/* No fsync here: the commit syncs every staged file at once (sync_staged). */
 int outdir_close(outdir *o, FILE *f, const char *name)
 {
     char show_[512];
@@ -580,8 +604,6 @@ int outdir_close(outdir *o, FILE *f, const char *name)
     errno = 0;
     if (fflush(f) != 0 || ferror(f))
         err = errno ? errno : EIO;
-    else if (fsync(fileno(f)) != 0)
-        err = errno;
     else if (fault("SOMAC_TEST_FAIL_WRITE", &nwrite))
         err = ENOSPC;
     if (fclose(f) != 0 && !err)
@@ -627,6 +649,29 @@ void outdir_abort(outdir *o)
     unblock_signals(&old);
 }
 
+/* Every file and the entries of the staging directory on disk (see the
+ * comment at the top); 0, or -1 with errno set. */
+static int sync_staged(outdir *o)
+{
+#if SYNC_AT_COMMIT
+    return syncfs(o->sfd);
+#else
+    for (int i = 0; i < o->nfiles; i++) {
+        int fd = openat(o->sfd, o->files[i], O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+        if (fd < 0 && errno == ENOENT)
+            continue; /* recorded, not written (a tool's output that did not come) */
+        int bad = fd < 0 || fsync(fd) != 0, e = errno;
+        if (fd >= 0)
+            close(fd);
+        if (bad) {
+            errno = e;
+            return -1;
+        }
+    }
+    return fsync(o->sfd);
+#endif
+}
+
 /* The swap; signals are blocked.  Returns 0 when DIR is the new tree. */
 static int swap(outdir *o)
 {
@@ -648,7 +693,7 @@ static int swap(outdir *o)
     if (exists && geteuid() == 0 && fchown(o->sfd, st.st_uid, st.st_gid) != 0) {
         /* keep going: the new DIR is root's */
     }
-    if (fchmod(o->sfd, exists ? st.st_mode & 07777 : 0777 & ~mask) != 0 || fsync(o->sfd) != 0) {
+    if (fchmod(o->sfd, exists ? st.st_mode & 07777 : 0777 & ~mask) != 0 || sync_staged(o) != 0) {
         outdir_error(o, "%s: cannot sync the staging directory: %s", DIRNAME(o),
                      strerror(errno));
         return -1;
@@ -714,7 +759,7 @@ static int commit_in_place(outdir *o)
     snprintf(jt, sizeof jt, "%s.tmp", jn);
     int fd = openat(o->pfd, jt, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
     FILE *j = fd >= 0 ? fdopen(fd, "w") : NULL;
-    int bad = !j || fsync(o->sfd) != 0;
+    int bad = !j || sync_staged(o) != 0;
     for (int i = 0; j && i < o->nfiles; i++)
         fprintf(j, "%s\n", o->files[i]);
     bad |= j && (fflush(j) != 0 || ferror(j) || fsync(fd) != 0);

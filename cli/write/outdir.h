@@ -1,15 +1,17 @@
 /* outdir.h -- an output directory replaced all at once.
  *
- * Files are written (and fsync'ed) into a hidden staging directory beside
- * DIR, .NAME.somac-staging.PID.XXXXXX.  The commit hard-links (or copies)
- * every entry of the old DIR that this run does not write into the staging
- * directory, then swaps the two directories with renameat2(RENAME_EXCHANGE)
- * (rename() when DIR does not exist yet) and removes the old tree, so DIR is
- * at every moment either all old or all new.  Where the filesystem refuses
- * the exchange, DIR is renamed aside to .NAME.somac-old.PID.XXXXXX and the
- * staging directory renamed in; a run killed between the two renames leaves
- * the aside name, and the next run on the same DIR renames it back.  Every
- * run first removes the staging directories of runs whose PID is gone.
+ * Files are written into a hidden staging directory beside DIR,
+ * .NAME.somac-staging.PID.XXXXXX.  The commit hard-links (or copies) every
+ * entry of the old DIR that this run does not write into the staging
+ * directory, syncs the staged tree (one syncfs(2) on Linux, see outdir.c),
+ * then swaps the two directories with renameat2(RENAME_EXCHANGE) (rename()
+ * when DIR does not exist yet), syncs the parent and removes the old tree,
+ * so DIR is at every moment either all old or all new.  Where the
+ * filesystem refuses the exchange, DIR is renamed aside to
+ * .NAME.somac-old.PID.XXXXXX and the staging directory renamed in; a run
+ * killed between the two renames leaves the aside name, and the next run on
+ * the same DIR renames it back.  Every run first removes the staging
+ * directories of runs whose PID is gone.
  * SIGINT, SIGTERM and SIGHUP remove the staging directory (and kill a running
  * gnuplot) before the process dies of the signal.
  *
@@ -60,7 +62,8 @@ typedef struct {
 int outdir_begin(outdir *o, const char *dir);
 /* Open NAME for writing in the staging directory (NULL and a message on error). */
 FILE *outdir_open(outdir *o, const char *name);
-/* Flush, fsync and close f; records a write error. */
+/* Flush and close f; records a write error (the data reach the disk at
+ * outdir_commit(), before the swap). */
 int outdir_close(outdir *o, FILE *f, const char *name);
 /* Record NAME as an output before a tool writes it into the staging directory
  * (o->sfd), so that it is removed on failure or a signal. */

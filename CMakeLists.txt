@@ -251,6 +251,10 @@ find_package(Threads REQUIRED)
 foreach(t somac somac_mpi)
   if(TARGET ${t})
     target_sources(${t} PRIVATE cli/write/canvas.c)
-    target_link_libraries(${t} PRIVATE PkgConfig::CAIRO PkgConfig::LIBDEFLATE Threads::Threads)
+    # cairo's headers only: canvas.c loads libcairo.so.2 with dlopen when a
+    # figure is drawn, so other commands start without its ~20 libraries
+    target_include_directories(${t} PRIVATE ${CAIRO_INCLUDE_DIRS})
+    target_compile_options(${t} PRIVATE ${CAIRO_CFLAGS_OTHER})
+    target_link_libraries(${t} PRIVATE PkgConfig::LIBDEFLATE Threads::Threads ${CMAKE_DL_LIBS})
   endif()
 endforeach()

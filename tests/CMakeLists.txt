@@ -177,3 +177,7 @@ target_include_directories(test_json_dump PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAK
 target_link_libraries(test_json_dump PRIVATE somac_static PkgConfig::CHECK PkgConfig::JANSSON)
 add_test(NAME test_json_dump COMMAND test_json_dump)
 set_tests_properties(test_json_dump PROPERTIES ENVIRONMENT "CK_FORK=no")
+# cairo loaded at run time: not by commands without figures; a one-line error
+# when it cannot be loaded (issue 15)
+add_test(NAME test_cairo_load
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cairo_load.sh $<TARGET_FILE:somac>)

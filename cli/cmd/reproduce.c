@@ -635,6 +635,7 @@ int cmd_reproduce(int argc, char **argv)
         return EXIT_IO;
     }
     somac_reproduction *r;
+    if (!nofig) fig_prefetch(); /* cairo loads while the computation runs */
     double t0 = now();
     int st = somac_reproduce(s, nthreads, cli_progress, "reproduce", &r);
     double ms = (now() - t0) * 1e3;

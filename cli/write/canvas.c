@@ -1,10 +1,135 @@
 /* canvas.c -- see canvas.h. */
+#include <dlfcn.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+
 #include "canvas.h"
+
+/* ---- cairo, loaded at run time ----
+ * somac is not linked with cairo (and its X11, xcb, fontconfig, freetype,
+ * pixman, png ... about 20 libraries, 3 ms of every process start): the
+ * functions used here and in figure.c are defined below with cairo's own
+ * prototypes (<cairo.h> checks them), each a jump through a pointer that
+ * cv_load() takes from libcairo.so.2 with dlsym, once. */
+#define CAIRO_SONAME "libcairo.so.2"
+
+/* F(return type, name, parameters, arguments); V(name, ...) for void. */
+#define CAIRO_FUNCS(F, V) \
+    F(cairo_t *, cairo_create, (cairo_surface_t *a), (a)) \
+    V(cairo_destroy, (cairo_t *a), (a)) \
+    F(cairo_status_t, cairo_status, (cairo_t *a), (a)) \
+    V(cairo_save, (cairo_t *a), (a)) \
+    V(cairo_restore, (cairo_t *a), (a)) \
+    V(cairo_translate, (cairo_t *a, double x, double y), (a, x, y)) \
+    V(cairo_scale, (cairo_t *a, double x, double y), (a, x, y)) \
+    V(cairo_rotate, (cairo_t *a, double t), (a, t)) \
+    V(cairo_move_to, (cairo_t *a, double x, double y), (a, x, y)) \
+    V(cairo_line_to, (cairo_t *a, double x, double y), (a, x, y)) \
+    V(cairo_arc, (cairo_t *a, double x, double y, double r, double t0, double t1), \
+      (a, x, y, r, t0, t1)) \
+    V(cairo_rectangle, (cairo_t *a, double x, double y, double w, double h), (a, x, y, w, h)) \
+    V(cairo_close_path, (cairo_t *a), (a)) \
+    V(cairo_new_path, (cairo_t *a), (a)) \
+    V(cairo_new_sub_path, (cairo_t *a), (a)) \
+    V(cairo_clip, (cairo_t *a), (a)) \
+    V(cairo_clip_preserve, (cairo_t *a), (a)) \
+    V(cairo_fill, (cairo_t *a), (a)) \
+    V(cairo_fill_preserve, (cairo_t *a), (a)) \
+    V(cairo_stroke, (cairo_t *a), (a)) \
+    V(cairo_paint, (cairo_t *a), (a)) \
+    V(cairo_set_source, (cairo_t *a, cairo_pattern_t *p), (a, p)) \
+    V(cairo_set_source_rgb, (cairo_t *a, double r, double g, double b), (a, r, g, b)) \
+    V(cairo_set_source_rgba, (cairo_t *a, double r, double g, double b, double o), \
+      (a, r, g, b, o)) \
+    V(cairo_set_source_surface, (cairo_t *a, cairo_surface_t *s, double x, double y), \
+      (a, s, x, y)) \
+    V(cairo_set_antialias, (cairo_t *a, cairo_antialias_t m), (a, m)) \
+    V(cairo_set_dash, (cairo_t *a, const double *d, int n, double o), (a, d, n, o)) \
+    V(cairo_set_line_cap, (cairo_t *a, cairo_line_cap_t m), (a, m)) \
+    V(cairo_set_line_join, (cairo_t *a, cairo_line_join_t m), (a, m)) \
+    V(cairo_set_line_width, (cairo_t *a, double w), (a, w)) \
+    V(cairo_select_font_face, \
+      (cairo_t *a, const char *f, cairo_font_slant_t s, cairo_font_weight_t w), (a, f, s, w)) \
+    V(cairo_set_font_size, (cairo_t *a, double z), (a, z)) \
+    V(cairo_show_text, (cairo_t *a, const char *t), (a, t)) \
+    V(cairo_text_extents, (cairo_t *a, const char *t, cairo_text_extents_t *e), (a, t, e)) \
+    F(cairo_pattern_t *, cairo_pattern_create_linear, \
+      (double x0, double y0, double x1, double y1), (x0, y0, x1, y1)) \
+    V(cairo_pattern_add_color_stop_rgb, \
+      (cairo_pattern_t *p, double o, double r, double g, double b), (p, o, r, g, b)) \
+    V(cairo_pattern_destroy, (cairo_pattern_t *p), (p)) \
+    F(cairo_surface_t *, cairo_recording_surface_create, \
+      (cairo_content_t c, const cairo_rectangle_t *e), (c, e)) \
+    F(cairo_surface_t *, cairo_image_surface_create_for_data, \
+      (unsigned char *d, cairo_format_t f, int w, int h, int s), (d, f, w, h, s)) \
+    F(int, cairo_format_stride_for_width, (cairo_format_t f, int w), (f, w)) \
+    F(cairo_surface_t *, cairo_svg_surface_create_for_stream, \
+      (cairo_write_func_t f, void *c, double w, double h), (f, c, w, h)) \
+    F(cairo_surface_t *, cairo_pdf_surface_create_for_stream, \
+      (cairo_write_func_t f, void *c, double w, double h), (f, c, w, h)) \
+    V(cairo_surface_flush, (cairo_surface_t *s), (s)) \
+    V(cairo_surface_finish, (cairo_surface_t *s), (s)) \
+    V(cairo_surface_destroy, (cairo_surface_t *s), (s)) \
+    F(cairo_status_t, cairo_surface_status, (cairo_surface_t *s), (s))
+
+#define PTR_F(r, name, params, args) r(*name) params;
+#define PTR_V(name, params, args) void(*name) params;
+static struct {
+    CAIRO_FUNCS(PTR_F, PTR_V)
+} cairo_fn;
+
+#define DEF_F(r, name, params, args) \
+    r name params { return cairo_fn.name args; }
+#define DEF_V(name, params, args) \
+    void name params { cairo_fn.name args; }
+CAIRO_FUNCS(DEF_F, DEF_V)
+
+static pthread_once_t cairo_once = PTHREAD_ONCE_INIT;
+static char cairo_why[400]; /* empty when cairo is loaded */
+
+static void load_cairo(void)
+{
+    /* test hook: another soname (no path) in place of libcairo.so.2 */
+    const char *so = getenv("SOMAC_TEST_CAIRO");
+    if (!so || !*so || strchr(so, '/'))
+        so = CAIRO_SONAME;
+    void *h = dlopen(so, RTLD_NOW | RTLD_LOCAL);
+    const char *missing = NULL;
+#define LOAD_F(r, name, params, args) \
+    if (h && !missing && !(cairo_fn.name = (r(*) params)dlsym(h, #name))) \
+        missing = #name;
+#define LOAD_V(name, params, args) \
+    if (h && !missing && !(cairo_fn.name = (void(*) params)dlsym(h, #name))) \
+        missing = #name;
+    CAIRO_FUNCS(LOAD_F, LOAD_V)
+    if (!h || missing) {
+        const char *e = dlerror();
+        snprintf(cairo_why, sizeof cairo_why, "cannot load %s for the figures: %s", so,
+                 e ? e : missing ? missing : "unknown error");
+        for (char *c = cairo_why; *c; c++) /* one line */
+            *c = *c == '\n' || *c == '\r' ? ' ' : *c;
+        if (h)
+            dlclose(h);
+        memset(&cairo_fn, 0, sizeof cairo_fn);
+    }
+}
+
+int cv_load(void)
+{
+    pthread_once(&cairo_once, load_cairo);
+    return cairo_why[0] ? -1 : 0;
+}
+
+const char *cv_load_error(void)
+{
+    return cv_load() ? cairo_why : NULL;
+}
 
 #if defined(__SANITIZE_ADDRESS__)
 /* LeakSanitizer: cairo and fontconfig keep their font caches and
@@ -69,6 +194,8 @@ static void colour(cairo_t *cr, cv_rgb c)
 
 cv_fig *cv_new(int w, int h, double font)
 {
+    if (cv_load())
+        return NULL;
     cv_fig *f = calloc(1, sizeof *f);
     if (!f)
         return NULL;

@@ -45,7 +45,17 @@ typedef struct cv_ax {
     int nocc, capocc;
 } cv_ax;
 
-/* A figure w x h px; base font size in px.  NULL when out of memory. */
+/* Load cairo (libcairo.so.2, with dlopen: somac is not linked with it) if
+ * not yet done; every thread may call it, the first does the work and the
+ * others wait for it.  0, or -1 and cv_load_error() says why (one line).
+ * Test hook: SOMAC_TEST_CAIRO=SONAME loads SONAME (a name, no path)
+ * instead. */
+int cv_load(void);
+/* NULL when cairo is loaded, else the one-line reason it is not. */
+const char *cv_load_error(void);
+
+/* A figure w x h px; base font size in px.  NULL when out of memory or
+ * cairo cannot be loaded (cv_load_error()). */
 cv_fig *cv_new(int w, int h, double font);
 void cv_free(cv_fig *f);
 

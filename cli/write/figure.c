@@ -980,11 +980,37 @@ int fig_close(outdir *o, FILE *f, const char *name)
     return outdir_close(o, f, name);
 }
 
+static void *prefetch(void *unused)
+{
+    (void)unused;
+    cv_load();
+    return NULL;
+}
+
+void fig_prefetch(void)
+{
+    /* the signals stay with the main thread (outdir's handler) */
+    sigset_t all, old;
+    pthread_attr_t at;
+    pthread_t th;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, &old);
+    if (pthread_attr_init(&at) == 0) {
+        pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED);
+        if (pthread_create(&th, &at, prefetch, NULL) != 0) {
+            /* cairo is loaded by the first figure instead */
+        }
+        pthread_attr_destroy(&at);
+    }
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+}
+
 int fig_canvas(outdir *o, const char *name, const char *body, cv_fig *fig)
 {
     char file[256];
     if (!fig) {
-        outdir_error(o, "%s: out of memory for the figure", name);
+        const char *why = cv_load_error();
+        outdir_error(o, "%s: %s", name, why ? why : "out of memory for the figure");
         return -1;
     }
     int w = cv_width(fig), h = cv_height(fig);

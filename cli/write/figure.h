@@ -34,6 +34,11 @@ int fig_canvas(outdir *o, const char *name, const char *body, struct cv_fig *fig
  * outdir_commit(). */
 FILE *fig_open(outdir *o, const char *name);
 int fig_close(outdir *o, FILE *f, const char *name);
+/* Load cairo (canvas.h, cv_load) on a background thread now, so that it is
+ * ready when the first canvas figure is drawn (a command that will draw
+ * figures calls this before its computation); a failure is reported by
+ * that figure. */
+void fig_prefetch(void);
 /* 1 if an executable gnuplot is on PATH (no shell, nothing run). */
 int fig_available(void);
 

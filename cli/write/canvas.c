@@ -43,6 +43,7 @@
     V(cairo_fill_preserve, (cairo_t *a), (a)) \
     V(cairo_stroke, (cairo_t *a), (a)) \
     V(cairo_paint, (cairo_t *a), (a)) \
+    V(cairo_set_operator, (cairo_t *a, cairo_operator_t op), (a, op)) \
     V(cairo_set_source, (cairo_t *a, cairo_pattern_t *p), (a, p)) \
     V(cairo_set_source_rgb, (cairo_t *a, double r, double g, double b), (a, r, g, b)) \
     V(cairo_set_source_rgba, (cairo_t *a, double r, double g, double b, double o), \
@@ -124,6 +125,23 @@ int cv_load(void)
 {
     pthread_once(&cairo_once, load_cairo);
     return cairo_why[0] ? -1 : 0;
+}
+
+/* the font cv_new() selects, at one of the sizes used */
+void cv_warm_fonts(void)
+{
+    if (cv_load())
+        return;
+    cairo_rectangle_t ext = {0, 0, 1, 1};
+    cairo_surface_t *rec = cairo_recording_surface_create(CAIRO_CONTENT_COLOR_ALPHA, &ext);
+    cairo_t *cr = cairo_create(rec);
+    cairo_text_extents_t te;
+    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 14);
+    cairo_text_extents(cr, "0", &te);
+    cairo_destroy(cr);
+    cairo_surface_finish(rec);
+    cairo_surface_destroy(rec);
 }
 
 const char *cv_load_error(void)

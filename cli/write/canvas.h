@@ -51,6 +51,10 @@ typedef struct cv_ax {
  * Test hook: SOMAC_TEST_CAIRO=SONAME loads SONAME (a name, no path)
  * instead. */
 int cv_load(void);
+/* Load cairo and measure one text: fontconfig's set-up and the font's
+ * loading (several ms in a process's first text) are done by the caller
+ * (fig_prefetch's thread) instead of the first figure. */
+void cv_warm_fonts(void);
 /* NULL when cairo is loaded, else the one-line reason it is not. */
 const char *cv_load_error(void);
 

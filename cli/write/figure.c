@@ -592,6 +592,22 @@ static size_t same_run(const unsigned char *p, const unsigned char *q, size_t ma
     return L;
 }
 
+/* How many bytes (at most max) at p equal v, 8 at a time. */
+static size_t byte_run(const unsigned char *p, unsigned char v, size_t max)
+{
+    uint64_t vv = 0x0101010101010101u * v;
+    size_t L = 0;
+    for (; L + 8 <= max; L += 8) {
+        uint64_t a;
+        memcpy(&a, p + L, 8);
+        if (a != vv)
+            break;
+    }
+    while (L < max && p[L] == v)
+        L++;
+    return L;
+}
+
 /* Deflate raw[0..n) (rows of row bytes) into out, zlib-wrapped; returns the
  * length. */
 static size_t rle_deflate(const unsigned char *raw, size_t n, size_t row, unsigned char *out)
@@ -628,8 +644,7 @@ static size_t rle_deflate(const unsigned char *raw, size_t n, size_t row, unsign
     for (size_t i = 0; i < n;) {
         size_t max = n - i < 258 ? n - i : 258, L1 = 0, L2 = 0;
         if (i > 0)
-            while (L1 < max && raw[i + L1] == raw[i - 1])
-                L1++;
+            L1 = byte_run(raw + i, raw[i - 1], max);
         if (up && L1 < max && i >= row)
             L2 = same_run(raw + i, raw + i - row, max);
         if (L1 >= 3 && L1 >= L2) {
@@ -663,8 +678,8 @@ static size_t rle_deflate(const unsigned char *raw, size_t n, size_t row, unsign
 /* Per-thread scratch, grown as needed and kept for the next figure: fresh
  * large blocks would each be mapped and zero-filled by the kernel. */
 typedef struct scratch {
-    unsigned char *p[3]; /* pixels, filtered rows, deflated */
-    size_t n[3];
+    unsigned char *p[4]; /* pixels, filtered rows, deflated, one row's differences */
+    size_t n[4];
 } scratch;
 
 static unsigned char *grow_scratch(scratch *s, int k, size_t n)
@@ -675,6 +690,26 @@ static unsigned char *grow_scratch(scratch *s, int k, size_t n)
         s->n[k] = s->p[k] ? n : 0;
     }
     return s->p[k];
+}
+
+/* One row of cairo's RGB24 (a native-endian 0x00RRGGBB word per pixel) as
+ * PNG RGB bytes with the Sub filter: each byte minus the same byte of the
+ * pixel before, mod 256.  The differences are taken on whole words, byte
+ * by byte (h sets each byte's top bit so that no borrow crosses into the
+ * next; the compiler vectorises it), into d, then written out. */
+static void sub_filter(const unsigned char *row, int w, unsigned char *r, uint32_t *d)
+{
+    const uint32_t *px = (const uint32_t *)(const void *)row, h = 0x80808080u;
+    r[0] = 1; /* Sub */
+    if (w > 0)
+        d[0] = px[0];
+    for (int x = 1; x < w; x++)
+        d[x] = ((px[x] | h) - (px[x - 1] & ~h)) ^ ((px[x] ^ ~px[x - 1]) & h);
+    for (int x = 0; x < w; x++) {
+        r[1 + 3 * x] = (unsigned char)(d[x] >> 16);
+        r[2 + 3 * x] = (unsigned char)(d[x] >> 8);
+        r[3 + 3 * x] = (unsigned char)d[x];
+    }
 }
 
 static int render_png(cv_fig *fig, buf *out, scratch *sc)
@@ -688,8 +723,11 @@ static int render_png(cv_fig *fig, buf *out, scratch *sc)
         return -1;
     cairo_surface_t *img = cairo_image_surface_create_for_data(data, CAIRO_FORMAT_RGB24, w, h, stride);
     cairo_t *cr = cairo_create(img);
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
+    /* the recording is opaque (cv_new paints it white), so SOURCE gives the
+     * pixels OVER would (the same bytes); cairo then replays it onto img
+     * directly, where for OVER it replays it into a cleared image of the
+     * same size first and composites that (a quarter more time here) */
+    cairo_set_operator(cr, CAIRO_OPERATOR_SOURCE);
     cairo_set_source_surface(cr, cv_surface(fig), 0, 0);
     cairo_paint(cr);
     int bad = cairo_status(cr) != CAIRO_STATUS_SUCCESS;
@@ -698,22 +736,11 @@ static int render_png(cv_fig *fig, buf *out, scratch *sc)
     cairo_surface_destroy(img);
     size_t zn = 0;
     if (!bad) {
-        for (int y = 0; y < h; y++) {
-            /* cairo's RGB24: a native-endian 0x00RRGGBB word per pixel */
-            const uint32_t *px = (const uint32_t *)(const void *)(data + (size_t)y * stride);
-            unsigned char *r = raw + (size_t)y * row;
-            unsigned pr = 0, pg = 0, pb = 0;
-            r[0] = 1; /* Sub */
-            for (int x = 0; x < w; x++) {
-                unsigned R = px[x] >> 16 & 0xff, G = px[x] >> 8 & 0xff, B = px[x] & 0xff;
-                r[1 + 3 * x] = (unsigned char)(R - pr);
-                r[2 + 3 * x] = (unsigned char)(G - pg);
-                r[3 + 3 * x] = (unsigned char)(B - pb);
-                pr = R;
-                pg = G;
-                pb = B;
-            }
-        }
+        uint32_t *d = (uint32_t *)(void *)grow_scratch(sc, 3, sizeof *d * (size_t)w);
+        if (!d)
+            return -1;
+        for (int y = 0; y < h; y++)
+            sub_filter(data + (size_t)y * stride, w, raw + (size_t)y * row, d);
         unsigned char *z = grow_scratch(sc, 2, rle_bound(raw_n));
         zn = z ? rle_deflate(raw, raw_n, row, z) : 0;
     }
@@ -751,7 +778,7 @@ static int render_vector(cv_fig *fig, buf *out, int pdf)
 static void *render_canvas(void *unused)
 {
     (void)unused;
-    scratch sc = {{NULL, NULL, NULL}, {0, 0, 0}};
+    scratch sc = {{NULL, NULL, NULL, NULL}, {0, 0, 0, 0}};
     for (;;) {
         pthread_mutex_lock(&qlock);
         while (queue.next >= queue.ncf && !queue.closed)
@@ -764,7 +791,7 @@ static void *render_canvas(void *unused)
         c->err = render_png(c->fig, &c->out[0], &sc) || render_vector(c->fig, &c->out[1], 0)
                  || render_vector(c->fig, &c->out[2], 1);
     }
-    for (int k = 0; k < 3; k++)
+    for (int k = 0; k < 4; k++)
         free(sc.p[k]);
     return NULL;
 }
@@ -980,28 +1007,39 @@ int fig_close(outdir *o, FILE *f, const char *name)
     return outdir_close(o, f, name);
 }
 
+static pthread_t prefetch_th;
+
 static void *prefetch(void *unused)
 {
     (void)unused;
     cv_load();
+    cv_warm_fonts();
     return NULL;
+}
+
+/* At exit, before the libraries' destructors run: a command that fails
+ * early waits for the thread (at most its few ms) rather than tearing
+ * cairo and fontconfig down under it. */
+static void join_prefetch(void)
+{
+    pthread_join(prefetch_th, NULL);
 }
 
 void fig_prefetch(void)
 {
+    static int started;
+    if (started)
+        return;
     /* the signals stay with the main thread (outdir's handler) */
     sigset_t all, old;
-    pthread_attr_t at;
-    pthread_t th;
     sigfillset(&all);
     pthread_sigmask(SIG_BLOCK, &all, &old);
-    if (pthread_attr_init(&at) == 0) {
-        pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED);
-        if (pthread_create(&th, &at, prefetch, NULL) != 0) {
-            /* cairo is loaded by the first figure instead */
+    if (pthread_create(&prefetch_th, NULL, prefetch, NULL) == 0) {
+        started = 1;
+        if (atexit(join_prefetch) != 0) { /* cannot wait at exit: wait now */
+            pthread_join(prefetch_th, NULL);
         }
-        pthread_attr_destroy(&at);
-    }
+    } /* else cairo is loaded by the first figure */
     pthread_sigmask(SIG_SETMASK, &old, NULL);
 }
 

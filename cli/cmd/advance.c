@@ -2,6 +2,7 @@
 #include "cli.h"
 #include <string.h>
 
+#include "write/figure.h"
 #include "write/plots.h"
 
 static const char help[] =
@@ -186,6 +187,7 @@ int cmd_advance(int argc, char **argv)
                  "the tip springs must bend past alpha_d = %.4g deg",
                  gamma * RAD2DEG, somac_design_gamma_max(&c.design) * RAD2DEG,
                  c.design.design_angle * RAD2DEG);
+    if (out_s) fig_prefetch(); /* cairo loads while the advance is solved */
     somac *s = somac_create(&c.design);
     if (!s) {
         cli_error("out of memory");

@@ -2,6 +2,7 @@
 #include <stdlib.h>
 
 #include "cli.h"
+#include "write/figure.h"
 #include "write/plots.h"
 
 static const char help[] =
@@ -50,6 +51,7 @@ int cmd_shape(int argc, char **argv)
                                          "degrees (e.g. 120deg)?" : "");
         return EXIT_USAGE;
     }
+    if (out_s) fig_prefetch(); /* cairo loads while the shape is solved */
     somac *s = somac_create(&c.design);
     if (!s) {
         cli_error("out of memory");

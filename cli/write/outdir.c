@@ -596,6 +596,20 @@ FILE *outdir_open(outdir *o, const char *name)
 
 static int nwrite, nclosed;
 
+/* Start writing a complete file's data to disk now (a hint, its errors come
+ * from sync_staged): for the files written well before the commit (tables,
+ * data) the commit's syncfs then waits less, 1-2 ms of reproduce
+ * --no-figures here.  Not for the figures written just before the commit:
+ * there it cost more than it saved. */
+static void start_writeback(int fd)
+{
+#if SYNC_AT_COMMIT
+    sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
+#else
+    (void)fd;
+#endif
+}
+
 /* No fsync here: the commit syncs every staged file at once (sync_staged). */
 int outdir_close(outdir *o, FILE *f, const char *name)
 {
@@ -606,6 +620,8 @@ int outdir_close(outdir *o, FILE *f, const char *name)
         err = errno ? errno : EIO;
     else if (fault("SOMAC_TEST_FAIL_WRITE", &nwrite))
         err = ENOSPC;
+    else
+        start_writeback(fileno(f));
     if (fclose(f) != 0 && !err)
         err = errno;
     if (err) {

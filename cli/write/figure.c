@@ -302,7 +302,7 @@ static int pdf_complete(int fd, off_t size)
 }
 
 /* file, written by gnuplot (or by somac: canvas figures), is complete (png:
- * 1 PNG, 0 SVG, 2 GIF, 3 PDF); fsync it. */
+ * 1 PNG, 0 SVG, 2 GIF, 3 PDF); the commit syncs it (outdir.c). */
 static int check_file(outdir *o, const char *file, int png, int by_somac)
 {
     int fd = openat(o->sfd, file, O_RDONLY | O_CLOEXEC);
@@ -312,13 +312,9 @@ static int check_file(outdir *o, const char *file, int png, int by_somac)
                  : png == 2 ? gif_complete(fd, st.st_size)
                  : png == 1 ? png_complete(fd, st.st_size)
                             : svg_complete(fd, st.st_size));
-    if (!ok) {
+    if (!ok)
         outdir_error(o, "%s wrote %s incomplete or not at all (disk full?)",
                      by_somac ? "somac" : "gnuplot", file);
-    } else if (!by_somac && fsync(fd) != 0) { /* somac's own are synced (write_canvas) */
-        outdir_error(o, "%s: cannot sync: %s", file, strerror(errno));
-        ok = 0;
-    }
     if (fd >= 0)
         close(fd);
     return ok ? 0 : -1;
@@ -407,10 +403,6 @@ static struct {
     int closed;  /* no more figures: the worker renders what is left and ends */
     int worker;  /* the worker thread runs */
     pthread_t th;
-    /* files written by fig_open/fig_close, to be synced at the commit */
-    int pend_fd[OUTDIR_MAX_FILES];
-    char pend_name[OUTDIR_MAX_FILES][208];
-    int npend;
 } queue;
 
 /* The worker starts with the first canvas figure and renders each as soon
@@ -446,8 +438,6 @@ static void queue_drop(void)
         close_queue();
         pthread_join(queue.th, NULL);
     }
-    for (int i = 0; i < queue.npend; i++)
-        close(queue.pend_fd[i]);
     free(queue.g[0].cmds);
     free(queue.g[1].cmds);
     for (int i = 0; i < queue.ncf; i++) {
@@ -602,6 +592,22 @@ static size_t same_run(const unsigned char *p, const unsigned char *q, size_t ma
     return L;
 }
 
+/* How many bytes (at most max) at p equal v, 8 at a time. */
+static size_t byte_run(const unsigned char *p, unsigned char v, size_t max)
+{
+    uint64_t vv = 0x0101010101010101u * v;
+    size_t L = 0;
+    for (; L + 8 <= max; L += 8) {
+        uint64_t a;
+        memcpy(&a, p + L, 8);
+        if (a != vv)
+            break;
+    }
+    while (L < max && p[L] == v)
+        L++;
+    return L;
+}
+
 /* Deflate raw[0..n) (rows of row bytes) into out, zlib-wrapped; returns the
  * length. */
 static size_t rle_deflate(const unsigned char *raw, size_t n, size_t row, unsigned char *out)
@@ -638,8 +644,7 @@ static size_t rle_deflate(const unsigned char *raw, size_t n, size_t row, unsign
     for (size_t i = 0; i < n;) {
         size_t max = n - i < 258 ? n - i : 258, L1 = 0, L2 = 0;
         if (i > 0)
-            while (L1 < max && raw[i + L1] == raw[i - 1])
-                L1++;
+            L1 = byte_run(raw + i, raw[i - 1], max);
         if (up && L1 < max && i >= row)
             L2 = same_run(raw + i, raw + i - row, max);
         if (L1 >= 3 && L1 >= L2) {
@@ -673,8 +678,8 @@ static size_t rle_deflate(const unsigned char *raw, size_t n, size_t row, unsign
 /* Per-thread scratch, grown as needed and kept for the next figure: fresh
  * large blocks would each be mapped and zero-filled by the kernel. */
 typedef struct scratch {
-    unsigned char *p[3]; /* pixels, filtered rows, deflated */
-    size_t n[3];
+    unsigned char *p[4]; /* pixels, filtered rows, deflated, one row's differences */
+    size_t n[4];
 } scratch;
 
 static unsigned char *grow_scratch(scratch *s, int k, size_t n)
@@ -685,6 +690,26 @@ static unsigned char *grow_scratch(scratch *s, int k, size_t n)
         s->n[k] = s->p[k] ? n : 0;
     }
     return s->p[k];
+}
+
+/* One row of cairo's RGB24 (a native-endian 0x00RRGGBB word per pixel) as
+ * PNG RGB bytes with the Sub filter: each byte minus the same byte of the
+ * pixel before, mod 256.  The differences are taken on whole words, byte
+ * by byte (h sets each byte's top bit so that no borrow crosses into the
+ * next; the compiler vectorises it), into d, then written out. */
+static void sub_filter(const unsigned char *row, int w, unsigned char *r, uint32_t *d)
+{
+    const uint32_t *px = (const uint32_t *)(const void *)row, h = 0x80808080u;
+    r[0] = 1; /* Sub */
+    if (w > 0)
+        d[0] = px[0];
+    for (int x = 1; x < w; x++)
+        d[x] = ((px[x] | h) - (px[x - 1] & ~h)) ^ ((px[x] ^ ~px[x - 1]) & h);
+    for (int x = 0; x < w; x++) {
+        r[1 + 3 * x] = (unsigned char)(d[x] >> 16);
+        r[2 + 3 * x] = (unsigned char)(d[x] >> 8);
+        r[3 + 3 * x] = (unsigned char)d[x];
+    }
 }
 
 static int render_png(cv_fig *fig, buf *out, scratch *sc)
@@ -698,8 +723,11 @@ static int render_png(cv_fig *fig, buf *out, scratch *sc)
         return -1;
     cairo_surface_t *img = cairo_image_surface_create_for_data(data, CAIRO_FORMAT_RGB24, w, h, stride);
     cairo_t *cr = cairo_create(img);
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
+    /* the recording is opaque (cv_new paints it white), so SOURCE gives the
+     * pixels OVER would (the same bytes); cairo then replays it onto img
+     * directly, where for OVER it replays it into a cleared image of the
+     * same size first and composites that (a quarter more time here) */
+    cairo_set_operator(cr, CAIRO_OPERATOR_SOURCE);
     cairo_set_source_surface(cr, cv_surface(fig), 0, 0);
     cairo_paint(cr);
     int bad = cairo_status(cr) != CAIRO_STATUS_SUCCESS;
@@ -708,22 +736,11 @@ static int render_png(cv_fig *fig, buf *out, scratch *sc)
     cairo_surface_destroy(img);
     size_t zn = 0;
     if (!bad) {
-        for (int y = 0; y < h; y++) {
-            /* cairo's RGB24: a native-endian 0x00RRGGBB word per pixel */
-            const uint32_t *px = (const uint32_t *)(const void *)(data + (size_t)y * stride);
-            unsigned char *r = raw + (size_t)y * row;
-            unsigned pr = 0, pg = 0, pb = 0;
-            r[0] = 1; /* Sub */
-            for (int x = 0; x < w; x++) {
-                unsigned R = px[x] >> 16 & 0xff, G = px[x] >> 8 & 0xff, B = px[x] & 0xff;
-                r[1 + 3 * x] = (unsigned char)(R - pr);
-                r[2 + 3 * x] = (unsigned char)(G - pg);
-                r[3 + 3 * x] = (unsigned char)(B - pb);
-                pr = R;
-                pg = G;
-                pb = B;
-            }
-        }
+        uint32_t *d = (uint32_t *)(void *)grow_scratch(sc, 3, sizeof *d * (size_t)w);
+        if (!d)
+            return -1;
+        for (int y = 0; y < h; y++)
+            sub_filter(data + (size_t)y * stride, w, raw + (size_t)y * row, d);
         unsigned char *z = grow_scratch(sc, 2, rle_bound(raw_n));
         zn = z ? rle_deflate(raw, raw_n, row, z) : 0;
     }
@@ -761,7 +778,7 @@ static int render_vector(cv_fig *fig, buf *out, int pdf)
 static void *render_canvas(void *unused)
 {
     (void)unused;
-    scratch sc = {{NULL, NULL, NULL}, {0, 0, 0}};
+    scratch sc = {{NULL, NULL, NULL, NULL}, {0, 0, 0, 0}};
     for (;;) {
         pthread_mutex_lock(&qlock);
         while (queue.next >= queue.ncf && !queue.closed)
@@ -774,7 +791,7 @@ static void *render_canvas(void *unused)
         c->err = render_png(c->fig, &c->out[0], &sc) || render_vector(c->fig, &c->out[1], 0)
                  || render_vector(c->fig, &c->out[2], 1);
     }
-    for (int k = 0; k < 3; k++)
+    for (int k = 0; k < 4; k++)
         free(sc.p[k]);
     return NULL;
 }
@@ -794,89 +811,42 @@ static void start_worker(void)
 }
 
 /* The files of the canvas figures, written into the staging directory
- * (each name recorded with outdir_add first, as for gnuplot's files) and
- * then synced by several threads at once: the filesystem commits
- * concurrent fsyncs together, where one after another each waits for its
- * own commit (about 9 ms apiece on this machine's ext4). */
-typedef struct syncset {
-    int fd[2 * OUTDIR_MAX_FILES];
-    int err[2 * OUTDIR_MAX_FILES];
-    int n, next;
-} syncset;
-
-static void *sync_files(void *arg)
-{
-    syncset *ss = arg;
-    for (int i; (i = __atomic_fetch_add(&ss->next, 1, __ATOMIC_RELAXED)) < ss->n;)
-        if (!ss->err[i] && fsync(ss->fd[i]) != 0)
-            ss->err[i] = errno;
-    return NULL;
-}
-
+ * (each name recorded with outdir_add first, as for gnuplot's files); the
+ * commit syncs them with the rest (outdir.c, sync_staged). */
 static int write_canvas(outdir *o)
 {
-    static syncset ss;
     char file[256];
-    memset(&ss, 0, sizeof ss);
-    int rc = 0, np = queue.npend;
-    for (int i = 0; i < np; i++) /* the scripts and data (fig_close) */
-        ss.fd[ss.n++] = queue.pend_fd[i];
-    queue.npend = 0; /* closed below */
-    for (int i = 0; i < queue.ncf && rc == 0; i++)
-        for (int k = 0; k < 3 && rc == 0; k++) {
+    for (int i = 0; i < queue.ncf; i++)
+        for (int k = 0; k < 3; k++) {
             canvasfig *c = &queue.cf[i];
             snprintf(file, sizeof file, "%s.%s", c->name, canvas_ext[k]);
             if (outdir_add(o, file))
-                rc = -1;
-            int fd = rc ? -1 : openat(o->sfd, file, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-            if (!rc && fd < 0) {
+                return -1;
+            int fd = openat(o->sfd, file, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666), err = 0;
+            if (fd < 0) {
                 outdir_error(o, "%s: cannot write: %s", file, strerror(errno));
-                rc = -1;
+                return -1;
             }
-            if (rc)
-                break;
-            int j = ss.n++;
-            ss.fd[j] = fd;
             for (size_t at = 0; at < c->out[k].n;) {
                 ssize_t w = write(fd, c->out[k].p + at, c->out[k].n - at);
                 if (w < 0 && errno == EINTR)
                     continue;
                 if (w <= 0) {
-                    ss.err[j] = w < 0 ? errno : EIO;
+                    err = w < 0 ? errno : EIO;
                     break;
                 }
                 at += (size_t)w;
             }
+            if (close(fd) != 0 && !err)
+                err = errno;
             free(c->out[k].p);
             c->out[k].p = NULL;
+            if (err) {
+                outdir_error(o, "%s: write error: %s", file, strerror(err));
+                return -1;
+            }
         }
-    if (rc == 0) {
-        pthread_t th[6];
-        int nth = 0;
-        sigset_t all, old;
-        sigfillset(&all);
-        pthread_sigmask(SIG_BLOCK, &all, &old);
-        while (nth < 6 && nth < ss.n - 1 && pthread_create(&th[nth], NULL, sync_files, &ss) == 0)
-            nth++;
-        pthread_sigmask(SIG_SETMASK, &old, NULL);
-        sync_files(&ss);
-        for (int t = 0; t < nth; t++)
-            pthread_join(th[t], NULL);
-    }
-    for (int j = 0; j < ss.n; j++) {
-        if (close(ss.fd[j]) != 0 && !ss.err[j])
-            ss.err[j] = errno;
-        if (ss.err[j] && rc == 0) {
-            if (j < np)
-                snprintf(file, sizeof file, "%s", queue.pend_name[j]);
-            else
-                snprintf(file, sizeof file, "%s.%s", queue.cf[(j - np) / 3].name,
-                         canvas_ext[(j - np) % 3]);
-            outdir_error(o, "%s: write error: %s", file, strerror(ss.err[j]));
-            rc = -1;
-        }
-    }
-    return rc;
+    return 0;
 }
 
 /* Render what the worker has not yet (on this thread too), then write the
@@ -885,7 +855,7 @@ static int write_canvas(outdir *o)
 static int flush_canvas(outdir *o)
 {
     if (!queue.ncf)
-        return queue.npend ? write_canvas(o) : 0;
+        return 0;
     close_queue();
     render_canvas(NULL);
     if (queue.worker) {
@@ -904,7 +874,7 @@ static int fig_flush(void *vo)
 {
     outdir *o = vo;
     o->flush = NULL;
-    if (queue.o != o || (queue.n == 0 && queue.ncf == 0 && queue.npend == 0)) {
+    if (queue.o != o || (queue.n == 0 && queue.ncf == 0)) {
         queue_drop();
         return 0;
     }
@@ -1029,47 +999,56 @@ static void queue_for(outdir *o)
 FILE *fig_open(outdir *o, const char *name)
 {
     queue_for(o);
-    if (queue.npend == OUTDIR_MAX_FILES || strlen(name) >= sizeof queue.pend_name[0]) {
-        outdir_error(o, "%s: too many output files", name);
-        return NULL;
-    }
-    if (outdir_add(o, name))
-        return NULL;
-    int fd = openat(o->sfd, name, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
-    if (!f) {
-        outdir_error(o, "%s: cannot write: %s", name, strerror(errno));
-        if (fd >= 0)
-            close(fd);
-    }
-    return f;
+    return outdir_open(o, name);
 }
 
 int fig_close(outdir *o, FILE *f, const char *name)
 {
-    errno = 0;
-    int err = fflush(f) != 0 || ferror(f) ? (errno ? errno : EIO) : 0;
-    int keep = err ? -1 : dup(fileno(f)); /* synced at the commit */
-    if (!err && keep < 0)
-        err = errno;
-    if (fclose(f) != 0 && !err)
-        err = errno;
-    if (err) {
-        if (keep >= 0)
-            close(keep);
-        outdir_error(o, "%s: write error: %s", name, strerror(err));
-        return -1;
-    }
-    snprintf(queue.pend_name[queue.npend], sizeof queue.pend_name[0], "%s", name);
-    queue.pend_fd[queue.npend++] = keep;
-    return 0;
+    return outdir_close(o, f, name);
+}
+
+static pthread_t prefetch_th;
+
+static void *prefetch(void *unused)
+{
+    (void)unused;
+    cv_load();
+    cv_warm_fonts();
+    return NULL;
+}
+
+/* At exit, before the libraries' destructors run: a command that fails
+ * early waits for the thread (at most its few ms) rather than tearing
+ * cairo and fontconfig down under it. */
+static void join_prefetch(void)
+{
+    pthread_join(prefetch_th, NULL);
+}
+
+void fig_prefetch(void)
+{
+    static int started;
+    if (started)
+        return;
+    /* the signals stay with the main thread (outdir's handler) */
+    sigset_t all, old;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, &old);
+    if (pthread_create(&prefetch_th, NULL, prefetch, NULL) == 0) {
+        started = 1;
+        if (atexit(join_prefetch) != 0) { /* cannot wait at exit: wait now */
+            pthread_join(prefetch_th, NULL);
+        }
+    } /* else cairo is loaded by the first figure */
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
 }
 
 int fig_canvas(outdir *o, const char *name, const char *body, cv_fig *fig)
 {
     char file[256];
     if (!fig) {
-        outdir_error(o, "%s: out of memory for the figure", name);
+        const char *why = cv_load_error();
+        outdir_error(o, "%s: %s", name, why ? why : "out of memory for the figure");
         return -1;
     }
     int w = cv_width(fig), h = cv_height(fig);

@@ -184,8 +184,9 @@ target_link_libraries(somac_bench_field PRIVATE somac_static)
 
 # Performance (issue 15): the sources are in SOMAC_SOURCES above.
 # the batch kernel: vector sqrt needs no errno, if-converted selects no traps
-# (neither changes a result; no -ffast-math); libmvec has the vector sin, cos
-set_source_files_properties(src/solve/batch.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+# (neither changes a result; no -ffast-math), FMA contraction (to rounding, as
+# libmvec); libmvec has the vector sin, cos
+set_source_files_properties(src/solve/batch.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-ffp-contract=fast")
 foreach(t somac_obj somac_static somac_shared)
   target_link_libraries(${t} PUBLIC mvec)
 endforeach()
@@ -225,7 +226,7 @@ target_link_libraries(somac_bench_nav PRIVATE somac_static)
 # loop over springs vectorises; no result changes (no -ffast-math).
 set_source_files_properties(src/model/equilibrium.c src/model/magnet.c src/model/chain.c
   src/model/state.c src/solve/solve.c src/solve/structured.c
-  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math;-ffp-contract=fast")
 
 # A 10^5-case sweep on 1 and 2 threads, library and CLI process (issue 15).
 add_executable(somac_bench_sweep bench/bench_sweep.c)

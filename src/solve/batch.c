@@ -11,9 +11,12 @@
  * per-slot decision by selects).  sin, cos and atan2 there are glibc's
  * libmvec vector functions (_ZGVeN8v_sin, _ZGVdN4v_sin, _ZGVbN2v_sin, the
  * cos and atan2 ones; glibc >= 2.35), declared below under their scalar
- * names; no -ffast-math needed.  The whole slot loop is compiled for SSE2,
- * AVX2 and AVX-512 (target_clones, the CPU's best chosen at load time; W = 8
- * doubles is one AVX-512 register, two AVX2 ones, four SSE2 ones).
+ * names; no -ffast-math needed (the file is compiled with -ffp-contract=fast:
+ * where the ISA has FMA, a product and a sum may fuse, a rounding less).  The
+ * whole slot loop is compiled for SSE2, AVX2 and AVX-512 (target_clones, the
+ * CPU's best chosen at load time; W = 8 doubles is one AVX-512 register, two
+ * AVX2 ones, four SSE2 ones), and for the advancement stages of t <= 6 once
+ * more per t with t a constant.
  *
  * All slots run in lock step, one round at a time: a slot at a new point
  * tests convergence and takes its Newton step, then every slot evaluates its
@@ -542,11 +545,13 @@ SOMAC__INL void sum_max(int n, double (*F)[W], double *m, double *s2)
 }
 
 /* The lanes of one kind and t through the W slots (see the top). */
-SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch_lane *lanes)
+SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lanes)
 {
     slots ch;
-    evalout ev, evt;
-    double x[SOMAC__NMAX][W], xt[SOMAC__NMAX][W], dx[SOMAC__NMAX][W];
+    /* ev: each slot's last evaluation, which is its point's (x) while the
+     * slot is at STEP (a rejected trial point's is never read) */
+    evalout ev;
+    double x[SOMAC__NMAX][W], xt[SOMAC__NMAX][W], dx[SOMAC__NMAX][W], dxs[SOMAC__NMAX][W];
     double f2[W], lambda[W], res[W];
     int state[W], it[W], nit[W], nev[W], sok[W];
     int k0 = 0, nu = t + (pk == SOMAC__ADVANCE);
@@ -558,7 +563,7 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
     /* defined values where a slot has none yet (read, then not selected) */
     for (int i = 0; i < nu; i++)
         for (int j = 0; j < W; j++)
-            ev.F[i][j] = ev.c[i][j] = ev.e[i][j] = ev.a[i][j] = evt.a[i][j] = dx[i][j] = 0.0;
+            ev.F[i][j] = ev.c[i][j] = ev.e[i][j] = ev.a[i][j] = dx[i][j] = 0.0;
     for (int j = 0; j < W; j++) {
         somac_batch_lane *l = next_lane(&ch, K, lanes, &k0);
         state[j] = l ? INIT : EMPTY;
@@ -575,10 +580,10 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
     }
     for (;;) {
         /* slots at a new point: converged, out of iterations, or a step */
-        int nstep = 0, live = 0;
+        int nstep = 0, ndone = 0, live = 0;
         double m[W], s2[W];
         sum_max(nu, ev.F, m, s2);
-#pragma omp simd reduction(+ : nstep)
+#pragma omp simd reduction(+ : nstep, ndone)
         for (int j = 0; j < W; j++) {
             int at = state[j] == STEP, conv = m[j] <= ch.ftol[j];
             int out = !conv && it[j] >= ch.max_iter[j];
@@ -586,6 +591,7 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
             f2[j] = at ? s2[j] : f2[j];
             state[j] = !at ? state[j] : conv ? DONE_OK : out ? DONE_FAIL : STEP;
             nstep += at && !conv && !out;
+            ndone += state[j] == DONE_OK || state[j] == DONE_FAIL;
         }
         /* lanes done: the final check (else the scalar path from the
          * start), the next lane into the slot */
@@ -594,14 +600,14 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
 #pragma omp simd
         for (int j = 0; j < W; j++)
             inb[j] = 1.0;
-        for (int i = 0; i < nu; i++)
+        for (int i = 0; i < (ndone ? nu : 0); i++)
 #pragma omp simd
             for (int j = 0; j < W; j++) {
                 double v = x[i][j];
                 int fin = v >= ch.lo[i][j] && v <= ch.hi[i][j] && fabs(v) < HUGE_VAL;
                 inb[j] = fin ? inb[j] : 0.0;
             }
-        for (int j = 0; j < W; j++) {
+        for (int j = 0; j < (ndone ? W : 0); j++) {
             if (state[j] != DONE_OK && state[j] != DONE_FAIL)
                 continue;
             somac_batch_lane *l = ch.lane[j];
@@ -625,8 +631,13 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
         }
         /* the steps of the slots side by side, lane by lane where declined */
         if (nstep) {
-            if (!somac__newton_dense)
-                slots_step(&ch, &ev, dx, sok);
+            if (!somac__newton_dense) { /* (the slots not at STEP keep their dx) */
+                slots_step(&ch, &ev, dxs, sok);
+                for (int i = 0; i < nu; i++)
+#pragma omp simd
+                    for (int j = 0; j < W; j++)
+                        dx[i][j] = state[j] == STEP ? dxs[i][j] : dx[i][j];
+            }
             for (int j = 0; j < W; j++) {
                 if (state[j] != STEP)
                     continue;
@@ -653,12 +664,12 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
                 v = v < ch.hi[i][j] ? v : ch.hi[i][j];
                 xt[i][j] = state[j] == SEARCH ? v : x[i][j];
             }
-        slots_eval(&ch, xt, &evt);
+        slots_eval(&ch, xt, &ev);
         int acc[W];
-        sum_max(nu, evt.F, m, s2);
+        sum_max(nu, ev.F, m, s2);
 #pragma omp simd
         for (int j = 0; j < W; j++) {
-            int ini = state[j] == INIT, sea = state[j] == SEARCH, bad = evt.bad[j];
+            int ini = state[j] == INIT, sea = state[j] == SEARCH, bad = ev.bad[j];
             int ok = sea && !bad && s2[j] <= (1.0 - 1e-4 * lambda[j]) * f2[j];
             double lh = sea && !ok ? 0.5 * lambda[j] : lambda[j];
             acc[j] = (ini && !bad) || ok;
@@ -668,22 +679,32 @@ SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch
             state[j] = ini ? (bad ? DONE_FAIL : STEP)
                      : !sea ? state[j] : ok ? STEP : lh < 1e-10 ? DONE_FAIL : SEARCH;
         }
-        /* accepted: the trial point and its evaluation become the slot's */
+        /* accepted: the trial point becomes the slot's (its evaluation is
+         * in ev already) */
         for (int i = 0; i < nu; i++)
 #pragma omp simd
-            for (int j = 0; j < W; j++) {
+            for (int j = 0; j < W; j++)
                 x[i][j] = acc[j] ? xt[i][j] : x[i][j];
-                ev.F[i][j] = acc[j] ? evt.F[i][j] : ev.F[i][j];
-            }
-        for (int i = 0; i < t; i++)
-#pragma omp simd
-            for (int j = 0; j < W; j++) {
-                ev.c[i][j] = acc[j] ? evt.c[i][j] : ev.c[i][j];
-                ev.e[i][j] = acc[j] ? evt.e[i][j] : ev.e[i][j];
-                ev.a[i][j] = acc[j] ? evt.a[i][j] : ev.a[i][j];
-            }
     }
 }
+
+/* stream_body() for any kind and t, and for the advancement stages of
+ * t <= 6 with t a constant (their loops over the rows unrolled, the
+ * branches on t and the kind folded) */
+SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch_lane *lanes)
+{
+    stream_body(pk, t, K, lanes);
+}
+#define SOMAC__STREAM_T(T)                                                                 \
+    SOMAC__CLONES static void solve_stream_##T(int K, somac_batch_lane *lanes)             \
+    {                                                                                      \
+        stream_body(SOMAC__ADVANCE, T, K, lanes);                                          \
+    }
+SOMAC__STREAM_T(2)
+SOMAC__STREAM_T(3)
+SOMAC__STREAM_T(4)
+SOMAC__STREAM_T(5)
+SOMAC__STREAM_T(6)
 
 int somac_batch_stage(somac_batch_kind kind, int t, int K, somac_batch_lane *lanes)
 {
@@ -694,7 +715,12 @@ int somac_batch_stage(somac_batch_kind kind, int t, int K, somac_batch_lane *lan
     for (int k = 0; k < K; k++)
         if (!lanes[k].s || !lanes[k].kb || t > lanes[k].s->d.segments)
             return SOMAC_EINVAL;
-    solve_stream(kind == SOMAC_BATCH_ADVANCE ? SOMAC__ADVANCE : SOMAC__FORWARD, t, K, lanes);
+    static void (*const adv_t[7])(int, somac_batch_lane *) = {
+        NULL, NULL, solve_stream_2, solve_stream_3, solve_stream_4, solve_stream_5, solve_stream_6};
+    if (kind == SOMAC_BATCH_ADVANCE && t <= 6)
+        adv_t[t](K, lanes);
+    else
+        solve_stream(kind == SOMAC_BATCH_ADVANCE ? SOMAC__ADVANCE : SOMAC__FORWARD, t, K, lanes);
     for (int k = 0; k < K; k++) /* the first lane that failed */
         if (lanes[k].stats.status != SOMAC_OK)
             return lanes[k].stats.status;

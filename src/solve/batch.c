@@ -122,11 +122,17 @@ SOMAC__INL void arc_row(const slots *ch, const double *al, double *sa, double *c
         double f1 = omc * ia, f2 = s_ * ia;
         double df1 = (s_ - f1) * ia, df2 = (c_ - f2) * ia;
         if (series) {
+            /* chain.c's series, its quotients by constants as products (a
+             * division each was a vector division per term; the terms are
+             * below 2e-5 of the sums, so the sums are the same to an ulp) */
             double a2 = a * a;
-            double f1s = a * (0.5 - a2 / 24.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0)));
-            double df1s = 0.5 - a2 / 8.0 + a2 * a2 / 144.0 - a2 * a2 * a2 / 5760.0;
-            double f2s = 1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0));
-            double df2s = a * (-1.0 / 3.0 + a2 / 30.0 - a2 * a2 / 840.0);
+            double f1s = a * (0.5 - a2 * (1.0 / 24.0)
+                                        * (1.0 - a2 * (1.0 / 30.0) * (1.0 - a2 * (1.0 / 56.0))));
+            double df1s = 0.5 - a2 * (1.0 / 8.0) + a2 * a2 * (1.0 / 144.0)
+                          - a2 * a2 * a2 * (1.0 / 5760.0);
+            double f2s = 1.0 - a2 * (1.0 / 6.0)
+                                   * (1.0 - a2 * (1.0 / 20.0) * (1.0 - a2 * (1.0 / 42.0)));
+            double df2s = a * (-1.0 / 3.0 + a2 * (1.0 / 30.0) - a2 * a2 * (1.0 / 840.0));
             int small = fabs(a) < 1e-2;
             f1 = small ? f1s : f1;
             f2 = small ? f2s : f2;

@@ -76,6 +76,8 @@ typedef struct slots {
     double ftol[W];                        /* residual tolerance [rad] */
     int max_iter[W];
     somac_batch_lane *lane[W];             /* each slot's lane (NULL: idle) */
+    const somac *s_of[W];                  /* the context and k_b array whose */
+    const double *kb_of[W];                /* constants the slot holds (NULL: none) */
     /* the last context loaded and what depends only on it and the kind */
     const somac *s_last;
     somac__field f_last;
@@ -481,6 +483,20 @@ static void load_slot(slots *ch, int j, somac_batch_lane *l, double (*x)[W])
     const somac *s = l->s;
     const double *lo = ch->lo_last, *hi = ch->hi_last;
     ch->lane[j] = l;
+    for (int i = 0; i < ch->nu; i++) {
+        double v = l->x[i] > lo[i] ? l->x[i] : lo[i];
+        x[i][j] = v < hi[i] ? v : hi[i];
+    }
+    ch->ty[j] = l->target[0];
+    ch->tz[j] = l->target[1];
+    ch->gamma[j] = l->gamma;
+    ch->theta[j] = l->theta;
+    /* the constants of the context and k_b, unless the slot has them (its
+     * last lane's were the same: not written again, and not waited for) */
+    if (ch->s_of[j] == s && ch->kb_of[j] == l->kb)
+        return;
+    ch->s_of[j] = s;
+    ch->kb_of[j] = l->kb;
     ch->h[j] = s->h;
     ch->ls[j] = s->ls;
     ch->mB[j] = ch->f_last.mB;
@@ -494,17 +510,11 @@ static void load_slot(slots *ch, int j, somac_batch_lane *l, double (*x)[W])
         ch->kb[i][j] = l->kb[i];
         ch->ikb[i][j] = ch->ikb_last[i];
     }
-    ch->ty[j] = l->target[0];
-    ch->tz[j] = l->target[1];
-    ch->gamma[j] = l->gamma;
-    ch->theta[j] = l->theta;
     ch->ftol[j] = s->opts.ftol;
     ch->max_iter[j] = s->opts.max_iter;
     for (int i = 0; i < ch->nu; i++) {
         ch->lo[i][j] = lo[i];
         ch->hi[i][j] = hi[i];
-        double v = l->x[i] > lo[i] ? l->x[i] : lo[i];
-        x[i][j] = v < hi[i] ? v : hi[i];
     }
 }
 
@@ -513,6 +523,8 @@ static void load_slot(slots *ch, int j, somac_batch_lane *l, double (*x)[W])
 static void copy_slot(slots *ch, int j, double (*x)[W])
 {
     ch->lane[j] = NULL;
+    ch->s_of[j] = ch->s_of[0];
+    ch->kb_of[j] = ch->kb_of[0];
     ch->h[j] = ch->h[0];
     ch->ls[j] = ch->ls[0];
     ch->mB[j] = ch->mB[0];
@@ -566,6 +578,10 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
     ch.nu = nu;
     ch.s_last = NULL;
     ch.kb_last = NULL;
+    for (int j = 0; j < W; j++) {
+        ch.s_of[j] = NULL;
+        ch.kb_of[j] = NULL;
+    }
     /* defined values where a slot has none yet (read, then not selected) */
     for (int i = 0; i < nu; i++)
         for (int j = 0; j < W; j++)

@@ -325,26 +325,22 @@ SOMAC__INL void slots_step(const slots *ch, const evalout *o, double (*dxo)[W], 
     double tol[W], good[W], rp[W], tn[W];
 #pragma omp simd
     for (int j = 0; j < W; j++)
-        rp[j] = 0.0;
+        rp[j] = tn[j] = 0.0;
+    /* the rows, and their largest absolute row sum (dl_{i-1} = -e_{i-1},
+     * du_i = -e_i) */
     for (int i = 0; i < m; i++)
 #pragma omp simd
         for (int j = 0; j < W; j++) {
             double e = o->e[i][j], ep = i ? o->e[i - 1][j] : 0.0;
             double r = -ch->kb[i][j] * o->F[i][j];
-            d[i][j] = e + ep - o->c[i][j];
+            double di = e + ep - o->c[i][j];
+            d[i][j] = di;
             du[i][j] = dl[i][j] = -e;
             du2[i][j] = 0.0;
             u[i][j] = r - (i ? rp[j] : 0.0);
             v[i][j] = o->c[i][j];
             rp[j] = r;
-        }
-    for (int j = 0; j < W; j++)
-        tn[j] = 0.0;
-    for (int i = 0; i < m; i++)
-#pragma omp simd
-        for (int j = 0; j < W; j++) {
-            double rs = fabs(d[i][j]) + (i ? fabs(dl[i - 1][j]) : 0.0)
-                        + (i + 1 < m ? fabs(du[i][j]) : 0.0);
+            double rs = fabs(di) + (i ? fabs(ep) : 0.0) + (i + 1 < m ? fabs(e) : 0.0);
             tn[j] = rs > tn[j] ? rs : tn[j];
         }
 #pragma omp simd

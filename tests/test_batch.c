@@ -194,6 +194,57 @@ START_TEST(streamed_lanes_match_scalar)
 }
 END_TEST
 
+START_TEST(wide_streams_match_scalar)
+{
+    /* a stream of 64 lanes or more takes the kernel's 16 slots (batch.c,
+     * SOMAC__BATCH_WIDE): forward lanes (K = 64 and 97, t = 1..6) against
+     * somac__solve(), status, iterations and evaluations exactly, the
+     * solution to 1e-13; advancements of 70 and 64 directions (t <= 6, the
+     * stages compiled per t, and t = 7, 8) against somac_advance_gamma() */
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+    enum { KMAX = 97 };
+    static somac_batch_lane lane[KMAX];
+    double worst = 0.0;
+    for (int K = 64; K <= KMAX; K += KMAX - 64)
+        for (int t = 1; t <= d.segments; t++) {
+            for (int k = 0; k < K; k++) {
+                lane[k] = (somac_batch_lane){.s = s, .kb = kb,
+                                             .theta = (k - 48) * 1.7 * M_PI / 180};
+                for (int i = 0; i < t; i++)
+                    lane[k].x[i] = 0.5 * lane[k].theta / t;
+            }
+            somac_batch_stage(SOMAC_BATCH_FORWARD, t, K, lane);
+            for (int k = 0; k < K; k++) {
+                somac__problem p = {.s = s, .kind = SOMAC__FORWARD, .t = t, .kb = kb,
+                                    .theta = lane[k].theta};
+                double x[SOMAC__NMAX];
+                somac_stats st;
+                for (int i = 0; i < t; i++)
+                    x[i] = 0.5 * lane[k].theta / t;
+                int rc = somac__solve(&p, x, &st);
+                ck_assert_int_eq(lane[k].stats.status, rc);
+                ck_assert_int_eq(lane[k].stats.iterations, st.iterations);
+                ck_assert_int_eq(lane[k].stats.evaluations, st.evaluations);
+                if (rc != SOMAC_OK)
+                    continue;
+                for (int i = 0; i < t; i++)
+                    close_abs(lane[k].x[i], x[i], TOL, "wide forward alpha", &worst);
+            }
+        }
+    fprintf(stderr, "wide forward lanes vs scalar: largest difference %.3g rad\n", worst);
+    somac_free(s);
+    check_advance(&d, 70);
+    d.segments = 8;
+    double reach = (8 - 2) * (somac_design_spring_length(&d) + d.magnet_length);
+    d.lumen_distance = fmax(d.lumen_distance, reach + 0.03);
+    check_advance(&d, 64);
+}
+END_TEST
+
 START_TEST(lanes_have_their_own_status)
 {
     somac_design d;
@@ -479,6 +530,7 @@ static Suite *suite(void)
     tcase_add_test(tc, only_uniform_lanes_batched);
     tcase_add_test(tc, sweep_matches_scalar);
     tcase_add_test(tc, tolerance_matches_scalar);
+    tcase_add_test(tc, wide_streams_match_scalar);
     suite_add_tcase(s, tc);
     return s;
 }

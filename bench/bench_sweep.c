@@ -2,19 +2,26 @@
  * (issue 15): field.strength 30..49.8 mT (100) x lumen.distance 50..149 mm
  * (100) x gamma 0..90 deg (10), the paper's design.
  *
- *   somac_bench_sweep [--repeat R] [--cli PATH]
+ *   somac_bench_sweep [--repeat R] [--cli PATH] [--base PATH] [--idle]
  *
  * 1. the library: somac_sweep_run() and somac_sweep_write_csv_threads() into
- *    a memory stream, each timed, on 1 and 2 threads;
+ *    a memory stream, each timed, on 1 and 2 threads; and
+ *    somac_sweep_run_csv(), which formats the rows as the cases are solved;
  * 2. the CLI as a process: `somac sweep ... --threads N` writing the CSV to
- *    a file (posix_spawn, no shell).
- * Wall-clock medians over R samples, 1 and 2 threads interleaved (the
- * machine is shared; the load average is printed before and after).  Wall
- * speedups need two idle cores: with other sessions busy the scheduler
- * (autogroups) gives this session the same share with 1 or 2 threads.  So
- * also the CPU time over all threads (the work, and any threading overhead),
- * the serial part measured on its own, and the speedup they imply on two
- * idle cores.  Also the number printer per value (fast path and search).
+ *    a file (posix_spawn, no shell); with --base, a second CLI (e.g. one
+ *    built from an older commit) the same way, interleaved with the first.
+ * Wall-clock medians over R samples, 1 and 2 threads interleaved, the order
+ * alternating from sample to sample (the machine is shared; the load average
+ * is printed before and after).  The speedups: the ratio of the medians, the
+ * median of the ratios of each sample's adjacent 1- and 2-thread runs, and
+ * the ratio of the fastest runs (the least disturbed).  Wall speedups need
+ * two idle cores: with other sessions busy the scheduler (autogroups) gives
+ * this session the same share with 1 or 2 threads.  So also the CPU time over
+ * all threads (the work, and any threading overhead), the serial part
+ * measured on its own, and the speedup they imply on two idle cores.  Also
+ * the number printer per value (fast path and search).  --idle waits
+ * before each measurement until the machine's cores were idle for 200 ms
+ * (at most 20 s; the waits are reported).
  */
 #include <fcntl.h>
 #include <spawn.h>
@@ -61,9 +68,43 @@ static void load(const char *when)
     printf("load average %s: %s", when, s);
 }
 
+/* idle and total jiffies of all CPUs (/proc/stat); 0 when unreadable */
+static int cpu_jiffies(unsigned long long *idle, unsigned long long *total)
+{
+    FILE *f = fopen("/proc/stat", "r");
+    unsigned long long v[8] = {0};
+    int n = f ? fscanf(f, "cpu %llu %llu %llu %llu %llu %llu %llu %llu", &v[0], &v[1], &v[2],
+                       &v[3], &v[4], &v[5], &v[6], &v[7])
+              : 0;
+    if (f)
+        fclose(f);
+    *idle = v[3] + v[4];
+    *total = 0;
+    for (int i = 0; i < 8; i++)
+        *total += v[i];
+    return n == 8;
+}
+
+/* --idle: wait (at most 20 s) until both cores were at least 90 % idle over
+ * 200 ms, so a sample runs on two free cores; the seconds waited */
+static double wait_idle(void)
+{
+    double t0 = now();
+    while (now() - t0 < 20.0) {
+        unsigned long long i0, n0, i1, n1;
+        if (!cpu_jiffies(&i0, &n0))
+            break;
+        struct timespec ts = {0, 200000000};
+        nanosleep(&ts, NULL);
+        if (!cpu_jiffies(&i1, &n1) || n1 <= n0 || (i1 - i0) >= 0.9 * (n1 - n0))
+            break;
+    }
+    return now() - t0;
+}
+
 /* one library sweep: compute and CSV seconds; the CSV size */
-static int lib_once(const char *v1, const char *v2, int nt, double *t_run, double *t_csv,
-                    double *cpu, size_t *bytes)
+static int lib_once(const char *v1, const char *v2, int nt, int fused, double *t_run,
+                    double *t_csv, double *cpu, size_t *bytes)
 {
     somac_design d;
     somac_design_default(&d);
@@ -77,18 +118,27 @@ static int lib_once(const char *v1, const char *v2, int nt, double *t_run, doubl
         return -1;
     }
     somac_sweep *sw;
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = NULL;
     double c0 = cpu_now(), t0 = now();
-    int rc = somac_sweep_run(s, ax, 2, &g, nt, NULL, NULL, &sw);
+    int rc = fused ? (f = open_memstream(&buf, &len))
+                         ? somac_sweep_run_csv(s, ax, 2, &g, 0, nt, NULL, NULL, f, &sw)
+                         : SOMAC_ENOMEM
+                   : somac_sweep_run(s, ax, 2, &g, nt, NULL, NULL, &sw);
     double t1 = now();
     if (rc) {
         fprintf(stderr, "bench_sweep: %s\n", somac_errmsg(s));
+        if (f)
+            fclose(f);
+        free(buf);
         somac_free(s);
         return -1;
     }
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
-    rc = f ? somac_sweep_write_csv_threads(sw, f, nt) : SOMAC_ENOMEM;
+    if (!fused) {
+        f = open_memstream(&buf, &len);
+        rc = f ? somac_sweep_write_csv_threads(sw, f, nt) : SOMAC_ENOMEM;
+    }
     if (f)
         fclose(f);
     double t2 = now();
@@ -158,26 +208,65 @@ static void printer(void)
     free(v);
 }
 
+/* median of v[0..n-1] (a copy: v keeps its order) */
+static double med(const double *v, int n)
+{
+    double w[64];
+    memcpy(w, v, sizeof *w * (size_t)n);
+    return median(w, n);
+}
+
+static double minimum(const double *v, int n)
+{
+    double m = v[0];
+    for (int i = 1; i < n; i++)
+        m = v[i] < m ? v[i] : m;
+    return m;
+}
+
+/* a row of 1- and 2-thread wall samples: medians, the speedup as the ratio
+ * of the medians, the median of the per-sample ratios, the ratio of minima */
+static void row(const char *what, double (*w)[64], int R)
+{
+    double q[64];
+    for (int r = 0; r < R; r++)
+        q[r] = w[0][r] / w[1][r];
+    printf("%-34s %9.1f %9.1f %7.2fx %7.2fx %7.2fx\n", what, 1e3 * med(w[0], R),
+           1e3 * med(w[1], R), med(w[0], R) / med(w[1], R), med(q, R),
+           minimum(w[0], R) / minimum(w[1], R));
+}
+
 int main(int argc, char **argv)
 {
     int R = 7;
-    const char *cli = SOMAC_CLI_PATH;
+    const char *cli = SOMAC_CLI_PATH, *base = NULL;
+    int idle = 0;
+    double waited = 0.0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--repeat") && i + 1 < argc)
             R = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--cli") && i + 1 < argc)
             cli = argv[++i];
+        else if (!strcmp(argv[i], "--base") && i + 1 < argc)
+            base = argv[++i];
+        else if (!strcmp(argv[i], "--idle"))
+            idle = 1;
         else {
-            fprintf(stderr, "usage: %s [--repeat R] [--cli PATH]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--repeat R] [--cli PATH] [--base PATH] [--idle]\n", argv[0]);
             return 2;
         }
     }
     if (R < 1)
         R = 1;
+    if (R > 64)
+        R = 64;
     printer();
     load("before");
-    double run[2][64], csv[2][64], tot[2][64], proc[2][64], lcpu[2][64], pcpu[2][64];
-    size_t bytes = 0;
+    /* [1 or 2 threads][sample]: library run, CSV, run + CSV, fused run_csv,
+     * the CLI, the base CLI; CPU seconds of the library and the CLIs */
+    static double run[2][64], csv[2][64], tot[2][64], fus[2][64], proc[2][64], bproc[2][64];
+    static double lcpu[2][64], pcpu[2][64], bcpu[2][64], fcpu[2][64];
+    size_t bytes = 0, fbytes = 0;
     char out[] = "/tmp/somac_bench_sweep_XXXXXX";
     int fd = mkstemp(out);
     if (fd < 0) {
@@ -185,22 +274,43 @@ int main(int argc, char **argv)
         return 1;
     }
     close(fd);
-    if (R > 64)
-        R = 64;
-    int cli_ok = access(cli, X_OK) == 0;
+    int cli_ok = access(cli, X_OK) == 0, base_ok = base && access(base, X_OK) == 0;
+    if (base && !base_ok)
+        fprintf(stderr, "bench_sweep: %s is not executable\n", base);
     for (int r = 0; r < R; r++)
-        for (int t = 0; t < 2; t++) {
-            if (lib_once(VARY1, VARY2, t + 1, &run[t][r], &csv[t][r], &lcpu[t][r], &bytes)) {
+        for (int k = 0; k < 2; k++) {
+            int t = r % 2 ? 1 - k : k; /* 1, 2 threads; 2, 1 on odd samples */
+            double w;
+            if (idle)
+                waited += wait_idle();
+            if (lib_once(VARY1, VARY2, t + 1, 0, &run[t][r], &csv[t][r], &lcpu[t][r], &bytes)
+                || lib_once(VARY1, VARY2, t + 1, 1, &fus[t][r], &w, &fcpu[t][r], &fbytes)) {
                 unlink(out);
                 return 1;
             }
+            fus[t][r] += w;
             tot[t][r] = run[t][r] + csv[t][r];
+            if (idle)
+                waited += wait_idle();
             proc[t][r] = cli_ok ? cli_once(cli, VARY1, VARY2, t + 1, out, &pcpu[t][r]) : -1;
             if (cli_ok && proc[t][r] < 0) {
                 fprintf(stderr, "bench_sweep: %s sweep failed\n", cli);
                 cli_ok = 0;
             }
+            if (idle && base_ok)
+                waited += wait_idle();
+            bproc[t][r] = base_ok ? cli_once(base, VARY1, VARY2, t + 1, out, &bcpu[t][r]) : -1;
+            if (base_ok && bproc[t][r] < 0) {
+                fprintf(stderr, "bench_sweep: %s sweep failed\n", base);
+                base_ok = 0;
+            }
         }
+    if (fbytes != bytes) {
+        fprintf(stderr, "bench_sweep: somac_sweep_run_csv wrote %zu bytes, the CSV writer %zu\n",
+                fbytes, bytes);
+        unlink(out);
+        return 1;
+    }
     /* The serial part, measured (CPU time, 1 thread): the same process and
      * library call with one value per axis (10 cases: start, design, the
      * standard shapes, exit), and the write of the CSV bytes to a file (the
@@ -210,7 +320,7 @@ int main(int argc, char **argv)
     char *blob = calloc(bytes ? bytes : 1, 1);
     for (int r = 0; r < R; r++) {
         double w0, w1;
-        lib_once(ONE1, ONE2, 1, &w0, &w1, &s_lib[r], &b1);
+        lib_once(ONE1, ONE2, 1, 0, &w0, &w1, &s_lib[r], &b1);
         s_cli[r] = 0.0;
         if (cli_ok && cli_once(cli, ONE1, ONE2, 1, out, &s_cli[r]) < 0)
             s_cli[r] = NAN;
@@ -226,40 +336,49 @@ int main(int argc, char **argv)
     free(blob);
     unlink(out);
     load("after");
-    printf("10^5-case sweep (100 x 100 x 10 gamma), CSV %.1f MB; medians of %d, wall ms:\n",
+    if (idle)
+        printf("waited %.1f s in all for idle cores (--idle)\n", waited);
+    printf("10^5-case sweep (100 x 100 x 10 gamma), CSV %.1f MB; %d samples, wall ms:\n",
            bytes / 1e6, R);
-    printf("%-34s %10s %10s %8s\n", "", "1 thread", "2 threads", "speedup");
-    double m[6][2];
-    for (int t = 0; t < 2; t++) {
-        m[0][t] = median(run[t], R);
-        m[1][t] = median(csv[t], R);
-        m[2][t] = median(tot[t], R);
-        m[3][t] = cli_ok ? median(proc[t], R) : NAN;
-        m[4][t] = median(lcpu[t], R);
-        m[5][t] = cli_ok ? median(pcpu[t], R) : NAN;
-    }
-    const char *what[4] = {"library: somac_sweep_run", "library: CSV (memory stream)",
-                           "library: run + CSV", "CLI process (CSV to a file)"};
-    for (int k = 0; k < 4; k++)
-        printf("%-34s %10.1f %10.1f %7.2fx\n", what[k], 1e3 * m[k][0], 1e3 * m[k][1],
-               m[k][0] / m[k][1]);
+    printf("%-34s %9s %9s %8s %8s %8s\n", "", "1 thread", "2 threads", "speedup",
+           "per-pair", "fastest");
+    printf("%-34s %9s %9s %8s %8s %8s\n", "", "(median)", "(median)", "(medians)",
+           "(median)", "runs");
+    row("library: somac_sweep_run", run, R);
+    row("library: CSV (memory stream)", csv, R);
+    row("library: run + CSV", tot, R);
+    row("library: run_csv (rows as solved)", fus, R);
+    if (cli_ok)
+        row("CLI process (CSV to a file)", proc, R);
+    if (base_ok)
+        row("base CLI process (--base)", bproc, R);
     /* CPU time summed over threads: 2 threads doing the same work need the
      * same CPU time (ratio 1.00); more means overhead (spinning, contention)
      * that no idle core can hide.  Less sensitive to other load than wall. */
-    printf("CPU ms (all threads), 1 thread / 2 threads:\n");
-    printf("%-34s %10.1f %10.1f %7.2f\n", "library: run + CSV", 1e3 * m[4][0], 1e3 * m[4][1],
-           m[4][0] / m[4][1]);
-    printf("%-34s %10.1f %10.1f %7.2f\n", "CLI process", 1e3 * m[5][0], 1e3 * m[5][1],
-           m[5][0] / m[5][1]);
+    printf("CPU ms (all threads), 1 thread / 2 threads (medians):\n");
+    double m[4][2];
+    for (int t = 0; t < 2; t++) {
+        m[0][t] = med(lcpu[t], R);
+        m[1][t] = med(fcpu[t], R);
+        m[2][t] = cli_ok ? med(pcpu[t], R) : NAN;
+        m[3][t] = base_ok ? med(bcpu[t], R) : NAN;
+    }
+    const char *what[4] = {"library: run + CSV", "library: run_csv", "CLI process",
+                           "base CLI process"};
+    for (int k = 0; k < 4; k++)
+        if (k < 2 || (k == 2 && cli_ok) || (k == 3 && base_ok))
+            printf("%-34s %9.1f %9.1f %7.2f\n", what[k], 1e3 * m[k][0], 1e3 * m[k][1],
+                   m[k][0] / m[k][1]);
     /* Amdahl with what was measured: on two idle cores the 2-thread wall
      * time is the serial part plus half the rest of the 2-thread CPU time
      * (the blocks are scheduled dynamically, 1563 blocks of 64 cases) */
-    double sl = median(s_lib, R), sc = cli_ok ? median(s_cli, R) + median(s_wr, R) : NAN;
+    double sl = med(s_lib, R), sc = cli_ok ? med(s_cli, R) + med(s_wr, R) : NAN;
     printf("serial part, ms: library %.1f (10 cases), CLI %.1f (10-case process %.1f + "
-           "writing %.1f MB %.1f)\n", 1e3 * sl, 1e3 * sc, 1e3 * median(s_cli, R), bytes / 1e6,
-           1e3 * median(s_wr, R));
+           "writing %.1f MB %.1f)\n", 1e3 * sl, 1e3 * sc, 1e3 * med(s_cli, R), bytes / 1e6,
+           1e3 * med(s_wr, R));
     printf("2-thread speedup on two idle cores from CPU times (serial + (CPU_2 - serial) / 2):\n"
-           "  library run + CSV %.2fx, CLI process %.2fx\n",
-           m[4][0] / (sl + (m[4][1] - sl) / 2), m[5][0] / (sc + (m[5][1] - sc) / 2));
+           "  library run + CSV %.2fx, run_csv %.2fx, CLI process %.2fx\n",
+           m[0][0] / (sl + (m[0][1] - sl) / 2), m[1][0] / (sl + (m[1][1] - sl) / 2),
+           m[2][0] / (sc + (m[2][1] - sc) / 2));
     return 0;
 }

@@ -14,16 +14,23 @@
 #include "somac.h"
 #include "testutil.h"
 
-static somac_sweep *run(int nthreads)
+/* the paper's design with axis vary (any key) and gamma range gamma */
+static somac *setup(const char *vary, const char *gamma, somac_axis *ax, somac_axis *g)
 {
     somac_design d;
     somac_design_default(&d);
     somac *s = somac_create(&d);
     ck_assert_ptr_nonnull(s);
-    somac_axis ax, g;
     char msg[200];
-    ck_assert_int_eq(somac_axis_parse("field.strength=30mT:50mT:0.05mT", &ax, msg, sizeof msg), 0);
-    ck_assert_int_eq(somac_gamma_axis_parse("0:90deg:7.5deg", &g, msg, sizeof msg), 0);
+    ck_assert_int_eq(somac_axis_parse_any(vary, ax, msg, sizeof msg), 0);
+    ck_assert_int_eq(somac_gamma_axis_parse(gamma, g, msg, sizeof msg), 0);
+    return s;
+}
+
+static somac_sweep *run(int nthreads)
+{
+    somac_axis ax, g;
+    somac *s = setup("field.strength=30mT:50mT:0.05mT", "0:90deg:7.5deg", &ax, &g);
     somac_sweep *sw;
     ck_assert_int_eq(somac_sweep_run(s, &ax, 1, &g, nthreads, NULL, NULL, &sw), SOMAC_OK);
     somac_free(s);
@@ -108,6 +115,96 @@ START_TEST(threads)
 }
 END_TEST
 
+/* somac_sweep_run_csv(): the rows formatted as the blocks are solved; the
+ * text, the sweep's CSV on 1..3 threads and into memory */
+static char *run_csv(const char *vary, const char *gamma, int flags, int nthreads,
+                     somac_sweep **out)
+{
+    somac_axis ax, g;
+    somac *s = setup(vary, gamma, &ax, &g);
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    ck_assert_ptr_nonnull(f);
+    ck_assert_int_eq(somac_sweep_run_csv(s, &ax, 1, &g, flags, nthreads, NULL, NULL, f, out),
+                     SOMAC_OK);
+    fclose(f);
+    somac_free(s);
+    return buf;
+}
+
+START_TEST(rows_as_solved)
+{
+    /* the 5213-case sweep (82 blocks of 64 cases): the same text as the
+     * CSV writer's after the run, on any thread count */
+    somac_sweep *a = run(1);
+    char *want = csv(a, 1);
+    for (int nt = 1; nt <= 3; nt++) {
+        somac_sweep *b;
+        char *got = run_csv("field.strength=30mT:50mT:0.05mT", "0:90deg:7.5deg", 0, nt, &b);
+        ck_assert_int_eq(b->ncases, a->ncases);
+        ck_assert_str_eq(got, want);
+        char *again = csv(b, nt); /* and the sweep it returns writes it again */
+        ck_assert_str_eq(again, want);
+        free(again);
+        free(got);
+        somac_sweep_free(b);
+    }
+    free(want);
+    somac_sweep_free(a);
+}
+END_TEST
+
+START_TEST(rows_with_reasons)
+{
+    /* a redesign sweep where a magnet diameter above twice the bend radius
+     * (2 x 2 mm, the paper's r_d) is invalid: 401 x 4 cases, of which the
+     * 100 diameters 4.01..5 mm at 4 gammas fail, each with its quoted
+     * reason, through many blocks */
+    somac_sweep *b;
+    char *t1 = run_csv("magnet.diameter=1mm:5mm:0.01mm", "90deg:180deg:30deg",
+                       SOMAC_SWEEP_REDESIGN, 1, &b);
+    char *w1 = csv(b, 1);
+    ck_assert_str_eq(t1, w1);
+    int failed = 0, quoted = 0;
+    for (int i = 0; i < b->ncases; i++)
+        failed += b->cases[i].status != SOMAC_OK;
+    for (const char *p = t1; (p = strstr(p, ",,,\"invalid argument: ")); p++)
+        quoted++;
+    ck_assert_int_ge(failed, 400); /* more than six blocks */
+    ck_assert_int_le(failed, 404);
+    ck_assert_int_eq(quoted, failed);
+    for (int nt = 2; nt <= 3; nt++) {
+        somac_sweep *c;
+        char *t = run_csv("magnet.diameter=1mm:5mm:0.01mm", "90deg:180deg:30deg",
+                          SOMAC_SWEEP_REDESIGN, nt, &c);
+        ck_assert_str_eq(t, t1);
+        free(t);
+        somac_sweep_free(c);
+    }
+    free(t1);
+    free(w1);
+    somac_sweep_free(b);
+}
+END_TEST
+
+START_TEST(write_error)
+{
+    /* a failed write (a full device) fails the run, with no sweep */
+    FILE *f = fopen("/dev/full", "w");
+    if (!f)
+        return; /* no /dev/full here */
+    somac_axis ax, g;
+    somac *s = setup("field.strength=30mT:50mT:0.05mT", "0:90deg:7.5deg", &ax, &g);
+    somac_sweep dummy, *sw = &dummy; /* overwritten with NULL */
+    ck_assert_int_eq(somac_sweep_run_csv(s, &ax, 1, &g, 0, 2, NULL, NULL, f, &sw), SOMAC_EINVAL);
+    ck_assert_ptr_null(sw);
+    ck_assert_ptr_nonnull(strstr(somac_errmsg(s), "cannot write"));
+    fclose(f);
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("sweep_csv");
@@ -115,6 +212,9 @@ static Suite *suite(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, round_trip);
     tcase_add_test(tc, threads);
+    tcase_add_test(tc, rows_as_solved);
+    tcase_add_test(tc, rows_with_reasons);
+    tcase_add_test(tc, write_error);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -83,26 +83,44 @@ int cmd_sweep(int argc, char **argv)
         cli_error("out of memory");
         return EXIT_IO;
     }
+    /* the CSV (unless only JSON is wanted) into memory, formatted by the
+     * threads as they solve; written out only when all of it is there */
+    cli_out text = {0};
+    int want_csv = out_s || !c.json;
+    if (want_csv && (rc = cli_out_open(&text))) {
+        somac_free(s);
+        return rc;
+    }
     somac_sweep *sw;
-    int st = somac_sweep_run_flags(s, axes, nvary, &gam, redesign ? SOMAC_SWEEP_REDESIGN : 0,
-                                   nthreads, cli_progress, "sweep", &sw);
+    int st = somac_sweep_run_csv(s, axes, nvary, &gam, redesign ? SOMAC_SWEEP_REDESIGN : 0,
+                                 nthreads, cli_progress, "sweep", want_csv ? text.f : NULL, &sw);
     if (st != SOMAC_OK) {
         cli_error("sweep: %s", somac_errmsg(s));
         somac_free(s);
+        if (want_csv) {
+            fclose(text.f);
+            free(text.buf);
+        }
         return cli_exit_for(st);
     }
     somac_free(s);
     if (out_s) {
         outdir o;
+        int bad = fclose(text.f) != 0;
         if ((rc = outdir_begin(&o, out_s))) {
+            free(text.buf);
             somac_sweep_free(sw);
             return rc;
         }
         FILE *f = outdir_open(&o, "sweep.csv");
         if (f) {
-            somac_sweep_write_csv(sw, f);
+            if (bad)
+                outdir_error(&o, "out of memory while formatting sweep.csv");
+            else /* a write error is recorded by outdir_close() */
+                fwrite(text.buf, 1, text.len, f);
             outdir_close(&o, f, "sweep.csv");
         }
+        free(text.buf);
         cli_write_json(&o, "sweep.json", sweep_json(sw));
         if (plot_sweep(&o, "sweep", sw, &c.design))
             outdir_error(&o, "sweep figure failed");
@@ -124,12 +142,6 @@ int cmd_sweep(int argc, char **argv)
         somac_sweep_free(sw);
         return rc;
     }
-    cli_out o;
-    if ((rc = cli_out_open(&o))) {
-        somac_sweep_free(sw);
-        return rc;
-    }
-    somac_sweep_write_csv(sw, o.f);
     somac_sweep_free(sw);
-    return cli_out_emit(&o);
+    return cli_out_emit(&text);
 }

@@ -100,6 +100,15 @@ enum { SOMAC_SWEEP_REDESIGN = 1 };
 int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
                           const somac_axis *gamma, int flags, int nthreads,
                           somac_progress_fn progress, void *user, somac_sweep **out);
+/* As somac_sweep_run_flags(), and the sweep's CSV written to csv while the
+ * cases are solved: each thread formats the rows of the block it has just
+ * solved, and the blocks are written in order, so the text is byte for byte
+ * what somac_sweep_write_csv() writes, on any thread count.  A CSV error
+ * (SOMAC_ENOMEM, or SOMAC_EINVAL when a write failed) fails the call; *out
+ * is then NULL and csv holds an incomplete text. */
+int somac_sweep_run_csv(somac *base, const somac_axis *axes, int naxes,
+                        const somac_axis *gamma, int flags, int nthreads,
+                        somac_progress_fn progress, void *user, FILE *csv, somac_sweep **out);
 /* The default gamma axis of a design: 0..somac_design_gamma_max(d) in steps of
  * at most 10 deg that divide it. */
 void somac_gamma_axis_default(const somac_design *d, somac_axis *ax);

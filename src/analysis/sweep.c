@@ -18,6 +18,7 @@
 #include "io/io_impl.h"
 #include "analysis_impl.h"
 #include "somac/batch.h"
+#include "sweep_impl.h"
 
 #define MAX_POINTS 100000
 #define SWEEP_BLOCK 64 /* cases per batch (fixed ranges: results independent of threads) */
@@ -159,6 +160,14 @@ static int reason_index(somac_sweep *sw, const char *text)
     return sw->nreasons++;
 }
 
+/* Set *reason to the index of text in sw->reasons and return the stored
+ * text (NULL, index -1, when out of memory); one thread at a time. */
+static const char *reason_text(somac_sweep *sw, int *reason, const char *text)
+{
+    *reason = reason_index(sw, text);
+    return *reason >= 0 ? sw->reasons[*reason] : NULL;
+}
+
 /* Set key k of d to v (SI; integer keys rounded): 0, or nonzero with msg. */
 static int set_key(somac_design *d, int k, double v, char *msg, size_t n)
 {
@@ -178,9 +187,30 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
     return somac_sweep_run_flags(base, axes, naxes, gamma, 0, nthreads, progress, user, out);
 }
 
+static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac_axis *gamma,
+                     int flags, int nthreads, somac_progress_fn progress, void *user,
+                     FILE *csv, somac_sweep **out);
+
 int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
                           const somac_axis *gamma, int flags, int nthreads,
                           somac_progress_fn progress, void *user, somac_sweep **out)
+{
+    return sweep_run(base, axes, naxes, gamma, flags, nthreads, progress, user, NULL, out);
+}
+
+int somac_sweep_run_csv(somac *base, const somac_axis *axes, int naxes,
+                        const somac_axis *gamma, int flags, int nthreads,
+                        somac_progress_fn progress, void *user, FILE *csv, somac_sweep **out)
+{
+    return sweep_run(base, axes, naxes, gamma, flags, nthreads, progress, user, csv, out);
+}
+
+/* The sweep; with csv, each block's rows are formatted right after the
+ * block is solved (on the same thread, while the others solve) and written
+ * in order (sweep_csv.c). */
+static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac_axis *gamma,
+                     int flags, int nthreads, somac_progress_fn progress, void *user,
+                     FILE *csv, somac_sweep **out)
 {
     int redesign = (flags & SOMAC_SWEEP_REDESIGN) != 0;
     *out = NULL;
@@ -200,6 +230,7 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
 
     somac_sweep *sw = calloc(1, sizeof *sw);
     somac_advance *ref = NULL;
+    somac__csv_sink *sink = NULL;
     int rc = SOMAC_ENOMEM;
     if (!sw)
         goto fail;
@@ -244,6 +275,10 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
     somac_solver_opts opts = base->opts;
     int done = 0, total = sw->ncases, nblocks = (total + SWEEP_BLOCK - 1) / SWEEP_BLOCK;
     int nomem = 0;
+    if (csv && !(sink = somac__csv_open(sw, csv, nblocks))) {
+        rc = SOMAC_ENOMEM;
+        goto fail;
+    }
 #ifdef _OPENMP
     /* auto: below ~1000 cases (a few ms of work) starting and parking threads
      * costs more than it saves (measured on a 2-vCPU machine: the paper's
@@ -263,7 +298,8 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
         somac_advance *adv = malloc(sizeof *adv * SWEEP_BLOCK);
         double *gam = malloc(sizeof *gam * SWEEP_BLOCK);
         int *cs = malloc(sizeof *cs * SWEEP_BLOCK);
-        int ok = ctx && cp && adv && gam && cs;
+        const char **rs = malloc(sizeof *rs * SWEEP_BLOCK); /* reason texts for the CSV */
+        int ok = ctx && cp && adv && gam && cs && rs;
         nomem |= !ok;
 #ifdef _OPENMP
 #pragma omp for schedule(dynamic, 1)
@@ -277,6 +313,7 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
                 somac_design d = d0;
                 char why[300] = "";
                 sc->reason = -1;
+                rs[c - c0] = NULL;
                 sc->value[0] = somac_axis_value(&axes[0], i0);
                 int bad = set_key(&d, axes[0].key, sc->value[0], why, sizeof why);
                 if (naxes == 2) {
@@ -327,7 +364,7 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
 #ifdef _OPENMP
 #pragma omp critical(somac_reason)
 #endif
-                    sc->reason = reason_index(sw, why);
+                    rs[c - c0] = reason_text(sw, &sc->reason, why);
                 }
                 somac_set_source(x, NULL);
             }
@@ -357,10 +394,12 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
 #ifdef _OPENMP
 #pragma omp critical(somac_reason)
 #endif
-                    sc->reason = reason_index(sw, why);
+                    rs[c - c0] = reason_text(sw, &sc->reason, why);
                 }
                 somac_set_source(cp[j], NULL); /* frees the case's source */
             }
+            if (sink)
+                somac__csv_block(sink, sw, b, c0, c1, rs, ok);
             if (progress && ok) {
 #ifdef _OPENMP
 #pragma omp critical(somac_progress)
@@ -374,6 +413,15 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
         free(adv);
         free(gam);
         free(cs);
+        free(rs);
+    }
+    if (sink) {
+        int wr = somac__csv_close(sink);
+        sink = NULL;
+        if (!nomem && wr != SOMAC_OK) {
+            rc = wr == SOMAC_ENOMEM ? wr : somac__fail(base, wr, "cannot write the sweep CSV");
+            goto fail;
+        }
     }
     if (nomem) {
         rc = SOMAC_ENOMEM;
@@ -384,6 +432,8 @@ int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
     *out = sw;
     return somac__ok(base);
 fail:
+    if (sink)
+        somac__csv_close(sink);
     free(ref);
     somac_sweep_free(sw);
     if (rc == SOMAC_ENOMEM)

@@ -4,14 +4,17 @@
  *
  * Numbers are the shortest decimal that reads back bit for bit
  * (util/numfmt.c), so the file holds exactly the doubles computed (in
- * display units; the sweep stores solver noise as 0, see sw->zero_length).  The rows are formatted
- * in blocks of CSV_BLOCK, each by whichever thread is free into its own
- * buffer; a thread that finishes a block writes the finished blocks that
- * are next in order, unless another thread is writing (no thread waits for
- * another: an ordered loop spins, which on a loaded 2-core machine made the
- * 2-thread writer 3x slower than one thread), and what is left is written
- * after the loop.  So a 2-thread sweep does not wait for one thread to
- * print 10^5 rows.
+ * display units; the sweep stores solver noise as 0, see sw->zero_length).
+ * The rows are formatted in blocks, each by whichever thread is free into
+ * its own buffer; a thread that finishes a block writes the finished blocks
+ * that are next in order, unless another thread is writing (no thread waits
+ * for another: an ordered loop spins, which on a loaded 2-core machine made
+ * the 2-thread writer 3x slower than one thread), and what is left is
+ * written at the end (the sink, sweep_impl.h).  somac_sweep_write_csv()
+ * formats blocks of CSV_BLOCK rows after the run; somac_sweep_run_csv()
+ * (sweep.c) formats each block of cases right after solving it, so the
+ * formatting and most of the writing overlap the solving and a 2-thread
+ * sweep does not wait for one thread to print 10^5 rows.
  */
 #include <math.h>
 #include <stdatomic.h>
@@ -25,6 +28,7 @@
 #include "io/io_impl.h"
 #include "util/util_impl.h"
 #include "analysis_impl.h"
+#include "sweep_impl.h"
 
 #define CSV_BLOCK 2048 /* rows per buffer */
 
@@ -38,7 +42,7 @@ static int tb_reserve(tbuf *b, size_t more)
 {
     if (b->len + more <= b->cap)
         return 0;
-    size_t cap = b->cap ? b->cap : 1 << 16;
+    size_t cap = b->cap ? b->cap : 4096;
     while (cap < b->len + more)
         cap *= 2;
     char *p = realloc(b->p, cap);
@@ -63,18 +67,22 @@ static void tb_num(tbuf *b, double v, char sep)
 }
 
 /* The blocks of rows and their writing in order. */
-typedef struct {
+struct somac__csv_sink {
     FILE *f;
     tbuf *b;           /* [nblocks] the rows of each block */
     atomic_int *ready; /* [nblocks] 0 formatting, 1 formatted, 2 out of memory */
     int nblocks;
     int next;          /* the first block not yet written */
     int failed;        /* 1 out of memory, 2 a write failed: nothing after it is written */
-} csv_out;
+    double sc[2];      /* display scale of each swept axis */
+#ifdef _OPENMP
+    omp_lock_t lk;     /* held by the thread writing */
+#endif
+};
 
 /* Write the formatted blocks from o->next on, in order, and free them (by
  * one thread at a time). */
-static void drain(csv_out *o)
+static void drain(somac__csv_sink *o)
 {
     while (o->next < o->nblocks) {
         int st = atomic_load_explicit(&o->ready[o->next], memory_order_acquire);
@@ -102,19 +110,19 @@ static void axis_unit(const somac_axis *ax, const char **unit, double *scale)
     }
 }
 
-/* row i into b; -1 when out of memory */
-static int format_row(const somac_sweep *sw, const double *sc, int i, tbuf *b)
+/* case c as a row into b (reason: the text of a failed case, or NULL);
+ * -1 when out of memory */
+static int format_row(const somac_sweep_case *c, int naxes, const double *sc,
+                      const char *reason, tbuf *b)
 {
-    const somac_sweep_case *c = &sw->cases[i];
-    const char *reason = c->status != SOMAC_OK && c->reason >= 0 && c->reason < sw->nreasons
-                             ? sw->reasons[c->reason]
-                             : NULL;
+    if (c->status == SOMAC_OK)
+        reason = NULL;
     const char *st = somac_strerror(c->status);
     size_t need = 6 * (SOMAC__FMT_DOUBLE_MAX + 1) + 2 * strlen(st) + 16
                   + (reason ? 2 * strlen(reason) : 0);
     if (tb_reserve(b, need))
         return -1;
-    for (int a = 0; a < sw->naxes; a++)
+    for (int a = 0; a < naxes; a++)
         tb_num(b, c->value[a] * sc[a], ',');
     tb_num(b, c->gamma * (180.0 / M_PI), ',');
     if (c->status == SOMAC_OK) {
@@ -144,6 +152,76 @@ static int format_row(const somac_sweep *sw, const double *sc, int i, tbuf *b)
     return 0;
 }
 
+somac__csv_sink *somac__csv_open(const somac_sweep *sw, FILE *f, int nblocks)
+{
+    somac__csv_sink *o = calloc(1, sizeof *o);
+    if (!o)
+        return NULL;
+    o->f = f;
+    o->nblocks = nblocks;
+    o->b = calloc((size_t)nblocks + 1, sizeof *o->b);
+    o->ready = calloc((size_t)nblocks + 1, sizeof *o->ready);
+    if (!o->b || !o->ready) {
+        free(o->b);
+        free(o->ready);
+        free(o);
+        return NULL;
+    }
+    for (int a = 0; a < sw->naxes; a++) {
+        const char *u;
+        axis_unit(&sw->axis[a], &u, &o->sc[a]);
+        fprintf(f, "%s [%s],", sw->axis[a].name, u);
+    }
+    fprintf(f, "gamma [deg],sigma [mm],dmax [mm],shape_error [mm],status\n");
+#ifdef _OPENMP
+    omp_init_lock(&o->lk);
+#endif
+    return o;
+}
+
+void somac__csv_block(somac__csv_sink *o, const somac_sweep *sw, int k, int i0, int i1,
+                      const char *const *reasons, int ok)
+{
+    tbuf *b = &o->b[k];
+    if (ok && i1 > i0) /* room for rows of about 80 bytes at once */
+        ok = tb_reserve(b, (size_t)(i1 - i0) * 96) == 0;
+    for (int i = i0; i < i1 && ok; i++) {
+        const somac_sweep_case *c = &sw->cases[i];
+        const char *r = reasons ? reasons[i - i0]
+                        : c->reason >= 0 && c->reason < sw->nreasons ? sw->reasons[c->reason]
+                                                                     : NULL;
+        ok = format_row(c, sw->naxes, o->sc, r, b) == 0;
+    }
+    atomic_store_explicit(&o->ready[k], ok ? 1 : 2, memory_order_release);
+#ifdef _OPENMP
+    /* write what is ready, unless another thread is writing (then it or
+     * somac__csv_close() writes this block): nobody waits */
+    if (omp_test_lock(&o->lk)) {
+        drain(o);
+        omp_unset_lock(&o->lk);
+    }
+#else
+    drain(o);
+#endif
+}
+
+int somac__csv_close(somac__csv_sink *o)
+{
+#ifdef _OPENMP
+    omp_destroy_lock(&o->lk);
+#endif
+    drain(o);
+    for (int k = o->next; k < o->nblocks; k++) /* not formatted: a failed run */
+        free(o->b[k].p);
+    int rc = o->failed == 1 || o->next < o->nblocks ? SOMAC_ENOMEM
+             : o->failed || ferror(o->f)            ? SOMAC_EINVAL
+                                                    : SOMAC_OK;
+    free(o->b);
+    free(o->ready);
+    free(o);
+    return rc;
+}
+
 int somac_sweep_write_csv(const somac_sweep *sw, FILE *f)
 {
     return somac_sweep_write_csv_threads(sw, f, 0);
@@ -151,54 +229,22 @@ int somac_sweep_write_csv(const somac_sweep *sw, FILE *f)
 
 int somac_sweep_write_csv_threads(const somac_sweep *sw, FILE *f, int nthreads)
 {
-    const char *u[2];
-    double sc[2];
-    for (int a = 0; a < sw->naxes; a++) {
-        axis_unit(&sw->axis[a], &u[a], &sc[a]);
-        fprintf(f, "%s [%s],", sw->axis[a].name, u[a]);
-    }
-    fprintf(f, "gamma [deg],sigma [mm],dmax [mm],shape_error [mm],status\n");
     int nblocks = (sw->ncases + CSV_BLOCK - 1) / CSV_BLOCK;
-    csv_out o = {f, calloc((size_t)nblocks + 1, sizeof(tbuf)),
-                 calloc((size_t)nblocks + 1, sizeof(atomic_int)), nblocks, 0, 0};
-    if (!o.b || !o.ready) {
-        free(o.b);
-        free(o.ready);
+    somac__csv_sink *o = somac__csv_open(sw, f, nblocks);
+    if (!o)
         return SOMAC_ENOMEM;
-    }
     if (nthreads <= 0)
         nthreads = sw->nthreads > 0 ? sw->nthreads : 1;
     if (nthreads > nblocks)
         nthreads = nblocks > 0 ? nblocks : 1;
 #ifdef _OPENMP
-    omp_lock_t lk;
-    omp_init_lock(&lk);
 #pragma omp parallel for num_threads(nthreads) schedule(dynamic, 1)
 #else
     (void)nthreads;
 #endif
     for (int k = 0; k < nblocks; k++) {
         int i1 = (k + 1) * CSV_BLOCK < sw->ncases ? (k + 1) * CSV_BLOCK : sw->ncases;
-        int ok = 1;
-        for (int i = k * CSV_BLOCK; i < i1 && ok; i++)
-            ok = format_row(sw, sc, i, &o.b[k]) == 0;
-        atomic_store_explicit(&o.ready[k], ok ? 1 : 2, memory_order_release);
-#ifdef _OPENMP
-        /* write what is ready, unless another thread is writing (then it
-         * or the drain after the loop writes this block): nobody waits */
-        if (omp_test_lock(&lk)) {
-            drain(&o);
-            omp_unset_lock(&lk);
-        }
-#endif
+        somac__csv_block(o, sw, k, k * CSV_BLOCK, i1, NULL, 1);
     }
-#ifdef _OPENMP
-    omp_destroy_lock(&lk);
-#endif
-    drain(&o);
-    free(o.b);
-    free(o.ready);
-    if (o.failed == 1)
-        return SOMAC_ENOMEM;
-    return o.failed || ferror(f) ? SOMAC_EINVAL : SOMAC_OK;
+    return somac__csv_close(o);
 }

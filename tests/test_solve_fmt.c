@@ -178,6 +178,36 @@ START_TEST(fast_path)
 }
 END_TEST
 
+/* The fast path where rounding ties are common, against the search:
+ * significands of few bits (their decimal expansions end in ...5, so the
+ * 15-, 16- and 17-digit roundings fall on exact halves), integers plus one
+ * half (a tie at 15 or 16 digits), dyadic fractions, over the path's whole
+ * exponent range and both signs; and the zeros. */
+START_TEST(fast_path_ties)
+{
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 6);
+    same_as_search(0.0);
+    same_as_search(-0.0);
+    for (int k = 0; k < 200000; k++) {
+        int bitsig = 1 + (int)gsl_rng_uniform_int(r, 24); /* significant bits */
+        uint64_t top = ((uint64_t)gsl_rng_get(r) << 32 ^ gsl_rng_get(r)) >> (64 - bitsig);
+        uint64_t frac = (top << (52 - bitsig + 1)) & 0xFFFFFFFFFFFFFull;
+        uint64_t be = 1023 - 21 + gsl_rng_uniform_int(r, 76);
+        same_as_search(from_bits(frac | be << 52 | (uint64_t)(k & 1) << 63));
+    }
+    for (int k = 0; k < 100000; k++) {
+        /* N + 1/2 with N of 13..15 digits, and N / 2^t */
+        int nd = 13 + (int)gsl_rng_uniform_int(r, 3);
+        double N = floor(pow(10.0, nd - 1) * (1.0 + 9.0 * gsl_rng_uniform(r)));
+        same_as_search(N + 0.5);
+        same_as_search(-(N + 0.5));
+        same_as_search(ldexp(N, -(int)gsl_rng_uniform_int(r, 70)));
+    }
+    gsl_rng_free(r);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("numfmt");
@@ -187,6 +217,7 @@ static Suite *suite(void)
     tcase_add_test(tc, random_doubles);
     tcase_add_test(tc, random_decimals);
     tcase_add_test(tc, fast_path);
+    tcase_add_test(tc, fast_path_ties);
     suite_add_tcase(s, tc);
     return s;
 }

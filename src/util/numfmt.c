@@ -5,17 +5,19 @@
  * every decimal of at most 15 digits prints as written, since no other
  * 15-digit decimal lies within half an ulp of it).
  *
- * Fast path, for 1e-6 <= |v| < 2^53 (every number a sweep, a table or a
- * shape writes but solver noise): exact integer arithmetic in 128 bits, no
- * snprintf() or strtod().  v = m 2^-s (m the 53-bit significand, 0 <= s <=
- * 72), and with E = floor(log10 |v|), k = 16 - E in 1..22, M = m 10^k is
- * exact (< 2^127) and v 10^k = M / 2^s.  The p-digit candidate (p = 15, 16,
- * 17) is D = M / (10^(17-p) 2^s) rounded half to even, which is what
- * glibc's %.{p}e gives; it reads back as v iff C = D 10^(17-p) lies within
- * half an ulp of v 10^k, i.e. |C 2^(s+1) - 2M| <= 10^k (the lower half gap
- * is half as wide when m = 2^52; a tie reads back as the even significand).
- * Everything else (zero, subnormals, extremes, non-finite) takes the
- * snprintf()/strtod() search, the reference the tests compare against.
+ * Fast path, for +-0 ("0", "-0") and 1e-6 <= |v| < 2^53 (every number a
+ * sweep, a table or a shape writes but solver noise): exact integer
+ * arithmetic in 128 bits, no snprintf() or strtod().  v = m 2^-s (m the
+ * 53-bit significand, 0 <= s <= 72), and with E = floor(log10 |v|), k = 16 -
+ * E in 1..22, M = m 10^k is exact (< 2^127) and v 10^k = M / 2^s = q0 +
+ * r0 / 2^s.  The p-digit candidate (p = 15, 16, 17) is D = M / (10^(17-p)
+ * 2^s) rounded half to even, which is what glibc's %.{p}e gives (all three
+ * from q0 and r0); it reads back as v iff C = D 10^(17-p) lies within half
+ * an ulp of v 10^k, i.e. |C 2^(s+1) - 2M| <= 10^k (the lower half gap is
+ * half as wide when m = 2^52; a tie reads back as the even significand).
+ * The digits are written two at a time.  Everything else (subnormals,
+ * extremes, non-finite) takes the snprintf()/strtod() search, the reference
+ * the tests compare against string for string (tests/test_solve_fmt.c).
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -72,26 +74,56 @@ static u128 pow10_128(int k)
     return k <= 19 ? (u128)p10[k] : (u128)p10[19] * p10[k - 19];
 }
 
-/* M / (10^j 2^s) rounded half to even (j <= 2, s <= 71, M / 2^s < 2^63):
- * q0 = M >> s and the fraction r0 / 2^s, then q0 = 10^j q + rem in 64 bits;
- * the remainder of the whole is (rem + r0 / 2^s) / 10^j, compared with 1/2
- * as 2 r0 against (10^j - 2 rem) 2^s. */
-static uint64_t round_div(u128 M, int j, int s)
+/* v 10^k = M / 2^s = q0 + r0 / 2^s (q0 < 2^63, 0 <= r0 < 2^s, s <= 71).
+ * The candidates are rounded from q0 and r0, half to even: for 10^j = 1 the
+ * fraction r0 / 2^s against 1/2; for 10^j = 10, 100 (even) q0 = 10^j q + rem
+ * and (rem + r0 / 2^s) against 10^j / 2: below when 2 rem < 10^j (then
+ * 2 rem <= 10^j - 2), above when 2 rem > 10^j, a tie only when also r0 = 0. */
+static uint64_t round_0(uint64_t q0, u128 r0, int s)
 {
-    uint64_t q0 = (uint64_t)(M >> s);
-    u128 r0 = s ? M & (((u128)1 << s) - 1) : 0;
-    uint64_t q = j == 0 ? q0 : j == 1 ? q0 / 10 : q0 / 100;
-    int64_t D = (int64_t)p10[j] - 2 * (int64_t)(q0 - q * p10[j]);
-    int cmp; /* the remainder against one half: -1, 0, 1 */
-    if (D < 0)
-        cmp = 1;
-    else {
-        u128 X = 2 * r0, H = (u128)(uint64_t)D << s;
-        cmp = X > H ? 1 : X == H ? 0 : -1;
+    if (s == 0)
+        return q0; /* an integer */
+    u128 half = (u128)1 << (s - 1);
+    return q0 + (r0 > half || (r0 == half && (q0 & 1)));
+}
+
+static inline uint64_t round_j(uint64_t q0, int exact, uint64_t pj)
+{
+    uint64_t q = q0 / pj, rem2 = 2 * (q0 - q * pj);
+    return q + (rem2 > pj || (rem2 == pj && (!exact || (q & 1))));
+}
+
+/* C (a candidate times 10^j) reads back as v: within half an ulp of
+ * v 10^k = M / 2^s, i.e. |C 2^s - M| against 10^k / 2 (the gap below is half
+ * as wide when m = 2^52; a tie reads back as the even significand m);
+ * C 2^s - M = (C - q0) 2^s - r0. */
+static int reads_back(uint64_t C, uint64_t q0, u128 r0, int s, u128 tenk, uint64_t m, int be)
+{
+    u128 d2; /* twice the distance from C to v 10^k, in units of 2^-s */
+    if (C > q0) {
+        d2 = 2 * (((u128)(C - q0) << s) - r0);
+        return d2 < tenk || (d2 == tenk && !(m & 1));
     }
-    if (cmp > 0 || (cmp == 0 && (q & 1)))
-        q++;
-    return q;
+    d2 = 2 * (((u128)(q0 - C) << s) + r0);
+    if (m == (1ull << 52) && be > 1)
+        return 2 * d2 <= tenk; /* half the gap below; a tie reads as m */
+    return d2 < tenk || (d2 == tenk && !(m & 1));
+}
+
+/* "00" "01" .. "99": two digits at a time */
+static const char d100[201] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+                              "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+                              "8081828384858687888990919293949596979899";
+
+/* x < 10^8 as exactly 8 digits (leading zeros) into o */
+static void put8(char *o, uint32_t x)
+{
+    uint32_t a = x / 10000, b = x - a * 10000;
+    uint32_t a1 = a / 100, b1 = b / 100;
+    memcpy(o, d100 + 2 * a1, 2);
+    memcpy(o + 2, d100 + 2 * (a - a1 * 100), 2);
+    memcpy(o + 4, d100 + 2 * b1, 2);
+    memcpy(o + 6, d100 + 2 * (b - b1 * 100), 2);
 }
 
 /* the fast path: the length written into tmp, or 0 when v is outside it */
@@ -99,6 +131,14 @@ static int fmt_fast(char *tmp, double v)
 {
     uint64_t bits;
     memcpy(&bits, &v, sizeof bits);
+    if (!(bits << 1)) { /* +-0: %.15g writes "0" or "-0", which read back so */
+        char *o = tmp;
+        if (bits)
+            *o++ = '-';
+        *o++ = '0';
+        *o = '\0';
+        return (int)(o - tmp);
+    }
     int be = (int)((bits >> 52) & 0x7ff);
     if (be < 1023 - 19 || be > 1023 + 52)
         return 0;
@@ -108,14 +148,17 @@ static int fmt_fast(char *tmp, double v)
      * 0.30103...), corrected below */
     int e2 = be - 1023;
     int E = (e2 * 78913) >> 18;
-    u128 M;
-    uint64_t d17;
+    uint64_t q0, d17;
+    u128 r0, tenk;
     for (int tries = 0;; tries++) {
         int k = 16 - E;
         if (k < 1 || k > 22 || tries > 3)
             return 0;
-        M = (u128)m * pow10_128(k);
-        d17 = round_div(M, 0, s);
+        tenk = pow10_128(k);
+        u128 M = (u128)m * tenk;
+        q0 = (uint64_t)(M >> s);
+        r0 = s ? M & (((u128)1 << s) - 1) : 0;
+        d17 = round_0(q0, r0, s);
         if (d17 >= p10[17])
             E++;
         else if (d17 < p10[16])
@@ -123,39 +166,26 @@ static int fmt_fast(char *tmp, double v)
         else
             break;
     }
-    int k = 16 - E;
-    u128 tenk = pow10_128(k);
-    uint64_t D = d17;
+    uint64_t D = d17, d;
     int p = 17;
-    for (int prec = 15; prec <= 16; prec++) {
-        int j = 17 - prec;
-        uint64_t d = round_div(M, j, s);
-        u128 X = (u128)(d * p10[j]) << (s + 1), twoM = 2 * M;
-        int ok;
-        if (X >= twoM)
-            ok = X - twoM < tenk || (X - twoM == tenk && !(m & 1));
-        else if (m == (1ull << 52) && be > 1)
-            ok = 2 * twoM - 2 * X <= tenk; /* half the gap below; a tie reads as m */
-        else
-            ok = twoM - X < tenk || (twoM - X == tenk && !(m & 1));
-        if (ok) {
-            D = d;
-            p = prec;
-            break;
-        }
-    }
+    if (reads_back(100 * (d = round_j(q0, r0 == 0, 100)), q0, r0, s, tenk, m, be))
+        D = d, p = 15;
+    else if (reads_back(10 * (d = round_j(q0, r0 == 0, 10)), q0, r0, s, tenk, m, be))
+        D = d, p = 16;
     int e10 = E;
     if (D >= p10[p]) { /* rounded up to the next power of ten */
         D /= 10;
         e10++;
     }
-    /* the p digits of D, without trailing zeros */
-    char dig[20];
+    /* the p digits of D (D < 10^p <= 10^17), without trailing zeros: all
+     * 17 digits, zero-padded, in 32-bit pieces of 8 */
+    char all[17];
+    uint64_t hi = D / 100000000u;
+    all[0] = (char)('0' + hi / 100000000u);
+    put8(all + 1, (uint32_t)(hi % 100000000u));
+    put8(all + 9, (uint32_t)(D - hi * 100000000u));
+    const char *dig = all + (17 - p);
     int nd = p;
-    for (int i = p - 1; i >= 0; i--) {
-        dig[i] = (char)('0' + D % 10);
-        D /= 10;
-    }
     while (nd > 1 && dig[nd - 1] == '0')
         nd--;
     char *o = tmp;

@@ -182,16 +182,20 @@ somac__csv_sink *somac__csv_open(const somac_sweep *sw, FILE *f, int nblocks)
 void somac__csv_block(somac__csv_sink *o, const somac_sweep *sw, int k, int i0, int i1,
                       const char *const *reasons, int ok)
 {
-    tbuf *b = &o->b[k];
+    /* formatted in a buffer of this thread's own, not in o->b[k]: the
+     * neighbouring block's buffer, written by another thread, shares its
+     * cache line */
+    tbuf b = {NULL, 0, 0};
     if (ok && i1 > i0) /* room for rows of about 80 bytes at once */
-        ok = tb_reserve(b, (size_t)(i1 - i0) * 96) == 0;
+        ok = tb_reserve(&b, (size_t)(i1 - i0) * 96) == 0;
     for (int i = i0; i < i1 && ok; i++) {
         const somac_sweep_case *c = &sw->cases[i];
         const char *r = reasons ? reasons[i - i0]
                         : c->reason >= 0 && c->reason < sw->nreasons ? sw->reasons[c->reason]
                                                                      : NULL;
-        ok = format_row(c, sw->naxes, o->sc, r, b) == 0;
+        ok = format_row(c, sw->naxes, o->sc, r, &b) == 0;
     }
+    o->b[k] = b;
     atomic_store_explicit(&o->ready[k], ok ? 1 : 2, memory_order_release);
 #ifdef _OPENMP
     /* write what is ready, unless another thread is writing (then it or

@@ -102,6 +102,15 @@ static double wait_idle(void)
     return now() - t0;
 }
 
+/* 20 ms asleep before a CLI sample, so that this process's OpenMP threads
+ * (from the library samples) have stopped spinning and parked: they would
+ * take a core from the child */
+static void park(void)
+{
+    struct timespec ts = {0, 20000000};
+    nanosleep(&ts, NULL);
+}
+
 /* one library sweep: compute and CSV seconds; the CSV size */
 static int lib_once(const char *v1, const char *v2, int nt, int fused, double *t_run,
                     double *t_csv, double *cpu, size_t *bytes)
@@ -292,6 +301,8 @@ int main(int argc, char **argv)
             tot[t][r] = run[t][r] + csv[t][r];
             if (idle)
                 waited += wait_idle();
+            else
+                park();
             proc[t][r] = cli_ok ? cli_once(cli, VARY1, VARY2, t + 1, out, &pcpu[t][r]) : -1;
             if (cli_ok && proc[t][r] < 0) {
                 fprintf(stderr, "bench_sweep: %s sweep failed\n", cli);
@@ -299,6 +310,8 @@ int main(int argc, char **argv)
             }
             if (idle && base_ok)
                 waited += wait_idle();
+            else if (base_ok)
+                park();
             bproc[t][r] = base_ok ? cli_once(base, VARY1, VARY2, t + 1, out, &bcpu[t][r]) : -1;
             if (base_ok && bproc[t][r] < 0) {
                 fprintf(stderr, "bench_sweep: %s sweep failed\n", base);

@@ -1,6 +1,9 @@
 /* cmd_sweep.c -- somac sweep: sensitivity to design parameters (Fig. 6 a-f). */
+#define _GNU_SOURCE /* fopencookie() */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/types.h>
 
 #include "cli.h"
 #include "write/figure.h"
@@ -35,6 +38,53 @@ static const char help[] =
     "its reason; a case whose standard shape failed has shape_error '-'.  Numbers\n"
     "are the shortest decimals that read back exactly; lengths below the solver's\n"
     "resolution (ftol x total length, about 3e-11 mm for the paper's design) are 0.\n";
+
+/* The CSV text in memory, as a cli_out: an unbuffered stream appending to
+ * one buffer grown by realloc() (a large one grows by moving pages).
+ * open_memstream() copies its whole buffer at each doubling, which for a
+ * 10^5-case sweep's 8 MB is another 16 MB of copying and fresh pages, on
+ * the thread writing the finished blocks in order. */
+typedef struct {
+    cli_out *o;
+    size_t cap;
+    int nomem;
+} text_sink;
+
+static ssize_t text_write(void *cookie, const char *p, size_t n)
+{
+    text_sink *t = cookie;
+    cli_out *o = t->o;
+    if (o->len + n + 1 > t->cap) {
+        size_t cap = t->cap ? t->cap : (size_t)1 << 16;
+        while (cap < o->len + n + 1)
+            cap *= 2;
+        char *b = realloc(o->buf, cap);
+        if (!b) {
+            t->nomem = 1;
+            return 0; /* an error: the stream's error flag */
+        }
+        o->buf = b;
+        t->cap = cap;
+    }
+    memcpy(o->buf + o->len, p, n);
+    o->len += n;
+    o->buf[o->len] = '\0';
+    return (ssize_t)n;
+}
+
+static int text_open(cli_out *o, text_sink *t)
+{
+    *o = (cli_out){NULL, 0, NULL};
+    *t = (text_sink){o, 0, 0};
+    o->f = fopencookie(t, "w", (cookie_io_functions_t){.write = text_write});
+    if (!o->f || setvbuf(o->f, NULL, _IONBF, 0)) {
+        if (o->f)
+            fclose(o->f);
+        cli_error("out of memory");
+        return EXIT_IO;
+    }
+    return EXIT_OK;
+}
 
 int cmd_sweep(int argc, char **argv)
 {
@@ -86,8 +136,9 @@ int cmd_sweep(int argc, char **argv)
     /* the CSV (unless only JSON is wanted) into memory, formatted by the
      * threads as they solve; written out only when all of it is there */
     cli_out text = {0};
+    text_sink ts;
     int want_csv = out_s || !c.json;
-    if (want_csv && (rc = cli_out_open(&text))) {
+    if (want_csv && (rc = text_open(&text, &ts))) {
         somac_free(s);
         return rc;
     }
@@ -95,13 +146,14 @@ int cmd_sweep(int argc, char **argv)
     int st = somac_sweep_run_csv(s, axes, nvary, &gam, redesign ? SOMAC_SWEEP_REDESIGN : 0,
                                  nthreads, cli_progress, "sweep", want_csv ? text.f : NULL, &sw);
     if (st != SOMAC_OK) {
-        cli_error("sweep: %s", somac_errmsg(s));
+        int nomem = want_csv && ts.nomem; /* the CSV text did not fit in memory */
+        cli_error("sweep: %s", nomem ? "out of memory" : somac_errmsg(s));
         somac_free(s);
         if (want_csv) {
             fclose(text.f);
             free(text.buf);
         }
-        return cli_exit_for(st);
+        return nomem ? EXIT_IO : cli_exit_for(st);
     }
     somac_free(s);
     if (out_s) {

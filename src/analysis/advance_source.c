@@ -109,7 +109,19 @@ static double dist2(const double a[2], const double b[2])
     return hypot(a[0] - b[0], a[1] - b[1]);
 }
 
-int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_advance *out)
+/* What source_advance() fills beyond the advancement out->adv: */
+#define SA_SHIFTS 1 /* tip_shift, shape_shift, shape_error (against the uniform model) */
+#define SA_LOADS 2  /* loads, gradient_ratio, out_of_plane */
+
+/* somac_advance_source() with the uniform model's advancement uni given
+ * (NULL: solved into out->uniform, as the public call does; else
+ * out->uniform is not written) and only the parts `fill` asks for (the
+ * others' scalars 0, their loads unset).  A part left out only drops
+ * numbers: state t's loads evaluate the source where the converged solve of
+ * state t already did (the same alpha and theta), so they cannot fail
+ * where the solve did not. */
+static int source_advance(somac *s, double gamma, int open_loop, const somac_advance *uni,
+                          int fill, somac_source_advance *out)
 {
     if (!s->valid)
         return SOMAC_EINVAL;
@@ -122,19 +134,22 @@ int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_adv
     int rc = somac_kb(s, kb);
     if (rc)
         return rc;
-    somac u;
-    uniform_twin(s, &u);
-    if ((rc = somac_advance_gamma(&u, gamma, &out->uniform)) != SOMAC_OK)
-        return somac__fail(s, rc, "uniform model: %s", somac_errmsg(&u));
+    if (!uni) {
+        somac u;
+        uniform_twin(s, &u);
+        if ((rc = somac_advance_gamma(&u, gamma, &out->uniform)) != SOMAC_OK)
+            return somac__fail(s, rc, "uniform model: %s", somac_errmsg(&u));
+        uni = &out->uniform;
+    }
     somac_advance *a = &out->adv;
     int N = s->d.segments;
     if (!open_loop) {
         if ((rc = somac_advance_gamma(s, gamma, a)) != SOMAC_OK)
             return rc;
     } else {
-        memcpy(a, &out->uniform, offsetof(somac_advance, state)); /* the header */
+        memcpy(a, uni, offsetof(somac_advance, state)); /* the header */
         for (int t = 2; t <= N; t++) {
-            const somac_state *us = &out->uniform.state[t - 2];
+            const somac_state *us = &uni->state[t - 2];
             somac__problem p = {.s = s, .kind = SOMAC__FORWARD, .t = t, .kb = kb,
                                 .theta = us->theta};
             double x[SOMAC__NMAX];
@@ -157,10 +172,14 @@ int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_adv
         somac_pivot_errors(N - 1, (const double(*)[2])a->pivot, &a->sigma, &a->dmax);
     }
     for (int t = 2; t <= N; t++) {
-        const somac_state *st = &a->state[t - 2], *us = &out->uniform.state[t - 2];
-        out->tip_shift = fmax(out->tip_shift, dist2(st->pos[0], us->pos[0]));
-        for (int i = 0; i <= t; i++)
-            out->shape_shift = fmax(out->shape_shift, dist2(st->pos[i], us->pos[i]));
+        const somac_state *st = &a->state[t - 2], *us = &uni->state[t - 2];
+        if (fill & SA_SHIFTS) {
+            out->tip_shift = fmax(out->tip_shift, dist2(st->pos[0], us->pos[0]));
+            for (int i = 0; i <= t; i++)
+                out->shape_shift = fmax(out->shape_shift, dist2(st->pos[i], us->pos[i]));
+        }
+        if (!(fill & SA_LOADS))
+            continue;
         if ((rc = somac_state_loads(s, st, &out->loads[t - 2])) != SOMAC_OK)
             return rc;
         const somac_loads *L = &out->loads[t - 2];
@@ -170,9 +189,15 @@ int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_adv
         for (int i = 0; i < t; i++)
             out->out_of_plane = fmax(out->out_of_plane, fabs(L->force[i][0]));
     }
-    out->shape_error = somac_shape_error(a, &out->uniform);
+    if (fill & SA_SHIFTS)
+        out->shape_error = somac_shape_error(a, uni);
     a->status = SOMAC_OK;
     return somac__ok(s);
+}
+
+int somac_advance_source(somac *s, double gamma, int open_loop, somac_source_advance *out)
+{
+    return source_advance(s, gamma, open_loop, NULL, SA_SHIFTS | SA_LOADS, out);
 }
 
 /* The two setups of the paper's experiments (data/coils_paper.ini,
@@ -208,64 +233,128 @@ static double max_shift(const somac_advance *a, const somac_advance *b)
     return m;
 }
 
-int somac_gradient_study(const somac_design *d, int n, const double *gamma,
-                         somac_gradient_row *rows, char *msg, size_t msglen)
+/* The study's contexts for design d: *s in d's source and, for an exact
+ * magnet, *sd in its dipole model (else NULL), with k_b kb installed (NULL:
+ * each designs its own on first use).  SOMAC_OK, or the status with msg
+ * (nothing left allocated). */
+static int study_open(const somac_design *d, const double *kb, somac **s, somac **sd,
+                      char *msg, size_t msglen)
 {
-    somac *s = somac_create(d), *sd = NULL;
-    if (!s)
+    *sd = NULL;
+    if (!(*s = somac_create(d))) {
+        if (msg && msglen)
+            snprintf(msg, msglen, "out of memory");
         return SOMAC_ENOMEM;
-    int rc = somac_status_of(s);
+    }
+    int rc = somac_status_of(*s);
     if (rc == SOMAC_OK && d->source.kind == SOMAC_SOURCE_MAGNET && !d->source.dipole) {
         somac_design dd = *d;
         dd.source.dipole = 1;
-        if (!(sd = somac_create(&dd)))
+        if (!(*sd = somac_create(&dd)))
             rc = SOMAC_ENOMEM;
         else
-            rc = somac_status_of(sd);
+            rc = somac_status_of(*sd);
     }
     if (rc != SOMAC_OK) {
         if (msg && msglen)
-            snprintf(msg, msglen, "%s", rc == SOMAC_ENOMEM ? "out of memory" : somac_errmsg(s));
-        somac_free(s);
-        somac_free(sd);
+            snprintf(msg, msglen, "%s", rc == SOMAC_ENOMEM ? "out of memory" : somac_errmsg(*s));
+        somac_free(*s);
+        somac_free(*sd);
+        *s = *sd = NULL;
         return rc;
     }
+    for (int k = 0; kb && k < 2; k++) {
+        somac *x = k ? *sd : *s;
+        if (x) {
+            memcpy(x->kb, kb, sizeof(double) * (size_t)d->segments);
+            x->have_kb = 1;
+        }
+    }
+    return SOMAC_OK;
+}
+
+/* Row r toward gamma: s in the source, sd its dipole model (or NULL), uni
+ * the uniform model's advancement toward gamma (NULL: solved here, once for
+ * the row: the compensated, open-loop and dipole advancements share it, as
+ * their uniform models are the same), buf three scratch advancements. */
+static void study_row(somac *s, somac *sd, double gamma, const somac_advance *uni,
+                      somac_source_advance *buf, somac_gradient_row *r)
+{
+    somac_source_advance *c = &buf[0], *o = &buf[1], *dp = &buf[2];
+    memset(r, 0, sizeof *r);
+    r->gamma = gamma;
+    if ((r->status = source_advance(s, gamma, 0, uni, SA_SHIFTS | SA_LOADS, c)) != SOMAC_OK) {
+        snprintf(r->reason, sizeof r->reason, "%s", somac_errmsg(s));
+        return;
+    }
+    if (!uni)
+        uni = &c->uniform;
+    if ((r->status = source_advance(s, gamma, 1, uni, SA_SHIFTS, o)) != SOMAC_OK) {
+        snprintf(r->reason, sizeof r->reason, "%s", somac_errmsg(s));
+        return;
+    }
+    r->ratio = c->gradient_ratio;
+    r->sigma = c->adv.sigma;
+    r->dmax = c->adv.dmax;
+    r->sigma_open = o->adv.sigma;
+    r->dmax_open = o->adv.dmax;
+    r->sigma_uniform = uni->sigma;
+    r->shape_comp = c->shape_error;
+    r->shape_open = o->shape_error;
+    r->tip_comp = c->tip_shift;
+    r->tip_open = o->tip_shift;
+    r->out_of_plane = c->out_of_plane;
+    if (sd) {
+        if ((r->status = source_advance(sd, gamma, 0, uni, 0, dp)) != SOMAC_OK) {
+            snprintf(r->reason, sizeof r->reason, "dipole model: %s", somac_errmsg(sd));
+            return;
+        }
+        r->dipole_diff = max_shift(&dp->adv, &c->adv);
+    }
+}
+
+int somac_gradient_study(const somac_design *d, int n, const double *gamma,
+                         somac_gradient_row *rows, char *msg, size_t msglen)
+{
+    somac *s, *sd;
+    int rc = study_open(d, NULL, &s, &sd, msg, msglen);
+    if (rc != SOMAC_OK)
+        return rc;
     somac_source_advance *buf = malloc(3 * sizeof *buf);
     if (!buf) {
         somac_free(s);
         somac_free(sd);
         return SOMAC_ENOMEM;
     }
-    somac_source_advance *c = &buf[0], *o = &buf[1], *dp = &buf[2];
-    for (int g = 0; g < n; g++) {
-        somac_gradient_row *r = &rows[g];
-        memset(r, 0, sizeof *r);
-        r->gamma = gamma[g];
-        if ((r->status = somac_advance_source(s, gamma[g], 0, c)) != SOMAC_OK
-            || (r->status = somac_advance_source(s, gamma[g], 1, o)) != SOMAC_OK) {
-            snprintf(r->reason, sizeof r->reason, "%s", somac_errmsg(s));
-            continue;
-        }
-        r->ratio = c->gradient_ratio;
-        r->sigma = c->adv.sigma;
-        r->dmax = c->adv.dmax;
-        r->sigma_open = o->adv.sigma;
-        r->dmax_open = o->adv.dmax;
-        r->sigma_uniform = c->uniform.sigma;
-        r->shape_comp = c->shape_error;
-        r->shape_open = o->shape_error;
-        r->tip_comp = c->tip_shift;
-        r->tip_open = o->tip_shift;
-        r->out_of_plane = c->out_of_plane;
-        if (sd) {
-            if ((r->status = somac_advance_source(sd, gamma[g], 0, dp)) != SOMAC_OK) {
-                snprintf(r->reason, sizeof r->reason, "dipole model: %s", somac_errmsg(sd));
-                continue;
-            }
-            r->dipole_diff = max_shift(&dp->adv, &c->adv);
-        }
-    }
+    for (int g = 0; g < n; g++)
+        study_row(s, sd, gamma[g], NULL, buf, &rows[g]);
     free(buf);
+    somac_free(s);
+    somac_free(sd);
+    return SOMAC_OK;
+}
+
+int somac__gradient_kb(const somac_design *d, double *kb)
+{
+    somac *s, *sd;
+    int rc = study_open(d, NULL, &s, &sd, NULL, 0);
+    if (rc == SOMAC_OK) {
+        rc = somac_kb(s, kb);
+        somac_free(s);
+        somac_free(sd);
+    }
+    return rc;
+}
+
+int somac__gradient_row(const somac_design *d, const double *kb, double gamma,
+                        const somac_advance *uniform, somac_source_advance *buf,
+                        somac_gradient_row *row, char *msg, size_t msglen)
+{
+    somac *s, *sd;
+    int rc = study_open(d, kb, &s, &sd, msg, msglen);
+    if (rc != SOMAC_OK)
+        return rc;
+    study_row(s, sd, gamma, uniform, buf, row);
     somac_free(s);
     somac_free(sd);
     return SOMAC_OK;

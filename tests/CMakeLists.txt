@@ -177,3 +177,10 @@ target_include_directories(test_json_dump PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAK
 target_link_libraries(test_json_dump PRIVATE somac_static PkgConfig::CHECK PkgConfig::JANSSON)
 add_test(NAME test_json_dump COMMAND test_json_dump)
 set_tests_properties(test_json_dump PROPERTIES ENVIRONMENT "CK_FORK=no")
+
+# somac_reproduce() on threads: the same bits on any thread count and as its
+# parts computed alone (issue 15).
+add_executable(test_reproduce_threads test_reproduce_threads.c)
+target_link_libraries(test_reproduce_threads PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_reproduce_threads COMMAND test_reproduce_threads)
+set_tests_properties(test_reproduce_threads PROPERTIES ENVIRONMENT "CK_FORK=no")

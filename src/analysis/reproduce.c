@@ -2,9 +2,27 @@
  * Fig. 5 (pivot errors over gamma), Fig. 6 (|B| and d_p sweeps, efficiency
  * against the non-optimised stiffness), Fig. 7 (forward shapes), Fig. 9 (the
  * advancement toward gamma_max).  The sweep ranges are the paper's, scaled
- * to the design: |B| 35..45 mT around 40 mT, d_p 4..14 cm around 8 cm. */
+ * to the design: |B| 35..45 mT around 40 mT, d_p 4..14 cm around 8 cm.
+ *
+ * Threads: the parts are work items taken in order by nthreads OpenMP
+ * threads (one parallel loop, dynamic): the design's advancements per gamma,
+ * the two sweeps (one thread each), the non-optimised comparison, the
+ * gradient study row by row and the forward shapes.  Every item writes only
+ * its own slots of the result, from its own contexts (per thread a shallow
+ * copy of s that reads s's source, which nothing writes; per row the
+ * study's contexts), and computes what the serial order computes, so the
+ * results are the same bits on any thread count.  A gradient row reuses the
+ * design's advancement toward its gamma when that is done (a flag), and
+ * else solves the same advancement itself: no item waits for another.  A
+ * failure is the one the serial order meets first.  progress gets done of
+ * total sweep cases of both sweeps, from one thread at a time. */
+#include <stdatomic.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "io/io_impl.h"
 #include "analysis_impl.h"
@@ -42,6 +60,176 @@ static somac_axis axis_of(const char *name, double from, double to, int n)
     return a;
 }
 
+/* The parts of the serial order, in it (a failure reports the first). */
+enum { PART_ADVANCE, PART_NONOPT, PART_FIELD, PART_DISTANCE, PART_COILS, PART_EPM, PART_NONE };
+#define RANK(part, i) ((part) * 64 + (i)) /* i: the gamma index within the part */
+
+typedef struct job {
+    somac *s; /* the caller's: read only while the items run */
+    somac_reproduction *r;
+    somac_axis gam, sweep_axis[2];
+    somac_design grad_design[2];     /* the design in the coil pair, in the EPM */
+    double grad_gamma[64];           /* [rad] */
+    double grad_kb[2][SOMAC_MAX_SEGMENTS]; /* the study's k_b when s's is not its */
+    atomic_int kb_ready[2];          /* grad_kb[k] is set */
+    atomic_int *adv_ready;           /* [ngamma] r->advance[g] is done */
+    int reuse;                       /* r->advance[g] and s's k_b are the study's */
+    somac_progress_fn progress;
+    void *user;
+    int done, total;                 /* progress over both sweeps */
+    int fail_rank, fail_rc;          /* the first failure in the serial order */
+    char fail_msg[320];              /* (s->err keeps its first 255 bytes) */
+} job;
+
+typedef struct worker {
+    somac ctx;                 /* a shallow copy of job->s (its source shared) */
+    somac_source_advance *buf; /* 3, for the gradient rows (on first use) */
+} worker;
+
+typedef struct item {
+    int kind; /* ITEM_* */
+    int a, b;
+} item;
+enum { ITEM_ADVANCE, ITEM_NONOPT, ITEM_STUDY_KB, ITEM_SWEEP, ITEM_GRAD, ITEM_SHAPE };
+
+static void fail_at(job *j, int rank, int rc, const char *msg)
+{
+#ifdef _OPENMP
+#pragma omp critical(somac_repro_fail)
+#endif
+    if (rank < j->fail_rank) {
+        j->fail_rank = rank;
+        j->fail_rc = rc;
+        snprintf(j->fail_msg, sizeof j->fail_msg, "%s", msg);
+    }
+}
+
+static void sweep_progress(int done, int total, void *user)
+{
+    (void)done;
+    (void)total;
+    job *j = user;
+#ifdef _OPENMP
+#pragma omp critical(somac_repro_progress)
+#endif
+    j->progress(++j->done, j->total, j->user);
+}
+
+/* Fig. 5 and the design's efficiency toward gamma index g */
+static void run_advance(job *j, somac *x, int g)
+{
+    somac_reproduction *r = j->r;
+    int rc = somac_advance_gamma(x, somac_axis_value(&j->gam, g), &r->advance[g]);
+    if (rc != SOMAC_OK) {
+        fail_at(j, RANK(PART_ADVANCE, g), rc, somac_errmsg(x));
+        return;
+    }
+    somac_efficiency_of(x, &r->advance[g], &r->eff[g]);
+    atomic_store_explicit(&j->adv_ready[g], 1, memory_order_release);
+}
+
+/* the non-optimised comparison: its advancements may fail, which is data */
+static void run_nonopt(job *j)
+{
+    somac_reproduction *r = j->r;
+    somac *cmp = somac__create_with_kb(&j->s->d, r->kb_nonopt, &j->s->opts);
+    if (!cmp) {
+        fail_at(j, RANK(PART_NONOPT, 0), SOMAC_ENOMEM, "out of memory");
+        return;
+    }
+    for (int g = 0; g < r->ngamma; g++) {
+        r->nonopt_status[g] = somac_advance_gamma(cmp, somac_axis_value(&j->gam, g),
+                                                  &r->advance_nonopt[g]);
+        if (r->nonopt_status[g] == SOMAC_OK)
+            somac_efficiency_of(cmp, &r->advance_nonopt[g], &r->eff_nonopt[g]);
+    }
+    somac_free(cmp);
+}
+
+static void run_item(job *j, worker *w, const item *it)
+{
+    somac_reproduction *r = j->r;
+    switch (it->kind) {
+    case ITEM_ADVANCE:
+        run_advance(j, &w->ctx, it->a);
+        break;
+    case ITEM_NONOPT:
+        run_nonopt(j);
+        break;
+    case ITEM_STUDY_KB: /* k_b for the study's rows when s's is not theirs */
+        if (somac__gradient_kb(&j->grad_design[it->a], j->grad_kb[it->a]) == SOMAC_OK)
+            atomic_store_explicit(&j->kb_ready[it->a], 1, memory_order_release);
+        break;
+    case ITEM_SWEEP: { /* Fig. 6 a-f */
+        somac_sweep **out = it->a ? &r->distance_sweep : &r->field_sweep;
+        int rc = somac_sweep_run(&w->ctx, &j->sweep_axis[it->a], 1, &j->gam, 1,
+                                 j->progress ? sweep_progress : NULL, j, out);
+        if (rc)
+            fail_at(j, RANK(PART_FIELD + it->a, 0), rc, somac_errmsg(&w->ctx));
+        break;
+    }
+    case ITEM_GRAD: { /* the gradient study's row b in setup a */
+        int k = it->a, g = it->b;
+        if (!w->buf && !(w->buf = malloc(3 * sizeof *w->buf))) {
+            fail_at(j, RANK(PART_COILS + k, g), SOMAC_ENOMEM, "out of memory");
+            break;
+        }
+        /* what is not ready yet, the row computes (the same bits) */
+        const double *kb = j->reuse ? j->s->kb
+                           : atomic_load_explicit(&j->kb_ready[k], memory_order_acquire)
+                               ? j->grad_kb[k]
+                               : NULL;
+        const somac_advance *uni =
+            j->reuse && atomic_load_explicit(&j->adv_ready[g + 1], memory_order_acquire)
+                ? &r->advance[g + 1]
+                : NULL;
+        char why[256], msg[300];
+        int rc = somac__gradient_row(&j->grad_design[k], kb, j->grad_gamma[g], uni, w->buf,
+                                     &r->grad[k][g], why, sizeof why);
+        if (rc) {
+            snprintf(msg, sizeof msg, "gradient study: %s", why);
+            fail_at(j, RANK(PART_COILS + k, g), rc, msg);
+        }
+        break;
+    }
+    case ITEM_SHAPE: { /* Fig. 7: a branch that ends is recorded, not fatal */
+        int k = (it->a - 2) * 6 + it->b;
+        r->shape_status[k] = somac_shape_state(&w->ctx, r->shape_theta[it->b], it->a,
+                                               &r->shapes[k]);
+        break;
+    }
+    }
+}
+
+/* Items [0, n) on nt threads, each once, taken in order. */
+static void run_items(job *j, worker *w, int nt, const item *items, int n)
+{
+#ifdef _OPENMP
+    if (nt > 1) {
+#pragma omp parallel for num_threads(nt) schedule(dynamic, 1)
+        for (int i = 0; i < n; i++)
+            run_item(j, &w[omp_get_thread_num()], &items[i]);
+        return;
+    }
+#endif
+    (void)nt;
+    for (int i = 0; i < n; i++)
+        run_item(j, &w[0], &items[i]);
+}
+
+/* The uniform model the gradient study compares with is s's own when s sees
+ * the uniform field d.field without gravity and has the default solver
+ * options (then its k_b is the study's too: the stiffness design sees only
+ * the design field): the study reuses r->advance and s's k_b. */
+static int study_reuses(const somac *s)
+{
+    somac_solver_opts def;
+    memset(&def, 0, sizeof def);
+    somac_solver_default(&def);
+    return !s->general && s->Bu == s->d.field && s->d.gravity == 0.0
+           && !memcmp(&s->opts, &def, sizeof def);
+}
+
 int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *user,
                     somac_reproduction **out)
 {
@@ -49,11 +237,14 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     if (!s->valid)
         return SOMAC_EINVAL;
     const somac_design *d = &s->d;
-    int N = d->segments, rc;
+    int N = d->segments, rc, nt = nthreads;
     somac_reproduction *r = calloc(1, sizeof *r);
-    somac *cmp = NULL;
-    if (!r)
-        return somac__fail(s, SOMAC_ENOMEM, "out of memory");
+    job *j = calloc(1, sizeof *j);
+    worker *w = NULL;
+    item *items = NULL;
+    rc = SOMAC_ENOMEM;
+    if (!r || !j)
+        goto fail;
     if ((rc = somac_stiffness_design_of(s, &r->design)) != SOMAC_OK)
         goto fail;
     double kb[SOMAC_MAX_SEGMENTS];
@@ -77,17 +268,77 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     r->nshape_theta = 6;
     r->shapes = calloc((size_t)(N - 1) * 6, sizeof *r->shapes);
     r->shape_status = calloc((size_t)(N - 1) * 6, sizeof *r->shape_status);
+    r->ngrad = ng - 1;
+    for (int k = 0; k < 2 && r->ngrad > 0; k++)
+        r->grad[k] = calloc((size_t)r->ngrad, sizeof *r->grad[k]);
+    int nitems = 2 + ng + 3 + 2 * r->ngrad + (N - 1) * 6;
+    items = malloc(sizeof *items * (size_t)nitems);
+    j->adv_ready = calloc((size_t)ng, sizeof *j->adv_ready);
     rc = SOMAC_ENOMEM;
     if (!r->advance || !r->advance_nonopt || !r->nonopt_status || !r->eff || !r->eff_nonopt
-        || !r->shapes || !r->shape_status)
+        || !r->shapes || !r->shape_status || (r->ngrad > 0 && (!r->grad[0] || !r->grad[1]))
+        || !items || !j->adv_ready)
         goto fail;
+    somac_nonoptimised_stiffness(N, kb, r->kb_nonopt);
+    for (int i = 0; i < 6; i++)
+        r->shape_theta[i] = (i + 1) * 30.0 * M_PI / 180.0;
 
-    /* Fig. 5 and the design's efficiency */
+    j->s = s;
+    j->r = r;
+    j->gam = gam;
+    j->sweep_axis[0] = axis_of("field.strength", 0.875 * d->field, 1.125 * d->field, 11);
+    j->sweep_axis[1] = axis_of("lumen.distance", 0.5 * d->lumen_distance,
+                               1.75 * d->lumen_distance, 11);
+    j->progress = progress;
+    j->user = user;
+    j->total = (j->sweep_axis[0].n + j->sweep_axis[1].n) * ng;
+    j->fail_rank = RANK(PART_NONE, 0);
+    /* the gradient study in the paper's two setups (gamma from 10 deg) */
+    for (int g = 1; g < ng; g++)
+        j->grad_gamma[g - 1] = somac_axis_value(&gam, g);
+    j->reuse = study_reuses(s);
+    for (int k = 0; k < 2; k++) {
+        j->grad_design[k] = *d;
+        if (k == 0)
+            somac_setup_coils_paper(&j->grad_design[k].source);
+        else
+            somac_setup_epm_ur5e(&j->grad_design[k].source);
+    }
+
+#ifdef _OPENMP
+    if (nt <= 0)
+        nt = omp_get_max_threads();
+#endif
+    if (nt < 1)
+        nt = 1;
+    rc = SOMAC_ENOMEM;
+    if (!(w = calloc((size_t)nt, sizeof *w)))
+        goto fail;
+    for (int t = 0; t < nt; t++)
+        w[t].ctx = *s;
+
+    /* what the gradient study reuses first, then the larger items before
+     * the smaller (the tail balances): the sweeps, the comparison, the rows
+     * (the larger gamma, the longer), the shapes (the same) */
+    int n = 0;
+    for (int k = 0; k < 2 && !j->reuse && r->ngrad > 0; k++)
+        items[n++] = (item){ITEM_STUDY_KB, k, 0};
+    for (int g = ng - 1; g >= 0; g--)
+        items[n++] = (item){ITEM_ADVANCE, g, 0};
+    items[n++] = (item){ITEM_SWEEP, 0, 0};
+    items[n++] = (item){ITEM_SWEEP, 1, 0};
+    items[n++] = (item){ITEM_NONOPT, 0, 0};
+    for (int g = r->ngrad - 1; g >= 0; g--)
+        for (int k = 0; k < 2; k++)
+            items[n++] = (item){ITEM_GRAD, k, g};
+    for (int t = N; t >= 2; t--)
+        for (int i = 5; i >= 0; i--)
+            items[n++] = (item){ITEM_SHAPE, t, i};
+    run_items(j, w, nt, items, n);
+    if (j->fail_rank != RANK(PART_NONE, 0))
+        goto failed;
     for (int g = 0; g < ng; g++) {
         double gamma = somac_axis_value(&gam, g);
-        if ((rc = somac_advance_gamma(s, gamma, &r->advance[g])) != SOMAC_OK)
-            goto fail;
-        somac_efficiency_of(s, &r->advance[g], &r->eff[g]);
         if (r->advance[g].sigma > r->sigma_max) {
             r->sigma_max = r->advance[g].sigma;
             r->gamma_sigma_max = gamma;
@@ -97,71 +348,35 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
             r->gamma_dmax_max = gamma;
         }
     }
-    /* the non-optimised comparison: its advancements may fail, which is data */
-    somac_nonoptimised_stiffness(N, kb, r->kb_nonopt);
-    cmp = somac__create_with_kb(d, r->kb_nonopt, &s->opts);
-    rc = SOMAC_ENOMEM;
-    if (!cmp)
-        goto fail;
-    for (int g = 0; g < ng; g++) {
-        r->nonopt_status[g] = somac_advance_gamma(cmp, somac_axis_value(&gam, g),
-                                                  &r->advance_nonopt[g]);
-        if (r->nonopt_status[g] == SOMAC_OK)
-            somac_efficiency_of(cmp, &r->advance_nonopt[g], &r->eff_nonopt[g]);
-    }
-    /* Fig. 6 a-f */
-    somac_axis fb = axis_of("field.strength", 0.875 * d->field, 1.125 * d->field, 11);
-    somac_axis fd = axis_of("lumen.distance", 0.5 * d->lumen_distance,
-                            1.75 * d->lumen_distance, 11);
-    if ((rc = somac_sweep_run(s, &fb, 1, &gam, nthreads, progress, user, &r->field_sweep)))
-        goto fail;
-    if ((rc = somac_sweep_run(s, &fd, 1, &gam, nthreads, progress, user, &r->distance_sweep)))
-        goto fail;
-    /* Fig. 7: forward shapes (a branch that ends is recorded, not fatal) */
-    for (int j = 0; j < 6; j++)
-        r->shape_theta[j] = (j + 1) * 30.0 * M_PI / 180.0;
-    for (int t = 2; t <= N; t++)
-        for (int j = 0; j < 6; j++) {
-            int k = (t - 2) * 6 + j;
-            r->shape_status[k] = somac_shape_state(s, r->shape_theta[j], t, &r->shapes[k]);
-        }
-    /* the gradient study in the paper's two setups (gamma from 10 deg) */
-    r->ngrad = ng - 1;
-    if (r->ngrad > 0) {
-        double gg[64];
-        for (int g = 1; g < ng; g++)
-            gg[g - 1] = somac_axis_value(&gam, g);
-        for (int k = 0; k < 2; k++) {
-            somac_design dg = *d;
-            if (k == 0)
-                somac_setup_coils_paper(&dg.source);
-            else
-                somac_setup_epm_ur5e(&dg.source);
-            rc = SOMAC_ENOMEM;
-            if (!(r->grad[k] = calloc((size_t)r->ngrad, sizeof *r->grad[k])))
-                goto fail;
-            char why[256];
-            if ((rc = somac_gradient_study(&dg, r->ngrad, gg, r->grad[k], why, sizeof why))) {
-                somac__fail(s, rc, "gradient study: %s", why);
-                goto fail;
-            }
-        }
-    }
+
     /* solver noise as 0 in every table (gamma = 0: theta ~ 1.5e-11 deg) */
     for (int g = 0; g < r->ngamma; g++) {
         somac_advance_denoise(d, &r->advance[g]);
-        if (r->advance_nonopt && r->nonopt_status && r->nonopt_status[g] == SOMAC_OK)
+        if (r->nonopt_status[g] == SOMAC_OK)
             somac_advance_denoise(d, &r->advance_nonopt[g]);
     }
-    for (int i = 0; r->shapes && i < r->nshape_t * r->nshape_theta; i++)
+    for (int i = 0; i < r->nshape_t * r->nshape_theta; i++)
         somac_state_denoise(d, &r->shapes[i]);
-    somac_free(cmp);
+    for (int t = 0; t < nt; t++)
+        free(w[t].buf);
+    free(w);
+    free(items);
+    free(j->adv_ready);
+    free(j);
     *out = r;
     return somac__ok(s);
+failed:
+    rc = somac__fail(s, j->fail_rc, "%s", j->fail_msg);
 fail:
     if (rc == SOMAC_ENOMEM)
         somac__fail(s, rc, "out of memory");
-    somac_free(cmp);
+    for (int t = 0; w && t < nt; t++)
+        free(w[t].buf);
+    free(w);
+    free(items);
+    if (j)
+        free(j->adv_ready);
+    free(j);
     somac_reproduction_free(r);
     return rc;
 }

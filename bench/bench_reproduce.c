@@ -4,7 +4,10 @@
  * coil pair and the EPM, gamma = 10..180 deg, as reproduce.c calls it), which
  * the SciPy reference does not compute.  Prints the medians of R runs, wall
  * clock and process CPU time, as
- * "reproduce X ms gradient Y ms cpu reproduce A ms gradient B ms". */
+ * "reproduce X ms gradient Y ms cpu reproduce A ms gradient B ms"
+ * (somac_reproduce() on one thread), then somac_reproduce() on 1 and on 2
+ * threads in the same runs (alternating which goes first) with the ratio of
+ * the medians, and the load average. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,7 +30,8 @@ int main(int argc, char **argv)
         R = 21;
     double *tr = malloc(sizeof *tr * R), *tg = malloc(sizeof *tg * R);
     double *cr = malloc(sizeof *cr * R), *cg = malloc(sizeof *cg * R);
-    if (!tr || !tg || !cr || !cg)
+    double *t2w = malloc(sizeof *t2w * R), *t2c = malloc(sizeof *t2c * R);
+    if (!tr || !tg || !cr || !cg || !t2w || !t2c)
         return 1;
     somac_design d;
     somac_design_default(&d);
@@ -35,18 +39,32 @@ int main(int argc, char **argv)
     for (int g = 0; g < 18; g++)
         gg[g] = (g + 1) * 10.0 * (3.14159265358979323846 / 180.0);
     somac_gradient_row rows[18];
+    double load[2][3] = {{0}};
+    if (getloadavg(load[0], 3) < 0)
+        load[0][0] = -1.0;
     for (int r = 0; r < R; r++) {
-        somac *s = somac_create(&d);
-        somac_reproduction *rep;
-        double c0 = cpu_now(), t0 = now();
-        int rc = s ? somac_reproduce(s, 1, NULL, NULL, &rep) : SOMAC_ENOMEM;
-        double t1 = now(), c1 = cpu_now();
-        if (rc) {
-            fprintf(stderr, "bench_reproduce: reproduce failed\n");
-            return 1;
+        for (int q = 0; q < 2; q++) {
+            int nt = (q + r) % 2 ? 2 : 1; /* 1 then 2 threads, then 2 then 1 */
+            somac *s = somac_create(&d);
+            somac_reproduction *rep;
+            double ca = cpu_now(), ta = now();
+            int rc = s ? somac_reproduce(s, nt, NULL, NULL, &rep) : SOMAC_ENOMEM;
+            double tb = now(), cb = cpu_now();
+            if (rc) {
+                fprintf(stderr, "bench_reproduce: reproduce failed\n");
+                return 1;
+            }
+            somac_reproduction_free(rep);
+            somac_free(s);
+            if (nt == 1) {
+                tr[r] = tb - ta;
+                cr[r] = cb - ca;
+            } else {
+                t2w[r] = tb - ta;
+                t2c[r] = cb - ca;
+            }
         }
-        somac_reproduction_free(rep);
-        somac_free(s);
+        double t1 = now(), c1 = cpu_now(); /* the gradient study */
         char why[256];
         for (int k = 0; k < 2; k++) {
             somac_design dg = d;
@@ -60,13 +78,21 @@ int main(int argc, char **argv)
             }
         }
         double t2 = now(), c2 = cpu_now();
-        tr[r] = t1 - t0;
         tg[r] = t2 - t1;
-        cr[r] = c1 - c0;
         cg[r] = c2 - c1;
     }
+    if (getloadavg(load[1], 3) < 0)
+        load[1][0] = -1.0;
+    double w1 = median(tr, R), w2 = median(t2w, R);
     printf("reproduce %.4f ms gradient %.4f ms cpu reproduce %.4f ms gradient %.4f ms\n",
-           1e3 * median(tr, R), 1e3 * median(tg, R), 1e3 * median(cr, R), 1e3 * median(cg, R));
+           1e3 * w1, 1e3 * median(tg, R), 1e3 * median(cr, R), 1e3 * median(cg, R));
+    printf("reproduce threads 1 wall %.4f ms threads 2 wall %.4f ms cpu %.4f ms "
+           "ratio %.2fx (medians of %d, the same runs)\n",
+           1e3 * w1, 1e3 * w2, 1e3 * median(t2c, R), w1 / w2, R);
+    printf("load average before %.2f %.2f %.2f after %.2f %.2f %.2f\n", load[0][0], load[0][1],
+           load[0][2], load[1][0], load[1][1], load[1][2]);
+    free(t2w);
+    free(t2c);
     free(tr);
     free(tg);
     free(cr);

@@ -3,7 +3,7 @@
  * design, and within it the gradient study (somac_gradient_study() in the
  * coil pair and the EPM, gamma = 10..180 deg, as reproduce.c calls it), which
  * the SciPy reference does not compute.  Prints the medians of R runs, wall
- * clock and process CPU time, as
+ * clock and CPU time (of the thread; of the process for 2 threads), as
  * "reproduce X ms gradient Y ms cpu reproduce A ms gradient B ms"
  * (somac_reproduce() on one thread), then somac_reproduce() on 1 and on 2
  * threads in the same runs (alternating which goes first) with the ratio of
@@ -16,10 +16,13 @@
 #include "somac.h"
 #include "bench_util.h"
 
-static double cpu_now(void)
+/* CPU seconds of the process (the 2-thread runs: both threads, with
+ * OpenMP's spinning at the join) or of the calling thread (the 1-thread
+ * runs: all their work, and not a parked worker's spinning) */
+static double cpu_clock(clockid_t c)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    clock_gettime(c, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
@@ -47,9 +50,10 @@ int main(int argc, char **argv)
             int nt = (q + r) % 2 ? 2 : 1; /* 1 then 2 threads, then 2 then 1 */
             somac *s = somac_create(&d);
             somac_reproduction *rep;
-            double ca = cpu_now(), ta = now();
+            clockid_t clk = nt == 1 ? CLOCK_THREAD_CPUTIME_ID : CLOCK_PROCESS_CPUTIME_ID;
+            double ca = cpu_clock(clk), ta = now();
             int rc = s ? somac_reproduce(s, nt, NULL, NULL, &rep) : SOMAC_ENOMEM;
-            double tb = now(), cb = cpu_now();
+            double tb = now(), cb = cpu_clock(clk);
             if (rc) {
                 fprintf(stderr, "bench_reproduce: reproduce failed\n");
                 return 1;
@@ -64,7 +68,7 @@ int main(int argc, char **argv)
                 t2c[r] = cb - ca;
             }
         }
-        double t1 = now(), c1 = cpu_now(); /* the gradient study */
+        double t1 = now(), c1 = cpu_clock(CLOCK_THREAD_CPUTIME_ID); /* the gradient study */
         char why[256];
         for (int k = 0; k < 2; k++) {
             somac_design dg = d;
@@ -77,7 +81,7 @@ int main(int argc, char **argv)
                 return 1;
             }
         }
-        double t2 = now(), c2 = cpu_now();
+        double t2 = now(), c2 = cpu_clock(CLOCK_THREAD_CPUTIME_ID);
         tg[r] = t2 - t1;
         cg[r] = c2 - c1;
     }

@@ -12,7 +12,9 @@ with the load average before and after.  somac's reproduce also computes the
 gradient study in the coil pair and the EPM (beyond the paper; the SciPy
 script does not): build/somac_bench_reproduce times that part in the
 library, and the ratio is given both for the whole process and for the
-process minus that part (labelled as an estimate).  Table I and the other
+process minus that part (labelled as an estimate).  It also gives
+somac_reproduce() in the library on 1 and on 2 threads (the same runs) and
+their ratio.  Table I and the other
 results of the two are compared (largest relative difference of k_b, and
 absolute differences of the sweeps, efficiencies and shapes).
 """
@@ -89,12 +91,17 @@ def main():
             w, c = timed(scipy_cmd)
             pw.append(w)
             pc.append(c)
-        grad = grad_cpu = None
+        grad = grad_cpu = lib = None
         if os.access(parts, os.X_OK):
-            line = subprocess.run([parts, "21"], check=True, capture_output=True,
-                                  text=True).stdout.split()
+            lines = subprocess.run([parts, "21"], check=True, capture_output=True,
+                                   text=True).stdout.splitlines()
+            line = lines[0].split()
             # "reproduce X ms gradient Y ms cpu reproduce A ms gradient B ms"
             grad, grad_cpu = float(line[4]) * 1e-3, float(line[11]) * 1e-3
+            # "reproduce threads 1 wall X ms threads 2 wall Y ms cpu Z ms ratio Rx ..."
+            if len(lines) > 1 and lines[1].startswith("reproduce threads"):
+                w = lines[1].split()
+                lib = float(w[4]), float(w[9]), float(w[12])
         print("load average after:  " + load())
 
         med = statistics.median
@@ -111,6 +118,11 @@ def main():
         if tw:
             print("%-52s %11.0fx %11.0fx" % ("ratio, whole process, --out on tmpfs",
                                              med(pw) / med(tw), med(pc) / med(tc)))
+        if lib is not None:
+            print("%-52s %12.2f" % ("somac_reproduce() in the library, 1 thread", lib[0]))
+            print("%-52s %12.2f %12.2f" % ("somac_reproduce() in the library, 2 threads",
+                                           lib[1], lib[2]))
+            print("%-52s %11.2fx" % ("  ratio 1 / 2 threads (the same runs)", lib[0] / lib[1]))
         if grad is not None:
             print("%-52s %12.2f %12.2f" % ("  of which the gradient study (library, median of 21)",
                                            1e3 * grad, 1e3 * grad_cpu))

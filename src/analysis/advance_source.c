@@ -233,38 +233,33 @@ static double max_shift(const somac_advance *a, const somac_advance *b)
     return m;
 }
 
-/* The study's contexts for design d: *s in d's source and, for an exact
- * magnet, *sd in its dipole model (else NULL), with k_b kb installed (NULL:
- * each designs its own on first use).  SOMAC_OK, or the status with msg
- * (nothing left allocated). */
-static int study_open(const somac_design *d, const double *kb, somac **s, somac **sd,
-                      char *msg, size_t msglen)
+int somac__study_open(const somac_design *d, const double *kb, somac__study *st, char *msg,
+                      size_t msglen)
 {
-    *sd = NULL;
-    if (!(*s = somac_create(d))) {
+    st->sd = NULL;
+    if (!(st->s = somac_create(d))) {
         if (msg && msglen)
             snprintf(msg, msglen, "out of memory");
         return SOMAC_ENOMEM;
     }
-    int rc = somac_status_of(*s);
+    int rc = somac_status_of(st->s);
     if (rc == SOMAC_OK && d->source.kind == SOMAC_SOURCE_MAGNET && !d->source.dipole) {
         somac_design dd = *d;
         dd.source.dipole = 1;
-        if (!(*sd = somac_create(&dd)))
+        if (!(st->sd = somac_create(&dd)))
             rc = SOMAC_ENOMEM;
         else
-            rc = somac_status_of(*sd);
+            rc = somac_status_of(st->sd);
     }
     if (rc != SOMAC_OK) {
         if (msg && msglen)
-            snprintf(msg, msglen, "%s", rc == SOMAC_ENOMEM ? "out of memory" : somac_errmsg(*s));
-        somac_free(*s);
-        somac_free(*sd);
-        *s = *sd = NULL;
+            snprintf(msg, msglen, "%s",
+                     rc == SOMAC_ENOMEM ? "out of memory" : somac_errmsg(st->s));
+        somac__study_close(st);
         return rc;
     }
     for (int k = 0; kb && k < 2; k++) {
-        somac *x = k ? *sd : *s;
+        somac *x = k ? st->sd : st->s;
         if (x) {
             memcpy(x->kb, kb, sizeof(double) * (size_t)d->segments);
             x->have_kb = 1;
@@ -273,13 +268,17 @@ static int study_open(const somac_design *d, const double *kb, somac **s, somac 
     return SOMAC_OK;
 }
 
-/* Row r toward gamma: s in the source, sd its dipole model (or NULL), uni
- * the uniform model's advancement toward gamma (NULL: solved here, once for
- * the row: the compensated, open-loop and dipole advancements share it, as
- * their uniform models are the same), buf three scratch advancements. */
-static void study_row(somac *s, somac *sd, double gamma, const somac_advance *uni,
+void somac__study_close(somac__study *st)
+{
+    somac_free(st->s);
+    somac_free(st->sd);
+    st->s = st->sd = NULL;
+}
+
+void somac__study_row(somac__study *st, double gamma, const somac_advance *uni,
                       somac_source_advance *buf, somac_gradient_row *r)
 {
+    somac *s = st->s, *sd = st->sd;
     somac_source_advance *c = &buf[0], *o = &buf[1], *dp = &buf[2];
     memset(r, 0, sizeof *r);
     r->gamma = gamma;
@@ -287,7 +286,8 @@ static void study_row(somac *s, somac *sd, double gamma, const somac_advance *un
         snprintf(r->reason, sizeof r->reason, "%s", somac_errmsg(s));
         return;
     }
-    if (!uni)
+    if (!uni) /* the compensated, open-loop and dipole advancements' uniform
+               * models are the same: solved once */
         uni = &c->uniform;
     if ((r->status = source_advance(s, gamma, 1, uni, SA_SHIFTS, o)) != SOMAC_OK) {
         snprintf(r->reason, sizeof r->reason, "%s", somac_errmsg(s));
@@ -316,47 +316,19 @@ static void study_row(somac *s, somac *sd, double gamma, const somac_advance *un
 int somac_gradient_study(const somac_design *d, int n, const double *gamma,
                          somac_gradient_row *rows, char *msg, size_t msglen)
 {
-    somac *s, *sd;
-    int rc = study_open(d, NULL, &s, &sd, msg, msglen);
+    somac__study st;
+    int rc = somac__study_open(d, NULL, &st, msg, msglen);
     if (rc != SOMAC_OK)
         return rc;
     somac_source_advance *buf = malloc(3 * sizeof *buf);
     if (!buf) {
-        somac_free(s);
-        somac_free(sd);
+        somac__study_close(&st);
         return SOMAC_ENOMEM;
     }
     for (int g = 0; g < n; g++)
-        study_row(s, sd, gamma[g], NULL, buf, &rows[g]);
+        somac__study_row(&st, gamma[g], NULL, buf, &rows[g]);
     free(buf);
-    somac_free(s);
-    somac_free(sd);
-    return SOMAC_OK;
-}
-
-int somac__gradient_kb(const somac_design *d, double *kb)
-{
-    somac *s, *sd;
-    int rc = study_open(d, NULL, &s, &sd, NULL, 0);
-    if (rc == SOMAC_OK) {
-        rc = somac_kb(s, kb);
-        somac_free(s);
-        somac_free(sd);
-    }
-    return rc;
-}
-
-int somac__gradient_row(const somac_design *d, const double *kb, double gamma,
-                        const somac_advance *uniform, somac_source_advance *buf,
-                        somac_gradient_row *row, char *msg, size_t msglen)
-{
-    somac *s, *sd;
-    int rc = study_open(d, kb, &s, &sd, msg, msglen);
-    if (rc != SOMAC_OK)
-        return rc;
-    study_row(s, sd, gamma, uniform, buf, row);
-    somac_free(s);
-    somac_free(sd);
+    somac__study_close(&st);
     return SOMAC_OK;
 }
 

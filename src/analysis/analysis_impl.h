@@ -43,20 +43,25 @@ int somac__check_reach(somac *s);
 /* The lumen centre d_p ahead of magnet 1 along z_1 (eq. 12). */
 void somac__lumen_target(const somac *s, const somac_state *st, double target[2]);
 
-/* advance_source.c: somac_gradient_study() of design d row by row, for
- * callers that run rows on several threads (every call makes its own
- * contexts).  somac__gradient_kb(): the k_b d's context designs (SOMAC_OK,
- * or the status).  somac__gradient_row(): the row toward gamma as
- * somac_gradient_study() computes it, with kb (NULL: designed in the call)
- * d's k_b and uniform NULL or the advancement toward gamma of d's uniform
- * model (d without its source and gravity, k_b kb, the default solver
- * options) as somac_advance_gamma() gives it; buf: 3 scratch advancements.
- * Returns SOMAC_OK (the row's own status in row), or the status
- * somac_gradient_study() fails with for d, with msg. */
-int somac__gradient_kb(const somac_design *d, double *kb);
-int somac__gradient_row(const somac_design *d, const double *kb, double gamma,
-                        const somac_advance *uniform, somac_source_advance *buf,
-                        somac_gradient_row *row, char *msg, size_t msglen);
+/* advance_source.c: somac_gradient_study() row by row, for callers that run
+ * rows on several threads (one somac__study per thread, opened before them:
+ * somac_create() is not for threads, as it sets GSL's handler).
+ * somac__study_open(): the study's contexts for design d, in d's source and
+ * for an exact magnet its dipole model, with kb installed (NULL: designed on
+ * first use); SOMAC_OK, or the status somac_gradient_study() fails with for
+ * d, with msg.  somac__study_row(): the row toward gamma as
+ * somac_gradient_study() computes it, with uniform NULL or the advancement
+ * toward gamma of d's uniform model (d without its source and gravity, the
+ * study's k_b, the default solver options) as somac_advance_gamma() gives
+ * it; buf: 3 scratch advancements. */
+typedef struct somac__study {
+    somac *s, *sd; /* in the source; in its dipole model or NULL */
+} somac__study;
+int somac__study_open(const somac_design *d, const double *kb, somac__study *st, char *msg,
+                      size_t msglen);
+void somac__study_close(somac__study *st);
+void somac__study_row(somac__study *st, double gamma, const somac_advance *uniform,
+                      somac_source_advance *buf, somac_gradient_row *row);
 
 /* efficiency.c: a new context for design d with the explicit bending
  * stiffnesses kb[0..N-1] and solver options opts (NULL: defaults); NULL when

@@ -9,8 +9,8 @@
  * the two sweeps (one thread each), the non-optimised comparison, the
  * gradient study row by row and the forward shapes.  Every item writes only
  * its own slots of the result, from its own contexts (per thread a shallow
- * copy of s that reads s's source, which nothing writes; per row the
- * study's contexts), and computes what the serial order computes, so the
+ * copy of s that reads s's source, which nothing writes, and the gradient
+ * study's contexts, all made before the threads start), and computes what the serial order computes, so the
  * results are the same bits on any thread count.  A gradient row reuses the
  * design's advancement toward its gamma when that is done (a flag), and
  * else solves the same advancement itself: no item waits for another.  A
@@ -70,8 +70,7 @@ typedef struct job {
     somac_axis gam, sweep_axis[2];
     somac_design grad_design[2];     /* the design in the coil pair, in the EPM */
     double grad_gamma[64];           /* [rad] */
-    double grad_kb[2][SOMAC_MAX_SEGMENTS]; /* the study's k_b when s's is not its */
-    atomic_int kb_ready[2];          /* grad_kb[k] is set */
+    int grad_open[2];                /* the workers' study contexts are made */
     atomic_int *adv_ready;           /* [ngamma] r->advance[g] is done */
     int reuse;                       /* r->advance[g] and s's k_b are the study's */
     somac_progress_fn progress;
@@ -83,14 +82,15 @@ typedef struct job {
 
 typedef struct worker {
     somac ctx;                 /* a shallow copy of job->s (its source shared) */
-    somac_source_advance *buf; /* 3, for the gradient rows (on first use) */
+    somac__study study[2];     /* the gradient study's contexts per setup */
+    somac_source_advance *buf; /* 3, for the gradient rows */
 } worker;
 
 typedef struct item {
     int kind; /* ITEM_* */
     int a, b;
 } item;
-enum { ITEM_ADVANCE, ITEM_NONOPT, ITEM_STUDY_KB, ITEM_SWEEP, ITEM_GRAD, ITEM_SHAPE };
+enum { ITEM_ADVANCE, ITEM_NONOPT, ITEM_SWEEP, ITEM_GRAD, ITEM_SHAPE };
 
 static void fail_at(job *j, int rank, int rc, const char *msg)
 {
@@ -156,10 +156,6 @@ static void run_item(job *j, worker *w, const item *it)
     case ITEM_NONOPT:
         run_nonopt(j);
         break;
-    case ITEM_STUDY_KB: /* k_b for the study's rows when s's is not theirs */
-        if (somac__gradient_kb(&j->grad_design[it->a], j->grad_kb[it->a]) == SOMAC_OK)
-            atomic_store_explicit(&j->kb_ready[it->a], 1, memory_order_release);
-        break;
     case ITEM_SWEEP: { /* Fig. 6 a-f */
         somac_sweep **out = it->a ? &r->distance_sweep : &r->field_sweep;
         int rc = somac_sweep_run(&w->ctx, &j->sweep_axis[it->a], 1, &j->gam, 1,
@@ -168,28 +164,17 @@ static void run_item(job *j, worker *w, const item *it)
             fail_at(j, RANK(PART_FIELD + it->a, 0), rc, somac_errmsg(&w->ctx));
         break;
     }
-    case ITEM_GRAD: { /* the gradient study's row b in setup a */
+    case ITEM_GRAD: { /* the gradient study's row b in setup a; the design's
+                       * advancement as its uniform model if done, else the
+                       * row solves that itself (the same bits) */
         int k = it->a, g = it->b;
-        if (!w->buf && !(w->buf = malloc(3 * sizeof *w->buf))) {
-            fail_at(j, RANK(PART_COILS + k, g), SOMAC_ENOMEM, "out of memory");
+        if (!j->grad_open[k])
             break;
-        }
-        /* what is not ready yet, the row computes (the same bits) */
-        const double *kb = j->reuse ? j->s->kb
-                           : atomic_load_explicit(&j->kb_ready[k], memory_order_acquire)
-                               ? j->grad_kb[k]
-                               : NULL;
         const somac_advance *uni =
             j->reuse && atomic_load_explicit(&j->adv_ready[g + 1], memory_order_acquire)
                 ? &r->advance[g + 1]
                 : NULL;
-        char why[256], msg[300];
-        int rc = somac__gradient_row(&j->grad_design[k], kb, j->grad_gamma[g], uni, w->buf,
-                                     &r->grad[k][g], why, sizeof why);
-        if (rc) {
-            snprintf(msg, sizeof msg, "gradient study: %s", why);
-            fail_at(j, RANK(PART_COILS + k, g), rc, msg);
-        }
+        somac__study_row(&w->study[k], j->grad_gamma[g], uni, w->buf, &r->grad[k][g]);
         break;
     }
     case ITEM_SHAPE: { /* Fig. 7: a branch that ends is recorded, not fatal */
@@ -215,6 +200,54 @@ static void run_items(job *j, worker *w, int nt, const item *items, int n)
     (void)nt;
     for (int i = 0; i < n; i++)
         run_item(j, &w[0], &items[i]);
+}
+
+/* The gradient study's contexts for every worker (made here, before the
+ * threads: see somac__study_open()), with the study's k_b: s's when reused,
+ * else designed once on a context of the study's own.  A study that cannot
+ * be set up fails the reproduction as the serial order would; its rows are
+ * not run.  SOMAC_ENOMEM or SOMAC_OK. */
+static int open_studies(job *j, worker *w, int nt)
+{
+    if (j->r->ngrad < 1)
+        return SOMAC_OK;
+    for (int t = 0; t < nt; t++)
+        if (!(w[t].buf = malloc(3 * sizeof *w[t].buf)))
+            return SOMAC_ENOMEM;
+    for (int k = 0; k < 2; k++) {
+        const somac_design *dg = &j->grad_design[k];
+        double kb[SOMAC_MAX_SEGMENTS];
+        const double *kbp = j->reuse ? j->s->kb : NULL;
+        char why[256], msg[300];
+        int rc = SOMAC_OK;
+        if (!kbp) { /* a failure here is the rows' (each designs again) */
+            somac__study st;
+            if ((rc = somac__study_open(dg, NULL, &st, why, sizeof why)) == SOMAC_OK) {
+                if (somac_kb(st.s, kb) == SOMAC_OK)
+                    kbp = kb;
+                somac__study_close(&st);
+            }
+        }
+        for (int t = 0; t < nt && rc == SOMAC_OK; t++)
+            rc = somac__study_open(dg, kbp, &w[t].study[k], why, sizeof why);
+        if (rc != SOMAC_OK) {
+            snprintf(msg, sizeof msg, "gradient study: %s", why);
+            fail_at(j, RANK(PART_COILS + k, 0), rc, msg);
+            continue;
+        }
+        j->grad_open[k] = 1;
+    }
+    return SOMAC_OK;
+}
+
+static void workers_free(worker *w, int nt)
+{
+    for (int t = 0; w && t < nt; t++) {
+        somac__study_close(&w[t].study[0]);
+        somac__study_close(&w[t].study[1]);
+        free(w[t].buf);
+    }
+    free(w);
 }
 
 /* The uniform model the gradient study compares with is s's own when s sees
@@ -271,7 +304,7 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     r->ngrad = ng - 1;
     for (int k = 0; k < 2 && r->ngrad > 0; k++)
         r->grad[k] = calloc((size_t)r->ngrad, sizeof *r->grad[k]);
-    int nitems = 2 + ng + 3 + 2 * r->ngrad + (N - 1) * 6;
+    int nitems = ng + 3 + 2 * r->ngrad + (N - 1) * 6;
     items = malloc(sizeof *items * (size_t)nitems);
     j->adv_ready = calloc((size_t)ng, sizeof *j->adv_ready);
     rc = SOMAC_ENOMEM;
@@ -311,18 +344,20 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
 #endif
     if (nt < 1)
         nt = 1;
+    if (nt > nitems)
+        nt = nitems;
     rc = SOMAC_ENOMEM;
     if (!(w = calloc((size_t)nt, sizeof *w)))
         goto fail;
     for (int t = 0; t < nt; t++)
         w[t].ctx = *s;
+    if ((rc = open_studies(j, w, nt)) != SOMAC_OK)
+        goto fail;
 
     /* what the gradient study reuses first, then the larger items before
      * the smaller (the tail balances): the sweeps, the comparison, the rows
      * (the larger gamma, the longer), the shapes (the same) */
     int n = 0;
-    for (int k = 0; k < 2 && !j->reuse && r->ngrad > 0; k++)
-        items[n++] = (item){ITEM_STUDY_KB, k, 0};
     for (int g = ng - 1; g >= 0; g--)
         items[n++] = (item){ITEM_ADVANCE, g, 0};
     items[n++] = (item){ITEM_SWEEP, 0, 0};
@@ -357,9 +392,7 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     }
     for (int i = 0; i < r->nshape_t * r->nshape_theta; i++)
         somac_state_denoise(d, &r->shapes[i]);
-    for (int t = 0; t < nt; t++)
-        free(w[t].buf);
-    free(w);
+    workers_free(w, nt);
     free(items);
     free(j->adv_ready);
     free(j);
@@ -370,9 +403,7 @@ failed:
 fail:
     if (rc == SOMAC_ENOMEM)
         somac__fail(s, rc, "out of memory");
-    for (int t = 0; w && t < nt; t++)
-        free(w[t].buf);
-    free(w);
+    workers_free(w, nt);
     free(items);
     if (j)
         free(j->adv_ready);

@@ -4,13 +4,15 @@
  * advancement toward gamma_max).  The sweep ranges are the paper's, scaled
  * to the design: |B| 35..45 mT around 40 mT, d_p 4..14 cm around 8 cm.
  *
- * Threads: the parts are work items taken in order by nthreads OpenMP
- * threads (one parallel loop, dynamic): the design's advancements per gamma,
+ * Threads: the parts are work items taken in order by nthreads threads (the
+ * caller's and nthreads - 1 POSIX threads, in builds with OpenMP; see
+ * run_items()): the design's advancements per gamma,
  * the two sweeps (one thread each), the non-optimised comparison, the
  * gradient study row by row and the forward shapes.  Every item writes only
  * its own slots of the result, from its own contexts (per thread a shallow
  * copy of s that reads s's source, which nothing writes, and the gradient
- * study's contexts, all made before the threads start), and computes what the serial order computes, so the
+ * study's contexts, all made before the threads start), and computes what
+ * the serial order computes, so the
  * results are the same bits on any thread count.  A gradient row reuses the
  * design's advancement toward its gamma when that is done (a flag), and
  * else solves the same advancement itself: no item waits for another.  A
@@ -22,6 +24,7 @@
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
+#include <pthread.h>
 #endif
 
 #include "io/io_impl.h"
@@ -77,6 +80,9 @@ typedef struct job {
     void *user;
     int done, total;                 /* progress over both sweeps */
     int fail_rank, fail_rc;          /* the first failure in the serial order */
+#ifdef _OPENMP
+    pthread_mutex_t lock;            /* fail_*, done and the progress calls */
+#endif
     char fail_msg[320];              /* (s->err keeps its first 255 bytes) */
 } job;
 
@@ -92,16 +98,33 @@ typedef struct item {
 } item;
 enum { ITEM_ADVANCE, ITEM_NONOPT, ITEM_SWEEP, ITEM_GRAD, ITEM_SHAPE };
 
-static void fail_at(job *j, int rank, int rc, const char *msg)
+static void job_lock(job *j)
 {
 #ifdef _OPENMP
-#pragma omp critical(somac_repro_fail)
+    pthread_mutex_lock(&j->lock);
+#else
+    (void)j;
 #endif
+}
+
+static void job_unlock(job *j)
+{
+#ifdef _OPENMP
+    pthread_mutex_unlock(&j->lock);
+#else
+    (void)j;
+#endif
+}
+
+static void fail_at(job *j, int rank, int rc, const char *msg)
+{
+    job_lock(j);
     if (rank < j->fail_rank) {
         j->fail_rank = rank;
         j->fail_rc = rc;
         snprintf(j->fail_msg, sizeof j->fail_msg, "%s", msg);
     }
+    job_unlock(j);
 }
 
 static void sweep_progress(int done, int total, void *user)
@@ -109,10 +132,9 @@ static void sweep_progress(int done, int total, void *user)
     (void)done;
     (void)total;
     job *j = user;
-#ifdef _OPENMP
-#pragma omp critical(somac_repro_progress)
-#endif
+    job_lock(j);
     j->progress(++j->done, j->total, j->user);
+    job_unlock(j);
 }
 
 /* Fig. 5 and the design's efficiency toward gamma index g */
@@ -186,20 +208,51 @@ static void run_item(job *j, worker *w, const item *it)
     }
 }
 
-/* Items [0, n) on nt threads, each once, taken in order. */
+#define MAX_THREADS 64
+
+typedef struct runner {
+    job *j;
+    worker *w;
+    const item *items;
+    int n;
+    atomic_int *next; /* the next item to take */
+} runner;
+
+static void *run_worker(void *arg)
+{
+    const runner *ru = arg;
+    for (int i; (i = atomic_fetch_add_explicit(ru->next, 1, memory_order_relaxed)) < ru->n;)
+        run_item(ru->j, ru->w, &ru->items[i]);
+    return NULL;
+}
+
+/* Items [0, n) on nt threads, each once, taken in order: the caller's and
+ * nt - 1 POSIX threads, whose join sleeps (an OpenMP team's threads spin for
+ * milliseconds after a region: on this 2-core machine, shared, that made a
+ * whole `somac reproduce` process slower on 2 threads than on 1).  A
+ * thread that cannot be started leaves its share to the others.  The
+ * items' inputs are written before the threads start and their results
+ * read after the joins. */
 static void run_items(job *j, worker *w, int nt, const item *items, int n)
 {
+    atomic_int next;
+    atomic_init(&next, 0);
+    runner ru[MAX_THREADS];
 #ifdef _OPENMP
-    if (nt > 1) {
-#pragma omp parallel for num_threads(nt) schedule(dynamic, 1)
-        for (int i = 0; i < n; i++)
-            run_item(j, &w[omp_get_thread_num()], &items[i]);
-        return;
+    pthread_t tid[MAX_THREADS];
+    int started[MAX_THREADS] = {0};
+    for (int t = 1; t < nt; t++) {
+        ru[t] = (runner){j, &w[t], items, n, &next};
+        started[t] = pthread_create(&tid[t], NULL, run_worker, &ru[t]) == 0;
     }
 #endif
-    (void)nt;
-    for (int i = 0; i < n; i++)
-        run_item(j, &w[0], &items[i]);
+    ru[0] = (runner){j, &w[0], items, n, &next};
+    run_worker(&ru[0]);
+#ifdef _OPENMP
+    for (int t = 1; t < nt; t++)
+        if (started[t])
+            pthread_join(tid[t], NULL);
+#endif
 }
 
 /* The gradient study's contexts for every worker (made here, before the
@@ -273,6 +326,11 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     int N = d->segments, rc, nt = nthreads;
     somac_reproduction *r = calloc(1, sizeof *r);
     job *j = calloc(1, sizeof *j);
+#ifdef _OPENMP
+    static const pthread_mutex_t unlocked = PTHREAD_MUTEX_INITIALIZER;
+    if (j)
+        j->lock = unlocked;
+#endif
     worker *w = NULL;
     item *items = NULL;
     rc = SOMAC_ENOMEM;
@@ -326,6 +384,7 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     j->user = user;
     j->total = (j->sweep_axis[0].n + j->sweep_axis[1].n) * ng;
     j->fail_rank = RANK(PART_NONE, 0);
+
     /* the gradient study in the paper's two setups (gamma from 10 deg) */
     for (int g = 1; g < ng; g++)
         j->grad_gamma[g - 1] = somac_axis_value(&gam, g);
@@ -346,6 +405,8 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
         nt = 1;
     if (nt > nitems)
         nt = nitems;
+    if (nt > MAX_THREADS)
+        nt = MAX_THREADS;
     rc = SOMAC_ENOMEM;
     if (!(w = calloc((size_t)nt, sizeof *w)))
         goto fail;
@@ -395,6 +456,9 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     workers_free(w, nt);
     free(items);
     free(j->adv_ready);
+#ifdef _OPENMP
+    pthread_mutex_destroy(&j->lock);
+#endif
     free(j);
     *out = r;
     return somac__ok(s);
@@ -405,8 +469,12 @@ fail:
         somac__fail(s, rc, "out of memory");
     workers_free(w, nt);
     free(items);
-    if (j)
+    if (j) {
         free(j->adv_ready);
+#ifdef _OPENMP
+        pthread_mutex_destroy(&j->lock);
+#endif
+    }
     free(j);
     somac_reproduction_free(r);
     return rc;

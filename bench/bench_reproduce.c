@@ -16,9 +16,9 @@
 #include "somac.h"
 #include "bench_util.h"
 
-/* CPU seconds of the process (the 2-thread runs: both threads, with
- * OpenMP's spinning at the join) or of the calling thread (the 1-thread
- * runs: all their work, and not a parked worker's spinning) */
+/* CPU seconds of the process (the 2-thread runs: both threads) or of the
+ * calling thread (the 1-thread runs: all their work, and nothing of another
+ * thread of the process) */
 static double cpu_clock(clockid_t c)
 {
     struct timespec ts;

@@ -89,7 +89,7 @@ typedef struct job {
 typedef struct worker {
     somac ctx;                 /* a shallow copy of job->s (its source shared) */
     somac__study study[2];     /* the gradient study's contexts per setup */
-    somac_source_advance *buf; /* 3, for the gradient rows */
+    somac_source_advance *buf; /* 3, for the gradient rows (on first use) */
 } worker;
 
 typedef struct item {
@@ -192,6 +192,12 @@ static void run_item(job *j, worker *w, const item *it)
         int k = it->a, g = it->b;
         if (!j->grad_open[k])
             break;
+        /* on first use: made before the sweeps' blocks, the 760 kB moved
+         * the heap's top so that they faulted their pages in on every call */
+        if (!w->buf && !(w->buf = malloc(3 * sizeof *w->buf))) {
+            fail_at(j, RANK(PART_COILS + k, g), SOMAC_ENOMEM, "out of memory");
+            break;
+        }
         const somac_advance *uni =
             j->reuse && atomic_load_explicit(&j->adv_ready[g + 1], memory_order_acquire)
                 ? &r->advance[g + 1]
@@ -259,14 +265,11 @@ static void run_items(job *j, worker *w, int nt, const item *items, int n)
  * threads: see somac__study_open()), with the study's k_b: s's when reused,
  * else designed once on a context of the study's own.  A study that cannot
  * be set up fails the reproduction as the serial order would; its rows are
- * not run.  SOMAC_ENOMEM or SOMAC_OK. */
-static int open_studies(job *j, worker *w, int nt)
+ * not run. */
+static void open_studies(job *j, worker *w, int nt)
 {
     if (j->r->ngrad < 1)
-        return SOMAC_OK;
-    for (int t = 0; t < nt; t++)
-        if (!(w[t].buf = malloc(3 * sizeof *w[t].buf)))
-            return SOMAC_ENOMEM;
+        return;
     for (int k = 0; k < 2; k++) {
         const somac_design *dg = &j->grad_design[k];
         double kb[SOMAC_MAX_SEGMENTS];
@@ -290,7 +293,6 @@ static int open_studies(job *j, worker *w, int nt)
         }
         j->grad_open[k] = 1;
     }
-    return SOMAC_OK;
 }
 
 static void workers_free(worker *w, int nt)
@@ -412,8 +414,7 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
         goto fail;
     for (int t = 0; t < nt; t++)
         w[t].ctx = *s;
-    if ((rc = open_studies(j, w, nt)) != SOMAC_OK)
-        goto fail;
+    open_studies(j, w, nt);
 
     /* what the gradient study reuses first, then the larger items before
      * the smaller (the tail balances): the sweeps, the comparison, the rows

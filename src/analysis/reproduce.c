@@ -251,6 +251,8 @@ static void run_items(job *j, worker *w, int nt, const item *items, int n)
         ru[t] = (runner){j, &w[t], items, n, &next};
         started[t] = pthread_create(&tid[t], NULL, run_worker, &ru[t]) == 0;
     }
+#else
+    (void)nt; /* no threads in this build (WebAssembly) */
 #endif
     ru[0] = (runner){j, &w[0], items, n, &next};
     run_worker(&ru[0]);
@@ -402,6 +404,8 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
 #ifdef _OPENMP
     if (nt <= 0)
         nt = omp_get_max_threads();
+#else
+    nt = 1; /* a build without threads */
 #endif
     if (nt < 1)
         nt = 1;

@@ -181,3 +181,10 @@ set_tests_properties(test_json_dump PROPERTIES ENVIRONMENT "CK_FORK=no")
 # when it cannot be loaded (issue 15)
 add_test(NAME test_cairo_load
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_cairo_load.sh $<TARGET_FILE:somac>)
+
+# somac_reproduce() on threads: the same bits on any thread count and as its
+# parts computed alone (issue 15).
+add_executable(test_reproduce_threads test_reproduce_threads.c)
+target_link_libraries(test_reproduce_threads PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_reproduce_threads COMMAND test_reproduce_threads)
+set_tests_properties(test_reproduce_threads PROPERTIES ENVIRONMENT "CK_FORK=no")

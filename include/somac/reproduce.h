@@ -3,7 +3,13 @@
  *
  * Ownership: somac_reproduce() allocates *out (and, while it runs, a
  * comparison context); free the result with somac_reproduction_free().
- * Threads: as somac_sweep_run() (sweep.h).
+ * Threads: somac_reproduce() runs its parts (the advancements per gamma, the
+ * two sweeps, the non-optimised comparison, the gradient rows, the shapes)
+ * on nthreads threads (the caller's and nthreads - 1 POSIX threads, joined
+ * before it returns; one thread in builds without OpenMP).  The result is the
+ * same bits on any thread count.  progress, if given, is called from one
+ * thread at a time with done = 1, 2, ... of total = the cases of both sweeps.
+ * A context s is not for two threads at once (as everywhere in somac).
  */
 #ifndef SOMAC_REPRODUCE_H
 #define SOMAC_REPRODUCE_H

@@ -126,13 +126,16 @@ def main():
         if grad is not None:
             print("%-52s %12.2f %12.2f" % ("  of which the gradient study (library, median of 21)",
                                            1e3 * grad, 1e3 * grad_cpu))
+            # the study runs on all threads beside the rest: of the wall time it
+            # takes its 1-thread time scaled as the library's 1 -> 2 threads
+            gw = grad * lib[1] / lib[0] if lib is not None else grad
             print("%-52s %11.0fx %11.0fx" % (
                 "ratio, process minus the gradient study (estimate)",
-                med(pw) / (med(sw) - grad), med(pc) / (med(sc) - grad_cpu)))
+                med(pw) / (med(sw) - gw), med(pc) / (med(sc) - grad_cpu)))
             if tw:
                 print("%-52s %11.0fx %11.0fx" % (
                     "  the same, --out on tmpfs (estimate)",
-                    med(pw) / (med(tw) - grad), med(pc) / (med(tc) - grad_cpu)))
+                    med(pw) / (med(tw) - gw), med(pc) / (med(tc) - grad_cpu)))
 
         # the two computations agree
         r = json.load(open(os.path.join(out_c, "results.json")))

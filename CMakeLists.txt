@@ -26,6 +26,12 @@ endif()
 
 add_compile_definitions(_DEFAULT_SOURCE)
 add_compile_options(-Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes)
+# clang (the libFuzzer build) declines to vectorise some "omp simd" loops (the
+# batch kernel's, the spring trigonometry's) and warns for each copy; the
+# loops stay correct scalar code there, and GCC (the tested build) vectorises
+if(CMAKE_C_COMPILER_ID MATCHES "Clang")
+  add_compile_options(-Wno-pass-failed)
+endif()
 if(SOMAC_WERROR)
   add_compile_options(-Werror)
 endif()

@@ -92,19 +92,19 @@ START_TEST(advance_matches_scalar)
 }
 END_TEST
 
-START_TEST(forward_lanes_match_scalar)
+/* K forward lanes per t = 1..tmax, theta = (k - mid) step [deg], against
+ * somac__solve() from the same start: the status (and with counts the
+ * iterations and evaluations) exactly, the solution to TOL; the largest
+ * difference. */
+static double forward_vs_scalar(somac *s, const double *kb, int tmax, int K, int mid,
+                                double step, int counts, const char *what)
 {
-    somac_design d;
-    somac_design_default(&d);
-    somac *s = somac_create(&d);
-    double kb[SOMAC_MAX_SEGMENTS];
-    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
-    enum { K = 41 };
-    static somac_batch_lane lane[K];
+    static somac_batch_lane lane[128];
+    ck_assert_int_le(K, 128);
     double worst = 0.0;
-    for (int t = 1; t <= d.segments; t++) {
+    for (int t = 1; t <= tmax; t++) {
         for (int k = 0; k < K; k++) {
-            lane[k] = (somac_batch_lane){.s = s, .kb = kb, .theta = (k - 20) * 3.0 * M_PI / 180};
+            lane[k] = (somac_batch_lane){.s = s, .kb = kb, .theta = (k - mid) * step * M_PI / 180};
             for (int i = 0; i < t; i++)
                 lane[k].x[i] = 0.5 * lane[k].theta / t;
         }
@@ -118,12 +118,27 @@ START_TEST(forward_lanes_match_scalar)
                 x[i] = 0.5 * lane[k].theta / t;
             int rc = somac__solve(&p, x, &st);
             ck_assert_int_eq(lane[k].stats.status, rc);
+            if (counts) {
+                ck_assert_int_eq(lane[k].stats.iterations, st.iterations);
+                ck_assert_int_eq(lane[k].stats.evaluations, st.evaluations);
+            }
             if (rc != SOMAC_OK)
                 continue;
             for (int i = 0; i < t; i++)
-                close_abs(lane[k].x[i], x[i], TOL, "forward alpha", &worst);
+                close_abs(lane[k].x[i], x[i], TOL, what, &worst);
         }
     }
+    return worst;
+}
+
+START_TEST(forward_lanes_match_scalar)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+    double worst = forward_vs_scalar(s, kb, d.segments, 41, 20, 3.0, 0, "forward alpha");
     fprintf(stderr, "batch forward vs scalar: largest difference %.3g rad\n", worst);
     somac_free(s);
 }
@@ -206,35 +221,10 @@ START_TEST(wide_streams_match_scalar)
     somac *s = somac_create(&d);
     double kb[SOMAC_MAX_SEGMENTS];
     ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
-    enum { KMAX = 97 };
-    static somac_batch_lane lane[KMAX];
     double worst = 0.0;
-    for (int K = 64; K <= KMAX; K += KMAX - 64)
-        for (int t = 1; t <= d.segments; t++) {
-            for (int k = 0; k < K; k++) {
-                lane[k] = (somac_batch_lane){.s = s, .kb = kb,
-                                             .theta = (k - 48) * 1.7 * M_PI / 180};
-                for (int i = 0; i < t; i++)
-                    lane[k].x[i] = 0.5 * lane[k].theta / t;
-            }
-            somac_batch_stage(SOMAC_BATCH_FORWARD, t, K, lane);
-            for (int k = 0; k < K; k++) {
-                somac__problem p = {.s = s, .kind = SOMAC__FORWARD, .t = t, .kb = kb,
-                                    .theta = lane[k].theta};
-                double x[SOMAC__NMAX];
-                somac_stats st;
-                for (int i = 0; i < t; i++)
-                    x[i] = 0.5 * lane[k].theta / t;
-                int rc = somac__solve(&p, x, &st);
-                ck_assert_int_eq(lane[k].stats.status, rc);
-                ck_assert_int_eq(lane[k].stats.iterations, st.iterations);
-                ck_assert_int_eq(lane[k].stats.evaluations, st.evaluations);
-                if (rc != SOMAC_OK)
-                    continue;
-                for (int i = 0; i < t; i++)
-                    close_abs(lane[k].x[i], x[i], TOL, "wide forward alpha", &worst);
-            }
-        }
+    for (int K = 64; K <= 97; K += 97 - 64)
+        worst = fmax(worst, forward_vs_scalar(s, kb, d.segments, K, 48, 1.7, 1,
+                                              "wide forward alpha"));
     fprintf(stderr, "wide forward lanes vs scalar: largest difference %.3g rad\n", worst);
     somac_free(s);
     check_advance(&d, 70);

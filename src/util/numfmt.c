@@ -226,12 +226,10 @@ static int fmt_fast(char *tmp, double v)
     return (int)(o - tmp);
 }
 
-int somac__fmt_double(char *buf, size_t size, double v)
+/* tmp[0..len] into buf when it fits, else "" (snprintf's contract: len is
+ * what the full text needs) */
+static int fmt_out(char *buf, size_t size, const char *tmp, int len)
 {
-    char tmp[SOMAC__FMT_DOUBLE_MAX];
-    int len = fmt_fast(tmp, v);
-    if (len == 0)
-        len = fmt_search(tmp, v);
     if ((size_t)len < size)
         memcpy(buf, tmp, (size_t)len + 1);
     else if (size > 0)
@@ -239,15 +237,17 @@ int somac__fmt_double(char *buf, size_t size, double v)
     return len;
 }
 
+int somac__fmt_double(char *buf, size_t size, double v)
+{
+    char tmp[SOMAC__FMT_DOUBLE_MAX];
+    int len = fmt_fast(tmp, v);
+    return fmt_out(buf, size, tmp, len ? len : fmt_search(tmp, v));
+}
+
 int somac__fmt_double_reference(char *buf, size_t size, double v)
 {
     char tmp[SOMAC__FMT_DOUBLE_MAX];
-    int len = fmt_search(tmp, v);
-    if ((size_t)len < size)
-        memcpy(buf, tmp, (size_t)len + 1);
-    else if (size > 0)
-        buf[0] = '\0';
-    return len;
+    return fmt_out(buf, size, tmp, fmt_search(tmp, v));
 }
 
 int somac_format_double(char *buf, size_t size, double v)

@@ -812,6 +812,10 @@ static cv_fig *draw_gradient(int n, const somac_gradient_row *a, const somac_gra
             d[9 * i + 3 + 4 * k] = ok ? x[k]->sigma_open * 1e3 : NAN;
             d[9 * i + 4 + 4 * k] = ok ? x[k]->sigma_uniform * 1e3 : NAN;
         }
+        /* the uniform model is the same in both setups (the design without
+         * its source): its line from the EPM's row where the coil pair's failed */
+        if (!isfinite(d[9 * i + 4]))
+            d[9 * i + 4] = d[9 * i + 8];
     }
     double gmax = n > 0 ? d[9 * (n - 1)] : 180, g0 = n > 0 ? d[0] : 0;
     double top = cv_suptitle(f, "Gradients in the paper's two setups (lines: somac's model; dashed grey/red: the paper's statements)");

@@ -242,6 +242,7 @@ target_compile_definitions(somac_bench_sweep PRIVATE SOMAC_CLI_PATH="$<TARGET_FI
 add_dependencies(somac_bench_sweep somac)
 # JSON text with shortest round-trip reals (cli/json_dump.c, issue 15)
 target_sources(somac PRIVATE cli/json_dump.c)
+target_sources(somac PRIVATE cli/reproduce_json.c) # results.json of reproduce, streamed
 if(TARGET somac_mpi)
   target_sources(somac_mpi PRIVATE cli/json_dump.c)
 endif()

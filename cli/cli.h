@@ -79,6 +79,8 @@ typedef struct {
 int cli_out_open(cli_out *o);
 int cli_out_emit(cli_out *o); /* write to stdout and free; exit code */
 int cli_emit_json(json_t *root); /* dump, write, decref; exit code */
+/* JSON text s[0..n) and a newline on stdout; NULL s: out of memory.  An exit code. */
+int cli_emit_text(const char *s, size_t n);
 /* Write root (reference stolen; NULL: formatting failed) as NAME in o. */
 void cli_write_json(outdir *o, const char *name, json_t *root);
 
@@ -123,7 +125,46 @@ int cli_outdir_figures(const char *cmd, const char *dir, outdir *o);
  * reals as the shortest decimal that reads back bit for bit; malloc'ed, NULL
  * when out of memory. */
 char *cli_json_dumps(const json_t *root, int indent);
+/* The same text written as it goes, without a tree (results.json of
+ * reproduce): values in order; in an object each after cli_jw_key(). */
+typedef struct {
+    char *p;
+    size_t len, cap;
+    int bad; /* out of memory */
+} cli_jbuf;
+#define CLI_JW_DEPTH 32
+typedef struct {
+    cli_jbuf b;
+    int indent, depth;
+    unsigned char arr[CLI_JW_DEPTH], first[CLI_JW_DEPTH]; /* per open container */
+    const char *key; /* the last member name (for the message below) */
+    char err[160];   /* the first non-finite number, as cli_jpack() words it */
+} cli_jw;
+void cli_jw_init(cli_jw *w, int indent);
+void cli_jw_key(cli_jw *w, const char *key);
+void cli_jw_open(cli_jw *w, int brace); /* '{' or '[' */
+void cli_jw_close(cli_jw *w);
+void cli_jw_real(cli_jw *w, double v); /* a non-finite v is noted in w->err */
+void cli_jw_reals(cli_jw *w, const double *v, int n); /* an array */
+void cli_jw_int(cli_jw *w, long long v);
+void cli_jw_str(cli_jw *w, const char *s);
+void cli_jw_bool(cli_jw *w, int v);
+void cli_jw_null(cli_jw *w);
+/* The text (malloc'ed, *len its length; len may be NULL), or NULL when out
+ * of memory, unbalanced or w->err is set; w is empty afterwards. */
+char *cli_jw_finish(cli_jw *w, size_t *len);
+/* The member "provenance" every JSON object a command writes ends with
+ * (the version and the loaded design), into an open object. */
+void cli_jw_provenance(cli_jw *w);
 json_t *sweep_json(const somac_sweep *sw);
+/* sweep_json() and efficiency_json() written as they go (the same text) */
+void sweep_jw(cli_jw *w, const somac_sweep *sw);
+void efficiency_jw(cli_jw *w, int n, const somac_efficiency *e, const int *ok);
+/* reproduce_json.c: results.json of reproduce (with provenance, no final
+ * newline), malloc'ed with its length in *len; NULL when out of memory or
+ * when a number is not finite (then err names it, else err is ""). */
+char *reproduce_json(const somac_reproduction *r, int N, int indent, size_t *len,
+                     char *err, size_t errn);
 /* The commit hook of every output directory (outdir_set_commit_hook): when
  * the output has CSV files, provenance.json beside them names them and
  * records the somac version and the full design, so the CSV headers stay

@@ -35,24 +35,66 @@ int cli_exit_for(int status)
 
 static const somac_design *prov_design; /* the loaded design, for provenance */
 
+/* 1 if design key i is a real that the provenance records: its name
+ * "section.key" and value *v [SI] (the source's unused keys, 0, left out) */
+static int design_real(const somac_design *d, int i, char name[80], double *v)
+{
+    somac_key_info k;
+    if (somac_key_info_of(i, &k) || !k.real)
+        return 0;
+    *v = somac_key_value(d, i);
+    snprintf(name, 80, "%s.%s", k.section, k.name);
+    return isfinite(*v) && (*v != 0.0 || strcmp(k.section, "source"));
+}
+
 json_t *cli_design_json(const somac_design *d)
 {
     json_t *o = json_object();
-    for (int i = 0; i < somac_key_count(); i++) {
-        somac_key_info k;
-        if (somac_key_info_of(i, &k) || !k.real)
-            continue;
-        double v = somac_key_value(d, i);
-        char name[80];
-        snprintf(name, sizeof name, "%s.%s", k.section, k.name);
-        if (isfinite(v) && (v != 0.0 || strcmp(k.section, "source")))
+    char name[80];
+    double v;
+    for (int i = 0; i < somac_key_count(); i++)
+        if (design_real(d, i, name, &v))
             json_object_set_new(o, name, json_real(v));
-    }
     json_object_set_new(o, "spring.segments", json_integer(d->segments));
     if (d->n_stiffness)
         json_object_set_new(o, "spring.stiffness", cli_jarray(d->stiffness, d->n_stiffness));
     json_object_set_new(o, "source.kind", json_integer(d->source.kind));
     return o;
+}
+
+/* cli_design_json() written as it goes (the same keys in the same order) */
+static void jw_design(cli_jw *w, const somac_design *d)
+{
+    char name[80];
+    double v;
+    cli_jw_open(w, '{');
+    for (int i = 0; i < somac_key_count(); i++)
+        if (design_real(d, i, name, &v)) {
+            cli_jw_key(w, name);
+            cli_jw_real(w, v);
+        }
+    cli_jw_key(w, "spring.segments");
+    cli_jw_int(w, d->segments);
+    if (d->n_stiffness) {
+        cli_jw_key(w, "spring.stiffness");
+        cli_jw_reals(w, d->stiffness, d->n_stiffness);
+    }
+    cli_jw_key(w, "source.kind");
+    cli_jw_int(w, d->source.kind);
+    cli_jw_close(w);
+}
+
+void cli_jw_provenance(cli_jw *w)
+{
+    cli_jw_key(w, "provenance");
+    cli_jw_open(w, '{');
+    cli_jw_key(w, "somac_version");
+    cli_jw_str(w, SOMAC_VERSION);
+    if (prov_design) {
+        cli_jw_key(w, "design");
+        jw_design(w, prov_design);
+    }
+    cli_jw_close(w);
 }
 
 /* Every JSON object a command writes records the version and the design
@@ -288,14 +330,19 @@ int cli_emit_json(json_t *root)
     }
     char *s = cli_json_dumps(with_provenance(root), 2);
     json_decref(root);
+    int rc = cli_emit_text(s, s ? strlen(s) : 0);
+    free(s);
+    return rc;
+}
+
+int cli_emit_text(const char *s, size_t n)
+{
     if (!s) {
         cli_error("out of memory while formatting JSON");
         return EXIT_IO;
     }
-    size_t n = strlen(s);
     int ok = fwrite(s, 1, n, stdout) == n && fputc('\n', stdout) != EOF
              && fflush(stdout) == 0;
-    free(s);
     if (!ok) {
         cli_error("cannot write output");
         return EXIT_IO;

@@ -5,6 +5,7 @@
  * numbers).  A real that prints like an integer gets ".0", as in jansson, so
  * it reads back as a real.  Strings are escaped as JSON requires (", \,
  * control characters); UTF-8 passes through. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -12,11 +13,7 @@
 
 #include "cli.h"
 
-typedef struct {
-    char *p;
-    size_t len, cap;
-    int bad;
-} jbuf;
+typedef cli_jbuf jbuf;
 
 static int jb_reserve(jbuf *b, size_t more)
 {
@@ -179,4 +176,128 @@ char *cli_json_dumps(const json_t *root, int indent)
     }
     b.p[b.len] = '\0';
     return b.p;
+}
+
+/* ---- the same text written as it goes (cli_jw) ---- */
+
+void cli_jw_init(cli_jw *w, int indent)
+{
+    memset(w, 0, sizeof *w);
+    w->indent = indent;
+}
+
+/* before a value: in an array the separator and the line break (in an
+ * object cli_jw_key() wrote them) */
+static void jw_pre(cli_jw *w)
+{
+    int d = w->depth;
+    if (d > 0 && w->arr[d - 1]) {
+        if (!w->first[d - 1])
+            jb_put(&w->b, ",", 1);
+        w->first[d - 1] = 0;
+        jb_indent(&w->b, w->indent, d);
+    }
+}
+
+void cli_jw_key(cli_jw *w, const char *key)
+{
+    int d = w->depth;
+    if (!w->first[d - 1])
+        jb_put(&w->b, ",", 1);
+    w->first[d - 1] = 0;
+    jb_indent(&w->b, w->indent, d);
+    jb_string(&w->b, key, strlen(key));
+    jb_put(&w->b, ": ", 2);
+    w->key = key;
+}
+
+void cli_jw_open(cli_jw *w, int brace)
+{
+    jw_pre(w);
+    if (w->depth == CLI_JW_DEPTH) {
+        w->b.bad = 1;
+        return;
+    }
+    char c = brace == '[' ? '[' : '{';
+    jb_put(&w->b, &c, 1);
+    w->arr[w->depth] = c == '[';
+    w->first[w->depth] = 1;
+    w->depth++;
+}
+
+void cli_jw_close(cli_jw *w)
+{
+    if (w->depth == 0) {
+        w->b.bad = 1;
+        return;
+    }
+    int d = --w->depth;
+    char c = w->arr[d] ? ']' : '}';
+    if (!w->first[d])
+        jb_indent(&w->b, w->indent, d);
+    jb_put(&w->b, &c, 1);
+}
+
+void cli_jw_real(cli_jw *w, double v)
+{
+    if (!isfinite(v)) { /* the message cli_jpack() and cli_jreal() give */
+        int member = w->depth > 0 && !w->arr[w->depth - 1];
+        if (!w->err[0])
+            snprintf(w->err, sizeof w->err, "%s%s%g is not a finite number",
+                     member ? w->key : "", member ? " = " : "a value ", v);
+        jw_pre(w);
+        jb_put(&w->b, "null", 4);
+        return;
+    }
+    jw_pre(w);
+    jb_real(&w->b, v);
+}
+
+void cli_jw_reals(cli_jw *w, const double *v, int n)
+{
+    cli_jw_open(w, '[');
+    for (int i = 0; i < n; i++)
+        cli_jw_real(w, v[i]);
+    cli_jw_close(w);
+}
+
+void cli_jw_int(cli_jw *w, long long v)
+{
+    char tmp[32];
+    jw_pre(w);
+    int n = snprintf(tmp, sizeof tmp, "%lld", v);
+    jb_put(&w->b, tmp, (size_t)n);
+}
+
+void cli_jw_str(cli_jw *w, const char *s)
+{
+    jw_pre(w);
+    jb_string(&w->b, s, strlen(s));
+}
+
+void cli_jw_bool(cli_jw *w, int v)
+{
+    jw_pre(w);
+    jb_put(&w->b, v ? "true" : "false", v ? 4 : 5);
+}
+
+void cli_jw_null(cli_jw *w)
+{
+    jw_pre(w);
+    jb_put(&w->b, "null", 4);
+}
+
+char *cli_jw_finish(cli_jw *w, size_t *len)
+{
+    if (w->depth || w->err[0] || jb_reserve(&w->b, 1)) {
+        free(w->b.p);
+        w->b.p = NULL;
+        return NULL;
+    }
+    w->b.p[w->b.len] = '\0';
+    if (len)
+        *len = w->b.len;
+    char *p = w->b.p;
+    w->b.p = NULL;
+    return p;
 }

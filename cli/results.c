@@ -40,6 +40,73 @@ json_t *sweep_json(const somac_sweep *sw)
                      cli_jarray(sw->kb, sw->segments), "redesign", sw->redesign, "cases", cases);
 }
 
+/* key: v */
+static void jw_kreal(cli_jw *w, const char *key, double v)
+{
+    cli_jw_key(w, key);
+    cli_jw_real(w, v);
+}
+
+void sweep_jw(cli_jw *w, const somac_sweep *sw)
+{
+    cli_jw_open(w, '{');
+    cli_jw_key(w, "status");
+    cli_jw_str(w, "ok");
+    cli_jw_key(w, "axes");
+    cli_jw_open(w, '[');
+    for (int a = 0; a < sw->naxes; a++) {
+        cli_jw_open(w, '{');
+        cli_jw_key(w, "name");
+        cli_jw_str(w, sw->axis[a].name);
+        jw_kreal(w, "from", sw->axis[a].from);
+        jw_kreal(w, "to", sw->axis[a].to);
+        jw_kreal(w, "step", sw->axis[a].step);
+        cli_jw_key(w, "n");
+        cli_jw_int(w, sw->axis[a].n);
+        cli_jw_close(w);
+    }
+    cli_jw_close(w);
+    cli_jw_key(w, "kb");
+    cli_jw_reals(w, sw->kb, sw->segments);
+    cli_jw_key(w, "redesign");
+    cli_jw_bool(w, sw->redesign);
+    cli_jw_key(w, "cases");
+    cli_jw_open(w, '[');
+    for (int i = 0; i < sw->ncases; i++) {
+        const somac_sweep_case *c = &sw->cases[i];
+        cli_jw_open(w, '{');
+        cli_jw_key(w, "value");
+        cli_jw_reals(w, c->value, sw->naxes);
+        jw_kreal(w, "gamma", c->gamma);
+        cli_jw_key(w, "status");
+        cli_jw_str(w, somac_strerror(c->status));
+        if (c->status == SOMAC_OK) {
+            jw_kreal(w, "sigma", c->sigma);
+            jw_kreal(w, "dmax", c->dmax);
+            cli_jw_key(w, "shape_error");
+            if (isfinite(c->shape_error))
+                cli_jw_real(w, c->shape_error);
+            else
+                cli_jw_null(w);
+        }
+        if (c->reason >= 0 && c->reason < sw->nreasons) {
+            cli_jw_key(w, "reason");
+            cli_jw_str(w, sw->reasons[c->reason]);
+        }
+        if (sw->redesign) {
+            cli_jw_key(w, "segments");
+            cli_jw_int(w, c->segments);
+            if (c->status == SOMAC_OK) {
+                cli_jw_key(w, "kb");
+                cli_jw_reals(w, &sw->case_kb[(size_t)i * SOMAC_MAX_SEGMENTS], c->segments);
+            }
+        }
+        cli_jw_close(w);
+    }
+    cli_jw_close(w);
+    cli_jw_close(w);
+}
+
 /* v as the shortest decimal that reads back bit for bit, after a comma
  * unless first */
 static void put_num(FILE *f, double v, int comma)
@@ -97,6 +164,34 @@ json_t *efficiency_json(int n, const somac_efficiency *e, const int *ok)
         json_array_append_new(a, o);
     }
     return a;
+}
+
+void efficiency_jw(cli_jw *w, int n, const somac_efficiency *e, const int *ok)
+{
+    cli_jw_open(w, '[');
+    for (int i = 0; i < n; i++) {
+        cli_jw_open(w, '{');
+        jw_kreal(w, "gamma", e[i].gamma);
+        cli_jw_key(w, "status");
+        cli_jw_str(w, ok[i] ? "ok" : somac_strerror(SOMAC_ENOCONV));
+        if (ok[i]) {
+            if (e[i].bending_defined) {
+                cli_jw_key(w, "bending");
+                cli_jw_reals(w, e[i].bending, e[i].lengths);
+                jw_kreal(w, "bending_mean", e[i].bending_mean);
+                jw_kreal(w, "bending_sd", e[i].bending_sd);
+            } else {
+                cli_jw_key(w, "bending_mean");
+                cli_jw_null(w);
+            }
+            cli_jw_key(w, "propulsion");
+            cli_jw_reals(w, e[i].propulsion, e[i].lengths - 1);
+            jw_kreal(w, "propulsion_mean", e[i].propulsion_mean);
+            jw_kreal(w, "propulsion_sd", e[i].propulsion_sd);
+        }
+        cli_jw_close(w);
+    }
+    cli_jw_close(w);
 }
 
 int cli_csv_provenance(outdir *o)

@@ -188,3 +188,19 @@ add_executable(test_reproduce_threads test_reproduce_threads.c)
 target_link_libraries(test_reproduce_threads PRIVATE somac_static PkgConfig::CHECK)
 add_test(NAME test_reproduce_threads COMMAND test_reproduce_threads)
 set_tests_properties(test_reproduce_threads PROPERTIES ENVIRONMENT "CK_FORK=no")
+# results.json of reproduce streamed from the reproduction: the bytes of the
+# jansson tree it was built from (issue 15)
+pkg_check_modules(RJ_CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(RJ_DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+find_package(Threads REQUIRED)
+add_executable(test_reproduce_json test_reproduce_json.c
+  ${CMAKE_SOURCE_DIR}/cli/common.c ${CMAKE_SOURCE_DIR}/cli/results.c
+  ${CMAKE_SOURCE_DIR}/cli/json_dump.c ${CMAKE_SOURCE_DIR}/cli/reproduce_json.c
+  ${CMAKE_SOURCE_DIR}/cli/write/diag.c ${CMAKE_SOURCE_DIR}/cli/write/outdir.c
+  ${CMAKE_SOURCE_DIR}/cli/write/figure.c ${CMAKE_SOURCE_DIR}/cli/write/canvas.c)
+target_include_directories(test_reproduce_json PRIVATE ${CMAKE_SOURCE_DIR}/src
+  ${CMAKE_SOURCE_DIR}/cli ${RJ_CAIRO_INCLUDE_DIRS})
+target_link_libraries(test_reproduce_json PRIVATE somac_static PkgConfig::CHECK
+  PkgConfig::JANSSON PkgConfig::RJ_DEFLATE Threads::Threads ${CMAKE_DL_LIBS})
+add_test(NAME test_reproduce_json COMMAND test_reproduce_json)
+set_tests_properties(test_reproduce_json PROPERTIES ENVIRONMENT "CK_FORK=no")

@@ -325,56 +325,6 @@ static void write_report(FILE *f, const somac_design *d, const somac_reproductio
                "fig9_advance, fig_gradient (.png, .svg, .pdf, .gp, .dat).\n");
 }
 
-static json_t *adv_json(const somac_advance *a)
-{
-    json_t *theta = json_array(), *alpha = json_array(), *pivot = json_array();
-    for (int t = 2; t <= a->segments; t++) {
-        json_array_append_new(theta, cli_jreal(a->state[t - 2].theta));
-        json_array_append_new(alpha, cli_jarray(a->state[t - 2].alpha, t));
-        json_array_append_new(pivot, cli_jpoint(a->pivot[t - 2]));
-    }
-    return cli_jpack("{s:f, s:o, s:o, s:o, s:f, s:f}", "gamma", a->gamma, "theta", theta,
-                     "alpha", alpha, "pivot", pivot, "sigma", a->sigma, "dmax", a->dmax);
-}
-
-static json_t *results_json(const somac_reproduction *r, int N)
-{
-    json_t *adv = json_array(), *shapes = json_array();
-    int oka[64], okb[64];
-    for (int g = 0; g < r->ngamma; g++) {
-        json_array_append_new(adv, adv_json(&r->advance[g]));
-        oka[g] = 1; /* the design's advancements all converged, or reproduce failed */
-        okb[g] = r->nonopt_status[g] == SOMAC_OK;
-    }
-    for (int k = 0; k < r->nshape_t * r->nshape_theta; k++) {
-        const somac_state *st = &r->shapes[k];
-        json_t *o = cli_jpack("{s:i, s:f, s:s}", "free", 2 + k / r->nshape_theta, "theta",
-                              r->shape_theta[k % r->nshape_theta], "status",
-                              somac_strerror(r->shape_status[k]));
-        if (r->shape_status[k] == SOMAC_OK) {
-            json_t *m = json_array();
-            for (int i = 0; i <= st->t; i++)
-                json_array_append_new(m, cli_jpoint(st->pos[i]));
-            json_object_set_new(o, "alpha", cli_jarray(st->alpha, st->t));
-            json_object_set_new(o, "magnets", m);
-        }
-        json_array_append_new(shapes, o);
-    }
-    json_t *root = cli_jpack("{s:s, s:o, s:o, s:o, s:f, s:f, s:o}", "status", "ok", "kb",
-                             cli_jarray(r->design.kb, N), "target",
-                             cli_jpoint(r->design.target), "advance", adv, "sigma_max",
-                             r->sigma_max, "dmax_max", r->dmax_max, "shapes", shapes);
-    if (root) {
-        json_object_set_new(root, "field_sweep", sweep_json(r->field_sweep));
-        json_object_set_new(root, "distance_sweep", sweep_json(r->distance_sweep));
-        json_object_set_new(root, "kb_nonoptimized", cli_jarray(r->kb_nonopt, N));
-        json_object_set_new(root, "efficiency", efficiency_json(r->ngamma, r->eff, oka));
-        json_object_set_new(root, "efficiency_nonoptimized",
-                            efficiency_json(r->ngamma, r->eff_nonopt, okb));
-    }
-    return root;
-}
-
 /* alpha columns 1..N in deg, empty past t */
 static void alpha_cells(FILE *f, const somac_state *st, int N, int ok)
 {
@@ -392,9 +342,8 @@ static void alpha_head(FILE *f, int N)
     fputc('\n', f);
 }
 
-/* root: results.json, built once by the caller (a reference is taken) */
 static int write_tables(outdir *o, const somac_design *d, const somac_reproduction *r,
-                        double ms, json_t *root)
+                        double ms)
 {
     int N = d->segments, ng = r->ngamma;
     FILE *f;
@@ -490,7 +439,18 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             }
         outdir_close(o, f, "gradient_study.csv");
     }
-    cli_write_json(o, "results.json", json_incref(root));
+    char err[160];
+    size_t len;
+    char *js = reproduce_json(r, N, 1, &len, err, sizeof err);
+    if (!js)
+        outdir_error(o, err[0] ? "cannot write results.json: %s" : "cannot format results.json",
+                     err);
+    else if ((f = outdir_open(o, "results.json"))) {
+        fwrite(js, 1, len, f);
+        fputc('\n', f);
+        outdir_close(o, f, "results.json");
+    }
+    free(js);
     if ((f = outdir_open(o, "report.md"))) {
         write_report(f, d, r, ms);
         outdir_close(o, f, "report.md");
@@ -645,17 +605,19 @@ int cmd_reproduce(int argc, char **argv)
         return cli_exit_for(st);
     }
     outdir o;
-    json_t *root = NULL;
     if ((rc = outdir_begin(&o, out_s)))
         goto done;
-    root = results_json(r, c.design.segments);
-    if (write_tables(&o, &c.design, r, ms, root) == 0 && !nofig
+    if (write_tables(&o, &c.design, r, ms) == 0 && !nofig
         && write_figures(&o, s, &c.design, r))
         outdir_error(&o, "reproduce: a figure failed");
     if ((rc = outdir_commit(&o))) /* reports and removes everything on failure */
         goto done;
-    if (c.json) {
-        rc = cli_emit_json(json_incref(root));
+    if (c.json) { /* the same as results.json, indented by 2 */
+        char err[160];
+        size_t len;
+        char *js = reproduce_json(r, c.design.segments, 2, &len, err, sizeof err);
+        rc = cli_emit_text(js, len);
+        free(js);
     } else {
         cli_out co;
         if (!(rc = cli_out_open(&co))) {
@@ -665,7 +627,6 @@ int cmd_reproduce(int argc, char **argv)
         }
     }
 done:
-    json_decref(root);
     somac_reproduction_free(r);
     somac_free(s);
     return rc;

@@ -3,6 +3,8 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -190,9 +192,18 @@ static void block_signals(sigset_t *old)
 
 /* After finish() restored the dispositions: a signal kept during the commit
  * is raised when the mask is restored. */
+static void rm_wait(void);
+
 static void unblock_signals(const sigset_t *old)
 {
     committing = 0;
+    sigset_t held;
+    int die = pending;
+    if (!die && sigpending(&held) == 0)
+        for (int i = 0; i < 3; i++)
+            die |= sigismember(&held, sigs[i]) == 1;
+    if (die)
+        rm_wait(); /* the commit's removal of the old tree, done before dying */
     if (pending)
         raise(pending);
     sigprocmask(SIG_SETMASK, old, NULL);
@@ -220,6 +231,122 @@ static int rmtree(int dfd, const char *name, int depth)
             rmtree(fd, e->d_name, depth + 1);
     closedir(d);
     return unlinkat(dfd, name, AT_REMOVEDIR);
+}
+
+/* The old tree after the swap, removed in the background: its entries by
+ * up to RM_THREADS threads at once, while the command finishes (its
+ * output on stdout, freeing); the process waits for them at exit
+ * (atexit), so it never ends with the tree half there.  On a file system
+ * that discards freed blocks as it frees them (ext4 without a journal,
+ * mounted with discard, as on this machine, 2026-12) each unlink of a file
+ * waits for the device, 80-150 us, and reproduce --no-figures's 12 such
+ * waits one after another were 1.1-1.4 ms; side by side 0.7-0.9 ms, and
+ * that beside the rest of the command.  A subdirectory is removed by one
+ * thread (rmtree()).  The threads keep the commit's signal mask (all
+ * blocked); a run killed meanwhile leaves the old tree at the staging name,
+ * which the next run removes (its PID is gone). */
+#define RM_THREADS 4
+
+static struct rm_job {
+    int dfd, fd, n, nt; /* the tree's parent and the tree; entries; threads */
+    char name[NAME_MAX + 1];
+    char **names;
+    unsigned char *type; /* d_type */
+    atomic_int next, bad;
+    pthread_t tid[RM_THREADS];
+    int running;
+} rmj;
+
+static void *rm_worker(void *arg)
+{
+    struct rm_job *j = arg;
+    for (int i; (i = atomic_fetch_add(&j->next, 1)) < j->n;) {
+        int t = j->type[i];
+        int rc = t != DT_DIR && t != DT_UNKNOWN ? unlinkat(j->fd, j->names[i], 0)
+                                                : rmtree(j->fd, j->names[i], 1);
+        if (rc != 0)
+            atomic_store(&j->bad, 1);
+    }
+    return NULL;
+}
+
+/* Wait for the background removal (if any) and remove the directory itself. */
+static void rm_wait(void)
+{
+    struct rm_job *j = &rmj;
+    if (!j->running)
+        return;
+    rm_worker(j); /* what the threads have not taken yet */
+    for (int t = 0; t < j->nt; t++)
+        pthread_join(j->tid[t], NULL);
+    for (int i = 0; i < j->n; i++)
+        free(j->names[i]);
+    free(j->names);
+    free(j->type);
+    close(j->fd);
+    if (!atomic_load(&j->bad))
+        unlinkat(j->dfd, j->name, AT_REMOVEDIR); /* if this fails, the next run removes it */
+    close(j->dfd);
+    j->running = 0;
+}
+
+/* Start removing dfd/name (rm_wait() completes it); without threads or
+ * memory it is removed here. */
+static void rm_start(int dfd, const char *name)
+{
+    static int registered;
+    struct rm_job *j = &rmj;
+    rm_wait();
+    memset(j, 0, sizeof *j);
+    atomic_init(&j->next, 0);
+    atomic_init(&j->bad, 0);
+    j->fd = openat(dfd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    j->dfd = j->fd >= 0 ? fcntl(dfd, F_DUPFD_CLOEXEC, 0) : -1;
+    int fd2 = j->dfd >= 0 ? dup(j->fd) : -1;
+    DIR *d = fd2 >= 0 ? fdopendir(fd2) : NULL;
+    if (!d && fd2 >= 0)
+        close(fd2);
+    int cap = 0, nomem = !d || (!registered && atexit(rm_wait) != 0);
+    registered |= !nomem;
+    struct dirent *e;
+    while (!nomem && (e = readdir(d))) {
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
+            continue;
+        if (j->n == cap) {
+            cap = cap ? 2 * cap : 32;
+            char **nn = realloc(j->names, sizeof *nn * (size_t)cap);
+            unsigned char *tt = nn ? realloc(j->type, (size_t)cap) : NULL;
+            j->names = nn ? nn : j->names;
+            j->type = tt ? tt : j->type;
+            if (!nn || !tt) {
+                nomem = 1;
+                break;
+            }
+        }
+        if (!(j->names[j->n] = strdup(e->d_name))) {
+            nomem = 1;
+            break;
+        }
+        j->type[j->n++] = e->d_type;
+    }
+    if (d)
+        closedir(d);
+    snprintf(j->name, sizeof j->name, "%s", name);
+    j->running = 1;
+    if (nomem) { /* here: the entries listed, then the rest one by one */
+        rm_wait();
+        rmtree(dfd, name, 0);
+        return;
+    }
+    pthread_attr_t at;
+    int attr = pthread_attr_init(&at) == 0;
+    if (attr)
+        pthread_attr_setstacksize(&at, 64 * 1024);
+    while (j->nt < RM_THREADS && 2 * j->nt < j->n
+           && pthread_create(&j->tid[j->nt], attr ? &at : NULL, rm_worker, j) == 0)
+        j->nt++;
+    if (attr)
+        pthread_attr_destroy(&at);
 }
 
 static int copy_file(int from, int to, const char *name, mode_t mode)
@@ -596,20 +723,12 @@ FILE *outdir_open(outdir *o, const char *name)
 
 static int nwrite, nclosed;
 
-/* Start writing a complete file's data to disk now (a hint, its errors come
- * from sync_staged): for the files written well before the commit (tables,
- * data) the commit's syncfs then waits less, 1-2 ms of reproduce
- * --no-figures here.  Not for the figures written just before the commit:
- * there it cost more than it saved. */
-static void start_writeback(int fd)
-{
-#if SYNC_AT_COMMIT
-    sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
-#else
-    (void)fd;
-#endif
-}
-
+/* No sync_file_range(SYNC_FILE_RANGE_WRITE) here either (it was, as a
+ * hint): each call submitted its file's writeback alone, 11 small
+ * submissions for reproduce --no-figures, where the commit's one syncfs
+ * submits them together; measured here (2026-12, ext4, 25 runs each
+ * interleaved) the creates, hints and syncfs took 4.1 ms with the hints
+ * against 3.8 ms without (medians, the disk shared and busy), and less CPU. */
 /* No fsync here: the commit syncs every staged file at once (sync_staged). */
 int outdir_close(outdir *o, FILE *f, const char *name)
 {
@@ -620,8 +739,6 @@ int outdir_close(outdir *o, FILE *f, const char *name)
         err = errno ? errno : EIO;
     else if (fault("SOMAC_TEST_FAIL_WRITE", &nwrite))
         err = ENOSPC;
-    else
-        start_writeback(fileno(f));
     if (fclose(f) != 0 && !err)
         err = errno;
     if (err) {
@@ -752,7 +869,7 @@ static int swap(outdir *o)
     o->sname[0] = '\0'; /* nothing of ours to clean any more */
     fsync(o->pfd);
     if (exists)
-        rmtree(o->pfd, old, 0); /* if this fails, the next run removes it */
+        rm_start(o->pfd, old); /* if this fails, the next run removes it */
     return 0;
 }
 

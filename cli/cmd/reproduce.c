@@ -1,5 +1,6 @@
 /* cmd_reproduce.c -- somac reproduce: the paper's simulation section for a
  * design, as tables (CSV, JSON), figures and report.md. */
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -342,8 +343,57 @@ static void alpha_head(FILE *f, int N)
     fputc('\n', f);
 }
 
+/* results.json's text (and with --json the copy indented by 2 for stdout),
+ * made by a second thread while the first writes the tables and the
+ * report: 0.5 ms of 143 kB that would otherwise come after them. */
+typedef struct {
+    const somac_reproduction *r;
+    int N, two;
+    char *text[2]; /* indent 1 (results.json), 2 (--json) */
+    size_t len[2];
+    char err[160]; /* a non-finite number in it */
+    pthread_t tid;
+    int thread;
+} json_job;
+
+static void *json_run(void *arg)
+{
+    json_job *j = arg;
+    char err2[160];
+    j->text[0] = reproduce_json(j->r, j->N, 1, &j->len[0], j->err, sizeof j->err);
+    if (j->two && j->text[0])
+        j->text[1] = reproduce_json(j->r, j->N, 2, &j->len[1], err2, sizeof err2);
+    return NULL;
+}
+
+static void json_start(json_job *j, const somac_reproduction *r, int N, int two)
+{
+    memset(j, 0, sizeof *j);
+    j->r = r;
+    j->N = N;
+    j->two = two;
+    j->thread = pthread_create(&j->tid, NULL, json_run, j) == 0;
+    if (!j->thread)
+        json_run(j);
+}
+
+static void json_join(json_job *j)
+{
+    if (j->thread)
+        pthread_join(j->tid, NULL);
+    j->thread = 0;
+}
+
+static void json_free(json_job *j)
+{
+    json_join(j);
+    free(j->text[0]);
+    free(j->text[1]);
+}
+
+/* js: results.json in the making; rep: report.md (NULL: out of memory) */
 static int write_tables(outdir *o, const somac_design *d, const somac_reproduction *r,
-                        double ms)
+                        json_job *js, const char *rep, size_t nrep)
 {
     int N = d->segments, ng = r->ngamma;
     FILE *f;
@@ -439,22 +489,19 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             }
         outdir_close(o, f, "gradient_study.csv");
     }
-    char err[160];
-    size_t len;
-    char *js = reproduce_json(r, N, 1, &len, err, sizeof err);
-    if (!js)
-        outdir_error(o, err[0] ? "cannot write results.json: %s" : "cannot format results.json",
-                     err);
-    else if ((f = outdir_open(o, "results.json"))) {
-        fwrite(js, 1, len, f);
-        fputc('\n', f);
-        outdir_close(o, f, "results.json");
+    json_join(js);
+    if (!js->text[0]) {
+        outdir_error(o, js->err[0] ? "cannot write results.json: %s" : "cannot format results.json",
+                     js->err);
+    } else {
+        js->text[0][js->len[0]] = '\n'; /* over its NUL */
+        outdir_write(o, "results.json", js->text[0], js->len[0] + 1);
+        js->text[0][js->len[0]] = '\0';
     }
-    free(js);
-    if ((f = outdir_open(o, "report.md"))) {
-        write_report(f, d, r, ms);
-        outdir_close(o, f, "report.md");
-    }
+    if (rep)
+        outdir_write(o, "report.md", rep, nrep);
+    else
+        outdir_error(o, "out of memory while formatting report.md");
     return o->failed ? -1 : 0;
 }
 
@@ -605,28 +652,38 @@ int cmd_reproduce(int argc, char **argv)
         return cli_exit_for(st);
     }
     outdir o;
+    json_job js;
+    json_start(&js, r, c.design.segments, c.json);
+    char *rep = NULL; /* report.md, also on stdout */
+    size_t nrep = 0;
     if ((rc = outdir_begin(&o, out_s)))
         goto done;
-    if (write_tables(&o, &c.design, r, ms) == 0 && !nofig
+    FILE *rf = open_memstream(&rep, &nrep);
+    if (rf) {
+        write_report(rf, &c.design, r, ms);
+        if (ferror(rf) | fclose(rf)) {
+            free(rep);
+            rep = NULL;
+        }
+    }
+    if (write_tables(&o, &c.design, r, &js, rep, nrep) == 0 && !nofig
         && write_figures(&o, s, &c.design, r))
         outdir_error(&o, "reproduce: a figure failed");
     if ((rc = outdir_commit(&o))) /* reports and removes everything on failure */
         goto done;
     if (c.json) { /* the same as results.json, indented by 2 */
-        char err[160];
-        size_t len;
-        char *js = reproduce_json(r, c.design.segments, 2, &len, err, sizeof err);
-        rc = cli_emit_text(js, len);
-        free(js);
+        rc = cli_emit_text(js.text[1], js.len[1]);
     } else {
         cli_out co;
         if (!(rc = cli_out_open(&co))) {
-            write_report(co.f, &c.design, r, ms);
+            fwrite(rep, 1, nrep, co.f);
             fprintf(co.f, "\nWritten to %s/.\n", out_s);
             rc = cli_out_emit(&co);
         }
     }
 done:
+    json_free(&js);
+    free(rep);
     somac_reproduction_free(r);
     somac_free(s);
     return rc;

@@ -751,6 +751,42 @@ int outdir_close(outdir *o, FILE *f, const char *name)
     return 0;
 }
 
+int outdir_write(outdir *o, const char *name, const void *data, size_t n)
+{
+    char show_[512];
+    if (outdir_add(o, name))
+        return -1;
+    int fd = openat(o->sfd, name, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        outdir_error(o, "%s/%s: cannot write: %s", DIRNAME(o), name, strerror(errno));
+        return -1;
+    }
+    int err = 0;
+    for (const char *p = data; n > 0 && !err;) {
+        ssize_t w = write(fd, p, n);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0)
+            err = w < 0 ? errno : EIO;
+        else {
+            p += w;
+            n -= (size_t)w;
+        }
+    }
+    if (!err && fault("SOMAC_TEST_FAIL_WRITE", &nwrite))
+        err = ENOSPC;
+    if (close(fd) != 0 && !err)
+        err = errno;
+    if (err) {
+        outdir_error(o, "%s/%s: write error: %s", DIRNAME(o), name, strerror(err));
+        return -1;
+    }
+    char num[16];
+    snprintf(num, sizeof num, "%d", ++nclosed);
+    outdir_test_stop(num);
+    return 0;
+}
+
 /* ---- end ---- */
 
 static void free_names(outdir *o)

@@ -67,6 +67,9 @@ FILE *outdir_open(outdir *o, const char *name);
 /* Flush and close f; records a write error (the data reach the disk at
  * outdir_commit(), before the swap). */
 int outdir_close(outdir *o, FILE *f, const char *name);
+/* NAME with the n bytes of data, written at once (one write(2)); 0, or -1
+ * after a message (as outdir_open() and outdir_close()). */
+int outdir_write(outdir *o, const char *name, const void *data, size_t n);
 /* Record NAME as an output before a tool writes it into the staging directory
  * (o->sfd), so that it is removed on failure or a signal. */
 int outdir_add(outdir *o, const char *name);

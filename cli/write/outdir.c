@@ -729,18 +729,11 @@ static int nwrite, nclosed;
  * submits them together; measured here (2026-12, ext4, 25 runs each
  * interleaved) the creates, hints and syncfs took 4.1 ms with the hints
  * against 3.8 ms without (medians, the disk shared and busy), and less CPU. */
-/* No fsync here: the commit syncs every staged file at once (sync_staged). */
-int outdir_close(outdir *o, FILE *f, const char *name)
+/* A file written and closed: err (0 or an errno) reported; the test stop
+ * after the N-th file. */
+static int closed(outdir *o, const char *name, int err)
 {
     char show_[512];
-    int err = 0;
-    errno = 0;
-    if (fflush(f) != 0 || ferror(f))
-        err = errno ? errno : EIO;
-    else if (fault("SOMAC_TEST_FAIL_WRITE", &nwrite))
-        err = ENOSPC;
-    if (fclose(f) != 0 && !err)
-        err = errno;
     if (err) {
         outdir_error(o, "%s/%s: write error: %s", DIRNAME(o), name, strerror(err));
         return -1;
@@ -749,6 +742,20 @@ int outdir_close(outdir *o, FILE *f, const char *name)
     snprintf(num, sizeof num, "%d", ++nclosed);
     outdir_test_stop(num);
     return 0;
+}
+
+/* No fsync here: the commit syncs every staged file at once (sync_staged). */
+int outdir_close(outdir *o, FILE *f, const char *name)
+{
+    int err = 0;
+    errno = 0;
+    if (fflush(f) != 0 || ferror(f))
+        err = errno ? errno : EIO;
+    else if (fault("SOMAC_TEST_FAIL_WRITE", &nwrite))
+        err = ENOSPC;
+    if (fclose(f) != 0 && !err)
+        err = errno;
+    return closed(o, name, err);
 }
 
 int outdir_write(outdir *o, const char *name, const void *data, size_t n)
@@ -777,14 +784,7 @@ int outdir_write(outdir *o, const char *name, const void *data, size_t n)
         err = ENOSPC;
     if (close(fd) != 0 && !err)
         err = errno;
-    if (err) {
-        outdir_error(o, "%s/%s: write error: %s", DIRNAME(o), name, strerror(err));
-        return -1;
-    }
-    char num[16];
-    snprintf(num, sizeof num, "%d", ++nclosed);
-    outdir_test_stop(num);
-    return 0;
+    return closed(o, name, err);
 }
 
 /* ---- end ---- */

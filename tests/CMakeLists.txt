@@ -204,3 +204,8 @@ target_link_libraries(test_reproduce_json PRIVATE somac_static PkgConfig::CHECK
   PkgConfig::JANSSON PkgConfig::RJ_DEFLATE Threads::Threads ${CMAKE_DL_LIBS})
 add_test(NAME test_reproduce_json COMMAND test_reproduce_json)
 set_tests_properties(test_reproduce_json PROPERTIES ENVIRONMENT "CK_FORK=no")
+# somac_format_g(): snprintf's %.*g string for string (issue 15)
+add_executable(test_format_g test_format_g.c)
+target_link_libraries(test_format_g PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_format_g COMMAND test_format_g)
+set_tests_properties(test_format_g PROPERTIES ENVIRONMENT "CK_FORK=no")

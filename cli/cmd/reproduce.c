@@ -326,12 +326,21 @@ static void write_report(FILE *f, const somac_design *d, const somac_reproductio
                "fig9_advance, fig_gradient (.png, .svg, .pdf, .gp, .dat).\n");
 }
 
+/* sep, then v as %.10g (somac_format_g(): the same text without printf) */
+static void g10(FILE *f, const char *sep, double v)
+{
+    char b[SOMAC_FORMAT_DOUBLE_MAX];
+    int n = somac_format_g(b, sizeof b, v, 10);
+    fputs(sep, f);
+    fwrite(b, 1, (size_t)(n < (int)sizeof b ? n : 0), f);
+}
+
 /* alpha columns 1..N in deg, empty past t */
 static void alpha_cells(FILE *f, const somac_state *st, int N, int ok)
 {
     for (int i = 0; i < N; i++)
         if (ok && i < st->t)
-            fprintf(f, ",%.10g", st->alpha[i] * RAD2DEG);
+            g10(f, ",", st->alpha[i] * RAD2DEG);
         else
             fputc(',', f);
 }
@@ -402,9 +411,11 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
         alpha_head(f, N);
         for (int n = 1; n <= N; n++) {
             const somac_state *st = n >= 2 ? &r->design.step[n - 2] : NULL;
-            fprintf(f, "%d,%.10g,", n, r->design.kb[n - 1] * 1e5);
+            fprintf(f, "%d", n);
+            g10(f, ",", r->design.kb[n - 1] * 1e5);
+            fputc(',', f);
             if (st)
-                fprintf(f, "%.10g", st->theta * RAD2DEG);
+                g10(f, "", st->theta * RAD2DEG);
             alpha_cells(f, st, N, st != NULL);
             fputc('\n', f);
         }
@@ -417,9 +428,11 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
         fputc('\n', f);
         for (int g = 0; g < ng; g++) {
             const somac_advance *a = &r->advance[g];
-            fprintf(f, "%.10g,%.10g,%.10g", a->gamma * RAD2DEG, a->sigma * 1e3, a->dmax * 1e3);
+            g10(f, "", a->gamma * RAD2DEG);
+            g10(f, ",", a->sigma * 1e3);
+            g10(f, ",", a->dmax * 1e3);
             for (int t = 2; t <= N; t++)
-                fprintf(f, ",%.10g", a->state[t - 2].theta * RAD2DEG);
+                g10(f, ",", a->state[t - 2].theta * RAD2DEG);
             fputc('\n', f);
         }
         outdir_close(o, f, "fig5_pivot_errors.csv");
@@ -445,9 +458,9 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
         alpha_head(f, N);
         for (int k = 0; k < r->nshape_t * r->nshape_theta; k++) {
             int ok = r->shape_status[k] == SOMAC_OK;
-            fprintf(f, "%d,%.10g,%s", 2 + k / r->nshape_theta,
-                    r->shape_theta[k % r->nshape_theta] * RAD2DEG,
-                    ok ? "ok" : somac_strerror(r->shape_status[k]));
+            fprintf(f, "%d", 2 + k / r->nshape_theta);
+            g10(f, ",", r->shape_theta[k % r->nshape_theta] * RAD2DEG);
+            fprintf(f, ",%s", ok ? "ok" : somac_strerror(r->shape_status[k]));
             alpha_cells(f, &r->shapes[k], N, ok);
             fputc('\n', f);
         }
@@ -458,8 +471,10 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
         fprintf(f, "t,theta [deg],pivot_y [mm],pivot_z [mm]"); /* gamma: the last row of fig5 */
         alpha_head(f, N);
         for (int t = 2; t <= N; t++) {
-            fprintf(f, "%d,%.10g,%.10g,%.10g", t, a->state[t - 2].theta * RAD2DEG,
-                    a->pivot[t - 2][0] * 1e3, a->pivot[t - 2][1] * 1e3);
+            fprintf(f, "%d", t);
+            g10(f, ",", a->state[t - 2].theta * RAD2DEG);
+            g10(f, ",", a->pivot[t - 2][0] * 1e3);
+            g10(f, ",", a->pivot[t - 2][1] * 1e3);
             alpha_cells(f, &a->state[t - 2], N, 1);
             fputc('\n', f);
         }
@@ -473,19 +488,25 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             for (int i = 0; i < r->ngrad; i++) {
                 const somac_gradient_row *x = &r->grad[k][i];
                 if (x->status != SOMAC_OK) { /* no numbers; the reason quoted (RFC 4180) */
-                    fprintf(f, "%s,%.10g,%s,,,,,,,,,,,,,\"", k ? "epm" : "coils",
-                            x->gamma * RAD2DEG, somac_strerror(x->status));
+                    fputs(k ? "epm" : "coils", f);
+                    g10(f, ",", x->gamma * RAD2DEG);
+                    fprintf(f, ",%s,,,,,,,,,,,,,\"", somac_strerror(x->status));
                     for (const char *c = x->reason; *c; c++)
                         fputs(*c == '"' ? "\"\"" : (char[2]){*c, 0}, f);
                     fputs("\"\n", f);
                     continue;
                 }
-                fprintf(f, "%s,%.10g,%s,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,"
-                           "%.10g,%.10g,%.10g,\n", k ? "epm" : "coils", x->gamma * RAD2DEG,
-                        somac_strerror(x->status), x->ratio, x->sigma * 1e3, x->dmax * 1e3,
-                        x->sigma_open * 1e3, x->dmax_open * 1e3, x->sigma_uniform * 1e3,
-                        x->shape_comp * 1e3, x->shape_open * 1e3, x->tip_comp * 1e3,
-                        x->tip_open * 1e3, x->out_of_plane * 1e3, x->dipole_diff * 1e3);
+                const double v[11] = {x->sigma, x->dmax, x->sigma_open, x->dmax_open,
+                                      x->sigma_uniform, x->shape_comp, x->shape_open,
+                                      x->tip_comp, x->tip_open, x->out_of_plane,
+                                      x->dipole_diff}; /* [m], [N]: as mm, mN */
+                fputs(k ? "epm" : "coils", f);
+                g10(f, ",", x->gamma * RAD2DEG);
+                fprintf(f, ",%s", somac_strerror(x->status));
+                g10(f, ",", x->ratio);
+                for (int q = 0; q < 11; q++)
+                    g10(f, ",", v[q] * 1e3);
+                fputs(",\n", f);
             }
         outdir_close(o, f, "gradient_study.csv");
     }

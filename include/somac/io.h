@@ -84,6 +84,9 @@ int somac_csv_number(const somac_csv *c, int row, int col, somac_quantity q,
  * SOMAC_FORMAT_DOUBLE_MAX bytes always fit. */
 #define SOMAC_FORMAT_DOUBLE_MAX 32
 int somac_format_double(char *buf, size_t size, double v);
+/* snprintf(buf, size, "%.*g", prec, v), the same text, without stdio for
+ * 1 <= prec <= 17 and 1e-6 <= |v| < 2^53 (the CSV tables' %.10g). */
+int somac_format_g(char *buf, size_t size, double v, int prec);
 
 #ifdef __cplusplus
 }

@@ -15,6 +15,9 @@
  * from q0 and r0); it reads back as v iff C = D 10^(17-p) lies within half
  * an ulp of v 10^k, i.e. |C 2^(s+1) - 2M| <= 10^k (the lower half gap is
  * half as wide when m = 2^52; a tie reads back as the even significand).
+ * somac_format_g() takes the same path for %.{prec}g: D = M / (10^(17-prec)
+ * 2^s) rounded half to even from q0 and r0 (glibc's rounding of the exact
+ * value), then the same %g layout with p = prec.
  * The digits are written two at a time.  Everything else (subnormals,
  * extremes, non-finite) takes the snprintf()/strtod() search, the reference
  * the tests compare against string for string (tests/test_solve_fmt.c).
@@ -126,8 +129,9 @@ static void put8(char *o, uint32_t x)
     memcpy(o + 6, d100 + 2 * (b - b1 * 100), 2);
 }
 
-/* the fast path: the length written into tmp, or 0 when v is outside it */
-static int fmt_fast(char *tmp, double v)
+/* the fast path: the length written into tmp, or 0 when v is outside it;
+ * prec 0: the shortest that reads back, else %.{prec}g (1 <= prec <= 17) */
+static int fmt_fast(char *tmp, double v, int prec)
 {
     uint64_t bits;
     memcpy(&bits, &v, sizeof bits);
@@ -168,7 +172,11 @@ static int fmt_fast(char *tmp, double v)
     }
     uint64_t D = d17, d;
     int p = 17;
-    if (reads_back(100 * (d = round_j(q0, r0 == 0, 100)), q0, r0, s, tenk, m, be))
+    if (prec) { /* %.{prec}g: q0 rounded half to even at 10^(17 - prec) */
+        if (prec < 17)
+            D = round_j(q0, r0 == 0, p10[17 - prec]);
+        p = prec;
+    } else if (reads_back(100 * (d = round_j(q0, r0 == 0, 100)), q0, r0, s, tenk, m, be))
         D = d, p = 15;
     else if (reads_back(10 * (d = round_j(q0, r0 == 0, 10)), q0, r0, s, tenk, m, be))
         D = d, p = 16;
@@ -240,7 +248,7 @@ static int fmt_out(char *buf, size_t size, const char *tmp, int len)
 int somac__fmt_double(char *buf, size_t size, double v)
 {
     char tmp[SOMAC__FMT_DOUBLE_MAX];
-    int len = fmt_fast(tmp, v);
+    int len = fmt_fast(tmp, v, 0);
     return fmt_out(buf, size, tmp, len ? len : fmt_search(tmp, v));
 }
 
@@ -253,4 +261,13 @@ int somac__fmt_double_reference(char *buf, size_t size, double v)
 int somac_format_double(char *buf, size_t size, double v)
 {
     return somac__fmt_double(buf, size, v);
+}
+
+int somac_format_g(char *buf, size_t size, double v, int prec)
+{
+    char tmp[SOMAC__FMT_DOUBLE_MAX];
+    int len = prec >= 1 && prec <= 17 ? fmt_fast(tmp, v, prec) : 0;
+    if (len)
+        return fmt_out(buf, size, tmp, len);
+    return snprintf(buf, size, "%.*g", prec, v);
 }

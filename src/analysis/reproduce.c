@@ -7,7 +7,8 @@
  * Threads: the parts are work items taken in order by nthreads threads (the
  * caller's and nthreads - 1 POSIX threads, in builds with OpenMP; see
  * run_items()): the design's advancements per gamma,
- * the two sweeps (one thread each), the non-optimised comparison, the
+ * the two sweeps (one item: the second reuses the first's buffers), the
+ * non-optimised comparison, the
  * gradient study row by row and the forward shapes.  Every item writes only
  * its own slots of the result, from its own contexts (per thread a shallow
  * copy of s that reads s's source, which nothing writes, and the gradient
@@ -29,6 +30,7 @@
 
 #include "io/io_impl.h"
 #include "analysis_impl.h"
+#include "sweep_impl.h"
 
 void somac_reproduction_free(somac_reproduction *r)
 {
@@ -90,6 +92,7 @@ typedef struct worker {
     somac ctx;                 /* a shallow copy of job->s (its source shared) */
     somac__study study[2];     /* the gradient study's contexts per setup */
     somac_source_advance *buf; /* 3, for the gradient rows (on first use) */
+    somac__sweep_ws sweep;     /* the sweeps' block buffers, from one to the next */
 } worker;
 
 typedef struct item {
@@ -178,14 +181,16 @@ static void run_item(job *j, worker *w, const item *it)
     case ITEM_NONOPT:
         run_nonopt(j);
         break;
-    case ITEM_SWEEP: { /* Fig. 6 a-f */
-        somac_sweep **out = it->a ? &r->distance_sweep : &r->field_sweep;
-        int rc = somac_sweep_run(&w->ctx, &j->sweep_axis[it->a], 1, &j->gam, 1,
-                                 j->progress ? sweep_progress : NULL, j, out);
-        if (rc)
-            fail_at(j, RANK(PART_FIELD + it->a, 0), rc, somac_errmsg(&w->ctx));
+    case ITEM_SWEEP: /* Fig. 6 a-f: both sweeps, one after the other in the
+                      * same buffers (page faults of the second's blocks saved) */
+        for (int k = 0; k < 2; k++) {
+            somac_sweep **out = k ? &r->distance_sweep : &r->field_sweep;
+            int rc = somac__sweep_run_ws(&w->ctx, &j->sweep_axis[k], 1, &j->gam, 1,
+                                         j->progress ? sweep_progress : NULL, j, &w->sweep, out);
+            if (rc)
+                fail_at(j, RANK(PART_FIELD + k, 0), rc, somac_errmsg(&w->ctx));
+        }
         break;
-    }
     case ITEM_GRAD: { /* the gradient study's row b in setup a; the design's
                        * advancement as its uniform model if done, else the
                        * row solves that itself (the same bits) */
@@ -303,6 +308,7 @@ static void workers_free(worker *w, int nt)
         somac__study_close(&w[t].study[0]);
         somac__study_close(&w[t].study[1]);
         free(w[t].buf);
+        somac__sweep_ws_free(&w[t].sweep);
     }
     free(w);
 }
@@ -366,7 +372,7 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     r->ngrad = ng - 1;
     for (int k = 0; k < 2 && r->ngrad > 0; k++)
         r->grad[k] = calloc((size_t)r->ngrad, sizeof *r->grad[k]);
-    int nitems = ng + 3 + 2 * r->ngrad + (N - 1) * 6;
+    int nitems = ng + 2 + 2 * r->ngrad + (N - 1) * 6;
     items = malloc(sizeof *items * (size_t)nitems);
     j->adv_ready = calloc((size_t)ng, sizeof *j->adv_ready);
     rc = SOMAC_ENOMEM;
@@ -427,7 +433,6 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     for (int g = ng - 1; g >= 0; g--)
         items[n++] = (item){ITEM_ADVANCE, g, 0};
     items[n++] = (item){ITEM_SWEEP, 0, 0};
-    items[n++] = (item){ITEM_SWEEP, 1, 0};
     items[n++] = (item){ITEM_NONOPT, 0, 0};
     for (int g = r->ngrad - 1; g >= 0; g--)
         for (int k = 0; k < 2; k++)

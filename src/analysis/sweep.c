@@ -189,20 +189,65 @@ int somac_sweep_run(somac *base, const somac_axis *axes, int naxes,
 
 static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac_axis *gamma,
                      int flags, int nthreads, somac_progress_fn progress, void *user,
-                     FILE *csv, somac_sweep **out);
+                     FILE *csv, somac__sweep_ws *ws, somac_sweep **out);
+
+int somac__sweep_run_ws(somac *base, const somac_axis *axes, int naxes,
+                        const somac_axis *gamma, int nthreads, somac_progress_fn progress,
+                        void *user, somac__sweep_ws *ws, somac_sweep **out)
+{
+    return sweep_run(base, axes, naxes, gamma, 0, nthreads, progress, user, NULL, ws, out);
+}
+
+static void block_free(somac__sweep_ws *b)
+{
+    free(b->ctx);
+    free(b->cp);
+    free(b->adv);
+    free(b->gam);
+    free(b->cs);
+    free(b->rs);
+}
+
+void somac__sweep_ws_free(somac__sweep_ws *ws)
+{
+    if (!ws)
+        return;
+    block_free(ws);
+    free(ws->ref);
+    memset(ws, 0, sizeof *ws);
+}
+
+/* b's block buffers (kept ones, else new): 1 if all are there */
+static int block_alloc(somac__sweep_ws *b)
+{
+    if (!b->ctx)
+        b->ctx = malloc(sizeof *b->ctx * SWEEP_BLOCK);
+    if (!b->cp)
+        b->cp = malloc(sizeof *b->cp * SWEEP_BLOCK);
+    if (!b->adv)
+        b->adv = malloc(sizeof *b->adv * SWEEP_BLOCK);
+    if (!b->gam)
+        b->gam = malloc(sizeof *b->gam * SWEEP_BLOCK);
+    if (!b->cs)
+        b->cs = malloc(sizeof *b->cs * SWEEP_BLOCK);
+    if (!b->rs)
+        b->rs = malloc(sizeof *b->rs * SWEEP_BLOCK); /* reason texts for the CSV */
+    return b->ctx && b->cp && b->adv && b->gam && b->cs && b->rs;
+}
 
 int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
                           const somac_axis *gamma, int flags, int nthreads,
                           somac_progress_fn progress, void *user, somac_sweep **out)
 {
-    return sweep_run(base, axes, naxes, gamma, flags, nthreads, progress, user, NULL, out);
+    return sweep_run(base, axes, naxes, gamma, flags, nthreads, progress, user, NULL, NULL,
+                     out);
 }
 
 int somac_sweep_run_csv(somac *base, const somac_axis *axes, int naxes,
                         const somac_axis *gamma, int flags, int nthreads,
                         somac_progress_fn progress, void *user, FILE *csv, somac_sweep **out)
 {
-    return sweep_run(base, axes, naxes, gamma, flags, nthreads, progress, user, csv, out);
+    return sweep_run(base, axes, naxes, gamma, flags, nthreads, progress, user, csv, NULL, out);
 }
 
 /* The sweep; with csv, each block's rows are formatted right after the
@@ -210,7 +255,7 @@ int somac_sweep_run_csv(somac *base, const somac_axis *axes, int naxes,
  * in order (sweep_csv.c). */
 static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac_axis *gamma,
                      int flags, int nthreads, somac_progress_fn progress, void *user,
-                     FILE *csv, somac_sweep **out)
+                     FILE *csv, somac__sweep_ws *ws, somac_sweep **out)
 {
     int redesign = (flags & SOMAC_SWEEP_REDESIGN) != 0;
     *out = NULL;
@@ -254,7 +299,11 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
     sw->ncases = n0 * n1 * ng;
     sw->cases = calloc((size_t)sw->ncases, sizeof *sw->cases);
     sw->ref_status = calloc((size_t)ng, sizeof *sw->ref_status);
-    ref = calloc((size_t)ng, sizeof *ref);
+    if (ws && ws->nref < ng) { /* the standard shapes: every field read is written below */
+        free(ws->ref);
+        ws->nref = (ws->ref = malloc(sizeof *ws->ref * (size_t)ng)) ? ng : 0;
+    }
+    ref = ws ? ws->ref : calloc((size_t)ng, sizeof *ref);
     if (!sw->cases || !ref || !sw->ref_status)
         goto fail;
     if (redesign
@@ -293,13 +342,20 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
         /* per thread: a block of cases' contexts and advancements, solved
          * side by side by the batch kernel (somac/batch.h); a case in a
          * general source is solved by the scalar path inside it */
-        somac *ctx = malloc(sizeof *ctx * SWEEP_BLOCK);
-        somac **cp = malloc(sizeof *cp * SWEEP_BLOCK);
-        somac_advance *adv = malloc(sizeof *adv * SWEEP_BLOCK);
-        double *gam = malloc(sizeof *gam * SWEEP_BLOCK);
-        int *cs = malloc(sizeof *cs * SWEEP_BLOCK);
-        const char **rs = malloc(sizeof *rs * SWEEP_BLOCK); /* reason texts for the CSV */
-        int ok = ctx && cp && adv && gam && cs && rs;
+        somac__sweep_ws own = {0}, *bw = &own;
+#ifdef _OPENMP
+        if (ws && omp_get_num_threads() == 1)
+#else
+        if (ws)
+#endif
+            bw = ws; /* the caller's, kept for its next sweep */
+        int ok = block_alloc(bw);
+        somac *ctx = bw->ctx;
+        somac **cp = bw->cp;
+        somac_advance *adv = bw->adv;
+        double *gam = bw->gam;
+        int *cs = bw->cs;
+        const char **rs = bw->rs;
         nomem |= !ok;
 #ifdef _OPENMP
 #pragma omp for schedule(dynamic, 1)
@@ -408,12 +464,7 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
                     progress(++done, total, user);
             }
         }
-        free(ctx);
-        free(cp);
-        free(adv);
-        free(gam);
-        free(cs);
-        free(rs);
+        block_free(&own);
     }
     if (sink) {
         int wr = somac__csv_close(sink);
@@ -427,14 +478,16 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
         rc = SOMAC_ENOMEM;
         goto fail;
     }
-    free(ref);
+    if (!ws)
+        free(ref);
     sw->nthreads = nthreads > 0 ? nthreads : 1;
     *out = sw;
     return somac__ok(base);
 fail:
     if (sink)
         somac__csv_close(sink);
-    free(ref);
+    if (!ws)
+        free(ref);
     somac_sweep_free(sw);
     if (rc == SOMAC_ENOMEM)
         somac__fail(base, rc, "out of memory in the sweep");

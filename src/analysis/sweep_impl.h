@@ -26,4 +26,25 @@ void somac__csv_block(somac__csv_sink *o, const somac_sweep *sw, int k, int i0, 
  * SOMAC_EINVAL when a write failed (nothing after it is written). */
 int somac__csv_close(somac__csv_sink *o);
 
+/* One thread's block buffers, kept from one sweep to the next that the
+ * same thread runs (reproduce runs its two sweeps in a row): the second
+ * sweep writes into pages the first faulted in (~250 page faults less of
+ * reproduce --no-figures).  Zero-initialise; free with
+ * somac__sweep_ws_free().  The results are those of somac_sweep_run(). */
+typedef struct somac__sweep_ws {
+    somac *ctx;          /* [SWEEP_BLOCK] the cases' contexts */
+    somac **cp;
+    somac_advance *adv;  /* [SWEEP_BLOCK] their advancements */
+    double *gam;
+    int *cs;
+    const char **rs;
+    somac_advance *ref;  /* [nref] the standard shapes */
+    int nref;
+} somac__sweep_ws;
+/* somac_sweep_run() with ws's buffers where the sweep runs on one thread */
+int somac__sweep_run_ws(somac *base, const somac_axis *axes, int naxes,
+                        const somac_axis *gamma, int nthreads, somac_progress_fn progress,
+                        void *user, somac__sweep_ws *ws, somac_sweep **out);
+void somac__sweep_ws_free(somac__sweep_ws *ws);
+
 #endif

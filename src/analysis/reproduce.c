@@ -181,8 +181,15 @@ static void run_item(job *j, worker *w, const item *it)
     case ITEM_NONOPT:
         run_nonopt(j);
         break;
-    case ITEM_SWEEP: /* Fig. 6 a-f: both sweeps, one after the other in the
-                      * same buffers (page faults of the second's blocks saved) */
+    case ITEM_SWEEP: { /* Fig. 6 a-f: both sweeps, one after the other in the
+                        * same buffers (page faults of the second's blocks
+                        * saved); their standard shapes are the design's
+                        * advancements, those done taken from r->advance */
+        int ready[64];
+        for (int g = 0; g < r->ngamma; g++)
+            ready[g] = atomic_load_explicit(&j->adv_ready[g], memory_order_acquire);
+        w->sweep.given = r->advance;
+        w->sweep.given_ok = ready;
         for (int k = 0; k < 2; k++) {
             somac_sweep **out = k ? &r->distance_sweep : &r->field_sweep;
             int rc = somac__sweep_run_ws(&w->ctx, &j->sweep_axis[k], 1, &j->gam, 1,
@@ -190,7 +197,10 @@ static void run_item(job *j, worker *w, const item *it)
             if (rc)
                 fail_at(j, RANK(PART_FIELD + k, 0), rc, somac_errmsg(&w->ctx));
         }
+        w->sweep.given = NULL;
+        w->sweep.given_ok = NULL;
         break;
+    }
     case ITEM_GRAD: { /* the gradient study's row b in setup a; the design's
                        * advancement as its uniform model if done, else the
                        * row solves that itself (the same bits) */

@@ -274,7 +274,8 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
         return somac__fail(base, SOMAC_EINVAL, "both sweep axes are %s", axes[0].name);
 
     somac_sweep *sw = calloc(1, sizeof *sw);
-    somac_advance *ref = NULL;
+    somac_advance *ref = NULL;         /* standard shapes solved here */
+    const somac_advance **refp = NULL; /* [ng] the standard shape toward gamma g */
     somac__csv_sink *sink = NULL;
     int rc = SOMAC_ENOMEM;
     if (!sw)
@@ -304,7 +305,8 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
         ws->nref = (ws->ref = malloc(sizeof *ws->ref * (size_t)ng)) ? ng : 0;
     }
     ref = ws ? ws->ref : calloc((size_t)ng, sizeof *ref);
-    if (!sw->cases || !ref || !sw->ref_status)
+    refp = malloc(sizeof *refp * (size_t)ng);
+    if (!sw->cases || !ref || !refp || !sw->ref_status)
         goto fail;
     if (redesign
         && !(sw->case_kb = calloc((size_t)sw->ncases * SOMAC_MAX_SEGMENTS, sizeof(double))))
@@ -314,7 +316,13 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
     /* the standard shapes; a gamma whose standard shape fails leaves its
      * cases without a shape error, not the sweep without results */
     for (int g = 0; g < ng; g++)
-        sw->ref_status[g] = somac_advance_gamma(base, somac_axis_value(gamma, g), &ref[g]);
+        if (ws && ws->given && ws->given_ok[g]) { /* the caller's, the same bits */
+            sw->ref_status[g] = SOMAC_OK;
+            refp[g] = &ws->given[g];
+        } else {
+            sw->ref_status[g] = somac_advance_gamma(base, somac_axis_value(gamma, g), &ref[g]);
+            refp[g] = &ref[g];
+        }
 
     somac_design d0 = base->d;
     if (!redesign) {
@@ -436,7 +444,7 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
                     sc->sigma = fabs(adv[j].sigma) < z ? 0.0 : adv[j].sigma;
                     sc->dmax = fabs(adv[j].dmax) < z ? 0.0 : adv[j].dmax;
                     sc->shape_error = sw->ref_status[g] == SOMAC_OK && sc->segments == d0.segments
-                                          ? somac_shape_error(&adv[j], &ref[g])
+                                          ? somac_shape_error(&adv[j], refp[g])
                                           : NAN;
                     if (fabs(sc->shape_error) < z)
                         sc->shape_error = 0.0;
@@ -480,6 +488,7 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
     }
     if (!ws)
         free(ref);
+    free(refp);
     sw->nthreads = nthreads > 0 ? nthreads : 1;
     *out = sw;
     return somac__ok(base);
@@ -488,6 +497,7 @@ fail:
         somac__csv_close(sink);
     if (!ws)
         free(ref);
+    free(refp);
     somac_sweep_free(sw);
     if (rc == SOMAC_ENOMEM)
         somac__fail(base, rc, "out of memory in the sweep");

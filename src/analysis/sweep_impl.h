@@ -29,7 +29,8 @@ int somac__csv_close(somac__csv_sink *o);
 /* One thread's block buffers, kept from one sweep to the next that the
  * same thread runs (reproduce runs its two sweeps in a row): the second
  * sweep writes into pages the first faulted in (~250 page faults less of
- * reproduce --no-figures).  Zero-initialise; free with
+ * reproduce --no-figures), and the standard shapes the caller has solved
+ * are not solved again.  Zero-initialise; free with
  * somac__sweep_ws_free().  The results are those of somac_sweep_run(). */
 typedef struct somac__sweep_ws {
     somac *ctx;          /* [SWEEP_BLOCK] the cases' contexts */
@@ -40,6 +41,11 @@ typedef struct somac__sweep_ws {
     const char **rs;
     somac_advance *ref;  /* [nref] the standard shapes */
     int nref;
+    /* the standard shapes the caller has: given[g] is somac_advance_gamma()
+     * of the sweep's base toward gamma value g, done (status SOMAC_OK)
+     * where given_ok[g]; the others are solved (NULL given: all) */
+    const somac_advance *given;
+    const int *given_ok;
 } somac__sweep_ws;
 /* somac_sweep_run() with ws's buffers where the sweep runs on one thread */
 int somac__sweep_run_ws(somac *base, const somac_axis *axes, int naxes,

@@ -144,6 +144,11 @@ void cli_jw_init(cli_jw *w, int indent);
 void cli_jw_key(cli_jw *w, const char *key);
 void cli_jw_open(cli_jw *w, int brace); /* '{' or '[' */
 void cli_jw_close(cli_jw *w);
+/* A text in pieces: cli_jw_suspend() leaves the innermost container open
+ * (its closing written by a later piece); cli_jw_resume() continues inside
+ * an open one that has members already. */
+void cli_jw_resume(cli_jw *w, int brace);
+void cli_jw_suspend(cli_jw *w);
 void cli_jw_real(cli_jw *w, double v); /* a non-finite v is noted in w->err */
 void cli_jw_reals(cli_jw *w, const double *v, int n); /* an array */
 void cli_jw_int(cli_jw *w, long long v);
@@ -162,9 +167,14 @@ void sweep_jw(cli_jw *w, const somac_sweep *sw);
 void efficiency_jw(cli_jw *w, int n, const somac_efficiency *e, const int *ok);
 /* reproduce_json.c: results.json of reproduce (with provenance, no final
  * newline), malloc'ed with its length in *len; NULL when out of memory or
- * when a number is not finite (then err names it, else err is ""). */
+ * when a number is not finite (then err names it, else err is "").  It is
+ * the concatenation of its REPRODUCE_JSON_PARTS parts, each made alone by
+ * reproduce_json_part() (on any thread). */
 char *reproduce_json(const somac_reproduction *r, int N, int indent, size_t *len,
                      char *err, size_t errn);
+#define REPRODUCE_JSON_PARTS 4
+char *reproduce_json_part(const somac_reproduction *r, int N, int indent, int part,
+                          size_t *len, char *err, size_t errn);
 /* The commit hook of every output directory (outdir_set_commit_hook): when
  * the output has CSV files, provenance.json beside them names them and
  * records the somac version and the full design, so the CSV headers stay

@@ -238,6 +238,25 @@ void cli_jw_close(cli_jw *w)
     jb_put(&w->b, &c, 1);
 }
 
+void cli_jw_resume(cli_jw *w, int brace)
+{
+    if (w->depth == CLI_JW_DEPTH) {
+        w->b.bad = 1;
+        return;
+    }
+    w->arr[w->depth] = brace == '[';
+    w->first[w->depth] = 0;
+    w->depth++;
+}
+
+void cli_jw_suspend(cli_jw *w)
+{
+    if (w->depth == 0)
+        w->b.bad = 1;
+    else
+        w->depth--;
+}
+
 void cli_jw_real(cli_jw *w, double v)
 {
     if (!isfinite(v)) { /* the message cli_jpack() and cli_jreal() give */

@@ -1,6 +1,7 @@
 /* cmd_reproduce.c -- somac reproduce: the paper's simulation section for a
  * design, as tables (CSV, JSON), figures and report.md. */
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -352,50 +353,109 @@ static void alpha_head(FILE *f, int N)
     fputc('\n', f);
 }
 
-/* results.json's text (and with --json the copy indented by 2 for stdout),
- * made by a second thread while the first writes the tables and the
- * report: 0.5 ms of 143 kB that would otherwise come after them. */
+/* results.json's text (and with --json the copy indented by 2 for stdout)
+ * in parts (reproduce_json_part()), taken in turn by a second thread and,
+ * once it has written the tables and the report, by the first: 0.5 ms of
+ * 143 kB that would otherwise come after them.  A part nobody has taken is
+ * made by whoever comes first, so a second thread slow to get a core (a
+ * loaded machine: 1-6 ms measured) costs nothing but its start; the thread
+ * is detached and finds nothing left to do when it starts late.  One per
+ * process (the command runs once). */
+#define JSON_PARTS (2 * REPRODUCE_JSON_PARTS)
 typedef struct {
     const somac_reproduction *r;
-    int N, two;
-    char *text[2]; /* indent 1 (results.json), 2 (--json) */
-    size_t len[2];
-    char err[160]; /* a non-finite number in it */
-    pthread_t tid;
-    int thread;
+    int N, nparts;     /* REPRODUCE_JSON_PARTS, twice with --json */
+    atomic_int next;   /* the next part to take */
+    char *part[JSON_PARTS];
+    size_t len[JSON_PARTS];
+    char err[JSON_PARTS][160];
+    int done;          /* parts made (under lock) */
+    pthread_mutex_t lock;
+    pthread_cond_t cond;
+    char *text[2];     /* indent 1 (results.json, room for a newline), 2 (--json) */
+    size_t tlen[2];
+    const char *terr;  /* a non-finite number in it, or "" */
+    int finished;      /* json_finish() done */
 } json_job;
 
-static void *json_run(void *arg)
+static json_job jobj = {.lock = PTHREAD_MUTEX_INITIALIZER, .cond = PTHREAD_COND_INITIALIZER};
+
+static void json_take(json_job *j)
 {
-    json_job *j = arg;
-    char err2[160];
-    j->text[0] = reproduce_json(j->r, j->N, 1, &j->len[0], j->err, sizeof j->err);
-    if (j->two && j->text[0])
-        j->text[1] = reproduce_json(j->r, j->N, 2, &j->len[1], err2, sizeof err2);
+    for (int k; (k = atomic_fetch_add(&j->next, 1)) < j->nparts;) {
+        char *t = reproduce_json_part(j->r, j->N, 1 + k / REPRODUCE_JSON_PARTS,
+                                      k % REPRODUCE_JSON_PARTS, &j->len[k], j->err[k],
+                                      sizeof j->err[k]);
+        pthread_mutex_lock(&j->lock);
+        j->part[k] = t;
+        j->done++;
+        pthread_cond_broadcast(&j->cond);
+        pthread_mutex_unlock(&j->lock);
+    }
+}
+
+static void *json_thread(void *arg)
+{
+    json_take(arg);
     return NULL;
 }
 
-static void json_start(json_job *j, const somac_reproduction *r, int N, int two)
+static json_job *json_start(const somac_reproduction *r, int N, int two)
 {
-    memset(j, 0, sizeof *j);
+    json_job *j = &jobj;
     j->r = r;
     j->N = N;
-    j->two = two;
-    j->thread = pthread_create(&j->tid, NULL, json_run, j) == 0;
-    if (!j->thread)
-        json_run(j);
+    j->nparts = two ? JSON_PARTS : REPRODUCE_JSON_PARTS;
+    atomic_store(&j->next, 0);
+    pthread_attr_t at;
+    pthread_t tid;
+    if (pthread_attr_init(&at) == 0) {
+        if (pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED) == 0
+            && pthread_create(&tid, &at, json_thread, j) != 0) {
+            /* no thread: this one makes every part */
+        }
+        pthread_attr_destroy(&at);
+    }
+    return j;
 }
 
-static void json_join(json_job *j)
+/* the parts nobody has taken, then the wait for the others; the texts */
+static void json_finish(json_job *j)
 {
-    if (j->thread)
-        pthread_join(j->tid, NULL);
-    j->thread = 0;
+    if (j->finished)
+        return;
+    j->finished = 1;
+    json_take(j);
+    pthread_mutex_lock(&j->lock);
+    while (j->done < j->nparts)
+        pthread_cond_wait(&j->cond, &j->lock);
+    pthread_mutex_unlock(&j->lock);
+    j->terr = "";
+    for (int t = 0; t * REPRODUCE_JSON_PARTS < j->nparts; t++) {
+        size_t total = 0;
+        int ok = 1;
+        for (int k = t * REPRODUCE_JSON_PARTS; k < (t + 1) * REPRODUCE_JSON_PARTS; k++) {
+            if (!j->part[k] && t == 0 && j->err[k][0] && !j->terr[0])
+                j->terr = j->err[k]; /* the first in the text */
+            ok &= j->part[k] != NULL;
+            total += j->part[k] ? j->len[k] : 0;
+        }
+        char *p = ok ? malloc(total + 1) : NULL;
+        for (int k = t * REPRODUCE_JSON_PARTS; p && k < (t + 1) * REPRODUCE_JSON_PARTS; k++) {
+            memcpy(p + j->tlen[t], j->part[k], j->len[k]);
+            j->tlen[t] += j->len[k];
+        }
+        if (p)
+            p[j->tlen[t]] = '\0';
+        j->text[t] = p;
+    }
 }
 
 static void json_free(json_job *j)
 {
-    json_join(j);
+    json_finish(j);
+    for (int k = 0; k < j->nparts; k++)
+        free(j->part[k]);
     free(j->text[0]);
     free(j->text[1]);
 }
@@ -510,14 +570,14 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             }
         outdir_close(o, f, "gradient_study.csv");
     }
-    json_join(js);
+    json_finish(js);
     if (!js->text[0]) {
-        outdir_error(o, js->err[0] ? "cannot write results.json: %s" : "cannot format results.json",
-                     js->err);
+        outdir_error(o, js->terr[0] ? "cannot write results.json: %s" : "cannot format results.json",
+                     js->terr);
     } else {
-        js->text[0][js->len[0]] = '\n'; /* over its NUL */
-        outdir_write(o, "results.json", js->text[0], js->len[0] + 1);
-        js->text[0][js->len[0]] = '\0';
+        js->text[0][js->tlen[0]] = '\n'; /* over its NUL */
+        outdir_write(o, "results.json", js->text[0], js->tlen[0] + 1);
+        js->text[0][js->tlen[0]] = '\0';
     }
     if (rep)
         outdir_write(o, "report.md", rep, nrep);
@@ -673,8 +733,7 @@ int cmd_reproduce(int argc, char **argv)
         return cli_exit_for(st);
     }
     outdir o;
-    json_job js;
-    json_start(&js, r, c.design.segments, c.json);
+    json_job *js = json_start(r, c.design.segments, c.json);
     char *rep = NULL; /* report.md, also on stdout */
     size_t nrep = 0;
     if ((rc = outdir_begin(&o, out_s)))
@@ -687,13 +746,13 @@ int cmd_reproduce(int argc, char **argv)
             rep = NULL;
         }
     }
-    if (write_tables(&o, &c.design, r, &js, rep, nrep) == 0 && !nofig
+    if (write_tables(&o, &c.design, r, js, rep, nrep) == 0 && !nofig
         && write_figures(&o, s, &c.design, r))
         outdir_error(&o, "reproduce: a figure failed");
     if ((rc = outdir_commit(&o))) /* reports and removes everything on failure */
         goto done;
     if (c.json) { /* the same as results.json, indented by 2 */
-        rc = cli_emit_text(js.text[1], js.len[1]);
+        rc = cli_emit_text(js->text[1], js->tlen[1]);
     } else {
         cli_out co;
         if (!(rc = cli_out_open(&co))) {
@@ -703,7 +762,7 @@ int cmd_reproduce(int argc, char **argv)
         }
     }
 done:
-    json_free(&js);
+    json_free(js);
     free(rep);
     somac_reproduction_free(r);
     somac_free(s);

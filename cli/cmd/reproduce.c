@@ -4,6 +4,7 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/uio.h>
 #include <time.h>
 
 #include "cli.h"
@@ -372,7 +373,8 @@ typedef struct {
     int done;          /* parts made (under lock) */
     pthread_mutex_t lock;
     pthread_cond_t cond;
-    char *text[2];     /* indent 1 (results.json, room for a newline), 2 (--json) */
+    int ok0;           /* the parts of indent 1 (results.json) are all made */
+    char *text[2];     /* [1]: the parts of indent 2 (--json) as one text */
     size_t tlen[2];
     const char *terr;  /* a non-finite number in it, or "" */
     int finished;      /* json_finish() done */
@@ -439,6 +441,10 @@ static void json_finish(json_job *j)
                 j->terr = j->err[k]; /* the first in the text */
             ok &= j->part[k] != NULL;
             total += j->part[k] ? j->len[k] : 0;
+        }
+        if (t == 0) { /* results.json: written from the parts (outdir_writev) */
+            j->ok0 = ok;
+            continue;
         }
         char *p = ok ? malloc(total + 1) : NULL;
         for (int k = t * REPRODUCE_JSON_PARTS; p && k < (t + 1) * REPRODUCE_JSON_PARTS; k++) {
@@ -571,13 +577,15 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
         outdir_close(o, f, "gradient_study.csv");
     }
     json_finish(js);
-    if (!js->text[0]) {
+    if (!js->ok0) {
         outdir_error(o, js->terr[0] ? "cannot write results.json: %s" : "cannot format results.json",
                      js->terr);
     } else {
-        js->text[0][js->tlen[0]] = '\n'; /* over its NUL */
-        outdir_write(o, "results.json", js->text[0], js->tlen[0] + 1);
-        js->text[0][js->tlen[0]] = '\0';
+        struct iovec v[REPRODUCE_JSON_PARTS + 1];
+        for (int k = 0; k < REPRODUCE_JSON_PARTS; k++)
+            v[k] = (struct iovec){js->part[k], js->len[k]};
+        v[REPRODUCE_JSON_PARTS] = (struct iovec){"\n", 1};
+        outdir_writev(o, "results.json", v, REPRODUCE_JSON_PARTS + 1);
     }
     if (rep)
         outdir_write(o, "report.md", rep, nrep);

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -758,7 +759,7 @@ int outdir_close(outdir *o, FILE *f, const char *name)
     return closed(o, name, err);
 }
 
-int outdir_write(outdir *o, const char *name, const void *data, size_t n)
+int outdir_writev(outdir *o, const char *name, const struct iovec *iov, int n)
 {
     char show_[512];
     if (outdir_add(o, name))
@@ -768,16 +769,29 @@ int outdir_write(outdir *o, const char *name, const void *data, size_t n)
         outdir_error(o, "%s/%s: cannot write: %s", DIRNAME(o), name, strerror(errno));
         return -1;
     }
-    int err = 0;
-    for (const char *p = data; n > 0 && !err;) {
-        ssize_t w = write(fd, p, n);
+    struct iovec v[OUTDIR_MAX_IOV];
+    int err = n < 0 || n > OUTDIR_MAX_IOV ? EINVAL : 0, k = 0;
+    if (!err)
+        memcpy(v, iov, sizeof *v * (size_t)n);
+    while (!err && k < n) {
+        if (v[k].iov_len == 0) {
+            k++;
+            continue;
+        }
+        ssize_t w = writev(fd, v + k, n - k);
         if (w < 0 && errno == EINTR)
             continue;
-        if (w <= 0)
+        if (w <= 0) {
             err = w < 0 ? errno : EIO;
-        else {
-            p += w;
-            n -= (size_t)w;
+            break;
+        }
+        for (size_t left = (size_t)w; left > 0 && k < n;) { /* past what was written */
+            size_t m = left < v[k].iov_len ? left : v[k].iov_len;
+            v[k].iov_base = (char *)v[k].iov_base + m;
+            v[k].iov_len -= m;
+            left -= m;
+            if (v[k].iov_len == 0)
+                k++;
         }
     }
     if (!err && fault("SOMAC_TEST_FAIL_WRITE", &nwrite))
@@ -785,6 +799,12 @@ int outdir_write(outdir *o, const char *name, const void *data, size_t n)
     if (close(fd) != 0 && !err)
         err = errno;
     return closed(o, name, err);
+}
+
+int outdir_write(outdir *o, const char *name, const void *data, size_t n)
+{
+    struct iovec v = {(void *)data, n};
+    return outdir_writev(o, name, &v, 1);
 }
 
 /* ---- end ---- */

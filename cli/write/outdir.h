@@ -70,6 +70,10 @@ int outdir_close(outdir *o, FILE *f, const char *name);
 /* NAME with the n bytes of data, written at once (one write(2)); 0, or -1
  * after a message (as outdir_open() and outdir_close()). */
 int outdir_write(outdir *o, const char *name, const void *data, size_t n);
+/* The same from n <= OUTDIR_MAX_IOV pieces, one after the other (writev(2)). */
+#define OUTDIR_MAX_IOV 16
+struct iovec;
+int outdir_writev(outdir *o, const char *name, const struct iovec *iov, int n);
 /* Record NAME as an output before a tool writes it into the staging directory
  * (o->sfd), so that it is removed on failure or a signal. */
 int outdir_add(outdir *o, const char *name);

@@ -1,6 +1,7 @@
 /* results.c -- the JSON and CSV forms of results that several commands
  * write (sweeps: sweep, reproduce; efficiency tables: efficiency,
  * reproduce), so that no command reaches into another. */
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
@@ -196,21 +197,42 @@ void efficiency_jw(cli_jw *w, int n, const somac_efficiency *e, const int *ok)
 
 int cli_csv_provenance(outdir *o)
 {
-    json_t *csv = json_array();
-    int have = 0;
+    int have = 0, ncsv = 0;
     for (int i = 0; i < o->nfiles; i++) {
         const char *n = o->files[i];
         size_t len = strlen(n);
         if (!strcmp(n, "provenance.json"))
             have = 1;
         else if (len > 4 && !strcmp(n + len - 4, ".csv"))
-            json_array_append_new(csv, json_string(n));
+            ncsv++;
     }
-    if (have || json_array_size(csv) == 0) {
-        json_decref(csv);
+    if (have || ncsv == 0)
         return 0;
+    /* {"csv": [...], "provenance": {"somac_version", "design"}}, written as
+     * it goes (cli_jw: the text cli_write_json() gave for that tree) */
+    cli_jw w;
+    cli_jw_init(&w, 1);
+    cli_jw_open(&w, '{');
+    cli_jw_key(&w, "csv");
+    cli_jw_open(&w, '[');
+    for (int i = 0; i < o->nfiles; i++) {
+        const char *n = o->files[i];
+        size_t len = strlen(n);
+        if (len > 4 && !strcmp(n + len - 4, ".csv"))
+            cli_jw_str(&w, n);
     }
-    /* {"csv": [...], "provenance": {"somac_version", "design"}} */
-    cli_write_json(o, "provenance.json", cli_jpack("{s:o}", "csv", csv));
+    cli_jw_close(&w);
+    cli_jw_provenance(&w);
+    cli_jw_close(&w);
+    size_t len;
+    char *text = cli_jw_finish(&w, &len);
+    if (!text) {
+        outdir_error(o, w.err[0] ? "cannot write provenance.json: %s" : "cannot format provenance.json",
+                     w.err);
+        return -1;
+    }
+    text[len] = '\n'; /* over its NUL */
+    outdir_write(o, "provenance.json", text, len + 1);
+    free(text);
     return o->failed ? -1 : 0;
 }

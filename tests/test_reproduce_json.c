@@ -209,6 +209,45 @@ START_TEST(non_finite)
 }
 END_TEST
 
+/* provenance.json beside CSV files (the commit hook), streamed: the text of
+ * the tree {"csv": [...]} that cli_write_json() wrote (with provenance) */
+START_TEST(csv_provenance)
+{
+    cli_common c;
+    const char *sets[] = {"spring.stiffness=1e-5,2e-5,3e-5,4e-5,5e-5,6e-5"};
+    load(&c, sets, 1);
+    const char *names[] = {"a.csv", "notes.md", "b \"q\".csv"};
+    char out[2][600], file[640];
+    size_t n[2];
+    char *text[2];
+    for (int k = 0; k < 2; k++) {
+        snprintf(out[k], sizeof out[k], "%.500s/prov%d", dir, k);
+        outdir o;
+        ck_assert_int_eq(outdir_begin(&o, out[k]), EXIT_OK);
+        json_t *csv = json_array();
+        for (int i = 0; i < 3; i++) {
+            ck_assert_int_eq(outdir_write(&o, names[i], "x\n", 2), 0);
+            if (i != 1)
+                json_array_append_new(csv, json_string(names[i]));
+        }
+        if (k == 0) /* the old way */
+            cli_write_json(&o, "provenance.json", cli_jpack("{s:o}", "csv", csv));
+        else {
+            json_decref(csv);
+            ck_assert_int_eq(cli_csv_provenance(&o), 0);
+        }
+        ck_assert_int_eq(outdir_commit(&o), EXIT_OK);
+        snprintf(file, sizeof file, "%.600s/provenance.json", out[k]);
+        text[k] = slurp(file, &n[k]);
+    }
+    ck_assert_uint_eq(n[0], n[1]);
+    ck_assert_str_eq(text[0], text[1]);
+    ck_assert_ptr_nonnull(strstr(text[1], "spring.stiffness"));
+    free(text[0]);
+    free(text[1]);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("reproduce_json");
@@ -217,6 +256,7 @@ static Suite *suite(void)
     tcase_add_test(tc, paper_design);
     tcase_add_test(tc, other_designs);
     tcase_add_test(tc, non_finite);
+    tcase_add_test(tc, csv_provenance);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -437,8 +437,9 @@ static int carry_over(outdir *o)
     while (rc == 0 && (errno = 0, e = readdir(d))) {
         if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
             continue;
-        if (is_output(o, e->d_name)) {
-            if (fstatat(fd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode)) {
+        if (is_output(o, e->d_name)) { /* a directory there? (d_type: no stat for a file) */
+            if ((e->d_type == DT_DIR || e->d_type == DT_UNKNOWN)
+                && fstatat(fd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode)) {
                 char sn[512];
                 outdir_error(o, "%s/%s: is a directory where somac writes a file; nothing "
                              "written", DIRNAME(o), shown(e->d_name, sn, sizeof sn));

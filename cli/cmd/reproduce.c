@@ -466,13 +466,41 @@ static void json_free(json_job *j)
     free(j->text[1]);
 }
 
+/* A table formatted in memory and written at once (outdir_write(): one
+ * write(2), not stdio's several, and no fdopen's fcntl and fstat). */
+typedef struct {
+    FILE *f;
+    char *p;
+    size_t n;
+} memfile;
+
+static FILE *mem_open(outdir *o, memfile *m)
+{
+    m->p = NULL;
+    m->n = 0;
+    if (!(m->f = open_memstream(&m->p, &m->n)))
+        outdir_error(o, "out of memory");
+    return m->f;
+}
+
+static void mem_close(outdir *o, memfile *m, const char *name)
+{
+    int bad = ferror(m->f);
+    if (fclose(m->f) != 0 || bad || !m->p)
+        outdir_error(o, "%s: out of memory while formatting it", name);
+    else
+        outdir_write(o, name, m->p, m->n);
+    free(m->p);
+}
+
 /* js: results.json in the making; rep: report.md (NULL: out of memory) */
 static int write_tables(outdir *o, const somac_design *d, const somac_reproduction *r,
                         json_job *js, const char *rep, size_t nrep)
 {
     int N = d->segments, ng = r->ngamma;
     FILE *f;
-    if ((f = outdir_open(o, "table1.csv"))) {
+    memfile m;
+    if ((f = mem_open(o, &m))) {
         fprintf(f, "n,kb [1e-5 N m/rad],theta_step [deg]");
         alpha_head(f, N);
         for (int n = 1; n <= N; n++) {
@@ -485,9 +513,9 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             alpha_cells(f, st, N, st != NULL);
             fputc('\n', f);
         }
-        outdir_close(o, f, "table1.csv");
+        mem_close(o, &m, "table1.csv");
     }
-    if ((f = outdir_open(o, "fig5_pivot_errors.csv"))) {
+    if ((f = mem_open(o, &m))) {
         fprintf(f, "gamma [deg],sigma [mm],dmax [mm]");
         for (int t = 2; t <= N; t++)
             fprintf(f, ",theta_t%d [deg]", t);
@@ -501,25 +529,25 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
                 g10(f, ",", a->state[t - 2].theta * RAD2DEG);
             fputc('\n', f);
         }
-        outdir_close(o, f, "fig5_pivot_errors.csv");
+        mem_close(o, &m, "fig5_pivot_errors.csv");
     }
     const somac_sweep *sws[2] = {r->field_sweep, r->distance_sweep};
     const char *swn[2] = {"fig6_field_sweep.csv", "fig6_distance_sweep.csv"};
     for (int k = 0; k < 2; k++)
-        if ((f = outdir_open(o, swn[k]))) {
+        if ((f = mem_open(o, &m))) {
             somac_sweep_write_csv(sws[k], f);
-            outdir_close(o, f, swn[k]);
+            mem_close(o, &m, swn[k]);
         }
-    if ((f = outdir_open(o, "fig6_efficiency.csv"))) {
+    if ((f = mem_open(o, &m))) {
         int oka[64], okb[64];
         for (int g = 0; g < ng; g++) {
             oka[g] = 1; /* the design's advancements all converged, or reproduce failed */
             okb[g] = r->nonopt_status[g] == SOMAC_OK;
         }
         efficiency_write_csv(f, ng, r->eff, oka, r->eff_nonopt, okb, "nonopt");
-        outdir_close(o, f, "fig6_efficiency.csv");
+        mem_close(o, &m, "fig6_efficiency.csv");
     }
-    if ((f = outdir_open(o, "fig7_shapes.csv"))) {
+    if ((f = mem_open(o, &m))) {
         fprintf(f, "t,theta [deg],status");
         alpha_head(f, N);
         for (int k = 0; k < r->nshape_t * r->nshape_theta; k++) {
@@ -530,9 +558,9 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             alpha_cells(f, &r->shapes[k], N, ok);
             fputc('\n', f);
         }
-        outdir_close(o, f, "fig7_shapes.csv");
+        mem_close(o, &m, "fig7_shapes.csv");
     }
-    if ((f = outdir_open(o, "fig9_advance.csv"))) {
+    if ((f = mem_open(o, &m))) {
         const somac_advance *a = &r->advance[ng - 1];
         fprintf(f, "t,theta [deg],pivot_y [mm],pivot_z [mm]"); /* gamma: the last row of fig5 */
         alpha_head(f, N);
@@ -544,9 +572,9 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             alpha_cells(f, &a->state[t - 2], N, 1);
             fputc('\n', f);
         }
-        outdir_close(o, f, "fig9_advance.csv");
+        mem_close(o, &m, "fig9_advance.csv");
     }
-    if (r->ngrad > 0 && (f = outdir_open(o, "gradient_study.csv"))) {
+    if (r->ngrad > 0 && (f = mem_open(o, &m))) {
         fprintf(f, "setup,gamma [deg],status,ratio,sigma [mm],dmax [mm],sigma_open [mm],"
                    "dmax_open [mm],sigma_uniform [mm],shape [mm],shape_open [mm],tip [mm],"
                    "tip_open [mm],out_of_plane [mN],dipole_diff [mm],reason\n");
@@ -574,7 +602,7 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
                     g10(f, ",", v[q] * 1e3);
                 fputs(",\n", f);
             }
-        outdir_close(o, f, "gradient_study.csv");
+        mem_close(o, &m, "gradient_study.csv");
     }
     json_finish(js);
     if (!js->ok0) {

@@ -1,7 +1,10 @@
 /* cmd_reproduce.c -- somac reproduce: the paper's simulation section for a
  * design, as tables (CSV, JSON), figures and report.md. */
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/uio.h>
 #include <time.h>
 
 #include "cli.h"
@@ -325,54 +328,13 @@ static void write_report(FILE *f, const somac_design *d, const somac_reproductio
                "fig9_advance, fig_gradient (.png, .svg, .pdf, .gp, .dat).\n");
 }
 
-static json_t *adv_json(const somac_advance *a)
+/* sep, then v as %.10g (somac_format_g(): the same text without printf) */
+static void g10(FILE *f, const char *sep, double v)
 {
-    json_t *theta = json_array(), *alpha = json_array(), *pivot = json_array();
-    for (int t = 2; t <= a->segments; t++) {
-        json_array_append_new(theta, cli_jreal(a->state[t - 2].theta));
-        json_array_append_new(alpha, cli_jarray(a->state[t - 2].alpha, t));
-        json_array_append_new(pivot, cli_jpoint(a->pivot[t - 2]));
-    }
-    return cli_jpack("{s:f, s:o, s:o, s:o, s:f, s:f}", "gamma", a->gamma, "theta", theta,
-                     "alpha", alpha, "pivot", pivot, "sigma", a->sigma, "dmax", a->dmax);
-}
-
-static json_t *results_json(const somac_reproduction *r, int N)
-{
-    json_t *adv = json_array(), *shapes = json_array();
-    int oka[64], okb[64];
-    for (int g = 0; g < r->ngamma; g++) {
-        json_array_append_new(adv, adv_json(&r->advance[g]));
-        oka[g] = 1; /* the design's advancements all converged, or reproduce failed */
-        okb[g] = r->nonopt_status[g] == SOMAC_OK;
-    }
-    for (int k = 0; k < r->nshape_t * r->nshape_theta; k++) {
-        const somac_state *st = &r->shapes[k];
-        json_t *o = cli_jpack("{s:i, s:f, s:s}", "free", 2 + k / r->nshape_theta, "theta",
-                              r->shape_theta[k % r->nshape_theta], "status",
-                              somac_strerror(r->shape_status[k]));
-        if (r->shape_status[k] == SOMAC_OK) {
-            json_t *m = json_array();
-            for (int i = 0; i <= st->t; i++)
-                json_array_append_new(m, cli_jpoint(st->pos[i]));
-            json_object_set_new(o, "alpha", cli_jarray(st->alpha, st->t));
-            json_object_set_new(o, "magnets", m);
-        }
-        json_array_append_new(shapes, o);
-    }
-    json_t *root = cli_jpack("{s:s, s:o, s:o, s:o, s:f, s:f, s:o}", "status", "ok", "kb",
-                             cli_jarray(r->design.kb, N), "target",
-                             cli_jpoint(r->design.target), "advance", adv, "sigma_max",
-                             r->sigma_max, "dmax_max", r->dmax_max, "shapes", shapes);
-    if (root) {
-        json_object_set_new(root, "field_sweep", sweep_json(r->field_sweep));
-        json_object_set_new(root, "distance_sweep", sweep_json(r->distance_sweep));
-        json_object_set_new(root, "kb_nonoptimized", cli_jarray(r->kb_nonopt, N));
-        json_object_set_new(root, "efficiency", efficiency_json(r->ngamma, r->eff, oka));
-        json_object_set_new(root, "efficiency_nonoptimized",
-                            efficiency_json(r->ngamma, r->eff_nonopt, okb));
-    }
-    return root;
+    char b[SOMAC_FORMAT_DOUBLE_MAX];
+    int n = somac_format_g(b, sizeof b, v, 10);
+    fputs(sep, f);
+    fwrite(b, 1, (size_t)(n < (int)sizeof b ? n : 0), f);
 }
 
 /* alpha columns 1..N in deg, empty past t */
@@ -380,7 +342,7 @@ static void alpha_cells(FILE *f, const somac_state *st, int N, int ok)
 {
     for (int i = 0; i < N; i++)
         if (ok && i < st->t)
-            fprintf(f, ",%.10g", st->alpha[i] * RAD2DEG);
+            g10(f, ",", st->alpha[i] * RAD2DEG);
         else
             fputc(',', f);
 }
@@ -392,81 +354,227 @@ static void alpha_head(FILE *f, int N)
     fputc('\n', f);
 }
 
-/* root: results.json, built once by the caller (a reference is taken) */
+/* results.json's text (and with --json the copy indented by 2 for stdout)
+ * in parts (reproduce_json_part()), taken in turn by a second thread and,
+ * once it has written the tables and the report, by the first: 0.5 ms of
+ * 143 kB that would otherwise come after them.  A part nobody has taken is
+ * made by whoever comes first, so a second thread slow to get a core (a
+ * loaded machine: 1-6 ms measured) costs nothing but its start; the thread
+ * is detached and finds nothing left to do when it starts late.  One per
+ * process (the command runs once). */
+#define JSON_PARTS (2 * REPRODUCE_JSON_PARTS)
+typedef struct {
+    const somac_reproduction *r;
+    int N, nparts;     /* REPRODUCE_JSON_PARTS, twice with --json */
+    atomic_int next;   /* the next part to take */
+    char *part[JSON_PARTS];
+    size_t len[JSON_PARTS];
+    char err[JSON_PARTS][160];
+    int done;          /* parts made (under lock) */
+    pthread_mutex_t lock;
+    pthread_cond_t cond;
+    int ok0;           /* the parts of indent 1 (results.json) are all made */
+    char *text[2];     /* [1]: the parts of indent 2 (--json) as one text */
+    size_t tlen[2];
+    const char *terr;  /* a non-finite number in it, or "" */
+    int finished;      /* json_finish() done */
+} json_job;
+
+static json_job jobj = {.lock = PTHREAD_MUTEX_INITIALIZER, .cond = PTHREAD_COND_INITIALIZER};
+
+static void json_take(json_job *j)
+{
+    for (int k; (k = atomic_fetch_add(&j->next, 1)) < j->nparts;) {
+        char *t = reproduce_json_part(j->r, j->N, 1 + k / REPRODUCE_JSON_PARTS,
+                                      k % REPRODUCE_JSON_PARTS, &j->len[k], j->err[k],
+                                      sizeof j->err[k]);
+        pthread_mutex_lock(&j->lock);
+        j->part[k] = t;
+        j->done++;
+        pthread_cond_broadcast(&j->cond);
+        pthread_mutex_unlock(&j->lock);
+    }
+}
+
+static void *json_thread(void *arg)
+{
+    json_take(arg);
+    return NULL;
+}
+
+static json_job *json_start(const somac_reproduction *r, int N, int two)
+{
+    json_job *j = &jobj;
+    j->r = r;
+    j->N = N;
+    j->nparts = two ? JSON_PARTS : REPRODUCE_JSON_PARTS;
+    atomic_store(&j->next, 0);
+    pthread_attr_t at;
+    pthread_t tid;
+    if (pthread_attr_init(&at) == 0) {
+        if (pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED) == 0
+            && pthread_create(&tid, &at, json_thread, j) != 0) {
+            /* no thread: this one makes every part */
+        }
+        pthread_attr_destroy(&at);
+    }
+    return j;
+}
+
+/* the parts nobody has taken, then the wait for the others; the texts */
+static void json_finish(json_job *j)
+{
+    if (j->finished)
+        return;
+    j->finished = 1;
+    json_take(j);
+    pthread_mutex_lock(&j->lock);
+    while (j->done < j->nparts)
+        pthread_cond_wait(&j->cond, &j->lock);
+    pthread_mutex_unlock(&j->lock);
+    j->terr = "";
+    for (int t = 0; t * REPRODUCE_JSON_PARTS < j->nparts; t++) {
+        size_t total = 0;
+        int ok = 1;
+        for (int k = t * REPRODUCE_JSON_PARTS; k < (t + 1) * REPRODUCE_JSON_PARTS; k++) {
+            if (!j->part[k] && t == 0 && j->err[k][0] && !j->terr[0])
+                j->terr = j->err[k]; /* the first in the text */
+            ok &= j->part[k] != NULL;
+            total += j->part[k] ? j->len[k] : 0;
+        }
+        if (t == 0) { /* results.json: written from the parts (outdir_writev) */
+            j->ok0 = ok;
+            continue;
+        }
+        char *p = ok ? malloc(total + 1) : NULL;
+        for (int k = t * REPRODUCE_JSON_PARTS; p && k < (t + 1) * REPRODUCE_JSON_PARTS; k++) {
+            memcpy(p + j->tlen[t], j->part[k], j->len[k]);
+            j->tlen[t] += j->len[k];
+        }
+        if (p)
+            p[j->tlen[t]] = '\0';
+        j->text[t] = p;
+    }
+}
+
+static void json_free(json_job *j)
+{
+    json_finish(j);
+    for (int k = 0; k < j->nparts; k++)
+        free(j->part[k]);
+    free(j->text[0]);
+    free(j->text[1]);
+}
+
+/* A table formatted in memory and written at once (outdir_write(): one
+ * write(2), not stdio's several, and no fdopen's fcntl and fstat). */
+typedef struct {
+    FILE *f;
+    char *p;
+    size_t n;
+} memfile;
+
+static FILE *mem_open(outdir *o, memfile *m)
+{
+    m->p = NULL;
+    m->n = 0;
+    if (!(m->f = open_memstream(&m->p, &m->n)))
+        outdir_error(o, "out of memory");
+    return m->f;
+}
+
+static void mem_close(outdir *o, memfile *m, const char *name)
+{
+    int bad = ferror(m->f);
+    if (fclose(m->f) != 0 || bad || !m->p)
+        outdir_error(o, "%s: out of memory while formatting it", name);
+    else
+        outdir_write(o, name, m->p, m->n);
+    free(m->p);
+}
+
+/* js: results.json in the making; rep: report.md (NULL: out of memory) */
 static int write_tables(outdir *o, const somac_design *d, const somac_reproduction *r,
-                        double ms, json_t *root)
+                        json_job *js, const char *rep, size_t nrep)
 {
     int N = d->segments, ng = r->ngamma;
     FILE *f;
-    if ((f = outdir_open(o, "table1.csv"))) {
+    memfile m;
+    if ((f = mem_open(o, &m))) {
         fprintf(f, "n,kb [1e-5 N m/rad],theta_step [deg]");
         alpha_head(f, N);
         for (int n = 1; n <= N; n++) {
             const somac_state *st = n >= 2 ? &r->design.step[n - 2] : NULL;
-            fprintf(f, "%d,%.10g,", n, r->design.kb[n - 1] * 1e5);
+            fprintf(f, "%d", n);
+            g10(f, ",", r->design.kb[n - 1] * 1e5);
+            fputc(',', f);
             if (st)
-                fprintf(f, "%.10g", st->theta * RAD2DEG);
+                g10(f, "", st->theta * RAD2DEG);
             alpha_cells(f, st, N, st != NULL);
             fputc('\n', f);
         }
-        outdir_close(o, f, "table1.csv");
+        mem_close(o, &m, "table1.csv");
     }
-    if ((f = outdir_open(o, "fig5_pivot_errors.csv"))) {
+    if ((f = mem_open(o, &m))) {
         fprintf(f, "gamma [deg],sigma [mm],dmax [mm]");
         for (int t = 2; t <= N; t++)
             fprintf(f, ",theta_t%d [deg]", t);
         fputc('\n', f);
         for (int g = 0; g < ng; g++) {
             const somac_advance *a = &r->advance[g];
-            fprintf(f, "%.10g,%.10g,%.10g", a->gamma * RAD2DEG, a->sigma * 1e3, a->dmax * 1e3);
+            g10(f, "", a->gamma * RAD2DEG);
+            g10(f, ",", a->sigma * 1e3);
+            g10(f, ",", a->dmax * 1e3);
             for (int t = 2; t <= N; t++)
-                fprintf(f, ",%.10g", a->state[t - 2].theta * RAD2DEG);
+                g10(f, ",", a->state[t - 2].theta * RAD2DEG);
             fputc('\n', f);
         }
-        outdir_close(o, f, "fig5_pivot_errors.csv");
+        mem_close(o, &m, "fig5_pivot_errors.csv");
     }
     const somac_sweep *sws[2] = {r->field_sweep, r->distance_sweep};
     const char *swn[2] = {"fig6_field_sweep.csv", "fig6_distance_sweep.csv"};
     for (int k = 0; k < 2; k++)
-        if ((f = outdir_open(o, swn[k]))) {
+        if ((f = mem_open(o, &m))) {
             somac_sweep_write_csv(sws[k], f);
-            outdir_close(o, f, swn[k]);
+            mem_close(o, &m, swn[k]);
         }
-    if ((f = outdir_open(o, "fig6_efficiency.csv"))) {
+    if ((f = mem_open(o, &m))) {
         int oka[64], okb[64];
         for (int g = 0; g < ng; g++) {
             oka[g] = 1; /* the design's advancements all converged, or reproduce failed */
             okb[g] = r->nonopt_status[g] == SOMAC_OK;
         }
         efficiency_write_csv(f, ng, r->eff, oka, r->eff_nonopt, okb, "nonopt");
-        outdir_close(o, f, "fig6_efficiency.csv");
+        mem_close(o, &m, "fig6_efficiency.csv");
     }
-    if ((f = outdir_open(o, "fig7_shapes.csv"))) {
+    if ((f = mem_open(o, &m))) {
         fprintf(f, "t,theta [deg],status");
         alpha_head(f, N);
         for (int k = 0; k < r->nshape_t * r->nshape_theta; k++) {
             int ok = r->shape_status[k] == SOMAC_OK;
-            fprintf(f, "%d,%.10g,%s", 2 + k / r->nshape_theta,
-                    r->shape_theta[k % r->nshape_theta] * RAD2DEG,
-                    ok ? "ok" : somac_strerror(r->shape_status[k]));
+            fprintf(f, "%d", 2 + k / r->nshape_theta);
+            g10(f, ",", r->shape_theta[k % r->nshape_theta] * RAD2DEG);
+            fprintf(f, ",%s", ok ? "ok" : somac_strerror(r->shape_status[k]));
             alpha_cells(f, &r->shapes[k], N, ok);
             fputc('\n', f);
         }
-        outdir_close(o, f, "fig7_shapes.csv");
+        mem_close(o, &m, "fig7_shapes.csv");
     }
-    if ((f = outdir_open(o, "fig9_advance.csv"))) {
+    if ((f = mem_open(o, &m))) {
         const somac_advance *a = &r->advance[ng - 1];
         fprintf(f, "t,theta [deg],pivot_y [mm],pivot_z [mm]"); /* gamma: the last row of fig5 */
         alpha_head(f, N);
         for (int t = 2; t <= N; t++) {
-            fprintf(f, "%d,%.10g,%.10g,%.10g", t, a->state[t - 2].theta * RAD2DEG,
-                    a->pivot[t - 2][0] * 1e3, a->pivot[t - 2][1] * 1e3);
+            fprintf(f, "%d", t);
+            g10(f, ",", a->state[t - 2].theta * RAD2DEG);
+            g10(f, ",", a->pivot[t - 2][0] * 1e3);
+            g10(f, ",", a->pivot[t - 2][1] * 1e3);
             alpha_cells(f, &a->state[t - 2], N, 1);
             fputc('\n', f);
         }
-        outdir_close(o, f, "fig9_advance.csv");
+        mem_close(o, &m, "fig9_advance.csv");
     }
-    if (r->ngrad > 0 && (f = outdir_open(o, "gradient_study.csv"))) {
+    if (r->ngrad > 0 && (f = mem_open(o, &m))) {
         fprintf(f, "setup,gamma [deg],status,ratio,sigma [mm],dmax [mm],sigma_open [mm],"
                    "dmax_open [mm],sigma_uniform [mm],shape [mm],shape_open [mm],tip [mm],"
                    "tip_open [mm],out_of_plane [mN],dipole_diff [mm],reason\n");
@@ -474,27 +582,43 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             for (int i = 0; i < r->ngrad; i++) {
                 const somac_gradient_row *x = &r->grad[k][i];
                 if (x->status != SOMAC_OK) { /* no numbers; the reason quoted (RFC 4180) */
-                    fprintf(f, "%s,%.10g,%s,,,,,,,,,,,,,\"", k ? "epm" : "coils",
-                            x->gamma * RAD2DEG, somac_strerror(x->status));
+                    fputs(k ? "epm" : "coils", f);
+                    g10(f, ",", x->gamma * RAD2DEG);
+                    fprintf(f, ",%s,,,,,,,,,,,,,\"", somac_strerror(x->status));
                     for (const char *c = x->reason; *c; c++)
                         fputs(*c == '"' ? "\"\"" : (char[2]){*c, 0}, f);
                     fputs("\"\n", f);
                     continue;
                 }
-                fprintf(f, "%s,%.10g,%s,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,"
-                           "%.10g,%.10g,%.10g,\n", k ? "epm" : "coils", x->gamma * RAD2DEG,
-                        somac_strerror(x->status), x->ratio, x->sigma * 1e3, x->dmax * 1e3,
-                        x->sigma_open * 1e3, x->dmax_open * 1e3, x->sigma_uniform * 1e3,
-                        x->shape_comp * 1e3, x->shape_open * 1e3, x->tip_comp * 1e3,
-                        x->tip_open * 1e3, x->out_of_plane * 1e3, x->dipole_diff * 1e3);
+                const double v[11] = {x->sigma, x->dmax, x->sigma_open, x->dmax_open,
+                                      x->sigma_uniform, x->shape_comp, x->shape_open,
+                                      x->tip_comp, x->tip_open, x->out_of_plane,
+                                      x->dipole_diff}; /* [m], [N]: as mm, mN */
+                fputs(k ? "epm" : "coils", f);
+                g10(f, ",", x->gamma * RAD2DEG);
+                fprintf(f, ",%s", somac_strerror(x->status));
+                g10(f, ",", x->ratio);
+                for (int q = 0; q < 11; q++)
+                    g10(f, ",", v[q] * 1e3);
+                fputs(",\n", f);
             }
-        outdir_close(o, f, "gradient_study.csv");
+        mem_close(o, &m, "gradient_study.csv");
     }
-    cli_write_json(o, "results.json", json_incref(root));
-    if ((f = outdir_open(o, "report.md"))) {
-        write_report(f, d, r, ms);
-        outdir_close(o, f, "report.md");
+    json_finish(js);
+    if (!js->ok0) {
+        outdir_error(o, js->terr[0] ? "cannot write results.json: %s" : "cannot format results.json",
+                     js->terr);
+    } else {
+        struct iovec v[REPRODUCE_JSON_PARTS + 1];
+        for (int k = 0; k < REPRODUCE_JSON_PARTS; k++)
+            v[k] = (struct iovec){js->part[k], js->len[k]};
+        v[REPRODUCE_JSON_PARTS] = (struct iovec){"\n", 1};
+        outdir_writev(o, "results.json", v, REPRODUCE_JSON_PARTS + 1);
     }
+    if (rep)
+        outdir_write(o, "report.md", rep, nrep);
+    else
+        outdir_error(o, "out of memory while formatting report.md");
     return o->failed ? -1 : 0;
 }
 
@@ -645,27 +769,37 @@ int cmd_reproduce(int argc, char **argv)
         return cli_exit_for(st);
     }
     outdir o;
-    json_t *root = NULL;
+    json_job *js = json_start(r, c.design.segments, c.json);
+    char *rep = NULL; /* report.md, also on stdout */
+    size_t nrep = 0;
     if ((rc = outdir_begin(&o, out_s)))
         goto done;
-    root = results_json(r, c.design.segments);
-    if (write_tables(&o, &c.design, r, ms, root) == 0 && !nofig
+    FILE *rf = open_memstream(&rep, &nrep);
+    if (rf) {
+        write_report(rf, &c.design, r, ms);
+        if (ferror(rf) | fclose(rf)) {
+            free(rep);
+            rep = NULL;
+        }
+    }
+    if (write_tables(&o, &c.design, r, js, rep, nrep) == 0 && !nofig
         && write_figures(&o, s, &c.design, r))
         outdir_error(&o, "reproduce: a figure failed");
     if ((rc = outdir_commit(&o))) /* reports and removes everything on failure */
         goto done;
-    if (c.json) {
-        rc = cli_emit_json(json_incref(root));
+    if (c.json) { /* the same as results.json, indented by 2 */
+        rc = cli_emit_text(js->text[1], js->tlen[1]);
     } else {
         cli_out co;
         if (!(rc = cli_out_open(&co))) {
-            write_report(co.f, &c.design, r, ms);
+            fwrite(rep, 1, nrep, co.f);
             fprintf(co.f, "\nWritten to %s/.\n", out_s);
             rc = cli_out_emit(&co);
         }
     }
 done:
-    json_decref(root);
+    json_free(js);
+    free(rep);
     somac_reproduction_free(r);
     somac_free(s);
     return rc;

@@ -5,7 +5,9 @@
  * entry of the old DIR that this run does not write into the staging
  * directory, syncs the staged tree (one syncfs(2) on Linux, see outdir.c),
  * then swaps the two directories with renameat2(RENAME_EXCHANGE) (rename()
- * when DIR does not exist yet), syncs the parent and removes the old tree,
+ * when DIR does not exist yet), syncs the parent and removes the old tree
+ * (by threads, while the command finishes; the process waits for them at
+ * exit, and before dying of a signal held during the commit),
  * so DIR is at every moment either all old or all new.  Where the
  * filesystem refuses the exchange, DIR is renamed aside to
  * .NAME.somac-old.PID.XXXXXX and the staging directory renamed in; a run
@@ -65,6 +67,13 @@ FILE *outdir_open(outdir *o, const char *name);
 /* Flush and close f; records a write error (the data reach the disk at
  * outdir_commit(), before the swap). */
 int outdir_close(outdir *o, FILE *f, const char *name);
+/* NAME with the n bytes of data, written at once (one write(2)); 0, or -1
+ * after a message (as outdir_open() and outdir_close()). */
+int outdir_write(outdir *o, const char *name, const void *data, size_t n);
+/* The same from n <= OUTDIR_MAX_IOV pieces, one after the other (writev(2)). */
+#define OUTDIR_MAX_IOV 16
+struct iovec;
+int outdir_writev(outdir *o, const char *name, const struct iovec *iov, int n);
 /* Record NAME as an output before a tool writes it into the staging directory
  * (o->sfd), so that it is removed on failure or a signal. */
 int outdir_add(outdir *o, const char *name);

@@ -13,6 +13,12 @@ add_executable(test_field test_field.c)
 target_link_libraries(test_field PRIVATE somac_static PkgConfig::CHECK)
 add_test(NAME test_field COMMAND test_field)
 set_tests_properties(test_field PROPERTIES ENVIRONMENT "CK_FORK=no")
+# The field layer's fast paths against the plain ones, bit for bit (issue 15).
+add_executable(test_field_fast test_field_fast.c)
+target_include_directories(test_field_fast PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_field_fast PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_field_fast COMMAND test_field_fast)
+set_tests_properties(test_field_fast PROPERTIES ENVIRONMENT "CK_FORK=no")
 
 add_test(NAME test_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:somac>

@@ -133,3 +133,165 @@ double somac__cel_agm(double kc, double m, double p, double bb, double *K, doubl
     p = sqrt(p);
     return cel_iter(kc, p, 1, bb / p, m, K, sigma);
 }
+
+/* ------------------------------------------------------------------------ */
+/* Many lanes at once: somac__agm_n(), somac__cel_agm_n() (field_impl.h).
+ * Every lane does exactly the operations of the one-lane function, in the
+ * same order, and stops at its own test (a stopped lane is held by a blend,
+ * the others go on): the results are bit for bit those of one call per lane.
+ * With AVX2 four lanes share each division and root (the iterations are a
+ * chain of them, so one lane at a time waits on their latency); else the
+ * one-lane functions (the AGM two lanes at a time, somac__agm2). */
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define SOMAC__AGM_SIMD 1
+#endif
+
+#ifdef SOMAC__AGM_SIMD
+__attribute__((target("avx2"))) static void agm_avx2(int n, const double *kc, const double *m,
+                                                    double *K, double *sigma)
+{
+    const __m256d half = _mm256_set1_pd(0.5), one = _mm256_set1_pd(1.0);
+    const __m256d four = _mm256_set1_pd(4.0), tol = _mm256_set1_pd(1e-9);
+    for (int l0 = 0; l0 < n; l0 += 4) {
+        double kb[4], mb[4];
+        int nl = n - l0 < 4 ? n - l0 : 4;
+        for (int l = 0; l < 4; l++) { /* a short block: copies of its last lane */
+            kb[l] = kc[l0 + (l < nl ? l : nl - 1)];
+            mb[l] = m[l0 + (l < nl ? l : nl - 1)];
+        }
+        __m256d vk = _mm256_loadu_pd(kb), vm = _mm256_loadu_pd(mb);
+        __m256d opk = _mm256_add_pd(one, vk);
+        __m256d a = _mm256_mul_pd(half, opk), b = _mm256_sqrt_pd(vk);
+        __m256d g = _mm256_div_pd(half, opk), sum = _mm256_mul_pd(g, g), w = one;
+        __m256d live = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+        for (int it = 0; it < 40; it++) {
+            __m256d an = _mm256_mul_pd(half, _mm256_add_pd(a, b));
+            __m256d gn = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(g, g), vm),
+                                       _mm256_mul_pd(four, an));
+            w = _mm256_add_pd(w, w);
+            __m256d sn = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_mul_pd(w, gn), gn));
+            __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(gn, vm), _mm256_mul_pd(tol, an),
+                                         _CMP_LE_OQ);
+            g = _mm256_blendv_pd(g, gn, live);
+            sum = _mm256_blendv_pd(sum, sn, live);
+            __m256d go = _mm256_andnot_pd(stop, live); /* live after this step */
+            __m256d bn = _mm256_sqrt_pd(_mm256_mul_pd(a, b));
+            b = _mm256_blendv_pd(b, bn, go);
+            a = _mm256_blendv_pd(a, an, live);
+            live = go;
+            if (_mm256_movemask_pd(live) == 0)
+                break;
+        }
+        double ab[4], sb[4];
+        _mm256_storeu_pd(ab, a);
+        _mm256_storeu_pd(sb, sum);
+        for (int l = 0; l < nl; l++) {
+            K[l0 + l] = M_PI_2 / ab[l];
+            sigma[l0 + l] = sb[l];
+        }
+    }
+}
+
+__attribute__((target("avx2"))) static void cel_agm_avx2(int n, const double *kc,
+                                                        const double *m, const double *p,
+                                                        const double *bb, double *cel,
+                                                        double *K, double *sigma)
+{
+    const __m256d half = _mm256_set1_pd(0.5), one = _mm256_set1_pd(1.0);
+    const __m256d four = _mm256_set1_pd(4.0), tol = _mm256_set1_pd(1e-9);
+    const __m256d sgn = _mm256_set1_pd(-0.0);
+    for (int l0 = 0; l0 < n; l0 += 4) {
+        double kb[4], mb[4], pb[4], bv[4];
+        int nl = n - l0 < 4 ? n - l0 : 4;
+        for (int l = 0; l < 4; l++) {
+            int q = l0 + (l < nl ? l : nl - 1);
+            kb[l] = kc[q];
+            mb[l] = m[q];
+            pb[l] = p[q];
+            bv[l] = bb[q];
+        }
+        __m256d vm = _mm256_loadu_pd(mb);
+        /* somac__cel_agm(): p = sqrt(p), b = bb / p; cel_iter() from a = 1 */
+        __m256d vp = _mm256_sqrt_pd(_mm256_loadu_pd(pb));
+        __m256d b = _mm256_div_pd(_mm256_loadu_pd(bv), vp), a = one;
+        __m256d k = _mm256_andnot_pd(sgn, _mm256_loadu_pd(kb)), e = k, em = one, scale = one;
+        __m256d gn = _mm256_div_pd(half, _mm256_add_pd(one, k)), sum = _mm256_mul_pd(gn, gn);
+        __m256d w = one;
+        __m256d live = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+        for (int it = 0; it < 60; it++) {
+            __m256d f = a;
+            __m256d an = _mm256_add_pd(a, _mm256_div_pd(b, vp));
+            __m256d g = _mm256_div_pd(e, vp);
+            __m256d bn = _mm256_add_pd(b, _mm256_mul_pd(f, g));
+            bn = _mm256_add_pd(bn, bn);
+            __m256d pn = _mm256_add_pd(vp, g);
+            g = em;
+            __m256d emn = _mm256_add_pd(em, k);
+            __m256d scn = _mm256_add_pd(scale, scale);
+            __m256d gnn = gn, snn = sum;
+            if (it > 0) {
+                gnn = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(gn, gn), vm), scn),
+                                    _mm256_mul_pd(four, emn));
+                w = _mm256_add_pd(w, w);
+                snn = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_mul_pd(w, gnn), gnn));
+            }
+            a = _mm256_blendv_pd(a, an, live);
+            b = _mm256_blendv_pd(b, bn, live);
+            vp = _mm256_blendv_pd(vp, pn, live);
+            em = _mm256_blendv_pd(em, emn, live);
+            scale = _mm256_blendv_pd(scale, scn, live);
+            gn = _mm256_blendv_pd(gn, gnn, live);
+            sum = _mm256_blendv_pd(sum, snn, live);
+            __m256d stop = _mm256_cmp_pd(_mm256_andnot_pd(sgn, _mm256_sub_pd(g, k)),
+                                         _mm256_mul_pd(g, tol), _CMP_LE_OQ);
+            live = _mm256_andnot_pd(stop, live);
+            if (_mm256_movemask_pd(live) == 0)
+                break;
+            __m256d kn = _mm256_sqrt_pd(e);
+            kn = _mm256_add_pd(kn, kn);
+            k = _mm256_blendv_pd(k, kn, live);
+            e = _mm256_blendv_pd(e, _mm256_mul_pd(kn, em), live);
+        }
+        double ab[4], bbk[4], pbk[4], eb[4], sc[4], sb[4];
+        _mm256_storeu_pd(ab, a);
+        _mm256_storeu_pd(bbk, b);
+        _mm256_storeu_pd(pbk, vp);
+        _mm256_storeu_pd(eb, em);
+        _mm256_storeu_pd(sc, scale);
+        _mm256_storeu_pd(sb, sum);
+        for (int l = 0; l < nl; l++) {
+            K[l0 + l] = M_PI_2 * sc[l] / eb[l];
+            sigma[l0 + l] = sb[l];
+            cel[l0 + l] = M_PI_2 * (bbk[l] + ab[l] * eb[l]) / (eb[l] * (eb[l] + pbk[l]));
+        }
+    }
+}
+#endif
+
+void somac__agm_n(int n, const double *kc, const double *m, double *K, double *sigma)
+{
+#ifdef SOMAC__AGM_SIMD
+    if (n > 1 && __builtin_cpu_supports("avx2")) {
+        agm_avx2(n, kc, m, K, sigma);
+        return;
+    }
+#endif
+    for (int l = 0; l + 1 < n; l += 2)
+        somac__agm2(kc + l, m + l, K + l, sigma + l);
+    if (n % 2)
+        somac__agm(kc[n - 1], m[n - 1], &K[n - 1], &sigma[n - 1]);
+}
+
+void somac__cel_agm_n(int n, const double *kc, const double *m, const double *p,
+                      const double *b, double *cel, double *K, double *sigma)
+{
+#ifdef SOMAC__AGM_SIMD
+    if (n > 1 && __builtin_cpu_supports("avx2")) {
+        cel_agm_avx2(n, kc, m, p, b, cel, K, sigma);
+        return;
+    }
+#endif
+    for (int l = 0; l < n; l++)
+        cel[l] = somac__cel_agm(kc[l], m[l], p[l], b[l], &K[l], &sigma[l]);
+}

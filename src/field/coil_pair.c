@@ -29,60 +29,76 @@ double somac_coil_pair_current(double R, double D, double strength)
 
 /* Both loops share the frame Q (axis u(theta), e1 = x_hat): their local
  * points differ only in z, the jets add in that frame and one rotation takes
- * the sum to the world; likewise the third derivatives (dG != NULL). */
-static int pair_point(const pair_src *c, const double Q[3][3], const double p[3],
-                      somac_field_value *v, double dG[5][3][3], char *msg, size_t msglen)
+ * the sum to the world; likewise the third derivatives (dG != NULL).  The n
+ * points in blocks: first every point's two moduli, then all their AGMs at
+ * once (somac__agm_n: the AGM is a chain of roots and divisions, and
+ * the lanes share them), then each point's jets.  Every point's numbers are
+ * those of the point alone, bit for bit; an error names the first point on a
+ * wire. */
+static int pair_points(const pair_src *c, const double Q[3][3], int n, const double (*p)[3],
+                       somac_field_value *v, double (*dG)[5][3][3], int *have, char *msg,
+                       size_t msglen)
 {
-    double pl[3], Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0}, L[4] = {0, 0, 0, 0};
-    somac__frame_in(Q, c->c, p, pl);
-    int planar = pl[0] == 0; /* a point of the bending plane: the 2-D form */
-    /* there rho = |y|: sqrt(fl(y^2)) = |y| exactly in binary round-to-nearest
-     * (no root on the AGM's critical path) */
-    double rho = planar ? fabs(pl[1]) : sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
-    double zc = pl[2], tol = 1e-9 * c->R;
-    /* both loops' K and sigma first, in one lockstep AGM (somac__agm2), with
-     * the modulus formed as somac__loop_axi_k forms it */
-    double a = c->R, kc[2], mm[2], Ks[2][2], KK[2], SS[2];
-    double zz[2] = {zc + 0.5 * c->D, zc - 0.5 * c->D}; /* coil 1, coil 2 */
-    for (int l = 0; l < 2; l++) {
-        double z = zz[l];
-        if ((rho - a) * (rho - a) + z * z <= tol * tol)
-            return somac__msg(msg, msglen, "coil pair: the point (%g, %g, %g) m is on coil %d's wire",
-                              p[0], p[1], p[2], l + 1);
-        double u = (a + rho) * (a + rho) + z * z, al2 = (a - rho) * (a - rho) + z * z;
-        double iu = 1 / u;
-        kc[l] = sqrt(al2 * iu);
-        mm[l] = 4 * a * rho * iu;
-    }
-    somac__agm2(kc, mm, KK, SS);
-    for (int l = 0; l < 2; l++) {
-        Ks[l][0] = KK[l];
-        Ks[l][1] = SS[l];
-    }
-    somac__axi jj[2];
-    somac__loop_axi_k2(a, c->I, rho, zz, dG != NULL, (const double(*)[2])Ks, jj);
-    for (int side = -1; side <= 1; side += 2) {
-        pl[2] = zz[(side + 1) / 2];
-        const somac__axi j = jj[(side + 1) / 2];
-        double B[3], G[3][3];
-        somac__axi_bg(&j, pl, B, G);
-        for (int i = 0; i < 3; i++) {
-            Bl[i] += B[i];
-            for (int k = 0; k < 3; k++)
-                Gl[i][k] += G[i][k];
+    enum { CH = 16 }; /* points per block */
+    double a = c->R, tol = 1e-9 * c->R;
+    for (int i0 = 0; i0 < n; i0 += CH) {
+        int nb = n - i0 < CH ? n - i0 : CH;
+        double pl[CH][3], rho[CH], zz[CH][2], kc[2 * CH], mm[2 * CH], KK[2 * CH], SS[2 * CH];
+        int planar[CH];
+        for (int i = 0; i < nb; i++) {
+            somac__frame_in(Q, c->c, p[i0 + i], pl[i]);
+            planar[i] = pl[i][0] == 0; /* a point of the bending plane: the 2-D form */
+            /* there rho = |y|: sqrt(fl(y^2)) = |y| exactly in binary round-to-nearest
+             * (no root on the AGM's critical path) */
+            double r = rho[i] = planar[i] ? fabs(pl[i][1])
+                                          : sqrt(pl[i][0] * pl[i][0] + pl[i][1] * pl[i][1]);
+            zz[i][0] = pl[i][2] + 0.5 * c->D; /* coil 1, coil 2 */
+            zz[i][1] = pl[i][2] - 0.5 * c->D;
+            /* the modulus as somac__loop_axi_k forms it */
+            for (int l = 0; l < 2; l++) {
+                double z = zz[i][l];
+                if ((r - a) * (r - a) + z * z <= tol * tol)
+                    return somac__msg(msg, msglen,
+                                      "coil pair: the point (%g, %g, %g) m is on coil %d's wire",
+                                      p[i0 + i][0], p[i0 + i][1], p[i0 + i][2], l + 1);
+                double u = (a + r) * (a + r) + z * z, al2 = (a - r) * (a - r) + z * z;
+                double iu = 1 / u;
+                kc[2 * i + l] = sqrt(al2 * iu);
+                mm[2 * i + l] = 4 * a * r * iu;
+            }
         }
-        if (dG && planar)
-            somac__axi_local(&j, pl[1], L);
-        else if (dG)
-            somac__axi_t4(&j, pl, Q, t4);
+        somac__agm_n(2 * nb, kc, mm, KK, SS);
+        for (int i = 0; i < nb; i++) {
+            double Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0}, L[4] = {0, 0, 0, 0};
+            double Ks[2][2] = {{KK[2 * i], SS[2 * i]}, {KK[2 * i + 1], SS[2 * i + 1]}};
+            double (*dg)[3][3] = dG ? dG[i0 + i] : NULL;
+            somac__axi jj[2];
+            somac__loop_axi_k2(a, c->I, rho[i], zz[i], dg != NULL, (const double(*)[2])Ks, jj);
+            for (int l = 0; l < 2; l++) {
+                double q[3] = {pl[i][0], pl[i][1], zz[i][l]}, B[3], G[3][3];
+                somac__axi_bg(&jj[l], q, B, G);
+                for (int r = 0; r < 3; r++) {
+                    Bl[r] += B[r];
+                    for (int k = 0; k < 3; k++)
+                        Gl[r][k] += G[r][k];
+                }
+                if (dg && planar[i])
+                    somac__axi_local(&jj[l], q[1], L);
+                else if (dg)
+                    somac__axi_t4(&jj[l], q, Q, t4);
+            }
+            if (dg && planar[i])
+                somac__t4_rotate(L, Q, t4);
+            somac_field_value *w = &v[i0 + i];
+            memset(w, 0, sizeof *w);
+            somac__frame_out(Q, Bl, Gl, w->B, w->G);
+            somac__rigid_dtheta(w, p[i0 + i], c->c);
+            if (dg)
+                somac__dG_fill(w->G, t4, p[i0 + i], c->c, 0, dg);
+            if (have)
+                have[i0 + i] = dg != NULL;
+        }
     }
-    if (dG && planar)
-        somac__t4_rotate(L, Q, t4);
-    memset(v, 0, sizeof *v);
-    somac__frame_out(Q, Bl, Gl, v->B, v->G);
-    somac__rigid_dtheta(v, p, c->c);
-    if (dG)
-        somac__dG_fill(v->G, t4, p, c->c, 0, dG);
     return SOMAC_FIELD_OK;
 }
 
@@ -92,7 +108,8 @@ static int pair_eval(const somac_source *s, double theta, const double tip[3],
     (void)tip;
     double Q[3][3], u[3];
     somac__frame_theta(theta, 1, Q, u);
-    return pair_point((const pair_src *)s, Q, p, v, NULL, msg, msglen);
+    return pair_points((const pair_src *)s, Q, 1, (const double(*)[3])p, v, NULL, NULL, msg,
+                       msglen);
 }
 
 static int pair_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
@@ -102,14 +119,7 @@ static int pair_eval_dG(const somac_source *s, double theta, const double tip[3]
     (void)tip;
     double Q[3][3], u[3];
     somac__frame_theta(theta, 1, Q, u);
-    for (int i = 0; i < n; i++) {
-        int rc = pair_point((const pair_src *)s, Q, p[i], &v[i], dG ? dG[i] : NULL, msg, msglen);
-        if (rc)
-            return rc;
-        if (have)
-            have[i] = dG != NULL;
-    }
-    return SOMAC_FIELD_OK;
+    return pair_points((const pair_src *)s, Q, n, p, v, dG, have, msg, msglen);
 }
 
 /* Coil 1 at c - (D/2) u, coil 2 at c + (D/2) u. */

@@ -32,17 +32,37 @@
 
 #include "field_impl.h"
 
-int somac__cylinder_axi(double J, double a, double b, const double pl[3], int third,
-                        somac__axi *j)
+/* somac__cylinder_axi() in two halves around its two cel (one per end, z+-),
+ * so that many points' cel can run at once (somac__cel_agm_n): cyl_lanes()
+ * forms the ends' arguments, cyl_jet() the jet from their cel, K and sigma. */
+typedef struct cyl_pre {
+    double r2, rho, zp, zm, ap, dp, dm; /* as in somac__cylinder_axi() */
+} cyl_pre;
+
+/* The two ends' arguments of somac__cel_agm(), z+ then z-: kc, m, p, b;
+ * what the jet needs besides in c. */
+static void cyl_lanes(double a, double b, const double pl[3], cyl_pre *c, double kc[2],
+                      double m[2], double p[2], double bb[2])
 {
     double x = pl[0], y = pl[1], z = pl[2];
-    double r2 = x * x + y * y, rho = sqrt(r2), B0 = J / M_PI;
-    double zp = z + b, zm = z - b, ap = a + rho, am = a - rho;
-    double dp = sqrt(zp * zp + ap * ap), dm = sqrt(zm * zm + ap * ap);
-    double kp = sqrt(zp * zp + am * am) / dp, km = sqrt(zm * zm + am * am) / dm;
-    double g = am / ap, K = J / SOMAC_MU0, Ap, Am, Kp[2], Km[2];
-    double cp = somac__cel_agm(kp, 4 * a * rho / (dp * dp), g * g, g, &Kp[0], &Kp[1]);
-    double cm = somac__cel_agm(km, 4 * a * rho / (dm * dm), g * g, g, &Km[0], &Km[1]);
+    double r2 = c->r2 = x * x + y * y, rho = c->rho = sqrt(r2);
+    double zp = c->zp = z + b, zm = c->zm = z - b, ap = c->ap = a + rho, am = a - rho;
+    double dp = c->dp = sqrt(zp * zp + ap * ap), dm = c->dm = sqrt(zm * zm + ap * ap);
+    double g = am / ap;
+    kc[0] = sqrt(zp * zp + am * am) / dp;
+    kc[1] = sqrt(zm * zm + am * am) / dm;
+    m[0] = 4 * a * rho / (dp * dp);
+    m[1] = 4 * a * rho / (dm * dm);
+    p[0] = p[1] = g * g;
+    bb[0] = bb[1] = g;
+}
+
+/* The jet from the ends' cel cp, cm and their K, sigma in Kp, Km. */
+static int cyl_jet(double J, double a, double b, const double pl[3], int third, const cyl_pre *c,
+                   double cp, double cm, const double Kp[2], const double Km[2], somac__axi *j)
+{
+    double r2 = c->r2, rho = c->rho, zp = c->zp, zm = c->zm, ap = c->ap, dp = c->dp, dm = c->dm;
+    double B0 = J / M_PI, K = J / SOMAC_MU0, Ap, Am;
     somac__axi lp, lm;
     somac__loop_axi_k(a, 1, rho, zp, 0, Kp, &lp, &Ap); /* the loops' q, f_z give the */
     somac__loop_axi_k(a, 1, rho, zm, 0, Km, &lm, &Am); /* third derivatives of the sheet */
@@ -53,12 +73,23 @@ int somac__cylinder_axi(double J, double a, double b, const double pl[3], int th
     j->q = r2 > 0 ? j->p2 / r2 : 0;
     j->bz = B0 * a / ap * (zp / dp * cp - zm / dm * cm);
     j->r = j->qz = 0;
-    double s = fabs(z) + b;
+    double s = fabs(pl[2]) + b;
     if (!third || r2 < 1e-2 * (a * a + s * s))
         return 0;
     j->qz = K * (lp.q - lm.q);
     j->r = -(4 * j->q + K * (lp.fz - lm.fz)) / r2; /* f_zz = -(4 q + rho^2 r) */
     return 1;
+}
+
+int somac__cylinder_axi(double J, double a, double b, const double pl[3], int third,
+                        somac__axi *j)
+{
+    cyl_pre c;
+    double kc[2], m[2], p[2], bb[2], Kp[2], Km[2];
+    cyl_lanes(a, b, pl, &c, kc, m, p, bb);
+    double cp = somac__cel_agm(kc[0], m[0], p[0], bb[0], &Kp[0], &Kp[1]);
+    double cm = somac__cel_agm(kc[1], m[1], p[1], bb[1], &Km[0], &Km[1]);
+    return cyl_jet(J, a, b, pl, third, &c, cp, cm, Kp, Km, j);
 }
 
 void somac__cylinder_local(double J, double a, double b, const double pl[3], double B[3],
@@ -81,43 +112,77 @@ void somac__dipole_bg(const double m[3], const double r[3], double B[3], double 
     }
 }
 
-/* B and G of magnet m with centre c and frame Q (axis = third column) at p;
- * with t4 != NULL also the in-plane third derivatives (somac__axi_t4):
- * returns SOMAC__NO_DG where the exact cylinder has none. */
+/* B and G of magnet m with centre c and frame Q (axis = third column) at the
+ * n points p; with t4 != NULL also the in-plane third derivatives
+ * (somac__axi_t4) in t4[i], rc[i] = SOMAC__NO_DG where the exact cylinder
+ * has none, else SOMAC_FIELD_OK.  The exact cylinder's points in blocks: the
+ * cel of every point's two ends at once (somac__cel_agm_n), then each
+ * point's jet; the numbers are those of the point alone, bit for bit.
+ * Returns the error of the first point inside the magnet, else OK. */
+static int magnet_bg_n(const somac_magnet *m, const double c[3], const double Q[3][3], int n,
+                       const double (*p)[3], somac_field_value *v, double (*t4)[4], int *rc,
+                       const char *name, char *msg, size_t msglen)
+{
+    enum { CH = 16 }; /* points per block */
+    double a = 0.5 * m->diameter, b = 0.5 * m->length, tol = 1e-9 * fmax(a, b);
+    int dipole = m->model == SOMAC_MAGNET_DIPOLE;
+    for (int i0 = 0; i0 < n; i0 += CH) {
+        int nb = n - i0 < CH ? n - i0 : CH;
+        double pl[CH][3], kc[2 * CH], mm[2 * CH], pp[2 * CH], bb[2 * CH];
+        double cel[2 * CH], KK[2 * CH], SS[2 * CH];
+        cyl_pre pre[CH];
+        for (int i = 0; i < nb; i++) {
+            somac__frame_in(Q, c, p[i0 + i], pl[i]);
+            double rho = sqrt(pl[i][0] * pl[i][0] + pl[i][1] * pl[i][1]);
+            double dr = fmax(rho - a, 0), dz = fmax(fabs(pl[i][2]) - b, 0);
+            if (dr * dr + dz * dz <= tol * tol)
+                return somac__msg(msg, msglen, "%s: the point (%g, %g, %g) m is inside the magnet",
+                                  name, p[i0 + i][0], p[i0 + i][1], p[i0 + i][2]);
+            if (!dipole)
+                cyl_lanes(a, b, pl[i], &pre[i], kc + 2 * i, mm + 2 * i, pp + 2 * i, bb + 2 * i);
+        }
+        if (!dipole)
+            somac__cel_agm_n(2 * nb, kc, mm, pp, bb, cel, KK, SS);
+        for (int i = 0; i < nb; i++) {
+            double Bl[3], Gl[3][3], *t = t4 ? t4[i0 + i] : NULL;
+            somac_field_value *w = &v[i0 + i];
+            memset(w, 0, sizeof *w);
+            rc[i0 + i] = SOMAC_FIELD_OK;
+            if (dipole) {
+                double mz[3] = {0, 0, m->remanence * M_PI * a * a * m->length / SOMAC_MU0};
+                somac__dipole_bg(mz, pl[i], Bl, Gl);
+                if (t) {
+                    t[0] = t[1] = t[2] = t[3] = 0;
+                    somac__dipole_t4(mz, pl[i], Q, t);
+                }
+            } else {
+                somac__axi j;
+                double Kp[2] = {KK[2 * i], SS[2 * i]}, Km[2] = {KK[2 * i + 1], SS[2 * i + 1]};
+                int have = cyl_jet(m->remanence, a, b, pl[i], t != NULL, &pre[i], cel[2 * i],
+                                   cel[2 * i + 1], Kp, Km, &j);
+                somac__axi_bg(&j, pl[i], Bl, Gl);
+                if (t) {
+                    t[0] = t[1] = t[2] = t[3] = 0;
+                    if (have)
+                        somac__axi_t4(&j, pl[i], Q, t);
+                    else
+                        rc[i0 + i] = SOMAC__NO_DG;
+                }
+            }
+            somac__frame_out(Q, Bl, Gl, w->B, w->G);
+        }
+    }
+    return SOMAC_FIELD_OK;
+}
+
+/* magnet_bg_n() at one point: its rc, or the error. */
 static int magnet_bg(const somac_magnet *m, const double c[3], const double Q[3][3],
                      const double p[3], somac_field_value *v, double t4[4], const char *name,
                      char *msg, size_t msglen)
 {
-    double pl[3], Bl[3], Gl[3][3], a = 0.5 * m->diameter, b = 0.5 * m->length;
-    somac__frame_in(Q, c, p, pl);
-    double rho = sqrt(pl[0] * pl[0] + pl[1] * pl[1]);
-    double dr = fmax(rho - a, 0), dz = fmax(fabs(pl[2]) - b, 0), tol = 1e-9 * fmax(a, b);
-    if (dr * dr + dz * dz <= tol * tol)
-        return somac__msg(msg, msglen, "%s: the point (%g, %g, %g) m is inside the magnet",
-                          name, p[0], p[1], p[2]);
-    memset(v, 0, sizeof *v);
-    int rc = SOMAC_FIELD_OK;
-    if (m->model == SOMAC_MAGNET_DIPOLE) {
-        double mz[3] = {0, 0, m->remanence * M_PI * a * a * m->length / SOMAC_MU0};
-        somac__dipole_bg(mz, pl, Bl, Gl);
-        if (t4) {
-            t4[0] = t4[1] = t4[2] = t4[3] = 0;
-            somac__dipole_t4(mz, pl, Q, t4);
-        }
-    } else {
-        somac__axi j;
-        int have = somac__cylinder_axi(m->remanence, a, b, pl, t4 != NULL, &j);
-        somac__axi_bg(&j, pl, Bl, Gl);
-        if (t4) {
-            t4[0] = t4[1] = t4[2] = t4[3] = 0;
-            if (have)
-                somac__axi_t4(&j, pl, Q, t4);
-            else
-                rc = SOMAC__NO_DG;
-        }
-    }
-    somac__frame_out(Q, Bl, Gl, v->B, v->G);
-    return rc;
+    int rc, e = magnet_bg_n(m, c, Q, 1, (const double(*)[3])p, v, (double(*)[4])t4, &rc, name,
+                            msg, msglen);
+    return e ? e : rc;
 }
 
 static int magnet_check(const somac_magnet *m, const char *name, char *msg, size_t msglen)
@@ -160,16 +225,17 @@ static int magnet_eval_dG(const somac_source *s, double theta, const double tip[
     (void)theta;
     (void)tip;
     const magnet_src *g = (const magnet_src *)s;
-    for (int i = 0; i < n; i++) {
-        double t4[4];
-        int rc = magnet_bg(&g->m, g->c, g->Q, p[i], &v[i], dG ? t4 : NULL, s->type->name, msg,
-                           msglen);
-        if (rc < 0)
-            return rc;
-        if (!dG)
-            continue;
-        if ((have[i] = rc == SOMAC_FIELD_OK))
-            somac__dG_fill(v[i].G, t4, p[i], NULL, 0, dG[i]);
+    enum { CH = 16 };
+    for (int i0 = 0; i0 < n; i0 += CH) {
+        int nb = n - i0 < CH ? n - i0 : CH, rc[CH];
+        double t4[CH][4];
+        int e = magnet_bg_n(&g->m, g->c, g->Q, nb, p + i0, v + i0, dG ? t4 : NULL, rc,
+                            s->type->name, msg, msglen);
+        if (e)
+            return e;
+        for (int i = 0; dG && i < nb; i++)
+            if ((have[i0 + i] = rc[i] == SOMAC_FIELD_OK))
+                somac__dG_fill(v[i0 + i].G, t4[i], p[i0 + i], NULL, 0, dG[i0 + i]);
     }
     return SOMAC_FIELD_OK;
 }
@@ -252,23 +318,36 @@ static void epm_place(const somac_source *s, double theta, const double tip[3], 
     somac__frame_theta(theta, -1, Q, u); /* axis -u(theta) */
 }
 
-static int epm_point(const somac_source *s, const double c[3], const double Q[3][3],
-                     const double p[3], somac_field_value *v, double dG[5][3][3], char *msg,
-                     size_t msglen)
+/* The EPM's field at the n points (centre c, frame Q): the magnet's, turned
+ * rigidly with theta and moved with the tip (dB/dtheta, dB/dtip, dG). */
+static int epm_points(const somac_source *s, const double c[3], const double Q[3][3], int n,
+                      const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                      int *have, char *msg, size_t msglen)
 {
     const epm_src *g = (const epm_src *)s;
-    double t4[4];
-    int rc = magnet_bg(&g->m, c, Q, p, v, dG ? t4 : NULL, "epm", msg, msglen);
-    if (rc < 0)
-        return rc;
-    somac__rigid_dtheta(v, p, c);
-    if (s->tip == SOMAC_TIP_TRANSLATES)
-        for (int i = 0; i < 3; i++)
-            for (int j = 0; j < 3; j++)
-                v->dB_dtip[i][j] = -v->G[i][j];
-    if (dG && rc == SOMAC_FIELD_OK)
-        somac__dG_fill(v->G, t4, p, c, s->tip == SOMAC_TIP_TRANSLATES, dG);
-    return rc;
+    enum { CH = 16 };
+    int moves = s->tip == SOMAC_TIP_TRANSLATES;
+    for (int i0 = 0; i0 < n; i0 += CH) {
+        int nb = n - i0 < CH ? n - i0 : CH, rc[CH];
+        double t4[CH][4];
+        int e = magnet_bg_n(&g->m, c, Q, nb, p + i0, v + i0, dG ? t4 : NULL, rc, "epm", msg,
+                            msglen);
+        if (e)
+            return e;
+        for (int i = 0; i < nb; i++) {
+            somac_field_value *w = &v[i0 + i];
+            somac__rigid_dtheta(w, p[i0 + i], c);
+            if (moves)
+                for (int r = 0; r < 3; r++)
+                    for (int k = 0; k < 3; k++)
+                        w->dB_dtip[r][k] = -w->G[r][k];
+            if (dG && rc[i] == SOMAC_FIELD_OK)
+                somac__dG_fill(w->G, t4[i], p[i0 + i], c, moves, dG[i0 + i]);
+            if (have)
+                have[i0 + i] = dG && rc[i] == SOMAC_FIELD_OK;
+        }
+    }
+    return SOMAC_FIELD_OK;
 }
 
 static int epm_eval(const somac_source *s, double theta, const double tip[3],
@@ -276,7 +355,7 @@ static int epm_eval(const somac_source *s, double theta, const double tip[3],
 {
     double c[3], Q[3][3];
     epm_place(s, theta, tip, c, Q);
-    return epm_point(s, c, Q, p, v, NULL, msg, msglen);
+    return epm_points(s, c, Q, 1, (const double(*)[3])p, v, NULL, NULL, msg, msglen);
 }
 
 static int epm_eval_dG(const somac_source *s, double theta, const double tip[3], int n,
@@ -285,14 +364,7 @@ static int epm_eval_dG(const somac_source *s, double theta, const double tip[3],
 {
     double c[3], Q[3][3];
     epm_place(s, theta, tip, c, Q);
-    for (int i = 0; i < n; i++) {
-        int rc = epm_point(s, c, Q, p[i], &v[i], dG ? dG[i] : NULL, msg, msglen);
-        if (rc < 0)
-            return rc;
-        if (have)
-            have[i] = dG && rc == SOMAC_FIELD_OK;
-    }
-    return SOMAC_FIELD_OK;
+    return epm_points(s, c, Q, n, p, v, dG, have, msg, msglen);
 }
 
 static int epm_contact(const somac_source *s, double theta, const double tip[3], int n,

@@ -45,6 +45,8 @@ double somac__ring_distance(double rho, double z, double r0, double r1, double z
 struct somac_source {
     const somac__source_type *type;
     somac_tip_dependence tip;
+    unsigned long long serial; /* unique over the process's sources (the
+                                  evaluation memo's key, source.c) */
 };
 
 /* One-line messages: somac__msg() (util/util_impl.h), whose SOMAC_EINVAL is
@@ -135,6 +137,11 @@ void somac__agm(double kc, double m, double *K, double *sigma);
 void somac__agm2(const double kc[2], const double m[2], double K[2], double sigma[2]);
 /* cel(kc, p, 1, b), p > 0, with K and sigma of the same kc in one pass. */
 double somac__cel_agm(double kc, double m, double p, double b, double *K, double *sigma);
+/* n lanes of somac__agm() and of somac__cel_agm() at once (vectorised; bit
+ * for bit the one-lane results). */
+void somac__agm_n(int n, const double *kc, const double *m, double *K, double *sigma);
+void somac__cel_agm_n(int n, const double *kc, const double *m, const double *p,
+                      const double *b, double *cel, double *K, double *sigma);
 
 /* The jet of a one-turn filament loop of radius a [m] carrying I [A],
  * centred at the origin with axis +z, at (rho, z) (loop.c); with third, r

@@ -19,6 +19,20 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
                           const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                           int *have, char *msg, size_t msglen);
 
+/* somac__source_eval_dG() with a memo of the calling thread's recent
+ * successful evaluations (of up to SOMAC__MEMO_N points): a call without dG
+ * at the points of one of them (the same source, theta, tip where the source
+ * follows it, and points, bit for bit) copies its v instead of evaluating
+ * again; v is bit for bit what the evaluation gives (it does not depend on
+ * whether dG is asked for).  The equilibrium evaluates the same points again
+ * after a solve (the state's torques, its loads): those come from the memo.
+ * The memo is per thread and keyed by the source's serial number, so the
+ * source stays const and shareable, and a freed source is never matched. */
+#define SOMAC__MEMO_N 8
+int somac__source_eval_memo(const somac_source *s, double theta, const double tip[3], int n,
+                            const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                            int *have, char *msg, size_t msglen);
+
 /* Whether a magnet of bounding radius r [m] centred at p [m] meets the
  * source's conductors or magnet (a coil's wire or winding, the EPM's or a
  * fixed magnet's volume) for theta and the tip: 1 with what it meets in what

@@ -2,6 +2,7 @@
  * name, tip dependence, free; messages, frames, Gauss-Legendre nodes. */
 #define _GNU_SOURCE /* sincos() */
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,6 +11,9 @@
 
 _Static_assert((int)SOMAC_FIELD_EINVAL == (int)SOMAC_EINVAL, "somac__msg() returns SOMAC_EINVAL");
 
+/* the next source's serial number (0 is never one: the memo's empty slot) */
+static atomic_ullong next_serial = 1;
+
 somac_source *somac__source_alloc(size_t size, const somac__source_type *type,
                                   somac_tip_dependence tip)
 {
@@ -17,6 +21,7 @@ somac_source *somac__source_alloc(size_t size, const somac__source_type *type,
     if (s) {
         s->type = type;
         s->tip = tip;
+        s->serial = atomic_fetch_add(&next_serial, 1);
     }
     return s;
 }
@@ -75,6 +80,65 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
         return SOMAC_FIELD_OK;
     }
     return s->type->eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
+}
+
+/* The evaluation memo (field_jac.h), per thread, in two rings: the last
+ * MEMO_NEW evaluations, and MEMO_KEPT of them that were asked for again.  A
+ * solve's converged point is asked for again at once (the state's torques)
+ * and once more after the next states' solves (its loads, a few dozen
+ * evaluations later): the first hit keeps it. */
+enum { MEMO_NEW = 4, MEMO_KEPT = 8, MEMO_KEY = 4 + 3 * SOMAC__MEMO_N };
+typedef struct memo_entry {
+    unsigned long long serial; /* the source's; 0: empty */
+    int n;                     /* points */
+    double key[MEMO_KEY];      /* theta, the tip (0 if not followed), the points [rad, m] */
+    somac_field_value v[SOMAC__MEMO_N];
+} memo_entry;
+static _Thread_local struct {
+    memo_entry e[MEMO_NEW + MEMO_KEPT]; /* new ones in [0, MEMO_NEW), kept ones after */
+    int next_new, next_kept;            /* the slots written next */
+} memo;
+
+int somac__source_eval_memo(const somac_source *s, double theta, const double tip[3], int n,
+                            const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                            int *have, char *msg, size_t msglen)
+{
+    if (!s || n < 1 || n > SOMAC__MEMO_N)
+        return somac__source_eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
+    double key[MEMO_KEY];
+    int follows = s->tip != SOMAC_TIP_NONE && tip;
+    key[0] = theta;
+    for (int i = 0; i < 3; i++)
+        key[1 + i] = follows ? tip[i] : 0.0;
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++)
+            key[4 + 3 * i + k] = p[i][k];
+    size_t kb = sizeof(double) * (size_t)(4 + 3 * n);
+    if (!dG)
+        for (int e = 0; e < MEMO_NEW + MEMO_KEPT; e++) {
+            memo_entry *m = &memo.e[e];
+            if (m->serial != s->serial || m->n != n || memcmp(m->key, key, kb) != 0)
+                continue;
+            memcpy(v, m->v, sizeof *v * (size_t)n);
+            if (have)
+                for (int i = 0; i < n; i++)
+                    have[i] = 0;
+            if (e < MEMO_NEW) { /* asked for again: kept */
+                memo.e[MEMO_NEW + memo.next_kept] = *m;
+                memo.next_kept = (memo.next_kept + 1) % MEMO_KEPT;
+            }
+            return SOMAC_FIELD_OK;
+        }
+    int rc = somac__source_eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
+    if (rc == SOMAC_FIELD_OK) {
+        memo_entry *m = &memo.e[memo.next_new];
+        memo.next_new = (memo.next_new + 1) % MEMO_NEW;
+        m->serial = s->serial;
+        m->n = n;
+        memcpy(m->key, key, kb);
+        memcpy(m->v, v, sizeof *v * (size_t)n);
+    }
+    return rc;
 }
 
 int somac__source_contact_n(const somac_source *s, double theta, const double tip[3], int n,

@@ -169,9 +169,10 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     if (!src)
         for (int i = 0; i < t; i++)
             eval_uniform(f->Bu, theta, &vv[i]); /* G = 0: no dG terms */
-    else if (!want || !s->exact_jac) /* F alone: the field without dG */
-        rc = somac__source_eval_dG(src, theta, tip, t, (const double(*)[3])pp, vv,
-                                   want ? dGv : NULL, want ? have : NULL, NULL, 0);
+    else if (!want || !s->exact_jac) /* F alone: the field without dG (from the memo
+                                      * where these points were evaluated) */
+        rc = somac__source_eval_memo(src, theta, tip, t, (const double(*)[3])pp, vv,
+                                     want ? dGv : NULL, want ? have : NULL, NULL, 0);
     else
         for (int i = 0; i < t && !rc; i++)
             rc = eval_at(src, theta, tip, pp[i], &vv[i]);

@@ -117,7 +117,9 @@ int somac__source_eval_memo(const somac_source *s, double theta, const double ti
     if (!dG)
         for (int e = 0; e < MEMO_NEW + MEMO_KEPT; e++) {
             memo_entry *m = &memo.e[e];
-            if (m->serial != s->serial || m->n != n || memcmp(m->key, key, kb) != 0)
+            /* theta first (bit for bit): most entries of a solve differ there */
+            if (m->serial != s->serial || m->n != n || memcmp(m->key, key, sizeof key[0]) != 0
+                || memcmp(m->key, key, kb) != 0)
                 continue;
             memcpy(v, m->v, sizeof *v * (size_t)n);
             if (have)
@@ -386,35 +388,37 @@ void somac__t4_rotate(const double L[4], const double Q[3][3], double t4[4])
 /* T_ijk = 3 mu0 / (4 pi r^5) [delta_ij m_k + delta_ik m_j + delta_jk m_i
  *   - 5/r^2 ((m.r)(delta_ij r_k + delta_ik r_j + delta_jk r_i)
  *            + m_i r_j r_k + m_j r_i r_k + m_k r_i r_j)
- *   + 35 (m.r) r_i r_j r_k / r^4]   (the derivative of somac__dipole_bg's G). */
-static double dipole_form(const double m[3], const double r[3], const double *u,
-                          const double *v, const double *w)
+ *   + 35 (m.r) r_i r_j r_k / r^4]   (the derivative of somac__dipole_bg's G),
+ * as T(u, v, w) from the products d_ab = e_a.e_b, mu_a = m.e_a, ru_a = r.e_a of
+ * (e_0, e_1, e_2) = (u, v, w); k = 3 mu0 / (4 pi r^5), q5 = 5 / r^2, c35 = 35 (m.r),
+ * r4 = r^4 (formed once for the four forms below). */
+static double dipole_form(double k, double mr, double q5, double c35, double r4, double d01,
+                          double d02, double d12, double mu0, double mu1, double mu2,
+                          double ru0, double ru1, double ru2)
 {
-    double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    double dot[3][3], mu[3], ru[3];
-    const double *e[3] = {u, v, w};
-    for (int a = 0; a < 3; a++) {
-        mu[a] = m[0] * e[a][0] + m[1] * e[a][1] + m[2] * e[a][2];
-        ru[a] = r[0] * e[a][0] + r[1] * e[a][1] + r[2] * e[a][2];
-        for (int b = 0; b < 3; b++)
-            dot[a][b] = e[a][0] * e[b][0] + e[a][1] * e[b][1] + e[a][2] * e[b][2];
-    }
-    double mr = m[0] * r[0] + m[1] * r[1] + m[2] * r[2];
-    double k = 3 * SOMAC_MU0 / (4 * M_PI * r2 * r2 * sqrt(r2));
-    return k * (dot[0][1] * mu[2] + dot[0][2] * mu[1] + dot[1][2] * mu[0]
-                - 5 / r2 * (mr * (dot[0][1] * ru[2] + dot[0][2] * ru[1] + dot[1][2] * ru[0])
-                            + mu[0] * ru[1] * ru[2] + mu[1] * ru[0] * ru[2] + mu[2] * ru[0] * ru[1])
-                + 35 * mr * ru[0] * ru[1] * ru[2] / (r2 * r2));
+    return k * (d01 * mu2 + d02 * mu1 + d12 * mu0
+                - q5 * (mr * (d01 * ru2 + d02 * ru1 + d12 * ru0) + mu0 * ru1 * ru2 + mu1 * ru0 * ru2
+                        + mu2 * ru0 * ru1)
+                + c35 * ru0 * ru1 * ru2 / r4);
+}
+
+static double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
 void somac__dipole_t4(const double m[3], const double r[3], const double Q[3][3],
                       double t4[4])
 {
     const double *Y = Q[1], *Z = Q[2];
-    t4[0] += dipole_form(m, r, Y, Y, Y);
-    t4[1] += dipole_form(m, r, Y, Y, Z);
-    t4[2] += dipole_form(m, r, Y, Z, Z);
-    t4[3] += dipole_form(m, r, Z, Z, Z);
+    double r2 = dot3(r, r), mr = dot3(m, r);
+    double k = 3 * SOMAC_MU0 / (4 * M_PI * r2 * r2 * sqrt(r2)), q5 = 5 / r2, c35 = 35 * mr;
+    double r4 = r2 * r2, yy = dot3(Y, Y), yz = dot3(Y, Z), zz = dot3(Z, Z);
+    double my = dot3(m, Y), mz = dot3(m, Z), ry = dot3(r, Y), rz = dot3(r, Z);
+    t4[0] += dipole_form(k, mr, q5, c35, r4, yy, yy, yy, my, my, my, ry, ry, ry);
+    t4[1] += dipole_form(k, mr, q5, c35, r4, yy, yz, yz, my, my, mz, ry, ry, rz);
+    t4[2] += dipole_form(k, mr, q5, c35, r4, yz, yz, zz, my, mz, mz, ry, rz, rz);
+    t4[3] += dipole_form(k, mr, q5, c35, r4, zz, zz, zz, mz, mz, mz, rz, rz, rz);
 }
 
 /* G_theta(p) = R G_0(R^T (p - c)) R^T gives, as somac__rigid_dtheta() for B,

@@ -15,7 +15,7 @@
 #include "analysis_impl.h"
 
 /* Whether the unknowns x of p put a magnet against a wire, into a winding
- * or into a magnet of p's source (why gets the contact). */
+ * or into a magnet of p's source (why gets the contact; len 0: no text). */
 static int contact_at(const somac__problem *p, const somac_source *src, const double *x,
                       char *why, size_t len)
 {
@@ -64,11 +64,11 @@ int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, con
                 xt[i] = fmin(fmax(x[i] + lam * dx[i], lo[i]), hi[i]);
             if (contact_at(p, f.src, xt, why, sizeof why)) { /* the first contact on the step */
                 double a = 0.0, b = lam;
-                for (int k = 0; k < 40; k++) {
+                for (int k = 0; k < 40; k++) { /* (no message until the last) */
                     double c = 0.5 * (a + b);
                     for (int i = 0; i < n; i++)
                         xt[i] = fmin(fmax(x[i] + c * dx[i], lo[i]), hi[i]);
-                    if (contact_at(p, f.src, xt, why, sizeof why))
+                    if (contact_at(p, f.src, xt, NULL, 0))
                         b = c;
                     else
                         a = c;

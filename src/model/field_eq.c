@@ -95,7 +95,7 @@ int somac__magnet_contact(const somac *s, const somac_source *src, double theta,
     }
     char w[160];
     int i = somac__source_contact_n(src, theta, tip, t + 1, (const double(*)[3])p, r, w, sizeof w);
-    if (i)
+    if (i && len) /* (len 0: whether, without the text) */
         snprintf(what, len, "magnet %d %s at (%.2f, %.2f) mm", i, w, p[i - 1][1] * 1e3,
                  p[i - 1][2] * 1e3);
     return i != 0;
@@ -300,9 +300,11 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     return 0;
 }
 
-/* Torque rows and loads of a general-source state (neq = t). */
+/* Torque rows and loads of a general-source state (neq = t); clear: the
+ * whole of *loads zeroed first (else only its t set, its entries below t
+ * written). */
 static int state_rows(const somac *s, const somac__field *f, int t, double theta,
-                      const double *alpha, somac_loads *loads)
+                      const double *alpha, int clear, somac_loads *loads)
 {
     somac__arc arc[SOMAC__NMAX];
     double phi[SOMAC__NMAX], cphi[SOMAC__NMAX], sphi[SOMAC__NMAX], pos[SOMAC__NMAX][2];
@@ -312,7 +314,8 @@ static int state_rows(const somac *s, const somac__field *f, int t, double theta
         kb[i] = 1.0;
     }
     somac__chain_arcs(t, arc, phi, cphi, sphi, pos, NULL);
-    memset(loads, 0, sizeof *loads);
+    if (clear)
+        memset(loads, 0, sizeof *loads);
     loads->t = t;
     return somac__source_rows(s, f, t, theta, arc, phi, (const double(*)[2])pos, alpha, kb, t,
                               F, NULL, loads);
@@ -321,7 +324,7 @@ static int state_rows(const somac *s, const somac__field *f, int t, double theta
 void somac__fill_torque_src(const somac *s, const somac__field *f, somac_state *st)
 {
     somac_loads L;
-    int ok = state_rows(s, f, st->t, st->theta, st->alpha, &L) == 0;
+    int ok = state_rows(s, f, st->t, st->theta, st->alpha, 0, &L) == 0; /* (torques only) */
     for (int n = 0; n < st->t; n++) {
         double tin, teq;
         somac__interaction(s, st->alpha[n], &tin, &teq, NULL);
@@ -352,7 +355,7 @@ int somac_state_loads(somac *s, const somac_state *st, somac_loads *out)
         }
         return somac__ok(s);
     }
-    if (state_rows(s, &f, st->t, st->theta, st->alpha, out) != 0) {
+    if (state_rows(s, &f, st->t, st->theta, st->alpha, 1, out) != 0) {
         char why[200] = "";
         for (int i = 0; i < st->t; i++) {
             somac_field_value v;

@@ -101,10 +101,13 @@ int somac__magnet_contact(const somac *s, const somac_source *src, double theta,
     return i != 0;
 }
 
-int somac__source_rows(const somac *s, const somac__field *f, int t, double theta,
-                       const somac__arc *arc, const double *phi, const double (*pos)[2],
-                       const double *alpha, const double *kb, int neq, double *F, double *J,
-                       somac_loads *loads)
+/* somac__source_rows() with, if tq != NULL, tq[n] = T_n + t_in,n + t_eq,n
+ * (the torque on spring n: the row's numerator before its division by
+ * k_b,n). */
+static int source_rows(const somac *s, const somac__field *f, int t, double theta,
+                       const somac__arc *arc, const double (*pos)[2], const double *alpha,
+                       const double *kb, int neq, double *F, double *J, somac_loads *loads,
+                       double *tq)
 {
     const somac_source *src = f->src;
     int nc = t + 1;
@@ -125,7 +128,6 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     /* cos, sin of phi_i as somac__chain_arcs() forms them (phi_t = 0,
      * phi_i = phi_{i+1} + alpha_i by the arcs' rotations): no sincos */
     double cph[SOMAC__NMAX], sph[SOMAC__NMAX];
-    (void)phi;
     cph[t] = 1.0;
     sph[t] = 0.0;
     for (int i = t - 1; i >= 0; i--) {
@@ -263,8 +265,10 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
         SFy += Fo[n][1];
         SFz += Fo[n][2];
         PF += pos[n][0] * Fo[n][2] - pos[n][1] * Fo[n][1];
-        double Tfn = PF - (sy * SFz - sz * SFy);
-        F[n] = (T + Tfn + tin + teq) / kb[n] - alpha[n];
+        double Tfn = PF - (sy * SFz - sz * SFy), Tn = T + Tfn + tin + teq;
+        F[n] = Tn / kb[n] - alpha[n];
+        if (tq)
+            tq[n] = Tn;
         if (loads) {
             loads->field_torque[n] = T;
             loads->force_torque[n] = Tfn;
@@ -300,36 +304,46 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     return 0;
 }
 
-/* Torque rows and loads of a general-source state (neq = t); clear: the
- * whole of *loads zeroed first (else only its t set, its entries below t
- * written). */
+int somac__source_rows(const somac *s, const somac__field *f, int t, double theta,
+                       const somac__arc *arc, const double *phi, const double (*pos)[2],
+                       const double *alpha, const double *kb, int neq, double *F, double *J,
+                       somac_loads *loads)
+{
+    (void)phi;
+    return source_rows(s, f, t, theta, arc, pos, alpha, kb, neq, F, J, loads, NULL);
+}
+
+/* Torque rows of a general-source state (neq = t, k_b = 1): its loads (if
+ * not NULL) and its spring torques (tq, if not NULL); pos: the state's
+ * magnet centres (NULL: from alpha). */
 static int state_rows(const somac *s, const somac__field *f, int t, double theta,
-                      const double *alpha, int clear, somac_loads *loads)
+                      const double *alpha, const double (*pos)[2], somac_loads *loads,
+                      double *tq)
 {
     somac__arc arc[SOMAC__NMAX];
-    double phi[SOMAC__NMAX], cphi[SOMAC__NMAX], sphi[SOMAC__NMAX], pos[SOMAC__NMAX][2];
-    double kb[SOMAC__NMAX], F[SOMAC__NMAX];
-    for (int i = 0; i < t; i++) {
-        somac__arc_eval(s, alpha[i], &arc[i]);
+    double phi[SOMAC__NMAX], posb[SOMAC__NMAX][2], kb[SOMAC__NMAX], F[SOMAC__NMAX];
+    somac__arcs_eval(s, t, alpha, arc); /* (bit for bit the arcs one by one) */
+    for (int i = 0; i < t; i++)
         kb[i] = 1.0;
+    if (!pos) {
+        somac__chain_arcs(t, arc, phi, NULL, NULL, posb, NULL);
+        pos = (const double(*)[2])posb;
     }
-    somac__chain_arcs(t, arc, phi, cphi, sphi, pos, NULL);
-    if (clear)
+    if (loads) {
         memset(loads, 0, sizeof *loads);
-    loads->t = t;
-    return somac__source_rows(s, f, t, theta, arc, phi, (const double(*)[2])pos, alpha, kb, t,
-                              F, NULL, loads);
+        loads->t = t;
+    }
+    return source_rows(s, f, t, theta, arc, pos, alpha, kb, t, F, NULL, loads, tq);
 }
 
 void somac__fill_torque_src(const somac *s, const somac__field *f, somac_state *st)
 {
-    somac_loads L;
-    int ok = state_rows(s, f, st->t, st->theta, st->alpha, 0, &L) == 0; /* (torques only) */
-    for (int n = 0; n < st->t; n++) {
-        double tin, teq;
-        somac__interaction(s, st->alpha[n], &tin, &teq, NULL);
-        st->torque[n] = ok ? L.field_torque[n] + L.force_torque[n] + tin + teq : NAN;
-    }
+    /* the state's own centres (somac__chain() of its alpha: the same numbers) */
+    double tq[SOMAC__NMAX];
+    int ok = state_rows(s, f, st->t, st->theta, st->alpha, (const double(*)[2])st->pos, NULL,
+                        tq) == 0;
+    for (int n = 0; n < st->t; n++)
+        st->torque[n] = ok ? tq[n] : NAN;
 }
 
 int somac_state_loads(somac *s, const somac_state *st, somac_loads *out)
@@ -355,7 +369,7 @@ int somac_state_loads(somac *s, const somac_state *st, somac_loads *out)
         }
         return somac__ok(s);
     }
-    if (state_rows(s, &f, st->t, st->theta, st->alpha, 1, out) != 0) {
+    if (state_rows(s, &f, st->t, st->theta, st->alpha, NULL, out, NULL) != 0) {
         char why[200] = "";
         for (int i = 0; i < st->t; i++) {
             somac_field_value v;

@@ -148,47 +148,75 @@ double somac__cel_agm(double kc, double m, double p, double bb, double *K, doubl
 #endif
 
 #ifdef SOMAC__AGM_SIMD
+/* Up to V vectors of four lanes in one loop over the iterations: the
+ * vectors' chains are independent, so their latencies overlap too. */
+enum { V = 4 };
+
+/* Lanes [l0, l0 + 4 V) of x into vectors, a short block padded with copies of
+ * its last lane. */
+__attribute__((target("avx2"))) static inline int load_lanes(int n, int l0, const double *x,
+                                                            __m256d *v)
+{
+    int nv = 0;
+    for (int q = 0; q < V && l0 + 4 * q < n; q++, nv++) {
+        double b[4];
+        for (int l = 0; l < 4; l++) {
+            int i = l0 + 4 * q + l;
+            b[l] = x[i < n ? i : n - 1];
+        }
+        v[q] = _mm256_loadu_pd(b);
+    }
+    return nv;
+}
+
 __attribute__((target("avx2"))) static void agm_avx2(int n, const double *kc, const double *m,
                                                     double *K, double *sigma)
 {
     const __m256d half = _mm256_set1_pd(0.5), one = _mm256_set1_pd(1.0);
     const __m256d four = _mm256_set1_pd(4.0), tol = _mm256_set1_pd(1e-9);
-    for (int l0 = 0; l0 < n; l0 += 4) {
-        double kb[4], mb[4];
-        int nl = n - l0 < 4 ? n - l0 : 4;
-        for (int l = 0; l < 4; l++) { /* a short block: copies of its last lane */
-            kb[l] = kc[l0 + (l < nl ? l : nl - 1)];
-            mb[l] = m[l0 + (l < nl ? l : nl - 1)];
+    for (int l0 = 0; l0 < n; l0 += 4 * V) {
+        __m256d vk[V], vm[V], a[V], b[V], g[V], sum[V], live[V];
+        int nv = load_lanes(n, l0, kc, vk);
+        load_lanes(n, l0, m, vm);
+        for (int q = 0; q < nv; q++) {
+            __m256d opk = _mm256_add_pd(one, vk[q]);
+            a[q] = _mm256_mul_pd(half, opk);
+            b[q] = _mm256_sqrt_pd(vk[q]);
+            g[q] = _mm256_div_pd(half, opk);
+            sum[q] = _mm256_mul_pd(g[q], g[q]);
+            live[q] = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
         }
-        __m256d vk = _mm256_loadu_pd(kb), vm = _mm256_loadu_pd(mb);
-        __m256d opk = _mm256_add_pd(one, vk);
-        __m256d a = _mm256_mul_pd(half, opk), b = _mm256_sqrt_pd(vk);
-        __m256d g = _mm256_div_pd(half, opk), sum = _mm256_mul_pd(g, g), w = one;
-        __m256d live = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+        __m256d w = one;
         for (int it = 0; it < 40; it++) {
-            __m256d an = _mm256_mul_pd(half, _mm256_add_pd(a, b));
-            __m256d gn = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(g, g), vm),
-                                       _mm256_mul_pd(four, an));
             w = _mm256_add_pd(w, w);
-            __m256d sn = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_mul_pd(w, gn), gn));
-            __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(gn, vm), _mm256_mul_pd(tol, an),
-                                         _CMP_LE_OQ);
-            g = _mm256_blendv_pd(g, gn, live);
-            sum = _mm256_blendv_pd(sum, sn, live);
-            __m256d go = _mm256_andnot_pd(stop, live); /* live after this step */
-            __m256d bn = _mm256_sqrt_pd(_mm256_mul_pd(a, b));
-            b = _mm256_blendv_pd(b, bn, go);
-            a = _mm256_blendv_pd(a, an, live);
-            live = go;
-            if (_mm256_movemask_pd(live) == 0)
+            int any = 0;
+            for (int q = 0; q < nv; q++) {
+                __m256d an = _mm256_mul_pd(half, _mm256_add_pd(a[q], b[q]));
+                __m256d gn = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(g[q], g[q]), vm[q]),
+                                           _mm256_mul_pd(four, an));
+                __m256d sn = _mm256_add_pd(sum[q], _mm256_mul_pd(_mm256_mul_pd(w, gn), gn));
+                __m256d stop = _mm256_cmp_pd(_mm256_mul_pd(gn, vm[q]), _mm256_mul_pd(tol, an),
+                                             _CMP_LE_OQ);
+                g[q] = _mm256_blendv_pd(g[q], gn, live[q]);
+                sum[q] = _mm256_blendv_pd(sum[q], sn, live[q]);
+                __m256d go = _mm256_andnot_pd(stop, live[q]); /* live after this step */
+                __m256d bn = _mm256_sqrt_pd(_mm256_mul_pd(a[q], b[q]));
+                b[q] = _mm256_blendv_pd(b[q], bn, go);
+                a[q] = _mm256_blendv_pd(a[q], an, live[q]);
+                live[q] = go;
+                any |= _mm256_movemask_pd(go);
+            }
+            if (!any)
                 break;
         }
-        double ab[4], sb[4];
-        _mm256_storeu_pd(ab, a);
-        _mm256_storeu_pd(sb, sum);
-        for (int l = 0; l < nl; l++) {
-            K[l0 + l] = M_PI_2 / ab[l];
-            sigma[l0 + l] = sb[l];
+        for (int q = 0; q < nv; q++) {
+            double ab[4], sb[4];
+            _mm256_storeu_pd(ab, a[q]);
+            _mm256_storeu_pd(sb, sum[q]);
+            for (int l = 0; l < 4 && l0 + 4 * q + l < n; l++) {
+                K[l0 + 4 * q + l] = M_PI_2 / ab[l];
+                sigma[l0 + 4 * q + l] = sb[l];
+            }
         }
     }
 }
@@ -201,69 +229,80 @@ __attribute__((target("avx2"))) static void cel_agm_avx2(int n, const double *kc
     const __m256d half = _mm256_set1_pd(0.5), one = _mm256_set1_pd(1.0);
     const __m256d four = _mm256_set1_pd(4.0), tol = _mm256_set1_pd(1e-9);
     const __m256d sgn = _mm256_set1_pd(-0.0);
-    for (int l0 = 0; l0 < n; l0 += 4) {
-        double kb[4], mb[4], pb[4], bv[4];
-        int nl = n - l0 < 4 ? n - l0 : 4;
-        for (int l = 0; l < 4; l++) {
-            int q = l0 + (l < nl ? l : nl - 1);
-            kb[l] = kc[q];
-            mb[l] = m[q];
-            pb[l] = p[q];
-            bv[l] = bb[q];
+    for (int l0 = 0; l0 < n; l0 += 4 * V) {
+        __m256d vm[V], vp[V], a[V], b[V], k[V], e[V], em[V], scale[V], gn[V], sum[V], live[V];
+        int nv = load_lanes(n, l0, kc, k);
+        load_lanes(n, l0, m, vm);
+        load_lanes(n, l0, p, vp);
+        load_lanes(n, l0, bb, b);
+        for (int q = 0; q < nv; q++) {
+            /* somac__cel_agm(): p = sqrt(p), b = bb / p; cel_iter() from a = 1 */
+            vp[q] = _mm256_sqrt_pd(vp[q]);
+            b[q] = _mm256_div_pd(b[q], vp[q]);
+            a[q] = one;
+            k[q] = _mm256_andnot_pd(sgn, k[q]);
+            e[q] = k[q];
+            em[q] = scale[q] = one;
+            gn[q] = _mm256_div_pd(half, _mm256_add_pd(one, k[q]));
+            sum[q] = _mm256_mul_pd(gn[q], gn[q]);
+            live[q] = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
         }
-        __m256d vm = _mm256_loadu_pd(mb);
-        /* somac__cel_agm(): p = sqrt(p), b = bb / p; cel_iter() from a = 1 */
-        __m256d vp = _mm256_sqrt_pd(_mm256_loadu_pd(pb));
-        __m256d b = _mm256_div_pd(_mm256_loadu_pd(bv), vp), a = one;
-        __m256d k = _mm256_andnot_pd(sgn, _mm256_loadu_pd(kb)), e = k, em = one, scale = one;
-        __m256d gn = _mm256_div_pd(half, _mm256_add_pd(one, k)), sum = _mm256_mul_pd(gn, gn);
         __m256d w = one;
-        __m256d live = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
         for (int it = 0; it < 60; it++) {
-            __m256d f = a;
-            __m256d an = _mm256_add_pd(a, _mm256_div_pd(b, vp));
-            __m256d g = _mm256_div_pd(e, vp);
-            __m256d bn = _mm256_add_pd(b, _mm256_mul_pd(f, g));
-            bn = _mm256_add_pd(bn, bn);
-            __m256d pn = _mm256_add_pd(vp, g);
-            g = em;
-            __m256d emn = _mm256_add_pd(em, k);
-            __m256d scn = _mm256_add_pd(scale, scale);
-            __m256d gnn = gn, snn = sum;
-            if (it > 0) {
-                gnn = _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(gn, gn), vm), scn),
-                                    _mm256_mul_pd(four, emn));
+            if (it > 0)
                 w = _mm256_add_pd(w, w);
-                snn = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_mul_pd(w, gnn), gnn));
+            int any = 0;
+            for (int q = 0; q < nv; q++) {
+                __m256d f = a[q];
+                __m256d an = _mm256_add_pd(a[q], _mm256_div_pd(b[q], vp[q]));
+                __m256d g = _mm256_div_pd(e[q], vp[q]);
+                __m256d bn = _mm256_add_pd(b[q], _mm256_mul_pd(f, g));
+                bn = _mm256_add_pd(bn, bn);
+                __m256d pn = _mm256_add_pd(vp[q], g);
+                g = em[q];
+                __m256d emn = _mm256_add_pd(em[q], k[q]);
+                __m256d scn = _mm256_add_pd(scale[q], scale[q]);
+                __m256d gnn = gn[q], snn = sum[q];
+                if (it > 0) {
+                    gnn = _mm256_div_pd(
+                        _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(gn[q], gn[q]), vm[q]), scn),
+                        _mm256_mul_pd(four, emn));
+                    snn = _mm256_add_pd(sum[q], _mm256_mul_pd(_mm256_mul_pd(w, gnn), gnn));
+                }
+                __m256d lv = live[q];
+                a[q] = _mm256_blendv_pd(a[q], an, lv);
+                b[q] = _mm256_blendv_pd(b[q], bn, lv);
+                vp[q] = _mm256_blendv_pd(vp[q], pn, lv);
+                em[q] = _mm256_blendv_pd(em[q], emn, lv);
+                scale[q] = _mm256_blendv_pd(scale[q], scn, lv);
+                gn[q] = _mm256_blendv_pd(gn[q], gnn, lv);
+                sum[q] = _mm256_blendv_pd(sum[q], snn, lv);
+                __m256d stop = _mm256_cmp_pd(_mm256_andnot_pd(sgn, _mm256_sub_pd(g, k[q])),
+                                             _mm256_mul_pd(g, tol), _CMP_LE_OQ);
+                lv = live[q] = _mm256_andnot_pd(stop, lv);
+                __m256d kn = _mm256_sqrt_pd(e[q]);
+                kn = _mm256_add_pd(kn, kn);
+                k[q] = _mm256_blendv_pd(k[q], kn, lv);
+                e[q] = _mm256_blendv_pd(e[q], _mm256_mul_pd(kn, em[q]), lv);
+                any |= _mm256_movemask_pd(lv);
             }
-            a = _mm256_blendv_pd(a, an, live);
-            b = _mm256_blendv_pd(b, bn, live);
-            vp = _mm256_blendv_pd(vp, pn, live);
-            em = _mm256_blendv_pd(em, emn, live);
-            scale = _mm256_blendv_pd(scale, scn, live);
-            gn = _mm256_blendv_pd(gn, gnn, live);
-            sum = _mm256_blendv_pd(sum, snn, live);
-            __m256d stop = _mm256_cmp_pd(_mm256_andnot_pd(sgn, _mm256_sub_pd(g, k)),
-                                         _mm256_mul_pd(g, tol), _CMP_LE_OQ);
-            live = _mm256_andnot_pd(stop, live);
-            if (_mm256_movemask_pd(live) == 0)
+            if (!any)
                 break;
-            __m256d kn = _mm256_sqrt_pd(e);
-            kn = _mm256_add_pd(kn, kn);
-            k = _mm256_blendv_pd(k, kn, live);
-            e = _mm256_blendv_pd(e, _mm256_mul_pd(kn, em), live);
         }
-        double ab[4], bbk[4], pbk[4], eb[4], sc[4], sb[4];
-        _mm256_storeu_pd(ab, a);
-        _mm256_storeu_pd(bbk, b);
-        _mm256_storeu_pd(pbk, vp);
-        _mm256_storeu_pd(eb, em);
-        _mm256_storeu_pd(sc, scale);
-        _mm256_storeu_pd(sb, sum);
-        for (int l = 0; l < nl; l++) {
-            K[l0 + l] = M_PI_2 * sc[l] / eb[l];
-            sigma[l0 + l] = sb[l];
-            cel[l0 + l] = M_PI_2 * (bbk[l] + ab[l] * eb[l]) / (eb[l] * (eb[l] + pbk[l]));
+        for (int q = 0; q < nv; q++) {
+            double ab[4], bbk[4], pbk[4], eb[4], sc[4], sb[4];
+            _mm256_storeu_pd(ab, a[q]);
+            _mm256_storeu_pd(bbk, b[q]);
+            _mm256_storeu_pd(pbk, vp[q]);
+            _mm256_storeu_pd(eb, em[q]);
+            _mm256_storeu_pd(sc, scale[q]);
+            _mm256_storeu_pd(sb, sum[q]);
+            for (int l = 0; l < 4 && l0 + 4 * q + l < n; l++) {
+                int i = l0 + 4 * q + l;
+                K[i] = M_PI_2 * sc[l] / eb[l];
+                sigma[i] = sb[l];
+                cel[i] = M_PI_2 * (bbk[l] + ab[l] * eb[l]) / (eb[l] * (eb[l] + pbk[l]));
+            }
         }
     }
 }

@@ -303,6 +303,7 @@ typedef struct {
     somac_magnet m;
     double height;  /* centre above the plane [m] */
     double aim[3];  /* fixed aim point [m] (unused when following the tip) */
+    double rbody;   /* the body lies within this of its centre: sqrt(a^2 + b^2) [m] */
 } epm_src;
 
 /* The EPM's centre and frame for theta and the tip. */
@@ -373,8 +374,7 @@ static int epm_contact(const somac_source *s, double theta, const double tip[3],
     const epm_src *g = (const epm_src *)s;
     const double *aim = s->tip == SOMAC_TIP_TRANSLATES ? tip : g->aim;
     double c[3] = {aim[0] + g->height, aim[1], aim[2]}, Q[3][3];
-    /* the body lies within sqrt(a^2 + b^2) of its centre */
-    double rb = hypot(0.5 * g->m.diameter, 0.5 * g->m.length) + r;
+    double rb = g->rbody + r;
     int near = 0;
     for (int i = 0; i < n && !near; i++) {
         double d[3] = {p[i][0] - c[0], p[i][1] - c[1], p[i][2] - c[2]};
@@ -413,6 +413,7 @@ int somac_source_epm(const somac_magnet *m, double height, const double aim[3],
         return SOMAC_FIELD_ENOMEM;
     g->m = *m;
     g->height = height;
+    g->rbody = hypot(0.5 * m->diameter, 0.5 * m->length);
     if (aim)
         memcpy(g->aim, aim, sizeof g->aim);
     *out = &g->base;

@@ -83,10 +83,24 @@ static int dG_fd(const somac_source *src, double theta, const double tip[3],
     return 0;
 }
 
+/* A magnet's bounding radius hypot(d_m/2, l_m/2) [m], the last one per thread
+ * kept (a library call per evaluation otherwise). */
+static double ball_radius(const somac *s)
+{
+    static _Thread_local double d = -1.0, l = -1.0, r = 0.0;
+    double dm = 0.5 * s->d.magnet_diameter, lm = 0.5 * s->lm;
+    if (dm != d || lm != l) {
+        r = hypot(dm, lm);
+        d = dm;
+        l = lm;
+    }
+    return r;
+}
+
 int somac__magnet_contact(const somac *s, const somac_source *src, double theta, int t,
                           const double (*pos)[2], double grow, char *what, size_t len)
 {
-    double r = grow * hypot(0.5 * s->d.magnet_diameter, 0.5 * s->lm);
+    double r = grow * ball_radius(s);
     double tip[3] = {0.0, pos[0][0], pos[0][1]}, p[SOMAC__NMAX][3];
     for (int i = 0; i <= t; i++) {
         p[i][0] = 0.0;
@@ -180,7 +194,7 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
             rc = eval_at(src, theta, tip, pp[i], &vv[i]);
     /* somac__magnet_contact() on the points at hand */
     char why[8];
-    double rb = hypot(0.5 * s->d.magnet_diameter, 0.5 * s->lm);
+    double rb = ball_radius(s);
     if (rc || (src && somac__source_contact_n(src, theta, tip, t + 1, (const double(*)[3])pp, rb,
                                               why, sizeof why))) {
         for (int n = 0; n < neq; n++) /* no equilibrium through a wire or a magnet */

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "analysis_impl.h"
+#include "field/field_jac.h"
 
 /* Whether the unknowns x of p put a magnet against a wire, into a winding
  * or into a magnet of p's source (why gets the contact; len 0: no text). */
@@ -26,6 +27,58 @@ static int contact_at(const somac__problem *p, const somac_source *src, const do
             return 0;
     somac__chain(p->s, p->t, alpha, phi, pos, NULL);
     return somac__magnet_contact(p->s, src, theta, p->t, (const double(*)[2])pos, 1.0, why, len);
+}
+
+/* The last walk of this thread that found no contact.  A walk is a function
+ * of its problem, its start and its context's design, options and source, so
+ * the same walk again (somac__source_fail() at the failed solve's end point
+ * when a fallback left it at the start) finds none either: it is not run
+ * twice.  (The context's pointer and the source's serial number, with copies
+ * of the design and the options: a context freed and another made in its
+ * place never matches.) */
+static _Thread_local struct walk_key {
+    int valid;
+    const somac *s, *ps;    /* the walk's context and its problem's (the same) */
+    unsigned long long src; /* somac__source_serial() */
+    somac_design d;
+    somac_solver_opts o;
+    int exact_jac;
+    somac__kind kind;
+    int t, dense, n;
+    double theta, alpha_fix, gamma, target[2], kb[SOMAC__NMAX], x0[SOMAC__NMAX];
+} last_ok;
+
+static void walk_key_of(const somac *s, const somac__problem *p, const double *x0, int n,
+                        struct walk_key *k)
+{
+    memset(k, 0, sizeof *k);
+    k->valid = 1;
+    k->s = s;
+    k->ps = p->s;
+    k->src = somac__source_serial(s->src);
+    memcpy(&k->d, &s->d, sizeof k->d);
+    memcpy(&k->o, &s->opts, sizeof k->o);
+    k->exact_jac = s->exact_jac;
+    k->kind = p->kind;
+    k->t = p->t;
+    k->dense = p->dense;
+    k->n = n;
+    k->theta = p->theta;
+    k->alpha_fix = p->alpha_fix;
+    k->gamma = p->gamma;
+    k->target[0] = p->target[0];
+    k->target[1] = p->target[1];
+    for (int i = 0; i < p->t; i++)
+        k->kb[i] = p->kb[i];
+    memcpy(k->x0, x0, sizeof(double) * (size_t)n);
+}
+
+/* A walk with key k found no contact: SOMAC_OK, remembered. */
+static int walked(const struct walk_key *k)
+{
+    if (k->s == k->ps)
+        memcpy(&last_ok, k, sizeof *k);
+    return SOMAC_OK;
 }
 
 /* After a failed stage (MODEL.md: the residual has no root through a wire,
@@ -43,23 +96,28 @@ int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, con
     double J[SOMAC__NMAX * SOMAC__NMAX], lo[SOMAC__NMAX], hi[SOMAC__NMAX];
     char why[200];
     somac__bounds(p, lo, hi);
+    struct walk_key key;
+    walk_key_of(s, p, x0, n, &key);
+    if (p->s == s && last_ok.valid && memcmp(&key, &last_ok, sizeof key) == 0)
+        return SOMAC_OK; /* walked already: no contact */
+    last_ok.valid = 0;
     memcpy(x, x0, sizeof(double) * (size_t)n);
     for (int it = 0; it < s->opts.max_iter; it++) {
         if (contact_at(p, f.src, x, why, sizeof why))
             return somac__fail(s, SOMAC_EDESIGN, "%s: %s", what, why);
         if (somac__residual(p, x, F, J) != 0 || somac__dense_solve(n, J, F, dx) != 0)
-            return SOMAC_OK;
+            return walked(&key);
         double f2 = 0.0, fm = 0.0;
         for (int i = 0; i < n; i++) {
             f2 += F[i] * F[i];
             fm = fmax(fm, fabs(F[i]));
         }
         if (fm <= s->opts.ftol)
-            return SOMAC_OK;
+            return walked(&key);
         double lam = 1.0;
         for (;; lam *= 0.5) {
             if (lam < 1e-10)
-                return SOMAC_OK;
+                return walked(&key);
             for (int i = 0; i < n; i++)
                 xt[i] = fmin(fmax(x[i] + lam * dx[i], lo[i]), hi[i]);
             if (contact_at(p, f.src, xt, why, sizeof why)) { /* the first contact on the step */
@@ -89,7 +147,7 @@ int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, con
         }
         memcpy(x, xt, sizeof(double) * (size_t)n);
     }
-    return SOMAC_OK;
+    return walked(&key);
 }
 
 /* The uniform model of s's design on the stack (same k_b). */

@@ -29,6 +29,9 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
  * The memo is per thread and keyed by the source's serial number, so the
  * source stays const and shareable, and a freed source is never matched. */
 #define SOMAC__MEMO_N 8
+/* The source's serial number: unique over the process's sources (a source
+ * made after s was freed has another), 0 for NULL. */
+unsigned long long somac__source_serial(const somac_source *s);
 int somac__source_eval_memo(const somac_source *s, double theta, const double tip[3], int n,
                             const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                             int *have, char *msg, size_t msglen);

@@ -82,6 +82,11 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
     return s->type->eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
 }
 
+unsigned long long somac__source_serial(const somac_source *s)
+{
+    return s ? s->serial : 0;
+}
+
 /* The evaluation memo (field_jac.h), per thread, in two rings: the last
  * MEMO_NEW evaluations, and MEMO_KEPT of them that were asked for again.  A
  * solve's converged point is asked for again at once (the state's torques)

@@ -20,8 +20,8 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
                           int *have, char *msg, size_t msglen);
 
 /* somac__source_eval_dG() with a memo of the calling thread's recent
- * successful evaluations (of up to SOMAC__MEMO_N points): a call without dG
- * at the points of one of them (the same source, theta, tip where the source
+ * successful evaluations without dG (of up to SOMAC__MEMO_N points): a call
+ * without dG at the points of one of them (the same source, theta, tip where the source
  * follows it, and points, bit for bit) copies its v instead of evaluating
  * again; v is bit for bit what the evaluation gives (it does not depend on
  * whether dG is asked for).  The equilibrium evaluates the same points again

@@ -137,7 +137,9 @@ int somac__source_eval_memo(const somac_source *s, double theta, const double ti
             return SOMAC_FIELD_OK;
         }
     int rc = somac__source_eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
-    if (rc == SOMAC_FIELD_OK) {
+    /* (an evaluation with dG is a Newton step's: its point is not asked for
+     * again, the solves' last points are evaluated without dG) */
+    if (rc == SOMAC_FIELD_OK && !dG) {
         memo_entry *m = &memo.e[memo.next_new];
         memo.next_new = (memo.next_new + 1) % MEMO_NEW;
         m->serial = s->serial;

@@ -21,13 +21,14 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
 
 /* somac__source_eval_dG() with a memo of the calling thread's recent
  * successful evaluations without dG (of up to SOMAC__MEMO_N points): a call
- * without dG at the points of one of them (the same source, theta, tip where the source
- * follows it, and points, bit for bit) copies its v instead of evaluating
- * again; v is bit for bit what the evaluation gives (it does not depend on
- * whether dG is asked for).  The equilibrium evaluates the same points again
- * after a solve (the state's torques, its loads): those come from the memo.
- * The memo is per thread and keyed by the source's serial number, so the
- * source stays const and shareable, and a freed source is never matched. */
+ * without dG at the points of one of them (the same source, theta, tip where
+ * the source follows it, and points, bit for bit) copies its v instead of
+ * evaluating again; v is bit for bit what the evaluation gives (it does not
+ * depend on whether dG is asked for).  The equilibrium evaluates the same
+ * points again after a solve (the state's torques, its loads): those come
+ * from the memo.  The memo is per thread and keyed by the source's serial
+ * number, so the source stays const and shareable, and a freed source is
+ * never matched. */
 #define SOMAC__MEMO_N 8
 /* The source's serial number: unique over the process's sources (a source
  * made after s was freed has another), 0 for NULL. */

@@ -1,7 +1,8 @@
 /* test_field_fast.c -- the field layer's fast paths against the plain ones
  * they replace, bit for bit (src/field/field_impl.h, field_jac.h):
- *  - somac__agm_n() and somac__cel_agm_n() (lanes in vector registers)
- *    against one somac__agm() / somac__cel_agm() call per lane;
+ *  - somac__agm_n(), somac__cel_agm_n() and somac__loop_axi_n() (lanes in
+ *    vector registers) against one somac__agm() / somac__cel_agm() /
+ *    somac__loop_axi_k() call per lane;
  *  - a source evaluated at many points at once (the AGMs of all points
  *    together) against the same points one call each;
  *  - somac__source_eval_memo() against somac__source_eval_dG(): the same v
@@ -82,6 +83,48 @@ START_TEST(cel_lanes)
                               && same(&S[l], &S1, sizeof S1),
                           "lane %d of %d (m = %.17g): cel %.17g / %.17g, K %.17g / %.17g", l, n,
                           m[l], c[l], c1, K[l], K1);
+        }
+    }
+}
+END_TEST
+
+/* The loops' jets four lanes at a time against one somac__loop_axi_k() per
+ * lane: across the kernel's branches (near the axis, m < 1e-2, the elliptic
+ * form), with and without the third derivatives and A_phi/rho. */
+START_TEST(loop_lanes)
+{
+    uint64_t seed = 31337;
+    enum { L = 23 };
+    for (int rep = 0; rep < 400; rep++) {
+        double a = 0.01 + 0.05 * urand(&seed), I = 5 * urand(&seed) - 1;
+        double rho[L], z[L], kc[L], m[L], K[L], S[L], Ar[L];
+        somac__axi j[L];
+        int n = 1 + rep % L, third = rep % 2, war = (rep / 2) % 2;
+        for (int l = 0; l < n; l++) {
+            double r = urand(&seed);
+            rho[l] = r < 0.1 ? 1e-6 * a * urand(&seed) : r < 0.2 ? 1e-3 * a * urand(&seed)
+                                                          : 3 * a * urand(&seed);
+            z[l] = (urand(&seed) < 0.1 ? 100 : 2) * a * (urand(&seed) - 0.5);
+            if (fabs(rho[l] - a) < 1e-3 * a && fabs(z[l]) < 1e-3 * a)
+                z[l] = a; /* off the wire */
+            /* the modulus as the coil pair forms it */
+            double u = (a + rho[l]) * (a + rho[l]) + z[l] * z[l];
+            double al2 = (a - rho[l]) * (a - rho[l]) + z[l] * z[l], iu = 1 / u;
+            kc[l] = sqrt(al2 * iu);
+            m[l] = 4 * a * rho[l] * iu;
+        }
+        somac__agm_n(n, kc, m, K, S);
+        somac__loop_axi_n(a, I, n, rho, z, third, K, S, j, war ? Ar : NULL);
+        for (int l = 0; l < n; l++) {
+            somac__axi j1;
+            double Ks[2] = {K[l], S[l]}, A1;
+            somac__loop_axi_k(a, I, rho[l], z[l], third, Ks, &j1, &A1);
+            ck_assert_msg(same(&j[l], &j1, sizeof j1),
+                          "lane %d of %d (rho %.17g, z %.17g, a %.17g, third %d): f %.17g / %.17g, "
+                          "q %.17g / %.17g, r %.17g / %.17g",
+                          l, n, rho[l], z[l], a, third, j[l].f, j1.f, j[l].q, j1.q, j[l].r, j1.r);
+            if (war)
+                ck_assert(same(&Ar[l], &A1, sizeof A1));
         }
     }
 }
@@ -354,6 +397,7 @@ static Suite *suite(void)
     tcase_set_timeout(t, 60);
     tcase_add_test(t, agm_lanes);
     tcase_add_test(t, cel_lanes);
+    tcase_add_test(t, loop_lanes);
     tcase_add_test(t, points_together);
     tcase_add_test(t, points_together_error);
     tcase_add_test(t, memo_same_values);

@@ -68,12 +68,16 @@ static int pair_points(const pair_src *c, const double Q[3][3], int n, const dou
             }
         }
         somac__agm_n(2 * nb, kc, mm, KK, SS);
+        /* and all their jets at once (somac__loop_axi_n), then each point's sum */
+        double r2[2 * CH];
+        somac__axi jet[2 * CH];
+        for (int i = 0; i < nb; i++)
+            r2[2 * i] = r2[2 * i + 1] = rho[i];
+        somac__loop_axi_n(a, c->I, 2 * nb, r2, &zz[0][0], dG != NULL, KK, SS, jet, NULL);
         for (int i = 0; i < nb; i++) {
             double Bl[3] = {0, 0, 0}, Gl[3][3] = {{0}}, t4[4] = {0, 0, 0, 0}, L[4] = {0, 0, 0, 0};
-            double Ks[2][2] = {{KK[2 * i], SS[2 * i]}, {KK[2 * i + 1], SS[2 * i + 1]}};
             double (*dg)[3][3] = dG ? dG[i0 + i] : NULL;
-            somac__axi jj[2];
-            somac__loop_axi_k2(a, c->I, rho[i], zz[i], dg != NULL, (const double(*)[2])Ks, jj);
+            const somac__axi *jj = &jet[2 * i];
             for (int l = 0; l < 2; l++) {
                 double q[3] = {pl[i][0], pl[i][1], zz[i][l]}, B[3], G[3][3];
                 somac__axi_bg(&jj[l], q, B, G);

@@ -57,15 +57,16 @@ static void cyl_lanes(double a, double b, const double pl[3], cyl_pre *c, double
     bb[0] = bb[1] = g;
 }
 
-/* The jet from the ends' cel cp, cm and their K, sigma in Kp, Km. */
+/* The jet from the ends' cel cp, cm and their one-ampere loops' jets lp, lm
+ * and A_phi/rho Ap, Am (somac__loop_axi_k() at (rho, z+-) with the ends' K and
+ * sigma: the loops' q, f_z give the third derivatives of the sheet). */
 static int cyl_jet(double J, double a, double b, const double pl[3], int third, const cyl_pre *c,
-                   double cp, double cm, const double Kp[2], const double Km[2], somac__axi *j)
+                   double cp, double cm, const somac__axi *lpp, const somac__axi *lmp, double Ap,
+                   double Am, somac__axi *j)
 {
-    double r2 = c->r2, rho = c->rho, zp = c->zp, zm = c->zm, ap = c->ap, dp = c->dp, dm = c->dm;
-    double B0 = J / M_PI, K = J / SOMAC_MU0, Ap, Am;
-    somac__axi lp, lm;
-    somac__loop_axi_k(a, 1, rho, zp, 0, Kp, &lp, &Ap); /* the loops' q, f_z give the */
-    somac__loop_axi_k(a, 1, rho, zm, 0, Km, &lm, &Am); /* third derivatives of the sheet */
+    double r2 = c->r2, zp = c->zp, zm = c->zm, ap = c->ap, dp = c->dp, dm = c->dm;
+    double B0 = J / M_PI, K = J / SOMAC_MU0;
+    somac__axi lp = *lpp, lm = *lmp;
     j->f = K * (Am - Ap);           /* B_rho / rho */
     j->fz = K * (lp.f - lm.f);      /* (dB_rho/dz) / rho */
     double bzz = K * (lp.bz - lm.bz); /* dB_z/dz */
@@ -89,7 +90,11 @@ int somac__cylinder_axi(double J, double a, double b, const double pl[3], int th
     cyl_lanes(a, b, pl, &c, kc, m, p, bb);
     double cp = somac__cel_agm(kc[0], m[0], p[0], bb[0], &Kp[0], &Kp[1]);
     double cm = somac__cel_agm(kc[1], m[1], p[1], bb[1], &Km[0], &Km[1]);
-    return cyl_jet(J, a, b, pl, third, &c, cp, cm, Kp, Km, j);
+    somac__axi lp, lm;
+    double Ap, Am;
+    somac__loop_axi_k(a, 1, c.rho, c.zp, 0, Kp, &lp, &Ap);
+    somac__loop_axi_k(a, 1, c.rho, c.zm, 0, Km, &lm, &Am);
+    return cyl_jet(J, a, b, pl, third, &c, cp, cm, &lp, &lm, Ap, Am, j);
 }
 
 void somac__cylinder_local(double J, double a, double b, const double pl[3], double B[3],
@@ -141,8 +146,17 @@ static int magnet_bg_n(const somac_magnet *m, const double c[3], const double Q[
             if (!dipole)
                 cyl_lanes(a, b, pl[i], &pre[i], kc + 2 * i, mm + 2 * i, pp + 2 * i, bb + 2 * i);
         }
-        if (!dipole)
+        somac__axi lj[2 * CH]; /* the ends' loops, all at once */
+        double la[2 * CH], lr[2 * CH], lz[2 * CH];
+        if (!dipole) {
             somac__cel_agm_n(2 * nb, kc, mm, pp, bb, cel, KK, SS);
+            for (int i = 0; i < nb; i++) {
+                lr[2 * i] = lr[2 * i + 1] = pre[i].rho;
+                lz[2 * i] = pre[i].zp;
+                lz[2 * i + 1] = pre[i].zm;
+            }
+            somac__loop_axi_n(a, 1, 2 * nb, lr, lz, 0, KK, SS, lj, la);
+        }
         for (int i = 0; i < nb; i++) {
             double Bl[3], Gl[3][3], *t = t4 ? t4[i0 + i] : NULL;
             somac_field_value *w = &v[i0 + i];
@@ -157,9 +171,9 @@ static int magnet_bg_n(const somac_magnet *m, const double c[3], const double Q[
                 }
             } else {
                 somac__axi j;
-                double Kp[2] = {KK[2 * i], SS[2 * i]}, Km[2] = {KK[2 * i + 1], SS[2 * i + 1]};
                 int have = cyl_jet(m->remanence, a, b, pl[i], t != NULL, &pre[i], cel[2 * i],
-                                   cel[2 * i + 1], Kp, Km, &j);
+                                   cel[2 * i + 1], &lj[2 * i], &lj[2 * i + 1], la[2 * i],
+                                   la[2 * i + 1], &j);
                 somac__axi_bg(&j, pl[i], Bl, Gl);
                 if (t) {
                     t[0] = t[1] = t[2] = t[3] = 0;

@@ -152,6 +152,11 @@ void somac__loop_axi(double a, double I, double rho, double z, int third, somac_
 /* The same with K and sigma (somac__agm) of its modulus given in Ks[2]. */
 void somac__loop_axi_k(double a, double I, double rho, double z, int third, const double Ks[2],
                        somac__axi *j, double *Ar);
+/* n loops of radius a at (rho[l], z[l]), K and sigma in K[l], sg[l]: the
+ * jets j[l] and, if Ar != NULL, Ar[l] (vectorised; bit for bit n calls of
+ * somac__loop_axi_k). */
+void somac__loop_axi_n(double a, double I, int n, const double *rho, const double *z, int third,
+                       const double *K, const double *sg, somac__axi *j, double *Ar);
 /* Two loops of radius a at (rho, z[0]) and (rho, z[1]), K and sigma in Ks. */
 void somac__loop_axi_k2(double a, double I, double rho, const double z[2], int third,
                         const double Ks[2][2], somac__axi j[2]);

@@ -168,6 +168,139 @@ void somac__loop_axi_k2(double a, double I, double rho, const double z[2], int t
     loop_axi_k(a, I, rho, z[1], third, Ks[1], &j[1], NULL);
 }
 
+/* n loops of radius a and current I at (rho[l], z[l]) with K and sigma
+ * (K[l], sg[l]) given: jets j[l], Ar[l] (if Ar != NULL).  With AVX2 four lanes
+ * per instruction (the jet is a chain of divisions and products): every
+ * lane does loop_axi_k()'s operations in its order, so the numbers are its,
+ * bit for bit; a lane near the axis or with m < 1e-2 (loop_axi_k()'s other
+ * branches) is redone by loop_axi_k() itself. */
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+__attribute__((target("avx2"))) static void loop_axi_avx2(double a, double I, int n,
+                                                         const double *rho, const double *z,
+                                                         int third, const double *K,
+                                                         const double *sg, somac__axi *j,
+                                                         double *Ar)
+{
+#define V(x) _mm256_set1_pd(x)
+#define ADD _mm256_add_pd
+#define SUB _mm256_sub_pd
+#define MUL _mm256_mul_pd
+#define DIV _mm256_div_pd
+    const __m256d va = V(a), one = V(1.0), half = V(0.5), ipi = V(1 / M_PI), two = V(2.0);
+    const __m256d a4 = V(4 * a), K0 = V(4 * SOMAC_MU0 * I * a * a), am8 = V(-8 * a), a8 = V(8 * a);
+    const __m256d c1 = V(SOMAC_MU0 * I * (1 / M_PI) * a);
+    const __m256d c2 = V(8 * SOMAC_MU0 * I * (1 / M_PI) * a * a);
+    const __m256d aa = V(a * a), maa = V(-a * a), a2 = V(2 * a);
+    for (int l0 = 0; l0 < n; l0 += 4) {
+        double rb[4], zb[4], kb[4], sb[4];
+        for (int l = 0; l < 4; l++) {
+            int i = l0 + l < n ? l0 + l : n - 1;
+            rb[l] = rho[i];
+            zb[l] = z[i];
+            kb[l] = K[i];
+            sb[l] = sg[i];
+        }
+        __m256d r = _mm256_loadu_pd(rb), vz = _mm256_loadu_pd(zb);
+        __m256d vK = _mm256_loadu_pd(kb), vs = _mm256_loadu_pd(sb);
+        __m256d apr = ADD(va, r), amr = SUB(va, r), zz = MUL(vz, vz);
+        __m256d u = ADD(MUL(apr, apr), zz), al2 = ADD(MUL(amr, amr), zz);
+        __m256d iu = DIV(one, u), be = _mm256_sqrt_pd(u), kc2 = MUL(al2, iu), ikc2 = DIV(u, al2);
+        __m256d m = MUL(MUL(a4, r), iu);
+        __m256d msg = MUL(m, vs);
+        __m256d D = MUL(vK, ADD(half, msg)), KmD = MUL(vK, SUB(half, msg));
+        __m256d Tq = MUL(vK, SUB(half, MUL(SUB(two, m), vs)));
+        __m256d im = DIV(one, m), Tm = SUB(MUL(V(1.5), D), Tq);
+        __m256d S = MUL(Tq, ipi), Sm = MUL(MUL(SUB(Tm, Tq), im), ipi), Smm = V(0.0);
+        if (third) {
+            __m256d Tmm = ADD(MUL(MUL(V(0.75), Tq), ikc2), MUL(SUB(MUL(two, Tq), MUL(V(1.5), D)), im));
+            Smm = MUL(MUL(ADD(Tmm, MUL(MUL(two, SUB(Tq, Tm)), im)), im), ipi);
+        }
+        __m256d H = MUL(S, ikc2), Hm = MUL(ADD(Sm, H), ikc2), ibe = DIV(one, be);
+        __m256d A = MUL(MUL(iu, iu), ibe), A1 = MUL(MUL(V(-2.5), A), iu);
+        __m256d ur = MUL(two, apr), uz = MUL(two, vz);
+        __m256d g2 = ADD(SUB(aa, MUL(r, r)), zz), iu2 = MUL(iu, iu);
+        __m256d mr = MUL(MUL(a4, g2), iu2), mz = MUL(MUL(MUL(am8, r), vz), iu2);
+        __m256d P = MUL(A, H);
+        __m256d Pr = ADD(MUL(MUL(A1, ur), H), MUL(MUL(A, Hm), mr));
+        __m256d Pz = ADD(MUL(MUL(A1, uz), H), MUL(MUL(A, Hm), mz));
+        __m256d K0z = MUL(K0, vz);
+        __m256d f = MUL(K0z, P), fz = MUL(K0, ADD(P, MUL(vz, Pz)));
+        __m256d bz = MUL(MUL(MUL(MUL(c1, ikc2), iu), ibe),
+                         ADD(MUL(amr, KmD), MUL(MUL(apr, kc2), D)));
+        __m256d arv = MUL(MUL(MUL(MUL(c2, vK), vs), iu), ibe);
+        __m256d r2 = MUL(r, r), irho = DIV(one, r);
+        __m256d q = MUL(MUL(K0z, Pr), irho), rr = V(0.0), qz = V(0.0);
+        if (third) {
+            __m256d Hmm = MUL(ADD(Smm, MUL(two, Hm)), ikc2), A2 = MUL(MUL(V(8.75), A), iu2);
+            __m256d iu3 = MUL(iu2, iu);
+            __m256d mrr = MUL(MUL(am8, ADD(MUL(r, u), MUL(MUL(two, apr), g2))), iu3);
+            __m256d mrz = MUL(MUL(MUL(a8, vz),
+                                  SUB(ADD(ADD(maa, MUL(a2, r)), MUL(V(3.0), r2)), zz)),
+                              iu3);
+            __m256d Prr = ADD(ADD(MUL(MUL(MUL(A2, ur), ur), H),
+                                  MUL(A1, ADD(MUL(two, H), MUL(MUL(MUL(two, ur), Hm), mr)))),
+                              MUL(A, ADD(MUL(MUL(Hmm, mr), mr), MUL(Hm, mrr))));
+            __m256d Prz = ADD(ADD(MUL(MUL(MUL(A2, ur), uz), H),
+                                  MUL(A1, ADD(MUL(MUL(ur, Hm), mz), MUL(MUL(uz, Hm), mr)))),
+                              MUL(A, ADD(MUL(MUL(Hmm, mr), mz), MUL(Hm, mrz))));
+            rr = MUL(MUL(SUB(MUL(K0z, Prr), q), irho), irho);
+            qz = MUL(MUL(K0, ADD(Pr, MUL(vz, Prz))), irho);
+        }
+        __m256d p2 = MUL(r2, q);
+        double of[4], obz[4], ofz[4], oq[4], op2[4], orr[4], oqz[4], oar[4], om[4], or2[4];
+        _mm256_storeu_pd(of, f);
+        _mm256_storeu_pd(obz, bz);
+        _mm256_storeu_pd(ofz, fz);
+        _mm256_storeu_pd(oq, q);
+        _mm256_storeu_pd(op2, p2);
+        _mm256_storeu_pd(orr, rr);
+        _mm256_storeu_pd(oqz, qz);
+        _mm256_storeu_pd(oar, arv);
+        _mm256_storeu_pd(om, m);
+        _mm256_storeu_pd(or2, r2);
+        for (int l = 0; l < 4 && l0 + l < n; l++) {
+            int i = l0 + l;
+            if (om[l] < 1e-2 || or2[l] < 1e-6 * (a * a + z[i] * z[i])) { /* the other branches */
+                double Ks[2] = {K[i], sg[i]};
+                loop_axi_k(a, I, rho[i], z[i], third, Ks, &j[i], Ar ? &Ar[i] : NULL);
+                continue;
+            }
+            j[i].f = of[l];
+            j[i].bz = obz[l];
+            j[i].fz = ofz[l];
+            j[i].q = oq[l];
+            j[i].p2 = op2[l];
+            j[i].r = orr[l];
+            j[i].qz = oqz[l];
+            if (Ar)
+                Ar[i] = oar[l];
+        }
+    }
+#undef V
+#undef ADD
+#undef SUB
+#undef MUL
+#undef DIV
+}
+#define SOMAC__LOOP_SIMD 1
+#endif
+
+void somac__loop_axi_n(double a, double I, int n, const double *rho, const double *z, int third,
+                       const double *K, const double *sg, somac__axi *j, double *Ar)
+{
+#ifdef SOMAC__LOOP_SIMD
+    if (n > 1 && __builtin_cpu_supports("avx2")) {
+        loop_axi_avx2(a, I, n, rho, z, third, K, sg, j, Ar);
+        return;
+    }
+#endif
+    for (int l = 0; l < n; l++) {
+        double Ks[2] = {K[l], sg[l]};
+        loop_axi_k(a, I, rho[l], z[l], third, Ks, &j[l], Ar ? &Ar[l] : NULL);
+    }
+}
+
 void somac__loop_local_bg(double a, double I, const double pl[3], double B[3],
                           double G[3][3])
 {

@@ -3,6 +3,7 @@
 #ifndef SOMAC_FIELD_IMPL_H
 #define SOMAC_FIELD_IMPL_H
 
+#include <math.h>
 #include <stddef.h>
 
 #include "util/util_impl.h"
@@ -56,7 +57,10 @@ struct somac_source {
 somac_source *somac__source_alloc(size_t size, const somac__source_type *type,
                                   somac_tip_dependence tip);
 
-int somac__finite3(const double v[3]);
+static inline int somac__finite3(const double v[3])
+{
+    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
 
 /* Orthonormal frame whose third column is the unit vector along axis;
  * returns 0 if axis is zero or not finite. */

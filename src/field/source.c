@@ -26,11 +26,6 @@ somac_source *somac__source_alloc(size_t size, const somac__source_type *type,
     return s;
 }
 
-int somac__finite3(const double v[3])
-{
-    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
-}
-
 int somac_source_eval_full(const somac_source *s, double theta, const double tip[3],
                            const double p[3], somac_field_value *v, char *msg,
                            size_t msglen)
@@ -220,8 +215,19 @@ void somac__u(double theta, double u[3])
 
 void somac__frame_theta(double theta, double sign, double Q[3][3], double u[3])
 {
+    /* the last theta's sincos per thread (a forward solve, and a solve's
+     * contact tests, turn the same theta again and again) */
+    static _Thread_local double th_last = NAN, st_last = NAN, ct_last = NAN;
     double st, ct;
-    sincos(theta, &st, &ct);
+    if (memcmp(&theta, &th_last, sizeof theta) == 0) {
+        st = st_last;
+        ct = ct_last;
+    } else {
+        sincos(theta, &st, &ct);
+        th_last = theta;
+        st_last = st;
+        ct_last = ct;
+    }
     u[0] = 0;
     u[1] = -st;
     u[2] = ct;

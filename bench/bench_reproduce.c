@@ -7,7 +7,8 @@
  * "reproduce X ms gradient Y ms cpu reproduce A ms gradient B ms"
  * (somac_reproduce() on one thread), then somac_reproduce() on 1 and on 2
  * threads in the same runs (alternating which goes first) with the ratio of
- * the medians, and the load average. */
+ * the medians, the load average, and the gradient study's CPU time per setup
+ * (coil pair, EPM). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -34,7 +35,8 @@ int main(int argc, char **argv)
     double *tr = malloc(sizeof *tr * R), *tg = malloc(sizeof *tg * R);
     double *cr = malloc(sizeof *cr * R), *cg = malloc(sizeof *cg * R);
     double *t2w = malloc(sizeof *t2w * R), *t2c = malloc(sizeof *t2c * R);
-    if (!tr || !tg || !cr || !cg || !t2w || !t2c)
+    double *cs[2] = {malloc(sizeof(double) * R), malloc(sizeof(double) * R)}; /* per setup */
+    if (!tr || !tg || !cr || !cg || !t2w || !t2c || !cs[0] || !cs[1])
         return 1;
     somac_design d;
     somac_design_default(&d);
@@ -71,6 +73,7 @@ int main(int argc, char **argv)
         double t1 = now(), c1 = cpu_clock(CLOCK_THREAD_CPUTIME_ID); /* the gradient study */
         char why[256];
         for (int k = 0; k < 2; k++) {
+            double ck = cpu_clock(CLOCK_THREAD_CPUTIME_ID);
             somac_design dg = d;
             if (k == 0)
                 somac_setup_coils_paper(&dg.source);
@@ -80,6 +83,7 @@ int main(int argc, char **argv)
                 fprintf(stderr, "bench_reproduce: %s\n", why);
                 return 1;
             }
+            cs[k][r] = cpu_clock(CLOCK_THREAD_CPUTIME_ID) - ck;
         }
         double t2 = now(), c2 = cpu_clock(CLOCK_THREAD_CPUTIME_ID);
         tg[r] = t2 - t1;
@@ -95,6 +99,10 @@ int main(int argc, char **argv)
            1e3 * w1, 1e3 * w2, 1e3 * median(t2c, R), w1 / w2, R);
     printf("load average before %.2f %.2f %.2f after %.2f %.2f %.2f\n", load[0][0], load[0][1],
            load[0][2], load[1][0], load[1][1], load[1][2]);
+    printf("gradient study cpu: coil pair %.4f ms, EPM %.4f ms (medians of %d)\n",
+           1e3 * median(cs[0], R), 1e3 * median(cs[1], R), R);
+    free(cs[0]);
+    free(cs[1]);
     free(t2w);
     free(t2c);
     free(tr);

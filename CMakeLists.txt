@@ -265,3 +265,7 @@ foreach(t somac somac_mpi)
     target_link_libraries(${t} PRIVATE PkgConfig::LIBDEFLATE Threads::Threads ${CMAKE_DL_LIBS})
   endif()
 endforeach()
+# The equilibrium in a field source: its loop over springs' interaction
+# torques vectorises (sqrt without errno; no result changes, no -ffast-math).
+set_source_files_properties(src/model/field_eq.c
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

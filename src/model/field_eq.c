@@ -29,6 +29,7 @@
 
 #include "field/field_jac.h"
 #include "model_impl.h"
+#include "arc_math.h"
 
 /* B, G, dB/dtheta, dB/dtip at p (src NULL: the uniform field Bu u(theta)),
  * or -1 when the source rejects p. */
@@ -269,9 +270,26 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
     double Sy[SOMAC__NMAX + 1], Sz[SOMAC__NMAX + 1], SFy = 0.0, SFz = 0.0, PF = 0.0, T = 0.0;
     for (int c = 0; c < nc; c++)
         S1[c] = S2[c] = S3[c] = Sy[c] = Sz[c] = 0.0;
+    /* every spring's interaction torques (somac__interaction_arc()'s numbers)
+     * side by side, from the arcs by component */
+    double asa[SOMAC__NMAX], aca[SOMAC__NMAX], ary[SOMAC__NMAX], arz[SOMAC__NMAX];
+    double adry[SOMAC__NMAX], adrz[SOMAC__NMAX], tinv[SOMAC__NMAX], teqv[SOMAC__NMAX];
+    double dgv[SOMAC__NMAX];
     for (int n = 0; n < neq; n++) {
-        double dg, tin, teq;
-        somac__interaction_arc(s, &arc[n], &tin, &teq, want ? &dg : NULL);
+        asa[n] = arc[n].sa;
+        aca[n] = arc[n].ca;
+        ary[n] = arc[n].r[0];
+        arz[n] = arc[n].r[1];
+        adry[n] = arc[n].dr[0];
+        adrz[n] = arc[n].dr[1];
+    }
+    const double kd = s->kdip;
+#pragma omp simd
+    for (int n = 0; n < neq; n++)
+        somac__interaction_math(kd, h, asa[n], aca[n], ary[n], arz[n], adry[n], adrz[n], &tinv[n],
+                                &teqv[n], 1, &dgv[n]);
+    for (int n = 0; n < neq; n++) {
+        double dg = dgv[n], tin = tinv[n], teq = teqv[n];
         /* s_n = p_n - h z_n */
         double sy = pos[n][0] - h * e[n][0], sz = pos[n][1] - h * e[n][1];
         /* sum_{i<=n} ((p_i - s_n) x F_i)_x = sum p_i x F_i - s_n x sum F_i */

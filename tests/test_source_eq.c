@@ -2,10 +2,13 @@
  * the Jacobian against central differences in a coil pair and an EPM (fixed
  * aim and following the tip), the inexact Newton's root against the exact
  * Jacobian's, the general path against the uniform fast path (a uniform
- * field wrapped in a sum is not recognised as uniform), and the per-magnet
- * loads against a direct computation from the source. */
+ * field wrapped in a sum is not recognised as uniform), the per-magnet
+ * loads against a direct computation from the source, and the gradient
+ * study with the per-thread memos warm against the same in a fresh thread. */
 #include <check.h>
 #include <math.h>
+#include <pthread.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -473,6 +476,70 @@ START_TEST(contact_named)
 }
 END_TEST
 
+/* The per-thread memos of the field layer and of the contact walk
+ * (src/field/source.c, src/analysis/advance_source.c) change no result: the
+ * gradient study in both of the paper's setups (its rows at 160 and 170 deg
+ * in the coil pair fail, one named by a contact walk) in a fresh thread,
+ * whose memos are empty, against the same study in this thread after it has
+ * run the study and other sources before: every row bit for bit, every
+ * reason the same. */
+typedef struct study_run {
+    int setup, rc;
+    somac_gradient_row rows[18];
+} study_run;
+
+static void run_study(study_run *r)
+{
+    somac_design d;
+    somac_design_default(&d);
+    if (r->setup == 0)
+        somac_setup_coils_paper(&d.source);
+    else
+        somac_setup_epm_ur5e(&d.source);
+    double g[18];
+    for (int k = 0; k < 18; k++)
+        g[k] = (k + 1) * 10.0 * M_PI / 180.0;
+    char why[256];
+    memset(r->rows, 0, sizeof r->rows);
+    r->rc = somac_gradient_study(&d, 18, g, r->rows, why, sizeof why);
+}
+
+static void *study_thread(void *arg)
+{
+    run_study(arg);
+    return NULL;
+}
+
+START_TEST(memos_change_nothing)
+{
+    study_run warm[2], cold[2];
+    for (int k = 0; k < 2; k++) { /* this thread's memos warm (twice, and both setups) */
+        warm[k].setup = k;
+        run_study(&warm[k]);
+        run_study(&warm[k]);
+    }
+    for (int k = 0; k < 2; k++) {
+        cold[k].setup = k;
+        pthread_t th;
+        ck_assert_int_eq(pthread_create(&th, NULL, study_thread, &cold[k]), 0);
+        ck_assert_int_eq(pthread_join(th, NULL), 0);
+        ck_assert_int_eq(warm[k].rc, 0);
+        ck_assert_int_eq(cold[k].rc, 0);
+        int failed = 0;
+        for (int g = 0; g < 18; g++) {
+            const somac_gradient_row *a = &warm[k].rows[g], *b = &cold[k].rows[g];
+            ck_assert_int_eq(a->status, b->status);
+            ck_assert_str_eq(a->reason, b->reason);
+            ck_assert_msg(memcmp(a, b, offsetof(somac_gradient_row, reason)) == 0,
+                          "setup %d, row %d: the numbers differ", k, g);
+            failed += a->status != SOMAC_OK;
+        }
+        if (k == 0) /* the coil pair's two rows that run into its wire or do not converge */
+            ck_assert_int_ge(failed, 1);
+    }
+}
+END_TEST
+
 int main(void)
 {
     Suite *su = suite_create("source_eq");
@@ -491,6 +558,7 @@ int main(void)
     tcase_add_test(tc, gravity_loads_and_jacobian);
     tcase_add_test(tc, contact_named);
     tcase_add_test(tc, loads_against_wire);
+    tcase_add_test(tc, memos_change_nothing);
     suite_add_tcase(su, tc);
     return test_run(su);
 }

@@ -3,6 +3,7 @@
 #ifndef SOMAC_FIELD_IMPL_H
 #define SOMAC_FIELD_IMPL_H
 
+#include <math.h>
 #include <stddef.h>
 
 #include "util/util_impl.h"
@@ -45,6 +46,8 @@ double somac__ring_distance(double rho, double z, double r0, double r1, double z
 struct somac_source {
     const somac__source_type *type;
     somac_tip_dependence tip;
+    unsigned long long serial; /* unique over the process's sources (the
+                                  evaluation memo's key, source.c) */
 };
 
 /* One-line messages: somac__msg() (util/util_impl.h), whose SOMAC_EINVAL is
@@ -54,7 +57,10 @@ struct somac_source {
 somac_source *somac__source_alloc(size_t size, const somac__source_type *type,
                                   somac_tip_dependence tip);
 
-int somac__finite3(const double v[3]);
+static inline int somac__finite3(const double v[3])
+{
+    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
 
 /* Orthonormal frame whose third column is the unit vector along axis;
  * returns 0 if axis is zero or not finite. */
@@ -135,6 +141,11 @@ void somac__agm(double kc, double m, double *K, double *sigma);
 void somac__agm2(const double kc[2], const double m[2], double K[2], double sigma[2]);
 /* cel(kc, p, 1, b), p > 0, with K and sigma of the same kc in one pass. */
 double somac__cel_agm(double kc, double m, double p, double b, double *K, double *sigma);
+/* n lanes of somac__agm() and of somac__cel_agm() at once (vectorised; bit
+ * for bit the one-lane results). */
+void somac__agm_n(int n, const double *kc, const double *m, double *K, double *sigma);
+void somac__cel_agm_n(int n, const double *kc, const double *m, const double *p,
+                      const double *b, double *cel, double *K, double *sigma);
 
 /* The jet of a one-turn filament loop of radius a [m] carrying I [A],
  * centred at the origin with axis +z, at (rho, z) (loop.c); with third, r
@@ -145,6 +156,11 @@ void somac__loop_axi(double a, double I, double rho, double z, int third, somac_
 /* The same with K and sigma (somac__agm) of its modulus given in Ks[2]. */
 void somac__loop_axi_k(double a, double I, double rho, double z, int third, const double Ks[2],
                        somac__axi *j, double *Ar);
+/* n loops of radius a at (rho[l], z[l]), K and sigma in K[l], sg[l]: the
+ * jets j[l] and, if Ar != NULL, Ar[l] (vectorised; bit for bit n calls of
+ * somac__loop_axi_k). */
+void somac__loop_axi_n(double a, double I, int n, const double *rho, const double *z, int third,
+                       const double *K, const double *sg, somac__axi *j, double *Ar);
 /* Two loops of radius a at (rho, z[0]) and (rho, z[1]), K and sigma in Ks. */
 void somac__loop_axi_k2(double a, double I, double rho, const double z[2], int third,
                         const double Ks[2][2], somac__axi j[2]);

@@ -2,6 +2,7 @@
  * name, tip dependence, free; messages, frames, Gauss-Legendre nodes. */
 #define _GNU_SOURCE /* sincos() */
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,6 +11,9 @@
 
 _Static_assert((int)SOMAC_FIELD_EINVAL == (int)SOMAC_EINVAL, "somac__msg() returns SOMAC_EINVAL");
 
+/* the next source's serial number (0 is never one: the memo's empty slot) */
+static atomic_ullong next_serial = 1;
+
 somac_source *somac__source_alloc(size_t size, const somac__source_type *type,
                                   somac_tip_dependence tip)
 {
@@ -17,13 +21,9 @@ somac_source *somac__source_alloc(size_t size, const somac__source_type *type,
     if (s) {
         s->type = type;
         s->tip = tip;
+        s->serial = atomic_fetch_add(&next_serial, 1);
     }
     return s;
-}
-
-int somac__finite3(const double v[3])
-{
-    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
 int somac_source_eval_full(const somac_source *s, double theta, const double tip[3],
@@ -75,6 +75,74 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
         return SOMAC_FIELD_OK;
     }
     return s->type->eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
+}
+
+unsigned long long somac__source_serial(const somac_source *s)
+{
+    return s ? s->serial : 0;
+}
+
+/* The evaluation memo (field_jac.h), per thread, in two rings: the last
+ * MEMO_NEW evaluations, and MEMO_KEPT of them that were asked for again.  A
+ * solve's converged point is asked for again at once (the state's torques)
+ * and once more after the next states' solves (its loads, a few dozen
+ * evaluations later): the first hit keeps it. */
+enum { MEMO_NEW = 4, MEMO_KEPT = 8, MEMO_KEY = 4 + 3 * SOMAC__MEMO_N };
+typedef struct memo_entry {
+    unsigned long long serial; /* the source's; 0: empty */
+    int n;                     /* points */
+    double key[MEMO_KEY];      /* theta, the tip (0 if not followed), the points [rad, m] */
+    somac_field_value v[SOMAC__MEMO_N];
+} memo_entry;
+static _Thread_local struct {
+    memo_entry e[MEMO_NEW + MEMO_KEPT]; /* new ones in [0, MEMO_NEW), kept ones after */
+    int next_new, next_kept;            /* the slots written next */
+} memo;
+
+int somac__source_eval_memo(const somac_source *s, double theta, const double tip[3], int n,
+                            const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
+                            int *have, char *msg, size_t msglen)
+{
+    if (!s || n < 1 || n > SOMAC__MEMO_N)
+        return somac__source_eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
+    double key[MEMO_KEY];
+    int follows = s->tip != SOMAC_TIP_NONE && tip;
+    key[0] = theta;
+    for (int i = 0; i < 3; i++)
+        key[1 + i] = follows ? tip[i] : 0.0;
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++)
+            key[4 + 3 * i + k] = p[i][k];
+    size_t kb = sizeof(double) * (size_t)(4 + 3 * n);
+    if (!dG)
+        for (int e = 0; e < MEMO_NEW + MEMO_KEPT; e++) {
+            memo_entry *m = &memo.e[e];
+            /* theta first (bit for bit): most entries of a solve differ there */
+            if (m->serial != s->serial || m->n != n || memcmp(m->key, key, sizeof key[0]) != 0
+                || memcmp(m->key, key, kb) != 0)
+                continue;
+            memcpy(v, m->v, sizeof *v * (size_t)n);
+            if (have)
+                for (int i = 0; i < n; i++)
+                    have[i] = 0;
+            if (e < MEMO_NEW) { /* asked for again: kept */
+                memo.e[MEMO_NEW + memo.next_kept] = *m;
+                memo.next_kept = (memo.next_kept + 1) % MEMO_KEPT;
+            }
+            return SOMAC_FIELD_OK;
+        }
+    int rc = somac__source_eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
+    /* (an evaluation with dG is a Newton step's: its point is not asked for
+     * again, the solves' last points are evaluated without dG) */
+    if (rc == SOMAC_FIELD_OK && !dG) {
+        memo_entry *m = &memo.e[memo.next_new];
+        memo.next_new = (memo.next_new + 1) % MEMO_NEW;
+        m->serial = s->serial;
+        m->n = n;
+        memcpy(m->key, key, kb);
+        memcpy(m->v, v, sizeof *v * (size_t)n);
+    }
+    return rc;
 }
 
 int somac__source_contact_n(const somac_source *s, double theta, const double tip[3], int n,
@@ -147,8 +215,19 @@ void somac__u(double theta, double u[3])
 
 void somac__frame_theta(double theta, double sign, double Q[3][3], double u[3])
 {
+    /* the last theta's sincos per thread (a forward solve, and a solve's
+     * contact tests, turn the same theta again and again) */
+    static _Thread_local double th_last = NAN, st_last = NAN, ct_last = NAN;
     double st, ct;
-    sincos(theta, &st, &ct);
+    if (memcmp(&theta, &th_last, sizeof theta) == 0) {
+        st = st_last;
+        ct = ct_last;
+    } else {
+        sincos(theta, &st, &ct);
+        th_last = theta;
+        st_last = st;
+        ct_last = ct;
+    }
     u[0] = 0;
     u[1] = -st;
     u[2] = ct;
@@ -322,35 +401,37 @@ void somac__t4_rotate(const double L[4], const double Q[3][3], double t4[4])
 /* T_ijk = 3 mu0 / (4 pi r^5) [delta_ij m_k + delta_ik m_j + delta_jk m_i
  *   - 5/r^2 ((m.r)(delta_ij r_k + delta_ik r_j + delta_jk r_i)
  *            + m_i r_j r_k + m_j r_i r_k + m_k r_i r_j)
- *   + 35 (m.r) r_i r_j r_k / r^4]   (the derivative of somac__dipole_bg's G). */
-static double dipole_form(const double m[3], const double r[3], const double *u,
-                          const double *v, const double *w)
+ *   + 35 (m.r) r_i r_j r_k / r^4]   (the derivative of somac__dipole_bg's G),
+ * as T(u, v, w) from the products d_ab = e_a.e_b, mu_a = m.e_a, ru_a = r.e_a of
+ * (e_0, e_1, e_2) = (u, v, w); k = 3 mu0 / (4 pi r^5), q5 = 5 / r^2, c35 = 35 (m.r),
+ * r4 = r^4 (formed once for the four forms below). */
+static double dipole_form(double k, double mr, double q5, double c35, double r4, double d01,
+                          double d02, double d12, double mu0, double mu1, double mu2,
+                          double ru0, double ru1, double ru2)
 {
-    double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    double dot[3][3], mu[3], ru[3];
-    const double *e[3] = {u, v, w};
-    for (int a = 0; a < 3; a++) {
-        mu[a] = m[0] * e[a][0] + m[1] * e[a][1] + m[2] * e[a][2];
-        ru[a] = r[0] * e[a][0] + r[1] * e[a][1] + r[2] * e[a][2];
-        for (int b = 0; b < 3; b++)
-            dot[a][b] = e[a][0] * e[b][0] + e[a][1] * e[b][1] + e[a][2] * e[b][2];
-    }
-    double mr = m[0] * r[0] + m[1] * r[1] + m[2] * r[2];
-    double k = 3 * SOMAC_MU0 / (4 * M_PI * r2 * r2 * sqrt(r2));
-    return k * (dot[0][1] * mu[2] + dot[0][2] * mu[1] + dot[1][2] * mu[0]
-                - 5 / r2 * (mr * (dot[0][1] * ru[2] + dot[0][2] * ru[1] + dot[1][2] * ru[0])
-                            + mu[0] * ru[1] * ru[2] + mu[1] * ru[0] * ru[2] + mu[2] * ru[0] * ru[1])
-                + 35 * mr * ru[0] * ru[1] * ru[2] / (r2 * r2));
+    return k * (d01 * mu2 + d02 * mu1 + d12 * mu0
+                - q5 * (mr * (d01 * ru2 + d02 * ru1 + d12 * ru0) + mu0 * ru1 * ru2 + mu1 * ru0 * ru2
+                        + mu2 * ru0 * ru1)
+                + c35 * ru0 * ru1 * ru2 / r4);
+}
+
+static double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
 void somac__dipole_t4(const double m[3], const double r[3], const double Q[3][3],
                       double t4[4])
 {
     const double *Y = Q[1], *Z = Q[2];
-    t4[0] += dipole_form(m, r, Y, Y, Y);
-    t4[1] += dipole_form(m, r, Y, Y, Z);
-    t4[2] += dipole_form(m, r, Y, Z, Z);
-    t4[3] += dipole_form(m, r, Z, Z, Z);
+    double r2 = dot3(r, r), mr = dot3(m, r);
+    double k = 3 * SOMAC_MU0 / (4 * M_PI * r2 * r2 * sqrt(r2)), q5 = 5 / r2, c35 = 35 * mr;
+    double r4 = r2 * r2, yy = dot3(Y, Y), yz = dot3(Y, Z), zz = dot3(Z, Z);
+    double my = dot3(m, Y), mz = dot3(m, Z), ry = dot3(r, Y), rz = dot3(r, Z);
+    t4[0] += dipole_form(k, mr, q5, c35, r4, yy, yy, yy, my, my, my, ry, ry, ry);
+    t4[1] += dipole_form(k, mr, q5, c35, r4, yy, yz, yz, my, my, mz, ry, ry, rz);
+    t4[2] += dipole_form(k, mr, q5, c35, r4, yz, yz, zz, my, mz, mz, ry, rz, rz);
+    t4[3] += dipole_form(k, mr, q5, c35, r4, zz, zz, zz, mz, mz, mz, rz, rz, rz);
 }
 
 /* G_theta(p) = R G_0(R^T (p - c)) R^T gives, as somac__rigid_dtheta() for B,

@@ -29,6 +29,7 @@
 
 #include "field/field_jac.h"
 #include "model_impl.h"
+#include "arc_math.h"
 
 /* B, G, dB/dtheta, dB/dtip at p (src NULL: the uniform field Bu u(theta)),
  * or -1 when the source rejects p. */
@@ -83,10 +84,24 @@ static int dG_fd(const somac_source *src, double theta, const double tip[3],
     return 0;
 }
 
+/* A magnet's bounding radius hypot(d_m/2, l_m/2) [m], the last one per thread
+ * kept (a library call per evaluation otherwise). */
+static double ball_radius(const somac *s)
+{
+    static _Thread_local double d = -1.0, l = -1.0, r = 0.0;
+    double dm = 0.5 * s->d.magnet_diameter, lm = 0.5 * s->lm;
+    if (dm != d || lm != l) {
+        r = hypot(dm, lm);
+        d = dm;
+        l = lm;
+    }
+    return r;
+}
+
 int somac__magnet_contact(const somac *s, const somac_source *src, double theta, int t,
                           const double (*pos)[2], double grow, char *what, size_t len)
 {
-    double r = grow * hypot(0.5 * s->d.magnet_diameter, 0.5 * s->lm);
+    double r = grow * ball_radius(s);
     double tip[3] = {0.0, pos[0][0], pos[0][1]}, p[SOMAC__NMAX][3];
     for (int i = 0; i <= t; i++) {
         p[i][0] = 0.0;
@@ -95,16 +110,19 @@ int somac__magnet_contact(const somac *s, const somac_source *src, double theta,
     }
     char w[160];
     int i = somac__source_contact_n(src, theta, tip, t + 1, (const double(*)[3])p, r, w, sizeof w);
-    if (i)
+    if (i && len) /* (len 0: whether, without the text) */
         snprintf(what, len, "magnet %d %s at (%.2f, %.2f) mm", i, w, p[i - 1][1] * 1e3,
                  p[i - 1][2] * 1e3);
     return i != 0;
 }
 
-int somac__source_rows(const somac *s, const somac__field *f, int t, double theta,
-                       const somac__arc *arc, const double *phi, const double (*pos)[2],
-                       const double *alpha, const double *kb, int neq, double *F, double *J,
-                       somac_loads *loads)
+/* somac__source_rows() with, if tq != NULL, tq[n] = T_n + t_in,n + t_eq,n
+ * (the torque on spring n: the row's numerator before its division by
+ * k_b,n). */
+static int source_rows(const somac *s, const somac__field *f, int t, double theta,
+                       const somac__arc *arc, const double (*pos)[2], const double *alpha,
+                       const double *kb, int neq, double *F, double *J, somac_loads *loads,
+                       double *tq)
 {
     const somac_source *src = f->src;
     int nc = t + 1;
@@ -125,7 +143,6 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     /* cos, sin of phi_i as somac__chain_arcs() forms them (phi_t = 0,
      * phi_i = phi_{i+1} + alpha_i by the arcs' rotations): no sincos */
     double cph[SOMAC__NMAX], sph[SOMAC__NMAX];
-    (void)phi;
     cph[t] = 1.0;
     sph[t] = 0.0;
     for (int i = t - 1; i >= 0; i--) {
@@ -169,15 +186,16 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     if (!src)
         for (int i = 0; i < t; i++)
             eval_uniform(f->Bu, theta, &vv[i]); /* G = 0: no dG terms */
-    else if (!want || !s->exact_jac) /* F alone: the field without dG */
-        rc = somac__source_eval_dG(src, theta, tip, t, (const double(*)[3])pp, vv,
-                                   want ? dGv : NULL, want ? have : NULL, NULL, 0);
+    else if (!want || !s->exact_jac) /* F alone: the field without dG (from the memo
+                                      * where these points were evaluated) */
+        rc = somac__source_eval_memo(src, theta, tip, t, (const double(*)[3])pp, vv,
+                                     want ? dGv : NULL, want ? have : NULL, NULL, 0);
     else
         for (int i = 0; i < t && !rc; i++)
             rc = eval_at(src, theta, tip, pp[i], &vv[i]);
     /* somac__magnet_contact() on the points at hand */
     char why[8];
-    double rb = hypot(0.5 * s->d.magnet_diameter, 0.5 * s->lm);
+    double rb = ball_radius(s);
     if (rc || (src && somac__source_contact_n(src, theta, tip, t + 1, (const double(*)[3])pp, rb,
                                               why, sizeof why))) {
         for (int n = 0; n < neq; n++) /* no equilibrium through a wire or a magnet */
@@ -252,9 +270,26 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     double Sy[SOMAC__NMAX + 1], Sz[SOMAC__NMAX + 1], SFy = 0.0, SFz = 0.0, PF = 0.0, T = 0.0;
     for (int c = 0; c < nc; c++)
         S1[c] = S2[c] = S3[c] = Sy[c] = Sz[c] = 0.0;
+    /* every spring's interaction torques (somac__interaction_arc()'s numbers)
+     * side by side, from the arcs by component */
+    double asa[SOMAC__NMAX], aca[SOMAC__NMAX], ary[SOMAC__NMAX], arz[SOMAC__NMAX];
+    double adry[SOMAC__NMAX], adrz[SOMAC__NMAX], tinv[SOMAC__NMAX], teqv[SOMAC__NMAX];
+    double dgv[SOMAC__NMAX];
     for (int n = 0; n < neq; n++) {
-        double dg, tin, teq;
-        somac__interaction_arc(s, &arc[n], &tin, &teq, want ? &dg : NULL);
+        asa[n] = arc[n].sa;
+        aca[n] = arc[n].ca;
+        ary[n] = arc[n].r[0];
+        arz[n] = arc[n].r[1];
+        adry[n] = arc[n].dr[0];
+        adrz[n] = arc[n].dr[1];
+    }
+    const double kd = s->kdip;
+#pragma omp simd
+    for (int n = 0; n < neq; n++)
+        somac__interaction_math(kd, h, asa[n], aca[n], ary[n], arz[n], adry[n], adrz[n], &tinv[n],
+                                &teqv[n], 1, &dgv[n]);
+    for (int n = 0; n < neq; n++) {
+        double dg = dgv[n], tin = tinv[n], teq = teqv[n];
         /* s_n = p_n - h z_n */
         double sy = pos[n][0] - h * e[n][0], sz = pos[n][1] - h * e[n][1];
         /* sum_{i<=n} ((p_i - s_n) x F_i)_x = sum p_i x F_i - s_n x sum F_i */
@@ -262,8 +297,10 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
         SFy += Fo[n][1];
         SFz += Fo[n][2];
         PF += pos[n][0] * Fo[n][2] - pos[n][1] * Fo[n][1];
-        double Tfn = PF - (sy * SFz - sz * SFy);
-        F[n] = (T + Tfn + tin + teq) / kb[n] - alpha[n];
+        double Tfn = PF - (sy * SFz - sz * SFy), Tn = T + Tfn + tin + teq;
+        F[n] = Tn / kb[n] - alpha[n];
+        if (tq)
+            tq[n] = Tn;
         if (loads) {
             loads->field_torque[n] = T;
             loads->force_torque[n] = Tfn;
@@ -299,33 +336,46 @@ int somac__source_rows(const somac *s, const somac__field *f, int t, double thet
     return 0;
 }
 
-/* Torque rows and loads of a general-source state (neq = t). */
+int somac__source_rows(const somac *s, const somac__field *f, int t, double theta,
+                       const somac__arc *arc, const double *phi, const double (*pos)[2],
+                       const double *alpha, const double *kb, int neq, double *F, double *J,
+                       somac_loads *loads)
+{
+    (void)phi;
+    return source_rows(s, f, t, theta, arc, pos, alpha, kb, neq, F, J, loads, NULL);
+}
+
+/* Torque rows of a general-source state (neq = t, k_b = 1): its loads (if
+ * not NULL) and its spring torques (tq, if not NULL); pos: the state's
+ * magnet centres (NULL: from alpha). */
 static int state_rows(const somac *s, const somac__field *f, int t, double theta,
-                      const double *alpha, somac_loads *loads)
+                      const double *alpha, const double (*pos)[2], somac_loads *loads,
+                      double *tq)
 {
     somac__arc arc[SOMAC__NMAX];
-    double phi[SOMAC__NMAX], cphi[SOMAC__NMAX], sphi[SOMAC__NMAX], pos[SOMAC__NMAX][2];
-    double kb[SOMAC__NMAX], F[SOMAC__NMAX];
-    for (int i = 0; i < t; i++) {
-        somac__arc_eval(s, alpha[i], &arc[i]);
+    double phi[SOMAC__NMAX], posb[SOMAC__NMAX][2], kb[SOMAC__NMAX], F[SOMAC__NMAX];
+    somac__arcs_eval(s, t, alpha, arc); /* (bit for bit the arcs one by one) */
+    for (int i = 0; i < t; i++)
         kb[i] = 1.0;
+    if (!pos) {
+        somac__chain_arcs(t, arc, phi, NULL, NULL, posb, NULL);
+        pos = (const double(*)[2])posb;
     }
-    somac__chain_arcs(t, arc, phi, cphi, sphi, pos, NULL);
-    memset(loads, 0, sizeof *loads);
-    loads->t = t;
-    return somac__source_rows(s, f, t, theta, arc, phi, (const double(*)[2])pos, alpha, kb, t,
-                              F, NULL, loads);
+    if (loads) {
+        memset(loads, 0, sizeof *loads);
+        loads->t = t;
+    }
+    return source_rows(s, f, t, theta, arc, pos, alpha, kb, t, F, NULL, loads, tq);
 }
 
 void somac__fill_torque_src(const somac *s, const somac__field *f, somac_state *st)
 {
-    somac_loads L;
-    int ok = state_rows(s, f, st->t, st->theta, st->alpha, &L) == 0;
-    for (int n = 0; n < st->t; n++) {
-        double tin, teq;
-        somac__interaction(s, st->alpha[n], &tin, &teq, NULL);
-        st->torque[n] = ok ? L.field_torque[n] + L.force_torque[n] + tin + teq : NAN;
-    }
+    /* the state's own centres (somac__chain() of its alpha: the same numbers) */
+    double tq[SOMAC__NMAX];
+    int ok = state_rows(s, f, st->t, st->theta, st->alpha, (const double(*)[2])st->pos, NULL,
+                        tq) == 0;
+    for (int n = 0; n < st->t; n++)
+        st->torque[n] = ok ? tq[n] : NAN;
 }
 
 int somac_state_loads(somac *s, const somac_state *st, somac_loads *out)
@@ -351,7 +401,7 @@ int somac_state_loads(somac *s, const somac_state *st, somac_loads *out)
         }
         return somac__ok(s);
     }
-    if (state_rows(s, &f, st->t, st->theta, st->alpha, out) != 0) {
+    if (state_rows(s, &f, st->t, st->theta, st->alpha, NULL, out, NULL) != 0) {
         char why[200] = "";
         for (int i = 0; i < st->t; i++) {
             somac_field_value v;

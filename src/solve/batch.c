@@ -30,8 +30,11 @@
  * The expressions are those of model/chain.c, model/magnet.c,
  * model/equilibrium.c and solve/structured.c written for a slot, kept in the
  * same order: only the vector sin, cos and atan2 (within a few ulp of the
- * scalar ones) and the quotients by alpha and by k_b (products with one
- * reciprocal, within an ulp) differ; tests/test_batch.c checks every lane
+ * scalar ones), the quotients by alpha and by k_b (products with one
+ * reciprocal, within an ulp) and the interaction torque (arc_math.h's
+ * expressions with P = r_z, Q = r_y, which hold on the circular arc, and
+ * the powers of 1/rho factored: the same values to rounding) differ;
+ * tests/test_batch.c checks every lane
  * against the scalar solve (1e-13).  The Newton logic per lane is solve.c's: the same step (the
  * dense LU on a small pivot, lane by lane), line search, bounds and final
  * check; a lane that fails is solved again by somac__solve() from its start

@@ -155,25 +155,25 @@ SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
         for (int k = 0; k < W; k++) {
             double sa_ = sa[i][k], ca_ = ca[i][k];
             double ry = r0[i][k], rz = r1[i][k], dry = d0[i][k], drz = d1[i][k];
-            double ny = -sa_, nz = ca_, dny = -ca_, dnz = -sa_;
-            double P = ny * ry + nz * rz;
-            double Q = ny * rz - nz * ry;
-            double dP = dny * ry + ny * dry + dnz * rz + nz * drz;
-            double dQ = dny * rz + ny * drz - dnz * ry - nz * dry;
-            double i2 = 1.0 / (ry * ry + rz * rz);
-            double D = ry * dry + rz * drz;
-            double i3 = i2 * sqrt(i2), i5 = i3 * i2, i7 = i5 * i2, i9 = i7 * i2;
-            double K = ch->kdip[k], h = ch->h[k];
-            double tin = K * (3.0 * rz * Q * i5 + sa_ * i3);
-            double A = P * ny + nz * Q;
-            double C = rz * P * Q;
-            double teq = 3.0 * K * h * (A * i5 - 5.0 * C * i7);
-            double dtin = K * (3.0 * (drz * Q + rz * dQ) * i5 - 15.0 * rz * Q * D * i7
-                               + ca_ * i3 - 3.0 * sa_ * D * i5);
-            double dA = dP * ny + P * dny + dnz * Q + nz * dQ;
-            double dC = drz * P * Q + rz * dP * Q + rz * P * dQ;
-            double dteq = 3.0 * K * h * (dA * i5 - 5.0 * A * D * i7
-                                         - 5.0 * dC * i7 + 35.0 * C * D * i9);
+            /* arc_math.h's somac__interaction_math() with, on the circular
+             * arc, P = n2.r = r_z and Q = n2 x r = r_y (and dP = dr_z, dQ =
+             * dr_y): sin a f1 + cos a f2 = f2 and sin a f2 - cos a f1 = f1;
+             * the powers of 1/rho as K/rho^3 times powers of 1/rho^2 (the
+             * same values to rounding, a third fewer operations) */
+            double i2 = 1.0 / (ry * ry + rz * rz); /* 1/rho^2 */
+            double D = ry * dry + rz * drz;        /* rho rho' */
+            double K = ch->kdip[k], h3 = 3.0 * ch->h[k];
+            double u = K * (i2 * sqrt(i2)), w = h3 * u * i2, i4 = i2 * i2;
+            double yz = ry * rz;
+            double A = ca_ * ry - sa_ * rz; /* P n2_y + n2_z Q */
+            double C = rz * yz;             /* r_z P Q */
+            double tin = u * (3.0 * yz * i2 + sa_);
+            double teq = w * (A - 5.0 * C * i2);
+            double dtin = u * (3.0 * (drz * ry + rz * dry) * i2 - 15.0 * yz * D * i4 + ca_
+                               - 3.0 * sa_ * D * i2);
+            double dA = ca_ * (dry - rz) - sa_ * (drz + ry);
+            double dC = rz * (2.0 * drz * ry + rz * dry);
+            double dteq = w * (dA - 5.0 * A * D * i2 - 5.0 * dC * i2 + 35.0 * C * D * i4);
             double dg = dtin + dteq, mB = ch->mB[k], kb = ch->kb[i][k];
             S[k] += mB * (st[k] * cph[i][k] - ct[k] * sph[i][k]);
             double F = (S[k] + tin + teq) * ch->ikb[i][k] - al[k]; /* / k_b to an ulp */

@@ -5,6 +5,7 @@
  * (somac_batch_advance_designs); each lane its own status (a batch mixing
  * contexts that cannot converge with ones that can); bad arguments. */
 #include <check.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,6 +14,7 @@
 #include "testutil.h"
 #include "analysis/analysis_impl.h" /* private: problems and the scalar solve */
 #include "mc/mc_impl.h"                /* private: somac__tol_scalar */
+#include "solve/batch_impl.h"          /* private: somac__batch_sincos */
 
 #define TOL 1e-13
 
@@ -97,16 +99,21 @@ END_TEST
  * iterations and evaluations) exactly, the solution to TOL; the largest
  * difference. */
 static double forward_vs_scalar(somac *s, const double *kb, int tmax, int K, int mid,
-                                double step, int counts, const char *what)
+                                double step, int counts, int far, const char *what)
 {
     static somac_batch_lane lane[128];
     ck_assert_int_le(K, 128);
     double worst = 0.0;
     for (int t = 1; t <= tmax; t++) {
         for (int k = 0; k < K; k++) {
-            lane[k] = (somac_batch_lane){.s = s, .kb = kb, .theta = (k - mid) * step * M_PI / 180};
+            /* far: lanes 8..15 (a whole row of 8) and lane 3 (one of a row)
+             * 20000 turns on, the start from the angle within the turn */
+            double base = (k - mid) * step * M_PI / 180;
+            int turns = far && ((k >= 8 && k < 16) || k == 3);
+            lane[k] = (somac_batch_lane){.s = s, .kb = kb,
+                                         .theta = base + (turns ? 2.0 * M_PI * 20000.0 : 0.0)};
             for (int i = 0; i < t; i++)
-                lane[k].x[i] = 0.5 * lane[k].theta / t;
+                lane[k].x[i] = 0.5 * base / t;
         }
         somac_batch_stage(SOMAC_BATCH_FORWARD, t, K, lane);
         for (int k = 0; k < K; k++) {
@@ -115,7 +122,7 @@ static double forward_vs_scalar(somac *s, const double *kb, int tmax, int K, int
             double x[SOMAC__NMAX];
             somac_stats st;
             for (int i = 0; i < t; i++)
-                x[i] = 0.5 * lane[k].theta / t;
+                x[i] = 0.5 * ((k - mid) * step * M_PI / 180) / t;
             int rc = somac__solve(&p, x, &st);
             ck_assert_int_eq(lane[k].stats.status, rc);
             if (counts) {
@@ -138,7 +145,7 @@ START_TEST(forward_lanes_match_scalar)
     somac *s = somac_create(&d);
     double kb[SOMAC_MAX_SEGMENTS];
     ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
-    double worst = forward_vs_scalar(s, kb, d.segments, 41, 20, 3.0, 0, "forward alpha");
+    double worst = forward_vs_scalar(s, kb, d.segments, 41, 20, 3.0, 0, 0, "forward alpha");
     fprintf(stderr, "batch forward vs scalar: largest difference %.3g rad\n", worst);
     somac_free(s);
 }
@@ -223,7 +230,7 @@ START_TEST(wide_streams_match_scalar)
     ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
     double worst = 0.0;
     for (int K = 64; K <= 97; K += 97 - 64)
-        worst = fmax(worst, forward_vs_scalar(s, kb, d.segments, K, 48, 1.7, 1,
+        worst = fmax(worst, forward_vs_scalar(s, kb, d.segments, K, 48, 1.7, 1, 0,
                                               "wide forward alpha"));
     fprintf(stderr, "wide forward lanes vs scalar: largest difference %.3g rad\n", worst);
     somac_free(s);
@@ -507,6 +514,76 @@ START_TEST(tolerance_matches_scalar)
 }
 END_TEST
 
+/* The kernel's sin and cos (one reduction by pi/2, fdlibm's polynomials)
+ * against libm's: within 2 ulp of 1 everywhere, and within 2 ulp of the
+ * value itself below pi/4 (no reduction there), on 2 x 10^5 angles up to
+ * 1e5 rad (the rows the polynomials take), the multiples of pi/2 and their
+ * neighbours, and rows past 1e5 (libmvec's); NaN and +-inf give NaN. */
+START_TEST(sincos_matches_libm)
+{
+    enum { N = 200000 + 4 * 2001 + 16 };
+    static double a[N], sn[N], cs[N];
+    int n = 0;
+    unsigned long long u = 88172645463325252ULL; /* xorshift64 */
+    for (int i = 0; i < 200000; i++) {
+        u ^= u << 13;
+        u ^= u >> 7;
+        u ^= u << 17;
+        double r = (double)(u >> 11) * 0x1p-53; /* [0, 1) */
+        /* half spread over |a| <= 1e5, half over |a| <= 4 (log-spread too) */
+        a[n++] = i % 2 ? (2.0 * r - 1.0) * 1e5 : (r - 0.5) * 8.0 * pow(10.0, -(double)(i % 7));
+    }
+    for (int k = -1000; k <= 1000; k++) { /* multiples of pi/2 and neighbours */
+        double m = k * M_PI_2;
+        a[n++] = m;
+        a[n++] = nextafter(m, HUGE_VAL);
+        a[n++] = nextafter(m, -HUGE_VAL);
+        a[n++] = m + 0.5 * M_PI_4;
+    }
+    /* a row of 8 with one angle past 1e5 (libmvec's row), specials */
+    const double special[16] = {1.0, 2e5, -3.0, 0.5, 1e-300, -0.0, 0.0, 7.0,
+                                1e5, -1e5, 0.785398163397448, -0.785398163397448,
+                                NAN, HUGE_VAL, -HUGE_VAL, 4.0};
+    for (int i = 0; i < 16; i++)
+        a[n++] = special[i];
+    ck_assert_int_eq(n, N);
+    somac__batch_sincos(n, a, sn, cs);
+    double worst = 0.0;
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(a[i])) {
+            ck_assert_msg(isnan(sn[i]) && isnan(cs[i]), "sincos(%g) = %g, %g", a[i], sn[i],
+                          cs[i]);
+            continue;
+        }
+        double es = fabs(sn[i] - sin(a[i])), ec = fabs(cs[i] - cos(a[i]));
+        double lim = 2.0 * DBL_EPSILON;
+        ck_assert_msg(es <= lim && ec <= lim, "sincos(%.17g): %.17g %.17g, libm %.17g %.17g",
+                      a[i], sn[i], cs[i], sin(a[i]), cos(a[i]));
+        if (fabs(a[i]) < M_PI_4)
+            ck_assert_msg(es <= 2.0 * DBL_EPSILON * fabs(sin(a[i])), "sin(%.17g): %.17g, libm %.17g",
+                          a[i], sn[i], sin(a[i]));
+        worst = fmax(worst, fmax(es, ec));
+    }
+    fprintf(stderr, "batch sincos vs libm: largest difference %.3g\n", worst);
+}
+END_TEST
+
+/* Forward lanes at field directions past 1e5 rad (their theta rows take
+ * libmvec's sin and cos) mixed with ordinary ones: each lane as the scalar
+ * solve, its counts too. */
+START_TEST(far_field_angles_match_scalar)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac *s = somac_create(&d);
+    double kb[SOMAC_MAX_SEGMENTS];
+    ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+    double worst = forward_vs_scalar(s, kb, d.segments, 24, 12, 7.0, 1, 1, "far theta alpha");
+    fprintf(stderr, "far field angles vs scalar: largest difference %.3g rad\n", worst);
+    somac_free(s);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("batch");
@@ -521,6 +598,8 @@ static Suite *suite(void)
     tcase_add_test(tc, sweep_matches_scalar);
     tcase_add_test(tc, tolerance_matches_scalar);
     tcase_add_test(tc, wide_streams_match_scalar);
+    tcase_add_test(tc, sincos_matches_libm);
+    tcase_add_test(tc, far_field_angles_match_scalar);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -9,10 +9,12 @@
  * field and interaction torques (eqs. 4-8) -- and of the O(t) bordered
  * tridiagonal Newton step is one loop over the W slots, compiled with the
  * width known (no remainder loop, no gathers, the pivoting and every
- * per-slot decision by selects).  sin, cos and atan2 there are glibc's
- * libmvec vector functions (_ZGVeN8v_sin, _ZGVdN4v_sin, _ZGVbN2v_sin, the
- * cos and atan2 ones; glibc >= 2.35), declared below under their scalar
- * names; no -ffast-math needed (the file is compiled with -ffp-contract=fast:
+ * per-slot decision by selects).  sin and cos there are computed together
+ * (sincos_row(): one reduction by pi/2, fdlibm's polynomials, about an ulp),
+ * and atan2 (and sin, cos where an angle exceeds 1e5) are glibc's libmvec
+ * vector functions (_ZGVeN8v_sin, _ZGVdN4v_sin, _ZGVbN2v_sin, the cos and
+ * atan2 ones; glibc >= 2.35), declared below under their scalar names; no
+ * -ffast-math needed (the file is compiled with -ffp-contract=fast:
  * where the ISA has FMA, a product and a sum may fuse, a rounding less).  The
  * whole slot loop is compiled for SSE2, AVX2 and AVX-512 (target_clones, the
  * CPU's best chosen at load time; a row of W = 8 doubles is one AVX-512
@@ -29,8 +31,8 @@
  *
  * The expressions are those of model/chain.c, model/magnet.c,
  * model/equilibrium.c and solve/structured.c written for a slot, kept in the
- * same order: only the vector sin, cos and atan2 (within a few ulp of the
- * scalar ones), the quotients by alpha and by k_b (products with one
+ * same order: only the sin, cos and atan2 (within a few ulp of the scalar
+ * ones), the quotients by alpha and by k_b (products with one
  * reciprocal, within an ulp) and the interaction torque (arc_math.h's
  * expressions with P = r_z, Q = r_y, which hold on the circular arc, and
  * the powers of 1/rho factored: the same values to rounding) differ;
@@ -119,6 +121,20 @@ int somac_batch_stage(somac_batch_kind kind, int t, int K, somac_batch_lane *lan
         if (lanes[k].stats.status != SOMAC_OK)
             return lanes[k].stats.status;
     return SOMAC_OK;
+}
+
+SOMAC__CLONES void somac__batch_sincos(int n, const double *a, double *s, double *c)
+{
+    for (int k0 = 0; k0 < n; k0 += W) {
+        double ar[W], sr[W], cr[W];
+        for (int k = 0; k < W; k++)
+            ar[k] = a[k0 + k < n ? k0 + k : n - 1];
+        sincos_row_w8(ar, sr, cr);
+        for (int k = 0; k < W && k0 + k < n; k++) {
+            s[k0 + k] = sr[k];
+            c[k0 + k] = cr[k];
+        }
+    }
 }
 
 /* ---- the states of solved lanes (somac__batch_states) ---- */

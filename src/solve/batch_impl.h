@@ -13,4 +13,9 @@
  * torque and contact of *out[k]; a lane with out[k] == NULL is skipped. */
 void somac__batch_states(int t, int L, const somac_batch_lane *lanes, somac_state *const *out);
 
+/* s[k] = sin a[k], c[k] = cos a[k] (k < n) as the batch kernel computes
+ * them (its reduction and polynomials, within about an ulp; libmvec's where
+ * an |a| in a row of 8 exceeds 1e5): for tests/test_batch.c. */
+void somac__batch_sincos(int n, const double *a, double *s, double *c);
+
 #endif

@@ -5,6 +5,7 @@
 #define slots BK(slots)
 #define evalout BK(evalout)
 #define lane_problem BK(lane_problem)
+#define sincos_row BK(sincos_row)
 #define arc_row BK(arc_row)
 #define slots_eval BK(slots_eval)
 #define elim_row BK(elim_row)
@@ -54,18 +55,63 @@ typedef struct evalout {
     int bad[W];
 } evalout;
 
+/* s[k] = sin a[k], c[k] = cos a[k] for every slot, within an ulp or two:
+ * one reduction by pi/2 for both (k = rint(a 2/pi) by the 1.5 * 2^52 shift,
+ * pi/2 in three parts of 33 bits, exact products for |k| < 2^20) and fdlibm's
+ * kernels (k_sin.c, k_cos.c: below an ulp on |r| <= pi/4), the quadrant by
+ * selects; where some |a| exceeds 1e5 (or is infinite), libmvec's sin and cos
+ * as arc_math.h (a NaN gives NaN either way). */
+SOMAC__INL void sincos_row(const double *a, double *s, double *c)
+{
+    double amax = 0.0; /* largest |a| (a NaN left out) */
+#pragma omp simd reduction(max : amax)
+    for (int k = 0; k < W; k++)
+        amax = fabs(a[k]) > amax ? fabs(a[k]) : amax;
+    if (!(amax <= 1e5)) {
+        /* GCC 12 if-converts no loop with a call: sin and cos on their own */
+#pragma omp simd
+        for (int k = 0; k < W; k++)
+            s[k] = somac__vsin(a[k]);
+#pragma omp simd
+        for (int k = 0; k < W; k++)
+            c[k] = somac__vcos(a[k]);
+        return;
+    }
+#pragma omp simd
+    for (int k = 0; k < W; k++) {
+        double x = a[k];
+        double kd = (x * 6.36619772367581382433e-01 + 6755399441055744.0) - 6755399441055744.0;
+        double r = ((x - kd * 1.57079632673412561417e+00) - kd * 6.07710050630396597660e-11)
+                   - kd * 2.02226624879595063154e-21;
+        double z = r * r;
+        double ps = 8.33333333332248946124e-03
+                    + z * (-1.98412698298579493134e-04
+                           + z * (2.75573137070700676789e-06
+                                  + z * (-2.50507602534068634195e-08
+                                         + z * 1.58969099521155010221e-10)));
+        double sn = r + z * r * (-1.66666666666666324348e-01 + z * ps);
+        double pc = z * (4.16666666666666019037e-02
+                         + z * (-1.38888888888741095749e-03
+                                + z * (2.48015872894767294178e-05
+                                       + z * (-2.75573143513906633035e-07
+                                              + z * (2.08757232129817482790e-09
+                                                     + z * -1.13596475577881948265e-11)))));
+        double hz = 0.5 * z, w = 1.0 - hz;
+        double cs = w + (((1.0 - w) - hz) + z * pc);
+        int n = (int)(fabs(kd) < 1e6 ? kd : 0.0); /* the quadrant: n mod 4 */
+        double s1 = n & 1 ? cs : sn, c1 = n & 1 ? sn : cs;
+        s[k] = n & 2 ? -s1 : s1;
+        c[k] = (n + 1) & 2 ? -c1 : c1;
+    }
+}
+
 /* Arc i of every slot (chain.c, somac__arc_eval()): sin, cos, offset r and
  * dr/dalpha (eq. 1); the series for |alpha| < 1e-2 only when some slot has
  * such an angle (series = 0: none has; the same values either way). */
 SOMAC__INL void arc_row(const slots *ch, const double *al, double *sa, double *ca,
                         double *r0, double *r1, double *d0, double *d1, int series)
 {
-    /* GCC 12 if-converts no loop with a call: sin and cos on their own */
-#pragma omp simd
-    for (int k = 0; k < W; k++) {
-        sa[k] = somac__vsin(al[k]);
-        ca[k] = somac__vcos(al[k]);
-    }
+    sincos_row(al, sa, ca);
 #pragma omp simd
     for (int k = 0; k < W; k++) {
         double a = al[k], s_ = sa[k], c_ = ca[k];
@@ -124,15 +170,13 @@ SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
     }
     /* poses: chain.c, somac__chain_arcs() */
     const double *thp = adv ? x[0] : ch->theta;
+    sincos_row(thp, st, ct);
 #pragma omp simd
     for (int k = 0; k < W; k++) {
         phi0[k] = 0.0;
         cph[t][k] = 1.0;
         sph[t][k] = 0.0;
         p0[t][k] = p1[t][k] = 0.0;
-        double th = thp[k];
-        st[k] = somac__vsin(th);
-        ct[k] = somac__vcos(th);
         S[k] = 0.0;
         bad[k] = 0.0;
     }
@@ -678,6 +722,7 @@ SOMAC__STREAM_T(6)
 #undef slots
 #undef evalout
 #undef lane_problem
+#undef sincos_row
 #undef arc_row
 #undef slots_eval
 #undef elim_row

@@ -591,11 +591,14 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
         res[j] = HUGE_VAL;
         f2[j] = lambda[j] = 0.0;
     }
+    /* m, s2: somac__maxabs() and somac__sumsq() of each slot's last
+     * evaluation (read where the slot is at STEP: its point's) */
+    double m[W], s2[W];
+    for (int j = 0; j < W; j++)
+        m[j] = s2[j] = 0.0;
     for (;;) {
         /* slots at a new point: converged, out of iterations, or a step */
         int nstep = 0, ndone = 0, live = 0;
-        double m[W], s2[W];
-        sum_max(nu, ev.F, m, s2);
 #pragma omp simd reduction(+ : nstep, ndone)
         for (int j = 0; j < W; j++) {
             int at = state[j] == STEP, conv = m[j] <= ch.ftol[j];
@@ -617,7 +620,7 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
 #pragma omp simd
             for (int j = 0; j < W; j++) {
                 double v = x[i][j];
-                int fin = v >= ch.lo[i][j] && v <= ch.hi[i][j] && fabs(v) < HUGE_VAL;
+                int fin = (v >= ch.lo[i][j]) & (v <= ch.hi[i][j]) & (fabs(v) < HUGE_VAL);
                 inb[j] = fin ? inb[j] : 0.0;
             }
         for (int j = 0; j < (ndone ? W : 0); j++) {
@@ -651,18 +654,23 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
                     for (int j = 0; j < W; j++)
                         dx[i][j] = state[j] == STEP ? dxs[i][j] : dx[i][j];
             }
-            for (int j = 0; j < W; j++) {
-                if (state[j] != STEP)
-                    continue;
-                if ((somac__newton_dense || !sok[j]) && lane_step(&ch, &ev, j, x, dx) != 0) {
+            int nlane = 0; /* slots whose step is taken lane by lane */
+#pragma omp simd reduction(+ : nlane)
+            for (int j = 0; j < W; j++)
+                nlane += state[j] == STEP && (somac__newton_dense || !sok[j]);
+            for (int j = 0; j < (nlane ? W : 0); j++)
+                if (state[j] == STEP && (somac__newton_dense || !sok[j])
+                    && lane_step(&ch, &ev, j, x, dx) != 0)
                     state[j] = DONE_FAIL;
-                    continue;
-                }
-                nit[j]++;
-                lambda[j] = 1.0;
-                state[j] = SEARCH;
+#pragma omp simd
+            for (int j = 0; j < W; j++) {
+                int at = state[j] == STEP;
+                nit[j] += at;
+                lambda[j] = at ? 1.0 : lambda[j];
+                state[j] = at ? SEARCH : state[j];
             }
         }
+#pragma omp simd reduction(+ : live)
         for (int j = 0; j < W; j++)
             live += state[j] != EMPTY;
         if (!live)

@@ -517,7 +517,8 @@ END_TEST
 /* The kernel's sin and cos (one reduction by pi/2, fdlibm's polynomials)
  * against libm's: within 2 ulp of 1 everywhere, and within 2 ulp of the
  * value itself below pi/4 (no reduction there), on 2 x 10^5 angles up to
- * 1e5 rad (the rows the polynomials take), the multiples of pi/2 and their
+ * 1e5 rad (the rows the polynomials take, with and without the reduction),
+ * the multiples of pi/2 and their
  * neighbours, and rows past 1e5 (libmvec's); NaN and +-inf give NaN. */
 START_TEST(sincos_matches_libm)
 {
@@ -530,8 +531,12 @@ START_TEST(sincos_matches_libm)
         u ^= u >> 7;
         u ^= u << 17;
         double r = (double)(u >> 11) * 0x1p-53; /* [0, 1) */
-        /* half spread over |a| <= 1e5, half over |a| <= 4 (log-spread too) */
-        a[n++] = i % 2 ? (2.0 * r - 1.0) * 1e5 : (r - 0.5) * 8.0 * pow(10.0, -(double)(i % 7));
+        /* in blocks (whole rows of 8 alike): |a| <= 1e5, |a| <= 4 and |a| <=
+         * pi/4 (the rows without a reduction), the last two log-spread too */
+        double scale = pow(10.0, -(double)(i % 7));
+        a[n++] = i < 66664     ? (2.0 * r - 1.0) * 1e5
+                 : i < 133328 ? (r - 0.5) * 8.0 * scale
+                              : (2.0 * r - 1.0) * M_PI_4 * scale;
     }
     for (int k = -1000; k <= 1000; k++) { /* multiples of pi/2 and neighbours */
         double m = k * M_PI_2;

@@ -152,8 +152,10 @@ SOMAC__CLONES static void states_block(const slots_w8 *ch, double (*x)[W], state
     double sa[SOMAC__NMAX][W], ca[SOMAC__NMAX][W];
     double r0[SOMAC__NMAX][W], r1[SOMAC__NMAX][W], d0[SOMAC__NMAX][W], d1[SOMAC__NMAX][W];
     double cph[SOMAC__NMAX][W], sph[SOMAC__NMAX][W], S[W];
-    for (int i = 0; i < t; i++)
+    for (int i = 0; i < t; i++) {
+        sincos_row_w8(x[1 + i], sa[i], ca[i]);
         arc_row_w8(ch, x[1 + i], sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 1);
+    }
 #pragma omp simd
     for (int k = 0; k < W; k++) {
         o->phi[t][k] = 0.0;

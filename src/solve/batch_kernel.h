@@ -5,6 +5,7 @@
 #define slots BK(slots)
 #define evalout BK(evalout)
 #define lane_problem BK(lane_problem)
+#define sincos_poly BK(sincos_poly)
 #define sincos_row BK(sincos_row)
 #define arc_row BK(arc_row)
 #define slots_eval BK(slots_eval)
@@ -61,28 +62,16 @@ typedef struct evalout {
  * kernels (k_sin.c, k_cos.c: below an ulp on |r| <= pi/4), the quadrant by
  * selects; where some |a| exceeds 1e5 (or is infinite), libmvec's sin and cos
  * as arc_math.h (a NaN gives NaN either way). */
-SOMAC__INL void sincos_row(const double *a, double *s, double *c)
+SOMAC__INL void sincos_poly(const double *a, double *s, double *c, int reduce)
 {
-    double amax = 0.0; /* largest |a| (a NaN left out) */
-#pragma omp simd reduction(max : amax)
-    for (int k = 0; k < W; k++)
-        amax = fabs(a[k]) > amax ? fabs(a[k]) : amax;
-    if (!(amax <= 1e5)) {
-        /* GCC 12 if-converts no loop with a call: sin and cos on their own */
-#pragma omp simd
-        for (int k = 0; k < W; k++)
-            s[k] = somac__vsin(a[k]);
-#pragma omp simd
-        for (int k = 0; k < W; k++)
-            c[k] = somac__vcos(a[k]);
-        return;
-    }
 #pragma omp simd
     for (int k = 0; k < W; k++) {
-        double x = a[k];
-        double kd = (x * 6.36619772367581382433e-01 + 6755399441055744.0) - 6755399441055744.0;
-        double r = ((x - kd * 1.57079632673412561417e+00) - kd * 6.07710050630396597660e-11)
-                   - kd * 2.02226624879595063154e-21;
+        double x = a[k], r = x, kd = 0.0;
+        if (reduce) {
+            kd = (x * 6.36619772367581382433e-01 + 6755399441055744.0) - 6755399441055744.0;
+            r = ((x - kd * 1.57079632673412561417e+00) - kd * 6.07710050630396597660e-11)
+                - kd * 2.02226624879595063154e-21;
+        }
         double z = r * r;
         double ps = 8.33333333332248946124e-03
                     + z * (-1.98412698298579493134e-04
@@ -98,20 +87,51 @@ SOMAC__INL void sincos_row(const double *a, double *s, double *c)
                                                      + z * -1.13596475577881948265e-11)))));
         double hz = 0.5 * z, w = 1.0 - hz;
         double cs = w + (((1.0 - w) - hz) + z * pc);
-        int n = (int)(fabs(kd) < 1e6 ? kd : 0.0); /* the quadrant: n mod 4 */
-        double s1 = n & 1 ? cs : sn, c1 = n & 1 ? sn : cs;
-        s[k] = n & 2 ? -s1 : s1;
-        c[k] = (n + 1) & 2 ? -c1 : c1;
+        if (reduce) {
+            int n = (int)(fabs(kd) < 1e6 ? kd : 0.0); /* the quadrant: n mod 4 */
+            double s1 = n & 1 ? cs : sn, c1 = n & 1 ? sn : cs;
+            sn = n & 2 ? -s1 : s1;
+            cs = (n + 1) & 2 ? -c1 : c1;
+        }
+        s[k] = sn;
+        c[k] = cs;
     }
 }
 
-/* Arc i of every slot (chain.c, somac__arc_eval()): sin, cos, offset r and
- * dr/dalpha (eq. 1); the series for |alpha| < 1e-2 only when some slot has
- * such an angle (series = 0: none has; the same values either way). */
-SOMAC__INL void arc_row(const slots *ch, const double *al, double *sa, double *ca,
+/* sincos_poly() where every |a| <= pi/4 (no reduction: k = 0) or <= 1e5,
+ * else libmvec's; returns the smallest |a| (a NaN left out). */
+SOMAC__INL double sincos_row(const double *a, double *s, double *c)
+{
+    double amax = 0.0, amin = HUGE_VAL; /* largest, smallest |a| (a NaN left out) */
+#pragma omp simd reduction(max : amax) reduction(min : amin)
+    for (int k = 0; k < W; k++) {
+        double v = fabs(a[k]);
+        amax = v > amax ? v : amax;
+        amin = v < amin ? v : amin;
+    }
+    if (amax <= 0.785398163397448) {
+        sincos_poly(a, s, c, 0);
+    } else if (amax <= 1e5) {
+        sincos_poly(a, s, c, 1);
+    } else {
+        /* GCC 12 if-converts no loop with a call: sin and cos on their own */
+#pragma omp simd
+        for (int k = 0; k < W; k++)
+            s[k] = somac__vsin(a[k]);
+#pragma omp simd
+        for (int k = 0; k < W; k++)
+            c[k] = somac__vcos(a[k]);
+    }
+    return amin;
+}
+
+/* Arc i of every slot (chain.c, somac__arc_eval()) from its sin and cos
+ * (sincos_row()): offset r and dr/dalpha (eq. 1); the series for |alpha| <
+ * 1e-2 only when some slot has such an angle (series = 0: none has; the same
+ * values either way). */
+SOMAC__INL void arc_row(const slots *ch, const double *al, const double *sa, const double *ca,
                         double *r0, double *r1, double *d0, double *d1, int series)
 {
-    sincos_row(al, sa, ca);
 #pragma omp simd
     for (int k = 0; k < W; k++) {
         double a = al[k], s_ = sa[k], c_ = ca[k];
@@ -122,17 +142,13 @@ SOMAC__INL void arc_row(const slots *ch, const double *al, double *sa, double *c
         double f1 = omc * ia, f2 = s_ * ia;
         double df1 = (s_ - f1) * ia, df2 = (c_ - f2) * ia;
         if (series) {
-            /* chain.c's series, its quotients by constants as products (a
-             * division each was a vector division per term; the terms are
+            /* chain.c's series expanded, in Horner's form (the terms are
              * below 2e-5 of the sums, so the sums are the same to an ulp) */
             double a2 = a * a;
-            double f1s = a * (0.5 - a2 * (1.0 / 24.0)
-                                        * (1.0 - a2 * (1.0 / 30.0) * (1.0 - a2 * (1.0 / 56.0))));
-            double df1s = 0.5 - a2 * (1.0 / 8.0) + a2 * a2 * (1.0 / 144.0)
-                          - a2 * a2 * a2 * (1.0 / 5760.0);
-            double f2s = 1.0 - a2 * (1.0 / 6.0)
-                                   * (1.0 - a2 * (1.0 / 20.0) * (1.0 - a2 * (1.0 / 42.0)));
-            double df2s = a * (-1.0 / 3.0 + a2 * (1.0 / 30.0) - a2 * a2 * (1.0 / 840.0));
+            double f1s = a * (0.5 + a2 * (-1.0 / 24.0 + a2 * (1.0 / 720.0 + a2 * (-1.0 / 40320.0))));
+            double df1s = 0.5 + a2 * (-1.0 / 8.0 + a2 * (1.0 / 144.0 + a2 * (-1.0 / 5760.0)));
+            double f2s = 1.0 + a2 * (-1.0 / 6.0 + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0)));
+            double df2s = a * (-1.0 / 3.0 + a2 * (1.0 / 30.0 + a2 * (-1.0 / 840.0)));
             int small = fabs(a) < 1e-2;
             f1 = small ? f1s : f1;
             f2 = small ? f2s : f2;
@@ -159,11 +175,7 @@ SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
 
     for (int i = 0; i < t; i++) {
         const double *al = x[off + i];
-        double amin = HUGE_VAL; /* smallest |alpha| (a NaN left out) */
-#pragma omp simd reduction(min : amin)
-        for (int k = 0; k < W; k++)
-            amin = fabs(al[k]) < amin ? fabs(al[k]) : amin;
-        if (amin < 1e-2)
+        if (sincos_row(al, sa[i], ca[i]) < 1e-2)
             arc_row(ch, al, sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 1);
         else
             arc_row(ch, al, sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 0);
@@ -730,6 +742,7 @@ SOMAC__STREAM_T(6)
 #undef slots
 #undef evalout
 #undef lane_problem
+#undef sincos_poly
 #undef sincos_row
 #undef arc_row
 #undef slots_eval

@@ -10,6 +10,7 @@
 #define arc_row BK(arc_row)
 #define slots_eval BK(slots_eval)
 #define elim_row BK(elim_row)
+#define elim_keep BK(elim_keep)
 #define slots_step BK(slots_step)
 #define lane_step BK(lane_step)
 #define next_lane BK(next_lane)
@@ -321,6 +322,24 @@ SOMAC__INL void elim_row(int i, double (*d)[W], double (*dl)[W], double (*du)[W]
     }
 }
 
+/* elim_row() where no slot interchanges (|d_i| >= |dl_i| in every slot):
+ * the same arithmetic without the selects (du2_i stays 0, du_{i+1} as it
+ * is). */
+SOMAC__INL void elim_keep(int i, double (*d)[W], double (*dl)[W], double (*du)[W],
+                          double (*u)[W], double (*v)[W], double (*iw)[W], const double *tol,
+                          double *good)
+{
+#pragma omp simd
+    for (int j = 0; j < W; j++) {
+        double p = d[i][j], ip = 1.0 / p, l = dl[i][j] * ip;
+        good[j] = fabs(p) > tol[j] ? good[j] : 0.0;
+        iw[i][j] = ip;
+        d[i + 1][j] = d[i + 1][j] - l * du[i][j];
+        u[i + 1][j] = u[i + 1][j] - l * u[i][j];
+        v[i + 1][j] = v[i + 1][j] - l * v[i][j];
+    }
+}
+
 /* structured.c's step for all slots side by side, the pivoting by selects:
  * dx[unknown][slot] and ok[slot] (0: small pivot or border, or not finite;
  * the caller then takes lane_step()).  The operations are those of
@@ -356,10 +375,23 @@ SOMAC__INL void slots_step(const slots *ch, const evalout *o, double (*dxo)[W], 
         tol[j] = SOMAC__PIVOT_TOL * tn[j];
         good[j] = 1.0;
     }
-    for (int i = 0; i < m - 2; i++)
-        elim_row(i, d, dl, du, du2, u, v, iw, tol, good, 0);
-    if (m >= 2)
-        elim_row(m - 2, d, dl, du, du2, u, v, iw, tol, good, 1);
+    /* a row where no slot interchanges (the usual case: the springs make
+     * the rows diagonally dominant) by elim_keep(), the same operations less
+     * the selects; piv: some row interchanged (else du2 stays zero) */
+    int piv = 0;
+    for (int i = 0; i < m - 1; i++) {
+        int sw = 0;
+#pragma omp simd reduction(| : sw)
+        for (int j = 0; j < W; j++)
+            sw |= !(fabs(d[i][j]) >= fabs(dl[i][j]));
+        piv |= sw;
+        if (sw && i < m - 2)
+            elim_row(i, d, dl, du, du2, u, v, iw, tol, good, 0);
+        else if (sw)
+            elim_row(i, d, dl, du, du2, u, v, iw, tol, good, 1);
+        else
+            elim_keep(i, d, dl, du, u, v, iw, tol, good);
+    }
     double x1[W], x2[W], y1[W], y2[W];
 #pragma omp simd
     for (int j = 0; j < W; j++) {
@@ -370,17 +402,31 @@ SOMAC__INL void slots_step(const slots *ch, const evalout *o, double (*dxo)[W], 
     }
     for (int i = m - 1; i >= 0; i--) {
         int lastrow = i + 1 >= m;
+        if (piv) {
 #pragma omp simd
-        for (int j = 0; j < W; j++) {
-            double a1 = lastrow ? 0.0 : du[i][j];
-            double xx = (u[i][j] - a1 * x1[j] - du2[i][j] * x2[j]) * iw[i][j];
-            double yy = (v[i][j] - a1 * y1[j] - du2[i][j] * y2[j]) * iw[i][j];
-            u[i][j] = xx;
-            v[i][j] = yy;
-            x2[j] = x1[j];
-            x1[j] = xx;
-            y2[j] = y1[j];
-            y1[j] = yy;
+            for (int j = 0; j < W; j++) {
+                double a1 = lastrow ? 0.0 : du[i][j];
+                double xx = (u[i][j] - a1 * x1[j] - du2[i][j] * x2[j]) * iw[i][j];
+                double yy = (v[i][j] - a1 * y1[j] - du2[i][j] * y2[j]) * iw[i][j];
+                u[i][j] = xx;
+                v[i][j] = yy;
+                x2[j] = x1[j];
+                x1[j] = xx;
+                y2[j] = y1[j];
+                y1[j] = yy;
+            }
+        } else { /* du2 = 0: its terms subtract zeros (x2, y2 finite or the
+                    step is declined either way) */
+#pragma omp simd
+            for (int j = 0; j < W; j++) {
+                double a1 = lastrow ? 0.0 : du[i][j];
+                double xx = (u[i][j] - a1 * x1[j]) * iw[i][j];
+                double yy = (v[i][j] - a1 * y1[j]) * iw[i][j];
+                u[i][j] = xx;
+                v[i][j] = yy;
+                x1[j] = xx;
+                y1[j] = yy;
+            }
         }
     }
     double dth[W], yn[W];
@@ -747,6 +793,7 @@ SOMAC__STREAM_T(6)
 #undef arc_row
 #undef slots_eval
 #undef elim_row
+#undef elim_keep
 #undef slots_step
 #undef lane_step
 #undef next_lane

@@ -11,7 +11,9 @@
 #define slots_eval BK(slots_eval)
 #define elim_row BK(elim_row)
 #define elim_keep BK(elim_keep)
+#define step_border BK(step_border)
 #define slots_step BK(slots_step)
+#define slots_step_keep BK(slots_step_keep)
 #define lane_step BK(lane_step)
 #define next_lane BK(next_lane)
 #define load_slot BK(load_slot)
@@ -164,9 +166,9 @@ SOMAC__INL void arc_row(const slots *ch, const double *al, const double *sa, con
     }
 }
 
-SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
+SOMAC__INL void slots_eval(const slots *ch, int t, int kind, double (*x)[W], evalout *o)
 {
-    int t = ch->t, adv = ch->kind == SOMAC__ADVANCE, align = adv && t >= 3;
+    int adv = kind == SOMAC__ADVANCE, align = adv && t >= 3;
     int off = adv; /* x[0] is theta */
     double sa[SOMAC__NMAX][W], ca[SOMAC__NMAX][W];
     double r0[SOMAC__NMAX][W], r1[SOMAC__NMAX][W], d0[SOMAC__NMAX][W], d1[SOMAC__NMAX][W];
@@ -340,13 +342,60 @@ SOMAC__INL void elim_keep(int i, double (*d)[W], double (*dl)[W], double (*du)[W
     }
 }
 
+/* The end of the step (structured.c): the border row's theta (b: ADVANCE),
+ * dx from the solved columns u (right side) and v (theta's), and ok[slot]
+ * (good still 1, every value finite). */
+SOMAC__INL void step_border(int m, int b, const evalout *o, double (*u)[W], double (*v)[W],
+                            double *good, double (*dxo)[W], int *ok)
+{
+    double dth[W], yn[W];
+#pragma omp simd
+    for (int j = 0; j < W; j++)
+        dth[j] = yn[j] = 0.0;
+    if (b) {
+        double bu[W], bv[W], bva[W], ap[W];
+#pragma omp simd
+        for (int j = 0; j < W; j++)
+            bu[j] = bv[j] = bva[j] = ap[j] = 0.0;
+        for (int i = 0; i < m; i++)
+#pragma omp simd
+            for (int j = 0; j < W; j++) {
+                double ai = o->a[i][j], bb = ai - ap[j];
+                ap[j] = ai;
+                bu[j] += bb * u[i][j];
+                bv[j] += bb * v[i][j];
+                bva[j] += fabs(bb * v[i][j]);
+            }
+#pragma omp simd
+        for (int j = 0; j < W; j++) {
+            good[j] = fabs(bv[j]) > SOMAC__BORDER_TOL * bva[j] ? good[j] : 0.0;
+            dth[j] = (bu[j] - (-o->F[m][j])) / bv[j];
+            dxo[0][j] = dth[j];
+            good[j] += 0.0 * dth[j];
+        }
+    }
+    for (int i = m - 1; i >= 0; i--)
+#pragma omp simd
+        for (int j = 0; j < W; j++) {
+            double y = u[i][j] - dth[j] * v[i][j];
+            double dx = y - yn[j];
+            dxo[b + i][j] = dx;
+            yn[j] = y;
+            good[j] += 0.0 * dx;
+        }
+#pragma omp simd
+    for (int j = 0; j < W; j++)
+        ok[j] = good[j] == 1.0;
+}
+
 /* structured.c's step for all slots side by side, the pivoting by selects:
  * dx[unknown][slot] and ok[slot] (0: small pivot or border, or not finite;
  * the caller then takes lane_step()).  The operations are those of
  * somac__structured_step(), so the steps are the same to the bit. */
-SOMAC__INL void slots_step(const slots *ch, const evalout *o, double (*dxo)[W], int *ok)
+SOMAC__INL void slots_step(const slots *ch, int m, int kind, const evalout *o, double (*dxo)[W],
+                           int *ok)
 {
-    int m = ch->t, b = ch->kind == SOMAC__ADVANCE;
+    int b = kind == SOMAC__ADVANCE;
     double dl[SOMAC__NMAX][W], d[SOMAC__NMAX][W], du[SOMAC__NMAX][W], du2[SOMAC__NMAX][W];
     double u[SOMAC__NMAX][W], v[SOMAC__NMAX][W], iw[SOMAC__NMAX][W];
     double tol[W], good[W], rp[W], tn[W];
@@ -429,44 +478,87 @@ SOMAC__INL void slots_step(const slots *ch, const evalout *o, double (*dxo)[W], 
             }
         }
     }
-    double dth[W], yn[W];
+    step_border(m, b, o, u, v, good, dxo, ok);
+}
+
+/* slots_step() where no row of any slot interchanges (the usual case: the
+ * springs make the rows diagonally dominant), each slot's whole solve in one
+ * pass (the rows built as the elimination reaches them, its values in
+ * registers): the same operations in the same order, so the same step to the
+ * bit.  Returns non-zero where a row of some slot would interchange (dxo and
+ * ok then undefined: the caller takes slots_step()). */
+SOMAC__INL int slots_step_keep(const slots *ch, int m, int kind, const evalout *o,
+                               double (*dxo)[W], int *ok)
+{
+    int b = kind == SOMAC__ADVANCE, sw = 0;
+    double U[SOMAC__NMAX][W], V[SOMAC__NMAX][W], IW[SOMAC__NMAX][W];
+    double tn[W], tol[W], good[W], d[W], u[W], v[W], e[W], r[W];
+    /* the largest absolute row sum (dl_{i-1} = -e_{i-1}, du_i = -e_i) */
 #pragma omp simd
     for (int j = 0; j < W; j++)
-        dth[j] = yn[j] = 0.0;
-    if (b) {
-        double bu[W], bv[W], bva[W], ap[W];
-#pragma omp simd
-        for (int j = 0; j < W; j++)
-            bu[j] = bv[j] = bva[j] = ap[j] = 0.0;
-        for (int i = 0; i < m; i++)
-#pragma omp simd
-            for (int j = 0; j < W; j++) {
-                double ai = o->a[i][j], bb = ai - ap[j];
-                ap[j] = ai;
-                bu[j] += bb * u[i][j];
-                bv[j] += bb * v[i][j];
-                bva[j] += fabs(bb * v[i][j]);
-            }
+        tn[j] = 0.0;
+    for (int i = 0; i < m; i++)
 #pragma omp simd
         for (int j = 0; j < W; j++) {
-            good[j] = fabs(bv[j]) > SOMAC__BORDER_TOL * bva[j] ? good[j] : 0.0;
-            dth[j] = (bu[j] - (-o->F[m][j])) / bv[j];
-            dxo[0][j] = dth[j];
-            good[j] += 0.0 * dth[j];
+            double ei = o->e[i][j], ep = i ? o->e[i - 1][j] : 0.0;
+            double di = ei + ep - o->c[i][j];
+            double rs = fabs(di) + (i ? fabs(ep) : 0.0) + (i + 1 < m ? fabs(ei) : 0.0);
+            tn[j] = rs > tn[j] ? rs : tn[j];
+        }
+    /* row 0, then each row i + 1 as row i is eliminated */
+#pragma omp simd
+    for (int j = 0; j < W; j++) {
+        tol[j] = SOMAC__PIVOT_TOL * tn[j];
+        good[j] = 1.0;
+        e[j] = o->e[0][j];
+        r[j] = -ch->kb[0][j] * o->F[0][j];
+        d[j] = e[j] + 0.0 - o->c[0][j];
+        u[j] = r[j] - 0.0;
+        v[j] = o->c[0][j];
+    }
+    for (int i = 0; i < m - 1; i++)
+#pragma omp simd reduction(| : sw)
+        for (int j = 0; j < W; j++) {
+            double e1 = o->e[i + 1][j], r1 = -ch->kb[i + 1][j] * o->F[i + 1][j];
+            double d1 = e1 + e[j] - o->c[i + 1][j], u1 = r1 - r[j], v1 = o->c[i + 1][j];
+            double p = d[j], li = -e[j]; /* dl_i = du_i */
+            sw |= !(fabs(p) >= fabs(li));
+            double ip = 1.0 / p, l = li * ip;
+            good[j] = fabs(p) > tol[j] ? good[j] : 0.0;
+            IW[i][j] = ip;
+            U[i][j] = u[j];
+            V[i][j] = v[j];
+            d[j] = d1 - l * li;
+            u[j] = u1 - l * u[j];
+            v[j] = v1 - l * v[j];
+            e[j] = e1;
+            r[j] = r1;
+        }
+    if (sw)
+        return sw;
+    double x1[W], y1[W];
+#pragma omp simd
+    for (int j = 0; j < W; j++) {
+        good[j] = fabs(d[j]) > tol[j] ? good[j] : 0.0;
+        IW[m - 1][j] = 1.0 / d[j];
+        U[m - 1][j] = u[j];
+        V[m - 1][j] = v[j];
+        x1[j] = y1[j] = 0.0;
+    }
+    /* back substitution (du2 = 0) */
+    for (int i = m - 1; i >= 0; i--) {
+        int lastrow = i + 1 >= m;
+#pragma omp simd
+        for (int j = 0; j < W; j++) {
+            double a1 = lastrow ? 0.0 : -o->e[i][j];
+            double xx = (U[i][j] - a1 * x1[j]) * IW[i][j];
+            double yy = (V[i][j] - a1 * y1[j]) * IW[i][j];
+            U[i][j] = x1[j] = xx;
+            V[i][j] = y1[j] = yy;
         }
     }
-    for (int i = m - 1; i >= 0; i--)
-#pragma omp simd
-        for (int j = 0; j < W; j++) {
-            double y = u[i][j] - dth[j] * v[i][j];
-            double dx = y - yn[j];
-            dxo[b + i][j] = dx;
-            yn[j] = y;
-            good[j] += 0.0 * dx;
-        }
-#pragma omp simd
-    for (int j = 0; j < W; j++)
-        ok[j] = good[j] == 1.0;
+    step_border(m, b, o, U, V, good, dxo, ok);
+    return 0;
 }
 
 /* Slot j's step from the slots' evaluation, lane by lane: the structured
@@ -706,7 +798,8 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
         /* the steps of the slots side by side, lane by lane where declined */
         if (nstep) {
             if (!somac__newton_dense) { /* (the slots not at STEP keep their dx) */
-                slots_step(&ch, &ev, dxs, sok);
+                if (slots_step_keep(&ch, t, pk, &ev, dxs, sok))
+                    slots_step(&ch, t, pk, &ev, dxs, sok);
                 for (int i = 0; i < nu; i++)
 #pragma omp simd
                     for (int j = 0; j < W; j++)
@@ -743,7 +836,7 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
                 v = v < ch.hi[i][j] ? v : ch.hi[i][j];
                 xt[i][j] = state[j] == SEARCH ? v : x[i][j];
             }
-        slots_eval(&ch, xt, &ev);
+        slots_eval(&ch, t, pk, xt, &ev);
         int acc[W];
         sum_max(nu, ev.F, m, s2);
 #pragma omp simd
@@ -794,7 +887,9 @@ SOMAC__STREAM_T(6)
 #undef slots_eval
 #undef elim_row
 #undef elim_keep
+#undef step_border
 #undef slots_step
+#undef slots_step_keep
 #undef lane_step
 #undef next_lane
 #undef load_slot

@@ -222,17 +222,19 @@ SOMAC__INL void slots_eval(const slots *ch, int t, int kind, double (*x)[W], eva
             double i2 = 1.0 / (ry * ry + rz * rz); /* 1/rho^2 */
             double D = ry * dry + rz * drz;        /* rho rho' */
             double K = ch->kdip[k], h3 = 3.0 * ch->h[k];
-            double u = K * (i2 * sqrt(i2)), w = h3 * u * i2, i4 = i2 * i2;
+            double u = K * (i2 * sqrt(i2)), w = h3 * u * i2;
             double yz = ry * rz;
             double A = ca_ * ry - sa_ * rz; /* P n2_y + n2_z Q */
             double C = rz * yz;             /* r_z P Q */
             double tin = u * (3.0 * yz * i2 + sa_);
             double teq = w * (A - 5.0 * C * i2);
-            double dtin = u * (3.0 * (drz * ry + rz * dry) * i2 - 15.0 * yz * D * i4 + ca_
-                               - 3.0 * sa_ * D * i2);
+            /* the derivatives with G = D / rho^2 (rho'/rho) */
+            double G = D * i2;
+            double dtin = u * (3.0 * i2 * ((drz * ry + rz * dry) - 5.0 * yz * G) + ca_
+                               - 3.0 * sa_ * G);
             double dA = ca_ * (dry - rz) - sa_ * (drz + ry);
             double dC = rz * (2.0 * drz * ry + rz * dry);
-            double dteq = w * (dA - 5.0 * A * D * i2 - 5.0 * dC * i2 + 35.0 * C * D * i4);
+            double dteq = w * (dA - 5.0 * (A * G + i2 * (dC - 7.0 * C * G)));
             double dg = dtin + dteq, mB = ch->mB[k], kb = ch->kb[i][k];
             S[k] += mB * (st[k] * cph[i][k] - ct[k] * sph[i][k]);
             double F = (S[k] + tin + teq) * ch->ikb[i][k] - al[k]; /* / k_b to an ulp */

@@ -9,7 +9,9 @@
  * field and interaction torques (eqs. 4-8) -- and of the O(t) bordered
  * tridiagonal Newton step is one loop over the W slots, compiled with the
  * width known (no remainder loop, no gathers, the pivoting and every
- * per-slot decision by selects).  sin and cos there are computed together
+ * per-slot decision by selects; the step's elimination in one pass without
+ * the pivot selects when no row of any slot interchanges, the usual case,
+ * and a row per pass otherwise).  sin and cos there are computed together
  * (sincos_row(): one reduction by pi/2, fdlibm's polynomials, about an ulp),
  * and atan2 (and sin, cos where an angle exceeds 1e5) are glibc's libmvec
  * vector functions (_ZGVeN8v_sin, _ZGVdN4v_sin, _ZGVbN2v_sin, the cos and
@@ -19,7 +21,9 @@
  * whole slot loop is compiled for SSE2, AVX2 and AVX-512 (target_clones, the
  * CPU's best chosen at load time; a row of W = 8 doubles is one AVX-512
  * register, two AVX2 ones, four SSE2 ones), and for the advancement stages of
- * t <= 6 once more per t with t a constant.
+ * t <= 6 once more per t with t a constant (passed to the evaluation and
+ * the step as an argument: the slots' struct is seen by calls, so its t is
+ * not a constant there).
  *
  * All slots run in lock step, one round at a time: a slot at a new point
  * tests convergence and takes its Newton step, then every slot evaluates its

@@ -9,15 +9,21 @@
  * field and interaction torques (eqs. 4-8) -- and of the O(t) bordered
  * tridiagonal Newton step is one loop over the W slots, compiled with the
  * width known (no remainder loop, no gathers, the pivoting and every
- * per-slot decision by selects).  sin, cos and atan2 there are glibc's
- * libmvec vector functions (_ZGVeN8v_sin, _ZGVdN4v_sin, _ZGVbN2v_sin, the
- * cos and atan2 ones; glibc >= 2.35), declared below under their scalar
- * names; no -ffast-math needed (the file is compiled with -ffp-contract=fast:
+ * per-slot decision by selects; the step's elimination in one pass without
+ * the pivot selects when no row of any slot interchanges, the usual case,
+ * and a row per pass otherwise).  sin and cos there are computed together
+ * (sincos_row(): one reduction by pi/2, fdlibm's polynomials, about an ulp),
+ * and atan2 (and sin, cos where an angle exceeds 1e5) are glibc's libmvec
+ * vector functions (_ZGVeN8v_sin, _ZGVdN4v_sin, _ZGVbN2v_sin, the cos and
+ * atan2 ones; glibc >= 2.35), declared below under their scalar names; no
+ * -ffast-math needed (the file is compiled with -ffp-contract=fast:
  * where the ISA has FMA, a product and a sum may fuse, a rounding less).  The
  * whole slot loop is compiled for SSE2, AVX2 and AVX-512 (target_clones, the
  * CPU's best chosen at load time; a row of W = 8 doubles is one AVX-512
  * register, two AVX2 ones, four SSE2 ones), and for the advancement stages of
- * t <= 6 once more per t with t a constant.
+ * t <= 6 once more per t with t a constant (passed to the evaluation and
+ * the step as an argument: the slots' struct is seen by calls, so its t is
+ * not a constant there).
  *
  * All slots run in lock step, one round at a time: a slot at a new point
  * tests convergence and takes its Newton step, then every slot evaluates its
@@ -29,9 +35,12 @@
  *
  * The expressions are those of model/chain.c, model/magnet.c,
  * model/equilibrium.c and solve/structured.c written for a slot, kept in the
- * same order: only the vector sin, cos and atan2 (within a few ulp of the
- * scalar ones) and the quotients by alpha and by k_b (products with one
- * reciprocal, within an ulp) differ; tests/test_batch.c checks every lane
+ * same order: only the sin, cos and atan2 (within a few ulp of the scalar
+ * ones), the quotients by alpha and by k_b (products with one
+ * reciprocal, within an ulp) and the interaction torque (arc_math.h's
+ * expressions with P = r_z, Q = r_y, which hold on the circular arc, and
+ * the powers of 1/rho factored: the same values to rounding) differ;
+ * tests/test_batch.c checks every lane
  * against the scalar solve (1e-13).  The Newton logic per lane is solve.c's: the same step (the
  * dense LU on a small pivot, lane by lane), line search, bounds and final
  * check; a lane that fails is solved again by somac__solve() from its start
@@ -118,6 +127,20 @@ int somac_batch_stage(somac_batch_kind kind, int t, int K, somac_batch_lane *lan
     return SOMAC_OK;
 }
 
+SOMAC__CLONES void somac__batch_sincos(int n, const double *a, double *s, double *c)
+{
+    for (int k0 = 0; k0 < n; k0 += W) {
+        double ar[W], sr[W], cr[W];
+        for (int k = 0; k < W; k++)
+            ar[k] = a[k0 + k < n ? k0 + k : n - 1];
+        sincos_row_w8(ar, sr, cr);
+        for (int k = 0; k < W && k0 + k < n; k++) {
+            s[k0 + k] = sr[k];
+            c[k0 + k] = cr[k];
+        }
+    }
+}
+
 /* ---- the states of solved lanes (somac__batch_states) ---- */
 
 /* The W lanes' chain and torques (state.c, somac__fill_state(), with
@@ -133,8 +156,10 @@ SOMAC__CLONES static void states_block(const slots_w8 *ch, double (*x)[W], state
     double sa[SOMAC__NMAX][W], ca[SOMAC__NMAX][W];
     double r0[SOMAC__NMAX][W], r1[SOMAC__NMAX][W], d0[SOMAC__NMAX][W], d1[SOMAC__NMAX][W];
     double cph[SOMAC__NMAX][W], sph[SOMAC__NMAX][W], S[W];
-    for (int i = 0; i < t; i++)
+    for (int i = 0; i < t; i++) {
+        sincos_row_w8(x[1 + i], sa[i], ca[i]);
         arc_row_w8(ch, x[1 + i], sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 1);
+    }
 #pragma omp simd
     for (int k = 0; k < W; k++) {
         o->phi[t][k] = 0.0;

@@ -5,10 +5,15 @@
 #define slots BK(slots)
 #define evalout BK(evalout)
 #define lane_problem BK(lane_problem)
+#define sincos_poly BK(sincos_poly)
+#define sincos_row BK(sincos_row)
 #define arc_row BK(arc_row)
 #define slots_eval BK(slots_eval)
 #define elim_row BK(elim_row)
+#define elim_keep BK(elim_keep)
+#define step_border BK(step_border)
 #define slots_step BK(slots_step)
+#define slots_step_keep BK(slots_step_keep)
 #define lane_step BK(lane_step)
 #define next_lane BK(next_lane)
 #define load_slot BK(load_slot)
@@ -54,18 +59,82 @@ typedef struct evalout {
     int bad[W];
 } evalout;
 
-/* Arc i of every slot (chain.c, somac__arc_eval()): sin, cos, offset r and
- * dr/dalpha (eq. 1); the series for |alpha| < 1e-2 only when some slot has
- * such an angle (series = 0: none has; the same values either way). */
-SOMAC__INL void arc_row(const slots *ch, const double *al, double *sa, double *ca,
-                        double *r0, double *r1, double *d0, double *d1, int series)
+/* s[k] = sin a[k], c[k] = cos a[k] for every slot, within an ulp or two:
+ * one reduction by pi/2 for both (k = rint(a 2/pi) by the 1.5 * 2^52 shift,
+ * pi/2 in three parts of 33 bits, exact products for |k| < 2^20) and fdlibm's
+ * kernels (k_sin.c, k_cos.c: below an ulp on |r| <= pi/4), the quadrant by
+ * selects; where some |a| exceeds 1e5 (or is infinite), libmvec's sin and cos
+ * as arc_math.h (a NaN gives NaN either way). */
+SOMAC__INL void sincos_poly(const double *a, double *s, double *c, int reduce)
 {
-    /* GCC 12 if-converts no loop with a call: sin and cos on their own */
 #pragma omp simd
     for (int k = 0; k < W; k++) {
-        sa[k] = somac__vsin(al[k]);
-        ca[k] = somac__vcos(al[k]);
+        double x = a[k], r = x, kd = 0.0;
+        if (reduce) {
+            kd = (x * 6.36619772367581382433e-01 + 6755399441055744.0) - 6755399441055744.0;
+            r = ((x - kd * 1.57079632673412561417e+00) - kd * 6.07710050630396597660e-11)
+                - kd * 2.02226624879595063154e-21;
+        }
+        double z = r * r;
+        double ps = 8.33333333332248946124e-03
+                    + z * (-1.98412698298579493134e-04
+                           + z * (2.75573137070700676789e-06
+                                  + z * (-2.50507602534068634195e-08
+                                         + z * 1.58969099521155010221e-10)));
+        double sn = r + z * r * (-1.66666666666666324348e-01 + z * ps);
+        double pc = z * (4.16666666666666019037e-02
+                         + z * (-1.38888888888741095749e-03
+                                + z * (2.48015872894767294178e-05
+                                       + z * (-2.75573143513906633035e-07
+                                              + z * (2.08757232129817482790e-09
+                                                     + z * -1.13596475577881948265e-11)))));
+        double hz = 0.5 * z, w = 1.0 - hz;
+        double cs = w + (((1.0 - w) - hz) + z * pc);
+        if (reduce) {
+            int n = (int)(fabs(kd) < 1e6 ? kd : 0.0); /* the quadrant: n mod 4 */
+            double s1 = n & 1 ? cs : sn, c1 = n & 1 ? sn : cs;
+            sn = n & 2 ? -s1 : s1;
+            cs = (n + 1) & 2 ? -c1 : c1;
+        }
+        s[k] = sn;
+        c[k] = cs;
     }
+}
+
+/* sincos_poly() where every |a| <= pi/4 (no reduction: k = 0) or <= 1e5,
+ * else libmvec's; returns the smallest |a| (a NaN left out). */
+SOMAC__INL double sincos_row(const double *a, double *s, double *c)
+{
+    double amax = 0.0, amin = HUGE_VAL; /* largest, smallest |a| (a NaN left out) */
+#pragma omp simd reduction(max : amax) reduction(min : amin)
+    for (int k = 0; k < W; k++) {
+        double v = fabs(a[k]);
+        amax = v > amax ? v : amax;
+        amin = v < amin ? v : amin;
+    }
+    if (amax <= 0.785398163397448) {
+        sincos_poly(a, s, c, 0);
+    } else if (amax <= 1e5) {
+        sincos_poly(a, s, c, 1);
+    } else {
+        /* GCC 12 if-converts no loop with a call: sin and cos on their own */
+#pragma omp simd
+        for (int k = 0; k < W; k++)
+            s[k] = somac__vsin(a[k]);
+#pragma omp simd
+        for (int k = 0; k < W; k++)
+            c[k] = somac__vcos(a[k]);
+    }
+    return amin;
+}
+
+/* Arc i of every slot (chain.c, somac__arc_eval()) from its sin and cos
+ * (sincos_row()): offset r and dr/dalpha (eq. 1); the series for |alpha| <
+ * 1e-2 only when some slot has such an angle (series = 0: none has; the same
+ * values either way). */
+SOMAC__INL void arc_row(const slots *ch, const double *al, const double *sa, const double *ca,
+                        double *r0, double *r1, double *d0, double *d1, int series)
+{
 #pragma omp simd
     for (int k = 0; k < W; k++) {
         double a = al[k], s_ = sa[k], c_ = ca[k];
@@ -76,17 +145,13 @@ SOMAC__INL void arc_row(const slots *ch, const double *al, double *sa, double *c
         double f1 = omc * ia, f2 = s_ * ia;
         double df1 = (s_ - f1) * ia, df2 = (c_ - f2) * ia;
         if (series) {
-            /* chain.c's series, its quotients by constants as products (a
-             * division each was a vector division per term; the terms are
+            /* chain.c's series expanded, in Horner's form (the terms are
              * below 2e-5 of the sums, so the sums are the same to an ulp) */
             double a2 = a * a;
-            double f1s = a * (0.5 - a2 * (1.0 / 24.0)
-                                        * (1.0 - a2 * (1.0 / 30.0) * (1.0 - a2 * (1.0 / 56.0))));
-            double df1s = 0.5 - a2 * (1.0 / 8.0) + a2 * a2 * (1.0 / 144.0)
-                          - a2 * a2 * a2 * (1.0 / 5760.0);
-            double f2s = 1.0 - a2 * (1.0 / 6.0)
-                                   * (1.0 - a2 * (1.0 / 20.0) * (1.0 - a2 * (1.0 / 42.0)));
-            double df2s = a * (-1.0 / 3.0 + a2 * (1.0 / 30.0) - a2 * a2 * (1.0 / 840.0));
+            double f1s = a * (0.5 + a2 * (-1.0 / 24.0 + a2 * (1.0 / 720.0 + a2 * (-1.0 / 40320.0))));
+            double df1s = 0.5 + a2 * (-1.0 / 8.0 + a2 * (1.0 / 144.0 + a2 * (-1.0 / 5760.0)));
+            double f2s = 1.0 + a2 * (-1.0 / 6.0 + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0)));
+            double df2s = a * (-1.0 / 3.0 + a2 * (1.0 / 30.0 + a2 * (-1.0 / 840.0)));
             int small = fabs(a) < 1e-2;
             f1 = small ? f1s : f1;
             f2 = small ? f2s : f2;
@@ -101,9 +166,9 @@ SOMAC__INL void arc_row(const slots *ch, const double *al, double *sa, double *c
     }
 }
 
-SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
+SOMAC__INL void slots_eval(const slots *ch, int t, int kind, double (*x)[W], evalout *o)
 {
-    int t = ch->t, adv = ch->kind == SOMAC__ADVANCE, align = adv && t >= 3;
+    int adv = kind == SOMAC__ADVANCE, align = adv && t >= 3;
     int off = adv; /* x[0] is theta */
     double sa[SOMAC__NMAX][W], ca[SOMAC__NMAX][W];
     double r0[SOMAC__NMAX][W], r1[SOMAC__NMAX][W], d0[SOMAC__NMAX][W], d1[SOMAC__NMAX][W];
@@ -113,26 +178,20 @@ SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
 
     for (int i = 0; i < t; i++) {
         const double *al = x[off + i];
-        double amin = HUGE_VAL; /* smallest |alpha| (a NaN left out) */
-#pragma omp simd reduction(min : amin)
-        for (int k = 0; k < W; k++)
-            amin = fabs(al[k]) < amin ? fabs(al[k]) : amin;
-        if (amin < 1e-2)
+        if (sincos_row(al, sa[i], ca[i]) < 1e-2)
             arc_row(ch, al, sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 1);
         else
             arc_row(ch, al, sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 0);
     }
     /* poses: chain.c, somac__chain_arcs() */
     const double *thp = adv ? x[0] : ch->theta;
+    sincos_row(thp, st, ct);
 #pragma omp simd
     for (int k = 0; k < W; k++) {
         phi0[k] = 0.0;
         cph[t][k] = 1.0;
         sph[t][k] = 0.0;
         p0[t][k] = p1[t][k] = 0.0;
-        double th = thp[k];
-        st[k] = somac__vsin(th);
-        ct[k] = somac__vcos(th);
         S[k] = 0.0;
         bad[k] = 0.0;
     }
@@ -155,25 +214,27 @@ SOMAC__INL void slots_eval(const slots *ch, double (*x)[W], evalout *o)
         for (int k = 0; k < W; k++) {
             double sa_ = sa[i][k], ca_ = ca[i][k];
             double ry = r0[i][k], rz = r1[i][k], dry = d0[i][k], drz = d1[i][k];
-            double ny = -sa_, nz = ca_, dny = -ca_, dnz = -sa_;
-            double P = ny * ry + nz * rz;
-            double Q = ny * rz - nz * ry;
-            double dP = dny * ry + ny * dry + dnz * rz + nz * drz;
-            double dQ = dny * rz + ny * drz - dnz * ry - nz * dry;
-            double i2 = 1.0 / (ry * ry + rz * rz);
-            double D = ry * dry + rz * drz;
-            double i3 = i2 * sqrt(i2), i5 = i3 * i2, i7 = i5 * i2, i9 = i7 * i2;
-            double K = ch->kdip[k], h = ch->h[k];
-            double tin = K * (3.0 * rz * Q * i5 + sa_ * i3);
-            double A = P * ny + nz * Q;
-            double C = rz * P * Q;
-            double teq = 3.0 * K * h * (A * i5 - 5.0 * C * i7);
-            double dtin = K * (3.0 * (drz * Q + rz * dQ) * i5 - 15.0 * rz * Q * D * i7
-                               + ca_ * i3 - 3.0 * sa_ * D * i5);
-            double dA = dP * ny + P * dny + dnz * Q + nz * dQ;
-            double dC = drz * P * Q + rz * dP * Q + rz * P * dQ;
-            double dteq = 3.0 * K * h * (dA * i5 - 5.0 * A * D * i7
-                                         - 5.0 * dC * i7 + 35.0 * C * D * i9);
+            /* arc_math.h's somac__interaction_math() with, on the circular
+             * arc, P = n2.r = r_z and Q = n2 x r = r_y (and dP = dr_z, dQ =
+             * dr_y): sin a f1 + cos a f2 = f2 and sin a f2 - cos a f1 = f1;
+             * the powers of 1/rho as K/rho^3 times powers of 1/rho^2 (the
+             * same values to rounding, a third fewer operations) */
+            double i2 = 1.0 / (ry * ry + rz * rz); /* 1/rho^2 */
+            double D = ry * dry + rz * drz;        /* rho rho' */
+            double K = ch->kdip[k], h3 = 3.0 * ch->h[k];
+            double u = K * (i2 * sqrt(i2)), w = h3 * u * i2;
+            double yz = ry * rz;
+            double A = ca_ * ry - sa_ * rz; /* P n2_y + n2_z Q */
+            double C = rz * yz;             /* r_z P Q */
+            double tin = u * (3.0 * yz * i2 + sa_);
+            double teq = w * (A - 5.0 * C * i2);
+            /* the derivatives with G = D / rho^2 (rho'/rho) */
+            double G = D * i2;
+            double dtin = u * (3.0 * i2 * ((drz * ry + rz * dry) - 5.0 * yz * G) + ca_
+                               - 3.0 * sa_ * G);
+            double dA = ca_ * (dry - rz) - sa_ * (drz + ry);
+            double dC = rz * (2.0 * drz * ry + rz * dry);
+            double dteq = w * (dA - 5.0 * (A * G + i2 * (dC - 7.0 * C * G)));
             double dg = dtin + dteq, mB = ch->mB[k], kb = ch->kb[i][k];
             S[k] += mB * (st[k] * cph[i][k] - ct[k] * sph[i][k]);
             double F = (S[k] + tin + teq) * ch->ikb[i][k] - al[k]; /* / k_b to an ulp */
@@ -265,68 +326,30 @@ SOMAC__INL void elim_row(int i, double (*d)[W], double (*dl)[W], double (*du)[W]
     }
 }
 
-/* structured.c's step for all slots side by side, the pivoting by selects:
- * dx[unknown][slot] and ok[slot] (0: small pivot or border, or not finite;
- * the caller then takes lane_step()).  The operations are those of
- * somac__structured_step(), so the steps are the same to the bit. */
-SOMAC__INL void slots_step(const slots *ch, const evalout *o, double (*dxo)[W], int *ok)
+/* elim_row() where no slot interchanges (|d_i| >= |dl_i| in every slot):
+ * the same arithmetic without the selects (du2_i stays 0, du_{i+1} as it
+ * is). */
+SOMAC__INL void elim_keep(int i, double (*d)[W], double (*dl)[W], double (*du)[W],
+                          double (*u)[W], double (*v)[W], double (*iw)[W], const double *tol,
+                          double *good)
 {
-    int m = ch->t, b = ch->kind == SOMAC__ADVANCE;
-    double dl[SOMAC__NMAX][W], d[SOMAC__NMAX][W], du[SOMAC__NMAX][W], du2[SOMAC__NMAX][W];
-    double u[SOMAC__NMAX][W], v[SOMAC__NMAX][W], iw[SOMAC__NMAX][W];
-    double tol[W], good[W], rp[W], tn[W];
-#pragma omp simd
-    for (int j = 0; j < W; j++)
-        rp[j] = tn[j] = 0.0;
-    /* the rows, and their largest absolute row sum (dl_{i-1} = -e_{i-1},
-     * du_i = -e_i) */
-    for (int i = 0; i < m; i++)
-#pragma omp simd
-        for (int j = 0; j < W; j++) {
-            double e = o->e[i][j], ep = i ? o->e[i - 1][j] : 0.0;
-            double r = -ch->kb[i][j] * o->F[i][j];
-            double di = e + ep - o->c[i][j];
-            d[i][j] = di;
-            du[i][j] = dl[i][j] = -e;
-            du2[i][j] = 0.0;
-            u[i][j] = r - (i ? rp[j] : 0.0);
-            v[i][j] = o->c[i][j];
-            rp[j] = r;
-            double rs = fabs(di) + (i ? fabs(ep) : 0.0) + (i + 1 < m ? fabs(e) : 0.0);
-            tn[j] = rs > tn[j] ? rs : tn[j];
-        }
 #pragma omp simd
     for (int j = 0; j < W; j++) {
-        tol[j] = SOMAC__PIVOT_TOL * tn[j];
-        good[j] = 1.0;
-    }
-    for (int i = 0; i < m - 2; i++)
-        elim_row(i, d, dl, du, du2, u, v, iw, tol, good, 0);
-    if (m >= 2)
-        elim_row(m - 2, d, dl, du, du2, u, v, iw, tol, good, 1);
-    double x1[W], x2[W], y1[W], y2[W];
-#pragma omp simd
-    for (int j = 0; j < W; j++) {
-        double p = d[m - 1][j];
+        double p = d[i][j], ip = 1.0 / p, l = dl[i][j] * ip;
         good[j] = fabs(p) > tol[j] ? good[j] : 0.0;
-        iw[m - 1][j] = 1.0 / p;
-        x1[j] = x2[j] = y1[j] = y2[j] = 0.0;
+        iw[i][j] = ip;
+        d[i + 1][j] = d[i + 1][j] - l * du[i][j];
+        u[i + 1][j] = u[i + 1][j] - l * u[i][j];
+        v[i + 1][j] = v[i + 1][j] - l * v[i][j];
     }
-    for (int i = m - 1; i >= 0; i--) {
-        int lastrow = i + 1 >= m;
-#pragma omp simd
-        for (int j = 0; j < W; j++) {
-            double a1 = lastrow ? 0.0 : du[i][j];
-            double xx = (u[i][j] - a1 * x1[j] - du2[i][j] * x2[j]) * iw[i][j];
-            double yy = (v[i][j] - a1 * y1[j] - du2[i][j] * y2[j]) * iw[i][j];
-            u[i][j] = xx;
-            v[i][j] = yy;
-            x2[j] = x1[j];
-            x1[j] = xx;
-            y2[j] = y1[j];
-            y1[j] = yy;
-        }
-    }
+}
+
+/* The end of the step (structured.c): the border row's theta (b: ADVANCE),
+ * dx from the solved columns u (right side) and v (theta's), and ok[slot]
+ * (good still 1, every value finite). */
+SOMAC__INL void step_border(int m, int b, const evalout *o, double (*u)[W], double (*v)[W],
+                            double *good, double (*dxo)[W], int *ok)
+{
     double dth[W], yn[W];
 #pragma omp simd
     for (int j = 0; j < W; j++)
@@ -365,6 +388,179 @@ SOMAC__INL void slots_step(const slots *ch, const evalout *o, double (*dxo)[W], 
 #pragma omp simd
     for (int j = 0; j < W; j++)
         ok[j] = good[j] == 1.0;
+}
+
+/* structured.c's step for all slots side by side, the pivoting by selects:
+ * dx[unknown][slot] and ok[slot] (0: small pivot or border, or not finite;
+ * the caller then takes lane_step()).  The operations are those of
+ * somac__structured_step(), so the steps are the same to the bit. */
+SOMAC__INL void slots_step(const slots *ch, int m, int kind, const evalout *o, double (*dxo)[W],
+                           int *ok)
+{
+    int b = kind == SOMAC__ADVANCE;
+    double dl[SOMAC__NMAX][W], d[SOMAC__NMAX][W], du[SOMAC__NMAX][W], du2[SOMAC__NMAX][W];
+    double u[SOMAC__NMAX][W], v[SOMAC__NMAX][W], iw[SOMAC__NMAX][W];
+    double tol[W], good[W], rp[W], tn[W];
+#pragma omp simd
+    for (int j = 0; j < W; j++)
+        rp[j] = tn[j] = 0.0;
+    /* the rows, and their largest absolute row sum (dl_{i-1} = -e_{i-1},
+     * du_i = -e_i) */
+    for (int i = 0; i < m; i++)
+#pragma omp simd
+        for (int j = 0; j < W; j++) {
+            double e = o->e[i][j], ep = i ? o->e[i - 1][j] : 0.0;
+            double r = -ch->kb[i][j] * o->F[i][j];
+            double di = e + ep - o->c[i][j];
+            d[i][j] = di;
+            du[i][j] = dl[i][j] = -e;
+            du2[i][j] = 0.0;
+            u[i][j] = r - (i ? rp[j] : 0.0);
+            v[i][j] = o->c[i][j];
+            rp[j] = r;
+            double rs = fabs(di) + (i ? fabs(ep) : 0.0) + (i + 1 < m ? fabs(e) : 0.0);
+            tn[j] = rs > tn[j] ? rs : tn[j];
+        }
+#pragma omp simd
+    for (int j = 0; j < W; j++) {
+        tol[j] = SOMAC__PIVOT_TOL * tn[j];
+        good[j] = 1.0;
+    }
+    /* a row where no slot interchanges (the usual case: the springs make
+     * the rows diagonally dominant) by elim_keep(), the same operations less
+     * the selects; piv: some row interchanged (else du2 stays zero) */
+    int piv = 0;
+    for (int i = 0; i < m - 1; i++) {
+        int sw = 0;
+#pragma omp simd reduction(| : sw)
+        for (int j = 0; j < W; j++)
+            sw |= !(fabs(d[i][j]) >= fabs(dl[i][j]));
+        piv |= sw;
+        if (sw && i < m - 2)
+            elim_row(i, d, dl, du, du2, u, v, iw, tol, good, 0);
+        else if (sw)
+            elim_row(i, d, dl, du, du2, u, v, iw, tol, good, 1);
+        else
+            elim_keep(i, d, dl, du, u, v, iw, tol, good);
+    }
+    double x1[W], x2[W], y1[W], y2[W];
+#pragma omp simd
+    for (int j = 0; j < W; j++) {
+        double p = d[m - 1][j];
+        good[j] = fabs(p) > tol[j] ? good[j] : 0.0;
+        iw[m - 1][j] = 1.0 / p;
+        x1[j] = x2[j] = y1[j] = y2[j] = 0.0;
+    }
+    for (int i = m - 1; i >= 0; i--) {
+        int lastrow = i + 1 >= m;
+        if (piv) {
+#pragma omp simd
+            for (int j = 0; j < W; j++) {
+                double a1 = lastrow ? 0.0 : du[i][j];
+                double xx = (u[i][j] - a1 * x1[j] - du2[i][j] * x2[j]) * iw[i][j];
+                double yy = (v[i][j] - a1 * y1[j] - du2[i][j] * y2[j]) * iw[i][j];
+                u[i][j] = xx;
+                v[i][j] = yy;
+                x2[j] = x1[j];
+                x1[j] = xx;
+                y2[j] = y1[j];
+                y1[j] = yy;
+            }
+        } else { /* du2 = 0: its terms subtract zeros (x2, y2 finite or the
+                    step is declined either way) */
+#pragma omp simd
+            for (int j = 0; j < W; j++) {
+                double a1 = lastrow ? 0.0 : du[i][j];
+                double xx = (u[i][j] - a1 * x1[j]) * iw[i][j];
+                double yy = (v[i][j] - a1 * y1[j]) * iw[i][j];
+                u[i][j] = xx;
+                v[i][j] = yy;
+                x1[j] = xx;
+                y1[j] = yy;
+            }
+        }
+    }
+    step_border(m, b, o, u, v, good, dxo, ok);
+}
+
+/* slots_step() where no row of any slot interchanges (the usual case: the
+ * springs make the rows diagonally dominant), each slot's whole solve in one
+ * pass (the rows built as the elimination reaches them, its values in
+ * registers): the same operations in the same order, so the same step to the
+ * bit.  Returns non-zero where a row of some slot would interchange (dxo and
+ * ok then undefined: the caller takes slots_step()). */
+SOMAC__INL int slots_step_keep(const slots *ch, int m, int kind, const evalout *o,
+                               double (*dxo)[W], int *ok)
+{
+    int b = kind == SOMAC__ADVANCE, sw = 0;
+    double U[SOMAC__NMAX][W], V[SOMAC__NMAX][W], IW[SOMAC__NMAX][W];
+    double tn[W], tol[W], good[W], d[W], u[W], v[W], e[W], r[W];
+    /* the largest absolute row sum (dl_{i-1} = -e_{i-1}, du_i = -e_i) */
+#pragma omp simd
+    for (int j = 0; j < W; j++)
+        tn[j] = 0.0;
+    for (int i = 0; i < m; i++)
+#pragma omp simd
+        for (int j = 0; j < W; j++) {
+            double ei = o->e[i][j], ep = i ? o->e[i - 1][j] : 0.0;
+            double di = ei + ep - o->c[i][j];
+            double rs = fabs(di) + (i ? fabs(ep) : 0.0) + (i + 1 < m ? fabs(ei) : 0.0);
+            tn[j] = rs > tn[j] ? rs : tn[j];
+        }
+    /* row 0, then each row i + 1 as row i is eliminated */
+#pragma omp simd
+    for (int j = 0; j < W; j++) {
+        tol[j] = SOMAC__PIVOT_TOL * tn[j];
+        good[j] = 1.0;
+        e[j] = o->e[0][j];
+        r[j] = -ch->kb[0][j] * o->F[0][j];
+        d[j] = e[j] + 0.0 - o->c[0][j];
+        u[j] = r[j] - 0.0;
+        v[j] = o->c[0][j];
+    }
+    for (int i = 0; i < m - 1; i++)
+#pragma omp simd reduction(| : sw)
+        for (int j = 0; j < W; j++) {
+            double e1 = o->e[i + 1][j], r1 = -ch->kb[i + 1][j] * o->F[i + 1][j];
+            double d1 = e1 + e[j] - o->c[i + 1][j], u1 = r1 - r[j], v1 = o->c[i + 1][j];
+            double p = d[j], li = -e[j]; /* dl_i = du_i */
+            sw |= !(fabs(p) >= fabs(li));
+            double ip = 1.0 / p, l = li * ip;
+            good[j] = fabs(p) > tol[j] ? good[j] : 0.0;
+            IW[i][j] = ip;
+            U[i][j] = u[j];
+            V[i][j] = v[j];
+            d[j] = d1 - l * li;
+            u[j] = u1 - l * u[j];
+            v[j] = v1 - l * v[j];
+            e[j] = e1;
+            r[j] = r1;
+        }
+    if (sw)
+        return sw;
+    double x1[W], y1[W];
+#pragma omp simd
+    for (int j = 0; j < W; j++) {
+        good[j] = fabs(d[j]) > tol[j] ? good[j] : 0.0;
+        IW[m - 1][j] = 1.0 / d[j];
+        U[m - 1][j] = u[j];
+        V[m - 1][j] = v[j];
+        x1[j] = y1[j] = 0.0;
+    }
+    /* back substitution (du2 = 0) */
+    for (int i = m - 1; i >= 0; i--) {
+        int lastrow = i + 1 >= m;
+#pragma omp simd
+        for (int j = 0; j < W; j++) {
+            double a1 = lastrow ? 0.0 : -o->e[i][j];
+            double xx = (U[i][j] - a1 * x1[j]) * IW[i][j];
+            double yy = (V[i][j] - a1 * y1[j]) * IW[i][j];
+            U[i][j] = x1[j] = xx;
+            V[i][j] = y1[j] = yy;
+        }
+    }
+    step_border(m, b, o, U, V, good, dxo, ok);
+    return 0;
 }
 
 /* Slot j's step from the slots' evaluation, lane by lane: the structured
@@ -547,11 +743,14 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
         res[j] = HUGE_VAL;
         f2[j] = lambda[j] = 0.0;
     }
+    /* m, s2: somac__maxabs() and somac__sumsq() of each slot's last
+     * evaluation (read where the slot is at STEP: its point's) */
+    double m[W], s2[W];
+    for (int j = 0; j < W; j++)
+        m[j] = s2[j] = 0.0;
     for (;;) {
         /* slots at a new point: converged, out of iterations, or a step */
         int nstep = 0, ndone = 0, live = 0;
-        double m[W], s2[W];
-        sum_max(nu, ev.F, m, s2);
 #pragma omp simd reduction(+ : nstep, ndone)
         for (int j = 0; j < W; j++) {
             int at = state[j] == STEP, conv = m[j] <= ch.ftol[j];
@@ -573,7 +772,7 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
 #pragma omp simd
             for (int j = 0; j < W; j++) {
                 double v = x[i][j];
-                int fin = v >= ch.lo[i][j] && v <= ch.hi[i][j] && fabs(v) < HUGE_VAL;
+                int fin = (v >= ch.lo[i][j]) & (v <= ch.hi[i][j]) & (fabs(v) < HUGE_VAL);
                 inb[j] = fin ? inb[j] : 0.0;
             }
         for (int j = 0; j < (ndone ? W : 0); j++) {
@@ -601,24 +800,30 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
         /* the steps of the slots side by side, lane by lane where declined */
         if (nstep) {
             if (!somac__newton_dense) { /* (the slots not at STEP keep their dx) */
-                slots_step(&ch, &ev, dxs, sok);
+                if (slots_step_keep(&ch, t, pk, &ev, dxs, sok))
+                    slots_step(&ch, t, pk, &ev, dxs, sok);
                 for (int i = 0; i < nu; i++)
 #pragma omp simd
                     for (int j = 0; j < W; j++)
                         dx[i][j] = state[j] == STEP ? dxs[i][j] : dx[i][j];
             }
-            for (int j = 0; j < W; j++) {
-                if (state[j] != STEP)
-                    continue;
-                if ((somac__newton_dense || !sok[j]) && lane_step(&ch, &ev, j, x, dx) != 0) {
+            int nlane = 0; /* slots whose step is taken lane by lane */
+#pragma omp simd reduction(+ : nlane)
+            for (int j = 0; j < W; j++)
+                nlane += state[j] == STEP && (somac__newton_dense || !sok[j]);
+            for (int j = 0; j < (nlane ? W : 0); j++)
+                if (state[j] == STEP && (somac__newton_dense || !sok[j])
+                    && lane_step(&ch, &ev, j, x, dx) != 0)
                     state[j] = DONE_FAIL;
-                    continue;
-                }
-                nit[j]++;
-                lambda[j] = 1.0;
-                state[j] = SEARCH;
+#pragma omp simd
+            for (int j = 0; j < W; j++) {
+                int at = state[j] == STEP;
+                nit[j] += at;
+                lambda[j] = at ? 1.0 : lambda[j];
+                state[j] = at ? SEARCH : state[j];
             }
         }
+#pragma omp simd reduction(+ : live)
         for (int j = 0; j < W; j++)
             live += state[j] != EMPTY;
         if (!live)
@@ -633,7 +838,7 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
                 v = v < ch.hi[i][j] ? v : ch.hi[i][j];
                 xt[i][j] = state[j] == SEARCH ? v : x[i][j];
             }
-        slots_eval(&ch, xt, &ev);
+        slots_eval(&ch, t, pk, xt, &ev);
         int acc[W];
         sum_max(nu, ev.F, m, s2);
 #pragma omp simd
@@ -678,10 +883,15 @@ SOMAC__STREAM_T(6)
 #undef slots
 #undef evalout
 #undef lane_problem
+#undef sincos_poly
+#undef sincos_row
 #undef arc_row
 #undef slots_eval
 #undef elim_row
+#undef elim_keep
+#undef step_border
 #undef slots_step
+#undef slots_step_keep
 #undef lane_step
 #undef next_lane
 #undef load_slot

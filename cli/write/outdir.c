@@ -49,6 +49,11 @@ static volatile pid_t child[2];       /* running gnuplots */
 /* The commit blocks the signals in its own thread only; one delivered to
  * another thread (OpenMP workers) during the commit is kept for its end. */
 static volatile sig_atomic_t committing, pending;
+/* The thread that stages the files: a signal that another thread takes
+ * (reproduce's JSON thread, the figure threads, OpenMP workers) is sent on
+ * to it, so the handler never removes the staging directory while this
+ * thread is adding a file to it. */
+static pthread_t owner;
 static const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
 static struct sigaction saved[3];
 
@@ -137,6 +142,10 @@ static void on_signal(int sig)
         pending = sig;
         return;
     }
+    if (!pthread_equal(pthread_self(), owner)) {
+        pthread_kill(owner, sig); /* both async-signal-safe */
+        return;
+    }
     outdir *o = active;
     for (int k = 0; k < 2; k++) {
         pid_t c = child[k];
@@ -167,6 +176,7 @@ static void catch_signals(outdir *o)
     for (int i = 0; i < 3; i++)
         sigaddset(&sa.sa_mask, sigs[i]);
     active = o;
+    owner = pthread_self();
     for (int i = 0; i < 3; i++) /* a signal ignored on entry (nohup, sh's &) stays so */
         if (sigaction(sigs[i], NULL, &saved[i]) == 0 && saved[i].sa_handler != SIG_IGN)
             sigaction(sigs[i], &sa, NULL);

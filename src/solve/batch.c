@@ -133,7 +133,8 @@ SOMAC__CLONES void somac__batch_sincos(int n, const double *a, double *s, double
         double ar[W], sr[W], cr[W];
         for (int k = 0; k < W; k++)
             ar[k] = a[k0 + k < n ? k0 + k : n - 1];
-        sincos_row_w8(ar, sr, cr);
+        double amin[2];
+        sincos_row_w8(ar, sr, cr, amin);
         for (int k = 0; k < W && k0 + k < n; k++) {
             s[k0 + k] = sr[k];
             c[k0 + k] = cr[k];
@@ -157,8 +158,9 @@ SOMAC__CLONES static void states_block(const slots_w8 *ch, double (*x)[W], state
     double r0[SOMAC__NMAX][W], r1[SOMAC__NMAX][W], d0[SOMAC__NMAX][W], d1[SOMAC__NMAX][W];
     double cph[SOMAC__NMAX][W], sph[SOMAC__NMAX][W], S[W];
     for (int i = 0; i < t; i++) {
-        sincos_row_w8(x[1 + i], sa[i], ca[i]);
-        arc_row_w8(ch, x[1 + i], sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 1);
+        double amin[2];
+        sincos_row_w8(x[1 + i], sa[i], ca[i], amin);
+        arc_row_w8(ch, 0, W, x[1 + i], sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 1);
     }
 #pragma omp simd
     for (int k = 0; k < W; k++) {

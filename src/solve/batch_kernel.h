@@ -102,16 +102,22 @@ SOMAC__INL void sincos_poly(const double *a, double *s, double *c, int reduce)
 }
 
 /* sincos_poly() where every |a| <= pi/4 (no reduction: k = 0) or <= 1e5,
- * else libmvec's; returns the smallest |a| (a NaN left out). */
-SOMAC__INL double sincos_row(const double *a, double *s, double *c)
+ * else libmvec's; amin[0] (and amin[1] where W = 16) gets the smallest |a|
+ * of slots 0-7 (8-15), a NaN left out. */
+SOMAC__INL void sincos_row(const double *a, double *s, double *c, double *amin)
 {
-    double amax = 0.0, amin = HUGE_VAL; /* largest, smallest |a| (a NaN left out) */
-#pragma omp simd reduction(max : amax) reduction(min : amin)
-    for (int k = 0; k < W; k++) {
-        double v = fabs(a[k]);
+    enum { H = W < 8 ? W : 8, T = W / H }; /* halves of up to 8 slots */
+    double amax = 0.0, m0 = HUGE_VAL, m1 = HUGE_VAL; /* (a NaN left out) */
+#pragma omp simd reduction(max : amax) reduction(min : m0, m1)
+    for (int k = 0; k < H; k++) {
+        double v = fabs(a[k]), u = T > 1 ? fabs(a[k + H * (T > 1)]) : v;
         amax = v > amax ? v : amax;
-        amin = v < amin ? v : amin;
+        amax = u > amax ? u : amax;
+        m0 = v < m0 ? v : m0;
+        m1 = u < m1 ? u : m1;
     }
+    amin[0] = m0;
+    amin[T > 1] = m1;
     if (amax <= 0.785398163397448) {
         sincos_poly(a, s, c, 0);
     } else if (amax <= 1e5) {
@@ -125,18 +131,18 @@ SOMAC__INL double sincos_row(const double *a, double *s, double *c)
         for (int k = 0; k < W; k++)
             c[k] = somac__vcos(a[k]);
     }
-    return amin;
 }
 
-/* Arc i of every slot (chain.c, somac__arc_eval()) from its sin and cos
- * (sincos_row()): offset r and dr/dalpha (eq. 1); the series for |alpha| <
- * 1e-2 only when some slot has such an angle (series = 0: none has; the same
- * values either way). */
-SOMAC__INL void arc_row(const slots *ch, const double *al, const double *sa, const double *ca,
-                        double *r0, double *r1, double *d0, double *d1, int series)
+/* Arc i of slots k0 .. k0 + n - 1 (chain.c, somac__arc_eval()) from its sin
+ * and cos (sincos_row()): offset r and dr/dalpha (eq. 1); the series for
+ * |alpha| < 1e-2 only when one of these slots has such an angle (series = 0:
+ * none has; the same values either way). */
+SOMAC__INL void arc_row(const slots *ch, int k0, int n, const double *al, const double *sa,
+                        const double *ca, double *r0, double *r1, double *d0, double *d1,
+                        int series)
 {
 #pragma omp simd
-    for (int k = 0; k < W; k++) {
+    for (int k = k0; k < k0 + n; k++) {
         double a = al[k], s_ = sa[k], c_ = ca[k];
         /* one reciprocal for the four quotients by a (chain.c divides: the
          * same to an ulp) */
@@ -176,16 +182,24 @@ SOMAC__INL void slots_eval(const slots *ch, int t, int kind, double (*x)[W], eva
     double p0[SOMAC__NMAX][W], p1[SOMAC__NMAX][W];
     double phi0[W], st[W], ct[W], S[W], bad[W];
 
+    /* the series decided per 8 slots (one AVX-512 register): a lane of
+     * gamma = 0 (alpha = 0) makes its own 8 take it, not all W */
+    enum { H = W < 8 ? W : 8 };
     for (int i = 0; i < t; i++) {
         const double *al = x[off + i];
-        if (sincos_row(al, sa[i], ca[i]) < 1e-2)
-            arc_row(ch, al, sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 1);
-        else
-            arc_row(ch, al, sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 0);
+        double amin[2];
+        sincos_row(al, sa[i], ca[i], amin);
+        for (int k0 = 0; k0 < W; k0 += H) {
+            if (amin[k0 / H] < 1e-2)
+                arc_row(ch, k0, H, al, sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 1);
+            else
+                arc_row(ch, k0, H, al, sa[i], ca[i], r0[i], r1[i], d0[i], d1[i], 0);
+        }
     }
     /* poses: chain.c, somac__chain_arcs() */
     const double *thp = adv ? x[0] : ch->theta;
-    sincos_row(thp, st, ct);
+    double tmin[2];
+    sincos_row(thp, st, ct, tmin);
 #pragma omp simd
     for (int k = 0; k < W; k++) {
         phi0[k] = 0.0;

@@ -175,6 +175,9 @@ char *reproduce_json(const somac_reproduction *r, int N, int indent, size_t *len
 #define REPRODUCE_JSON_PARTS 4
 char *reproduce_json_part(const somac_reproduction *r, int N, int indent, int part,
                           size_t *len, char *err, size_t errn);
+/* The REPRODUCE_JSON_PARTS parts as one malloc'ed text, its length in *len;
+ * NULL when a part is missing (NULL) or out of memory. */
+char *reproduce_json_join(char *const *part, const size_t *n, size_t *len);
 /* The commit hook of every output directory (outdir_set_commit_hook): when
  * the output has CSV files, provenance.json beside them names them and
  * records the somac version and the full design, so the CSV headers stay

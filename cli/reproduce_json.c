@@ -120,30 +120,40 @@ char *reproduce_json_part(const somac_reproduction *r, int N, int indent, int pa
     return cli_jw_finish(&w, len);
 }
 
+char *reproduce_json_join(char *const *part, const size_t *n, size_t *len)
+{
+    size_t total = 0;
+    for (int k = 0; k < REPRODUCE_JSON_PARTS; k++) {
+        if (!part[k])
+            return NULL;
+        total += n[k];
+    }
+    char *text = malloc(total + 1);
+    if (!text)
+        return NULL;
+    size_t at = 0;
+    for (int k = 0; k < REPRODUCE_JSON_PARTS; k++) {
+        memcpy(text + at, part[k], n[k]);
+        at += n[k];
+    }
+    text[at] = '\0';
+    *len = at;
+    return text;
+}
+
 char *reproduce_json(const somac_reproduction *r, int N, int indent, size_t *len,
                      char *err, size_t errn)
 {
-    char *part[REPRODUCE_JSON_PARTS], *text = NULL;
-    size_t n[REPRODUCE_JSON_PARTS], total = 0;
-    int ok = 1;
+    char *part[REPRODUCE_JSON_PARTS];
+    size_t n[REPRODUCE_JSON_PARTS];
     err[0] = '\0';
     for (int k = 0; k < REPRODUCE_JSON_PARTS; k++) {
         char e[160];
         part[k] = reproduce_json_part(r, N, indent, k, &n[k], e, sizeof e);
         if (!part[k] && e[0] && !err[0]) /* the first in the text's order */
             snprintf(err, errn, "%s", e);
-        ok &= part[k] != NULL;
-        total += part[k] ? n[k] : 0;
     }
-    if (ok && (text = malloc(total + 1))) {
-        size_t at = 0;
-        for (int k = 0; k < REPRODUCE_JSON_PARTS; k++) {
-            memcpy(text + at, part[k], n[k]);
-            at += n[k];
-        }
-        text[at] = '\0';
-        *len = at;
-    }
+    char *text = reproduce_json_join(part, n, len);
     for (int k = 0; k < REPRODUCE_JSON_PARTS; k++)
         free(part[k]);
     return text;

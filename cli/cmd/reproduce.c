@@ -374,8 +374,8 @@ typedef struct {
     pthread_mutex_t lock;
     pthread_cond_t cond;
     int ok0;           /* the parts of indent 1 (results.json) are all made */
-    char *text[2];     /* [1]: the parts of indent 2 (--json) as one text */
-    size_t tlen[2];
+    char *text;        /* the parts of indent 2 (--json) as one text */
+    size_t tlen;
     const char *terr;  /* a non-finite number in it, or "" */
     int finished;      /* json_finish() done */
 } json_job;
@@ -433,28 +433,17 @@ static void json_finish(json_job *j)
         pthread_cond_wait(&j->cond, &j->lock);
     pthread_mutex_unlock(&j->lock);
     j->terr = "";
-    for (int t = 0; t * REPRODUCE_JSON_PARTS < j->nparts; t++) {
-        size_t total = 0;
-        int ok = 1;
-        for (int k = t * REPRODUCE_JSON_PARTS; k < (t + 1) * REPRODUCE_JSON_PARTS; k++) {
-            if (!j->part[k] && t == 0 && j->err[k][0] && !j->terr[0])
-                j->terr = j->err[k]; /* the first in the text */
-            ok &= j->part[k] != NULL;
-            total += j->part[k] ? j->len[k] : 0;
-        }
-        if (t == 0) { /* results.json: written from the parts (outdir_writev) */
-            j->ok0 = ok;
-            continue;
-        }
-        char *p = ok ? malloc(total + 1) : NULL;
-        for (int k = t * REPRODUCE_JSON_PARTS; p && k < (t + 1) * REPRODUCE_JSON_PARTS; k++) {
-            memcpy(p + j->tlen[t], j->part[k], j->len[k]);
-            j->tlen[t] += j->len[k];
-        }
-        if (p)
-            p[j->tlen[t]] = '\0';
-        j->text[t] = p;
+    /* results.json: written from the parts (outdir_writev) */
+    j->ok0 = 1;
+    for (int k = 0; k < REPRODUCE_JSON_PARTS; k++) {
+        if (!j->part[k] && j->err[k][0] && !j->terr[0])
+            j->terr = j->err[k]; /* the first in the text */
+        j->ok0 &= j->part[k] != NULL;
     }
+    /* the --json copy (indent 2) as one text */
+    if (j->nparts > REPRODUCE_JSON_PARTS)
+        j->text = reproduce_json_join(j->part + REPRODUCE_JSON_PARTS,
+                                      j->len + REPRODUCE_JSON_PARTS, &j->tlen);
 }
 
 static void json_free(json_job *j)
@@ -462,8 +451,7 @@ static void json_free(json_job *j)
     json_finish(j);
     for (int k = 0; k < j->nparts; k++)
         free(j->part[k]);
-    free(j->text[0]);
-    free(j->text[1]);
+    free(j->text);
 }
 
 /* A table formatted in memory and written at once (outdir_write(): one
@@ -788,7 +776,7 @@ int cmd_reproduce(int argc, char **argv)
     if ((rc = outdir_commit(&o))) /* reports and removes everything on failure */
         goto done;
     if (c.json) { /* the same as results.json, indented by 2 */
-        rc = cli_emit_text(js->text[1], js->tlen[1]);
+        rc = cli_emit_text(js->text, js->tlen);
     } else {
         cli_out co;
         if (!(rc = cli_out_open(&co))) {

@@ -270,3 +270,43 @@ endforeach()
 # torques vectorises (sqrt without errno; no result changes, no -ffast-math).
 set_source_files_properties(src/model/field_eq.c
   PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+# Start and exit cost of the somac process (issue 15): the CLI executable
+# links the static archives of GSL, GSL CBLAS, inih, jansson, libdeflate and
+# libgomp where they are found beside the shared libraries (Debian's -dev
+# packages and libgcc-12-dev ship them); libc, libm, libmvec and libnlopt (no
+# archive) stay shared.  Six fewer libraries to map and relocate: about 50
+# fewer page faults and 0.4-0.6 ms less per process.  Only the somac target: the
+# libraries, the Python module, tests and benchmarks link as before.  The
+# dependencies' imported targets choose per consumer, through the property
+# SOMAC_STATIC_DEPS of the target being linked; a library without an archive
+# stays shared.  Off in the sanitizer and fuzz builds (they check the code,
+# not its start; they link as before) and with a compiler other than GCC
+# (clang's OpenMP runtime is libomp, not libgomp).
+option(SOMAC_STATIC_DEPS "Link the somac CLI against its dependencies' static archives where found" ON)
+if(SOMAC_STATIC_DEPS AND CMAKE_C_COMPILER_ID STREQUAL "GNU" AND NOT SOMAC_SANITIZE
+   AND NOT SOMAC_FUZZ)
+  foreach(dep PkgConfig::GSL PkgConfig::INIH PkgConfig::JANSSON PkgConfig::LIBDEFLATE
+              OpenMP::OpenMP_C)
+    get_target_property(libs ${dep} INTERFACE_LINK_LIBRARIES)
+    set(chosen "")
+    foreach(lib IN LISTS libs)
+      string(REGEX MATCH "^(.*)/lib([^/]+)\\.so$" so "${lib}")
+      set(dir "${CMAKE_MATCH_1}")
+      set(name "${CMAKE_MATCH_2}")
+      # glibc's parts stay shared (their archives are for -static links)
+      if(so AND NOT name MATCHES "^(c|m|mvec|dl|pthread|rt)$")
+        string(MAKE_C_IDENTIFIER "SOMAC_STATIC_${name}" var)
+        find_library(${var} NAMES lib${name}.a HINTS "${dir}" NO_DEFAULT_PATH)
+        mark_as_advanced(${var})
+        if(${var})
+          set(lib "$<IF:$<BOOL:$<TARGET_PROPERTY:SOMAC_STATIC_DEPS>>,${${var}},${lib}>")
+        endif()
+      endif()
+      list(APPEND chosen "${lib}")
+    endforeach()
+    set_property(TARGET ${dep} PROPERTY INTERFACE_LINK_LIBRARIES "${chosen}")
+  endforeach()
+  set_property(TARGET somac PROPERTY SOMAC_STATIC_DEPS ON)
+  # no DT_NEEDED for a library nothing is taken from (Debian's GCC default)
+  target_link_options(somac PRIVATE LINKER:--as-needed)
+endif()

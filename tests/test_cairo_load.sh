@@ -27,8 +27,9 @@ libs() { rm -f "$tmp"/ld/*; LD_DEBUG=libs LD_DEBUG_OUTPUT="$tmp/ld/x" "$@" >/dev
 
 # ---- no figure, no cairo ----
 libs "$somac" --version
+# (libc: jansson and the others may be linked in statically, SOMAC_STATIC_DEPS)
 check "LD_DEBUG sees the loader open the libraries somac is linked with" \
-      "grep -q 'libjansson' \"\$log\""
+      "grep -q 'libc\\.so\\.6' \"\$log\""
 check "--version does not load cairo" "! grep -q 'libcairo' \"\$log\""
 libs "$somac" reproduce --no-figures --out d
 check "reproduce --no-figures succeeds" "[ -s d/results.json ]"

@@ -29,6 +29,15 @@ if [ $figs = 1 ]; then
         check "$f.svg is SVG" "grep -q '<svg' '$tmp/out/$f.svg'"
     done
     check "no gnuplot warnings" "! grep -q -i 'warning\|unable' '$tmp/stderr'"
+    # the same figures, the same SVG bytes: cairo's surface ids come from a
+    # counter of the process that the figure thread's timing moved; somac
+    # renumbers them (figure.c); a second run (its threads timed otherwise)
+    "$somac" reproduce --out "$tmp/again" >/dev/null 2>&1
+    for f in "$tmp/out"/*.svg; do
+        check "$(basename "$f") the same in a second run" "cmp -s '$f' '$tmp/again/$(basename "$f")'"
+    done
+    check "SVG surface ids numbered from 1" "grep -q 'id=\"surface1\"' '$tmp/out/fig9_advance.svg'"
+    rm -rf "$tmp/again"
     # figures drawn by somac (issue 12 item 8): a PDF beside each PNG and SVG,
     # complete (its header, %%EOF at the end); each PNG as large as the .gp
     # header says the layout asked for (IHDR width and height)

@@ -756,6 +756,65 @@ static int render_png(cv_fig *fig, buf *out, scratch *sc)
     return zn > 0 && !out->err ? 0 : -1;
 }
 
+/* cairo names an SVG's embedded surfaces "surface<unique id>" (id="..." and
+ * xlink:href="#..."), the id from a counter of the whole process, so the
+ * same figure got other names from run to run (the figures are recorded on
+ * one thread while another renders).  Renumbered here 1, 2, ... in the order
+ * of first appearance: the same figure, the same bytes.  Returns 0, or -1
+ * when out of memory (*b unchanged). */
+static int svg_canonical_ids(buf *b)
+{
+    static const char key[] = "surface";
+    const size_t kl = sizeof key - 1;
+    unsigned long ids[64];
+    int nid = 0;
+    buf o = {NULL, 0, 0, 0};
+    size_t i = 0, from = 0;
+    while (i + kl < b->n) {
+        const unsigned char *q = memchr(b->p + i, 's', b->n - kl - i);
+        if (!q)
+            break;
+        i = (size_t)(q - b->p);
+        int named = i >= 4 && (!memcmp(b->p + i - 4, "id=\"", 4) || b->p[i - 1] == '#');
+        size_t d = i + kl, e = d;
+        while (e < b->n && e - d < 12 && b->p[e] >= '0' && b->p[e] <= '9')
+            e++;
+        if (!named || e == d || memcmp(b->p + i, key, kl) || e >= b->n
+            || (b->p[e] != '"' && b->p[e] != ')')) {
+            i++;
+            continue;
+        }
+        unsigned long v = 0;
+        for (size_t k = d; k < e; k++)
+            v = 10 * v + (unsigned long)(b->p[k] - '0');
+        int k = 0;
+        while (k < nid && ids[k] != v)
+            k++;
+        if (k == nid) {
+            if (nid == (int)(sizeof ids / sizeof ids[0])) { /* more than cairo writes */
+                free(o.p);
+                return 0;
+            }
+            ids[nid++] = v;
+        }
+        char num[24];
+        int nn = snprintf(num, sizeof num, "%d", k + 1);
+        buf_put(&o, b->p + from, d - from);
+        buf_put(&o, num, (size_t)nn);
+        from = i = e;
+    }
+    if (nid == 0)
+        return 0;
+    buf_put(&o, b->p + from, b->n - from);
+    if (o.err) {
+        free(o.p);
+        return -1;
+    }
+    free(b->p);
+    *b = o;
+    return 0;
+}
+
 /* The recording replayed into an SVG (pdf 0) or PDF (1 pt = 1/72 in, the
  * pixel taken as 1/96 in) surface: vector paths and glyphs. */
 static int render_vector(cv_fig *fig, buf *out, int pdf)
@@ -772,6 +831,8 @@ static int render_vector(cv_fig *fig, buf *out, int pdf)
     cairo_surface_finish(sf);
     bad |= cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS;
     cairo_surface_destroy(sf);
+    if (!bad && !out->err && !pdf && svg_canonical_ids(out) != 0)
+        out->err = 1;
     return bad || out->err ? -1 : 0;
 }
 

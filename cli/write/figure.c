@@ -771,7 +771,7 @@ static int svg_canonical_ids(buf *b)
     buf o = {NULL, 0, 0, 0};
     size_t i = 0, from = 0;
     while (i + kl < b->n) {
-        const unsigned char *q = memchr(b->p + i, 's', b->n - kl - i);
+        const unsigned char *q = memmem(b->p + i, b->n - i, key, kl);
         if (!q)
             break;
         i = (size_t)(q - b->p);
@@ -779,7 +779,7 @@ static int svg_canonical_ids(buf *b)
         size_t d = i + kl, e = d;
         while (e < b->n && e - d < 12 && b->p[e] >= '0' && b->p[e] <= '9')
             e++;
-        if (!named || e == d || memcmp(b->p + i, key, kl) || e >= b->n
+        if (!named || e == d || e >= b->n
             || (b->p[e] != '"' && b->p[e] != ')')) {
             i++;
             continue;

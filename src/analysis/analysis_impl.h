@@ -48,6 +48,38 @@ void somac__lumen_target(const somac *s, const somac_state *st, double target[2]
  * the solved states t = 2..t-1 in state[0..t-3]: the same in the scalar and
  * the batch advancement. */
 void somac__advance_start(int t, const somac_state *state, double *x);
+/* The same from state t-1 alone (prev) and a0, alpha_1 of state t-2 (read
+ * only for t >= 4): for callers that keep the last state only. */
+void somac__advance_start_from(int t, const somac_state *prev, double a0, double *x);
+
+/* metrics.c: the shape error's term of length t (somac_shape_error()): the
+ * RMSE over the t+1 magnet positions of states p and q [m]. */
+double somac__shape_rmse(int t, const somac_state *p, const somac_state *q);
+
+/* batch_advance.c: somac_batch_advance_designs() with the results compact,
+ * for the sweep, whose blocks would otherwise write 64 advancements of
+ * 44.6 kB each (page faults: ~180 of reproduce --no-figures).  head[k]
+ * gets direction k's header (the fields of somac_advance but its states,
+ * pivot[0..nstates-1]: the states solved), its states go to st[k]:
+ * state t at st[k][(t - 2) * stride] (stride 0: each overwrites the one
+ * before, which the next stage's start reads first), and each state t solved
+ * is passed to fn(user, k, t, state) (NULL: none) as it is solved.  A
+ * direction in a general source is solved by somac_advance_gamma() into
+ * gen[k] (gen_each) or gen[0], then given to fn state by state.  The same
+ * values and return as somac_batch_advance_designs(). */
+typedef struct somac__adv_head {
+    double gamma;                        /* [rad] */
+    int segments;                        /* N */
+    int nstates;                         /* states solved, t = 2..nstates+1 */
+    double target[2];                    /* lumen centre p_t (y, z) [m] */
+    double pivot[SOMAC_MAX_SEGMENTS][2]; /* magnet t in state t [m] */
+    double sigma, dmax;                  /* eqs. (14), (15), when status is OK [m] */
+    int status;
+} somac__adv_head;
+typedef void (*somac__state_fn)(void *user, int k, int t, const somac_state *st);
+int somac__batch_advance(int K, somac *const *ctx, const double *gamma, somac__adv_head *head,
+                         somac_state *const *st, int stride, somac_advance *gen, int gen_each,
+                         somac__state_fn fn, void *user);
 
 /* advance_source.c: somac_gradient_study() row by row, for callers that run
  * rows on several threads (one somac__study per thread, opened before them:

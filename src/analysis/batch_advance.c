@@ -2,7 +2,10 @@
  * many directions (and designs) at once, each stage t solved for all
  * directions side by side by somac_batch_stage().  The steps per direction are advance.c's:
  * the start value of eq. (13), the lumen centre from state 2 (eq. 12), the
- * wrapped theta, the state and the pivot errors of eqs. (14)-(15). */
+ * wrapped theta, the state and the pivot errors of eqs. (14)-(15).
+ * somac__batch_advance() does the work with the results compact (headers,
+ * states where the caller says); somac_batch_advance_designs() gives it
+ * the states of its advancements and copies the headers in. */
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -30,7 +33,6 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
 {
     if (K < 0 || (K > 0 && (!ctx || !gamma || !out)))
         return SOMAC_EINVAL;
-    int first_fail = SOMAC_OK, Nmax = 0;
     for (int k = 0; k < K; k++) {
         somac *s = ctx[k];
         memset(&out[k], 0, offsetof(somac_advance, state));
@@ -41,29 +43,96 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
             return somac__fail(s, SOMAC_EINVAL, "gamma = %g rad is outside 0..pi (0..180 deg)",
                                gamma[k]);
     }
-    somac_batch_lane *lane = malloc(sizeof *lane * (size_t)(K > 0 ? K : 1));
-    int *idx = malloc(sizeof *idx * (size_t)(K > 0 ? K : 1)); /* lane -> direction */
-    double (*kb)[SOMAC_MAX_SEGMENTS] = malloc(sizeof *kb * (size_t)(K > 0 ? K : 1));
-    int *live = malloc(sizeof *live * (size_t)(K > 0 ? K : 1)); /* still advancing */
-    somac_state **sto = malloc(sizeof *sto * (size_t)(K > 0 ? K : 1)); /* lane -> state */
-    const double **kbp = malloc(sizeof *kbp * (size_t)(K > 0 ? K : 1)); /* k_b of k */
-    if (!lane || !idx || !kb || !live || !sto || !kbp) {
+    somac__adv_head *head = malloc(sizeof *head * (size_t)(K > 0 ? K : 1));
+    somac_state **st = calloc((size_t)(K > 0 ? K : 1), sizeof *st);
+    if (!head || !st) {
+        free(head);
+        free(st);
+        return K > 0 ? somac__fail(ctx[0], SOMAC_ENOMEM, "out of memory for %d directions", K)
+                     : SOMAC_ENOMEM;
+    }
+    for (int k = 0; k < K; k++)
+        st[k] = out[k].state;
+    int rc = somac__batch_advance(K, ctx, gamma, head, st, 1, out, 1, NULL, NULL);
+    for (int k = 0; k < K; k++) { /* the header; the states are in place */
+        somac_advance *a = &out[k];
+        const somac__adv_head *h = &head[k];
+        a->gamma = h->gamma;
+        a->segments = h->segments;
+        a->target[0] = h->target[0];
+        a->target[1] = h->target[1];
+        memcpy(a->pivot, h->pivot, sizeof h->pivot[0] * (size_t)h->nstates);
+        a->status = h->status;
+        if (h->status == SOMAC_OK) {
+            a->sigma = h->sigma;
+            a->dmax = h->dmax;
+        }
+    }
+    free(head);
+    free(st);
+    return rc;
+}
+
+/* head from a, the scalar advancement, and its states to fn */
+static void head_of(const somac_advance *a, int k, somac__adv_head *h, somac__state_fn fn,
+                    void *user)
+{
+    h->gamma = a->gamma;
+    h->segments = a->segments;
+    h->target[0] = a->target[0];
+    h->target[1] = a->target[1];
+    h->status = a->status;
+    h->nstates = a->status == SOMAC_OK ? a->segments - 1 : 0;
+    memcpy(h->pivot, a->pivot, sizeof h->pivot[0] * (size_t)h->nstates);
+    if (a->status == SOMAC_OK) {
+        h->sigma = a->sigma;
+        h->dmax = a->dmax;
+    }
+    for (int i = 0; fn && i < h->nstates; i++)
+        fn(user, k, i + 2, &a->state[i]);
+}
+
+int somac__batch_advance(int K, somac *const *ctx, const double *gamma, somac__adv_head *head,
+                         somac_state *const *st, int stride, somac_advance *gen, int gen_each,
+                         somac__state_fn fn, void *user)
+{
+    int first_fail = SOMAC_OK, Nmax = 0;
+    size_t n = (size_t)(K > 0 ? K : 1);
+    somac_batch_lane *lane = malloc(sizeof *lane * n);
+    int *idx = malloc(sizeof *idx * n); /* lane -> direction */
+    double (*kb)[SOMAC_MAX_SEGMENTS] = malloc(sizeof *kb * n);
+    int *live = malloc(sizeof *live * n); /* still advancing */
+    somac_state **sto = malloc(sizeof *sto * n); /* lane -> state */
+    const double **kbp = malloc(sizeof *kbp * n); /* k_b of k */
+    double *a0 = malloc(sizeof *a0 * n); /* alpha_1 of the state before the last */
+    if (!lane || !idx || !kb || !live || !sto || !kbp || !a0) {
+        for (int k = 0; k < K; k++) { /* as left by the checks */
+            memset(&head[k], 0, offsetof(somac__adv_head, pivot));
+            head[k].status = SOMAC_EINVAL;
+        }
         free(kbp);
         free(lane);
         free(idx);
         free(kb);
         free(live);
         free(sto);
+        free(a0);
         return K > 0 ? somac__fail(ctx[0], SOMAC_ENOMEM, "out of memory for %d directions", K)
                      : SOMAC_ENOMEM;
     }
     for (int k = 0; k < K; k++) {
         somac *s = ctx[k];
+        somac__adv_head *h = &head[k];
+        memset(h, 0, offsetof(somac__adv_head, pivot));
+        h->status = SOMAC_EINVAL;
         live[k] = 0;
+        a0[k] = 0.0;
         if (somac__field_ctx(s).general) {
             /* a general source (or gravity): no structure to share; the
              * scalar advancement, its source checks included */
-            int rc = somac_advance_gamma(s, gamma[k], &out[k]);
+            somac_advance *g = &gen[gen_each ? k : 0];
+            int rc = somac_advance_gamma(s, gamma[k], g);
+            head_of(g, k, h, fn, user);
             if (rc != SOMAC_OK && first_fail == SOMAC_OK)
                 first_fail = rc;
             continue;
@@ -77,13 +146,13 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
                                     takes its reciprocals once) */
         live[k] = rc == SOMAC_OK;
         if (rc != SOMAC_OK) {
-            out[k].status = rc;
+            h->status = rc;
             if (first_fail == SOMAC_OK)
                 first_fail = rc;
             continue;
         }
-        out[k].gamma = gamma[k];
-        out[k].segments = s->d.segments;
+        h->gamma = gamma[k];
+        h->segments = s->d.segments;
         Nmax = s->d.segments > Nmax ? s->d.segments : Nmax;
     }
     for (int t = 2; t <= Nmax; t++) {
@@ -94,12 +163,15 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
             const somac_design *d = &ctx[k]->d;
             somac_batch_lane *l = &lane[L];
             *l = (somac_batch_lane){.s = ctx[k], .kb = kbp[k], .gamma = gamma[k],
-                                    .target = {out[k].target[0], out[k].target[1]}};
+                                    .target = {head[k].target[0], head[k].target[1]}};
             if (t == 2) { /* eq. (13) */
                 l->x[0] = gamma[k] + d->beta * gamma[k] / (2.0 * d->design_angle);
                 l->x[1] = l->x[2] = 0.5 * gamma[k];
-            } else {
-                somac__advance_start(t, out[k].state, l->x);
+            } else { /* from state t-1 (and t-2's alpha_1, kept: stride 0
+                      * writes state t over t-1) */
+                const somac_state *prev = &st[k][(size_t)(t - 3) * (size_t)stride];
+                somac__advance_start_from(t, prev, a0[k], l->x);
+                a0[k] = prev->alpha[0];
             }
             idx[L++] = k;
         }
@@ -108,40 +180,43 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
         somac_batch_stage(SOMAC_BATCH_ADVANCE, t, L, lane);
         /* the states of the solved lanes side by side (x = theta, alpha) */
         for (int j = 0; j < L; j++) {
-            somac_state *st = &out[idx[j]].state[t - 2];
-            memset(st, 0, sizeof *st);
-            sto[j] = lane[j].stats.status == SOMAC_OK ? st : NULL;
+            somac_state *o = &st[idx[j]][(size_t)(t - 2) * (size_t)stride];
+            memset(o, 0, sizeof *o);
+            sto[j] = lane[j].stats.status == SOMAC_OK ? o : NULL;
             if (sto[j])
                 lane[j].x[0] = somac_wrap_theta(lane[j].x[0]);
         }
         somac__batch_states(t, L, lane, sto);
         for (int j = 0; j < L; j++) {
             int k = idx[j];
-            somac_advance *a = &out[k];
+            somac__adv_head *a = &head[k];
             somac_batch_lane *l = &lane[j];
             somac *s = ctx[k];
-            somac_state *st = &a->state[t - 2];
+            somac_state *sp = &st[k][(size_t)(t - 2) * (size_t)stride];
             somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kbp[k],
                                 .gamma = l->gamma, .target = {l->target[0], l->target[1]}};
-            st->stats = l->stats;
+            sp->stats = l->stats;
             if (l->stats.status != SOMAC_OK) {
                 char what[80];
                 snprintf(what, sizeof what, "advance toward gamma = %.4g deg: state t = %d",
                          l->gamma * 180.0 / M_PI, t);
-                a->status = somac__stage_fail(s, &p, &st->stats, what);
+                a->status = somac__stage_fail(s, &p, &sp->stats, what);
                 live[k] = 0;
                 if (first_fail == SOMAC_OK)
                     first_fail = a->status;
                 continue;
             }
             if (t == 2)
-                somac__lumen_target(s, st, a->target);
-            a->pivot[t - 2][0] = st->pos[t - 1][0];
-            a->pivot[t - 2][1] = st->pos[t - 1][1];
+                somac__lumen_target(s, sp, a->target);
+            a->pivot[t - 2][0] = sp->pos[t - 1][0];
+            a->pivot[t - 2][1] = sp->pos[t - 1][1];
+            a->nstates = t - 1;
+            if (fn)
+                fn(user, k, t, sp);
         }
     }
     for (int k = 0; k < K; k++) {
-        somac_advance *a = &out[k];
+        somac__adv_head *a = &head[k];
         if (!live[k])
             continue;
         somac_pivot_errors(a->segments - 1, (const double (*)[2])a->pivot, &a->sigma, &a->dmax);
@@ -154,5 +229,6 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
     free(live);
     free(sto);
     free(kbp);
+    free(a0);
     return first_fail;
 }

@@ -19,19 +19,22 @@ void somac_pivot_errors(int n, const double (*p)[2], double *sigma, double *dmax
     *dmax = dm;            /* eq. (15) */
 }
 
+double somac__shape_rmse(int t, const somac_state *p, const somac_state *q)
+{
+    double ss = 0.0;
+    for (int i = 0; i <= t; i++) {
+        double dy = p->pos[i][0] - q->pos[i][0], dz = p->pos[i][1] - q->pos[i][1];
+        ss += dy * dy + dz * dz;
+    }
+    return sqrt(ss / (t + 1));
+}
+
 double somac_shape_error(const somac_advance *a, const somac_advance *ref)
 {
     int N = a->segments;
     double sum = 0.0;
-    for (int t = 2; t <= N; t++) {
-        const somac_state *p = &a->state[t - 2], *q = &ref->state[t - 2];
-        double ss = 0.0;
-        for (int i = 0; i <= t; i++) {
-            double dy = p->pos[i][0] - q->pos[i][0], dz = p->pos[i][1] - q->pos[i][1];
-            ss += dy * dy + dz * dz;
-        }
-        sum += sqrt(ss / (t + 1));
-    }
+    for (int t = 2; t <= N; t++)
+        sum += somac__shape_rmse(t, &a->state[t - 2], &ref->state[t - 2]);
     return sum / (N - 1);
 }
 

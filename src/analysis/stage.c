@@ -155,14 +155,18 @@ int somac__check_reach(somac *s)
  * tolerance (tests/test_solve.c). */
 void somac__advance_start(int t, const somac_state *state, double *x)
 {
-    const somac_state *prev = &state[t - 3];
+    somac__advance_start_from(t, &state[t - 3], t >= 4 ? state[t - 4].alpha[0] : 0.0, x);
+}
+
+void somac__advance_start_from(int t, const somac_state *prev, double a0, double *x)
+{
     x[0] = prev->theta;
     x[1] = SOMAC__DELTA;
     for (int i = 0; i < t - 1; i++)
         x[2 + i] = prev->alpha[i];
     if (t < 4)
         return;
-    double a1 = prev->alpha[0], a0 = state[t - 4].alpha[0];
+    double a1 = prev->alpha[0];
     if (a1 > 0.0 && a1 < a0) {
         double next = a1 / a0 * a1;
         x[1] = next < SOMAC__DELTA ? next : SOMAC__DELTA;

@@ -4,7 +4,7 @@
  * For every case (swept values x gamma) the advancement is solved afresh and
  * compared with the standard shape: the base design's advancement toward the
  * same gamma.  Cases are independent; they are solved in fixed blocks of
- * SWEEP_BLOCK by the batch kernel (somac_batch_advance_designs(), the same
+ * SWEEP_BLOCK by the batch kernel (somac__batch_advance(), the same
  * results as somac_advance_gamma() to 1e-13), each block the same way on any
  * thread, so the results do not depend on the thread count.
  */
@@ -198,11 +198,31 @@ int somac__sweep_run_ws(somac *base, const somac_axis *axes, int naxes,
     return sweep_run(base, axes, naxes, gamma, 0, nthreads, progress, user, NULL, ws, out);
 }
 
+/* a case being solved: its standard shape (NULL: no shape error) and the
+ * sum of the shape error's terms over its states so far */
+struct somac__sweep_lane {
+    const somac_advance *ref;
+    double sum;
+};
+
+/* somac__batch_advance()'s state callback: the shape error's term of state t
+ * (somac_shape_error(), the same sum in the same order) */
+static void lane_state(void *user, int k, int t, const somac_state *st)
+{
+    somac__sweep_lane *ln = &((somac__sweep_lane *)user)[k];
+    if (ln->ref)
+        ln->sum += somac__shape_rmse(t, st, &ln->ref->state[t - 2]);
+}
+
 static void block_free(somac__sweep_ws *b)
 {
     free(b->ctx);
     free(b->cp);
-    free(b->adv);
+    free(b->head);
+    free(b->last);
+    free(b->lastp);
+    free(b->lane);
+    free(b->gen);
     free(b->gam);
     free(b->cs);
     free(b->rs);
@@ -224,15 +244,23 @@ static int block_alloc(somac__sweep_ws *b)
         b->ctx = malloc(sizeof *b->ctx * SWEEP_BLOCK);
     if (!b->cp)
         b->cp = malloc(sizeof *b->cp * SWEEP_BLOCK);
-    if (!b->adv)
-        b->adv = malloc(sizeof *b->adv * SWEEP_BLOCK);
+    if (!b->head)
+        b->head = malloc(sizeof *b->head * SWEEP_BLOCK);
+    if (!b->last)
+        b->last = malloc(sizeof *b->last * SWEEP_BLOCK);
+    if (!b->lastp && (b->lastp = malloc(sizeof *b->lastp * SWEEP_BLOCK)))
+        for (int j = 0; j < SWEEP_BLOCK; j++)
+            b->lastp[j] = b->last ? &b->last[j] : NULL;
+    if (!b->lane)
+        b->lane = malloc(sizeof *b->lane * SWEEP_BLOCK);
     if (!b->gam)
         b->gam = malloc(sizeof *b->gam * SWEEP_BLOCK);
     if (!b->cs)
         b->cs = malloc(sizeof *b->cs * SWEEP_BLOCK);
     if (!b->rs)
         b->rs = malloc(sizeof *b->rs * SWEEP_BLOCK); /* reason texts for the CSV */
-    return b->ctx && b->cp && b->adv && b->gam && b->cs && b->rs;
+    return b->ctx && b->cp && b->head && b->last && b->lastp && b->lastp[0] && b->lane
+           && b->gam && b->cs && b->rs;
 }
 
 int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,
@@ -360,7 +388,8 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
         int ok = block_alloc(bw);
         somac *ctx = bw->ctx;
         somac **cp = bw->cp;
-        somac_advance *adv = bw->adv;
+        somac__adv_head *head = bw->head;
+        somac__sweep_lane *lane = bw->lane;
         double *gam = bw->gam;
         int *cs = bw->cs;
         const char **rs = bw->rs;
@@ -418,6 +447,13 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
                             snprintf(why, sizeof why, "%s", x->err);
                     }
                     if (sc->status == SOMAC_OK) { /* solved below, with the block */
+                        int with_ref = sw->ref_status[g] == SOMAC_OK && sc->segments == d0.segments;
+                        lane[L] = (somac__sweep_lane){with_ref ? refp[g] : NULL, 0.0};
+                        if (somac__field_ctx(x).general && !bw->gen
+                            && !(bw->gen = malloc(sizeof *bw->gen))) {
+                            ok = 0; /* out of memory: the block's rows are missing */
+                            nomem = 1;
+                        }
                         cp[L] = x;
                         gam[L] = sc->gamma;
                         cs[L++] = c;
@@ -432,23 +468,22 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
                 }
                 somac_set_source(x, NULL);
             }
-            if (L > 0)
-                somac_batch_advance_designs(L, cp, gam, adv);
+            if (L > 0 && ok)
+                somac__batch_advance(L, cp, gam, head, bw->lastp, 0, bw->gen, 0, lane_state,
+                                     lane);
             for (int j = 0; j < L; j++) {
-                int c = cs[j], g = c % ng;
+                int c = cs[j];
                 somac_sweep_case *sc = &sw->cases[c];
-                sc->status = adv[j].status;
-                if (sc->status == SOMAC_OK) {
+                sc->status = ok ? head[j].status : SOMAC_ENOMEM;
+                if (ok && sc->status == SOMAC_OK) {
                     /* solver noise (e.g. 1e-16 m at gamma = 0) as 0 */
                     double z = sw->zero_length;
-                    sc->sigma = fabs(adv[j].sigma) < z ? 0.0 : adv[j].sigma;
-                    sc->dmax = fabs(adv[j].dmax) < z ? 0.0 : adv[j].dmax;
-                    sc->shape_error = sw->ref_status[g] == SOMAC_OK && sc->segments == d0.segments
-                                          ? somac_shape_error(&adv[j], refp[g])
-                                          : NAN;
+                    sc->sigma = fabs(head[j].sigma) < z ? 0.0 : head[j].sigma;
+                    sc->dmax = fabs(head[j].dmax) < z ? 0.0 : head[j].dmax;
+                    sc->shape_error = lane[j].ref ? lane[j].sum / (head[j].segments - 1) : NAN;
                     if (fabs(sc->shape_error) < z)
                         sc->shape_error = 0.0;
-                } else {
+                } else if (ok) {
                     /* the reason: the scalar path again (rare), which
                      * leaves its message on the case's context */
                     char why[300];

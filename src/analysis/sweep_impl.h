@@ -8,6 +8,7 @@
 #include <stdio.h>
 
 #include "somac/sweep.h"
+#include "analysis_impl.h"
 
 typedef struct somac__csv_sink somac__csv_sink;
 
@@ -28,14 +29,20 @@ int somac__csv_close(somac__csv_sink *o);
 
 /* One thread's block buffers, kept from one sweep to the next that the
  * same thread runs (reproduce runs its two sweeps in a row): the second
- * sweep writes into pages the first faulted in (~250 page faults less of
- * reproduce --no-figures), and the standard shapes the caller has solved
+ * sweep writes into pages the first faulted in, and the standard shapes the caller has solved
  * are not solved again.  Zero-initialise; free with
  * somac__sweep_ws_free().  The results are those of somac_sweep_run(). */
+typedef struct somac__sweep_lane somac__sweep_lane;
 typedef struct somac__sweep_ws {
     somac *ctx;          /* [SWEEP_BLOCK] the cases' contexts */
     somac **cp;
-    somac_advance *adv;  /* [SWEEP_BLOCK] their advancements */
+    /* [SWEEP_BLOCK] their advancements, compact (somac__batch_advance()):
+     * the headers, the last state solved, the shape error's sums */
+    somac__adv_head *head;
+    somac_state *last;
+    somac_state **lastp;
+    somac__sweep_lane *lane;
+    somac_advance *gen;  /* one, for a case in a general source (on first use) */
     double *gam;
     int *cs;
     const char **rs;

@@ -59,27 +59,32 @@ double somac__shape_rmse(int t, const somac_state *p, const somac_state *q);
 /* batch_advance.c: somac_batch_advance_designs() with the results compact,
  * for the sweep, whose blocks would otherwise write 64 advancements of
  * 44.6 kB each (page faults: ~180 of reproduce --no-figures).  head[k]
- * gets direction k's header (the fields of somac_advance but its states,
- * pivot[0..nstates-1]: the states solved), its states go to st[k]:
- * state t at st[k][(t - 2) * stride] (stride 0: each overwrites the one
- * before, which the next stage's start reads first), and each state t solved
- * is passed to fn(user, k, t, state) (NULL: none) as it is solved.  A
- * direction in a general source is solved by somac_advance_gamma() into
- * gen[k] (gen_each) or gen[0], then given to fn state by state.  The same
- * values and return as somac_batch_advance_designs(). */
+ * gets direction k's header (the fields of somac_advance but its states;
+ * its pivots go to head[k].pivot, set by the caller, N - 1 of them), its
+ * states go to st[k]: state t at st[k][(t - 2) * stride] (stride 0: each
+ * overwrites the one before, which the next stage's start reads first), and
+ * each state t solved is passed to fn(user, k, t, state) (NULL: none) as it
+ * is solved.  A direction in a general source is solved by
+ * somac_advance_gamma() into gen[k] (gen_each) or gen[0], then given to fn
+ * state by state.  work: the scratch arrays, kept from one call to the next
+ * (NULL: allocated and freed here; else free work->p).  The same values and
+ * return as somac_batch_advance_designs(). */
 typedef struct somac__adv_head {
-    double gamma;                        /* [rad] */
-    int segments;                        /* N */
-    int nstates;                         /* states solved, t = 2..nstates+1 */
-    double target[2];                    /* lumen centre p_t (y, z) [m] */
-    double pivot[SOMAC_MAX_SEGMENTS][2]; /* magnet t in state t [m] */
-    double sigma, dmax;                  /* eqs. (14), (15), when status is OK [m] */
+    double (*pivot)[2];  /* the caller's: magnet t in state t at [t - 2] [m] */
+    double gamma;        /* [rad] */
+    int segments;        /* N */
+    double target[2];    /* lumen centre p_t (y, z) [m] */
+    double sigma, dmax;  /* eqs. (14), (15), when status is SOMAC_OK [m] */
     int status;
 } somac__adv_head;
+typedef struct somac__adv_work {
+    void *p;
+    size_t size; /* [bytes] */
+} somac__adv_work;
 typedef void (*somac__state_fn)(void *user, int k, int t, const somac_state *st);
 int somac__batch_advance(int K, somac *const *ctx, const double *gamma, somac__adv_head *head,
                          somac_state *const *st, int stride, somac_advance *gen, int gen_each,
-                         somac__state_fn fn, void *user);
+                         somac__state_fn fn, void *user, somac__adv_work *work);
 
 /* advance_source.c: somac_gradient_study() row by row, for callers that run
  * rows on several threads (one somac__study per thread, opened before them:

@@ -51,17 +51,18 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
         return K > 0 ? somac__fail(ctx[0], SOMAC_ENOMEM, "out of memory for %d directions", K)
                      : SOMAC_ENOMEM;
     }
-    for (int k = 0; k < K; k++)
+    for (int k = 0; k < K; k++) {
         st[k] = out[k].state;
-    int rc = somac__batch_advance(K, ctx, gamma, head, st, 1, out, 1, NULL, NULL);
-    for (int k = 0; k < K; k++) { /* the header; the states are in place */
+        head[k].pivot = out[k].pivot;
+    }
+    int rc = somac__batch_advance(K, ctx, gamma, head, st, 1, out, 1, NULL, NULL, NULL);
+    for (int k = 0; k < K; k++) { /* the header; states and pivots are in place */
         somac_advance *a = &out[k];
         const somac__adv_head *h = &head[k];
         a->gamma = h->gamma;
         a->segments = h->segments;
         a->target[0] = h->target[0];
         a->target[1] = h->target[1];
-        memcpy(a->pivot, h->pivot, sizeof h->pivot[0] * (size_t)h->nstates);
         a->status = h->status;
         if (h->status == SOMAC_OK) {
             a->sigma = h->sigma;
@@ -73,7 +74,16 @@ int somac_batch_advance_designs(int K, somac *const *ctx, const double *gamma,
     return rc;
 }
 
-/* head from a, the scalar advancement, and its states to fn */
+/* h as before the solve (the pivots' place kept) */
+static void head_reset(somac__adv_head *h)
+{
+    h->gamma = 0.0;
+    h->segments = 0;
+    h->target[0] = h->target[1] = 0.0;
+    h->status = SOMAC_EINVAL;
+}
+
+/* h from a, the scalar advancement, and its states to fn */
 static void head_of(const somac_advance *a, int k, somac__adv_head *h, somac__state_fn fn,
                     void *user)
 {
@@ -82,49 +92,83 @@ static void head_of(const somac_advance *a, int k, somac__adv_head *h, somac__st
     h->target[0] = a->target[0];
     h->target[1] = a->target[1];
     h->status = a->status;
-    h->nstates = a->status == SOMAC_OK ? a->segments - 1 : 0;
-    memcpy(h->pivot, a->pivot, sizeof h->pivot[0] * (size_t)h->nstates);
-    if (a->status == SOMAC_OK) {
-        h->sigma = a->sigma;
-        h->dmax = a->dmax;
-    }
-    for (int i = 0; fn && i < h->nstates; i++)
+    if (a->status != SOMAC_OK)
+        return;
+    h->sigma = a->sigma;
+    h->dmax = a->dmax;
+    if (h->pivot != a->pivot)
+        memcpy(h->pivot, a->pivot, sizeof a->pivot[0] * (size_t)(a->segments - 1));
+    for (int i = 0; fn && i < a->segments - 1; i++)
         fn(user, k, i + 2, &a->state[i]);
+}
+
+/* the scratch arrays of somac__batch_advance() for K directions, in one block */
+typedef struct adv_scratch {
+    somac_batch_lane *lane;
+    int *idx;         /* lane -> direction */
+    double *kb;       /* k_b of direction k at [k * nkb] */
+    int *live;        /* still advancing */
+    somac_state **sto; /* lane -> state */
+    const double **kbp; /* k_b of k */
+    double *a0;       /* alpha_1 of the state before the last */
+} adv_scratch;
+
+#define ALIGN_UP(n) (((n) + 63) & ~(size_t)63)
+
+/* the block's size (carve NULL) or the arrays carved from it */
+static size_t scratch_layout(size_t K, int nkb, char *carve, adv_scratch *sc)
+{
+    size_t off = 0, sz[7] = {sizeof *sc->lane * K, sizeof *sc->idx * K,
+                             sizeof *sc->kb * K * (size_t)nkb, sizeof *sc->live * K,
+                             sizeof *sc->sto * K, sizeof *sc->kbp * K, sizeof *sc->a0 * K};
+    void *at[7];
+    for (int i = 0; i < 7; i++) {
+        at[i] = carve ? carve + off : NULL;
+        off += ALIGN_UP(sz[i]);
+    }
+    if (carve) {
+        sc->lane = at[0];
+        sc->idx = at[1];
+        sc->kb = at[2];
+        sc->live = at[3];
+        sc->sto = at[4];
+        sc->kbp = at[5];
+        sc->a0 = at[6];
+    }
+    return off;
 }
 
 int somac__batch_advance(int K, somac *const *ctx, const double *gamma, somac__adv_head *head,
                          somac_state *const *st, int stride, somac_advance *gen, int gen_each,
-                         somac__state_fn fn, void *user)
+                         somac__state_fn fn, void *user, somac__adv_work *work)
 {
-    int first_fail = SOMAC_OK, Nmax = 0;
+    int first_fail = SOMAC_OK, Nmax = 0, nkb = 1;
     size_t n = (size_t)(K > 0 ? K : 1);
-    somac_batch_lane *lane = malloc(sizeof *lane * n);
-    int *idx = malloc(sizeof *idx * n); /* lane -> direction */
-    double (*kb)[SOMAC_MAX_SEGMENTS] = malloc(sizeof *kb * n);
-    int *live = malloc(sizeof *live * n); /* still advancing */
-    somac_state **sto = malloc(sizeof *sto * n); /* lane -> state */
-    const double **kbp = malloc(sizeof *kbp * n); /* k_b of k */
-    double *a0 = malloc(sizeof *a0 * n); /* alpha_1 of the state before the last */
-    if (!lane || !idx || !kb || !live || !sto || !kbp || !a0) {
-        for (int k = 0; k < K; k++) { /* as left by the checks */
-            memset(&head[k], 0, offsetof(somac__adv_head, pivot));
-            head[k].status = SOMAC_EINVAL;
-        }
-        free(kbp);
-        free(lane);
-        free(idx);
-        free(kb);
-        free(live);
-        free(sto);
-        free(a0);
+    for (int k = 0; k < K; k++) /* k_b packed by the largest N */
+        nkb = ctx[k]->d.segments > nkb ? ctx[k]->d.segments : nkb;
+    size_t need = scratch_layout(n, nkb, NULL, NULL);
+    somac__adv_work own = {0}, *wk = work ? work : &own;
+    if (wk->size < need) {
+        free(wk->p);
+        wk->size = (wk->p = malloc(need)) ? need : 0;
+    }
+    if (!wk->p) {
+        for (int k = 0; k < K; k++) /* as left by the checks */
+            head_reset(&head[k]);
         return K > 0 ? somac__fail(ctx[0], SOMAC_ENOMEM, "out of memory for %d directions", K)
                      : SOMAC_ENOMEM;
     }
+    adv_scratch sc;
+    scratch_layout(n, nkb, wk->p, &sc);
+    somac_batch_lane *lane = sc.lane;
+    int *idx = sc.idx, *live = sc.live;
+    somac_state **sto = sc.sto;
+    const double **kbp = sc.kbp;
+    double *a0 = sc.a0;
     for (int k = 0; k < K; k++) {
         somac *s = ctx[k];
         somac__adv_head *h = &head[k];
-        memset(h, 0, offsetof(somac__adv_head, pivot));
-        h->status = SOMAC_EINVAL;
+        head_reset(h);
         live[k] = 0;
         a0[k] = 0.0;
         if (somac__field_ctx(s).general) {
@@ -137,10 +181,11 @@ int somac__batch_advance(int K, somac *const *ctx, const double *gamma, somac__a
                 first_fail = rc;
             continue;
         }
+        double *kbk = &sc.kb[(size_t)k * (size_t)nkb];
         int rc = somac__check_reach(s);
         if (rc == SOMAC_OK)
-            rc = somac_kb(s, kb[k]);
-        kbp[k] = kb[k];
+            rc = somac_kb(s, kbk);
+        kbp[k] = kbk;
         if (k > 0 && ctx[k - 1] == s && live[k - 1])
             kbp[k] = kbp[k - 1]; /* the same stiffnesses: one array (the kernel
                                     takes its reciprocals once) */
@@ -210,7 +255,6 @@ int somac__batch_advance(int K, somac *const *ctx, const double *gamma, somac__a
                 somac__lumen_target(s, sp, a->target);
             a->pivot[t - 2][0] = sp->pos[t - 1][0];
             a->pivot[t - 2][1] = sp->pos[t - 1][1];
-            a->nstates = t - 1;
             if (fn)
                 fn(user, k, t, sp);
         }
@@ -223,12 +267,6 @@ int somac__batch_advance(int K, somac *const *ctx, const double *gamma, somac__a
         a->status = SOMAC_OK;
         somac__ok(ctx[k]);
     }
-    free(lane);
-    free(idx);
-    free(kb);
-    free(live);
-    free(sto);
-    free(kbp);
-    free(a0);
+    free(own.p);
     return first_fail;
 }

@@ -199,6 +199,7 @@ static void run_item(job *j, worker *w, const item *it)
         }
         w->sweep.given = NULL;
         w->sweep.given_ok = NULL;
+        somac__sweep_ws_free(&w->sweep); /* its pages for the items after */
         break;
     }
     case ITEM_GRAD: { /* the gradient study's row b in setup a; the design's

@@ -219,6 +219,9 @@ static void block_free(somac__sweep_ws *b)
     free(b->ctx);
     free(b->cp);
     free(b->head);
+    free(b->pivot);
+    free(b->work.p);
+    b->work = (somac__adv_work){0};
     free(b->last);
     free(b->lastp);
     free(b->lane);
@@ -246,6 +249,8 @@ static int block_alloc(somac__sweep_ws *b)
         b->cp = malloc(sizeof *b->cp * SWEEP_BLOCK);
     if (!b->head)
         b->head = malloc(sizeof *b->head * SWEEP_BLOCK);
+    if (!b->pivot)
+        b->pivot = malloc(sizeof *b->pivot * SWEEP_BLOCK * SOMAC_MAX_SEGMENTS);
     if (!b->last)
         b->last = malloc(sizeof *b->last * SWEEP_BLOCK);
     if (!b->lastp && (b->lastp = malloc(sizeof *b->lastp * SWEEP_BLOCK)))
@@ -259,7 +264,7 @@ static int block_alloc(somac__sweep_ws *b)
         b->cs = malloc(sizeof *b->cs * SWEEP_BLOCK);
     if (!b->rs)
         b->rs = malloc(sizeof *b->rs * SWEEP_BLOCK); /* reason texts for the CSV */
-    return b->ctx && b->cp && b->head && b->last && b->lastp && b->lastp[0] && b->lane
+    return b->ctx && b->cp && b->head && b->pivot && b->last && b->lastp && b->lastp[0] && b->lane
            && b->gam && b->cs && b->rs;
 }
 
@@ -399,7 +404,7 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
 #endif
         for (int b = 0; b < nblocks; b++) {
             int c0 = b * SWEEP_BLOCK, c1 = c0 + SWEEP_BLOCK < total ? c0 + SWEEP_BLOCK : total;
-            int L = 0;
+            int L = 0, npivot = 0;
             for (int c = c0; c < c1 && ok; c++) {
                 somac_sweep_case *sc = &sw->cases[c];
                 int g = c % ng, i0 = (c / ng) % n0, i1 = c / ng / n0;
@@ -454,6 +459,8 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
                             ok = 0; /* out of memory: the block's rows are missing */
                             nomem = 1;
                         }
+                        head[L].pivot = &bw->pivot[npivot]; /* packed: N - 1 */
+                        npivot += d.segments - 1;
                         cp[L] = x;
                         gam[L] = sc->gamma;
                         cs[L++] = c;
@@ -470,7 +477,7 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
             }
             if (L > 0 && ok)
                 somac__batch_advance(L, cp, gam, head, bw->lastp, 0, bw->gen, 0, lane_state,
-                                     lane);
+                                     lane, &bw->work);
             for (int j = 0; j < L; j++) {
                 int c = cs[j];
                 somac_sweep_case *sc = &sw->cases[c];

@@ -39,6 +39,8 @@ typedef struct somac__sweep_ws {
     /* [SWEEP_BLOCK] their advancements, compact (somac__batch_advance()):
      * the headers, the last state solved, the shape error's sums */
     somac__adv_head *head;
+    double (*pivot)[2];  /* [SWEEP_BLOCK * SOMAC_MAX_SEGMENTS] their pivots, packed */
+    somac__adv_work work; /* the batch's scratch */
     somac_state *last;
     somac_state **lastp;
     somac__sweep_lane *lane;

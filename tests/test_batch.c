@@ -2,7 +2,8 @@
  * somac_batch_advance() against somac_advance_gamma() state by state on the
  * test designs (N = 2..32, explicit stiffnesses); forward lanes at many field
  * directions against somac__solve(); designs mixed in one batch
- * (somac_batch_advance_designs); each lane its own status (a batch mixing
+ * (somac_batch_advance_designs); its compact form for the sweep
+ * (somac__batch_advance) against it; each lane its own status (a batch mixing
  * contexts that cannot converge with ones that can); bad arguments. */
 #include <check.h>
 #include <float.h>
@@ -451,6 +452,100 @@ START_TEST(sweep_matches_scalar)
 }
 END_TEST
 
+/* the states somac__batch_advance() hands to its callback, copied out */
+typedef struct seen_states {
+    somac_state st[40][SOMAC_MAX_SEGMENTS];
+    int next[40]; /* the next t expected, minus 2 */
+} seen_states;
+
+static void seen_state(void *user, int k, int t, const somac_state *st)
+{
+    seen_states *sn = user;
+    ck_assert_int_eq(t - 2, sn->next[k]); /* t = 2, 3, .. in order */
+    sn->st[k][sn->next[k]++] = *st;
+}
+
+START_TEST(compact_matches_full)
+{
+    /* somac__batch_advance() with one state per direction (stride 0, each
+     * stage overwriting the last; the sweep's layout), pivots packed, one
+     * scratch advancement for the general source and its scratch kept from
+     * one call to the next, against somac_batch_advance_designs() (every
+     * state in place) on the same designs: the same bits in every header
+     * field, pivot and state; the general source's lanes the scalar path's */
+    somac_design d[4];
+    for (int i = 0; i < 4; i++)
+        somac_design_default(&d[i]);
+    d[1].segments = 16; /* its tip angles fall below delta: the start from a1^2 / a0 */
+    d[1].lumen_distance = 14 * (somac_design_spring_length(&d[1]) + d[1].magnet_length) + 0.03;
+    d[2].lumen_distance = 0.01; /* within reach: fails alone */
+    double c0[3] = {0, 0, 0};
+    enum { K = 40 };
+    somac *c[2][4];
+    for (int r = 0; r < 2; r++) {
+        for (int i = 0; i < 4; i++)
+            ck_assert_ptr_nonnull(c[r][i] = somac_create(&d[i]));
+        somac_source *pair = NULL;
+        ck_assert_int_eq(somac_source_coil_pair(60e-3, 90e-3, c0, d[3].field, &pair, NULL, 0),
+                         SOMAC_OK);
+        somac_set_source(c[r][3], pair);
+    }
+    somac *ctx[2][K];
+    double gamma[K];
+    for (int k = 0; k < K; k++) {
+        ctx[0][k] = c[0][(k * 3) % 4];
+        ctx[1][k] = c[1][(k * 3) % 4];
+        gamma[k] = M_PI * (k % 10) / 9;
+    }
+    static somac_advance full[K], gen, ref;
+    static seen_states sn;
+    static double pivot[K * SOMAC_MAX_SEGMENTS][2];
+    somac__adv_head head[K];
+    somac_state last[K], *lastp[K];
+    int want = somac_batch_advance_designs(K, ctx[0], gamma, full);
+    ck_assert_int_eq(want, SOMAC_EDESIGN);
+    somac__adv_work work = {0};
+    for (int call = 0; call < 2; call++) {
+        memset(&sn, 0, sizeof sn);
+        for (int k = 0, np = 0; k < K; k++) {
+            lastp[k] = &last[k];
+            head[k].pivot = &pivot[np];
+            np += ctx[1][k]->d.segments - 1;
+        }
+        ck_assert_int_eq(somac__batch_advance(K, ctx[1], gamma, head, lastp, 0, &gen, 0,
+                                              seen_state, &sn, &work),
+                         want);
+        for (int k = 0; k < K; k++) {
+            const somac_advance *a = &full[k];
+            const somac__adv_head *h = &head[k];
+            ck_assert_int_eq(h->status, a->status);
+            ck_assert_int_eq(h->status, (k * 3) % 4 == 2 ? SOMAC_EDESIGN : SOMAC_OK);
+            if (h->status != SOMAC_OK) {
+                ck_assert_int_eq(sn.next[k], 0);
+                continue;
+            }
+            ck_assert(h->gamma == a->gamma && h->segments == a->segments);
+            ck_assert(h->target[0] == a->target[0] && h->target[1] == a->target[1]);
+            ck_assert(h->sigma == a->sigma && h->dmax == a->dmax);
+            ck_assert_int_eq(sn.next[k], a->segments - 1);
+            for (int t = 2; t <= a->segments; t++) {
+                ck_assert(h->pivot[t - 2][0] == a->pivot[t - 2][0]);
+                ck_assert(h->pivot[t - 2][1] == a->pivot[t - 2][1]);
+                ck_assert(!memcmp(&sn.st[k][t - 2], &a->state[t - 2], sizeof(somac_state)));
+            }
+            if ((k * 3) % 4 == 3) { /* the coil pair: the scalar path's bits */
+                ck_assert_int_eq(somac_advance_gamma(c[1][3], gamma[k], &ref), SOMAC_OK);
+                ck_assert(ref.sigma == h->sigma && ref.dmax == h->dmax);
+            }
+        }
+    }
+    free(work.p);
+    for (int r = 0; r < 2; r++)
+        for (int i = 0; i < 4; i++)
+            somac_free(c[r][i]);
+}
+END_TEST
+
 static somac_tol_study *tol_run(somac *s, const somac_tol_spec *sp)
 {
     somac_tol_opts o;
@@ -601,6 +696,7 @@ static Suite *suite(void)
     tcase_add_test(tc, designs_mixed_in_one_batch);
     tcase_add_test(tc, only_uniform_lanes_batched);
     tcase_add_test(tc, sweep_matches_scalar);
+    tcase_add_test(tc, compact_matches_full);
     tcase_add_test(tc, tolerance_matches_scalar);
     tcase_add_test(tc, wide_streams_match_scalar);
     tcase_add_test(tc, sincos_matches_libm);

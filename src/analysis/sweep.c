@@ -253,9 +253,10 @@ static int block_alloc(somac__sweep_ws *b)
         b->pivot = malloc(sizeof *b->pivot * SWEEP_BLOCK * SOMAC_MAX_SEGMENTS);
     if (!b->last)
         b->last = malloc(sizeof *b->last * SWEEP_BLOCK);
-    if (!b->lastp && (b->lastp = malloc(sizeof *b->lastp * SWEEP_BLOCK)))
-        for (int j = 0; j < SWEEP_BLOCK; j++)
-            b->lastp[j] = b->last ? &b->last[j] : NULL;
+    if (!b->lastp)
+        b->lastp = malloc(sizeof *b->lastp * SWEEP_BLOCK);
+    for (int j = 0; b->last && b->lastp && j < SWEEP_BLOCK; j++)
+        b->lastp[j] = &b->last[j]; /* case j's one state (overwritten stage by stage) */
     if (!b->lane)
         b->lane = malloc(sizeof *b->lane * SWEEP_BLOCK);
     if (!b->gam)
@@ -264,8 +265,8 @@ static int block_alloc(somac__sweep_ws *b)
         b->cs = malloc(sizeof *b->cs * SWEEP_BLOCK);
     if (!b->rs)
         b->rs = malloc(sizeof *b->rs * SWEEP_BLOCK); /* reason texts for the CSV */
-    return b->ctx && b->cp && b->head && b->pivot && b->last && b->lastp && b->lastp[0] && b->lane
-           && b->gam && b->cs && b->rs;
+    return b->ctx && b->cp && b->head && b->pivot && b->last && b->lastp && b->lane && b->gam
+           && b->cs && b->rs;
 }
 
 int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,

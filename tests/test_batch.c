@@ -465,6 +465,19 @@ static void seen_state(void *user, int k, int t, const somac_state *st)
     sn->st[k][sn->next[k]++] = *st;
 }
 
+/* x and y the same bits, field by field (not their padding) */
+static int same_state(const somac_state *x, const somac_state *y)
+{
+    const somac_stats *a = &x->stats, *b = &y->stats;
+#define SAME(f) (!memcmp(&x->f, &y->f, sizeof x->f))
+    return x->t == y->t && SAME(theta) && SAME(alpha) && SAME(phi) && SAME(pos) && SAME(torque)
+           && x->snaps == y->snaps && SAME(contact) && a->status == b->status
+           && a->method == b->method && a->iterations == b->iterations
+           && a->evaluations == b->evaluations && !memcmp(&a->residual, &b->residual, sizeof(double))
+           && a->bound == b->bound && !memcmp(&a->bound_value, &b->bound_value, sizeof(double));
+#undef SAME
+}
+
 START_TEST(compact_matches_full)
 {
     /* somac__batch_advance() with one state per direction (stride 0, each
@@ -531,7 +544,7 @@ START_TEST(compact_matches_full)
             for (int t = 2; t <= a->segments; t++) {
                 ck_assert(h->pivot[t - 2][0] == a->pivot[t - 2][0]);
                 ck_assert(h->pivot[t - 2][1] == a->pivot[t - 2][1]);
-                ck_assert(!memcmp(&sn.st[k][t - 2], &a->state[t - 2], sizeof(somac_state)));
+                ck_assert(same_state(&sn.st[k][t - 2], &a->state[t - 2]));
             }
             if ((k * 3) % 4 == 3) { /* the coil pair: the scalar path's bits */
                 ck_assert_int_eq(somac_advance_gamma(c[1][3], gamma[k], &ref), SOMAC_OK);

@@ -29,8 +29,8 @@ int somac__csv_close(somac__csv_sink *o);
 
 /* One thread's block buffers, kept from one sweep to the next that the
  * same thread runs (reproduce runs its two sweeps in a row): the second
- * sweep writes into pages the first faulted in, and the standard shapes the caller has solved
- * are not solved again.  Zero-initialise; free with
+ * sweep writes into pages the first faulted in, and the standard shapes the
+ * caller has solved are not solved again.  Zero-initialise; free with
  * somac__sweep_ws_free().  The results are those of somac_sweep_run(). */
 typedef struct somac__sweep_lane somac__sweep_lane;
 typedef struct somac__sweep_ws {

@@ -190,7 +190,6 @@ static void run_item(job *j, worker *w, const item *it)
             ready[g] = atomic_load_explicit(&j->adv_ready[g], memory_order_acquire);
         w->sweep.given = r->advance;
         w->sweep.given_ok = ready;
-        w->sweep.min_block = 3 * sizeof *w->buf; /* then the gradient rows' buffers */
         for (int k = 0; k < 2; k++) {
             somac_sweep **out = k ? &r->distance_sweep : &r->field_sweep;
             int rc = somac__sweep_run_ws(&w->ctx, &j->sweep_axis[k], 1, &j->gam, 1,
@@ -200,16 +199,7 @@ static void run_item(job *j, worker *w, const item *it)
         }
         w->sweep.given = NULL;
         w->sweep.given_ok = NULL;
-        /* the pages the sweeps faulted in for the items after: the block of
-         * their arrays as the gradient rows' buffers (~10 page faults less),
-         * the rest freed */
-        size_t size;
-        void *block = somac__sweep_ws_take(&w->sweep, &size);
-        if (!w->buf && size >= 3 * sizeof *w->buf)
-            w->buf = block;
-        else
-            free(block);
-        somac__sweep_ws_free(&w->sweep);
+        somac__sweep_ws_free(&w->sweep); /* its pages for the items after */
         break;
     }
     case ITEM_GRAD: { /* the gradient study's row b in setup a; the design's

@@ -214,41 +214,21 @@ static void lane_state(void *user, int k, int t, const somac_state *st)
         ln->sum += somac__shape_rmse(t, st, &ln->ref->state[t - 2]);
 }
 
-/* b's arrays with the block at base (NULL: none, the pointers NULL); the
- * block's size.  The arrays written whole first, the pivots (N - 1 of
- * SOMAC_MAX_SEGMENTS written per case) last. */
-static size_t block_layout(somac__sweep_ws *b, char *base)
-{
-    size_t off = 0;
-#define CARVE(field, n)                                                   \
-    do {                                                                  \
-        b->field = base ? (void *)(base + off) : NULL;                    \
-        off += (sizeof *b->field * (size_t)(n) + 63) & ~(size_t)63;       \
-    } while (0)
-    CARVE(ctx, SWEEP_BLOCK);
-    CARVE(last, SWEEP_BLOCK);
-    CARVE(head, SWEEP_BLOCK);
-    CARVE(lane, SWEEP_BLOCK);
-    CARVE(cp, SWEEP_BLOCK);
-    CARVE(lastp, SWEEP_BLOCK);
-    CARVE(gam, SWEEP_BLOCK);
-    CARVE(cs, SWEEP_BLOCK);
-    CARVE(rs, SWEEP_BLOCK); /* reason texts for the CSV */
-    CARVE(pivot, SWEEP_BLOCK * SOMAC_MAX_SEGMENTS);
-#undef CARVE
-    return off;
-}
-
 static void block_free(somac__sweep_ws *b)
 {
-    free(b->block);
-    b->block = NULL;
-    b->block_size = 0;
-    block_layout(b, NULL);
+    free(b->ctx);
+    free(b->cp);
+    free(b->head);
+    free(b->pivot);
     free(b->work.p);
     b->work = (somac__adv_work){0};
+    free(b->last);
+    free(b->lastp);
+    free(b->lane);
     free(b->gen);
-    b->gen = NULL;
+    free(b->gam);
+    free(b->cs);
+    free(b->rs);
 }
 
 void somac__sweep_ws_free(somac__sweep_ws *ws)
@@ -260,31 +240,33 @@ void somac__sweep_ws_free(somac__sweep_ws *ws)
     memset(ws, 0, sizeof *ws);
 }
 
-void *somac__sweep_ws_take(somac__sweep_ws *ws, size_t *size)
-{
-    void *p = ws->block;
-    *size = p ? ws->block_size : 0;
-    ws->block = NULL;
-    ws->block_size = 0;
-    block_layout(ws, NULL);
-    return p;
-}
-
-/* b's block of arrays (kept, else new): 1 if it is there */
+/* b's block buffers (kept ones, else new): 1 if all are there */
 static int block_alloc(somac__sweep_ws *b)
 {
-    if (b->block)
-        return 1;
-    size_t need = block_layout(b, NULL);
-    if (need < b->min_block)
-        need = b->min_block;
-    if (!(b->block = malloc(need)))
-        return 0;
-    b->block_size = need;
-    block_layout(b, b->block);
-    for (int j = 0; j < SWEEP_BLOCK; j++)
+    if (!b->ctx)
+        b->ctx = malloc(sizeof *b->ctx * SWEEP_BLOCK);
+    if (!b->cp)
+        b->cp = malloc(sizeof *b->cp * SWEEP_BLOCK);
+    if (!b->head)
+        b->head = malloc(sizeof *b->head * SWEEP_BLOCK);
+    if (!b->pivot)
+        b->pivot = malloc(sizeof *b->pivot * SWEEP_BLOCK * SOMAC_MAX_SEGMENTS);
+    if (!b->last)
+        b->last = malloc(sizeof *b->last * SWEEP_BLOCK);
+    if (!b->lastp)
+        b->lastp = malloc(sizeof *b->lastp * SWEEP_BLOCK);
+    for (int j = 0; b->last && b->lastp && j < SWEEP_BLOCK; j++)
         b->lastp[j] = &b->last[j]; /* case j's one state (overwritten stage by stage) */
-    return 1;
+    if (!b->lane)
+        b->lane = malloc(sizeof *b->lane * SWEEP_BLOCK);
+    if (!b->gam)
+        b->gam = malloc(sizeof *b->gam * SWEEP_BLOCK);
+    if (!b->cs)
+        b->cs = malloc(sizeof *b->cs * SWEEP_BLOCK);
+    if (!b->rs)
+        b->rs = malloc(sizeof *b->rs * SWEEP_BLOCK); /* reason texts for the CSV */
+    return b->ctx && b->cp && b->head && b->pivot && b->last && b->lastp && b->lane && b->gam
+           && b->cs && b->rs;
 }
 
 int somac_sweep_run_flags(somac *base, const somac_axis *axes, int naxes,

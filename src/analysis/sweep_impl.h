@@ -34,10 +34,6 @@ int somac__csv_close(somac__csv_sink *o);
  * somac__sweep_ws_free().  The results are those of somac_sweep_run(). */
 typedef struct somac__sweep_lane somac__sweep_lane;
 typedef struct somac__sweep_ws {
-    /* the arrays below (but work, gen, ref) carved from one block of at
-     * least min_block bytes (the caller's hint: somac__sweep_ws_take()) */
-    void *block;
-    size_t block_size, min_block; /* [bytes] */
     somac *ctx;          /* [SWEEP_BLOCK] the cases' contexts */
     somac **cp;
     /* [SWEEP_BLOCK] their advancements, compact (somac__batch_advance()):
@@ -65,10 +61,5 @@ int somac__sweep_run_ws(somac *base, const somac_axis *axes, int naxes,
                         const somac_axis *gamma, int nthreads, somac_progress_fn progress,
                         void *user, somac__sweep_ws *ws, somac_sweep **out);
 void somac__sweep_ws_free(somac__sweep_ws *ws);
-/* The block of ws's arrays, taken out of ws (NULL: none) with its size in
- * *size, for the caller's next use of the pages the sweeps faulted in (free
- * it with free()); ws's other buffers stay (free them with
- * somac__sweep_ws_free()). */
-void *somac__sweep_ws_take(somac__sweep_ws *ws, size_t *size);
 
 #endif

@@ -2,6 +2,7 @@
  * name, tip dependence, free; messages, frames, Gauss-Legendre nodes. */
 #define _GNU_SOURCE /* sincos() */
 #include <math.h>
+#include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -94,16 +95,44 @@ typedef struct memo_entry {
     double key[MEMO_KEY];      /* theta, the tip (0 if not followed), the points [rad, m] */
     somac_field_value v[SOMAC__MEMO_N];
 } memo_entry;
-static _Thread_local struct {
+typedef struct memo_ring {
     memo_entry e[MEMO_NEW + MEMO_KEPT]; /* new ones in [0, MEMO_NEW), kept ones after */
     int next_new, next_kept;            /* the slots written next */
-} memo;
+} memo_ring;
+/* This thread's memo, allocated on its first evaluation and freed when the
+ * thread ends (memo_key): not 21 kB of static TLS, which every new thread
+ * (the CLI's writers too) zeroes at its start, ~6 page faults each. */
+static _Thread_local memo_ring *memo_tls;
+static pthread_key_t memo_key;
+static pthread_once_t memo_once = PTHREAD_ONCE_INIT;
+static int memo_key_ok;
+
+static void memo_key_make(void)
+{
+    memo_key_ok = pthread_key_create(&memo_key, free) == 0;
+}
+
+/* this thread's memo, NULL when out of memory (then nothing is memoised) */
+static memo_ring *memo_get(void)
+{
+    if (!memo_tls) {
+        pthread_once(&memo_once, memo_key_make);
+        memo_ring *m = memo_key_ok ? calloc(1, sizeof *m) : NULL;
+        if (m && pthread_setspecific(memo_key, m) != 0) {
+            free(m);
+            m = NULL;
+        }
+        memo_tls = m;
+    }
+    return memo_tls;
+}
 
 int somac__source_eval_memo(const somac_source *s, double theta, const double tip[3], int n,
                             const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                             int *have, char *msg, size_t msglen)
 {
-    if (!s || n < 1 || n > SOMAC__MEMO_N)
+    memo_ring *mr = s && n >= 1 && n <= SOMAC__MEMO_N ? memo_get() : NULL;
+    if (!mr)
         return somac__source_eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
     double key[MEMO_KEY];
     int follows = s->tip != SOMAC_TIP_NONE && tip;
@@ -116,7 +145,7 @@ int somac__source_eval_memo(const somac_source *s, double theta, const double ti
     size_t kb = sizeof(double) * (size_t)(4 + 3 * n);
     if (!dG)
         for (int e = 0; e < MEMO_NEW + MEMO_KEPT; e++) {
-            memo_entry *m = &memo.e[e];
+            memo_entry *m = &mr->e[e];
             /* theta first (bit for bit): most entries of a solve differ there */
             if (m->serial != s->serial || m->n != n || memcmp(m->key, key, sizeof key[0]) != 0
                 || memcmp(m->key, key, kb) != 0)
@@ -126,8 +155,8 @@ int somac__source_eval_memo(const somac_source *s, double theta, const double ti
                 for (int i = 0; i < n; i++)
                     have[i] = 0;
             if (e < MEMO_NEW) { /* asked for again: kept */
-                memo.e[MEMO_NEW + memo.next_kept] = *m;
-                memo.next_kept = (memo.next_kept + 1) % MEMO_KEPT;
+                mr->e[MEMO_NEW + mr->next_kept] = *m;
+                mr->next_kept = (mr->next_kept + 1) % MEMO_KEPT;
             }
             return SOMAC_FIELD_OK;
         }
@@ -135,8 +164,8 @@ int somac__source_eval_memo(const somac_source *s, double theta, const double ti
     /* (an evaluation with dG is a Newton step's: its point is not asked for
      * again, the solves' last points are evaluated without dG) */
     if (rc == SOMAC_FIELD_OK && !dG) {
-        memo_entry *m = &memo.e[memo.next_new];
-        memo.next_new = (memo.next_new + 1) % MEMO_NEW;
+        memo_entry *m = &mr->e[mr->next_new];
+        mr->next_new = (mr->next_new + 1) % MEMO_NEW;
         m->serial = s->serial;
         m->n = n;
         memcpy(m->key, key, kb);

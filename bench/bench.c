@@ -240,6 +240,19 @@ out:
     return rc;
 }
 
+/* The K lanes of bench_batch(): lane k the stage problem p[k % NG] from
+ * its start value x0[k % NG] (t free segments). */
+static void batch_lanes(somac *s, const double *kb, const somac__problem *p,
+                        double (*x0)[SOMAC__NMAX], int t, int K, somac_batch_lane *lane)
+{
+    for (int k = 0; k < K; k++) {
+        const somac__problem *pk = &p[k % NG];
+        lane[k] = (somac_batch_lane){.s = s, .kb = kb, .gamma = pk->gamma,
+                                    .target = {pk->target[0], pk->target[1]}};
+        memcpy(lane[k].x, x0[k % NG], sizeof(double) * (size_t)(t + 1));
+    }
+}
+
 /* The batch kernel against the scalar path, per lane, same run. */
 static int bench_batch(int R)
 {
@@ -247,13 +260,24 @@ static int bench_batch(int R)
     static somac_advance adv[NG], advb[KL];
     static somac_batch_lane lane[KL];
     double *sa = malloc(sizeof(double) * (size_t)R), *sb = malloc(sizeof(double) * (size_t)R);
+    double *sk = malloc(sizeof(double) * (size_t)R);
     int rc = -1;
-    if (!sa || !sb)
+    if (!sa || !sb || !sk)
         goto out;
+    /* the cost of one timed region's two clock reads (a thread CPU clock
+     * read is a system call here, about 0.6 us): subtracted from each of the
+     * kernel column's regions, one per call of somac_batch_stage() */
+    for (int r = 0; r < R; r++) {
+        double t0 = cpu_now();
+        sk[r] = cpu_now() - t0;
+    }
+    double clk = median(sk, R);
     printf("\nbatch kernel (somac_batch_*) vs scalar, per lane; thread CPU time, medians of %d "
            "alternating samples\n", R);
-    printf("stage solves, %d lanes (19 gammas x %d)\n", KL, REP);
-    printf("  N   t   scalar us   batch us/lane   speedup\n");
+    printf("stage solves, %d lanes (19 gammas x %d); batch: with the lanes' setup (filling "
+           "somac_batch_lane), kernel: somac_batch_stage() alone (a clock pair of %.2f us "
+           "subtracted per call)\n", KL, REP, clk * 1e6);
+    printf("  N   t   scalar us   batch us/lane   speedup   kernel us/lane   setup\n");
     static const int Nt[] = {6, 16, 32};
     for (size_t j = 0; j < 3; j++) {
         int N = Nt[j];
@@ -271,21 +295,28 @@ static int bench_batch(int R)
                 sa[r] = sample_stages(p, x0, reps * REP, NULL);
                 double t0 = cpu_now();
                 for (int q = 0; q < reps; q++) {
-                    for (int k = 0; k < KL; k++) {
-                        const somac__problem *pk = &p[k % NG];
-                        lane[k] = (somac_batch_lane){.s = s, .kb = kb, .gamma = pk->gamma,
-                                                    .target = {pk->target[0], pk->target[1]}};
-                        memcpy(lane[k].x, x0[k % NG], sizeof(double) * (size_t)(t + 1));
-                    }
+                    batch_lanes(s, kb, p, x0, t, KL, lane);
                     if (somac_batch_stage(SOMAC_BATCH_ADVANCE, t, KL, lane) != SOMAC_OK)
                         goto out;
                 }
                 sb[r] = (cpu_now() - t0) / (reps * KL) * 1e6;
+                /* the same solves, the setup outside the timed regions */
+                double tk = 0.0;
+                for (int q = 0; q < reps; q++) {
+                    batch_lanes(s, kb, p, x0, t, KL, lane);
+                    double t1 = cpu_now();
+                    int st = somac_batch_stage(SOMAC_BATCH_ADVANCE, t, KL, lane);
+                    tk += cpu_now() - t1 - clk;
+                    if (st != SOMAC_OK)
+                        goto out;
+                }
+                sk[r] = tk / (reps * KL) * 1e6;
                 if (sa[r] < 0)
                     goto out;
             }
-            double ts = median(sa, R), tb = median(sb, R);
-            printf("  %2d  %2d  %10.3f  %14.3f   %6.2fx\n", N, t, ts, tb, ts / tb);
+            double ts = median(sa, R), tb = median(sb, R), tk = median(sk, R);
+            printf("  %2d  %2d  %10.3f  %14.3f   %6.2fx   %14.3f   %4.1f %%\n", N, t, ts, tb,
+                   ts / tb, tk, 100.0 * (tb - tk) / tb);
         }
         /* whole advancements */
         double gam[KL];
@@ -314,6 +345,7 @@ static int bench_batch(int R)
 out:
     free(sa);
     free(sb);
+    free(sk);
     return rc;
 }
 

@@ -502,9 +502,16 @@ SOMAC__INL void slots_step(const slots *ch, int m, int kind, const evalout *o, d
  * pass (the rows built as the elimination reaches them, its values in
  * registers): the same operations in the same order, so the same step to the
  * bit.  Returns non-zero where a row of some slot would interchange (dxo and
- * ok then undefined: the caller takes slots_step()). */
+ * ok then undefined: the caller takes slots_step()).  perslot (a constant):
+ * that test kept per slot through the rows and reduced over the slots once
+ * after them, not once a row: the advancement stages of t = 3..6 with t a
+ * constant, about 5 % less time per lane at t = 4..6 (at t = 2 and in the
+ * general stream the reduction a row is as fast).  The two loops contract
+ * products and sums (-ffp-contract=fast) in different places, so the form
+ * decides the last bit of a step in a few lanes (the reproduce sweeps: 21 of
+ * 2090 lanes, 4.4e-16 at most). */
 SOMAC__INL int slots_step_keep(const slots *ch, int m, int kind, const evalout *o,
-                               double (*dxo)[W], int *ok)
+                               double (*dxo)[W], int *ok, int perslot)
 {
     int b = kind == SOMAC__ADVANCE, sw = 0;
     double U[SOMAC__NMAX][W], V[SOMAC__NMAX][W], IW[SOMAC__NMAX][W];
@@ -532,24 +539,41 @@ SOMAC__INL int slots_step_keep(const slots *ch, int m, int kind, const evalout *
         u[j] = r[j] - 0.0;
         v[j] = o->c[0][j];
     }
-    for (int i = 0; i < m - 1; i++)
+    /* row i eliminated and row i + 1 built, in slot j, TEST being the
+     * interchange test's statement (p: the pivot d_i, li: dl_i); one
+     * macro for the two loops below (the same source, so the same code) */
+#define SOMAC__KEEP_ROW(TEST)                                                              \
+    {                                                                                      \
+        double e1 = o->e[i + 1][j], r1 = -ch->kb[i + 1][j] * o->F[i + 1][j];               \
+        double d1 = e1 + e[j] - o->c[i + 1][j], u1 = r1 - r[j], v1 = o->c[i + 1][j];       \
+        double p = d[j], li = -e[j]; /* dl_i = du_i */                                     \
+        TEST;                                                                              \
+        double ip = 1.0 / p, l = li * ip;                                                  \
+        good[j] = fabs(p) > tol[j] ? good[j] : 0.0;                                        \
+        IW[i][j] = ip;                                                                     \
+        U[i][j] = u[j];                                                                    \
+        V[i][j] = v[j];                                                                    \
+        d[j] = d1 - l * li;                                                                \
+        u[j] = u1 - l * u[j];                                                              \
+        v[j] = v1 - l * v[j];                                                              \
+        e[j] = e1;                                                                         \
+        r[j] = r1;                                                                         \
+    }
+    double swj[W]; /* perslot: 1 where slot j would interchange a row */
+    for (int i = 0; i < m - 1 && perslot; i++)
+#pragma omp simd
+        for (int j = 0; j < W; j++)
+            SOMAC__KEEP_ROW(swj[j] = fabs(p) >= fabs(li) ? (i ? swj[j] : 0.0) : 1.0)
+    if (perslot) {
 #pragma omp simd reduction(| : sw)
-        for (int j = 0; j < W; j++) {
-            double e1 = o->e[i + 1][j], r1 = -ch->kb[i + 1][j] * o->F[i + 1][j];
-            double d1 = e1 + e[j] - o->c[i + 1][j], u1 = r1 - r[j], v1 = o->c[i + 1][j];
-            double p = d[j], li = -e[j]; /* dl_i = du_i */
-            sw |= !(fabs(p) >= fabs(li));
-            double ip = 1.0 / p, l = li * ip;
-            good[j] = fabs(p) > tol[j] ? good[j] : 0.0;
-            IW[i][j] = ip;
-            U[i][j] = u[j];
-            V[i][j] = v[j];
-            d[j] = d1 - l * li;
-            u[j] = u1 - l * u[j];
-            v[j] = v1 - l * v[j];
-            e[j] = e1;
-            r[j] = r1;
-        }
+        for (int j = 0; j < W; j++)
+            sw |= m > 1 && swj[j] != 0.0;
+    }
+    for (int i = 0; i < m - 1 && !perslot; i++)
+#pragma omp simd reduction(| : sw)
+        for (int j = 0; j < W; j++)
+            SOMAC__KEEP_ROW(sw |= !(fabs(p) >= fabs(li)))
+#undef SOMAC__KEEP_ROW
     if (sw)
         return sw;
     double x1[W], y1[W];
@@ -720,7 +744,7 @@ SOMAC__INL void sum_max(int n, double (*F)[W], double *m, double *s2)
 }
 
 /* The lanes of one kind and t through the W slots (see the top). */
-SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lanes)
+SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lanes, int perslot)
 {
     slots ch;
     /* ev: each slot's last evaluation, which is its point's (x) while the
@@ -814,7 +838,7 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
         /* the steps of the slots side by side, lane by lane where declined */
         if (nstep) {
             if (!somac__newton_dense) { /* (the slots not at STEP keep their dx) */
-                if (slots_step_keep(&ch, t, pk, &ev, dxs, sok))
+                if (slots_step_keep(&ch, t, pk, &ev, dxs, sok, perslot))
                     slots_step(&ch, t, pk, &ev, dxs, sok);
                 for (int i = 0; i < nu; i++)
 #pragma omp simd
@@ -881,12 +905,12 @@ SOMAC__INL void stream_body(somac__kind pk, int t, int K, somac_batch_lane *lane
  * branches on t and the kind folded) */
 SOMAC__CLONES static void solve_stream(somac__kind pk, int t, int K, somac_batch_lane *lanes)
 {
-    stream_body(pk, t, K, lanes);
+    stream_body(pk, t, K, lanes, 0);
 }
 #define SOMAC__STREAM_T(T)                                                                 \
     SOMAC__CLONES static void BK(solve_stream_##T)(int K, somac_batch_lane *lanes)         \
     {                                                                                      \
-        stream_body(SOMAC__ADVANCE, T, K, lanes);                                          \
+        stream_body(SOMAC__ADVANCE, T, K, lanes, T >= 3);                                  \
     }
 SOMAC__STREAM_T(2)
 SOMAC__STREAM_T(3)

@@ -430,14 +430,21 @@ END_TEST
  * inside the catheter's reach.  The advancement (compensated and open loop)
  * ends with the contact named: which magnet, which coil's wire, where; and
  * that point does lie within the magnet's bounding radius of that wire. */
+/* A coil pair of 6 mm radius 16 mm apart at z = 15 mm: its wires lie within
+ * the paper's catheter's reach. */
+static void small_pair(somac_design *d)
+{
+    d->source.kind = SOMAC_SOURCE_COILS;
+    d->source.radius = 6e-3;
+    d->source.separation = 16e-3;
+    d->source.centre[1] = 15e-3;
+}
+
 START_TEST(contact_named)
 {
     somac_design d;
     somac_design_default(&d);
-    d.source.kind = SOMAC_SOURCE_COILS;
-    d.source.radius = 6e-3;
-    d.source.separation = 16e-3;
-    d.source.centre[1] = 15e-3;
+    small_pair(&d);
     somac *s = somac_create(&d);
     ck_assert_int_eq(somac_status_of(s), SOMAC_OK);
     somac_advance a;
@@ -540,6 +547,78 @@ START_TEST(memos_change_nothing)
 }
 END_TEST
 
+
+/* A walk that clears this thread's walk memo (somac__contact_walk() from
+ * another start). */
+static void other_walk(somac *s, const somac__problem *p, const double *x0)
+{
+    double y[SOMAC__NMAX];
+    memcpy(y, x0, sizeof y);
+    y[0] += 0.25;
+    somac__contact_walk(s, p, y, "other");
+}
+
+/* The contact walk that reads the failed Newton's recorded path against the
+ * walk that evaluates every point itself (somac__newton_path_use = 0): the
+ * same status and message, at every failed state of the advancements in the
+ * paper's coil pair and in a small pair whose wires the catheter reaches. */
+START_TEST(walk_reads_newton_path)
+{
+    int recorded = 0;
+    for (int k = 0; k < 2; k++) {
+        somac_design d;
+        somac_design_default(&d);
+        if (k == 0)
+            somac_setup_coils_paper(&d.source);
+        else
+            small_pair(&d);
+        somac *s = somac_create(&d);
+        ck_assert_int_eq(somac_status_of(s), SOMAC_OK);
+        double kb[SOMAC_MAX_SEGMENTS];
+        ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+        static somac_advance a;
+        for (int g = 10; g <= 180; g += 10) {
+            double gamma = g * M_PI / 180.0;
+            if (somac_advance_gamma(s, gamma, &a) == SOMAC_OK)
+                continue;
+            int t = 2;
+            while (t <= d.segments && a.state[t - 2].t == t)
+                t++;
+            ck_assert_int_le(t, d.segments);
+            /* the failed state's problem and start, as advance.c has them */
+            somac__problem p = {.s = s, .kind = SOMAC__ADVANCE, .t = t, .kb = kb,
+                                .gamma = gamma, .target = {a.target[0], a.target[1]}};
+            double x0[SOMAC__NMAX] = {0.0}, x[SOMAC__NMAX];
+            if (t == 2) {
+                x0[0] = gamma + d.beta * gamma / (2.0 * d.design_angle);
+                x0[1] = x0[2] = 0.5 * gamma;
+            } else {
+                somac__advance_start(t, a.state, x0);
+            }
+            memcpy(x, x0, sizeof x);
+            somac_stats st;
+            if (somac__solve(&p, x, &st) == SOMAC_OK)
+                continue; /* (failed after its solve: not a walk's case) */
+            recorded += somac__newton_path_of(&p, x0) != NULL;
+            char ref[256];
+            int rc[2];
+            for (int use = 0; use < 2; use++) {
+                somac__newton_path_use = use;
+                other_walk(s, &p, x0);
+                rc[use] = somac__contact_walk(s, &p, x0, "walk");
+                if (use == 0)
+                    snprintf(ref, sizeof ref, "%s", rc[0] ? somac_errmsg(s) : "");
+            }
+            ck_assert_int_eq(rc[1], rc[0]);
+            ck_assert_str_eq(rc[1] ? somac_errmsg(s) : "", ref);
+        }
+        somac_free(s);
+    }
+    /* the paper's pair fails at 160 and 170 deg after a damped Newton */
+    ck_assert_int_ge(recorded, 2);
+}
+END_TEST
+
 int main(void)
 {
     Suite *su = suite_create("source_eq");
@@ -559,6 +638,7 @@ int main(void)
     tcase_add_test(tc, contact_named);
     tcase_add_test(tc, loads_against_wire);
     tcase_add_test(tc, memos_change_nothing);
+    tcase_add_test(tc, walk_reads_newton_path);
     suite_add_tcase(su, tc);
     return test_run(su);
 }

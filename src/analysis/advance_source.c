@@ -30,62 +30,83 @@ static int contact_at(const somac__problem *p, const somac_source *src, const do
 }
 
 /* The last walk of this thread that found no contact.  A walk is a function
- * of its problem, its start and its context's design, options and source, so
- * the same walk again (somac__source_fail() at the failed solve's end point
- * when a fallback left it at the start) finds none either: it is not run
- * twice.  (The context's pointer and the source's serial number, with copies
- * of the design and the options: a context freed and another made in its
- * place never matches.) */
-static _Thread_local struct walk_key {
+ * of its problem, its start and its context's design, options and source
+ * (somac__solve_key), so the same walk again (somac__source_fail() at the
+ * failed solve's end point when a fallback left it at the start) finds none
+ * either: it is not run twice. */
+static _Thread_local struct {
     int valid;
-    const somac *s, *ps;    /* the walk's context and its problem's (the same) */
-    unsigned long long src; /* somac__source_serial() */
-    somac_design d;
-    somac_solver_opts o;
-    int exact_jac;
-    somac__kind kind;
-    int t, dense, n;
-    double theta, alpha_fix, gamma, target[2], kb[SOMAC__NMAX], x0[SOMAC__NMAX];
+    somac__solve_key key;
 } last_ok;
 
-static void walk_key_of(const somac *s, const somac__problem *p, const double *x0, int n,
-                        struct walk_key *k)
+/* A walk with key k found no contact: SOMAC_OK, remembered. */
+static int walked(const somac *s, const somac__solve_key *k)
 {
-    memset(k, 0, sizeof *k);
-    k->valid = 1;
-    k->s = s;
-    k->ps = p->s;
-    k->src = somac__source_serial(s->src);
-    memcpy(&k->d, &s->d, sizeof k->d);
-    memcpy(&k->o, &s->opts, sizeof k->o);
-    k->exact_jac = s->exact_jac;
-    k->kind = p->kind;
-    k->t = p->t;
-    k->dense = p->dense;
-    k->n = n;
-    k->theta = p->theta;
-    k->alpha_fix = p->alpha_fix;
-    k->gamma = p->gamma;
-    k->target[0] = p->target[0];
-    k->target[1] = p->target[1];
-    for (int i = 0; i < p->t; i++)
-        k->kb[i] = p->kb[i];
-    memcpy(k->x0, x0, sizeof(double) * (size_t)n);
+    if (k->s == s) {
+        last_ok.key = *k;
+        last_ok.valid = 1;
+    }
+    return SOMAC_OK;
 }
 
-/* A walk with key k found no contact: SOMAC_OK, remembered. */
-static int walked(const struct walk_key *k)
+/* The walk's trial point x + lam dx, into [lo, hi]. */
+static void walk_point(int n, const double *x, const double *dx, double lam, const double *lo,
+                       const double *hi, double *xt)
 {
-    if (k->s == k->ps)
-        memcpy(&last_ok, k, sizeof *k);
-    return SOMAC_OK;
+    for (int i = 0; i < n; i++)
+        xt[i] = fmin(fmax(x[i] + lam * dx[i], lo[i]), hi[i]);
+}
+
+/* Whether Newton's trial point (solve.c: x + lam dx, then its clamp()) is
+ * the walk's xt bit for bit. */
+static int newton_point_is(int n, const double *x, const double *dx, double lam,
+                           const double *lo, const double *hi, const double *xt)
+{
+    for (int i = 0; i < n; i++) {
+        double v = x[i] + lam * dx[i];
+        v = v > lo[i] ? v : lo[i];
+        v = v < hi[i] ? v : hi[i];
+        if (memcmp(&v, &xt[i], sizeof v) != 0)
+            return 0;
+    }
+    return 1;
+}
+
+/* The step from x along dx met the source at lam: the first contact on it
+ * (bisection; no message until the last), SOMAC_EDESIGN. */
+static int driven(somac *s, const somac__problem *p, const somac_source *src, const double *x,
+                  const double *dx, double lam, const double *lo, const double *hi,
+                  const char *what)
+{
+    int n = somac__problem_size(p);
+    double xt[SOMAC__NMAX], a = 0.0, b = lam;
+    char why[200];
+    for (int k = 0; k < 40; k++) {
+        double c = 0.5 * (a + b);
+        walk_point(n, x, dx, c, lo, hi, xt);
+        if (contact_at(p, src, xt, NULL, 0))
+            b = c;
+        else
+            a = c;
+    }
+    walk_point(n, x, dx, b, lo, hi, xt);
+    contact_at(p, src, xt, why, sizeof why);
+    return somac__fail(s, SOMAC_EDESIGN, "%s: the solve is driven into the source: %s", what, why);
 }
 
 /* After a failed stage (MODEL.md: the residual has no root through a wire,
  * a winding or a magnet; field_eq.c treats such points as undefined): the
  * damped Newton of solve.c again from x, and if a step drives a magnet into
  * the source, the first such point along it (bisection) named as the
- * failure, SOMAC_EDESIGN.  Else SOMAC_OK, nothing recorded. */
+ * failure, SOMAC_EDESIGN.  Else SOMAC_OK, nothing recorded.
+ *
+ * Where that Newton is the failed solve's own (its path recorded by solve.c,
+ * somac__newton_path_of(): the same problem and start), its iterates, steps
+ * and line-search decisions are read, not evaluated again: the walk's own
+ * would be the same numbers (the same residual at the same points, F alike
+ * with or without the Jacobian, and the same LU), and every trial point is
+ * checked to be Newton's bit for bit.  Only the contact tests are run; the
+ * walk evaluates for itself from where the path ends. */
 int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, const char *what)
 {
     somac__field f = somac__problem_field(p);
@@ -96,47 +117,57 @@ int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, con
     double J[SOMAC__NMAX * SOMAC__NMAX], lo[SOMAC__NMAX], hi[SOMAC__NMAX];
     char why[200];
     somac__bounds(p, lo, hi);
-    struct walk_key key;
-    walk_key_of(s, p, x0, n, &key);
-    if (p->s == s && last_ok.valid && memcmp(&key, &last_ok, sizeof key) == 0)
+    somac__solve_key key;
+    somac__solve_key_of(p, x0, n, &key);
+    if (p->s == s && last_ok.valid && memcmp(&key, &last_ok.key, sizeof key) == 0)
         return SOMAC_OK; /* walked already: no contact */
     last_ok.valid = 0;
     memcpy(x, x0, sizeof(double) * (size_t)n);
-    for (int it = 0; it < s->opts.max_iter; it++) {
-        if (contact_at(p, f.src, x, why, sizeof why))
-            return somac__fail(s, SOMAC_EDESIGN, "%s: %s", what, why);
+    /* every iterate after the first is a trial point the walk tested already */
+    if (contact_at(p, f.src, x, why, sizeof why))
+        return somac__fail(s, SOMAC_EDESIGN, "%s: %s", what, why);
+    int it = 0;
+    const somac__newton_path *np = somac__newton_path_of(p, x0);
+    for (; np && it < np->iters && it < s->opts.max_iter; it++) { /* Newton's path */
+        if (!np->lu_ok[it])
+            return walked(s, &key);
+        const double *d = np->dx + (size_t)it * n;
+        double lam = 1.0;
+        int seen = 1; /* the trial points are Newton's */
+        for (int j = 0;; lam *= 0.5, j++) {
+            if (lam < 1e-10)
+                return walked(s, &key);
+            walk_point(n, x, d, lam, lo, hi, xt);
+            if (j >= np->trials[it] || !newton_point_is(n, x, d, lam, lo, hi, xt)) {
+                seen = 0;
+                break;
+            }
+            if (contact_at(p, f.src, xt, why, sizeof why))
+                return driven(s, p, f.src, x, d, lam, lo, hi, what);
+            if (j == np->walk[it])
+                break; /* accepted */
+        }
+        if (!seen)
+            break; /* not a point Newton saw: the walk's own iteration from x */
+        memcpy(x, xt, sizeof(double) * (size_t)n);
+    }
+    for (; it < s->opts.max_iter; it++) {
         if (somac__residual(p, x, F, J) != 0 || somac__dense_solve(n, J, F, dx) != 0)
-            return walked(&key);
+            return walked(s, &key);
         double f2 = 0.0, fm = 0.0;
         for (int i = 0; i < n; i++) {
             f2 += F[i] * F[i];
             fm = fmax(fm, fabs(F[i]));
         }
         if (fm <= s->opts.ftol)
-            return walked(&key);
+            return walked(s, &key);
         double lam = 1.0;
         for (;; lam *= 0.5) {
             if (lam < 1e-10)
-                return walked(&key);
-            for (int i = 0; i < n; i++)
-                xt[i] = fmin(fmax(x[i] + lam * dx[i], lo[i]), hi[i]);
-            if (contact_at(p, f.src, xt, why, sizeof why)) { /* the first contact on the step */
-                double a = 0.0, b = lam;
-                for (int k = 0; k < 40; k++) { /* (no message until the last) */
-                    double c = 0.5 * (a + b);
-                    for (int i = 0; i < n; i++)
-                        xt[i] = fmin(fmax(x[i] + c * dx[i], lo[i]), hi[i]);
-                    if (contact_at(p, f.src, xt, NULL, 0))
-                        b = c;
-                    else
-                        a = c;
-                }
-                for (int i = 0; i < n; i++)
-                    xt[i] = fmin(fmax(x[i] + b * dx[i], lo[i]), hi[i]);
-                contact_at(p, f.src, xt, why, sizeof why);
-                return somac__fail(s, SOMAC_EDESIGN, "%s: the solve is driven into the source: %s",
-                                   what, why);
-            }
+                return walked(s, &key);
+            walk_point(n, x, dx, lam, lo, hi, xt);
+            if (contact_at(p, f.src, xt, why, sizeof why)) /* the first contact on the step */
+                return driven(s, p, f.src, x, dx, lam, lo, hi, what);
             double g2 = 0.0;
             if (somac__residual(p, xt, Ft, NULL) == 0) {
                 for (int i = 0; i < n; i++)
@@ -147,7 +178,7 @@ int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, con
         }
         memcpy(x, xt, sizeof(double) * (size_t)n);
     }
-    return walked(&key);
+    return walked(s, &key);
 }
 
 /* The uniform model of s's design on the stack (same k_b). */

@@ -14,6 +14,7 @@
  */
 #include <string.h>
 
+#include "field/field_jac.h"
 #include "solve_impl.h"
 #include "util/lu.h"
 
@@ -148,38 +149,108 @@ static int lu_solve(int n, const double *A, const int *piv, const double *F, dou
  * Only work and the last digits depend on it: every accepted point passes
  * the same line search, and success is the same max |F| <= ftol at the
  * returned point. */
+void somac__solve_key_of(const somac__problem *p, const double *x0, int n,
+                         somac__solve_key *k)
+{
+    const somac *s = p->s;
+    memset(k, 0, sizeof *k);
+    k->s = s;
+    k->src = somac__source_serial(s->src);
+    memcpy(&k->d, &s->d, sizeof k->d);
+    memcpy(&k->o, &s->opts, sizeof k->o);
+    k->exact_jac = s->exact_jac;
+    k->kind = p->kind;
+    k->t = p->t;
+    k->dense = p->dense;
+    k->n = n;
+    k->theta = p->theta;
+    k->alpha_fix = p->alpha_fix;
+    k->gamma = p->gamma;
+    k->target[0] = p->target[0];
+    k->target[1] = p->target[1];
+    for (int i = 0; i < p->t; i++)
+        k->kb[i] = p->kb[i];
+    memcpy(k->x0, x0, sizeof(double) * (size_t)n);
+}
+
+int somac__newton_path_use = 1;
+/* this thread's last failed newton_general() (valid 0 while one runs) */
+static _Thread_local somac__newton_path npath;
+
+const somac__newton_path *somac__newton_path_of(const somac__problem *p, const double *x0)
+{
+    if (!somac__newton_path_use || !npath.valid)
+        return NULL;
+    somac__solve_key k;
+    somac__solve_key_of(p, x0, somac__problem_size(p), &k);
+    return memcmp(&k, &npath.key, sizeof k) == 0 ? &npath : NULL;
+}
+
+/* newton_general() from xs failed: its path, recorded so far, is valid */
+static int path_failed(const somac__problem *p, const double *xs, int n)
+{
+    somac__solve_key_of(p, xs, n, &npath.key);
+    npath.valid = 1;
+    return SOMAC_ENOCONV;
+}
+
+/* Every F_i finite. */
+static int finite_all(int n, const double *F)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(F[i]))
+            return 0;
+    return 1;
+}
+
 static int newton_general(const somac__problem *p, double *x, double *F, double *Ft,
                           double *J, somac_stats *st, const double *lo, const double *hi)
 {
     const somac_solver_opts *o = &p->s->opts;
     int n = somac__problem_size(p);
-    double dx[SOMAC__NMAX], xt[SOMAC__NMAX], Jb[SOMAC__NMAX * SOMAC__NMAX], *Jt = Jb;
-    double LU[SOMAC__NMAX * SOMAC__NMAX];
+    double dxb[SOMAC__NMAX], xt[SOMAC__NMAX], Jb[SOMAC__NMAX * SOMAC__NMAX], *Jt = Jb;
+    double LU[SOMAC__NMAX * SOMAC__NMAX], xs[SOMAC__NMAX];
     int piv[SOMAC__NMAX];
     int have_j = 1;  /* J is the Jacobian at x */
     int have_lu = 0; /* LU, piv: the previous point's, usable for one chord step */
     double rprev = 0.0; /* max |F| at the point the last full step started from */
+    somac__newton_path *rec = &npath; /* the path, for the contact walk if this fails */
+    int recording = 1;
+    rec->valid = 0;
+    rec->iters = 0;
+    memcpy(xs, x, sizeof(double) * (size_t)n);
     for (int it = 0; it < o->max_iter; it++) {
         double f2;
         double r = st->residual = maxabs_sumsq(n, F, &f2);
         if (r <= o->ftol)
             return SOMAC_OK;
+        /* recorded: the iterates evaluated with their Jacobian, before any chord step */
+        recording = recording && have_j && it < SOMAC__PATH_ITER && (it + 1) * n <= SOMAC__PATH_DX;
+        double *dx = recording ? rec->dx + (size_t)it * n : dxb;
         int chord = !have_j && have_lu && r * r <= 0.5 * o->ftol * rprev;
         if (!have_j && !chord) { /* the Jacobian at x after all (the same F) */
             st->evaluations++;
             if (somac__residual(p, x, F, J) != 0)
-                return SOMAC_ENOCONV;
+                return path_failed(p, xs, n);
             have_j = 1;
             r = st->residual = maxabs_sumsq(n, F, &f2);
+        }
+        if (recording) {
+            rec->iters = it + 1;
+            rec->lu_ok[it] = 0;
+            rec->trials[it] = 0;
+            rec->walk[it] = -1;
         }
         if (!chord) {
             memcpy(LU, J, sizeof(double) * (size_t)(n * n));
             if (lu_factor(n, LU, piv) != 0)
-                return SOMAC_ENOCONV;
+                return path_failed(p, xs, n);
         }
         if (lu_solve(n, LU, piv, F, dx) != 0)
-            return SOMAC_ENOCONV;
+            return path_failed(p, xs, n);
         have_lu = !chord; /* one chord step per factorisation */
+        if (recording)
+            rec->lu_ok[it] = 1;
         st->iterations++;
         /* the trial point without its Jacobian where its own step is
          * predicted to end within ftol/2 (C^2 r^3), C from the last full
@@ -189,28 +260,52 @@ static int newton_general(const somac__problem *p, double *x, double *F, double 
                               && (c > 0.0 ? c * c * r * r * r <= 0.5 * o->ftol
                                           : r <= SOMAC__FONLY_TOL));
         double lambda = 1.0;
-        int redo = 0;
-        for (;;) {
+        int redo = 0, tr = 0, wa = -1; /* trials; the walk's first decrease */
+        for (;; tr++) {
             for (int i = 0; i < n; i++)
                 xt[i] = x[i] + lambda * dx[i];
             clamp(n, xt, lo, hi);
             st->evaluations++;
-            int rt = somac__residual(p, xt, Ft, fonly ? NULL : Jt);
-            if (rt == 0 && somac__sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2
-                && (!chord || somac__maxabs(n, Ft) <= o->ftol))
-                break;
+            /* from the third trial on, F alone (a step backtracked that far is
+             * rarely accepted; in the paper's studies only in solves that
+             * fail): its Jacobian only where it is accepted */
+            int lean = fonly || tr >= 2;
+            int rt = somac__residual(p, xt, Ft, lean ? NULL : Jt);
+            int ffin = rt == 0 || (!lean && finite_all(n, Ft)); /* F itself finite */
+            int dec = ffin && somac__sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2;
+            if (dec && wa < 0)
+                wa = tr;
+            if (rt == 0 && dec && (!chord || somac__maxabs(n, Ft) <= o->ftol)) {
+                if (!lean || fonly)
+                    break;
+                /* the same point with its Jacobian (the same F), accepted
+                 * unless that is not finite, as a trial with it would be */
+                st->evaluations++;
+                if (somac__residual(p, xt, Ft, Jt) == 0)
+                    break;
+            }
             if (chord) { /* back to x, with its Jacobian */
                 redo = 1;
                 break;
             }
             fonly = 0;
             lambda *= 0.5;
-            if (lambda < 1e-10)
-                return SOMAC_ENOCONV;
+            if (lambda < 1e-10) {
+                if (recording) {
+                    rec->trials[it] = (signed char)(tr + 1);
+                    rec->walk[it] = (signed char)wa;
+                }
+                return path_failed(p, xs, n);
+            }
         }
         if (redo) {
             have_lu = 0;
             continue;
+        }
+        if (recording) {
+            rec->trials[it] = (signed char)(tr + 1);
+            rec->walk[it] = (signed char)wa;
+            recording = wa == tr; /* else the walk leaves Newton's path here */
         }
         rprev = lambda == 1.0 && !chord ? r : 0.0;
         for (int i = 0; i < n; i++)
@@ -226,7 +321,7 @@ static int newton_general(const somac__problem *p, double *x, double *F, double 
         }
     }
     st->residual = somac__maxabs(n, F);
-    return st->residual <= o->ftol ? SOMAC_OK : SOMAC_ENOCONV;
+    return st->residual <= o->ftol ? SOMAC_OK : path_failed(p, xs, n);
 }
 
 /* x = y unless they are the same array (the end of newton()) */

@@ -67,4 +67,54 @@ int somac__structured_step(const somac__jparts *jp, const double *F, double *dx)
 /* hybrid.c: GSL's hybridsj from x (unbounded; allocates its workspace). */
 int somac__hybrid(const somac__problem *p, double *x, somac_stats *st);
 
+/* solve.c: what a solve of problem p from x0 computes depends on: p's
+ * fields, the context's design, options and source (its serial number:
+ * a context freed and another made in its place never matches) and x0.
+ * somac__solve_key_of() fills k (zeroed first: compare with memcmp()). */
+typedef struct somac__solve_key {
+    const somac *s;         /* the problem's context */
+    unsigned long long src; /* somac__source_serial() of its source */
+    somac_design d;
+    somac_solver_opts o;
+    int exact_jac;
+    somac__kind kind;
+    int t, dense, n;
+    double theta, alpha_fix, gamma, target[2], kb[SOMAC__NMAX], x0[SOMAC__NMAX];
+} somac__solve_key;
+void somac__solve_key_of(const somac__problem *p, const double *x0, int n,
+                         somac__solve_key *k);
+
+/* solve.c: the path of this thread's last damped Newton in a general source
+ * that failed (newton_general()), for the contact walk of
+ * analysis/advance_source.c, which follows the same damped Newton from the
+ * same start and may read what Newton saw instead of evaluating it again.
+ * Iterate k = 0..iters-1 (x_0 = key.x0; x_k+1 the trial Newton accepted) had
+ * its residual and Jacobian evaluated together; there:
+ *   lu_ok[k]  0: the LU of its Jacobian failed (Newton stopped there);
+ *   dx + k n  its step (lu_solve of solve.c: the arithmetic of
+ *             somac__dense_solve());
+ *   trials[k] the trials lambda = 1, 1/2, ... Newton evaluated;
+ *   walk[k]   the first of them with a finite residual and
+ *             sum F^2 <= (1 - 1e-4 lambda) sum F(x_k)^2, F without the
+ *             Jacobian asked for (-1: none): Newton accepted it too (its
+ *             Jacobian finite), except at the last iterate recorded.
+ * A path that continues past iters (an iterate without its Jacobian, a
+ * chord step, the end of the buffer) is simply not recorded further. */
+#define SOMAC__PATH_ITER 32
+#define SOMAC__PATH_DX 256 /* doubles of steps */
+typedef struct somac__newton_path {
+    int valid;
+    somac__solve_key key;
+    int iters;
+    signed char lu_ok[SOMAC__PATH_ITER];
+    signed char trials[SOMAC__PATH_ITER], walk[SOMAC__PATH_ITER];
+    double dx[SOMAC__PATH_DX];
+} somac__newton_path;
+/* The path recorded for a failed solve of p from x0 (its key equal), or NULL. */
+const somac__newton_path *somac__newton_path_of(const somac__problem *p, const double *x0);
+/* tests only: 0 makes somac__newton_path_of() return NULL (the walk then
+ * evaluates every point itself: the reference).  Set it only while no
+ * solve runs. */
+extern int somac__newton_path_use;
+
 #endif

@@ -558,9 +558,10 @@ static void other_walk(somac *s, const somac__problem *p, const double *x0)
     somac__contact_walk(s, p, y, "other");
 }
 
-/* The contact walk that reads the failed Newton's recorded path against the
- * walk that evaluates every point itself (somac__newton_path_use = 0): the
- * same status and message, at every failed state of the advancements in the
+/* The contact walk that reads the failed Newton's recorded path and tests
+ * for contact only where the residual is not finite, against the walk that
+ * evaluates and tests every point itself (somac__walk_reference): the same
+ * status and message, at every failed state of the advancements in the
  * paper's coil pair and in a small pair whose wires the catheter reaches. */
 START_TEST(walk_reads_newton_path)
 {
@@ -603,7 +604,7 @@ START_TEST(walk_reads_newton_path)
             char ref[256];
             int rc[2];
             for (int use = 0; use < 2; use++) {
-                somac__newton_path_use = use;
+                somac__walk_reference = !use;
                 other_walk(s, &p, x0);
                 rc[use] = somac__contact_walk(s, &p, x0, "walk");
                 if (use == 0)

@@ -29,6 +29,8 @@ static int contact_at(const somac__problem *p, const somac_source *src, const do
     return somac__magnet_contact(p->s, src, theta, p->t, (const double(*)[2])pos, 1.0, why, len);
 }
 
+int somac__walk_reference = 0;
+
 /* The last walk of this thread that found no contact.  A walk is a function
  * of its problem, its start and its context's design, options and source
  * (somac__solve_key), so the same walk again (somac__source_fail() at the
@@ -105,8 +107,15 @@ static int driven(somac *s, const somac__problem *p, const somac_source *src, co
  * and line-search decisions are read, not evaluated again: the walk's own
  * would be the same numbers (the same residual at the same points, F alike
  * with or without the Jacobian, and the same LU), and every trial point is
- * checked to be Newton's bit for bit.  Only the contact tests are run; the
- * walk evaluates for itself from where the path ends. */
+ * checked to be Newton's bit for bit.  The walk evaluates for itself from
+ * where the path ends.
+ *
+ * A point whose residual is finite is in no contact: field_eq.c's residual
+ * is NaN wherever somac__source_contact_n() finds one with the magnets'
+ * ball radius, at the centres of the same arcs (somac__chain() gives them
+ * bit for bit), which is contact_at()'s test; so the contact is tested only
+ * where the residual is not finite.  (somac__walk_reference: neither
+ * shortcut.) */
 int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, const char *what)
 {
     somac__field f = somac__problem_field(p);
@@ -127,7 +136,8 @@ int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, con
     if (contact_at(p, f.src, x, why, sizeof why))
         return somac__fail(s, SOMAC_EDESIGN, "%s: %s", what, why);
     int it = 0;
-    const somac__newton_path *np = somac__newton_path_of(p, x0);
+    int ref = somac__walk_reference;
+    const somac__newton_path *np = ref ? NULL : somac__newton_path_of(p, x0);
     for (; np && it < np->iters && it < s->opts.max_iter; it++) { /* Newton's path */
         if (!np->lu_ok[it])
             return walked(s, &key);
@@ -142,7 +152,7 @@ int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, con
                 seen = 0;
                 break;
             }
-            if (contact_at(p, f.src, xt, why, sizeof why))
+            if (!(np->finite[it] >> j & 1) && contact_at(p, f.src, xt, why, sizeof why))
                 return driven(s, p, f.src, x, d, lam, lo, hi, what);
             if (j == np->walk[it])
                 break; /* accepted */
@@ -166,10 +176,11 @@ int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, con
             if (lam < 1e-10)
                 return walked(s, &key);
             walk_point(n, x, dx, lam, lo, hi, xt);
-            if (contact_at(p, f.src, xt, why, sizeof why)) /* the first contact on the step */
-                return driven(s, p, f.src, x, dx, lam, lo, hi, what);
+            int rt = somac__residual(p, xt, Ft, NULL);
+            if ((rt != 0 || ref) && contact_at(p, f.src, xt, why, sizeof why))
+                return driven(s, p, f.src, x, dx, lam, lo, hi, what); /* the first contact on the step */
             double g2 = 0.0;
-            if (somac__residual(p, xt, Ft, NULL) == 0) {
+            if (rt == 0) {
                 for (int i = 0; i < n; i++)
                     g2 += Ft[i] * Ft[i];
                 if (g2 <= (1.0 - 1e-4 * lam) * f2)

@@ -34,6 +34,11 @@ int somac__source_fail(somac *s, const somac__problem *p, const double *x, const
  * contact named when Newton from x drives a magnet against a wire, into a
  * winding or into a magnet of the source; else SOMAC_OK. */
 int somac__contact_walk(somac *s, const somac__problem *p, const double *x, const char *what);
+/* tests only: non-zero makes somac__contact_walk() the reference, which
+ * evaluates every point itself and tests every point for contact (not
+ * reading the failed Newton's path, nor inferring no contact from a finite
+ * residual).  Set it only while no walk runs. */
+extern int somac__walk_reference;
 /* SOMAC_EDESIGN if the field is too weak to steer (the field torque |m||B|
  * under 1 % of the neighbouring magnets' mutual torque; see stage.c). */
 int somac__check_field(somac *s);

@@ -173,13 +173,12 @@ void somac__solve_key_of(const somac__problem *p, const double *x0, int n,
     memcpy(k->x0, x0, sizeof(double) * (size_t)n);
 }
 
-int somac__newton_path_use = 1;
 /* this thread's last failed newton_general() (valid 0 while one runs) */
 static _Thread_local somac__newton_path npath;
 
 const somac__newton_path *somac__newton_path_of(const somac__problem *p, const double *x0)
 {
-    if (!somac__newton_path_use || !npath.valid)
+    if (!npath.valid)
         return NULL;
     somac__solve_key k;
     somac__solve_key_of(p, x0, somac__problem_size(p), &k);
@@ -240,6 +239,7 @@ static int newton_general(const somac__problem *p, double *x, double *F, double 
             rec->lu_ok[it] = 0;
             rec->trials[it] = 0;
             rec->walk[it] = -1;
+            rec->finite[it] = 0;
         }
         if (!chord) {
             memcpy(LU, J, sizeof(double) * (size_t)(n * n));
@@ -275,6 +275,8 @@ static int newton_general(const somac__problem *p, double *x, double *F, double 
             int dec = ffin && somac__sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2;
             if (dec && wa < 0)
                 wa = tr;
+            if (recording && ffin)
+                rec->finite[it] |= 1ULL << tr;
             if (rt == 0 && dec && (!chord || somac__maxabs(n, Ft) <= o->ftol)) {
                 if (!lean || fonly)
                     break;

@@ -94,6 +94,7 @@ void somac__solve_key_of(const somac__problem *p, const double *x0, int n,
  *   dx + k n  its step (lu_solve of solve.c: the arithmetic of
  *             somac__dense_solve());
  *   trials[k] the trials lambda = 1, 1/2, ... Newton evaluated;
+ *   finite[k] bit j: trial j's residual F was finite (its Jacobian aside);
  *   walk[k]   the first of them with a finite residual and
  *             sum F^2 <= (1 - 1e-4 lambda) sum F(x_k)^2, F without the
  *             Jacobian asked for (-1: none): Newton accepted it too (its
@@ -108,13 +109,10 @@ typedef struct somac__newton_path {
     int iters;
     signed char lu_ok[SOMAC__PATH_ITER];
     signed char trials[SOMAC__PATH_ITER], walk[SOMAC__PATH_ITER];
+    unsigned long long finite[SOMAC__PATH_ITER];
     double dx[SOMAC__PATH_DX];
 } somac__newton_path;
 /* The path recorded for a failed solve of p from x0 (its key equal), or NULL. */
 const somac__newton_path *somac__newton_path_of(const somac__problem *p, const double *x0);
-/* tests only: 0 makes somac__newton_path_of() return NULL (the walk then
- * evaluates every point itself: the reference).  Set it only while no
- * solve runs. */
-extern int somac__newton_path_use;
 
 #endif

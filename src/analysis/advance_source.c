@@ -177,8 +177,8 @@ int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, con
                 return walked(s, &key);
             walk_point(n, x, dx, lam, lo, hi, xt);
             int rt = somac__residual(p, xt, Ft, NULL);
-            if ((rt != 0 || ref) && contact_at(p, f.src, xt, why, sizeof why))
-                return driven(s, p, f.src, x, dx, lam, lo, hi, what); /* the first contact on the step */
+            if ((rt != 0 || ref) && contact_at(p, f.src, xt, why, sizeof why)) /* the first */
+                return driven(s, p, f.src, x, dx, lam, lo, hi, what);       /* on the step */
             double g2 = 0.0;
             if (rt == 0) {
                 for (int i = 0; i < n; i++)

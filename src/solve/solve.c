@@ -130,25 +130,6 @@ static int lu_solve(int n, const double *A, const int *piv, const double *F, dou
     }
 }
 
-/* Below this max |F| [rad] a general source's step may be planned to end
- * without a Jacobian at its point (see newton_general()). */
-#define SOMAC__CHORD_TOL 1e-4
-
-/* Damped Newton in a general source (the dense step; F and J at x in F, J,
- * evaluated by the caller).  The Jacobian costs the source's third
- * derivatives and its assembly (field_eq.c), so it is evaluated only where a
- * step needs it.  With r_k = max |F| at the k-th point, C = r_k / r_(k-1)^2
- * the last full step's quadratic constant:
- *   - a trial point whose own step would land within ftol/2 by the chord
- *     rule, r_(k+1)^2 / r_k ~ C^2 r_k^3, is evaluated without its Jacobian;
- *   - at such a point, if it did not converge and r_(k+1)^2 / r_k <= ftol/2,
- *     the step reuses the previous point's LU (a chord step: its residual is
- *     of order C r_k r_(k+1) instead of C r_(k+1)^2, both below ftol there);
- *   - otherwise (or if the chord step's trial is not accepted, or does not
- *     converge) the point's Jacobian is evaluated and the step is Newton's.
- * Only work and the last digits depend on it: every accepted point passes
- * the same line search, and success is the same max |F| <= ftol at the
- * returned point. */
 void somac__solve_key_of(const somac__problem *p, const double *x0, int n,
                          somac__solve_key *k)
 {
@@ -202,6 +183,29 @@ static int finite_all(int n, const double *F)
     return 1;
 }
 
+/* Below this max |F| [rad] a general source's step may be planned to end
+ * without a Jacobian at its point (see newton_general()). */
+#define SOMAC__CHORD_TOL 1e-4
+
+/* Damped Newton in a general source (the dense step; F and J at x in F, J,
+ * evaluated by the caller).  The Jacobian costs the source's third
+ * derivatives and its assembly (field_eq.c), so it is evaluated only where a
+ * step needs it.  With r_k = max |F| at the k-th point, C = r_k / r_(k-1)^2
+ * the last full step's quadratic constant:
+ *   - a trial point whose own step would land within ftol/2 by the chord
+ *     rule, r_(k+1)^2 / r_k ~ C^2 r_k^3, is evaluated without its Jacobian;
+ *   - at such a point, if it did not converge and r_(k+1)^2 / r_k <= ftol/2,
+ *     the step reuses the previous point's LU (a chord step: its residual is
+ *     of order C r_k r_(k+1) instead of C r_(k+1)^2, both below ftol there);
+ *   - otherwise (or if the chord step's trial is not accepted, or does not
+ *     converge) the point's Jacobian is evaluated and the step is Newton's.
+ * Only work and the last digits depend on it: every accepted point passes
+ * the same line search, and success is the same max |F| <= ftol at the
+ * returned point.  From a step's third trial on (backtracked that far, a
+ * step is rarely accepted: in the paper's studies only in solves that fail)
+ * a trial point is evaluated without its Jacobian, and with it only if
+ * accepted (the same points, the same decisions).  The path is recorded
+ * (npath) for the contact walk, should the solve fail. */
 static int newton_general(const somac__problem *p, double *x, double *F, double *Ft,
                           double *J, somac_stats *st, const double *lo, const double *hi)
 {
@@ -266,16 +270,14 @@ static int newton_general(const somac__problem *p, double *x, double *F, double 
                 xt[i] = x[i] + lambda * dx[i];
             clamp(n, xt, lo, hi);
             st->evaluations++;
-            /* from the third trial on, F alone (a step backtracked that far is
-             * rarely accepted; in the paper's studies only in solves that
-             * fail): its Jacobian only where it is accepted */
+            /* from the third trial on, F alone: its Jacobian only if accepted */
             int lean = fonly || tr >= 2;
             int rt = somac__residual(p, xt, Ft, lean ? NULL : Jt);
             int ffin = rt == 0 || (!lean && finite_all(n, Ft)); /* F itself finite */
             int dec = ffin && somac__sumsq(n, Ft) <= (1.0 - 1e-4 * lambda) * f2;
             if (dec && wa < 0)
                 wa = tr;
-            if (recording && ffin)
+            if (recording && ffin && tr < 64)
                 rec->finite[it] |= 1ULL << tr;
             if (rt == 0 && dec && (!chord || somac__maxabs(n, Ft) <= o->ftol)) {
                 if (!lean || fonly)

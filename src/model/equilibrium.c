@@ -47,12 +47,13 @@ static void full_eval(const somac *s, const somac__field *f, int t, double theta
     somac__chain_arcs(t, arc, phi, cphi, sphi, pos, (target && Ja) ? dp1 : NULL);
 
     double mB = f->mB;
-    double th4[4] = {theta}, st4[4], ct4[4]; /* as somac__residual_chain() has them */
-    somac__sincos_n(1, th4, st4, ct4);
+    double th4[4] = {theta}, st4[4] = {0.0}, ct4[4] = {0.0}; /* as somac__residual_chain() has them */
+    if (!f->general) /* (field_eq.c has its own) */
+        somac__sincos_n(1, th4, st4, ct4);
     double st = st4[0], ct = ct4[0];
     double S = 0.0, Cs = 0.0;
     if (f->general) /* a general source, or gravity: field_eq.c */
-        somac__source_rows(s, f, t, theta, arc, phi, (const double(*)[2])pos, alpha, kb,
+        somac__source_rows(s, f, t, theta, arc, cphi, sphi, (const double(*)[2])pos, alpha, kb,
                            neq, F, J, NULL);
     for (int n = 0; n < neq && !f->general; n++) {
         /* sin and cos of theta - phi_n by angle difference */

@@ -116,13 +116,48 @@ int somac__magnet_contact(const somac *s, const somac_source *src, double theta,
     return i != 0;
 }
 
+/* The spring torques T_n + t_in,n + t_eq,n of this thread's last evaluation
+ * of F alone with neq = t (a solve's last one is at its converged point,
+ * whose state's torques somac__fill_torque_src() asks for at once), with
+ * everything they depend on: the context's numbers that enter them, the
+ * field, theta, the angles and the magnet centres, bit for bit. */
+typedef struct rows_key {
+    const somac *s;
+    unsigned long long serial; /* the source's (0: none) */
+    double m, h, ls, kdip, dm, lm, Bu, fg[3], theta;
+    int t;
+} rows_key;
+static _Thread_local struct {
+    int valid;
+    rows_key k;
+    double alpha[SOMAC__NMAX], pos[SOMAC__NMAX][2], tq[SOMAC__NMAX];
+} last_rows;
+
+static void rows_key_of(const somac *s, const somac__field *f, int t, double theta,
+                        rows_key *k)
+{
+    memset(k, 0, sizeof *k); /* (the padding too: the keys are compared whole) */
+    k->s = s;
+    k->serial = somac__source_serial(f->src);
+    k->m = s->m;
+    k->h = s->h;
+    k->ls = s->ls;
+    k->kdip = s->kdip;
+    k->dm = s->d.magnet_diameter;
+    k->lm = s->lm;
+    k->Bu = f->Bu;
+    memcpy(k->fg, f->fg, sizeof k->fg);
+    k->theta = theta;
+    k->t = t;
+}
+
 /* somac__source_rows() with, if tq != NULL, tq[n] = T_n + t_in,n + t_eq,n
  * (the torque on spring n: the row's numerator before its division by
  * k_b,n). */
 static int source_rows(const somac *s, const somac__field *f, int t, double theta,
-                       const somac__arc *arc, const double (*pos)[2], const double *alpha,
-                       const double *kb, int neq, double *F, double *J, somac_loads *loads,
-                       double *tq)
+                       const somac__arc *arc, const double *cphi, const double *sphi,
+                       const double (*pos)[2], const double *alpha, const double *kb, int neq,
+                       double *F, double *J, somac_loads *loads, double *tq)
 {
     const somac_source *src = f->src;
     int nc = t + 1;
@@ -141,13 +176,19 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
     int moves = src && somac_source_tip_dependence(src) != SOMAC_TIP_NONE;
 
     /* cos, sin of phi_i as somac__chain_arcs() forms them (phi_t = 0,
-     * phi_i = phi_{i+1} + alpha_i by the arcs' rotations): no sincos */
-    double cph[SOMAC__NMAX], sph[SOMAC__NMAX];
-    cph[t] = 1.0;
-    sph[t] = 0.0;
-    for (int i = t - 1; i >= 0; i--) {
-        cph[i] = cph[i + 1] * arc[i].ca - sph[i + 1] * arc[i].sa;
-        sph[i] = sph[i + 1] * arc[i].ca + cph[i + 1] * arc[i].sa;
+     * phi_i = phi_{i+1} + alpha_i by the arcs' rotations): no sincos; given
+     * (cphi, sphi: the chain's own) or formed here the same way */
+    double cpb[SOMAC__NMAX], spb[SOMAC__NMAX];
+    const double *cph = cphi, *sph = sphi;
+    if (!cph || !sph) {
+        cpb[t] = 1.0;
+        spb[t] = 0.0;
+        for (int i = t - 1; i >= 0; i--) {
+            cpb[i] = cpb[i + 1] * arc[i].ca - spb[i + 1] * arc[i].sa;
+            spb[i] = spb[i + 1] * arc[i].ca + cpb[i + 1] * arc[i].sa;
+        }
+        cph = cpb;
+        sph = spb;
     }
     for (int i = 0; i <= t; i++) {
         e[i][0] = -sph[i];
@@ -155,7 +196,7 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
         de[i][0] = -cph[i];
         de[i][1] = -sph[i];
     }
-    if (want || loads) {
+    if (want) { /* (the Jacobian's alone) */
         for (int k = 0; k < t; k++) {
             /* arc r(alpha_k) lives in the frame of magnet k+1 (angle phi_{k+1}) */
             double c1 = cph[k + 1], s1 = sph[k + 1];
@@ -198,6 +239,8 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
     double rb = ball_radius(s);
     if (rc || (src && somac__source_contact_n(src, theta, tip, t + 1, (const double(*)[3])pp, rb,
                                               why, sizeof why))) {
+        if (!want)
+            last_rows.valid = 0;
         for (int n = 0; n < neq; n++) /* no equilibrium through a wire or a magnet */
             F[n] = NAN;
         return -1;
@@ -268,7 +311,7 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
      *        + sum (p_i x dF_i)_x - (s_n x sum dF_i)_x. */
     double S1[SOMAC__NMAX + 1], S2[SOMAC__NMAX + 1], S3[SOMAC__NMAX + 1];
     double Sy[SOMAC__NMAX + 1], Sz[SOMAC__NMAX + 1], SFy = 0.0, SFz = 0.0, PF = 0.0, T = 0.0;
-    for (int c = 0; c < nc; c++)
+    for (int c = 0; want && c < nc; c++) /* (the Jacobian's sums) */
         S1[c] = S2[c] = S3[c] = Sy[c] = Sz[c] = 0.0;
     /* every spring's interaction torques (somac__interaction_arc()'s numbers)
      * side by side, from the arcs by component */
@@ -284,12 +327,19 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
         adrz[n] = arc[n].dr[1];
     }
     const double kd = s->kdip;
+    if (want) {
 #pragma omp simd
-    for (int n = 0; n < neq; n++)
-        somac__interaction_math(kd, h, asa[n], aca[n], ary[n], arz[n], adry[n], adrz[n], &tinv[n],
-                                &teqv[n], 1, &dgv[n]);
+        for (int n = 0; n < neq; n++)
+            somac__interaction_math(kd, h, asa[n], aca[n], ary[n], arz[n], adry[n], adrz[n],
+                                    &tinv[n], &teqv[n], 1, &dgv[n]);
+    } else { /* F alone: the same t_in, t_eq without their derivative */
+#pragma omp simd
+        for (int n = 0; n < neq; n++)
+            somac__interaction_math(kd, h, asa[n], aca[n], ary[n], arz[n], adry[n], adrz[n],
+                                    &tinv[n], &teqv[n], 0, &dgv[n]);
+    }
     for (int n = 0; n < neq; n++) {
-        double dg = dgv[n], tin = tinv[n], teq = teqv[n];
+        double tin = tinv[n], teq = teqv[n];
         /* s_n = p_n - h z_n */
         double sy = pos[n][0] - h * e[n][0], sz = pos[n][1] - h * e[n][1];
         /* sum_{i<=n} ((p_i - s_n) x F_i)_x = sum p_i x F_i - s_n x sum F_i */
@@ -301,6 +351,8 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
         F[n] = Tn / kb[n] - alpha[n];
         if (tq)
             tq[n] = Tn;
+        if (!want)
+            last_rows.tq[n] = Tn;
         if (loads) {
             loads->field_torque[n] = T;
             loads->force_torque[n] = Tfn;
@@ -331,18 +383,25 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
             row[c] = (S1[c] + S2[c] - (dny * SFz - dnz * SFy) + S3[c] - (sy * Sz[c] - sz * Sy[c]))
                      * ikb;
         }
-        row[1 + n] += dg * ikb - 1.0;
+        row[1 + n] += dgv[n] * ikb - 1.0;
+    }
+    if (!want) { /* last_rows.tq[0..neq-1] are these rows' */
+        last_rows.valid = neq == t;
+        if (neq == t) {
+            rows_key_of(s, f, t, theta, &last_rows.k);
+            memcpy(last_rows.alpha, alpha, sizeof(double) * (size_t)t);
+            memcpy(last_rows.pos, pos, sizeof(double) * 2 * (size_t)(t + 1));
+        }
     }
     return 0;
 }
 
 int somac__source_rows(const somac *s, const somac__field *f, int t, double theta,
-                       const somac__arc *arc, const double *phi, const double (*pos)[2],
-                       const double *alpha, const double *kb, int neq, double *F, double *J,
-                       somac_loads *loads)
+                       const somac__arc *arc, const double *cphi, const double *sphi,
+                       const double (*pos)[2], const double *alpha, const double *kb, int neq,
+                       double *F, double *J, somac_loads *loads)
 {
-    (void)phi;
-    return source_rows(s, f, t, theta, arc, pos, alpha, kb, neq, F, J, loads, NULL);
+    return source_rows(s, f, t, theta, arc, cphi, sphi, pos, alpha, kb, neq, F, J, loads, NULL);
 }
 
 /* Torque rows of a general-source state (neq = t, k_b = 1): its loads (if
@@ -365,11 +424,32 @@ static int state_rows(const somac *s, const somac__field *f, int t, double theta
         memset(loads, 0, sizeof *loads);
         loads->t = t;
     }
-    return source_rows(s, f, t, theta, arc, pos, alpha, kb, t, F, NULL, loads, tq);
+    return source_rows(s, f, t, theta, arc, NULL, NULL, pos, alpha, kb, t, F, NULL, loads, tq);
 }
 
 void somac__fill_torque_src(const somac *s, const somac__field *f, somac_state *st)
 {
+    int t = st->t;
+    rows_key k;
+    rows_key_of(s, f, t, st->theta, &k);
+    if (last_rows.valid && memcmp(&k, &last_rows.k, sizeof k) == 0
+        && memcmp(last_rows.alpha, st->alpha, sizeof(double) * (size_t)t) == 0
+        && memcmp(last_rows.pos, st->pos, sizeof(double) * 2 * (size_t)(t + 1)) == 0) {
+        /* the solve's last evaluation: its torques, and the memo told that
+         * its field was asked for again (so it keeps it for the loads) */
+        somac_field_value vv[SOMAC__NMAX];
+        double tip[3] = {0.0, st->pos[0][0], st->pos[0][1]}, pp[SOMAC__NMAX][3];
+        for (int i = 0; i < t; i++) {
+            pp[i][0] = 0.0;
+            pp[i][1] = st->pos[i][0];
+            pp[i][2] = st->pos[i][1];
+        }
+        if (f->src)
+            somac__source_eval_memo(f->src, st->theta, tip, t, (const double(*)[3])pp, vv, NULL,
+                                    NULL, NULL, 0);
+        memcpy(st->torque, last_rows.tq, sizeof(double) * (size_t)t);
+        return;
+    }
     /* the state's own centres (somac__chain() of its alpha: the same numbers) */
     double tq[SOMAC__NMAX];
     int ok = state_rows(s, f, st->t, st->theta, st->alpha, (const double(*)[2])st->pos, NULL,

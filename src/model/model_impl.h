@@ -169,13 +169,14 @@ double somac__residual_norm(const somac__problem *p, const double *x);
 somac__field somac__problem_field(const somac__problem *p);
 
 /* field_eq.c: the torque rows F[0..neq-1] (and J, neq x (t+1), if not NULL)
- * in the general source f->src, from the chain (arc, phi[0..t], pos[0..t]);
+ * in the general source f->src, from the chain (arc, pos[0..t] and, if not
+ * NULL, cos and sin of phi[0..t] as somac__chain_arcs() gives them);
  * loads (may be NULL) gets the per-magnet B, G, forces, torques.  Returns
  * -1 (F set to NaN) when the source rejects a magnet centre. */
 int somac__source_rows(const somac *s, const somac__field *f, int t, double theta,
-                       const somac__arc *arc, const double *phi, const double (*pos)[2],
-                       const double *alpha, const double *kb, int neq, double *F, double *J,
-                       somac_loads *loads);
+                       const somac__arc *arc, const double *cphi, const double *sphi,
+                       const double (*pos)[2], const double *alpha, const double *kb, int neq,
+                       double *F, double *J, somac_loads *loads);
 
 /* field_eq.c: whether magnet i (0-based, of magnets 1..t+1 at pos) of a
  * chain in the general source src meets a wire, a winding or a magnet's

@@ -151,9 +151,49 @@ static void rows_key_of(const somac *s, const somac__field *f, int t, double the
     k->t = t;
 }
 
+/* Four doubles side by side (GCC's vector extension: each lane rounds as
+ * the scalar operation, no contraction without FMA in the target), for the
+ * Jacobian's columns; masks are lanes of all ones. */
+typedef double v4 __attribute__((vector_size(32)));
+typedef long long v4i __attribute__((vector_size(32)));
+/* (only inline functions take and return them, so GCC's note that 32-byte
+ * vectors change the ABI of a target without AVX concerns no call here) */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+static inline v4 ld4(const double *p)
+{
+    v4 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+static inline void st4(double *p, v4 v)
+{
+    memcpy(p, &v, sizeof v);
+}
+static inline v4 bc4(double x)
+{
+    return (v4){x, x, x, x};
+}
+static inline v4i bci4(long long x)
+{
+    return (v4i){x, x, x, x};
+}
+static inline v4i col4(int c0) /* the block's column numbers */
+{
+    return (v4i){c0, c0 + 1, c0 + 2, c0 + 3};
+}
+static inline v4 sel4(v4i m, v4 a, v4 b) /* a where m, else b */
+{
+    return (v4)(((v4i)a & m) | ((v4i)b & ~m));
+}
+
 /* somac__source_rows() with, if tq != NULL, tq[n] = T_n + t_in,n + t_eq,n
  * (the torque on spring n: the row's numerator before its division by
  * k_b,n). */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("default", "avx2")))
+#endif
 static int source_rows(const somac *s, const somac__field *f, int t, double theta,
                        const somac__arc *arc, const double *cphi, const double *sphi,
                        const double (*pos)[2], const double *alpha, const double *kb, int neq,
@@ -165,12 +205,14 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
     double tip[3] = {0.0, pos[0][0], pos[0][1]};
     double e[SOMAC__NMAX][2], de[SOMAC__NMAX][2]; /* z_i and dz_i/dphi_i (y, z) */
     double tau[SOMAC__NMAX];                       /* (m_i x B_i)_x */
-    double dtau[SOMAC__NMAX][SOMAC__NMAX + 1];     /* d tau_i / d(theta, alpha) */
     double Fo[SOMAC__NMAX][3];                     /* force on magnet i [N] */
-    double dF[SOMAC__NMAX][SOMAC__NMAX + 1][2];    /* d F_i(y,z) / d(theta, alpha) */
-    /* dp[i][k] = d p_i / d alpha_k (y, z); w[k] = d p_k / d alpha_k */
-    double dp[SOMAC__NMAX][SOMAC__NMAX][2];
-    int want = J != NULL;
+    /* by column c = 0 (theta), 1 + k (alpha_k), padded to whole vectors:
+     * d tau_i / d(theta, alpha), d F_i (y, z) / d(theta, alpha) and
+     * d p_i / d alpha_k (y, z; 0 in column 0 and where p_i does not move) */
+    enum { NCP = SOMAC__SINCOS_PAD(SOMAC__NMAX + 1) };
+    double dtau[SOMAC__NMAX][NCP], dFy[SOMAC__NMAX][NCP], dFz[SOMAC__NMAX][NCP];
+    double dpy[SOMAC__NMAX][NCP], dpz[SOMAC__NMAX][NCP];
+    int want = J != NULL, ncp = (nc + 3) & ~3;
     /* a source that follows the tip: dB/dtip and dG/dtip terms in every
      * column (without it, column alpha_k has terms of magnets i <= k only) */
     int moves = src && somac_source_tip_dependence(src) != SOMAC_TIP_NONE;
@@ -197,21 +239,26 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
         de[i][1] = -sph[i];
     }
     if (want) { /* (the Jacobian's alone) */
+        double wy[SOMAC__NMAX], wz[SOMAC__NMAX];
         for (int k = 0; k < t; k++) {
             /* arc r(alpha_k) lives in the frame of magnet k+1 (angle phi_{k+1}) */
             double c1 = cph[k + 1], s1 = sph[k + 1];
-            double wy = c1 * arc[k].dr[0] - s1 * arc[k].dr[1];
-            double wz = s1 * arc[k].dr[0] + c1 * arc[k].dr[1];
-            for (int i = 0; i <= (moves ? t : k); i++) { /* (i > k: read only if moves) */
-                if (i > k) {
-                    dp[i][k][0] = dp[i][k][1] = 0.0;
-                    continue;
-                }
+            wy[k] = c1 * arc[k].dr[0] - s1 * arc[k].dr[1];
+            wz[k] = s1 * arc[k].dr[0] + c1 * arc[k].dr[1];
+        }
+        for (int i = 0; i < t; i++) {
+            double *y = dpy[i], *z = dpz[i];
+            for (int c = 0; c <= i; c++) /* (alpha_k, k < i, moves magnets 1..k only) */
+                y[c] = z[c] = 0.0;
+            for (int c = i + 1; c < nc; c++) {
                 /* rotation of magnets 1..k about x through p_k, plus the arc */
+                int k = c - 1;
                 double ry = pos[i][0] - pos[k][0], rz = pos[i][1] - pos[k][1];
-                dp[i][k][0] = wy - rz;
-                dp[i][k][1] = wz + ry;
+                y[c] = wy[k] - rz;
+                z[c] = wz[k] + ry;
             }
+            for (int c = nc; c < ncp; c++)
+                y[c] = z[c] = 0.0;
         }
     }
     /* the field at every magnet in one call (with the analytic dG for J) */
@@ -282,36 +329,46 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
                 for (int k = 0; k < (moves ? 5 : 3); k++)
                     md[k][a] = mv[1] * dGk[k][1][a] + mv[2] * dGk[k][2][a];
         }
-        dtau[i][0] = mv[1] * v->dB_dtheta[2] - mv[2] * v->dB_dtheta[1];
-        dF[i][0][0] = md[2][1];
-        dF[i][0][1] = md[2][2];
-        if (!moves) { /* alpha_k, k < i, moves neither p_i, m_i nor the source:
-                       * zeros, not stored (the rows below skip them) */
-            for (int k = i; k < t; k++) {
-                double py = dp[i][k][0], pz = dp[i][k][1];
-                dtau[i][1 + k] = tb + tg[1] * py + tg[2] * pz;
-                for (int a = 1; a < 3; a++)
-                    dF[i][1 + k][a - 1] = fm[a] + md[0][a] * py + md[1][a] * pz;
+        /* by blocks of 4 columns, the same operations in every lane:
+         *   alpha_k, k >= i (phi_i holds alpha_k: m_i turns):
+         *     dtau = tb + tg . dp_i [+ tt . dp_1],  dF_a = fm_a + md_a . dp_i [+ ...];
+         *   k < i: without the turn; a source that does not follow the tip
+         *   has zeros there (p_i, m_i and the source stay), not read below */
+        v4 vtb = bc4(tb), vg1 = bc4(tg[1]), vg2 = bc4(tg[2]);
+        v4 vf1 = bc4(fm[1]), vf2 = bc4(fm[2]);
+        v4 m01 = bc4(md[0][1]), m11 = bc4(md[1][1]), m02 = bc4(md[0][2]), m12 = bc4(md[1][2]);
+        for (int c0 = 0; c0 < nc; c0 += 4) {
+            v4 py = ld4(dpy[i] + c0), pz = ld4(dpz[i] + c0);
+            v4 dt, fy, fz;
+            if (!moves) {
+                dt = (vtb + vg1 * py) + vg2 * pz;
+                fy = (vf1 + m01 * py) + m11 * pz;
+                fz = (vf2 + m02 * py) + m12 * pz;
+            } else {
+                v4i turn = col4(c0) > bci4(i); /* c = 1 + k > i */
+                v4 ty = ld4(dpy[0] + c0), tz = ld4(dpz[0] + c0), zero = bc4(0.0);
+                dt = (((sel4(turn, vtb, zero) + vg1 * py) + vg2 * pz) + bc4(tt[1]) * ty)
+                     + bc4(tt[2]) * tz;
+                fy = (((sel4(turn, vf1, zero) + m01 * py) + m11 * pz) + bc4(md[3][1]) * ty)
+                     + bc4(md[4][1]) * tz;
+                fz = (((sel4(turn, vf2, zero) + m02 * py) + m12 * pz) + bc4(md[3][2]) * ty)
+                     + bc4(md[4][2]) * tz;
             }
-            continue;
+            st4(dtau[i] + c0, dt);
+            st4(dFy[i] + c0, fy);
+            st4(dFz[i] + c0, fz);
         }
-        for (int k = 0; k < t; k++) {
-            double py = dp[i][k][0], pz = dp[i][k][1], ty = dp[0][k][0], tz = dp[0][k][1];
-            int turn = k >= i; /* phi_i holds alpha_k */
-            dtau[i][1 + k] = (turn ? tb : 0.0) + tg[1] * py + tg[2] * pz + tt[1] * ty + tt[2] * tz;
-            for (int a = 1; a < 3; a++)
-                dF[i][1 + k][a - 1] = (turn ? fm[a] : 0.0) + md[0][a] * py + md[1][a] * pz
-                                      + md[3][a] * ty + md[4][a] * tz;
-        }
+        dtau[i][0] = mv[1] * v->dB_dtheta[2] - mv[2] * v->dB_dtheta[1];
+        dFy[i][0] = md[2][1];
+        dFz[i][0] = md[2][2];
     }
     /* Row n sums over magnets i <= n; with r_in = p_i - s_n and
      * d r_in = dp_i - (dp_n - h dz_n) the sums split into running sums over
      * i of terms without n (O(t) per column instead of O(t^2)):
      *   dT_n = sum dtau_i + sum (dp_i x F_i)_x - ((dp_n - h dz_n) x sum F_i)_x
      *        + sum (p_i x dF_i)_x - (s_n x sum dF_i)_x. */
-    double S1[SOMAC__NMAX + 1], S2[SOMAC__NMAX + 1], S3[SOMAC__NMAX + 1];
-    double Sy[SOMAC__NMAX + 1], Sz[SOMAC__NMAX + 1], SFy = 0.0, SFz = 0.0, PF = 0.0, T = 0.0;
-    for (int c = 0; want && c < nc; c++) /* (the Jacobian's sums) */
+    double S1[NCP], S2[NCP], S3[NCP], Sy[NCP], Sz[NCP], SFy = 0.0, SFz = 0.0, PF = 0.0, T = 0.0;
+    for (int c = 0; want && c < ncp; c++) /* (the Jacobian's sums) */
         S1[c] = S2[c] = S3[c] = Sy[c] = Sz[c] = 0.0;
     /* every spring's interaction torques (somac__interaction_arc()'s numbers)
      * side by side, from the arcs by component */
@@ -359,30 +416,38 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
         }
         if (!want)
             continue;
-        double *row = J + (size_t)n * nc, ikb = 1.0 / kb[n];
-        /* columns theta and alpha_k, k < n: dp_n = 0 there (p_n does not
-         * move with them), so only the sums change */
-        for (int c = 0; c <= n; c++) {
-            if (moves || c == 0) { /* else magnet n adds zeros (above) */
-                S1[c] += dtau[n][c];
-                S3[c] += pos[n][0] * dF[n][c][1] - pos[n][1] * dF[n][c][0];
-                Sy[c] += dF[n][c][0];
-                Sz[c] += dF[n][c][1];
-            }
-            row[c] = (S1[c] + S2[c] + S3[c] - (sy * Sz[c] - sz * Sy[c])) * ikb;
+        double *row = J + (size_t)n * nc, ikb = 1.0 / kb[n], rbuf[NCP];
+        /* by blocks of 4 columns, the same operations in every lane:
+         *   theta and alpha_k, k < n (c <= n): dp_n = 0 there (p_n does not
+         *   move with them), so only the sums change (magnet n adds zeros
+         *   in alpha_k, k < n, for a source that does not follow the tip:
+         *   not added);
+         *   alpha_k, k >= n (c > n): p_n and z_n move. */
+        v4 p0 = bc4(pos[n][0]), p1 = bc4(pos[n][1]), fo1 = bc4(Fo[n][1]), fo2 = bc4(Fo[n][2]);
+        v4 hy = bc4(h * de[n][0]), hz = bc4(h * de[n][1]), vsy = bc4(sy), vsz = bc4(sz);
+        v4 vSFy = bc4(SFy), vSFz = bc4(SFz), vikb = bc4(ikb);
+        for (int c0 = 0; c0 < nc; c0 += 4) {
+            v4i col = col4(c0), gt = col > bci4(n);
+            v4i add = moves ? bci4(-1) : (gt | (col == bci4(0)));
+            v4 dt = ld4(dtau[n] + c0), fy = ld4(dFy[n] + c0), fz = ld4(dFz[n] + c0);
+            v4 dpyv = ld4(dpy[n] + c0), dpzv = ld4(dpz[n] + c0);
+            v4 s1 = ld4(S1 + c0), s2 = ld4(S2 + c0), s3 = ld4(S3 + c0);
+            v4 sY = ld4(Sy + c0), sZ = ld4(Sz + c0);
+            s1 = sel4(add, s1 + dt, s1);
+            s2 = sel4(gt, s2 + (dpyv * fo2 - dpzv * fo1), s2);
+            s3 = sel4(add, s3 + (p0 * fz - p1 * fy), s3);
+            sY = sel4(add, sY + fy, sY);
+            sZ = sel4(add, sZ + fz, sZ);
+            v4 dny = dpyv - hy, dnz = dpzv - hz, x = s1 + s2;
+            x = sel4(gt, x - (dny * vSFz - dnz * vSFy), x);
+            st4(rbuf + c0, ((x + s3) - (vsy * sZ - vsz * sY)) * vikb);
+            st4(S1 + c0, s1);
+            st4(S2 + c0, s2);
+            st4(S3 + c0, s3);
+            st4(Sy + c0, sY);
+            st4(Sz + c0, sZ);
         }
-        for (int c = n + 1; c < nc; c++) { /* alpha_k, k >= n: p_n and z_n move */
-            int k = c - 1;
-            double dpy = dp[n][k][0], dpz = dp[n][k][1];
-            double dny = dpy - h * de[n][0], dnz = dpz - h * de[n][1];
-            S1[c] += dtau[n][c];
-            S2[c] += dpy * Fo[n][2] - dpz * Fo[n][1];
-            S3[c] += pos[n][0] * dF[n][c][1] - pos[n][1] * dF[n][c][0];
-            Sy[c] += dF[n][c][0];
-            Sz[c] += dF[n][c][1];
-            row[c] = (S1[c] + S2[c] - (dny * SFz - dnz * SFy) + S3[c] - (sy * Sz[c] - sz * Sy[c]))
-                     * ikb;
-        }
+        memcpy(row, rbuf, sizeof(double) * (size_t)nc);
         row[1 + n] += dgv[n] * ikb - 1.0;
     }
     if (!want) { /* last_rows.tq[0..neq-1] are these rows' */

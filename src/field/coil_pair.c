@@ -93,8 +93,8 @@ static int pair_points(const pair_src *c, const double Q[3][3], int n, const dou
             }
             if (dg && planar[i])
                 somac__t4_rotate(L, Q, t4);
-            somac_field_value *w = &v[i0 + i];
-            memset(w, 0, sizeof *w);
+            somac_field_value *w = &v[i0 + i]; /* (B, G, dB/dtheta set below) */
+            memset(w->dB_dtip, 0, sizeof w->dB_dtip);
             somac__frame_out(Q, Bl, Gl, w->B, w->G);
             somac__rigid_dtheta(w, p[i0 + i], c->c);
             if (dg)

@@ -5,6 +5,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #include "util/util_impl.h"
 #include "somac/field.h"
@@ -66,19 +67,62 @@ static inline int somac__finite3(const double v[3])
  * returns 0 if axis is zero or not finite. */
 int somac__frame(const double axis[3], double Q[3][3]);
 
-/* Rotate a local (B_l, G_l) by Q: B = Q B_l, G = Q G_l Q^T. */
-void somac__frame_out(const double Q[3][3], const double Bl[3], const double Gl[3][3],
-                      double B[3], double G[3][3]);
+/* Rotate a local (B_l, G_l) by Q: B = Q B_l, G = Q G_l Q^T.  (These small
+ * kernels are inline: the sources call them per point.) */
+static inline void somac__frame_out(const double Q[3][3], const double Bl[3],
+                                    const double Gl[3][3], double B[3], double G[3][3])
+{
+    if (Q[0][0] == 1 && Q[0][1] == 0 && Q[0][2] == 0 && Q[1][0] == 0 && Q[2][0] == 0) {
+        /* e1 = x_hat (an axis in the bending plane): a turn of the y-z block */
+        double c = Q[1][1], s = Q[2][1], c2 = Q[1][2], s2 = Q[2][2];
+        double ty1 = c * Gl[1][1] + c2 * Gl[2][1], ty2 = c * Gl[1][2] + c2 * Gl[2][2];
+        double tz1 = s * Gl[1][1] + s2 * Gl[2][1], tz2 = s * Gl[1][2] + s2 * Gl[2][2];
+        B[0] = Bl[0];
+        B[1] = c * Bl[1] + c2 * Bl[2];
+        B[2] = s * Bl[1] + s2 * Bl[2];
+        G[0][0] = Gl[0][0];
+        G[0][1] = c * Gl[0][1] + c2 * Gl[0][2];
+        G[0][2] = s * Gl[0][1] + s2 * Gl[0][2];
+        G[1][0] = c * Gl[1][0] + c2 * Gl[2][0];
+        G[2][0] = s * Gl[1][0] + s2 * Gl[2][0];
+        G[1][1] = ty1 * c + ty2 * c2;
+        G[1][2] = ty1 * s + ty2 * s2;
+        G[2][1] = tz1 * c + tz2 * c2;
+        G[2][2] = tz1 * s + tz2 * s2;
+        return;
+    }
+    double T[3][3];
+    for (int i = 0; i < 3; i++) {
+        B[i] = Q[i][0] * Bl[0] + Q[i][1] * Bl[1] + Q[i][2] * Bl[2];
+        for (int j = 0; j < 3; j++)
+            T[i][j] = Q[i][0] * Gl[0][j] + Q[i][1] * Gl[1][j] + Q[i][2] * Gl[2][j];
+    }
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            G[i][j] = T[i][0] * Q[j][0] + T[i][1] * Q[j][1] + T[i][2] * Q[j][2];
+}
 /* p_l = Q^T (p - c). */
-void somac__frame_in(const double Q[3][3], const double c[3], const double p[3],
-                     double pl[3]);
+static inline void somac__frame_in(const double Q[3][3], const double c[3], const double p[3],
+                                   double pl[3])
+{
+    double d[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
+    for (int j = 0; j < 3; j++)
+        pl[j] = Q[0][j] * d[0] + Q[1][j] * d[1] + Q[2][j] * d[2];
+}
 
 /* Add v_add to v (all four fields). */
 void somac__value_add(somac_field_value *v, const somac_field_value *v_add);
 
 /* dB/dtheta of a source turned rigidly by theta about an axis along +x
  * through c: x_hat x B - G (x_hat x (p - c)). */
-void somac__rigid_dtheta(somac_field_value *v, const double p[3], const double c[3]);
+static inline void somac__rigid_dtheta(somac_field_value *v, const double p[3],
+                                       const double c[3])
+{
+    double r[3] = {0, -(p[2] - c[2]), p[1] - c[1]}; /* x_hat x (p - c) */
+    double xb[3] = {0, -v->B[2], v->B[1]};           /* x_hat x B */
+    for (int i = 0; i < 3; i++)
+        v->dB_dtheta[i] = xb[i] - (v->G[i][1] * r[1] + v->G[i][2] * r[2]);
+}
 
 /* u(theta) = (0, -sin theta, cos theta). */
 void somac__u(double theta, double u[3]);
@@ -113,7 +157,20 @@ typedef struct somac__axi {
 } somac__axi;
 
 /* Local B, G of a jet at pl. */
-void somac__axi_bg(const somac__axi *j, const double pl[3], double B[3], double G[3][3]);
+static inline void somac__axi_bg(const somac__axi *j, const double pl[3], double B[3],
+                                 double G[3][3])
+{
+    double x = pl[0], y = pl[1];
+    B[0] = j->f * x;
+    B[1] = j->f * y;
+    B[2] = j->bz;
+    G[0][0] = j->f + x * x * j->q;
+    G[1][1] = j->f + y * y * j->q;
+    G[0][1] = G[1][0] = x * y * j->q;
+    G[0][2] = G[2][0] = x * j->fz;
+    G[1][2] = G[2][1] = y * j->fz;
+    G[2][2] = -(2 * j->f + j->p2);
+}
 /* The in-plane third derivatives in the world frame, t4 = (T_yyy, T_yyz,
  * T_yzz, T_zzz), of a jet at local pl, local frame Q (world = Q local);
  * added to t4. */
@@ -123,16 +180,58 @@ void somac__axi_t4(const somac__axi *j, const double pl[3], const double Q[3][3]
  * (pl[0] = 0, Q[1][0] = Q[2][0] = 0: an axis in the bending plane): the jet's
  * local components L = (T_yyy, T_yyz, T_yzz, T_zzz) at local y are added to
  * L (somac__axi_local), and somac__t4_rotate() turns a sum of them into t4. */
-void somac__axi_local(const somac__axi *j, double y, double L[4]);
-void somac__t4_rotate(const double L[4], const double Q[3][3], double t4[4]);
+static inline void somac__axi_local(const somac__axi *j, double y, double L[4])
+{
+    double r2 = y * y;
+    L[0] += y * (3 * j->q + r2 * j->r);
+    L[1] += j->fz + r2 * j->qz;
+    L[2] -= y * (4 * j->q + r2 * j->r);
+    L[3] -= 2 * j->fz + r2 * j->qz;
+}
+static inline void somac__t4_rotate(const double L[4], const double Q[3][3], double t4[4])
+{
+    double y1 = Q[1][1], y2 = Q[1][2], z1 = Q[2][1], z2 = Q[2][2];
+    double e[4][3][2] = {{{y1, y2}, {y1, y2}, {y1, y2}}, {{y1, y2}, {y1, y2}, {z1, z2}},
+                         {{y1, y2}, {z1, z2}, {z1, z2}}, {{z1, z2}, {z1, z2}, {z1, z2}}};
+    for (int k = 0; k < 4; k++) {
+        const double *u = e[k][0], *v = e[k][1], *w = e[k][2];
+        t4[k] += L[0] * u[0] * v[0] * w[0]
+                 + L[1] * (u[0] * v[0] * w[1] + u[0] * v[1] * w[0] + u[1] * v[0] * w[0])
+                 + L[2] * (u[0] * v[1] * w[1] + u[1] * v[0] * w[1] + u[1] * v[1] * w[0])
+                 + L[3] * u[1] * v[1] * w[1];
+    }
+}
 /* The same for a point dipole of local moment m at local offset r. */
 void somac__dipole_t4(const double m[3], const double r[3], const double Q[3][3],
                       double t4[4]);
 /* dG (field/field_jac.h) from G and t4 at p: d/dp from t4; d/dtheta of a
  * source turned rigidly by theta about x through c (if c != NULL); d/dtip
  * = -d/dp if translates. */
-void somac__dG_fill(const double G[3][3], const double t4[4], const double p[3],
-                    const double *c, int translates, double dG[5][3][3]);
+static inline void somac__dG_fill(const double G[3][3], const double t4[4], const double p[3],
+                                  const double *c, int translates, double dG[5][3][3])
+{
+    memset(dG, 0, sizeof(double) * 45);
+    dG[0][1][1] = t4[0];
+    dG[0][1][2] = dG[0][2][1] = dG[1][1][1] = t4[1];
+    dG[0][2][2] = dG[1][1][2] = dG[1][2][1] = t4[2];
+    dG[1][2][2] = t4[3];
+    if (c) {
+        double ry = -(p[2] - c[2]), rz = p[1] - c[1], d = G[1][1] - G[2][2];
+        for (int a = 1; a < 3; a++)
+            for (int b = 1; b < 3; b++)
+                dG[2][a][b] = -(dG[0][a][b] * ry + dG[1][a][b] * rz);
+        dG[2][1][1] -= 2 * G[1][2];
+        dG[2][1][2] += d;
+        dG[2][2][1] += d;
+        dG[2][2][2] += 2 * G[1][2];
+    }
+    if (translates)
+        for (int a = 1; a < 3; a++)
+            for (int b = 1; b < 3; b++) {
+                dG[3][a][b] = -dG[0][a][b];
+                dG[4][a][b] = -dG[1][a][b];
+            }
+}
 
 /* K(m) and sigma (K - E = K m (1/2 + m sigma)) by the AGM, kc = sqrt(1 - m)
  * (cel.c). */

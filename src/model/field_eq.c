@@ -239,26 +239,28 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
         de[i][1] = -sph[i];
     }
     if (want) { /* (the Jacobian's alone) */
-        double wy[SOMAC__NMAX], wz[SOMAC__NMAX];
-        for (int k = 0; k < t; k++) {
-            /* arc r(alpha_k) lives in the frame of magnet k+1 (angle phi_{k+1}) */
-            double c1 = cph[k + 1], s1 = sph[k + 1];
-            wy[k] = c1 * arc[k].dr[0] - s1 * arc[k].dr[1];
-            wz[k] = s1 * arc[k].dr[0] + c1 * arc[k].dr[1];
+        /* by column c = 1 + k: d p_k / d alpha_k (the arc r(alpha_k) lives in
+         * the frame of magnet k+1, angle phi_{k+1}) and p_k */
+        double wy[NCP], wz[NCP], qy[NCP], qz[NCP];
+        for (int c = 0; c < ncp; c++) {
+            int k = c - 1, in = c >= 1 && c < nc;
+            double c1 = in ? cph[k + 1] : 0.0, s1 = in ? sph[k + 1] : 0.0;
+            double d0 = in ? arc[k].dr[0] : 0.0, d1 = in ? arc[k].dr[1] : 0.0;
+            wy[c] = c1 * d0 - s1 * d1;
+            wz[c] = s1 * d0 + c1 * d1;
+            qy[c] = in ? pos[k][0] : 0.0;
+            qz[c] = in ? pos[k][1] : 0.0;
         }
         for (int i = 0; i < t; i++) {
-            double *y = dpy[i], *z = dpz[i];
-            for (int c = 0; c <= i; c++) /* (alpha_k, k < i, moves magnets 1..k only) */
-                y[c] = z[c] = 0.0;
-            for (int c = i + 1; c < nc; c++) {
-                /* rotation of magnets 1..k about x through p_k, plus the arc */
-                int k = c - 1;
-                double ry = pos[i][0] - pos[k][0], rz = pos[i][1] - pos[k][1];
-                y[c] = wy[k] - rz;
-                z[c] = wz[k] + ry;
+            /* alpha_k, k >= i: the rotation of magnets 1..k about x through
+             * p_k, plus the arc; k < i moves magnets 1..k only (0) */
+            v4 yi = bc4(pos[i][0]), zi = bc4(pos[i][1]);
+            for (int c0 = 0; c0 < ncp; c0 += 4) {
+                v4i col = col4(c0), on = (col > bci4(i)) & (col < bci4(nc));
+                v4 ry = yi - ld4(qy + c0), rz = zi - ld4(qz + c0);
+                st4(dpy[i] + c0, sel4(on, ld4(wy + c0) - rz, bc4(0.0)));
+                st4(dpz[i] + c0, sel4(on, ld4(wz + c0) + ry, bc4(0.0)));
             }
-            for (int c = nc; c < ncp; c++)
-                y[c] = z[c] = 0.0;
         }
     }
     /* the field at every magnet in one call (with the analytic dG for J) */
@@ -368,8 +370,6 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
      *   dT_n = sum dtau_i + sum (dp_i x F_i)_x - ((dp_n - h dz_n) x sum F_i)_x
      *        + sum (p_i x dF_i)_x - (s_n x sum dF_i)_x. */
     double S1[NCP], S2[NCP], S3[NCP], Sy[NCP], Sz[NCP], SFy = 0.0, SFz = 0.0, PF = 0.0, T = 0.0;
-    for (int c = 0; want && c < ncp; c++) /* (the Jacobian's sums) */
-        S1[c] = S2[c] = S3[c] = Sy[c] = Sz[c] = 0.0;
     /* every spring's interaction torques (somac__interaction_arc()'s numbers)
      * side by side, from the arcs by component */
     double asa[SOMAC__NMAX], aca[SOMAC__NMAX], ary[SOMAC__NMAX], arz[SOMAC__NMAX];
@@ -431,8 +431,14 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
             v4i add = moves ? bci4(-1) : (gt | (col == bci4(0)));
             v4 dt = ld4(dtau[n] + c0), fy = ld4(dFy[n] + c0), fz = ld4(dFz[n] + c0);
             v4 dpyv = ld4(dpy[n] + c0), dpzv = ld4(dpz[n] + c0);
-            v4 s1 = ld4(S1 + c0), s2 = ld4(S2 + c0), s3 = ld4(S3 + c0);
-            v4 sY = ld4(Sy + c0), sZ = ld4(Sz + c0);
+            v4 s1 = bc4(0.0), s2 = s1, s3 = s1, sY = s1, sZ = s1; /* (the sums start at n = 0) */
+            if (n > 0) {
+                s1 = ld4(S1 + c0);
+                s2 = ld4(S2 + c0);
+                s3 = ld4(S3 + c0);
+                sY = ld4(Sy + c0);
+                sZ = ld4(Sz + c0);
+            }
             s1 = sel4(add, s1 + dt, s1);
             s2 = sel4(gt, s2 + (dpyv * fo2 - dpzv * fo1), s2);
             s3 = sel4(add, s3 + (p0 * fz - p1 * fy), s3);

@@ -95,7 +95,7 @@ static int pair_points(const pair_src *c, const double Q[3][3], int n, const dou
                 somac__t4_rotate(L, Q, t4);
             somac_field_value *w = &v[i0 + i]; /* (B, G, dB/dtheta set below) */
             memset(w->dB_dtip, 0, sizeof w->dB_dtip);
-            somac__frame_out(Q, Bl, Gl, w->B, w->G);
+            somac__frame_out_x(Q, Bl, Gl, w->B, w->G); /* (Q: somac__frame_theta()'s) */
             somac__rigid_dtheta(w, p[i0 + i], c->c);
             if (dg)
                 somac__dG_fill(w->G, t4, p[i0 + i], c->c, 0, dg);

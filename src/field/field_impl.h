@@ -69,26 +69,33 @@ int somac__frame(const double axis[3], double Q[3][3]);
 
 /* Rotate a local (B_l, G_l) by Q: B = Q B_l, G = Q G_l Q^T.  (These small
  * kernels are inline: the sources call them per point.) */
+/* somac__frame_out() where e1 = x_hat (an axis in the bending plane, as
+ * somac__frame_theta() gives): a turn of the y-z block. */
+static inline void somac__frame_out_x(const double Q[3][3], const double Bl[3],
+                                      const double Gl[3][3], double B[3], double G[3][3])
+{
+    double c = Q[1][1], s = Q[2][1], c2 = Q[1][2], s2 = Q[2][2];
+    double ty1 = c * Gl[1][1] + c2 * Gl[2][1], ty2 = c * Gl[1][2] + c2 * Gl[2][2];
+    double tz1 = s * Gl[1][1] + s2 * Gl[2][1], tz2 = s * Gl[1][2] + s2 * Gl[2][2];
+    B[0] = Bl[0];
+    B[1] = c * Bl[1] + c2 * Bl[2];
+    B[2] = s * Bl[1] + s2 * Bl[2];
+    G[0][0] = Gl[0][0];
+    G[0][1] = c * Gl[0][1] + c2 * Gl[0][2];
+    G[0][2] = s * Gl[0][1] + s2 * Gl[0][2];
+    G[1][0] = c * Gl[1][0] + c2 * Gl[2][0];
+    G[2][0] = s * Gl[1][0] + s2 * Gl[2][0];
+    G[1][1] = ty1 * c + ty2 * c2;
+    G[1][2] = ty1 * s + ty2 * s2;
+    G[2][1] = tz1 * c + tz2 * c2;
+    G[2][2] = tz1 * s + tz2 * s2;
+}
+
 static inline void somac__frame_out(const double Q[3][3], const double Bl[3],
                                     const double Gl[3][3], double B[3], double G[3][3])
 {
     if (Q[0][0] == 1 && Q[0][1] == 0 && Q[0][2] == 0 && Q[1][0] == 0 && Q[2][0] == 0) {
-        /* e1 = x_hat (an axis in the bending plane): a turn of the y-z block */
-        double c = Q[1][1], s = Q[2][1], c2 = Q[1][2], s2 = Q[2][2];
-        double ty1 = c * Gl[1][1] + c2 * Gl[2][1], ty2 = c * Gl[1][2] + c2 * Gl[2][2];
-        double tz1 = s * Gl[1][1] + s2 * Gl[2][1], tz2 = s * Gl[1][2] + s2 * Gl[2][2];
-        B[0] = Bl[0];
-        B[1] = c * Bl[1] + c2 * Bl[2];
-        B[2] = s * Bl[1] + s2 * Bl[2];
-        G[0][0] = Gl[0][0];
-        G[0][1] = c * Gl[0][1] + c2 * Gl[0][2];
-        G[0][2] = s * Gl[0][1] + s2 * Gl[0][2];
-        G[1][0] = c * Gl[1][0] + c2 * Gl[2][0];
-        G[2][0] = s * Gl[1][0] + s2 * Gl[2][0];
-        G[1][1] = ty1 * c + ty2 * c2;
-        G[1][2] = ty1 * s + ty2 * s2;
-        G[2][1] = tz1 * c + tz2 * c2;
-        G[2][2] = tz1 * s + tz2 * s2;
+        somac__frame_out_x(Q, Bl, Gl, B, G);
         return;
     }
     double T[3][3];
@@ -210,7 +217,12 @@ void somac__dipole_t4(const double m[3], const double r[3], const double Q[3][3]
 static inline void somac__dG_fill(const double G[3][3], const double t4[4], const double p[3],
                                   const double *c, int translates, double dG[5][3][3])
 {
-    memset(dG, 0, sizeof(double) * 45);
+    /* the x row and column (and the parts not filled) 0: only those */
+    for (int k = 0; k < 5; k++) {
+        dG[k][0][0] = dG[k][0][1] = dG[k][0][2] = dG[k][1][0] = dG[k][2][0] = 0;
+        if ((k == 2 && !c) || (k > 2 && !translates))
+            dG[k][1][1] = dG[k][1][2] = dG[k][2][1] = dG[k][2][2] = 0;
+    }
     dG[0][1][1] = t4[0];
     dG[0][1][2] = dG[0][2][1] = dG[1][1][1] = t4[1];
     dG[0][2][2] = dG[1][1][2] = dG[1][2][1] = t4[2];

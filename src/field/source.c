@@ -131,6 +131,10 @@ int somac__source_eval_memo(const somac_source *s, double theta, const double ti
                             const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                             int *have, char *msg, size_t msglen)
 {
+    /* (an evaluation with dG is a Newton step's: its point is not asked for
+     * again, the solves' last points are evaluated without dG) */
+    if (dG)
+        return somac__source_eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
     memo_ring *mr = s && n >= 1 && n <= SOMAC__MEMO_N ? memo_get() : NULL;
     if (!mr)
         return somac__source_eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
@@ -143,27 +147,24 @@ int somac__source_eval_memo(const somac_source *s, double theta, const double ti
         for (int k = 0; k < 3; k++)
             key[4 + 3 * i + k] = p[i][k];
     size_t kb = sizeof(double) * (size_t)(4 + 3 * n);
-    if (!dG)
-        for (int e = 0; e < MEMO_NEW + MEMO_KEPT; e++) {
-            memo_entry *m = &mr->e[e];
-            /* theta first (bit for bit): most entries of a solve differ there */
-            if (m->serial != s->serial || m->n != n || memcmp(m->key, key, sizeof key[0]) != 0
-                || memcmp(m->key, key, kb) != 0)
-                continue;
-            memcpy(v, m->v, sizeof *v * (size_t)n);
-            if (have)
-                for (int i = 0; i < n; i++)
-                    have[i] = 0;
-            if (e < MEMO_NEW) { /* asked for again: kept */
-                mr->e[MEMO_NEW + mr->next_kept] = *m;
-                mr->next_kept = (mr->next_kept + 1) % MEMO_KEPT;
-            }
-            return SOMAC_FIELD_OK;
+    for (int e = 0; e < MEMO_NEW + MEMO_KEPT; e++) {
+        memo_entry *m = &mr->e[e];
+        /* theta first (bit for bit): most entries of a solve differ there */
+        if (m->serial != s->serial || m->n != n || memcmp(m->key, key, sizeof key[0]) != 0
+            || memcmp(m->key, key, kb) != 0)
+            continue;
+        memcpy(v, m->v, sizeof *v * (size_t)n);
+        if (have)
+            for (int i = 0; i < n; i++)
+                have[i] = 0;
+        if (e < MEMO_NEW) { /* asked for again: kept */
+            mr->e[MEMO_NEW + mr->next_kept] = *m;
+            mr->next_kept = (mr->next_kept + 1) % MEMO_KEPT;
         }
-    int rc = somac__source_eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
-    /* (an evaluation with dG is a Newton step's: its point is not asked for
-     * again, the solves' last points are evaluated without dG) */
-    if (rc == SOMAC_FIELD_OK && !dG) {
+        return SOMAC_FIELD_OK;
+    }
+    int rc = somac__source_eval_dG(s, theta, tip, n, p, v, NULL, have, msg, msglen);
+    if (rc == SOMAC_FIELD_OK) {
         memo_entry *m = &mr->e[mr->next_new];
         mr->next_new = (mr->next_new + 1) % MEMO_NEW;
         m->serial = s->serial;

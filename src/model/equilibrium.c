@@ -19,6 +19,7 @@
  * turns a solve into a state.  State filling is in state.c.
  */
 #define _GNU_SOURCE /* sincos() */
+#include <stdint.h>
 #include <string.h>
 
 #include "model_impl.h"
@@ -90,7 +91,39 @@ static void full_eval(const somac *s, const somac__field *f, int t, double theta
 
 somac__field somac__problem_field(const somac__problem *p)
 {
-    return p->kind == SOMAC__DESIGN ? somac__field_design(p->s) : somac__field_ctx(p->s);
+    if (p->kind == SOMAC__DESIGN)
+        return somac__field_design(p->s);
+    /* somac__field_ctx() kept per thread with all it reads, bit for bit (its
+     * gravity term costs a sin and a cos) */
+    typedef struct {
+        int general;
+        const somac_source *src;
+        double m, Bu, dm, rho, lm, g, gdir;
+    } ctx_key;
+    static _Thread_local struct {
+        int valid;
+        ctx_key k;
+        somac__field f;
+    } last;
+    const somac *s = p->s;
+    const somac_design *d = &s->d;
+    ctx_key k;
+    memset(&k, 0, sizeof k); /* (the padding too: compared whole) */
+    k.general = s->general;
+    k.src = s->src;
+    k.m = s->m;
+    k.Bu = s->Bu;
+    k.dm = d->magnet_diameter;
+    k.rho = d->magnet_density;
+    k.lm = d->magnet_length;
+    k.g = d->gravity;
+    k.gdir = d->gravity_direction;
+    if (!last.valid || memcmp(&k, &last.k, sizeof k) != 0) {
+        last.f = somac__field_ctx(s);
+        last.k = k;
+        last.valid = 1;
+    }
+    return last.f;
 }
 
 int somac__problem_size(const somac__problem *p)
@@ -136,6 +169,21 @@ void somac__bounds(const somac__problem *p, double *lo, double *hi)
     }
 }
 
+/* Whether v[0..n-1] are all finite: no exponent of all ones, from the bits
+ * (a loop without branches that vectorises; isfinite() each, the same
+ * answer). */
+static inline int all_finite(int n, const double *v)
+{
+    const uint64_t e = 0x7ff0000000000000u;
+    uint64_t bad = 0;
+    for (int i = 0; i < n; i++) {
+        uint64_t u;
+        memcpy(&u, &v[i], sizeof u);
+        bad |= (u & e) == e;
+    }
+    return !bad;
+}
+
 int somac__residual(const somac__problem *p, const double *x, double *F, double *J)
 {
     const somac *s = p->s;
@@ -174,13 +222,8 @@ int somac__residual(const somac__problem *p, const double *x, double *F, double 
             }
         }
     }
-    for (int r = 0; r < n; r++)
-        if (!isfinite(F[r]))
-            return -1;
-    if (J)
-        for (int r = 0; r < n * n; r++)
-            if (!isfinite(J[r]))
-                return -1;
+    if (!all_finite(n, F) || (J && !all_finite(n * n, J)))
+        return -1;
     return 0;
 }
 

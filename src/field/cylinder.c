@@ -139,7 +139,10 @@ static int magnet_bg_n(const somac_magnet *m, const double c[3], const double Q[
         for (int i = 0; i < nb; i++) {
             somac__frame_in(Q, c, p[i0 + i], pl[i]);
             double rho = sqrt(pl[i][0] * pl[i][0] + pl[i][1] * pl[i][1]);
-            double dr = fmax(rho - a, 0), dz = fmax(fabs(pl[i][2]) - b, 0);
+            /* (fmax(x, 0) without the call: only the squares are used) */
+            double dr = rho - a, dz = fabs(pl[i][2]) - b;
+            dr = dr > 0 ? dr : 0;
+            dz = dz > 0 ? dz : 0;
             if (dr * dr + dz * dz <= tol * tol)
                 return somac__msg(msg, msglen, "%s: the point (%g, %g, %g) m is inside the magnet",
                                   name, p[i0 + i][0], p[i0 + i][1], p[i0 + i][2]);
@@ -159,8 +162,9 @@ static int magnet_bg_n(const somac_magnet *m, const double c[3], const double Q[
         }
         for (int i = 0; i < nb; i++) {
             double Bl[3], Gl[3][3], *t = t4 ? t4[i0 + i] : NULL;
-            somac_field_value *w = &v[i0 + i];
-            memset(w, 0, sizeof *w);
+            somac_field_value *w = &v[i0 + i]; /* (B, G set below) */
+            memset(w->dB_dtheta, 0, sizeof w->dB_dtheta);
+            memset(w->dB_dtip, 0, sizeof w->dB_dtip);
             rc[i0 + i] = SOMAC_FIELD_OK;
             if (dipole) {
                 double mz[3] = {0, 0, m->remanence * M_PI * a * a * m->length / SOMAC_MU0};

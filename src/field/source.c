@@ -317,9 +317,11 @@ void somac__value_add(somac_field_value *v, const somac_field_value *w)
 
 
 /* The form T(u, v, w) of somac__axi (field_impl.h) from xu = X.u, uz = u_z,
- * uv = (u.v) across the axis, ... */
-static double axi_form(const somac__axi *j, double r2, double xu, double xv, double xw,
-                       double uz, double vz, double wz, double uv, double uw, double vw)
+ * uv = (u.v) across the axis, ...  (Inlined: the four forms of a point share
+ * their products.) */
+static inline __attribute__((always_inline)) double
+axi_form(const somac__axi *j, double r2, double xu, double xv, double xw, double uz, double vz,
+         double wz, double uv, double uw, double vw)
 {
     return j->q * (xu * vw + xv * uw + xw * uv) + j->r * xu * xv * xw
            + j->fz * (uz * vw + vz * uw + wz * uv)
@@ -355,9 +357,9 @@ void somac__axi_t4(const somac__axi *j, const double pl[3], const double Q[3][3]
  * as T(u, v, w) from the products d_ab = e_a.e_b, mu_a = m.e_a, ru_a = r.e_a of
  * (e_0, e_1, e_2) = (u, v, w); k = 3 mu0 / (4 pi r^5), q5 = 5 / r^2, c35 = 35 (m.r),
  * r4 = r^4 (formed once for the four forms below). */
-static double dipole_form(double k, double mr, double q5, double c35, double r4, double d01,
-                          double d02, double d12, double mu0, double mu1, double mu2,
-                          double ru0, double ru1, double ru2)
+static inline __attribute__((always_inline)) double
+dipole_form(double k, double mr, double q5, double c35, double r4, double d01, double d02,
+            double d12, double mu0, double mu1, double mu2, double ru0, double ru1, double ru2)
 {
     return k * (d01 * mu2 + d02 * mu1 + d12 * mu0
                 - q5 * (mr * (d01 * ru2 + d02 * ru1 + d12 * ru0) + mu0 * ru1 * ru2 + mu1 * ru0 * ru2

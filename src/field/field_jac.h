@@ -36,6 +36,11 @@ unsigned long long somac__source_serial(const somac_source *s);
 int somac__source_eval_memo(const somac_source *s, double theta, const double tip[3], int n,
                             const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                             int *have, char *msg, size_t msglen);
+/* What somac__source_eval_memo() without dG does to the memo at these points
+ * (an entry asked for again is kept), without the values: 1 if it holds
+ * them, else 0 (nothing is evaluated). */
+int somac__source_memo_keep(const somac_source *s, double theta, const double tip[3], int n,
+                            const double (*p)[3]);
 
 /* Whether a magnet of bounding radius r [m] centred at p [m] meets the
  * source's conductors or magnet (a coil's wire or winding, the EPM's or a
@@ -47,5 +52,10 @@ int somac__source_contact(const somac_source *s, double theta, const double tip[
 /* The same for n points at once: the first in contact, 1-based, or 0. */
 int somac__source_contact_n(const somac_source *s, double theta, const double tip[3], int n,
                             const double (*p)[3], double r, char *what, size_t len);
+/* somac__source_contact_n() where theta, the tip (if s follows it) and the
+ * points are known to be finite (an evaluation there succeeded): without
+ * the tests. */
+int somac__source_contact_finite(const somac_source *s, double theta, const double tip[3], int n,
+                                 const double (*p)[3], double r, char *what, size_t len);
 
 #endif

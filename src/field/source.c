@@ -127,6 +127,43 @@ static memo_ring *memo_get(void)
     return memo_tls;
 }
 
+/* The memo's key of an evaluation (theta, the tip where s follows it, the
+ * points) in key; its length in bytes. */
+static size_t memo_key_of(const somac_source *s, double theta, const double tip[3], int n,
+                          const double (*p)[3], double key[MEMO_KEY])
+{
+    int follows = s->tip != SOMAC_TIP_NONE && tip;
+    key[0] = theta;
+    for (int i = 0; i < 3; i++)
+        key[1 + i] = follows ? tip[i] : 0.0;
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++)
+            key[4 + 3 * i + k] = p[i][k];
+    return sizeof(double) * (size_t)(4 + 3 * n);
+}
+
+/* The entry of mr with s's serial, n points and key (kb bytes), kept if it
+ * was a new one (it was asked for again); NULL if none. */
+static const memo_entry *memo_find(memo_ring *mr, const somac_source *s, int n,
+                                   const double *key, size_t kb)
+{
+    for (int e = 0; e < MEMO_NEW + MEMO_KEPT; e++) {
+        memo_entry *m = &mr->e[e];
+        /* theta first (bit for bit): most entries of a solve differ there */
+        if (m->serial != s->serial || m->n != n || memcmp(m->key, key, sizeof key[0]) != 0
+            || memcmp(m->key, key, kb) != 0)
+            continue;
+        if (e < MEMO_NEW) { /* asked for again: kept */
+            memo_entry *k = &mr->e[MEMO_NEW + mr->next_kept];
+            *k = *m;
+            mr->next_kept = (mr->next_kept + 1) % MEMO_KEPT;
+            return k;
+        }
+        return m;
+    }
+    return NULL;
+}
+
 int somac__source_eval_memo(const somac_source *s, double theta, const double tip[3], int n,
                             const double (*p)[3], somac_field_value *v, double (*dG)[5][3][3],
                             int *have, char *msg, size_t msglen)
@@ -139,28 +176,13 @@ int somac__source_eval_memo(const somac_source *s, double theta, const double ti
     if (!mr)
         return somac__source_eval_dG(s, theta, tip, n, p, v, dG, have, msg, msglen);
     double key[MEMO_KEY];
-    int follows = s->tip != SOMAC_TIP_NONE && tip;
-    key[0] = theta;
-    for (int i = 0; i < 3; i++)
-        key[1 + i] = follows ? tip[i] : 0.0;
-    for (int i = 0; i < n; i++)
-        for (int k = 0; k < 3; k++)
-            key[4 + 3 * i + k] = p[i][k];
-    size_t kb = sizeof(double) * (size_t)(4 + 3 * n);
-    for (int e = 0; e < MEMO_NEW + MEMO_KEPT; e++) {
-        memo_entry *m = &mr->e[e];
-        /* theta first (bit for bit): most entries of a solve differ there */
-        if (m->serial != s->serial || m->n != n || memcmp(m->key, key, sizeof key[0]) != 0
-            || memcmp(m->key, key, kb) != 0)
-            continue;
-        memcpy(v, m->v, sizeof *v * (size_t)n);
+    size_t kb = memo_key_of(s, theta, tip, n, p, key);
+    const memo_entry *hit = memo_find(mr, s, n, key, kb);
+    if (hit) {
+        memcpy(v, hit->v, sizeof *v * (size_t)n);
         if (have)
             for (int i = 0; i < n; i++)
                 have[i] = 0;
-        if (e < MEMO_NEW) { /* asked for again: kept */
-            mr->e[MEMO_NEW + mr->next_kept] = *m;
-            mr->next_kept = (mr->next_kept + 1) % MEMO_KEPT;
-        }
         return SOMAC_FIELD_OK;
     }
     int rc = somac__source_eval_dG(s, theta, tip, n, p, v, NULL, have, msg, msglen);
@@ -175,6 +197,17 @@ int somac__source_eval_memo(const somac_source *s, double theta, const double ti
     return rc;
 }
 
+int somac__source_memo_keep(const somac_source *s, double theta, const double tip[3], int n,
+                            const double (*p)[3])
+{
+    memo_ring *mr = s && n >= 1 && n <= SOMAC__MEMO_N ? memo_get() : NULL;
+    if (!mr)
+        return 0;
+    double key[MEMO_KEY];
+    size_t kb = memo_key_of(s, theta, tip, n, p, key);
+    return memo_find(mr, s, n, key, kb) != NULL;
+}
+
 int somac__source_contact_n(const somac_source *s, double theta, const double tip[3], int n,
                             const double (*p)[3], double r, char *what, size_t len)
 {
@@ -185,6 +218,12 @@ int somac__source_contact_n(const somac_source *s, double theta, const double ti
         if (!somac__finite3(p[i]))
             return 0;
     return s->type->contact(s, theta, tip, n, p, r, what, len);
+}
+
+int somac__source_contact_finite(const somac_source *s, double theta, const double tip[3], int n,
+                                 const double (*p)[3], double r, char *what, size_t len)
+{
+    return s && s->type->contact ? s->type->contact(s, theta, tip, n, p, r, what, len) : 0;
 }
 
 int somac__source_contact(const somac_source *s, double theta, const double tip[3],

@@ -283,11 +283,12 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
     else
         for (int i = 0; i < t && !rc; i++)
             rc = eval_at(src, theta, tip, pp[i], &vv[i]);
-    /* somac__magnet_contact() on the points at hand */
+    /* somac__magnet_contact() on the points at hand (finite: the field was
+     * evaluated at p_1..p_t, and p_t+1, the base, is the origin) */
     char why[8];
     double rb = ball_radius(s);
-    if (rc || (src && somac__source_contact_n(src, theta, tip, t + 1, (const double(*)[3])pp, rb,
-                                              why, sizeof why))) {
+    if (rc || (src && somac__source_contact_finite(src, theta, tip, t + 1,
+                                                   (const double(*)[3])pp, rb, why, sizeof why))) {
         if (!want)
             last_rows.valid = 0;
         for (int n = 0; n < neq; n++) /* no equilibrium through a wire or a magnet */
@@ -416,7 +417,7 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
         }
         if (!want)
             continue;
-        double *row = J + (size_t)n * nc, ikb = 1.0 / kb[n], rbuf[NCP];
+        double *row = J + (size_t)n * nc, ikb = 1.0 / kb[n], rbuf[4];
         /* by blocks of 4 columns, the same operations in every lane:
          *   theta and alpha_k, k < n (c <= n): dp_n = 0 there (p_n does not
          *   move with them), so only the sums change (magnet n adds zeros
@@ -446,14 +447,23 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
             sZ = sel4(add, sZ + fz, sZ);
             v4 dny = dpyv - hy, dnz = dpzv - hz, x = s1 + s2;
             x = sel4(gt, x - (dny * vSFz - dnz * vSFy), x);
-            st4(rbuf + c0, ((x + s3) - (vsy * sZ - vsz * sY)) * vikb);
+            v4 rv = ((x + s3) - (vsy * sZ - vsz * sY)) * vikb;
+            if (c0 + 4 <= nc) {
+                st4(row + c0, rv);
+            } else { /* the last columns (no store past the row) */
+                st4(rbuf, rv);
+                row[c0] = rbuf[0];
+                if (c0 + 1 < nc)
+                    row[c0 + 1] = rbuf[1];
+                if (c0 + 2 < nc)
+                    row[c0 + 2] = rbuf[2];
+            }
             st4(S1 + c0, s1);
             st4(S2 + c0, s2);
             st4(S3 + c0, s3);
             st4(Sy + c0, sY);
             st4(Sz + c0, sZ);
         }
-        memcpy(row, rbuf, sizeof(double) * (size_t)nc);
         row[1 + n] += dgv[n] * ikb - 1.0;
     }
     if (!want) { /* last_rows.tq[0..neq-1] are these rows' */
@@ -508,7 +518,6 @@ void somac__fill_torque_src(const somac *s, const somac__field *f, somac_state *
         && memcmp(last_rows.pos, st->pos, sizeof(double) * 2 * (size_t)(t + 1)) == 0) {
         /* the solve's last evaluation: its torques, and the memo told that
          * its field was asked for again (so it keeps it for the loads) */
-        somac_field_value vv[SOMAC__NMAX];
         double tip[3] = {0.0, st->pos[0][0], st->pos[0][1]}, pp[SOMAC__NMAX][3];
         for (int i = 0; i < t; i++) {
             pp[i][0] = 0.0;
@@ -516,8 +525,7 @@ void somac__fill_torque_src(const somac *s, const somac__field *f, somac_state *
             pp[i][2] = st->pos[i][1];
         }
         if (f->src)
-            somac__source_eval_memo(f->src, st->theta, tip, t, (const double(*)[3])pp, vv, NULL,
-                                    NULL, NULL, 0);
+            somac__source_memo_keep(f->src, st->theta, tip, t, (const double(*)[3])pp);
         memcpy(st->torque, last_rows.tq, sizeof(double) * (size_t)t);
         return;
     }

@@ -302,7 +302,8 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
         int exact = have[i];
         double mv[3] = {0.0, m * e[i][0], m * e[i][1]};
         tau[i] = mv[1] * v->B[2] - mv[2] * v->B[1];
-        for (int a = 0; a < 3; a++) /* F_a = d(m . B)/dp_a = sum_b m_b G[b][a] */
+        for (int a = loads ? 0 : 1; a < 3; a++) /* F_a = d(m . B)/dp_a = sum_b m_b G[b][a]
+                                                 * (F_x for the loads alone) */
             Fo[i][a] = mv[1] * v->G[1][a] + mv[2] * v->G[2][a] + f->fg[a];
         if (loads) {
             memcpy(loads->B[i], v->B, sizeof v->B);
@@ -321,16 +322,16 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
          * (dm = m dz_i/dphi_i) if phi_i holds alpha_k (k >= i).  Per magnet
          * the coefficients of dp_i and dp_1 in dtau = (m x dB + dm x B)_x and
          * dF_a = (dm . G)_a + (m . dG)_a: */
-        double tg[3], tt[3] = {0.0, 0.0, 0.0}, fm[3], md[5][3] = {{0.0}};
+        /* (tt and md[3..4], the tip's, are read only if the source follows it) */
+        double tg[3], tt[3], fm[3], md[5][3];
         double tb = m * (de[i][0] * v->B[2] - de[i][1] * v->B[1]);
         for (int a = 1; a < 3; a++) {
             tg[a] = mv[1] * v->G[2][a] - mv[2] * v->G[1][a];
-            if (moves)
-                tt[a] = mv[1] * v->dB_dtip[2][a] - mv[2] * v->dB_dtip[1][a];
+            tt[a] = moves ? mv[1] * v->dB_dtip[2][a] - mv[2] * v->dB_dtip[1][a] : 0.0;
             fm[a] = m * (de[i][0] * v->G[1][a] + de[i][1] * v->G[2][a]);
-            if (exact) /* the change of G (see top): sum_b m_b dG_ba/d(k) */
-                for (int k = 0; k < (moves ? 5 : 3); k++)
-                    md[k][a] = mv[1] * dGk[k][1][a] + mv[2] * dGk[k][2][a];
+            /* the change of G (see top): sum_b m_b dG_ba/d(k), or none */
+            for (int k = 0; k < (moves ? 5 : 3); k++)
+                md[k][a] = exact ? mv[1] * dGk[k][1][a] + mv[2] * dGk[k][2][a] : 0.0;
         }
         /* by blocks of 4 columns, the same operations in every lane:
          *   alpha_k, k >= i (phi_i holds alpha_k: m_i turns):

@@ -4,7 +4,6 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -64,17 +63,8 @@ int somac__source_eval_dG(const somac_source *s, double theta, const double tip[
                           int *have, char *msg, size_t msglen)
 {
     int bad = !s || !isfinite(theta) || (s->tip != SOMAC_TIP_NONE && (!tip || !somac__finite3(tip)));
-    if (!bad && n > 0) { /* every coordinate finite: no exponent of all ones (one pass, no branches) */
-        const uint64_t e = 0x7ff0000000000000u;
-        const double *x = p[0];
-        uint64_t nf = 0;
-        for (int i = 0; i < 3 * n; i++) {
-            uint64_t u;
-            memcpy(&u, &x[i], sizeof u);
-            nf |= (u & e) == e;
-        }
-        bad = nf != 0;
-    }
+    for (int i = 0; i < n && !bad; i++)
+        bad = !somac__finite3(p[i]);
     if (bad || !s->type->eval_dG) { /* one at a time, with its messages */
         for (int i = 0; i < n; i++) {
             if (have)

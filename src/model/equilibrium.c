@@ -19,7 +19,6 @@
  * turns a solve into a state.  State filling is in state.c.
  */
 #define _GNU_SOURCE /* sincos() */
-#include <stdint.h>
 #include <string.h>
 
 #include "model_impl.h"
@@ -169,21 +168,6 @@ void somac__bounds(const somac__problem *p, double *lo, double *hi)
     }
 }
 
-/* Whether v[0..n-1] are all finite: no exponent of all ones, from the bits
- * (a loop without branches that vectorises; isfinite() each, the same
- * answer). */
-static inline int all_finite(int n, const double *v)
-{
-    const uint64_t e = 0x7ff0000000000000u;
-    uint64_t bad = 0;
-    for (int i = 0; i < n; i++) {
-        uint64_t u;
-        memcpy(&u, &v[i], sizeof u);
-        bad |= (u & e) == e;
-    }
-    return !bad;
-}
-
 int somac__residual(const somac__problem *p, const double *x, double *F, double *J)
 {
     const somac *s = p->s;
@@ -222,8 +206,13 @@ int somac__residual(const somac__problem *p, const double *x, double *F, double 
             }
         }
     }
-    if (!all_finite(n, F) || (J && !all_finite(n * n, J)))
-        return -1;
+    for (int r = 0; r < n; r++)
+        if (!isfinite(F[r]))
+            return -1;
+    if (J)
+        for (int r = 0; r < n * n; r++)
+            if (!isfinite(J[r]))
+                return -1;
     return 0;
 }
 

@@ -137,6 +137,50 @@ START_TEST(jacobian_fd_analytic)
 }
 END_TEST
 
+/* The same for chains longer than the paper's (N = 12: the Jacobian's
+ * columns in more than one block of four, field_eq.c), in sources that do
+ * and do not follow the tip; random states off the wires. */
+START_TEST(jacobian_fd_long_chains)
+{
+    const int kinds[3] = {0, 2, 6}, ts[4] = {7, 8, 11, 12};
+    for (int q = 0; q < 3; q++) {
+        somac_design d;
+        somac_design_default(&d);
+        d.segments = 12;
+        somac *s = somac_create(&d);
+        ck_assert_ptr_nonnull(s);
+        double kb[SOMAC_MAX_SEGMENTS];
+        ck_assert_int_eq(somac_kb(s, kb), SOMAC_OK);
+        somac_set_source(s, make_source(kinds[q]));
+        unsigned seed = 101u + (unsigned)q;
+        int checked = 0;
+        for (int rep = 0; rep < 8; rep++) {
+            int t = ts[rep % 4];
+            somac__kind pk = rep / 4 ? SOMAC__FORWARD : SOMAC__ADVANCE;
+            somac__problem p = {.s = s, .kind = pk, .t = t, .kb = kb, .theta = 1.9,
+                                .gamma = 2.0, .target = {-40e-3, -60e-3}};
+            double x[40], F[40];
+            int n = somac__problem_size(&p), ok = 0;
+            for (int tries = 0; tries < 20 && !ok; tries++) {
+                for (int i = 0; i < n; i++) {
+                    seed = seed * 1103515245u + 12345u;
+                    x[i] = 0.02 + 0.2 * (double)(seed >> 16) / 65536.0;
+                }
+                if (pk != SOMAC__FORWARD)
+                    x[0] = 1.5 + x[0];
+                ok = somac__residual(&p, x, F, NULL) == 0; /* (not against a wire) */
+            }
+            if (!ok)
+                continue;
+            check_jacobian(&p, x, 2e-6);
+            checked++;
+        }
+        ck_assert_msg(checked >= 6, "kind %d: %d of 8 states checked", kinds[q], checked);
+        somac_free(s);
+    }
+}
+END_TEST
+
 /* The advancement toward gamma [deg] in source kind reaches the states of
  * the one whose dG terms come from central differences of G; with iters,
  * each stage solve also takes as many Newton iterations (within one, for
@@ -547,6 +591,7 @@ int main(void)
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, jacobian_fd_sources);
     tcase_add_test(tc, jacobian_fd_analytic);
+    tcase_add_test(tc, jacobian_fd_long_chains);
     tcase_add_test(tc, analytic_newton_steps);
     tcase_add_test(tc, inexact_newton_root);
     tcase_add_test(tc, general_path_uniform);

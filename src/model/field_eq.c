@@ -153,40 +153,18 @@ static void rows_key_of(const somac *s, const somac__field *f, int t, double the
 
 /* Four doubles side by side (GCC's vector extension: each lane rounds as
  * the scalar operation, no contraction without FMA in the target), for the
- * Jacobian's columns; masks are lanes of all ones. */
+ * Jacobian's columns; masks are lanes of all ones.  Macros, not functions:
+ * a call passing 32-byte vectors between the AVX2 clone and code built for
+ * the default target would not agree on the ABI (unoptimised builds do not
+ * inline). */
 typedef double v4 __attribute__((vector_size(32)));
 typedef long long v4i __attribute__((vector_size(32)));
-/* (only inline functions take and return them, so GCC's note that 32-byte
- * vectors change the ABI of a target without AVX concerns no call here) */
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wpsabi"
-#endif
-static inline v4 ld4(const double *p)
-{
-    v4 v;
-    memcpy(&v, p, sizeof v);
-    return v;
-}
-static inline void st4(double *p, v4 v)
-{
-    memcpy(p, &v, sizeof v);
-}
-static inline v4 bc4(double x)
-{
-    return (v4){x, x, x, x};
-}
-static inline v4i bci4(long long x)
-{
-    return (v4i){x, x, x, x};
-}
-static inline v4i col4(int c0) /* the block's column numbers */
-{
-    return (v4i){c0, c0 + 1, c0 + 2, c0 + 3};
-}
-static inline v4 sel4(v4i m, v4 a, v4 b) /* a where m, else b */
-{
-    return (v4)(((v4i)a & m) | ((v4i)b & ~m));
-}
+#define ld4(p) __extension__({ v4 ld4_; memcpy(&ld4_, (p), sizeof ld4_); ld4_; })
+#define st4(p, v) __extension__({ v4 st4_ = (v); memcpy((p), &st4_, sizeof st4_); })
+#define bc4(x) ((v4){(x), (x), (x), (x)})
+#define bci4(x) ((v4i){(x), (x), (x), (x)})
+#define col4(c0) ((v4i){(c0), (c0) + 1, (c0) + 2, (c0) + 3}) /* the block's column numbers */
+#define sel4(m, a, b) ((v4)(((v4i)(a) & (m)) | ((v4i)(b) & ~(m)))) /* a where m, else b */
 
 /* somac__source_rows() with, if tq != NULL, tq[n] = T_n + t_in,n + t_eq,n
  * (the torque on spring n: the row's numerator before its division by

@@ -93,7 +93,8 @@ somac__field somac__problem_field(const somac__problem *p)
     if (p->kind == SOMAC__DESIGN)
         return somac__field_design(p->s);
     /* somac__field_ctx() kept per thread with all it reads, bit for bit (its
-     * gravity term costs a sin and a cos) */
+     * gravity term costs a sin and a cos); a field it comes to read must
+     * join ctx_key */
     typedef struct {
         int general;
         const somac_source *src;

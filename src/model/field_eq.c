@@ -120,7 +120,8 @@ int somac__magnet_contact(const somac *s, const somac_source *src, double theta,
  * of F alone with neq = t (a solve's last one is at its converged point,
  * whose state's torques somac__fill_torque_src() asks for at once), with
  * everything they depend on: the context's numbers that enter them, the
- * field, theta, the angles and the magnet centres, bit for bit. */
+ * field, theta, the angles and the magnet centres, bit for bit (a number
+ * source_rows() comes to read for F must join rows_key). */
 typedef struct rows_key {
     const somac *s;
     unsigned long long serial; /* the source's (0: none) */

@@ -47,12 +47,13 @@ static void full_eval(const somac *s, const somac__field *f, int t, double theta
     somac__chain_arcs(t, arc, phi, cphi, sphi, pos, (target && Ja) ? dp1 : NULL);
 
     double mB = f->mB;
-    double th4[4] = {theta}, st4[4], ct4[4]; /* as somac__residual_chain() has them */
-    somac__sincos_n(1, th4, st4, ct4);
+    double th4[4] = {theta}, st4[4] = {0.0}, ct4[4] = {0.0}; /* as somac__residual_chain() has them */
+    if (!f->general) /* (field_eq.c has its own) */
+        somac__sincos_n(1, th4, st4, ct4);
     double st = st4[0], ct = ct4[0];
     double S = 0.0, Cs = 0.0;
     if (f->general) /* a general source, or gravity: field_eq.c */
-        somac__source_rows(s, f, t, theta, arc, phi, (const double(*)[2])pos, alpha, kb,
+        somac__source_rows(s, f, t, theta, arc, cphi, sphi, (const double(*)[2])pos, alpha, kb,
                            neq, F, J, NULL);
     for (int n = 0; n < neq && !f->general; n++) {
         /* sin and cos of theta - phi_n by angle difference */
@@ -89,7 +90,40 @@ static void full_eval(const somac *s, const somac__field *f, int t, double theta
 
 somac__field somac__problem_field(const somac__problem *p)
 {
-    return p->kind == SOMAC__DESIGN ? somac__field_design(p->s) : somac__field_ctx(p->s);
+    if (p->kind == SOMAC__DESIGN)
+        return somac__field_design(p->s);
+    /* somac__field_ctx() kept per thread with all it reads, bit for bit (its
+     * gravity term costs a sin and a cos); a field it comes to read must
+     * join ctx_key */
+    typedef struct {
+        int general;
+        const somac_source *src;
+        double m, Bu, dm, rho, lm, g, gdir;
+    } ctx_key;
+    static _Thread_local struct {
+        int valid;
+        ctx_key k;
+        somac__field f;
+    } last;
+    const somac *s = p->s;
+    const somac_design *d = &s->d;
+    ctx_key k;
+    memset(&k, 0, sizeof k); /* (the padding too: compared whole) */
+    k.general = s->general;
+    k.src = s->src;
+    k.m = s->m;
+    k.Bu = s->Bu;
+    k.dm = d->magnet_diameter;
+    k.rho = d->magnet_density;
+    k.lm = d->magnet_length;
+    k.g = d->gravity;
+    k.gdir = d->gravity_direction;
+    if (!last.valid || memcmp(&k, &last.k, sizeof k) != 0) {
+        last.f = somac__field_ctx(s);
+        last.k = k;
+        last.valid = 1;
+    }
+    return last.f;
 }
 
 int somac__problem_size(const somac__problem *p)

@@ -1,6 +1,9 @@
 /* cmd_reproduce.c -- somac reproduce: the paper's simulation section for a
  * design, as tables (CSV, JSON), figures and report.md. */
+#define _GNU_SOURCE
 #include <pthread.h>
+#include <sched.h>
+#include <unistd.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
@@ -354,141 +357,60 @@ static void alpha_head(FILE *f, int N)
     fputc('\n', f);
 }
 
-/* results.json's text (and with --json the copy indented by 2 for stdout)
- * in parts (reproduce_json_part()), taken in turn by a second thread and,
- * once it has written the tables and the report, by the first: 0.5 ms of
- * 143 kB that would otherwise come after them.  A part nobody has taken is
- * made by whoever comes first, so a second thread slow to get a core (a
- * loaded machine: 1-6 ms measured) costs nothing but its start; the thread
- * is detached and finds nothing left to do when it starts late.  One per
- * process (the command runs once). */
-#define JSON_PARTS (2 * REPRODUCE_JSON_PARTS)
+/* The output's texts, formatted in memory by two threads: results.json in
+ * parts (reproduce_json_part(); with --json also the copy indented by 2 for
+ * stdout), report.md and the tables.  A second thread started when the
+ * computation returns and this one (from its outdir_begin() on) take them
+ * in turn from one list, the largest first, so that neither waits long for
+ * the other at the end (results.json alone on the second thread, 0.5 ms of
+ * 143 kB, came 0.25-0.4 ms after this thread's tables); then this thread
+ * writes the files in their fixed order (the test hooks count files in it).
+ * A text nobody has taken is made by whoever comes first, so a second
+ * thread slow to get a core (a loaded machine: 1-6 ms measured) costs
+ * nothing but its start; the thread is detached and finds nothing left to
+ * do when it starts late.  One per process (the command runs once). */
+enum { T_TABLE1, T_FIG5, T_FIELD, T_DISTANCE, T_EFF, T_FIG7, T_FIG9, T_GRAD, NTABLES };
+enum {
+    K_JSON = 0,                            /* 2 x REPRODUCE_JSON_PARTS: indent 1, 2 */
+    K_REPORT = 2 * REPRODUCE_JSON_PARTS,
+    K_TABLE,                               /* + T_* */
+    NTEXTS = K_TABLE + NTABLES
+};
+enum { TEXT_OK, TEXT_NOSTREAM, TEXT_NOMEM }; /* a table: open_memstream failed, or later */
+
+static const char *const table_name[NTABLES] = {
+    "table1.csv", "fig5_pivot_errors.csv", "fig6_field_sweep.csv", "fig6_distance_sweep.csv",
+    "fig6_efficiency.csv", "fig7_shapes.csv", "fig9_advance.csv", "gradient_study.csv"};
+
 typedef struct {
+    const somac_design *d;
     const somac_reproduction *r;
-    int N, nparts;     /* REPRODUCE_JSON_PARTS, twice with --json */
-    atomic_int next;   /* the next part to take */
-    char *part[JSON_PARTS];
-    size_t len[JSON_PARTS];
-    char err[JSON_PARTS][160];
-    int done;          /* parts made (under lock) */
+    double ms;              /* the computation's time, for report.md */
+    int order[NTEXTS], n;   /* the texts to make (K_*), the largest first */
+    atomic_int next;        /* the next of order[] to take */
+    char *p[NTEXTS];        /* the texts (NULL: failed) */
+    size_t len[NTEXTS];
+    int st[NTEXTS];         /* a table's TEXT_* */
+    char err[K_REPORT][160]; /* a JSON part's non-finite number, or "" */
+    int done;               /* texts made (under lock) */
     pthread_mutex_t lock;
     pthread_cond_t cond;
-    int ok0;           /* the parts of indent 1 (results.json) are all made */
-    char *text;        /* the parts of indent 2 (--json) as one text */
+    int json2;              /* --json: the parts of indent 2 too */
+    int ok0;                /* the parts of indent 1 (results.json) are all made */
+    char *text;             /* the parts of indent 2 (--json) as one text */
     size_t tlen;
-    const char *terr;  /* a non-finite number in it, or "" */
-    int finished;      /* json_finish() done */
-} json_job;
+    const char *terr;       /* a non-finite number in results.json, or "" */
+    int finished;           /* text_finish() or text_cancel() done */
+} text_job;
 
-static json_job jobj = {.lock = PTHREAD_MUTEX_INITIALIZER, .cond = PTHREAD_COND_INITIALIZER};
+static text_job tjob = {.lock = PTHREAD_MUTEX_INITIALIZER, .cond = PTHREAD_COND_INITIALIZER};
 
-static void json_take(json_job *j)
-{
-    for (int k; (k = atomic_fetch_add(&j->next, 1)) < j->nparts;) {
-        char *t = reproduce_json_part(j->r, j->N, 1 + k / REPRODUCE_JSON_PARTS,
-                                      k % REPRODUCE_JSON_PARTS, &j->len[k], j->err[k],
-                                      sizeof j->err[k]);
-        pthread_mutex_lock(&j->lock);
-        j->part[k] = t;
-        j->done++;
-        pthread_cond_broadcast(&j->cond);
-        pthread_mutex_unlock(&j->lock);
-    }
-}
-
-static void *json_thread(void *arg)
-{
-    json_take(arg);
-    return NULL;
-}
-
-static json_job *json_start(const somac_reproduction *r, int N, int two)
-{
-    json_job *j = &jobj;
-    j->r = r;
-    j->N = N;
-    j->nparts = two ? JSON_PARTS : REPRODUCE_JSON_PARTS;
-    atomic_store(&j->next, 0);
-    pthread_attr_t at;
-    pthread_t tid;
-    if (pthread_attr_init(&at) == 0) {
-        if (pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED) == 0
-            && pthread_create(&tid, &at, json_thread, j) != 0) {
-            /* no thread: this one makes every part */
-        }
-        pthread_attr_destroy(&at);
-    }
-    return j;
-}
-
-/* the parts nobody has taken, then the wait for the others; the texts */
-static void json_finish(json_job *j)
-{
-    if (j->finished)
-        return;
-    j->finished = 1;
-    json_take(j);
-    pthread_mutex_lock(&j->lock);
-    while (j->done < j->nparts)
-        pthread_cond_wait(&j->cond, &j->lock);
-    pthread_mutex_unlock(&j->lock);
-    j->terr = "";
-    /* results.json: written from the parts (outdir_writev) */
-    j->ok0 = 1;
-    for (int k = 0; k < REPRODUCE_JSON_PARTS; k++) {
-        if (!j->part[k] && j->err[k][0] && !j->terr[0])
-            j->terr = j->err[k]; /* the first in the text */
-        j->ok0 &= j->part[k] != NULL;
-    }
-    /* the --json copy (indent 2) as one text */
-    if (j->nparts > REPRODUCE_JSON_PARTS)
-        j->text = reproduce_json_join(j->part + REPRODUCE_JSON_PARTS,
-                                      j->len + REPRODUCE_JSON_PARTS, &j->tlen);
-}
-
-static void json_free(json_job *j)
-{
-    json_finish(j);
-    for (int k = 0; k < j->nparts; k++)
-        free(j->part[k]);
-    free(j->text);
-}
-
-/* A table formatted in memory and written at once (outdir_write(): one
- * write(2), not stdio's several, and no fdopen's fcntl and fstat). */
-typedef struct {
-    FILE *f;
-    char *p;
-    size_t n;
-} memfile;
-
-static FILE *mem_open(outdir *o, memfile *m)
-{
-    m->p = NULL;
-    m->n = 0;
-    if (!(m->f = open_memstream(&m->p, &m->n)))
-        outdir_error(o, "out of memory");
-    return m->f;
-}
-
-static void mem_close(outdir *o, memfile *m, const char *name)
-{
-    int bad = ferror(m->f);
-    if (fclose(m->f) != 0 || bad || !m->p)
-        outdir_error(o, "%s: out of memory while formatting it", name);
-    else
-        outdir_write(o, name, m->p, m->n);
-    free(m->p);
-}
-
-/* js: results.json in the making; rep: report.md (NULL: out of memory) */
-static int write_tables(outdir *o, const somac_design *d, const somac_reproduction *r,
-                        json_job *js, const char *rep, size_t nrep)
+/* The table t into f. */
+static void format_table(FILE *f, int which, const somac_design *d, const somac_reproduction *r)
 {
     int N = d->segments, ng = r->ngamma;
-    FILE *f;
-    memfile m;
-    if ((f = mem_open(o, &m))) {
+    switch (which) {
+    case T_TABLE1: {
         fprintf(f, "n,kb [1e-5 N m/rad],theta_step [deg]");
         alpha_head(f, N);
         for (int n = 1; n <= N; n++) {
@@ -501,9 +423,9 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             alpha_cells(f, st, N, st != NULL);
             fputc('\n', f);
         }
-        mem_close(o, &m, "table1.csv");
+        break;
     }
-    if ((f = mem_open(o, &m))) {
+    case T_FIG5: {
         fprintf(f, "gamma [deg],sigma [mm],dmax [mm]");
         for (int t = 2; t <= N; t++)
             fprintf(f, ",theta_t%d [deg]", t);
@@ -517,25 +439,22 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
                 g10(f, ",", a->state[t - 2].theta * RAD2DEG);
             fputc('\n', f);
         }
-        mem_close(o, &m, "fig5_pivot_errors.csv");
+        break;
     }
-    const somac_sweep *sws[2] = {r->field_sweep, r->distance_sweep};
-    const char *swn[2] = {"fig6_field_sweep.csv", "fig6_distance_sweep.csv"};
-    for (int k = 0; k < 2; k++)
-        if ((f = mem_open(o, &m))) {
-            somac_sweep_write_csv(sws[k], f);
-            mem_close(o, &m, swn[k]);
-        }
-    if ((f = mem_open(o, &m))) {
+    case T_FIELD:
+    case T_DISTANCE:
+        somac_sweep_write_csv(which == T_FIELD ? r->field_sweep : r->distance_sweep, f);
+        break;
+    case T_EFF: {
         int oka[64], okb[64];
         for (int g = 0; g < ng; g++) {
             oka[g] = 1; /* the design's advancements all converged, or reproduce failed */
             okb[g] = r->nonopt_status[g] == SOMAC_OK;
         }
         efficiency_write_csv(f, ng, r->eff, oka, r->eff_nonopt, okb, "nonopt");
-        mem_close(o, &m, "fig6_efficiency.csv");
+        break;
     }
-    if ((f = mem_open(o, &m))) {
+    case T_FIG7: {
         fprintf(f, "t,theta [deg],status");
         alpha_head(f, N);
         for (int k = 0; k < r->nshape_t * r->nshape_theta; k++) {
@@ -546,9 +465,9 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             alpha_cells(f, &r->shapes[k], N, ok);
             fputc('\n', f);
         }
-        mem_close(o, &m, "fig7_shapes.csv");
+        break;
     }
-    if ((f = mem_open(o, &m))) {
+    case T_FIG9: {
         const somac_advance *a = &r->advance[ng - 1];
         fprintf(f, "t,theta [deg],pivot_y [mm],pivot_z [mm]"); /* gamma: the last row of fig5 */
         alpha_head(f, N);
@@ -560,9 +479,9 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
             alpha_cells(f, &a->state[t - 2], N, 1);
             fputc('\n', f);
         }
-        mem_close(o, &m, "fig9_advance.csv");
+        break;
     }
-    if (r->ngrad > 0 && (f = mem_open(o, &m))) {
+    default:
         fprintf(f, "setup,gamma [deg],status,ratio,sigma [mm],dmax [mm],sigma_open [mm],"
                    "dmax_open [mm],sigma_uniform [mm],shape [mm],shape_open [mm],tip [mm],"
                    "tip_open [mm],out_of_plane [mN],dipole_diff [mm],reason\n");
@@ -590,21 +509,192 @@ static int write_tables(outdir *o, const somac_design *d, const somac_reproducti
                     g10(f, ",", v[q] * 1e3);
                 fputs(",\n", f);
             }
-        mem_close(o, &m, "gradient_study.csv");
     }
-    json_finish(js);
-    if (!js->ok0) {
-        outdir_error(o, js->terr[0] ? "cannot write results.json: %s" : "cannot format results.json",
-                     js->terr);
+}
+
+/* Text k into j->p[k] (a table or report.md formatted in memory, to be
+ * written at once by outdir_write(): one write(2), not stdio's several). */
+static void text_make(text_job *j, int k)
+{
+    if (k < K_REPORT) {
+        j->p[k] = reproduce_json_part(j->r, j->d->segments, 1 + k / REPRODUCE_JSON_PARTS,
+                                      k % REPRODUCE_JSON_PARTS, &j->len[k], j->err[k],
+                                      sizeof j->err[k]);
+        return;
+    }
+    char *p = NULL;
+    size_t n = 0;
+    FILE *f = open_memstream(&p, &n);
+    if (!f) {
+        j->st[k] = TEXT_NOSTREAM;
+        return;
+    }
+    if (k == K_REPORT)
+        write_report(f, j->d, j->r, j->ms);
+    else
+        format_table(f, k - K_TABLE, j->d, j->r);
+    int bad = ferror(f);
+    if (fclose(f) != 0 || bad || !p) {
+        free(p);
+        j->st[k] = TEXT_NOMEM;
+        return;
+    }
+    j->p[k] = p;
+    j->len[k] = n;
+}
+
+static void text_take(text_job *j)
+{
+    for (int i; (i = atomic_fetch_add(&j->next, 1)) < j->n;) {
+        text_make(j, j->order[i]);
+        pthread_mutex_lock(&j->lock);
+        j->done++;
+        pthread_cond_broadcast(&j->cond);
+        pthread_mutex_unlock(&j->lock);
+    }
+}
+
+static void *text_thread(void *arg)
+{
+    cpu_set_t all;
+    if (sched_getaffinity(getpid(), sizeof all, &all) == 0)
+        sched_setaffinity(0, sizeof all, &all);
+    text_take(arg);
+    return NULL;
+}
+
+/* The second thread starts on another core than this one's: created right
+ * after the computation's threads were joined (one still exiting), the
+ * scheduler put it beside this thread, where it ran only once this one
+ * slept (at exit: 3 of 6 runs measured, 2026-12), so nothing was shared.
+ * It may move once it runs (text_thread()). */
+static void other_cpus(pthread_attr_t *at)
+{
+    cpu_set_t all, other;
+    int here = sched_getcpu();
+    if (here < 0 || sched_getaffinity(0, sizeof all, &all) != 0)
+        return;
+    other = all;
+    CPU_CLR(here, &other);
+    if (CPU_COUNT(&other) > 0)
+        pthread_attr_setaffinity_np(at, sizeof other, &other);
+}
+
+static text_job *text_start(const somac_design *d, const somac_reproduction *r, double ms,
+                            int json2)
+{
+    text_job *j = &tjob;
+    j->d = d;
+    j->r = r;
+    j->ms = ms;
+    j->json2 = json2;
+    /* the largest first (sweeps, then the rest of results.json, the sweep
+     * tables, report.md), the small tables last */
+    static const int big[] = {1, 2, 0}, rest[] = {K_TABLE + T_FIELD, K_TABLE + T_DISTANCE,
+                                                  K_REPORT, 3, K_TABLE + T_GRAD,
+                                                  K_TABLE + T_FIG5, K_TABLE + T_EFF,
+                                                  K_TABLE + T_FIG7, K_TABLE + T_TABLE1,
+                                                  K_TABLE + T_FIG9};
+    j->n = 0;
+    for (int c = 0; c < 1 + json2; c++)
+        for (int i = 0; i < 3; i++)
+            j->order[j->n++] = K_JSON + c * REPRODUCE_JSON_PARTS + big[i];
+    for (size_t i = 0; i < sizeof rest / sizeof rest[0]; i++) {
+        int k = rest[i];
+        if (k == 3 && json2)
+            j->order[j->n++] = K_JSON + REPRODUCE_JSON_PARTS + 3;
+        if (k != K_TABLE + T_GRAD || r->ngrad > 0)
+            j->order[j->n++] = k;
+    }
+    atomic_store(&j->next, 0);
+    pthread_attr_t at;
+    pthread_t tid;
+    if (pthread_attr_init(&at) == 0) {
+        other_cpus(&at);
+        if (pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED) == 0
+            && pthread_create(&tid, &at, text_thread, j) != 0) {
+            /* no thread: this one makes every text */
+        }
+        pthread_attr_destroy(&at);
+    }
+    return j;
+}
+
+/* Wait until the texts taken (the first `taken` of order[]) are made. */
+static void text_wait(text_job *j, int taken)
+{
+    pthread_mutex_lock(&j->lock);
+    while (j->done < taken)
+        pthread_cond_wait(&j->cond, &j->lock);
+    pthread_mutex_unlock(&j->lock);
+}
+
+/* The texts nobody has taken, then the wait for the others; results.json's
+ * state and the --json text. */
+static void text_finish(text_job *j)
+{
+    if (j->finished)
+        return;
+    j->finished = 1;
+    text_take(j);
+    text_wait(j, j->n);
+    j->terr = "";
+    j->ok0 = 1;
+    for (int k = 0; k < REPRODUCE_JSON_PARTS; k++) {
+        if (!j->p[K_JSON + k] && j->err[k][0] && !j->terr[0])
+            j->terr = j->err[k]; /* the first in the text */
+        j->ok0 &= j->p[K_JSON + k] != NULL;
+    }
+    if (j->json2) /* the --json copy (indent 2) as one text */
+        j->text = reproduce_json_join(j->p + K_JSON + REPRODUCE_JSON_PARTS,
+                                      j->len + K_JSON + REPRODUCE_JSON_PARTS, &j->tlen);
+}
+
+/* No more texts: wait only for those being made. */
+static void text_cancel(text_job *j)
+{
+    if (j->finished)
+        return;
+    j->finished = 1;
+    int taken = atomic_exchange(&j->next, j->n);
+    text_wait(j, taken < j->n ? taken : j->n);
+}
+
+static void text_free(text_job *j)
+{
+    text_cancel(j);
+    for (int k = 0; k < NTEXTS; k++)
+        free(j->p[k]);
+    free(j->text);
+}
+
+/* The files in their order: the tables, results.json (from its parts,
+ * outdir_writev()), report.md; 0, or -1 after a message. */
+static int write_texts(outdir *o, text_job *j)
+{
+    for (int t = 0; t < NTABLES; t++) {
+        int k = K_TABLE + t;
+        if (t == T_GRAD && j->r->ngrad <= 0)
+            continue;
+        if (j->st[k] == TEXT_NOSTREAM)
+            outdir_error(o, "out of memory");
+        else if (j->st[k] == TEXT_NOMEM)
+            outdir_error(o, "%s: out of memory while formatting it", table_name[t]);
+        else
+            outdir_write(o, table_name[t], j->p[k], j->len[k]);
+    }
+    if (!j->ok0) {
+        outdir_error(o, j->terr[0] ? "cannot write results.json: %s" : "cannot format results.json",
+                     j->terr);
     } else {
         struct iovec v[REPRODUCE_JSON_PARTS + 1];
         for (int k = 0; k < REPRODUCE_JSON_PARTS; k++)
-            v[k] = (struct iovec){js->part[k], js->len[k]};
+            v[k] = (struct iovec){j->p[K_JSON + k], j->len[K_JSON + k]};
         v[REPRODUCE_JSON_PARTS] = (struct iovec){"\n", 1};
         outdir_writev(o, "results.json", v, REPRODUCE_JSON_PARTS + 1);
     }
-    if (rep)
-        outdir_write(o, "report.md", rep, nrep);
+    if (j->p[K_REPORT])
+        outdir_write(o, "report.md", j->p[K_REPORT], j->len[K_REPORT]);
     else
         outdir_error(o, "out of memory while formatting report.md");
     return o->failed ? -1 : 0;
@@ -757,21 +847,11 @@ int cmd_reproduce(int argc, char **argv)
         return cli_exit_for(st);
     }
     outdir o;
-    json_job *js = json_start(r, c.design.segments, c.json);
-    char *rep = NULL; /* report.md, also on stdout */
-    size_t nrep = 0;
+    text_job *js = text_start(&c.design, r, ms, c.json);
     if ((rc = outdir_begin(&o, out_s)))
         goto done;
-    FILE *rf = open_memstream(&rep, &nrep);
-    if (rf) {
-        write_report(rf, &c.design, r, ms);
-        if (ferror(rf) | fclose(rf)) {
-            free(rep);
-            rep = NULL;
-        }
-    }
-    if (write_tables(&o, &c.design, r, js, rep, nrep) == 0 && !nofig
-        && write_figures(&o, s, &c.design, r))
+    text_finish(js);
+    if (write_texts(&o, js) == 0 && !nofig && write_figures(&o, s, &c.design, r))
         outdir_error(&o, "reproduce: a figure failed");
     if ((rc = outdir_commit(&o))) /* reports and removes everything on failure */
         goto done;
@@ -780,14 +860,13 @@ int cmd_reproduce(int argc, char **argv)
     } else {
         cli_out co;
         if (!(rc = cli_out_open(&co))) {
-            fwrite(rep, 1, nrep, co.f);
+            fwrite(js->p[K_REPORT], 1, js->len[K_REPORT], co.f);
             fprintf(co.f, "\nWritten to %s/.\n", out_s);
             rc = cli_out_emit(&co);
         }
     }
 done:
-    json_free(js);
-    free(rep);
+    text_free(js);
     somac_reproduction_free(r);
     somac_free(s);
     return rc;

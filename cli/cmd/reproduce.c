@@ -359,16 +359,18 @@ static void alpha_head(FILE *f, int N)
 
 /* The output's texts, formatted in memory by two threads: results.json in
  * parts (reproduce_json_part(); with --json also the copy indented by 2 for
- * stdout), report.md and the tables.  A second thread started when the
- * computation returns and this one (from its outdir_begin() on) take them
- * in turn from one list, the largest first, so that neither waits long for
- * the other at the end (results.json alone on the second thread, 0.5 ms of
- * 143 kB, came 0.25-0.4 ms after this thread's tables); then this thread
- * writes the files in their fixed order (the test hooks count files in it).
- * A text nobody has taken is made by whoever comes first, so a second
- * thread slow to get a core (a loaded machine: 1-6 ms measured) costs
- * nothing but its start; the thread is detached and finds nothing left to
- * do when it starts late.  One per process (the command runs once). */
+ * stdout), report.md and the tables.  They are in one list, results.json's
+ * parts first and the tables last in the order of their files: a second
+ * thread started when the computation returns takes them from the front,
+ * and this one (from its outdir_begin() on) takes them from the back and
+ * writes each file as soon as its text is made, in the files' fixed order
+ * (the test hooks count files in it), so that the two meet in the middle
+ * and neither waits long (results.json alone on the second thread, 0.5 ms
+ * of 143 kB, came 0.25-0.4 ms after this thread's tables, 2026-12).  A
+ * text nobody has taken is made by whoever comes first, so a second thread
+ * slow to get a core (a loaded machine: 1-6 ms measured) costs nothing but
+ * its start; the thread is detached and finds nothing left to do when it
+ * starts late.  One per process (the command runs once). */
 enum { T_TABLE1, T_FIG5, T_FIELD, T_DISTANCE, T_EFF, T_FIG7, T_FIG9, T_GRAD, NTABLES };
 enum {
     K_JSON = 0,                            /* 2 x REPRODUCE_JSON_PARTS: indent 1, 2 */
@@ -386,21 +388,18 @@ typedef struct {
     const somac_design *d;
     const somac_reproduction *r;
     double ms;              /* the computation's time, for report.md */
-    int order[NTEXTS], n;   /* the texts to make (K_*), the largest first */
-    atomic_int next;        /* the next of order[] to take */
+    int order[NTEXTS], n;   /* the texts to make (K_*) */
+    int front, back;        /* order[front..back] not taken yet (under lock) */
+    int made[NTEXTS];       /* text k is made (under lock) */
+    int taken, done;        /* texts taken, made (under lock) */
+    pthread_mutex_t lock;
+    pthread_cond_t cond;
     char *p[NTEXTS];        /* the texts (NULL: failed) */
     size_t len[NTEXTS];
     int st[NTEXTS];         /* a table's TEXT_* */
     char err[K_REPORT][160]; /* a JSON part's non-finite number, or "" */
-    int done;               /* texts made (under lock) */
-    pthread_mutex_t lock;
-    pthread_cond_t cond;
     int json2;              /* --json: the parts of indent 2 too */
-    int ok0;                /* the parts of indent 1 (results.json) are all made */
-    char *text;             /* the parts of indent 2 (--json) as one text */
-    size_t tlen;
-    const char *terr;       /* a non-finite number in results.json, or "" */
-    int finished;           /* text_finish() or text_cancel() done */
+    int finished;           /* text_cancel() done */
 } text_job;
 
 static text_job tjob = {.lock = PTHREAD_MUTEX_INITIALIZER, .cond = PTHREAD_COND_INITIALIZER};
@@ -543,15 +542,26 @@ static void text_make(text_job *j, int k)
     j->len[k] = n;
 }
 
-static void text_take(text_job *j)
+/* Take the next text from the front (the second thread) or the back (this
+ * one) and make it; 0 when none is left. */
+static int text_take(text_job *j, int back)
 {
-    for (int i; (i = atomic_fetch_add(&j->next, 1)) < j->n;) {
-        text_make(j, j->order[i]);
-        pthread_mutex_lock(&j->lock);
-        j->done++;
-        pthread_cond_broadcast(&j->cond);
-        pthread_mutex_unlock(&j->lock);
+    pthread_mutex_lock(&j->lock);
+    int k = -1;
+    if (j->front <= j->back) {
+        k = j->order[back ? j->back-- : j->front++];
+        j->taken++;
     }
+    pthread_mutex_unlock(&j->lock);
+    if (k < 0)
+        return 0;
+    text_make(j, k);
+    pthread_mutex_lock(&j->lock);
+    j->made[k] = 1;
+    j->done++;
+    pthread_cond_broadcast(&j->cond);
+    pthread_mutex_unlock(&j->lock);
+    return 1;
 }
 
 static void *text_thread(void *arg)
@@ -559,7 +569,8 @@ static void *text_thread(void *arg)
     cpu_set_t all;
     if (sched_getaffinity(getpid(), sizeof all, &all) == 0)
         sched_setaffinity(0, sizeof all, &all);
-    text_take(arg);
+    while (text_take(arg, 0)) {
+    }
     return NULL;
 }
 
@@ -588,25 +599,19 @@ static text_job *text_start(const somac_design *d, const somac_reproduction *r, 
     j->r = r;
     j->ms = ms;
     j->json2 = json2;
-    /* the largest first (sweeps, then the rest of results.json, the sweep
-     * tables, report.md), the small tables last */
-    static const int big[] = {1, 2, 0}, rest[] = {K_TABLE + T_FIELD, K_TABLE + T_DISTANCE,
-                                                  K_REPORT, 3, K_TABLE + T_GRAD,
-                                                  K_TABLE + T_FIG5, K_TABLE + T_EFF,
-                                                  K_TABLE + T_FIG7, K_TABLE + T_TABLE1,
-                                                  K_TABLE + T_FIG9};
+    /* from the front: results.json's parts (the sweeps first), the --json
+     * copy, report.md; from the back: the tables in the files' order */
+    static const int json[] = {1, 2, 0, 3};
     j->n = 0;
-    for (int c = 0; c < 1 + json2; c++)
-        for (int i = 0; i < 3; i++)
-            j->order[j->n++] = K_JSON + c * REPRODUCE_JSON_PARTS + big[i];
-    for (size_t i = 0; i < sizeof rest / sizeof rest[0]; i++) {
-        int k = rest[i];
-        if (k == 3 && json2)
-            j->order[j->n++] = K_JSON + REPRODUCE_JSON_PARTS + 3;
-        if (k != K_TABLE + T_GRAD || r->ngrad > 0)
-            j->order[j->n++] = k;
-    }
-    atomic_store(&j->next, 0);
+    for (int c = 0; c <= json2; c++)
+        for (int i = 0; i < REPRODUCE_JSON_PARTS; i++)
+            j->order[j->n++] = K_JSON + c * REPRODUCE_JSON_PARTS + json[i];
+    j->order[j->n++] = K_REPORT;
+    for (int t = NTABLES - 1; t >= 0; t--)
+        if (t != T_GRAD || r->ngrad > 0)
+            j->order[j->n++] = K_TABLE + t;
+    j->front = 0;
+    j->back = j->n - 1;
     pthread_attr_t at;
     pthread_t tid;
     if (pthread_attr_init(&at) == 0) {
@@ -620,34 +625,20 @@ static text_job *text_start(const somac_design *d, const somac_reproduction *r, 
     return j;
 }
 
-/* Wait until the texts taken (the first `taken` of order[]) are made. */
-static void text_wait(text_job *j, int taken)
+/* Text k made: by this thread from the back while any is left, else by
+ * the other one (waited for). */
+static void text_need(text_job *j, int k)
 {
-    pthread_mutex_lock(&j->lock);
-    while (j->done < taken)
-        pthread_cond_wait(&j->cond, &j->lock);
-    pthread_mutex_unlock(&j->lock);
-}
-
-/* The texts nobody has taken, then the wait for the others; results.json's
- * state and the --json text. */
-static void text_finish(text_job *j)
-{
-    if (j->finished)
-        return;
-    j->finished = 1;
-    text_take(j);
-    text_wait(j, j->n);
-    j->terr = "";
-    j->ok0 = 1;
-    for (int k = 0; k < REPRODUCE_JSON_PARTS; k++) {
-        if (!j->p[K_JSON + k] && j->err[k][0] && !j->terr[0])
-            j->terr = j->err[k]; /* the first in the text */
-        j->ok0 &= j->p[K_JSON + k] != NULL;
+    for (;;) {
+        pthread_mutex_lock(&j->lock);
+        int made = j->made[k], left = j->front <= j->back;
+        if (!made && !left)
+            while (!j->made[k])
+                pthread_cond_wait(&j->cond, &j->lock);
+        pthread_mutex_unlock(&j->lock);
+        if (made || !left || !text_take(j, 1))
+            return;
     }
-    if (j->json2) /* the --json copy (indent 2) as one text */
-        j->text = reproduce_json_join(j->p + K_JSON + REPRODUCE_JSON_PARTS,
-                                      j->len + K_JSON + REPRODUCE_JSON_PARTS, &j->tlen);
 }
 
 /* No more texts: wait only for those being made. */
@@ -656,8 +647,11 @@ static void text_cancel(text_job *j)
     if (j->finished)
         return;
     j->finished = 1;
-    int taken = atomic_exchange(&j->next, j->n);
-    text_wait(j, taken < j->n ? taken : j->n);
+    pthread_mutex_lock(&j->lock);
+    j->front = j->back + 1;
+    while (j->done < j->taken)
+        pthread_cond_wait(&j->cond, &j->lock);
+    pthread_mutex_unlock(&j->lock);
 }
 
 static void text_free(text_job *j)
@@ -665,17 +659,27 @@ static void text_free(text_job *j)
     text_cancel(j);
     for (int k = 0; k < NTEXTS; k++)
         free(j->p[k]);
-    free(j->text);
 }
 
-/* The files in their order: the tables, results.json (from its parts,
- * outdir_writev()), report.md; 0, or -1 after a message. */
+/* The --json copy of results.json (indent 2) as one text, or NULL. */
+static char *text_json2(text_job *j, size_t *len)
+{
+    for (int k = 0; k < REPRODUCE_JSON_PARTS; k++)
+        text_need(j, K_JSON + REPRODUCE_JSON_PARTS + k);
+    return reproduce_json_join(j->p + K_JSON + REPRODUCE_JSON_PARTS,
+                               j->len + K_JSON + REPRODUCE_JSON_PARTS, len);
+}
+
+/* The files in their order, each once its text is made: the tables,
+ * results.json (from its parts, outdir_writev()), report.md; 0, or -1
+ * after a message. */
 static int write_texts(outdir *o, text_job *j)
 {
     for (int t = 0; t < NTABLES; t++) {
         int k = K_TABLE + t;
         if (t == T_GRAD && j->r->ngrad <= 0)
             continue;
+        text_need(j, k);
         if (j->st[k] == TEXT_NOSTREAM)
             outdir_error(o, "out of memory");
         else if (j->st[k] == TEXT_NOMEM)
@@ -683,9 +687,17 @@ static int write_texts(outdir *o, text_job *j)
         else
             outdir_write(o, table_name[t], j->p[k], j->len[k]);
     }
-    if (!j->ok0) {
-        outdir_error(o, j->terr[0] ? "cannot write results.json: %s" : "cannot format results.json",
-                     j->terr);
+    const char *terr = "";
+    int ok = 1;
+    for (int k = 0; k < REPRODUCE_JSON_PARTS; k++) {
+        text_need(j, K_JSON + k);
+        if (!j->p[K_JSON + k] && j->err[k][0] && !terr[0])
+            terr = j->err[k]; /* the first in the text */
+        ok &= j->p[K_JSON + k] != NULL;
+    }
+    if (!ok) {
+        outdir_error(o, terr[0] ? "cannot write results.json: %s" : "cannot format results.json",
+                     terr);
     } else {
         struct iovec v[REPRODUCE_JSON_PARTS + 1];
         for (int k = 0; k < REPRODUCE_JSON_PARTS; k++)
@@ -693,6 +705,7 @@ static int write_texts(outdir *o, text_job *j)
         v[REPRODUCE_JSON_PARTS] = (struct iovec){"\n", 1};
         outdir_writev(o, "results.json", v, REPRODUCE_JSON_PARTS + 1);
     }
+    text_need(j, K_REPORT);
     if (j->p[K_REPORT])
         outdir_write(o, "report.md", j->p[K_REPORT], j->len[K_REPORT]);
     else
@@ -836,6 +849,13 @@ int cmd_reproduce(int argc, char **argv)
         cli_error("out of memory");
         return EXIT_IO;
     }
+    /* the staging directory first: a bad --out fails before the computation,
+     * and its setup (0.1-0.2 ms) is not left to the end */
+    outdir o;
+    if ((rc = outdir_begin(&o, out_s))) {
+        somac_free(s);
+        return rc;
+    }
     somac_reproduction *r;
     if (!nofig) fig_prefetch(); /* cairo loads while the computation runs */
     double t0 = now();
@@ -843,20 +863,20 @@ int cmd_reproduce(int argc, char **argv)
     double ms = (now() - t0) * 1e3;
     if (st != SOMAC_OK) {
         cli_error("reproduce: %s", somac_errmsg(s));
+        outdir_abort(&o);
         somac_free(s);
         return cli_exit_for(st);
     }
-    outdir o;
     text_job *js = text_start(&c.design, r, ms, c.json);
-    if ((rc = outdir_begin(&o, out_s)))
-        goto done;
-    text_finish(js);
     if (write_texts(&o, js) == 0 && !nofig && write_figures(&o, s, &c.design, r))
         outdir_error(&o, "reproduce: a figure failed");
     if ((rc = outdir_commit(&o))) /* reports and removes everything on failure */
         goto done;
     if (c.json) { /* the same as results.json, indented by 2 */
-        rc = cli_emit_text(js->text, js->tlen);
+        size_t tlen = 0;
+        char *text = text_json2(js, &tlen);
+        rc = cli_emit_text(text, tlen);
+        free(text);
     } else {
         cli_out co;
         if (!(rc = cli_out_open(&co))) {

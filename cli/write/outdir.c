@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 #include <sys/uio.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "diag.h"
@@ -244,19 +245,27 @@ static int rmtree(int dfd, const char *name, int depth)
     return unlinkat(dfd, name, AT_REMOVEDIR);
 }
 
-/* The old tree after the swap, removed in the background: its entries by
- * up to RM_THREADS threads at once, while the command finishes (its
- * output on stdout, freeing); the process waits for them at exit
- * (atexit), so it never ends with the tree half there.  On a file system
+/* The old tree after the swap, removed while the command finishes (its
+ * output on stdout, freeing); the process waits for it at exit (atexit),
+ * so it never ends with the tree half there.  This thread removes the
+ * entries itself while each unlink is quick (tmpfs: a few us; up to
+ * RM_INLINE_NS in all): threads there cost more than the work, 0.1-0.4 ms
+ * to create, and on a loaded machine a thread that got no core kept the
+ * exit waiting for it 1.5-4 ms (2026-12).  Once an unlink waits for the
+ * device, the rest is shared by up to RM_THREADS threads: on a file system
  * that discards freed blocks as it frees them (ext4 without a journal,
  * mounted with discard, as on this machine, 2026-12) each unlink of a file
- * waits for the device, 80-150 us, and reproduce --no-figures's 12 such
- * waits one after another were 1.1-1.4 ms; side by side 0.7-0.9 ms, and
- * that beside the rest of the command.  A subdirectory is removed by one
- * thread (rmtree()).  The threads keep the commit's signal mask (all
- * blocked); a run killed meanwhile leaves the old tree at the staging name,
- * which the next run removes (its PID is gone). */
+ * waits 80-150 us, and reproduce --no-figures's 12 such waits one after
+ * another were 1.1-1.4 ms; side by side 0.7-0.9 ms, and that beside the
+ * rest of the command.  At exit this thread takes what the threads have
+ * not and waits only for the unlinks under way, not for threads still to
+ * start (they find nothing left; they are joined before the job is reused).
+ * A subdirectory is removed by one thread (rmtree()).  The threads keep the
+ * commit's signal mask (all blocked); a run killed meanwhile leaves the old
+ * tree at the staging name, which the next run removes (its PID is gone). */
 #define RM_THREADS 4
+#define RM_INLINE_NS 150000 /* removed here in all, at most */
+#define RM_SLOW_NS 30000    /* an unlink this long waited for the device */
 
 static struct rm_job {
     int dfd, fd, n, nt; /* the tree's parent and the tree; entries; threads */
@@ -264,53 +273,91 @@ static struct rm_job {
     char **names;
     unsigned char *type; /* d_type */
     atomic_int next, bad;
+    int done;            /* entries removed or failed (under lock) */
+    pthread_mutex_t lock;
+    pthread_cond_t cond;
     pthread_t tid[RM_THREADS];
-    int running;
-} rmj;
+    int running;         /* a removal under way */
+    int unjoined;        /* threads of the last job not joined yet */
+} rmj = {.lock = PTHREAD_MUTEX_INITIALIZER, .cond = PTHREAD_COND_INITIALIZER};
+
+static long long ns_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1000000000LL + ts.tv_nsec;
+}
+
+/* Remove entries until none is left, or (inline) until they are slow;
+ * 1 when stopped for that. */
+static int rm_entries(struct rm_job *j, int inline_)
+{
+    long long t0 = inline_ ? ns_now() : 0, t = t0;
+    for (int i; (i = atomic_fetch_add(&j->next, 1)) < j->n;) {
+        int ty = j->type[i];
+        int rc = ty != DT_DIR && ty != DT_UNKNOWN ? unlinkat(j->fd, j->names[i], 0)
+                                                  : rmtree(j->fd, j->names[i], 1);
+        if (rc != 0)
+            atomic_store(&j->bad, 1);
+        pthread_mutex_lock(&j->lock);
+        if (++j->done == j->n)
+            pthread_cond_broadcast(&j->cond);
+        pthread_mutex_unlock(&j->lock);
+        if (inline_) {
+            long long u = ns_now();
+            if (u - t > RM_SLOW_NS || u - t0 > RM_INLINE_NS)
+                return 1;
+            t = u;
+        }
+    }
+    return 0;
+}
 
 static void *rm_worker(void *arg)
 {
-    struct rm_job *j = arg;
-    for (int i; (i = atomic_fetch_add(&j->next, 1)) < j->n;) {
-        int t = j->type[i];
-        int rc = t != DT_DIR && t != DT_UNKNOWN ? unlinkat(j->fd, j->names[i], 0)
-                                                : rmtree(j->fd, j->names[i], 1);
-        if (rc != 0)
-            atomic_store(&j->bad, 1);
-    }
+    rm_entries(arg, 0);
     return NULL;
 }
 
-/* Wait for the background removal (if any) and remove the directory itself. */
+/* Wait for the removal (if any) and remove the directory itself. */
 static void rm_wait(void)
 {
     struct rm_job *j = &rmj;
     if (!j->running)
         return;
-    rm_worker(j); /* what the threads have not taken yet */
-    for (int t = 0; t < j->nt; t++)
-        pthread_join(j->tid[t], NULL);
+    rm_entries(j, 0); /* what the threads have not taken yet */
+    pthread_mutex_lock(&j->lock);
+    while (j->done < j->n)
+        pthread_cond_wait(&j->cond, &j->lock);
+    pthread_mutex_unlock(&j->lock);
     for (int i = 0; i < j->n; i++)
         free(j->names[i]);
     free(j->names);
     free(j->type);
+    j->names = NULL;
+    j->type = NULL;
     close(j->fd);
     if (!atomic_load(&j->bad))
         unlinkat(j->dfd, j->name, AT_REMOVEDIR); /* if this fails, the next run removes it */
     close(j->dfd);
     j->running = 0;
+    j->unjoined = j->nt;
 }
 
-/* Start removing dfd/name (rm_wait() completes it); without threads or
- * memory it is removed here. */
+/* Start removing dfd/name (rm_wait() completes it); without memory it is
+ * removed here. */
 static void rm_start(int dfd, const char *name)
 {
     static int registered;
     struct rm_job *j = &rmj;
     rm_wait();
-    memset(j, 0, sizeof *j);
-    atomic_init(&j->next, 0);
-    atomic_init(&j->bad, 0);
+    for (int t = 0; t < j->unjoined; t++) /* done with the last job's entries */
+        pthread_join(j->tid[t], NULL);
+    j->unjoined = j->nt = j->n = j->done = 0;
+    j->names = NULL;
+    j->type = NULL;
+    atomic_store(&j->next, 0);
+    atomic_store(&j->bad, 0);
     j->fd = openat(dfd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
     j->dfd = j->fd >= 0 ? fcntl(dfd, F_DUPFD_CLOEXEC, 0) : -1;
     int fd2 = j->dfd >= 0 ? dup(j->fd) : -1;
@@ -349,11 +396,16 @@ static void rm_start(int dfd, const char *name)
         rmtree(dfd, name, 0);
         return;
     }
+    if (!rm_entries(j, 1)) { /* all quick: the directory too */
+        rm_wait();
+        return;
+    }
+    int left = j->n - atomic_load(&j->next);
     pthread_attr_t at;
     int attr = pthread_attr_init(&at) == 0;
     if (attr)
         pthread_attr_setstacksize(&at, 64 * 1024);
-    while (j->nt < RM_THREADS && 2 * j->nt < j->n
+    while (j->nt < RM_THREADS && 2 * j->nt < left
            && pthread_create(&j->tid[j->nt], attr ? &at : NULL, rm_worker, j) == 0)
         j->nt++;
     if (attr)

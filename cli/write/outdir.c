@@ -8,6 +8,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/uio.h>
 #include <sys/wait.h>
@@ -248,11 +249,12 @@ static int rmtree(int dfd, const char *name, int depth)
 /* The old tree after the swap, removed while the command finishes (its
  * output on stdout, freeing); the process waits for it at exit (atexit),
  * so it never ends with the tree half there.  This thread removes the
- * entries itself while each unlink is quick (tmpfs: a few us; up to
- * RM_INLINE_NS in all): threads there cost more than the work, 0.1-0.4 ms
- * to create, and on a loaded machine a thread that got no core kept the
- * exit waiting for it 1.5-4 ms (2026-12).  Once an unlink waits for the
- * device, the rest is shared by up to RM_THREADS threads: on a file system
+ * entries itself while no unlink sleeps (tmpfs: a few us each; up to
+ * RM_INLINE_NS of CPU in all): threads there cost more than the work,
+ * 0.1-0.4 ms to create, and on a loaded machine a thread that got no core
+ * kept the exit waiting for it 1.5-4 ms (2026-12).  Once an unlink sleeps
+ * (waits for the device), the rest is shared by up to RM_THREADS threads:
+ * on a file system
  * that discards freed blocks as it frees them (ext4 without a journal,
  * mounted with discard, as on this machine, 2026-12) each unlink of a file
  * waits 80-150 us, and reproduce --no-figures's 12 such waits one after
@@ -264,8 +266,7 @@ static int rmtree(int dfd, const char *name, int depth)
  * commit's signal mask (all blocked); a run killed meanwhile leaves the old
  * tree at the staging name, which the next run removes (its PID is gone). */
 #define RM_THREADS 4
-#define RM_INLINE_NS 150000 /* removed here in all, at most */
-#define RM_SLOW_NS 30000    /* an unlink this long waited for the device */
+#define RM_INLINE_NS 1000000 /* of this thread's CPU time, removing inline at most */
 
 static struct rm_job {
     int dfd, fd, n, nt; /* the tree's parent and the tree; entries; threads */
@@ -281,18 +282,26 @@ static struct rm_job {
     int unjoined;        /* threads of the last job not joined yet */
 } rmj = {.lock = PTHREAD_MUTEX_INITIALIZER, .cond = PTHREAD_COND_INITIALIZER};
 
-static long long ns_now(void)
+/* This thread's voluntary context switches (it slept: an unlink waited for
+ * the device; being preempted on a loaded machine is not counted) and CPU
+ * time [ns]. */
+static void thread_usage(long *nvcsw, long long *cpu)
 {
+    struct rusage ru;
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1000000000LL + ts.tv_nsec;
+    *nvcsw = getrusage(RUSAGE_THREAD, &ru) == 0 ? ru.ru_nvcsw : 0;
+    *cpu = clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) == 0
+               ? ts.tv_sec * 1000000000LL + ts.tv_nsec : 0;
 }
 
-/* Remove entries until none is left, or (inline) until they are slow;
- * 1 when stopped for that. */
+/* Remove entries until none is left, or (inline) until one waited for the
+ * device or this thread spent RM_INLINE_NS on them; 1 when stopped so. */
 static int rm_entries(struct rm_job *j, int inline_)
 {
-    long long t0 = inline_ ? ns_now() : 0, t = t0;
+    long sw0 = 0, sw;
+    long long cpu0 = 0, cpu;
+    if (inline_)
+        thread_usage(&sw0, &cpu0);
     for (int i; (i = atomic_fetch_add(&j->next, 1)) < j->n;) {
         int ty = j->type[i];
         int rc = ty != DT_DIR && ty != DT_UNKNOWN ? unlinkat(j->fd, j->names[i], 0)
@@ -304,10 +313,9 @@ static int rm_entries(struct rm_job *j, int inline_)
             pthread_cond_broadcast(&j->cond);
         pthread_mutex_unlock(&j->lock);
         if (inline_) {
-            long long u = ns_now();
-            if (u - t > RM_SLOW_NS || u - t0 > RM_INLINE_NS)
+            thread_usage(&sw, &cpu);
+            if (sw != sw0 || cpu - cpu0 > RM_INLINE_NS)
                 return 1;
-            t = u;
         }
     }
     return 0;

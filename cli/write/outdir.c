@@ -10,6 +10,8 @@
 #include <string.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/statfs.h>
+#include <linux/magic.h>
 #include <sys/uio.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -265,7 +267,7 @@ static int rmtree(int dfd, const char *name, int depth)
  * A subdirectory is removed by one thread (rmtree()).  The threads keep the
  * commit's signal mask (all blocked); a run killed meanwhile leaves the old
  * tree at the staging name, which the next run removes (its PID is gone). */
-#define RM_THREADS 4
+#define RM_THREADS 16
 #define RM_INLINE_NS 1000000 /* of this thread's CPU time, removing inline at most */
 
 static struct rm_job {
@@ -275,11 +277,13 @@ static struct rm_job {
     unsigned char *type; /* d_type */
     atomic_int next, bad;
     int done;            /* entries removed or failed (under lock) */
+    int go, quit;        /* under lock: the entries are listed; no removal */
+    int want;            /* threads rm_prepare() starts, in all */
     pthread_mutex_t lock;
     pthread_cond_t cond;
     pthread_t tid[RM_THREADS];
     int running;         /* a removal under way */
-    int unjoined;        /* threads of the last job not joined yet */
+    int prepared;        /* rm_prepare()'s threads wait for go */
 } rmj = {.lock = PTHREAD_MUTEX_INITIALIZER, .cond = PTHREAD_COND_INITIALIZER};
 
 /* This thread's voluntary context switches (it slept: an unlink waited for
@@ -321,10 +325,47 @@ static int rm_entries(struct rm_job *j, int inline_)
     return 0;
 }
 
+/* A thread: once the entries are listed (go), its share of them. */
 static void *rm_worker(void *arg)
 {
-    rm_entries(arg, 0);
+    struct rm_job *j = arg;
+    pthread_mutex_lock(&j->lock);
+    while (!j->go && !j->quit)
+        pthread_cond_wait(&j->cond, &j->lock);
+    int quit = j->quit;
+    pthread_mutex_unlock(&j->lock);
+    if (!quit)
+        rm_entries(j, 0);
     return NULL;
+}
+
+static void rm_threads(struct rm_job *j, int upto)
+{
+    pthread_attr_t at;
+    int attr = pthread_attr_init(&at) == 0;
+    if (attr)
+        pthread_attr_setstacksize(&at, 64 * 1024);
+    for (;;) {
+        pthread_mutex_lock(&j->lock);
+        int t = j->nt, stop = t >= upto || j->quit;
+        if (!stop && pthread_create(&j->tid[t], attr ? &at : NULL, rm_worker, j) == 0)
+            j->nt++;
+        else
+            stop = 1;
+        pthread_mutex_unlock(&j->lock);
+        if (stop)
+            break;
+    }
+    if (attr)
+        pthread_attr_destroy(&at);
+}
+
+/* rm_prepare()'s first thread: it starts the others, then works as one. */
+static void *rm_spawner(void *arg)
+{
+    struct rm_job *j = arg;
+    rm_threads(j, j->want);
+    return rm_worker(j);
 }
 
 /* Wait for the removal (if any) and remove the directory itself. */
@@ -349,7 +390,67 @@ static void rm_wait(void)
         unlinkat(j->dfd, j->name, AT_REMOVEDIR); /* if this fails, the next run removes it */
     close(j->dfd);
     j->running = 0;
-    j->unjoined = j->nt;
+}
+
+/* The last job done and its threads joined (the first one, which may start
+ * the others, first); a new one, nothing listed. */
+static void rm_reset(void)
+{
+    struct rm_job *j = &rmj;
+    rm_wait();
+    if (j->prepared) { /* prepared, never started (the swap failed) */
+        pthread_mutex_lock(&j->lock);
+        j->quit = 1;
+        pthread_cond_broadcast(&j->cond);
+        pthread_mutex_unlock(&j->lock);
+    }
+    int nt = j->nt;
+    for (int t = 0; t < nt; t++) {
+        pthread_join(j->tid[t], NULL);
+        if (t == 0) {
+            pthread_mutex_lock(&j->lock);
+            nt = j->nt; /* final once the first has returned */
+            pthread_mutex_unlock(&j->lock);
+        }
+    }
+    j->nt = j->n = j->done = j->go = j->quit = j->prepared = 0;
+    j->names = NULL;
+    j->type = NULL;
+    atomic_store(&j->next, 0);
+    atomic_store(&j->bad, 0);
+}
+
+/* Before the commit's sync, when the swap will leave an old tree of n
+ * entries on a file system whose unlinks wait for the device: threads
+ * started now, while the sync waits, so that they are there to remove the
+ * old tree right after the swap (0.1-0.3 ms of creating them on the
+ * removal's path otherwise; they wait for rm_start(), or leave at
+ * rm_reset()).  One thread is made here; it makes the others. */
+static void rm_prepare(int fd, int n)
+{
+    struct rm_job *j = &rmj;
+    struct statfs sf;
+    rm_reset();
+    if (n < 2 || (fstatfs(fd, &sf) == 0 && (sf.f_type == TMPFS_MAGIC || sf.f_type == RAMFS_MAGIC)))
+        return; /* removed inline (rm_start()) */
+    j->want = n < RM_THREADS ? n : RM_THREADS;
+    pthread_attr_t at;
+    int attr = pthread_attr_init(&at) == 0;
+    if (attr)
+        pthread_attr_setstacksize(&at, 64 * 1024);
+    if (pthread_create(&j->tid[0], attr ? &at : NULL, rm_spawner, j) == 0) {
+        j->nt = 1;
+        j->prepared = 1;
+    }
+    if (attr)
+        pthread_attr_destroy(&at);
+}
+
+/* The swap failed: the prepared threads leave. */
+static void rm_cancel(void)
+{
+    if (rmj.prepared && !rmj.running)
+        rm_reset();
 }
 
 /* Start removing dfd/name (rm_wait() completes it); without memory it is
@@ -358,14 +459,8 @@ static void rm_start(int dfd, const char *name)
 {
     static int registered;
     struct rm_job *j = &rmj;
-    rm_wait();
-    for (int t = 0; t < j->unjoined; t++) /* done with the last job's entries */
-        pthread_join(j->tid[t], NULL);
-    j->unjoined = j->nt = j->n = j->done = 0;
-    j->names = NULL;
-    j->type = NULL;
-    atomic_store(&j->next, 0);
-    atomic_store(&j->bad, 0);
+    if (!j->prepared)
+        rm_reset();
     j->fd = openat(dfd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
     j->dfd = j->fd >= 0 ? fcntl(dfd, F_DUPFD_CLOEXEC, 0) : -1;
     int fd2 = j->dfd >= 0 ? dup(j->fd) : -1;
@@ -399,25 +494,24 @@ static void rm_start(int dfd, const char *name)
         closedir(d);
     snprintf(j->name, sizeof j->name, "%s", name);
     j->running = 1;
+    pthread_mutex_lock(&j->lock);
+    j->go = 1; /* the prepared threads start */
+    j->prepared = 0;
+    pthread_cond_broadcast(&j->cond);
+    pthread_mutex_unlock(&j->lock);
     if (nomem) { /* here: the entries listed, then the rest one by one */
         rm_wait();
         rmtree(dfd, name, 0);
         return;
     }
+    if (j->nt > 0)
+        return;
     if (!rm_entries(j, 1)) { /* all quick: the directory too */
         rm_wait();
         return;
     }
     int left = j->n - atomic_load(&j->next);
-    pthread_attr_t at;
-    int attr = pthread_attr_init(&at) == 0;
-    if (attr)
-        pthread_attr_setstacksize(&at, 64 * 1024);
-    while (j->nt < RM_THREADS && 2 * j->nt < left
-           && pthread_create(&j->tid[j->nt], attr ? &at : NULL, rm_worker, j) == 0)
-        j->nt++;
-    if (attr)
-        pthread_attr_destroy(&at);
+    rm_threads(j, left < 4 ? left : 4); /* made now, on the removal's path: fewer */
 }
 
 static int copy_file(int from, int to, const char *name, mode_t mode)
@@ -490,7 +584,7 @@ static int is_output(const outdir *o, const char *name)
 
 /* Every entry of the old DIR that is not an output, into the staging
  * directory; an output name taken by a directory there is an error. */
-static int carry_over(outdir *o)
+static int carry_over(outdir *o, int *nentries)
 {
     char show_[512];
     int fd = openat(o->pfd, o->name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
@@ -507,6 +601,7 @@ static int carry_over(outdir *o)
     while (rc == 0 && (errno = 0, e = readdir(d))) {
         if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
             continue;
+        ++*nentries;
         if (is_output(o, e->d_name)) { /* a directory there? (d_type: no stat for a file) */
             if ((e->d_type == DT_DIR || e->d_type == DT_UNKNOWN)
                 && fstatat(fd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode)) {
@@ -948,11 +1043,14 @@ static int swap(outdir *o)
     }
     mode_t mask = umask(0);
     umask(mask);
-    if (exists && carry_over(o))
+    int nold = 0; /* entries of the old tree */
+    if (exists && carry_over(o, &nold))
         return -1;
     if (exists && geteuid() == 0 && fchown(o->sfd, st.st_uid, st.st_gid) != 0) {
         /* keep going: the new DIR is root's */
     }
+    if (exists)
+        rm_prepare(o->pfd, nold); /* its threads start while the sync waits */
     if (fchmod(o->sfd, exists ? st.st_mode & 07777 : 0777 & ~mask) != 0 || sync_staged(o) != 0) {
         outdir_error(o, "%s: cannot sync the staging directory: %s", DIRNAME(o),
                      strerror(errno));
@@ -1072,6 +1170,8 @@ int outdir_commit(outdir *o)
     sigset_t old;
     block_signals(&old);
     int rc = o->inplace ? commit_in_place(o) : swap(o);
+    if (rc != 0)
+        rm_cancel();
     if (rc != 0 && o->sname[0])
         rmtree(o->pfd, o->sname, 0);
     finish(o);

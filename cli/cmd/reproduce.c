@@ -4,7 +4,6 @@
 #include <pthread.h>
 #include <sched.h>
 #include <unistd.h>
-#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/uio.h>
@@ -362,8 +361,8 @@ static void alpha_head(FILE *f, int N)
  * stdout), report.md and the tables.  They are in one list, results.json's
  * parts first and the tables last in the order of their files: a second
  * thread started when the computation returns takes them from the front,
- * and this one (from its outdir_begin() on) takes them from the back and
- * writes each file as soon as its text is made, in the files' fixed order
+ * and this one takes them from the back and writes each file as soon as
+ * its text is made, in the files' fixed order
  * (the test hooks count files in it), so that the two meet in the middle
  * and neither waits long (results.json alone on the second thread, 0.5 ms
  * of 143 kB, came 0.25-0.4 ms after this thread's tables, 2026-12).  A

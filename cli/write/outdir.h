@@ -6,8 +6,10 @@
  * directory, syncs the staged tree (one syncfs(2) on Linux, see outdir.c),
  * then swaps the two directories with renameat2(RENAME_EXCHANGE) (rename()
  * when DIR does not exist yet), syncs the parent and removes the old tree
- * (by threads, while the command finishes; the process waits for them at
- * exit, and before dying of a signal held during the commit),
+ * (in this thread while its unlinks do not wait for the device, else by
+ * threads started while the sync waits, as the command finishes; the
+ * process waits for the removal at exit, and before dying of a signal held
+ * during the commit),
  * so DIR is at every moment either all old or all new.  Where the
  * filesystem refuses the exchange, DIR is renamed aside to
  * .NAME.somac-old.PID.XXXXXX and the staging directory renamed in; a run

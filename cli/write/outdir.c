@@ -267,7 +267,11 @@ static int rmtree(int dfd, const char *name, int depth)
  * A subdirectory is removed by one thread (rmtree()).  The threads keep the
  * commit's signal mask (all blocked); a run killed meanwhile leaves the old
  * tree at the staging name, which the next run removes (its PID is gone). */
-#define RM_THREADS 16
+/* 6 threads (with this one 7 unlinks at once) against 16 measured (2026-12,
+ * reproduce --no-figures, 11 entries, 3 x 41 runs under load 4): 16 took
+ * 0.4-0.8 ms more CPU and no less time, 4 and 6 the same time; under heavy
+ * I/O from elsewhere (each unlink 1-3 ms) more threads were faster. */
+#define RM_THREADS 6
 #define RM_INLINE_NS 1000000 /* of this thread's CPU time, removing inline at most */
 
 static struct rm_job {
@@ -425,7 +429,8 @@ static void rm_reset(void)
  * started now, while the sync waits, so that they are there to remove the
  * old tree right after the swap (0.1-0.3 ms of creating them on the
  * removal's path otherwise; they wait for rm_start(), or leave at
- * rm_reset()).  One thread is made here; it makes the others. */
+ * rm_reset()).  One thread is made here; it makes the others (up to
+ * RM_THREADS, one per entry). */
 static void rm_prepare(int fd, int n)
 {
     struct rm_job *j = &rmj;

@@ -402,13 +402,13 @@ static void rm_reset(void)
 {
     struct rm_job *j = &rmj;
     rm_wait();
+    pthread_mutex_lock(&j->lock);
     if (j->prepared) { /* prepared, never started (the swap failed) */
-        pthread_mutex_lock(&j->lock);
         j->quit = 1;
         pthread_cond_broadcast(&j->cond);
-        pthread_mutex_unlock(&j->lock);
     }
     int nt = j->nt;
+    pthread_mutex_unlock(&j->lock);
     for (int t = 0; t < nt; t++) {
         pthread_join(j->tid[t], NULL);
         if (t == 0) {

@@ -8,9 +8,13 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/statfs.h>
+#include <linux/magic.h>
 #include <sys/uio.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "diag.h"
@@ -244,19 +248,31 @@ static int rmtree(int dfd, const char *name, int depth)
     return unlinkat(dfd, name, AT_REMOVEDIR);
 }
 
-/* The old tree after the swap, removed in the background: its entries by
- * up to RM_THREADS threads at once, while the command finishes (its
- * output on stdout, freeing); the process waits for them at exit
- * (atexit), so it never ends with the tree half there.  On a file system
+/* The old tree after the swap, removed while the command finishes (its
+ * output on stdout, freeing); the process waits for it at exit (atexit),
+ * so it never ends with the tree half there.  This thread removes the
+ * entries itself while no unlink sleeps (tmpfs: a few us each; up to
+ * RM_INLINE_NS of CPU in all): threads there cost more than the work,
+ * 0.1-0.4 ms to create, and on a loaded machine a thread that got no core
+ * kept the exit waiting for it 1.5-4 ms (2026-12).  Once an unlink sleeps
+ * (waits for the device), the rest is shared by up to RM_THREADS threads:
+ * on a file system
  * that discards freed blocks as it frees them (ext4 without a journal,
  * mounted with discard, as on this machine, 2026-12) each unlink of a file
- * waits for the device, 80-150 us, and reproduce --no-figures's 12 such
- * waits one after another were 1.1-1.4 ms; side by side 0.7-0.9 ms, and
- * that beside the rest of the command.  A subdirectory is removed by one
- * thread (rmtree()).  The threads keep the commit's signal mask (all
- * blocked); a run killed meanwhile leaves the old tree at the staging name,
- * which the next run removes (its PID is gone). */
-#define RM_THREADS 4
+ * waits 80-150 us, and reproduce --no-figures's 12 such waits one after
+ * another were 1.1-1.4 ms; side by side 0.7-0.9 ms, and that beside the
+ * rest of the command.  At exit this thread takes what the threads have
+ * not and waits only for the unlinks under way, not for threads still to
+ * start (they find nothing left; they are joined before the job is reused).
+ * A subdirectory is removed by one thread (rmtree()).  The threads keep the
+ * commit's signal mask (all blocked); a run killed meanwhile leaves the old
+ * tree at the staging name, which the next run removes (its PID is gone). */
+/* 6 threads (with this one 7 unlinks at once) against 16 measured (2026-12,
+ * reproduce --no-figures, 11 entries, 3 x 41 runs under load 4): 16 took
+ * 0.4-0.8 ms more CPU and no less time, 4 and 6 the same time; under heavy
+ * I/O from elsewhere (each unlink 1-3 ms) more threads were faster. */
+#define RM_THREADS 6
+#define RM_INLINE_NS 1000000 /* of this thread's CPU time, removing inline at most */
 
 static struct rm_job {
     int dfd, fd, n, nt; /* the tree's parent and the tree; entries; threads */
@@ -264,36 +280,115 @@ static struct rm_job {
     char **names;
     unsigned char *type; /* d_type */
     atomic_int next, bad;
+    int done;            /* entries removed or failed (under lock) */
+    int go, quit;        /* under lock: the entries are listed; no removal */
+    int want;            /* threads rm_prepare() starts, in all */
+    pthread_mutex_t lock;
+    pthread_cond_t cond;
     pthread_t tid[RM_THREADS];
-    int running;
-} rmj;
+    int running;         /* a removal under way */
+    int prepared;        /* rm_prepare()'s threads wait for go */
+} rmj = {.lock = PTHREAD_MUTEX_INITIALIZER, .cond = PTHREAD_COND_INITIALIZER};
 
+/* This thread's voluntary context switches (it slept: an unlink waited for
+ * the device; being preempted on a loaded machine is not counted) and CPU
+ * time [ns]. */
+static void thread_usage(long *nvcsw, long long *cpu)
+{
+    struct rusage ru;
+    struct timespec ts;
+    *nvcsw = getrusage(RUSAGE_THREAD, &ru) == 0 ? ru.ru_nvcsw : 0;
+    *cpu = clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) == 0
+               ? ts.tv_sec * 1000000000LL + ts.tv_nsec : 0;
+}
+
+/* Remove entries until none is left, or (inline) until one waited for the
+ * device or this thread spent RM_INLINE_NS on them; 1 when stopped so. */
+static int rm_entries(struct rm_job *j, int inline_)
+{
+    long sw0 = 0, sw;
+    long long cpu0 = 0, cpu;
+    if (inline_)
+        thread_usage(&sw0, &cpu0);
+    for (int i; (i = atomic_fetch_add(&j->next, 1)) < j->n;) {
+        int ty = j->type[i];
+        int rc = ty != DT_DIR && ty != DT_UNKNOWN ? unlinkat(j->fd, j->names[i], 0)
+                                                  : rmtree(j->fd, j->names[i], 1);
+        if (rc != 0)
+            atomic_store(&j->bad, 1);
+        pthread_mutex_lock(&j->lock);
+        if (++j->done == j->n)
+            pthread_cond_broadcast(&j->cond);
+        pthread_mutex_unlock(&j->lock);
+        if (inline_) {
+            thread_usage(&sw, &cpu);
+            if (sw != sw0 || cpu - cpu0 > RM_INLINE_NS)
+                return 1;
+        }
+    }
+    return 0;
+}
+
+/* A thread: once the entries are listed (go), its share of them. */
 static void *rm_worker(void *arg)
 {
     struct rm_job *j = arg;
-    for (int i; (i = atomic_fetch_add(&j->next, 1)) < j->n;) {
-        int t = j->type[i];
-        int rc = t != DT_DIR && t != DT_UNKNOWN ? unlinkat(j->fd, j->names[i], 0)
-                                                : rmtree(j->fd, j->names[i], 1);
-        if (rc != 0)
-            atomic_store(&j->bad, 1);
-    }
+    pthread_mutex_lock(&j->lock);
+    while (!j->go && !j->quit)
+        pthread_cond_wait(&j->cond, &j->lock);
+    int quit = j->quit;
+    pthread_mutex_unlock(&j->lock);
+    if (!quit)
+        rm_entries(j, 0);
     return NULL;
 }
 
-/* Wait for the background removal (if any) and remove the directory itself. */
+static void rm_threads(struct rm_job *j, int upto)
+{
+    pthread_attr_t at;
+    int attr = pthread_attr_init(&at) == 0;
+    if (attr)
+        pthread_attr_setstacksize(&at, 64 * 1024);
+    for (;;) {
+        pthread_mutex_lock(&j->lock);
+        int t = j->nt, stop = t >= upto || j->quit;
+        if (!stop && pthread_create(&j->tid[t], attr ? &at : NULL, rm_worker, j) == 0)
+            j->nt++;
+        else
+            stop = 1;
+        pthread_mutex_unlock(&j->lock);
+        if (stop)
+            break;
+    }
+    if (attr)
+        pthread_attr_destroy(&at);
+}
+
+/* rm_prepare()'s first thread: it starts the others, then works as one. */
+static void *rm_spawner(void *arg)
+{
+    struct rm_job *j = arg;
+    rm_threads(j, j->want);
+    return rm_worker(j);
+}
+
+/* Wait for the removal (if any) and remove the directory itself. */
 static void rm_wait(void)
 {
     struct rm_job *j = &rmj;
     if (!j->running)
         return;
-    rm_worker(j); /* what the threads have not taken yet */
-    for (int t = 0; t < j->nt; t++)
-        pthread_join(j->tid[t], NULL);
+    rm_entries(j, 0); /* what the threads have not taken yet */
+    pthread_mutex_lock(&j->lock);
+    while (j->done < j->n)
+        pthread_cond_wait(&j->cond, &j->lock);
+    pthread_mutex_unlock(&j->lock);
     for (int i = 0; i < j->n; i++)
         free(j->names[i]);
     free(j->names);
     free(j->type);
+    j->names = NULL;
+    j->type = NULL;
     close(j->fd);
     if (!atomic_load(&j->bad))
         unlinkat(j->dfd, j->name, AT_REMOVEDIR); /* if this fails, the next run removes it */
@@ -301,16 +396,76 @@ static void rm_wait(void)
     j->running = 0;
 }
 
-/* Start removing dfd/name (rm_wait() completes it); without threads or
- * memory it is removed here. */
+/* The last job done and its threads joined (the first one, which may start
+ * the others, first); a new one, nothing listed. */
+static void rm_reset(void)
+{
+    struct rm_job *j = &rmj;
+    rm_wait();
+    pthread_mutex_lock(&j->lock);
+    if (j->prepared) { /* prepared, never started (the swap failed) */
+        j->quit = 1;
+        pthread_cond_broadcast(&j->cond);
+    }
+    int nt = j->nt;
+    pthread_mutex_unlock(&j->lock);
+    for (int t = 0; t < nt; t++) {
+        pthread_join(j->tid[t], NULL);
+        if (t == 0) {
+            pthread_mutex_lock(&j->lock);
+            nt = j->nt; /* final once the first has returned */
+            pthread_mutex_unlock(&j->lock);
+        }
+    }
+    j->nt = j->n = j->done = j->go = j->quit = j->prepared = 0;
+    j->names = NULL;
+    j->type = NULL;
+    atomic_store(&j->next, 0);
+    atomic_store(&j->bad, 0);
+}
+
+/* Before the commit's sync, when the swap will leave an old tree of n
+ * entries on a file system whose unlinks wait for the device: threads
+ * started now, while the sync waits, so that they are there to remove the
+ * old tree right after the swap (0.1-0.3 ms of creating them on the
+ * removal's path otherwise; they wait for rm_start(), or leave at
+ * rm_reset()).  One thread is made here; it makes the others (up to
+ * RM_THREADS, one per entry). */
+static void rm_prepare(int fd, int n)
+{
+    struct rm_job *j = &rmj;
+    struct statfs sf;
+    rm_reset();
+    if (n < 2 || (fstatfs(fd, &sf) == 0 && (sf.f_type == TMPFS_MAGIC || sf.f_type == RAMFS_MAGIC)))
+        return; /* removed inline (rm_start()) */
+    j->want = n < RM_THREADS ? n : RM_THREADS;
+    pthread_attr_t at;
+    int attr = pthread_attr_init(&at) == 0;
+    if (attr)
+        pthread_attr_setstacksize(&at, 64 * 1024);
+    if (pthread_create(&j->tid[0], attr ? &at : NULL, rm_spawner, j) == 0) {
+        j->nt = 1;
+        j->prepared = 1;
+    }
+    if (attr)
+        pthread_attr_destroy(&at);
+}
+
+/* The swap failed: the prepared threads leave. */
+static void rm_cancel(void)
+{
+    if (rmj.prepared && !rmj.running)
+        rm_reset();
+}
+
+/* Start removing dfd/name (rm_wait() completes it); without memory it is
+ * removed here. */
 static void rm_start(int dfd, const char *name)
 {
     static int registered;
     struct rm_job *j = &rmj;
-    rm_wait();
-    memset(j, 0, sizeof *j);
-    atomic_init(&j->next, 0);
-    atomic_init(&j->bad, 0);
+    if (!j->prepared)
+        rm_reset();
     j->fd = openat(dfd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
     j->dfd = j->fd >= 0 ? fcntl(dfd, F_DUPFD_CLOEXEC, 0) : -1;
     int fd2 = j->dfd >= 0 ? dup(j->fd) : -1;
@@ -344,20 +499,24 @@ static void rm_start(int dfd, const char *name)
         closedir(d);
     snprintf(j->name, sizeof j->name, "%s", name);
     j->running = 1;
+    pthread_mutex_lock(&j->lock);
+    j->go = 1; /* the prepared threads start */
+    j->prepared = 0;
+    pthread_cond_broadcast(&j->cond);
+    pthread_mutex_unlock(&j->lock);
     if (nomem) { /* here: the entries listed, then the rest one by one */
         rm_wait();
         rmtree(dfd, name, 0);
         return;
     }
-    pthread_attr_t at;
-    int attr = pthread_attr_init(&at) == 0;
-    if (attr)
-        pthread_attr_setstacksize(&at, 64 * 1024);
-    while (j->nt < RM_THREADS && 2 * j->nt < j->n
-           && pthread_create(&j->tid[j->nt], attr ? &at : NULL, rm_worker, j) == 0)
-        j->nt++;
-    if (attr)
-        pthread_attr_destroy(&at);
+    if (j->nt > 0)
+        return;
+    if (!rm_entries(j, 1)) { /* all quick: the directory too */
+        rm_wait();
+        return;
+    }
+    int left = j->n - atomic_load(&j->next);
+    rm_threads(j, left < 4 ? left : 4); /* made now, on the removal's path: fewer */
 }
 
 static int copy_file(int from, int to, const char *name, mode_t mode)
@@ -430,7 +589,7 @@ static int is_output(const outdir *o, const char *name)
 
 /* Every entry of the old DIR that is not an output, into the staging
  * directory; an output name taken by a directory there is an error. */
-static int carry_over(outdir *o)
+static int carry_over(outdir *o, int *nentries)
 {
     char show_[512];
     int fd = openat(o->pfd, o->name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
@@ -447,6 +606,7 @@ static int carry_over(outdir *o)
     while (rc == 0 && (errno = 0, e = readdir(d))) {
         if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
             continue;
+        ++*nentries;
         if (is_output(o, e->d_name)) { /* a directory there? (d_type: no stat for a file) */
             if ((e->d_type == DT_DIR || e->d_type == DT_UNKNOWN)
                 && fstatat(fd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode)) {
@@ -888,11 +1048,14 @@ static int swap(outdir *o)
     }
     mode_t mask = umask(0);
     umask(mask);
-    if (exists && carry_over(o))
+    int nold = 0; /* entries of the old tree */
+    if (exists && carry_over(o, &nold))
         return -1;
     if (exists && geteuid() == 0 && fchown(o->sfd, st.st_uid, st.st_gid) != 0) {
         /* keep going: the new DIR is root's */
     }
+    if (exists)
+        rm_prepare(o->pfd, nold); /* its threads start while the sync waits */
     if (fchmod(o->sfd, exists ? st.st_mode & 07777 : 0777 & ~mask) != 0 || sync_staged(o) != 0) {
         outdir_error(o, "%s: cannot sync the staging directory: %s", DIRNAME(o),
                      strerror(errno));
@@ -1012,6 +1175,8 @@ int outdir_commit(outdir *o)
     sigset_t old;
     block_signals(&old);
     int rc = o->inplace ? commit_in_place(o) : swap(o);
+    if (rc != 0)
+        rm_cancel();
     if (rc != 0 && o->sname[0])
         rmtree(o->pfd, o->sname, 0);
     finish(o);

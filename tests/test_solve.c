@@ -562,6 +562,65 @@ START_TEST(advance_start_same_roots)
 }
 END_TEST
 
+/* somac__shape_states() (shape.c: the continuations toward several angles
+ * share their common first steps) against somac_shape_state() one angle at a
+ * time: the same status and the same state, bit for bit, for every t of the
+ * test designs and angle lists with folds (snaps) and failures among them. */
+static int shapes_same(somac *s, int t, int n, const double *deg, int *snaps, int *fails)
+{
+    double th[16] = {0};
+    somac_state a[16], b;
+    int st[16];
+    for (int k = 0; k < n; k++)
+        th[k] = deg[k] * M_PI / 180.0;
+    somac__shape_states(s, t, n, th, a, st);
+    for (int k = 0; k < n; k++) {
+        memset(&b, 0, sizeof b);
+        int rb = somac_shape_state(s, th[k], t, &b);
+        ck_assert_msg(st[k] == rb, "t = %d, %g deg: status %d, alone %d", t, deg[k], st[k], rb);
+        ck_assert_msg(memcmp(&a[k], &b, sizeof b) == 0, "t = %d, %g deg: the states differ", t,
+                      deg[k]);
+        *snaps += rb == SOMAC_OK ? b.snaps : 0;
+        *fails += rb != SOMAC_OK;
+    }
+    return n;
+}
+
+START_TEST(shape_states_shared_steps)
+{
+    static const double lists[][8] = {{30, 60, 90, 120, 150, 180},
+                                      {5, 7.5, 90, 200, 270, 350},
+                                      {45, 300, 359, 360},
+                                      {10, 10.000001, 179.99, 180}};
+    static const int nl[] = {6, 6, 4, 4};
+    int cases = 0, snaps = 0, fails = 0;
+    for (int v = 0; v < 4; v++) {
+        somac_design d;
+        somac_design_default(&d);
+        if (v == 1)
+            d.segments = 12;
+        if (v == 2) { /* soft tip springs: folds on the way (snaps) */
+            d.n_stiffness = d.segments;
+            for (int i = 0; i < d.segments; i++)
+                d.stiffness[i] = (i < 2 ? 0.4e-5 : 20e-5);
+        }
+        if (v == 3) {
+            char msg[256];
+            ck_assert_msg(somac_design_load(&d, SOMAC_DATA_DIR "/table2.ini", msg, sizeof msg) == 0,
+                          "%s", msg);
+        }
+        somac *s = somac_create(&d);
+        ck_assert_ptr_nonnull(s);
+        for (int t = 2; t <= d.segments; t++)
+            for (int l = 0; l < 4; l++)
+                cases += shapes_same(s, t, nl[l], lists[l], &snaps, &fails);
+        somac_free(s);
+    }
+    fprintf(stderr, "shape states: %d compared, %d snaps, %d failed\n", cases, snaps, fails);
+    ck_assert_int_gt(cases, 300);
+}
+END_TEST
+
 static Suite *suite(void)
 {
     Suite *s = suite_create("solve");
@@ -573,6 +632,7 @@ static Suite *suite(void)
     tcase_add_test(tc, contact_against_all_pairs);
     tcase_add_test(tc, tight_tolerance_reevaluates);
     tcase_add_test(tc, advance_start_same_roots);
+    tcase_add_test(tc, shape_states_shared_steps);
     suite_add_tcase(s, tc);
     return s;
 }

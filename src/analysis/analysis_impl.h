@@ -61,6 +61,14 @@ void somac__advance_start_from(int t, const somac_state *prev, double a0, double
  * RMSE over the t+1 magnet positions of states p and q [m]. */
 double somac__shape_rmse(int t, const somac_state *p, const somac_state *q);
 
+/* shape.c: somac_shape_state() for n field angles 0 < theta_0 < ... <
+ * theta_{n-1} at once (status[k] its return value, out[k] its state), the
+ * same bits for about the work of the largest alone: the continuations
+ * share their common first steps (one by one where the angles are not so,
+ * or without memory for the record). */
+void somac__shape_states(somac *s, int t, int n, const double *theta, somac_state *out,
+                         int *status);
+
 /* batch_advance.c: somac_batch_advance_designs() with the results compact,
  * for the sweep, whose blocks would otherwise write 64 advancements of
  * 44.6 kB each (page faults: ~180 of reproduce --no-figures).  head[k]

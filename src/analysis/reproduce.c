@@ -221,10 +221,12 @@ static void run_item(job *j, worker *w, const item *it)
         somac__study_row(&w->study[k], j->grad_gamma[g], uni, w->buf, &r->grad[k][g]);
         break;
     }
-    case ITEM_SHAPE: { /* Fig. 7: a branch that ends is recorded, not fatal */
-        int k = (it->a - 2) * 6 + it->b;
-        r->shape_status[k] = somac_shape_state(&w->ctx, r->shape_theta[it->b], it->a,
-                                               &r->shapes[k]);
+    case ITEM_SHAPE: { /* Fig. 7 at length t = it->a, its 6 angles at once (the
+                        * continuations from theta = 0 share their first
+                        * steps); a branch that ends is recorded, not fatal */
+        int k = (it->a - 2) * 6;
+        somac__shape_states(&w->ctx, it->a, 6, r->shape_theta, &r->shapes[k],
+                            &r->shape_status[k]);
         break;
     }
     }
@@ -383,7 +385,7 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
     r->ngrad = ng - 1;
     for (int k = 0; k < 2 && r->ngrad > 0; k++)
         r->grad[k] = calloc((size_t)r->ngrad, sizeof *r->grad[k]);
-    int nitems = ng + 2 + 2 * r->ngrad + (N - 1) * 6;
+    int nitems = ng + 2 + 2 * r->ngrad + (N - 1);
     items = malloc(sizeof *items * (size_t)nitems);
     j->adv_ready = calloc((size_t)ng, sizeof *j->adv_ready);
     rc = SOMAC_ENOMEM;
@@ -449,8 +451,7 @@ int somac_reproduce(somac *s, int nthreads, somac_progress_fn progress, void *us
         for (int k = 0; k < 2; k++)
             items[n++] = (item){ITEM_GRAD, k, g};
     for (int t = N; t >= 2; t--)
-        for (int i = 5; i >= 0; i--)
-            items[n++] = (item){ITEM_SHAPE, t, i};
+        items[n++] = (item){ITEM_SHAPE, t, 0};
     run_items(j, w, nt, items, n);
     if (j->fail_rank != RANK(PART_NONE, 0))
         goto failed;

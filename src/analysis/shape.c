@@ -180,7 +180,8 @@ static int shape_continue(somac *s, double th0, const double *x0, double theta, 
     return cont_end(s, &c, rc, theta, t, out);
 }
 
-#define SHAPE_REC 512 /* iterations kept of the longest continuation */
+#define SHAPE_REC 128 /* iterations kept of the longest continuation (5-degree steps to
+                       * 360 deg are 72; beyond, one by one): 77 kB */
 
 void somac__shape_states(somac *s, int t, int n, const double *theta, somac_state *out,
                          int *status)

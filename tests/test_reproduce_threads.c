@@ -5,6 +5,8 @@
  * with its own uniform model), also where the gradient study cannot reuse
  * the design's advancements (other solver options, gravity).  Doubles are
  * compared with memcmp: -0 and 0, or two NaNs, that differ fail. */
+#define _GNU_SOURCE /* sched_getaffinity(), CPU_SET() */
+#include <sched.h>
 #include <stdatomic.h>
 #include <string.h>
 
@@ -174,6 +176,46 @@ START_TEST(test_threads_same_bits)
 }
 END_TEST
 
+/* Each compute thread starts on a CPU other than the caller's, among the
+ * caller's (reproduce.c, run_items()): with the caller held to one CPU
+ * there is none, and with two the new thread goes to the other; the
+ * results are the same bits either way and the caller's CPUs are as they
+ * were. */
+START_TEST(test_threads_caller_cpus)
+{
+    somac_design d;
+    somac_design_default(&d);
+    somac_reproduction *r1 = reproduce(&d, NULL, 1);
+    cpu_set_t all, one, now;
+    ck_assert_int_eq(sched_getaffinity(0, sizeof all, &all), 0);
+    int here = sched_getcpu();
+    ck_assert_int_ge(here, 0);
+    CPU_ZERO(&one);
+    CPU_SET(here, &one);
+    ck_assert_int_eq(sched_setaffinity(0, sizeof one, &one), 0);
+    somac_reproduction *r2 = reproduce(&d, NULL, 2);
+    assert_same(r1, r2);
+    somac_reproduction_free(r2);
+    ck_assert_int_eq(sched_getaffinity(0, sizeof now, &now), 0);
+    ck_assert(CPU_EQUAL(&now, &one));
+    int other = -1; /* a second CPU of the caller's, if it has one */
+    for (int c = 0; c < CPU_SETSIZE && other < 0; c++)
+        if (c != here && CPU_ISSET(c, &all))
+            other = c;
+    if (other >= 0) {
+        CPU_SET(other, &one);
+        ck_assert_int_eq(sched_setaffinity(0, sizeof one, &one), 0);
+        r2 = reproduce(&d, NULL, 3); /* two new threads, both started on the other */
+        assert_same(r1, r2);
+        somac_reproduction_free(r2);
+        ck_assert_int_eq(sched_getaffinity(0, sizeof now, &now), 0);
+        ck_assert(CPU_EQUAL(&now, &one));
+    }
+    ck_assert_int_eq(sched_setaffinity(0, sizeof all, &all), 0);
+    somac_reproduction_free(r1);
+}
+END_TEST
+
 /* The reproduction is its parts, each computed alone by the public serial
  * calls on a fresh context. */
 START_TEST(test_parts_same_bits)
@@ -300,6 +342,7 @@ int main(void)
     TCase *tc = tcase_create("core");
     tcase_set_timeout(tc, 300);
     tcase_add_test(tc, test_threads_same_bits);
+    tcase_add_test(tc, test_threads_caller_cpus);
     tcase_add_test(tc, test_parts_same_bits);
     tcase_add_test(tc, test_no_reuse_same_bits);
     tcase_add_test(tc, test_progress);

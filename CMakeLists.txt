@@ -62,6 +62,9 @@ list(APPEND SOMAC_SOURCES src/model/field_eq.c src/model/source_spec.c src/analy
 # kernel (in wasm too: there without OpenMP or libmvec, its scalar fallback).
 list(APPEND SOMAC_SOURCES src/solve/structured.c src/util/numfmt.c src/solve/batch.c
      src/analysis/batch_advance.c)
+# The sweep's threads: the caller's and POSIX threads, each started on a CPU
+# of its own (issue 15).
+list(APPEND SOMAC_SOURCES src/util/team.c)
 
 if(SOMAC_WASM)
   include(web/wasm.cmake)

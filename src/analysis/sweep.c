@@ -8,13 +8,16 @@
  * results as somac_advance_gamma() to 1e-13), each block the same way on any
  * thread, so the results do not depend on the thread count.
  */
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
+#include <pthread.h>
 #endif
 
+#include "util/team.h"
 #include "io/io_impl.h"
 #include "analysis_impl.h"
 #include "somac/batch.h"
@@ -284,6 +287,184 @@ int somac_sweep_run_csv(somac *base, const somac_axis *axes, int naxes,
     return sweep_run(base, axes, naxes, gamma, flags, nthreads, progress, user, csv, NULL, out);
 }
 
+/* One sweep run for its threads (sweep_thread()): the inputs, written
+ * before the threads start, the blocks taken in order from next, and what
+ * the threads share while they run. */
+typedef struct sweep_job {
+    somac_sweep *sw;
+    const somac_axis *axes, *gamma;
+    int naxes, redesign, n0, ng, total, nblocks;
+    const somac_design *d0;       /* the base design (its stiffnesses fixed) */
+    const somac_solver_opts *opts;
+    const somac_advance **refp;   /* [ng] the standard shapes */
+    somac__sweep_ws *ws;          /* the caller's block buffers, or NULL */
+    somac__csv_sink *sink;        /* or NULL */
+    somac_progress_fn progress;
+    void *user;
+    atomic_int next;              /* the next block to take */
+    atomic_int nomem;             /* a thread ran out of memory */
+    int done;                     /* cases reported to progress (progress_lock) */
+#ifdef _OPENMP
+    pthread_mutex_t reason_lock;   /* sw's reasons */
+    pthread_mutex_t progress_lock; /* done and the progress calls */
+#endif
+} sweep_job;
+
+#ifdef _OPENMP
+#define job_lock(m) pthread_mutex_lock(m)
+#define job_unlock(m) pthread_mutex_unlock(m)
+#else /* one thread */
+#define job_lock(m) ((void)0)
+#define job_unlock(m) ((void)0)
+#endif
+
+static const char *reason_locked(sweep_job *r, int *reason, const char *text)
+{
+    job_lock(&r->reason_lock);
+    const char *t = reason_text(r->sw, reason, text);
+    job_unlock(&r->reason_lock);
+    return t;
+}
+
+/* Thread `thread`'s part of the run (somac__team_run(); 0 is the caller's):
+ * blocks of cases, taken in order, until none is left. */
+static void sweep_thread(void *arg, int thread)
+{
+    sweep_job *r = arg;
+    somac_sweep *sw = r->sw;
+    const somac_axis *axes = r->axes, *gamma = r->gamma;
+    const somac_design d0 = *r->d0;
+    const somac_solver_opts opts = *r->opts;
+    const somac_advance **refp = r->refp;
+    somac__sweep_ws *ws = r->ws;
+    somac__csv_sink *sink = r->sink;
+    somac_progress_fn progress = r->progress;
+    void *user = r->user;
+    int naxes = r->naxes, redesign = r->redesign, n0 = r->n0, ng = r->ng, total = r->total;
+    int nblocks = r->nblocks;
+    /* per thread: a block of cases' contexts and advancements, solved
+     * side by side by the batch kernel (somac/batch.h); a case in a
+     * general source is solved by the scalar path inside it */
+    somac__sweep_ws own = {0}, *bw = &own;
+    if (ws && thread == 0)
+        bw = ws; /* the caller's thread's, kept for its next sweep */
+    int ok = block_alloc(bw);
+    somac *ctx = bw->ctx;
+    somac **cp = bw->cp;
+    somac__adv_head *head = bw->head;
+    somac__sweep_lane *lane = bw->lane;
+    double *gam = bw->gam;
+    int *cs = bw->cs;
+    const char **rs = bw->rs;
+    if (!ok)
+        atomic_store_explicit(&r->nomem, 1, memory_order_relaxed);
+    for (int b; (b = atomic_fetch_add_explicit(&r->next, 1, memory_order_relaxed)) < nblocks;) {
+        int c0 = b * SWEEP_BLOCK, c1 = c0 + SWEEP_BLOCK < total ? c0 + SWEEP_BLOCK : total;
+        int L = 0, npivot = 0;
+        for (int c = c0; c < c1 && ok; c++) {
+            somac_sweep_case *sc = &sw->cases[c];
+            int g = c % ng, i0 = (c / ng) % n0, i1 = c / ng / n0;
+            somac_design d = d0;
+            char why[300] = "";
+            sc->reason = -1;
+            rs[c - c0] = NULL;
+            sc->value[0] = somac_axis_value(&axes[0], i0);
+            int bad = set_key(&d, axes[0].key, sc->value[0], why, sizeof why);
+            if (naxes == 2) {
+                sc->value[1] = somac_axis_value(&axes[1], i1);
+                if (!bad)
+                    bad = set_key(&d, axes[1].key, sc->value[1], why, sizeof why);
+            }
+            sc->gamma = somac_axis_value(gamma, g);
+            sc->segments = d.segments;
+            somac *x = &ctx[L]; /* no allocation per case (but its source) */
+            somac__init(x, &d);
+            somac_source *src = NULL;
+            if (bad)
+                x->valid = 0;
+            if (x->valid && d.source.kind != SOMAC_SOURCE_UNIFORM) {
+                if (somac_source_from_spec(&d.source, d.field, &src, why, sizeof why))
+                    x->valid = 0; /* e.g. a swept EPM height inside the magnet */
+                else
+                    somac_set_source(x, src);
+            }
+            if (!x->valid) {
+                sc->status = SOMAC_EINVAL; /* e.g. bend radius below half the diameter */
+                if (!why[0])
+                    snprintf(why, sizeof why, "%s", x->err);
+            } else {
+                x->opts = opts;
+                sc->status = SOMAC_OK;
+                if (redesign) {
+                    double *kb = &sw->case_kb[(size_t)c * SOMAC_MAX_SEGMENTS];
+                    sc->status = somac_kb(x, kb);
+                    if (sc->status != SOMAC_OK)
+                        snprintf(why, sizeof why, "design: %s", x->err);
+                }
+                if (sc->status == SOMAC_OK && !(sc->gamma >= 0.0 && sc->gamma <= M_PI)) {
+                    somac_advance tmp; /* its own error, from the scalar path */
+                    sc->status = somac_advance_gamma(x, sc->gamma, &tmp);
+                    if (sc->status != SOMAC_OK)
+                        snprintf(why, sizeof why, "%s", x->err);
+                }
+                if (sc->status == SOMAC_OK) { /* solved below, with the block */
+                    int with_ref = sw->ref_status[g] == SOMAC_OK && sc->segments == d0.segments;
+                    lane[L] = (somac__sweep_lane){with_ref ? refp[g] : NULL, 0.0};
+                    if (somac__field_ctx(x).general && !bw->gen
+                        && !(bw->gen = malloc(sizeof *bw->gen))) {
+                        ok = 0; /* out of memory: the block's rows are missing */
+                        atomic_store_explicit(&r->nomem, 1, memory_order_relaxed);
+                    }
+                    head[L].pivot = &bw->pivot[npivot]; /* packed: N - 1 */
+                    npivot += d.segments - 1;
+                    cp[L] = x;
+                    gam[L] = sc->gamma;
+                    cs[L++] = c;
+                    continue;
+                }
+            }
+            if (why[0])
+                rs[c - c0] = reason_locked(r, &sc->reason, why);
+            somac_set_source(x, NULL);
+        }
+        if (L > 0 && ok)
+            somac__batch_advance(L, cp, gam, head, bw->lastp, 0, bw->gen, 0, lane_state,
+                                 lane, &bw->work);
+        for (int j = 0; j < L; j++) {
+            int c = cs[j];
+            somac_sweep_case *sc = &sw->cases[c];
+            sc->status = ok ? head[j].status : SOMAC_ENOMEM;
+            if (ok && sc->status == SOMAC_OK) {
+                /* solver noise (e.g. 1e-16 m at gamma = 0) as 0 */
+                double z = sw->zero_length;
+                sc->sigma = fabs(head[j].sigma) < z ? 0.0 : head[j].sigma;
+                sc->dmax = fabs(head[j].dmax) < z ? 0.0 : head[j].dmax;
+                sc->shape_error = lane[j].ref ? lane[j].sum / (head[j].segments - 1) : NAN;
+                if (fabs(sc->shape_error) < z)
+                    sc->shape_error = 0.0;
+            } else if (ok) {
+                /* the reason: the scalar path again (rare), which
+                 * leaves its message on the case's context */
+                char why[300];
+                somac_advance tmp;
+                somac_advance_gamma(cp[j], sc->gamma, &tmp);
+                snprintf(why, sizeof why, "%s", cp[j]->err);
+                rs[c - c0] = reason_locked(r, &sc->reason, why);
+            }
+            somac_set_source(cp[j], NULL); /* frees the case's source */
+        }
+        if (sink)
+            somac__csv_block(sink, sw, b, c0, c1, rs, ok);
+        if (progress && ok) {
+            job_lock(&r->progress_lock);
+            for (int c = c0; c < c1; c++)
+                progress(++r->done, total, user);
+            job_unlock(&r->progress_lock);
+        }
+    }
+    block_free(&own);
+}
+
 /* The sweep; with csv, each block's rows are formatted right after the
  * block is solved (on the same thread, while the others solve) and written
  * in order (sweep_csv.c). */
@@ -364,8 +545,7 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
         memcpy(d0.stiffness, sw->kb, sizeof(double) * (size_t)d0.segments);
     }
     somac_solver_opts opts = base->opts;
-    int done = 0, total = sw->ncases, nblocks = (total + SWEEP_BLOCK - 1) / SWEEP_BLOCK;
-    int nomem = 0;
+    int total = sw->ncases, nblocks = (total + SWEEP_BLOCK - 1) / SWEEP_BLOCK;
     if (csv && !(sink = somac__csv_open(sw, csv, nblocks))) {
         rc = SOMAC_ENOMEM;
         goto fail;
@@ -376,147 +556,25 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
      * 209-case sweep, whole process, 14 ms on one thread, 20 ms on two) */
     if (nthreads <= 0)
         nthreads = total < 1000 ? 1 : omp_get_max_threads();
-#pragma omp parallel num_threads(nthreads) reduction(| : nomem)
-#else
-    (void)nthreads;
 #endif
-    {
-        /* per thread: a block of cases' contexts and advancements, solved
-         * side by side by the batch kernel (somac/batch.h); a case in a
-         * general source is solved by the scalar path inside it */
-        somac__sweep_ws own = {0}, *bw = &own;
+    sweep_job job = {.sw = sw, .axes = axes, .gamma = gamma, .naxes = naxes,
+                     .redesign = redesign, .n0 = n0, .ng = ng, .total = total,
+                     .nblocks = nblocks, .d0 = &d0, .opts = &opts, .refp = refp, .ws = ws,
+                     .sink = sink, .progress = progress, .user = user};
+    atomic_init(&job.next, 0);
+    atomic_init(&job.nomem, 0);
 #ifdef _OPENMP
-        if (ws && omp_get_num_threads() == 1)
-#else
-        if (ws)
+    static const pthread_mutex_t unlocked = PTHREAD_MUTEX_INITIALIZER;
+    job.reason_lock = job.progress_lock = unlocked;
 #endif
-            bw = ws; /* the caller's, kept for its next sweep */
-        int ok = block_alloc(bw);
-        somac *ctx = bw->ctx;
-        somac **cp = bw->cp;
-        somac__adv_head *head = bw->head;
-        somac__sweep_lane *lane = bw->lane;
-        double *gam = bw->gam;
-        int *cs = bw->cs;
-        const char **rs = bw->rs;
-        nomem |= !ok;
+    /* the cases are read after the joins (which order the threads' writes
+     * before them) */
+    somac__team_run(nthreads, sweep_thread, &job);
 #ifdef _OPENMP
-#pragma omp for schedule(dynamic, 1)
+    pthread_mutex_destroy(&job.reason_lock);
+    pthread_mutex_destroy(&job.progress_lock);
 #endif
-        for (int b = 0; b < nblocks; b++) {
-            int c0 = b * SWEEP_BLOCK, c1 = c0 + SWEEP_BLOCK < total ? c0 + SWEEP_BLOCK : total;
-            int L = 0, npivot = 0;
-            for (int c = c0; c < c1 && ok; c++) {
-                somac_sweep_case *sc = &sw->cases[c];
-                int g = c % ng, i0 = (c / ng) % n0, i1 = c / ng / n0;
-                somac_design d = d0;
-                char why[300] = "";
-                sc->reason = -1;
-                rs[c - c0] = NULL;
-                sc->value[0] = somac_axis_value(&axes[0], i0);
-                int bad = set_key(&d, axes[0].key, sc->value[0], why, sizeof why);
-                if (naxes == 2) {
-                    sc->value[1] = somac_axis_value(&axes[1], i1);
-                    if (!bad)
-                        bad = set_key(&d, axes[1].key, sc->value[1], why, sizeof why);
-                }
-                sc->gamma = somac_axis_value(gamma, g);
-                sc->segments = d.segments;
-                somac *x = &ctx[L]; /* no allocation per case (but its source) */
-                somac__init(x, &d);
-                somac_source *src = NULL;
-                if (bad)
-                    x->valid = 0;
-                if (x->valid && d.source.kind != SOMAC_SOURCE_UNIFORM) {
-                    if (somac_source_from_spec(&d.source, d.field, &src, why, sizeof why))
-                        x->valid = 0; /* e.g. a swept EPM height inside the magnet */
-                    else
-                        somac_set_source(x, src);
-                }
-                if (!x->valid) {
-                    sc->status = SOMAC_EINVAL; /* e.g. bend radius below half the diameter */
-                    if (!why[0])
-                        snprintf(why, sizeof why, "%s", x->err);
-                } else {
-                    x->opts = opts;
-                    sc->status = SOMAC_OK;
-                    if (redesign) {
-                        double *kb = &sw->case_kb[(size_t)c * SOMAC_MAX_SEGMENTS];
-                        sc->status = somac_kb(x, kb);
-                        if (sc->status != SOMAC_OK)
-                            snprintf(why, sizeof why, "design: %s", x->err);
-                    }
-                    if (sc->status == SOMAC_OK && !(sc->gamma >= 0.0 && sc->gamma <= M_PI)) {
-                        somac_advance tmp; /* its own error, from the scalar path */
-                        sc->status = somac_advance_gamma(x, sc->gamma, &tmp);
-                        if (sc->status != SOMAC_OK)
-                            snprintf(why, sizeof why, "%s", x->err);
-                    }
-                    if (sc->status == SOMAC_OK) { /* solved below, with the block */
-                        int with_ref = sw->ref_status[g] == SOMAC_OK && sc->segments == d0.segments;
-                        lane[L] = (somac__sweep_lane){with_ref ? refp[g] : NULL, 0.0};
-                        if (somac__field_ctx(x).general && !bw->gen
-                            && !(bw->gen = malloc(sizeof *bw->gen))) {
-                            ok = 0; /* out of memory: the block's rows are missing */
-                            nomem = 1;
-                        }
-                        head[L].pivot = &bw->pivot[npivot]; /* packed: N - 1 */
-                        npivot += d.segments - 1;
-                        cp[L] = x;
-                        gam[L] = sc->gamma;
-                        cs[L++] = c;
-                        continue;
-                    }
-                }
-                if (why[0]) {
-#ifdef _OPENMP
-#pragma omp critical(somac_reason)
-#endif
-                    rs[c - c0] = reason_text(sw, &sc->reason, why);
-                }
-                somac_set_source(x, NULL);
-            }
-            if (L > 0 && ok)
-                somac__batch_advance(L, cp, gam, head, bw->lastp, 0, bw->gen, 0, lane_state,
-                                     lane, &bw->work);
-            for (int j = 0; j < L; j++) {
-                int c = cs[j];
-                somac_sweep_case *sc = &sw->cases[c];
-                sc->status = ok ? head[j].status : SOMAC_ENOMEM;
-                if (ok && sc->status == SOMAC_OK) {
-                    /* solver noise (e.g. 1e-16 m at gamma = 0) as 0 */
-                    double z = sw->zero_length;
-                    sc->sigma = fabs(head[j].sigma) < z ? 0.0 : head[j].sigma;
-                    sc->dmax = fabs(head[j].dmax) < z ? 0.0 : head[j].dmax;
-                    sc->shape_error = lane[j].ref ? lane[j].sum / (head[j].segments - 1) : NAN;
-                    if (fabs(sc->shape_error) < z)
-                        sc->shape_error = 0.0;
-                } else if (ok) {
-                    /* the reason: the scalar path again (rare), which
-                     * leaves its message on the case's context */
-                    char why[300];
-                    somac_advance tmp;
-                    somac_advance_gamma(cp[j], sc->gamma, &tmp);
-                    snprintf(why, sizeof why, "%s", cp[j]->err);
-#ifdef _OPENMP
-#pragma omp critical(somac_reason)
-#endif
-                    rs[c - c0] = reason_text(sw, &sc->reason, why);
-                }
-                somac_set_source(cp[j], NULL); /* frees the case's source */
-            }
-            if (sink)
-                somac__csv_block(sink, sw, b, c0, c1, rs, ok);
-            if (progress && ok) {
-#ifdef _OPENMP
-#pragma omp critical(somac_progress)
-#endif
-                for (int c = c0; c < c1; c++)
-                    progress(++done, total, user);
-            }
-        }
-        block_free(&own);
-    }
+    int nomem = atomic_load_explicit(&job.nomem, memory_order_relaxed);
     if (sink) {
         int wr = somac__csv_close(sink);
         sink = NULL;

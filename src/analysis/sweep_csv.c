@@ -22,10 +22,11 @@
 #include <stdlib.h>
 #include <string.h>
 #ifdef _OPENMP
-#include <omp.h>
+#include <pthread.h>
 #endif
 
 #include "io/io_impl.h"
+#include "util/team.h"
 #include "util/util_impl.h"
 #include "analysis_impl.h"
 #include "sweep_impl.h"
@@ -76,7 +77,7 @@ struct somac__csv_sink {
     int failed;        /* 1 out of memory, 2 a write failed: nothing after it is written */
     double sc[2];      /* display scale of each swept axis */
 #ifdef _OPENMP
-    omp_lock_t lk;     /* held by the thread writing */
+    pthread_mutex_t lk; /* held by the thread writing */
 #endif
 };
 
@@ -174,7 +175,8 @@ somac__csv_sink *somac__csv_open(const somac_sweep *sw, FILE *f, int nblocks)
     }
     fprintf(f, "gamma [deg],sigma [mm],dmax [mm],shape_error [mm],status\n");
 #ifdef _OPENMP
-    omp_init_lock(&o->lk);
+    static const pthread_mutex_t unlocked = PTHREAD_MUTEX_INITIALIZER;
+    o->lk = unlocked;
 #endif
     return o;
 }
@@ -200,9 +202,9 @@ void somac__csv_block(somac__csv_sink *o, const somac_sweep *sw, int k, int i0, 
 #ifdef _OPENMP
     /* write what is ready, unless another thread is writing (then it or
      * somac__csv_close() writes this block): nobody waits */
-    if (omp_test_lock(&o->lk)) {
+    if (pthread_mutex_trylock(&o->lk) == 0) {
         drain(o);
-        omp_unset_lock(&o->lk);
+        pthread_mutex_unlock(&o->lk);
     }
 #else
     drain(o);
@@ -212,7 +214,7 @@ void somac__csv_block(somac__csv_sink *o, const somac_sweep *sw, int k, int i0, 
 int somac__csv_close(somac__csv_sink *o)
 {
 #ifdef _OPENMP
-    omp_destroy_lock(&o->lk);
+    pthread_mutex_destroy(&o->lk);
 #endif
     drain(o);
     for (int k = o->next; k < o->nblocks; k++) /* not formatted: a failed run */
@@ -231,6 +233,24 @@ int somac_sweep_write_csv(const somac_sweep *sw, FILE *f)
     return somac_sweep_write_csv_threads(sw, f, 0);
 }
 
+/* The blocks of a CSV written after the run, for its threads. */
+typedef struct {
+    somac__csv_sink *o;
+    const somac_sweep *sw;
+    int nblocks;
+    atomic_int next; /* the next block to format */
+} csv_job;
+
+static void csv_thread(void *arg, int thread)
+{
+    csv_job *j = arg;
+    (void)thread;
+    for (int k; (k = atomic_fetch_add_explicit(&j->next, 1, memory_order_relaxed)) < j->nblocks;) {
+        int i1 = (k + 1) * CSV_BLOCK < j->sw->ncases ? (k + 1) * CSV_BLOCK : j->sw->ncases;
+        somac__csv_block(j->o, j->sw, k, k * CSV_BLOCK, i1, NULL, 1);
+    }
+}
+
 int somac_sweep_write_csv_threads(const somac_sweep *sw, FILE *f, int nthreads)
 {
     int nblocks = (sw->ncases + CSV_BLOCK - 1) / CSV_BLOCK;
@@ -241,14 +261,8 @@ int somac_sweep_write_csv_threads(const somac_sweep *sw, FILE *f, int nthreads)
         nthreads = sw->nthreads > 0 ? sw->nthreads : 1;
     if (nthreads > nblocks)
         nthreads = nblocks > 0 ? nblocks : 1;
-#ifdef _OPENMP
-#pragma omp parallel for num_threads(nthreads) schedule(dynamic, 1)
-#else
-    (void)nthreads;
-#endif
-    for (int k = 0; k < nblocks; k++) {
-        int i1 = (k + 1) * CSV_BLOCK < sw->ncases ? (k + 1) * CSV_BLOCK : sw->ncases;
-        somac__csv_block(o, sw, k, k * CSV_BLOCK, i1, NULL, 1);
-    }
+    csv_job j = {.o = o, .sw = sw, .nblocks = nblocks};
+    atomic_init(&j.next, 0);
+    somac__team_run(nthreads, csv_thread, &j); /* the blocks are read after the joins */
     return somac__csv_close(o);
 }

@@ -215,3 +215,10 @@ add_executable(test_format_g test_format_g.c)
 target_link_libraries(test_format_g PRIVATE somac_static PkgConfig::CHECK)
 add_test(NAME test_format_g COMMAND test_format_g)
 set_tests_properties(test_format_g PROPERTIES ENVIRONMENT "CK_FORK=no")
+
+# The thread team (util/team.c) and the sweep's progress on it (issue 15).
+add_executable(test_team test_team.c)
+target_include_directories(test_team PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(test_team PRIVATE somac_static PkgConfig::CHECK)
+add_test(NAME test_team COMMAND test_team)
+set_tests_properties(test_team PROPERTIES ENVIRONMENT "CK_FORK=no")

@@ -6,7 +6,14 @@
  * same gamma.  Cases are independent; they are solved in fixed blocks of
  * SWEEP_BLOCK by the batch kernel (somac__batch_advance(), the same
  * results as somac_advance_gamma() to 1e-13), each block the same way on any
- * thread, so the results do not depend on the thread count.
+ * thread, so the results do not depend on the thread count.  The threads
+ * (in builds with OpenMP) are the caller's and nthreads - 1 POSIX threads
+ * (util/team.c), which take the blocks in order; the cases are read after
+ * the joins.  In a fresh process an OpenMP team's second thread took its
+ * first block a median 2.4 ms after the region began (0.2-4.0 ms, 21 `somac
+ * sweep` runs of 10^5 cases on 2 threads: it was queued on the caller's
+ * CPU), a team thread placed on another CPU at its start 0.18 ms
+ * (0.14-0.25).
  */
 #include <stdatomic.h>
 #include <stdio.h>

@@ -17,7 +17,7 @@
 #include "util/team.h"
 #include "testutil.h"
 
-#define MAXT 8
+#define MAXT 80
 #define NITEMS 5000
 
 typedef struct team_probe {
@@ -82,6 +82,7 @@ START_TEST(test_team_counts)
 {
     for (int nt = 0; nt <= 5; nt++)
         check_team(nt);
+    check_team(MAXT); /* more than team.c keeps on its stack */
 }
 END_TEST
 

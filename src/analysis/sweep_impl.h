@@ -56,7 +56,7 @@ typedef struct somac__sweep_ws {
     const somac_advance *given;
     const int *given_ok;
 } somac__sweep_ws;
-/* somac_sweep_run() with ws's buffers where the sweep runs on one thread */
+/* somac_sweep_run() with ws's buffers on the caller's thread */
 int somac__sweep_run_ws(somac *base, const somac_axis *axes, int naxes,
                         const somac_axis *gamma, int nthreads, somac_progress_fn progress,
                         void *user, somac__sweep_ws *ws, somac_sweep **out);

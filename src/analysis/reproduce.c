@@ -19,7 +19,6 @@
  * else solves the same advancement itself: no item waits for another.  A
  * failure is the one the serial order meets first.  progress gets done of
  * total sweep cases of both sweeps, from one thread at a time. */
-#define _GNU_SOURCE /* sched_getcpu(), CPU_SET(), pthread_attr_setaffinity_np() */
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,9 +26,9 @@
 #ifdef _OPENMP
 #include <omp.h>
 #include <pthread.h>
-#include <sched.h>
 #endif
 
+#include "util/team.h"
 #include "io/io_impl.h"
 #include "analysis_impl.h"
 #include "sweep_impl.h"
@@ -238,86 +237,39 @@ static void run_item(job *j, worker *w, const item *it)
 
 typedef struct runner {
     job *j;
-    worker *w;
+    worker *w; /* [nt] */
     const item *items;
     int n;
-    atomic_int *next;       /* the next item to take */
-#ifdef _OPENMP
-    const cpu_set_t *widen; /* the caller's CPUs, this thread's from its start, or NULL */
-#endif
+    atomic_int next; /* the next item to take */
 } runner;
 
-static void *run_worker(void *arg)
+static void run_worker(void *arg, int thread)
 {
-    const runner *ru = arg;
-#ifdef _OPENMP
-    if (ru->widen)
-        sched_setaffinity(0, sizeof *ru->widen, ru->widen);
-#endif
-    for (int i; (i = atomic_fetch_add_explicit(ru->next, 1, memory_order_relaxed)) < ru->n;)
-        run_item(ru->j, ru->w, &ru->items[i]);
-    return NULL;
+    runner *ru = arg;
+    for (int i; (i = atomic_fetch_add_explicit(&ru->next, 1, memory_order_relaxed)) < ru->n;)
+        run_item(ru->j, &ru->w[thread], &ru->items[i]);
 }
 
 /* Items [0, n) on nt threads, each once, taken in order: the caller's and
- * nt - 1 POSIX threads, whose join sleeps (an OpenMP team's threads spin for
- * milliseconds after a region: on this 2-core machine, shared, that made a
- * whole `somac reproduce` process slower on 2 threads than on 1).  A
- * thread that cannot be started leaves its share to the others.  The
- * items' inputs are written before the threads start and their results
- * read after the joins.
+ * nt - 1 POSIX threads (somac__team_run(), util/team.c), whose joins sleep
+ * (an OpenMP team's threads spin for milliseconds after a region: on this
+ * 2-core machine, shared, that made a whole `somac reproduce` process
+ * slower on 2 threads than on 1).  A thread that cannot be started leaves
+ * its share to the others.  The items' inputs are written before the
+ * threads start and their results read after the joins.
  *
- * Each new thread starts on a CPU other than the caller's (one each, in
- * turn, among the caller's) and may move anywhere the caller may once it
- * runs.  Left to the scheduler, a new thread was queued on the caller's
- * CPU (a bare pthread_create() in 20 fresh processes, 2026-12: 19 started
- * there, 4 of the 20 only 2.2-4.1 ms later), so the two shared one core
- * until the balancer moved one: in 30 `somac reproduce --no-figures` runs
- * each, the second thread took its first item a median 1.45 ms after
- * somac_reproduce() began (0.23-2.4 ms; with this 0.29, 0.25-0.39 ms),
- * and the items ended at a median 4.9 ms (2.9 ms with this). */
+ * Each new thread starts on a CPU other than the caller's and then may move
+ * anywhere the caller may.  Left to the scheduler, a new thread was queued
+ * on the caller's CPU, so the two shared one core until the balancer moved
+ * one: in 30 `somac reproduce --no-figures` runs each (2026-12), the second
+ * thread took its first item a median 1.45 ms after somac_reproduce() began
+ * (0.23-2.4 ms; placed, 0.29, 0.25-0.39 ms), and the items ended at a
+ * median 4.9 ms (placed, 2.9 ms). */
 static void run_items(job *j, worker *w, int nt, const item *items, int n)
 {
-    atomic_int next;
-    atomic_init(&next, 0);
-    runner ru[MAX_THREADS];
-#ifdef _OPENMP
-    pthread_t tid[MAX_THREADS];
-    int started[MAX_THREADS] = {0}, here = nt > 1 ? sched_getcpu() : -1, ncpu = 0;
-    int cpu[MAX_THREADS];
-    cpu_set_t all;
-    if (here >= 0 && sched_getaffinity(0, sizeof all, &all) == 0)
-        for (int c = 0; c < CPU_SETSIZE && ncpu < MAX_THREADS; c++)
-            if (c != here && CPU_ISSET(c, &all))
-                cpu[ncpu++] = c;
-    for (int t = 1; t < nt; t++) {
-        pthread_attr_t at;
-        int attr = ncpu > 0 && pthread_attr_init(&at) == 0;
-        if (attr) {
-            cpu_set_t one;
-            CPU_ZERO(&one);
-            CPU_SET(cpu[(t - 1) % ncpu], &one);
-            if (pthread_attr_setaffinity_np(&at, sizeof one, &one) != 0) {
-                pthread_attr_destroy(&at);
-                attr = 0;
-            }
-        }
-        ru[t] = (runner){.j = j, .w = &w[t], .items = items, .n = n, .next = &next,
-                         .widen = attr ? &all : NULL};
-        started[t] = pthread_create(&tid[t], attr ? &at : NULL, run_worker, &ru[t]) == 0;
-        if (attr)
-            pthread_attr_destroy(&at);
-    }
-#else
-    (void)nt; /* no threads in this build (WebAssembly) */
-#endif
-    ru[0] = (runner){.j = j, .w = &w[0], .items = items, .n = n, .next = &next};
-    run_worker(&ru[0]);
-#ifdef _OPENMP
-    for (int t = 1; t < nt; t++)
-        if (started[t])
-            pthread_join(tid[t], NULL);
-#endif
+    runner ru = {.j = j, .w = w, .items = items, .n = n};
+    atomic_init(&ru.next, 0);
+    somac__team_run(nt, run_worker, &ru);
 }
 
 /* The gradient study's contexts for every worker (made here, before the

@@ -9,7 +9,8 @@
  *    somac_sweep_run_csv(), which formats the rows as the cases are solved;
  * 2. the CLI as a process: `somac sweep ... --threads N` writing the CSV to
  *    a file (posix_spawn, no shell); with --base, a second CLI (e.g. one
- *    built from an older commit) the same way, interleaved with the first.
+ *    built from an older commit) the same way, interleaved with the first
+ *    (which of the two goes first alternates every second sample).
  * Wall-clock medians over R samples, 1 and 2 threads interleaved, the order
  * alternating from sample to sample (the machine is shared; the load average
  * is printed before and after).  The speedups: the ratio of the medians, the
@@ -299,23 +300,34 @@ int main(int argc, char **argv)
             }
             fus[t][r] += w;
             tot[t][r] = run[t][r] + csv[t][r];
-            if (idle)
-                waited += wait_idle();
-            else
-                park();
-            proc[t][r] = cli_ok ? cli_once(cli, VARY1, VARY2, t + 1, out, &pcpu[t][r]) : -1;
-            if (cli_ok && proc[t][r] < 0) {
-                fprintf(stderr, "bench_sweep: %s sweep failed\n", cli);
-                cli_ok = 0;
-            }
-            if (idle && base_ok)
-                waited += wait_idle();
-            else if (base_ok)
-                park();
-            bproc[t][r] = base_ok ? cli_once(base, VARY1, VARY2, t + 1, out, &bcpu[t][r]) : -1;
-            if (base_ok && bproc[t][r] < 0) {
-                fprintf(stderr, "bench_sweep: %s sweep failed\n", base);
-                base_ok = 0;
+            /* the CLI and the base CLI, which first alternating every
+             * second sample (the slot right after the library's runs read
+             * slower: with the two CLIs' roles swapped, 283 against 256 ms of
+             * CPU on 1 thread, 2026-12) */
+            int bfirst = ((r / 2) + k) & 1;
+            for (int c = 0; c < 2; c++) {
+                int isbase = c ^ bfirst;
+                if (isbase && !base_ok) {
+                    bproc[t][r] = -1;
+                    continue;
+                }
+                if (idle)
+                    waited += wait_idle();
+                else
+                    park();
+                if (!isbase) {
+                    proc[t][r] = cli_ok ? cli_once(cli, VARY1, VARY2, t + 1, out, &pcpu[t][r]) : -1;
+                    if (cli_ok && proc[t][r] < 0) {
+                        fprintf(stderr, "bench_sweep: %s sweep failed\n", cli);
+                        cli_ok = 0;
+                    }
+                } else {
+                    bproc[t][r] = cli_once(base, VARY1, VARY2, t + 1, out, &bcpu[t][r]);
+                    if (bproc[t][r] < 0) {
+                        fprintf(stderr, "bench_sweep: %s sweep failed\n", base);
+                        base_ok = 0;
+                    }
+                }
             }
         }
     if (fbytes != bytes) {

@@ -2,9 +2,10 @@
  * and their CSV writer.
  *
  * Ownership: somac_sweep_run() allocates *out; free it with
- * somac_sweep_free().  Threads: the sweep runs its cases on OpenMP threads,
- * each with its own stack context, and calls the progress callback from one
- * thread at a time; the base context is written only before and after the
+ * somac_sweep_free().  Threads: the sweep runs its cases on the caller's
+ * thread and nthreads - 1 POSIX threads of its own (joined before it
+ * returns; none in builds without OpenMP), each with its own stack context,
+ * and calls the progress callback from one thread at a time; the base context is written only before and after the
  * cases (status, error text, cached k_b), so it must not be used by another
  * thread during the call.
  */

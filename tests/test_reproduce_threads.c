@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "testutil.h"
+#include "test_progress.h"
 #include "somac.h"
 
 #define SAME(a, b) (memcmp(&(a), &(b), sizeof(a)) == 0)
@@ -295,24 +296,6 @@ START_TEST(test_no_reuse_same_bits)
     }
 }
 END_TEST
-
-typedef struct prog {
-    atomic_int inside, bad;
-    int calls, last, total;
-} prog;
-
-static void on_progress(int done, int total, void *user)
-{
-    prog *p = user;
-    if (atomic_fetch_add(&p->inside, 1) != 0)
-        atomic_store(&p->bad, 1); /* two threads at once */
-    if (done != p->last + 1 || (p->total && total != p->total))
-        atomic_store(&p->bad, 1);
-    p->last = done;
-    p->total = total;
-    p->calls++;
-    atomic_fetch_sub(&p->inside, 1);
-}
 
 /* progress: done = 1, 2, .. of the cases of both sweeps, one call at a time */
 START_TEST(test_progress)

@@ -16,6 +16,7 @@
 #include "somac.h"
 #include "util/team.h"
 #include "testutil.h"
+#include "test_progress.h"
 
 #define MAXT 80
 #define NITEMS 5000
@@ -105,24 +106,6 @@ START_TEST(test_team_held)
     check_team(3);
 }
 END_TEST
-
-typedef struct prog {
-    atomic_int inside, bad;
-    int calls, last, total;
-} prog;
-
-static void on_progress(int done, int total, void *user)
-{
-    prog *p = user;
-    if (atomic_fetch_add(&p->inside, 1) != 0)
-        atomic_store(&p->bad, 1); /* two threads at once */
-    if (done != p->last + 1 || (p->total && total != p->total))
-        atomic_store(&p->bad, 1);
-    p->last = done;
-    p->total = total;
-    p->calls++;
-    atomic_fetch_sub(&p->inside, 1);
-}
 
 /* the same bits (NaN too) */
 static int same_case(const somac_sweep_case *a, const somac_sweep_case *b)

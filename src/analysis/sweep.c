@@ -564,6 +564,8 @@ static int sweep_run(somac *base, const somac_axis *axes, int naxes, const somac
     if (nthreads <= 0)
         nthreads = total < 1000 ? 1 : omp_get_max_threads();
 #endif
+    if (nthreads > nblocks) /* a thread per block at most: the others would take none */
+        nthreads = nblocks > 0 ? nblocks : 1;
     sweep_job job = {.sw = sw, .axes = axes, .gamma = gamma, .naxes = naxes,
                      .redesign = redesign, .n0 = n0, .ng = ng, .total = total,
                      .nblocks = nblocks, .d0 = &d0, .opts = &opts, .refp = refp, .ws = ws,

@@ -177,11 +177,10 @@ START_TEST(test_threads_same_bits)
 }
 END_TEST
 
-/* Each compute thread starts on a CPU other than the caller's, among the
- * caller's (reproduce.c, run_items()): with the caller held to one CPU
- * there is none, and with two the new thread goes to the other; the
- * results are the same bits either way and the caller's CPUs are as they
- * were. */
+/* somac_reproduce() with the caller held to one CPU (no other CPU to start
+ * a thread on) and to two, on 2 and 3 threads: the same bits, and the
+ * caller's CPUs are as they were (where each thread starts, util/team.c, is
+ * not observable here; test_team checks the threads' masks). */
 START_TEST(test_threads_caller_cpus)
 {
     somac_design d;

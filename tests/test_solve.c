@@ -565,7 +565,11 @@ END_TEST
 /* somac__shape_states() (shape.c: the continuations toward several angles
  * share their common first steps) against somac_shape_state() one angle at a
  * time: the same status and the same state, bit for bit, for every t of the
- * test designs and angle lists with folds (snaps) and failures among them. */
+ * test designs and angle lists, with continuations that fail among them.
+ * None of them snaps (a fold passed by relaxation): a search over N = 3..8,
+ * 75 stiffness patterns, the uniform field, the coil pair and the EPM, with
+ * and without gravity, 5..355 deg (2026-12) found no design that does, so
+ * that branch of the shared continuation is not compared here. */
 static int shapes_same(somac *s, int t, int n, const double *deg, int *snaps, int *fails)
 {
     double th[16] = {0};
@@ -599,7 +603,7 @@ START_TEST(shape_states_shared_steps)
         somac_design_default(&d);
         if (v == 1)
             d.segments = 12;
-        if (v == 2) { /* soft tip springs: folds on the way (snaps) */
+        if (v == 2) { /* soft tip springs */
             d.n_stiffness = d.segments;
             for (int i = 0; i < d.segments; i++)
                 d.stiffness[i] = (i < 2 ? 0.4e-5 : 20e-5);
@@ -617,7 +621,8 @@ START_TEST(shape_states_shared_steps)
         somac_free(s);
     }
     fprintf(stderr, "shape states: %d compared, %d snaps, %d failed\n", cases, snaps, fails);
-    ck_assert_int_gt(cases, 300);
+    ck_assert_int_gt(fails, 0);         /* failed continuations compared */
+    ck_assert_int_gt(cases - fails, 0); /* and solved ones */
 }
 END_TEST
 

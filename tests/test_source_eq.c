@@ -644,12 +644,19 @@ START_TEST(walk_reads_newton_path)
             somac_stats st;
             if (somac__solve(&p, x, &st) == SOMAC_OK)
                 continue; /* (failed after its solve: not a walk's case) */
-            recorded += somac__newton_path_of(&p, x0) != NULL;
+            somac__solve_key key;
+            somac__solve_key_of(&p, x0, somac__problem_size(&p), &key);
+            const somac__newton_path *np = somac__newton_path_of(&key);
+            recorded += np != NULL;
             char ref[256];
             int rc[2];
             for (int use = 0; use < 2; use++) {
                 somac__walk_reference = !use;
                 other_walk(s, &p, x0);
+                /* the walk that reads it finds the path as recorded (the
+                 * reference walk and other_walk() solve nothing) */
+                if (use == 1)
+                    ck_assert_ptr_eq(somac__newton_path_of(&key), np);
                 rc[use] = somac__contact_walk(s, &p, x0, "walk");
                 if (use == 0)
                     snprintf(ref, sizeof ref, "%s", rc[0] ? somac_errmsg(s) : "");

@@ -397,7 +397,6 @@ typedef struct {
     size_t len[NTEXTS];
     int st[NTEXTS];         /* a table's TEXT_* */
     char err[K_REPORT][160]; /* a JSON part's non-finite number, or "" */
-    int json2;              /* --json: the parts of indent 2 too */
     int finished;           /* text_cancel() done */
 } text_job;
 
@@ -597,7 +596,6 @@ static text_job *text_start(const somac_design *d, const somac_reproduction *r, 
     j->d = d;
     j->r = r;
     j->ms = ms;
-    j->json2 = json2;
     /* from the front: results.json's parts (the sweeps first), the --json
      * copy, report.md; from the back: the tables in the files' order */
     static const int json[] = {1, 2, 0, 3};

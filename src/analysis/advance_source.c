@@ -65,9 +65,7 @@ static int newton_point_is(int n, const double *x, const double *dx, double lam,
                            const double *lo, const double *hi, const double *xt)
 {
     for (int i = 0; i < n; i++) {
-        double v = x[i] + lam * dx[i];
-        v = v > lo[i] ? v : lo[i];
-        v = v < hi[i] ? v : hi[i];
+        double v = somac__clamp(x[i] + lam * dx[i], lo[i], hi[i]);
         if (memcmp(&v, &xt[i], sizeof v) != 0)
             return 0;
     }
@@ -137,7 +135,7 @@ int somac__contact_walk(somac *s, const somac__problem *p, const double *x0, con
         return somac__fail(s, SOMAC_EDESIGN, "%s: %s", what, why);
     int it = 0;
     int ref = somac__walk_reference;
-    const somac__newton_path *np = ref ? NULL : somac__newton_path_of(p, x0);
+    const somac__newton_path *np = ref ? NULL : somac__newton_path_of(&key);
     for (; np && it < np->iters && it < s->opts.max_iter; it++) { /* Newton's path */
         if (!np->lu_ok[it])
             return walked(s, &key);

@@ -217,7 +217,7 @@ int somac__source_contact_n(const somac_source *s, double theta, const double ti
     for (int i = 0; i < n; i++)
         if (!somac__finite3(p[i]))
             return 0;
-    return s->type->contact(s, theta, tip, n, p, r, what, len);
+    return somac__source_contact_finite(s, theta, tip, n, p, r, what, len);
 }
 
 int somac__source_contact_finite(const somac_source *s, double theta, const double tip[3], int n,

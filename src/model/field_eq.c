@@ -191,7 +191,7 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
     enum { NCP = SOMAC__SINCOS_PAD(SOMAC__NMAX + 1) };
     double dtau[SOMAC__NMAX][NCP], dFy[SOMAC__NMAX][NCP], dFz[SOMAC__NMAX][NCP];
     double dpy[SOMAC__NMAX][NCP], dpz[SOMAC__NMAX][NCP];
-    int want = J != NULL, ncp = (nc + 3) & ~3;
+    int want = J != NULL, ncp = SOMAC__SINCOS_PAD(nc);
     /* a source that follows the tip: dB/dtip and dG/dtip terms in every
      * column (without it, column alpha_k has terms of magnets i <= k only) */
     int moves = src && somac_source_tip_dependence(src) != SOMAC_TIP_NONE;
@@ -432,11 +432,7 @@ static int source_rows(const somac *s, const somac__field *f, int t, double thet
                 st4(row + c0, rv);
             } else { /* the last columns (no store past the row) */
                 st4(rbuf, rv);
-                row[c0] = rbuf[0];
-                if (c0 + 1 < nc)
-                    row[c0 + 1] = rbuf[1];
-                if (c0 + 2 < nc)
-                    row[c0 + 2] = rbuf[2];
+                memcpy(row + c0, rbuf, sizeof *row * (size_t)(nc - c0));
             }
             st4(S1 + c0, s1);
             st4(S2 + c0, s2);

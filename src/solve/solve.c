@@ -18,14 +18,11 @@
 #include "solve_impl.h"
 #include "util/lu.h"
 
-/* x into [lo, hi]; comparisons rather than fmin/fmax (no calls; a NaN goes to
- * lo exactly as with fmax) */
+/* x into [lo, hi] (somac__clamp()) */
 static void clamp(int n, double *x, const double *lo, const double *hi)
 {
-    for (int i = 0; i < n; i++) {
-        double v = x[i] > lo[i] ? x[i] : lo[i];
-        x[i] = v < hi[i] ? v : hi[i];
-    }
+    for (int i = 0; i < n; i++)
+        x[i] = somac__clamp(x[i], lo[i], hi[i]);
 }
 
 int somac__newton_dense = 0;
@@ -157,13 +154,9 @@ void somac__solve_key_of(const somac__problem *p, const double *x0, int n,
 /* this thread's last failed newton_general() (valid 0 while one runs) */
 static _Thread_local somac__newton_path npath;
 
-const somac__newton_path *somac__newton_path_of(const somac__problem *p, const double *x0)
+const somac__newton_path *somac__newton_path_of(const somac__solve_key *k)
 {
-    if (!npath.valid)
-        return NULL;
-    somac__solve_key k;
-    somac__solve_key_of(p, x0, somac__problem_size(p), &k);
-    return memcmp(&k, &npath.key, sizeof k) == 0 ? &npath : NULL;
+    return npath.valid && memcmp(k, &npath.key, sizeof *k) == 0 ? &npath : NULL;
 }
 
 /* newton_general() from xs failed: its path, recorded so far, is valid */

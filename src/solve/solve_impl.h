@@ -26,6 +26,16 @@ int somac__relax(const somac__problem *p, double *x, somac_stats *st);
  * Set it only while no solve runs. */
 extern int somac__newton_dense;
 
+/* v into [lo, hi], as Newton bounds its trial points: comparisons rather
+ * than fmin/fmax (no calls; a NaN goes to lo exactly as with fmax).  Also
+ * the contact walk's test of whether a recorded point is its own
+ * (advance_source.c). */
+static inline double somac__clamp(double v, double lo, double hi)
+{
+    v = v > lo ? v : lo;
+    return v < hi ? v : hi;
+}
+
 /* ---- inside src/solve/ only ---- */
 
 /* Sum of squares and largest magnitude of F[0..n-1]. */
@@ -112,7 +122,8 @@ typedef struct somac__newton_path {
     unsigned long long finite[SOMAC__PATH_ITER];
     double dx[SOMAC__PATH_DX];
 } somac__newton_path;
-/* The path recorded for a failed solve of p from x0 (its key equal), or NULL. */
-const somac__newton_path *somac__newton_path_of(const somac__problem *p, const double *x0);
+/* The path recorded for the failed solve whose key (somac__solve_key_of():
+ * the problem and its start) is k, or NULL. */
+const somac__newton_path *somac__newton_path_of(const somac__solve_key *k);
 
 #endif

@@ -10,8 +10,8 @@
  * until the balancer moves one, milliseconds later; an OpenMP team's first
  * region in a fresh process started 2-6 ms late for the same reason
  * (OMP_PROC_BIND places its threads at creation, but pins them for good and
- * is read from the environment at start).  The same placement as
- * somac_reproduce()'s compute threads (analysis/reproduce.c). */
+ * is read from the environment at start).  Used by somac_reproduce()'s
+ * work items and by the sweeps and their CSV writer. */
 #define _GNU_SOURCE /* sched_getcpu(), CPU_SET(), pthread_attr_setaffinity_np() */
 #include <stdlib.h>
 #ifdef _OPENMP
